@@ -1,0 +1,1 @@
+"""Pure numpy/scipy algorithms. Never imports rclpy or any ROS message package."""

@@ -1,0 +1,1 @@
+"""Bags (rosbags), set tables and text exports."""

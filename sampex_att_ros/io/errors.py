@@ -1,0 +1,17 @@
+"""Errors of the io subpackage. Each message names the file, topic or field at fault."""
+
+from __future__ import annotations
+
+__all__ = ["BagError", "IoError", "MessageDefinitionError"]
+
+
+class IoError(Exception):
+    """Base class of io errors."""
+
+
+class MessageDefinitionError(IoError):
+    """A message type has no definition, or its definition does not parse."""
+
+
+class BagError(IoError):
+    """A bag is missing, unreadable, truncated, or would be overwritten."""

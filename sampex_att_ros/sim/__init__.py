@@ -1,0 +1,1 @@
+"""Truth simulator: orbit, environment, dynamics, pointing, sensors, telemetry."""
