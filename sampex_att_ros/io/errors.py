@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from ..errors import SampexAttError
+
 __all__ = ["BagError", "IoError", "MessageDefinitionError"]
 
 
-class IoError(Exception):
+class IoError(SampexAttError):
     """Base class of io errors."""
 
 

@@ -1,0 +1,1 @@
+"""Subcommands of ``sampex-att``: each module has ``add_parser`` and ``run``."""
