@@ -53,7 +53,7 @@ def normalize(v: ArrayLike, *, name: str = "vector") -> FloatArray:
     arr = as_vector_stack(v, name=name)
     norm = np.linalg.norm(arr, axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = arr / norm
+        out: FloatArray = np.asarray(arr / norm, dtype=np.float64)
     out[~np.isfinite(norm[:, 0]) | (norm[:, 0] == 0.0)] = np.nan
     return out
 
@@ -65,7 +65,7 @@ def attitude_matrix(q_gei_body: ArrayLike) -> FloatArray:
     """
     q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
     r_body_to_gei = Rotation.from_quat(q).as_matrix()
-    return np.transpose(r_body_to_gei, (0, 2, 1))
+    return np.asarray(np.transpose(r_body_to_gei, (0, 2, 1)), dtype=np.float64)
 
 
 def q_from_attitude_matrix(a_body_from_gei: ArrayLike) -> FloatArray:
@@ -82,21 +82,21 @@ def q_from_attitude_matrix(a_body_from_gei: ArrayLike) -> FloatArray:
         )
     q = Rotation.from_matrix(np.transpose(a, (0, 2, 1))).as_quat()
     q[q[:, 3] < 0] *= -1.0
-    return q
+    return np.asarray(q, dtype=np.float64)
 
 
 def rotate_gei_to_body(q_gei_body: ArrayLike, v_gei: ArrayLike) -> FloatArray:
     """``v_body = A(q) v_gei`` for stacks (N, 4) and (N, 3) (or broadcastable 1)."""
     q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
     v = as_vector_stack(v_gei, name="v_gei")
-    return Rotation.from_quat(q).apply(v, inverse=True)
+    return np.asarray(Rotation.from_quat(q).apply(v, inverse=True), dtype=np.float64)
 
 
 def rotate_body_to_gei(q_gei_body: ArrayLike, v_body: ArrayLike) -> FloatArray:
     """``v_gei = R(q) v_body`` for stacks (N, 4) and (N, 3) (or broadcastable 1)."""
     q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
     v = as_vector_stack(v_body, name="v_body")
-    return Rotation.from_quat(q).apply(v)
+    return np.asarray(Rotation.from_quat(q).apply(v), dtype=np.float64)
 
 
 def rotation_angle_rad(q_a: ArrayLike, q_b: ArrayLike) -> FloatArray:
@@ -122,4 +122,4 @@ def fss_unit_vector(alpha_rad: ArrayLike, beta_rad: ArrayLike) -> FloatArray:
     if a.shape != b.shape:
         raise ValueError(f"alpha_rad and beta_rad: shapes differ, {a.shape} vs {b.shape}")
     s = np.stack([np.tan(a), np.ones_like(a), np.tan(b)], axis=1)
-    return s / np.linalg.norm(s, axis=1, keepdims=True)
+    return np.asarray(s / np.linalg.norm(s, axis=1, keepdims=True), dtype=np.float64)

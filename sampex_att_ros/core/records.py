@@ -1,0 +1,163 @@
+"""Telemetry streams as immutable stacks of arrays.
+
+These records are what the simulator produces, what bags are converted to and
+from, and what the estimators consume.  Every record holds a time stack ``t_s``
+(float64 (N,), seconds UTC since 1970) and per-sample arrays whose first axis is
+N; construction validates the shapes and names the offending field.
+
+Streams (DESIGN section 4, seed 000 section 3):
+- :class:`FssSamples`  5 s playback, /sampex/fss
+- :class:`TamSamples`  MF sets (<= 5 s), /sampex/tam
+- :class:`WheelSamples` 5 s, /sampex/wheel
+- :class:`MtaSamples`  5 s, /sampex/mta
+- :class:`PsSets`      6 s ephemeris and onboard-model environment, /sampex/ephemeris
+- :class:`RsSets`      6 s accumulations stamped by the spacecraft clock, /sampex/rs_set
+- :class:`AsSets`      onboard-ACS quaternions, variable cadence, /sampex/as_set
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "AsSets",
+    "FssSamples",
+    "MtaSamples",
+    "PsSets",
+    "RsSets",
+    "TamSamples",
+    "WheelSamples",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.int64]
+
+
+def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -> None:
+    """Validate that every array field has first axis N = len(t_s) and its trailing shape."""
+    t = record.t_s  # type: ignore[attr-defined]
+    if not isinstance(t, np.ndarray) or t.ndim != 1:
+        raise ValueError(f"{type(record).__name__}.t_s: expected shape (N,), got {np.shape(t)}")
+    n = t.shape[0]
+    trailing = trailing or {}
+    for f in fields(record):  # type: ignore[arg-type]
+        value = getattr(record, f.name)
+        if not isinstance(value, np.ndarray):
+            continue
+        want = (n, *trailing.get(f.name, ()))
+        if value.shape != want:
+            raise ValueError(
+                f"{type(record).__name__}.{f.name}: expected shape {want}, got {value.shape}"
+            )
+
+
+class _Stream:
+    """Common behaviour: length, time-window selection."""
+
+    t_s: FloatArray
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+    def select(self, mask: BoolArray) -> _Stream:
+        """A record of the same type holding the samples where ``mask`` is true."""
+        kwargs = {}
+        for f in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            kwargs[f.name] = value[mask] if isinstance(value, np.ndarray) else value
+        return type(self)(**kwargs)
+
+
+@dataclass(frozen=True)
+class FssSamples(_Stream):
+    """Fine sun sensor: angles (rad) and body unit sun vector (zero when absent)."""
+
+    t_s: FloatArray
+    sun_present: BoolArray
+    alpha_rad: FloatArray
+    beta_rad: FloatArray
+    sun_body: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"sun_body": (3,)})
+
+
+@dataclass(frozen=True)
+class TamSamples(_Stream):
+    """Three-axis magnetometer (MF set): measured field, tesla, sampex_body."""
+
+    t_s: FloatArray
+    b_body_T: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"b_body_T": (3,)})
+
+
+@dataclass(frozen=True)
+class WheelSamples(_Stream):
+    """Momentum-wheel tachometer: speed about body +Y, rad/s."""
+
+    t_s: FloatArray
+    speed_rps: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self)
+
+
+@dataclass(frozen=True)
+class MtaSamples(_Stream):
+    """Magnetic torquer assembly telemetry: commanded dipole, A m^2, sampex_body."""
+
+    t_s: FloatArray
+    dipole_body_Am2: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"dipole_body_Am2": (3,)})
+
+
+@dataclass(frozen=True)
+class PsSets(_Stream):
+    """PS sets: ephemeris (gei), geodetic position, onboard-model field (T, gei), sun (gei)."""
+
+    t_s: FloatArray
+    sequence: IntArray
+    r_gei_m: FloatArray
+    v_gei_mps: FloatArray
+    lat_rad: FloatArray
+    lon_rad: FloatArray
+    alt_m: FloatArray
+    b_model_gei_T: FloatArray
+    sun_gei: FloatArray
+    in_eclipse: BoolArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"r_gei_m": (3,), "v_gei_mps": (3,), "b_model_gei_T": (3,), "sun_gei": (3,)})
+
+
+@dataclass(frozen=True)
+class RsSets(_Stream):
+    """RS sets: spacecraft-clock stamps (drift and jitter included) and 6 s counts."""
+
+    t_s: FloatArray
+    sequence: IntArray
+    counts: FloatArray
+
+    def __post_init__(self) -> None:
+        if self.counts.ndim != 2:
+            raise ValueError(f"RsSets.counts: expected shape (N, channels), got {self.counts.shape}")
+        _check(self, {"counts": (self.counts.shape[1],)})
+
+
+@dataclass(frozen=True)
+class AsSets(_Stream):
+    """AS sets: onboard-ACS attitude quaternions ``q_gei_body`` (x, y, z, w)."""
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"q_gei_body": (4,)})
