@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# `make test`: the whole pytest suite in the project venv (after tools/setup.sh).
+# DDS stays on this host; each ROS test also picks its own ROS_DOMAIN_ID.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+echo "[test] running pytest (test/)"
+exec .venv/bin/python -m pytest "$@"
