@@ -56,11 +56,12 @@ if [ "$(cat "$STAMPS/msgs" 2>/dev/null)" != "$msg_sum" ]; then
   "$VENV/bin/python" -c "from sampex_att_msgs.msg import SunSensor" \
     || { echo "[setup] error: sampex_att_msgs built but does not import" >&2; exit 1; }
   echo "$msg_sum" > "$STAMPS/msgs"
+  rm -f "$STAMPS/package"
 else
   say "sampex_att_msgs up to date"
 fi
 
-pkg_sum=$(digest setup.py setup.cfg package.xml $(find sampex_att_ros config -type f \( -name '*.py' -o -name '*.yaml' \) | sort))
+pkg_sum=$(digest setup.py setup.cfg package.xml $(find sampex_att_ros config resource -type f \( -name "*.py" -o -name "*.yaml" -o -path "resource/*" \) 2>/dev/null | sort))
 if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
   say "installing sampex_att_ros into .venv"
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
