@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import SampexAttError
 
-__all__ = ["BagError", "IoError", "MessageDefinitionError"]
+__all__ = ["BagError", "IoError", "MdfError", "MessageDefinitionError"]
 
 
 class IoError(SampexAttError):
@@ -17,3 +17,7 @@ class MessageDefinitionError(IoError):
 
 class BagError(IoError):
     """A bag is missing, unreadable, truncated, or would be overwritten."""
+
+
+class MdfError(IoError):
+    """An MDF-style set table is missing, malformed, or would be overwritten."""

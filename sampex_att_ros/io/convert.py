@@ -1,0 +1,535 @@
+"""Array <-> message converters for every telemetry topic, and stamp helpers.
+
+One function pair per stream (DESIGN section 4 topic table):
+
+==================  ===================================  ==============================
+topic               type                                 record
+==================  ===================================  ==============================
+/sampex/fss         sampex_att_msgs/msg/SunSensor        FssSamples
+/sampex/tam         sensor_msgs/msg/MagneticField        TamSamples
+/sampex/wheel       sensor_msgs/msg/JointState           WheelSamples
+/sampex/mta         geometry_msgs/msg/Vector3Stamped     MtaSamples
+/sampex/ephemeris   sampex_att_msgs/msg/Ephemeris        PsSets
+/sampex/as_set      geometry_msgs/msg/QuaternionStamped  AsSets
+/sampex/rs_set      sampex_att_msgs/msg/RateSet          RsSets
+/truth/state        sampex_att_msgs/msg/TruthState       sim TruthSamples
+/truth/event        sampex_att_msgs/msg/TruthEvent       sim SimEvent
+/acs/attitude       geometry_msgs/msg/QuaternionStamped  AsSets
+/acs/status         sampex_att_msgs/msg/AcsStatus        AcsStatusSamples
+==================  ===================================  ==============================
+
+``*_to_messages(record, *, types=None)`` builds one message per sample; the
+message classes come from ``types``, a callable ``"pkg/msg/Name" -> class``:
+:func:`rosbags_types` (the default; the project type store) or
+:func:`rclpy_types` (the generated rclpy classes).  Both kinds of class are
+built with keyword arguments of the same names, with plain Python scalars and
+numpy arrays for sequences, so one code path serves bags and nodes.
+``*_from_messages(messages)`` only reads attributes, so it accepts rosbags and
+rclpy messages alike.
+
+Frames: body-frame streams carry ``header.frame_id = "sampex_body"``; ephemeris,
+AS sets and truth carry ``"gei"``.  ``MagneticField.magnetic_field_covariance``
+is all zeros (ROS: unknown) unless a noise sigma is given (diagonal sigma^2).
+Values are copied as they are: a NaN field is written as NaN.
+
+Time: a stamp is (sec, nanosec), ``t_s`` float64 seconds UTC since 1970.
+:func:`t_s_to_stamp` rounds to the nearest nanosecond.  A float64 ``t_s`` of
+2026 (~1.8e9 s) has a resolution of 2**-22 s (~0.24 us), so ``t_s -> stamp ->
+t_s`` is exact for any ``t_s >= 2**23 s`` (after April 1970), and ``stamp ->
+t_s -> stamp`` is exact for the stamps that :func:`t_s_to_stamp` produced (an
+arbitrary nanosecond stamp of 2026 is not representable as float64).
+Float64 record fields are carried in float64 message fields (bit-exact); RS
+counts are float32 in the message (integers up to 2**24 are exact).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
+from .typestore import project_typestore
+
+__all__ = [
+    "BODY_FRAME",
+    "GEI_FRAME",
+    "TOPIC_TYPES",
+    "WHEEL_JOINT",
+    "AcsStatusSamples",
+    "TypeResolver",
+    "acs_status_from_messages",
+    "acs_status_to_messages",
+    "as_sets_from_messages",
+    "as_sets_to_messages",
+    "events_from_messages",
+    "events_to_messages",
+    "fss_from_messages",
+    "fss_to_messages",
+    "mta_from_messages",
+    "mta_to_messages",
+    "ns_to_t_s",
+    "ps_from_messages",
+    "ps_to_messages",
+    "rclpy_types",
+    "rosbags_types",
+    "rs_from_messages",
+    "rs_to_messages",
+    "stamp_ns",
+    "stamp_to_t_s",
+    "t_s_to_ns",
+    "t_s_to_stamp",
+    "tam_from_messages",
+    "tam_to_messages",
+    "truth_from_messages",
+    "truth_to_messages",
+    "wheel_from_messages",
+    "wheel_to_messages",
+]
+
+BODY_FRAME = "sampex_body"
+GEI_FRAME = "gei"
+WHEEL_JOINT = "momentum_wheel"
+
+#: Topic -> message type of every stream (DESIGN section 4).
+TOPIC_TYPES: dict[str, str] = {
+    "/sampex/fss": "sampex_att_msgs/msg/SunSensor",
+    "/sampex/tam": "sensor_msgs/msg/MagneticField",
+    "/sampex/wheel": "sensor_msgs/msg/JointState",
+    "/sampex/mta": "geometry_msgs/msg/Vector3Stamped",
+    "/sampex/ephemeris": "sampex_att_msgs/msg/Ephemeris",
+    "/sampex/as_set": "geometry_msgs/msg/QuaternionStamped",
+    "/sampex/rs_set": "sampex_att_msgs/msg/RateSet",
+    "/truth/state": "sampex_att_msgs/msg/TruthState",
+    "/truth/event": "sampex_att_msgs/msg/TruthEvent",
+    "/acs/attitude": "geometry_msgs/msg/QuaternionStamped",
+    "/acs/status": "sampex_att_msgs/msg/AcsStatus",
+}
+
+TypeResolver = Callable[[str], Any]
+FloatArray = NDArray[np.float64]
+
+_NS = 1_000_000_000
+_INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
+
+
+# -- message classes ------------------------------------------------------------------------
+def rosbags_types(name: str) -> Any:
+    """The rosbags class of ``name`` (``pkg/msg/Name``) from the project type store."""
+    try:
+        return project_typestore().types[name]
+    except KeyError:
+        raise KeyError(f"message type {name}: not in the project type store") from None
+
+
+def rclpy_types(name: str) -> Any:
+    """The generated rclpy class of ``name`` (``pkg/msg/Name``); imports ``pkg.msg``."""
+    pkg, kind, cls = name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), cls)
+
+
+def _resolver(types: TypeResolver | None) -> TypeResolver:
+    return rosbags_types if types is None else types
+
+
+# -- time ------------------------------------------------------------------------------------
+def t_s_to_ns(t_s: ArrayLike) -> NDArray[np.int64]:
+    """Integer nanoseconds since 1970 of float seconds ``t_s`` (any shape), nearest ns.
+
+    Computed as ``floor(t) * 1e9 + rint((t - floor(t)) * 1e9)``: the subtraction is
+    exact, and for ``t >= 2**22 s`` the product cannot misround (its exact value is a
+    dyadic rational far from a half-integer), so this is the correctly rounded ns.
+    Raises ``ValueError`` for non-finite times or a second outside int32
+    (``builtin_interfaces/Time.sec``).
+    """
+    t = np.asarray(t_s, dtype=np.float64)
+    if not np.all(np.isfinite(t)):
+        raise ValueError(f"t_s: expected finite times, got {t[~np.isfinite(t)].ravel()[:3]}")
+    sec = np.floor(t)
+    if t.size and (sec.min() < _INT32_MIN or sec.max() > _INT32_MAX):
+        raise ValueError(f"t_s: outside the int32 seconds of builtin_interfaces/Time: {t.min()}..{t.max()}")
+    ns = np.rint((t - sec) * 1e9).astype(np.int64)
+    out: NDArray[np.int64] = sec.astype(np.int64) * _NS + ns
+    return out
+
+
+def ns_to_t_s(t_ns: ArrayLike) -> FloatArray:
+    """Float seconds of integer nanoseconds (any shape): ``sec + nanosec / 1e9``, one rounding."""
+    ns = np.asarray(t_ns, dtype=np.int64)
+    sec, nsec = np.divmod(ns, _NS)
+    out: FloatArray = sec.astype(np.float64) + nsec.astype(np.float64) / 1e9
+    return out
+
+
+def t_s_to_stamp(t_s: float) -> tuple[int, int]:
+    """(sec, nanosec) of ``t_s`` rounded to the nearest ns; nanosec in [0, 1e9)."""
+    ns = int(t_s_to_ns(t_s))
+    sec, nsec = divmod(ns, _NS)
+    return sec, nsec
+
+
+def stamp_ns(stamp: Any) -> int:
+    """Integer ns of a ``builtin_interfaces/Time`` (rosbags or rclpy)."""
+    return int(stamp.sec) * _NS + int(stamp.nanosec)
+
+
+def stamp_to_t_s(stamp: Any) -> float:
+    """Float seconds of a ``builtin_interfaces/Time`` (inverse of :func:`t_s_to_stamp`)."""
+    return float(ns_to_t_s(stamp_ns(stamp)))
+
+
+def _stamps(msgs: Sequence[Any]) -> FloatArray:
+    return ns_to_t_s(np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs)))
+
+
+class _Builder:
+    """Caches the classes of common sub-messages for one resolver."""
+
+    def __init__(self, types: TypeResolver | None) -> None:
+        self.types = _resolver(types)
+        self.Time = self.types("builtin_interfaces/msg/Time")
+        self.Header = self.types("std_msgs/msg/Header")
+        self.Vector3 = self.types("geometry_msgs/msg/Vector3")
+
+    def time(self, ns: int) -> Any:
+        sec, nsec = divmod(int(ns), _NS)
+        return self.Time(sec=sec, nanosec=nsec)
+
+    def header(self, ns: int, frame_id: str) -> Any:
+        return self.Header(stamp=self.time(ns), frame_id=frame_id)
+
+    def vec(self, v: NDArray[np.float64]) -> Any:
+        return self.Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def _vec3(vs: Sequence[Any]) -> FloatArray:
+    return np.array([(v.x, v.y, v.z) for v in vs], dtype=np.float64).reshape(len(vs), 3)
+
+
+def _quat(qs: Sequence[Any]) -> FloatArray:
+    return np.array([(q.x, q.y, q.z, q.w) for q in qs], dtype=np.float64).reshape(len(qs), 4)
+
+
+# -- FSS ------------------------------------------------------------------------------------
+def fss_to_messages(fss: FssSamples, *, types: TypeResolver | None = None) -> list[Any]:
+    """SunSensor messages (frame sampex_body) of an FSS stream."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/fss"])
+    ns = t_s_to_ns(fss.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sun_present=bool(fss.sun_present[i]),
+            alpha=float(fss.alpha_rad[i]),
+            beta=float(fss.beta_rad[i]),
+            sun_body=b.vec(fss.sun_body[i]),
+        )
+        for i in range(len(fss))
+    ]
+
+
+def fss_from_messages(msgs: Sequence[Any]) -> FssSamples:
+    """FssSamples of SunSensor messages."""
+    return FssSamples(
+        t_s=_stamps(msgs),
+        sun_present=np.array([bool(m.sun_present) for m in msgs], dtype=np.bool_),
+        alpha_rad=np.array([m.alpha for m in msgs], dtype=np.float64),
+        beta_rad=np.array([m.beta for m in msgs], dtype=np.float64),
+        sun_body=_vec3([m.sun_body for m in msgs]),
+    )
+
+
+# -- TAM ------------------------------------------------------------------------------------
+def tam_to_messages(
+    tam: TamSamples, *, types: TypeResolver | None = None, noise_sigma_T: float | None = None
+) -> list[Any]:
+    """MagneticField messages (T, frame sampex_body); covariance zeros or diag(sigma^2)."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/tam"])
+    cov = np.zeros(9, dtype=np.float64)
+    if noise_sigma_T is not None:
+        cov[[0, 4, 8]] = float(noise_sigma_T) ** 2
+    ns = t_s_to_ns(tam.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            magnetic_field=b.vec(tam.b_body_T[i]),
+            magnetic_field_covariance=cov.copy(),
+        )
+        for i in range(len(tam))
+    ]
+
+
+def tam_from_messages(msgs: Sequence[Any]) -> TamSamples:
+    """TamSamples of MagneticField messages (covariance ignored)."""
+    return TamSamples(t_s=_stamps(msgs), b_body_T=_vec3([m.magnetic_field for m in msgs]))
+
+
+# -- wheel ----------------------------------------------------------------------------------
+def wheel_to_messages(wheel: WheelSamples, *, types: TypeResolver | None = None) -> list[Any]:
+    """JointState messages: name ["momentum_wheel"], velocity [rad/s], no position/effort."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/wheel"])
+    ns = t_s_to_ns(wheel.t_s)
+    empty = np.zeros(0, dtype=np.float64)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            name=[WHEEL_JOINT],
+            position=empty.copy(),
+            velocity=np.array([wheel.speed_rps[i]], dtype=np.float64),
+            effort=empty.copy(),
+        )
+        for i in range(len(wheel))
+    ]
+
+
+def wheel_from_messages(msgs: Sequence[Any]) -> WheelSamples:
+    """WheelSamples of JointState messages (velocity of joint "momentum_wheel")."""
+    speeds = np.empty(len(msgs), dtype=np.float64)
+    for i, m in enumerate(msgs):
+        names = list(m.name)
+        if WHEEL_JOINT not in names:
+            raise ValueError(f"JointState message {i}: no joint {WHEEL_JOINT!r} (names {names})")
+        speeds[i] = np.asarray(m.velocity, dtype=np.float64)[names.index(WHEEL_JOINT)]
+    return WheelSamples(t_s=_stamps(msgs), speed_rps=speeds)
+
+
+# -- MTA ------------------------------------------------------------------------------------
+def mta_to_messages(mta: MtaSamples, *, types: TypeResolver | None = None) -> list[Any]:
+    """Vector3Stamped messages: commanded dipole, A m^2, frame sampex_body."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/mta"])
+    ns = t_s_to_ns(mta.t_s)
+    return [
+        cls(header=b.header(ns[i], BODY_FRAME), vector=b.vec(mta.dipole_body_Am2[i])) for i in range(len(mta))
+    ]
+
+
+def mta_from_messages(msgs: Sequence[Any]) -> MtaSamples:
+    """MtaSamples of Vector3Stamped messages."""
+    return MtaSamples(t_s=_stamps(msgs), dipole_body_Am2=_vec3([m.vector for m in msgs]))
+
+
+# -- PS sets --------------------------------------------------------------------------------
+def ps_to_messages(ps: PsSets, *, types: TypeResolver | None = None) -> list[Any]:
+    """Ephemeris messages (frame gei) of PS sets."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/ephemeris"])
+    point = b.types("geometry_msgs/msg/Point")
+    ns = t_s_to_ns(ps.t_s)
+    out = []
+    for i in range(len(ps)):
+        r = ps.r_gei_m[i]
+        out.append(
+            cls(
+                header=b.header(ns[i], GEI_FRAME),
+                sequence=int(ps.sequence[i]),
+                position=point(x=float(r[0]), y=float(r[1]), z=float(r[2])),
+                velocity=b.vec(ps.v_gei_mps[i]),
+                latitude=float(ps.lat_rad[i]),
+                longitude=float(ps.lon_rad[i]),
+                altitude=float(ps.alt_m[i]),
+                b_model=b.vec(ps.b_model_gei_T[i]),
+                sun=b.vec(ps.sun_gei[i]),
+                in_eclipse=bool(ps.in_eclipse[i]),
+            )
+        )
+    return out
+
+
+def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
+    """PsSets of Ephemeris messages."""
+    return PsSets(
+        t_s=_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        r_gei_m=_vec3([m.position for m in msgs]),
+        v_gei_mps=_vec3([m.velocity for m in msgs]),
+        lat_rad=np.array([m.latitude for m in msgs], dtype=np.float64),
+        lon_rad=np.array([m.longitude for m in msgs], dtype=np.float64),
+        alt_m=np.array([m.altitude for m in msgs], dtype=np.float64),
+        b_model_gei_T=_vec3([m.b_model for m in msgs]),
+        sun_gei=_vec3([m.sun for m in msgs]),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+    )
+
+
+# -- AS sets (/sampex/as_set and /acs/attitude) ---------------------------------------------
+def as_sets_to_messages(as_sets: AsSets, *, types: TypeResolver | None = None) -> list[Any]:
+    """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/as_set"])
+    quat = b.types("geometry_msgs/msg/Quaternion")
+    ns = t_s_to_ns(as_sets.t_s)
+    out = []
+    for i in range(len(as_sets)):
+        q = as_sets.q_gei_body[i]
+        out.append(
+            cls(
+                header=b.header(ns[i], GEI_FRAME),
+                quaternion=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+            )
+        )
+    return out
+
+
+def as_sets_from_messages(msgs: Sequence[Any]) -> AsSets:
+    """AsSets of QuaternionStamped messages."""
+    return AsSets(t_s=_stamps(msgs), q_gei_body=_quat([m.quaternion for m in msgs]))
+
+
+# -- RS sets --------------------------------------------------------------------------------
+def rs_to_messages(rs: RsSets, *, types: TypeResolver | None = None) -> list[Any]:
+    """RateSet messages (counts as float32) of RS sets; frame sampex_body."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/sampex/rs_set"])
+    ns = t_s_to_ns(rs.t_s)
+    counts = np.asarray(rs.counts, dtype=np.float32)
+    return [
+        cls(header=b.header(ns[i], BODY_FRAME), sequence=int(rs.sequence[i]), counts=counts[i].copy())
+        for i in range(len(rs))
+    ]
+
+
+def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
+    """RsSets of RateSet messages; every message must have the same channel count."""
+    rows = [np.asarray(m.counts, dtype=np.float32) for m in msgs]
+    widths = {r.shape[0] for r in rows}
+    if len(widths) > 1:
+        raise ValueError(f"RateSet messages: counts of different lengths {sorted(widths)}")
+    width = widths.pop() if widths else 0
+    counts = np.array(rows, dtype=np.float64).reshape(len(msgs), width)
+    return RsSets(
+        t_s=_stamps(msgs), sequence=np.array([m.sequence for m in msgs], dtype=np.int64), counts=counts
+    )
+
+
+# -- truth ----------------------------------------------------------------------------------
+def truth_to_messages(truth: Any, *, types: TypeResolver | None = None) -> list[Any]:
+    """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/truth/state"])
+    quat = b.types("geometry_msgs/msg/Quaternion")
+    ns = t_s_to_ns(truth.t_s)
+    out = []
+    for i in range(ns.shape[0]):
+        q = truth.q_gei_body[i]
+        out.append(
+            cls(
+                header=b.header(ns[i], GEI_FRAME),
+                orientation=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+                angular_velocity=b.vec(truth.omega_body_rps[i]),
+                wheel_speed=float(truth.wheel_speed_rps[i]),
+                mode=int(truth.mode[i]),
+                in_eclipse=bool(truth.in_eclipse[i]),
+                illumination=float(truth.illumination[i]),
+                coast=bool(truth.coast[i]),
+                sun_b_angle=float(truth.sun_b_angle_rad[i]),
+                b_true=b.vec(truth.b_true_gei_T[i]),
+            )
+        )
+    return out
+
+
+def truth_from_messages(msgs: Sequence[Any]) -> Any:
+    """A sim ``TruthSamples`` of TruthState messages."""
+    from ..sim.engine import TruthSamples  # the record type is the simulator's
+
+    return TruthSamples(
+        t_s=_stamps(msgs),
+        q_gei_body=_quat([m.orientation for m in msgs]),
+        omega_body_rps=_vec3([m.angular_velocity for m in msgs]),
+        wheel_speed_rps=np.array([m.wheel_speed for m in msgs], dtype=np.float64),
+        mode=np.array([m.mode for m in msgs], dtype=np.int64),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        illumination=np.array([m.illumination for m in msgs], dtype=np.float64),
+        coast=np.array([bool(m.coast) for m in msgs], dtype=np.bool_),
+        sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
+        b_true_gei_T=_vec3([m.b_true for m in msgs]),
+    )
+
+
+def events_to_messages(events: Sequence[Any], *, types: TypeResolver | None = None) -> list[Any]:
+    """TruthEvent messages of sim ``SimEvent`` objects; header stamp = event start."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/truth/event"])
+    out = []
+    for e in events:
+        start, end = t_s_to_ns([e.start_s, e.end_s])
+        out.append(
+            cls(
+                header=b.header(start, GEI_FRAME),
+                kind=int(e.kind),
+                start=b.time(start),
+                end=b.time(end),
+                value=float(e.value),
+                detail=str(e.detail),
+            )
+        )
+    return out
+
+
+def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
+    """Sim ``SimEvent`` objects of TruthEvent messages, in message order."""
+    from ..sim.engine import SimEvent
+
+    return tuple(
+        SimEvent(
+            kind=int(m.kind),
+            start_s=stamp_to_t_s(m.start),
+            end_s=stamp_to_t_s(m.end),
+            value=float(m.value),
+            detail=str(m.detail),
+        )
+        for m in msgs
+    )
+
+
+# -- ACS status -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class AcsStatusSamples:
+    """/acs/status stream: per TAM sample coast flag, reason (AcsStatus REASON_*), sun-B angle (rad)."""
+
+    t_s: FloatArray
+    coast: NDArray[np.bool_]
+    reason: NDArray[np.uint8]
+    sun_b_angle_rad: FloatArray
+    in_eclipse: NDArray[np.bool_]
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+
+def acs_status_to_messages(status: Any, *, types: TypeResolver | None = None) -> list[Any]:
+    """AcsStatus messages (frame sampex_body) of an object with the AcsStatusSamples fields.
+
+    A core ``AcsOutput`` has them, so ``acs_status_to_messages(acs_output)`` works.
+    """
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/acs/status"])
+    ns = t_s_to_ns(status.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            coast=bool(status.coast[i]),
+            reason=int(status.reason[i]),
+            sun_b_angle=float(status.sun_b_angle_rad[i]),
+            in_eclipse=bool(status.in_eclipse[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
+
+
+def acs_status_from_messages(msgs: Sequence[Any]) -> AcsStatusSamples:
+    """AcsStatusSamples of AcsStatus messages."""
+    return AcsStatusSamples(
+        t_s=_stamps(msgs),
+        coast=np.array([bool(m.coast) for m in msgs], dtype=np.bool_),
+        reason=np.array([m.reason for m in msgs], dtype=np.uint8),
+        sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+    )
