@@ -1,0 +1,20 @@
+# Data gaps: MF gaps (TAM only; seed 000 section 5, flag 3) and a telemetry gap
+# longer than 1100 s (seed 000 section 6, flag 103 territory), on an ORR day.
+name: gaps
+description: >-
+  ORR day 1993-02-19 with three MF gaps (60-600 s) and a 1500 s telemetry gap of
+  all streams.  SYNTHETIC orbit.
+start: {year: 1993, doy: 50, sod: 0.0}
+duration_s: 86400.0
+seed: 1993
+orbit:
+  # ASSUMED orientation: RAAN 300 deg (beta ~ -34 deg).
+  synthetic: {raan_deg: 300.0, argp_deg: 90.0, mean_anomaly_deg: 0.0}
+modes:
+  - {start_s: 0.0, mode: orr}
+faults:
+  - {kind: mf_gap, start_s: 7200.0, duration_s: 60.0}      # ASSUMED times/lengths
+  - {kind: mf_gap, start_s: 21600.0, duration_s: 300.0}
+  - {kind: mf_gap, start_s: 50400.0, duration_s: 600.0}
+  - {kind: telemetry_gap, start_s: 36000.0, duration_s: 1500.0}
+  - {kind: bad_quaternions, count: 2, off_axis_deg: 45.0}

@@ -1,0 +1,14 @@
+# A full 1 rpm spin day in 1997 (seed 000 Appendix A: full spin from 1996/239 to
+# the spin-down of 1997/310); spin rate 0.1053 rad/s (seed 000 section 6).
+name: spin
+description: >-
+  Full 1 rpm spin about +Y (on the sun), 1997-04-10.  AS sets every 6 s outside
+  coast.  SYNTHETIC orbit.
+start: {year: 1997, doy: 100, sod: 0.0}
+duration_s: 86400.0
+seed: 1997
+orbit:
+  # ASSUMED orientation: RAAN 50 deg (beta ~30 deg: eclipses and coast periods).
+  synthetic: {raan_deg: 50.0, argp_deg: 90.0, mean_anomaly_deg: 0.0}
+modes:
+  - {start_s: 0.0, mode: spin, params: {spin_rate_rps: 0.1053}}

@@ -1,0 +1,269 @@
+"""Sensor models: fine sun sensor, magnetometer, wheel tachometer, torquer telemetry.
+
+Every model takes truth stacks on its sample times and a seeded
+``numpy.random.Generator``; all noise figures are parameters of frozen
+dataclasses whose defaults come from seed 002 section 4 and SAMPEX_FACTS
+("Sensor noise"):
+
+- FSS telemetry digitisation 0.5 deg (seed 002 section 4); the white noise
+  added before digitisation (0.05 deg) and the field of view (+-32 deg square
+  half-angle about +Y) are ASSUMED.  Angles follow DESIGN section 3:
+  ``alpha = atan2(s_x, s_y)``, ``beta = atan2(s_z, s_y)``.  In eclipse
+  (illumination below a threshold, ASSUMED 0.5) and outside the field of view the
+  sensor reports no sun: ``sun_present`` false, angles 0, ``sun_body`` zero.
+- TAM digitisation 0.3 mG = 3e-8 T (seed 002 section 4).  The white sensor noise
+  (1 mG = 1e-7 T per axis) is ASSUMED: seed 002 quotes 3 mG for the effective
+  noise *including* the field-model error, which the simulator produces
+  separately (truth = IGRF of date, model = IGRF-1990 + secular variation).
+  The torque rods contaminate the raw MF-set field by a linear map of the
+  commanded dipole (seed 000 Appendix B); its coefficient, 5 nT per A m^2 on the
+  diagonal, is ASSUMED.  The onboard ACS removes it with the rod currents
+  (seed 000 Appendix B): :func:`sample_tam` with ``compensated=True`` leaves a
+  residual fraction ``rod_compensation_residual`` (ASSUMED 0).
+- Wheel tachometer noise ~1 rad/s (seed 002 section 4).
+- MTA telemetry: the commanded dipole, optionally digitised (ASSUMED step 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sampex_att_ros.core.frames import as_vector_stack, fss_angles, fss_unit_vector
+from sampex_att_ros.core.records import FssSamples, MtaSamples, TamSamples, WheelSamples
+
+__all__ = [
+    "FssParams",
+    "MtaParams",
+    "SensorConfig",
+    "TamParams",
+    "WheelParams",
+    "quantize",
+    "sample_fss",
+    "sample_mta",
+    "sample_tam",
+    "sample_wheel",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+def _require(cond: bool, name: str, expected: str, value: object) -> None:
+    if not cond:
+        raise ValueError(f"{name}: expected {expected}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class FssParams:
+    """Fine sun sensor (boresight body +Y).
+
+    noise_deg: white noise per angle before digitisation (ASSUMED 0.05 deg).
+    quantum_deg: telemetry digitisation step (seed 002 section 4: 0.5 deg); 0 = none.
+    fov_half_deg: square field of view half-angle on each of alpha, beta (ASSUMED 32 deg).
+    illumination_threshold: sun seen when illumination >= this (ASSUMED 0.5).
+    """
+
+    noise_deg: float = 0.05
+    quantum_deg: float = 0.5
+    fov_half_deg: float = 32.0
+    illumination_threshold: float = 0.5
+
+    def __post_init__(self) -> None:
+        _require(self.noise_deg >= 0.0, "FssParams.noise_deg", ">= 0", self.noise_deg)
+        _require(self.quantum_deg >= 0.0, "FssParams.quantum_deg", ">= 0", self.quantum_deg)
+        _require(
+            0.0 < self.fov_half_deg < 90.0, "FssParams.fov_half_deg", "in (0, 90)", self.fov_half_deg
+        )
+        _require(
+            0.0 <= self.illumination_threshold <= 1.0,
+            "FssParams.illumination_threshold",
+            "in [0, 1]",
+            self.illumination_threshold,
+        )
+
+
+@dataclass(frozen=True)
+class TamParams:
+    """Three-axis magnetometer.
+
+    noise_T: white noise per axis (ASSUMED 1e-7 T = 1 mG).
+    quantum_T: digitisation (seed 002 section 4: 0.3 mG = 3e-8 T); 0 = none.
+    rod_coupling_T_per_Am2: diagonal torque-rod contamination (ASSUMED 5e-9 T per A m^2),
+      used when ``rod_coupling_matrix`` is None.
+    rod_coupling_matrix: optional full 3x3 map (T per A m^2) dipole -> field (row-major
+      nested tuples), overriding the diagonal coefficient.
+    rod_compensation_residual: fraction of the contamination left after the onboard
+      ACS compensation (ASSUMED 0).
+    bias_T: constant per-axis bias (ASSUMED 0).
+    """
+
+    noise_T: float = 1.0e-7
+    quantum_T: float = 3.0e-8
+    rod_coupling_T_per_Am2: float = 5.0e-9
+    rod_coupling_matrix: tuple[tuple[float, float, float], ...] | None = None
+    rod_compensation_residual: float = 0.0
+    bias_T: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        _require(self.noise_T >= 0.0, "TamParams.noise_T", ">= 0", self.noise_T)
+        _require(self.quantum_T >= 0.0, "TamParams.quantum_T", ">= 0", self.quantum_T)
+        if self.rod_coupling_matrix is not None:
+            m = np.asarray(self.rod_coupling_matrix, dtype=np.float64)
+            _require(m.shape == (3, 3), "TamParams.rod_coupling_matrix", "a 3x3 matrix", m.shape)
+        _require(len(self.bias_T) == 3, "TamParams.bias_T", "3 values", self.bias_T)
+
+    def coupling(self) -> FloatArray:
+        """The 3x3 dipole -> field contamination map (T per A m^2)."""
+        if self.rod_coupling_matrix is not None:
+            return np.asarray(self.rod_coupling_matrix, dtype=np.float64)
+        return np.eye(3) * self.rod_coupling_T_per_Am2
+
+
+@dataclass(frozen=True)
+class WheelParams:
+    """Wheel tachometer: noise_rps (seed 002 section 4: ~1 rad/s), quantum_rps (ASSUMED 0)."""
+
+    noise_rps: float = 1.0
+    quantum_rps: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(self.noise_rps >= 0.0, "WheelParams.noise_rps", ">= 0", self.noise_rps)
+        _require(self.quantum_rps >= 0.0, "WheelParams.quantum_rps", ">= 0", self.quantum_rps)
+
+
+@dataclass(frozen=True)
+class MtaParams:
+    """Torquer dipole telemetry: quantum_Am2 digitisation (ASSUMED 0 = exact)."""
+
+    quantum_Am2: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(self.quantum_Am2 >= 0.0, "MtaParams.quantum_Am2", ">= 0", self.quantum_Am2)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """All sensor parameters of a scenario."""
+
+    fss: FssParams = FssParams()
+    tam: TamParams = TamParams()
+    wheel: WheelParams = WheelParams()
+    mta: MtaParams = MtaParams()
+
+
+def quantize(x: FloatArray, step: float) -> FloatArray:
+    """Round to the nearest multiple of ``step`` (mid-tread digitiser); step 0 = identity."""
+    if step <= 0.0:
+        return np.asarray(x, dtype=np.float64)
+    return np.asarray(np.round(np.asarray(x) / step) * step, dtype=np.float64)
+
+
+def _times(t_s: FloatArray) -> FloatArray:
+    t = np.asarray(t_s, dtype=np.float64)
+    if t.ndim != 1:
+        raise ValueError(f"t_s: expected shape (N,), got {t.shape}")
+    return t
+
+
+def sample_fss(
+    t_s: FloatArray,
+    sun_body_true: FloatArray,
+    illumination: FloatArray,
+    *,
+    params: FssParams,
+    rng: np.random.Generator,
+) -> FssSamples:
+    """FSS measurements at ``t_s`` (N,) from the true body sun unit vectors (N, 3).
+
+    Angles get white noise then digitisation (seed 002 section 4); the reported
+    ``sun_body`` is rebuilt from the digitised angles (core.frames.fss_unit_vector).
+    No sun (flag false, angles 0, vector zero) when illumination < threshold, the
+    sun is behind the sensor (s_y <= 0) or outside the square field of view.
+    """
+    t = _times(t_s)
+    s = as_vector_stack(sun_body_true, name="sun_body_true")
+    illum = np.asarray(illumination, dtype=np.float64)
+    if s.shape[0] != t.shape[0] or illum.shape != t.shape:
+        raise ValueError(
+            f"sample_fss: t_s {t.shape}, sun_body_true {s.shape}, illumination {illum.shape}"
+            " must share N"
+        )
+    alpha, beta = fss_angles(s)
+    sigma = np.deg2rad(params.noise_deg)
+    alpha = alpha + sigma * rng.standard_normal(t.shape[0])
+    beta = beta + sigma * rng.standard_normal(t.shape[0])
+    q = np.deg2rad(params.quantum_deg)
+    alpha = quantize(alpha, q)
+    beta = quantize(beta, q)
+    fov = np.deg2rad(params.fov_half_deg)
+    present: BoolArray = (
+        (illum >= params.illumination_threshold)
+        & (s[:, 1] > 0.0)
+        & (np.abs(alpha) <= fov)
+        & (np.abs(beta) <= fov)
+    )
+    alpha = np.where(present, alpha, 0.0)
+    beta = np.where(present, beta, 0.0)
+    sun_body = np.zeros_like(s)
+    if np.any(present):
+        sun_body[present] = fss_unit_vector(alpha[present], beta[present])
+    return FssSamples(
+        t_s=t.copy(), sun_present=present, alpha_rad=alpha, beta_rad=beta, sun_body=sun_body
+    )
+
+
+def sample_tam(
+    t_s: FloatArray,
+    b_body_true_T: FloatArray,
+    dipole_body_Am2: FloatArray,
+    *,
+    params: TamParams,
+    rng: np.random.Generator,
+    compensated: bool = False,
+) -> TamSamples:
+    """TAM (MF set) field at ``t_s``: truth (N, 3) T + bias + rod contamination + noise, digitised.
+
+    ``compensated=False`` is the raw MF-set field (contaminated, seed 000 Appendix
+    B); ``compensated=True`` is what the onboard ACS uses after removing the rod
+    field (residual fraction ``rod_compensation_residual``).
+    """
+    t = _times(t_s)
+    b = as_vector_stack(b_body_true_T, name="b_body_true_T")
+    m = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
+    if b.shape[0] != t.shape[0] or m.shape[0] != t.shape[0]:
+        raise ValueError(
+            f"sample_tam: t_s {t.shape}, b_body_true_T {b.shape}, dipole {m.shape} must share N"
+        )
+    scale = params.rod_compensation_residual if compensated else 1.0
+    contamination = scale * (m @ params.coupling().T)
+    noisy = (
+        b
+        + np.asarray(params.bias_T, dtype=np.float64)
+        + contamination
+        + params.noise_T * rng.standard_normal(b.shape)
+    )
+    return TamSamples(t_s=t.copy(), b_body_T=quantize(noisy, params.quantum_T))
+
+
+def sample_wheel(
+    t_s: FloatArray, speed_true_rps: FloatArray, *, params: WheelParams, rng: np.random.Generator
+) -> WheelSamples:
+    """Wheel tachometer at ``t_s``: true speed (N,) rad/s + white noise, digitised."""
+    t = _times(t_s)
+    w = np.asarray(speed_true_rps, dtype=np.float64)
+    if w.shape != t.shape:
+        raise ValueError(f"sample_wheel: t_s {t.shape} and speed {w.shape} must share N")
+    noisy = w + params.noise_rps * rng.standard_normal(t.shape[0])
+    return WheelSamples(t_s=t.copy(), speed_rps=quantize(noisy, params.quantum_rps))
+
+
+def sample_mta(t_s: FloatArray, dipole_body_Am2: FloatArray, *, params: MtaParams) -> MtaSamples:
+    """Torquer telemetry at ``t_s``: the commanded dipole (N, 3) A m^2, digitised."""
+    t = _times(t_s)
+    m = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
+    if m.shape[0] != t.shape[0]:
+        raise ValueError(f"sample_mta: t_s {t.shape} and dipole {m.shape} must share N")
+    return MtaSamples(t_s=t.copy(), dipole_body_Am2=quantize(m, params.quantum_Am2))

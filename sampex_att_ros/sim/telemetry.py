@@ -1,0 +1,243 @@
+"""Telemetry set schedules and the RS-set clock and count models (seed 000 section 3).
+
+- Playback streams (FSS, TAM/MF, wheel, MTA): every 5 s (SAMPEX_FACTS, seed 002
+  section 4), anchored at the start of the UTC day plus a phase.
+- PS sets: exactly 14,400 a day, the first 0-5 s into the day, then every 6 s
+  (seed 000 section 3 and SAMPEX_FACTS "14,400 PS sets a day").
+- RS sets: 6 s accumulations starting at their time stamp (seed 000 section 3).
+  The stamp is the spacecraft clock, which drifts (about 1 s a day, linear,
+  a parameter) and jitters: an isolated stamp is off by +-1 s so that successive
+  spacings read 6, 6, 5, 7, 6 ... and shifting that one stamp by 1 s restores
+  the 6 s cadence (seed 000 section 3).
+- RS counts: a deliberately simple model (ASSUMED, documented here): channel
+  ``c`` counts Poisson(rate_c * 6 s) with
+  ``rate_c = background_c + peak_c * clip((B_ref - |B|) / B_ref, 0, 1)**2``,
+  ``B_ref = 0.3 G`` (the MORR low-field threshold of seed 000 section 1), so the
+  rates rise where the field is weak (the South Atlantic Anomaly / inner zone).
+
+Schedules anchored at the day start make partial days and multi-day spans
+consistent with the full-day rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sampex_att_ros.core.records import RsSets
+
+__all__ = [
+    "PS_PER_DAY",
+    "RsCountModel",
+    "TelemetryParams",
+    "correct_rs_jitter",
+    "make_rs_sets",
+    "periodic_schedule",
+    "ps_schedule",
+    "rs_clock_stamps",
+    "rs_counts",
+    "rs_schedule",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+SECONDS_PER_DAY = 86400.0
+PS_PER_DAY = 14400
+"""PS sets in a full UTC day (seed 000 section 3)."""
+
+
+@dataclass(frozen=True)
+class RsCountModel:
+    """RS count rates (counts/s) per channel: background + peak in weak field (ASSUMED)."""
+
+    background_cps: tuple[float, ...] = (5.0, 2.0, 1.0, 0.5)
+    peak_cps: tuple[float, ...] = (2000.0, 500.0, 100.0, 20.0)
+    b_ref_T: float = 3.0e-5
+
+    def __post_init__(self) -> None:
+        if len(self.background_cps) != len(self.peak_cps) or not self.background_cps:
+            raise ValueError(
+                "RsCountModel: background_cps and peak_cps must be non-empty and of equal "
+                f"length, got {len(self.background_cps)} and {len(self.peak_cps)}"
+            )
+        if self.b_ref_T <= 0.0:
+            raise ValueError(f"RsCountModel.b_ref_T: expected > 0, got {self.b_ref_T}")
+
+    @property
+    def channels(self) -> int:
+        return len(self.background_cps)
+
+    def rate_cps(self, b_mag_T: FloatArray) -> FloatArray:
+        """Rates (N, C) counts/s at field magnitudes (N,) tesla."""
+        b = np.asarray(b_mag_T, dtype=np.float64)
+        weak = np.clip((self.b_ref_T - b) / self.b_ref_T, 0.0, 1.0) ** 2
+        bg = np.asarray(self.background_cps, dtype=np.float64)
+        pk = np.asarray(self.peak_cps, dtype=np.float64)
+        return np.asarray(bg[None, :] + pk[None, :] * weak[:, None], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class TelemetryParams:
+    """Telemetry cadences, phases and the RS clock (seed 000 section 3).
+
+    playback_period_s: 5 s playback streams; playback_phase_s: offset from the day
+      start (ASSUMED 0; rounded to the simulation grid by the engine).
+    ps_period_s: 6 s; ps_phase_s: first PS set this far into the day, in [0, 5];
+      None = drawn uniformly from [0, 5) with the scenario seed.
+    rs_period_s: 6 s accumulation; rs_offset_s: RS accumulation starts this long after
+      the PS times (ASSUMED 0).
+    rs_clock_offset_s: spacecraft clock minus UTC at the scenario start (ASSUMED 0).
+    rs_clock_drift_s_per_day: linear clock drift (seed 000: about 1 s a day).
+    rs_jitter_probability: chance that an RS stamp is off by +-1 s (ASSUMED 0.01);
+      jittered sets are isolated (never two in a row).
+    onboard_period_s: cadence of the onboard ACS samples (ASSUMED 1 s).
+    count_model: RS count rates.
+    """
+
+    playback_period_s: float = 5.0
+    playback_phase_s: float = 0.0
+    ps_period_s: float = 6.0
+    ps_phase_s: float | None = None
+    rs_period_s: float = 6.0
+    rs_offset_s: float = 0.0
+    rs_clock_offset_s: float = 0.0
+    rs_clock_drift_s_per_day: float = 1.0
+    rs_jitter_probability: float = 0.01
+    onboard_period_s: float = 1.0
+    count_model: RsCountModel = RsCountModel()
+
+    def __post_init__(self) -> None:
+        for name in ("playback_period_s", "ps_period_s", "rs_period_s", "onboard_period_s"):
+            value = getattr(self, name)
+            if not value > 0.0:
+                raise ValueError(f"TelemetryParams.{name}: expected > 0, got {value}")
+        if self.ps_phase_s is not None and not 0.0 <= self.ps_phase_s <= 5.0:
+            raise ValueError(f"TelemetryParams.ps_phase_s: expected in [0, 5], got {self.ps_phase_s}")
+        if not 0.0 <= self.playback_phase_s < self.playback_period_s:
+            raise ValueError(
+                "TelemetryParams.playback_phase_s: expected in [0, playback_period_s), "
+                f"got {self.playback_phase_s}"
+            )
+        if not 0.0 <= self.rs_jitter_probability <= 0.5:
+            raise ValueError(
+                "TelemetryParams.rs_jitter_probability: expected in [0, 0.5], "
+                f"got {self.rs_jitter_probability}"
+            )
+
+
+def periodic_schedule(
+    t_start_s: float, t_end_s: float, *, period_s: float, phase_s: float
+) -> FloatArray:
+    """Times ``floor-day(t_start) + phase + k period`` inside [t_start, t_end) (float64)."""
+    if t_end_s <= t_start_s:
+        return np.zeros(0, dtype=np.float64)
+    anchor = np.floor(t_start_s / SECONDS_PER_DAY) * SECONDS_PER_DAY + phase_s
+    k0 = int(np.ceil((t_start_s - anchor) / period_s - 1e-9))
+    k1 = int(np.ceil((t_end_s - anchor) / period_s - 1e-9))
+    t = anchor + np.arange(k0, k1, dtype=np.float64) * period_s
+    return np.asarray(t[(t >= t_start_s) & (t < t_end_s)], dtype=np.float64)
+
+
+def ps_schedule(
+    t_start_s: float, t_end_s: float, *, phase_s: float, period_s: float = 6.0
+) -> FloatArray:
+    """PS set times in [t_start, t_end): per UTC day ``day + phase + 6 k``, k < 14,400.
+
+    With ``phase_s`` in [0, 5] a full day holds exactly 14,400 sets, the first
+    0-5 s into the day (seed 000 section 3).
+    """
+    if not 0.0 <= phase_s <= 5.0:
+        raise ValueError(f"ps_schedule phase_s: expected in [0, 5], got {phase_s}")
+    per_day = round(SECONDS_PER_DAY / period_s)
+    day0 = np.floor(t_start_s / SECONDS_PER_DAY) * SECONDS_PER_DAY
+    out: list[FloatArray] = []
+    day = day0
+    while day < t_end_s:
+        t = day + phase_s + np.arange(per_day, dtype=np.float64) * period_s
+        out.append(t[(t >= t_start_s) & (t < t_end_s)])
+        day += SECONDS_PER_DAY
+    if not out:
+        return np.zeros(0, dtype=np.float64)
+    return np.asarray(np.concatenate(out), dtype=np.float64)
+
+
+def rs_schedule(
+    t_start_s: float, t_end_s: float, *, phase_s: float, period_s: float = 6.0
+) -> FloatArray:
+    """True (UTC) start times of the RS accumulations in [t_start, t_end - period]."""
+    t = periodic_schedule(t_start_s, t_end_s, period_s=period_s, phase_s=phase_s % period_s)
+    return np.asarray(t[t + period_s <= t_end_s + 1e-9], dtype=np.float64)
+
+
+def rs_clock_stamps(
+    t_true_s: FloatArray,
+    *,
+    t_ref_s: float,
+    clock_offset_s: float,
+    drift_s_per_day: float,
+    jitter_probability: float,
+    rng: np.random.Generator,
+) -> tuple[FloatArray, BoolArray]:
+    """Spacecraft-clock stamps of RS sets and the jitter mask.
+
+    ``stamp = t_true + offset + drift (t_true - t_ref) / 86400 + j``, with ``j`` = +-1 s
+    on isolated sets (probability ``jitter_probability``; a set whose predecessor is
+    jittered is never jittered), else 0 (seed 000 section 3).
+    """
+    t = np.asarray(t_true_s, dtype=np.float64)
+    n = t.shape[0]
+    stamps = t + clock_offset_s + drift_s_per_day * (t - t_ref_s) / SECONDS_PER_DAY
+    draw = rng.random(n) < jitter_probability
+    signs = np.where(rng.random(n) < 0.5, -1.0, 1.0)
+    jitter = np.zeros(n, dtype=bool)
+    for i in np.flatnonzero(draw):
+        # isolated: not the first or last set, and neighbours clean
+        if 0 < i < n - 1 and not jitter[i - 1]:
+            jitter[i] = True
+    stamps = stamps + np.where(jitter, signs, 0.0)
+    return np.asarray(stamps, dtype=np.float64), jitter
+
+
+def correct_rs_jitter(stamps_s: FloatArray, *, period_s: float = 6.0) -> FloatArray:
+    """Undo isolated +-1 s stamp jitter (seed 000 section 3), keeping the gradual drift.
+
+    A stamp whose spacing to its predecessor and to its successor are about
+    (period - 1, period + 1) or (period + 1, period - 1) is shifted by 1 s back
+    onto the cadence.  The scan is sequential, each test using the corrected
+    predecessor, so jittered sets two apart are each corrected once.
+    """
+    s = np.asarray(stamps_s, dtype=np.float64).copy()
+    for i in range(1, s.shape[0] - 1):
+        before = s[i] - s[i - 1] - period_s  # uses the already corrected predecessor
+        after = s[i + 1] - s[i] - period_s
+        if abs(before + 1.0) < 0.5 and abs(after - 1.0) < 0.5:
+            s[i] += 1.0
+        elif abs(before - 1.0) < 0.5 and abs(after + 1.0) < 0.5:
+            s[i] -= 1.0
+    return s
+
+
+def rs_counts(
+    b_mag_mid_T: FloatArray,
+    *,
+    model: RsCountModel,
+    period_s: float,
+    rng: np.random.Generator,
+) -> FloatArray:
+    """Counts (N, C) accumulated over ``period_s`` with |B| (N,) at mid-accumulation."""
+    lam = model.rate_cps(b_mag_mid_T) * period_s
+    return np.asarray(rng.poisson(lam).astype(np.float64), dtype=np.float64)
+
+
+def make_rs_sets(stamps_s: FloatArray, counts: FloatArray, *, first_sequence: int = 0) -> RsSets:
+    """Assemble :class:`RsSets` (stamp = spacecraft clock) with running sequence numbers."""
+    n = stamps_s.shape[0]
+    return RsSets(
+        t_s=np.asarray(stamps_s, dtype=np.float64),
+        sequence=np.arange(first_sequence, first_sequence + n, dtype=np.int64),
+        counts=np.asarray(counts, dtype=np.float64).reshape(n, -1),
+    )

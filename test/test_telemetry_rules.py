@@ -1,0 +1,189 @@
+"""Telemetry rules of seed 000 sections 3-4: PS count/phase, RS clock, AS emission, coast gating."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sampex_att_ros.core.frames import rotate_gei_to_body, rotation_angle_rad
+from sampex_att_ros.core.ps_interp import interpolate_ps
+from sampex_att_ros.core.timescale import day_start, utc_from_ydoy
+from sampex_att_ros.sim.engine import KIND_BAD_QUATERNION, SimDay, simulate
+from sampex_att_ros.sim.scenarios import load_scenario
+from sampex_att_ros.sim.telemetry import (
+    PS_PER_DAY,
+    correct_rs_jitter,
+    ps_schedule,
+    rs_clock_stamps,
+    rs_schedule,
+)
+
+DAY0 = float(utc_from_ydoy(1992, 190, 0.0)[0])
+
+
+@pytest.fixture(scope="module")
+def orr_day() -> SimDay:
+    return simulate(load_scenario("orr_nominal"), hours=0.5)
+
+
+@pytest.fixture(scope="module")
+def noon_day() -> SimDay:
+    return simulate(load_scenario("noon_midnight"), hours=1.5)
+
+
+@pytest.mark.parametrize("phase", [0.0, 2.7, 5.0])
+def test_ps_full_day_count_and_phase(phase: float) -> None:
+    t = ps_schedule(DAY0, DAY0 + 86400.0, phase_s=phase)
+    assert t.shape[0] == PS_PER_DAY == 14400
+    assert 0.0 <= t[0] - DAY0 <= 5.0
+    assert np.all(np.diff(t) == 6.0)
+    # two days: 14,400 each, the second day again starting at the same phase
+    t2 = ps_schedule(DAY0, DAY0 + 2 * 86400.0, phase_s=phase)
+    assert t2.shape[0] == 2 * 14400
+    assert t2[14400] - (DAY0 + 86400.0) == pytest.approx(phase)
+
+
+def test_ps_partial_day_is_a_subset_of_the_day_schedule() -> None:
+    full = ps_schedule(DAY0, DAY0 + 86400.0, phase_s=1.5)
+    part = ps_schedule(DAY0 + 1000.3, DAY0 + 4000.0, phase_s=1.5)
+    assert np.all(np.isin(part, full))
+    assert part[0] >= DAY0 + 1000.3 and part[-1] < DAY0 + 4000.0
+
+
+def test_simulated_ps_sets_follow_the_schedule(orr_day: SimDay) -> None:
+    t = orr_day.ps.t_s
+    first_of_day = (t[0] - day_start(t[:1])[0]) % 6.0
+    assert 0.0 <= first_of_day <= 5.0
+    assert np.all(np.diff(t) == 6.0)
+    assert len(orr_day.ps) == 300  # 1800 s / 6 s
+    assert np.array_equal(orr_day.ps.sequence, np.arange(300))
+
+
+def test_rs_clock_drifts_about_one_second_a_day() -> None:
+    t = rs_schedule(DAY0, DAY0 + 86400.0, phase_s=2.0)
+    stamps, jit = rs_clock_stamps(
+        t, t_ref_s=DAY0, clock_offset_s=0.0, drift_s_per_day=1.0,
+        jitter_probability=0.0, rng=np.random.default_rng(0),
+    )
+    assert not jit.any()
+    slope = np.polyfit((t - DAY0) / 86400.0, stamps - t, 1)[0]
+    assert slope == pytest.approx(1.0, abs=1e-9)
+    assert stamps[-1] - t[-1] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_rs_jitter_spacings_and_their_correction() -> None:
+    t = rs_schedule(DAY0, DAY0 + 86400.0, phase_s=2.0)
+    stamps, jit = rs_clock_stamps(
+        t, t_ref_s=DAY0, clock_offset_s=0.3, drift_s_per_day=1.0,
+        jitter_probability=0.02, rng=np.random.default_rng(1),
+    )
+    spacing = np.round(np.diff(stamps)).astype(int)
+    assert {5, 6, 7} <= set(spacing.tolist())
+    assert set(spacing.tolist()) <= {5, 6, 7}
+    assert jit.sum() > 100
+    assert not np.any(jit[1:] & jit[:-1])  # isolated
+    fixed = correct_rs_jitter(stamps)
+    assert np.allclose(np.diff(fixed), 6.0, atol=1e-3)  # only the gradual drift remains
+    assert np.allclose(fixed - t, 0.3 + (t - DAY0) / 86400.0, atol=1e-9)
+
+
+def test_simulated_rs_sets(orr_day: SimDay) -> None:
+    rs = orr_day.rs
+    assert rs.counts.shape == (len(rs), 4)
+    assert np.all(rs.counts >= 0) and np.all(rs.counts == np.round(rs.counts))
+    fixed = correct_rs_jitter(rs.t_s)
+    assert np.allclose(np.diff(fixed), 6.0, atol=1e-3)
+
+
+def _steady_steps(day: SimDay) -> np.ndarray:
+    """Angles (deg) between successive AS sets with no coast or gap between them."""
+    acs = day.acs
+    emitted = acs.as_sets()
+    idx = np.flatnonzero(acs.emit)
+    coast_between = np.array(
+        [
+            acs.coast[a:b].any() or not np.isfinite(acs.q_gei_body[a:b, 0]).all()
+            for a, b in itertools.pairwise(idx)
+        ]
+    )
+    ang = np.rad2deg(rotation_angle_rad(emitted.q_gei_body[:-1], emitted.q_gei_body[1:]))
+    return np.asarray(ang[~coast_between])
+
+
+def test_as_emission_non_spin_one_degree(orr_day: SimDay) -> None:
+    steady = _steady_steps(orr_day)
+    assert steady.size > 50
+    # the rule compares noisy onboard solutions (0.5 deg FSS digitisation), so the
+    # emitted steps sit just above the 1 deg threshold
+    assert np.median(steady) == pytest.approx(1.0, abs=0.2)
+    assert np.all(steady >= 0.99)
+    assert np.percentile(steady, 90) < 1.6
+
+
+def test_as_emission_none_in_coast(noon_day: SimDay) -> None:
+    acs = noon_day.acs
+    assert acs.coast.any()  # the noon-midnight orbit does coast
+    assert acs.emit.sum() > 50
+    assert not np.any(acs.coast[acs.emit])
+    assert np.all(_steady_steps(noon_day) >= 0.99)
+    truth_coast_at_as = np.interp(noon_day.as_sets.t_s, noon_day.truth.t_s, noon_day.truth.coast)
+    assert np.mean(truth_coast_at_as == 0) > 0.9
+
+
+def test_coast_gating_thresholds_at_sim_level(noon_day: SimDay) -> None:
+    """No AS set while the model sun-B angle is inside 5/175 deg (sunlit) or 40/140 deg (eclipse)."""
+    ps = noon_day.ps
+    sun, b, ecl, valid = interpolate_ps(ps, noon_day.as_sets.t_s)
+    assert valid.mean() > 0.95  # all but the edges of the PS coverage
+    sun, b, ecl = sun[valid], b[valid], ecl[valid]
+    cosang = np.sum(sun * b, axis=1) / np.linalg.norm(b, axis=1)
+    ang = np.rad2deg(np.arccos(np.clip(cosang, -1, 1)))
+    sunlit = ~ecl
+    assert not np.any(sunlit & ((ang < 5.0) | (ang > 175.0)))
+    assert not np.any(~sunlit & ((ang < 40.0) | (ang > 140.0)))
+    # ... while such model geometry does occur in the span
+    grid = np.arange(ps.t_s[0], ps.t_s[-1], 1.0)
+    gs, gb, ge, _ = interpolate_ps(ps, grid)
+    gang = np.rad2deg(np.arccos(np.clip(np.sum(gs * gb, 1) / np.linalg.norm(gb, axis=1), -1, 1)))
+    inside = np.where(ge, (gang < 40) | (gang > 140), (gang < 5) | (gang > 175))
+    assert inside.sum() > 100
+
+
+def test_as_emission_spin_every_six_seconds() -> None:
+    day = simulate(load_scenario("spin"), hours=0.5)
+    acs = day.acs
+    idx = np.flatnonzero(acs.emit)
+    gaps = np.diff(acs.t_s[idx])
+    clean = np.array([not acs.coast[a:b].any() for a, b in itertools.pairwise(idx)])
+    assert clean.sum() > 100
+    assert np.all(gaps[clean] <= 6.0 + 1e-9)
+    assert np.all(gaps[~clean] > 6.0)
+
+
+def test_bad_quaternions_are_isolated_sunline_jumps(orr_day: SimDay) -> None:
+    clean = orr_day.acs.as_sets()
+    dirty = orr_day.as_sets
+    assert np.array_equal(clean.t_s, dirty.t_s)
+    bad = np.flatnonzero(np.any(clean.q_gei_body != dirty.q_gei_body, axis=1))
+    events = [e for e in orr_day.events if e.kind == KIND_BAD_QUATERNION]
+    assert len(bad) == len(events) == 3
+    assert np.all(np.diff(bad) > 1) and bad.min() > 0 and bad.max() < len(dirty) - 1
+    assert np.allclose(dirty.t_s[bad], [e.start_s for e in events])
+    sun, _, _, valid = interpolate_ps(orr_day.ps, dirty.t_s)
+    s_body = rotate_gei_to_body(dirty.q_gei_body, sun)
+    off_y = np.rad2deg(np.arccos(np.clip(s_body[:, 1], -1, 1)))
+    assert valid[bad].all()
+    assert np.all(np.abs(off_y[bad] - 30.0) < 3.0)
+    good = np.setdiff1d(np.flatnonzero(valid), bad)
+    assert np.all(off_y[good] < 3.0)
+
+
+def test_rs_parameters_from_the_scenario() -> None:
+    sc = load_scenario("orr_nominal")
+    tel = replace(sc.telemetry, rs_jitter_probability=0.0, rs_clock_offset_s=2.0)
+    day = simulate(replace(sc, telemetry=tel, faults=()), hours=0.2)
+    assert np.allclose(np.diff(day.rs.t_s), 6.0, atol=1e-3)
+    assert (day.rs.t_s[0] - day.ps.t_s[0]) % 6.0 == pytest.approx(2.0, abs=1e-3)
