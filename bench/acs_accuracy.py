@@ -1,0 +1,145 @@
+"""Onboard-ACS accuracy on every simulator scenario.
+
+    python bench/acs_accuracy.py [--hours H] [--scenarios a,b,...]
+
+For each scenario: simulate (its default seed), run the ACS batch path
+(core.acs.acs_from_streams, what `sampex-att process` and the acs_triad node
+run) on the 5 s telemetry, and compare with the truth attitude (interpolated to
+each TAM time): attitude error outside coast (median, 95th percentile, max,
+deg), coast fraction, AS-set count (ours on 5 s telemetry, and the simulator's
+onboard 1 s run).  For scenario `coalignment` (PB825-like, seed 002 section 6),
+also TRIAD with gating disabled: the pitch error (rotation about body +Y) at
+the samples where the modelled sun-B angle is < 5 deg or > 175 deg.
+
+Writes bench/results/acs_accuracy.json and .md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
+from sampex_att_ros.sim.engine import simulate
+from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
+
+OUT = Path(__file__).resolve().parent / "results"
+
+
+def _truth_at(day, t: np.ndarray) -> tuple[Rotation, np.ndarray]:
+    tt = day.truth.t_s
+    inside = (t >= tt[0]) & (t <= tt[-1])
+    slerp = Slerp(tt, Rotation.from_quat(day.truth.q_gei_body))
+    return slerp(np.clip(t, tt[0], tt[-1])), inside
+
+
+def _errors(day, out) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Total error (deg) and pitch error (deg, about body +Y) per row, and the rows compared."""
+    truth, inside = _truth_at(day, out.t_s)
+    ok = inside & np.all(np.isfinite(out.q_gei_body), axis=1)
+    total = np.full(len(out), np.nan)
+    pitch = np.full(len(out), np.nan)
+    if ok.any():
+        err = truth[ok].inv() * Rotation.from_quat(out.q_gei_body[ok])  # body-frame error
+        total[ok] = np.degrees(err.magnitude())
+        pitch[ok] = np.degrees(err.as_rotvec()[:, 1])
+    return total, pitch, ok
+
+
+def _stats(x: np.ndarray) -> dict[str, float]:
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return {"median": float("nan"), "p95": float("nan"), "max": float("nan")}
+    return {"median": float(np.median(x)), "p95": float(np.percentile(x, 95)), "max": float(np.max(x))}
+
+
+def run(name: str, hours: float | None) -> dict[str, object]:
+    t0 = time.perf_counter()
+    day = simulate(load_scenario(name), hours=hours)
+    t_sim = time.perf_counter() - t0
+    cfg = AcsConfig(**day.scenario.acs)
+    out = acs_from_streams(day.fss, day.tam, day.ps, cfg)
+    total, _, ok = _errors(day, out)
+    row: dict[str, object] = {
+        "scenario": name,
+        "hours": (day.t_end_s - day.t_start_s) / 3600.0,
+        "tam_samples": len(day.tam),
+        "solutions": int(ok.sum()),
+        "error_deg": _stats(total[~out.coast]),
+        "coast_fraction": float(np.mean(out.coast)),
+        "as_sets": int(out.emit.sum()),
+        "onboard_as_sets": len(day.as_sets),
+        "onboard_coast_fraction": float(np.mean(day.acs.coast)),
+        "simulate_s": t_sim,
+    }
+    if name == "coalignment":
+        free = acs_from_streams(day.fss, day.tam, day.ps, dataclasses.replace(cfg, gating_enabled=False))
+        _, pitch, _ = _errors(day, free)
+        ang = np.degrees(free.sun_b_angle_rad)
+        sunlit = ~free.in_eclipse
+        near = sunlit & ((ang < 5.0) | (ang > 175.0))
+        row["coalignment_ungated"] = {
+            "samples": int(near.sum()),
+            "pitch_abs_deg": _stats(np.abs(pitch[near])),
+            "pitch_abs_deg_outside": _stats(np.abs(pitch[sunlit & ~near])),
+        }
+    return row
+
+
+def _md(rows: list[dict]) -> str:
+    lines = [
+        "| scenario | hours | coast % | AS sets (5 s / onboard 1 s) | error median / p95 / max (deg) |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        e = r["error_deg"]
+        lines.append(
+            f"| {r['scenario']} | {r['hours']:.1f} | {100 * r['coast_fraction']:.1f} | "
+            f"{r['as_sets']} / {r['onboard_as_sets']} | "
+            f"{e['median']:.3f} / {e['p95']:.3f} / {e['max']:.3f} |"
+        )
+    for r in rows:
+        if "coalignment_ungated" in r:
+            c = r["coalignment_ungated"]
+            p, q = c["pitch_abs_deg"], c["pitch_abs_deg_outside"]
+            lines += [
+                "",
+                f"Gating disabled, scenario {r['scenario']}: TRIAD |pitch error| at the {c['samples']} "
+                f"sunlit samples with sun-B < 5 deg or > 175 deg: median {p['median']:.2f}, "
+                f"p95 {p['p95']:.2f}, max {p['max']:.2f} deg (elsewhere in sunlight: median "
+                f"{q['median']:.3f}, max {q['max']:.2f} deg). Seed 002 section 6 reports ~25 deg peaks "
+                "for PB825.",
+            ]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--hours", type=float, default=None, help="simulate only the first H hours")
+    ap.add_argument("--scenarios", default="", help="comma-separated names (default: all)")
+    args = ap.parse_args()
+    names = [s for s in args.scenarios.split(",") if s] or scenario_names()
+    rows = []
+    for name in names:
+        r = run(name, args.hours)
+        e = r["error_deg"]
+        print(f"{name:16s} coast {100 * r['coast_fraction']:5.1f}%  AS {r['as_sets']:5d}  "
+              f"err med {e['median']:.3f} p95 {e['p95']:.3f} max {e['max']:.3f} deg", flush=True)
+        if "coalignment_ungated" in r:
+            print(f"{'':16s} ungated co-alignment pitch: {r['coalignment_ungated']}", flush=True)
+        rows.append(r)
+    OUT.mkdir(parents=True, exist_ok=True)
+    meta = {"hours_arg": args.hours, "config": dataclasses.asdict(AcsConfig())}
+    (OUT / "acs_accuracy.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
+    (OUT / "acs_accuracy.md").write_text(_md(rows))
+    print(_md(rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,458 @@
+"""The onboard ACS attitude: TRIAD with coast-mode gating and the AS-set rule.
+
+Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
+
+1. takes the body sunline measured by the fine sun sensor; when the sun is not
+   measured (eclipse, or no sun in the field of view) it uses the *last measured*
+   body sunline (seed 000 section 4: "in eclipse so that the sun sensor was not
+   measuring the sunline");
+2. computes the angle between the *modelled* sunline and the *modelled* field
+   and coasts (no update, no AS set) when it is < 5 deg or > 175 deg in sunlight,
+   < 40 deg or > 140 deg in eclipse (seed 000 section 4; all parameters);
+3. otherwise solves TRIAD, sunline first, field second (seed 000 section 2;
+   :func:`sampex_att_ros.core.triad.triad_q`);
+4. issues an AS set when the inertial attitude has changed by 1 deg since the
+   last one (seed 000 section 3), or, in spin mode, "once every six seconds
+   (sometimes a bit less)" (seed 000 section 6): at a sample where the next
+   expected sample would leave more than ``spin_interval_s`` since the last AS
+   set.  Spin mode is a parameter or detected from the rotation rate between
+   successive solutions.
+
+Here "in eclipse" (the stricter gate and the ``in_eclipse`` output) means the
+PS sets say eclipse *or* the sunline is not measured at this sample.
+
+:class:`AcsProcessor` is incremental: it keeps its state (held sunline, last
+solution, last AS set, spin state, latest stamp) across calls, so feeding a
+day in any chunking gives identical outputs.  :func:`run_acs` is one call on a
+fresh processor; the streaming pairing (:mod:`.acs_stream`) and the
+``acs_triad`` node use the same object.
+
+Bad input never raises: samples with a non-finite stamp, a duplicate or
+out-of-order stamp (not later than the latest accepted one) are *dropped*
+(``dropped`` row, reason BAD_INPUT); samples with a non-finite or zero field,
+or without a valid model, get reason BAD_INPUT; each is counted in
+:attr:`AcsProcessor.counters`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import CoreError
+from .ps_interp import DEFAULT_PS_MAX_GAP_S, increasing_mask
+from .records import AsSets, FssSamples, PsSets, TamSamples
+from .triad import sun_b_angle_rad, triad_q
+
+__all__ = [
+    "REASON_BAD_INPUT",
+    "REASON_NONE",
+    "REASON_NO_SUN",
+    "REASON_SUN_B_ECLIPSE",
+    "REASON_SUN_B_SUNLIT",
+    "AcsConfig",
+    "AcsConfigError",
+    "AcsOutput",
+    "AcsProcessor",
+    "acs_from_streams",
+    "run_acs",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+# sampex_att_msgs/AcsStatus REASON_* numbers.
+REASON_NONE = 0
+REASON_SUN_B_SUNLIT = 1
+REASON_SUN_B_ECLIPSE = 2
+REASON_NO_SUN = 3
+REASON_BAD_INPUT = 4
+
+SPIN_MODES = ("auto", "on", "off")
+
+
+class AcsConfigError(CoreError):
+    """An ACS parameter is out of range; the message names it."""
+
+
+@dataclass(frozen=True)
+class AcsConfig:
+    """Parameters of the onboard ACS (degrees only in ``*_deg`` fields).
+
+    - ``coast_sunlit_deg`` / ``coast_eclipse_deg``: coast if the modelled sun-B
+      angle is below it or above 180 minus it, in sunlight / in eclipse (seed 000 s4).
+    - ``gating_enabled``: False solves TRIAD even near co-alignment (for study).
+    - ``as_threshold_deg``: AS set when the attitude changed this much (seed 000 s3).
+    - ``spin_mode``: "auto" (detect), "on" or "off".
+    - ``spin_rate_threshold_rps``: rad/s between successive solutions above which
+      "auto" is in spin mode (1 rpm = 0.105 rad/s; 1 RPO ~ 0.001 rad/s).
+    - ``spin_detect_max_gap_s``: successive solutions further apart give no rate.
+    - ``spin_interval_s``: AS cadence in spin mode (seed 000 s6).
+    - ``fss_max_age_s``: an FSS sample older than this at a TAM time is not a
+      measurement (pairing, :mod:`.acs_stream`).
+    - ``ps_max_gap_s``: longest PS spacing interpolated across.
+    - ``sun_hold_max_s``: the last measured sunline is used at most this long
+      (beyond it: reason NO_SUN).
+    """
+
+    coast_sunlit_deg: float = 5.0
+    coast_eclipse_deg: float = 40.0
+    gating_enabled: bool = True
+    as_threshold_deg: float = 1.0
+    spin_mode: str = "auto"
+    spin_rate_threshold_rps: float = 0.035
+    spin_detect_max_gap_s: float = 30.0
+    spin_interval_s: float = 6.0
+    fss_max_age_s: float = 6.0
+    ps_max_gap_s: float = DEFAULT_PS_MAX_GAP_S
+    sun_hold_max_s: float = 7200.0
+
+    def __post_init__(self) -> None:
+        for name in ("coast_sunlit_deg", "coast_eclipse_deg"):
+            value = getattr(self, name)
+            if not (0.0 <= value <= 90.0):
+                raise AcsConfigError(f"AcsConfig.{name}: expected 0..90 deg, got {value!r}")
+        for name in ("as_threshold_deg", "spin_rate_threshold_rps", "spin_detect_max_gap_s",
+                     "spin_interval_s", "fss_max_age_s", "ps_max_gap_s", "sun_hold_max_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value > 0.0):
+                raise AcsConfigError(f"AcsConfig.{name}: expected a positive number, got {value!r}")
+        if self.spin_mode not in SPIN_MODES:
+            raise AcsConfigError(
+                f"AcsConfig.spin_mode: expected one of {SPIN_MODES}, got {self.spin_mode!r}"
+            )
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> AcsConfig:
+        """Config from a mapping of field names (e.g. ROS parameters); unknown keys raise."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise AcsConfigError(f"AcsConfig: unknown parameter(s) {unknown}; known {sorted(names)}")
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class AcsOutput:
+    """ACS result per TAM sample (N rows, aligned with the input).
+
+    ``q_gei_body`` (N, 4) (x, y, z, w), NaN rows where there is no solution;
+    ``coast`` (N,) true where there is no solution; ``reason`` (N,) uint8
+    (REASON_*); ``sun_b_angle_rad`` (N,) modelled sun-B angle (NaN without a
+    model); ``in_eclipse`` (N,) eclipse or sunline not measured; ``emit`` (N,) an
+    AS set is issued; ``spin`` (N,) spin-mode AS rule in force; ``dropped`` (N,)
+    the sample was rejected for its stamp (non-finite, duplicate, out of order).
+    """
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+    coast: BoolArray
+    reason: NDArray[np.uint8]
+    sun_b_angle_rad: FloatArray
+    in_eclipse: BoolArray
+    emit: BoolArray
+    spin: BoolArray
+    dropped: BoolArray
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+    def as_sets(self) -> AsSets:
+        """The emitted quaternions as AS sets."""
+        return AsSets(t_s=self.t_s[self.emit].copy(), q_gei_body=self.q_gei_body[self.emit].copy())
+
+    @classmethod
+    def empty(cls) -> AcsOutput:
+        return cls.concat([])
+
+    @classmethod
+    def concat(cls, parts: list[AcsOutput]) -> AcsOutput:
+        """Rows of several outputs, in order."""
+        shapes = {"q_gei_body": (0, 4)}
+        kwargs: dict[str, Any] = {}
+        dtypes = {"reason": np.uint8, "coast": bool, "in_eclipse": bool, "emit": bool,
+                  "spin": bool, "dropped": bool}
+        for f in fields(cls):
+            if parts:
+                kwargs[f.name] = np.concatenate([getattr(p, f.name) for p in parts])
+            else:
+                kwargs[f.name] = np.zeros(shapes.get(f.name, (0,)), dtype=dtypes.get(f.name, float))
+        return cls(**kwargs)
+
+
+def _ok_vectors(v: FloatArray) -> BoolArray:
+    return np.asarray(np.all(np.isfinite(v), axis=1) & np.any(v != 0.0, axis=1))
+
+
+class AcsProcessor:
+    """Incremental onboard ACS over TAM samples already paired with sun and model.
+
+    ``process(...)`` takes a chunk of samples in arrival order and returns their
+    :class:`AcsOutput`; the state carries over to the next chunk.
+    """
+
+    def __init__(self, config: AcsConfig | None = None) -> None:
+        self.config = config if config is not None else AcsConfig()
+        self._last_t = -math.inf          # latest accepted stamp
+        self._held_sun: FloatArray | None = None
+        self._held_sun_t = -math.inf
+        self._prev_sol: tuple[float, tuple[float, ...]] | None = None
+        self._last_as: tuple[float, tuple[float, ...]] | None = None
+        self._spin = self.config.spin_mode == "on"
+        self._counts: dict[str, float] = {
+            "samples": 0, "solutions": 0, "as_sets": 0, "coast_samples": 0, "coast_time_s": 0.0,
+            "dropped_duplicate": 0, "dropped_out_of_order": 0, "dropped_bad_stamp": 0,
+            "rejected_bad_field": 0, "rejected_no_model": 0, "rejected_bad_sunline": 0,
+            "no_sun": 0, "coast_sunlit": 0, "coast_eclipse": 0,
+        }
+
+    @property
+    def counters(self) -> dict[str, float]:
+        """Running counts (a copy): samples, solutions, as_sets, coast time, rejects by cause."""
+        return dict(self._counts)
+
+    @property
+    def last_t_s(self) -> float:
+        """Latest accepted TAM stamp (-inf before the first)."""
+        return self._last_t
+
+    def process(
+        self,
+        *,
+        t_s: ArrayLike,
+        sun_body: ArrayLike,
+        sun_present: ArrayLike,
+        b_body_T: ArrayLike,
+        sun_model_gei: ArrayLike,
+        b_model_gei_T: ArrayLike,
+        in_eclipse: ArrayLike,
+        model_valid: ArrayLike | None = None,
+    ) -> AcsOutput:
+        """ACS outputs for a chunk of N samples (arrays aligned per sample; see :func:`run_acs`)."""
+        cfg = self.config
+        t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
+        n = t.shape[0]
+        sb = _stack(sun_body, n, "sun_body")
+        bb = _stack(b_body_T, n, "b_body_T")
+        sm = _stack(sun_model_gei, n, "sun_model_gei")
+        bm = _stack(b_model_gei_T, n, "b_model_gei_T")
+        present = _flags(sun_present, n, "sun_present")
+        ps_ecl = _flags(in_eclipse, n, "in_eclipse")
+        mvalid = np.ones(n, dtype=bool) if model_valid is None else _flags(model_valid, n, "model_valid")
+
+        keep, dup, ooo = increasing_mask(t, after=self._last_t)
+        c = self._counts
+        c["samples"] += n
+        c["dropped_duplicate"] += int(np.count_nonzero(dup))
+        c["dropped_out_of_order"] += int(np.count_nonzero(ooo))
+        c["dropped_bad_stamp"] += int(np.count_nonzero(~np.isfinite(t)))
+
+        # 1. measured or held body sunline (seed 000 section 4).
+        sun_ok = _ok_vectors(sb)
+        c["rejected_bad_sunline"] += int(np.count_nonzero(keep & present & ~sun_ok))
+        measured = keep & present & sun_ok
+        idx = np.where(measured, np.arange(n), -1)
+        last = np.maximum.accumulate(idx) if n else idx
+        sun_use = np.full((n, 3), np.nan)
+        sun_t = np.full(n, -np.inf)
+        have = last >= 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            unit = sb / np.linalg.norm(sb, axis=1, keepdims=True)
+        sun_use[have] = unit[last[have]]
+        sun_t[have] = t[last[have]]
+        if self._held_sun is not None:
+            sun_use[~have] = self._held_sun
+            sun_t[~have] = self._held_sun_t
+        has_sun = np.isfinite(sun_t) & (t - sun_t <= cfg.sun_hold_max_s)
+
+        # 2. coast gating on the modelled sun-B angle (seed 000 section 4).
+        model_ok = mvalid & _ok_vectors(sm) & _ok_vectors(bm)
+        angle = np.where(model_ok & keep, sun_b_angle_rad(sm, bm), np.nan)
+        eclipse = ps_ecl | ~measured
+        lim = np.where(eclipse, math.radians(cfg.coast_eclipse_deg), math.radians(cfg.coast_sunlit_deg))
+        gated = cfg.gating_enabled & ((angle < lim) | (angle > math.pi - lim))
+        field_ok = _ok_vectors(bb)
+
+        reason = np.zeros(n, dtype=np.uint8)
+        reason[gated & eclipse] = REASON_SUN_B_ECLIPSE
+        reason[gated & ~eclipse] = REASON_SUN_B_SUNLIT
+        reason[~has_sun] = REASON_NO_SUN
+        reason[~field_ok | ~model_ok | ~keep] = REASON_BAD_INPUT
+        c["rejected_bad_field"] += int(np.count_nonzero(keep & ~field_ok))
+        c["rejected_no_model"] += int(np.count_nonzero(keep & field_ok & ~model_ok))
+        live = keep & field_ok & model_ok
+        c["no_sun"] += int(np.count_nonzero(live & ~has_sun))
+        c["coast_sunlit"] += int(np.count_nonzero(live & has_sun & gated & ~eclipse))
+        c["coast_eclipse"] += int(np.count_nonzero(live & has_sun & gated & eclipse))
+
+        # 3. TRIAD, sunline first (seed 000 section 2).
+        q = np.full((n, 4), np.nan)
+        solve = np.flatnonzero(reason == REASON_NONE)
+        if solve.size:
+            q[solve] = triad_q(sun_body=sun_use[solve], b_body=bb[solve],
+                               sun_ref=sm[solve], b_ref=bm[solve])
+        bad_solution = (reason == REASON_NONE) & ~np.all(np.isfinite(q), axis=1)
+        reason[bad_solution] = REASON_BAD_INPUT  # degenerate measured pair (s_b parallel to b_b)
+        c["rejected_bad_field"] += int(np.count_nonzero(bad_solution))
+        coast = reason != REASON_NONE
+
+        # 4. AS-set rule and spin detection, sequential over accepted samples.
+        emit = np.zeros(n, dtype=bool)
+        spin = np.zeros(n, dtype=bool)
+        kept_idx = np.flatnonzero(keep)
+        prev_kept_t = np.concatenate([[self._last_t], t[kept_idx]])[:-1]
+        dt_kept = t[kept_idx] - prev_kept_t
+        coast_dt = np.where(coast[kept_idx] & (dt_kept <= cfg.ps_max_gap_s), dt_kept, 0.0)
+        c["coast_time_s"] += float(np.sum(coast_dt))
+        c["coast_samples"] += int(np.count_nonzero(coast[kept_idx]))
+        self._emission(t, q, coast, kept_idx, dt_kept, emit, spin)
+
+        if kept_idx.size:
+            self._last_t = float(t[kept_idx[-1]])
+        if np.any(measured):
+            j = int(np.flatnonzero(measured)[-1])
+            self._held_sun = unit[j].copy()
+            self._held_sun_t = float(t[j])
+        c["solutions"] += int(np.count_nonzero(~coast))
+        c["as_sets"] += int(np.count_nonzero(emit))
+        return AcsOutput(t_s=t.copy(), q_gei_body=q, coast=coast, reason=reason,
+                         sun_b_angle_rad=np.asarray(angle, dtype=np.float64), in_eclipse=eclipse & keep,
+                         emit=emit, spin=spin, dropped=~keep)
+
+    def _emission(
+        self, t: FloatArray, q: FloatArray, coast: BoolArray, kept_idx: NDArray[np.intp],
+        dt_kept: FloatArray, emit: BoolArray, spin: BoolArray,
+    ) -> None:
+        """Spin detection (vectorised) and the AS rule (seed 000 sections 3 and 6).
+
+        Spin state ("auto"): after each solution, whether the rotation rate from the
+        previous solution (if at most ``spin_detect_max_gap_s`` earlier) exceeds
+        ``spin_rate_threshold_rps``; otherwise the state carries over.  The AS rule
+        depends on the last AS set, so it is sequential.
+        """
+        cfg = self.config
+        kept_sol = ~coast[kept_idx]
+        sol = kept_idx[kept_sol]
+        m = sol.size
+        # -- spin state per solution
+        if cfg.spin_mode == "auto" and m:
+            qs = q[sol]
+            ts = t[sol]
+            if self._prev_sol is not None:
+                q_prev = np.vstack([np.asarray(self._prev_sol[1])[None, :], qs[:-1]])
+                t_prev = np.concatenate([[self._prev_sol[0]], ts[:-1]])
+            else:
+                q_prev = np.vstack([np.full((1, 4), np.nan), qs[:-1]])
+                t_prev = np.concatenate([[np.nan], ts[:-1]])
+            gap = ts - t_prev
+            dot = np.minimum(np.abs(qs[:, 0] * q_prev[:, 0] + qs[:, 1] * q_prev[:, 1]
+                                    + qs[:, 2] * q_prev[:, 2] + qs[:, 3] * q_prev[:, 3]), 1.0)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rate = 2.0 * np.arccos(dot) / gap
+            decided = (gap > 0.0) & (gap <= cfg.spin_detect_max_gap_s)
+            pos = np.where(decided, np.arange(m), -1)
+            last = np.maximum.accumulate(pos)
+            state = np.where(last >= 0, (rate > cfg.spin_rate_threshold_rps)[np.maximum(last, 0)], self._spin)
+        else:
+            state = np.full(m, self._spin)
+        # spin flag of every kept row: the state after the latest solution at or before it
+        k_pos = np.where(kept_sol, np.cumsum(kept_sol) - 1, -1)
+        k_last = np.maximum.accumulate(k_pos) if k_pos.size else k_pos
+        spin[kept_idx] = np.where(k_last >= 0, state[np.maximum(k_last, 0)] if m else False, self._spin)
+        # -- AS rule: from each AS set, the next one is the first later solution that
+        # meets the rule, searched in growing windows (measured: ~10x a plain loop).
+        cos_half = math.cos(0.5 * math.radians(cfg.as_threshold_deg))
+        interval = cfg.spin_interval_s
+        ts_sol = t[sol]
+        qs_sol = q[sol]
+        dt_sol = np.where(np.isfinite(dt_kept[kept_sol]), dt_kept[kept_sol], 0.0)
+        last_as = self._last_as
+        fired: list[int] = []
+        k = 0
+        if last_as is None and m:
+            fired.append(0)
+            last_as = (float(ts_sol[0]), tuple(qs_sol[0].tolist()))
+            k = 1
+        window = 32
+        while last_as is not None and k < m:
+            stop = min(m, k + window)
+            a0, a1, a2, a3 = last_as[1]
+            c = qs_sol[k:stop]
+            # element-wise (not BLAS) so that any chunking gives bit-identical decisions
+            d = np.abs(c[:, 0] * a0 + c[:, 1] * a1 + c[:, 2] * a2 + c[:, 3] * a3)
+            cond = np.where(state[k:stop], (ts_sol[k:stop] - last_as[0]) + dt_sol[k:stop] > interval,
+                            d <= cos_half)  # rotation angle 2 acos|d| >= threshold
+            hit = int(np.argmax(cond))
+            if not cond[hit]:
+                k = stop
+                window = min(4 * window, 4096)
+                continue
+            k += hit
+            fired.append(k)
+            last_as = (float(ts_sol[k]), tuple(qs_sol[k].tolist()))
+            k += 1
+            window = max(32, 2 * (hit + 1))
+        emit[sol[fired]] = True
+        if m:
+            self._spin = bool(state[-1])
+            self._prev_sol = (float(ts_sol[-1]), tuple(qs_sol[-1].tolist()))
+        self._last_as = last_as
+
+
+def _stack(v: ArrayLike, n: int, name: str) -> FloatArray:
+    arr = np.asarray(v, dtype=np.float64)
+    if arr.ndim == 1 and n == 1 and arr.shape == (3,):
+        arr = arr[np.newaxis]
+    if arr.shape != (n, 3):
+        raise CoreError(f"{name}: expected shape ({n}, 3), got {arr.shape}")
+    return arr
+
+
+def _flags(v: ArrayLike, n: int, name: str) -> BoolArray:
+    arr = np.atleast_1d(np.asarray(v, dtype=bool))
+    if arr.shape != (n,):
+        raise CoreError(f"{name}: expected shape ({n},), got {arr.shape}")
+    return arr
+
+
+def run_acs(
+    *,
+    t_s: ArrayLike,
+    sun_body: ArrayLike,
+    sun_present: ArrayLike,
+    b_body_T: ArrayLike,
+    sun_model_gei: ArrayLike,
+    b_model_gei_T: ArrayLike,
+    in_eclipse: ArrayLike,
+    model_valid: ArrayLike | None = None,
+    config: AcsConfig | None = None,
+) -> AcsOutput:
+    """The onboard ACS over aligned per-sample arrays (N samples, arrival order).
+
+    ``t_s`` (N,) s UTC; ``sun_body`` (N, 3) FSS body sunline (any value where
+    ``sun_present`` (N,) is false); ``b_body_T`` (N, 3) TAM field, T, body;
+    ``sun_model_gei`` (N, 3) modelled sunline; ``b_model_gei_T`` (N, 3) modelled
+    field, T, gei; ``in_eclipse`` (N,) from the PS sets; ``model_valid`` (N,)
+    optional (false: no ephemeris at this time).  Seed 000 sections 2-4 and 6.
+    """
+    return AcsProcessor(config).process(
+        t_s=t_s, sun_body=sun_body, sun_present=sun_present, b_body_T=b_body_T,
+        sun_model_gei=sun_model_gei, b_model_gei_T=b_model_gei_T, in_eclipse=in_eclipse,
+        model_valid=model_valid,
+    )
+
+
+def acs_from_streams(
+    fss: FssSamples, tam: TamSamples, ps: PsSets, config: AcsConfig | None = None
+) -> AcsOutput:
+    """THE batch path: pair each TAM sample with the latest FSS sample (not older
+    than ``fss_max_age_s``) and the PS model interpolated at its time, then run the
+    ACS.  Uses :class:`~sampex_att_ros.core.acs_stream.AcsStream`, as the node does.
+    """
+    from .acs_stream import run_streams
+
+    return run_streams(fss, tam, ps, config)[0]

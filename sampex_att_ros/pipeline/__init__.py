@@ -1,0 +1,1 @@
+"""Batch (no ROS) processing of telemetry bags: the same core calls as the node graph."""

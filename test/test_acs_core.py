@@ -1,0 +1,340 @@
+"""Onboard ACS core: gating, eclipse sunline hold, AS rule, spin mode, PS interpolation,
+pairing, chunking invariance and bad input (seed 000 sections 2-4, 6)."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.acs import (
+    REASON_BAD_INPUT,
+    REASON_NO_SUN,
+    REASON_NONE,
+    REASON_SUN_B_ECLIPSE,
+    REASON_SUN_B_SUNLIT,
+    AcsConfig,
+    AcsConfigError,
+    AcsOutput,
+    AcsProcessor,
+    acs_from_streams,
+    run_acs,
+)
+from sampex_att_ros.core.acs_stream import AcsStream, run_streams
+from sampex_att_ros.core.frames import rotation_angle_rad
+from sampex_att_ros.core.ps_interp import interpolate_ps
+from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.triad import triad_q
+
+T0 = 710_553_600.0  # 1992-07-08
+
+
+def _truth(t: np.ndarray, rate_rps: float) -> Rotation:
+    """Body +Y on the GEI +X sunline, rotating about it at ``rate_rps``."""
+    base = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2])
+    return base * Rotation.from_rotvec(np.outer(rate_rps * (t - T0), [0.0, 1.0, 0.0]))
+
+
+def _field(t: np.ndarray, sun_b_deg: float | None = None) -> np.ndarray:
+    """A field turning slowly; or at a fixed angle from the +X sunline."""
+    if sun_b_deg is not None:
+        a = math.radians(sun_b_deg)
+        return np.tile([3e-5 * math.cos(a), 0.0, 3e-5 * math.sin(a)], (t.size, 1))
+    ph = 2 * np.pi * (t - T0) / 5800.0
+    return 3e-5 * np.stack([0.3 * np.cos(ph), np.sin(ph), np.cos(ph)], axis=1)
+
+
+def _arrays(n: int, dt: float = 5.0, rate: float = 0.001, sun_b_deg: float | None = None) -> dict:
+    t = T0 + dt * np.arange(n)
+    rot = _truth(t, rate)
+    sun_gei = np.tile([1.0, 0.0, 0.0], (n, 1))
+    b_gei = _field(t, sun_b_deg)
+    return {
+        "t_s": t, "sun_body": rot.apply(sun_gei, inverse=True), "sun_present": np.ones(n, bool),
+        "b_body_T": rot.apply(b_gei, inverse=True), "sun_model_gei": sun_gei, "b_model_gei_T": b_gei,
+        "in_eclipse": np.zeros(n, bool), "q_true": rot.as_quat(),
+    }
+
+
+def _run(a: dict, **cfg: object) -> AcsOutput:
+    kw = {k: v for k, v in a.items() if k != "q_true"}
+    return run_acs(**kw, config=AcsConfig(**cfg))  # type: ignore[arg-type]
+
+
+def _streams(
+    n: int, dt: float = 5.0, rate: float = 0.001
+) -> tuple[FssSamples, TamSamples, PsSets, np.ndarray]:
+    a = _arrays(n, dt, rate)
+    t = a["t_s"]
+    ps_t = T0 - 3.0 + 6.0 * np.arange(int(n * dt / 6) + 3)
+    m = ps_t.size
+    ps = PsSets(t_s=ps_t, sequence=np.arange(m), r_gei_m=np.ones((m, 3)), v_gei_mps=np.ones((m, 3)),
+                lat_rad=np.zeros(m), lon_rad=np.zeros(m), alt_m=np.zeros(m), b_model_gei_T=_field(ps_t),
+                sun_gei=np.tile([1.0, 0.0, 0.0], (m, 1)), in_eclipse=np.zeros(m, bool))
+    fss = FssSamples(t_s=t.copy(), sun_present=np.ones(n, bool), alpha_rad=np.zeros(n), beta_rad=np.zeros(n),
+                     sun_body=a["sun_body"])
+    return fss, TamSamples(t_s=t.copy(), b_body_T=a["b_body_T"]), ps, a["q_true"]
+
+
+# -- TRIAD and AS rule ------------------------------------------------------------------------
+def test_noise_free_solution_is_the_truth_and_as_sets_follow_the_1_deg_rule() -> None:
+    a = _arrays(2000, rate=0.001)
+    out = _run(a)
+    assert not out.coast.any() and np.all(out.reason == REASON_NONE)
+    assert np.max(rotation_angle_rad(out.q_gei_body, a["q_true"])) < 1e-9
+    idx = np.flatnonzero(out.emit)
+    assert idx[0] == 0
+    # every AS set is >= 1 deg from the previous one; every sample in between is < 1 deg from it
+    for k0, k1 in itertools.pairwise(idx):
+        ang = np.degrees(rotation_angle_rad(out.q_gei_body[k0], out.q_gei_body[k0 + 1:k1 + 1]))
+        assert ang[-1] >= 1.0 and np.all(ang[:-1] < 1.0)
+    # 0.001 rad/s at 5 s: 0.286 deg a sample, so every 4th sample
+    assert np.all(np.diff(idx) == 4)
+    np.testing.assert_array_equal(out.as_sets().t_s, a["t_s"][idx])
+    assert not out.spin.any()
+
+
+def test_as_threshold_is_a_parameter() -> None:
+    a = _arrays(400, rate=0.001)
+    assert np.all(np.diff(np.flatnonzero(_run(a, as_threshold_deg=2.0).emit)) == 7)
+
+
+# -- coast gating -----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("sun_b_deg", "eclipse", "reason"),
+    [
+        (4.0, False, REASON_SUN_B_SUNLIT),
+        (176.0, False, REASON_SUN_B_SUNLIT),
+        (6.0, False, REASON_NONE),
+        (174.0, False, REASON_NONE),
+        (39.0, True, REASON_SUN_B_ECLIPSE),
+        (141.0, True, REASON_SUN_B_ECLIPSE),
+        (41.0, True, REASON_NONE),
+        (139.0, True, REASON_NONE),
+        (20.0, False, REASON_NONE),
+    ],
+)
+def test_coast_gating_thresholds(sun_b_deg: float, eclipse: bool, reason: int) -> None:
+    a = _arrays(3, sun_b_deg=sun_b_deg)
+    a["in_eclipse"][1:] = eclipse
+    a["sun_present"][1:] = not eclipse
+    out = _run(a)
+    assert out.reason[0] == (REASON_SUN_B_SUNLIT if sun_b_deg in (4.0, 176.0) else REASON_NONE)
+    assert np.all(out.reason[1:] == reason)
+    assert np.all(out.coast[1:] == (reason != REASON_NONE))
+    assert np.all(np.isnan(out.q_gei_body[1:]) == (reason != REASON_NONE))
+    assert not np.any(out.emit[1:] & out.coast[1:])
+    np.testing.assert_allclose(out.sun_b_angle_rad, math.radians(sun_b_deg), atol=1e-12)
+    assert np.all(out.in_eclipse[1:] == eclipse)
+
+
+def test_gating_parameters_and_disable() -> None:
+    a = _arrays(3, sun_b_deg=8.0)
+    assert np.all(_run(a).reason == REASON_NONE)
+    assert np.all(_run(a, coast_sunlit_deg=10.0).reason == REASON_SUN_B_SUNLIT)
+    out = _run(a, coast_sunlit_deg=10.0, gating_enabled=False)
+    assert np.all(out.reason == REASON_NONE) and np.all(np.isfinite(out.q_gei_body))
+    a["in_eclipse"][:] = True
+    assert np.all(_run(a, coast_eclipse_deg=5.0).reason == REASON_NONE)
+
+
+def test_eclipse_uses_the_last_measured_body_sunline() -> None:
+    a = _arrays(40, rate=0.0)
+    rng = np.random.default_rng(5)
+    a["sun_present"][10:30] = False
+    a["in_eclipse"][10:30] = True
+    a["sun_body"][10:30] = rng.normal(size=(20, 3))  # garbage, must be ignored
+    # the body sunline measured at sample 9, slightly off +Y
+    held = np.array([0.02, 1.0, -0.01]) / np.linalg.norm([0.02, 1.0, -0.01])
+    a["sun_body"][9] = held
+    out = _run(a)
+    assert np.all(out.in_eclipse[10:30]) and not out.in_eclipse[:10].any()
+    want = triad_q(sun_body=np.tile(held, (20, 1)), b_body=a["b_body_T"][10:30],
+                   sun_ref=a["sun_model_gei"][10:30], b_ref=a["b_model_gei_T"][10:30])
+    np.testing.assert_allclose(out.q_gei_body[10:30], want, atol=1e-15)
+    # FSS without the sun (not in PS eclipse) also holds the sunline and uses the eclipse gate
+    b = _arrays(5, sun_b_deg=30.0)
+    b["sun_present"][2:] = False
+    out_b = _run(b)
+    assert np.all(out_b.reason[2:] == REASON_SUN_B_ECLIPSE) and np.all(out_b.reason[:2] == REASON_NONE)
+
+
+def test_no_sunline_yet_and_hold_limit() -> None:
+    a = _arrays(10)
+    a["sun_present"][:4] = False
+    out = _run(a)
+    assert np.all(out.reason[:4] == REASON_NO_SUN) and np.all(out.reason[4:] == REASON_NONE)
+    a = _arrays(10)
+    a["sun_present"][2:] = False
+    out = _run(a, sun_hold_max_s=12.0)  # last measured at sample 1: held 5 and 10 s, not 15 s
+    assert np.all(out.reason[:4] == REASON_NONE)
+    assert np.all(out.reason[4:] == REASON_NO_SUN)
+
+
+# -- spin mode --------------------------------------------------------------------------------
+@pytest.mark.parametrize(("dt", "gap"), [(5.0, 5.0), (1.0, 6.0), (0.5, 6.0), (2.0, 6.0), (4.0, 4.0)])
+def test_spin_mode_as_cadence(dt: float, gap: float) -> None:
+    a = _arrays(int(120 / dt), dt=dt, rate=0.1053)  # 1 rpm
+    out = _run(a, spin_mode="on")
+    d = np.diff(a["t_s"][out.emit])
+    np.testing.assert_allclose(d, gap)
+    assert np.all(d <= 6.0)
+
+
+def test_spin_mode_is_detected_from_the_rate() -> None:
+    spin = _run(_arrays(100, dt=1.0, rate=0.1053))
+    assert spin.spin[1:].all() and not spin.spin[0]
+    np.testing.assert_allclose(np.diff(spin.t_s[spin.emit])[1:], 6.0)
+    slow = _run(_arrays(100, dt=1.0, rate=0.001))
+    assert not slow.spin.any()
+    forced_off = _run(_arrays(100, dt=1.0, rate=0.1053), spin_mode="off")
+    assert not forced_off.spin.any() and forced_off.emit.all()  # 6 deg per sample > 1 deg
+
+
+# -- PS interpolation and pairing --------------------------------------------------------------
+def test_interpolate_ps_between_bracketing_sets() -> None:
+    _fss, _tam, ps, _ = _streams(50)
+    t = np.array([ps.t_s[2], ps.t_s[2] + 1.5, ps.t_s[0] - 0.1, ps.t_s[-1] + 0.1, ps.t_s[-1]])
+    sun, b, _ecl, valid = interpolate_ps(ps, t)
+    np.testing.assert_array_equal(valid, [True, True, False, False, True])
+    np.testing.assert_array_equal(b[0], ps.b_model_gei_T[2])
+    np.testing.assert_allclose(b[1], 0.75 * ps.b_model_gei_T[2] + 0.25 * ps.b_model_gei_T[3], rtol=1e-14)
+    assert np.all(np.isnan(b[2:4]))
+    np.testing.assert_allclose(np.linalg.norm(sun[valid], axis=1), 1.0)
+    # a gap in the PS sets longer than ps_max_gap_s is not interpolated across
+    gap = ps.select(np.arange(len(ps)) % 20 < 10)
+    _, _, _, v2 = interpolate_ps(gap, ps.t_s[10:12] + 1.0, max_gap_s=60.0)
+    assert not v2.any()
+
+
+def test_acs_from_streams_interpolates_and_rejects_samples_before_the_first_ps_set() -> None:
+    fss, tam, ps, q_true = _streams(600)
+    late = ps.select(ps.t_s > T0 + 100.0)
+    out, counters = run_streams(fss, tam, late)
+    before = tam.t_s < late.t_s[0]
+    assert before.sum() > 10
+    assert np.all(out.reason[before] == REASON_BAD_INPUT)
+    assert counters["rejected_no_model"] == before.sum()
+    ok = ~out.coast
+    assert ok.sum() == (~before).sum()
+    # interpolated model: within 1e-6 rad of truth (nearest-set would be ~1e-3)
+    assert np.max(rotation_angle_rad(out.q_gei_body[ok], q_true[ok])) < 1e-6
+
+
+def test_pairing_uses_latest_fss_not_older_than_max_age() -> None:
+    fss, tam, ps, _ = _streams(40)
+    # FSS only every 20 s, 1 s before the TAM samples
+    sel = np.arange(40) % 4 == 0
+    f2 = FssSamples(t_s=fss.t_s[sel] - 1.0, sun_present=fss.sun_present[sel], alpha_rad=fss.alpha_rad[sel],
+                    beta_rad=fss.beta_rad[sel], sun_body=fss.sun_body[sel])
+    out = acs_from_streams(f2, tam, ps, AcsConfig(fss_max_age_s=6.0))
+    fresh = (np.arange(40) % 4 == 0) | (np.arange(40) % 4 == 1)  # 1 s and 6 s old
+    np.testing.assert_array_equal(out.in_eclipse[1:], ~fresh[1:])
+
+
+# -- streaming == batch -----------------------------------------------------------------------
+def test_random_chunking_and_message_interleaving_give_identical_output() -> None:
+    fss, tam, ps, _ = _streams(900, rate=0.004)
+    full = acs_from_streams(fss, tam, ps)
+    rng = np.random.default_rng(11)
+    stream = AcsStream()
+    parts = []
+    cursors = {"fss": 0, "tam": 0, "ps": 0}
+    lens = {"fss": len(fss), "tam": len(tam), "ps": len(ps)}
+    recs = {"fss": fss, "tam": tam, "ps": ps}
+    add = {"fss": stream.add_fss, "tam": stream.add_tam, "ps": stream.add_ps}
+    while any(cursors[k] < lens[k] for k in cursors):
+        k = str(rng.choice([k for k in cursors if cursors[k] < lens[k]]))
+        step = int(rng.integers(1, 7))
+        idx = np.arange(lens[k])
+        sel = (idx >= cursors[k]) & (idx < cursors[k] + step)
+        cursors[k] += step
+        parts.append(add[k](recs[k].select(sel)))  # type: ignore[arg-type]
+    parts.append(stream.flush())
+    got = AcsOutput.concat(parts)
+    for f in dataclasses.fields(AcsOutput):
+        np.testing.assert_array_equal(getattr(got, f.name), getattr(full, f.name), err_msg=f.name)
+    assert stream.pending == 0
+
+
+def test_processor_chunks_equal_one_call() -> None:
+    a = _arrays(500, dt=1.0, rate=0.03)
+    a["sun_present"][100:200] = False
+    kw = {k: v for k, v in a.items() if k != "q_true"}
+    whole = run_acs(**kw)
+    proc = AcsProcessor()
+    cuts = [0, 1, 2, 50, 51, 199, 300, 500]
+    parts = [proc.process(**{k: v[i:j] for k, v in kw.items()})
+             for i, j in itertools.pairwise(cuts)]
+    got = AcsOutput.concat(parts)
+    for f in dataclasses.fields(AcsOutput):
+        np.testing.assert_array_equal(getattr(got, f.name), getattr(whole, f.name), err_msg=f.name)
+
+
+# -- bad input --------------------------------------------------------------------------------
+def test_bad_vectors_and_stamps_are_counted_not_fatal() -> None:
+    a = _arrays(20)
+    a["b_body_T"][2] = np.nan
+    a["b_body_T"][3] = 0.0
+    a["b_model_gei_T"][4] = np.nan
+    a["sun_body"][5] = [np.nan, 1.0, 0.0]  # sun present but bad: held sunline used, counted
+    a["t_s"][7] = a["t_s"][6]  # duplicate
+    a["t_s"][9] = a["t_s"][8] - 100.0  # out of order
+    a["t_s"][11] = np.nan
+    proc = AcsProcessor()
+    kw = {k: v for k, v in a.items() if k != "q_true"}
+    out = proc.process(**kw)
+    assert np.all(out.reason[[2, 3, 4, 7, 9, 11]] == REASON_BAD_INPUT)
+    np.testing.assert_array_equal(np.flatnonzero(out.dropped), [7, 9, 11])
+    assert out.reason[5] == REASON_NONE and out.in_eclipse[5]
+    good = np.setdiff1d(np.arange(20), [2, 3, 4, 7, 9, 11])
+    assert np.all(np.isfinite(out.q_gei_body[good]))
+    c = proc.counters
+    assert (c["rejected_bad_field"], c["rejected_no_model"], c["rejected_bad_sunline"]) == (2, 1, 1)
+    assert (c["dropped_duplicate"], c["dropped_out_of_order"], c["dropped_bad_stamp"]) == (1, 1, 1)
+    assert c["samples"] == 20 and c["solutions"] == len(good)
+
+
+def test_stream_bad_fss_and_ps_inputs_are_counted() -> None:
+    fss, tam, ps, _ = _streams(60)
+    ps_sun = ps.sun_gei.copy()
+    ps_sun[5] = np.nan
+    ps_t = ps.t_s.copy()
+    ps_t[8] = ps_t[7]  # duplicate
+    ps_t[12] = ps_t[3]  # out of order
+    bad_ps = dataclasses.replace(ps, sun_gei=ps_sun, t_s=ps_t)
+    fss_vec = fss.sun_body.copy()
+    fss_vec[4] = 0.0
+    fss_t = fss.t_s.copy()
+    fss_t[6] = fss_t[5]
+    bad_fss = dataclasses.replace(fss, sun_body=fss_vec, t_s=fss_t)
+    out, c = run_streams(bad_fss, tam, bad_ps)
+    assert (c["ps_dropped_bad"], c["ps_dropped_duplicate"], c["ps_dropped_out_of_order"]) == (1, 1, 1)
+    assert (c["fss_bad_vector"], c["fss_dropped_duplicate"]) == (1, 1)
+    assert len(out) == 60 and np.count_nonzero(~out.coast) >= 55
+    # no FSS and no PS at all: every sample rejected, no crash
+    out2, c2 = run_streams(None, tam, None)
+    assert np.all(out2.reason == REASON_BAD_INPUT) and c2["rejected_no_model"] == 60
+
+
+def test_config_errors_name_the_parameter() -> None:
+    with pytest.raises(AcsConfigError, match="coast_sunlit_deg"):
+        AcsConfig(coast_sunlit_deg=95.0)
+    with pytest.raises(AcsConfigError, match="spin_mode"):
+        AcsConfig(spin_mode="sometimes")
+    with pytest.raises(AcsConfigError, match="spin_interval_s"):
+        AcsConfig(spin_interval_s=0.0)
+    with pytest.raises(AcsConfigError, match="bogus"):
+        AcsConfig.from_mapping({"bogus": 1})
+
+
+def test_shape_errors_name_the_field() -> None:
+    a = _arrays(5)
+    kw = {k: v for k, v in a.items() if k != "q_true"}
+    kw["b_body_T"] = kw["b_body_T"][:4]
+    with pytest.raises(ValueError, match="b_body_T"):
+        run_acs(**kw)

@@ -1,0 +1,237 @@
+"""acs_triad node: on a simulated bag its /acs/attitude and /acs/status equal the batch
+output message for message; bad input published directly is counted, never fatal."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from ros_helpers import REPO, NodeProcess, ros_env
+
+from sampex_att_ros.io import convert as cv
+from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
+from sampex_att_ros.pipeline.process import acs_messages, run_acs_on_bag
+
+pytestmark = pytest.mark.ros
+
+ACS_PARAMS = str(REPO / "config/acs_triad.yaml")
+
+
+@pytest.fixture(scope="session")
+def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """30 min of scenario `eclipse` (an eclipse with coast), 5 s telemetry."""
+    from sampex_att_ros.sim.engine import simulate
+    from sampex_att_ros.sim.scenarios import load_scenario
+
+    day = simulate(load_scenario("eclipse"), hours=0.5)
+    path = tmp_path_factory.mktemp("acs_node") / "eclipse"
+    write_telemetry_bag(path, TelemetryStreams.from_sim_day(day))
+    return path
+
+
+class _Listener:
+    """An in-process rclpy node collecting /acs/* and /diagnostics; spun in a thread."""
+
+    def __init__(self, env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> None:
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import QuaternionStamped
+        from rclpy.executors import SingleThreadedExecutor
+        from sampex_att_msgs.msg import AcsStatus
+
+        from sampex_att_ros.nodes.common import data_qos
+
+        for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION"):
+            monkeypatch.setenv(k, env[k])
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("acs_test_listener", context=self.ctx)
+        self.att: list[Any] = []
+        self.status: list[Any] = []
+        self.diag: list[dict[str, str]] = []
+        self.lock = threading.Lock()
+        self.node.create_subscription(QuaternionStamped, "/acs/attitude", self._add(self.att),
+                                      data_qos(10000))
+        self.node.create_subscription(AcsStatus, "/acs/status", self._add(self.status), data_qos(10000))
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _add(self, store: list[Any]) -> Any:
+        def cb(msg: Any) -> None:
+            with self.lock:
+                store.append(msg)
+        return cb
+
+    def _on_diag(self, msg: Any) -> None:
+        for st in msg.status:
+            if st.name == "acs_triad":
+                with self.lock:
+                    self.diag.append({kv.key: kv.value for kv in st.values})
+
+    def _spin(self) -> None:
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def wait(self, cond: Any, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self.lock:
+                if cond():
+                    return True
+            time.sleep(0.05)
+        with self.lock:
+            return bool(cond())
+
+    def close(self) -> None:
+        import rclpy
+
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def listener_env(monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[_Listener, dict[str, str]]]:
+    env = ros_env()
+    lst = _Listener(env, monkeypatch)
+    try:
+        yield lst, env
+    finally:
+        lst.close()
+
+
+def _wait_matched(lst: _Listener, timeout: float = 30.0) -> None:
+    def matched() -> bool:
+        return all(lst.node.count_publishers(t) > 0 for t in ("/acs/attitude", "/acs/status"))
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not matched():
+        time.sleep(0.05)
+    assert matched(), "acs_triad publishers not discovered"
+
+
+def test_node_output_equals_batch_message_for_message(
+    sim_bag: Path, listener_env: tuple[_Listener, dict[str, str]], tmp_path: Path
+) -> None:
+    lst, env = listener_env
+    out, _ = run_acs_on_bag(sim_bag)
+    expected = list(acs_messages(out))
+    exp_att = [m for t, _, m in expected if t == "/acs/attitude"]
+    exp_st = [m for t, _, m in expected if t == "/acs/status"]
+    assert out.coast.any() and (~out.coast).any() and len(exp_att) > 20  # a coast period and AS sets
+    assert out.in_eclipse.any()
+
+    acs = NodeProcess("acs_triad", ["--params-file", ACS_PARAMS], env=env, log_path=tmp_path / "acs.log")
+    play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={sim_bag}",
+                                  "-p", "rate:=0.0", "-p", "wait_for:=[acs_triad]"],
+                       env=env, log_path=tmp_path / "player.log")
+    with acs:
+        _wait_matched(lst)
+        with play:
+            assert play.wait(timeout=180) == 0, play.output
+        assert lst.wait(lambda: len(lst.status) >= len(exp_st) and len(lst.att) >= len(exp_att), 60), (
+            len(lst.status), len(exp_st), acs.output)
+        assert acs.running(), acs.output
+    assert acs.proc is not None and acs.proc.returncode == 0, acs.output
+    assert "Traceback" not in acs.output + play.output
+
+    assert len(lst.att) == len(exp_att) and len(lst.status) == len(exp_st)
+    got_t = np.array([cv.stamp_ns(m.header.stamp) for m in lst.att])
+    exp_t = np.array([cv.stamp_ns(m.header.stamp) for m in exp_att])
+    np.testing.assert_array_equal(got_t, exp_t)
+    got_q = np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in lst.att])
+    exp_q = np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in exp_att])
+    np.testing.assert_allclose(got_q, exp_q, atol=1e-12, rtol=0)
+    assert all(m.header.frame_id == "gei" for m in lst.att)
+    np.testing.assert_array_equal([cv.stamp_ns(m.header.stamp) for m in lst.status],
+                                  [cv.stamp_ns(m.header.stamp) for m in exp_st])
+    assert [(m.coast, m.reason, m.in_eclipse) for m in lst.status] == [
+        (m.coast, m.reason, m.in_eclipse) for m in exp_st]
+    np.testing.assert_allclose([m.sun_b_angle for m in lst.status], [m.sun_b_angle for m in exp_st],
+                               atol=1e-12, rtol=0)
+
+
+def test_node_counts_bad_input_and_survives(
+    listener_env: tuple[_Listener, dict[str, str]], tmp_path: Path
+) -> None:
+    from geometry_msgs.msg import Vector3
+    from sampex_att_msgs.msg import Ephemeris, ReplayStatus, SunSensor
+    from sensor_msgs.msg import MagneticField
+
+    from sampex_att_ros.nodes.common import STATUS_TOPIC, data_qos, latched_qos
+
+    lst, env = listener_env
+    node = lst.node
+    pubs = {
+        "/sampex/fss": node.create_publisher(SunSensor, "/sampex/fss", data_qos(1000)),
+        "/sampex/tam": node.create_publisher(MagneticField, "/sampex/tam", data_qos(1000)),
+        "/sampex/ephemeris": node.create_publisher(Ephemeris, "/sampex/ephemeris", data_qos(1000)),
+    }
+    status_pub = node.create_publisher(ReplayStatus, STATUS_TOPIC, latched_qos())
+    t0 = 710_553_600.0
+
+    def stamp(msg: Any, t: float) -> Any:
+        msg.header.stamp.sec, msg.header.stamp.nanosec = cv.t_s_to_stamp(t)
+        return msg
+
+    def v3(x: float, y: float, z: float) -> Vector3:
+        return Vector3(x=float(x), y=float(y), z=float(z))
+
+    # TAM: 0-1 before any PS set (missing ephemeris), NaN, zero, duplicate, out of order, then good
+    tam_t = [t0, t0 + 5, t0 + 10, t0 + 15, t0 + 15, t0 + 2, t0 + 20, t0 + 25, t0 + 30]
+    tam_b = [(1e-5, 0, 2e-5)] * 9
+    tam_b[2] = (math.nan, 0.0, 0.0)
+    tam_b[3] = (0.0, 0.0, 0.0)
+    msgs: list[tuple[str, Any]] = []
+    for t, b in zip(tam_t, tam_b, strict=True):
+        msgs.append(("/sampex/tam", stamp(MagneticField(magnetic_field=v3(*b)), t)))
+    for i in range(8):
+        sun = (0.0, 1.0, 0.0) if i != 3 else (math.nan, math.nan, 0.0)
+        msgs.append(("/sampex/fss", stamp(SunSensor(sun_present=True, sun_body=v3(*sun)), t0 + 5 * i)))
+    msgs.append(("/sampex/fss", stamp(SunSensor(sun_present=True, sun_body=v3(0, 1, 0)), t0 + 35)))
+    for i in range(8):  # PS from t0 + 7: TAM at t0 and t0 + 5 have no ephemeris
+        msgs.append(("/sampex/ephemeris", stamp(Ephemeris(sun=v3(1, 0, 0), b_model=v3(0, 1e-5, 2e-5)),
+                                                t0 + 7 + 6 * i)))
+
+    acs = NodeProcess("acs_triad", ["--params-file", ACS_PARAMS], env=env, log_path=tmp_path / "acs.log")
+    with acs:
+        _wait_matched(lst)
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not all(p.get_subscription_count() > 0 for p in pubs.values()):
+            time.sleep(0.05)
+        for topic, msg in msgs:
+            pubs[topic].publish(msg)
+        counts = {t: sum(1 for tp, _ in msgs if tp == t) for t in pubs}
+        st = ReplayStatus(state=ReplayStatus.FINISHED, topics=sorted(counts),
+                          counts=[counts[t] for t in sorted(counts)])
+        status_pub.publish(st)
+
+        def done() -> bool:
+            return bool(lst.diag) and lst.diag[-1].get("tam_received") == "9" and lst.diag[-1].get(
+                "pending_tam") == "0"
+        assert lst.wait(done, 30), (lst.diag[-1:], acs.output)
+        assert acs.running(), acs.output
+    assert acs.proc is not None and acs.proc.returncode == 0, acs.output
+    assert "Traceback" not in acs.output
+    d = lst.diag[-1]
+    assert d["rejected_no_model"] == "2", d  # the two samples before the first PS set
+    assert d["rejected_bad_field"] == "2", d  # NaN and zero field
+    assert d["dropped_duplicate"] == "1" and d["dropped_out_of_order"] == "1", d
+    assert d["fss_bad_vector"] == "1", d
+    # every accepted TAM sample got a status; the dropped ones none
+    assert lst.wait(lambda: len(lst.status) == 7, 10), len(lst.status)
+    reasons = [m.reason for m in lst.status]
+    assert reasons[:4] == [4, 4, 4, 4] and reasons[4:] == [0, 0, 0], reasons
+    assert len(lst.att) >= 1

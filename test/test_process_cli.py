@@ -1,0 +1,107 @@
+"""`sampex-att process BAG --out BAG2`: the ACS without ROS, written into a new bag."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.cli import main
+from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
+from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.io.bags import open_bag_reader
+from sampex_att_ros.io.convert import acs_status_from_messages, as_sets_from_messages
+from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_telemetry_bag, write_telemetry_bag
+
+T0 = 710_553_600.0
+
+
+def _streams(n: int = 400) -> TelemetryStreams:
+    """A rotating attitude (0.01 rad/s about the sunline), sun along GEI X, a turning field,
+    with an eclipse and a near co-alignment stretch (coast)."""
+    t = T0 + 5.0 * np.arange(n)
+    rot = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2]) * Rotation.from_rotvec(
+        np.outer(0.01 * (t - T0), [0.0, 1.0, 0.0]))
+    ps_t = T0 - 2.0 + 6.0 * np.arange(int(n * 5 / 6) + 2)
+    m = ps_t.size
+
+    def field(tt: np.ndarray) -> np.ndarray:
+        ph = 2 * np.pi * (tt - T0) / 1500.0
+        return 3e-5 * np.stack([np.cos(ph), 0.6 * np.sin(ph), 0.2 + 0 * ph], axis=1)
+
+    ecl_ps = (ps_t > T0 + 600) & (ps_t < T0 + 900)
+    ps = PsSets(t_s=ps_t, sequence=np.arange(m), r_gei_m=np.ones((m, 3)), v_gei_mps=np.ones((m, 3)),
+                lat_rad=np.zeros(m), lon_rad=np.zeros(m), alt_m=np.zeros(m), b_model_gei_T=field(ps_t),
+                sun_gei=np.tile([1.0, 0.0, 0.0], (m, 1)), in_eclipse=ecl_ps)
+    sun_b = rot.apply(np.tile([1.0, 0.0, 0.0], (n, 1)), inverse=True)
+    present = ~((t > T0 + 600) & (t < T0 + 900))
+    fss = FssSamples(t_s=t, sun_present=present, alpha_rad=np.zeros(n), beta_rad=np.zeros(n),
+                     sun_body=np.where(present[:, None], sun_b, 0.0))
+    tam = TamSamples(t_s=t.copy(), b_body_T=rot.apply(field(t), inverse=True))
+    return TelemetryStreams(fss=fss, tam=tam, ps=ps)
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("process") / "in"
+    write_telemetry_bag(path, _streams())
+    return path
+
+
+def test_process_writes_acs_topics_equal_to_the_core_batch(bag: Path, tmp_path: Path,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["process", str(bag), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "/acs/attitude" in printed and "AS sets" in printed
+    s = read_telemetry_bag(bag)
+    assert s.fss is not None and s.tam is not None and s.ps is not None
+    want = acs_from_streams(s.fss, s.tam, s.ps, AcsConfig())
+    assert want.coast.any() and (~want.coast).any() and want.in_eclipse.any()
+    with open_bag_reader(out) as r, open_bag_reader(bag) as r_in:
+        for topic, info in r_in.topics.items():  # inputs copied unchanged
+            assert r.topics[topic].count == info.count
+            assert [m.data for m in r.messages([topic])] == [m.data for m in r_in.messages([topic])]
+        att = [r.deserialize(m) for m in r.messages(["/acs/attitude"])]
+        st = [r.deserialize(m) for m in r.messages(["/acs/status"])]
+        bag_times = [m.t_ns for m in r.messages(["/acs/attitude"])]
+    got = as_sets_from_messages(att)
+    np.testing.assert_array_equal(got.t_s, want.as_sets().t_s)
+    np.testing.assert_array_equal(got.q_gei_body, want.as_sets().q_gei_body)
+    assert bag_times == [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in att]
+    status = acs_status_from_messages(st)
+    np.testing.assert_array_equal(status.t_s, want.t_s)
+    np.testing.assert_array_equal(status.coast, want.coast)
+    np.testing.assert_array_equal(status.reason, want.reason)
+    np.testing.assert_array_equal(status.sun_b_angle_rad, want.sun_b_angle_rad)
+
+
+def test_process_no_gating_and_params_file(bag: Path, tmp_path: Path) -> None:
+    params = tmp_path / "p.yaml"
+    params.write_text("acs_triad:\n  ros__parameters:\n    use_sim_time: true\n    as_threshold_deg: 3.0\n")
+    assert main(["process", str(bag), "--out", str(tmp_path / "a"), "--acs-params", str(params)]) == 0
+    assert main(["process", str(bag), "--out", str(tmp_path / "b"), "--no-gating"]) == 0
+    assert main(["process", str(bag), "--out", str(tmp_path / "c")]) == 0
+    with open_bag_reader(tmp_path / "a") as a, open_bag_reader(tmp_path / "c") as c, \
+            open_bag_reader(tmp_path / "b") as b:
+        assert a.topics["/acs/attitude"].count < c.topics["/acs/attitude"].count
+        st_b = acs_status_from_messages([b.deserialize(m) for m in b.messages(["/acs/status"])])
+        st_c = acs_status_from_messages([c.deserialize(m) for m in c.messages(["/acs/status"])])
+    assert np.count_nonzero(st_b.coast) < np.count_nonzero(st_c.coast)
+
+
+def test_process_refuses_existing_output_and_bag_without_tam(bag: Path, tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "exists"
+    out.mkdir()
+    assert main(["process", str(bag), "--out", str(out)]) == 2
+    assert "already exists" in capsys.readouterr().err
+    no_tam = tmp_path / "no_tam"
+    s = _streams(20)
+    write_telemetry_bag(no_tam, TelemetryStreams(fss=s.fss, ps=s.ps))
+    assert main(["process", str(no_tam), "--out", str(tmp_path / "x")]) == 2
+    assert "/sampex/tam" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+    assert main(["process", str(tmp_path / "missing"), "--out", str(tmp_path / "y")]) == 2
