@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/RtsfState.msg"
   "msg/CorrectedAttitude.msg"
   "msg/ReplayStatus.msg"
+  "msg/ReplayAck.msg"
   "msg/TruthState.msg"
   "msg/TruthEvent.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs

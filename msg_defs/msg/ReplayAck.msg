@@ -1,0 +1,7 @@
+# Flow-control acknowledgement of a replay consumer (see sampex_att_ros.nodes.player).
+# Counts are cumulative, so a lost ack is repaired by the next one.
+std_msgs/Header header          # stamp = wall time of sending
+string consumer                 # consumer name, as listed in the player's wait_for parameter
+string[] topics                 # player topics this consumer subscribes to, sorted
+uint64[] counts                 # messages received so far on each topic, same order
+bool finished                   # true once the consumer has seen ReplayStatus FINISHED and is done

@@ -1,0 +1,316 @@
+"""Reading and writing rosbag2 bags (mcap or sqlite3) through rosbags.
+
+The bags hold CDR-serialised messages, typed by the project type store
+(:func:`~sampex_att_ros.io.typestore.project_typestore`: ROS 2 Jazzy types plus
+sampex_att_msgs), so ``ros2 bag`` and rosbags open them with the right message
+definitions (msgdef text and RIHS01 hash).
+
+Reading::
+
+    with open_bag_reader(path) as bag:
+        bag.topics                      # {topic: TopicInfo(topic, msgtype, count)}
+        for m in bag.messages(topics=["/sampex/tam"]):
+            m.topic, m.msgtype, m.t_ns, m.data   # data: CDR bytes
+            msg = bag.deserialize(m)             # rosbags message object
+
+Writing::
+
+    with open_bag_writer(path, storage="mcap") as bag:
+        bag.add_topic("/sampex/tam", "sensor_msgs/msg/MagneticField")
+        bag.write("/sampex/tam", t_ns, cdr_bytes_or_message_object)
+
+Every failure (missing, corrupt or truncated bag, a path that would be
+overwritten, an unknown type) raises :class:`~sampex_att_ros.io.errors.BagError`
+or :class:`~sampex_att_ros.io.errors.MessageDefinitionError` naming the path,
+topic or type and the cause. A writer always closes a readable bag, also when
+the ``with`` block ends with an exception.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any, NamedTuple
+
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.typesys.store import Typestore
+
+from .errors import BagError, MessageDefinitionError
+from .typestore import project_typestore
+
+__all__ = [
+    "STORAGES",
+    "BagMessage",
+    "BagReader",
+    "BagWriter",
+    "TopicInfo",
+    "bag_summary",
+    "open_bag_reader",
+    "open_bag_writer",
+]
+
+#: Storage names accepted by :func:`open_bag_writer`.
+STORAGES: dict[str, StoragePlugin] = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """One topic of a bag: name, full type name (``pkg/msg/Name``) and message count."""
+
+    topic: str
+    msgtype: str
+    count: int
+
+
+class BagMessage(NamedTuple):
+    """One stored message: topic, full type name, bag time (ns since 1970) and CDR bytes."""
+
+    topic: str
+    msgtype: str
+    t_ns: int
+    data: bytes
+
+
+def _cause(exc: BaseException) -> str:
+    """One line: the library's message, whitespace collapsed."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text.rstrip(".")
+
+
+class BagReader:
+    """An open bag; use :func:`open_bag_reader` (a context manager)."""
+
+    def __init__(self, path: Path | str, *, typestore: Typestore | None = None) -> None:
+        self.path = Path(path)
+        self.typestore = typestore if typestore is not None else project_typestore()
+        if not self.path.exists():
+            raise BagError(f"bag {self.path}: no such file or directory")
+        try:
+            self._reader = Reader(self.path)
+            self._reader.open()
+        except Exception as exc:  # rosbags, yaml, sqlite3 and mcap raise many kinds
+            raise BagError(f"bag {self.path}: cannot open: {_cause(exc)}") from exc
+        self._closed = False
+        try:
+            self._topics = self._read_topics()
+        except Exception as exc:
+            self.close()
+            raise BagError(f"bag {self.path}: cannot read its topics: {_cause(exc)}") from exc
+
+    def _read_topics(self) -> dict[str, TopicInfo]:
+        topics: dict[str, TopicInfo] = {}
+        for conn in self._reader.connections:
+            old = topics.get(conn.topic)
+            if old is not None and old.msgtype != conn.msgtype:
+                raise BagError(
+                    f"bag {self.path}: topic {conn.topic} has two types, {old.msgtype} and {conn.msgtype}"
+                )
+            count = conn.msgcount + (old.count if old is not None else 0)
+            topics[conn.topic] = TopicInfo(conn.topic, conn.msgtype, count)
+        return dict(sorted(topics.items()))
+
+    # -- metadata ---------------------------------------------------------------------------
+    @property
+    def topics(self) -> dict[str, TopicInfo]:
+        """Topics in the bag, sorted by name."""
+        return dict(self._topics)
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.count for t in self._topics.values())
+
+    @property
+    def start_ns(self) -> int:
+        """Time of the first message (ns); 0 for an empty bag."""
+        return int(self._reader.start_time) if self.message_count else 0
+
+    @property
+    def end_ns(self) -> int:
+        """Time of the last message (ns); 0 for an empty bag."""
+        return int(self._reader.end_time) - 1 if self.message_count else 0
+
+    # -- messages ---------------------------------------------------------------------------
+    def messages(
+        self,
+        topics: Iterable[str] | None = None,
+        *,
+        start_ns: int | None = None,
+        stop_ns: int | None = None,
+    ) -> Iterator[BagMessage]:
+        """Messages in time order; ``topics`` filters (None = all), ``[start_ns, stop_ns)`` bounds.
+
+        A topic asked for that the bag does not hold raises :class:`BagError`; a bag that
+        turns out truncated or corrupt while reading raises :class:`BagError` too.
+        """
+        if self._closed:
+            raise BagError(f"bag {self.path}: reader is closed")
+        conns = list(self._reader.connections)
+        if topics is not None:
+            wanted = set(topics)
+            missing = sorted(wanted - set(self._topics))
+            if missing:
+                raise BagError(
+                    f"bag {self.path}: no topic {', '.join(missing)} (has {', '.join(self._topics)})"
+                )
+            conns = [c for c in conns if c.topic in wanted]
+            if not conns:
+                return
+        it = self._reader.messages(conns, start=start_ns, stop=stop_ns)
+        while True:
+            try:
+                conn, t_ns, data = next(it)
+            except StopIteration:
+                return
+            except Exception as exc:
+                raise BagError(f"bag {self.path}: corrupt or truncated: {_cause(exc)}") from exc
+            yield BagMessage(conn.topic, conn.msgtype, int(t_ns), bytes(data))
+
+    def deserialize(self, message: BagMessage) -> Any:
+        """The rosbags message object of ``message`` (raises MessageDefinitionError/BagError)."""
+        if message.msgtype not in self.typestore.types:
+            raise MessageDefinitionError(
+                f"bag {self.path}: topic {message.topic}: type {message.msgtype} has no definition"
+            )
+        try:
+            return self.typestore.deserialize_cdr(message.data, message.msgtype)
+        except Exception as exc:
+            raise BagError(
+                f"bag {self.path}: topic {message.topic}: cannot deserialise {message.msgtype}: {_cause(exc)}"
+            ) from exc
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            try:
+                self._reader.close()
+            except Exception as exc:
+                raise BagError(f"bag {self.path}: cannot close: {_cause(exc)}") from exc
+
+    def __enter__(self) -> BagReader:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+
+class BagWriter:
+    """A new bag being written; use :func:`open_bag_writer` (a context manager)."""
+
+    def __init__(
+        self, path: Path | str, *, storage: str = "mcap", typestore: Typestore | None = None
+    ) -> None:
+        self.path = Path(path)
+        self.storage = storage
+        self.typestore = typestore if typestore is not None else project_typestore()
+        if storage not in STORAGES:
+            raise BagError(
+                f"bag {self.path}: unknown storage {storage!r} (expected one of {', '.join(STORAGES)})"
+            )
+        if self.path.exists() or self.path.is_symlink():
+            raise BagError(f"bag {self.path}: already exists, not overwriting")
+        try:
+            self._writer = Writer(self.path, version=Writer.VERSION_LATEST, storage_plugin=STORAGES[storage])
+            self._writer.open()
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot create: {_cause(exc)}") from exc
+        self._conns: dict[str, Any] = {}
+        self._types: dict[str, str] = {}
+        self._counts: dict[str, int] = {}
+        self._closed = False
+
+    @property
+    def topics(self) -> dict[str, TopicInfo]:
+        """Topics added so far with the number of messages written."""
+        return {t: TopicInfo(t, self._types[t], self._counts[t]) for t in sorted(self._conns)}
+
+    def has_topic(self, topic: str) -> bool:
+        return topic in self._conns
+
+    def add_topic(
+        self, topic: str, msgtype: str, *, msgdef: str | None = None, rihs01: str | None = None
+    ) -> None:
+        """Declare ``topic`` of type ``msgtype`` (``pkg/msg/Name``).
+
+        The definition and hash come from the type store unless both ``msgdef`` (ros2msg
+        text) and ``rihs01`` are given. Adding a topic twice with the same type is a no-op.
+        """
+        self._check_open()
+        if topic in self._conns:
+            if self._types[topic] != msgtype:
+                raise BagError(
+                    f"bag {self.path}: topic {topic} already added as {self._types[topic]}, not {msgtype}"
+                )
+            return
+        if (msgdef is None or rihs01 is None) and msgtype not in self.typestore.types:
+            raise MessageDefinitionError(f"bag {self.path}: topic {topic}: type {msgtype} has no definition")
+        try:
+            if msgdef is not None and rihs01 is not None:
+                conn = self._writer.add_connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01)
+            else:
+                conn = self._writer.add_connection(topic, msgtype, typestore=self.typestore)
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot add topic {topic} ({msgtype}): {_cause(exc)}") from exc
+        self._conns[topic] = conn
+        self._types[topic] = msgtype
+        self._counts[topic] = 0
+
+    def write(self, topic: str, t_ns: int, data: bytes | bytearray | memoryview | object) -> None:
+        """Append one message: CDR bytes, or a rosbags message object of the topic's type."""
+        self._check_open()
+        conn = self._conns.get(topic)
+        if conn is None:
+            raise BagError(f"bag {self.path}: topic {topic} was not added")
+        if not isinstance(data, (bytes, bytearray, memoryview)):
+            try:
+                data = self.typestore.serialize_cdr(data, self._types[topic])
+            except Exception as exc:
+                raise BagError(
+                    f"bag {self.path}: topic {topic}: cannot serialise as {self._types[topic]}: {_cause(exc)}"
+                ) from exc
+        self._writer.write(conn, int(t_ns), data if isinstance(data, bytes) else bytes(data))
+        self._counts[topic] += 1
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BagError(f"bag {self.path}: writer is closed")
+
+    def close(self) -> None:
+        """Finish the bag (index and metadata.yaml); safe to call twice."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.close()
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot close: {_cause(exc)}") from exc
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        # Close normally (not abort) even on an exception: what was written stays readable.
+        self.close()
+
+
+def open_bag_reader(path: Path | str, *, typestore: Typestore | None = None) -> BagReader:
+    """Open an existing bag (a rosbag2 directory, or a single .mcap/.db3 file)."""
+    return BagReader(path, typestore=typestore)
+
+
+def open_bag_writer(
+    path: Path | str, *, storage: str = "mcap", typestore: Typestore | None = None
+) -> BagWriter:
+    """Create a new bag directory at ``path`` (refuses an existing path)."""
+    return BagWriter(path, storage=storage, typestore=typestore)
+
+
+def bag_summary(path: Path | str) -> dict[str, TopicInfo]:
+    """Topics, types and counts of the bag at ``path``."""
+    with open_bag_reader(path) as bag:
+        return bag.topics

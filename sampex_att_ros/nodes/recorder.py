@@ -1,0 +1,290 @@
+"""The ``recorder`` node: writes topics of the graph to a new bag, as raw CDR bytes.
+
+``python -m sampex_att_ros.nodes.recorder --ros-args -p output:=BAG [-p storage:=sqlite3]``
+
+* ``topics`` empty: every topic found in the graph whose type the project type store
+  knows (less ``exclude_topics``), and at least every topic the player lists in
+  /replay/status; otherwise the topics listed.
+* Subscriptions are RELIABLE, KEEP_LAST ``qos_depth``, ``raw=True``: the bytes go to
+  the bag unchanged, with the recorded type's definition. A message's bag time is the
+  node clock at receipt (bag time of the replay with ``use_sim_time:=true``; messages
+  that arrive before the first /clock get the first clock value).
+* Takes part in the player's flow control as consumer ``consumer_name``
+  (:class:`~sampex_att_ros.nodes.common.AckReporter`); it says hello only once it
+  subscribes to every topic the player publishes (and, with ``topics`` given, to every
+  listed topic, or after ``ready_timeout_s``).
+* Stops when /replay/status is FINISHED and every counted message has arrived (then
+  ``finish_linger_s`` of quiet for outputs of other nodes), or on SIGINT/SIGTERM; the
+  bag is closed readable in every case. Exit code 0 on a clean finish or stop.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from ..io.bags import STORAGES, BagWriter, open_bag_writer
+from ..io.typestore import project_typestore
+from .common import (
+    AckReporter,
+    Diagnostics,
+    DiagReport,
+    NodeStartError,
+    ParamSpec,
+    ProjectNode,
+    at_least,
+    data_qos,
+    message_class,
+    non_empty,
+    one_of,
+    run_node,
+    topic_list,
+    wall_timer,
+)
+
+__all__ = ["DEFAULT_EXCLUDE", "SPECS", "RecorderNode", "main"]
+
+#: Graph plumbing that is not recorded unless listed in ``topics``.
+DEFAULT_EXCLUDE = ["/rosout", "/parameter_events", "/diagnostics", "/replay/ack", "/replay/status", "/clock"]
+
+SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "output",
+        "",
+        "bag to create (a new path; an existing one is refused)",
+        check=non_empty,
+        read_only=True,
+    ),
+    ParamSpec(
+        "storage", "mcap", "storage of the bag: mcap or sqlite3", check=one_of(*STORAGES), read_only=True
+    ),
+    ParamSpec(
+        "topics",
+        [],
+        "topics to record (empty = every known-type topic of the graph)",
+        check=topic_list,
+        read_only=True,
+    ),
+    ParamSpec(
+        "exclude_topics",
+        list(DEFAULT_EXCLUDE),
+        "topics never recorded unless listed in topics",
+        check=topic_list,
+        read_only=True,
+    ),
+    ParamSpec(
+        "qos_depth",
+        10000,
+        "KEEP_LAST depth of the RELIABLE subscriptions (must exceed the player's window)",
+        check=at_least(1),
+        read_only=True,
+    ),
+    ParamSpec(
+        "consumer_name",
+        "recorder",
+        "name in /replay/ack (the player's wait_for lists it)",
+        check=non_empty,
+        read_only=True,
+    ),
+    ParamSpec(
+        "ack_every",
+        256,
+        "send an ack after this many messages (and every 50 ms)",
+        check=at_least(1),
+        read_only=True,
+    ),
+    ParamSpec(
+        "discovery_period_s",
+        0.2,
+        "period of the graph scan for new topics, s",
+        check=at_least(0.01),
+        read_only=True,
+    ),
+    ParamSpec(
+        "ready_timeout_s",
+        5.0,
+        "with topics given: say hello after this long even if some listed topic has not appeared, s",
+        check=at_least(0.0),
+        read_only=True,
+    ),
+    ParamSpec(
+        "finish_linger_s",
+        0.5,
+        "after everything counted has arrived, stop after this long with no message, s",
+        check=at_least(0.0),
+        read_only=True,
+    ),
+    ParamSpec("stop_on_finish", True, "end the node when the replay is FINISHED and complete"),
+)
+
+
+class RecorderNode(ProjectNode):
+    """Subscribes (raw) to the selected topics and writes them to a new bag."""
+
+    def __init__(self) -> None:
+        super().__init__("recorder", SPECS)
+        p = self.params
+        self._store = project_typestore()
+        self._writer: BagWriter | None = open_bag_writer(p["output"], storage=p["storage"])
+        self._subs: dict[str, Any] = {}
+        self._pending: list[tuple[str, bytes]] = []
+        self.counts: dict[str, int] = {}
+        self._skipped: dict[str, str] = {}
+        self._t0 = time.monotonic()
+        self._last_msg = time.monotonic()
+        self._finishing_since: float | None = None
+        self._closed_at: float | None = None
+        self._rate_mark = (time.monotonic(), 0)
+        self._rate = 0.0
+        self.ack = AckReporter(
+            self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete
+        )
+        wall_timer(self, p["discovery_period_s"], self.faults.guard(self._discover, "discovery"))
+        wall_timer(self, 0.05, self.faults.guard(self._tick, "finish"))
+        self.diagnostics = Diagnostics(self, self._diag)
+        self.get_logger().info(f"recording to {p['output']} ({p['storage']})")
+
+    # -- discovery --------------------------------------------------------------------------
+    def _wanted(self, topic: str) -> bool:
+        listed = self.params["topics"]
+        if listed:
+            return topic in listed
+        return topic not in self.params["exclude_topics"]
+
+    def _discover(self) -> None:
+        if self._writer is None:
+            return
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or topic in self._skipped or not self._wanted(topic):
+                continue
+            msgtype = types[0]
+            if len(types) > 1:
+                self._skip(topic, f"several types on the graph: {', '.join(types)}")
+                continue
+            if msgtype not in self._store.types:
+                self._skip(topic, f"type {msgtype} has no definition in the type store")
+                continue
+            try:
+                cls = message_class(msgtype)
+            except NodeStartError as exc:
+                self._skip(topic, str(exc))
+                continue
+            self._writer.add_topic(topic, msgtype)
+            self.counts[topic] = 0
+            self.ack.add_topic(topic)
+            self._subs[topic] = self.create_subscription(
+                cls,
+                topic,
+                self.faults.guard(lambda data, t=topic: self._on_msg(t, data), f"topic {topic}"),
+                data_qos(self.params["qos_depth"]),
+                raw=True,
+            )
+            self.get_logger().info(f"recording {topic} ({msgtype})")
+        if not self.ack.announced:
+            self._maybe_announce()
+
+    def _skip(self, topic: str, why: str) -> None:
+        self._skipped[topic] = why
+        self.get_logger().warning(f"not recording {topic}: {why}")
+
+    def _maybe_announce(self) -> None:
+        st = self.ack.status
+        if st is None:
+            return  # the player's topic list is not known yet
+        need = [t for t in st.topics if self._wanted(t) and t not in self._skipped]
+        if any(t not in self._subs for t in need):
+            return
+        listed = [t for t in self.params["topics"] if t not in self._skipped]
+        if any(t not in self._subs for t in listed):
+            if time.monotonic() - self._t0 < self.params["ready_timeout_s"]:
+                return
+            left = [t for t in listed if t not in self._subs]
+            self.get_logger().warning(f"ready_timeout_s passed; not yet on the graph: {', '.join(left)}")
+        self.ack.announce()
+        self.get_logger().info(f"ready: {len(self._subs)} topics")
+
+    # -- data -------------------------------------------------------------------------------
+    def _on_msg(self, topic: str, data: bytes) -> None:
+        if self._writer is None:
+            return
+        t_ns = self.get_clock().now().nanoseconds
+        if t_ns == 0:
+            # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
+            self._pending.append((topic, data))
+        else:
+            if self._pending:
+                self._flush_pending(t_ns)
+            self._writer.write(topic, t_ns, data)
+        self.counts[topic] += 1
+        self._last_msg = time.monotonic()
+        self.ack.received(topic)
+
+    def _flush_pending(self, t_ns: int) -> None:
+        assert self._writer is not None
+        pending, self._pending = self._pending, []
+        for topic, data in pending:
+            self._writer.write(topic, t_ns, data)
+
+    # -- finish -----------------------------------------------------------------------------
+    def _on_complete(self) -> None:
+        self._finishing_since = time.monotonic()
+        self.get_logger().info(f"replay FINISHED and complete: {sum(self.counts.values())} messages")
+
+    def _tick(self) -> None:
+        now = time.monotonic()
+        if self._closed_at is not None:
+            if now - self._closed_at > 0.3:  # let the finished ack go out
+                self.finish(0)
+            return
+        if self._finishing_since is None or not self.params["stop_on_finish"]:
+            return
+        if now - max(self._finishing_since, self._last_msg) >= self.params["finish_linger_s"]:
+            self._close_bag()
+            self.ack.mark_finished()
+            self._closed_at = now
+
+    def _close_bag(self) -> None:
+        if self._writer is not None:
+            if self._pending:
+                self._flush_pending(0)
+            writer, self._writer = self._writer, None
+            writer.close()
+            total = sum(self.counts.values())
+            summary = ", ".join(f"{t} {c}" for t, c in sorted(self.counts.items()))
+            self.get_logger().info(f"closed {writer.path}: {total} messages ({summary})")
+
+    def _diag(self) -> DiagReport:
+        now = time.monotonic()
+        total = sum(self.counts.values())
+        t0, n0 = self._rate_mark
+        if now > t0:
+            self._rate = (total - n0) / (now - t0)
+        self._rate_mark = (now, total)
+        values: dict[str, object] = {
+            "recorded": total,
+            "rate_msgs_per_s": round(self._rate, 1),
+            "topics": len(self._subs),
+            "skipped_topics": len(self._skipped),
+            "faults": self.faults.count,
+        }
+        values.update({f"recorded {t}": c for t, c in sorted(self.counts.items())})
+        level = (
+            Diagnostics.ERROR
+            if self.faults.count
+            else (Diagnostics.WARN if self._skipped else Diagnostics.OK)
+        )
+        return DiagReport(level, self.faults.last or ("recording" if self._writer else "closed"), values)
+
+    def close(self, *, interrupted: bool = False) -> None:
+        if interrupted:
+            self.get_logger().info("stop requested: closing the bag")
+        self._close_bag()
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    return run_node(RecorderNode, prog="recorder", args=args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

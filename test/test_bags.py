@@ -1,0 +1,158 @@
+"""Bag reader/writer (sampex_att_ros.io.bags): round trip, type definitions, errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import Reader
+
+from sampex_att_ros.io.bags import bag_summary, open_bag_reader, open_bag_writer
+from sampex_att_ros.io.errors import BagError, MessageDefinitionError
+from sampex_att_ros.io.typestore import project_typestore
+
+STORAGES = ["mcap", "sqlite3"]
+
+
+def _rateset(i: int, n: int) -> object:
+    T = project_typestore().types
+    hdr = T["std_msgs/msg/Header"](
+        stamp=T["builtin_interfaces/msg/Time"](sec=1000 + i, nanosec=7), frame_id="x"
+    )
+    rng = np.random.default_rng(i)
+    return T["sampex_att_msgs/msg/RateSet"](
+        header=hdr, sequence=i, counts=rng.uniform(0, 9, n).astype(np.float32)
+    )
+
+
+def _write_sample(path: Path, storage: str, n: int = 50) -> None:
+    T = project_typestore().types
+    with open_bag_writer(path, storage=storage) as bag:
+        bag.add_topic("/rs", "sampex_att_msgs/msg/RateSet")
+        bag.add_topic("/mta", "geometry_msgs/msg/Vector3Stamped")
+        for i in range(n):
+            t = (1000 + i) * 1_000_000_000
+            bag.write("/rs", t, _rateset(i, i % 5))
+            msg = T["geometry_msgs/msg/Vector3Stamped"](
+                header=T["std_msgs/msg/Header"](
+                    stamp=T["builtin_interfaces/msg/Time"](sec=1000 + i, nanosec=0), frame_id="sampex_body"
+                ),
+                vector=T["geometry_msgs/msg/Vector3"](x=float(i), y=-1.0, z=0.5),
+            )
+            bag.write(
+                "/mta", t + 1, project_typestore().serialize_cdr(msg, "geometry_msgs/msg/Vector3Stamped")
+            )
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_round_trip_values_order_and_summary(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    _write_sample(path, storage)
+    summary = bag_summary(path)
+    assert {t: (i.msgtype, i.count) for t, i in summary.items()} == {
+        "/mta": ("geometry_msgs/msg/Vector3Stamped", 50),
+        "/rs": ("sampex_att_msgs/msg/RateSet", 50),
+    }
+    with open_bag_reader(path) as bag:
+        msgs = list(bag.messages())
+        assert [m.t_ns for m in msgs] == sorted(m.t_ns for m in msgs)
+        rs = [bag.deserialize(m) for m in msgs if m.topic == "/rs"]
+        assert [r.sequence for r in rs] == list(range(50))
+        for i, r in enumerate(rs):
+            np.testing.assert_array_equal(r.counts, _rateset(i, i % 5).counts)  # type: ignore[attr-defined]
+        assert bag.start_ns == 1000 * 1_000_000_000
+        assert bag.end_ns == 1049 * 1_000_000_000 + 1
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_filters_topics_and_time_range(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    _write_sample(path, storage)
+    with open_bag_reader(path) as bag:
+        only = list(bag.messages(["/mta"], start_ns=1010 * 10**9, stop_ns=1020 * 10**9))
+        assert {m.topic for m in only} == {"/mta"}
+        assert [bag.deserialize(m).vector.x for m in only] == [float(i) for i in range(10, 20)]
+        with pytest.raises(BagError, match="/nope"):
+            list(bag.messages(["/nope"]))
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_written_definitions_match_type_store(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    _write_sample(path, storage)
+    store = project_typestore()
+    with Reader(path) as reader:
+        for conn in reader.connections:
+            assert conn.digest == store.hash_rihs01(conn.msgtype)
+            assert "float32[] counts" in conn.msgdef.data or conn.msgtype != "sampex_att_msgs/msg/RateSet"
+            assert conn.msgdef.data
+
+
+def test_writer_refuses_existing_path(tmp_path: Path) -> None:
+    path = tmp_path / "b"
+    path.mkdir()
+    with pytest.raises(BagError, match=str(path)):
+        open_bag_writer(path)
+
+
+def test_writer_rejects_unknown_type_and_storage(tmp_path: Path) -> None:
+    with pytest.raises(BagError, match="storage"):
+        open_bag_writer(tmp_path / "a", storage="zip")
+    assert not (tmp_path / "a").exists()
+    with (
+        open_bag_writer(tmp_path / "b") as bag,
+        pytest.raises(MessageDefinitionError, match="nopkg/msg/Nope"),
+    ):
+        bag.add_topic("/x", "nopkg/msg/Nope")
+    with open_bag_writer(tmp_path / "c") as bag, pytest.raises(BagError, match="/never_added"):
+        bag.write("/never_added", 1, b"\x00\x01\x00\x00")
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_writer_leaves_readable_bag_on_exception(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    with pytest.raises(RuntimeError), open_bag_writer(path, storage=storage) as bag:
+        bag.add_topic("/rs", "sampex_att_msgs/msg/RateSet")
+        for i in range(10):
+            bag.write("/rs", 10**9 * (i + 1), _rateset(i, 3))
+        raise RuntimeError("boom")
+    with open_bag_reader(path) as reader:
+        assert reader.topics["/rs"].count == 10
+        assert len(list(reader.messages())) == 10
+
+
+def test_missing_bag(tmp_path: Path) -> None:
+    with pytest.raises(BagError, match=f"{tmp_path / 'none'}.*no such file"):
+        open_bag_reader(tmp_path / "none")
+
+
+def test_corrupt_metadata(tmp_path: Path) -> None:
+    path = tmp_path / "b"
+    path.mkdir()
+    (path / "metadata.yaml").write_text("rosbag2_bagfile_information: [oops\n")
+    with pytest.raises(BagError, match=f"{path}: cannot open") as info:
+        open_bag_reader(path)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_corrupt_data_file(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    _write_sample(path, storage)
+    data = next(p for p in path.iterdir() if p.name != "metadata.yaml")
+    data.write_bytes(np.random.default_rng(3).bytes(data.stat().st_size))
+    with pytest.raises(BagError, match=str(path)), open_bag_reader(path) as bag:
+        list(bag.messages())
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_truncated_bag(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / "b"
+    _write_sample(path, storage, n=400)
+    data = next(p for p in path.iterdir() if p.name != "metadata.yaml")
+    size = data.stat().st_size
+    with data.open("r+b") as f:
+        f.truncate(size // 2)
+    with pytest.raises(BagError, match=str(path)), open_bag_reader(path) as bag:
+        list(bag.messages())

@@ -1,0 +1,61 @@
+"""The installed layout: console scripts, ros2-run launchers, ament index marker.
+
+These check the non-editable install that `make test` (tools/setup.sh) puts into the venv.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from ros_helpers import ros_env
+
+PREFIX = Path(sys.prefix)
+NODES = ("player", "recorder")
+HINT = "the package is not installed into this interpreter's prefix; run `make test` (it runs tools/setup.sh)"
+
+
+def _require(path: Path) -> Path:
+    if not path.exists():
+        pytest.fail(f"{path} missing: {HINT}")
+    return path
+
+
+@pytest.mark.parametrize("script", [*NODES, "sampex-att"])
+def test_console_scripts_exist(script: str) -> None:
+    path = _require(PREFIX / "bin" / script)
+    assert os.access(path, os.X_OK), f"{path} is not executable"
+
+
+@pytest.mark.parametrize("node", NODES)
+def test_ros2_run_launchers_exist(node: str) -> None:
+    path = _require(PREFIX / "lib" / "sampex_att_ros" / node)
+    assert path.is_file() and os.access(path, os.X_OK), f"{path} is not an executable file"
+
+
+def test_ament_index_marker() -> None:
+    _require(PREFIX / "share" / "ament_index" / "resource_index" / "packages" / "sampex_att_ros")
+
+
+@pytest.mark.ros
+def test_launcher_reaches_the_node(tmp_path: Path) -> None:
+    launcher = _require(PREFIX / "lib" / "sampex_att_ros" / "player")
+    missing = tmp_path / "nonexistent"
+    env = ros_env()
+    env.pop("PYTHONPATH", None)  # the installed package, not the source tree
+    proc = subprocess.run(
+        [str(launcher), "--ros-args", "-p", f"bag:={missing}"],
+        env=env,
+        cwd=str(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 2, out
+    assert f"player: error: bag {missing}: no such file or directory" in out
+    assert "Traceback" not in out

@@ -1,0 +1,210 @@
+"""Bad input to player and recorder: one clear line naming the culprit, exit code != 0, nothing written.
+Also: SIGINT to the recorder mid-replay leaves a readable bag."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from replay_bags import make_replay_bag
+from ros_helpers import REPO, NodeProcess, ros_env
+
+from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
+
+pytestmark = pytest.mark.ros
+
+
+def _run(node: str, *ros_args: str, timeout: float = 60) -> tuple[int, str]:
+    proc = subprocess.run(
+        [sys.executable, "-m", f"sampex_att_ros.nodes.{node}", "--ros-args", *ros_args],
+        env=ros_env(),
+        cwd=str(REPO),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def _assert_clear(code: int, out: str, node: str, *names: str) -> None:
+    assert code == 2, out
+    assert "Traceback" not in out, out
+    line = next(x for x in out.splitlines() if x.startswith(f"{node}: error: "))
+    for name in names:
+        assert name in line, (name, out)
+
+
+@pytest.fixture(scope="module")
+def small_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("bags") / "small"
+    make_replay_bag(path, n_per_topic=200, seed=3)
+    return path
+
+
+def _copy_bag(src: Path, dst: Path) -> Path:
+    dst.mkdir()
+    for p in src.iterdir():
+        (dst / p.name).write_bytes(p.read_bytes())
+    return dst
+
+
+def _data_file(bag: Path) -> Path:
+    return next(p for p in bag.iterdir() if p.name != "metadata.yaml")
+
+
+def test_missing_bag(tmp_path: Path) -> None:
+    bag = tmp_path / "nope"
+    code, out = _run("player", "-p", f"bag:={bag}")
+    _assert_clear(code, out, "player", str(bag), "no such file")
+
+
+def test_corrupt_bag(tmp_path: Path, small_bag: Path) -> None:
+    bag = _copy_bag(small_bag, tmp_path / "corrupt")
+    data = _data_file(bag)
+    data.write_bytes(np.random.default_rng(5).bytes(data.stat().st_size))
+    code, out = _run("player", "-p", f"bag:={bag}")
+    _assert_clear(code, out, "player", str(bag))
+
+
+def test_corrupt_metadata(tmp_path: Path, small_bag: Path) -> None:
+    bag = _copy_bag(small_bag, tmp_path / "badmeta")
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {version: [\n")
+    code, out = _run("player", "-p", f"bag:={bag}")
+    _assert_clear(code, out, "player", str(bag), "cannot open")
+
+
+def test_truncated_bag(tmp_path: Path, small_bag: Path) -> None:
+    bag = _copy_bag(small_bag, tmp_path / "trunc")
+    data = _data_file(bag)
+    with data.open("r+b") as f:
+        f.truncate(data.stat().st_size * 2 // 3)
+    code, out = _run("player", "-p", f"bag:={bag}")
+    _assert_clear(code, out, "player", str(bag))
+
+
+def test_topic_type_without_definition(tmp_path: Path) -> None:
+    bag = tmp_path / "alien"
+    with open_bag_writer(bag) as w:
+        w.add_topic("/alien/data", "alien_msgs/msg/Blob", msgdef="uint8 x\n", rihs01="RIHS01_" + "0" * 64)
+        w.write("/alien/data", 10**9, b"\x00\x01\x00\x00\x07")
+    code, out = _run("player", "-p", f"bag:={bag}")
+    _assert_clear(code, out, "player", "/alien/data", "alien_msgs/msg/Blob")
+    assert "FINISHED" not in out
+
+
+def test_unknown_include_topic(small_bag: Path) -> None:
+    code, out = _run("player", "-p", f"bag:={small_bag}", "-p", "topics:=[/not/there]")
+    _assert_clear(code, out, "player", "topics", "/not/there")
+
+
+@pytest.mark.parametrize(
+    ("node", "args", "param"),
+    [
+        ("player", ["-p", "rate:=-1.0"], "rate"),
+        ("player", ["-p", "rate:=fast"], "rate"),
+        ("player", ["-p", "window:=0"], "window"),
+        ("player", ["-p", "start_offset_s:=-3"], "start_offset_s"),
+        ("player", ["-p", "window:=20000", "-p", "qos_depth:=1000"], "window"),
+        ("recorder", ["-p", "storage:=zip"], "storage"),
+        ("recorder", ["-p", "qos_depth:=0"], "qos_depth"),
+        ("recorder", ["-p", "topics:=[relative/name]"], "topics"),
+    ],
+)
+def test_invalid_parameter(tmp_path: Path, small_bag: Path, node: str, args: list[str], param: str) -> None:
+    out_bag = tmp_path / "out"
+    base = ["-p", f"bag:={small_bag}"] if node == "player" else ["-p", f"output:={out_bag}"]
+    code, out = _run(node, *base, *args)
+    _assert_clear(code, out, node, f"parameter {param}")
+    assert not out_bag.exists()
+
+
+def test_recorder_refuses_existing_output(tmp_path: Path, small_bag: Path) -> None:
+    before = sorted((p.name, p.stat().st_size) for p in small_bag.iterdir())
+    code, out = _run("recorder", "-p", f"output:={small_bag}")
+    _assert_clear(code, out, "recorder", str(small_bag), "exists")
+    assert sorted((p.name, p.stat().st_size) for p in small_bag.iterdir()) == before
+
+
+def test_recorder_missing_output_parameter(tmp_path: Path) -> None:
+    code, out = _run("recorder")
+    _assert_clear(code, out, "recorder", "parameter output")
+
+
+@pytest.mark.parametrize(("storage", "signum"), [("mcap", signal.SIGINT), ("sqlite3", signal.SIGTERM)])
+def test_signal_mid_replay_leaves_readable_bag(tmp_path: Path, storage: str, signum: int) -> None:
+    src, out = tmp_path / "in", tmp_path / "out"
+    total = make_replay_bag(src, n_per_topic=600, seed=11)
+    env = ros_env()
+    # rate 100: 20 bag steps (140 messages) per second, so the replay lasts ~30 s.
+    rec = NodeProcess(
+        "recorder",
+        ["-p", f"output:={out}", "-p", f"storage:={storage}"],
+        env=env,
+        log_path=tmp_path / "recorder.log",
+    )
+    play = NodeProcess(
+        "player",
+        ["-p", f"bag:={src}", "-p", "rate:=100.0", "-p", "wait_for:=[recorder]"],
+        env=env,
+        log_path=tmp_path / "player.log",
+    )
+    with rec, play:
+        assert rec.wait_for_output("ready:", timeout=60), rec.output
+        time.sleep(2.0)  # let some messages arrive; the assertions below hold for any number > 0
+        assert rec.running() and play.running()
+        assert rec.proc is not None
+        os.killpg(rec.proc.pid, signum)
+        assert rec.wait(timeout=30) == 0, rec.output
+        assert "stop requested: closing the bag" in rec.output
+    assert "Traceback" not in rec.output
+    with open_bag_reader(out) as bag:
+        counts = {t: i.count for t, i in bag.topics.items()}
+        msgs = list(bag.messages())
+        for m in msgs:
+            bag.deserialize(m)
+    assert 0 < len(msgs) < total
+    assert sum(counts.values()) == len(msgs)
+
+
+RUNTIME_SET = """
+import rclpy
+from rclpy.parameter import Parameter
+from sampex_att_ros.nodes.common import ParamSpec, ProjectNode, at_least
+
+rclpy.init()
+node = ProjectNode("checker", [ParamSpec("rate", 1.0, "speed", check=at_least(0.0)),
+                               ParamSpec("topics", [], "topics")])
+bad = node.set_parameters([Parameter("rate", Parameter.Type.DOUBLE, -2.0)])[0]
+good = node.set_parameters([Parameter("rate", Parameter.Type.INTEGER, 3)])[0]
+lst = node.set_parameters([Parameter("topics", Parameter.Type.STRING_ARRAY, ["/a"])])[0]
+described = node.describe_parameter("rate").description
+print("BAD", bad.successful, bad.reason)
+print("GOOD", good.successful, node.params["rate"], node.params["topics"], lst.successful)
+print("DESC", described)
+node.destroy_node()
+rclpy.shutdown()
+"""
+
+
+def test_runtime_parameter_set_is_validated() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-c", RUNTIME_SET],
+        env=ros_env(),
+        cwd=str(REPO),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = dict(line.split(" ", 1) for line in proc.stdout.splitlines())
+    assert lines["BAD"].startswith("False parameter rate: must be >= 0.0")
+    assert lines["GOOD"] == "True 3.0 ['/a'] True"
+    assert lines["DESC"] == "speed"
