@@ -1,0 +1,265 @@
+"""Pointing laws of SAMPEX (seed 000 section 1; seed 002 section 2): target attitudes.
+
+Every law puts body +Y (solar-panel normal, FSS boresight) on the sun and chooses one
+angle, the *phase* ``phi`` of the boresight (+Z) about the sunline.  In the plane normal to
+the sun ``s`` the phase is measured in the basis
+
+    e1 = unit projection of GEI +Z (north) onto the plane,   e2 = s x e1,
+
+so the boresight is ``z = cos(phi) e1 + sin(phi) e2`` and increasing ``phi`` is a positive
+rotation about +Y (e1 is always defined: the sun stays within 23.5 deg of the equator).
+
+Laws (all arrays are (N, 3) GEI stacks on one time grid; angles rad):
+
+* ORR (seed 000 section 1, Figure 2): one inertial turn per orbit about the sunline, the
+  boresight aimed upward over one polar region and, half an orbit later, over the other.
+  ``phi = sgn(n . s) (u - pi/2)`` with ``u`` the argument of latitude and ``n`` the orbit
+  normal: at the northernmost point the boresight is e1 (the projection of the zenith there
+  for a dawn-dusk orbit), at the southernmost -e1; for a dawn-dusk orbit this *is* the
+  projection of the local zenith onto the plane normal to the sun at every point, and for
+  any other orbit it is its uniform-rate version (the literal projection is singular when
+  the zenith passes through the sunline in noon-midnight orbits).  The sense flips with
+  the sign of ``n . s`` ("opposite sense of revolution about the sunline", seed 000 s. 1).
+* MORR (seed 000 section 1, Markley et al. 1995): where ``|B| < 0.3 G`` the boresight is
+  perpendicular to B (``z = +-(s x B)/|s x B|``, the sign kept continuous along each
+  low-field pass, starting from the side nearest the previous boresight); elsewhere along
+  ``-sign(B . r) B`` (antiparallel in the north, parallel in the south: generally upward)
+  projected onto the plane normal to the sun.
+* MORR_RAM: as MORR, then the boresight must be >= 90 deg from the velocity; an
+  inadmissible preferred phase is replaced by the nearest admissible one (exact).
+* SPIN / SPIN_UP / SPIN_DOWN: +Y on the sun, the phase integrates a rate: 1 rpm
+  (0.1053 rad/s, seed 000 section 6) or a linear ramp between the ORR rate and it.
+
+A sequential slew-rate limiter (:func:`limit_phase_step`) turns a preferred phase into a
+target the wheel can follow; with ram avoidance it moves only through admissible phases.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from ..core.frames import as_vector_stack, normalize, q_from_attitude_matrix
+from .errors import SimError
+
+__all__ = [
+    "LOW_FIELD_T",
+    "SPIN_RATE_RPS",
+    "PointingMode",
+    "apply_ram_avoidance",
+    "attitude_from_phase",
+    "body_axis_gei",
+    "body_phase",
+    "boresight_angle_to_rad",
+    "limit_phase_step",
+    "morr_preferred_phase",
+    "orr_phase",
+    "phase_of",
+    "ram_phase",
+    "sun_angle_rad",
+    "sun_plane_basis",
+    "target_phase_sequence",
+    "wrap_pi",
+]
+
+FloatArray = NDArray[np.float64]
+
+SPIN_RATE_RPS = 0.1053
+"""Spin-mode rate about +Y, rad/s (~1 rpm; seed 000 section 6)."""
+
+LOW_FIELD_T = 3.0e-5
+"""MORR field-magnitude threshold, 0.3 G (seed 000 section 1)."""
+
+
+class PointingMode(enum.IntEnum):
+    """Pointing law in force; values equal sampex_att_msgs/TruthState MODE_*."""
+
+    SUN_ACQUISITION = 0
+    ORR = 1
+    MORR_RAM = 2
+    MORR_NORAM = 3
+    SPIN = 4
+    SPIN_UP = 5
+    SPIN_DOWN = 6
+
+
+def wrap_pi(a: ArrayLike) -> FloatArray:
+    """Angles wrapped to [-pi, pi)."""
+    return np.asarray((np.asarray(a, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def sun_plane_basis(sun_gei: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Basis (e1, e2) of the plane normal to the sun, each (N, 3) GEI unit."""
+    s = normalize(sun_gei, name="sun_gei")
+    north = np.array([0.0, 0.0, 1.0])
+    e1 = normalize(north - s[:, 2:3] * s, name="e1")
+    return e1, np.cross(s, e1)
+
+
+def phase_of(vec_gei: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
+    """Phase (rad) about the sunline of the projection of GEI vectors (N, 3)."""
+    v = as_vector_stack(vec_gei, name="vec_gei")
+    e1, e2 = sun_plane_basis(sun_gei)
+    return np.asarray(np.arctan2(np.sum(v * e2, axis=1), np.sum(v * e1, axis=1)), dtype=np.float64)
+
+
+def attitude_from_phase(sun_gei: ArrayLike, phi_rad: ArrayLike) -> FloatArray:
+    """Target ``q_gei_body`` (N, 4): +Y on the sun, boresight +Z at phase ``phi``."""
+    s = normalize(sun_gei, name="sun_gei")
+    phi = np.broadcast_to(np.asarray(phi_rad, dtype=np.float64), (s.shape[0],))
+    e1, e2 = sun_plane_basis(s)
+    z = np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2
+    x = np.cross(s, z)
+    a = np.stack([x, s, z], axis=1)  # rows: body axes in GEI = A (v_body = A v_gei)
+    return q_from_attitude_matrix(a)
+
+
+def body_axis_gei(q_gei_body: ArrayLike, axis: int) -> FloatArray:
+    """Body axis ``axis`` (0=X, 1=Y, 2=Z) expressed in GEI, (N, 3)."""
+    q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
+    unit = np.zeros(3)
+    unit[axis] = 1.0
+    return np.asarray(Rotation.from_quat(q).apply(unit), dtype=np.float64).reshape(-1, 3)
+
+
+def body_phase(q_gei_body: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
+    """Phase (rad) of the body boresight (+Z) about the sunline."""
+    return phase_of(body_axis_gei(q_gei_body, 2), sun_gei)
+
+
+def sun_angle_rad(q_gei_body: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
+    """Angle (rad) between body +Y and the sun (the FSS off-boresight angle)."""
+    y = body_axis_gei(q_gei_body, 1)
+    s = normalize(sun_gei, name="sun_gei")
+    return np.asarray(np.arccos(np.clip(np.sum(y * s, axis=1), -1.0, 1.0)), dtype=np.float64)
+
+
+def boresight_angle_to_rad(q_gei_body: ArrayLike, vec_gei: ArrayLike) -> FloatArray:
+    """Angle (rad) between the boresight (+Z) and GEI vectors, e.g. velocity (ram) or B."""
+    z = body_axis_gei(q_gei_body, 2)
+    v = normalize(vec_gei, name="vec_gei")
+    return np.asarray(np.arccos(np.clip(np.sum(z * v, axis=1), -1.0, 1.0)), dtype=np.float64)
+
+
+def orr_phase(r_gei_m: ArrayLike, v_gei_mps: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
+    """ORR phase ``sgn(n . s) (u - pi/2)`` (rad, wrapped), u = argument of latitude."""
+    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    v = as_vector_stack(v_gei_mps, name="v_gei_mps")
+    s = normalize(sun_gei, name="sun_gei")
+    if not (r.shape == v.shape == s.shape):
+        raise SimError(f"orr_phase: shapes differ, r {r.shape}, v {v.shape}, sun {s.shape}")
+    n = normalize(np.cross(r, v), name="orbit normal")
+    node = normalize(np.cross(np.array([0.0, 0.0, 1.0]), n), name="ascending node")
+    rhat = normalize(r, name="r_gei_m")
+    u = np.arctan2(np.sum(rhat * np.cross(n, node), axis=1), np.sum(rhat * node, axis=1))
+    sense = np.where(np.sum(n * s, axis=1) >= 0.0, 1.0, -1.0)
+    return wrap_pi(sense * (u - 0.5 * np.pi))
+
+
+def ram_phase(v_gei_mps: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
+    """Phase (rad) of the velocity's projection: the forbidden-arc centre of MORR_RAM."""
+    return phase_of(v_gei_mps, sun_gei)
+
+
+def apply_ram_avoidance(phi_rad: ArrayLike, phi_ram_rad: ArrayLike, *, margin_rad: float = 0.0) -> FloatArray:
+    """Nearest phases with the boresight >= 90 deg (+ margin) from the ram direction.
+
+    The admissible phases form the half circle ``|wrap(phi - phi_ram - pi)| <= pi/2 -
+    margin``; inadmissible phases are moved to its nearer end.
+    """
+    phi = np.asarray(phi_rad, dtype=np.float64)
+    centre = np.asarray(phi_ram_rad, dtype=np.float64) + np.pi
+    half = 0.5 * np.pi - margin_rad
+    a = np.clip(wrap_pi(phi - centre), -half, half)
+    return wrap_pi(centre + a)
+
+
+def morr_preferred_phase(
+    r_gei_m: ArrayLike,
+    sun_gei: ArrayLike,
+    b_gei_T: ArrayLike,
+    *,
+    phi_start_rad: float,
+    low_field_T: float = LOW_FIELD_T,
+) -> FloatArray:
+    """MORR preferred phase (rad, wrapped) before ram avoidance and slew limits.
+
+    ``phi_start_rad`` is the phase before the first sample (it picks the side of the
+    perpendicular-to-B line when the grid starts in a low-field region).
+    """
+    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    s = normalize(sun_gei, name="sun_gei")
+    b = as_vector_stack(b_gei_T, name="b_gei_T")
+    if not (r.shape == b.shape == s.shape):
+        raise SimError(f"morr_preferred_phase: shapes differ, r {r.shape}, b {b.shape}, sun {s.shape}")
+    up = -np.sign(np.sum(b * r, axis=1))
+    up[up == 0.0] = 1.0
+    phi = phase_of(up[:, None] * b, s)
+    low = np.linalg.norm(b, axis=1) < low_field_T
+    if np.any(low):
+        line = phase_of(np.cross(s, b), s)
+        edges = np.diff(np.concatenate([[0], low.astype(np.int8), [0]]))
+        starts = np.flatnonzero(edges == 1)
+        stops = np.flatnonzero(edges == -1)
+        for i0, i1 in zip(starts, stops, strict=True):
+            cont = 0.5 * np.unwrap(2.0 * line[i0:i1])
+            before = phi_start_rad if i0 == 0 else float(phi[i0 - 1])
+            k = np.round((before - cont[0]) / np.pi)
+            phi[i0:i1] = cont + k * np.pi
+    return wrap_pi(phi)
+
+
+def limit_phase_step(
+    phi_prev: float,
+    phi_target: float,
+    max_step: float,
+    phi_ram: float | None = None,
+    margin_rad: float = 0.0,
+) -> float:
+    """One step of the slew-rate limiter: move ``phi_prev`` toward ``phi_target`` by at
+    most ``max_step`` rad; with ``phi_ram`` only through, and onto, admissible phases.
+
+    Returns a phase continuous with ``phi_prev`` (not wrapped).
+    """
+    if phi_ram is None:
+        d = _wrap(phi_target - phi_prev)
+        return phi_prev + max(-max_step, min(max_step, d))
+    centre = phi_ram + math.pi
+    half = 0.5 * math.pi - margin_rad
+    a_prev = max(-half, min(half, _wrap(phi_prev - centre)))
+    a_tgt = max(-half, min(half, _wrap(phi_target - centre)))
+    a_new = a_prev + max(-max_step, min(max_step, a_tgt - a_prev))
+    return phi_prev + _wrap(centre + a_new - phi_prev)
+
+
+def target_phase_sequence(
+    phi_preferred_rad: ArrayLike,
+    *,
+    dt_s: float,
+    max_rate_rps: float,
+    phi0_rad: float,
+    phi_ram_rad: ArrayLike | None = None,
+    margin_rad: float = 0.0,
+) -> FloatArray:
+    """Slew-limited (and, with ``phi_ram_rad``, ram-admissible) target phase sequence (N,).
+
+    Sample k is :func:`limit_phase_step` from sample k-1 (from ``phi0_rad`` for k = 0).
+    The result is continuous (unwrapped).
+    """
+    pref = np.asarray(phi_preferred_rad, dtype=np.float64).tolist()
+    ram = None if phi_ram_rad is None else np.asarray(phi_ram_rad, dtype=np.float64).tolist()
+    step = max_rate_rps * dt_s
+    out = np.empty(len(pref))
+    prev = float(phi0_rad)
+    for k, p in enumerate(pref):
+        prev = limit_phase_step(prev, p, step, None if ram is None else ram[k], margin_rad)
+        out[k] = prev
+    return out

@@ -1,0 +1,510 @@
+"""True attitude, rates and actuator history of a simulated day (``simulate_truth``).
+
+The environment (orbit, sun, true field, illumination) comes in as arrays on a uniform
+time grid; the rigid body + wheel equations (seed 002 eqs 1-5, :mod:`.dynamics`) are
+integrated with fixed-step RK4 between grid points, with the external torques of
+:mod:`.torques` and the control laws of :mod:`.control` evaluated once per grid step and
+held over it.  The pointing law in force comes from a schedule of :class:`ModeSegment`.
+
+Per step k (state at t_k, commands held on [t_k, t_k+1)):
+
+1. body sun and field: ``s_b = A s``, ``b_b = A B`` (A = R(q)^T);
+2. target about +Y (:mod:`.pointing`): the slew-limited ORR / MORR / MORR_RAM phase
+   (starting from the body's own phase at the segment start), or the spin-rate profile
+   (1 rpm, linear ramps over ``ramp_s`` from the rate at the start of SPIN_UP / SPIN_DOWN);
+3. actuators (:mod:`.control`): in ORR/MORR the wheel tracks the phase and the rods dump
+   wheel momentum; in the spin modes the wheel is held at its nominal speed and the rods
+   drive the spin rate; in every mode the rods precess the momentum onto the sun and damp
+   nutation; torque, speed and dipole limits;
+4. one RK4 step (or several if the grid step exceeds ``max_step_s``).
+
+Sun acquisition (seed 002 section 5, PB705): the wheel is held at its nominal speed while
+the rods precess +Y toward the sun and damp nutation; once the sun is within
+``ControlParams.acquisition_engage_rad`` the wheel drives w_y to the 1-RPO rate
+("w_y drops from 0.3 to 0.06 deg/s partly due to a substantial wheel torque").  The
+default initial state of a SUN_ACQUISITION start is PB705-like: w_y = 0.3 deg/s and a
+transverse rate of 0.6 deg/s (which, with the wheel momentum, nutates at ~120 s), +Y
+60 deg from the sun, random phases from ``rng``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from ..core.frames import as_vector_stack
+from .control import (
+    ControlParams,
+    dump_torque_demand,
+    limit_wheel_torque,
+    rod_dipole_prioritised,
+    rod_torque_demand,
+    wheel_pitch_torque,
+    wheel_speed_hold_torque,
+)
+from .dynamics import (
+    Quat,
+    Vec3,
+    angular_momentum_gei,
+    inverse_inertia_tuple,
+    omega_from_momentum,
+    quat_rotate,
+    quat_rotate_inverse,
+    rk4_step,
+)
+from .errors import ScenarioError, SimError
+from .pointing import (
+    SPIN_RATE_RPS,
+    PointingMode,
+    apply_ram_avoidance,
+    attitude_from_phase,
+    limit_phase_step,
+    morr_preferred_phase,
+    orr_phase,
+    ram_phase,
+    sun_plane_basis,
+)
+from .spacecraft import SpacecraftParams
+from .torques import ExternalTorque
+
+__all__ = [
+    "Environment",
+    "ModeSegment",
+    "PointingMode",
+    "TruthTrajectory",
+    "analytic_environment",
+    "orr_rate_rps",
+    "simulate_truth",
+]
+
+FloatArray = NDArray[np.float64]
+
+PB705_OMEGA_Y_RPS = math.radians(0.3)
+PB705_OMEGA_T_RPS = math.radians(0.6)
+PB705_SUN_ANGLE_RAD = math.radians(60.0)  # assumed: the paper gives rates, not the sun angle
+
+
+def _stack(name: str, value: ArrayLike, n: int, width: int) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (n, width):
+        raise SimError(f"Environment.{name}: expected shape ({n}, {width}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise SimError(f"Environment.{name}: contains non-finite values")
+    return arr
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Environment on the simulation grid (GEI of date, SI).
+
+    Attributes:
+        t_s: (N,) UTC seconds since 1970, uniform step ``dt_s``, N >= 2.
+        r_gei_m: (N, 3) position, m.      v_gei_mps: (N, 3) velocity, m/s.
+        sun_gei: (N, 3) unit sun vector.  b_gei_T: (N, 3) true field, T.
+        illumination: (N,) 0 (umbra) .. 1 (full sun).
+    """
+
+    t_s: FloatArray
+    r_gei_m: FloatArray
+    v_gei_mps: FloatArray
+    sun_gei: FloatArray
+    b_gei_T: FloatArray
+    illumination: FloatArray
+    dt_s: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t_s, dtype=np.float64)
+        if t.ndim != 1 or t.shape[0] < 2:
+            raise SimError(f"Environment.t_s: expected shape (N,) with N >= 2, got {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise SimError("Environment.t_s: contains non-finite values")
+        n = t.shape[0]
+        steps = np.diff(t)
+        dt = float((t[-1] - t[0]) / (n - 1))
+        if not dt > 0.0 or np.max(np.abs(steps - dt)) > 1e-6 * max(dt, 1.0):
+            raise SimError(
+                f"Environment.t_s: expected a uniform increasing grid, steps range "
+                f"{steps.min()}..{steps.max()} s"
+            )
+        sun = _stack("sun_gei", self.sun_gei, n, 3)
+        norm = np.linalg.norm(sun, axis=1)
+        if np.max(np.abs(norm - 1.0)) > 1e-6:
+            raise SimError(f"Environment.sun_gei: expected unit vectors, norms {norm.min()}..{norm.max()}")
+        ill = np.asarray(self.illumination, dtype=np.float64)
+        if ill.shape != (n,):
+            raise SimError(f"Environment.illumination: expected shape ({n},), got {ill.shape}")
+        if not np.all((ill >= 0.0) & (ill <= 1.0)):
+            raise SimError("Environment.illumination: values must be in [0, 1]")
+        object.__setattr__(self, "t_s", t)
+        object.__setattr__(self, "r_gei_m", _stack("r_gei_m", self.r_gei_m, n, 3))
+        object.__setattr__(self, "v_gei_mps", _stack("v_gei_mps", self.v_gei_mps, n, 3))
+        object.__setattr__(self, "sun_gei", sun)
+        object.__setattr__(self, "b_gei_T", _stack("b_gei_T", self.b_gei_T, n, 3))
+        object.__setattr__(self, "illumination", ill)
+        object.__setattr__(self, "dt_s", dt)
+
+
+@dataclass(frozen=True)
+class ModeSegment:
+    """A pointing law in force from ``start_s`` (UTC s) until the next segment.
+
+    ``spin_rate_rps``: SPIN target and SPIN_UP end rate (rad/s, positive about +Y);
+    ``ramp_s``: duration of the SPIN_UP / SPIN_DOWN rate ramp (assumed 2400 s, within the
+    ~2000-6000 s of seed 000 Appendix A).
+    """
+
+    start_s: float
+    mode: PointingMode
+    spin_rate_rps: float = SPIN_RATE_RPS
+    ramp_s: float = 2400.0
+
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "mode", PointingMode(int(self.mode)))
+        except ValueError as exc:
+            raise ScenarioError(f"ModeSegment.mode: unknown pointing mode {self.mode!r}") from exc
+        if not math.isfinite(self.start_s):
+            raise ScenarioError(f"ModeSegment.start_s: must be finite, got {self.start_s}")
+        if not (math.isfinite(self.ramp_s) and self.ramp_s > 0.0):
+            raise ScenarioError(f"ModeSegment.ramp_s: must be finite and > 0, got {self.ramp_s}")
+        if not math.isfinite(self.spin_rate_rps):
+            raise ScenarioError(f"ModeSegment.spin_rate_rps: must be finite, got {self.spin_rate_rps}")
+
+
+@dataclass(frozen=True)
+class TruthTrajectory:
+    """Simulated truth on the environment grid (GEI, body = sampex_body, SI).
+
+    Attributes:
+        t_s: (N,).  q_gei_body: (N, 4) (x, y, z, w).  omega_body_rps: (N, 3) body rate
+        w.r.t. GEI.  wheel_speed_rps: (N,) about +Y.  wheel_torque_Nm: (N,) motor torque
+        on the wheel held over [t_k, t_k+1).  dipole_body_Am2: (N, 3) commanded
+        (saturated) rod dipole, held likewise.  mode: (N,) PointingMode values.
+        torque_ext_body_Nm: (N, 3) external torque at t_k (magnetic + gravity gradient +
+        noise).
+    """
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+    omega_body_rps: FloatArray
+    wheel_speed_rps: FloatArray
+    wheel_torque_Nm: FloatArray
+    dipole_body_Am2: FloatArray
+    mode: NDArray[np.int64]
+    torque_ext_body_Nm: FloatArray
+
+
+def orr_rate_rps(env: Environment) -> FloatArray:
+    """Rate (rad/s, about +Y) of the ORR phase: ``sgn(n . s) |r x v| / |r|^2``."""
+    h = np.cross(env.r_gei_m, env.v_gei_mps)
+    sense = np.where(np.sum(h * env.sun_gei, axis=1) >= 0.0, 1.0, -1.0)
+    return np.asarray(sense * np.linalg.norm(h, axis=1) / np.sum(env.r_gei_m**2, axis=1))
+
+
+def _mode_index(env: Environment, modes: Sequence[ModeSegment]) -> NDArray[np.int64]:
+    if len(modes) == 0:
+        raise ScenarioError("modes: at least one ModeSegment is required")
+    starts = np.array([m.start_s for m in modes], dtype=np.float64)
+    if np.any(np.diff(starts) <= 0.0):
+        raise ScenarioError(f"modes: start_s must be strictly increasing, got {starts.tolist()}")
+    if starts[0] > env.t_s[0] + 1e-9:
+        raise ScenarioError(
+            f"modes: the first segment starts at {starts[0]} s, after the grid start {env.t_s[0]} s"
+        )
+    return np.asarray(np.searchsorted(starts, env.t_s + 1e-9, side="right") - 1, dtype=np.int64)
+
+
+def _tuples(a: FloatArray) -> list[Vec3]:
+    return [(float(x), float(y), float(z)) for x, y, z in a.tolist()]
+
+
+def _pb705_state(sun0: FloatArray, rng: np.random.Generator) -> tuple[FloatArray, FloatArray]:
+    """PB705-like tumbling start: +Y 60 deg (assumed) from the sun, w = (0.6 cos p, 0.3,
+    0.6 sin p) deg/s with random phases."""
+    s = sun0 / np.linalg.norm(sun0)
+    perp = np.cross(s, rng.normal(size=3))
+    perp /= np.linalg.norm(perp)
+    y_axis = math.cos(PB705_SUN_ANGLE_RAD) * s + math.sin(PB705_SUN_ANGLE_RAD) * perp
+    z_axis = np.cross(y_axis, rng.normal(size=3))
+    z_axis /= np.linalg.norm(z_axis)
+    x_axis = np.cross(y_axis, z_axis)
+    q0 = Rotation.from_matrix(np.stack([x_axis, y_axis, z_axis], axis=1)).as_quat()
+    p = rng.uniform(0.0, 2.0 * math.pi)
+    w0 = np.array([PB705_OMEGA_T_RPS * math.cos(p), PB705_OMEGA_Y_RPS, PB705_OMEGA_T_RPS * math.sin(p)])
+    return np.asarray(q0, dtype=np.float64), w0
+
+
+def _initial_phase(
+    mode: PointingMode, phi_orr: float, phi_morr: float, phi_ram: float, margin: float
+) -> float:
+    if mode in (PointingMode.MORR_NORAM,):
+        return phi_morr
+    if mode == PointingMode.MORR_RAM:
+        return float(apply_ram_avoidance(phi_morr, phi_ram, margin_rad=margin))
+    return phi_orr
+
+
+def simulate_truth(
+    env: Environment,
+    *,
+    params: SpacecraftParams,
+    modes: Sequence[ModeSegment],
+    rng: np.random.Generator,
+    q0_gei_body: ArrayLike | None = None,
+    omega0_body_rps: ArrayLike | None = None,
+    wheel_speed0_rps: float | None = None,
+    control: ControlParams = ControlParams(),  # noqa: B008 - frozen, immutable default
+    max_step_s: float = 1.0,
+) -> TruthTrajectory:
+    """Integrate the controlled attitude over ``env``'s grid; see the module docstring.
+
+    Defaults of the initial state: on the target of the first mode (phase, +Y on the sun,
+    rate about +Y = the law's rate, nominal wheel speed), or PB705-like tumbling when the
+    first mode is SUN_ACQUISITION.  ``rng`` draws the noise torque and the random parts of
+    the default initial state.  ``max_step_s`` bounds the RK4 step (grid steps longer than
+    that are split into equal sub-steps with the commands held).
+    """
+    if not isinstance(env, Environment):
+        raise SimError(f"env: expected Environment, got {type(env).__name__}")
+    if not (math.isfinite(max_step_s) and max_step_s > 0.0):
+        raise SimError(f"max_step_s: must be finite and > 0, got {max_step_s}")
+    seg_of = _mode_index(env, modes)
+    n = env.t_s.shape[0]
+    dt = env.dt_s
+    n_sub = max(1, math.ceil(dt / max_step_s - 1e-9))
+    sub_dt = dt / n_sub
+
+    inertia = params.inertia()
+    inv_i = inverse_inertia_tuple(inertia)
+    ix, iy, iz = float(inertia[0, 0]), float(inertia[1, 1]), float(inertia[2, 2])
+    iw = params.wheel_inertia_kgm2
+    h_nom = params.wheel_momentum_nominal_Nms
+    h_max = iw * params.wheel_speed_max_rps
+    tau_max = params.wheel_torque_max_Nm
+    mu_max = params.dipole_max_Am2
+    margin = control.ram_margin_rad
+    max_step = control.max_slew_rate_rps * dt
+    cos_engage = math.cos(control.acquisition_engage_rad)
+    kp_ok = control.wheel_enabled
+    rods_ok = control.rods_enabled and params.magnetic_torque
+
+    # Laws precomputed on the grid (vectorised).
+    phi_orr = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
+    w_orr = orr_rate_rps(env)
+    phi_morr = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=float(phi_orr[0]))
+    phi_ram = ram_phase(env.v_gei_mps, env.sun_gei)
+    e1, e2 = sun_plane_basis(env.sun_gei)
+    if params.env_noise_torque_Nm > 0.0:
+        noise = rng.normal(scale=params.env_noise_torque_Nm, size=(n, 3))
+    else:
+        noise = np.zeros((n, 3))
+
+    # Initial state.
+    first = modes[int(seg_of[0])]
+    if first.mode == PointingMode.SUN_ACQUISITION and (q0_gei_body is None or omega0_body_rps is None):
+        q_def, w_def = _pb705_state(env.sun_gei[0], rng)
+    else:
+        phi0 = _initial_phase(first.mode, float(phi_orr[0]), float(phi_morr[0]), float(phi_ram[0]), margin)
+        q_def = attitude_from_phase(env.sun_gei[0], phi0)[0]
+        rate0 = (
+            first.spin_rate_rps
+            if first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN)
+            else float(w_orr[0])
+        )
+        w_def = np.array([0.0, rate0, 0.0])
+    q0 = q_def if q0_gei_body is None else as_vector_stack(q0_gei_body, name="q0_gei_body", width=4)[0]
+    w0 = w_def if omega0_body_rps is None else as_vector_stack(omega0_body_rps, name="omega0_body_rps")[0]
+    if not (np.all(np.isfinite(q0)) and np.linalg.norm(q0) > 0.0 and np.all(np.isfinite(w0))):
+        raise SimError("q0_gei_body / omega0_body_rps: must be finite, q non-zero")
+    q0 = q0 / np.linalg.norm(q0)
+    speed0 = params.wheel_speed_nominal_rps if wheel_speed0_rps is None else float(wheel_speed0_rps)
+    if not (math.isfinite(speed0) and abs(speed0) <= params.wheel_speed_max_rps):
+        raise SimError(f"wheel_speed0_rps: must be finite and within +-wheel_speed_max_rps, got {speed0}")
+    l0 = angular_momentum_gei(q0, w0, iw * speed0, inertia)[0]
+    q: Quat = (float(q0[0]), float(q0[1]), float(q0[2]), float(q0[3]))
+    lg: Vec3 = (float(l0[0]), float(l0[1]), float(l0[2]))
+    h = iw * speed0
+
+    # Outputs.
+    out_q = np.empty((n, 4))
+    out_w = np.empty((n, 3))
+    out_speed = np.empty(n)
+    out_tw = np.empty(n)
+    out_mu = np.empty((n, 3))
+    out_text = np.empty((n, 3))
+    out_mode = np.empty(n, dtype=np.int64)
+
+    r_l = _tuples(env.r_gei_m)
+    b_l = _tuples(env.b_gei_T)
+    s_l = _tuples(env.sun_gei)
+    e1_l = _tuples(e1)
+    e2_l = _tuples(e2)
+    nz_l = _tuples(noise)
+    phi_orr_l = phi_orr.tolist()
+    phi_morr_l = phi_morr.tolist()
+    phi_ram_l = phi_ram.tolist()
+    w_orr_l = w_orr.tolist()
+    t_l = env.t_s.tolist()
+    seg_l = seg_of.tolist()
+    torque = ExternalTorque(params)
+    zero: Vec3 = (0.0, 0.0, 0.0)
+
+    seg_cur = -1
+    phi_cmd = 0.0
+    rate_start = 0.0
+    t_seg0 = 0.0
+    engaged = False
+    for k in range(n):
+        w = omega_from_momentum(q, lg, h, inv_i)
+        out_q[k] = q
+        out_w[k] = w
+        out_speed[k] = h / iw
+        seg = modes[seg_l[k]]
+        mode = seg.mode
+        out_mode[k] = int(mode)
+
+        s_b = quat_rotate_inverse(q, s_l[k])
+        b_b = quat_rotate_inverse(q, b_l[k])
+        zx, zy, zz = quat_rotate(q, (0.0, 0.0, 1.0))
+        a1, a2 = e1_l[k], e2_l[k]
+        phi_b = math.atan2(zx * a2[0] + zy * a2[1] + zz * a2[2], zx * a1[0] + zy * a1[1] + zz * a1[2])
+        if seg_l[k] != seg_cur:
+            seg_cur = seg_l[k]
+            phi_cmd = phi_b
+            rate_start = w[1]
+            t_seg0 = t_l[k]
+            engaged = False
+
+        # Wheel: pitch (seed 002 section 2).  y_err / y_gain: the rods' pitch-momentum demand.
+        y_err = h - h_nom
+        y_gain = control.momentum_dump_gain_per_s
+        if mode in (PointingMode.ORR, PointingMode.MORR_NORAM, PointingMode.MORR_RAM):
+            if mode == PointingMode.ORR:
+                new = limit_phase_step(phi_cmd, phi_orr_l[k], max_step)
+            elif mode == PointingMode.MORR_NORAM:
+                new = limit_phase_step(phi_cmd, phi_morr_l[k], max_step)
+            else:
+                new = limit_phase_step(phi_cmd, phi_morr_l[k], max_step, phi_ram_l[k], margin)
+            rate_cmd = (new - phi_cmd) / dt
+            phi_cmd = new
+            err = (phi_cmd - phi_b + math.pi) % (2.0 * math.pi) - math.pi
+            tau = wheel_pitch_torque(err, w[1] - rate_cmd, iy, control)
+        elif mode == PointingMode.SUN_ACQUISITION:
+            if not engaged and s_b[1] >= cos_engage:
+                engaged = True
+            if engaged:
+                tau = wheel_pitch_torque(0.0, w[1] - w_orr_l[k], iy, control)
+            else:  # the rods hold the body's pitch rate instead of dumping
+                y_err = iy * (w[1] - rate_start)
+                tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
+        else:
+            frac = min(1.0, (t_l[k] - t_seg0) / seg.ramp_s)
+            if mode == PointingMode.SPIN:
+                rate_cmd = seg.spin_rate_rps
+            elif mode == PointingMode.SPIN_UP:
+                rate_cmd = rate_start + frac * (seg.spin_rate_rps - rate_start)
+            else:
+                rate_cmd = rate_start + frac * (w_orr_l[k] - rate_start)
+            y_err = iy * (w[1] - rate_cmd)
+            y_gain = control.spin_rate_gain_per_s
+            tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
+        tau = limit_wheel_torque(tau, h, dt, torque_max_Nm=tau_max, h_max_Nms=h_max) if kp_ok else 0.0
+
+        # Rods: precession, nutation damping, dumping.
+        if rods_ok:
+            l_b = quat_rotate_inverse(q, lg)
+            mu = rod_dipole_prioritised(
+                rod_torque_demand(s_b, w, l_b, ix, iz, control),
+                dump_torque_demand(y_err, y_gain, control.pitch_rod_torque_max_Nm),
+                b_b,
+                mu_max,
+                control.rod_pitch_weight,
+                control.rod_pitch_gate,
+            )
+        else:
+            mu = zero
+        out_tw[k] = tau
+        out_mu[k] = mu
+
+        k1 = k + 1 if k + 1 < n else k
+        torque.set_step(r_l[k], r_l[k1], b_l[k], b_l[k1], mu, nz_l[k])
+        out_text[k] = torque(q, 0.0)
+        if k + 1 < n:
+            if n_sub == 1:
+                q, lg, h = rk4_step(q, lg, h, dt, tau, inv_i, torque)
+            else:
+                r0, r1, bb0, bb1 = r_l[k], r_l[k1], b_l[k], b_l[k1]
+                for j in range(n_sub):
+                    f0, f1 = j / n_sub, (j + 1) / n_sub
+                    torque.set_step(
+                        _lerp(r0, r1, f0),
+                        _lerp(r0, r1, f1),
+                        _lerp(bb0, bb1, f0),
+                        _lerp(bb0, bb1, f1),
+                        mu,
+                        nz_l[k],
+                    )
+                    q, lg, h = rk4_step(q, lg, h, sub_dt, tau, inv_i, torque)
+
+    return TruthTrajectory(
+        t_s=env.t_s.copy(),
+        q_gei_body=out_q,
+        omega_body_rps=out_w,
+        wheel_speed_rps=out_speed,
+        wheel_torque_Nm=out_tw,
+        dipole_body_Am2=out_mu,
+        mode=out_mode,
+        torque_ext_body_Nm=out_text,
+    )
+
+
+def analytic_environment(
+    *,
+    t0_s: float = 0.0,
+    duration_s: float = 5800.0,
+    dt_s: float = 1.0,
+    altitude_m: float = 600e3,
+    inclination_deg: float = 82.0,
+    raan_deg: float = 0.0,
+    sun_gei: ArrayLike = (0.0, -1.0, 0.0),
+    dipole_tilt_deg: float = 11.0,
+) -> Environment:
+    """A simple analytic :class:`Environment` for tests and benchmarks (not SAMPEX's orbit).
+
+    Circular orbit (argument of latitude 0 at ``t0_s``), fixed sun, field of a centred
+    dipole of 7.8e22 A m^2 pointing to geographic south, tilted by ``dipole_tilt_deg`` and
+    turning with the Earth (7.292e-5 rad/s about GEI +Z); always sunlit.
+    """
+    mu_e = 3.986004418e14
+    r0 = 6371e3 + altitude_m
+    n_samples = round(duration_s / dt_s) + 1
+    t = np.asarray(t0_s + dt_s * np.arange(n_samples), dtype=np.float64)
+    rate = math.sqrt(mu_e / r0**3)
+    u = rate * (t - t0_s)
+    inc, raan = math.radians(inclination_deg), math.radians(raan_deg)
+    node = np.array([math.cos(raan), math.sin(raan), 0.0])
+    normal = np.array([math.sin(raan) * math.sin(inc), -math.cos(raan) * math.sin(inc), math.cos(inc)])
+    along = np.cross(normal, node)
+    r = r0 * (np.cos(u)[:, None] * node + np.sin(u)[:, None] * along)
+    v = r0 * rate * (-np.sin(u)[:, None] * node + np.cos(u)[:, None] * along)
+    tilt = math.radians(dipole_tilt_deg)
+    lon = 7.292115e-5 * (t - t0_s)
+    m_hat = -np.stack(
+        [math.sin(tilt) * np.cos(lon), math.sin(tilt) * np.sin(lon), np.full_like(lon, math.cos(tilt))],
+        axis=1,
+    )
+    rn = np.linalg.norm(r, axis=1, keepdims=True)
+    rh = r / rn
+    b = 1e-7 * 7.8e22 * (3.0 * np.sum(m_hat * rh, axis=1, keepdims=True) * rh - m_hat) / rn**3
+    s = np.asarray(sun_gei, dtype=np.float64)
+    s = np.broadcast_to(s / np.linalg.norm(s), (n_samples, 3)).copy()
+    return Environment(t_s=t, r_gei_m=r, v_gei_mps=v, sun_gei=s, b_gei_T=b, illumination=np.ones(n_samples))
+
+
+def _lerp(a: Vec3, b: Vec3, f: float) -> Vec3:
+    return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]))

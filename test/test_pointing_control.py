@@ -1,0 +1,300 @@
+"""Pointing laws (seed 000 section 1) and the controlled truth (seed 002 sections 2, 5)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sampex_att_ros.sim.control import (
+    ControlParams,
+    limit_wheel_torque,
+    rod_dipole,
+    rod_dipole_prioritised,
+)
+from sampex_att_ros.sim.dynamics import angular_momentum_gei
+from sampex_att_ros.sim.pointing import (
+    LOW_FIELD_T,
+    SPIN_RATE_RPS,
+    apply_ram_avoidance,
+    attitude_from_phase,
+    body_axis_gei,
+    body_phase,
+    boresight_angle_to_rad,
+    morr_preferred_phase,
+    orr_phase,
+    phase_of,
+    ram_phase,
+    sun_angle_rad,
+    target_phase_sequence,
+)
+from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
+from sampex_att_ros.sim.truth import (
+    Environment,
+    ModeSegment,
+    PointingMode,
+    TruthTrajectory,
+    analytic_environment,
+    orr_rate_rps,
+    simulate_truth,
+)
+
+ORBIT_S = 2.0 * math.pi * math.sqrt((6371e3 + 600e3) ** 3 / 3.986004418e14)
+SUN_OBLIQUE = (0.6, -0.8, 0.1)  # neither dawn-dusk nor noon-midnight for the test orbit
+
+
+def _run(env: Environment, modes: list[ModeSegment], seed: int = 1) -> TruthTrajectory:
+    return simulate_truth(env, params=DEFAULT_SPACECRAFT, modes=modes, rng=np.random.default_rng(seed))
+
+
+@pytest.fixture(scope="module")
+def env_two_orbits() -> Environment:
+    return analytic_environment(duration_s=2.0 * ORBIT_S, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+
+
+# ---------------------------------------------------------------- target laws (exact)
+
+
+def test_attitude_from_phase_puts_y_on_sun_and_z_at_phase(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    phi = np.linspace(-3.0, 3.0, env.t_s.size)
+    q = attitude_from_phase(env.sun_gei, phi)
+    assert np.max(sun_angle_rad(q, env.sun_gei)) < 1e-7
+    np.testing.assert_allclose(np.cos(body_phase(q, env.sun_gei) - phi), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("sun", [(0.0, -1.0, 0.0), (1.0, 0.0, 0.3), SUN_OBLIQUE])
+def test_orr_law_one_turn_per_orbit(sun: tuple[float, float, float]) -> None:
+    env = analytic_environment(duration_s=ORBIT_S, dt_s=10.0, sun_gei=sun)
+    phi = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
+    turn = np.unwrap(phi)
+    assert abs(abs(turn[-1] - turn[0]) - 2.0 * math.pi) < math.radians(5.0)
+    # the rate is uniform: the orbit rate, with the sense of n . s
+    assert np.allclose(np.abs(np.diff(turn)) / 10.0, 2.0 * math.pi / ORBIT_S, rtol=1e-3)
+    # boresight upward (zenith angle < 90 deg) over both polar regions
+    q = attitude_from_phase(env.sun_gei, phi)
+    zen = boresight_angle_to_rad(q, env.r_gei_m)
+    lat = np.arcsin(env.r_gei_m[:, 2] / np.linalg.norm(env.r_gei_m, axis=1))
+    polar = np.abs(lat) > math.radians(70.0)
+    assert np.any(lat > math.radians(70)) and np.any(lat < -math.radians(70))
+    assert np.all(zen[polar] < math.radians(90.0))
+
+
+def test_orr_law_is_zenith_projection_for_dawn_dusk() -> None:
+    inc = math.radians(82.0)
+    normal = (0.0, -math.sin(inc), math.cos(inc))  # orbit normal of the analytic orbit
+    env = analytic_environment(duration_s=ORBIT_S, dt_s=10.0, sun_gei=normal)
+    phi = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
+    np.testing.assert_allclose(np.cos(phi - phase_of(env.r_gei_m, env.sun_gei)), 1.0, atol=1e-9)
+
+
+def test_morr_ram_target_law_never_within_90_deg_of_ram(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    phi_orr = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
+    pref = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=float(phi_orr[0]))
+    ram = ram_phase(env.v_gei_mps, env.sun_gei)
+    clamped = apply_ram_avoidance(pref, ram)
+    limited = target_phase_sequence(
+        pref, dt_s=env.dt_s, max_rate_rps=math.radians(0.2), phi0_rad=float(clamped[0]), phi_ram_rad=ram
+    )
+    for phi in (clamped, limited):
+        q = attitude_from_phase(env.sun_gei, phi)
+        ang = boresight_angle_to_rad(q, env.v_gei_mps)
+        assert np.min(ang) >= math.pi / 2 - 1e-9
+    # the constraint binds somewhere (otherwise the test proves nothing) ...
+    q_pref = attitude_from_phase(env.sun_gei, pref)
+    assert np.min(boresight_angle_to_rad(q_pref, env.v_gei_mps)) < math.radians(60.0)
+    # ... and the limited target never moves faster than the slew limit
+    assert np.max(np.abs(np.diff(limited))) <= math.radians(0.2) * env.dt_s + 1e-12
+
+
+def test_morr_target_law_low_and_high_field(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    pref = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=0.0)
+    q = attitude_from_phase(env.sun_gei, pref)
+    bmag = np.linalg.norm(env.b_gei_T, axis=1)
+    low = bmag < LOW_FIELD_T
+    assert 0.1 < low.mean() < 0.9
+    ang_b = boresight_angle_to_rad(q, env.b_gei_T)
+    assert np.max(np.abs(ang_b[low] - math.pi / 2)) < 1e-9
+    # low-field passes are continuous (no 180 deg flips inside a pass)
+    jumps = np.abs(np.angle(np.exp(1j * np.diff(pref))))
+    inside = low[1:] & low[:-1]
+    assert np.max(jumps[inside]) < math.radians(2.0)
+    # high field: the boresight is the best the sun constraint allows toward -sign(B.r) B,
+    # i.e. the projection of that direction onto the plane normal to the sun (upward)
+    up = -np.sign(np.sum(env.b_gei_T * env.r_gei_m, axis=1))[:, None] * env.b_gei_T
+    up_hat = up / bmag[:, None]
+    proj = up_hat - np.sum(up_hat * env.sun_gei, axis=1)[:, None] * env.sun_gei
+    z = body_axis_gei(q, 2)
+    high = ~low
+    np.testing.assert_allclose(
+        np.sum(z * up_hat, axis=1)[high], np.linalg.norm(proj, axis=1)[high], atol=1e-9
+    )
+
+
+# ---------------------------------------------------------------- controlled truth
+
+
+def test_orr_truth_sun_on_y_and_one_turn_per_orbit(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.ORR)])
+    assert np.all(tr.mode == PointingMode.ORR)
+    assert np.max(sun_angle_rad(tr.q_gei_body, env.sun_gei)) < math.radians(2.0)
+    one = env.t_s - env.t_s[0] <= ORBIT_S
+    turn = np.unwrap(body_phase(tr.q_gei_body, env.sun_gei)[one])
+    assert abs(abs(turn[-1] - turn[0]) - 2.0 * math.pi) < math.radians(5.0)
+    # 1-RPO rate ~ (0, 0.06, 0) deg/s (seed 002 section 2)
+    np.testing.assert_allclose(np.degrees(np.median(np.abs(tr.omega_body_rps[:, 1]))), 0.062, atol=0.003)
+    assert np.max(np.abs(tr.dipole_body_Am2)) <= DEFAULT_SPACECRAFT.dipole_max_Am2
+    speed = tr.wheel_speed_rps
+    assert np.max(np.abs(speed - DEFAULT_SPACECRAFT.wheel_speed_nominal_rps)) < 20.0
+
+
+def test_morr_ram_truth_stays_away_from_ram(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.MORR_RAM)])
+    ram = np.degrees(boresight_angle_to_rad(tr.q_gei_body, env.v_gei_mps))
+    assert np.min(ram) > 88.0  # target 93 deg when binding (3 deg margin); measured ~90.5
+    assert np.percentile(ram, 1) < 100.0  # the constraint binds
+    assert np.max(sun_angle_rad(tr.q_gei_body, env.sun_gei)) < math.radians(2.0)
+
+
+def test_morr_truth_perpendicular_to_b_in_low_field(env_two_orbits: Environment) -> None:
+    env = env_two_orbits
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.MORR_NORAM)])
+    low = np.linalg.norm(env.b_gei_T, axis=1) < LOW_FIELD_T
+    dev = np.abs(np.degrees(boresight_angle_to_rad(tr.q_gei_body, env.b_gei_T)) - 90.0)
+    # after the slew-limited turn into each low-field pass the boresight holds B-normal
+    settled = low.copy()
+    edges = np.flatnonzero(np.diff(low.astype(int)) == 1) + 1
+    for e in edges:
+        settled[e : e + 450] = False
+    assert settled.sum() > 1000
+    assert np.percentile(dev[settled], 95) < 5.0
+    # while a plain ORR is far from B-normal much of the time
+    tr_orr = _run(env, [ModeSegment(env.t_s[0], PointingMode.ORR)])
+    dev_orr = np.abs(np.degrees(boresight_angle_to_rad(tr_orr.q_gei_body, env.b_gei_T)) - 90.0)
+    assert np.percentile(dev_orr[settled], 95) > 20.0
+
+
+def test_spin_rate_and_axis() -> None:
+    env = analytic_environment(duration_s=ORBIT_S, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.SPIN)])
+    wy = tr.omega_body_rps[:, 1]
+    assert abs(np.mean(wy) / SPIN_RATE_RPS - 1.0) < 0.01
+    assert np.max(np.abs(wy / SPIN_RATE_RPS - 1.0)) < 0.02
+    assert np.max(sun_angle_rad(tr.q_gei_body, env.sun_gei)) < math.radians(3.0)
+    # the spin axis (the total momentum) stays on the sun
+    h = tr.wheel_speed_rps * DEFAULT_SPACECRAFT.wheel_inertia_kgm2
+    l_gei = angular_momentum_gei(tr.q_gei_body, tr.omega_body_rps, h, DEFAULT_SPACECRAFT.inertia())
+    cos_l = np.sum(l_gei * env.sun_gei, axis=1) / np.linalg.norm(l_gei, axis=1)
+    assert np.min(cos_l) > math.cos(math.radians(3.0))
+
+
+def test_spin_up_reaches_spin_and_spin_down_returns() -> None:
+    env = analytic_environment(duration_s=17000.0, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+    t0 = env.t_s[0]
+    modes = [
+        ModeSegment(t0, PointingMode.ORR),
+        ModeSegment(t0 + 600.0, PointingMode.SPIN_UP),
+        ModeSegment(t0 + 8000.0, PointingMode.SPIN),
+        ModeSegment(t0 + 9000.0, PointingMode.SPIN_DOWN),
+        ModeSegment(t0 + 15000.0, PointingMode.ORR),
+    ]
+    tr = _run(env, modes)
+    t = env.t_s - t0
+    wy = tr.omega_body_rps[:, 1]
+    near_spin = np.abs(wy / SPIN_RATE_RPS - 1.0) < 0.01
+    first = t[np.argmax(near_spin & (t > 600.0))]
+    # full spin reached within the range of seed 000 Appendix A (spin-up ~2200-4000 s)
+    assert 1500.0 < first - 600.0 < 6000.0
+    spin = (t > 8000.0) & (t < 9000.0)
+    assert np.all(near_spin[spin])
+    assert np.all(tr.mode[spin] == PointingMode.SPIN)
+    rate_orr = float(np.median(orr_rate_rps(env)))
+    assert abs(np.median(wy[t > 16000.0]) - rate_orr) < math.radians(0.005)
+    sun = np.degrees(sun_angle_rad(tr.q_gei_body, env.sun_gei))
+    assert np.max(sun) < 10.0  # transients of the transitions stay modest
+    assert np.max(sun[t > 16000.0]) < 2.0
+
+
+def test_sun_acquisition_pb705_like() -> None:
+    env = analytic_environment(duration_s=7200.0, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.SUN_ACQUISITION)], seed=5)
+    w = np.degrees(tr.omega_body_rps)
+    early = env.t_s - env.t_s[0] < 600.0
+    # PB705 (seed 002 section 5): w_y ~0.3 deg/s, w_x and w_z sinusoidal, ~0.6 deg/s
+    assert 0.25 < np.median(w[early, 1]) < 0.45
+    assert 0.45 < np.max(np.abs(w[early, 0])) < 0.8 and 0.45 < np.max(np.abs(w[early, 2])) < 0.8
+    x = w[early, 0]
+    i = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    assert 105.0 < np.mean(np.diff(i)) < 135.0  # nutation period ~120 s
+    sun = np.degrees(sun_angle_rad(tr.q_gei_body, env.sun_gei))
+    assert sun[0] > 50.0
+    last = env.t_s - env.t_s[0] > 6600.0
+    assert np.max(sun[last]) < 2.0  # measured ~0.3 deg
+    # transition to 1-RPO (seed 002 Table 1, PB705)
+    rate_orr = float(np.median(np.abs(orr_rate_rps(env))))
+    assert abs(np.median(tr.omega_body_rps[last, 1]) - rate_orr) < math.radians(0.003)
+    assert np.max(np.hypot(w[last, 0], w[last, 2])) < 0.01
+
+
+def test_coarse_grid_uses_substeps_and_agrees() -> None:
+    fine = analytic_environment(duration_s=ORBIT_S, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+    coarse = analytic_environment(duration_s=ORBIT_S, dt_s=5.0, sun_gei=SUN_OBLIQUE)
+    modes = [ModeSegment(0.0, PointingMode.MORR_NORAM)]
+    a = _run(fine, modes)
+    b = _run(coarse, modes)
+    assert b.t_s.size == (a.t_s.size - 1) // 5 + 1
+    assert np.max(sun_angle_rad(b.q_gei_body, coarse.sun_gei)) < math.radians(2.0)
+    d = np.angle(
+        np.exp(
+            1j * (body_phase(a.q_gei_body[::5], fine.sun_gei[::5]) - body_phase(b.q_gei_body, coarse.sun_gei))
+        )
+    )
+    assert np.percentile(np.abs(d), 95) < math.radians(2.0)
+
+
+# ---------------------------------------------------------------- control pieces
+
+
+def test_rod_dipole_cross_product_law_and_saturation() -> None:
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        bx, by, bz = rng.normal(scale=3e-5, size=3).tolist()
+        tx, ty, tz = rng.normal(scale=1e-4, size=3).tolist()
+        b = (bx, by, bz)
+        t = (tx, ty, tz)
+        bb = np.array(b)
+        mu = np.array(rod_dipole(t, b, 1e9))
+        expected = np.array(t) - np.dot(t, bb) / np.dot(bb, bb) * bb
+        np.testing.assert_allclose(np.cross(mu, bb), expected, atol=1e-15)
+        small = np.array(rod_dipole(t, b, 1.0))
+        assert np.max(np.abs(small)) <= 1.0 + 1e-12
+        both = np.array(rod_dipole_prioritised(t, (0.0, 1e-3, 0.0), b, 5.0, 10.0, 2.0))
+        assert np.max(np.abs(both)) <= 5.0 + 1e-9
+        # weighted projection: the torque made is normal to B either way
+        made = np.cross(np.array(rod_dipole(t, b, 1e9, 10.0)), bb)
+        assert abs(np.dot(made, bb)) < 1e-12 * np.linalg.norm(made) * np.linalg.norm(bb)
+        # with a large pitch weight the pitch torque is kept (when B is not along y)
+        if abs(by) < 0.5 * math.hypot(bx, bz):
+            assert abs(made[1] - ty) < abs(expected[1] - ty) + 1e-18
+
+
+def test_wheel_torque_limits() -> None:
+    assert limit_wheel_torque(1.0, 0.0, 1.0, torque_max_Nm=0.02, h_max_Nms=2.0) == 0.02
+    assert limit_wheel_torque(-1.0, 0.0, 1.0, torque_max_Nm=0.02, h_max_Nms=2.0) == -0.02
+    assert limit_wheel_torque(0.02, 1.995, 1.0, torque_max_Nm=0.02, h_max_Nms=2.0) == pytest.approx(0.005)
+    assert limit_wheel_torque(0.02, 2.1, 1.0, torque_max_Nm=0.02, h_max_Nms=2.0) == 0.0
+    assert limit_wheel_torque(-0.02, 2.1, 1.0, torque_max_Nm=0.02, h_max_Nms=2.0) == -0.02
+
+
+def test_control_params_validation() -> None:
+    from sampex_att_ros.sim.errors import SimError
+
+    with pytest.raises(SimError, match="pitch_bandwidth_rps"):
+        ControlParams(pitch_bandwidth_rps=-1.0)
+    with pytest.raises(SimError, match="ram_margin_rad"):
+        ControlParams(ram_margin_rad=2.0)
