@@ -44,10 +44,18 @@ from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSa
 from .errors import MdfError
 from .telemetry_bag import TelemetryStreams, iter_stream_messages
 
-__all__ = ["MDF_SETS", "iter_mdf_messages", "mdf_file_name", "read_mdf", "read_mdf_table", "write_mdf"]
+__all__ = [
+    "MDF_FILE_RE",
+    "MDF_SETS",
+    "iter_mdf_messages",
+    "mdf_file_name",
+    "read_mdf",
+    "read_mdf_table",
+    "write_mdf",
+]
 
 _DAY_S = 86400.0
-_FILE_RE = re.compile(r"^(?P<set>[A-Z]+)_(?P<year>\d{4})(?P<doy>\d{3})\.txt$")
+MDF_FILE_RE = re.compile(r"^(?P<set>[A-Z]+)_(?P<year>\d{4})(?P<doy>\d{3})\.txt$")
 
 
 @dataclass(frozen=True)
@@ -314,7 +322,7 @@ def read_mdf(directory: Path | str) -> TelemetryStreams:
         raise MdfError(f"MDF directory {directory}: no such directory")
     found: dict[str, list[Path]] = {}
     for p in sorted(directory.iterdir()):
-        m = _FILE_RE.match(p.name)
+        m = MDF_FILE_RE.match(p.name)
         if m and m.group("set") in _TABLES:
             found.setdefault(m.group("set"), []).append(p)
     values: dict[str, Any] = {}

@@ -11,6 +11,7 @@ import os
 import sys
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
@@ -45,7 +46,7 @@ def custom_msg_dir() -> Path:
 def project_typestore() -> Typestore:
     """A Jazzy type store with every sampex_att_msgs type registered."""
     store = get_typestore(Stores.ROS2_JAZZY)
-    types: dict = {}
+    types: dict[str, Any] = {}
     for path in sorted(custom_msg_dir().glob("*.msg")):
         name = f"{CUSTOM_PACKAGE}/msg/{path.stem}"
         try:

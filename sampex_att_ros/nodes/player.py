@@ -44,8 +44,9 @@ from typing import Any
 from rosgraph_msgs.msg import Clock
 from sampex_att_msgs.msg import ReplayAck, ReplayStatus
 
-from ..io.bags import BagReader, open_bag_reader
+from ..io.bags import BagReader
 from ..io.errors import BagError
+from ..io.sources import MdfSource, open_replay_source
 from .common import (
     ACK_TOPIC,
     STATUS_TOPIC,
@@ -70,7 +71,11 @@ __all__ = ["SPECS", "PlayerNode", "clock_cdr", "main"]
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec(
-        "bag", "", "bag to replay: rosbag2 directory, or a .mcap/.db3 file", check=non_empty, read_only=True
+        "bag",
+        "",
+        "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of MDF set tables",
+        check=non_empty,
+        read_only=True,
     ),
     ParamSpec(
         "rate",
@@ -180,8 +185,8 @@ class PlayerNode(ProjectNode):
                 f"parameter window: must be < qos_depth ({p['qos_depth']}) so no message is overwritten "
                 f"(got {p['window']})"
             )
-        self._bag: BagReader | None = None
-        self._bag = open_bag_reader(p["bag"])
+        self._bag: BagReader | MdfSource | None = None
+        self._bag = open_replay_source(p["bag"])
         try:
             self._setup()
         except BaseException:
