@@ -16,7 +16,7 @@ from .errors import SampexAttError
 
 __all__ = ["main"]
 
-SUBCOMMANDS = ("simulate", "process", "replay")
+SUBCOMMANDS = ("simulate", "process", "replay", "report")
 
 
 def build_parser() -> argparse.ArgumentParser:

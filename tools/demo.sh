@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `make demo`: replays the shipped bag bags/default.mcap through the node graph
 # (player -> acs_triad -> recorder, over DDS on this host) into out/demo/, then
-# prints what was recorded. out/demo/ is this command's own output and is replaced.
+# reports what was recorded (counts, coast, attitude error vs truth; files in
+# out/demo/report/). out/demo/ is this command's own output and is replaced.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
@@ -10,4 +11,6 @@ OUT=out/demo
 echo "[demo] replaying $BAG through the node graph into $OUT/"
 rm -rf "$OUT"
 .venv/bin/sampex-att replay "$BAG" --out "$OUT"
-echo "[demo] done: recorded bag in $OUT/bag"
+echo "[demo] recorded bag in $OUT/bag; report:"
+.venv/bin/sampex-att report "$OUT"
+echo "[demo] done: $OUT/bag and $OUT/report/"
