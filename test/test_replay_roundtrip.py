@@ -29,14 +29,23 @@ def _plain(v: Any) -> Any:
 
 
 def _load(path: Path) -> tuple[dict[str, str], dict[str, list[bytes]], dict[str, list[Any]]]:
+    types, raw, values, _ = _load_timed(path)
+    return types, raw, values
+
+
+def _load_timed(
+    path: Path,
+) -> tuple[dict[str, str], dict[str, list[bytes]], dict[str, list[Any]], dict[str, list[int]]]:
     raw: dict[str, list[bytes]] = {}
     values: dict[str, list[Any]] = {}
+    times: dict[str, list[int]] = {}
     with open_bag_reader(path) as bag:
         types = {t: i.msgtype for t, i in bag.topics.items()}
         for m in bag.messages():
             raw.setdefault(m.topic, []).append(m.data)
             values.setdefault(m.topic, []).append(_plain(bag.deserialize(m)))
-    return types, raw, values
+            times.setdefault(m.topic, []).append(m.t_ns)
+    return types, raw, values, times
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
@@ -79,13 +88,15 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
     assert "Traceback" not in rec.output + play.output
     assert "[ERROR]" not in rec.output + play.output
 
-    in_types, in_raw, in_values = _load(src)
-    out_types, out_raw, out_values = _load(out)
+    in_types, in_raw, in_values, in_times = _load_timed(src)
+    out_types, out_raw, out_values, out_times = _load_timed(out)
     assert out_types == in_types
     for topic in TOPICS:
         assert len(out_raw[topic]) == len(in_raw[topic]) == 3000, topic
         # Same order and field values; bytes equal up to the alignment padding DDS adds at the end.
         assert out_values[topic] == in_values[topic], topic
+        # bag_time:=header (default): a replayed message keeps its bag time at any replay speed.
+        assert out_times[topic] == in_times[topic], topic
         for a, b in zip(in_raw[topic], out_raw[topic], strict=True):
             assert b[: len(a)] == a and set(b[len(a) :]) <= {0} and len(b) - len(a) < 4
     with open_bag_reader(out) as bag:

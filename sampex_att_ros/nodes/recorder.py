@@ -6,9 +6,12 @@
   knows (less ``exclude_topics``), and at least every topic the player lists in
   /replay/status; otherwise the topics listed.
 * Subscriptions are RELIABLE, KEEP_LAST ``qos_depth``, ``raw=True``: the bytes go to
-  the bag unchanged, with the recorded type's definition. A message's bag time is the
-  node clock at receipt (bag time of the replay with ``use_sim_time:=true``; messages
-  that arrive before the first /clock get the first clock value).
+  the bag unchanged, with the recorded type's definition. With ``bag_time:=header``
+  (default) a message whose type starts with a std_msgs/Header or a builtin_interfaces/Time
+  is stored at that stamp, so a replayed bag keeps its bag times at any replay speed;
+  other messages, and all with ``bag_time:=receipt``, at the node clock at receipt (bag
+  time of the replay with ``use_sim_time:=true``; messages that arrive before the first
+  /clock get the first clock value).
 * Takes part in the player's flow control as consumer ``consumer_name``
   (:class:`~sampex_att_ros.nodes.common.AckReporter`); it says hello only once it
   subscribes to every topic the player publishes (and, with ``topics`` given, to every
@@ -20,6 +23,7 @@
 
 from __future__ import annotations
 
+import struct
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -43,7 +47,7 @@ from .common import (
     wall_timer,
 )
 
-__all__ = ["DEFAULT_EXCLUDE", "SPECS", "RecorderNode", "main"]
+__all__ = ["DEFAULT_EXCLUDE", "SPECS", "RecorderNode", "leading_stamp_ns", "main"]
 
 #: Graph plumbing that is not recorded unless listed in ``topics``.
 DEFAULT_EXCLUDE = ["/rosout", "/parameter_events", "/diagnostics", "/replay/ack", "/replay/status", "/clock"]
@@ -116,7 +120,31 @@ SPECS: tuple[ParamSpec, ...] = (
         read_only=True,
     ),
     ParamSpec("stop_on_finish", True, "end the node when the replay is FINISHED and complete"),
+    ParamSpec(
+        "bag_time",
+        "header",
+        "bag time of a message: 'header' (its header stamp where it has one) or 'receipt'",
+        check=one_of("header", "receipt"),
+        read_only=True,
+    ),
 )
+
+#: First field types whose stamp gives the bag time with ``bag_time:=header``.
+_STAMP_FIRST = {"std_msgs/msg/Header", "builtin_interfaces/msg/Time"}
+
+
+def leading_stamp_ns(data: bytes) -> int | None:
+    """The stamp (ns) that leads a CDR message starting with a Header or Time, or None.
+
+    CDR: a 4-byte encapsulation header (byte 1 odd = little endian), then int32 sec and
+    uint32 nanosec.
+    """
+    if len(data) < 12:
+        return None
+    sec, nsec = struct.unpack("<iI" if data[1] & 1 else ">iI", data[4:12])
+    if sec < 0 or nsec >= 1_000_000_000:
+        return None
+    return sec * 1_000_000_000 + nsec
 
 
 class RecorderNode(ProjectNode):
@@ -128,6 +156,7 @@ class RecorderNode(ProjectNode):
         self._store = project_typestore()
         self._writer: BagWriter | None = open_bag_writer(p["output"], storage=p["storage"])
         self._subs: dict[str, Any] = {}
+        self._stamped: set[str] = set()
         self._pending: list[tuple[str, bytes]] = []
         self.counts: dict[str, int] = {}
         self._skipped: dict[str, str] = {}
@@ -171,6 +200,9 @@ class RecorderNode(ProjectNode):
                 self._skip(topic, str(exc))
                 continue
             self._writer.add_topic(topic, msgtype)
+            first_field = self._store.fielddefs[msgtype][1][:1]
+            if self.params["bag_time"] == "header" and any(f[1][1] in _STAMP_FIRST for f in first_field):
+                self._stamped.add(topic)
             self.counts[topic] = 0
             self.ack.add_topic(topic)
             self._subs[topic] = self.create_subscription(
@@ -208,14 +240,18 @@ class RecorderNode(ProjectNode):
     def _on_msg(self, topic: str, data: bytes) -> None:
         if self._writer is None:
             return
-        t_ns = self.get_clock().now().nanoseconds
-        if t_ns == 0:
-            # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
-            self._pending.append((topic, data))
+        stamp = leading_stamp_ns(data) if topic in self._stamped else None
+        if stamp is not None:
+            self._writer.write(topic, stamp, data)
         else:
-            if self._pending:
-                self._flush_pending(t_ns)
-            self._writer.write(topic, t_ns, data)
+            t_ns = self.get_clock().now().nanoseconds
+            if t_ns == 0:
+                # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
+                self._pending.append((topic, data))
+            else:
+                if self._pending:
+                    self._flush_pending(t_ns)
+                self._writer.write(topic, t_ns, data)
         self.counts[topic] += 1
         self._last_msg = time.monotonic()
         self.ack.received(topic)
