@@ -28,6 +28,7 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ahrs-pip</test_depend>
+  <test_depend>python3-skyfield-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
