@@ -9,7 +9,10 @@ each TAM time): attitude error outside coast (median, 95th percentile, max,
 deg), coast fraction, AS-set count (ours on 5 s telemetry, and the simulator's
 onboard 1 s run).  For scenario `coalignment` (PB825-like, seed 002 section 6),
 also TRIAD with gating disabled: the pitch error (rotation about body +Y) at
-the samples where the modelled sun-B angle is < 5 deg or > 175 deg.
+the samples where the modelled sun-B angle is < 5 deg or > 175 deg.  Also the
+effective TAM error (seed 002 section 4: ~3 mG incl. the field-model error):
+5 s TAM field minus the PS-interpolated onboard-model field rotated into body
+with the truth attitude, rms per axis (mean of the three) and of the vector, mG.
 
 Writes bench/results/acs_accuracy.json and .md.
 """
@@ -26,6 +29,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
+from sampex_att_ros.core.frames import rotate_gei_to_body
+from sampex_att_ros.core.ps_interp import interpolate_ps
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
 
@@ -59,6 +64,34 @@ def _stats(x: np.ndarray) -> dict[str, float]:
     return {"median": float(np.median(x)), "p95": float(np.percentile(x, 95)), "max": float(np.max(x))}
 
 
+def _passes(t, near, ang, pitch, *, t0: float, max_step_s: float = 30.0) -> list[dict[str, float]]:
+    """Per co-alignment pass (runs of ``near`` samples closer than ``max_step_s``): start
+    offset (s), samples, minimum sun-B angle (deg, folded to 0..90) and peak |pitch| (deg)."""
+    idx = np.flatnonzero(near)
+    if idx.size == 0:
+        return []
+    runs = np.split(idx, np.flatnonzero(np.diff(t[idx]) > max_step_s) + 1)
+    return [
+        {
+            "start_offset_s": float(t[g[0]] - t0),
+            "samples": int(g.size),
+            "min_sun_b_deg": float(np.min(np.minimum(ang[g], 180.0 - ang[g]))),
+            "peak_pitch_abs_deg": float(np.nanmax(np.abs(pitch[g]))),
+        }
+        for g in runs
+    ]
+
+
+def _tam_error_mG(day) -> dict[str, float]:
+    """Effective TAM error: measured minus onboard-model field in body (truth attitude), mG."""
+    _, b_model, _, valid = interpolate_ps(day.ps, day.tam.t_s)
+    truth, inside = _truth_at(day, day.tam.t_s)
+    ok = valid & inside
+    err = (day.tam.b_body_T[ok] - rotate_gei_to_body(truth[ok].as_quat(), b_model[ok])) * 1e7
+    return {"rms_per_axis": float(np.sqrt(np.mean(err**2))),
+            "rms_vector": float(np.sqrt(np.mean(np.sum(err**2, axis=1))))}
+
+
 def run(name: str, hours: float | None) -> dict[str, object]:
     t0 = time.perf_counter()
     day = simulate(load_scenario(name), hours=hours)
@@ -77,6 +110,7 @@ def run(name: str, hours: float | None) -> dict[str, object]:
         "onboard_as_sets": len(day.as_sets),
         "onboard_coast_fraction": float(np.mean(day.acs.coast)),
         "simulate_s": t_sim,
+        "tam_error_mG": _tam_error_mG(day),
     }
     if name == "coalignment":
         free = acs_from_streams(day.fss, day.tam, day.ps, dataclasses.replace(cfg, gating_enabled=False))
@@ -88,21 +122,24 @@ def run(name: str, hours: float | None) -> dict[str, object]:
             "samples": int(near.sum()),
             "pitch_abs_deg": _stats(np.abs(pitch[near])),
             "pitch_abs_deg_outside": _stats(np.abs(pitch[sunlit & ~near])),
+            "passes": _passes(free.t_s, near, ang, pitch, t0=day.t_start_s),
         }
     return row
 
 
 def _md(rows: list[dict]) -> str:
     lines = [
-        "| scenario | hours | coast % | AS sets (5 s / onboard 1 s) | error median / p95 / max (deg) |",
-        "|---|---|---|---|---|",
+        "| scenario | hours | coast % | AS sets (5 s / onboard 1 s) | error median / p95 / max (deg) "
+        "| TAM error rms per axis / vector (mG) |",
+        "|---|---|---|---|---|---|",
     ]
     for r in rows:
         e = r["error_deg"]
         lines.append(
             f"| {r['scenario']} | {r['hours']:.1f} | {100 * r['coast_fraction']:.1f} | "
             f"{r['as_sets']} / {r['onboard_as_sets']} | "
-            f"{e['median']:.3f} / {e['p95']:.3f} / {e['max']:.3f} |"
+            f"{e['median']:.3f} / {e['p95']:.3f} / {e['max']:.3f} | "
+            f"{r['tam_error_mG']['rms_per_axis']:.2f} / {r['tam_error_mG']['rms_vector']:.2f} |"
         )
     for r in rows:
         if "coalignment_ungated" in r:
@@ -115,6 +152,14 @@ def _md(rows: list[dict]) -> str:
                 f"p95 {p['p95']:.2f}, max {p['max']:.2f} deg (elsewhere in sunlight: median "
                 f"{q['median']:.3f}, max {q['max']:.2f} deg). Seed 002 section 6 reports ~25 deg peaks "
                 "for PB825.",
+                "",
+                "| pass start (s from span start) | samples | min sun-B (deg) | peak pitch error (deg) |",
+                "|---|---|---|---|",
+            ]
+            lines += [
+                f"| {p_['start_offset_s']:.0f} | {p_['samples']} | {p_['min_sun_b_deg']:.2f} "
+                f"| {p_['peak_pitch_abs_deg']:.1f} |"
+                for p_ in c["passes"]
             ]
     return "\n".join(lines) + "\n"
 

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.frames import fss_angles
 from sampex_att_ros.sim.sensors import (
@@ -65,14 +68,26 @@ def test_fss_reports_no_sun_in_eclipse_and_outside_fov() -> None:
     assert np.isclose(np.linalg.norm(out.sun_body[0]), 1.0)
 
 
+#: an instrument without calibration errors (bias, scale factor, misalignment zero)
+PERFECT = TamParams(bias_T=(0.0, 0.0, 0.0), scale_factor_error=(0.0, 0.0, 0.0),
+                    misalignment_deg=(0.0, 0.0, 0.0))
+
+
+def _random_fields(rng: np.random.Generator, n: int, magnitude_T: float = 3.6e-5) -> np.ndarray:
+    v = rng.standard_normal((n, 3))
+    out: np.ndarray = magnitude_T * v / np.linalg.norm(v, axis=1, keepdims=True)
+    return out
+
+
 def test_tam_noise_digitisation_and_rod_contamination() -> None:
     rng = np.random.default_rng(5)
     b = np.tile([2.0e-5, -1.0e-5, 3.0e-5], (N, 1))
     m = np.zeros((N, 3))
-    p = TamParams(noise_T=1e-7, quantum_T=0.0)
+    p = replace(PERFECT, noise_T=1e-7, quantum_T=0.0)
     out = sample_tam(np.arange(N, dtype=float), b, m, params=p, rng=rng)
     std = np.std(out.b_body_T - b, axis=0)
     assert np.all(np.abs(std / 1e-7 - 1.0) < 0.03)
+    assert np.allclose(np.mean(out.b_body_T - b, axis=0), 0.0, atol=3e-9)
     # digitisation: 0.3 mG steps
     q = sample_tam(np.arange(100.0), b[:100], m[:100], params=TamParams(), rng=rng)
     steps = q.b_body_T / 3e-8
@@ -83,6 +98,82 @@ def test_tam_noise_digitisation_and_rod_contamination() -> None:
     assert np.allclose(np.mean(raw.b_body_T - b, axis=0), 5e-9 * dip[0], atol=3e-9)
     comp = sample_tam(np.arange(N, dtype=float), b, dip, params=p, rng=rng, compensated=True)
     assert np.allclose(np.mean(comp.b_body_T - b, axis=0), 0.0, atol=3e-9)
+
+
+def test_tam_bias_is_the_configured_constant() -> None:
+    bias = (3.0e-7, -2.0e-7, 0.5e-7)
+    p = replace(PERFECT, noise_T=1e-7, quantum_T=0.0, bias_T=bias)
+    b = _random_fields(np.random.default_rng(7), N)
+    out = sample_tam(np.arange(N, dtype=float), b, np.zeros((N, 3)), params=p,
+                     rng=np.random.default_rng(8))
+    err = out.b_body_T - b
+    # mean = bias to within 3 sigma of the mean (1e-7 / sqrt(N)); the spread is the noise alone
+    assert np.allclose(np.mean(err, axis=0), bias, atol=3.0 * 1e-7 / np.sqrt(N))
+    assert np.all(np.abs(np.std(err, axis=0) / 1e-7 - 1.0) < 0.03)
+
+
+def test_tam_scale_factor_errors_scale_each_axis() -> None:
+    scale = (0.01, -0.02, 0.005)
+    p = replace(PERFECT, noise_T=0.0, quantum_T=0.0, scale_factor_error=scale)
+    b = _random_fields(np.random.default_rng(9), 1000)
+    out = sample_tam(np.arange(1000.0), b, np.zeros((1000, 3)), params=p,
+                     rng=np.random.default_rng(10))
+    ratio = out.b_body_T / b
+    assert np.allclose(ratio, 1.0 + np.asarray(scale), rtol=0.0, atol=1e-12)
+
+
+def test_tam_misalignment_is_a_rotation_of_the_configured_angle() -> None:
+    mis_deg = np.array([0.3, -0.4, 0.25])
+    p = replace(PERFECT, noise_T=0.0, quantum_T=0.0, misalignment_deg=(0.3, -0.4, 0.25))
+    rng = np.random.default_rng(11)
+    b = _random_fields(rng, 1000)
+    out = sample_tam(np.arange(1000.0), b, np.zeros((1000, 3)), params=p, rng=rng).b_body_T
+    # lengths are kept, a field along the rotation axis is unchanged, one normal to
+    # it turns by |misalignment| about that axis (right-handed)
+    assert np.allclose(np.linalg.norm(out, axis=1), np.linalg.norm(b, axis=1), rtol=1e-12)
+    axis = mis_deg / np.linalg.norm(mis_deg)
+    normal = np.cross(axis, [1.0, 0.0, 0.0])
+    normal /= np.linalg.norm(normal)
+    pair = np.vstack([axis, normal]) * 3e-5
+    got = sample_tam(np.arange(2.0), pair, np.zeros((2, 3)), params=p, rng=rng).b_body_T
+    assert np.allclose(got[0], pair[0], atol=1e-15)
+    turn = np.degrees(np.arctan2(np.dot(np.cross(pair[1], got[1]), axis), np.dot(pair[1], got[1])))
+    assert np.isclose(turn, np.linalg.norm(mis_deg), rtol=1e-9)
+    # the least-squares map fitted to the samples is that rotation
+    fit, *_ = np.linalg.lstsq(b, out, rcond=None)
+    assert np.allclose(np.degrees(Rotation.from_matrix(fit.T).as_rotvec()), mis_deg, atol=1e-9)
+
+
+def test_tam_calibration_errors_do_not_depend_on_the_generator() -> None:
+    """The onboard (1 s) and playback (5 s) samples see the same instrument constants."""
+    p = TamParams(quantum_T=0.0)  # default (ASSUMED) bias, scale factor and misalignment
+    b = _random_fields(np.random.default_rng(12), N)
+    m = np.zeros((N, 3))
+    t = np.arange(N, dtype=float)
+    a = sample_tam(t, b, m, params=p, rng=np.random.default_rng(13)).b_body_T
+    c = sample_tam(t, b, m, params=p, rng=np.random.default_rng(14)).b_body_T
+    d = a - c  # the systematic part cancels, leaving two independent noises
+    assert np.allclose(np.mean(d, axis=0), 0.0, atol=4.0 * np.sqrt(2.0) * 1e-7 / np.sqrt(N))
+    assert np.all(np.abs(np.std(d, axis=0) / (np.sqrt(2.0) * 1e-7) - 1.0) < 0.03)
+    # the default budget: the systematic error is of mG size (seed 002 section 4: 3 mG
+    # effective), well above the 1 mG noise
+    rms_axis = np.sqrt(np.mean((a - b) ** 2, axis=0))
+    assert np.all((rms_axis > 1.5e-7) & (rms_axis < 4.0e-7))
+
+
+def test_tam_drawn_calibration_is_seeded_with_the_configured_spread() -> None:
+    base = TamParams()
+    one = base.with_drawn_calibration(np.random.default_rng(15))
+    assert one == base.with_drawn_calibration(np.random.default_rng(15))
+    assert one != base.with_drawn_calibration(np.random.default_rng(16))
+    assert (one.noise_T, one.quantum_T) == (base.noise_T, base.quantum_T)
+    rng = np.random.default_rng(17)
+    draws = [base.with_drawn_calibration(rng, bias_sigma_T=2e-7, scale_sigma=0.01,
+                                         misalignment_sigma_deg=0.5) for _ in range(3000)]
+    for name, sigma in (("bias_T", 2e-7), ("scale_factor_error", 0.01), ("misalignment_deg", 0.5)):
+        v = np.array([getattr(d, name) for d in draws])
+        assert np.all(np.abs(np.std(v, axis=0) / sigma - 1.0) < 0.05), name
+        assert np.all(np.abs(np.mean(v, axis=0)) < 4.0 * sigma / np.sqrt(len(draws))), name
 
 
 def test_wheel_and_mta() -> None:
@@ -100,3 +191,9 @@ def test_bad_parameters_are_named() -> None:
         FssParams(fov_half_deg=95.0)
     with pytest.raises(ValueError, match="noise_T"):
         TamParams(noise_T=-1.0)
+    with pytest.raises(ValueError, match="bias_T"):
+        TamParams(bias_T=(1e-7, 0.0))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="scale_factor_error"):
+        TamParams(scale_factor_error=(-1.5, 0.0, 0.0))
+    with pytest.raises(ValueError, match="misalignment_deg"):
+        TamParams(misalignment_deg=(20.0, 0.0, 0.0))

@@ -1,15 +1,35 @@
 # PB825-like: near co-alignment of the sun and magnetic field vectors on
-# 1992-08-23 (seed 002 Table 1, section 6: sun-B angle below 5 deg; TRIAD pitch
-# errors ~25 deg).
+# 1992-08-23 (seed 002 Table 1, section 6 / Figure 9: sun-B angle below 5 deg;
+# TRIAD and QUEST pitch errors peaking near 25 deg).
 name: coalignment
 description: >-
-  Six hours of ORR on 1992-08-23 with a near noon-midnight orbit (beta ~ -11 deg):
-  repeated sun-B co-alignment passes and coast periods.  SYNTHETIC orbit.
-start: {year: 1992, doy: 236, sod: 0.0}
+  Six hours of ORR on 1992-08-23 from 10:00 UTC with a near noon-midnight orbit
+  (beta ~ -11 deg): two sunlit sun-B co-alignment passes with a modelled sun-B
+  angle below 1 deg (about 3.0 and 4.6 h after the start), a shallower one (~5
+  deg, 1.4 h) and eclipse coast periods.  SYNTHETIC orbit.
+# The time of day of PB825 is not in the seeds: the start, 10:00 UTC (sod 36000),
+# is ASSUMED, chosen so that the span holds real co-alignment passes in sunlight
+# (modelled sun-B minima ~0.85 and ~1.0 deg at the 5 s samples); starting at
+# 00:00 UTC the minima in sunlight are only ~2.2 and ~3.3 deg.
+start: {year: 1992, doy: 236, sod: 36000.0}
 duration_s: 21600.0
 seed: 825
 orbit:
-  # RAAN precessed from the launch dawn-dusk plane: 138.72 deg at 1992/236.
-  synthetic: {raan_deg: 138.72, argp_deg: 90.0, mean_anomaly_deg: 0.0}
+  # RAAN precessed from the launch dawn-dusk plane (see orr_nominal, -1.051
+  # deg/day): 138.72 deg at 1992/236.0 -> 138.28 deg at the 10:00 UTC epoch.
+  # Orbit phase at the epoch (argp 90 deg, mean anomaly 0) ASSUMED as in the
+  # other scenarios.
+  synthetic: {raan_deg: 138.28, argp_deg: 90.0, mean_anomaly_deg: 0.0}
 modes:
   - {start_s: 0.0, mode: orr}
+sensors:
+  # TAM error budget (sim/sensors.py TamParams; the defaults, written out here):
+  # bias, scale-factor errors and misalignment are ASSUMED (no calibration
+  # figures in the seeds), giving ~3 mG rms per axis of measured minus
+  # onboard-model field, the effective TAM error of seed 002 section 4.
+  tam:
+    noise_T: 1.0e-7                          # ASSUMED 1 mG white noise per axis
+    quantum_T: 3.0e-8                        # seed 002 section 4: 0.3 mG digitisation
+    bias_T: [2.0e-7, -1.5e-7, 1.0e-7]        # ASSUMED (+2.0, -1.5, +1.0) mG
+    scale_factor_error: [0.008, -0.010, 0.006]   # ASSUMED (+0.8, -1.0, +0.6) %
+    misalignment_deg: [0.30, -0.40, 0.25]    # ASSUMED rotation vector, 0.56 deg

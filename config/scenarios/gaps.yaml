@@ -18,3 +18,7 @@ faults:
   - {kind: mf_gap, start_s: 50400.0, duration_s: 600.0}
   - {kind: telemetry_gap, start_s: 36000.0, duration_s: 1500.0}
   - {kind: bad_quaternions, count: 2, off_axis_deg: 45.0}
+# Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
+# 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
+# scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise
+# ASSUMED (TamParams), ~3 mG rms per axis effective error (seed 002 section 4).

@@ -11,3 +11,7 @@ orbit:
   synthetic: {raan_deg: 200.0, argp_deg: 90.0, mean_anomaly_deg: 0.0}
 modes:
   - {start_s: 0.0, mode: morr_noram}
+# Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
+# 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
+# scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise
+# ASSUMED (TamParams), ~3 mG rms per axis effective error (seed 002 section 4).

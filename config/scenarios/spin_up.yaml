@@ -16,3 +16,7 @@ modes:
   # ramp_s = 34569 - 32343 = 2226 s (Appendix A)
   - {start_s: 3543.0, mode: spin_up, params: {ramp_s: 2226.0, spin_rate_rps: 0.1053}}
   - {start_s: 5769.0, mode: spin, params: {spin_rate_rps: 0.1053}}
+# Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
+# 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
+# scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise
+# ASSUMED (TamParams), ~3 mG rms per axis effective error (seed 002 section 4).

@@ -15,3 +15,7 @@ orbit:
 modes:
   - {start_s: 0.0, mode: sun_acquisition}     # default initial state: PB705-like rates
   - {start_s: 3600.0, mode: orr}               # ASSUMED: 1 h of acquisition
+# Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
+# 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
+# scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise
+# ASSUMED (TamParams), ~3 mG rms per axis effective error (seed 002 section 4).

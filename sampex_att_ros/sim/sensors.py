@@ -11,25 +11,42 @@ dataclasses whose defaults come from seed 002 section 4 and SAMPEX_FACTS
   ``alpha = atan2(s_x, s_y)``, ``beta = atan2(s_z, s_y)``.  In eclipse
   (illumination below a threshold, ASSUMED 0.5) and outside the field of view the
   sensor reports no sun: ``sun_present`` false, angles 0, ``sun_body`` zero.
-- TAM digitisation 0.3 mG = 3e-8 T (seed 002 section 4).  The white sensor noise
-  (1 mG = 1e-7 T per axis) is ASSUMED: seed 002 quotes 3 mG for the effective
-  noise *including* the field-model error, which the simulator produces
-  separately (truth = IGRF of date, model = IGRF-1990 + secular variation).
-  The torque rods contaminate the raw MF-set field by a linear map of the
-  commanded dipole (seed 000 Appendix B); its coefficient, 5 nT per A m^2 on the
-  diagonal, is ASSUMED.  The onboard ACS removes it with the rod currents
-  (seed 000 Appendix B): :func:`sample_tam` with ``compensated=True`` leaves a
-  residual fraction ``rod_compensation_residual`` (ASSUMED 0).
+- TAM (seed 002 section 4): digitisation 0.3 mG = 3e-8 T.  Seed 002 section 4
+  quotes 3 mG for the *effective* TAM error in flight, including the
+  reference-field (model) error, and used it for R.  The simulator builds that
+  budget from separate, ASSUMED terms (SAMPEX_FACTS gives no calibration
+  figures), applied to the true body field ``b``::
+
+      b_tam = (I + diag(scale_factor_error)) R(misalignment) b + bias
+              + C_rod m + noise,                          then digitised
+
+  with the ASSUMED defaults: bias (+2.0, -1.5, +1.0) mG per axis, scale-factor
+  errors (+0.8, -1.0, +0.6) %, a misalignment rotation vector (+0.30, -0.40,
+  +0.25) deg (0.56 deg), white noise 1 mG per axis.  They are constants of the
+  one flight instrument, so they are fixed numbers (the same for the playback
+  and onboard samples and for every scenario unless its file overrides them);
+  :meth:`TamParams.with_drawn_calibration` draws a different instrument from a
+  seeded generator for studies.  With the onboard-model error (truth = IGRF of
+  date, model = IGRF-1990 + secular variation, ~20 nT) they give an effective
+  error (measured minus onboard-model field, in body) of ~2-4 mG rms per axis
+  on a 1992 ORR day (bench/acs_accuracy.py reports it), consistent with seed
+  002 section 4.  The torque rods contaminate the raw MF-set field by a linear
+  map ``C_rod`` of the commanded dipole ``m`` (seed 000 Appendix B); its
+  coefficient, 5 nT per A m^2 on the diagonal, is ASSUMED.  The onboard ACS
+  removes it with the rod currents (seed 000 Appendix B): :func:`sample_tam`
+  with ``compensated=True`` leaves a residual fraction
+  ``rod_compensation_residual`` (ASSUMED 0).
 - Wheel tachometer noise ~1 rad/s (seed 002 section 4).
 - MTA telemetry: the commanded dipole, optionally digitised (ASSUMED step 0).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.frames import as_vector_stack, fss_angles, fss_unit_vector
 from sampex_att_ros.core.records import FssSamples, MtaSamples, TamSamples, WheelSamples
@@ -87,7 +104,7 @@ class FssParams:
 
 @dataclass(frozen=True)
 class TamParams:
-    """Three-axis magnetometer.
+    """Three-axis magnetometer error budget (module docstring; seed 002 section 4).
 
     noise_T: white noise per axis (ASSUMED 1e-7 T = 1 mG).
     quantum_T: digitisation (seed 002 section 4: 0.3 mG = 3e-8 T); 0 = none.
@@ -97,7 +114,11 @@ class TamParams:
       nested tuples), overriding the diagonal coefficient.
     rod_compensation_residual: fraction of the contamination left after the onboard
       ACS compensation (ASSUMED 0).
-    bias_T: constant per-axis bias (ASSUMED 0).
+    bias_T: constant per-axis bias, T (ASSUMED (+2.0, -1.5, +1.0) mG).
+    scale_factor_error: per-axis fractional scale-factor error, dimensionless
+      (ASSUMED (+0.8, -1.0, +0.6) %); each must be > -1.
+    misalignment_deg: rotation vector (deg) taking body axes to the TAM axes; the
+      sensor measures R(misalignment) b (ASSUMED (+0.30, -0.40, +0.25) deg, 0.56 deg).
     """
 
     noise_T: float = 1.0e-7
@@ -105,7 +126,9 @@ class TamParams:
     rod_coupling_T_per_Am2: float = 5.0e-9
     rod_coupling_matrix: tuple[tuple[float, float, float], ...] | None = None
     rod_compensation_residual: float = 0.0
-    bias_T: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    bias_T: tuple[float, float, float] = (2.0e-7, -1.5e-7, 1.0e-7)
+    scale_factor_error: tuple[float, float, float] = (0.008, -0.010, 0.006)
+    misalignment_deg: tuple[float, float, float] = (0.30, -0.40, 0.25)
 
     def __post_init__(self) -> None:
         _require(self.noise_T >= 0.0, "TamParams.noise_T", ">= 0", self.noise_T)
@@ -113,13 +136,78 @@ class TamParams:
         if self.rod_coupling_matrix is not None:
             m = np.asarray(self.rod_coupling_matrix, dtype=np.float64)
             _require(m.shape == (3, 3), "TamParams.rod_coupling_matrix", "a 3x3 matrix", m.shape)
-        _require(len(self.bias_T) == 3, "TamParams.bias_T", "3 values", self.bias_T)
+        for name in ("bias_T", "scale_factor_error", "misalignment_deg"):
+            v = getattr(self, name)
+            _require(
+                len(v) == 3 and bool(np.all(np.isfinite(np.asarray(v, dtype=np.float64)))),
+                f"TamParams.{name}",
+                "3 finite values",
+                v,
+            )
+        _require(
+            min(self.scale_factor_error) > -1.0,
+            "TamParams.scale_factor_error",
+            "each > -1",
+            self.scale_factor_error,
+        )
+        _require(
+            float(np.linalg.norm(self.misalignment_deg)) < 10.0,
+            "TamParams.misalignment_deg",
+            "a small rotation (norm < 10 deg)",
+            self.misalignment_deg,
+        )
 
     def coupling(self) -> FloatArray:
         """The 3x3 dipole -> field contamination map (T per A m^2)."""
         if self.rod_coupling_matrix is not None:
             return np.asarray(self.rod_coupling_matrix, dtype=np.float64)
         return np.eye(3) * self.rod_coupling_T_per_Am2
+
+    def calibration_matrix(self) -> FloatArray:
+        """``M = (I + diag(scale_factor_error)) R(misalignment)`` (3, 3): b_tam = M b + ...
+
+        ``R`` is the rotation matrix of the rotation vector ``misalignment_deg``
+        (scipy Rotation.from_rotvec); M = I for a perfect instrument.
+        """
+        rot = Rotation.from_rotvec(np.deg2rad(np.asarray(self.misalignment_deg, dtype=np.float64)))
+        scale = np.diag(1.0 + np.asarray(self.scale_factor_error, dtype=np.float64))
+        return np.asarray(scale @ rot.as_matrix(), dtype=np.float64)
+
+    def with_drawn_calibration(
+        self,
+        rng: np.random.Generator,
+        *,
+        bias_sigma_T: float = 1.5e-7,
+        scale_sigma: float = 0.008,
+        misalignment_sigma_deg: float = 0.3,
+    ) -> TamParams:
+        """A copy whose bias, scale-factor errors and misalignment are drawn from ``rng``.
+
+        Each component is Gaussian with the given 1-sigma (defaults ASSUMED, of the
+        size of the fixed defaults); the other fields are kept.  For Monte Carlo
+        studies of other instruments: the scenarios use the fixed defaults.
+        """
+        _require(bias_sigma_T >= 0.0, "bias_sigma_T", ">= 0", bias_sigma_T)
+        _require(0.0 <= scale_sigma < 0.2, "scale_sigma", "in [0, 0.2)", scale_sigma)
+        _require(
+            0.0 <= misalignment_sigma_deg <= 2.0,
+            "misalignment_sigma_deg",
+            "in [0, 2]",
+            misalignment_sigma_deg,
+        )
+        bias = bias_sigma_T * rng.standard_normal(3)
+        scale = scale_sigma * rng.standard_normal(3)
+        mis = misalignment_sigma_deg * rng.standard_normal(3)
+        return replace(
+            self,
+            bias_T=_triple(bias),
+            scale_factor_error=_triple(scale),
+            misalignment_deg=_triple(mis),
+        )
+
+
+def _triple(v: FloatArray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 @dataclass(frozen=True)
@@ -224,11 +312,15 @@ def sample_tam(
     rng: np.random.Generator,
     compensated: bool = False,
 ) -> TamSamples:
-    """TAM (MF set) field at ``t_s``: truth (N, 3) T + bias + rod contamination + noise, digitised.
+    """TAM (MF set) field at ``t_s`` (N,): ``M b + bias + rod contamination + noise``, digitised.
 
-    ``compensated=False`` is the raw MF-set field (contaminated, seed 000 Appendix
-    B); ``compensated=True`` is what the onboard ACS uses after removing the rod
-    field (residual fraction ``rod_compensation_residual``).
+    ``b_body_true_T`` (N, 3) T is the true field in sampex_body, ``dipole_body_Am2``
+    (N, 3) the commanded rod dipole; ``M`` is :meth:`TamParams.calibration_matrix`
+    (scale-factor errors and misalignment), the bias is constant (both ASSUMED,
+    module docstring).  ``compensated=False`` is the raw MF-set field
+    (contaminated, seed 000 Appendix B); ``compensated=True`` is what the onboard
+    ACS uses after removing the rod field (residual fraction
+    ``rod_compensation_residual``).  Returns TamSamples (T, sampex_body).
     """
     t = _times(t_s)
     b = as_vector_stack(b_body_true_T, name="b_body_true_T")
@@ -240,7 +332,7 @@ def sample_tam(
     scale = params.rod_compensation_residual if compensated else 1.0
     contamination = scale * (m @ params.coupling().T)
     noisy = (
-        b
+        b @ params.calibration_matrix().T
         + np.asarray(params.bias_T, dtype=np.float64)
         + contamination
         + params.noise_T * rng.standard_normal(b.shape)
