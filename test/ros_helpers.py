@@ -8,6 +8,7 @@ SIGINT to the process group.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
 import signal
@@ -102,10 +103,8 @@ class NodeProcess:
         if self.proc is None:
             return None
         if self.proc.poll() is None:
-            try:
+            with contextlib.suppress(ProcessLookupError):
                 os.killpg(self.proc.pid, signal.SIGINT)
-            except ProcessLookupError:
-                pass
             try:
                 self.proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:

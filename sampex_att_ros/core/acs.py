@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .arrays import BoolArray, FloatArray
 from .errors import CoreError
 from .ps_interp import DEFAULT_PS_MAX_GAP_S, increasing_mask
 from .records import AsSets, FssSamples, PsSets, TamSamples
@@ -62,8 +63,6 @@ __all__ = [
     "run_acs",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 # sampex_att_msgs/AcsStatus REASON_* numbers.
 REASON_NONE = 0

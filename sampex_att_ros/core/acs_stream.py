@@ -36,8 +36,6 @@ from .records import FssSamples, PsSets, TamSamples
 
 __all__ = ["AcsStream", "run_streams"]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 
 class _Buffer:

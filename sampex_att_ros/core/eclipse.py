@@ -33,9 +33,10 @@ from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.frames import as_vector_stack
 from sampex_att_ros.core.sun import SUN_RADIUS_M
 
+from .arrays import FloatArray
+
 __all__ = ["illumination", "in_eclipse"]
 
-FloatArray = NDArray[np.float64]
 
 
 def _inputs(

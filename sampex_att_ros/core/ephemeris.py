@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from sgp4.api import SGP4_ERRORS, WGS72, Satrec, SatrecArray
 
 from sampex_att_ros.core.errors import CoreError, EphemerisError, TleError
@@ -37,6 +37,8 @@ from sampex_att_ros.core.timescale import (
     utc_from_ydoy,
     ydoy_from_utc,
 )
+
+from .arrays import FloatArray
 
 __all__ = [
     "SAMPEX_ECCENTRICITY",
@@ -63,7 +65,6 @@ __all__ = [
     "tle_checksum",
 ]
 
-FloatArray = NDArray[np.float64]
 
 WGS84_A_M = 6378137.0
 WGS84_F = 1.0 / 298.257223563

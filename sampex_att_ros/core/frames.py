@@ -15,8 +15,10 @@ All functions accept a single item or a stack along the first axis.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
+
+from .arrays import FloatArray
 
 __all__ = [
     "as_vector_stack",
@@ -30,7 +32,6 @@ __all__ = [
     "rotation_angle_rad",
 ]
 
-FloatArray = NDArray[np.float64]
 
 
 def as_vector_stack(v: ArrayLike, *, name: str, width: int = 3) -> FloatArray:

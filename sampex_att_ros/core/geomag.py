@@ -38,6 +38,8 @@ from sampex_att_ros.core.errors import FieldModelError
 from sampex_att_ros.core.frames import as_vector_stack
 from sampex_att_ros.core.timescale import as_time_stack, decimal_year
 
+from .arrays import FloatArray
+
 __all__ = [
     "IGRF_REFERENCE_RADIUS_M",
     "OnboardFieldModel",
@@ -46,7 +48,6 @@ __all__ = [
     "igrf_gei",
 ]
 
-FloatArray = NDArray[np.float64]
 
 IGRF_REFERENCE_RADIUS_M = 6371.2e3
 _NT = 1e-9

@@ -18,8 +18,9 @@ stamp (duplicate or out of order) is dropped.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .arrays import BoolArray, FloatArray
 from .records import PsSets
 
 __all__ = [
@@ -30,8 +31,6 @@ __all__ = [
     "usable_ps_mask",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 #: Longest PS-set spacing (s) interpolated across; PS sets are nominally 6 s apart.
 DEFAULT_PS_MAX_GAP_S = 60.0

@@ -20,7 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .arrays import BoolArray, FloatArray, IntArray
 
 __all__ = [
     "AsSets",
@@ -32,9 +33,6 @@ __all__ = [
     "WheelSamples",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
-IntArray = NDArray[np.int64]
 
 
 def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -> None:

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation, Slerp
 
+from .arrays import FloatArray
 from .errors import CoreError
 from .frames import as_vector_stack, rotation_angle_rad
 
@@ -50,7 +51,6 @@ __all__ = [
     "truth_at",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Column names of :func:`axis_errors_rad` (rotations about body X, Y, Z).
 AXIS_NAMES = ("roll", "pitch", "yaw")

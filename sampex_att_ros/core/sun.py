@@ -24,10 +24,12 @@ Shapes: ``t_s`` (N,) s UTC since 1970 -> (N, 3) unit vectors, (N,) metres.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from sampex_att_ros.core.errors import TimeError
 from sampex_att_ros.core.timescale import as_time_stack, decimal_year, julian_centuries_j2000
+
+from .arrays import FloatArray
 
 __all__ = [
     "ASTRONOMICAL_UNIT_M",
@@ -38,7 +40,6 @@ __all__ = [
     "sun_distance_m",
 ]
 
-FloatArray = NDArray[np.float64]
 
 ASTRONOMICAL_UNIT_M = 149597870700.0
 SUN_RADIUS_M = 695700e3  # IAU 2015 nominal solar radius

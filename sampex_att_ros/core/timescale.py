@@ -19,6 +19,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from sampex_att_ros.core.errors import TimeError
 
+from .arrays import FloatArray, IntArray
+
 __all__ = [
     "JD_UNIX_EPOCH",
     "SECONDS_PER_DAY",
@@ -33,8 +35,6 @@ __all__ = [
     "year_start",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 SECONDS_PER_DAY = 86400.0
 JD_UNIX_EPOCH = 2440587.5

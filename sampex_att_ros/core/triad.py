@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .arrays import FloatArray
 from .frames import as_vector_stack, attitude_matrix, q_from_attitude_matrix
 
 __all__ = [
@@ -39,7 +40,6 @@ __all__ = [
     "triad_q",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: |s x b| below this (sin of the sun-B angle, ~2e-6 deg) makes TRIAD degenerate.
 _MIN_SIN = 1e-8

@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..core.arrays import FloatArray
 from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from .typestore import project_typestore
 
@@ -111,7 +112,6 @@ TOPIC_TYPES: dict[str, str] = {
 }
 
 TypeResolver = Callable[[str], Any]
-FloatArray = NDArray[np.float64]
 
 _NS = 1_000_000_000
 _INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1

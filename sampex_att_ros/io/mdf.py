@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
+from ..core.timescale import SECONDS_PER_DAY
 from .errors import MdfError
 from .telemetry_bag import TelemetryStreams, iter_stream_messages
 
@@ -54,7 +55,7 @@ __all__ = [
     "write_mdf",
 ]
 
-_DAY_S = 86400.0
+
 MDF_FILE_RE = re.compile(r"^(?P<set>[A-Z]+)_(?P<year>\d{4})(?P<doy>\d{3})\.txt$")
 
 
@@ -180,7 +181,7 @@ def _columns(name: str, record: Any) -> list[tuple[_Col, NDArray[Any]]]:
 
 
 def _day_start(year: int, doy: int) -> float:
-    return float(calendar.timegm((year, 1, 1, 0, 0, 0, 0, 0, 0))) + (doy - 1) * _DAY_S
+    return float(calendar.timegm((year, 1, 1, 0, 0, 0, 0, 0, 0))) + (doy - 1) * SECONDS_PER_DAY
 
 
 def mdf_file_name(set_name: str, day_start_s: float) -> str:
@@ -215,7 +216,7 @@ def _plan(directory: Path, streams: TelemetryStreams) -> list[tuple[Path, str, s
         t = np.asarray(record.t_s, dtype=np.float64)
         if not np.all(np.isfinite(t)):
             raise MdfError(f"{name} set: t_s holds non-finite times")
-        day0 = np.floor(t / _DAY_S) * _DAY_S
+        day0 = np.floor(t / SECONDS_PER_DAY) * SECONDS_PER_DAY
         sod = t - day0  # exact (Sterbenz): day0 <= t < 2 day0 for t after 2 Jan 1970
         body_cols = _columns(name, record)
         cols = list(_TIME_COLS) + [c for c, _ in body_cols]

@@ -23,9 +23,10 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from ..core.arrays import FloatArray
 from ..core.frames import as_vector_stack
 from .errors import SimError
 
@@ -42,7 +43,6 @@ __all__ = [
     "rotational_kinetic_energy",
 ]
 
-FloatArray = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 Mat9 = tuple[float, float, float, float, float, float, float, float, float]

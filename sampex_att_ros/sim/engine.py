@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import TypeVar, cast
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
 from sampex_att_ros.core.acs import AcsConfig, AcsOutput, acs_from_streams
@@ -52,6 +51,8 @@ from sampex_att_ros.core.records import (
 )
 from sampex_att_ros.core.sun import sun_direction_gei, sun_distance_m
 
+from ..core.arrays import BoolArray, FloatArray, IntArray
+from ..core.timescale import SECONDS_PER_DAY
 from .errors import SimError
 from .faults import (
     BadQuaternions,
@@ -90,9 +91,6 @@ __all__ = [
     "simulate",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
-IntArray = NDArray[np.int64]
 
 # sampex_att_msgs/TruthEvent KIND_*
 KIND_TELEMETRY_GAP = 0
@@ -103,7 +101,6 @@ KIND_MODE_CHANGE = 4
 KIND_COAST = 5
 KIND_ECLIPSE = 6
 
-SECONDS_PER_DAY = 86400.0
 IGRF_COARSE_STEP_S = 10.0
 """Truth-field evaluation step before the cubic spline (see the module docstring)."""
 PS_MARGIN_S = 30.0

@@ -24,10 +24,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.records import AsSets
+
+from ..core.arrays import BoolArray, FloatArray
+from ..core.timescale import SECONDS_PER_DAY
 
 __all__ = [
     "BadQuaternions",
@@ -40,9 +42,6 @@ __all__ = [
     "inject_bad_quaternions",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
-SECONDS_PER_DAY = 86400.0
 
 
 def _positive(name: str, value: float) -> None:

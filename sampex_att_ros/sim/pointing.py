@@ -40,9 +40,10 @@ import enum
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from ..core.arrays import FloatArray
 from ..core.frames import as_vector_stack, normalize, q_from_attitude_matrix
 from .errors import SimError
 
@@ -66,7 +67,6 @@ __all__ = [
     "wrap_pi",
 ]
 
-FloatArray = NDArray[np.float64]
 
 SPIN_RATE_RPS = 0.1053
 """Spin-mode rate about +Y, rad/s (~1 rpm; seed 000 section 6)."""

@@ -45,11 +45,12 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.frames import as_vector_stack, fss_angles, fss_unit_vector
 from sampex_att_ros.core.records import FssSamples, MtaSamples, TamSamples, WheelSamples
+
+from ..core.arrays import BoolArray, FloatArray
 
 __all__ = [
     "FssParams",
@@ -64,8 +65,6 @@ __all__ = [
     "sample_wheel",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 
 def _require(cond: bool, name: str, expected: str, value: object) -> None:

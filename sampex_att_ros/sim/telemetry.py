@@ -24,9 +24,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from sampex_att_ros.core.records import RsSets
+
+from ..core.arrays import BoolArray, FloatArray
+from ..core.timescale import SECONDS_PER_DAY
 
 __all__ = [
     "PS_PER_DAY",
@@ -41,11 +43,7 @@ __all__ = [
     "rs_schedule",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
-SECONDS_PER_DAY = 86400.0
 PS_PER_DAY = 14400
 """PS sets in a full UTC day (seed 000 section 3)."""
 

@@ -13,15 +13,15 @@ the vectorised forms used by tests and for reporting.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from ..core.arrays import FloatArray
 from ..core.frames import as_vector_stack
 from .dynamics import Quat, Vec3, quat_rotate_inverse
 from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 
 __all__ = ["ExternalTorque", "gravity_gradient_torque", "magnetic_torque"]
 
-FloatArray = NDArray[np.float64]
 
 
 def magnetic_torque(dipole_body_Am2: ArrayLike, b_body_T: ArrayLike) -> FloatArray:

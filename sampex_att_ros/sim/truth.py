@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from ..core.arrays import FloatArray
 from ..core.frames import as_vector_stack
 from .control import (
     ControlParams,
@@ -82,7 +83,6 @@ __all__ = [
     "simulate_truth",
 ]
 
-FloatArray = NDArray[np.float64]
 
 PB705_OMEGA_Y_RPS = math.radians(0.3)
 PB705_OMEGA_T_RPS = math.radians(0.6)
