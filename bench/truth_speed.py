@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.pointing import (
     SPIN_RATE_RPS,
     PointingMode,
@@ -26,7 +27,7 @@ from sampex_att_ros.sim.pointing import (
     sun_angle_rad,
 )
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
-from sampex_att_ros.sim.truth import ModeSegment, analytic_environment, simulate_truth
+from sampex_att_ros.sim.truth import ModeSegment, simulate_truth
 
 RESULTS = Path(__file__).resolve().parent / "results"
 H = 3600.0

@@ -7,9 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.frames import rotate_gei_to_body
+from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import ControlParams
 from sampex_att_ros.sim.dynamics import (
     Quat,
@@ -19,6 +21,7 @@ from sampex_att_ros.sim.dynamics import (
     quat_rotate,
     quat_rotate_inverse,
     rotational_kinetic_energy,
+    steady_spin_omega,
 )
 from sampex_att_ros.sim.errors import ScenarioError, SimError
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT, SpacecraftParams
@@ -27,7 +30,6 @@ from sampex_att_ros.sim.truth import (
     Environment,
     ModeSegment,
     PointingMode,
-    analytic_environment,
     simulate_truth,
 )
 
@@ -187,6 +189,92 @@ def test_truth_loop_with_wheel_control_conserves_momentum() -> None:
     h = tr.wheel_speed_rps * params.wheel_inertia_kgm2
     assert np.max(np.abs(tr.wheel_torque_Nm)) > 1e-4  # the wheel worked
     assert _rel(angular_momentum_gei(tr.q_gei_body, tr.omega_body_rps, h, params.inertia())) < 1e-9
+
+
+# ---------------------------------------------------------------- independent oracle
+# scipy's DOP853 on the body-frame equations: eq 1 (dq/dt = 1/2 q (x) (w, 0)), eq 4
+# (dL_b/dt = N_b - w x L_b), eq 5 (L_b = I w + h y, dh/dt = tau_w), not the inertial
+# L_gei form that dynamics.propagate integrates.
+
+
+def _oracle(n_body: np.ndarray, tau_w: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    i_inv = np.linalg.inv(INERTIA)
+
+    def rhs(_: float, y: np.ndarray) -> np.ndarray:
+        q, l_b, h = y[:4], y[4:7], y[7]
+        w = i_inv @ (l_b - np.array([0.0, h, 0.0]))
+        x, yq, z, s = q
+        dq = 0.5 * np.array(
+            [s * w[0] + yq * w[2] - z * w[1], s * w[1] + z * w[0] - x * w[2],
+             s * w[2] + x * w[1] - yq * w[0], -(x * w[0] + yq * w[1] + z * w[2])]
+        )  # fmt: skip
+        return np.concatenate([dq, n_body - np.cross(w, l_b), [tau_w]])
+
+    y0 = np.concatenate([Q0, INERTIA @ W0 + np.array([0.0, H_NOM, 0.0]), [H_NOM]])
+    sol = solve_ivp(rhs, (0.0, float(t[-1])), y0, method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t)
+    assert sol.success
+    y = sol.y.T
+    q = y[:, :4] / np.linalg.norm(y[:, :4], axis=1, keepdims=True)
+    w = (i_inv @ (y[:, 4:7] - np.outer(y[:, 7], [0.0, 1.0, 0.0])).T).T
+    return q, w
+
+
+@pytest.mark.parametrize(
+    ("n_body", "tau_w"),
+    [((0.0, 0.0, 0.0), 0.0), ((2e-4, -1e-4, 3e-4), 0.0), ((0.0, 0.0, 0.0), 1e-4)],
+    ids=["torque_free", "constant_body_torque", "wheel_motor_torque"],
+)
+def test_propagate_matches_body_frame_oracle_over_an_orbit(
+    n_body: tuple[float, float, float], tau_w: float
+) -> None:
+    n = np.array(n_body)
+    t = np.arange(int(ORBIT_S) + 1, dtype=np.float64)
+
+    def torque(q: Quat, frac: float) -> Vec3:
+        return n_body
+
+    q, w, h = propagate(
+        Q0, W0, H_NOM, inertia_kgm2=INERTIA, dt_s=1.0, n_steps=int(ORBIT_S),
+        wheel_torque_Nm=tau_w, torque_fn=torque if np.any(n) else None,
+    )  # fmt: skip
+    q_ref, w_ref = _oracle(n, tau_w, t)
+    att = (Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude()
+    assert np.max(att) < 5e-5  # rad; measured 6e-6 .. 1.2e-5 (RK4 at 1 s)
+    assert np.max(np.abs(w - w_ref)) < 2e-6  # rad/s; measured <= 7e-7
+    np.testing.assert_allclose(h, H_NOM + tau_w * t, rtol=0.0, atol=1e-12)
+    # the motion is far from trivial: the attitude moves by radians, the rates by 1 deg/s
+    assert np.max((Rotation.from_quat(q_ref[0]).inv() * Rotation.from_quat(q_ref)).magnitude()) > 1.0
+    assert np.max(np.ptp(w_ref, axis=0)) > math.radians(1.0)
+
+
+def test_pure_spin_about_y_is_the_exact_rotation() -> None:
+    """Principal axes, w = (0, w_y, 0): q(t) = q0 (x) rot_y(w_y t) exactly."""
+    inertia = np.diag([16.5, 19.0, 17.5])
+    wy = 0.1053
+    q, w, _ = propagate(Q0, [0.0, wy, 0.0], H_NOM, inertia_kgm2=inertia, dt_s=0.5, n_steps=int(2 * ORBIT_S))
+    t = 0.5 * np.arange(q.shape[0])
+    exact = Rotation.from_quat(Q0) * Rotation.from_rotvec(np.outer(wy * t, [0.0, 1.0, 0.0]))
+    err = (Rotation.from_quat(q).inv() * exact).magnitude()
+    # RK4 phase error ~ (w dt)^5 / 120 per step: measured 2.2e-5 rad after 9.7 turns
+    assert np.max(err) < 5e-5
+    np.testing.assert_allclose(w, np.tile([0.0, wy, 0.0], (t.size, 1)), rtol=0.0, atol=1e-5)
+    # the sense: a positive rotation about +Y takes +Z toward +X (z cos a + x sin a)
+    z_gei = Rotation.from_quat(q[1]).apply([0.0, 0.0, 1.0])
+    x0, z0 = Rotation.from_quat(Q0).apply([1.0, 0.0, 0.0]), Rotation.from_quat(Q0).apply([0.0, 0.0, 1.0])
+    assert np.dot(z_gei - z0, x0) > 0.0
+
+
+def test_steady_spin_omega_is_a_relative_equilibrium() -> None:
+    for h in (H_NOM, -1.1):
+        w = steady_spin_omega(INERTIA, h, 0.1053)
+        assert w[1] == 0.1053
+        l_b = INERTIA @ w + np.array([0.0, h, 0.0])
+        assert np.linalg.norm(np.cross(w, l_b)) < 1e-15
+        _, ws, _ = propagate(Q0, w, h, inertia_kgm2=INERTIA, dt_s=1.0, n_steps=600)
+        assert np.max(np.abs(ws - w)) < 1e-5  # RK4 drift; measured 1e-6 rad/s
+        # while a start with w exactly along +Y is not steady (products of inertia)
+        _, wp, _ = propagate(Q0, [0.0, 0.1053, 0.0], h, inertia_kgm2=INERTIA, dt_s=1.0, n_steps=600)
+        assert np.max(np.abs(wp[:, [0, 2]])) > 5e-4
 
 
 def _env_kwargs(n: int) -> dict[str, np.ndarray]:

@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import math
+from datetime import UTC, datetime
 
 import numpy as np
 import pytest
 
+from sampex_att_ros.core.ephemeris import propagate, synthetic_sampex_tle
+from sampex_att_ros.core.geomag import igrf_gei
+from sampex_att_ros.core.sun import sun_direction_gei
+from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import (
     ControlParams,
     limit_wheel_torque,
@@ -35,7 +40,6 @@ from sampex_att_ros.sim.truth import (
     ModeSegment,
     PointingMode,
     TruthTrajectory,
-    analytic_environment,
     orr_rate_rps,
     simulate_truth,
 )
@@ -109,12 +113,11 @@ def test_morr_ram_target_law_never_within_90_deg_of_ram(env_two_orbits: Environm
     assert np.max(np.abs(np.diff(limited))) <= math.radians(0.2) * env.dt_s + 1e-12
 
 
-def test_morr_target_law_low_and_high_field(env_two_orbits: Environment) -> None:
+def test_morr_target_law_low_field_perpendicular_and_continuous(env_two_orbits: Environment) -> None:
     env = env_two_orbits
     pref = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=0.0)
     q = attitude_from_phase(env.sun_gei, pref)
-    bmag = np.linalg.norm(env.b_gei_T, axis=1)
-    low = bmag < LOW_FIELD_T
+    low = np.linalg.norm(env.b_gei_T, axis=1) < LOW_FIELD_T
     assert 0.1 < low.mean() < 0.9
     ang_b = boresight_angle_to_rad(q, env.b_gei_T)
     assert np.max(np.abs(ang_b[low] - math.pi / 2)) < 1e-9
@@ -122,15 +125,44 @@ def test_morr_target_law_low_and_high_field(env_two_orbits: Environment) -> None
     jumps = np.abs(np.angle(np.exp(1j * np.diff(pref))))
     inside = low[1:] & low[:-1]
     assert np.max(jumps[inside]) < math.radians(2.0)
-    # high field: the boresight is the best the sun constraint allows toward -sign(B.r) B,
-    # i.e. the projection of that direction onto the plane normal to the sun (upward)
-    up = -np.sign(np.sum(env.b_gei_T * env.r_gei_m, axis=1))[:, None] * env.b_gei_T
-    up_hat = up / bmag[:, None]
-    proj = up_hat - np.sum(up_hat * env.sun_gei, axis=1)[:, None] * env.sun_gei
-    z = body_axis_gei(q, 2)
-    high = ~low
+
+
+@pytest.fixture(scope="module")
+def igrf_env() -> Environment:
+    """One orbit of a real-IGRF environment (1998/160, the morr_noram day), every 10 s."""
+    t0 = datetime(1998, 6, 9, tzinfo=UTC).timestamp()
+    tle = synthetic_sampex_tle(t0, raan_deg=200.0, argp_deg=90.0)
+    t = t0 + np.arange(0.0, 6000.0, 10.0)
+    r, v = propagate(tle, t)
+    return Environment(
+        t_s=t, r_gei_m=r, v_gei_mps=v, sun_gei=sun_direction_gei(t), b_gei_T=igrf_gei(r, t),
+        illumination=np.ones(t.size),
+    )  # fmt: skip
+
+
+def test_morr_high_field_boresight_looks_up_real_igrf(igrf_env: Environment) -> None:
+    """Seed 000 section 1: at |B| > 0.3 G the boresight is along B, parallel in the south
+    and antiparallel in the north, "so that the look direction was generally upward".
+    Oracle: the geometric zenith angle and the geographic hemisphere (not the law's own
+    formula)."""
+    env = igrf_env
+    pref = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=0.0)
+    z = body_axis_gei(attitude_from_phase(env.sun_gei, pref), 2)
+    lat = np.degrees(np.arcsin(env.r_gei_m[:, 2] / np.linalg.norm(env.r_gei_m, axis=1)))
+    high = (np.linalg.norm(env.b_gei_T, axis=1) >= LOW_FIELD_T) & (np.abs(lat) > 30.0)
+    north, south = high & (lat > 0.0), high & (lat < 0.0)
+    assert north.sum() > 50 and south.sum() > 50
+    rhat = env.r_gei_m / np.linalg.norm(env.r_gei_m, axis=1, keepdims=True)
+    zenith = np.degrees(np.arccos(np.clip(np.sum(z * rhat, axis=1), -1.0, 1.0)))
+    assert np.max(zenith[high]) < 90.0  # measured max 57.5 deg, median ~25 deg
+    assert np.median(zenith[high]) < 45.0
+    z_dot_b = np.sum(z * env.b_gei_T, axis=1)
+    assert np.all(z_dot_b[north] < 0.0)  # antiparallel in the north
+    assert np.all(z_dot_b[south] > 0.0)  # parallel in the south
+    # and as close to the field line as the sun constraint allows: |cos| = |B_perp| / |B|
+    b_perp = env.b_gei_T - np.sum(env.b_gei_T * env.sun_gei, axis=1)[:, None] * env.sun_gei
     np.testing.assert_allclose(
-        np.sum(z * up_hat, axis=1)[high], np.linalg.norm(proj, axis=1)[high], atol=1e-9
+        np.abs(z_dot_b[high]), np.linalg.norm(b_perp, axis=1)[high], rtol=1e-9
     )
 
 

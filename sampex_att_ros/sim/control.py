@@ -7,8 +7,10 @@ and angular momentum dumping."  All laws run once per simulation step (zero-orde
 Wheel (motor torque ``tau_w`` on the wheel, reaction ``-tau_w`` on the body, eq 5):
   PD on the phase error about +Y with rate feed-forward,
   ``tau_w = Iy (kd (w_y - w_cmd) - kp wrap(phi_cmd - phi_body))``, kp = wp^2, kd = 2 zeta wp;
-  rate-only (kp = 0) in spin modes and in sun acquisition once engaged; a speed hold
-  ``tau_w = -g I_whl (w_whl - w_ref)`` before that; then torque and speed limits.
+  rate-only (kp = 0) in sun acquisition once engaged, and in the spin modes with the
+  ramp's acceleration feed-forward (:func:`wheel_rate_torque`); a speed hold
+  ``tau_w = -g I_whl (w_whl - w_ref)`` in sun acquisition before the wheel engages; then
+  torque and speed limits.
 
 Rods (desired body torque ``T``; only torques normal to B can be made): T is first moved
 onto the plane normal to B by the weighted least-squares correction
@@ -27,10 +29,16 @@ dipole leaves of each rod's range.  Demands:
   * nutation damping: ``T_n = -k_n (Ix w_x, 0, Iz w_z)``;
   * momentum dumping: ``T_d = -k_d (h - h_nom) y``; the wheel loop then hands the body
     torque to the wheel, driving h toward h_nom;
-  * spin modes: the wheel is held at its nominal speed (so the gyroscopic stiffness of
-    the momentum bias stays) and the rods drive the body rate about +Y:
-    ``T_s = -k_s Iy (w_y - w_cmd) y``; the spin-up/down time is then set by the rod
-    torque (~1e-3 N m for ~2 N m s), as the 2000-6000 s of seed 000 Appendix A suggest;
+  * spin modes (ASSUMED: the flight spin-up law is not public): momentum exchange.  The
+    wheel drives the body rate about +Y along the commanded profile (rate loop with
+    acceleration feed-forward, :func:`wheel_rate_torque`) and the rods hold the *total*
+    pitch momentum ``Iy w_y + h`` at its non-spin value ``Iy w_orr + h_nom`` by dumping
+    the wheel toward ``h_ref = h_nom - Iy (w_cmd - w_orr)`` (:func:`spin_wheel_reference`).
+    The 1 rpm spin (Iy x 0.1053 = 2.0 N m s) then takes the wheel from +0.89 to about
+    -1.1 N m s (-347 rad/s) and back at spin-down, inside the +-2.24 N m s limit, and the
+    spin-up/down lasts exactly the commanded ramp (2226 s on 1996/239, seed 000 Table A1).
+    Rods alone (~1e-3 N m at best, much less on average with the pitch gate) need
+    ~7000 s for the 2 N m s on a near noon-midnight orbit: too slow for Table A1;
   * sun acquisition before the wheel engages: ``T = -k_d Iy (w_y - w_y0) y`` holds the
     body's pitch rate (PB705: "w_y constant at about 0.3 deg/sec").
 """
@@ -50,7 +58,10 @@ __all__ = [
     "rod_dipole",
     "rod_dipole_prioritised",
     "rod_torque_demand",
+    "spin_rate_command",
+    "spin_wheel_reference",
     "wheel_pitch_torque",
+    "wheel_rate_torque",
     "wheel_speed_hold_torque",
 ]
 
@@ -65,7 +76,11 @@ class ControlParams:
         precession_gain_per_s: kp_L, 1/s (time constant of the sun-pointing precession).
         nutation_damping_gain_per_s: k_n, 1/s.
         momentum_dump_gain_per_s: k_d, 1/s.
-        spin_rate_gain_per_s: k_s of the rod spin-rate loop, 1/s.
+        transition_nutation_damping_gain_per_s: k_n during SPIN_UP / SPIN_DOWN, 1/s
+            (ASSUMED 1/30 s): the momentum exchange passes through ``h + (Iy - Iz) w_y
+            ~ 0``, where the nutation rate (:meth:`SpacecraftParams.nutation_rate_rps`)
+            goes to zero and the gyroscopic stiffness is lost; with the 1/300 s gain the
+            sun angle of the 1996/239 spin-up reached 11 deg, with 1/30 s 2.4 deg.
         pitch_rod_torque_max_Nm: limit of the rods' pitch (y) torque demand, N m: the
             rods cannot make a pitch torque without a roll/yaw by-product (the component
             of the demand along B is lost), so a large pitch demand would tilt +Y.
@@ -88,7 +103,7 @@ class ControlParams:
     precession_gain_per_s: float = 1.0 / 300.0
     nutation_damping_gain_per_s: float = 1.0 / 300.0
     momentum_dump_gain_per_s: float = 1.0 / 600.0
-    spin_rate_gain_per_s: float = 1.0 / 100.0
+    transition_nutation_damping_gain_per_s: float = 1.0 / 30.0
     pitch_rod_torque_max_Nm: float = 1.2e-3
     rod_pitch_gate: float = 2.0
     max_slew_rate_rps: float = math.radians(0.2)
@@ -106,7 +121,7 @@ class ControlParams:
             "precession_gain_per_s",
             "nutation_damping_gain_per_s",
             "momentum_dump_gain_per_s",
-            "spin_rate_gain_per_s",
+            "transition_nutation_damping_gain_per_s",
             "pitch_rod_torque_max_Nm",
             "rod_pitch_gate",
             "max_slew_rate_rps",
@@ -143,6 +158,34 @@ def wheel_pitch_torque(
     ``phase_error_rad = wrap(phi_cmd - phi_body)``; ``rate_error_rps = w_y - w_cmd``.
     """
     return iy_kgm2 * (params.pitch_kd * rate_error_rps - params.pitch_kp * phase_error_rad)
+
+
+def wheel_rate_torque(
+    rate_error_rps: float, accel_cmd_rps2: float, iy_kgm2: float, params: ControlParams
+) -> float:
+    """Wheel motor torque (N m) of the spin-mode rate loop (eq 5: the body gets ``-tau``).
+
+    ``tau = Iy (kd (w_y - w_cmd) - dw_cmd/dt)``: the feed-forward ``-Iy dw_cmd/dt`` makes the
+    body follow a rate ramp without lag, the kd term (time constant 1/kd) corrects errors.
+    """
+    return iy_kgm2 * (params.pitch_kd * rate_error_rps - accel_cmd_rps2)
+
+
+def spin_rate_command(
+    elapsed_s: float, ramp_s: float, rate_start_rps: float, rate_end_rps: float
+) -> tuple[float, float]:
+    """Linear rate ramp ``(w_cmd rad/s, dw_cmd/dt rad/s^2)`` from ``rate_start`` at
+    ``elapsed_s = 0`` to ``rate_end`` at ``elapsed_s = ramp_s``, constant afterwards."""
+    if elapsed_s >= ramp_s:
+        return rate_end_rps, 0.0
+    slope = (rate_end_rps - rate_start_rps) / ramp_s
+    return rate_start_rps + max(elapsed_s, 0.0) * slope, slope
+
+
+def spin_wheel_reference(h_nom_Nms: float, iy_kgm2: float, rate_cmd_rps: float, rate_orr_rps: float) -> float:
+    """Wheel momentum (N m s) the rods dump toward in the spin modes:
+    ``h_nom - Iy (w_cmd - w_orr)``, i.e. the total pitch momentum of the non-spin modes."""
+    return h_nom_Nms - iy_kgm2 * (rate_cmd_rps - rate_orr_rps)
 
 
 def wheel_speed_hold_torque(
@@ -200,8 +243,8 @@ def rod_torque_demand(
 
 def dump_torque_demand(y_error_Nms: float, gain_per_s: float, torque_max_Nm: float = math.inf) -> Vec3:
     """Pitch torque (N m) ``-gain * error`` (clipped to +-torque_max) on a pitch-momentum
-    error: wheel momentum dumping (error h - h_nom) or the rod spin-rate loop (error
-    Iy (w_y - w_cmd))."""
+    error: wheel momentum dumping (error h - h_ref) or, in sun acquisition before the wheel
+    engages, the rods' pitch-rate hold (error Iy (w_y - w_y0))."""
     return (0.0, max(-torque_max_Nm, min(torque_max_Nm, -gain_per_s * y_error_Nms)), 0.0)
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "quat_rotate_inverse",
     "rk4_step",
     "rotational_kinetic_energy",
+    "steady_spin_omega",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -214,3 +215,27 @@ def rotational_kinetic_energy(omega_body_rps: ArrayLike, inertia: ArrayLike) -> 
     constant-speed wheel (``w . (w x L) = 0`` in eq 4)."""
     w = as_vector_stack(omega_body_rps, name="omega_body_rps")
     return np.asarray(0.5 * np.einsum("ni,ij,nj->n", w, np.asarray(inertia, dtype=np.float64), w))
+
+
+def steady_spin_omega(inertia: ArrayLike, wheel_momentum_Nms: float, omega_y_rps: float) -> FloatArray:
+    """Body rate (3,) rad/s of a steady spin with ``w_y = omega_y_rps``: eqs 4-5 with N = 0
+    are stationary when ``w x (I w + h y) = 0``, i.e. ``(I - mu) w = -h y`` for a scalar mu.
+
+    With products of inertia the spin axis (and the momentum) is then slightly off +Y
+    ("the spacecraft was not balanced for spinning around the Y axis", seed 000
+    Appendix B).  Solved by fixed-point iteration on mu (the products are small).
+    """
+    i = np.asarray(inertia, dtype=np.float64)
+    if omega_y_rps == 0.0:
+        raise SimError("steady_spin_omega: omega_y_rps must be non-zero")
+    w = np.array([0.0, omega_y_rps, 0.0])
+    for _ in range(50):
+        mu = float((i[1] @ w + wheel_momentum_Nms) / omega_y_rps)
+        a = np.array([[i[0, 0] - mu, i[0, 2]], [i[2, 0], i[2, 2] - mu]])
+        xz = np.linalg.solve(a, -omega_y_rps * np.array([i[0, 1], i[2, 1]]))
+        new = np.array([xz[0], omega_y_rps, xz[1]])
+        if np.max(np.abs(new - w)) < 1e-16:
+            w = new
+            break
+        w = new
+    return w

@@ -23,8 +23,9 @@ Laws (all arrays are (N, 3) GEI stacks on one time grid; angles rad):
 * MORR (seed 000 section 1, Markley et al. 1995): where ``|B| < 0.3 G`` the boresight is
   perpendicular to B (``z = +-(s x B)/|s x B|``, the sign kept continuous along each
   low-field pass, starting from the side nearest the previous boresight); elsewhere along
-  ``-sign(B . r) B`` (antiparallel in the north, parallel in the south: generally upward)
-  projected onto the plane normal to the sun.
+  ``sign(B . r) B`` projected onto the plane normal to the sun: B points down in the
+  north (B . r < 0), so the boresight is antiparallel to B there and parallel to it in
+  the south, i.e. "generally upward".
 * MORR_RAM: as MORR, then the boresight must be >= 90 deg from the velocity; an
   inadmissible preferred phase is replaced by the nearest admissible one (exact).
 * SPIN / SPIN_UP / SPIN_DOWN: +Y on the sun, the phase integrates a rate: 1 rpm
@@ -200,7 +201,11 @@ def morr_preferred_phase(
     b = as_vector_stack(b_gei_T, name="b_gei_T")
     if not (r.shape == b.shape == s.shape):
         raise SimError(f"morr_preferred_phase: shapes differ, r {r.shape}, b {b.shape}, sun {s.shape}")
-    up = -np.sign(np.sum(b * r, axis=1))
+    # Upward along the field line: B points down (B . r < 0) in the north, so there the
+    # boresight goes along -B (antiparallel), in the south along +B (parallel); seed 000
+    # section 1: "parallel or antiparallel depending on the hemisphere (south or north)
+    # so that the look direction was generally upward".
+    up = np.sign(np.sum(b * r, axis=1))
     up[up == 0.0] = 1.0
     phi = phase_of(up[:, None] * b, s)
     low = np.linalg.norm(b, axis=1) < low_field_T

@@ -16,10 +16,11 @@ Consistency of the assumed values:
   the 1 rpm spin about +Y is stable with energy dissipation (active nutation damping);
   spinning about a minor axis with a damper is not;
 * wheel speed limit 700 rad/s (h = 2.2 N m s) and torque limit 0.02 N m (assumed);
-* torque rods of 40 A m^2 in a 2-5e-5 T field give ~1e-3 N m, enough to add the ~2 N m s
-  of a 1 rpm spin (Iy x 0.1053 rad/s) in a few thousand seconds, as the 2000-6000 s
-  spin-up/down times of seed 000 Appendix A suggest (the control holds the wheel at its
-  nominal speed in the spin modes and spins the body with the rods);
+* torque rods of 40 A m^2 in a 2-5e-5 T field give ~1e-3 N m at best; on a near
+  noon-midnight orbit they need ~7000 s for the ~2 N m s of a 1 rpm spin (Iy x 0.1053
+  rad/s), too slow for the 2226 s of seed 000 Table A1, so the spin modes exchange
+  momentum with the wheel (ASSUMED, :mod:`.control`): the wheel goes from +278 to about
+  -350 rad/s, inside the 700 rad/s limit, and the rods only hold the total momentum;
 * small products of inertia make +Y a non-principal axis: "the spacecraft was not
   balanced for spinning around the Y axis" (seed 000 Appendix B).
 """

@@ -13,10 +13,17 @@ Per step k (state at t_k, commands held on [t_k, t_k+1)):
    (starting from the body's own phase at the segment start), or the spin-rate profile
    (1 rpm, linear ramps over ``ramp_s`` from the rate at the start of SPIN_UP / SPIN_DOWN);
 3. actuators (:mod:`.control`): in ORR/MORR the wheel tracks the phase and the rods dump
-   wheel momentum; in the spin modes the wheel is held at its nominal speed and the rods
-   drive the spin rate; in every mode the rods precess the momentum onto the sun and damp
+   wheel momentum; in the spin modes the wheel drives the spin rate by momentum exchange
+   and the rods hold the total pitch momentum at its non-spin value (ASSUMED, see
+   :mod:`.control`); in every mode the rods precess the momentum onto the sun and damp
    nutation; torque, speed and dipole limits;
 4. one RK4 step (or several if the grid step exceeds ``max_step_s``).
+
+The mode label follows what is achieved (seed 000 Table A1 columns "full spin reached" and
+"spin-down complete"): a SPIN segment is labelled SPIN_UP until ``|w_y / w_spin - 1| < 1 %``
+and a non-spin segment that follows a spin-type one SPIN_DOWN until ``|w_y - w_orr|`` is
+below 1 % of the spin rate (:data:`TRANSITION_TOLERANCE`).  A SPIN or SPIN_DOWN start
+defaults to the spin-mode wheel momentum ``h_nom - Iy (w_spin - w_orr)``.
 
 Sun acquisition (seed 002 section 5, PB705): the wheel is held at its nominal speed while
 the rods precess +Y toward the sun and damp nutation; once the sun is within
@@ -31,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,7 +52,10 @@ from .control import (
     limit_wheel_torque,
     rod_dipole_prioritised,
     rod_torque_demand,
+    spin_rate_command,
+    spin_wheel_reference,
     wheel_pitch_torque,
+    wheel_rate_torque,
     wheel_speed_hold_torque,
 )
 from .dynamics import (
@@ -57,12 +67,12 @@ from .dynamics import (
     quat_rotate,
     quat_rotate_inverse,
     rk4_step,
+    steady_spin_omega,
 )
 from .errors import ScenarioError, SimError
 from .pointing import (
     SPIN_RATE_RPS,
     PointingMode,
-    apply_ram_avoidance,
     attitude_from_phase,
     limit_phase_step,
     morr_preferred_phase,
@@ -72,21 +82,25 @@ from .pointing import (
 )
 from .spacecraft import SpacecraftParams
 from .torques import ExternalTorque
+from .truth_modes import (
+    RAMP_MODES,
+    SPIN_MODES,
+    TRANSITION_TOLERANCE,
+    initial_phase,
+    pb705_state,
+    transition_done,
+    transition_label,
+)
 
 __all__ = [
+    "TRANSITION_TOLERANCE",
     "Environment",
     "ModeSegment",
     "PointingMode",
     "TruthTrajectory",
-    "analytic_environment",
     "orr_rate_rps",
     "simulate_truth",
 ]
-
-
-PB705_OMEGA_Y_RPS = math.radians(0.3)
-PB705_OMEGA_T_RPS = math.radians(0.6)
-PB705_SUN_ANGLE_RAD = math.radians(60.0)  # assumed: the paper gives rates, not the sun angle
 
 
 def _stack(name: str, value: ArrayLike, n: int, width: int) -> FloatArray:
@@ -184,7 +198,8 @@ class TruthTrajectory:
         t_s: (N,).  q_gei_body: (N, 4) (x, y, z, w).  omega_body_rps: (N, 3) body rate
         w.r.t. GEI.  wheel_speed_rps: (N,) about +Y.  wheel_torque_Nm: (N,) motor torque
         on the wheel held over [t_k, t_k+1).  dipole_body_Am2: (N, 3) commanded
-        (saturated) rod dipole, held likewise.  mode: (N,) PointingMode values.
+        (saturated) rod dipole, held likewise.  mode: (N,) PointingMode values of the
+        achieved state (a scheduled SPIN is SPIN_UP until at full spin, see above).
         torque_ext_body_Nm: (N, 3) external torque at t_k (magnetic + gravity gradient +
         noise).
     """
@@ -221,32 +236,6 @@ def _mode_index(env: Environment, modes: Sequence[ModeSegment]) -> NDArray[np.in
 
 def _tuples(a: FloatArray) -> list[Vec3]:
     return [(float(x), float(y), float(z)) for x, y, z in a.tolist()]
-
-
-def _pb705_state(sun0: FloatArray, rng: np.random.Generator) -> tuple[FloatArray, FloatArray]:
-    """PB705-like tumbling start: +Y 60 deg (assumed) from the sun, w = (0.6 cos p, 0.3,
-    0.6 sin p) deg/s with random phases."""
-    s = sun0 / np.linalg.norm(sun0)
-    perp = np.cross(s, rng.normal(size=3))
-    perp /= np.linalg.norm(perp)
-    y_axis = math.cos(PB705_SUN_ANGLE_RAD) * s + math.sin(PB705_SUN_ANGLE_RAD) * perp
-    z_axis = np.cross(y_axis, rng.normal(size=3))
-    z_axis /= np.linalg.norm(z_axis)
-    x_axis = np.cross(y_axis, z_axis)
-    q0 = Rotation.from_matrix(np.stack([x_axis, y_axis, z_axis], axis=1)).as_quat()
-    p = rng.uniform(0.0, 2.0 * math.pi)
-    w0 = np.array([PB705_OMEGA_T_RPS * math.cos(p), PB705_OMEGA_Y_RPS, PB705_OMEGA_T_RPS * math.sin(p)])
-    return np.asarray(q0, dtype=np.float64), w0
-
-
-def _initial_phase(
-    mode: PointingMode, phi_orr: float, phi_morr: float, phi_ram: float, margin: float
-) -> float:
-    if mode in (PointingMode.MORR_NORAM,):
-        return phi_morr
-    if mode == PointingMode.MORR_RAM:
-        return float(apply_ram_avoidance(phi_morr, phi_ram, margin_rad=margin))
-    return phi_orr
 
 
 def simulate_truth(
@@ -291,6 +280,9 @@ def simulate_truth(
     max_step = control.max_slew_rate_rps * dt
     cos_engage = math.cos(control.acquisition_engage_rad)
     kp_ok = control.wheel_enabled
+    control_transition = replace(
+        control, nutation_damping_gain_per_s=control.transition_nutation_damping_gain_per_s
+    )
     rods_ok = control.rods_enabled and params.magnetic_torque
 
     # Laws precomputed on the grid (vectorised).
@@ -307,9 +299,9 @@ def simulate_truth(
     # Initial state.
     first = modes[int(seg_of[0])]
     if first.mode == PointingMode.SUN_ACQUISITION and (q0_gei_body is None or omega0_body_rps is None):
-        q_def, w_def = _pb705_state(env.sun_gei[0], rng)
+        q_def, w_def = pb705_state(env.sun_gei[0], rng)
     else:
-        phi0 = _initial_phase(first.mode, float(phi_orr[0]), float(phi_morr[0]), float(phi_ram[0]), margin)
+        phi0 = initial_phase(first.mode, float(phi_orr[0]), float(phi_morr[0]), float(phi_ram[0]), margin)
         q_def = attitude_from_phase(env.sun_gei[0], phi0)[0]
         rate0 = (
             first.spin_rate_rps
@@ -317,12 +309,21 @@ def simulate_truth(
             else float(w_orr[0])
         )
         w_def = np.array([0.0, rate0, 0.0])
+    speed_def = params.wheel_speed_nominal_rps
+    if first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN):
+        # steady spin: spin-mode wheel momentum, rate and momentum along one axis on the sun
+        h_spin = spin_wheel_reference(h_nom, iy, first.spin_rate_rps, float(w_orr[0]))
+        speed_def = h_spin / iw
+        if first.spin_rate_rps != 0.0:
+            w_def = steady_spin_omega(inertia, h_spin, first.spin_rate_rps)
+            tilt = Rotation.align_vectors([[0.0, 1.0, 0.0]], [w_def / np.linalg.norm(w_def)])[0]
+            q_def = (Rotation.from_quat(q_def) * tilt).as_quat()
     q0 = q_def if q0_gei_body is None else as_vector_stack(q0_gei_body, name="q0_gei_body", width=4)[0]
     w0 = w_def if omega0_body_rps is None else as_vector_stack(omega0_body_rps, name="omega0_body_rps")[0]
     if not (np.all(np.isfinite(q0)) and np.linalg.norm(q0) > 0.0 and np.all(np.isfinite(w0))):
         raise SimError("q0_gei_body / omega0_body_rps: must be finite, q non-zero")
     q0 = q0 / np.linalg.norm(q0)
-    speed0 = params.wheel_speed_nominal_rps if wheel_speed0_rps is None else float(wheel_speed0_rps)
+    speed0 = speed_def if wheel_speed0_rps is None else float(wheel_speed0_rps)
     if not (math.isfinite(speed0) and abs(speed0) <= params.wheel_speed_max_rps):
         raise SimError(f"wheel_speed0_rps: must be finite and within +-wheel_speed_max_rps, got {speed0}")
     l0 = angular_momentum_gei(q0, w0, iw * speed0, inertia)[0]
@@ -359,6 +360,9 @@ def simulate_truth(
     rate_start = 0.0
     t_seg0 = 0.0
     engaged = False
+    label = PointingMode.ORR  # the mode label while a transition is not yet achieved
+    pending = False
+    spin_ref = SPIN_RATE_RPS  # full rate of the last spin-type segment
     for k in range(n):
         w = omega_from_momentum(q, lg, h, inv_i)
         out_q[k] = q
@@ -366,7 +370,6 @@ def simulate_truth(
         out_speed[k] = h / iw
         seg = modes[seg_l[k]]
         mode = seg.mode
-        out_mode[k] = int(mode)
 
         s_b = quat_rotate_inverse(q, s_l[k])
         b_b = quat_rotate_inverse(q, b_l[k])
@@ -374,11 +377,18 @@ def simulate_truth(
         a1, a2 = e1_l[k], e2_l[k]
         phi_b = math.atan2(zx * a2[0] + zy * a2[1] + zz * a2[2], zx * a1[0] + zy * a1[1] + zz * a1[2])
         if seg_l[k] != seg_cur:
+            prev = modes[seg_cur].mode if seg_cur >= 0 else None
             seg_cur = seg_l[k]
             phi_cmd = phi_b
             rate_start = w[1]
             t_seg0 = t_l[k]
             engaged = False
+            label, pending = transition_label(mode, prev)
+            if mode in SPIN_MODES:
+                spin_ref = seg.spin_rate_rps
+        if pending and transition_done(mode, w[1], seg.spin_rate_rps, w_orr_l[k], spin_ref):
+            pending = False
+        out_mode[k] = int(label if pending else mode)
 
         # Wheel: pitch (seed 002 section 2).  y_err / y_gain: the rods' pitch-momentum demand.
         y_err = h - h_nom
@@ -402,24 +412,23 @@ def simulate_truth(
             else:  # the rods hold the body's pitch rate instead of dumping
                 y_err = iy * (w[1] - rate_start)
                 tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
-        else:
-            frac = min(1.0, (t_l[k] - t_seg0) / seg.ramp_s)
+        else:  # spin modes: wheel momentum exchange, the rods hold the total pitch momentum
             if mode == PointingMode.SPIN:
-                rate_cmd = seg.spin_rate_rps
-            elif mode == PointingMode.SPIN_UP:
-                rate_cmd = rate_start + frac * (seg.spin_rate_rps - rate_start)
+                rate_cmd, accel = seg.spin_rate_rps, 0.0
             else:
-                rate_cmd = rate_start + frac * (w_orr_l[k] - rate_start)
-            y_err = iy * (w[1] - rate_cmd)
-            y_gain = control.spin_rate_gain_per_s
-            tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
+                end = seg.spin_rate_rps if mode == PointingMode.SPIN_UP else w_orr_l[k]
+                rate_cmd, accel = spin_rate_command(t_l[k] - t_seg0, seg.ramp_s, rate_start, end)
+            y_err = h - spin_wheel_reference(h_nom, iy, rate_cmd, w_orr_l[k])
+            tau = wheel_rate_torque(w[1] - rate_cmd, accel, iy, control)
         tau = limit_wheel_torque(tau, h, dt, torque_max_Nm=tau_max, h_max_Nms=h_max) if kp_ok else 0.0
 
         # Rods: precession, nutation damping, dumping.
         if rods_ok:
             l_b = quat_rotate_inverse(q, lg)
             mu = rod_dipole_prioritised(
-                rod_torque_demand(s_b, w, l_b, ix, iz, control),
+                rod_torque_demand(
+                    s_b, w, l_b, ix, iz, control_transition if mode in RAMP_MODES else control
+                ),
                 dump_torque_demand(y_err, y_gain, control.pitch_rod_torque_max_Nm),
                 b_b,
                 mu_max,
@@ -461,49 +470,6 @@ def simulate_truth(
         mode=out_mode,
         torque_ext_body_Nm=out_text,
     )
-
-
-def analytic_environment(
-    *,
-    t0_s: float = 0.0,
-    duration_s: float = 5800.0,
-    dt_s: float = 1.0,
-    altitude_m: float = 600e3,
-    inclination_deg: float = 82.0,
-    raan_deg: float = 0.0,
-    sun_gei: ArrayLike = (0.0, -1.0, 0.0),
-    dipole_tilt_deg: float = 11.0,
-) -> Environment:
-    """A simple analytic :class:`Environment` for tests and benchmarks (not SAMPEX's orbit).
-
-    Circular orbit (argument of latitude 0 at ``t0_s``), fixed sun, field of a centred
-    dipole of 7.8e22 A m^2 pointing to geographic south, tilted by ``dipole_tilt_deg`` and
-    turning with the Earth (7.292e-5 rad/s about GEI +Z); always sunlit.
-    """
-    mu_e = 3.986004418e14
-    r0 = 6371e3 + altitude_m
-    n_samples = round(duration_s / dt_s) + 1
-    t = np.asarray(t0_s + dt_s * np.arange(n_samples), dtype=np.float64)
-    rate = math.sqrt(mu_e / r0**3)
-    u = rate * (t - t0_s)
-    inc, raan = math.radians(inclination_deg), math.radians(raan_deg)
-    node = np.array([math.cos(raan), math.sin(raan), 0.0])
-    normal = np.array([math.sin(raan) * math.sin(inc), -math.cos(raan) * math.sin(inc), math.cos(inc)])
-    along = np.cross(normal, node)
-    r = r0 * (np.cos(u)[:, None] * node + np.sin(u)[:, None] * along)
-    v = r0 * rate * (-np.sin(u)[:, None] * node + np.cos(u)[:, None] * along)
-    tilt = math.radians(dipole_tilt_deg)
-    lon = 7.292115e-5 * (t - t0_s)
-    m_hat = -np.stack(
-        [math.sin(tilt) * np.cos(lon), math.sin(tilt) * np.sin(lon), np.full_like(lon, math.cos(tilt))],
-        axis=1,
-    )
-    rn = np.linalg.norm(r, axis=1, keepdims=True)
-    rh = r / rn
-    b = 1e-7 * 7.8e22 * (3.0 * np.sum(m_hat * rh, axis=1, keepdims=True) * rh - m_hat) / rn**3
-    s = np.asarray(sun_gei, dtype=np.float64)
-    s = np.broadcast_to(s / np.linalg.norm(s), (n_samples, 3)).copy()
-    return Environment(t_s=t, r_gei_m=r, v_gei_mps=v, sun_gei=s, b_gei_T=b, illumination=np.ones(n_samples))
 
 
 def _lerp(a: Vec3, b: Vec3, f: float) -> Vec3:

@@ -1,0 +1,88 @@
+"""Mode schedule helpers of the truth simulator: transition labels and default starts.
+
+* Labels (seed 000 Appendix A, Table A1 "full spin reached" / "spin-down complete"): a
+  scheduled SPIN segment is reported as SPIN_UP until ``|w_y / w_spin - 1| <``
+  :data:`TRANSITION_TOLERANCE`; a non-spin segment after a spin-type one as SPIN_DOWN
+  until ``|w_y - w_orr|`` is below that fraction of the spin rate.
+* PB705-like tumbling start of sun acquisition (seed 002 section 5) and the phase of the
+  first law's target.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..core.arrays import FloatArray
+from .pointing import PointingMode, apply_ram_avoidance
+
+__all__ = [
+    "NON_SPIN_MODES",
+    "PB705_OMEGA_T_RPS",
+    "PB705_OMEGA_Y_RPS",
+    "PB705_SUN_ANGLE_RAD",
+    "RAMP_MODES",
+    "SPIN_MODES",
+    "TRANSITION_TOLERANCE",
+    "initial_phase",
+    "pb705_state",
+    "transition_done",
+    "transition_label",
+]
+
+PB705_OMEGA_Y_RPS = math.radians(0.3)
+PB705_OMEGA_T_RPS = math.radians(0.6)
+PB705_SUN_ANGLE_RAD = math.radians(60.0)  # assumed: the paper gives rates, not the sun angle
+
+
+def pb705_state(sun0: FloatArray, rng: np.random.Generator) -> tuple[FloatArray, FloatArray]:
+    """PB705-like tumbling start: +Y 60 deg (assumed) from the sun, w = (0.6 cos p, 0.3,
+    0.6 sin p) deg/s with random phases."""
+    s = sun0 / np.linalg.norm(sun0)
+    perp = np.cross(s, rng.normal(size=3))
+    perp /= np.linalg.norm(perp)
+    y_axis = math.cos(PB705_SUN_ANGLE_RAD) * s + math.sin(PB705_SUN_ANGLE_RAD) * perp
+    z_axis = np.cross(y_axis, rng.normal(size=3))
+    z_axis /= np.linalg.norm(z_axis)
+    x_axis = np.cross(y_axis, z_axis)
+    q0 = Rotation.from_matrix(np.stack([x_axis, y_axis, z_axis], axis=1)).as_quat()
+    p = rng.uniform(0.0, 2.0 * math.pi)
+    w0 = np.array([PB705_OMEGA_T_RPS * math.cos(p), PB705_OMEGA_Y_RPS, PB705_OMEGA_T_RPS * math.sin(p)])
+    return np.asarray(q0, dtype=np.float64), w0
+
+
+SPIN_MODES = (PointingMode.SPIN, PointingMode.SPIN_UP, PointingMode.SPIN_DOWN)
+RAMP_MODES = (PointingMode.SPIN_UP, PointingMode.SPIN_DOWN)
+NON_SPIN_MODES = (PointingMode.ORR, PointingMode.MORR_RAM, PointingMode.MORR_NORAM)
+TRANSITION_TOLERANCE = 0.01
+"""A spin-up is achieved when ``|w_y / w_spin - 1| <`` this, a spin-down when
+``|w_y - w_orr| <`` this times the full spin rate (1 %, seed 000 Table A1 columns 2, 4)."""
+
+
+def transition_label(mode: PointingMode, prev: PointingMode | None) -> tuple[PointingMode, bool]:
+    """Label of a new segment until its rate is achieved: a SPIN segment is SPIN_UP until
+    at full spin; a non-spin segment after a spin-type one is SPIN_DOWN until at the
+    non-spin rate.  Returns ``(label, pending)``."""
+    if mode == PointingMode.SPIN and prev is not None:
+        return PointingMode.SPIN_UP, True
+    if mode in NON_SPIN_MODES and prev in SPIN_MODES:
+        return PointingMode.SPIN_DOWN, True
+    return mode, False
+
+
+def transition_done(mode: PointingMode, wy: float, spin_rate: float, w_orr: float, spin_ref: float) -> bool:
+    if mode == PointingMode.SPIN:
+        return abs(wy / spin_rate - 1.0) < TRANSITION_TOLERANCE
+    return abs(wy - w_orr) < TRANSITION_TOLERANCE * abs(spin_ref)
+
+
+def initial_phase(
+    mode: PointingMode, phi_orr: float, phi_morr: float, phi_ram: float, margin: float
+) -> float:
+    if mode in (PointingMode.MORR_NORAM,):
+        return phi_morr
+    if mode == PointingMode.MORR_RAM:
+        return float(apply_ram_avoidance(phi_morr, phi_ram, margin_rad=margin))
+    return phi_orr
