@@ -23,7 +23,8 @@ import numpy as np
 
 from sampex_att_ros.core.ephemeris import propagate
 from sampex_att_ros.core.geomag import igrf_gei
-from sampex_att_ros.sim.engine import build_environment, simulate, truth_field
+from sampex_att_ros.sim.engine import simulate
+from sampex_att_ros.sim.environment import build_environment, truth_field
 from sampex_att_ros.sim.pointing import PointingMode
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.truth import ModeSegment, simulate_truth

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.geomag import igrf_gei
+from sampex_att_ros.core.frames import fss_angles, rotate_gei_to_body
+from sampex_att_ros.core.geomag import OnboardFieldModel, igrf_gei
+from sampex_att_ros.core.sun import sun_direction_gei
 from sampex_att_ros.sim.engine import (
     KIND_COAST,
     KIND_ECLIPSE,
@@ -17,12 +19,15 @@ from sampex_att_ros.sim.engine import (
     KIND_MODE_CHANGE,
     KIND_TELEMETRY_GAP,
     SimDay,
+    build_ps_sets,
+    sample_attitude_sensors,
     simulate,
     truth_field,
 )
 from sampex_att_ros.sim.errors import SimError
 from sampex_att_ros.sim.faults import EphemerisOffset, MfGap, TelemetryGap
 from sampex_att_ros.sim.scenarios import load_scenario
+from sampex_att_ros.sim.sensors import FssParams, SensorConfig
 
 
 def _arrays(day: SimDay) -> dict[str, np.ndarray]:
@@ -148,3 +153,147 @@ def test_bad_arguments() -> None:
         simulate(sc, hours=-1.0)
     with pytest.raises(SimError, match="seed"):
         simulate(sc, seed=-3)
+
+
+# ---------------------------------------------------------------------------
+# engine-level sensor statistics, one-draw decimation, rod contamination, field model
+
+
+def _body_truth(day: SimDay) -> tuple[np.ndarray, np.ndarray]:
+    """True body sun and field at the playback (= truth) times."""
+    tr = day.truth
+    sun = sun_direction_gei(tr.t_s)
+    return rotate_gei_to_body(tr.q_gei_body, sun), rotate_gei_to_body(tr.q_gei_body, tr.b_true_gei_T)
+
+
+def test_engine_output_noise_statistics_match_the_configuration() -> None:
+    sc = load_scenario("orr_nominal")
+    fss = FssParams(noise_deg=0.3, quantum_deg=0.0)
+    sensors = replace(sc.sensors, fss=fss)  # TAM: the default (ASSUMED) error budget
+    day = simulate(replace(sc, sensors=sensors, faults=()), hours=3.0)
+    assert np.array_equal(day.fss.t_s, day.truth.t_s) and np.array_equal(day.tam.t_s, day.truth.t_s)
+    sun_b, b_b = _body_truth(day)
+    # FSS: angle errors are the configured white noise
+    ok = day.fss.sun_present
+    assert ok.mean() > 0.99
+    a_true, be_true = fss_angles(sun_b[ok])
+    for got, ref in ((day.fss.alpha_rad[ok], a_true), (day.fss.beta_rad[ok], be_true)):
+        err = np.rad2deg(got - ref)
+        assert abs(np.std(err) / 0.3 - 1.0) < 0.06
+        assert abs(np.mean(err)) < 0.03
+    # TAM: measured minus (M b + bias + C_rod m) is white noise of noise_T, digitised
+    p = sensors.tam
+    m = day.mta.dipole_body_Am2
+    assert np.array_equal(day.mta.t_s, day.tam.t_s)
+    model = b_b @ p.calibration_matrix().T + np.asarray(p.bias_T) + m @ p.coupling().T
+    res = day.tam.b_body_T - model
+    expected = np.sqrt(p.noise_T**2 + p.quantum_T**2 / 12.0)
+    assert np.all(np.abs(np.std(res, axis=0) / expected - 1.0) < 0.06)
+    assert np.all(np.abs(np.mean(res, axis=0)) < 4.0 * expected / np.sqrt(len(res)))
+    # wheel tachometer: 1 rad/s white noise about the true speed
+    w_err = day.wheel.speed_rps - day.truth.wheel_speed_rps
+    assert abs(np.std(w_err) / sensors.wheel.noise_rps - 1.0) < 0.06
+
+
+def test_playback_is_the_onboard_draw_decimated_before_rod_compensation() -> None:
+    rng = np.random.default_rng(21)
+    n = 600
+    t_ob = 1.0e9 + np.arange(n, dtype=float)
+    sun = np.tile([0.05, 1.0, -0.03], (n, 1))
+    sun /= np.linalg.norm(sun, axis=1, keepdims=True)
+    b = rng.normal(scale=2e-5, size=(n, 3))
+    dip = rng.normal(scale=3.0, size=(n, 3))
+    idx = np.arange(0, n, 5)
+    sens = SensorConfig()
+    out = sample_attitude_sensors(
+        t_ob, idx, sun_body=sun, b_body_T=b, illumination=np.ones(n), dipole_body_Am2=dip,
+        sensors=sens, rng_fss=np.random.default_rng(1), rng_tam=np.random.default_rng(2),
+    )
+    assert np.array_equal(out.fss.t_s, t_ob[idx]) and np.array_equal(out.tam.t_s, t_ob[idx])
+    for f in ("sun_present", "alpha_rad", "beta_rad", "sun_body"):
+        assert np.array_equal(getattr(out.fss, f), getattr(out.fss_onboard, f)[idx]), f
+    # the MF set is the reading the ACS used, before the onboard rod compensation
+    diff = out.tam.b_body_T - out.tam_onboard.b_body_T[idx]
+    assert np.allclose(diff, dip[idx] @ sens.tam.coupling().T, rtol=0, atol=1e-15)
+    assert np.max(np.abs(diff)) > 1e-7  # contamination well above the 0.3 mG step
+
+
+def test_engine_playback_phase_must_decimate_the_onboard_grid() -> None:
+    sc = load_scenario("orr_nominal")
+    tel = replace(sc.telemetry, onboard_period_s=2.0)  # 5 s playback is no decimation of 2 s
+    with pytest.raises(SimError, match=r"playback_period_s.*onboard_period_s"):
+        simulate(replace(sc, telemetry=tel), hours=0.1)
+
+
+def _b_magnitude_residual_nT(day: SimDay) -> np.ndarray:
+    out: np.ndarray = (
+        np.linalg.norm(day.tam.b_body_T, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1)
+    ) * 1e9
+    return out
+
+
+def test_rod_contamination_makes_spin_mf_sets_noisier_than_orr() -> None:
+    """Seed 000 App. B: noticeable rod deviations in spin mode, none visible in ORR."""
+    orr = simulate(load_scenario("orr_nominal"), hours=1.0)
+    spin = simulate(load_scenario("spin"), hours=1.0)
+    rms = {}
+    for name, day in (("orr", orr), ("spin", spin)):
+        res = _b_magnitude_residual_nT(day)
+        rms[name] = float(np.sqrt(np.mean(res**2)))
+        # the same measurement without the rod field (the calibration errors alone)
+        c = day.scenario.sensors.tam.coupling()
+        clean = day.tam.b_body_T - day.mta.dipole_body_Am2 @ c.T
+        base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1)) * 1e9
+        rms[name + "_no_rods"] = float(np.sqrt(np.mean(base**2)))
+    # spin: the rods dominate the |B| residual; ORR: they add almost nothing
+    assert rms["spin"] > 2.0 * rms["orr"]
+    assert rms["spin"] > 2.0 * rms["spin_no_rods"]
+    assert abs(rms["orr"] - rms["orr_no_rods"]) < 0.05 * rms["orr_no_rods"]
+    assert 100.0 < rms["orr"] < 400.0  # the ASSUMED calibration budget (~2.5 mG)
+
+
+def test_field_model_section_drives_the_ps_sets() -> None:
+    sc = load_scenario("orr_nominal")
+    coarse = OnboardFieldModel(epoch_year=1990.0, degree=4)
+    day = simulate(replace(sc, field_model=coarse, faults=()), hours=0.1)
+    ref = simulate(replace(sc, faults=()), hours=0.1)
+    assert np.allclose(day.ps.b_model_gei_T, coarse.field_gei(day.ps.r_gei_m, day.ps.t_s), atol=1e-15)
+    assert np.allclose(ref.ps.b_model_gei_T, OnboardFieldModel().field_gei(ref.ps.r_gei_m, ref.ps.t_s),
+                       atol=1e-15)
+    d = np.linalg.norm(day.ps.b_model_gei_T - ref.ps.b_model_gei_T, axis=1) * 1e9
+    assert np.median(d) > 50.0  # degree 4 vs 10: hundreds of nT
+
+
+def test_build_ps_sets_full_day() -> None:
+    sc = load_scenario("orr_nominal")
+    t0 = sc.start_t_s
+    ps, ps_all = build_ps_sets(sc, t0, t0 + 86400.0, phase_s=3.5, model=sc.field_model)
+    assert len(ps) == 14400 and ps.t_s[0] - t0 == 3.5
+    assert np.array_equal(ps.sequence, np.arange(14400))
+    assert len(ps_all) == 14400 + 2 * 5  # 30 s margins: 5 sets each side
+    assert ps_all.t_s[0] < t0 and ps_all.t_s[-1] >= t0 + 86400.0
+
+
+def test_gap_scenarios_exercise_flags_2_and_103() -> None:
+    # spin: a telemetry gap > 1100 s inside full spin (flag 103: quaternions > 1100 s apart)
+    spin = simulate(load_scenario("spin"), hours=1.6)
+    gap = next(e for e in spin.events if e.kind == KIND_TELEMETRY_GAP)
+    assert gap.end_s - gap.start_s > 1100.0
+    inside = (spin.truth.t_s >= gap.start_s - 60) & (spin.truth.t_s < gap.end_s + 60)
+    assert np.all(spin.truth.mode[inside] == 4)  # MODE_SPIN
+    assert np.max(np.diff(spin.as_sets.t_s)) > 1100.0
+    # gaps: a non-spin telemetry gap > 1800 s; right after it the MF sets are fresh but
+    # the latest AS set is > 1800 s old (flag 2)
+    day = simulate(load_scenario("gaps"), hours=4.0)
+    gap = next(e for e in day.events if e.kind == KIND_TELEMETRY_GAP)
+    assert gap.end_s - gap.start_s > 1800.0
+    assert not np.any(day.truth.mode == 4)
+    ps_t = day.ps.t_s
+    j_as = np.searchsorted(day.as_sets.t_s, ps_t, side="right") - 1
+    j_mf = np.searchsorted(day.tam.t_s, ps_t, side="right") - 1
+    ok = (j_as >= 0) & (j_mf >= 0)
+    as_age = ps_t[ok] - day.as_sets.t_s[j_as[ok]]
+    mf_age = ps_t[ok] - day.tam.t_s[j_mf[ok]]
+    flag2 = (mf_age <= 5.0) & (as_age > 1800.0)
+    assert flag2.any()
+    assert np.all(ps_t[ok][flag2] >= gap.end_s)

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from sampex_att_ros.core.ephemeris import synthetic_sampex_tle
+from sampex_att_ros.core.geomag import OnboardFieldModel
 from sampex_att_ros.sim.errors import ScenarioError
 from sampex_att_ros.sim.faults import EphemerisOffset, MfGap, TelemetryGap
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_dir, scenario_names
@@ -48,7 +49,12 @@ def test_scenario_contents() -> None:
     assert up.start_t_s + up.modes[1].start_s == pytest.approx(up.start_t_s - 28800 + 32343)
     assert up.start_t_s + up.modes[2].start_s == pytest.approx(up.start_t_s - 28800 + 34569)
     gaps = load_scenario("gaps")
-    assert any(isinstance(f, TelemetryGap) and f.duration_s > 1100 for f in gaps.faults)
+    # a non-spin telemetry gap > 1800 s (flag 2) and a full-spin one > 1100 s (flag 103)
+    assert {m.mode for m in gaps.modes} == {"orr"}
+    assert any(isinstance(f, TelemetryGap) and f.duration_s > 1800 for f in gaps.faults)
+    spin = load_scenario("spin")
+    assert [m.mode for m in spin.modes] == ["spin"]
+    assert any(isinstance(f, TelemetryGap) and f.duration_s > 1100 for f in spin.faults)
     assert sum(isinstance(f, MfGap) for f in gaps.faults) >= 2
     re = load_scenario("reentry")
     assert any(isinstance(f, EphemerisOffset) for f in re.faults)
@@ -83,6 +89,11 @@ def test_malformed_yaml_names_the_file(tmp_path: Path) -> None:
         (lambda d: d.update(telemetry={"ps_phase_s": 7.0}), "telemetry.ps_phase_s"),
         (lambda d: d.update(acs={"coast_sunlit_deg": "5"}), "acs.coast_sunlit_deg"),
         (lambda d: d.update(acs={"no_such": 1.0}), "acs.no_such"),
+        (lambda d: d.update(field_model={"degree": 14}), "field_model.degree"),
+        (lambda d: d.update(field_model={"degree": 8.5}), "field_model.degree"),
+        (lambda d: d.update(field_model={"epoch_year": 1991.0}), "field_model.epoch_year"),
+        (lambda d: d.update(field_model={"epoch": 1990.0}), "field_model.epoch"),
+        (lambda d: d["orbit"].update(max_tle_age_days=-1.0), "orbit.max_tle_age_days"),
     ],
 )
 def test_bad_fields_are_named(tmp_path: Path, mutate, field: str) -> None:  # type: ignore[no-untyped-def]
@@ -98,7 +109,7 @@ def test_bad_fields_are_named(tmp_path: Path, mutate, field: str) -> None:  # ty
 
 
 def test_bad_tle_names_the_line(tmp_path: Path) -> None:
-    tle = synthetic_sampex_tle(7.0e8)
+    tle = synthetic_sampex_tle(load_scenario("orr_nominal").start_t_s - 86400.0)
     data = _base()
     data["orbit"] = {"tle": {"name": "X", "line1": tle.line1, "line2": tle.line2[:-1] + "0"}}
     if tle.line2[-1] == "0":
@@ -121,4 +132,33 @@ def test_date_outside_field_model_range(tmp_path: Path) -> None:
         load_scenario(_write(tmp_path, data))
     data["start"] = {"year": 1992, "doy": 400, "sod": 0.0}
     with pytest.raises(ScenarioError, match=r"'start'.*1992/400"):
+        load_scenario(_write(tmp_path, data))
+
+
+def test_field_model_section(tmp_path: Path) -> None:
+    assert load_scenario("orr_nominal").field_model == OnboardFieldModel()
+    data = _base()
+    data["name"] = "custom"
+    data["field_model"] = {"epoch_year": 1995.0, "degree": 8}
+    sc = load_scenario(_write(tmp_path, data))
+    assert (sc.field_model.epoch_year, sc.field_model.degree) == (1995.0, 8)
+    data.pop("field_model")
+    assert load_scenario(_write(tmp_path, data)).field_model == OnboardFieldModel()
+
+
+def test_tle_epoch_far_from_the_start_is_refused(tmp_path: Path) -> None:
+    data = _base()
+    data["name"] = "custom"
+    t0 = load_scenario("orr_nominal").start_t_s
+    old = synthetic_sampex_tle(t0 + 16 * 365.25 * 86400.0)  # a 2008 element set for 1992
+    data["orbit"] = {"tle": {"name": "X", "line1": old.line1, "line2": old.line2}}
+    with pytest.raises(ScenarioError, match=r"custom\.yaml: field 'orbit\.tle'.*2008.*max_tle_age_days = 30"):
+        load_scenario(_write(tmp_path, data))
+    data["orbit"]["max_tle_age_days"] = 7000.0  # explicitly allowed
+    assert load_scenario(_write(tmp_path, data)).tle is not None
+    near = synthetic_sampex_tle(t0 - 20 * 86400.0)  # 20 days old: within the default limit
+    data["orbit"] = {"tle": {"name": "X", "line1": near.line1, "line2": near.line2}}
+    assert load_scenario(_write(tmp_path, data)).tle is not None
+    data["orbit"]["max_tle_age_days"] = 10.0
+    with pytest.raises(ScenarioError, match=r"orbit\.tle.*20\.0 days"):
         load_scenario(_write(tmp_path, data))

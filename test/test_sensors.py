@@ -14,6 +14,7 @@ from sampex_att_ros.sim.sensors import (
     MtaParams,
     TamParams,
     WheelParams,
+    compensate_rods,
     sample_fss,
     sample_mta,
     sample_tam,
@@ -92,12 +93,53 @@ def test_tam_noise_digitisation_and_rod_contamination() -> None:
     q = sample_tam(np.arange(100.0), b[:100], m[:100], params=TamParams(), rng=rng)
     steps = q.b_body_T / 3e-8
     assert np.allclose(steps, np.round(steps), atol=1e-6)
-    # rod contamination: a linear map of the dipole; the onboard compensation removes it
+    # rod contamination: the field of the rod dipole at the TAM (ASSUMED 200 nT per
+    # A m^2 at body +Y: diag(-1, 2, -1) k); the onboard compensation removes it
     dip = np.tile([10.0, -20.0, 5.0], (N, 1))
     raw = sample_tam(np.arange(N, dtype=float), b, dip, params=p, rng=rng)
-    assert np.allclose(np.mean(raw.b_body_T - b, axis=0), 5e-9 * dip[0], atol=3e-9)
+    expected = 2.0e-7 * np.array([-10.0, -40.0, -5.0])
+    assert np.allclose(np.mean(raw.b_body_T - b, axis=0), expected, atol=3e-9)
     comp = sample_tam(np.arange(N, dtype=float), b, dip, params=p, rng=rng, compensated=True)
     assert np.allclose(np.mean(comp.b_body_T - b, axis=0), 0.0, atol=3e-9)
+
+
+def test_rod_coupling_is_a_dipole_field_and_compensation_inverts_it() -> None:
+    # default: k (3 u u^T - I) with u = +Y, k = 2e-7 T per A m^2
+    assert np.allclose(TamParams().coupling(), 2.0e-7 * np.diag([-1.0, 2.0, -1.0]), rtol=0, atol=1e-22)
+    # any direction: a dipole along u gives 2 k m along u, one normal to u gives -k m
+    p = TamParams(rod_tam_direction=(1.0, 2.0, -2.0), rod_coupling_T_per_Am2=1e-7)
+    u = np.array([1.0, 2.0, -2.0]) / 3.0
+    n = np.cross(u, [1.0, 0.0, 0.0])
+    assert np.allclose(p.coupling() @ u, 2e-7 * u, atol=1e-20)
+    assert np.allclose(p.coupling() @ n, -1e-7 * n, atol=1e-20)
+    # a dipole normal to B (the control law) changes |B| only through the dipole pattern
+    b = np.array([[0.0, 2.0e-5, 2.0e-5]])
+    m = np.array([[0.0, 3.0, -3.0]])  # normal to b
+    iso = replace(PERFECT, noise_T=0.0, quantum_T=0.0,
+                  rod_coupling_matrix=((1e-7, 0.0, 0.0), (0.0, 1e-7, 0.0), (0.0, 0.0, 1e-7)))
+    pat = replace(PERFECT, noise_T=0.0, quantum_T=0.0)
+    rng = np.random.default_rng(0)
+    d_iso = np.linalg.norm(sample_tam(np.zeros(1), b, m, params=iso, rng=rng).b_body_T) - np.linalg.norm(b)
+    d_pat = np.linalg.norm(sample_tam(np.zeros(1), b, m, params=pat, rng=rng).b_body_T) - np.linalg.norm(b)
+    # isotropic: second order only (|C m|^2 / 2|B| = 3e-9 T); pattern: 3 k m_y b_y / |b|
+    assert abs(d_iso) < 4e-9
+    assert d_pat == pytest.approx(3 * 2e-7 * 3.0 * 2.0e-5 / np.linalg.norm(b), rel=0.05)
+    # compensation subtracts exactly (1 - residual) C m from the digitised raw reading
+    dip = np.random.default_rng(1).normal(scale=3.0, size=(500, 3))
+    bb = _random_fields(np.random.default_rng(2), 500)
+    for residual in (0.0, 0.25):
+        q = TamParams(rod_compensation_residual=residual)
+        raw = sample_tam(np.arange(500.0), bb, dip, params=q, rng=np.random.default_rng(3))
+        steps = raw.b_body_T / 3e-8
+        assert np.allclose(steps, np.round(steps), atol=1e-6)  # the raw reading is digitised
+        comp = compensate_rods(raw, dip, params=q)
+        assert np.allclose(raw.b_body_T - comp.b_body_T, (1.0 - residual) * dip @ q.coupling().T,
+                           rtol=0, atol=1e-15)
+        again = sample_tam(np.arange(500.0), bb, dip, params=q, rng=np.random.default_rng(3),
+                           compensated=True)
+        assert np.array_equal(again.b_body_T, comp.b_body_T)
+    with pytest.raises(ValueError, match="compensate_rods"):
+        compensate_rods(raw, dip[:10], params=q)
 
 
 def test_tam_bias_is_the_configured_constant() -> None:
@@ -197,3 +239,7 @@ def test_bad_parameters_are_named() -> None:
         TamParams(scale_factor_error=(-1.5, 0.0, 0.0))
     with pytest.raises(ValueError, match="misalignment_deg"):
         TamParams(misalignment_deg=(20.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="rod_tam_direction"):
+        TamParams(rod_tam_direction=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="rod_compensation_residual"):
+        TamParams(rod_compensation_residual=1.5)

@@ -111,8 +111,44 @@ def test_existing_output_refused_nothing_written(tmp_path: Path) -> None:
     code, _, err = run_cli(
         "simulate", "--scenario", SCENARIO, "--out", str(new_bag), "--hours", "0.05", "--mdf", str(mdf)
     )
-    assert code == 2 and str(mdf) in err
+    assert code == 2 and str(mdf) in err and "MDF directory" in err
     assert not new_bag.exists()
+
+
+def test_bad_mdf_directory_refused_before_anything_is_written(tmp_path: Path) -> None:
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    cases = {
+        afile: "is not a directory",  # an existing regular file
+        afile / "mdf": "cannot create",  # under a regular file: mkdir fails
+    }
+    for i, (mdf, words) in enumerate(cases.items()):
+        bag = tmp_path / f"bag{i}"
+        code, _, err = run_cli(
+            "simulate", "--scenario", SCENARIO, "--out", str(bag), "--hours", "0.05", "--mdf", str(mdf)
+        )
+        assert code == 2, err
+        assert f"MDF directory {mdf}" in err and words in err, err
+        assert not bag.exists()
+    assert afile.read_text() == "x"
+
+
+def test_failed_mdf_write_removes_the_bag_and_the_new_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sampex_att_ros.io.mdf as mdf_module
+    from sampex_att_ros.io.errors import MdfError
+
+    def broken(directory: Path, streams: object) -> list[Path]:
+        raise MdfError(f"MDF directory {directory}: disk full")
+
+    monkeypatch.setattr(mdf_module, "write_mdf", broken)
+    bag, mdf = tmp_path / "bag", tmp_path / "new" / "mdf"
+    code, _, err = run_cli(
+        "simulate", "--scenario", SCENARIO, "--out", str(bag), "--hours", "0.05", "--mdf", str(mdf)
+    )
+    assert code == 2 and "disk full" in err
+    assert not bag.exists() and not (tmp_path / "new").exists()
 
 
 def test_sqlite3_storage(tmp_path: Path) -> None:

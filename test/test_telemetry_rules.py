@@ -62,50 +62,96 @@ def test_simulated_ps_sets_follow_the_schedule(orr_day: SimDay) -> None:
     assert np.array_equal(orr_day.ps.sequence, np.arange(300))
 
 
-def test_rs_clock_drifts_about_one_second_a_day() -> None:
-    t = rs_schedule(DAY0, DAY0 + 86400.0, phase_s=2.0)
+def test_rs_clock_reads_whole_seconds_and_drifts_about_one_second_a_day() -> None:
+    # two UTC days, accumulations at a fractional PS phase (2.4 s)
+    t = rs_schedule(DAY0, DAY0 + 2 * 86400.0, phase_s=2.4)
     stamps, jit = rs_clock_stamps(
-        t, t_ref_s=DAY0, clock_offset_s=0.0, drift_s_per_day=1.0,
-        jitter_probability=0.0, rng=np.random.default_rng(0),
+        t, clock_offset_s=0.0, drift_s_per_day=1.0, jitter_probability=0.0,
+        rng=np.random.default_rng(0),
     )
     assert not jit.any()
-    slope = np.polyfit((t - DAY0) / 86400.0, stamps - t, 1)[0]
-    assert slope == pytest.approx(1.0, abs=1e-9)
-    assert stamps[-1] - t[-1] == pytest.approx(1.0, abs=1e-3)
+    assert np.array_equal(stamps, np.round(stamps))  # whole clock seconds
+    err = stamps - t
+    frac_day = (t - DAY0) % 86400.0 / 86400.0
+    # the clock error is the drift since 00:00 UTC truncated to the tick: in (drift - 1, drift]
+    assert np.all((err <= frac_day + 1e-9) & (err > frac_day - 1.0))
+    # the drift restarts each day: first sets of both days read 2 s (2.4 s truncated) ...
+    second = np.flatnonzero(t >= DAY0 + 86400.0)[0]
+    assert stamps[0] - DAY0 == 2.0 and stamps[second] - (DAY0 + 86400.0) == 2.0
+    # ... and by the end of each day the clock is ~1 s ahead (2.4 + 0.99993 -> 3 s)
+    assert err[second - 1] == pytest.approx(0.6, abs=1e-3)
+    assert err[-1] == pytest.approx(0.6, abs=1e-3)
+    # spacings: 6 s but one 7 s per day where the drift crosses a tick (a daily reset: 5 s)
+    spacing = np.diff(stamps)
+    assert np.count_nonzero(spacing == 7.0) == 2
+    assert np.count_nonzero(spacing == 5.0) == 1 and spacing[second - 1] == 5.0
+    assert np.count_nonzero(spacing == 6.0) == spacing.size - 3
 
 
 def test_rs_jitter_spacings_and_their_correction() -> None:
-    t = rs_schedule(DAY0, DAY0 + 86400.0, phase_s=2.0)
-    stamps, jit = rs_clock_stamps(
-        t, t_ref_s=DAY0, clock_offset_s=0.3, drift_s_per_day=1.0,
-        jitter_probability=0.02, rng=np.random.default_rng(1),
-    )
-    spacing = np.round(np.diff(stamps)).astype(int)
-    assert {5, 6, 7} <= set(spacing.tolist())
-    assert set(spacing.tolist()) <= {5, 6, 7}
-    assert jit.sum() > 100
+    t = rs_schedule(DAY0, DAY0 + 2 * 86400.0, phase_s=2.0)
+    kwargs = {"clock_offset_s": 0.3, "drift_s_per_day": 1.0}
+    clean, _ = rs_clock_stamps(t, jitter_probability=0.0, rng=np.random.default_rng(1), **kwargs)
+    stamps, jit = rs_clock_stamps(t, jitter_probability=0.02, rng=np.random.default_rng(1), **kwargs)
+    assert np.array_equal(stamps[~jit], clean[~jit])
+    assert np.array_equal(np.abs(stamps[jit] - clean[jit]), np.ones(jit.sum()))
+    spacing = np.diff(stamps).astype(int)
+    assert {5, 6, 7} <= set(spacing.tolist()) <= {4, 5, 6, 7, 8}
+    assert jit.sum() > 200
     assert not np.any(jit[1:] & jit[:-1])  # isolated
     fixed = correct_rs_jitter(stamps)
-    assert np.allclose(np.diff(fixed), 6.0, atol=1e-3)  # only the gradual drift remains
-    assert np.allclose(fixed - t, 0.3 + (t - DAY0) / 86400.0, atol=1e-9)
+    # every jitter is undone except where it only moves a drift tick by one set
+    # (spacings 7, 6 instead of 6, 7), which no rule can tell from the drift
+    wrong = np.flatnonzero(fixed != clean)
+    ticks = np.flatnonzero(np.diff(clean) != 6.0) + 1  # first set after each tick or reset
+    assert 0 < ticks.size <= 4
+    assert wrong.size <= ticks.size
+    assert all(np.min(np.abs(ticks - i)) <= 1 for i in wrong)
+    assert np.all(np.abs(fixed[wrong] - clean[wrong]) == 1.0)
+    # clean stamps (drift ticks and the daily reset included) are left alone
+    assert np.array_equal(correct_rs_jitter(clean), clean)
 
 
 def test_simulated_rs_sets(orr_day: SimDay) -> None:
     rs = orr_day.rs
     assert rs.counts.shape == (len(rs), 4)
     assert np.all(rs.counts >= 0) and np.all(rs.counts == np.round(rs.counts))
+    assert np.array_equal(rs.t_s, np.round(rs.t_s))  # spacecraft clock: whole seconds
     fixed = correct_rs_jitter(rs.t_s)
-    assert np.allclose(np.diff(fixed), 6.0, atol=1e-3)
+    assert np.all(np.diff(fixed) == 6.0)
+    # the stamps are the accumulation starts (the PS times) truncated to the clock tick
+    ps0 = orr_day.ps.t_s[0]
+    assert -1.0 < rs.t_s[0] - ps0 <= 0.0 and ps0 % 1.0 > 0.0
+
+
+@pytest.mark.parametrize("name", ["orr_nominal"])
+def test_full_simulated_day_has_14400_ps_sets(name: str) -> None:
+    """A whole simulated UTC day (not just the schedule) holds 14,400 PS sets (seed 000 s. 3)."""
+    sc = load_scenario(name)
+    assert sc.start_t_s % 86400.0 == 0.0 and sc.duration_s == 86400.0
+    day = simulate(sc)
+    ps = day.ps
+    assert len(ps) == PS_PER_DAY == 14400
+    assert 0.0 <= ps.t_s[0] - sc.start_t_s <= 5.0
+    assert np.all(np.diff(ps.t_s) == 6.0) and ps.t_s[-1] < sc.start_t_s + 86400.0
+    assert np.array_equal(ps.sequence, np.arange(14400))
+    # the first RS set of the day is stamped (whole seconds) at the first PS set
+    assert 0.0 <= ps.t_s[0] - day.rs.t_s[0] < 1.0
 
 
 def _steady_steps(day: SimDay) -> np.ndarray:
-    """Angles (deg) between successive AS sets with no coast or gap between them."""
+    """Angles (deg) between successive AS sets with no coast, gap or spin state between them.
+
+    (The ACS's auto spin detection may flag isolated samples near a coast edge, where
+    noisy solutions jump; there the 6 s rule applies, not the 1 deg one.)
+    """
     acs = day.acs
     emitted = acs.as_sets()
     idx = np.flatnonzero(acs.emit)
     coast_between = np.array(
         [
-            acs.coast[a:b].any() or not np.isfinite(acs.q_gei_body[a:b, 0]).all()
+            acs.coast[a:b].any() or acs.spin[a : b + 1].any()
+            or not np.isfinite(acs.q_gei_body[a:b, 0]).all()
             for a, b in itertools.pairwise(idx)
         ]
     )
@@ -185,5 +231,6 @@ def test_rs_parameters_from_the_scenario() -> None:
     sc = load_scenario("orr_nominal")
     tel = replace(sc.telemetry, rs_jitter_probability=0.0, rs_clock_offset_s=2.0)
     day = simulate(replace(sc, telemetry=tel, faults=()), hours=0.2)
-    assert np.allclose(np.diff(day.rs.t_s), 6.0, atol=1e-3)
-    assert (day.rs.t_s[0] - day.ps.t_s[0]) % 6.0 == pytest.approx(2.0, abs=1e-3)
+    assert np.all(np.diff(day.rs.t_s) == 6.0)
+    # stamp = floor(PS time + 2 s offset + drift), drift < 0.01 s this early in the day
+    assert day.rs.t_s[0] == np.floor(day.ps.t_s[0] + 2.0)

@@ -1,9 +1,11 @@
 # Data gaps: MF gaps (TAM only; seed 000 section 5, flag 3) and a telemetry gap
-# longer than 1100 s (seed 000 section 6, flag 103 territory), on an ORR day.
+# of all streams longer than 1800 s on a non-spin (ORR) day: after it, the first
+# PS sets have fresh MF sets but an AS set over 1800 s old (seed 000 section 5,
+# flag 2).  The spin-mode counterpart (> 1100 s, flag 103) is in spin.yaml.
 name: gaps
 description: >-
-  ORR day 1993-02-19 with three MF gaps (60-600 s) and a 1500 s telemetry gap of
-  all streams.  SYNTHETIC orbit.
+  ORR day 1993-02-19 with three MF gaps (60-600 s) and a 2400 s telemetry gap of
+  all streams (3.0-3.67 h).  SYNTHETIC orbit.
 start: {year: 1993, doy: 50, sod: 0.0}
 duration_s: 86400.0
 seed: 1993
@@ -16,7 +18,7 @@ faults:
   - {kind: mf_gap, start_s: 7200.0, duration_s: 60.0}      # ASSUMED times/lengths
   - {kind: mf_gap, start_s: 21600.0, duration_s: 300.0}
   - {kind: mf_gap, start_s: 50400.0, duration_s: 600.0}
-  - {kind: telemetry_gap, start_s: 36000.0, duration_s: 1500.0}
+  - {kind: telemetry_gap, start_s: 10800.0, duration_s: 2400.0}   # > 1800 s: flag 2
   - {kind: bad_quaternions, count: 2, off_axis_deg: 45.0}
 # Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
 # 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,

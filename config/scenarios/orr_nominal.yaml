@@ -17,9 +17,13 @@ orbit:
   synthetic: {raan_deg: 187.05, argp_deg: 90.0, mean_anomaly_deg: 0.0}
 modes:
   - {start_s: 0.0, mode: orr}
+# The onboard (ACS and PS-set) field model: "IGRF-1990 updated to epoch of date"
+# (seed 000 section 2), i.e. IGRF 1990 + secular variation; degree 10 ASSUMED
+# (the flight truncation was not found).  These are the defaults of every scenario.
+field_model: {epoch_year: 1990.0, degree: 10}
 telemetry:
   ps_phase_s: null            # drawn from the seed in [0, 5) s
-  rs_clock_drift_s_per_day: 1.0   # seed 000 section 3 ("about 1 s a day")
+  rs_clock_drift_s_per_day: 1.0   # seed 000 section 3 ("about 1 s ... by the end of the day")
   rs_jitter_probability: 0.01     # ASSUMED rate of +-1 s stamp jitter
 faults:
   - {kind: bad_quaternions, count: 3, off_axis_deg: 30.0}   # seed 000 section 3 (ASSUMED count/size)

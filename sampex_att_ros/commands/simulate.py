@@ -8,12 +8,16 @@ Runs :func:`sampex_att_ros.sim.engine.simulate`, writes every stream of the
 contract (FSS, TAM, wheel, MTA, PS, RS, AS sets, /truth/state, /truth/event) to
 BAG and, with ``--mdf``, the MDF-style set tables to DIR, then prints counts per
 topic, the coast fraction and the elapsed time.  An existing BAG, or an MDF
-table that would be overwritten, is refused before anything runs.
+directory that is not a directory, is not empty or cannot be created, is
+refused before anything runs (errors start with "bag ..." / "MDF directory
+..."); if writing fails half way, the bag and the MDF directory this command
+created are removed again.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -63,6 +67,36 @@ def _coast_fraction(day: Any) -> float:
     return float(coast.mean()) if coast.size else float("nan")
 
 
+def _prepare_mdf_dir(mdf: Path) -> Path | None:
+    """Check (and create) the MDF directory before anything runs.
+
+    Returns the topmost directory created here (to remove on failure), or None.
+    """
+    if mdf.is_symlink() and not mdf.exists():
+        raise MdfError(f"MDF directory {mdf}: is a dangling symbolic link")
+    if mdf.exists():
+        if not mdf.is_dir():
+            raise MdfError(f"MDF directory {mdf}: exists and is not a directory")
+        if any(mdf.iterdir()):
+            raise MdfError(f"MDF directory {mdf}: already exists and is not empty, not overwriting")
+        return None
+    top = mdf
+    while not top.parent.exists() and top.parent != top:
+        top = top.parent
+    try:
+        mdf.mkdir(parents=True)
+    except OSError as exc:
+        raise MdfError(f"MDF directory {mdf}: cannot create it: {exc.strerror or exc}") from exc
+    return top
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    elif path.exists() or path.is_symlink():
+        path.unlink(missing_ok=True)
+
+
 def run(args: argparse.Namespace) -> int:
     if args.list:
         from ..sim.scenarios import load_scenario
@@ -77,8 +111,6 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out
     if out.exists() or out.is_symlink():
         raise BagError(f"bag {out}: already exists, not overwriting")
-    if args.mdf is not None and args.mdf.exists() and (not args.mdf.is_dir() or any(args.mdf.iterdir())):
-        raise MdfError(f"MDF directory {args.mdf}: already exists and is not empty, not overwriting")
 
     from ..io.mdf import write_mdf
     from ..io.telemetry_bag import TelemetryStreams, write_telemetry_bag
@@ -86,16 +118,27 @@ def run(args: argparse.Namespace) -> int:
     from ..sim.scenarios import load_scenario
 
     scenario = load_scenario(args.scenario)
-    t0 = time.perf_counter()
-    day = simulate(scenario, seed=args.seed, hours=args.hours)
-    t_sim = time.perf_counter() - t0
-    streams = TelemetryStreams.from_sim_day(day)
-    tam_noise = getattr(getattr(scenario.sensors, "tam", None), "noise_T", None)
-    counts = write_telemetry_bag(out, streams, storage=args.storage, tam_noise_T=tam_noise)
-    mdf_files: list[Path] = []
-    if args.mdf is not None:
-        mdf_files = write_mdf(args.mdf, streams)
-    elapsed = time.perf_counter() - t0
+    mdf: Path | None = args.mdf
+    mdf_created = _prepare_mdf_dir(mdf) if mdf is not None else None
+    try:
+        t0 = time.perf_counter()
+        day = simulate(scenario, seed=args.seed, hours=args.hours)
+        t_sim = time.perf_counter() - t0
+        streams = TelemetryStreams.from_sim_day(day)
+        tam_noise = getattr(getattr(scenario.sensors, "tam", None), "noise_T", None)
+        counts = write_telemetry_bag(out, streams, storage=args.storage, tam_noise_T=tam_noise)
+        mdf_files: list[Path] = []
+        if mdf is not None:
+            try:
+                mdf_files = write_mdf(mdf, streams)
+            except OSError as exc:
+                raise MdfError(f"MDF directory {mdf}: cannot write the tables: {exc}") from exc
+        elapsed = time.perf_counter() - t0
+    except BaseException:
+        _remove(out)
+        if mdf_created is not None:
+            _remove(mdf_created)
+        raise
 
     span_h = (day.t_end_s - day.t_start_s) / 3600.0
     print(f"scenario {scenario.name} seed {day.seed}: {span_h:.3f} h from t = {day.t_start_s:.3f} s UTC")

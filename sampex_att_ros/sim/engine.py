@@ -3,24 +3,27 @@
 :func:`simulate` runs, in order:
 
 1. the environment on a uniform grid (``scenario.dt_s``, 1 or 0.5 s, anchored at
-   the UTC day start so every telemetry time lies on it): sgp4 orbit of the
-   scenario TLE (or the SYNTHETIC SAMPEX TLE), sun, illumination and the IGRF
-   truth field.  IGRF is evaluated every 10 s and interpolated by a cubic spline
-   per component; against IGRF at every 1 s point over a day the spline's error
-   is below 0.001 nT (median 3e-5 nT), so it is exact for every purpose here
-   (measured with bench/sim_speed.py's environment numbers);
+   the UTC day start so every telemetry time lies on it): orbit, sun,
+   illumination and the IGRF truth field (sim.environment.build_environment);
 2. the truth dynamics (sim.truth.simulate_truth) with the scenario's mode segments;
-3. the 5 s playback sensors (FSS, raw TAM with torque-rod contamination, wheel,
-   MTA), the PS sets (seed 000 section 3: ephemeris, ONBOARD-model field, modelled
-   sun and eclipse, optionally with the Appendix B ephemeris time offset) and the
-   RS sets (spacecraft clock with drift and jitter, simple count model);
-4. the onboard ACS (core.acs.acs_from_streams — the code the acs_triad node uses)
-   on 1 s onboard samples of FSS and rod-compensated TAM against the PS model,
-   which yields the AS sets (coast gating, 1 deg / 6 s emission rules);
-5. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
-   isolated bad AS quaternions) and the truth records: 5 s :class:`TruthSamples`
-   and a :class:`SimEvent` for every injected fault, mode change, coast period and
-   eclipse.
+3. the attitude sensors, drawn ONCE on the onboard grid (1 s): the FSS and the
+   raw TAM reading (with torque-rod contamination); the onboard ACS uses the FSS
+   sample and the rod-compensated TAM reading (seed 000 Appendix B), and the
+   downlinked 5 s playback streams are the same readings decimated (the MF set
+   at t is the reading the ACS used at t, before compensation).  Wheel and MTA
+   telemetry at the 5 s playback times;
+4. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
+   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
+   modelled sun and eclipse, optionally with the Appendix B ephemeris time
+   offset) and the RS sets (whole-second spacecraft-clock stamps with daily drift
+   and jitter, simple count model);
+5. the onboard ACS (core.acs.acs_from_streams — the code the acs_triad node uses)
+   on the 1 s onboard samples against the PS model, which yields the AS sets
+   (coast gating, 1 deg / 6 s emission rules);
+6. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
+   isolated bad AS quaternions) and the truth records (sim.events): 5 s
+   :class:`TruthSamples` and a :class:`SimEvent` for every injected fault, mode
+   change, coast period and eclipse.
 
 Every random draw comes from child generators of ``SeedSequence(seed)``, so the
 same scenario and seed give identical arrays.
@@ -32,14 +35,12 @@ from dataclasses import dataclass
 from typing import TypeVar, cast
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from sampex_att_ros.core.acs import AcsConfig, AcsOutput, acs_from_streams
-from sampex_att_ros.core.eclipse import illumination
 from sampex_att_ros.core.eclipse import in_eclipse as eclipse_flag
 from sampex_att_ros.core.ephemeris import geodetic_from_gei, propagate
 from sampex_att_ros.core.frames import rotate_gei_to_body
-from sampex_att_ros.core.geomag import OnboardFieldModel, igrf_gei
+from sampex_att_ros.core.geomag import OnboardFieldModel
 from sampex_att_ros.core.records import (
     AsSets,
     FssSamples,
@@ -53,19 +54,29 @@ from sampex_att_ros.core.sun import sun_direction_gei, sun_distance_m
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.timescale import SECONDS_PER_DAY
+from .environment import build_environment, truth_field
 from .errors import SimError
-from .faults import (
-    BadQuaternions,
-    EphemerisOffset,
-    MfGap,
-    TelemetryGap,
-    ephemeris_offset_s,
-    gap_mask,
-    inject_bad_quaternions,
+from .events import (
+    KIND_BAD_QUATERNION,
+    KIND_COAST,
+    KIND_ECLIPSE,
+    KIND_EPHEMERIS_OFFSET,
+    KIND_MF_GAP,
+    KIND_MODE_CHANGE,
+    KIND_TELEMETRY_GAP,
+    SimEvent,
+    TruthSamples,
+    bad_quaternion_events,
+    coast_events,
+    eclipse_events,
+    fault_intervals,
+    mode_events,
+    truth_samples,
 )
+from .faults import BadQuaternions, EphemerisOffset, ephemeris_offset_s, gap_mask, inject_bad_quaternions
 from .pointing import PointingMode
-from .scenarios import MODE_NAMES, Scenario
-from .sensors import sample_fss, sample_mta, sample_tam, sample_wheel
+from .scenarios import Scenario
+from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
 from .telemetry import (
     make_rs_sets,
     periodic_schedule,
@@ -74,7 +85,7 @@ from .telemetry import (
     rs_counts,
     rs_schedule,
 )
-from .truth import Environment, ModeSegment, TruthTrajectory, simulate_truth
+from .truth import ModeSegment, simulate_truth
 
 __all__ = [
     "KIND_BAD_QUATERNION",
@@ -84,81 +95,21 @@ __all__ = [
     "KIND_MF_GAP",
     "KIND_MODE_CHANGE",
     "KIND_TELEMETRY_GAP",
+    "PS_MARGIN_S",
+    "SensorReadings",
     "SimDay",
     "SimEvent",
     "TruthSamples",
     "build_environment",
+    "build_ps_sets",
+    "sample_attitude_sensors",
     "simulate",
+    "truth_field",
 ]
 
 
-# sampex_att_msgs/TruthEvent KIND_*
-KIND_TELEMETRY_GAP = 0
-KIND_MF_GAP = 1
-KIND_BAD_QUATERNION = 2
-KIND_EPHEMERIS_OFFSET = 3
-KIND_MODE_CHANGE = 4
-KIND_COAST = 5
-KIND_ECLIPSE = 6
-
-IGRF_COARSE_STEP_S = 10.0
-"""Truth-field evaluation step before the cubic spline (see the module docstring)."""
 PS_MARGIN_S = 30.0
 """The onboard model is evaluated this far beyond the span so the ACS has PS coverage."""
-
-
-@dataclass(frozen=True)
-class SimEvent:
-    """A truth event (/truth/event): kind = TruthEvent KIND_*, times UTC s, value SI."""
-
-    kind: int
-    start_s: float
-    end_s: float
-    value: float
-    detail: str
-
-
-@dataclass(frozen=True)
-class TruthSamples:
-    """Truth at the 5 s cadence (/truth/state); all arrays have first axis N.
-
-    q_gei_body (N, 4) xyzw; omega_body_rps (N, 3) body rate w.r.t. GEI; wheel_speed_rps
-    (N,); mode (N,) PointingMode; in_eclipse (N,) (illumination < 1); illumination (N,);
-    coast (N,) onboard-ACS coast state; sun_b_angle_rad (N,) between true sun and true
-    field; b_true_gei_T (N, 3) IGRF of date.
-    """
-
-    t_s: FloatArray
-    q_gei_body: FloatArray
-    omega_body_rps: FloatArray
-    wheel_speed_rps: FloatArray
-    mode: IntArray
-    in_eclipse: BoolArray
-    illumination: FloatArray
-    coast: BoolArray
-    sun_b_angle_rad: FloatArray
-    b_true_gei_T: FloatArray
-
-    def __post_init__(self) -> None:
-        n = self.t_s.shape[0]
-        shapes = {
-            "q_gei_body": (n, 4),
-            "omega_body_rps": (n, 3),
-            "wheel_speed_rps": (n,),
-            "mode": (n,),
-            "in_eclipse": (n,),
-            "illumination": (n,),
-            "coast": (n,),
-            "sun_b_angle_rad": (n,),
-            "b_true_gei_T": (n, 3),
-        }
-        for name, want in shapes.items():
-            got = getattr(self, name).shape
-            if got != want:
-                raise ValueError(f"TruthSamples.{name}: expected shape {want}, got {got}")
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
 
 
 @dataclass(frozen=True)
@@ -181,62 +132,32 @@ class SimDay:
     acs: AcsOutput
 
 
-# ---------------------------------------------------------------------------
-# environment
+@dataclass(frozen=True)
+class SensorReadings:
+    """One draw of the attitude sensors on the onboard grid, and its playback decimation.
 
+    fss_onboard / tam_onboard: the 1 s samples the onboard ACS used (TAM after the
+    rod compensation).  fss / tam: the 5 s playback streams, the same readings at
+    the playback times (TAM = the raw MF-set reading, before compensation).
+    """
 
-def build_environment(scenario: Scenario, t_grid_s: FloatArray) -> Environment:
-    """Orbit, sun, illumination and IGRF truth field on the uniform grid ``t_grid_s``."""
-    tle = scenario.orbit_tle()
-    r, v = propagate(tle, t_grid_s)
-    sun = sun_direction_gei(t_grid_s)
-    illum = illumination(r, sun, sun_distance_m(t_grid_s))
-    return Environment(
-        t_s=t_grid_s,
-        r_gei_m=r,
-        v_gei_mps=v,
-        sun_gei=sun,
-        b_gei_T=truth_field(r, t_grid_s),
-        illumination=illum,
-    )
-
-
-def truth_field(r_gei_m: FloatArray, t_s: FloatArray) -> FloatArray:
-    """IGRF of date (N, 3) T on a uniform grid: every 10 s, cubic spline in between."""
-    n = t_s.shape[0]
-    dt = float(t_s[1] - t_s[0]) if n > 1 else 1.0
-    k = max(1, round(IGRF_COARSE_STEP_S / dt))
-    if n < 4 * k:
-        return igrf_gei(r_gei_m, t_s)
-    idx = np.arange(0, n, k)
-    if idx[-1] != n - 1:
-        idx = np.append(idx, n - 1)
-    coarse = igrf_gei(r_gei_m[idx], t_s[idx])
-    out: FloatArray = np.asarray(CubicSpline(t_s[idx], coarse, axis=0)(t_s), dtype=np.float64)
-    return out
+    fss_onboard: FssSamples
+    tam_onboard: TamSamples
+    fss: FssSamples
+    tam: TamSamples
 
 
 # ---------------------------------------------------------------------------
 # helpers
 
 
-def _runs(mask: BoolArray) -> list[tuple[int, int]]:
-    """Index ranges [i0, i1) of consecutive True values."""
-    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
-    d = np.diff(m.astype(np.int8))
-    starts = np.flatnonzero(d == 1)
-    ends = np.flatnonzero(d == -1)
-    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
-
-
-def _grid_index(t_grid: FloatArray, t_s: FloatArray, dt: float) -> IntArray:
+def _grid_index(t_grid: FloatArray, t_s: FloatArray, dt: float, what: str = "sample") -> IntArray:
     idx = np.rint((t_s - t_grid[0]) / dt).astype(np.int64)
     if idx.size and (idx.min() < 0 or idx.max() >= t_grid.shape[0]):
-        raise SimError("sample times fall outside the simulation grid")
+        raise SimError(f"{what} times fall outside the simulation grid")
     if idx.size and np.max(np.abs(t_grid[idx] - t_s)) > 1e-6:
         raise SimError(
-            "telemetry phases must be multiples of dt_s "
-            f"({dt} s): sample times are not on the simulation grid"
+            f"{what} phases must be multiples of dt_s ({dt} s): times are not on the grid"
         )
     return np.asarray(idx, dtype=np.int64)
 
@@ -249,21 +170,45 @@ def _keep(record: _R, mask: BoolArray) -> _R:
     return cast(_R, record.select(mask))
 
 
-def _model_ps(
+def _at(record: _R, idx: IntArray) -> _R:
+    """The samples of ``record`` at indices ``idx`` (a sorted subset), same record type."""
+    mask = np.zeros(len(record), dtype=bool)
+    mask[idx] = True
+    return _keep(record, mask)
+
+
+def _phase_on_grid(phase_s: float, dt: float) -> float:
+    return float(np.rint(phase_s / dt) * dt)
+
+
+def build_ps_sets(
     scenario: Scenario,
-    t_ps: FloatArray,
+    t0: float,
+    t1: float,
     *,
+    phase_s: float,
     model: OnboardFieldModel,
-    offsets: list[EphemerisOffset],
-) -> PsSets:
-    """PS sets at ``t_ps``: ephemeris at t + offset(t) (Appendix B), onboard-model field."""
+    offsets: list[EphemerisOffset] | None = None,
+    margin_s: float = PS_MARGIN_S,
+) -> tuple[PsSets, PsSets]:
+    """PS sets of the span [t0, t1) (seed 000 section 3), and the same with margins.
+
+    Times: :func:`sim.telemetry.ps_schedule` (14,400 a UTC day, the first ``phase_s``
+    in [0, 5] s into the day, then every 6 s).  Each set: sgp4 ephemeris at
+    ``t + offset(t)`` (Appendix B in-track time offset, summed over ``offsets``),
+    geodetic position, ``model`` field at that position (the onboard model, seed
+    000 section 2-3), modelled sun and eclipse flag.  Returns ``(ps, ps_all)``:
+    ``ps`` holds the sets in [t0, t1) with sequence 0..N-1, ``ps_all`` also those
+    ``margin_s`` before and after (the onboard ACS reference).
+    """
+    t_ps = ps_schedule(t0 - margin_s, t1 + margin_s, phase_s=phase_s)
     t_eph = t_ps.copy()
-    for f in offsets:
+    for f in offsets or []:
         t_eph = t_eph + ephemeris_offset_s(t_ps, t_ref_s=scenario.start_t_s, fault=f)
     r, v = propagate(scenario.orbit_tle(), t_eph)
     lat, lon, alt = geodetic_from_gei(r, t_ps)
     sun = sun_direction_gei(t_ps)
-    return PsSets(
+    ps_all = PsSets(
         t_s=t_ps,
         sequence=np.arange(t_ps.shape[0], dtype=np.int64),
         r_gei_m=r,
@@ -275,16 +220,54 @@ def _model_ps(
         sun_gei=sun,
         in_eclipse=eclipse_flag(r, sun, sun_distance_m(t_ps)),
     )
+    ps = _keep(ps_all, (ps_all.t_s >= t0) & (ps_all.t_s < t1))
+    ps = PsSets(**{**ps.__dict__, "sequence": np.arange(len(ps), dtype=np.int64)})
+    return ps, ps_all
 
 
-def _angle(a: FloatArray, b: FloatArray) -> FloatArray:
-    an = a / np.linalg.norm(a, axis=1, keepdims=True)
-    bn = b / np.linalg.norm(b, axis=1, keepdims=True)
-    return np.asarray(np.arccos(np.clip(np.sum(an * bn, axis=1), -1.0, 1.0)), dtype=np.float64)
+def sample_attitude_sensors(
+    t_onboard_s: FloatArray,
+    playback_index: IntArray,
+    *,
+    sun_body: FloatArray,
+    b_body_T: FloatArray,
+    illumination: FloatArray,
+    dipole_body_Am2: FloatArray,
+    sensors: SensorConfig,
+    rng_fss: np.random.Generator,
+    rng_tam: np.random.Generator,
+) -> SensorReadings:
+    """FSS and TAM drawn once at the onboard times (N,), decimated to the playback.
+
+    ``sun_body`` (N, 3) true body sun unit vectors, ``b_body_T`` (N, 3) true body
+    field, ``illumination`` (N,), ``dipole_body_Am2`` (N, 3) commanded rod dipole,
+    all at ``t_onboard_s``; ``playback_index`` (M,) sorted indices of the playback
+    times among them.  The onboard TAM is the raw reading after
+    :func:`sim.sensors.compensate_rods`; the playback TAM (MF set) is the raw
+    reading itself (seed 000 Appendix B).
+    """
+    fss_ob = sample_fss(t_onboard_s, sun_body, illumination, params=sensors.fss, rng=rng_fss)
+    raw = sample_tam(t_onboard_s, b_body_T, dipole_body_Am2, params=sensors.tam, rng=rng_tam)
+    tam_ob = compensate_rods(raw, dipole_body_Am2, params=sensors.tam)
+    return SensorReadings(
+        fss_onboard=fss_ob,
+        tam_onboard=tam_ob,
+        fss=_at(fss_ob, playback_index),
+        tam=_at(raw, playback_index),
+    )
 
 
-def _phase_on_grid(phase_s: float, dt: float) -> float:
-    return float(np.rint(phase_s / dt) * dt)
+def _onboard_schedule(
+    t0: float, t1: float, *, pb_phase: float, pb_period: float, ob_period: float
+) -> FloatArray:
+    """Onboard sample times: every ``ob_period`` on the playback phase (a superset)."""
+    ratio = pb_period / ob_period
+    if abs(ratio - round(ratio)) > 1e-9:
+        raise SimError(
+            "telemetry.playback_period_s: expected a multiple of telemetry.onboard_period_s "
+            f"({ob_period} s; the playback streams are decimated onboard samples), got {pb_period}"
+        )
+    return periodic_schedule(t0, t1, period_s=ob_period, phase_s=pb_phase % ob_period)
 
 
 # ---------------------------------------------------------------------------
@@ -307,8 +290,8 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         rng_fss,
         rng_tam,
         rng_wheel,
-        rng_ob_fss,
-        rng_ob_tam,
+        _unused_a,
+        _unused_b,
         rng_rs,
         rng_faults,
     ) = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(9))
@@ -342,51 +325,49 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         **scenario.initial,
     )
 
-    # -- telemetry schedules
+    # -- telemetry schedules: playback (5 s) is a decimation of the onboard grid (1 s)
     ps_phase = tel.ps_phase_s if tel.ps_phase_s is not None else float(rng_phase.uniform(0.0, 5.0))
     pb_phase = _phase_on_grid(tel.playback_phase_s, dt)
     t_pb = periodic_schedule(t0, t1, period_s=tel.playback_period_s, phase_s=pb_phase)
-    i_pb = _grid_index(t_grid, t_pb, dt)
-    t_ob = periodic_schedule(t0, t1, period_s=tel.onboard_period_s, phase_s=0.0)
-    i_ob = _grid_index(t_grid, t_ob, dt)
-
-    # -- playback sensors (downlinked)
-    sun_body = rotate_gei_to_body(truth.q_gei_body, env.sun_gei)
-    b_body = rotate_gei_to_body(truth.q_gei_body, env.b_gei_T)
-    sens = scenario.sensors
-    fss = sample_fss(t_pb, sun_body[i_pb], env.illumination[i_pb], params=sens.fss, rng=rng_fss)
-    tam = sample_tam(
-        t_pb, b_body[i_pb], truth.dipole_body_Am2[i_pb], params=sens.tam, rng=rng_tam
+    i_pb = _grid_index(t_grid, t_pb, dt, "playback")
+    t_ob = _onboard_schedule(
+        t0, t1, pb_phase=pb_phase, pb_period=tel.playback_period_s, ob_period=tel.onboard_period_s
     )
+    i_ob = _grid_index(t_grid, t_ob, dt, "onboard")
+    pb_in_ob = np.searchsorted(t_ob, t_pb - 1e-6)
+    if t_pb.size and (pb_in_ob.max() >= t_ob.size or np.max(np.abs(t_ob[pb_in_ob] - t_pb)) > 1e-6):
+        raise SimError("playback times are not onboard sample times")  # pragma: no cover
+
+    # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading)
+    sun_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.sun_gei[i_ob])
+    b_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.b_gei_T[i_ob])
+    sens = scenario.sensors
+    readings = sample_attitude_sensors(
+        t_ob,
+        pb_in_ob,
+        sun_body=sun_body,
+        b_body_T=b_body,
+        illumination=env.illumination[i_ob],
+        dipole_body_Am2=truth.dipole_body_Am2[i_ob],
+        sensors=sens,
+        rng_fss=rng_fss,
+        rng_tam=rng_tam,
+    )
+    fss, tam = readings.fss, readings.tam
     wheel = sample_wheel(t_pb, truth.wheel_speed_rps[i_pb], params=sens.wheel, rng=rng_wheel)
     mta = sample_mta(t_pb, truth.dipole_body_Am2[i_pb], params=sens.mta)
 
     # -- PS sets and the onboard model (Appendix B offset shared by both)
     offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
-    model = OnboardFieldModel()
-    t_ps_all = ps_schedule(t0 - PS_MARGIN_S, t1 + PS_MARGIN_S, phase_s=ps_phase)
-    ps_all = _model_ps(scenario, t_ps_all, model=model, offsets=offsets)
-    in_span = (ps_all.t_s >= t0) & (ps_all.t_s < t1)
-    ps = _keep(ps_all, in_span)
-    ps = PsSets(**{**ps.__dict__, "sequence": np.arange(len(ps), dtype=np.int64)})
+    ps, ps_all = build_ps_sets(
+        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
+    )
 
-    # -- onboard ACS on 1 s samples (rod contamination compensated, seed 000 App. B)
-    fss_ob = sample_fss(
-        t_ob, sun_body[i_ob], env.illumination[i_ob], params=sens.fss, rng=rng_ob_fss
-    )
-    tam_ob = sample_tam(
-        t_ob,
-        b_body[i_ob],
-        truth.dipole_body_Am2[i_ob],
-        params=sens.tam,
-        rng=rng_ob_tam,
-        compensated=True,
-    )
-    acs_config = AcsConfig(**scenario.acs)
-    acs = acs_from_streams(fss_ob, tam_ob, ps_all, acs_config)
+    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B)
+    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, AcsConfig(**scenario.acs))
     as_sets = acs.as_sets()
 
-    # -- RS sets
+    # -- RS sets: whole-second clock stamps, drift per UTC day, jitter (seed 000 section 3)
     rs_phase = (ps_phase + tel.rs_offset_s) % tel.rs_period_s
     t_rs = rs_schedule(t0, t1, phase_s=rs_phase, period_s=tel.rs_period_s)
     b_mag = np.linalg.norm(env.b_gei_T, axis=1)
@@ -398,7 +379,6 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     )
     stamps, _jitter = rs_clock_stamps(
         t_rs,
-        t_ref_s=t0,
         clock_offset_s=tel.rs_clock_offset_s,
         drift_s_per_day=tel.rs_clock_drift_s_per_day,
         jitter_probability=tel.rs_jitter_probability,
@@ -407,32 +387,7 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     rs = make_rs_sets(stamps, counts)
 
     # -- faults
-    events: list[SimEvent] = []
-    tm_gaps: list[tuple[float, float]] = []
-    mf_gaps: list[tuple[float, float]] = []
-    for f in scenario.faults:
-        if isinstance(f, TelemetryGap):
-            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
-            tm_gaps.append((a, b))
-            events.append(
-                SimEvent(KIND_TELEMETRY_GAP, a, b, f.duration_s, f"telemetry gap of {f.duration_s:g} s")
-            )
-        elif isinstance(f, MfGap):
-            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
-            mf_gaps.append((a, b))
-            events.append(SimEvent(KIND_MF_GAP, a, b, f.duration_s, f"MF gap of {f.duration_s:g} s"))
-        elif isinstance(f, EphemerisOffset):
-            off = ephemeris_offset_s(np.array([t0, t1]), t_ref_s=t0, fault=f)
-            events.append(
-                SimEvent(
-                    KIND_EPHEMERIS_OFFSET,
-                    t0,
-                    t1,
-                    float(off[0]),
-                    f"PS ephemeris in-track time offset {off[0]:g} s at start, "
-                    f"{off[1]:g} s at end (seed 000 Appendix B)",
-                )
-            )
+    tm_gaps, mf_gaps, events = fault_intervals(scenario.faults, t0=t0, t1=t1)
     if tm_gaps:
         fss = _keep(fss, ~gap_mask(fss.t_s, tm_gaps))
         tam = _keep(tam, ~gap_mask(tam.t_s, tm_gaps))
@@ -446,22 +401,13 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     for f in scenario.faults:
         if isinstance(f, BadQuaternions):
             as_sets, bad_t = inject_bad_quaternions(as_sets, fault=f, t_ref_s=t0, rng=rng_faults)
-            for tb in bad_t:
-                events.append(
-                    SimEvent(
-                        KIND_BAD_QUATERNION,
-                        float(tb),
-                        float(tb),
-                        float(np.deg2rad(f.off_axis_deg)),
-                        f"bad AS quaternion, sunline {f.off_axis_deg:g} deg off body +Y",
-                    )
-                )
+            events.extend(bad_quaternion_events(f, bad_t))
 
     # -- truth samples and events
-    truth_samples = _truth_samples(t_pb, i_pb, env, truth, acs)
-    events.extend(_mode_events(truth, t_grid))
-    events.extend(_coast_events(acs, tel.onboard_period_s))
-    events.extend(_eclipse_events(env, dt))
+    truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
+    events.extend(mode_events(truth, t_grid))
+    events.extend(coast_events(acs, tel.onboard_period_s))
+    events.extend(eclipse_events(env, dt))
     events.sort(key=lambda e: (e.start_s, e.kind))
 
     return SimDay(
@@ -476,79 +422,7 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         ps=ps,
         rs=rs,
         as_sets=as_sets,
-        truth=truth_samples,
+        truth=truth_rec,
         events=tuple(events),
         acs=acs,
     )
-
-
-def _truth_samples(
-    t_pb: FloatArray, i_pb: IntArray, env: Environment, truth: TruthTrajectory, acs: AcsOutput
-) -> TruthSamples:
-    j = np.searchsorted(acs.t_s, t_pb + 1e-6, side="right") - 1
-    coast = np.where(j >= 0, acs.coast[np.clip(j, 0, None)], False)
-    return TruthSamples(
-        t_s=t_pb.copy(),
-        q_gei_body=truth.q_gei_body[i_pb].copy(),
-        omega_body_rps=truth.omega_body_rps[i_pb].copy(),
-        wheel_speed_rps=truth.wheel_speed_rps[i_pb].copy(),
-        mode=np.asarray(truth.mode[i_pb], dtype=np.int64),
-        in_eclipse=env.illumination[i_pb] < 1.0,
-        illumination=env.illumination[i_pb].copy(),
-        coast=np.asarray(coast, dtype=bool),
-        sun_b_angle_rad=_angle(env.sun_gei[i_pb], env.b_gei_T[i_pb]),
-        b_true_gei_T=env.b_gei_T[i_pb].copy(),
-    )
-
-
-def _mode_events(truth: TruthTrajectory, t_grid: FloatArray) -> list[SimEvent]:
-    mode = np.asarray(truth.mode)
-    change = np.flatnonzero(np.diff(mode) != 0) + 1
-    starts = [0, *change.tolist()]
-    out = []
-    for k, i in enumerate(starts):
-        end = float(t_grid[starts[k + 1]]) if k + 1 < len(starts) else float(t_grid[-1])
-        m = int(mode[i])
-        out.append(
-            SimEvent(KIND_MODE_CHANGE, float(t_grid[i]), end, float(m), f"mode {MODE_NAMES[m]}")
-        )
-    return out
-
-
-_REASONS = {1: "sun-B angle (sunlit)", 2: "sun-B angle (eclipse)", 3: "no sun yet", 4: "bad input"}
-
-
-def _coast_events(acs: AcsOutput, period_s: float) -> list[SimEvent]:
-    out = []
-    for a, b in _runs(acs.coast):
-        end = float(acs.t_s[b]) if b < acs.t_s.shape[0] else float(acs.t_s[b - 1] + period_s)
-        reason = int(acs.reason[a])
-        angles = acs.sun_b_angle_rad[a:b]
-        value = float(np.nanmin(angles)) if np.any(np.isfinite(angles)) else float("nan")
-        out.append(
-            SimEvent(
-                KIND_COAST,
-                float(acs.t_s[a]),
-                end,
-                value,
-                f"onboard ACS coast: {_REASONS.get(reason, 'reason ' + str(reason))}",
-            )
-        )
-    return out
-
-
-def _eclipse_events(env: Environment, dt: float) -> list[SimEvent]:
-    out = []
-    t = env.t_s
-    for a, b in _runs(env.illumination < 1.0):
-        end = float(t[b]) if b < t.shape[0] else float(t[b - 1] + dt)
-        out.append(
-            SimEvent(
-                KIND_ECLIPSE,
-                float(t[a]),
-                end,
-                float(np.min(env.illumination[a:b])),
-                "eclipse (umbra or penumbra); value = minimum illumination",
-            )
-        )
-    return out

@@ -14,6 +14,8 @@ Layout (every assumed number is documented in the file itself)::
       tle: {name: str, line1: str, line2: str}
       synthetic: {raan_deg, argp_deg, mean_anomaly_deg, bstar_per_earth_radius,
                   inclination_deg, eccentricity, mean_motion_rev_per_day}
+      max_tle_age_days: float      # |TLE epoch - start| limit, default 30 days
+    field_model: {epoch_year: float, degree: int}   # onboard/PS model, default 1990, 10
     modes: [{start_s: float (offset from start), mode: NAME, params: {...}}]
     initial: {q_gei_body: [x, y, z, w], omega_body_rps: [3], wheel_speed_rps: float}
     spacecraft: {SpacecraftParams field: value}
@@ -23,13 +25,20 @@ Layout (every assumed number is documented in the file itself)::
     faults: [{kind: telemetry_gap|mf_gap|bad_quaternions|ephemeris_offset, ...}]
     acs: {AcsConfig field: value}
 
+A TLE whose epoch is more than ``orbit.max_tle_age_days`` (default
+:data:`MAX_TLE_AGE_DAYS`, 30 days) from the start is refused: sgp4 drifts by
+kilometres a day away from its epoch, and a TLE of another year gives a
+meaningless orbit.  ``field_model`` is the onboard "IGRF-1990 model updated to
+epoch of date" of seed 000 section 2 (core.geomag.OnboardFieldModel): the
+base IGRF epoch and the truncation degree (the flight degree was not found;
+10 is ASSUMED); it gives the PS-set field and the onboard ACS reference.
+
 Mode names are the ``PointingMode`` names (sun_acquisition, orr, morr_ram,
 morr_noram, spin, spin_up, spin_down).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,20 +46,22 @@ from typing import Any
 import numpy as np
 import yaml  # type: ignore[import-untyped]
 
-from sampex_att_ros.core.ephemeris import Tle, synthetic_sampex_tle
+from sampex_att_ros.core.ephemeris import Tle, format_tle_epoch_iso, synthetic_sampex_tle
 from sampex_att_ros.core.errors import CoreError, TleError
 from sampex_att_ros.core.geomag import OnboardFieldModel
-from sampex_att_ros.core.timescale import decimal_year, utc_from_ydoy
+from sampex_att_ros.core.timescale import SECONDS_PER_DAY, decimal_year, utc_from_ydoy
 
 from .control import ControlParams
-from .errors import ScenarioError, SimError
-from .faults import BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap
-from .sensors import FssParams, MtaParams, SensorConfig, TamParams, WheelParams
+from .errors import ScenarioError
+from .faults import Fault
+from .scenario_schema import ScenarioReader, read_acs, read_faults, read_sensors, read_telemetry
+from .sensors import SensorConfig
 from .spacecraft import SpacecraftParams
-from .telemetry import RsCountModel, TelemetryParams
+from .telemetry import TelemetryParams
 
 __all__ = [
     "FIELD_MODEL_YEARS",
+    "MAX_TLE_AGE_DAYS",
     "MODE_NAMES",
     "ModeSpec",
     "Scenario",
@@ -72,9 +83,13 @@ MODE_NAMES = (
 """Pointing-law names, in PointingMode order (= sampex_att_msgs/TruthState MODE_*)."""
 
 FIELD_MODEL_YEARS = OnboardFieldModel().valid_years
-"""Decimal years a scenario may span: the onboard IGRF-1990 model with its secular
-variation (seed 000 section 2; core.geomag.OnboardFieldModel.valid_years), inside
-the truth model's IGRF range (ppigrf, 1900-2030)."""
+"""Decimal years a scenario may span with the default onboard model (IGRF-1990 with its
+secular variation, seed 000 section 2; core.geomag.OnboardFieldModel.valid_years),
+inside the truth model's IGRF range (ppigrf, 1900-2030).  A ``field_model`` section
+brings its own ``valid_years``."""
+
+MAX_TLE_AGE_DAYS = 30.0
+"""Default ``orbit.max_tle_age_days``: largest |TLE epoch - scenario start| accepted."""
 
 
 @dataclass(frozen=True)
@@ -123,6 +138,7 @@ class Scenario:
     telemetry: TelemetryParams = field(default_factory=TelemetryParams)
     faults: tuple[Fault, ...] = ()
     acs: dict[str, Any] = field(default_factory=dict)
+    field_model: OnboardFieldModel = field(default_factory=OnboardFieldModel)
     source: str = ""
 
     @property
@@ -169,113 +185,6 @@ def scenario_names() -> list[str]:
 
 
 # ---------------------------------------------------------------------------
-# strict validation helpers
-
-
-class _Ctx:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, msg: str) -> ScenarioError:
-        return ScenarioError(f"{self.source}: field '{where}': {msg}")
-
-    def mapping(self, value: Any, where: str) -> dict[str, Any]:
-        if not isinstance(value, dict):
-            raise self.fail(where, f"expected a mapping, got {type(value).__name__}")
-        for k in value:
-            if not isinstance(k, str):
-                raise self.fail(where, f"keys must be strings, got {k!r}")
-        return value
-
-    def keys(
-        self, value: dict[str, Any], where: str, *, allowed: set[str], required: set[str]
-    ) -> None:
-        unknown = sorted(set(value) - allowed)
-        if unknown:
-            raise self.fail(
-                f"{where}.{unknown[0]}" if where else unknown[0],
-                f"unknown key (allowed: {', '.join(sorted(allowed))})",
-            )
-        missing = sorted(required - set(value))
-        if missing:
-            raise self.fail(f"{where}.{missing[0]}" if where else missing[0], "missing required field")
-
-    def number(self, value: Any, where: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(where, f"expected a number, got {type(value).__name__} {value!r}")
-        if not np.isfinite(value):
-            raise self.fail(where, f"expected a finite number, got {value!r}")
-        return float(value)
-
-    def integer(self, value: Any, where: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(where, f"expected an integer, got {type(value).__name__} {value!r}")
-        return int(value)
-
-    def string(self, value: Any, where: str) -> str:
-        if not isinstance(value, str):
-            raise self.fail(where, f"expected a string, got {type(value).__name__} {value!r}")
-        return value
-
-    def boolean(self, value: Any, where: str) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(where, f"expected true/false, got {type(value).__name__} {value!r}")
-        return value
-
-    def vector(self, value: Any, where: str, n: int) -> tuple[float, ...]:
-        if not isinstance(value, list) or len(value) != n:
-            raise self.fail(where, f"expected a list of {n} numbers, got {value!r}")
-        return tuple(self.number(v, f"{where}[{i}]") for i, v in enumerate(value))
-
-    def like(self, value: Any, default: Any, where: str) -> Any:
-        """Coerce ``value`` to the type of a dataclass default."""
-        if isinstance(default, bool):
-            return self.boolean(value, where)
-        if isinstance(default, int):
-            return self.integer(value, where)
-        if isinstance(default, float):
-            return self.number(value, where)
-        if isinstance(default, str):
-            return self.string(value, where)
-        if isinstance(default, tuple):
-            if default and isinstance(default[0], tuple):
-                if not isinstance(value, list) or len(value) != len(default):
-                    raise self.fail(where, f"expected a {len(default)}x{len(default[0])} matrix")
-                return tuple(
-                    self.vector(row, f"{where}[{i}]", len(default[0])) for i, row in enumerate(value)
-                )
-            if not isinstance(value, list):
-                raise self.fail(where, f"expected a list, got {value!r}")
-            return tuple(self.number(v, f"{where}[{i}]") for i, v in enumerate(value))
-        raise self.fail(where, "this field cannot be set from a scenario file")
-
-    def dataclass_from(self, cls: Any, value: Any, where: str, **extra: Any) -> Any:
-        """Build a frozen dataclass from a mapping, typed like its defaults."""
-        data = self.mapping(value, where)
-        fields = {f.name: f for f in dataclasses.fields(cls)}
-        allowed = set(fields) - set(extra)
-        self.keys(data, where, allowed=allowed, required=set())
-        kwargs: dict[str, Any] = dict(extra)
-        for key, raw in data.items():
-            f = fields[key]
-            default = f.default
-            w = f"{where}.{key}"
-            if default is None:
-                if raw is None:
-                    kwargs[key] = None
-                elif key == "rod_coupling_matrix":
-                    kwargs[key] = self.like(raw, ((0.0, 0.0, 0.0),) * 3, w)
-                else:
-                    kwargs[key] = self.number(raw, w)
-            else:
-                kwargs[key] = self.like(raw, default, w)
-        try:
-            return cls(**kwargs)
-        except (ValueError, TypeError, SimError) as exc:
-            raise self.fail(where, str(exc)) from exc
-
-
-# ---------------------------------------------------------------------------
 # sections
 
 _TOP_REQUIRED = {"name", "description", "start", "duration_s", "seed", "orbit", "modes"}
@@ -288,10 +197,11 @@ _TOP_ALLOWED = _TOP_REQUIRED | {
     "telemetry",
     "faults",
     "acs",
+    "field_model",
 }
 
 
-def _start(ctx: _Ctx, value: Any) -> float:
+def _start(ctx: ScenarioReader, value: Any) -> float:
     data = ctx.mapping(value, "start")
     ctx.keys(data, "start", allowed={"year", "doy", "sod"}, required={"year", "doy", "sod"})
     year = ctx.integer(data["year"], "start.year")
@@ -304,8 +214,10 @@ def _start(ctx: _Ctx, value: Any) -> float:
     return t
 
 
-def _check_field_model_range(ctx: _Ctx, t0: float, t1: float, label: str) -> None:
-    lo, hi = FIELD_MODEL_YEARS
+def _check_field_model_range(
+    ctx: ScenarioReader, t0: float, t1: float, label: str, model: OnboardFieldModel
+) -> None:
+    lo, hi = model.valid_years
     y0 = float(decimal_year(t0)[0])
     y1 = float(decimal_year(t1)[0])
     if y0 < lo or y1 >= hi:
@@ -316,11 +228,39 @@ def _check_field_model_range(ctx: _Ctx, t0: float, t1: float, label: str) -> Non
         )
 
 
-def _orbit(ctx: _Ctx, value: Any) -> tuple[Tle | None, SyntheticOrbit]:
+def _field_model(ctx: ScenarioReader, value: Any) -> OnboardFieldModel:
+    data = ctx.mapping(value, "field_model")
+    ctx.keys(data, "field_model", allowed={"epoch_year", "degree"}, required=set())
+    default = OnboardFieldModel()
+    epoch = ctx.number(data.get("epoch_year", default.epoch_year), "field_model.epoch_year")
+    degree = ctx.integer(data.get("degree", default.degree), "field_model.degree")
+    if not 1 <= degree <= 13:
+        raise ctx.fail("field_model.degree", f"expected an integer in 1..13, got {degree}")
+    try:
+        return OnboardFieldModel(epoch_year=epoch, degree=degree)
+    except CoreError as exc:
+        raise ctx.fail("field_model.epoch_year", str(exc)) from exc
+
+
+def _check_tle_epoch(ctx: ScenarioReader, tle: Tle, t0: float, max_age_days: float) -> None:
+    age_days = abs(tle.epoch_t_s - t0) / SECONDS_PER_DAY
+    if age_days > max_age_days:
+        raise ctx.fail(
+            "orbit.tle",
+            f"TLE epoch {format_tle_epoch_iso(tle.epoch_t_s)} is {age_days:.1f} days from the "
+            f"scenario start {format_tle_epoch_iso(t0)}: expected at most "
+            f"orbit.max_tle_age_days = {max_age_days:g} days",
+        )
+
+
+def _orbit(ctx: ScenarioReader, value: Any, t0: float) -> tuple[Tle | None, SyntheticOrbit]:
     data = ctx.mapping(value, "orbit")
-    ctx.keys(data, "orbit", allowed={"tle", "synthetic"}, required=set())
+    ctx.keys(data, "orbit", allowed={"tle", "synthetic", "max_tle_age_days"}, required=set())
     if ("tle" in data) == ("synthetic" in data):
         raise ctx.fail("orbit", "give exactly one of 'tle' or 'synthetic'")
+    max_age = ctx.number(data.get("max_tle_age_days", MAX_TLE_AGE_DAYS), "orbit.max_tle_age_days")
+    if not max_age > 0.0:
+        raise ctx.fail("orbit.max_tle_age_days", f"expected > 0 days, got {max_age}")
     if "tle" in data:
         tle_data = ctx.mapping(data["tle"], "orbit.tle")
         ctx.keys(
@@ -330,14 +270,16 @@ def _orbit(ctx: _Ctx, value: Any) -> tuple[Tle | None, SyntheticOrbit]:
         l1 = ctx.string(tle_data["line1"], "orbit.tle.line1")
         l2 = ctx.string(tle_data["line2"], "orbit.tle.line2")
         try:
-            return Tle(name=name, line1=l1, line2=l2), SyntheticOrbit()
+            tle = Tle(name=name, line1=l1, line2=l2)
         except TleError as exc:
             raise ctx.fail("orbit.tle", str(exc)) from exc
+        _check_tle_epoch(ctx, tle, t0, max_age)
+        return tle, SyntheticOrbit()
     orbit = ctx.dataclass_from(SyntheticOrbit, data["synthetic"], "orbit.synthetic")
     return None, orbit
 
 
-def _modes(ctx: _Ctx, value: Any, duration_s: float) -> tuple[ModeSpec, ...]:
+def _modes(ctx: ScenarioReader, value: Any, duration_s: float) -> tuple[ModeSpec, ...]:
     if not isinstance(value, list) or not value:
         raise ctx.fail("modes", f"expected a non-empty list of mode segments, got {value!r}")
     out: list[ModeSpec] = []
@@ -361,7 +303,7 @@ def _modes(ctx: _Ctx, value: Any, duration_s: float) -> tuple[ModeSpec, ...]:
     return tuple(out)
 
 
-def _initial(ctx: _Ctx, value: Any) -> dict[str, Any]:
+def _initial(ctx: ScenarioReader, value: Any) -> dict[str, Any]:
     data = ctx.mapping(value, "initial")
     ctx.keys(
         data,
@@ -382,111 +324,9 @@ def _initial(ctx: _Ctx, value: Any) -> dict[str, Any]:
     return out
 
 
-def _sensors(ctx: _Ctx, value: Any) -> SensorConfig:
-    data = ctx.mapping(value, "sensors")
-    classes = {"fss": FssParams, "tam": TamParams, "wheel": WheelParams, "mta": MtaParams}
-    ctx.keys(data, "sensors", allowed=set(classes), required=set())
-    kwargs = {k: ctx.dataclass_from(classes[k], v, f"sensors.{k}") for k, v in data.items()}
-    return SensorConfig(**kwargs)
-
-
-def _telemetry(ctx: _Ctx, value: Any) -> TelemetryParams:
-    data = dict(ctx.mapping(value, "telemetry"))
-    extra: dict[str, Any] = {}
-    if "count_model" in data:
-        extra["count_model"] = ctx.dataclass_from(
-            RsCountModel, data.pop("count_model"), "telemetry.count_model"
-        )
-    if "ps_phase_s" in data and data["ps_phase_s"] is not None:
-        phase = ctx.number(data["ps_phase_s"], "telemetry.ps_phase_s")
-        if not 0.0 <= phase <= 5.0:
-            raise ctx.fail("telemetry.ps_phase_s", f"expected in [0, 5] s, got {phase}")
-    result: TelemetryParams = ctx.dataclass_from(TelemetryParams, data, "telemetry", **extra)
-    return result
-
-
-_FAULT_KINDS: dict[str, Any] = {
-    "telemetry_gap": TelemetryGap,
-    "mf_gap": MfGap,
-    "bad_quaternions": BadQuaternions,
-    "ephemeris_offset": EphemerisOffset,
-}
-
-
-def _faults(ctx: _Ctx, value: Any) -> tuple[Fault, ...]:
-    if value is None:
-        return ()
-    if not isinstance(value, list):
-        raise ctx.fail("faults", f"expected a list, got {type(value).__name__}")
-    out: list[Fault] = []
-    for i, item in enumerate(value):
-        where = f"faults[{i}]"
-        data = dict(ctx.mapping(item, where))
-        if "kind" not in data:
-            raise ctx.fail(f"{where}.kind", "missing required field")
-        kind = ctx.string(data.pop("kind"), f"{where}.kind")
-        if kind not in _FAULT_KINDS:
-            raise ctx.fail(
-                f"{where}.kind", f"unknown fault kind {kind!r} (known: {', '.join(_FAULT_KINDS)})"
-            )
-        cls = _FAULT_KINDS[kind]
-        required = {
-            f.name
-            for f in dataclasses.fields(cls)
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
-        }
-        ctx.keys(data, where, allowed={f.name for f in dataclasses.fields(cls)}, required=required)
-        if "at_s" in data:
-            raw = data["at_s"]
-            if not isinstance(raw, list):
-                raise ctx.fail(f"{where}.at_s", f"expected a list of offsets, got {raw!r}")
-            data["at_s"] = [ctx.number(v, f"{where}.at_s[{j}]") for j, v in enumerate(raw)]
-        out.append(_fault_from(ctx, cls, data, where))
-    return tuple(out)
-
-
-def _fault_from(ctx: _Ctx, cls: Any, data: dict[str, Any], where: str) -> Fault:
-    kwargs: dict[str, Any] = {}
-    for f in dataclasses.fields(cls):
-        if f.name not in data:
-            continue
-        raw = data[f.name]
-        w = f"{where}.{f.name}"
-        if f.name == "at_s":
-            kwargs[f.name] = tuple(raw)
-        elif f.name == "count":
-            kwargs[f.name] = ctx.integer(raw, w)
-        elif f.name == "duration_s" and raw is None and cls is BadQuaternions:
-            kwargs[f.name] = None
-        else:
-            kwargs[f.name] = ctx.number(raw, w)
-    try:
-        fault: Fault = cls(**kwargs)
-    except (ValueError, TypeError) as exc:
-        raise ctx.fail(where, str(exc)) from exc
-    return fault
-
-
-def _acs(ctx: _Ctx, value: Any) -> dict[str, Any]:
-    data = ctx.mapping(value, "acs")
-    try:
-        from sampex_att_ros.core.acs import AcsConfig
-    except ImportError:  # pragma: no cover - core.acs ships with the package
-        return dict(data)
-    defaults = AcsConfig()
-    names = {f.name for f in dataclasses.fields(AcsConfig)}
-    ctx.keys(data, "acs", allowed=names, required=set())
-    out = {k: ctx.like(v, getattr(defaults, k), f"acs.{k}") for k, v in data.items()}
-    try:
-        AcsConfig(**out)
-    except (ValueError, TypeError, CoreError) as exc:
-        raise ctx.fail("acs", str(exc)) from exc
-    return out
-
-
 def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) -> Scenario:
     """Validate a parsed YAML document; ``source`` names the file in errors."""
-    ctx = _Ctx(source)
+    ctx = ScenarioReader(source)
     top = ctx.mapping(data, "<top>")
     ctx.keys(top, "", allowed=_TOP_ALLOWED, required=_TOP_REQUIRED)
     name = ctx.string(top["name"], "name")
@@ -498,14 +338,15 @@ def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) 
     if not 0.0 < duration <= 3.0 * 86400.0:
         raise ctx.fail("duration_s", f"expected in (0, 259200] s, got {duration}")
     s = top["start"]
-    _check_field_model_range(ctx, t0, t0 + duration, f"{s['year']}/{s['doy']:03d}")
+    field_model = _field_model(ctx, top["field_model"]) if "field_model" in top else OnboardFieldModel()
+    _check_field_model_range(ctx, t0, t0 + duration, f"{s['year']}/{s['doy']:03d}", field_model)
     seed = ctx.integer(top["seed"], "seed")
     if seed < 0:
         raise ctx.fail("seed", f"expected >= 0, got {seed}")
     dt = ctx.number(top.get("dt_s", 1.0), "dt_s")
     if dt not in (0.5, 1.0):
         raise ctx.fail("dt_s", f"expected 0.5 or 1.0 s, got {dt}")
-    tle, orbit = _orbit(ctx, top["orbit"])
+    tle, orbit = _orbit(ctx, top["orbit"], t0)
     modes = _modes(ctx, top["modes"], duration)
     initial = _initial(ctx, top["initial"]) if "initial" in top else {}
     spacecraft = (
@@ -518,10 +359,10 @@ def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) 
         if "control" in top
         else ControlParams()
     )
-    sensors = _sensors(ctx, top["sensors"]) if "sensors" in top else SensorConfig()
-    telemetry = _telemetry(ctx, top["telemetry"]) if "telemetry" in top else TelemetryParams()
-    faults = _faults(ctx, top.get("faults"))
-    acs = _acs(ctx, top["acs"]) if "acs" in top else {}
+    sensors = read_sensors(ctx, top["sensors"]) if "sensors" in top else SensorConfig()
+    telemetry = read_telemetry(ctx, top["telemetry"]) if "telemetry" in top else TelemetryParams()
+    faults = read_faults(ctx, top.get("faults"))
+    acs = read_acs(ctx, top["acs"]) if "acs" in top else {}
     return Scenario(
         name=name,
         description=description,
@@ -539,6 +380,7 @@ def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) 
         telemetry=telemetry,
         faults=faults,
         acs=acs,
+        field_model=field_model,
         source=source,
     )
 

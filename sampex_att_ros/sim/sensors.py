@@ -30,12 +30,26 @@ dataclasses whose defaults come from seed 002 section 4 and SAMPEX_FACTS
   date, model = IGRF-1990 + secular variation, ~20 nT) they give an effective
   error (measured minus onboard-model field, in body) of ~2-4 mG rms per axis
   on a 1992 ORR day (bench/acs_accuracy.py reports it), consistent with seed
-  002 section 4.  The torque rods contaminate the raw MF-set field by a linear
-  map ``C_rod`` of the commanded dipole ``m`` (seed 000 Appendix B); its
-  coefficient, 5 nT per A m^2 on the diagonal, is ASSUMED.  The onboard ACS
-  removes it with the rod currents (seed 000 Appendix B): :func:`sample_tam`
-  with ``compensated=True`` leaves a residual fraction
-  ``rod_compensation_residual`` (ASSUMED 0).
+  002 section 4.
+- Torque-rod contamination (seed 000 Appendix B): the magnetometer also measures
+  the field of the rods, a linear map ``C_rod`` of the commanded dipole ``m``.
+  The coupling is ASSUMED (no figure in the seeds): the field of a point dipole
+  at the TAM, ``C_rod = k (3 u u^T - I)`` with ``k = mu0 / (4 pi d^3)`` = 200 nT
+  per A m^2 (d ~ 0.79 m, the size of the spacecraft) and ``u`` the body
+  direction from the rods to the TAM, ASSUMED body +Y, so ``C_rod = k diag(-1,
+  2, -1)``.  Because the control law commands ``m`` normal to B (sim.control:
+  ``mu = B x T' / |B|^2``), an isotropic map would leave |B| unchanged to first
+  order; this dipole pattern puts ``3 k m_y b_y / |b|`` along B.  It reproduces
+  the seed's contrast: in ORR/MORR the dipole is ~0.05-0.8 A m^2 rms and the
+  raw MF-set |B| residual (measured minus truth) stays at the ~250 nT rms of the
+  calibration errors, while in spin mode, where the rods "had to work harder"
+  (~3 A m^2 rms, mostly the Y rod), it rises to ~750 nT rms (1 h spans of
+  scenarios orr_nominal and spin: 247 vs 768 nT), "a lot of magnetometer
+  noise due to the torque rods" (Figures B2/B3).  The onboard ACS removes the
+  rod field with the rod currents (seed 000 Appendix B): :func:`compensate_rods`
+  subtracts ``(1 - rod_compensation_residual) C_rod m`` from the digitised raw
+  reading (residual ASSUMED 0), so the onboard sample and the downlinked MF set
+  are the same reading after/before compensation.
 - Wheel tachometer noise ~1 rad/s (seed 002 section 4).
 - MTA telemetry: the commanded dipole, optionally digitised (ASSUMED step 0).
 """
@@ -58,6 +72,7 @@ __all__ = [
     "SensorConfig",
     "TamParams",
     "WheelParams",
+    "compensate_rods",
     "quantize",
     "sample_fss",
     "sample_mta",
@@ -107,10 +122,13 @@ class TamParams:
 
     noise_T: white noise per axis (ASSUMED 1e-7 T = 1 mG).
     quantum_T: digitisation (seed 002 section 4: 0.3 mG = 3e-8 T); 0 = none.
-    rod_coupling_T_per_Am2: diagonal torque-rod contamination (ASSUMED 5e-9 T per A m^2),
-      used when ``rod_coupling_matrix`` is None.
+    rod_coupling_T_per_Am2: scale ``k = mu0 / (4 pi d^3)`` of the torque-rod
+      contamination ``C_rod = k (3 u u^T - I)`` (ASSUMED 2e-7 T per A m^2; module
+      docstring), used when ``rod_coupling_matrix`` is None.
+    rod_tam_direction: ``u``, body direction from the rods to the TAM (normalised;
+      ASSUMED +Y, giving ``k diag(-1, 2, -1)``).
     rod_coupling_matrix: optional full 3x3 map (T per A m^2) dipole -> field (row-major
-      nested tuples), overriding the diagonal coefficient.
+      nested tuples), overriding ``k`` and ``u``.
     rod_compensation_residual: fraction of the contamination left after the onboard
       ACS compensation (ASSUMED 0).
     bias_T: constant per-axis bias, T (ASSUMED (+2.0, -1.5, +1.0) mG).
@@ -122,7 +140,8 @@ class TamParams:
 
     noise_T: float = 1.0e-7
     quantum_T: float = 3.0e-8
-    rod_coupling_T_per_Am2: float = 5.0e-9
+    rod_coupling_T_per_Am2: float = 2.0e-7
+    rod_tam_direction: tuple[float, float, float] = (0.0, 1.0, 0.0)
     rod_coupling_matrix: tuple[tuple[float, float, float], ...] | None = None
     rod_compensation_residual: float = 0.0
     bias_T: tuple[float, float, float] = (2.0e-7, -1.5e-7, 1.0e-7)
@@ -135,7 +154,19 @@ class TamParams:
         if self.rod_coupling_matrix is not None:
             m = np.asarray(self.rod_coupling_matrix, dtype=np.float64)
             _require(m.shape == (3, 3), "TamParams.rod_coupling_matrix", "a 3x3 matrix", m.shape)
-        for name in ("bias_T", "scale_factor_error", "misalignment_deg"):
+        _require(
+            self.rod_coupling_T_per_Am2 >= 0.0,
+            "TamParams.rod_coupling_T_per_Am2",
+            ">= 0",
+            self.rod_coupling_T_per_Am2,
+        )
+        _require(
+            0.0 <= self.rod_compensation_residual <= 1.0,
+            "TamParams.rod_compensation_residual",
+            "in [0, 1]",
+            self.rod_compensation_residual,
+        )
+        for name in ("bias_T", "scale_factor_error", "misalignment_deg", "rod_tam_direction"):
             v = getattr(self, name)
             _require(
                 len(v) == 3 and bool(np.all(np.isfinite(np.asarray(v, dtype=np.float64)))),
@@ -155,12 +186,27 @@ class TamParams:
             "a small rotation (norm < 10 deg)",
             self.misalignment_deg,
         )
+        _require(
+            float(np.linalg.norm(self.rod_tam_direction)) > 0.0,
+            "TamParams.rod_tam_direction",
+            "a non-zero vector",
+            self.rod_tam_direction,
+        )
 
     def coupling(self) -> FloatArray:
-        """The 3x3 dipole -> field contamination map (T per A m^2)."""
+        """The 3x3 dipole -> field contamination map ``C_rod`` (T per A m^2, body).
+
+        ``rod_coupling_matrix`` if given, else ``k (3 u u^T - I)``: the field of a
+        point dipole ``m`` at the TAM, ``mu0 / (4 pi d^3) (3 (m.u) u - m)`` (ASSUMED
+        geometry, module docstring).
+        """
         if self.rod_coupling_matrix is not None:
             return np.asarray(self.rod_coupling_matrix, dtype=np.float64)
-        return np.eye(3) * self.rod_coupling_T_per_Am2
+        u = np.asarray(self.rod_tam_direction, dtype=np.float64)
+        u = u / np.linalg.norm(u)
+        return np.asarray(
+            self.rod_coupling_T_per_Am2 * (3.0 * np.outer(u, u) - np.eye(3)), dtype=np.float64
+        )
 
     def calibration_matrix(self) -> FloatArray:
         """``M = (I + diag(scale_factor_error)) R(misalignment)`` (3, 3): b_tam = M b + ...
@@ -311,15 +357,15 @@ def sample_tam(
     rng: np.random.Generator,
     compensated: bool = False,
 ) -> TamSamples:
-    """TAM (MF set) field at ``t_s`` (N,): ``M b + bias + rod contamination + noise``, digitised.
+    """TAM (MF set) field at ``t_s`` (N,): ``M b + bias + C_rod m + noise``, digitised.
 
     ``b_body_true_T`` (N, 3) T is the true field in sampex_body, ``dipole_body_Am2``
     (N, 3) the commanded rod dipole; ``M`` is :meth:`TamParams.calibration_matrix`
     (scale-factor errors and misalignment), the bias is constant (both ASSUMED,
     module docstring).  ``compensated=False`` is the raw MF-set field
-    (contaminated, seed 000 Appendix B); ``compensated=True`` is what the onboard
-    ACS uses after removing the rod field (residual fraction
-    ``rod_compensation_residual``).  Returns TamSamples (T, sampex_body).
+    (contaminated, seed 000 Appendix B); ``compensated=True`` is that same reading
+    after the onboard rod compensation (:func:`compensate_rods`).  Returns
+    TamSamples (T, sampex_body).
     """
     t = _times(t_s)
     b = as_vector_stack(b_body_true_T, name="b_body_true_T")
@@ -328,15 +374,34 @@ def sample_tam(
         raise ValueError(
             f"sample_tam: t_s {t.shape}, b_body_true_T {b.shape}, dipole {m.shape} must share N"
         )
-    scale = params.rod_compensation_residual if compensated else 1.0
-    contamination = scale * (m @ params.coupling().T)
     noisy = (
         b @ params.calibration_matrix().T
         + np.asarray(params.bias_T, dtype=np.float64)
-        + contamination
+        + m @ params.coupling().T
         + params.noise_T * rng.standard_normal(b.shape)
     )
-    return TamSamples(t_s=t.copy(), b_body_T=quantize(noisy, params.quantum_T))
+    raw = TamSamples(t_s=t.copy(), b_body_T=quantize(noisy, params.quantum_T))
+    return compensate_rods(raw, m, params=params) if compensated else raw
+
+
+def compensate_rods(
+    tam_raw: TamSamples, dipole_body_Am2: FloatArray, *, params: TamParams
+) -> TamSamples:
+    """The onboard rod compensation (seed 000 Appendix B) of raw TAM readings.
+
+    Subtracts ``(1 - rod_compensation_residual) C_rod m`` (the rod field the ACS
+    computes from the rod currents; ``m`` (N, 3) A m^2 per sample) from the
+    digitised raw field (N, 3) T; the result is what the onboard ACS uses.
+    """
+    m = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
+    if m.shape[0] != len(tam_raw):
+        raise ValueError(
+            f"compensate_rods: {len(tam_raw)} TAM samples but dipole {m.shape} must share N"
+        )
+    known = (1.0 - params.rod_compensation_residual) * (m @ params.coupling().T)
+    return TamSamples(
+        t_s=tam_raw.t_s.copy(), b_body_T=np.asarray(tam_raw.b_body_T - known, dtype=np.float64)
+    )
 
 
 def sample_wheel(

@@ -5,10 +5,14 @@
 - PS sets: exactly 14,400 a day, the first 0-5 s into the day, then every 6 s
   (seed 000 section 3 and SAMPEX_FACTS "14,400 PS sets a day").
 - RS sets: 6 s accumulations starting at their time stamp (seed 000 section 3).
-  The stamp is the spacecraft clock, which drifts (about 1 s a day, linear,
-  a parameter) and jitters: an isolated stamp is off by +-1 s so that successive
-  spacings read 6, 6, 5, 7, 6 ... and shifting that one stamp by 1 s restores
-  the 6 s cadence (seed 000 section 3).
+  The stamp is "read off a spacecraft clock": whole clock seconds (the clock
+  reading at the start of the accumulation, truncated to its 1 s tick), from a
+  clock that drifts against UTC (about 1 s by the end of each UTC day, linear
+  from 00:00 UTC, a parameter: "a drift of 1 second or occasionally more ... by
+  the end of the day") and jitters: an isolated stamp is off by +-1 s so that
+  successive spacings read 6, 6, 5, 7, 6 ... and shifting that one stamp by 1 s
+  restores the 6 s cadence (seed 000 section 3).  The drift itself shows as a
+  single 7 s (or 5 s) spacing when the clock error crosses a tick.
 - RS counts: a deliberately simple model (ASSUMED, documented here): channel
   ``c`` counts Poisson(rate_c * 6 s) with
   ``rate_c = background_c + peak_c * clip((B_ref - |B|) / B_ref, 0, 1)**2``,
@@ -88,8 +92,9 @@ class TelemetryParams:
       None = drawn uniformly from [0, 5) with the scenario seed.
     rs_period_s: 6 s accumulation; rs_offset_s: RS accumulation starts this long after
       the PS times (ASSUMED 0).
-    rs_clock_offset_s: spacecraft clock minus UTC at the scenario start (ASSUMED 0).
-    rs_clock_drift_s_per_day: linear clock drift (seed 000: about 1 s a day).
+    rs_clock_offset_s: spacecraft clock minus UTC at 00:00 UTC of each day (ASSUMED 0).
+    rs_clock_drift_s_per_day: linear clock drift over each UTC day (seed 000: about 1 s
+      by the end of the day).
     rs_jitter_probability: chance that an RS stamp is off by +-1 s (ASSUMED 0.01);
       jittered sets are isolated (never two in a row).
     onboard_period_s: cadence of the onboard ACS samples (ASSUMED 1 s).
@@ -174,21 +179,28 @@ def rs_schedule(
 def rs_clock_stamps(
     t_true_s: FloatArray,
     *,
-    t_ref_s: float,
     clock_offset_s: float,
     drift_s_per_day: float,
     jitter_probability: float,
     rng: np.random.Generator,
+    tick_s: float = 1.0,
 ) -> tuple[FloatArray, BoolArray]:
-    """Spacecraft-clock stamps of RS sets and the jitter mask.
+    """Spacecraft-clock stamps (N,) of RS sets starting at the UTC times ``t_true_s`` (N,).
 
-    ``stamp = t_true + offset + drift (t_true - t_ref) / 86400 + j``, with ``j`` = +-1 s
-    on isolated sets (probability ``jitter_probability``; a set whose predecessor is
-    jittered is never jittered), else 0 (seed 000 section 3).
+    ``clock = t_true + offset + drift (t_true - day_start(t_true)) / 86400`` (the
+    drift restarts at 00:00 UTC of each day), read as whole ticks
+    ``floor(clock / tick_s) tick_s``, plus ``j`` = +-1 s on isolated sets
+    (probability ``jitter_probability``; never the first or last set, never two in
+    a row), else 0 (seed 000 section 3).  Returns (stamps, jitter mask).
     """
+    if not tick_s > 0.0:
+        raise ValueError(f"rs_clock_stamps tick_s: expected > 0, got {tick_s}")
     t = np.asarray(t_true_s, dtype=np.float64)
     n = t.shape[0]
-    stamps = t + clock_offset_s + drift_s_per_day * (t - t_ref_s) / SECONDS_PER_DAY
+    day = np.floor(t / SECONDS_PER_DAY) * SECONDS_PER_DAY
+    clock = t + clock_offset_s + drift_s_per_day * (t - day) / SECONDS_PER_DAY
+    # 1e-6 s guards stamps that sit exactly on a tick against rounding of t
+    ticks = np.floor(clock / tick_s + 1e-6) * tick_s
     draw = rng.random(n) < jitter_probability
     signs = np.where(rng.random(n) < 0.5, -1.0, 1.0)
     jitter = np.zeros(n, dtype=bool)
@@ -196,25 +208,30 @@ def rs_clock_stamps(
         # isolated: not the first or last set, and neighbours clean
         if 0 < i < n - 1 and not jitter[i - 1]:
             jitter[i] = True
-    stamps = stamps + np.where(jitter, signs, 0.0)
+    stamps = ticks + np.where(jitter, signs, 0.0)
     return np.asarray(stamps, dtype=np.float64), jitter
 
 
 def correct_rs_jitter(stamps_s: FloatArray, *, period_s: float = 6.0) -> FloatArray:
     """Undo isolated +-1 s stamp jitter (seed 000 section 3), keeping the gradual drift.
 
-    A stamp whose spacing to its predecessor and to its successor are about
-    (period - 1, period + 1) or (period + 1, period - 1) is shifted by 1 s back
-    onto the cadence.  The scan is sequential, each test using the corrected
-    predecessor, so jittered sets two apart are each corrected once.
+    With ``before``/``after`` the spacings to the predecessor/successor minus the
+    period, a stamp below both neighbours' cadence (before <= -1, after >= +1,
+    e.g. spacings 5, 7 or 5, 8 next to a drift tick) is moved 1 s later, one above
+    both (before >= +1, after <= -1) 1 s earlier; spacings off by more than 2 s
+    (data gaps) are left alone.  The scan is sequential, each test using the
+    corrected predecessor.  A jitter that merely moves a drift tick by one set
+    (spacings 7, 6 instead of 6, 7) cannot be told from the drift and stays.
     """
     s = np.asarray(stamps_s, dtype=np.float64).copy()
     for i in range(1, s.shape[0] - 1):
         before = s[i] - s[i - 1] - period_s  # uses the already corrected predecessor
         after = s[i + 1] - s[i] - period_s
-        if abs(before + 1.0) < 0.5 and abs(after - 1.0) < 0.5:
+        if max(abs(before), abs(after)) > 2.5:
+            continue
+        if before < -0.5 and after > 0.5:
             s[i] += 1.0
-        elif abs(before - 1.0) < 0.5 and abs(after + 1.0) < 0.5:
+        elif before > 0.5 and after < -0.5:
             s[i] -= 1.0
     return s
 

@@ -1,0 +1,250 @@
+"""Truth records of a simulated day: the 5 s truth samples and the truth events.
+
+- :class:`TruthSamples`: the /truth/state stream (truth at the playback times).
+- :class:`SimEvent`: one /truth/event (sampex_att_msgs/TruthEvent): an injected
+  fault (telemetry gap, MF gap, bad AS quaternion, ephemeris offset), a pointing
+  mode segment, an onboard-ACS coast period (seed 000 section 4) or an eclipse.
+
+The builders here turn the engine's arrays into those records; the engine
+(sim.engine.simulate) calls them and re-exports both record types.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sampex_att_ros.core.acs import AcsOutput
+
+from ..core.arrays import BoolArray, FloatArray, IntArray
+from .faults import BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap, ephemeris_offset_s
+from .scenarios import MODE_NAMES
+from .truth import Environment, TruthTrajectory
+
+__all__ = [
+    "KIND_BAD_QUATERNION",
+    "KIND_COAST",
+    "KIND_ECLIPSE",
+    "KIND_EPHEMERIS_OFFSET",
+    "KIND_MF_GAP",
+    "KIND_MODE_CHANGE",
+    "KIND_TELEMETRY_GAP",
+    "SimEvent",
+    "TruthSamples",
+    "bad_quaternion_events",
+    "coast_events",
+    "eclipse_events",
+    "fault_intervals",
+    "mode_events",
+    "truth_samples",
+]
+
+
+# sampex_att_msgs/TruthEvent KIND_*
+KIND_TELEMETRY_GAP = 0
+KIND_MF_GAP = 1
+KIND_BAD_QUATERNION = 2
+KIND_EPHEMERIS_OFFSET = 3
+KIND_MODE_CHANGE = 4
+KIND_COAST = 5
+KIND_ECLIPSE = 6
+
+
+@dataclass(frozen=True)
+class SimEvent:
+    """A truth event (/truth/event): kind = TruthEvent KIND_*, times UTC s, value SI."""
+
+    kind: int
+    start_s: float
+    end_s: float
+    value: float
+    detail: str
+
+
+@dataclass(frozen=True)
+class TruthSamples:
+    """Truth at the 5 s cadence (/truth/state); all arrays have first axis N.
+
+    q_gei_body (N, 4) xyzw; omega_body_rps (N, 3) body rate w.r.t. GEI; wheel_speed_rps
+    (N,); mode (N,) PointingMode; in_eclipse (N,) (illumination < 1); illumination (N,);
+    coast (N,) onboard-ACS coast state; sun_b_angle_rad (N,) between true sun and true
+    field; b_true_gei_T (N, 3) IGRF of date.
+    """
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+    omega_body_rps: FloatArray
+    wheel_speed_rps: FloatArray
+    mode: IntArray
+    in_eclipse: BoolArray
+    illumination: FloatArray
+    coast: BoolArray
+    sun_b_angle_rad: FloatArray
+    b_true_gei_T: FloatArray
+
+    def __post_init__(self) -> None:
+        n = self.t_s.shape[0]
+        shapes = {
+            "q_gei_body": (n, 4),
+            "omega_body_rps": (n, 3),
+            "wheel_speed_rps": (n,),
+            "mode": (n,),
+            "in_eclipse": (n,),
+            "illumination": (n,),
+            "coast": (n,),
+            "sun_b_angle_rad": (n,),
+            "b_true_gei_T": (n, 3),
+        }
+        for name, want in shapes.items():
+            got = getattr(self, name).shape
+            if got != want:
+                raise ValueError(f"TruthSamples.{name}: expected shape {want}, got {got}")
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+
+def _runs(mask: BoolArray) -> list[tuple[int, int]]:
+    """Index ranges [i0, i1) of consecutive True values."""
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    d = np.diff(m.astype(np.int8))
+    starts = np.flatnonzero(d == 1)
+    ends = np.flatnonzero(d == -1)
+    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
+
+
+def _angle(a: FloatArray, b: FloatArray) -> FloatArray:
+    an = a / np.linalg.norm(a, axis=1, keepdims=True)
+    bn = b / np.linalg.norm(b, axis=1, keepdims=True)
+    return np.asarray(np.arccos(np.clip(np.sum(an * bn, axis=1), -1.0, 1.0)), dtype=np.float64)
+
+
+def truth_samples(
+    t_pb: FloatArray, i_pb: IntArray, env: Environment, truth: TruthTrajectory, acs: AcsOutput
+) -> TruthSamples:
+    """Truth at the playback times ``t_pb`` (grid indices ``i_pb``); coast = latest ACS state."""
+    j = np.searchsorted(acs.t_s, t_pb + 1e-6, side="right") - 1
+    coast = np.where(j >= 0, acs.coast[np.clip(j, 0, None)], False)
+    return TruthSamples(
+        t_s=t_pb.copy(),
+        q_gei_body=truth.q_gei_body[i_pb].copy(),
+        omega_body_rps=truth.omega_body_rps[i_pb].copy(),
+        wheel_speed_rps=truth.wheel_speed_rps[i_pb].copy(),
+        mode=np.asarray(truth.mode[i_pb], dtype=np.int64),
+        in_eclipse=env.illumination[i_pb] < 1.0,
+        illumination=env.illumination[i_pb].copy(),
+        coast=np.asarray(coast, dtype=bool),
+        sun_b_angle_rad=_angle(env.sun_gei[i_pb], env.b_gei_T[i_pb]),
+        b_true_gei_T=env.b_gei_T[i_pb].copy(),
+    )
+
+
+def fault_intervals(
+    faults: tuple[Fault, ...], *, t0: float, t1: float
+) -> tuple[list[tuple[float, float]], list[tuple[float, float]], list[SimEvent]]:
+    """Absolute telemetry-gap and MF-gap intervals [start, end) and their events.
+
+    Also the ephemeris-offset event (one per fault, spanning the day).  Offsets in
+    the scenario are from its start ``t0``; ``t1`` is the end of the span: gaps
+    starting at or after it (a shortened run) are left out.
+    """
+    events: list[SimEvent] = []
+    tm_gaps: list[tuple[float, float]] = []
+    mf_gaps: list[tuple[float, float]] = []
+    for f in faults:
+        if isinstance(f, (TelemetryGap, MfGap)) and t0 + f.start_s >= t1:
+            continue
+        if isinstance(f, TelemetryGap):
+            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
+            tm_gaps.append((a, b))
+            events.append(
+                SimEvent(KIND_TELEMETRY_GAP, a, b, f.duration_s, f"telemetry gap of {f.duration_s:g} s")
+            )
+        elif isinstance(f, MfGap):
+            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
+            mf_gaps.append((a, b))
+            events.append(SimEvent(KIND_MF_GAP, a, b, f.duration_s, f"MF gap of {f.duration_s:g} s"))
+        elif isinstance(f, EphemerisOffset):
+            off = ephemeris_offset_s(np.array([t0, t1]), t_ref_s=t0, fault=f)
+            events.append(
+                SimEvent(
+                    KIND_EPHEMERIS_OFFSET,
+                    t0,
+                    t1,
+                    float(off[0]),
+                    f"PS ephemeris in-track time offset {off[0]:g} s at start, "
+                    f"{off[1]:g} s at end (seed 000 Appendix B)",
+                )
+            )
+    return tm_gaps, mf_gaps, events
+
+
+def bad_quaternion_events(fault: BadQuaternions, times_s: FloatArray) -> list[SimEvent]:
+    """One KIND_BAD_QUATERNION event per injected bad AS quaternion (value = off-axis, rad)."""
+    return [
+        SimEvent(
+            KIND_BAD_QUATERNION,
+            float(tb),
+            float(tb),
+            float(np.deg2rad(fault.off_axis_deg)),
+            f"bad AS quaternion, sunline {fault.off_axis_deg:g} deg off body +Y",
+        )
+        for tb in times_s
+    ]
+
+
+def mode_events(truth: TruthTrajectory, t_grid: FloatArray) -> list[SimEvent]:
+    """One KIND_MODE_CHANGE event per run of the truth mode label (value = mode)."""
+    mode = np.asarray(truth.mode)
+    change = np.flatnonzero(np.diff(mode) != 0) + 1
+    starts = [0, *change.tolist()]
+    out = []
+    for k, i in enumerate(starts):
+        end = float(t_grid[starts[k + 1]]) if k + 1 < len(starts) else float(t_grid[-1])
+        m = int(mode[i])
+        out.append(
+            SimEvent(KIND_MODE_CHANGE, float(t_grid[i]), end, float(m), f"mode {MODE_NAMES[m]}")
+        )
+    return out
+
+
+_REASONS = {1: "sun-B angle (sunlit)", 2: "sun-B angle (eclipse)", 3: "no sun yet", 4: "bad input"}
+
+
+def coast_events(acs: AcsOutput, period_s: float) -> list[SimEvent]:
+    """One KIND_COAST event per onboard-ACS coast run (value = its minimum sun-B angle)."""
+    out = []
+    for a, b in _runs(acs.coast):
+        end = float(acs.t_s[b]) if b < acs.t_s.shape[0] else float(acs.t_s[b - 1] + period_s)
+        reason = int(acs.reason[a])
+        angles = acs.sun_b_angle_rad[a:b]
+        value = float(np.nanmin(angles)) if np.any(np.isfinite(angles)) else float("nan")
+        out.append(
+            SimEvent(
+                KIND_COAST,
+                float(acs.t_s[a]),
+                end,
+                value,
+                f"onboard ACS coast: {_REASONS.get(reason, 'reason ' + str(reason))}",
+            )
+        )
+    return out
+
+
+def eclipse_events(env: Environment, dt: float) -> list[SimEvent]:
+    """One KIND_ECLIPSE event per run of illumination < 1 (value = minimum illumination)."""
+    out = []
+    t = env.t_s
+    for a, b in _runs(env.illumination < 1.0):
+        end = float(t[b]) if b < t.shape[0] else float(t[b - 1] + dt)
+        out.append(
+            SimEvent(
+                KIND_ECLIPSE,
+                float(t[a]),
+                end,
+                float(np.min(env.illumination[a:b])),
+                "eclipse (umbra or penumbra); value = minimum illumination",
+            )
+        )
+    return out
