@@ -6,10 +6,12 @@ For each scenario: simulate (its default seed), run the ACS batch path
 (core.acs.acs_from_streams, what `sampex-att process` and the acs_triad node
 run) on the 5 s telemetry, and compare with the truth attitude (interpolated to
 each TAM time): attitude error outside coast (median, 95th percentile, max,
-deg), coast fraction, AS-set count (ours on 5 s telemetry, and the simulator's
-onboard 1 s run).  For scenario `coalignment` (PB825-like, seed 002 section 6),
-also TRIAD with gating disabled: the pitch error (rotation about body +Y) at
-the samples where the modelled sun-B angle is < 5 deg or > 175 deg.  Also the
+deg), coast fraction (coast mode proper, i.e. the sun-B reasons, and no solution
+for any reason: also no sunline, no ephemeris, bad input), AS-set count (ours on
+5 s telemetry, and the simulator's onboard 1 s run).  For scenario
+`coalignment` (PB825-like, seed 002 section 6), also TRIAD with gating
+disabled: the pitch error (rotation about body +Y) at the sunlit samples
+(sun measured) where the modelled sun-B angle is < 5 deg or > 175 deg.  Also the
 effective TAM error (seed 002 section 4: ~3 mG incl. the field-model error):
 5 s TAM field minus the PS-interpolated onboard-model field rotated into body
 with the truth attitude, rms per axis (mean of the three) and of the vector, mG.
@@ -105,7 +107,8 @@ def run(name: str, hours: float | None) -> dict[str, object]:
         "tam_samples": len(day.tam),
         "solutions": int(ok.sum()),
         "error_deg": _stats(total[~out.coast]),
-        "coast_fraction": float(np.mean(out.coast)),
+        "coast_fraction": float(np.mean(out.coast)),  # no solution, any reason
+        "coast_sun_b_fraction": float(np.mean(out.coast_sun_b)),  # coast mode proper (seed 000 s4)
         "as_sets": int(out.emit.sum()),
         "onboard_as_sets": len(day.as_sets),
         "onboard_coast_fraction": float(np.mean(day.acs.coast)),
@@ -116,7 +119,7 @@ def run(name: str, hours: float | None) -> dict[str, object]:
         free = acs_from_streams(day.fss, day.tam, day.ps, dataclasses.replace(cfg, gating_enabled=False))
         _, pitch, _ = _errors(day, free)
         ang = np.degrees(free.sun_b_angle_rad)
-        sunlit = ~free.in_eclipse
+        sunlit = ~free.in_eclipse & free.sun_measured
         near = sunlit & ((ang < 5.0) | (ang > 175.0))
         row["coalignment_ungated"] = {
             "samples": int(near.sum()),
@@ -129,14 +132,15 @@ def run(name: str, hours: float | None) -> dict[str, object]:
 
 def _md(rows: list[dict]) -> str:
     lines = [
-        "| scenario | hours | coast % | AS sets (5 s / onboard 1 s) | error median / p95 / max (deg) "
-        "| TAM error rms per axis / vector (mG) |",
+        "| scenario | hours | coast % (sun-B / any reason) | AS sets (5 s / onboard 1 s) "
+        "| error median / p95 / max (deg) | TAM error rms per axis / vector (mG) |",
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
         e = r["error_deg"]
         lines.append(
-            f"| {r['scenario']} | {r['hours']:.1f} | {100 * r['coast_fraction']:.1f} | "
+            f"| {r['scenario']} | {r['hours']:.1f} | {100 * r['coast_sun_b_fraction']:.1f} / "
+            f"{100 * r['coast_fraction']:.1f} | "
             f"{r['as_sets']} / {r['onboard_as_sets']} | "
             f"{e['median']:.3f} / {e['p95']:.3f} / {e['max']:.3f} | "
             f"{r['tam_error_mG']['rms_per_axis']:.2f} / {r['tam_error_mG']['rms_vector']:.2f} |"
@@ -174,7 +178,8 @@ def main() -> None:
     for name in names:
         r = run(name, args.hours)
         e = r["error_deg"]
-        print(f"{name:16s} coast {100 * r['coast_fraction']:5.1f}%  AS {r['as_sets']:5d}  "
+        print(f"{name:16s} coast sun-B {100 * r['coast_sun_b_fraction']:5.1f}% "
+              f"(any reason {100 * r['coast_fraction']:5.1f}%)  AS {r['as_sets']:5d}  "
               f"err med {e['median']:.3f} p95 {e['p95']:.3f} max {e['max']:.3f} deg", flush=True)
         if "coalignment_ungated" in r:
             print(f"{'':16s} ungated co-alignment pitch: {r['coalignment_ungated']}", flush=True)

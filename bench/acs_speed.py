@@ -4,9 +4,13 @@
 
 Synthetic streams (a 1-RPO attitude, turning field, PS sets every 6 s): a day of
 TAM samples at 5 s (17,280) and at 1 s (86,400), through
-core.acs.acs_from_streams (pairing, PS interpolation, TRIAD, gating, AS rule).
-Also the streaming path message by message (as the node feeds it) for 1 hour at
-5 s.  Quotes the median of the repeats.  Writes bench/results/acs_speed.json/.md.
+core.acs.acs_from_streams (pairing, PS interpolation, TRIAD, gating, AS rule);
+and a spin day (1 rpm about +Y, seed 000 section 6) at 1 s with spin_mode auto
+(detected: an AS set every 6 s) and nonspin (the 1 deg rule: an AS set at
+nearly every sample, the worst case of the sequential AS search).  Also the
+streaming path message by message (as the node feeds it) for 1 hour at 5 s,
+with the cost per TAM message.  Quotes the median of the repeats.  Writes
+bench/results/acs_speed.json/.md.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs import acs_from_streams
+from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
 from sampex_att_ros.core.acs_stream import AcsStream
 from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
 
@@ -28,10 +32,10 @@ OUT = Path(__file__).resolve().parent / "results"
 T0 = 836_179_200.0
 
 
-def streams(n: int, dt: float) -> tuple[FssSamples, TamSamples, PsSets]:
+def streams(n: int, dt: float, rate_rad_s: float = 2 * np.pi / 5800) -> tuple[FssSamples, TamSamples, PsSets]:
     t = T0 + dt * np.arange(n)
     rot = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2]) * Rotation.from_rotvec(
-        np.outer(2 * np.pi / 5800 * (t - T0), [0.0, 1.0, 0.0]))
+        np.outer(rate_rad_s * (t - T0), [0.0, 1.0, 0.0]))
 
     def field(tt: np.ndarray) -> np.ndarray:
         ph = 2 * np.pi * (tt - T0) / 2900.0
@@ -61,11 +65,18 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
     rows = []
-    for n, dt in ((17_280, 5.0), (86_400, 1.0)):
-        fss, tam, ps = streams(n, dt)
-        runs = timed(lambda: acs_from_streams(fss, tam, ps), args.repeats)  # noqa: B023
-        rows.append({"case": f"batch, one day at {dt:g} s", "samples": n, "median_s": float(np.median(runs)),
-                     "min_s": float(np.min(runs)), "runs_s": runs})
+    cases = [("batch, one day at 5 s", 17_280, 5.0, 2 * np.pi / 5800, "auto"),
+             ("batch, one day at 1 s", 86_400, 1.0, 2 * np.pi / 5800, "auto"),
+             ("batch, spin day (1 rpm) at 1 s, spin_mode auto", 86_400, 1.0, 0.1053, "auto"),
+             ("batch, spin day (1 rpm) at 1 s, spin_mode nonspin", 86_400, 1.0, 0.1053, "nonspin")]
+    for name, n, dt, rate, mode in cases:
+        fss, tam, ps = streams(n, dt, rate)
+        cfg = AcsConfig(spin_mode=mode)
+        out = acs_from_streams(fss, tam, ps, cfg)
+        runs = timed(lambda: acs_from_streams(fss, tam, ps, cfg), args.repeats)  # noqa: B023
+        rows.append({"case": name, "samples": n, "median_s": float(np.median(runs)),
+                     "min_s": float(np.min(runs)), "runs_s": runs, "as_sets": int(out.emit.sum()),
+                     "spin_fraction": float(out.spin.mean())})
     fss, tam, ps = streams(720, 5.0)
 
     def streaming() -> None:
@@ -82,15 +93,19 @@ def main() -> None:
         st.flush()
 
     runs = timed(streaming, max(3, args.repeats // 2))
-    rows.append({"case": "streaming, 1 h at 5 s, message by message", "samples": 720,
+    rows.append({"case": "streaming, 1 h at 5 s, message by message (PS, FSS, TAM)", "samples": 720,
                  "median_s": float(np.median(runs)), "min_s": float(np.min(runs)), "runs_s": runs,
                  "per_tam_sample_us": 1e6 * float(np.median(runs)) / 720})
     OUT.mkdir(parents=True, exist_ok=True)
     meta = {"python": platform.python_version(), "numpy": np.__version__, "machine": platform.machine(),
             "repeats": args.repeats}
     (OUT / "acs_speed.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    md = ["| case | TAM samples | median (s) | min (s) |", "|---|---|---|---|"]
-    md += [f"| {r['case']} | {r['samples']} | {r['median_s']:.3f} | {r['min_s']:.3f} |" for r in rows]
+    md = ["| case | TAM samples | AS sets | median (s) | min (s) | per TAM message (us) |",
+          "|---|---|---|---|---|---|"]
+    md += [f"| {r['case']} | {r['samples']} | {r.get('as_sets', '')} | {r['median_s']:.3f} | "
+           f"{r['min_s']:.3f} | {r['per_tam_sample_us']:.0f} |" if "per_tam_sample_us" in r else
+           f"| {r['case']} | {r['samples']} | {r.get('as_sets', '')} | {r['median_s']:.3f} | "
+           f"{r['min_s']:.3f} | |" for r in rows]
     (OUT / "acs_speed.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.acs import (
     REASON_BAD_INPUT,
+    REASON_NO_EPHEMERIS,
     REASON_NO_SUN,
     REASON_NONE,
     REASON_SUN_B_ECLIPSE,
@@ -156,11 +158,37 @@ def test_eclipse_uses_the_last_measured_body_sunline() -> None:
     want = triad_q(sun_body=np.tile(held, (20, 1)), b_body=a["b_body_T"][10:30],
                    sun_ref=a["sun_model_gei"][10:30], b_ref=a["b_model_gei_T"][10:30])
     np.testing.assert_allclose(out.q_gei_body[10:30], want, atol=1e-15)
-    # FSS without the sun (not in PS eclipse) also holds the sunline and uses the eclipse gate
-    b = _arrays(5, sun_b_deg=30.0)
-    b["sun_present"][2:] = False
+    assert not out.sun_measured[10:30].any() and out.sun_measured[:10].all()
+
+
+def test_sunlight_without_sun_measurement_coasts_no_sun_not_held() -> None:
+    # The audit case (sun acquisition): in sunlight (PS flag) the FSS loses the sun; the
+    # body sunline of 10 min ago is NOT used (the attitude has moved since): coast NO_SUN.
+    a = _arrays(200, rate=0.001)
+    a["sun_present"][50:] = False
+    a["sun_body"][50:] = 0.0
+    out = _run(a)
+    assert np.all(out.reason[:50] == REASON_NONE) and np.all(out.reason[50:] == REASON_NO_SUN)
+    assert np.all(np.isnan(out.q_gei_body[50:])) and not out.emit[50:].any()
+    assert not out.in_eclipse.any()  # the eclipse flag is the PS flag only
+    np.testing.assert_array_equal(out.sun_measured, np.arange(200) < 50)
+    # the same samples in PS eclipse: the held sunline is used, with the 40 deg gate
+    b = dict(a, in_eclipse=np.arange(200) >= 50)
     out_b = _run(b)
-    assert np.all(out_b.reason[2:] == REASON_SUN_B_ECLIPSE) and np.all(out_b.reason[:2] == REASON_NONE)
+    assert np.all(out_b.reason[50:] == REASON_NONE) and out_b.in_eclipse[50:].all()
+    b30 = _arrays(5, sun_b_deg=30.0)
+    b30["sun_present"][2:] = False
+    b30["in_eclipse"][2:] = True
+    assert np.all(_run(b30).reason[2:] == REASON_SUN_B_ECLIPSE)
+    # a measured sunline in PS eclipse (penumbra): measured vector, eclipse gate
+    b30["sun_present"][:] = True
+    out30 = _run(b30)
+    assert np.all(out30.reason[2:] == REASON_SUN_B_ECLIPSE) and out30.sun_measured.all()
+    # optional short sunlit hold: 12 s covers the samples 5 and 10 s after the last measurement
+    c = _arrays(10)
+    c["sun_present"][2:] = False
+    out_c = _run(c, sun_hold_sunlit_s=12.0)
+    assert np.all(out_c.reason[:4] == REASON_NONE) and np.all(out_c.reason[4:] == REASON_NO_SUN)
 
 
 def test_no_sunline_yet_and_hold_limit() -> None:
@@ -170,16 +198,42 @@ def test_no_sunline_yet_and_hold_limit() -> None:
     assert np.all(out.reason[:4] == REASON_NO_SUN) and np.all(out.reason[4:] == REASON_NONE)
     a = _arrays(10)
     a["sun_present"][2:] = False
+    a["in_eclipse"][2:] = True
     out = _run(a, sun_hold_max_s=12.0)  # last measured at sample 1: held 5 and 10 s, not 15 s
     assert np.all(out.reason[:4] == REASON_NONE)
     assert np.all(out.reason[4:] == REASON_NO_SUN)
+
+
+def test_as_rule_equals_a_plain_loop_with_mixed_rates() -> None:
+    """The bulk path (an AS set at every sample) and the windowed search agree with the rule
+    written as a plain loop: an AS set when >= 1 deg from the last one."""
+    rng = np.random.default_rng(8)
+    n = 3000
+    step_deg = np.repeat(rng.choice([0.2, 0.7, 1.3, 3.0], n // 100), 100) * rng.uniform(0.9, 1.1, n)
+    t = T0 + np.arange(n, dtype=float)
+    rot = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2]) * Rotation.from_rotvec(
+        np.outer(np.radians(np.cumsum(step_deg)), [0.0, 1.0, 0.0]))
+    b_gei = _field(t)
+    a = {"t_s": t, "sun_body": rot.apply(np.tile([1.0, 0.0, 0.0], (n, 1)), inverse=True),
+         "sun_present": np.ones(n, bool), "b_body_T": rot.apply(b_gei, inverse=True),
+         "sun_model_gei": np.tile([1.0, 0.0, 0.0], (n, 1)), "b_model_gei_T": b_gei,
+         "in_eclipse": np.zeros(n, bool)}
+    out = run_acs(**a, config=AcsConfig(spin_mode="nonspin"))
+    want = np.zeros(n, bool)
+    last = None
+    for i in range(n):
+        if last is None or np.degrees(rotation_angle_rad(out.q_gei_body[i], out.q_gei_body[last]))[0] >= 1.0:
+            want[i] = True
+            last = i
+    np.testing.assert_array_equal(out.emit, want)
+    assert 0.2 < want.mean() < 0.9  # both long fire-every-sample runs and sparse stretches
 
 
 # -- spin mode --------------------------------------------------------------------------------
 @pytest.mark.parametrize(("dt", "gap"), [(5.0, 5.0), (1.0, 6.0), (0.5, 6.0), (2.0, 6.0), (4.0, 4.0)])
 def test_spin_mode_as_cadence(dt: float, gap: float) -> None:
     a = _arrays(int(120 / dt), dt=dt, rate=0.1053)  # 1 rpm
-    out = _run(a, spin_mode="on")
+    out = _run(a, spin_mode="spin")
     d = np.diff(a["t_s"][out.emit])
     np.testing.assert_allclose(d, gap)
     assert np.all(d <= 6.0)
@@ -191,7 +245,7 @@ def test_spin_mode_is_detected_from_the_rate() -> None:
     np.testing.assert_allclose(np.diff(spin.t_s[spin.emit])[1:], 6.0)
     slow = _run(_arrays(100, dt=1.0, rate=0.001))
     assert not slow.spin.any()
-    forced_off = _run(_arrays(100, dt=1.0, rate=0.1053), spin_mode="off")
+    forced_off = _run(_arrays(100, dt=1.0, rate=0.1053), spin_mode="nonspin")
     assert not forced_off.spin.any() and forced_off.emit.all()  # 6 deg per sample > 1 deg
 
 
@@ -211,14 +265,16 @@ def test_interpolate_ps_between_bracketing_sets() -> None:
     assert not v2.any()
 
 
-def test_acs_from_streams_interpolates_and_rejects_samples_before_the_first_ps_set() -> None:
+def test_acs_from_streams_interpolates_and_waits_for_the_first_ps_set() -> None:
     fss, tam, ps, q_true = _streams(600)
     late = ps.select(ps.t_s > T0 + 100.0)
     out, counters = run_streams(fss, tam, late)
     before = tam.t_s < late.t_s[0]
     assert before.sum() > 10
-    assert np.all(out.reason[before] == REASON_BAD_INPUT)
-    assert counters["rejected_no_model"] == before.sum()
+    # not a fault: reason NO_EPHEMERIS, counted as waiting, nothing counted as rejected
+    assert np.all(out.reason[before] == REASON_NO_EPHEMERIS)
+    assert counters["waiting_for_ephemeris"] == before.sum() and counters["no_ephemeris"] == 0
+    assert not any(v for k, v in counters.items() if "rejected" in k or "dropped" in k or "bad" in k)
     ok = ~out.coast
     assert ok.sum() == (~before).sum()
     # interpolated model: within 1e-6 rad of truth (nearest-set would be ~1e-3)
@@ -233,32 +289,46 @@ def test_pairing_uses_latest_fss_not_older_than_max_age() -> None:
                     beta_rad=fss.beta_rad[sel], sun_body=fss.sun_body[sel])
     out = acs_from_streams(f2, tam, ps, AcsConfig(fss_max_age_s=6.0))
     fresh = (np.arange(40) % 4 == 0) | (np.arange(40) % 4 == 1)  # 1 s and 6 s old
-    np.testing.assert_array_equal(out.in_eclipse[1:], ~fresh[1:])
+    np.testing.assert_array_equal(out.sun_measured, fresh)
+    np.testing.assert_array_equal(out.reason, np.where(fresh, REASON_NONE, REASON_NO_SUN))
 
 
 # -- streaming == batch -----------------------------------------------------------------------
-def test_random_chunking_and_message_interleaving_give_identical_output() -> None:
-    fss, tam, ps, _ = _streams(900, rate=0.004)
-    full = acs_from_streams(fss, tam, ps)
-    rng = np.random.default_rng(11)
-    stream = AcsStream()
+def _feed_interleaved(stream: AcsStream, recs: dict, rng: np.random.Generator, window_s: float) -> list:
+    """Feed the records in random chunks of 1-6 samples, in a random interleaving of the
+    streams that keeps them within ``window_s`` (stamp time) of each other, as a replay does."""
     parts = []
-    cursors = {"fss": 0, "tam": 0, "ps": 0}
-    lens = {"fss": len(fss), "tam": len(tam), "ps": len(ps)}
-    recs = {"fss": fss, "tam": tam, "ps": ps}
+    cursors = dict.fromkeys(recs, 0)
     add = {"fss": stream.add_fss, "tam": stream.add_tam, "ps": stream.add_ps}
-    while any(cursors[k] < lens[k] for k in cursors):
-        k = str(rng.choice([k for k in cursors if cursors[k] < lens[k]]))
+    while any(cursors[k] < len(recs[k]) for k in recs):
+        nxt = {k: recs[k].t_s[cursors[k]] for k in recs if cursors[k] < len(recs[k])}
+        lead = min(nxt.values())
+        k = str(rng.choice([k for k, t in nxt.items() if t <= lead + window_s]))
         step = int(rng.integers(1, 7))
-        idx = np.arange(lens[k])
+        idx = np.arange(len(recs[k]))
         sel = (idx >= cursors[k]) & (idx < cursors[k] + step)
         cursors[k] += step
-        parts.append(add[k](recs[k].select(sel)))  # type: ignore[arg-type]
+        parts.append(add[k](recs[k].select(sel)))
     parts.append(stream.flush())
-    got = AcsOutput.concat(parts)
-    for f in dataclasses.fields(AcsOutput):
-        np.testing.assert_array_equal(getattr(got, f.name), getattr(full, f.name), err_msg=f.name)
-    assert stream.pending == 0
+    return parts
+
+
+@pytest.mark.parametrize(("rate", "dt"), [(0.004, 5.0), (0.1053, 1.0)])
+def test_random_chunking_and_message_interleaving_give_identical_output(rate: float, dt: float) -> None:
+    fss, tam, ps, _ = _streams(900, dt=dt, rate=rate)
+    full = acs_from_streams(fss, tam, ps)
+    spin_case = rate > 0.05
+    assert full.spin[1:].all() if spin_case else not full.spin.any()
+    if spin_case:  # the spin AS rule really is in force: one AS set every 6 s
+        np.testing.assert_allclose(np.diff(full.t_s[full.emit])[1:], 6.0)
+    for seed in (11, 12):
+        stream = AcsStream()
+        parts = _feed_interleaved(stream, {"fss": fss, "tam": tam, "ps": ps},
+                                  np.random.default_rng(seed), window_s=120.0)
+        got = AcsOutput.concat(parts)
+        for f in dataclasses.fields(AcsOutput):
+            np.testing.assert_array_equal(getattr(got, f.name), getattr(full, f.name), err_msg=f.name)
+        assert stream.pending == 0
 
 
 def test_processor_chunks_equal_one_call() -> None:
@@ -281,7 +351,7 @@ def test_bad_vectors_and_stamps_are_counted_not_fatal() -> None:
     a["b_body_T"][2] = np.nan
     a["b_body_T"][3] = 0.0
     a["b_model_gei_T"][4] = np.nan
-    a["sun_body"][5] = [np.nan, 1.0, 0.0]  # sun present but bad: held sunline used, counted
+    a["sun_body"][5] = [np.nan, 1.0, 0.0]  # sun present but bad: no sunline in sunlight, counted
     a["t_s"][7] = a["t_s"][6]  # duplicate
     a["t_s"][9] = a["t_s"][8] - 100.0  # out of order
     a["t_s"][11] = np.nan
@@ -290,11 +360,11 @@ def test_bad_vectors_and_stamps_are_counted_not_fatal() -> None:
     out = proc.process(**kw)
     assert np.all(out.reason[[2, 3, 4, 7, 9, 11]] == REASON_BAD_INPUT)
     np.testing.assert_array_equal(np.flatnonzero(out.dropped), [7, 9, 11])
-    assert out.reason[5] == REASON_NONE and out.in_eclipse[5]
-    good = np.setdiff1d(np.arange(20), [2, 3, 4, 7, 9, 11])
+    assert out.reason[5] == REASON_NO_SUN and not out.sun_measured[5] and not out.in_eclipse[5]
+    good = np.setdiff1d(np.arange(20), [2, 3, 4, 5, 7, 9, 11])
     assert np.all(np.isfinite(out.q_gei_body[good]))
     c = proc.counters
-    assert (c["rejected_bad_field"], c["rejected_no_model"], c["rejected_bad_sunline"]) == (2, 1, 1)
+    assert (c["rejected_bad_field"], c["rejected_bad_model"], c["rejected_bad_sunline"]) == (2, 1, 1)
     assert (c["dropped_duplicate"], c["dropped_out_of_order"], c["dropped_bad_stamp"]) == (1, 1, 1)
     assert c["samples"] == 20 and c["solutions"] == len(good)
 
@@ -318,7 +388,7 @@ def test_stream_bad_fss_and_ps_inputs_are_counted() -> None:
     assert len(out) == 60 and np.count_nonzero(~out.coast) >= 55
     # no FSS and no PS at all: every sample rejected, no crash
     out2, c2 = run_streams(None, tam, None)
-    assert np.all(out2.reason == REASON_BAD_INPUT) and c2["rejected_no_model"] == 60
+    assert np.all(out2.reason == REASON_NO_EPHEMERIS) and c2["waiting_for_ephemeris"] == 60
 
 
 def test_config_errors_name_the_parameter() -> None:
@@ -330,6 +400,50 @@ def test_config_errors_name_the_parameter() -> None:
         AcsConfig(spin_interval_s=0.0)
     with pytest.raises(AcsConfigError, match="bogus"):
         AcsConfig.from_mapping({"bogus": 1})
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "expected"),
+    [
+        ("coast_sunlit_deg", "abc", "expected a number, got 'abc' (str)"),
+        ("coast_eclipse_deg", True, "expected a number, got True (bool)"),
+        ("gating_enabled", "no", "expected bool, got 'no' (str)"),
+        ("gating_enabled", 1, "expected bool, got 1 (int)"),
+        ("spin_mode", True, "use auto, spin or nonspin"),
+        ("spin_mode", 3, "expected str"),
+        ("max_wait_s", None, "expected a number, got None"),
+    ],
+)
+def test_every_field_is_type_checked(name: str, value: object, expected: str) -> None:
+    pattern = f"AcsConfig.{name}: .*" + re.escape(expected)
+    with pytest.raises(AcsConfigError, match=pattern):
+        AcsConfig(**{name: value})  # type: ignore[arg-type]
+
+
+def test_config_from_mapping_converts_ints_and_names_unknown_keys() -> None:
+    cfg = AcsConfig.from_mapping({"coast_sunlit_deg": 6, "spin_mode": "nonspin"})
+    assert cfg.coast_sunlit_deg == 6.0 and isinstance(cfg.coast_sunlit_deg, float)
+    with pytest.raises(AcsConfigError, match=r"p\.yaml: unknown ACS parameter\(s\) coast_sunlt_deg, zz"):
+        AcsConfig.from_mapping({"coast_sunlt_deg": 6.0, "zz": 1}, source="p.yaml")
+    with pytest.raises(AcsConfigError, match=r"p\.yaml: AcsConfig\.gating_enabled"):
+        AcsConfig.from_mapping({"gating_enabled": "no"}, source="p.yaml")
+
+
+def test_degenerate_measured_pair_and_ps_gap_have_their_own_counters() -> None:
+    a = _arrays(10)
+    a["b_body_T"][3] = a["sun_body"][3] * 3e-5  # measured field along the measured sunline
+    proc = AcsProcessor()
+    out = proc.process(**{k: v for k, v in a.items() if k != "q_true"})
+    assert out.reason[3] == REASON_BAD_INPUT
+    c = proc.counters
+    assert c["rejected_degenerate_pair"] == 1 and c["rejected_bad_field"] == 0
+    # a PS gap longer than ps_max_gap_s after the ephemeris started: no_ephemeris, not waiting
+    fss, tam, ps, _ = _streams(120)
+    holed = ps.select((ps.t_s < T0 + 200.0) | (ps.t_s > T0 + 400.0))
+    out2, c2 = run_streams(fss, tam, holed)
+    in_gap = (tam.t_s > T0 + 200.0) & (tam.t_s < T0 + 393.0)
+    assert np.all(out2.reason[in_gap] == REASON_NO_EPHEMERIS)
+    assert c2["no_ephemeris"] >= in_gap.sum() and c2["waiting_for_ephemeris"] == 0
 
 
 def test_shape_errors_name_the_field() -> None:

@@ -1,5 +1,7 @@
-"""acs_triad node: on a simulated bag its /acs/attitude and /acs/status equal the batch
-output message for message; bad input published directly is counted, never fatal."""
+"""acs_triad node: on simulated bags (an eclipse, a spin span, and one with injected bad
+input: NaN vectors, duplicate, out-of-order and time-jumped stamps on FSS, TAM and PS) its
+/acs/attitude and /acs/status equal the batch output (same parameters file) message for
+message; bad input published directly is counted, never fatal."""
 
 from __future__ import annotations
 
@@ -14,25 +16,104 @@ import numpy as np
 import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 
+from sampex_att_ros.core.acs import AcsConfig
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
-from sampex_att_ros.pipeline.process import acs_messages, run_acs_on_bag
+from sampex_att_ros.pipeline.process import (
+    NODE_ONLY_PARAMS,
+    acs_config_from_params_file,
+    acs_messages,
+    run_acs_on_bag,
+)
 
 pytestmark = pytest.mark.ros
 
 ACS_PARAMS = str(REPO / "config/acs_triad.yaml")
+REPLAY_RATE = 0.0  # as fast as flow control allows: the topics interleave as DDS delivers them
 
 
-@pytest.fixture(scope="session")
-def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """30 min of scenario `eclipse` (an eclipse with coast), 5 s telemetry."""
+def _sim_streams(scenario: str, hours: float) -> TelemetryStreams:
     from sampex_att_ros.sim.engine import simulate
     from sampex_att_ros.sim.scenarios import load_scenario
 
-    day = simulate(load_scenario("eclipse"), hours=0.5)
-    path = tmp_path_factory.mktemp("acs_node") / "eclipse"
-    write_telemetry_bag(path, TelemetryStreams.from_sim_day(day))
+    return TelemetryStreams.from_sim_day(simulate(load_scenario(scenario), hours=hours))
+
+
+@pytest.fixture(scope="session")
+def bag_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("acs_node")
+
+
+def _eclipse_bag(bag_dir: Path) -> Path:
+    """30 min of scenario `eclipse` (an eclipse with coast), 5 s telemetry."""
+    path = bag_dir / "eclipse"
+    if not path.exists():
+        write_telemetry_bag(path, _sim_streams("eclipse", 0.5))
     return path
+
+
+def _spin_bag(bag_dir: Path) -> Path:
+    """15 min of scenario `spin` (1 rpm about +Y: the spin-mode AS rule)."""
+    path = bag_dir / "spin"
+    if not path.exists():
+        write_telemetry_bag(path, _sim_streams("spin", 0.25))
+    return path
+
+
+#: (topic, message index, change): the injected bad input of the `bad_input` bag.
+#: Header stamps are altered but each message keeps its bag time, so the player
+#: delivers them in this order, as a faulty recorder would.
+_INJECT = [
+    ("/sampex/tam", 50, "nan"), ("/sampex/fss", 60, "nan"), ("/sampex/ephemeris", 40, "nan"),
+    ("/sampex/tam", 70, "dup"), ("/sampex/fss", 80, "dup"), ("/sampex/ephemeris", 45, "dup"),
+    ("/sampex/tam", 90, "-100"), ("/sampex/fss", 95, "-100"), ("/sampex/ephemeris", 50, "-60"),
+    ("/sampex/tam", 120, "+86400"), ("/sampex/fss", 130, "+86400"), ("/sampex/ephemeris", 60, "+86400"),
+]
+
+
+def _bad_input_bag(bag_dir: Path) -> Path:
+    """The `eclipse` streams with NaN vectors, duplicate, out-of-order and time-jumped stamps
+    on FSS, TAM and PS (see _INJECT)."""
+    from sampex_att_ros.io.bags import open_bag_writer
+    from sampex_att_ros.io.telemetry_bag import STREAM_TOPICS, iter_stream_messages
+    from sampex_att_ros.io.typestore import project_typestore
+
+    path = bag_dir / "bad_input"
+    if path.exists():
+        return path
+    streams = _sim_streams("eclipse", 0.5)
+    store = project_typestore()
+    index: dict[str, int] = {}
+    last_stamp: dict[str, tuple[int, int]] = {}
+    todo = {(topic, k): change for topic, k, change in _INJECT}
+    with open_bag_writer(path, storage="mcap") as bag:
+        for name, stream in streams.present().items():
+            if stream is not None:
+                bag.add_topic(STREAM_TOPICS[name], cv.TOPIC_TYPES[STREAM_TOPICS[name]])
+        for topic, msgtype, t_ns, data in iter_stream_messages(streams):
+            k = index.get(topic, 0)
+            index[topic] = k + 1
+            change = todo.get((topic, k))
+            if change is not None:
+                msg = store.deserialize_cdr(data, msgtype)
+                st = msg.header.stamp
+                if change == "nan":
+                    vec = {"/sampex/tam": "magnetic_field", "/sampex/fss": "sun_body",
+                           "/sampex/ephemeris": "sun"}[topic]
+                    getattr(msg, vec).x = math.nan
+                elif change == "dup":
+                    st.sec, st.nanosec = last_stamp[topic]
+                else:
+                    st.sec, st.nanosec = cv.t_s_to_stamp(cv.stamp_to_t_s(st) + float(change))
+                data = bytes(store.serialize_cdr(msg, msgtype))
+            else:
+                msg = store.deserialize_cdr(data, msgtype)
+            last_stamp[topic] = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+            bag.write(topic, t_ns, data)
+    return path
+
+
+_BAGS = {"eclipse": _eclipse_bag, "spin": _spin_bag, "bad_input": _bad_input_bag}
 
 
 class _Listener:
@@ -55,6 +136,7 @@ class _Listener:
         self.att: list[Any] = []
         self.status: list[Any] = []
         self.diag: list[dict[str, str]] = []
+        self.levels: list[int] = []
         self.lock = threading.Lock()
         self.node.create_subscription(QuaternionStamped, "/acs/attitude", self._add(self.att),
                                       data_qos(10000))
@@ -77,6 +159,8 @@ class _Listener:
             if st.name == "acs_triad":
                 with self.lock:
                     self.diag.append({kv.key: kv.value for kv in st.values})
+                    lvl = st.level
+                    self.levels.append(int.from_bytes(lvl) if isinstance(lvl, bytes) else int(lvl))
 
     def _spin(self) -> None:
         while not self._stop.is_set():
@@ -122,27 +206,57 @@ def _wait_matched(lst: _Listener, timeout: float = 30.0) -> None:
     assert matched(), "acs_triad publishers not discovered"
 
 
+def test_node_parameters_are_the_config_fields_plus_node_only_keys() -> None:
+    from sampex_att_ros.nodes.acs_triad import SPECS
+
+    names = [spec.name for spec in SPECS]
+    assert names == [*AcsConfig.names(), *(k for k in NODE_ONLY_PARAMS if k != "use_sim_time")]
+    assert "rad/s" in next(spec.description for spec in SPECS if spec.name == "spin_rate_threshold_rps")
+
+
+@pytest.mark.parametrize("which", sorted(_BAGS))
 def test_node_output_equals_batch_message_for_message(
-    sim_bag: Path, listener_env: tuple[_Listener, dict[str, str]], tmp_path: Path
+    which: str, bag_dir: Path, listener_env: tuple[_Listener, dict[str, str]], tmp_path: Path
 ) -> None:
     lst, env = listener_env
-    out, _ = run_acs_on_bag(sim_bag)
+    bag = _BAGS[which](bag_dir)
+    config = acs_config_from_params_file(ACS_PARAMS)  # what the node loads
+    out, counters = run_acs_on_bag(bag, config=config)
     expected = list(acs_messages(out))
     exp_att = [m for t, _, m in expected if t == "/acs/attitude"]
     exp_st = [m for t, _, m in expected if t == "/acs/status"]
-    assert out.coast.any() and (~out.coast).any() and len(exp_att) > 20  # a coast period and AS sets
-    assert out.in_eclipse.any()
+    assert len(exp_att) > 20 and (~out.coast).any()
+    if which == "eclipse":  # a coast period in eclipse, the held sunline used
+        assert out.coast_sun_b.any() and out.in_eclipse.any() and (out.in_eclipse & ~out.coast).any()
+    if which == "spin":  # the spin-mode AS rule in force: AS sets 6 s apart
+        assert out.spin.mean() > 0.9
+        gaps = np.diff(out.t_s[out.emit & out.spin])
+        assert np.median(gaps) <= 6.0 and np.count_nonzero(gaps <= 6.0) > 50
+    if which == "bad_input":
+        for key in ("rejected_bad_field", "dropped_duplicate", "dropped_out_of_order", "dropped_time_jump",
+                    "fss_bad_vector", "fss_dropped_duplicate", "fss_dropped_out_of_order",
+                    "fss_dropped_time_jump", "ps_dropped_bad", "ps_dropped_duplicate",
+                    "ps_dropped_out_of_order", "ps_dropped_time_jump"):
+            assert counters[key] == 1, (key, counters)
+        assert out.dropped.sum() == 3  # dup, out-of-order and time-jumped TAM samples only
+    else:  # nominal data: nothing counted as a fault
+        assert not any(v for k, v in counters.items() if "rejected" in k or "dropped" in k or "bad" in k)
 
     acs = NodeProcess("acs_triad", ["--params-file", ACS_PARAMS], env=env, log_path=tmp_path / "acs.log")
-    play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={sim_bag}",
-                                  "-p", "rate:=0.0", "-p", "wait_for:=[acs_triad]"],
+    # Rate 0: the node must make the batch's pairing decisions whatever order the topics arrive in.
+    play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={bag}",
+                                  "-p", f"rate:={REPLAY_RATE}", "-p", "wait_for:=[acs_triad]"],
                        env=env, log_path=tmp_path / "player.log")
     with acs:
         _wait_matched(lst)
         with play:
             assert play.wait(timeout=180) == 0, play.output
         assert lst.wait(lambda: len(lst.status) >= len(exp_st) and len(lst.att) >= len(exp_att), 60), (
-            len(lst.status), len(exp_st), acs.output)
+            len(lst.status), len(exp_st), len(lst.att), len(exp_att), lst.diag[-1:], acs.output)
+        final = {"tam_received": str(int(counters["tam_received"])), "pending_tam": "0",
+                 "solutions": str(int(counters["solutions"]))}
+        assert lst.wait(lambda: bool(lst.diag) and all(lst.diag[-1].get(k) == v for k, v in final.items()),
+                        30), (lst.diag[-1:], final)
         assert acs.running(), acs.output
     assert acs.proc is not None and acs.proc.returncode == 0, acs.output
     assert "Traceback" not in acs.output + play.output
@@ -157,10 +271,15 @@ def test_node_output_equals_batch_message_for_message(
     assert all(m.header.frame_id == "gei" for m in lst.att)
     np.testing.assert_array_equal([cv.stamp_ns(m.header.stamp) for m in lst.status],
                                   [cv.stamp_ns(m.header.stamp) for m in exp_st])
-    assert [(m.coast, m.reason, m.in_eclipse) for m in lst.status] == [
-        (m.coast, m.reason, m.in_eclipse) for m in exp_st]
+    assert [(m.coast, m.reason, m.in_eclipse, m.sun_measured) for m in lst.status] == [
+        (m.coast, m.reason, m.in_eclipse, m.sun_measured) for m in exp_st]
     np.testing.assert_allclose([m.sun_b_angle for m in lst.status], [m.sun_b_angle for m in exp_st],
                                atol=1e-12, rtol=0)
+    d = lst.diag[-1]
+    for key in ("solutions", "as_sets", "dropped_time_jump", "fss_dropped_time_jump", "ps_dropped_time_jump",
+                "waiting_for_ephemeris"):
+        assert d[key] == str(int(counters[key])), (key, d)
+    assert lst.levels[-1] == (1 if which == "bad_input" else 0), (lst.levels[-1], d)  # WARN / OK
 
 
 def test_node_counts_bad_input_and_survives(
@@ -226,12 +345,12 @@ def test_node_counts_bad_input_and_survives(
     assert acs.proc is not None and acs.proc.returncode == 0, acs.output
     assert "Traceback" not in acs.output
     d = lst.diag[-1]
-    assert d["rejected_no_model"] == "2", d  # the two samples before the first PS set
+    assert d["waiting_for_ephemeris"] == "2", d  # the two samples before the first PS set: not a fault
     assert d["rejected_bad_field"] == "2", d  # NaN and zero field
     assert d["dropped_duplicate"] == "1" and d["dropped_out_of_order"] == "1", d
     assert d["fss_bad_vector"] == "1", d
     # every accepted TAM sample got a status; the dropped ones none
     assert lst.wait(lambda: len(lst.status) == 7, 10), len(lst.status)
     reasons = [m.reason for m in lst.status]
-    assert reasons[:4] == [4, 4, 4, 4] and reasons[4:] == [0, 0, 0], reasons
+    assert reasons[:4] == [5, 5, 4, 4] and reasons[4:] == [0, 0, 0], reasons
     assert len(lst.att) >= 1

@@ -105,3 +105,34 @@ def test_process_refuses_existing_output_and_bag_without_tam(bag: Path, tmp_path
     assert "/sampex/tam" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
     assert main(["process", str(tmp_path / "missing"), "--out", str(tmp_path / "y")]) == 2
+
+
+@pytest.mark.parametrize(
+    ("body", "expected"),
+    [
+        ("    coast_sunlit_deg: abc\n", "AcsConfig.coast_sunlit_deg: expected a number, got 'abc' (str)"),
+        ('    gating_enabled: "no"\n', "AcsConfig.gating_enabled: expected bool, got 'no' (str)"),
+        ("    spin_mode: on\n", "got True (bool) (YAML reads unquoted on/off/yes/no as booleans"),
+        ("    coast_sunlt_deg: 6.0\n", "unknown ACS parameter(s) coast_sunlt_deg"),
+        ("    as_threshold_deg: [1.0\n", "invalid YAML at line "),
+    ],
+)
+def test_bad_params_file_is_one_line_exit_2_and_writes_nothing(
+    bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], body: str, expected: str
+) -> None:
+    params = tmp_path / "bad.yaml"
+    params.write_text("acs_triad:\n  ros__parameters:\n    use_sim_time: true\n    qos_depth: 10\n"
+                      "    consumer_name: x\n" + body)
+    out = tmp_path / "out"
+    assert main(["process", str(bag), "--out", str(out), "--acs-params", str(params)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert expected in err and str(params) in err, err
+    assert not out.exists()
+
+
+def test_shipped_params_file_gives_the_defaults() -> None:
+    from sampex_att_ros.pipeline.process import acs_config_from_params_file
+
+    shipped = Path(__file__).resolve().parents[1] / "config/acs_triad.yaml"
+    assert acs_config_from_params_file(shipped) == AcsConfig()

@@ -31,7 +31,8 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("bag", metavar="BAG", type=Path, help="input telemetry bag")
     p.add_argument("--out", metavar="BAG2", type=Path, required=True, help="bag to create (must not exist)")
     p.add_argument("--acs-params", metavar="FILE", type=Path, default=None,
-                   help="ROS params file with acs_triad parameters (default: built-in defaults)")
+                   help="ROS params file with acs_triad parameters, e.g. config/acs_triad.yaml "
+                        "(default: built-in defaults; unknown keys and wrong types are errors)")
     p.add_argument("--no-gating", action="store_true", help="ACS: solve TRIAD even near co-alignment")
     p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="bag storage (default mcap)")
     p.set_defaults(run=run)
@@ -53,9 +54,11 @@ def run(args: argparse.Namespace) -> int:
     acs = res.acs
     live = ~acs.dropped
     coast = float(np.mean(acs.coast[live])) if live.any() else float("nan")
+    coast_sun_b = float(np.mean(acs.coast_sun_b[live])) if live.any() else float("nan")
     rejected = {k: int(v) for k, v in res.acs_counters.items()
                 if ("dropped" in k or "rejected" in k or "bad" in k) and v}
-    print(f"acs: {int(live.sum())} samples, {int(acs.emit.sum())} AS sets, coast {100 * coast:.1f}%"
+    print(f"acs: {int(live.sum())} samples, {int(acs.emit.sum())} AS sets, no solution "
+          f"{100 * coast:.1f}% (coast mode on sun-B {100 * coast_sun_b:.1f}%)"
           + (f", rejected {rejected}" if rejected else ""))
     print(f"wrote {args.out} in {elapsed:.2f} s")
     return 0

@@ -41,7 +41,7 @@ __all__ = [
 REPORT_FILES = ("summary.json", "summary.md", "acs_error.png")
 
 _SCORED_TOPICS = ("/acs/attitude", "/sampex/as_set")
-_REASONS = {1: "sun-B sunlit", 2: "sun-B eclipse", 3: "no sun yet", 4: "bad input"}
+_REASONS = {1: "sun-B sunlit", 2: "sun-B eclipse", 3: "no sun", 4: "bad input", 5: "no ephemeris"}
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:

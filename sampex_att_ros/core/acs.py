@@ -2,13 +2,17 @@
 
 Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
 
-1. takes the body sunline measured by the fine sun sensor; when the sun is not
-   measured (eclipse, or no sun in the field of view) it uses the *last measured*
-   body sunline (seed 000 section 4: "in eclipse so that the sun sensor was not
-   measuring the sunline");
+1. takes the body sunline measured by the fine sun sensor.  When the sun is not
+   measured and the PS sets say eclipse, it uses the *last measured* body
+   sunline (seed 000 section 4: "in eclipse so that the sun sensor was not
+   measuring the sunline"; section 2), at most ``sun_hold_max_s`` old.  In
+   sunlight without a measurement (sun outside the field of view, FSS silent)
+   it does not reuse an old sunline (beyond ``sun_hold_sunlit_s``, default 0):
+   it coasts with reason NO_SUN;
 2. computes the angle between the *modelled* sunline and the *modelled* field
    and coasts (no update, no AS set) when it is < 5 deg or > 175 deg in sunlight,
-   < 40 deg or > 140 deg in eclipse (seed 000 section 4; all parameters);
+   < 40 deg or > 140 deg in eclipse (seed 000 section 4; the PS eclipse flag
+   decides; all parameters);
 3. otherwise solves TRIAD, sunline first, field second (seed 000 section 2;
    :func:`sampex_att_ros.core.triad.triad_q`);
 4. issues an AS set when the inertial attitude has changed by 1 deg since the
@@ -18,9 +22,6 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
    set.  Spin mode is a parameter or detected from the rotation rate between
    successive solutions.
 
-Here "in eclipse" (the stricter gate and the ``in_eclipse`` output) means the
-PS sets say eclipse *or* the sunline is not measured at this sample.
-
 :class:`AcsProcessor` is incremental: it keeps its state (held sunline, last
 solution, last AS set, spin state, latest stamp) across calls, so feeding a
 day in any chunking gives identical outputs.  :func:`run_acs` is one call on a
@@ -28,33 +29,49 @@ fresh processor; the streaming pairing (:mod:`.acs_stream`) and the
 ``acs_triad`` node use the same object.
 
 Bad input never raises: samples with a non-finite stamp, a duplicate or
-out-of-order stamp (not later than the latest accepted one) are *dropped*
-(``dropped`` row, reason BAD_INPUT); samples with a non-finite or zero field,
-or without a valid model, get reason BAD_INPUT; each is counted in
-:attr:`AcsProcessor.counters`.
+out-of-order stamp (not later than the latest accepted one), or an implausible
+forward time jump (:mod:`.stamps`) are *dropped* (``dropped`` row, reason
+BAD_INPUT); samples with a non-finite or zero field or model vector get reason
+BAD_INPUT, samples without PS coverage reason NO_EPHEMERIS (before the first
+PS set this is counted as ``waiting_for_ephemeris``, not as a fault); each is
+counted in :attr:`AcsProcessor.counters`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .acs_config import (
+    REASON_BAD_INPUT,
+    REASON_NO_EPHEMERIS,
+    REASON_NO_SUN,
+    REASON_NONE,
+    REASON_SUN_B_ECLIPSE,
+    REASON_SUN_B_SUNLIT,
+    SPIN_MODES,
+    AcsConfig,
+    AcsConfigError,
+)
 from .arrays import BoolArray, FloatArray
 from .errors import CoreError
-from .ps_interp import DEFAULT_PS_MAX_GAP_S, increasing_mask
+from .ps_interp import increasing_mask
 from .records import AsSets, FssSamples, PsSets, TamSamples
+from .stamps import TIME_JUMP, StampFilter
 from .triad import sun_b_angle_rad, triad_q
 
 __all__ = [
     "REASON_BAD_INPUT",
     "REASON_NONE",
+    "REASON_NO_EPHEMERIS",
     "REASON_NO_SUN",
     "REASON_SUN_B_ECLIPSE",
     "REASON_SUN_B_SUNLIT",
+    "SPIN_MODES",
     "AcsConfig",
     "AcsConfigError",
     "AcsOutput",
@@ -63,76 +80,8 @@ __all__ = [
     "run_acs",
 ]
 
-
-# sampex_att_msgs/AcsStatus REASON_* numbers.
-REASON_NONE = 0
-REASON_SUN_B_SUNLIT = 1
-REASON_SUN_B_ECLIPSE = 2
-REASON_NO_SUN = 3
-REASON_BAD_INPUT = 4
-
-SPIN_MODES = ("auto", "on", "off")
-
-
-class AcsConfigError(CoreError):
-    """An ACS parameter is out of range; the message names it."""
-
-
-@dataclass(frozen=True)
-class AcsConfig:
-    """Parameters of the onboard ACS (degrees only in ``*_deg`` fields).
-
-    - ``coast_sunlit_deg`` / ``coast_eclipse_deg``: coast if the modelled sun-B
-      angle is below it or above 180 minus it, in sunlight / in eclipse (seed 000 s4).
-    - ``gating_enabled``: False solves TRIAD even near co-alignment (for study).
-    - ``as_threshold_deg``: AS set when the attitude changed this much (seed 000 s3).
-    - ``spin_mode``: "auto" (detect), "on" or "off".
-    - ``spin_rate_threshold_rps``: rad/s between successive solutions above which
-      "auto" is in spin mode (1 rpm = 0.105 rad/s; 1 RPO ~ 0.001 rad/s).
-    - ``spin_detect_max_gap_s``: successive solutions further apart give no rate.
-    - ``spin_interval_s``: AS cadence in spin mode (seed 000 s6).
-    - ``fss_max_age_s``: an FSS sample older than this at a TAM time is not a
-      measurement (pairing, :mod:`.acs_stream`).
-    - ``ps_max_gap_s``: longest PS spacing interpolated across.
-    - ``sun_hold_max_s``: the last measured sunline is used at most this long
-      (beyond it: reason NO_SUN).
-    """
-
-    coast_sunlit_deg: float = 5.0
-    coast_eclipse_deg: float = 40.0
-    gating_enabled: bool = True
-    as_threshold_deg: float = 1.0
-    spin_mode: str = "auto"
-    spin_rate_threshold_rps: float = 0.035
-    spin_detect_max_gap_s: float = 30.0
-    spin_interval_s: float = 6.0
-    fss_max_age_s: float = 6.0
-    ps_max_gap_s: float = DEFAULT_PS_MAX_GAP_S
-    sun_hold_max_s: float = 7200.0
-
-    def __post_init__(self) -> None:
-        for name in ("coast_sunlit_deg", "coast_eclipse_deg"):
-            value = getattr(self, name)
-            if not (0.0 <= value <= 90.0):
-                raise AcsConfigError(f"AcsConfig.{name}: expected 0..90 deg, got {value!r}")
-        for name in ("as_threshold_deg", "spin_rate_threshold_rps", "spin_detect_max_gap_s",
-                     "spin_interval_s", "fss_max_age_s", "ps_max_gap_s", "sun_hold_max_s"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and value > 0.0):
-                raise AcsConfigError(f"AcsConfig.{name}: expected a positive number, got {value!r}")
-        if self.spin_mode not in SPIN_MODES:
-            raise AcsConfigError(
-                f"AcsConfig.spin_mode: expected one of {SPIN_MODES}, got {self.spin_mode!r}"
-            )
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> AcsConfig:
-        """Config from a mapping of field names (e.g. ROS parameters); unknown keys raise."""
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - names)
-        if unknown:
-            raise AcsConfigError(f"AcsConfig: unknown parameter(s) {unknown}; known {sorted(names)}")
-        return cls(**values)
+#: Reasons that are coast mode proper (seed 000 section 4), as opposed to missing data.
+SUN_B_REASONS = (REASON_SUN_B_SUNLIT, REASON_SUN_B_ECLIPSE)
 
 
 @dataclass(frozen=True)
@@ -142,9 +91,11 @@ class AcsOutput:
     ``q_gei_body`` (N, 4) (x, y, z, w), NaN rows where there is no solution;
     ``coast`` (N,) true where there is no solution; ``reason`` (N,) uint8
     (REASON_*); ``sun_b_angle_rad`` (N,) modelled sun-B angle (NaN without a
-    model); ``in_eclipse`` (N,) eclipse or sunline not measured; ``emit`` (N,) an
-    AS set is issued; ``spin`` (N,) spin-mode AS rule in force; ``dropped`` (N,)
-    the sample was rejected for its stamp (non-finite, duplicate, out of order).
+    model); ``in_eclipse`` (N,) the PS sets say eclipse; ``emit`` (N,) an AS set
+    is issued; ``spin`` (N,) spin-mode AS rule in force; ``dropped`` (N,) the
+    sample was rejected for its stamp (non-finite, duplicate, out of order, time
+    jump); ``sun_measured`` (N,) the FSS measured the sunline at this sample
+    (otherwise a held one, or none, was used).
     """
 
     t_s: FloatArray
@@ -156,9 +107,23 @@ class AcsOutput:
     emit: BoolArray
     spin: BoolArray
     dropped: BoolArray
+    sun_measured: BoolArray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+    def __post_init__(self) -> None:
+        n = int(self.t_s.shape[0])
+        if self.sun_measured.shape != (n,):
+            if self.sun_measured.size:
+                raise CoreError(
+                    f"AcsOutput.sun_measured: expected shape ({n},), got {self.sun_measured.shape}")
+            object.__setattr__(self, "sun_measured", np.zeros(n, dtype=bool))
 
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
+
+    @property
+    def coast_sun_b(self) -> BoolArray:
+        """(N,) coast mode proper: gated on the sun-B angle (reasons SUN_B_SUNLIT/ECLIPSE)."""
+        return np.asarray(np.isin(self.reason, SUN_B_REASONS))
 
     def as_sets(self) -> AsSets:
         """The emitted quaternions as AS sets."""
@@ -174,7 +139,7 @@ class AcsOutput:
         shapes = {"q_gei_body": (0, 4)}
         kwargs: dict[str, Any] = {}
         dtypes = {"reason": np.uint8, "coast": bool, "in_eclipse": bool, "emit": bool,
-                  "spin": bool, "dropped": bool}
+                  "spin": bool, "dropped": bool, "sun_measured": bool}
         for f in fields(cls):
             if parts:
                 kwargs[f.name] = np.concatenate([getattr(p, f.name) for p in parts])
@@ -201,11 +166,16 @@ class AcsProcessor:
         self._held_sun_t = -math.inf
         self._prev_sol: tuple[float, tuple[float, ...]] | None = None
         self._last_as: tuple[float, tuple[float, ...]] | None = None
-        self._spin = self.config.spin_mode == "on"
+        self._spin = self.config.spin_mode == "spin"
+        self._model_seen = False          # a sample with a valid model was processed
         self._counts: dict[str, float] = {
             "samples": 0, "solutions": 0, "as_sets": 0, "coast_samples": 0, "coast_time_s": 0.0,
+            "coast_sun_b_samples": 0,
             "dropped_duplicate": 0, "dropped_out_of_order": 0, "dropped_bad_stamp": 0,
-            "rejected_bad_field": 0, "rejected_no_model": 0, "rejected_bad_sunline": 0,
+            "dropped_time_jump": 0,
+            "rejected_bad_field": 0, "rejected_bad_model": 0, "rejected_bad_sunline": 0,
+            "rejected_degenerate_pair": 0,
+            "waiting_for_ephemeris": 0, "no_ephemeris": 0,
             "no_sun": 0, "coast_sunlit": 0, "coast_eclipse": 0,
         }
 
@@ -230,8 +200,16 @@ class AcsProcessor:
         b_model_gei_T: ArrayLike,
         in_eclipse: ArrayLike,
         model_valid: ArrayLike | None = None,
+        ephemeris_started: ArrayLike | None = None,
+        time_jump: ArrayLike | None = None,
     ) -> AcsOutput:
-        """ACS outputs for a chunk of N samples (arrays aligned per sample; see :func:`run_acs`)."""
+        """ACS outputs for a chunk of N samples (arrays aligned per sample; see :func:`run_acs`).
+
+        ``ephemeris_started`` (N,): a PS set at or before the sample exists (an
+        invalid model before that counts as ``waiting_for_ephemeris``; None: a
+        valid model was seen before).  ``time_jump`` (N,): the stamp failed the
+        time-jump rule of :mod:`.stamps` (the caller applies it; None: none did).
+        """
         cfg = self.config
         t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
         n = t.shape[0]
@@ -242,15 +220,17 @@ class AcsProcessor:
         present = _flags(sun_present, n, "sun_present")
         ps_ecl = _flags(in_eclipse, n, "in_eclipse")
         mvalid = np.ones(n, dtype=bool) if model_valid is None else _flags(model_valid, n, "model_valid")
+        jumped = np.zeros(n, dtype=bool) if time_jump is None else _flags(time_jump, n, "time_jump")
 
-        keep, dup, ooo = increasing_mask(t, after=self._last_t)
+        keep, dup, ooo = increasing_mask(np.where(jumped, np.nan, t), after=self._last_t)
         c = self._counts
         c["samples"] += n
         c["dropped_duplicate"] += int(np.count_nonzero(dup))
         c["dropped_out_of_order"] += int(np.count_nonzero(ooo))
         c["dropped_bad_stamp"] += int(np.count_nonzero(~np.isfinite(t)))
+        c["dropped_time_jump"] += int(np.count_nonzero(jumped & np.isfinite(t)))
 
-        # 1. measured or held body sunline (seed 000 section 4).
+        # 1. measured, or in eclipse held, body sunline (seed 000 sections 2 and 4).
         sun_ok = _ok_vectors(sb)
         c["rejected_bad_sunline"] += int(np.count_nonzero(keep & present & ~sun_ok))
         measured = keep & present & sun_ok
@@ -266,27 +246,39 @@ class AcsProcessor:
         if self._held_sun is not None:
             sun_use[~have] = self._held_sun
             sun_t[~have] = self._held_sun_t
-        has_sun = np.isfinite(sun_t) & (t - sun_t <= cfg.sun_hold_max_s)
+        hold_limit = np.where(ps_ecl, cfg.sun_hold_max_s, cfg.sun_hold_sunlit_s)
+        with np.errstate(invalid="ignore"):
+            has_sun = measured | (np.isfinite(sun_t) & (t - sun_t <= hold_limit))
 
-        # 2. coast gating on the modelled sun-B angle (seed 000 section 4).
-        model_ok = mvalid & _ok_vectors(sm) & _ok_vectors(bm)
+        # 2. coast gating on the modelled sun-B angle, the gate by the PS eclipse flag
+        # (seed 000 section 4).
+        vec_ok = _ok_vectors(sm) & _ok_vectors(bm)
+        model_ok = mvalid & vec_ok
         angle = np.where(model_ok & keep, sun_b_angle_rad(sm, bm), np.nan)
-        eclipse = ps_ecl | ~measured
-        lim = np.where(eclipse, math.radians(cfg.coast_eclipse_deg), math.radians(cfg.coast_sunlit_deg))
+        lim = np.where(ps_ecl, math.radians(cfg.coast_eclipse_deg), math.radians(cfg.coast_sunlit_deg))
         gated = cfg.gating_enabled & ((angle < lim) | (angle > math.pi - lim))
         field_ok = _ok_vectors(bb)
 
         reason = np.zeros(n, dtype=np.uint8)
-        reason[gated & eclipse] = REASON_SUN_B_ECLIPSE
-        reason[gated & ~eclipse] = REASON_SUN_B_SUNLIT
+        reason[gated & ps_ecl] = REASON_SUN_B_ECLIPSE
+        reason[gated & ~ps_ecl] = REASON_SUN_B_SUNLIT
         reason[~has_sun] = REASON_NO_SUN
-        reason[~field_ok | ~model_ok | ~keep] = REASON_BAD_INPUT
+        reason[~mvalid] = REASON_NO_EPHEMERIS
+        reason[~field_ok | (mvalid & ~vec_ok) | ~keep] = REASON_BAD_INPUT
         c["rejected_bad_field"] += int(np.count_nonzero(keep & ~field_ok))
-        c["rejected_no_model"] += int(np.count_nonzero(keep & field_ok & ~model_ok))
+        c["rejected_bad_model"] += int(np.count_nonzero(keep & field_ok & mvalid & ~vec_ok))
+        no_eph = keep & field_ok & ~mvalid
+        if ephemeris_started is None:
+            seen = np.logical_or.accumulate(keep & mvalid) if n else np.zeros(0, dtype=bool)
+            started = seen | self._model_seen
+        else:
+            started = _flags(ephemeris_started, n, "ephemeris_started")
+        c["waiting_for_ephemeris"] += int(np.count_nonzero(no_eph & ~started))
+        c["no_ephemeris"] += int(np.count_nonzero(no_eph & started))
         live = keep & field_ok & model_ok
         c["no_sun"] += int(np.count_nonzero(live & ~has_sun))
-        c["coast_sunlit"] += int(np.count_nonzero(live & has_sun & gated & ~eclipse))
-        c["coast_eclipse"] += int(np.count_nonzero(live & has_sun & gated & eclipse))
+        c["coast_sunlit"] += int(np.count_nonzero(live & has_sun & gated & ~ps_ecl))
+        c["coast_eclipse"] += int(np.count_nonzero(live & has_sun & gated & ps_ecl))
 
         # 3. TRIAD, sunline first (seed 000 section 2).
         q = np.full((n, 4), np.nan)
@@ -296,7 +288,7 @@ class AcsProcessor:
                                sun_ref=sm[solve], b_ref=bm[solve])
         bad_solution = (reason == REASON_NONE) & ~np.all(np.isfinite(q), axis=1)
         reason[bad_solution] = REASON_BAD_INPUT  # degenerate measured pair (s_b parallel to b_b)
-        c["rejected_bad_field"] += int(np.count_nonzero(bad_solution))
+        c["rejected_degenerate_pair"] += int(np.count_nonzero(bad_solution))
         coast = reason != REASON_NONE
 
         # 4. AS-set rule and spin detection, sequential over accepted samples.
@@ -308,6 +300,7 @@ class AcsProcessor:
         coast_dt = np.where(coast[kept_idx] & (dt_kept <= cfg.ps_max_gap_s), dt_kept, 0.0)
         c["coast_time_s"] += float(np.sum(coast_dt))
         c["coast_samples"] += int(np.count_nonzero(coast[kept_idx]))
+        c["coast_sun_b_samples"] += int(np.count_nonzero(np.isin(reason[kept_idx], SUN_B_REASONS)))
         self._emission(t, q, coast, kept_idx, dt_kept, emit, spin)
 
         if kept_idx.size:
@@ -316,11 +309,12 @@ class AcsProcessor:
             j = int(np.flatnonzero(measured)[-1])
             self._held_sun = unit[j].copy()
             self._held_sun_t = float(t[j])
+        self._model_seen = self._model_seen or bool(np.any(keep & mvalid))
         c["solutions"] += int(np.count_nonzero(~coast))
         c["as_sets"] += int(np.count_nonzero(emit))
         return AcsOutput(t_s=t.copy(), q_gei_body=q, coast=coast, reason=reason,
-                         sun_b_angle_rad=np.asarray(angle, dtype=np.float64), in_eclipse=eclipse & keep,
-                         emit=emit, spin=spin, dropped=~keep)
+                         sun_b_angle_rad=np.asarray(angle, dtype=np.float64), in_eclipse=ps_ecl & keep,
+                         emit=emit, spin=spin, dropped=~keep, sun_measured=measured)
 
     def _emission(
         self, t: FloatArray, q: FloatArray, coast: BoolArray, kept_idx: NDArray[np.intp],
@@ -330,7 +324,7 @@ class AcsProcessor:
 
         Spin state ("auto"): after each solution, whether the rotation rate from the
         previous solution (if at most ``spin_detect_max_gap_s`` earlier) exceeds
-        ``spin_rate_threshold_rps``; otherwise the state carries over.  The AS rule
+        ``spin_rate_threshold_rps`` (rad/s); otherwise the state carries over.  The AS rule
         depends on the last AS set, so it is sequential.
         """
         cfg = self.config
@@ -369,6 +363,18 @@ class AcsProcessor:
         ts_sol = t[sol]
         qs_sol = q[sol]
         dt_sol = np.where(np.isfinite(dt_kept[kept_sol]), dt_kept[kept_sol], 0.0)
+        # The decision at solution k when solution k-1 was the last AS set depends only
+        # on k and k-1, so runs of "fires again at the next solution" (nonspin rule at
+        # > 1 deg per sample, spin rule at sparse sampling) are taken in bulk; the same
+        # arithmetic as the search below, so the decisions are bit-identical.
+        again = np.zeros(m, dtype=bool)
+        if m > 1:
+            c, p = qs_sol[1:], qs_sol[:-1]
+            d_adj = np.abs(c[:, 0] * p[:, 0] + c[:, 1] * p[:, 1] + c[:, 2] * p[:, 2] + c[:, 3] * p[:, 3])
+            again[1:] = np.where(state[1:], (ts_sol[1:] - ts_sol[:-1]) + dt_sol[1:] > interval,
+                                 d_adj <= cos_half)
+        stop_at = np.where(again, m, np.arange(m))
+        run_end = np.minimum.accumulate(stop_at[::-1])[::-1] if m else stop_at  # first j >= k not again
         last_as = self._last_as
         fired: list[int] = []
         k = 0
@@ -378,6 +384,12 @@ class AcsProcessor:
             k = 1
         window = 32
         while last_as is not None and k < m:
+            if fired and fired[-1] == k - 1 and again[k]:
+                j = int(run_end[k])
+                fired.extend(range(k, j))
+                last_as = (float(ts_sol[j - 1]), tuple(qs_sol[j - 1].tolist()))
+                k = j
+                continue
             stop = min(m, k + window)
             a0, a1, a2, a3 = last_as[1]
             c = qs_sol[k:stop]
@@ -436,12 +448,17 @@ def run_acs(
     ``sun_present`` (N,) is false); ``b_body_T`` (N, 3) TAM field, T, body;
     ``sun_model_gei`` (N, 3) modelled sunline; ``b_model_gei_T`` (N, 3) modelled
     field, T, gei; ``in_eclipse`` (N,) from the PS sets; ``model_valid`` (N,)
-    optional (false: no ephemeris at this time).  Seed 000 sections 2-4 and 6.
+    optional (false: no ephemeris at this time).  The stamps are checked with
+    the time-jump rule of :mod:`.stamps` (``config.max_time_jump_s``) as the
+    streaming path does.  Seed 000 sections 2-4 and 6.
     """
-    return AcsProcessor(config).process(
-        t_s=t_s, sun_body=sun_body, sun_present=sun_present, b_body_T=b_body_T,
+    proc = AcsProcessor(config)
+    t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
+    codes = StampFilter(max_jump_s=proc.config.max_time_jump_s).classify(t, final=True)
+    return proc.process(
+        t_s=t, sun_body=sun_body, sun_present=sun_present, b_body_T=b_body_T,
         sun_model_gei=sun_model_gei, b_model_gei_T=b_model_gei_T, in_eclipse=in_eclipse,
-        model_valid=model_valid,
+        model_valid=model_valid, time_jump=codes == TIME_JUMP,
     )
 
 

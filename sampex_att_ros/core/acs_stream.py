@@ -7,7 +7,7 @@ Each TAM sample is paired with
   flagged sun-present whose vector is non-finite or zero counts as absent), and
 - the modelled sun and field interpolated between the two PS sets that bracket
   it (:func:`~sampex_att_ros.core.ps_interp.interpolate_model`; outside PS
-  coverage: no model, reason BAD_INPUT),
+  coverage: no model, reason NO_EPHEMERIS),
 
 and then run through :class:`~sampex_att_ros.core.acs.AcsProcessor`.
 
@@ -15,14 +15,23 @@ The same object serves the batch path (:func:`~sampex_att_ros.core.acs.acs_from_
 adds whole streams and flushes) and the ``acs_triad`` node (adds messages as
 they arrive).  A TAM sample is processed as soon as the pairing can no longer
 change: when some PS set at or after its time and some FSS sample at or after
-its time have arrived (later arrivals with earlier stamps are dropped as out
-of order).  :meth:`AcsStream.flush` processes the rest with what has arrived,
-which is the batch rule; so streaming and batch give identical outputs.
+its time have arrived.  :meth:`AcsStream.flush` processes the rest with what has
+arrived, which is the batch rule.  Every stream arrives in stamp order, so the
+pairing of a sample is final once both streams have reached its time: streaming
+and batch give identical outputs whatever the interleaving of the topics.  For a
+live graph whose FSS or PS stream may fall silent, ``max_wait_s > 0`` also
+releases a sample once the TAM stream's latest accepted stamp is more than
+``max_wait_s`` beyond it, with whatever has arrived; that trades the equality
+for bounded latency.  (The wait is judged on the TAM stream, not on whichever
+stream is ahead: a subscriber that drains one topic's backlog faster than
+another's must not release samples early.)
 
-Each input stream is read in arrival order; a sample whose stamp is not later
-than every earlier accepted one of its stream (duplicate or out of order), or
-not finite, is dropped and counted; PS sets with non-finite or zero sun or
-field vectors are dropped and counted.
+Each input stream is read in arrival order and checked with
+:class:`~sampex_att_ros.core.stamps.StampFilter`: a sample whose stamp is not
+later than the latest accepted one of its stream (duplicate or out of order),
+not finite, or an unconfirmed jump of more than ``max_time_jump_s`` ahead, is
+dropped and counted (a TAM sample keeps its output row, marked dropped); PS
+sets with non-finite or zero sun or field vectors are dropped and counted.
 """
 
 from __future__ import annotations
@@ -31,11 +40,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .acs import AcsConfig, AcsOutput, AcsProcessor
-from .ps_interp import increasing_mask, interpolate_model
+from .ps_interp import interpolate_model
 from .records import FssSamples, PsSets, TamSamples
+from .stamps import DUPLICATE, KEEP, OUT_OF_ORDER, PENDING, TIME_JUMP, StampFilter
 
 __all__ = ["AcsStream", "run_streams"]
 
+_EMPTY_PS: tuple[NDArray[np.float64], ...] = (
+    np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+_EMPTY_FSS: tuple[NDArray[np.float64], ...] = (np.zeros(0), np.zeros(0), np.zeros((0, 3)))
+_EMPTY_TAM: tuple[NDArray[np.float64], ...] = (np.zeros(0), np.zeros((0, 3)))
 
 
 class _Buffer:
@@ -83,17 +97,32 @@ class AcsStream:
     def __init__(self, config: AcsConfig | None = None) -> None:
         self.config = config if config is not None else AcsConfig()
         self.processor = AcsProcessor(self.config)
+        jump = self.config.max_time_jump_s
         self._ps = _Buffer({"t": (), "sun": (3,), "b": (3,), "ecl": ()}, {"ecl": np.bool_})
         self._fss = _Buffer({"t": (), "present": (), "sun": (3,)}, {"present": np.bool_})
-        self._tam = _Buffer({"t": (), "b": (3,)}, {})
-        self._ps_last = -np.inf
-        self._fss_last = -np.inf
+        self._tam = _Buffer({"t": (), "b": (3,), "jump": ()}, {"jump": np.bool_})
+        self._ps_filter = StampFilter(max_jump_s=jump)
+        self._fss_filter = StampFilter(max_jump_s=jump)
+        self._tam_filter = StampFilter(max_jump_s=jump)
+        # rows whose stamp is a time-jump candidate not yet confirmed (:mod:`.stamps`)
+        self._ps_hold: tuple[NDArray[np.float64], ...] = _EMPTY_PS
+        self._fss_hold: tuple[NDArray[np.generic], ...] = _EMPTY_FSS
+        self._tam_hold: tuple[NDArray[np.float64], ...] = _EMPTY_TAM
+        self._ps_first = np.inf
         self._counts = {
             "ps_received": 0, "ps_dropped_duplicate": 0, "ps_dropped_out_of_order": 0,
-            "ps_dropped_bad": 0, "fss_received": 0, "fss_dropped_duplicate": 0,
-            "fss_dropped_out_of_order": 0, "fss_dropped_bad_stamp": 0, "fss_bad_vector": 0,
-            "tam_received": 0,
+            "ps_dropped_bad": 0, "ps_dropped_time_jump": 0, "fss_received": 0,
+            "fss_dropped_duplicate": 0, "fss_dropped_out_of_order": 0, "fss_dropped_bad_stamp": 0,
+            "fss_dropped_time_jump": 0, "fss_bad_vector": 0, "tam_received": 0,
         }
+
+    @property
+    def _ps_last(self) -> float:
+        return self._ps_filter.last
+
+    @property
+    def _fss_last(self) -> float:
+        return self._fss_filter.last
 
     # ----------------------------------------------------------------- inputs
     def add_ps(
@@ -116,16 +145,24 @@ class AcsStream:
             ecl = np.atleast_1d(np.asarray(in_eclipse, dtype=bool))
         good = (np.all(np.isfinite(sun), axis=1) & np.any(sun != 0.0, axis=1)
                 & np.all(np.isfinite(b), axis=1) & np.any(b != 0.0, axis=1) & np.isfinite(t))
-        keep, dup, ooo = increasing_mask(np.where(good, t, np.nan), after=self._ps_last)
         c = self._counts
         c["ps_received"] += int(t.shape[0])
         c["ps_dropped_bad"] += int(np.count_nonzero(~good))
-        c["ps_dropped_duplicate"] += int(np.count_nonzero(dup))
-        c["ps_dropped_out_of_order"] += int(np.count_nonzero(ooo))
-        if np.any(keep):
-            self._ps.extend(t=t[keep], sun=sun[keep], b=b[keep], ecl=ecl[keep])
-            self._ps_last = float(t[keep][-1])
+        self._add_ps_rows(final=False, rows=(t[good], sun[good], b[good], ecl[good].astype(np.float64)))
         return self._advance(final=False)
+
+    def _add_ps_rows(self, *, final: bool, rows: tuple[NDArray[np.float64], ...]) -> None:
+        t, sun, b, ecl = (np.concatenate([h, r]) for h, r in zip(self._ps_hold, rows, strict=True))
+        codes = self._ps_filter.classify(t, final=final)
+        self._ps_hold = tuple(a[codes == PENDING] for a in (t, sun, b, ecl))
+        c = self._counts
+        c["ps_dropped_duplicate"] += int(np.count_nonzero(codes == DUPLICATE))
+        c["ps_dropped_out_of_order"] += int(np.count_nonzero(codes == OUT_OF_ORDER))
+        c["ps_dropped_time_jump"] += int(np.count_nonzero(codes == TIME_JUMP))
+        keep = codes == KEEP
+        if np.any(keep):
+            self._ps.extend(t=t[keep], sun=sun[keep], b=b[keep], ecl=ecl[keep] != 0.0)
+            self._ps_first = min(self._ps_first, float(t[keep][0]))
 
     def add_fss(
         self,
@@ -142,18 +179,27 @@ class AcsStream:
             t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
             present = np.atleast_1d(np.asarray(sun_present, dtype=bool))
             sun = np.asarray(sun_body, dtype=np.float64).reshape(-1, 3)
-        keep, dup, ooo = increasing_mask(t, after=self._fss_last)
+        finite = np.isfinite(t)
         ok_vec = np.all(np.isfinite(sun), axis=1) & np.any(sun != 0.0, axis=1)
         c = self._counts
         c["fss_received"] += int(t.shape[0])
-        c["fss_dropped_duplicate"] += int(np.count_nonzero(dup))
-        c["fss_dropped_out_of_order"] += int(np.count_nonzero(ooo))
-        c["fss_dropped_bad_stamp"] += int(np.count_nonzero(~np.isfinite(t)))
-        c["fss_bad_vector"] += int(np.count_nonzero(keep & present & ~ok_vec))
-        if np.any(keep):
-            self._fss.extend(t=t[keep], present=(present & ok_vec)[keep], sun=sun[keep])
-            self._fss_last = float(t[keep][-1])
+        c["fss_dropped_bad_stamp"] += int(np.count_nonzero(~finite))
+        flag = (present & ok_vec).astype(np.float64) + 2.0 * (present & ~ok_vec)
+        self._add_fss_rows(final=False, rows=(t[finite], flag[finite], sun[finite]))
         return self._advance(final=False)
+
+    def _add_fss_rows(self, *, final: bool, rows: tuple[NDArray[np.generic], ...]) -> None:
+        t, flag, sun = (np.concatenate([h, r]) for h, r in zip(self._fss_hold, rows, strict=True))
+        codes = self._fss_filter.classify(t, final=final)
+        self._fss_hold = tuple(a[codes == PENDING] for a in (t, flag, sun))
+        c = self._counts
+        c["fss_dropped_duplicate"] += int(np.count_nonzero(codes == DUPLICATE))
+        c["fss_dropped_out_of_order"] += int(np.count_nonzero(codes == OUT_OF_ORDER))
+        c["fss_dropped_time_jump"] += int(np.count_nonzero(codes == TIME_JUMP))
+        keep = codes == KEEP
+        c["fss_bad_vector"] += int(np.count_nonzero(keep & (flag == 2.0)))
+        if np.any(keep):
+            self._fss.extend(t=t[keep], present=flag[keep] == 1.0, sun=sun[keep])
 
     def add_tam(
         self, tam: TamSamples | None = None, *, t_s: ArrayLike | None = None,
@@ -166,18 +212,32 @@ class AcsStream:
             t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
             b = np.asarray(b_body_T, dtype=np.float64).reshape(-1, 3)
         self._counts["tam_received"] += int(t.shape[0])
-        self._tam.extend(t=t, b=b)
+        self._add_tam_rows(final=False, rows=(t, b))
         return self._advance(final=False)
 
+    def _add_tam_rows(self, *, final: bool, rows: tuple[NDArray[np.float64], ...]) -> None:
+        t, b = (np.concatenate([h, r]) for h, r in zip(self._tam_hold, rows, strict=True))
+        codes = self._tam_filter.classify(t, final=final)
+        pending = codes == PENDING
+        self._tam_hold = (t[pending], b[pending])
+        done = ~pending
+        self._tam.extend(t=t[done], b=b[done], jump=codes[done] == TIME_JUMP)
+
     def flush(self) -> AcsOutput:
-        """Process every pending TAM sample with the data received so far (end of replay)."""
+        """Process every pending TAM sample with the data received so far (end of replay).
+
+        Unconfirmed time-jump candidates (:mod:`.stamps`) are dropped first.
+        """
+        self._add_ps_rows(final=True, rows=_EMPTY_PS)
+        self._add_fss_rows(final=True, rows=_EMPTY_FSS)
+        self._add_tam_rows(final=True, rows=_EMPTY_TAM)
         return self._advance(final=True)
 
     # ----------------------------------------------------------------- state
     @property
     def pending(self) -> int:
-        """TAM samples waiting for FSS or PS data at or after their time."""
-        return len(self._tam)
+        """TAM samples waiting for FSS or PS data at or after their time (or for a stamp check)."""
+        return len(self._tam) + int(self._tam_hold[0].shape[0])
 
     @property
     def counters(self) -> dict[str, float]:
@@ -192,16 +252,23 @@ class AcsStream:
         if n == 0:
             return AcsOutput.empty()
         t = np.asarray(self._tam.col("t"), dtype=np.float64)
+        jump = np.asarray(self._tam.col("jump"), dtype=bool)
         if final:
             ready = n
         else:
-            # A sample is ready once both streams have reached its time; samples are
-            # processed in arrival order, so take the longest ready prefix.
-            ok = ~np.isfinite(t) | ((t <= self._ps_last) & (t <= self._fss_last))
+            # A sample is ready once both streams have reached its time, or once the TAM
+            # stream has advanced max_wait_s beyond it (a silent FSS or PS stream must not
+            # hold the ACS back for ever); samples are processed in arrival order, so take
+            # the longest ready prefix.
+            with np.errstate(invalid="ignore"):
+                ok = ~np.isfinite(t) | jump | ((t <= self._ps_last) & (t <= self._fss_last))
+                if self.config.max_wait_s > 0.0:
+                    ok |= self._tam_filter.last - t > self.config.max_wait_s
             ready = n if bool(np.all(ok)) else int(np.argmin(ok))
         if ready == 0:
             return AcsOutput.empty()
         t = t[:ready].copy()
+        jump = jump[:ready].copy()
         b = np.asarray(self._tam.col("b"), dtype=np.float64)[:ready].copy()
         self._tam.drop_front(ready)
         cfg = self.config
@@ -222,9 +289,12 @@ class AcsStream:
         else:
             present = np.zeros(ready, dtype=bool)
             sun_b = np.zeros((ready, 3))
+        with np.errstate(invalid="ignore"):
+            started = t >= self._ps_first
         out = self.processor.process(
             t_s=t, sun_body=sun_b, sun_present=present, b_body_T=b, sun_model_gei=sun_m,
-            b_model_gei_T=b_m, in_eclipse=ecl, model_valid=valid,
+            b_model_gei_T=b_m, in_eclipse=ecl, model_valid=valid, ephemeris_started=started,
+            time_jump=jump,
         )
         self._prune()
         return out

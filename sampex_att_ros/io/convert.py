@@ -492,13 +492,19 @@ def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
 # -- ACS status -----------------------------------------------------------------------------
 @dataclass(frozen=True)
 class AcsStatusSamples:
-    """/acs/status stream: per TAM sample coast flag, reason (AcsStatus REASON_*), sun-B angle (rad)."""
+    """/acs/status stream: per TAM sample coast flag, reason (AcsStatus REASON_*), sun-B angle (rad),
+    PS eclipse flag and whether the sunline was measured (None: not given, all false)."""
 
     t_s: FloatArray
     coast: NDArray[np.bool_]
     reason: NDArray[np.uint8]
     sun_b_angle_rad: FloatArray
     in_eclipse: NDArray[np.bool_]
+    sun_measured: NDArray[np.bool_] | None = None
+
+    def __post_init__(self) -> None:
+        if self.sun_measured is None:
+            object.__setattr__(self, "sun_measured", np.zeros(self.t_s.shape[0], dtype=np.bool_))
 
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
@@ -512,6 +518,9 @@ def acs_status_to_messages(status: Any, *, types: TypeResolver | None = None) ->
     b = _Builder(types)
     cls = b.types(TOPIC_TYPES["/acs/status"])
     ns = t_s_to_ns(status.t_s)
+    measured = getattr(status, "sun_measured", None)
+    if measured is None:
+        measured = np.zeros(ns.shape[0], dtype=np.bool_)
     return [
         cls(
             header=b.header(ns[i], BODY_FRAME),
@@ -519,6 +528,7 @@ def acs_status_to_messages(status: Any, *, types: TypeResolver | None = None) ->
             reason=int(status.reason[i]),
             sun_b_angle=float(status.sun_b_angle_rad[i]),
             in_eclipse=bool(status.in_eclipse[i]),
+            sun_measured=bool(measured[i]),
         )
         for i in range(ns.shape[0])
     ]
@@ -532,4 +542,5 @@ def acs_status_from_messages(msgs: Sequence[Any]) -> AcsStatusSamples:
         reason=np.array([m.reason for m in msgs], dtype=np.uint8),
         sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        sun_measured=np.array([bool(getattr(m, "sun_measured", False)) for m in msgs], dtype=np.bool_),
     )

@@ -11,7 +11,9 @@ sampex_body in gei).  All the work is done by
 (``sampex-att process``) runs: TAM samples wait until PS sets and FSS samples
 at or after their time have arrived, and the rest is flushed when the player
 says FINISHED (/replay/status) or at shutdown, so the node's output equals the
-batch output message for message.
+batch output message for message at any replay rate (``max_wait_s > 0`` bounds
+the wait for a live graph whose FSS or ephemeris may fall silent).  /acs/status
+carries the PS eclipse flag and, separately, whether the sunline was measured.
 
 Takes part in the player's flow control as consumer ``consumer_name``; the ACS
 parameters (``AcsConfig`` fields) are read at start.  /diagnostics reports
@@ -22,15 +24,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import fields
 
 from geometry_msgs.msg import QuaternionStamped
 from sampex_att_msgs.msg import AcsStatus, Ephemeris, SunSensor
 from sensor_msgs.msg import MagneticField
 
-from ..core.acs import AcsConfig, AcsConfigError, AcsOutput
+from ..core.acs import SPIN_MODES, AcsConfig, AcsConfigError, AcsOutput
 from ..core.acs_stream import AcsStream
 from ..io import convert as cv
+from ..pipeline.process import acs_status_samples
 from .common import (
     AckReporter,
     Diagnostics,
@@ -60,15 +62,16 @@ _CONFIG_SPECS = (
               "coast if the modelled sun-B angle is below this or above 180 minus it, in sunlight (deg)",
               check=lambda v: None if 0.0 <= v <= 90.0 else "must be in 0..90", read_only=True),
     ParamSpec("coast_eclipse_deg", _DEFAULT.coast_eclipse_deg,
-              "the same gate in eclipse / without a measured sunline (deg)",
+              "the same gate in eclipse, by the PS sets' eclipse flag (deg)",
               check=lambda v: None if 0.0 <= v <= 90.0 else "must be in 0..90", read_only=True),
     ParamSpec("gating_enabled", _DEFAULT.gating_enabled, "false: solve TRIAD even near co-alignment",
               read_only=True),
     ParamSpec("as_threshold_deg", _DEFAULT.as_threshold_deg,
               "issue an AS set when the inertial attitude changed this much (deg)",
               check=greater_than(0.0), read_only=True),
-    ParamSpec("spin_mode", _DEFAULT.spin_mode, "spin-mode AS rule: auto (detect from rate), on, off",
-              check=one_of("auto", "on", "off"), read_only=True),
+    ParamSpec("spin_mode", _DEFAULT.spin_mode,
+              "AS rule: auto (spin mode detected from the rate), spin (every spin_interval_s), "
+              "nonspin (1 deg change)", check=one_of(*SPIN_MODES), read_only=True),
     ParamSpec("spin_rate_threshold_rps", _DEFAULT.spin_rate_threshold_rps,
               "auto spin detection: rotation rate between successive solutions above this (rad/s)",
               check=greater_than(0.0), read_only=True),
@@ -82,8 +85,18 @@ _CONFIG_SPECS = (
     ParamSpec("ps_max_gap_s", _DEFAULT.ps_max_gap_s, "longest PS-set spacing interpolated across (s)",
               check=greater_than(0.0), read_only=True),
     ParamSpec("sun_hold_max_s", _DEFAULT.sun_hold_max_s,
-              "the last measured body sunline is used at most this long (s)",
+              "in eclipse (PS flag) the last measured body sunline is used at most this long (s)",
               check=greater_than(0.0), read_only=True),
+    ParamSpec("sun_hold_sunlit_s", _DEFAULT.sun_hold_sunlit_s,
+              "in sunlight without a sun measurement the last one is used at most this long (s; 0: coast)",
+              check=at_least(0.0), read_only=True),
+    ParamSpec("max_time_jump_s", _DEFAULT.max_time_jump_s,
+              "a stamp more than this ahead of its stream is dropped unless the next one confirms it (s)",
+              check=greater_than(0.0), read_only=True),
+    ParamSpec("max_wait_s", _DEFAULT.max_wait_s,
+              "live graphs: a TAM sample waits for FSS/PS data at most until the TAM stream is this far "
+              "past it (s, stamp time; 0 = wait for the data or the end of the replay, the batch rule; "
+              "else >= ps_max_gap_s)", check=at_least(0.0), read_only=True),
 )
 SPECS = (
     *_CONFIG_SPECS,
@@ -101,7 +114,8 @@ class AcsTriadNode(ProjectNode):
         super().__init__("acs_triad", SPECS)
         p = self.params
         try:
-            self.config = AcsConfig(**{f.name: p[f.name] for f in fields(AcsConfig)})
+            self.config = AcsConfig.from_mapping({name: p[name] for name in AcsConfig.names()},
+                                                 source="acs_triad parameters")
         except AcsConfigError as exc:
             raise ParameterError(str(exc)) from None
         self.stream = AcsStream(self.config)
@@ -159,10 +173,7 @@ class AcsTriadNode(ProjectNode):
         live = ~out.dropped
         if not live.any():
             return
-        status = cv.AcsStatusSamples(
-            t_s=out.t_s[live], coast=out.coast[live], reason=out.reason[live],
-            sun_b_angle_rad=out.sun_b_angle_rad[live], in_eclipse=out.in_eclipse[live],
-        )
+        status = acs_status_samples(out)
         att = cv.as_sets_to_messages(out.as_sets(), types=self._types)
         statuses = cv.acs_status_to_messages(status, types=self._types)
         # In time order: each AS set goes out right before the status of its sample.
@@ -195,8 +206,12 @@ class AcsTriadNode(ProjectNode):
         level = Diagnostics.WARN if (rejected or self.faults.count) else Diagnostics.OK
         samples = max(1, int(c["samples"]))
         coast_pct = 100.0 * float(c["coast_samples"]) / samples
+        sun_b_pct = 100.0 * float(c["coast_sun_b_samples"]) / samples
         msg = (f"{int(c['solutions'])} solutions, {int(c['as_sets'])} AS sets, "
-               f"coast {coast_pct:.1f}% ({float(c['coast_time_s']):.0f} s)")
+               f"no solution {coast_pct:.1f}% ({float(c['coast_time_s']):.0f} s; "
+               f"coast mode on sun-B {sun_b_pct:.1f}%)")
+        if c["waiting_for_ephemeris"]:
+            msg += f", waiting for ephemeris: {int(c['waiting_for_ephemeris'])}"
         if rejected:
             msg += ", rejected: " + ", ".join(f"{k}={int(v)}" for k, v in sorted(rejected.items()))
         if self.faults.count:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Iterator
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +33,11 @@ from ..io.typestore import project_typestore
 
 __all__ = [
     "ACS_TOPICS",
+    "NODE_ONLY_PARAMS",
     "ProcessResult",
     "acs_config_from_params_file",
     "acs_messages",
+    "acs_status_samples",
     "process_bag",
     "run_acs_on_bag",
 ]
@@ -52,18 +54,37 @@ class ProcessResult:
     acs_counters: dict[str, float]
 
 
+#: Parameters of the ``acs_triad`` node that are not ACS parameters (ROS and flow control).
+NODE_ONLY_PARAMS = ("use_sim_time", "qos_depth", "consumer_name")
+
+
 def acs_config_from_params_file(path: Path | str, *, node: str = "acs_triad") -> AcsConfig:
-    """AcsConfig from a ROS params file (``node: ros__parameters: ...``); other keys ignored."""
+    """AcsConfig from a ROS params file (``node: ros__parameters: ...``).
+
+    The node-only keys (:data:`NODE_ONLY_PARAMS`) are skipped; any other key
+    must be an :class:`AcsConfig` field of the right type.  Errors are
+    :class:`~sampex_att_ros.core.acs.AcsConfigError` / ``CoreError`` with a
+    one-line message naming the file (and the key, line or field).
+    """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise CoreError(f"params file {path}: cannot read: {exc}") from None
-    params = (data or {}).get(node, {}).get("ros__parameters") if isinstance(data, dict) else None
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise CoreError(f"params file {path}: cannot read: {reason}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise CoreError(f"params file {path}: invalid YAML{where}: {problem}") from None
+    section = data.get(node) if isinstance(data, dict) else None
+    params = section.get("ros__parameters") if isinstance(section, dict) else None
     if not isinstance(params, dict):
         raise CoreError(f"params file {path}: no '{node}: ros__parameters:' mapping")
-    names = {f.name for f in fields(AcsConfig)}
-    return AcsConfig(**{k: v for k, v in params.items() if k in names})
+    values = {k: v for k, v in params.items() if k not in NODE_ONLY_PARAMS}
+    return AcsConfig.from_mapping(values, source=f"params file {path} ({node})")
 
 
 def run_acs_on_bag(
@@ -76,13 +97,19 @@ def run_acs_on_bag(
     return run_streams(streams.fss, streams.tam, streams.ps, config)
 
 
-def acs_messages(out: AcsOutput, *, types: Any = None) -> Iterator[tuple[str, int, Any]]:
-    """(topic, t_ns, message) of the ACS outputs, as the node publishes them (dropped rows skipped)."""
+def acs_status_samples(out: AcsOutput) -> cv.AcsStatusSamples:
+    """The /acs/status rows of an ACS output (dropped rows skipped), as the node publishes them."""
     live = ~out.dropped
-    status = cv.AcsStatusSamples(
+    return cv.AcsStatusSamples(
         t_s=out.t_s[live], coast=out.coast[live], reason=out.reason[live],
         sun_b_angle_rad=out.sun_b_angle_rad[live], in_eclipse=out.in_eclipse[live],
+        sun_measured=out.sun_measured[live],
     )
+
+
+def acs_messages(out: AcsOutput, *, types: Any = None) -> Iterator[tuple[str, int, Any]]:
+    """(topic, t_ns, message) of the ACS outputs, as the node publishes them (dropped rows skipped)."""
+    status = acs_status_samples(out)
     for msg in cv.as_sets_to_messages(out.as_sets(), types=types):
         yield ACS_TOPICS[0], cv.stamp_ns(msg.header.stamp), msg
     for msg in cv.acs_status_to_messages(status, types=types):
