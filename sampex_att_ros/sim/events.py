@@ -15,7 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sampex_att_ros.core.acs import AcsOutput
+from sampex_att_ros.core.acs import (
+    REASON_BAD_INPUT,
+    REASON_NO_EPHEMERIS,
+    REASON_NO_SUN,
+    REASON_SUN_B_ECLIPSE,
+    REASON_SUN_B_SUNLIT,
+    AcsOutput,
+)
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from .faults import BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap, ephemeris_offset_s
@@ -209,7 +216,13 @@ def mode_events(truth: TruthTrajectory, t_grid: FloatArray) -> list[SimEvent]:
     return out
 
 
-_REASONS = {1: "sun-B angle (sunlit)", 2: "sun-B angle (eclipse)", 3: "no sun yet", 4: "bad input"}
+_REASONS = {
+    REASON_SUN_B_SUNLIT: "sun-B angle (sunlit)",
+    REASON_SUN_B_ECLIPSE: "sun-B angle (eclipse)",
+    REASON_NO_SUN: "no sun",
+    REASON_BAD_INPUT: "bad input",
+    REASON_NO_EPHEMERIS: "no ephemeris",
+}
 
 
 def coast_events(acs: AcsOutput, period_s: float) -> list[SimEvent]:
