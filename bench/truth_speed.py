@@ -2,7 +2,8 @@
 
 Environment: the analytic test environment (circular 600 km, 82 deg orbit, fixed sun,
 tilted dipole) so that only ``simulate_truth`` is timed.  The day mixes the laws:
-ORR, MORR_RAM, MORR_NORAM (6 h each), then spin-up and spin (6 h).
+ORR, MORR_RAM, MORR_NORAM (6 h each), then spin-up and spin (6 h).  Also (not timed) 6 h
+of the wheel-less spin (wheel failed, rods alone: the ``reentry`` scenario's control).
 Writes bench/results/truth_speed.json and bench/results/truth_speed.md.
 
 Run: ``.venv/bin/python bench/truth_speed.py``
@@ -15,11 +16,13 @@ import math
 import platform
 import statistics
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from sampex_att_ros.sim.analytic_env import analytic_environment
+from sampex_att_ros.sim.control import ControlParams
 from sampex_att_ros.sim.pointing import (
     SPIN_RATE_RPS,
     PointingMode,
@@ -64,6 +67,10 @@ def main() -> None:
             "max_sun_angle_deg": round(float(np.max(sun[sel])), 3),
             "median_sun_angle_deg": round(float(np.median(sun[sel])), 3),
         }
+    for mode in (PointingMode.ORR, PointingMode.MORR_RAM, PointingMode.MORR_NORAM):
+        sel = (truth.mode == mode) & settled
+        wy_deg = np.degrees(truth.omega_body_rps[sel, 1])
+        per_mode[mode.name]["max_abs_wy_deg_s"] = round(float(np.max(np.abs(wy_deg))), 4)
     morr_ram = truth.mode == PointingMode.MORR_RAM
     per_mode["MORR_RAM"]["min_ram_angle_deg"] = round(float(np.min(ram[morr_ram])), 3)
     per_mode["MORR_RAM"]["min_ram_angle_settled_deg"] = round(float(np.min(ram[morr_ram & settled])), 3)
@@ -71,6 +78,24 @@ def main() -> None:
     per_mode["SPIN"]["mean_rate_error_pct"] = round(
         100.0 * float(np.mean(truth.omega_body_rps[spin, 1]) / SPIN_RATE_RPS - 1.0), 3
     )
+    # the wheel-less spin (wheel failed 2007/229): rods alone, 6 h, not timed
+    env6 = analytic_environment(duration_s=6 * H, dt_s=1.0, sun_gei=(0.6, -0.8, 0.1))
+    nowheel = simulate_truth(
+        env6,
+        params=replace(DEFAULT_SPACECRAFT, wheel_speed_nominal_rps=0.0),
+        modes=[ModeSegment(float(env6.t_s[0]), PointingMode.SPIN)],
+        rng=np.random.default_rng(7),
+        control=ControlParams(wheel_enabled=False),
+        wheel_speed0_rps=0.0,
+    )
+    sun6 = np.degrees(sun_angle_rad(nowheel.q_gei_body, env6.sun_gei))
+    err6 = nowheel.omega_body_rps[:, 1] / SPIN_RATE_RPS - 1.0
+    per_mode["SPIN_NO_WHEEL"] = {
+        "max_sun_angle_deg": round(float(np.max(sun6)), 3),
+        "median_sun_angle_deg": round(float(np.median(sun6)), 3),
+        "mean_rate_error_pct": round(100.0 * float(np.mean(err6)), 3),
+        "max_abs_rate_error_pct": round(100.0 * float(np.max(np.abs(err6))), 3),
+    }
     result = {
         "what": "simulate_truth, one day, 1 s step, ORR/MORR_RAM/MORR_NORAM/SPIN_UP/SPIN",
         "steps": n,

@@ -22,6 +22,7 @@ from sampex_att_ros.sim.dynamics import angular_momentum_gei
 from sampex_att_ros.sim.pointing import (
     LOW_FIELD_T,
     SPIN_RATE_RPS,
+    PhaseSlewLimiter,
     apply_ram_avoidance,
     attitude_from_phase,
     body_axis_gei,
@@ -31,8 +32,10 @@ from sampex_att_ros.sim.pointing import (
     orr_phase,
     phase_of,
     ram_phase,
+    ram_viable_arcs,
     sun_angle_rad,
     target_phase_sequence,
+    wrap_pi,
 )
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
 from sampex_att_ros.sim.truth import (
@@ -111,6 +114,72 @@ def test_morr_ram_target_law_never_within_90_deg_of_ram(env_two_orbits: Environm
     assert np.min(boresight_angle_to_rad(q_pref, env.v_gei_mps)) < math.radians(60.0)
     # ... and the limited target never moves faster than the slew limit
     assert np.max(np.abs(np.diff(limited))) <= math.radians(0.2) * env.dt_s + 1e-12
+
+
+def _fast_ram_turn(n: int = 3000) -> np.ndarray:
+    """Ram phase of a velocity passing 3 deg from the sunline (orbit rate 0.0637 deg/s):
+    a 180 deg turn of the forbidden arc, ~1.2 deg/s at its fastest (near 1500 s)."""
+    u = np.radians(0.0637) * (np.arange(n) - 0.5 * n)  # orbit angle from the closest pass
+    return np.asarray(np.arctan2(np.sin(u), math.sin(math.radians(3.0))), dtype=np.float64)
+
+
+@pytest.mark.parametrize("accel", [math.inf, math.radians(0.03)])
+def test_ram_limiter_look_ahead_holds_rate_and_constraint_through_a_fast_turn(accel: float) -> None:
+    ram = _fast_ram_turn()
+    assert np.max(np.abs(wrap_pi(np.diff(ram)))) > math.radians(1.0)  # 5x the slew limit
+    margin = math.radians(3.0)
+    pref = np.asarray(ram + math.pi, dtype=np.float64)  # the middle of the admissible arc
+    rate = math.radians(0.2)
+    phi = target_phase_sequence(
+        pref, dt_s=1.0, max_rate_rps=rate, phi0_rad=float(pref[0]), phi_ram_rad=ram, margin_rad=margin,
+        max_accel_rps2=accel,
+    )  # fmt: skip
+    assert np.max(np.abs(np.diff(phi))) <= rate + 1e-12
+    if math.isfinite(accel):
+        assert np.max(np.abs(np.diff(phi, 2))) <= accel + 1e-12
+    # admissible throughout: |wrap(phi - ram - pi)| <= 90 deg (- margin, less what the
+    # acceleration-limited target lags behind an arc edge that starts to move)
+    a = np.abs(wrap_pi(phi - ram - math.pi))
+    slack = 0.0 if math.isinf(accel) else math.radians(1.0)
+    assert np.max(a) <= 0.5 * math.pi - margin + slack + 1e-9
+    # the myopic limiter (no look-ahead) keeps the rate but is overrun by the arc edge:
+    # the target leaves the admissible arc (the margin) during the turn
+    lim = PhaseSlewLimiter(max_step=rate, margin_rad=margin)
+    lim.reset(float(pref[0]))
+    myopic = np.array([lim.step(float(p), float(r)) for p, r in zip(pref, ram, strict=True)])
+    assert np.max(np.abs(np.diff(myopic))) <= rate + 1e-12
+    assert np.max(np.abs(wrap_pi(myopic - ram - math.pi))) > 0.5 * math.pi - margin + math.radians(1.0)
+
+
+def test_ram_viable_arcs_shrink_before_the_turn() -> None:
+    ram = _fast_ram_turn()
+    step = math.radians(0.2)
+    lo, hi = ram_viable_arcs(ram, max_step_rad=step, margin_rad=0.0)
+    assert np.all(lo <= hi)
+    assert np.all(lo >= -0.5 * math.pi - 1e-12) and np.all(hi <= 0.5 * math.pi + 1e-12)
+    assert hi[-1] - lo[-1] == pytest.approx(math.pi)  # nothing ahead: the whole arc
+    # far from the turn the whole arc is viable; just before it only the leading half
+    # (the turn is positive): a target there needs almost no motion through the turn
+    assert lo[500] == pytest.approx(-0.5 * math.pi) and hi[500] == pytest.approx(0.5 * math.pi)
+    assert lo[1400] > math.radians(-5.0) and hi[1400] == pytest.approx(0.5 * math.pi)
+    # each arc reaches the next within one step
+    d = wrap_pi(np.diff(ram))
+    assert np.all(lo[:-1] >= lo[1:] + d - step - 1e-12)
+    assert np.all(hi[:-1] <= hi[1:] + d + step + 1e-12)
+
+
+def test_slew_limiter_brakes_onto_a_goal_without_overshoot() -> None:
+    rate, accel = math.radians(0.2), math.radians(0.03)
+    lim = PhaseSlewLimiter(max_step=rate, max_step_change=accel)
+    lim.reset(0.0)
+    goal = math.radians(20.0)
+    phi = np.array([lim.step(goal) for _ in range(400)])
+    steps = np.diff(np.concatenate([[0.0], phi]))
+    assert np.max(np.abs(steps)) <= rate + 1e-12
+    assert np.max(np.abs(np.diff(steps))) <= accel + 1e-12
+    assert np.max(phi) <= goal + accel  # no overshoot beyond one acceleration step
+    assert abs(phi[-1] - goal) < 1e-9  # arrived
+    assert 100 < np.argmax(phi >= goal - 1e-9) < 120  # 20 deg at 0.2 deg/s + ramps
 
 
 def test_morr_target_law_low_field_perpendicular_and_continuous(env_two_orbits: Environment) -> None:
@@ -286,7 +355,9 @@ def test_coarse_grid_uses_substeps_and_agrees() -> None:
             1j * (body_phase(a.q_gei_body[::5], fine.sun_gei[::5]) - body_phase(b.q_gei_body, coarse.sun_gei))
         )
     )
-    assert np.percentile(np.abs(d), 95) < math.radians(2.0)
+    # the acceleration-limited target changes its rate in 5 s steps on the coarse grid:
+    # the slews start/stop a few seconds apart (0.2 deg/s); measured 2.0 deg
+    assert np.percentile(np.abs(d), 95) < math.radians(2.5)
 
 
 # ---------------------------------------------------------------- control pieces

@@ -1,7 +1,9 @@
 """Scenario-level physics of the simulated truth (``sim.engine.simulate`` on short spans).
 
 Spin transitions against seed 000 Appendix A, Table A1: the 1996/239 spin-up (start
-32343 s, full spin 34569 s) and the 1997/310 spin-down (start 80417 s, complete 82810 s).
+32343 s, full spin 34569 s) and the 1997/310 spin-down (start 80417 s, complete 82810 s);
+then a sweep over every shipped scenario (one representative span each) checking the
+physics every law must obey.
 """
 
 from __future__ import annotations
@@ -12,10 +14,13 @@ import math
 import numpy as np
 import pytest
 
+from sampex_att_ros.core.ephemeris import propagate
 from sampex_att_ros.core.sun import sun_direction_gei
+from sampex_att_ros.sim.control import spin_wheel_reference
+from sampex_att_ros.sim.dynamics import angular_momentum_gei, steady_spin_omega
 from sampex_att_ros.sim.engine import SimDay, simulate
-from sampex_att_ros.sim.pointing import SPIN_RATE_RPS, PointingMode, sun_angle_rad
-from sampex_att_ros.sim.scenarios import ModeSpec, load_scenario
+from sampex_att_ros.sim.pointing import SPIN_RATE_RPS, PointingMode, boresight_angle_to_rad, sun_angle_rad
+from sampex_att_ros.sim.scenarios import ModeSpec, Scenario, load_scenario, scenario_names
 
 SPIN_UP_START_S = 32343.0 - 28800.0  # offsets from the spin_up scenario start (1996/239/28800)
 FULL_SPIN_S = 34569.0 - 28800.0
@@ -46,11 +51,12 @@ def test_spin_up_reaches_full_spin_at_table_a1_time(spin_up_day: SimDay) -> None
     # ... and not much earlier: the spin-up lasts the 2226 s of Table A1
     assert ratio[_at(day, FULL_SPIN_S - 120.0)] < 0.99
     assert 0.45 < ratio[_at(day, 0.5 * (SPIN_UP_START_S + FULL_SPIN_S))] < 0.55
-    # before the spin-up: a non-spinning MORR_RAM day (slew limit 0.2 deg/s; ~1 deg/s
-    # briefly where the velocity passes near the sunline and the ram phase turns fast)
+    # before the spin-up: a non-spinning MORR_RAM day at the 0.2 deg/s slew limit, also
+    # where the velocity passes near the sunline (~3090 s) and the ram phase turns at
+    # ~0.9 deg/s: the look-ahead limiter waits at the arc's leading edge (measured 0.21)
     wy_before = np.abs(np.degrees(tr.omega_body_rps[t < SPIN_UP_START_S, 1]))
-    assert np.median(wy_before) < 0.25
-    assert np.max(wy_before) < 0.25 * math.degrees(SPIN_RATE_RPS)
+    assert np.median(wy_before) < 0.21
+    assert np.max(wy_before) < 0.23
 
 
 def test_spin_up_mode_label_follows_the_achieved_rate(spin_up_day: SimDay) -> None:
@@ -92,9 +98,174 @@ def test_spin_down_completes_at_table_a1_duration() -> None:
     wy = tr.omega_body_rps[:, 1]
     rate_orr = 2.0 * math.pi / (86400.0 / sc.orbit_tle().mean_motion_rev_per_day)
     assert np.all(np.abs(wy[t < SPIN_DOWN_START_S] / SPIN_RATE_RPS - 1.0) < 0.01)
-    assert abs(abs(wy[_at(day, end)]) - rate_orr) < 0.01 * SPIN_RATE_RPS
+    # the last sample of the ramp (after it the ORR law slews the phase at up to 0.2 deg/s)
+    last = int(np.flatnonzero(t <= end)[-1])
+    assert end - t[last] < 5.0
+    assert abs(abs(wy[last]) - rate_orr) < 0.01 * SPIN_RATE_RPS
     assert abs(wy[_at(day, end - 300.0)]) > 0.05 * SPIN_RATE_RPS  # not done early
     ramp = (t > SPIN_DOWN_START_S + 2.5) & (t < end - 2.5)
     assert np.all(tr.mode[ramp] == PointingMode.SPIN_DOWN)
     assert np.all(tr.mode[t > end + 2.5] == PointingMode.ORR)
     assert np.max(np.abs(tr.wheel_speed_rps)) < sc.spacecraft.wheel_speed_max_rps
+
+
+# ---------------------------------------------------------------- every scenario: sane physics
+#
+# One representative span per shipped scenario (the start unless the defining feature is
+# later), checked against the physics every pointing law must obey.  These are the checks
+# that catch a broken law: a spin without a wheel drifting off the sun (the sun outside
+# the FSS field, coast everywhere), a slew-limit excursion, a runaway wheel.
+
+SWEEP_SPANS_S: dict[str, tuple[float, float]] = {
+    # (offset from the scenario start, duration), s; default (0, 6000): about one orbit
+    "coalignment": (2.4 * 3600.0, 5400.0),  # the 3.0 h sunlit co-alignment pass (sun-B < 1 deg)
+    "spin_up": (0.0, FULL_SPIN_S + 600.0),  # MORR_RAM incl. the ram turn near 3090 s, spin-up, spin
+    "sun_acquisition": (0.0, 7200.0),  # PB705-like acquisition, then 1 h of ORR
+}
+DEFAULT_SPAN_S = (0.0, 6000.0)
+COAST_BAND: dict[str, tuple[float, float]] = {
+    # plausible onboard-ACS coast fraction over the span (measured in brackets); the
+    # full-day figures are in bench/results/scenario_table.md
+    "coalignment": (0.10, 0.40),  # [0.23] two sunlit co-alignments + eclipse
+    "eclipse": (0.0, 0.15),  # [0.05]
+    "gaps": (0.02, 0.25),  # [0.11]
+    "morr_noram": (0.0, 0.05),  # [0.00] high beta
+    "morr_ram": (0.08, 0.40),  # [0.23]
+    "noon_midnight": (0.10, 0.45),  # [0.26] "especially ... noon-midnight" (seed 000 s. 4)
+    "orr_nominal": (0.0, 0.02),  # [0.00] dawn-dusk
+    "reentry": (0.05, 0.35),  # [0.17] (0.94 when the wheel-less spin drifted off the sun)
+    "spin": (0.05, 0.35),  # [0.20]
+    "spin_up": (0.05, 0.40),  # [0.20]
+    "sun_acquisition": (0.0, 0.15),  # [0.02]
+}
+SETTLE_S = 600.0  # after each change of the mode label
+NON_SPIN = (PointingMode.ORR, PointingMode.MORR_RAM, PointingMode.MORR_NORAM)
+
+
+def _span_scenario(name: str) -> tuple[Scenario, float]:
+    """The scenario restricted to its sweep span: a later offset keeps the orbit (the TLE
+    of the original start), the law in force at the offset and the later segments."""
+    sc = load_scenario(name)
+    offset, duration = SWEEP_SPANS_S.get(name, DEFAULT_SPAN_S)
+    if offset > 0.0:
+        before = [m for m in sc.modes if m.start_s <= offset][-1:]
+        after = [m for m in sc.modes if m.start_s > offset]
+        modes = tuple(ModeSpec(max(m.start_s - offset, 0.0), m.mode, dict(m.params)) for m in before + after)
+        sc = dataclasses.replace(
+            sc, tle=sc.orbit_tle(), start_t_s=sc.start_t_s + offset, modes=modes, faults=()
+        )
+    return sc, duration
+
+
+def _since_label_change(t: np.ndarray, mode: np.ndarray) -> np.ndarray:
+    """Seconds since the mode label last changed (since the span start at first)."""
+    change = np.concatenate([[0], np.flatnonzero(np.diff(mode) != 0) + 1])
+    start = t[change][np.searchsorted(change, np.arange(t.size), side="right") - 1]
+    return np.asarray(t - start)
+
+
+@pytest.mark.parametrize("name", scenario_names())
+def test_every_scenario_has_sane_physics(name: str) -> None:
+    sc, duration = _span_scenario(name)
+    day = simulate(sc, hours=duration / 3600.0)
+    tr = day.truth
+    t = tr.t_s - day.t_start_s
+    mode = tr.mode
+    craft = sc.spacecraft
+    wheel = sc.control.wheel_enabled
+    sun_gei = sun_direction_gei(tr.t_s)
+    sun = np.degrees(sun_angle_rad(tr.q_gei_body, sun_gei))
+    wy = tr.omega_body_rps[:, 1]
+    settled = _since_label_change(t, mode) >= SETTLE_S
+    spin = mode == PointingMode.SPIN
+    non_spin = np.isin(mode, NON_SPIN)
+    ramp = np.isin(mode, (PointingMode.SPIN_UP, PointingMode.SPIN_DOWN))
+    acq = mode == PointingMode.SUN_ACQUISITION
+    assert spin.any() or non_spin.any()
+
+    # attitude representation
+    np.testing.assert_allclose(np.linalg.norm(tr.q_gei_body, axis=1), 1.0, atol=1e-9)
+
+    # wheel: within its limit; at nominal outside spin, at the momentum-exchange speed in
+    # spin (about -350 rad/s), untouched when there is no wheel
+    speed = tr.wheel_speed_rps
+    assert np.max(np.abs(speed)) <= craft.wheel_speed_max_rps
+    if not wheel:
+        np.testing.assert_allclose(speed, speed[0], atol=1e-9)
+    else:
+        assert np.all(np.abs(speed[non_spin] - craft.wheel_speed_nominal_rps) < 60.0)
+        h_spin = spin_wheel_reference(
+            craft.wheel_momentum_nominal_Nms, craft.inertia()[1, 1], SPIN_RATE_RPS, 0.0
+        )
+        assert np.all(np.abs(speed[spin] - h_spin / craft.wheel_inertia_kgm2) < 40.0)
+
+    # sun on +Y (the FSS boresight).  In full spin +Y cones about the steady spin axis,
+    # which the products of inertia put off +Y: 1.3 deg with the spin-mode wheel momentum,
+    # 5.1 deg without a wheel (seed 000 Appendix B: "not balanced for spinning around the
+    # Y axis"); the rods hold that axis (the total momentum) on the sun.
+    if spin.any():
+        h_now = float(np.median(speed[spin])) * craft.wheel_inertia_kgm2
+        w_ss = steady_spin_omega(craft.inertia(), h_now, SPIN_RATE_RPS)
+        offset = math.degrees(math.acos(w_ss[1] / np.linalg.norm(w_ss)))
+        assert offset < 6.0
+        assert np.max(sun[spin]) < offset + 1.5
+        l_gei = angular_momentum_gei(
+            tr.q_gei_body[spin], tr.omega_body_rps[spin], speed[spin] * craft.wheel_inertia_kgm2,
+            craft.inertia(),
+        )  # fmt: skip
+        cos_l = np.sum(l_gei * sun_gei[spin], axis=1) / np.linalg.norm(l_gei, axis=1)
+        assert np.degrees(np.arccos(np.min(cos_l))) < 1.5
+    if non_spin.any():
+        assert np.max(sun[non_spin]) < 1.5
+    if ramp.any():
+        assert np.max(sun[ramp]) < 5.0  # transitions: measured 2.4 deg
+    if acq.any():
+        assert sun[0] > 50.0  # PB705-like start, then acquired
+        assert np.max(sun[acq & (t > 0.8 * 3600.0)]) < 3.0
+
+    # rate about +Y near the mode's nominal rate
+    if spin.any():  # 1 rpm, 0.1053 rad/s (seed 000 section 6), rods alone too
+        assert np.max(np.abs(wy[spin] / SPIN_RATE_RPS - 1.0)) < 0.02
+    if non_spin.any():  # slew limit 0.2 deg/s on the target; the truth follows it
+        assert np.max(np.abs(np.degrees(wy[non_spin]))) < 0.25
+        orr = (mode == PointingMode.ORR) & (_since_label_change(t, mode) > 1800.0)
+        if orr.any():  # 1-RPO: one inertial turn per orbit, ~0.06 deg/s (seed 002 s. 2)
+            r, v = propagate(sc.orbit_tle(), tr.t_s[orr])
+            n_orb = np.linalg.norm(np.cross(r, v), axis=1) / np.sum(r**2, axis=1)
+            assert abs(np.median(np.abs(wy[orr])) - np.median(n_orb)) < math.radians(0.005)
+    if acq.any():
+        assert np.max(np.abs(np.degrees(wy[acq]))) < 0.45  # PB705: w_y ~0.3 deg/s
+
+    # MORR_RAM: boresight >= 90 deg from the velocity once settled
+    ram_mode = (mode == PointingMode.MORR_RAM) & settled
+    if ram_mode.any():
+        _, v = propagate(sc.orbit_tle(), tr.t_s[ram_mode])
+        ram = np.degrees(boresight_angle_to_rad(tr.q_gei_body[ram_mode], v))
+        assert np.min(ram) >= 90.0
+        if name == "morr_ram":
+            assert np.min(ram) < 100.0  # the constraint binds in the span
+
+    # onboard ACS: the FSS sees the sun whenever it is sunlit (outside the acquisition),
+    # so coast comes from the sun-B geometry only (seed 000 section 4) and its fraction
+    # is plausible for the orbit
+    ill = np.interp(day.fss.t_s, tr.t_s, tr.illumination)
+    acq_fss = np.interp(day.fss.t_s, tr.t_s, acq.astype(float)) > 0.0
+    sunlit = (ill >= 1.0) & ~acq_fss
+    assert np.mean(day.fss.sun_present[sunlit]) > 0.99
+    ang = np.degrees(tr.sun_b_angle_rad)
+    lim = np.where(tr.in_eclipse, 40.0, 5.0)
+    geometric = float(np.mean((ang < lim) | (ang > 180.0 - lim)))
+    coast = float(np.mean(day.acs.coast))
+    assert abs(coast - geometric) < 0.05, (coast, geometric)
+    lo, hi = COAST_BAND[name]
+    assert lo <= coast <= hi, coast
+
+    # each span holds its scenario's defining feature
+    if name == "coalignment":  # sun and B parallel or antiparallel within 5 deg, sunlit
+        assert np.min(np.minimum(ang, 180.0 - ang)[~tr.in_eclipse]) < 5.0
+    if name in ("eclipse", "noon_midnight"):
+        assert tr.in_eclipse.any()
+    if name == "spin_up":
+        assert ramp.any() and spin.any() and (mode == PointingMode.MORR_RAM).any()
+    if name == "reentry":
+        assert not wheel and spin.all()

@@ -25,7 +25,13 @@ faults:
   # the day, growing by 10 s/day and 20 s/day^2 (50 s at the end).
   - {kind: ephemeris_offset, offset_s: 20.0, rate_s_per_day: 10.0, accel_s_per_day2: 20.0}
 # The momentum wheel failed on 2007/229 (seed 000 Appendix A): wheel stopped and
-# its control loop off; the rods alone hold the spin on the sun.
+# its control loop off.  The craft was spun up to ~1 rpm "so that the spacecraft's
+# angular momentum would provide stability no longer available from the reaction
+# wheel" and kept there: the rods alone hold the spin rate (pitch-rate hold, sim
+# control.py) and precess the spin axis onto the sun.  Without the wheel's momentum
+# the steady spin is about the principal axis, ~5 deg from +Y with the assumed
+# products of inertia, so the sun sits ~5 deg off +Y (well inside the FSS field).
+# The default initial state is that steady spin at 0.1053 rad/s with the wheel at 0.
 spacecraft: {wheel_speed_nominal_rps: 0.0}
 control: {wheel_enabled: false}
 initial: {wheel_speed_rps: 0.0}

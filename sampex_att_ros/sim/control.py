@@ -5,8 +5,9 @@ coincides with the body y-axis, whereas the MTA primarily provides roll and yaw 
 and angular momentum dumping."  All laws run once per simulation step (zero-order hold).
 
 Wheel (motor torque ``tau_w`` on the wheel, reaction ``-tau_w`` on the body, eq 5):
-  PD on the phase error about +Y with rate feed-forward,
-  ``tau_w = Iy (kd (w_y - w_cmd) - kp wrap(phi_cmd - phi_body))``, kp = wp^2, kd = 2 zeta wp;
+  PD on the phase error about +Y with rate and acceleration feed-forward,
+  ``tau_w = Iy (kd (w_y - w_cmd) - kp wrap(phi_cmd - phi_body) - dw_cmd/dt)``, kp = wp^2,
+  kd = 2 zeta wp;
   rate-only (kp = 0) in sun acquisition once engaged, and in the spin modes with the
   ramp's acceleration feed-forward (:func:`wheel_rate_torque`); a speed hold
   ``tau_w = -g I_whl (w_whl - w_ref)`` in sun acquisition before the wheel engages; then
@@ -40,7 +41,18 @@ dipole leaves of each rod's range.  Demands:
     Rods alone (~1e-3 N m at best, much less on average with the pitch gate) need
     ~7000 s for the 2 N m s on a near noon-midnight orbit: too slow for Table A1;
   * sun acquisition before the wheel engages: ``T = -k_d Iy (w_y - w_y0) y`` holds the
-    body's pitch rate (PB705: "w_y constant at about 0.3 deg/sec").
+    body's pitch rate (PB705: "w_y constant at about 0.3 deg/sec");
+  * no wheel (``wheel_enabled`` false; the wheel failed on 2007/229 and the craft was then
+    spun up to 1 rpm and "kept there" by the rods, seed 000 section 1 and Appendix A):
+    there is no momentum to exchange, so in every mode the rods' pitch demand is a rate
+    hold ``T = -k_r Iy (w_y - w_cmd) y`` on the mode's commanded rate (1 rpm in SPIN, the
+    ramp in SPIN_UP/DOWN, the slew-limited target's rate in ORR/MORR), while the same
+    precession and nutation laws keep the momentum on the sun.  Without the wheel's
+    momentum the steady spin is about the principal axis nearest +Y (the momentum and the
+    rate are parallel there), ~5 deg from +Y with the assumed products of inertia
+    (:func:`.dynamics.steady_spin_omega` with h = 0): the rods hold that axis on the sun,
+    so the sun stays ~5 deg off +Y; holding +Y itself on the sun would take a body-fixed
+    torque ``w x I w`` of ~2e-3 N m, more than the rods can give.
 """
 
 from __future__ import annotations
@@ -76,6 +88,10 @@ class ControlParams:
         precession_gain_per_s: kp_L, 1/s (time constant of the sun-pointing precession).
         nutation_damping_gain_per_s: k_n, 1/s.
         momentum_dump_gain_per_s: k_d, 1/s.
+        rod_rate_hold_gain_per_s: gain of the rods' pitch-rate hold when there is no wheel
+            (``wheel_enabled`` false: failed 2007/229, seed 000 Appendix A), 1/s (ASSUMED
+            1/100 s; with k_d = 1/600 s the roll/yaw by-products of the precession and
+            nutation laws left the 1 rpm spin ~2.5 % slow).
         transition_nutation_damping_gain_per_s: k_n during SPIN_UP / SPIN_DOWN, 1/s
             (ASSUMED 1/30 s): the momentum exchange passes through ``h + (Iy - Iz) w_y
             ~ 0``, where the nutation rate (:meth:`SpacecraftParams.nutation_rate_rps`)
@@ -89,6 +105,11 @@ class ControlParams:
         max_slew_rate_rps: slew-rate limit of the target phase about +Y in the non-spin
             laws, rad/s (0.2 deg/s: "the speed of rotation was always fairly modest",
             seed 000 section 1).
+        max_slew_accel_rps2: acceleration limit of that target phase, rad/s^2 (ASSUMED
+            0.03 deg/s^2, half of what the wheel's torque limit gives the body,
+            0.02 N m / Iy = 0.06 deg/s^2): the wheel follows the target's rate changes
+            (a reversal of 0.4 deg/s takes ~13 s) through its acceleration feed-forward,
+            without the PD overshoot of an instantaneous rate step.
         ram_margin_rad: extra margin beyond 90 deg from ram in the MORR_RAM target, rad
             (3 deg: the truth lags the target by ~2 deg, so it stays >= 90 deg).
         acquisition_engage_rad: in SUN_ACQUISITION the wheel switches from speed hold to
@@ -103,10 +124,12 @@ class ControlParams:
     precession_gain_per_s: float = 1.0 / 300.0
     nutation_damping_gain_per_s: float = 1.0 / 300.0
     momentum_dump_gain_per_s: float = 1.0 / 600.0
+    rod_rate_hold_gain_per_s: float = 1.0 / 100.0
     transition_nutation_damping_gain_per_s: float = 1.0 / 30.0
     pitch_rod_torque_max_Nm: float = 1.2e-3
     rod_pitch_gate: float = 2.0
     max_slew_rate_rps: float = math.radians(0.2)
+    max_slew_accel_rps2: float = math.radians(0.03)
     ram_margin_rad: float = math.radians(3.0)
     acquisition_engage_rad: float = math.radians(10.0)
     acquisition_wheel_gain_per_s: float = 0.05
@@ -121,6 +144,7 @@ class ControlParams:
             "precession_gain_per_s",
             "nutation_damping_gain_per_s",
             "momentum_dump_gain_per_s",
+            "rod_rate_hold_gain_per_s",
             "transition_nutation_damping_gain_per_s",
             "pitch_rod_torque_max_Nm",
             "rod_pitch_gate",
@@ -132,6 +156,10 @@ class ControlParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise SimError(f"ControlParams.{name}: must be finite and >= 0, got {value}")
+        if not (math.isfinite(self.max_slew_accel_rps2) and self.max_slew_accel_rps2 > 0.0):
+            raise SimError(
+                f"ControlParams.max_slew_accel_rps2: must be finite and > 0, got {self.max_slew_accel_rps2}"
+            )
         if not (math.isfinite(self.rod_pitch_weight) and self.rod_pitch_weight >= 1.0):
             raise SimError(
                 f"ControlParams.rod_pitch_weight: must be finite and >= 1, got {self.rod_pitch_weight}"
@@ -151,13 +179,21 @@ class ControlParams:
 
 
 def wheel_pitch_torque(
-    phase_error_rad: float, rate_error_rps: float, iy_kgm2: float, params: ControlParams
+    phase_error_rad: float,
+    rate_error_rps: float,
+    iy_kgm2: float,
+    params: ControlParams,
+    accel_cmd_rps2: float = 0.0,
 ) -> float:
     """Wheel motor torque (N m) of the PD pitch loop.
 
-    ``phase_error_rad = wrap(phi_cmd - phi_body)``; ``rate_error_rps = w_y - w_cmd``.
+    ``phase_error_rad = wrap(phi_cmd - phi_body)``; ``rate_error_rps = w_y - w_cmd``;
+    ``accel_cmd_rps2``: acceleration feed-forward ``dw_cmd/dt`` (the body gets ``-tau``,
+    eq 5), so that a change of the target's rate (e.g. a reversal of the slew-limited
+    target, 0.4 deg/s) is followed as fast as the wheel's torque limit allows instead of
+    through the PD loop's overshoot (~20 % of the step with zeta = 0.8).
     """
-    return iy_kgm2 * (params.pitch_kd * rate_error_rps - params.pitch_kp * phase_error_rad)
+    return iy_kgm2 * (params.pitch_kd * rate_error_rps - params.pitch_kp * phase_error_rad - accel_cmd_rps2)
 
 
 def wheel_rate_torque(

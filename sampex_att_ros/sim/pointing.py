@@ -33,6 +33,15 @@ Laws (all arrays are (N, 3) GEI stacks on one time grid; angles rad):
 
 A sequential slew-rate limiter (:func:`limit_phase_step`) turns a preferred phase into a
 target the wheel can follow; with ram avoidance it moves only through admissible phases.
+The admissible half circle turns with the ram phase, fast (~0.9 deg/s on a near
+noon-midnight orbit, ~orbit rate / sin(beta)) where the velocity passes near the sunline;
+a myopic limiter is then dragged along by the moving edge and breaks the slew limit.
+:func:`ram_viable_arcs` is a backward (look-ahead) pass over the known ram-phase sequence:
+the arc ``V_k`` of phases at sample k from which every later admissible arc can still be
+reached at the slew limit, ``V_k = A_k n dilate(V_k+1, max_step)``; the limiter keeps the
+target in ``V_k``, so it moves to the leading edge of the arc before the turn and never
+exceeds the limit.  (Across a turn of ~180 deg the leading edge at the start is the
+trailing edge at the end, so a target parked there needs almost no motion.)
 """
 
 from __future__ import annotations
@@ -51,6 +60,8 @@ from .errors import SimError
 __all__ = [
     "LOW_FIELD_T",
     "SPIN_RATE_RPS",
+    "VIABLE_RATE_FRACTION",
+    "PhaseSlewLimiter",
     "PointingMode",
     "apply_ram_avoidance",
     "attitude_from_phase",
@@ -62,12 +73,18 @@ __all__ = [
     "orr_phase",
     "phase_of",
     "ram_phase",
+    "ram_viable_arcs",
     "sun_angle_rad",
     "sun_plane_basis",
     "target_phase_sequence",
     "wrap_pi",
 ]
 
+
+VIABLE_RATE_FRACTION = 0.9
+"""Fraction of the slew-rate limit the look-ahead arcs of MORR_RAM assume (ASSUMED): the
+acceleration-limited target then has 10 % of the rate in reserve to catch up with an arc
+edge that starts to move."""
 
 SPIN_RATE_RPS = 0.1053
 """Spin-mode rate about +Y, rad/s (~1 rpm; seed 000 section 6)."""
@@ -222,27 +239,133 @@ def morr_preferred_phase(
     return wrap_pi(phi)
 
 
+def ram_viable_arcs(
+    phi_ram_rad: ArrayLike, *, max_step_rad: float, margin_rad: float = 0.0
+) -> tuple[FloatArray, FloatArray]:
+    """Look-ahead of the ram-avoiding slew limiter: viable arcs ``(lo, hi)``, each (N,) rad.
+
+    ``phi_ram_rad``: (N,) ram phase on consecutive samples of one segment;
+    ``max_step_rad``: largest target step per sample.  The admissible arc at sample k is
+    ``A_k = {c_k + a : |a| <= pi/2 - margin}``, ``c_k = phi_ram_k + pi``; the returned
+    ``[lo_k, hi_k]`` (offsets ``a`` from ``c_k``) is the arc ``V_k`` of ``A_k`` from which
+    the later arcs can all be followed at ``max_step_rad`` per sample: ``V_last = A_last``,
+    ``V_k = A_k n dilate(V_k+1, max_step)`` (an intersection of two arcs whose widths add
+    up to less than 2 pi, so one arc).  Where no phase of ``A_k`` can reach ``V_k+1`` the
+    arc shrinks to the edge of ``A_k`` nearest to it (the target then breaks the ram
+    constraint, never the slew limit).
+    """
+    ram = np.asarray(phi_ram_rad, dtype=np.float64)
+    if ram.ndim != 1 or not np.all(np.isfinite(ram)):
+        raise SimError(f"ram_viable_arcs: phi_ram_rad must be a finite (N,) array, got shape {ram.shape}")
+    if not (math.isfinite(max_step_rad) and max_step_rad >= 0.0):
+        raise SimError(f"ram_viable_arcs: max_step_rad must be finite and >= 0, got {max_step_rad}")
+    half = 0.5 * math.pi - margin_rad
+    n = ram.shape[0]
+    d = wrap_pi(np.diff(ram)).tolist()  # centre motion c_k+1 - c_k
+    lo = np.empty(n)
+    hi = np.empty(n)
+    a, b = -half, half
+    for k in range(n - 1, -1, -1):
+        if k < n - 1:
+            a, b = a + d[k] - max_step_rad, b + d[k] + max_step_rad
+            if a > half:
+                a = b = half
+            elif b < -half:
+                a = b = -half
+            else:
+                a, b = max(a, -half), min(b, half)
+        lo[k] = a
+        hi[k] = b
+    return lo, hi
+
+
 def limit_phase_step(
     phi_prev: float,
     phi_target: float,
     max_step: float,
     phi_ram: float | None = None,
     margin_rad: float = 0.0,
+    viable: tuple[float, float] | None = None,
 ) -> float:
-    """One step of the slew-rate limiter: move ``phi_prev`` toward ``phi_target`` by at
-    most ``max_step`` rad; with ``phi_ram`` only through, and onto, admissible phases.
-
-    Returns a phase continuous with ``phi_prev`` (not wrapped).
+    """One step of the pure slew-rate limiter (no acceleration limit): move ``phi_prev``
+    toward ``phi_target`` by at most ``max_step`` rad; with ``phi_ram`` toward the target
+    clamped onto the admissible arc (or onto the ``viable`` arc ``(lo, hi)`` of
+    :func:`ram_viable_arcs`, offsets from ``phi_ram + pi``), through admissible phases.
+    The step never exceeds ``max_step``, even when ``phi_prev`` is outside the arc (it then
+    moves toward it at the limit).  Returns a phase continuous with ``phi_prev``.
     """
-    if phi_ram is None:
-        d = _wrap(phi_target - phi_prev)
-        return phi_prev + max(-max_step, min(max_step, d))
-    centre = phi_ram + math.pi
-    half = 0.5 * math.pi - margin_rad
-    a_prev = max(-half, min(half, _wrap(phi_prev - centre)))
-    a_tgt = max(-half, min(half, _wrap(phi_target - centre)))
-    a_new = a_prev + max(-max_step, min(max_step, a_tgt - a_prev))
-    return phi_prev + _wrap(centre + a_new - phi_prev)
+    lim = PhaseSlewLimiter(max_step=max_step, margin_rad=margin_rad)
+    lim.reset(phi_prev)
+    return lim.step(phi_target, phi_ram, viable)
+
+
+class PhaseSlewLimiter:
+    """Sequential target-phase generator with a rate and an acceleration limit (per step).
+
+    State: the last target phase ``phi`` (continuous, not wrapped), its last step and the
+    last goal.  Each :meth:`step` takes the preferred phase (and, for MORR_RAM, the ram
+    phase and the viable arc of :func:`ram_viable_arcs`), forms the goal (the preferred
+    phase clamped onto the arc, reached through admissible phases) and moves toward it:
+    with the goal's own step ``u`` and the distance ``d`` left after following it, the
+    step is ``u + sgn(d) min(|d|, A (sqrt(1/4 + 2 |d| / A) - 1/2))`` (the largest step
+    after which steps decreasing by ``A`` still stop within ``d``: the discrete form of
+    braking at ``sqrt(2 A d)``, so the target arrives without overshoot), then changed by
+    at most ``A = max_step_change`` from the last step and clipped to ``+-max_step``.
+    With ``A = inf`` this is the plain rate limiter.  ``max_step`` = rate limit x dt,
+    ``max_step_change`` = acceleration limit x dt^2.
+    """
+
+    __slots__ = ("_goal", "_step", "margin_rad", "max_step", "max_step_change", "phi")
+
+    def __init__(
+        self, *, max_step: float, max_step_change: float = math.inf, margin_rad: float = 0.0
+    ) -> None:
+        if not (math.isfinite(max_step) and max_step >= 0.0):
+            raise SimError(f"PhaseSlewLimiter.max_step: must be finite and >= 0, got {max_step}")
+        if not max_step_change > 0.0:
+            raise SimError(f"PhaseSlewLimiter.max_step_change: must be > 0, got {max_step_change}")
+        self.max_step = max_step
+        self.max_step_change = max_step_change
+        self.margin_rad = margin_rad
+        self.phi = 0.0
+        self._step = 0.0
+        self._goal: float | None = None
+
+    def reset(self, phi: float, step: float = 0.0) -> None:
+        """Restart from target phase ``phi`` (rad) moving by ``step`` rad per step."""
+        self.phi = phi
+        self._step = max(-self.max_step, min(self.max_step, step))
+        self._goal = None
+
+    def step(
+        self, phi_target: float, phi_ram: float | None = None, viable: tuple[float, float] | None = None
+    ) -> float:
+        """Advance one step toward ``phi_target``; returns the new target phase (rad)."""
+        m = self.max_step
+        a_lim = self.max_step_change
+        if phi_ram is None:
+            goal = phi_target
+            e = _wrap(phi_target - self.phi)
+        else:
+            centre = phi_ram + math.pi
+            half = 0.5 * math.pi - self.margin_rad
+            lo, hi = (-half, half) if viable is None else viable
+            g = max(lo, min(hi, _wrap(phi_target - centre)))
+            goal = centre + g
+            e = g - _wrap(self.phi - centre)
+        u = 0.0 if self._goal is None else max(-m, min(m, _wrap(goal - self._goal)))
+        self._goal = goal
+        d = e - u
+        if math.isinf(a_lim):
+            s = e
+        else:
+            brake = a_lim * (math.sqrt(0.25 + 2.0 * abs(d) / a_lim) - 0.5)
+            s = u + math.copysign(min(abs(d), brake), d)
+            s = max(self._step - a_lim, min(self._step + a_lim, s))
+        s = max(-m, min(m, s))
+        self._step = s
+        self.phi += s
+        return self.phi
 
 
 def target_phase_sequence(
@@ -253,18 +376,28 @@ def target_phase_sequence(
     phi0_rad: float,
     phi_ram_rad: ArrayLike | None = None,
     margin_rad: float = 0.0,
+    max_accel_rps2: float = math.inf,
+    rate0_rps: float = 0.0,
 ) -> FloatArray:
     """Slew-limited (and, with ``phi_ram_rad``, ram-admissible) target phase sequence (N,).
 
-    Sample k is :func:`limit_phase_step` from sample k-1 (from ``phi0_rad`` for k = 0).
-    The result is continuous (unwrapped).
+    Sample k is one :class:`PhaseSlewLimiter` step from sample k-1 (from ``phi0_rad``
+    moving at ``rate0_rps`` for k = 0), with ram avoidance on the look-ahead arcs of
+    :func:`ram_viable_arcs` (computed at :data:`VIABLE_RATE_FRACTION` of the rate limit
+    when the acceleration is limited).  The result is continuous (unwrapped).
     """
     pref = np.asarray(phi_preferred_rad, dtype=np.float64).tolist()
-    ram = None if phi_ram_rad is None else np.asarray(phi_ram_rad, dtype=np.float64).tolist()
     step = max_rate_rps * dt_s
+    lim = PhaseSlewLimiter(max_step=step, max_step_change=max_accel_rps2 * dt_s**2, margin_rad=margin_rad)
+    lim.reset(float(phi0_rad), rate0_rps * dt_s)
     out = np.empty(len(pref))
-    prev = float(phi0_rad)
-    for k, p in enumerate(pref):
-        prev = limit_phase_step(prev, p, step, None if ram is None else ram[k], margin_rad)
-        out[k] = prev
+    if phi_ram_rad is None:
+        for k, p in enumerate(pref):
+            out[k] = lim.step(p)
+        return out
+    ram_arr = np.asarray(phi_ram_rad, dtype=np.float64)
+    frac = 1.0 if math.isinf(max_accel_rps2) else VIABLE_RATE_FRACTION
+    lo, hi = ram_viable_arcs(ram_arr, max_step_rad=frac * step, margin_rad=margin_rad)
+    for k, (p, r, a, b) in enumerate(zip(pref, ram_arr.tolist(), lo.tolist(), hi.tolist(), strict=True)):
+        out[k] = lim.step(p, r, (a, b))
     return out

@@ -22,7 +22,11 @@ Consistency of the assumed values:
   momentum with the wheel (ASSUMED, :mod:`.control`): the wheel goes from +278 to about
   -350 rad/s, inside the 700 rad/s limit, and the rods only hold the total momentum;
 * small products of inertia make +Y a non-principal axis: "the spacecraft was not
-  balanced for spinning around the Y axis" (seed 000 Appendix B).
+  balanced for spinning around the Y axis" (seed 000 Appendix B).  The steady 1 rpm spin
+  axis is then 1.3 deg from +Y with the spin-mode wheel momentum (-1.1 N m s), within the
+  2.5 deg of seed 000 section 6 (flag 102), and 5.1 deg from +Y without a wheel (the
+  2007-2012 spin, the ``reentry`` scenario), where only the principal axis can spin
+  steadily (:func:`.dynamics.steady_spin_omega`).
 """
 
 from __future__ import annotations

@@ -9,21 +9,27 @@ held over it.  The pointing law in force comes from a schedule of :class:`ModeSe
 Per step k (state at t_k, commands held on [t_k, t_k+1)):
 
 1. body sun and field: ``s_b = A s``, ``b_b = A B`` (A = R(q)^T);
-2. target about +Y (:mod:`.pointing`): the slew-limited ORR / MORR / MORR_RAM phase
-   (starting from the body's own phase at the segment start), or the spin-rate profile
+2. target about +Y (:mod:`.pointing`): the slew- and acceleration-limited ORR / MORR /
+   MORR_RAM phase at t_k+1 (:class:`.pointing.PhaseSlewLimiter`, starting from the body's
+   own phase and rate at the segment start; MORR_RAM on the look-ahead arcs of
+   :func:`.pointing.ram_viable_arcs`), followed by the wheel with rate and acceleration
+   feed-forward, or the spin-rate profile
    (1 rpm, linear ramps over ``ramp_s`` from the rate at the start of SPIN_UP / SPIN_DOWN);
 3. actuators (:mod:`.control`): in ORR/MORR the wheel tracks the phase and the rods dump
    wheel momentum; in the spin modes the wheel drives the spin rate by momentum exchange
    and the rods hold the total pitch momentum at its non-spin value (ASSUMED, see
-   :mod:`.control`); in every mode the rods precess the momentum onto the sun and damp
-   nutation; torque, speed and dipole limits;
+   :mod:`.control`); without a wheel (``ControlParams.wheel_enabled`` false, the
+   2007-2012 spin) the rods hold the commanded pitch rate instead; in every mode the rods
+   precess the momentum onto the sun and damp nutation; torque, speed and dipole limits;
 4. one RK4 step (or several if the grid step exceeds ``max_step_s``).
 
 The mode label follows what is achieved (seed 000 Table A1 columns "full spin reached" and
 "spin-down complete"): a SPIN segment is labelled SPIN_UP until ``|w_y / w_spin - 1| < 1 %``
 and a non-spin segment that follows a spin-type one SPIN_DOWN until ``|w_y - w_orr|`` is
 below 1 % of the spin rate (:data:`TRANSITION_TOLERANCE`).  A SPIN or SPIN_DOWN start
-defaults to the spin-mode wheel momentum ``h_nom - Iy (w_spin - w_orr)``.
+defaults to the spin-mode wheel momentum ``h_nom - Iy (w_spin - w_orr)`` (with a wheel;
+without one the wheel stays at its nominal speed) and to the steady spin of the wheel
+momentum actually on board.
 
 Sun acquisition (seed 002 section 5, PB705): the wheel is held at its nominal speed while
 the rods precess +Y toward the sun and damp nutation; once the sun is within
@@ -42,7 +48,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from ..core.frames import as_vector_stack
@@ -67,14 +72,13 @@ from .dynamics import (
     quat_rotate,
     quat_rotate_inverse,
     rk4_step,
-    steady_spin_omega,
 )
 from .errors import ScenarioError, SimError
 from .pointing import (
     SPIN_RATE_RPS,
+    PhaseSlewLimiter,
     PointingMode,
     attitude_from_phase,
-    limit_phase_step,
     morr_preferred_phase,
     orr_phase,
     ram_phase,
@@ -87,7 +91,9 @@ from .truth_modes import (
     SPIN_MODES,
     TRANSITION_TOLERANCE,
     initial_phase,
+    morr_ram_viable_arcs,
     pb705_state,
+    steady_spin_start,
     transition_done,
     transition_label,
 )
@@ -278,6 +284,9 @@ def simulate_truth(
     mu_max = params.dipole_max_Am2
     margin = control.ram_margin_rad
     max_step = control.max_slew_rate_rps * dt
+    limiter = PhaseSlewLimiter(
+        max_step=max_step, max_step_change=control.max_slew_accel_rps2 * dt * dt, margin_rad=margin
+    )
     cos_engage = math.cos(control.acquisition_engage_rad)
     kp_ok = control.wheel_enabled
     control_transition = replace(
@@ -290,6 +299,9 @@ def simulate_truth(
     w_orr = orr_rate_rps(env)
     phi_morr = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=float(phi_orr[0]))
     phi_ram = ram_phase(env.v_gei_mps, env.sun_gei)
+    viable_lo, viable_hi = morr_ram_viable_arcs(
+        seg_of, [m.mode for m in modes], phi_ram, max_step_rad=max_step, margin_rad=margin
+    )
     e1, e2 = sun_plane_basis(env.sun_gei)
     if params.env_noise_torque_Nm > 0.0:
         noise = rng.normal(scale=params.env_noise_torque_Nm, size=(n, 3))
@@ -310,22 +322,19 @@ def simulate_truth(
         )
         w_def = np.array([0.0, rate0, 0.0])
     speed_def = params.wheel_speed_nominal_rps
-    if first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN):
-        # steady spin: spin-mode wheel momentum, rate and momentum along one axis on the sun
-        h_spin = spin_wheel_reference(h_nom, iy, first.spin_rate_rps, float(w_orr[0]))
-        speed_def = h_spin / iw
-        if first.spin_rate_rps != 0.0:
-            w_def = steady_spin_omega(inertia, h_spin, first.spin_rate_rps)
-            tilt = Rotation.align_vectors([[0.0, 1.0, 0.0]], [w_def / np.linalg.norm(w_def)])[0]
-            q_def = (Rotation.from_quat(q_def) * tilt).as_quat()
+    spin_start = first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN)
+    if spin_start and kp_ok:  # the spin-mode wheel momentum of the momentum exchange
+        speed_def = spin_wheel_reference(h_nom, iy, first.spin_rate_rps, float(w_orr[0])) / iw
+    speed0 = speed_def if wheel_speed0_rps is None else float(wheel_speed0_rps)
+    if not (math.isfinite(speed0) and abs(speed0) <= params.wheel_speed_max_rps):
+        raise SimError(f"wheel_speed0_rps: must be finite and within +-wheel_speed_max_rps, got {speed0}")
+    if spin_start and first.spin_rate_rps != 0.0:
+        q_def, w_def = steady_spin_start(q_def, inertia, iw * speed0, first.spin_rate_rps)
     q0 = q_def if q0_gei_body is None else as_vector_stack(q0_gei_body, name="q0_gei_body", width=4)[0]
     w0 = w_def if omega0_body_rps is None else as_vector_stack(omega0_body_rps, name="omega0_body_rps")[0]
     if not (np.all(np.isfinite(q0)) and np.linalg.norm(q0) > 0.0 and np.all(np.isfinite(w0))):
         raise SimError("q0_gei_body / omega0_body_rps: must be finite, q non-zero")
     q0 = q0 / np.linalg.norm(q0)
-    speed0 = speed_def if wheel_speed0_rps is None else float(wheel_speed0_rps)
-    if not (math.isfinite(speed0) and abs(speed0) <= params.wheel_speed_max_rps):
-        raise SimError(f"wheel_speed0_rps: must be finite and within +-wheel_speed_max_rps, got {speed0}")
     l0 = angular_momentum_gei(q0, w0, iw * speed0, inertia)[0]
     q: Quat = (float(q0[0]), float(q0[1]), float(q0[2]), float(q0[3]))
     lg: Vec3 = (float(l0[0]), float(l0[1]), float(l0[2]))
@@ -350,6 +359,8 @@ def simulate_truth(
     phi_morr_l = phi_morr.tolist()
     phi_ram_l = phi_ram.tolist()
     w_orr_l = w_orr.tolist()
+    vlo_l = viable_lo.tolist()
+    vhi_l = viable_hi.tolist()
     t_l = env.t_s.tolist()
     seg_l = seg_of.tolist()
     torque = ExternalTorque(params)
@@ -358,6 +369,7 @@ def simulate_truth(
     seg_cur = -1
     phi_cmd = 0.0
     rate_start = 0.0
+    rate_prev = 0.0  # target rate of the previous step (acceleration feed-forward)
     t_seg0 = 0.0
     engaged = False
     label = PointingMode.ORR  # the mode label while a transition is not yet achieved
@@ -381,6 +393,8 @@ def simulate_truth(
             seg_cur = seg_l[k]
             phi_cmd = phi_b
             rate_start = w[1]
+            rate_prev = w[1]
+            limiter.reset(phi_b, w[1] * dt)
             t_seg0 = t_l[k]
             engaged = False
             label, pending = transition_label(mode, prev)
@@ -394,22 +408,30 @@ def simulate_truth(
         y_err = h - h_nom
         y_gain = control.momentum_dump_gain_per_s
         if mode in (PointingMode.ORR, PointingMode.MORR_NORAM, PointingMode.MORR_RAM):
+            # target at t_k+1 (phi_cmd is the one at t_k): the rate and acceleration
+            # feed-forward then act over the step in which the target moves
+            j = k + 1 if k + 1 < n and seg_l[k + 1] == seg_l[k] else k
             if mode == PointingMode.ORR:
-                new = limit_phase_step(phi_cmd, phi_orr_l[k], max_step)
+                new = limiter.step(phi_orr_l[j])
             elif mode == PointingMode.MORR_NORAM:
-                new = limit_phase_step(phi_cmd, phi_morr_l[k], max_step)
+                new = limiter.step(phi_morr_l[j])
             else:
-                new = limit_phase_step(phi_cmd, phi_morr_l[k], max_step, phi_ram_l[k], margin)
-            rate_cmd = (new - phi_cmd) / dt
-            phi_cmd = new
+                new = limiter.step(phi_morr_l[j], phi_ram_l[j], (vlo_l[j], vhi_l[j]))
+            rate_next = (new - phi_cmd) / dt
+            accel = (rate_next - rate_prev) / dt
+            rate_cmd = 0.5 * (rate_next + rate_prev)
+            rate_prev = rate_next
             err = (phi_cmd - phi_b + math.pi) % (2.0 * math.pi) - math.pi
-            tau = wheel_pitch_torque(err, w[1] - rate_cmd, iy, control)
+            phi_cmd = new
+            tau = wheel_pitch_torque(err, w[1] - rate_cmd, iy, control, accel)
         elif mode == PointingMode.SUN_ACQUISITION:
             if not engaged and s_b[1] >= cos_engage:
                 engaged = True
             if engaged:
-                tau = wheel_pitch_torque(0.0, w[1] - w_orr_l[k], iy, control)
+                rate_cmd = w_orr_l[k]
+                tau = wheel_pitch_torque(0.0, w[1] - rate_cmd, iy, control)
             else:  # the rods hold the body's pitch rate instead of dumping
+                rate_cmd = rate_start
                 y_err = iy * (w[1] - rate_start)
                 tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
         else:  # spin modes: wheel momentum exchange, the rods hold the total pitch momentum
@@ -420,7 +442,12 @@ def simulate_truth(
                 rate_cmd, accel = spin_rate_command(t_l[k] - t_seg0, seg.ramp_s, rate_start, end)
             y_err = h - spin_wheel_reference(h_nom, iy, rate_cmd, w_orr_l[k])
             tau = wheel_rate_torque(w[1] - rate_cmd, accel, iy, control)
-        tau = limit_wheel_torque(tau, h, dt, torque_max_Nm=tau_max, h_max_Nms=h_max) if kp_ok else 0.0
+        if kp_ok:
+            tau = limit_wheel_torque(tau, h, dt, torque_max_Nm=tau_max, h_max_Nms=h_max)
+        else:  # no wheel (failed 2007/229, seed 000 Appendix A): the rods hold the pitch rate
+            tau = 0.0
+            y_err = iy * (w[1] - rate_cmd)
+            y_gain = control.rod_rate_hold_gain_per_s
 
         # Rods: precession, nutation damping, dumping.
         if rods_ok:

@@ -4,19 +4,23 @@
   scheduled SPIN segment is reported as SPIN_UP until ``|w_y / w_spin - 1| <``
   :data:`TRANSITION_TOLERANCE`; a non-spin segment after a spin-type one as SPIN_DOWN
   until ``|w_y - w_orr|`` is below that fraction of the spin rate.
-* PB705-like tumbling start of sun acquisition (seed 002 section 5) and the phase of the
-  first law's target.
+* PB705-like tumbling start of sun acquisition (seed 002 section 5), the steady-spin start
+  and the phase of the first law's target.
+* The look-ahead arcs of the ram-avoiding slew limiter, per MORR_RAM segment.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
-from .pointing import PointingMode, apply_ram_avoidance
+from .dynamics import steady_spin_omega
+from .pointing import VIABLE_RATE_FRACTION, PointingMode, apply_ram_avoidance, ram_viable_arcs
 
 __all__ = [
     "NON_SPIN_MODES",
@@ -27,7 +31,9 @@ __all__ = [
     "SPIN_MODES",
     "TRANSITION_TOLERANCE",
     "initial_phase",
+    "morr_ram_viable_arcs",
     "pb705_state",
+    "steady_spin_start",
     "transition_done",
     "transition_label",
 ]
@@ -86,3 +92,39 @@ def initial_phase(
     if mode == PointingMode.MORR_RAM:
         return float(apply_ram_avoidance(phi_morr, phi_ram, margin_rad=margin))
     return phi_orr
+
+
+def steady_spin_start(
+    q_phase: FloatArray, inertia: ArrayLike, wheel_momentum_Nms: float, rate_rps: float
+) -> tuple[FloatArray, FloatArray]:
+    """Default start of a SPIN / SPIN_DOWN segment: the steady spin
+    (:func:`.dynamics.steady_spin_omega`) with the wheel momentum actually on board, its
+    axis (rate and momentum) on the sun; ``q_phase`` is the target attitude with +Y on the
+    sun, tilted so that the spin axis takes +Y's place.  Returns ``(q (4,), w (3,) rad/s)``.
+    """
+    w = steady_spin_omega(inertia, wheel_momentum_Nms, rate_rps)
+    tilt = Rotation.align_vectors([[0.0, 1.0, 0.0]], [w / np.linalg.norm(w)])[0]
+    q = (Rotation.from_quat(q_phase) * tilt).as_quat()
+    return np.asarray(q, dtype=np.float64), w
+
+
+def morr_ram_viable_arcs(
+    seg_of: NDArray[np.int64],
+    seg_modes: Sequence[PointingMode],
+    phi_ram: FloatArray,
+    *,
+    max_step_rad: float,
+    margin_rad: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Look-ahead arcs ``(lo, hi)`` (N,) of :func:`.pointing.ram_viable_arcs` computed
+    separately over each MORR_RAM segment (``seg_of``: segment index per sample), at
+    :data:`.pointing.VIABLE_RATE_FRACTION` of the per-step limit; zeros elsewhere."""
+    lo = np.zeros(phi_ram.shape[0])
+    hi = np.zeros(phi_ram.shape[0])
+    for i_seg in np.unique(seg_of).tolist():
+        if seg_modes[i_seg] == PointingMode.MORR_RAM:
+            sel = np.flatnonzero(seg_of == i_seg)
+            lo[sel], hi[sel] = ram_viable_arcs(
+                phi_ram[sel], max_step_rad=VIABLE_RATE_FRACTION * max_step_rad, margin_rad=margin_rad
+            )
+    return lo, hi
