@@ -59,9 +59,9 @@ def test_triad_matches_ahrs_matrix_and_quaternion_on_1000_cases() -> None:
     q = triad_q(sun_body=c["sun_body"], b_body=c["b_body"], sun_ref=c["sun_ref"], b_ref=c["b_ref"])
     assert a.shape == (N_CASES, 3, 3) and q.shape == (N_CASES, 4)
     for i in range(N_CASES):
-        # ahrs normalises w1, w2 itself but uses v1, v2 as given: pass unit reference vectors.
-        ref = TRIAD(w1=c["sun_body"][i], w2=c["b_body"][i], v1=c["sun_ref"][i],
-                    v2=c["b_ref"][i] / np.linalg.norm(c["b_ref"][i]))
+        # ahrs 0.4.0 normalises all four vectors (w1, w2 in estimate(), v1, v2 when set), so the
+        # raw field in tesla goes in as it is.
+        ref = TRIAD(w1=c["sun_body"][i], w2=c["b_body"][i], v1=c["sun_ref"][i], v2=c["b_ref"][i])
         np.testing.assert_allclose(a[i], ref.A, atol=1e-9, rtol=0)
         q_ahrs = ref.estimate(w1=c["sun_body"][i], w2=c["b_body"][i], representation="quaternion")
         # ahrs (w, x, y, z) of the active rotation A = conjugate of our q_gei_body
