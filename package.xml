@@ -15,6 +15,7 @@
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>rcl_interfaces</depend>
   <depend>sampex_att_msgs</depend>
 
   <exec_depend>rmw_fastrtps_cpp</exec_depend>

@@ -34,7 +34,7 @@ from ros_helpers import NodeProcess, ros_env  # noqa: E402
 from sampex_att_ros.io.bags import open_bag_reader  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
-FINISHED = re.compile(r"FINISHED: (\d+) messages published and acknowledged in ([0-9.]+) s")
+FINISHED = re.compile(r"FINISHED: (\d+) messages published and acknowledged by recorder in ([0-9.]+) s")
 
 
 def _load(path: Path) -> dict[str, list[bytes]]:

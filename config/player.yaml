@@ -10,11 +10,13 @@ player:
     topics: []                 # topics to replay (empty = all topics of the bag)
     exclude_topics: []         # topics not to replay
     qos_depth: 10000           # KEEP_LAST depth of the RELIABLE data publishers (> window)
-    wait_for: []               # consumers (ReplayAck.consumer names) to wait for and flow-control against
+    wait_for: []               # consumers (ReplayAck.consumer names) to wait for before starting; at rate 0
+                               # every consumer that says hello is flow-controlled anyway
     window: 2000               # per topic and consumer: most messages published and not yet acknowledged
+                               # (each flow-controlled consumer's qos_depth must exceed it)
     min_subscribers: 0         # also wait until every data publisher has this many subscriptions
     startup_timeout_s: 30.0    # give up (exit 1, nothing published) when consumers are missing; 0 = never
-    stall_timeout_s: 30.0      # give up (exit 1) when the window stays full with no ack this long; 0 = never
+    stall_timeout_s: 30.0      # give up (exit 1) when waiting and no acknowledged count grew this long; 0 = never
     finish_timeout_s: 10.0     # after FINISHED, wait at most this long for consumers to report finished
     linger_s: 1.0              # after FINISHED with no consumer waited for, keep the latched status up this long
     publish_clock: true        # publish /clock (bag time)

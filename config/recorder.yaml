@@ -20,4 +20,5 @@ recorder:
     ready_timeout_s: 5.0       # with topics given: say ready after this long even if a listed topic is missing
     finish_linger_s: 0.5       # after the replay is complete, stop after this long without messages, s
     stop_on_finish: true       # end the node when the replay is FINISHED and complete
-    bag_time: "header"         # header: a message with a leading Header/Time stamp is stored at it; receipt: node clock
+    bag_time: "receipt"        # receipt: node clock at arrival (as rosbag2); header: the leading Header/Time stamp
+    incomplete_timeout_s: 5.0  # after FINISHED with messages missing: this long without any -> log shortfall, close, exit 1

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -156,3 +157,85 @@ def test_truncated_bag(tmp_path: Path, storage: str) -> None:
         f.truncate(size // 2)
     with pytest.raises(BagError, match=str(path)), open_bag_reader(path) as bag:
         list(bag.messages())
+
+
+def _damage_middle(path: Path, *, at: float = 0.5, n_bytes: int = 1024) -> None:
+    data = next(p for p in path.iterdir() if p.name != "metadata.yaml")
+    raw = bytearray(data.read_bytes())
+    off = int(len(raw) * at)
+    raw[off : off + n_bytes] = np.random.default_rng(1).bytes(n_bytes)
+    data.write_bytes(bytes(raw))
+
+
+def test_damaged_middle_chunk_is_not_a_short_read(tmp_path: Path) -> None:
+    # rosbags may stop at a damaged chunk without an error of its own: the count gives it away.
+    from replay_bags import make_replay_bag
+
+    src = tmp_path / "src"
+    make_replay_bag(src, n_per_topic=200, seed=3)
+    kinds = []
+    for k, at in enumerate(np.linspace(0.2, 0.8, 13)):
+        path = tmp_path / f"b{k}"
+        path.mkdir()
+        for p in src.iterdir():
+            (path / p.name).write_bytes(p.read_bytes())
+        _damage_middle(path, at=float(at))
+        with open_bag_reader(path) as bag:
+            assert bag.topics["/sampex/tam"].count == 200
+            with pytest.raises(BagError, match=str(path)) as info:
+                list(bag.messages())
+        kinds.append("short" if re.search(r"corrupt: read \d+ of 200 messages on /sampex/", str(info.value))
+                     else "error")
+    assert "short" in kinds, kinds  # the silent early stop happens and is caught
+
+
+def test_damaged_sqlite3_file(tmp_path: Path) -> None:
+    from replay_bags import make_replay_bag
+
+    path = tmp_path / "b"
+    make_replay_bag(path, n_per_topic=200, seed=3, storage="sqlite3")
+    _damage_middle(path)
+    with pytest.raises(BagError, match=str(path)) as info, open_bag_reader(path) as bag:
+        list(bag.messages())
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_equal_times_keep_write_order(tmp_path: Path, storage: str) -> None:
+    # The recorder stores a restamped message at its topic's last time: ties must keep order.
+    path = tmp_path / "b"
+    with open_bag_writer(path, storage=storage) as bag:
+        bag.add_topic("/rs", "sampex_att_msgs/msg/RateSet")
+        for i in range(300):
+            bag.write("/rs", 10**9 * (1 + i // 100), _rateset(i, 1))
+    with open_bag_reader(path) as bag:
+        assert [bag.deserialize(m).sequence for m in bag.messages()] == list(range(300))
+
+
+def _generated_hashes() -> dict[str, str]:
+    """RIHS01 hashes rosidl generated for sampex_att_msgs (and the types they reference)."""
+    import json
+    import sys
+
+    share = Path(sys.prefix) / "share" / "sampex_att_msgs" / "msg"
+    files = sorted(share.glob("*.json"))
+    if not files:
+        pytest.fail(f"no generated type descriptions in {share}: run `make test` (tools/setup.sh)")
+    out: dict[str, str] = {}
+    for f in files:
+        for entry in json.loads(f.read_text())["type_hashes"]:
+            out[entry["type_name"]] = entry["hash_string"]
+    return out
+
+
+def test_typestore_hashes_equal_rosidl_generated_ones() -> None:
+    # The bag writer takes RIHS01 from the rosbags type store; ROS 2 readers check it against
+    # rosidl's: every custom type (and every type it references) must hash the same in both.
+    store = project_typestore()
+    generated = _generated_hashes()
+    custom = sorted(t for t in generated if t.startswith("sampex_att_msgs/"))
+    msg_dir = Path(__file__).resolve().parents[1] / "msg_defs" / "msg"
+    msg_files = sorted(p.stem for p in msg_dir.glob("*.msg"))
+    assert [t.rsplit("/", 1)[1] for t in custom] == msg_files
+    for name, digest in generated.items():
+        assert store.hash_rihs01(name) == digest, name

@@ -4,6 +4,7 @@ Also: SIGINT to the recorder mid-replay leaves a readable bag."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -65,8 +66,20 @@ def test_missing_bag(tmp_path: Path) -> None:
     _assert_clear(code, out, "player", str(bag), "no such file")
 
 
-def test_corrupt_bag(tmp_path: Path, small_bag: Path) -> None:
-    bag = _copy_bag(small_bag, tmp_path / "corrupt")
+@pytest.fixture(scope="module")
+def small_sqlite_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("bags") / "small_sqlite"
+    make_replay_bag(path, n_per_topic=200, seed=3, storage="sqlite3")
+    return path
+
+
+@pytest.fixture(params=["mcap", "sqlite3"])
+def either_bag(request: pytest.FixtureRequest, small_bag: Path, small_sqlite_bag: Path) -> Path:
+    return small_bag if request.param == "mcap" else small_sqlite_bag
+
+
+def test_corrupt_bag(tmp_path: Path, either_bag: Path) -> None:
+    bag = _copy_bag(either_bag, tmp_path / "corrupt")
     data = _data_file(bag)
     data.write_bytes(np.random.default_rng(5).bytes(data.stat().st_size))
     code, out = _run("player", "-p", f"bag:={bag}")
@@ -80,8 +93,8 @@ def test_corrupt_metadata(tmp_path: Path, small_bag: Path) -> None:
     _assert_clear(code, out, "player", str(bag), "cannot open")
 
 
-def test_truncated_bag(tmp_path: Path, small_bag: Path) -> None:
-    bag = _copy_bag(small_bag, tmp_path / "trunc")
+def test_truncated_bag(tmp_path: Path, either_bag: Path) -> None:
+    bag = _copy_bag(either_bag, tmp_path / "trunc")
     data = _data_file(bag)
     with data.open("r+b") as f:
         f.truncate(data.stat().st_size * 2 // 3)
@@ -122,6 +135,66 @@ def test_invalid_parameter(tmp_path: Path, small_bag: Path, node: str, args: lis
     base = ["-p", f"bag:={small_bag}"] if node == "player" else ["-p", f"output:={out_bag}"]
     code, out = _run(node, *base, *args)
     _assert_clear(code, out, node, f"parameter {param}")
+    assert not out_bag.exists()
+
+
+def test_damaged_middle_of_an_mcap_is_refused_before_publishing(tmp_path: Path, small_bag: Path) -> None:
+    # A reader that stops early without an error: the player's pre-pass compares the counts.
+    for k, at in enumerate((0.5, 0.55, 0.6, 0.45, 0.65, 0.4, 0.7)):
+        bag = _copy_bag(small_bag, tmp_path / f"damaged{k}")
+        data = _data_file(bag)
+        raw = bytearray(data.read_bytes())
+        off = int(len(raw) * at)
+        raw[off : off + 1024] = np.random.default_rng(1).bytes(1024)
+        data.write_bytes(bytes(raw))
+        code, out = _run("player", "-p", f"bag:={bag}")
+        _assert_clear(code, out, "player", str(bag))
+        assert "FINISHED" not in out
+        if "corrupt: read" in out:
+            assert re.search(r"corrupt: read \d+ of 200 messages on /sampex/", out), out
+            return
+    pytest.fail("no damage position gave a silently short read")
+
+
+@pytest.mark.parametrize(
+    ("content", "why"),
+    [(None, "no such file"), ("player:\n  ros__parameters:\n    rate: [1\n", "not valid YAML")],
+)
+def test_bad_params_file(tmp_path: Path, small_bag: Path, content: str | None, why: str) -> None:
+    path = tmp_path / "params.yaml"
+    if content is not None:
+        path.write_text(content)
+    code, out = _run("player", "--params-file", str(path), "-p", f"bag:={small_bag}")
+    _assert_clear(code, out, "player", f"parameters file {path}", why)
+    assert len(out.strip().splitlines()) == 1, out
+
+
+def test_misspelled_parameter_is_refused(tmp_path: Path, small_bag: Path) -> None:
+    path = tmp_path / "params.yaml"
+    path.write_text(
+        f"player:\n  ros__parameters:\n    bag: {small_bag}\n    rat: 0.0\n    use_sim_time: false\n"
+    )
+    code, out = _run("player", "--params-file", str(path))
+    _assert_clear(code, out, "player", "parameter rat", "not a parameter of node player")
+    assert "use_sim_time" not in out.splitlines()[-1].split("(")[0]
+    out_bag = tmp_path / "out"
+    code, out = _run("recorder", "-p", f"output:={out_bag}", "-p", "stroage:=sqlite3")
+    _assert_clear(code, out, "recorder", "parameter stroage")
+    assert not out_bag.exists()
+
+
+def test_recorder_listed_topic_without_type_definition(tmp_path: Path) -> None:
+    # nav_msgs/msg/Goals has rclpy type support but no definition in the bag type store.
+    out_bag = tmp_path / "out"
+    env = ros_env()
+    pub = NodeProcess("probe", env=env, log_path=tmp_path / "probe.log")
+    pub.cmd = [sys.executable, str(REPO / "test" / "replay_probe.py"), "advertise", "--out",
+               str(tmp_path / "probe.jsonl"), "--topic", "/goals", "--type", "nav_msgs/msg/Goals"]
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}", "-p", "topics:=[/goals]"], env=env,
+                      log_path=tmp_path / "rec.log")
+    with pub, rec:
+        assert rec.wait(timeout=60) == 2, rec.output
+    _assert_clear(2, rec.output, "recorder", "parameter topics", "/goals", "nav_msgs/msg/Goals")
     assert not out_bag.exists()
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +16,9 @@ from ros_helpers import REPO, NodeProcess, ros_env
 from sampex_att_ros.io.bags import open_bag_reader
 
 pytestmark = pytest.mark.ros
+
+#: Flow-control window and queue depths of the round trip: small, so that the window binds.
+WINDOW, DEPTH = 200, 400
 
 
 def _plain(v: Any) -> Any:
@@ -63,6 +67,10 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
             f"output:={out}",
             "-p",
             f"storage:={storage}",
+            "-p",
+            "bag_time:=header",
+            "-p",
+            f"qos_depth:={DEPTH}",
         ],
         env=env,
         log_path=tmp_path / "recorder.log",
@@ -78,6 +86,10 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
             "rate:=0.0",
             "-p",
             "wait_for:=[recorder]",
+            "-p",
+            f"window:={WINDOW}",
+            "-p",
+            f"qos_depth:={DEPTH}",
         ],
         env=env,
         log_path=tmp_path / "player.log",
@@ -87,6 +99,11 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
         assert rec.wait(timeout=60) == 0, rec.output
     assert "Traceback" not in rec.output + play.output
     assert "[ERROR]" not in rec.output + play.output
+    # The window bound: 3,000 messages per topic through queues of DEPTH, so the player had to
+    # wait for acknowledgements; without flow control the recorder would lose messages.
+    finished = r"FINISHED: 21000 messages published and acknowledged by recorder .*window waits: (\d+)"
+    waits = re.search(finished, play.output)
+    assert waits is not None and int(waits.group(1)) > 0, play.output
 
     in_types, in_raw, in_values, in_times = _load_timed(src)
     out_types, out_raw, out_values, out_times = _load_timed(out)
@@ -95,7 +112,7 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
         assert len(out_raw[topic]) == len(in_raw[topic]) == 3000, topic
         # Same order and field values; bytes equal up to the alignment padding DDS adds at the end.
         assert out_values[topic] == in_values[topic], topic
-        # bag_time:=header (default): a replayed message keeps its bag time at any replay speed.
+        # bag_time:=header: a replayed message keeps its bag time at any replay speed.
         assert out_times[topic] == in_times[topic], topic
         for a, b in zip(in_raw[topic], out_raw[topic], strict=True):
             assert b[: len(a)] == a and set(b[len(a) :]) <= {0} and len(b) - len(a) < 4
@@ -130,9 +147,11 @@ def test_replay_command_records_every_input_message(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f"replay: {total} messages recorded" in proc.stdout
-    _, in_raw, _ = _load(src)
-    _, out_raw, _ = _load(out / "bag")
+    _, in_raw, _, in_times = _load_timed(src)
+    _, out_raw, _, out_times = _load_timed(out / "bag")
     assert {t: len(v) for t, v in out_raw.items()} == {t: len(v) for t, v in in_raw.items()}
+    # The command records with bag_time:=header: telemetry keeps its sample times as bag times.
+    assert out_times == in_times
     assert (out / "logs" / "player.log").exists()
     # A second run refuses to overwrite DIR/bag before starting anything.
     again = subprocess.run(

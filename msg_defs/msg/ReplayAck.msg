@@ -5,3 +5,5 @@ string consumer                 # consumer name, as listed in the player's wait_
 string[] topics                 # player topics this consumer subscribes to, sorted
 uint64[] counts                 # messages received so far on each topic, same order
 bool finished                   # true once the consumer has seen ReplayStatus FINISHED and is done
+uint32 depth                    # KEEP_LAST depth of the consumer's subscriptions, messages (0 = not told);
+                                # the player refuses to start when depth <= its window

@@ -180,6 +180,9 @@ def run(args: argparse.Namespace) -> int:
                     f"topics:={_ros_list(record)}",
                     "-p",
                     "use_sim_time:=true",
+                    # Telemetry stamps are sample times: keep them as bag times.
+                    "-p",
+                    "bag_time:=header",
                 ],
             )
         )

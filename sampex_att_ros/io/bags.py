@@ -142,7 +142,11 @@ class BagReader:
         """Messages in time order; ``topics`` filters (None = all), ``[start_ns, stop_ns)`` bounds.
 
         A topic asked for that the bag does not hold raises :class:`BagError`; a bag that
-        turns out truncated or corrupt while reading raises :class:`BagError` too.
+        turns out truncated or corrupt while reading raises :class:`BagError` too. On a
+        full-range read (no bounds) the messages read per topic are compared at the end
+        with the bag's own counts (its index/metadata): a reader that stops early on a
+        damaged file without an error of its own is caught this way
+        (``BagError: ... corrupt: read N of M messages on TOPIC``).
         """
         if self._closed:
             raise BagError(f"bag {self.path}: reader is closed")
@@ -158,14 +162,29 @@ class BagReader:
             if not conns:
                 return
         it = self._reader.messages(conns, start=start_ns, stop=stop_ns)
+        verify = start_ns is None and stop_ns is None
+        read: dict[int, int] = dict.fromkeys((c.id for c in conns), 0)
         while True:
             try:
                 conn, t_ns, data = next(it)
             except StopIteration:
-                return
+                break
             except Exception as exc:
                 raise BagError(f"bag {self.path}: corrupt or truncated: {_cause(exc)}") from exc
+            read[conn.id] += 1
             yield BagMessage(conn.topic, conn.msgtype, int(t_ns), bytes(data))
+        if verify:
+            self._check_counts(conns, read)
+
+    def _check_counts(self, conns: list[Any], read: dict[int, int]) -> None:
+        got: dict[str, list[int]] = {}
+        for c in conns:
+            n = got.setdefault(c.topic, [0, 0])
+            n[0] += read.get(c.id, 0)
+            n[1] += int(c.msgcount)
+        short = [f"read {a} of {b} messages on {t}" for t, (a, b) in sorted(got.items()) if a != b]
+        if short:
+            raise BagError(f"bag {self.path}: corrupt: {'; '.join(short)}")
 
     def deserialize(self, message: BagMessage) -> Any:
         """The rosbags message object of ``message`` (raises MessageDefinitionError/BagError)."""

@@ -7,30 +7,18 @@ CDR bytes of the bag (no Python message objects in the loop). ``/clock``
 (rosgraph_msgs/Clock) follows bag time; ``/replay/status`` (sampex_att_msgs/ReplayStatus,
 RELIABLE + TRANSIENT_LOCAL so late joiners get the last one) is sent at 1 Hz and at
 the end with state FINISHED and the per-topic totals; then the node exits with code 0
-(``exit_on_finish``).
+(``exit_on_finish``). Before anything is published the selected topics are read once
+over the whole bag and the counts compared with the bag's own (a damaged bag is an
+error, not a short replay).
 
-Flow-control protocol (``/replay/ack``, sampex_att_msgs/ReplayAck)
-------------------------------------------------------------------
-1. A consumer (recorder, acs_triad, ...) subscribes to its input topics with
-   RELIABLE, KEEP_LAST depth > ``window`` (:func:`~sampex_att_ros.nodes.common.data_qos`),
-   then sends ReplayAck{consumer, topics (the topics it subscribes to), counts
-   (cumulative messages handled per topic), finished=false}: first as a hello, then
-   every few hundred messages and at least every 0.5 s. Counts are cumulative, so a
-   lost ack is repaired by the next one.
-2. The player waits (``startup_timeout_s``) until every consumer named in ``wait_for``
-   has said hello and, for every topic such a consumer lists, the player's publisher
-   has matched as many subscriptions as consumers listing it (``min_subscribers``
-   adds a plain subscription-count wait for consumers that do not ack).
-3. While playing, for every waited consumer c and topic t it lists, the player keeps
-   ``published[t] - acked[c][t] <= window``; it blocks when the window is full.
-   The subscription queue of c thus never holds more than ``window`` messages, and
-   nothing is dropped under KEEP_LAST. A consumer silent for ``stall_timeout_s``
-   while the window is full ends the replay with exit code 1.
-4. After the last message the player waits until every waited consumer has
-   acknowledged everything, publishes ReplayStatus FINISHED with the totals, and
-   waits (``finish_timeout_s``) for each waited consumer's ack with finished=true
-   (the consumer has flushed its output), then exits.
-:class:`~sampex_att_ros.nodes.common.AckReporter` implements the consumer side.
+Flow control (protocol: :mod:`sampex_att_ros.nodes.flow`): consumers acknowledge on
+``/replay/ack``; the player keeps at most ``window`` unacknowledged messages per topic
+and flow-controlled consumer (those in ``wait_for``, and at rate 0 every consumer that
+has said hello), so nothing is lost under KEEP_LAST; it refuses to start when such a
+consumer's queue is not deeper than the window, and gives up (exit 1) when no
+acknowledged count has increased for ``stall_timeout_s`` while it waits.
+:class:`~sampex_att_ros.nodes.flow.AckReporter` implements the consumer side and
+:class:`~sampex_att_ros.nodes.flow.FlowLedger` the player's accounting.
 """
 
 from __future__ import annotations
@@ -52,6 +40,7 @@ from .common import (
     STATUS_TOPIC,
     Diagnostics,
     DiagReport,
+    FlowLedger,
     NodeStartError,
     ParameterError,
     ParamSpec,
@@ -70,93 +59,37 @@ from .common import (
 __all__ = ["SPECS", "PlayerNode", "clock_cdr", "main"]
 
 SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec(
-        "bag",
-        "",
-        "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of MDF set tables",
-        check=non_empty,
-        read_only=True,
-    ),
-    ParamSpec(
-        "rate",
-        1.0,
-        "speed over bag time: 1.0 = real time, 0 = as fast as flow control allows",
-        check=at_least(0.0),
-    ),
-    ParamSpec(
-        "start_offset_s",
-        0.0,
-        "bag time skipped after the first message, s",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "duration_s",
-        0.0,
-        "bag time replayed from the start point, s (0 = to the end)",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "topics", [], "topics to replay (empty = every topic of the bag)", check=topic_list, read_only=True
-    ),
+    ParamSpec("bag", "", "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of "
+              "MDF set tables", check=non_empty, read_only=True),
+    ParamSpec("rate", 1.0, "speed over bag time: 1.0 = real time, 0 = as fast as flow control allows",
+              check=at_least(0.0)),
+    ParamSpec("start_offset_s", 0.0, "bag time skipped after the first message, s",
+              check=at_least(0.0), read_only=True),
+    ParamSpec("duration_s", 0.0, "bag time replayed from the start point, s (0 = to the end)",
+              check=at_least(0.0), read_only=True),
+    ParamSpec("topics", [], "topics to replay (empty = every topic of the bag)", check=topic_list,
+              read_only=True),
     ParamSpec("exclude_topics", [], "topics not to replay", check=topic_list, read_only=True),
-    ParamSpec(
-        "qos_depth",
-        10000,
-        "KEEP_LAST depth of the RELIABLE data publishers (must exceed window)",
-        check=at_least(1),
-        read_only=True,
-    ),
-    ParamSpec(
-        "wait_for",
-        [],
-        "consumer names (ReplayAck.consumer) to wait for and to flow-control against",
-        read_only=True,
-    ),
-    ParamSpec(
-        "window",
-        2000,
-        "per topic and waited consumer: most messages published and not yet acknowledged",
-        check=at_least(1),
-        read_only=True,
-    ),
-    ParamSpec(
-        "min_subscribers",
-        0,
-        "before starting, wait until every data publisher has this many subscriptions",
-        check=at_least(0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "startup_timeout_s",
-        30.0,
-        "give up (exit 1, nothing published) when waited consumers or "
-        "subscribers are missing after this long; 0 = wait forever",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "stall_timeout_s",
-        30.0,
-        "give up (exit 1) when the window stays full this long with no ack; 0 = never",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "finish_timeout_s",
-        10.0,
-        "after FINISHED, wait this long at most for waited consumers to report finished",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "linger_s",
-        1.0,
-        "after FINISHED, keep the latched status up this long when no consumer is waited for",
-        check=at_least(0.0),
-        read_only=True,
-    ),
+    ParamSpec("qos_depth", 10000, "KEEP_LAST depth of the RELIABLE data publishers (must exceed window)",
+              check=at_least(1), read_only=True),
+    ParamSpec("wait_for", [], "consumer names (ReplayAck.consumer) to wait for before starting and to "
+              "flow-control against at any rate (at rate 0 every consumer that has said hello is "
+              "flow-controlled too)", read_only=True),
+    ParamSpec("window", 2000, "per topic and flow-controlled consumer: most messages published and not yet "
+              "acknowledged (each such consumer's queue depth must exceed it)", check=at_least(1),
+              read_only=True),
+    ParamSpec("min_subscribers", 0, "before starting, wait until every data publisher has this many "
+              "subscriptions", check=at_least(0), read_only=True),
+    ParamSpec("startup_timeout_s", 30.0, "give up (exit 1, nothing published) when waited consumers or "
+              "subscribers are missing after this long; 0 = wait forever", check=at_least(0.0),
+              read_only=True),
+    ParamSpec("stall_timeout_s", 30.0, "give up (exit 1) when the player waits for acknowledgements and no "
+              "acknowledged count has increased for this long, s; 0 = never", check=at_least(0.0),
+              read_only=True),
+    ParamSpec("finish_timeout_s", 10.0, "after FINISHED, wait this long at most for flow-controlled "
+              "consumers to report finished", check=at_least(0.0), read_only=True),
+    ParamSpec("linger_s", 1.0, "after FINISHED, keep the latched status up this long when no consumer is "
+              "flow-controlled", check=at_least(0.0), read_only=True),
     ParamSpec("publish_clock", True, "publish /clock (rosgraph_msgs/Clock) with bag time", read_only=True),
     ParamSpec("exit_on_finish", True, "end the node (exit code 0) after FINISHED"),
 )
@@ -216,17 +149,19 @@ class PlayerNode(ProjectNode):
             except NodeStartError as exc:
                 raise NodeStartError(f"bag {bag.path}: topic {t}: {exc}") from None
         self.topics = sorted(selected)
-        self._msgtypes = {t: available[t].msgtype for t in self.topics}
         self._start_ns = bag.start_ns + round(p["start_offset_s"] * 1e9)
         self._stop_ns: int | None = None
         if p["duration_s"] > 0:
             self._stop_ns = self._start_ns + round(p["duration_s"] * 1e9)
-        # One pass over the range: proves the bag readable to its end (truncation is found
-        # before anything is published) and gives the expected totals.
+        # One pass over the whole bag (selected topics): the reader compares what it read with
+        # the bag's own counts, so a damaged or truncated bag is found before anything is
+        # published; the messages in the range give the expected totals.
         self.expected: dict[str, int] = dict.fromkeys(self.topics, 0)
         if self.topics:
-            for m in bag.messages(self.topics, start_ns=self._start_ns, stop_ns=self._stop_ns):
-                self.expected[m.topic] += 1
+            lo, hi = self._start_ns, self._stop_ns
+            for m in bag.messages(self.topics):
+                if m.t_ns >= lo and (hi is None or m.t_ns < hi):
+                    self.expected[m.topic] += 1
 
         depth = p["qos_depth"]
         self._pubs = {t: self.create_publisher(classes[t], t, data_qos(depth)) for t in self.topics}
@@ -236,14 +171,10 @@ class PlayerNode(ProjectNode):
         self._status_pub = self.create_publisher(ReplayStatus, STATUS_TOPIC, latched_qos())
         self.create_subscription(ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos())
 
-        self.published: dict[str, int] = dict.fromkeys(self.topics, 0)
-        self._wait_for: list[str] = list(dict.fromkeys(p["wait_for"]))
-        self._acked: dict[str, dict[str, int]] = {}
-        self._consumer_topics: dict[str, set[str]] = {}
-        self._consumer_finished: set[str] = set()
-        self._credit: dict[str, int] = {}
+        self.flow = FlowLedger(self.topics, window=p["window"], wait_for=p["wait_for"])
+        self.flow.all_consumers = p["rate"] == 0
+        self.published: dict[str, int] = self.flow.published
         self._cv = threading.Condition()
-        self._last_ack = time.monotonic()
         self._stop_event = threading.Event()
         self._worker: threading.Thread | None = None
         self.state = "waiting"
@@ -260,66 +191,86 @@ class PlayerNode(ProjectNode):
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
         self.diagnostics = Diagnostics(self, self._diag)
         self._publish_status()
+        wait = ", ".join(self.flow.wait_for) or "no consumer"
         self.get_logger().info(
             f"bag {bag.path}: {sum(self.expected.values())} messages on {len(self.topics)} topics; "
-            f"waiting for {', '.join(self._wait_for) or 'no consumer'}"
+            f"waiting for {wait}"
         )
+        if p["rate"] == 0 and not self.flow.wait_for:
+            self.get_logger().warning(
+                "rate 0 with wait_for empty: not waiting for any consumer before starting; every "
+                "consumer that says hello is flow-controlled, one that starts late misses the start"
+            )
 
-    # -- acks and credit --------------------------------------------------------------------
+    # -- acks -------------------------------------------------------------------------------
     def _on_ack(self, msg: ReplayAck) -> None:
-        name = msg.consumer
         with self._cv:
-            acked = self._acked.setdefault(name, {})
-            for t, c in zip(msg.topics, msg.counts, strict=False):
-                if int(c) > acked.get(t, -1):
-                    acked[t] = int(c)
-            self._consumer_topics[name] = set(msg.topics)
-            if msg.finished:
-                self._consumer_finished.add(name)
-            self._last_ack = time.monotonic()
-            self._recompute_credit()
+            first = self.flow.on_ack(
+                msg.consumer, list(msg.topics), [int(c) for c in msg.counts],
+                finished=bool(msg.finished), depth=int(msg.depth),
+            )
+            controlled = msg.consumer in self.flow.controlled()
             self._cv.notify_all()
+        if first and self.state == "playing":
+            if controlled:
+                st = self.flow.consumers[msg.consumer]
+                missed = sum(st.baseline.values())
+                self.get_logger().warning(
+                    f"consumer {msg.consumer} said hello during the replay: flow-controlled from now on; "
+                    f"it missed {missed} messages"
+                )
+                self._refuse_shallow()
+            else:
+                self.get_logger().info(f"consumer {msg.consumer} seen (not flow-controlled at this rate)")
 
-    def _recompute_credit(self) -> None:
+    def _refuse_shallow(self) -> bool:
+        """Fail (exit 2) when a flow-controlled consumer's queue is not deeper than the window."""
+        with self._cv:
+            shallow = self.flow.too_shallow()
+        if not shallow:
+            return False
         window = self.params["window"]
-        credit: dict[str, int] = {}
-        for c in self._wait_for:
-            acked = self._acked.get(c)
-            if acked is None:
-                continue
-            for t in self._consumer_topics.get(c, ()):
-                if t in self._pubs:
-                    lim = acked.get(t, 0) + window
-                    credit[t] = min(credit.get(t, lim), lim)
-        self._credit = credit
-
-    def _all_acked(self) -> bool:
-        for c in self._wait_for:
-            acked = self._acked.get(c, {})
-            for t in self._consumer_topics.get(c, ()):
-                if t in self.published and acked.get(t, 0) < self.published[t]:
-                    return False
+        what = "; ".join(
+            f"consumer {c} subscribes with depth {d} <= player window {window}" for c, d in shallow
+        )
+        self.state = "failed"
+        self._stop_event.set()
+        self.fail(
+            f"{what}: its queue would overwrite messages; give it a qos_depth above the window "
+            f"or lower the player's window",
+            2,
+        )
         return True
 
     # -- start ------------------------------------------------------------------------------
     def _check_ready(self) -> None:
         if self.state != "waiting":
             return
-        missing = [c for c in self._wait_for if c not in self._acked]
-        unmatched: list[str] = []
         with self._cv:
-            listing: dict[str, int] = {}
-            for c in self._wait_for:
-                for t in self._consumer_topics.get(c, ()):
-                    if t in self._pubs:
-                        listing[t] = listing.get(t, 0) + 1
+            self.flow.all_consumers = self.params["rate"] == 0
+            missing = self.flow.missing()
+            listing = self.flow.listing()
+        if self._refuse_shallow():
+            return
+        unmatched: list[str] = []
         for t, pub in self._pubs.items():
             need = max(listing.get(t, 0), self.params["min_subscribers"])
             if pub.get_subscription_count() < need:
                 unmatched.append(t)
         if not missing and not unmatched:
+            with self._cv:
+                self.flow.playing = True
+                controlled = self.flow.controlled()
             self.state = "playing"
             self._t_play = time.monotonic()
+            rate = self.params["rate"]
+            how = (
+                f"flow control against {', '.join(controlled)}"
+                if controlled
+                else "no consumer to flow-control against yet"
+            )
+            late = " (consumers that say hello later join it)" if rate == 0 else ""
+            self.get_logger().info(f"playing at rate {rate}: {how}{late}")
             self._worker = threading.Thread(target=self._run, name="player", daemon=True)
             self._worker.start()
             return
@@ -350,28 +301,41 @@ class PlayerNode(ProjectNode):
             pass
         except BagError as exc:
             self.get_logger().error(str(exc))
+            self.state = "failed"
             self.finish(1)
         except Exception as exc:  # the worker must not die silently
             self.faults.record("player", exc)
+            self.state = "failed"
             self.finish(1)
 
     def _wait(self, ready: Any, what: str) -> None:
-        """Block until ``ready()`` (under the lock); stall timeout and stop request end it."""
+        """Block until ``ready()`` (under the lock); stall timeout and stop request end it.
+
+        A stall is measured from the later of the start of this wait and the last time an
+        acknowledged count increased (heartbeat acks with unchanged counts do not count).
+        """
         stall = self.params["stall_timeout_s"]
+        t_wait = time.monotonic()
         with self._cv:
             while not ready():
                 if self._stop_event.is_set():
                     raise _StopRequestError
-                if stall > 0 and time.monotonic() - self._last_ack > stall:
+                quiet = time.monotonic() - max(t_wait, self.flow.last_progress)
+                if stall > 0 and quiet > stall:
+                    behind = self.flow.behind()
+                    lag = "; ".join(
+                        f"{c}: " + ", ".join(f"{t} {n} unacknowledged" for t, n in v.items())
+                        for c, v in behind.items()
+                    )
                     raise BagError(
-                        f"no acknowledgement from {', '.join(self._wait_for)} for {stall} s while {what} "
-                        f"(stall_timeout_s); replay abandoned"
+                        f"no acknowledged progress for {stall} s while {what} (stall_timeout_s): "
+                        f"{lag or 'no consumer behind'}; replay abandoned"
                     )
                 self._cv.wait(0.1)
 
     def _play(self) -> None:
         assert self._bag is not None
-        pubs, published, clock_pub = self._pubs, self.published, self._clock_pub
+        pubs, published, clock_pub, flow = self._pubs, self.published, self._clock_pub, self.flow
         wall0: float | None = None
         bag0 = 0
         cur_rate = None
@@ -382,45 +346,64 @@ class PlayerNode(ProjectNode):
                 raise _StopRequestError
             topic = m.topic
             rate = self.params["rate"]
+            if rate != cur_rate:
+                with self._cv:
+                    flow.all_consumers = rate == 0
+                    flow.recompute()
             if rate > 0:
                 if rate != cur_rate or wall0 is None:
-                    wall0, bag0, cur_rate = time.monotonic(), m.t_ns, rate
+                    wall0, bag0 = time.monotonic(), m.t_ns
                 delay = wall0 + (m.t_ns - bag0) / 1e9 / rate - time.monotonic()
                 if delay > 0 and stop.wait(delay):
                     raise _StopRequestError
-            else:
-                cur_rate = rate
-            lim = self._credit.get(topic)
-            if lim is not None and published[topic] >= lim:
+            cur_rate = rate
+            if not flow.may_publish(topic):
                 self.window_waits += 1
-                self._wait(
-                    lambda t=topic: published[t] < self._credit.get(t, published[t] + 1),
-                    f"topic {topic} has a full window",
-                )
+                self._wait(lambda t=topic: flow.may_publish(t), f"topic {topic} has a full window")
             if clock_pub is not None and m.t_ns != last_clock:
                 clock_pub.publish(clock_cdr(m.t_ns))
                 last_clock = m.t_ns
             pubs[topic].publish(m.data)
             published[topic] += 1
             self._last_t_ns = m.t_ns
+        short = {t: (published[t], n) for t, n in self.expected.items() if published[t] != n}
+        if short:
+            raise BagError(
+                f"bag {self._bag.path}: the replay read "
+                + ", ".join(f"{t} {a} of {b}" for t, (a, b) in sorted(short.items()))
+                + " messages (changed while playing?)"
+            )
 
     def _end(self) -> None:
-        self._wait(self._all_acked, "waiting for the last acknowledgements")
+        self._wait(self.flow.all_acked, "waiting for the last acknowledgements")
         self.state = "finished"
         self._t_end = time.monotonic()
         self._publish_status()
         total = sum(self.published.values())
         dt = self._t_end - (self._t_play or self._t_end)
         speed = f" ({total / dt:.0f} msg/s)" if dt > 0 else ""
-        self.get_logger().info(f"FINISHED: {total} messages published and acknowledged in {dt:.3f} s{speed}")
-        if self._wait_for:
+        with self._cv:
+            acked_by = self.flow.acknowledged_by()
+            late = [c for c in acked_by if self.flow.consumers[c].late]
+        on_time = [c for c in acked_by if c not in late]
+        how = (
+            f"published and acknowledged by {', '.join(on_time)}"
+            if on_time
+            else "published (no consumer acknowledged all of them)"
+        )
+        if late:
+            how += f"; {', '.join(late)} said hello late and missed the start"
+        self.get_logger().info(
+            f"FINISHED: {total} messages {how} in {dt:.3f} s{speed}; window waits: {self.window_waits}"
+        )
+        if self.flow.controlled():
             deadline = time.monotonic() + self.params["finish_timeout_s"]
             with self._cv:
-                while not set(self._wait_for) <= self._consumer_finished:
+                while self.flow.unfinished():
                     if self._stop_event.is_set():
                         raise _StopRequestError
                     if time.monotonic() > deadline:
-                        left = sorted(set(self._wait_for) - self._consumer_finished)
+                        left = self.flow.unfinished()
                         self.get_logger().warning(
                             f"consumers not finished after finish_timeout_s: {', '.join(left)}"
                         )
@@ -449,12 +432,17 @@ class PlayerNode(ProjectNode):
             self._rate = (total - n0) / (now - t0)
         self._rate_mark = (now, total)
         level = Diagnostics.ERROR if self.state == "failed" or self.faults.count else Diagnostics.OK
+        with self._cv:
+            controlled = self.flow.controlled()
+            quiet = now - self.flow.last_progress
         values: dict[str, object] = {
             "state": self.state,
             "published": total,
             "expected": sum(self.expected.values()),
             "rate_msgs_per_s": round(self._rate, 1),
             "window_waits": self.window_waits,
+            "flow_controlled": ",".join(controlled),
+            "s_since_ack_progress": round(quiet, 1),
             "faults": self.faults.count,
         }
         values.update({f"published {t}": c for t, c in self.published.items()})

@@ -4,32 +4,37 @@
 
 * ``topics`` empty: every topic found in the graph whose type the project type store
   knows (less ``exclude_topics``), and at least every topic the player lists in
-  /replay/status; otherwise the topics listed.
+  /replay/status; otherwise exactly the topics listed (a listed topic whose type has no
+  definition is a start error: exit 2, no bag left).
 * Subscriptions are RELIABLE, KEEP_LAST ``qos_depth``, ``raw=True``: the bytes go to
-  the bag unchanged, with the recorded type's definition. With ``bag_time:=header``
-  (default) a message whose type starts with a std_msgs/Header or a builtin_interfaces/Time
-  is stored at that stamp, so a replayed bag keeps its bag times at any replay speed;
-  other messages, and all with ``bag_time:=receipt``, at the node clock at receipt (bag
-  time of the replay with ``use_sim_time:=true``; messages that arrive before the first
-  /clock get the first clock value).
+  the bag unchanged, with the recorded type's definition. Bag time (``bag_time``,
+  :mod:`.bag_time`): ``receipt`` (default) = node clock at arrival (bag time of the
+  replay with ``use_sim_time:=true``; messages that arrive before the first /clock get
+  the first clock value); ``header`` = the leading header stamp where the type has one
+  (``sampex-att replay`` uses it: telemetry stamps are sample times). Per-topic order
+  is always kept; restamped messages are counted in the diagnostics.
 * Takes part in the player's flow control as consumer ``consumer_name``
-  (:class:`~sampex_att_ros.nodes.common.AckReporter`); it says hello only once it
-  subscribes to every topic the player publishes (and, with ``topics`` given, to every
-  listed topic, or after ``ready_timeout_s``).
+  (:class:`~sampex_att_ros.nodes.flow.AckReporter`, reporting ``qos_depth``); it says
+  hello only once it subscribes to every topic the player publishes (and, with
+  ``topics`` given, to every listed topic, or after ``ready_timeout_s``).
 * Stops when /replay/status is FINISHED and every counted message has arrived (then
   ``finish_linger_s`` of quiet for outputs of other nodes), or on SIGINT/SIGTERM; the
-  bag is closed readable in every case. Exit code 0 on a clean finish or stop.
+  bag is closed readable in every case. Exit code 0 on a clean finish or stop. When
+  FINISHED came but messages are still missing after ``incomplete_timeout_s`` without
+  any message, it logs each topic's shortfall, closes the bag and exits 1.
 """
 
 from __future__ import annotations
 
-import struct
+import shutil
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from ..io.bags import STORAGES, BagWriter, open_bag_writer
 from ..io.typestore import project_typestore
+from .bag_time import BAG_TIMES, BagClock, leading_stamp_ns
 from .common import (
     AckReporter,
     Diagnostics,
@@ -39,6 +44,7 @@ from .common import (
     ProjectNode,
     at_least,
     data_qos,
+    greater_than,
     message_class,
     non_empty,
     one_of,
@@ -122,30 +128,21 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("stop_on_finish", True, "end the node when the replay is FINISHED and complete"),
     ParamSpec(
         "bag_time",
-        "header",
-        "bag time of a message: 'header' (its header stamp where it has one) or 'receipt'",
-        check=one_of("header", "receipt"),
+        "receipt",
+        "bag time of a message: 'receipt' (node clock at arrival, as rosbag2) or 'header' (its "
+        "header stamp where it has one); per-topic order is kept either way",
+        check=one_of(*BAG_TIMES),
+        read_only=True,
+    ),
+    ParamSpec(
+        "incomplete_timeout_s",
+        5.0,
+        "after FINISHED with messages still missing, give up after this long with no message: "
+        "log each topic's shortfall, close the bag, exit 1, s",
+        check=greater_than(0.0),
         read_only=True,
     ),
 )
-
-#: First field types whose stamp gives the bag time with ``bag_time:=header``.
-_STAMP_FIRST = {"std_msgs/msg/Header", "builtin_interfaces/msg/Time"}
-
-
-def leading_stamp_ns(data: bytes) -> int | None:
-    """The stamp (ns) that leads a CDR message starting with a Header or Time, or None.
-
-    CDR: a 4-byte encapsulation header (byte 1 odd = little endian), then int32 sec and
-    uint32 nanosec.
-    """
-    if len(data) < 12:
-        return None
-    sec, nsec = struct.unpack("<iI" if data[1] & 1 else ">iI", data[4:12])
-    if sec < 0 or nsec >= 1_000_000_000:
-        return None
-    return sec * 1_000_000_000 + nsec
-
 
 class RecorderNode(ProjectNode):
     """Subscribes (raw) to the selected topics and writes them to a new bag."""
@@ -155,24 +152,28 @@ class RecorderNode(ProjectNode):
         p = self.params
         self._store = project_typestore()
         self._writer: BagWriter | None = open_bag_writer(p["output"], storage=p["storage"])
+        self._times = BagClock(p["bag_time"])
         self._subs: dict[str, Any] = {}
-        self._stamped: set[str] = set()
         self._pending: list[tuple[str, bytes]] = []
         self.counts: dict[str, int] = {}
         self._skipped: dict[str, str] = {}
         self._t0 = time.monotonic()
         self._last_msg = time.monotonic()
         self._finishing_since: float | None = None
+        self._finished_seen_at: float | None = None
+        self._shortfall: dict[str, tuple[int, int]] = {}
         self._closed_at: float | None = None
+        self._exit_after_close = 0
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
         self.ack = AckReporter(
-            self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete
+            self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete,
+            depth=p["qos_depth"],
         )
         wall_timer(self, p["discovery_period_s"], self.faults.guard(self._discover, "discovery"))
         wall_timer(self, 0.05, self.faults.guard(self._tick, "finish"))
         self.diagnostics = Diagnostics(self, self._diag)
-        self.get_logger().info(f"recording to {p['output']} ({p['storage']})")
+        self.get_logger().info(f"recording to {p['output']} ({p['storage']}, bag_time {p['bag_time']})")
 
     # -- discovery --------------------------------------------------------------------------
     def _wanted(self, topic: str) -> bool:
@@ -188,21 +189,27 @@ class RecorderNode(ProjectNode):
             if topic in self._subs or topic in self._skipped or not self._wanted(topic):
                 continue
             msgtype = types[0]
+            why = None
+            cls = None
             if len(types) > 1:
-                self._skip(topic, f"several types on the graph: {', '.join(types)}")
-                continue
-            if msgtype not in self._store.types:
-                self._skip(topic, f"type {msgtype} has no definition in the type store")
-                continue
-            try:
-                cls = message_class(msgtype)
-            except NodeStartError as exc:
-                self._skip(topic, str(exc))
+                why = f"several types on the graph: {', '.join(types)}"
+            elif msgtype not in self._store.types:
+                why = f"type {msgtype} has no definition in the type store"
+            else:
+                try:
+                    cls = message_class(msgtype)
+                except NodeStartError as exc:
+                    why = str(exc)
+            if why is not None or cls is None:
+                if self.params["topics"]:  # listed explicitly: it cannot be recorded, so fail
+                    self._abort(f"parameter topics: cannot record {topic}: {why}")
+                    return
+                self._skip(topic, why or "no type")
                 continue
             self._writer.add_topic(topic, msgtype)
             first_field = self._store.fielddefs[msgtype][1][:1]
-            if self.params["bag_time"] == "header" and any(f[1][1] in _STAMP_FIRST for f in first_field):
-                self._stamped.add(topic)
+            first_type = first_field[0][1][1] if first_field else None
+            self._times.add_topic(topic, first_type if isinstance(first_type, str) else None)
             self.counts[topic] = 0
             self.ack.add_topic(topic)
             self._subs[topic] = self.create_subscription(
@@ -219,6 +226,17 @@ class RecorderNode(ProjectNode):
     def _skip(self, topic: str, why: str) -> None:
         self._skipped[topic] = why
         self.get_logger().warning(f"not recording {topic}: {why}")
+
+    def _abort(self, message: str) -> None:
+        """A start error found on the graph: remove the (empty) bag this node created, exit 2."""
+        writer, self._writer = self._writer, None
+        if writer is not None:
+            writer.close()
+            shutil.rmtree(Path(writer.path), ignore_errors=True)
+        for sub in self._subs.values():
+            self.destroy_subscription(sub)
+        self._subs.clear()
+        self.fail(message, 2)
 
     def _maybe_announce(self) -> None:
         st = self.ack.status
@@ -240,27 +258,27 @@ class RecorderNode(ProjectNode):
     def _on_msg(self, topic: str, data: bytes) -> None:
         if self._writer is None:
             return
-        stamp = leading_stamp_ns(data) if topic in self._stamped else None
-        if stamp is not None:
-            self._writer.write(topic, stamp, data)
+        t_rx = self.get_clock().now().nanoseconds
+        if t_rx == 0 and not self._times.uses_header(topic):
+            # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
+            self._pending.append((topic, data))
         else:
-            t_ns = self.get_clock().now().nanoseconds
-            if t_ns == 0:
-                # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
-                self._pending.append((topic, data))
-            else:
-                if self._pending:
-                    self._flush_pending(t_ns)
-                self._writer.write(topic, t_ns, data)
+            if self._pending and t_rx:
+                self._flush_pending(t_rx)
+            self._write(topic, data, t_rx)
         self.counts[topic] += 1
         self._last_msg = time.monotonic()
         self.ack.received(topic)
 
-    def _flush_pending(self, t_ns: int) -> None:
+    def _write(self, topic: str, data: bytes, t_rx: int) -> None:
         assert self._writer is not None
+        for t_ns, d in self._times.place(topic, data, t_rx):
+            self._writer.write(topic, t_ns, d)
+
+    def _flush_pending(self, t_ns: int) -> None:
         pending, self._pending = self._pending, []
         for topic, data in pending:
-            self._writer.write(topic, t_ns, data)
+            self._write(topic, data, t_ns)
 
     # -- finish -----------------------------------------------------------------------------
     def _on_complete(self) -> None:
@@ -271,24 +289,56 @@ class RecorderNode(ProjectNode):
         now = time.monotonic()
         if self._closed_at is not None:
             if now - self._closed_at > 0.3:  # let the finished ack go out
-                self.finish(0)
+                self.finish(self._exit_after_close)
             return
-        if self._finishing_since is None or not self.params["stop_on_finish"]:
+        if self._writer is None:
+            return
+        if self._finishing_since is None:
+            self._check_incomplete(now)
+            return
+        if not self.params["stop_on_finish"]:
             return
         if now - max(self._finishing_since, self._last_msg) >= self.params["finish_linger_s"]:
             self._close_bag()
             self.ack.mark_finished()
             self._closed_at = now
 
+    def _check_incomplete(self, now: float) -> None:
+        """FINISHED seen but messages missing: after incomplete_timeout_s of silence, give up."""
+        if not self.ack.finished_seen() or self._shortfall:
+            return
+        if self._finished_seen_at is None:
+            self._finished_seen_at = now
+        if now - max(self._finished_seen_at, self._last_msg) < self.params["incomplete_timeout_s"]:
+            return
+        short = self.ack.shortfall()
+        if not short:
+            return
+        self._shortfall = short
+        what = ", ".join(f"{t} {got} of {pub}" for t, (got, pub) in sorted(short.items()))
+        self.get_logger().error(
+            f"replay FINISHED but messages are missing after {self.params['incomplete_timeout_s']} s "
+            f"without any: recorded {what}"
+        )
+        if self.params["stop_on_finish"]:
+            self._close_bag()
+            self.ack.mark_finished()
+            self._exit_after_close = 1
+            self._closed_at = now
+
     def _close_bag(self) -> None:
         if self._writer is not None:
             if self._pending:
-                self._flush_pending(0)
+                self._flush_pending(max(self._times.last.values(), default=0))
+            for topic, t_ns, data in self._times.flush(max(self._times.last.values(), default=0)):
+                self._writer.write(topic, t_ns, data)
             writer, self._writer = self._writer, None
             writer.close()
             total = sum(self.counts.values())
             summary = ", ".join(f"{t} {c}" for t, c in sorted(self.counts.items()))
-            self.get_logger().info(f"closed {writer.path}: {total} messages ({summary})")
+            self.get_logger().info(
+                f"closed {writer.path}: {total} messages ({summary}); restamped: {self._times.restamped}"
+            )
 
     def _diag(self) -> DiagReport:
         now = time.monotonic()
@@ -302,15 +352,20 @@ class RecorderNode(ProjectNode):
             "rate_msgs_per_s": round(self._rate, 1),
             "topics": len(self._subs),
             "skipped_topics": len(self._skipped),
+            "bag_time": self._times.mode,
+            "restamped": self._times.restamped,
+            "missing": sum(pub - got for got, pub in self._shortfall.values()),
             "faults": self.faults.count,
         }
         values.update({f"recorded {t}": c for t, c in sorted(self.counts.items())})
-        level = (
-            Diagnostics.ERROR
-            if self.faults.count
-            else (Diagnostics.WARN if self._skipped else Diagnostics.OK)
-        )
-        return DiagReport(level, self.faults.last or ("recording" if self._writer else "closed"), values)
+        values.update({f"restamped {t}": c for t, c in sorted(self._times.restamped_by_topic.items())})
+        level = Diagnostics.OK
+        if self._skipped or self._times.restamped:
+            level = Diagnostics.WARN
+        if self.faults.count or self._shortfall:
+            level = Diagnostics.ERROR
+        message = self.faults.last or ("incomplete" if self._shortfall else "")
+        return DiagReport(level, message or ("recording" if self._writer else "closed"), values)
 
     def close(self, *, interrupted: bool = False) -> None:
         if interrupted:

@@ -1,0 +1,94 @@
+"""Bag time of recorded messages (the recorder's ``bag_time`` rule), free of ROS.
+
+``receipt`` (default, rosbag2's semantics): a message is stored at the node clock when
+it arrives. ``header``: a message whose type starts with a std_msgs/Header or a
+builtin_interfaces/Time is stored at that stamp, so a replayed telemetry bag keeps its
+bag times at any replay speed; other messages at receipt.
+
+Either way the order of each topic is kept: readers return a bag in time order, so a
+message whose time would be earlier than the last one stored on its topic (a stamp
+that jitters back, a clock that steps back) is stored at that last time instead; in
+``header`` mode a zero stamp is treated the same, and zero-stamped messages that lead
+a topic wait for its first real stamp. Every such message is counted in
+:attr:`BagClock.restamped`. (Both storages return messages of equal time in the order
+they were written.)
+"""
+
+from __future__ import annotations
+
+import struct
+
+__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "leading_stamp_ns"]
+
+#: Values of the recorder's ``bag_time`` parameter.
+BAG_TIMES = ("receipt", "header")
+#: First field types whose stamp gives the bag time with ``bag_time:=header``.
+STAMP_FIRST_TYPES = frozenset({"std_msgs/msg/Header", "builtin_interfaces/msg/Time"})
+
+
+def leading_stamp_ns(data: bytes) -> int | None:
+    """The stamp (ns) that leads a CDR message starting with a Header or Time, or None.
+
+    CDR: a 4-byte encapsulation header (byte 1 odd = little endian), then int32 sec and
+    uint32 nanosec.
+    """
+    if len(data) < 12:
+        return None
+    sec, nsec = struct.unpack("<iI" if data[1] & 1 else ">iI", data[4:12])
+    if sec < 0 or nsec >= 1_000_000_000:
+        return None
+    return int(sec) * 1_000_000_000 + int(nsec)
+
+
+class BagClock:
+    """Chooses the bag time of each message; keeps per-topic order; counts restamps."""
+
+    def __init__(self, mode: str = "receipt") -> None:
+        if mode not in BAG_TIMES:
+            raise ValueError(f"bag_time must be one of {', '.join(BAG_TIMES)} (got {mode!r})")
+        self.mode = mode
+        self.stamped: set[str] = set()
+        self.last: dict[str, int] = {}
+        self.held: dict[str, list[bytes]] = {}
+        self.restamped = 0
+        self.restamped_by_topic: dict[str, int] = {}
+
+    def add_topic(self, topic: str, first_field_type: str | None) -> None:
+        """Declare ``topic``; in header mode it is stamped when its first field is a stamp."""
+        if self.mode == "header" and first_field_type in STAMP_FIRST_TYPES:
+            self.stamped.add(topic)
+
+    def uses_header(self, topic: str) -> bool:
+        return topic in self.stamped
+
+    def _restamp(self, topic: str) -> None:
+        self.restamped += 1
+        self.restamped_by_topic[topic] = self.restamped_by_topic.get(topic, 0) + 1
+
+    def place(self, topic: str, data: bytes, receipt_ns: int) -> list[tuple[int, bytes]]:
+        """The ``(t_ns, data)`` to write now for one arriving message, in order (maybe none)."""
+        last = self.last.get(topic)
+        if topic in self.stamped:
+            stamp = leading_stamp_ns(data)
+            if not stamp:  # zero or unreadable stamp
+                self._restamp(topic)
+                if last is None:
+                    self.held.setdefault(topic, []).append(data)
+                    return []
+                return [(last, data)]
+            t = stamp
+        else:
+            t = int(receipt_ns)
+        if last is not None and t < last:
+            self._restamp(topic)
+            t = last
+        out = [(t, d) for d in self.held.pop(topic, [])]
+        out.append((t, data))
+        self.last[topic] = t
+        return out
+
+    def flush(self, fallback_ns: int) -> list[tuple[str, int, bytes]]:
+        """Messages still held (topics that never got a real stamp), at ``fallback_ns``."""
+        out = [(topic, int(fallback_ns), d) for topic, msgs in self.held.items() for d in msgs]
+        self.held.clear()
+        return out

@@ -1,0 +1,42 @@
+"""QoS profiles of the replay graph and a steady-clock timer."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+__all__ = ["ack_qos", "data_qos", "latched_qos", "wall_timer"]
+
+
+def data_qos(depth: int) -> QoSProfile:
+    """Replay data: RELIABLE, KEEP_LAST ``depth``, VOLATILE (depth > flow-control window)."""
+    return QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=int(depth),
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+def latched_qos(depth: int = 1) -> QoSProfile:
+    """Latched-like: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST ``depth`` (late joiners get the last)."""
+    return QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=int(depth),
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+
+
+def ack_qos() -> QoSProfile:
+    """Replay acks: RELIABLE, KEEP_LAST 100, VOLATILE (acks are cumulative)."""
+    return data_qos(100)
+
+
+def wall_timer(node: Node, period_s: float, callback: Callable[[], Any]) -> Any:
+    """A timer on the steady clock: it runs also with use_sim_time before /clock arrives."""
+    return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))

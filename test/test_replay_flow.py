@@ -1,0 +1,212 @@
+"""Player and recorder over DDS: flow-control failures, filters, /clock, status, diagnostics, bag time."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+from replay_bags import make_replay_bag
+from ros_helpers import REPO, NodeProcess, ros_env
+
+from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
+from sampex_att_ros.io.typestore import project_typestore
+
+pytestmark = pytest.mark.ros
+
+PROBE = str(REPO / "test" / "replay_probe.py")
+T0 = 836_179_200 * 10**9
+
+
+class Probe:
+    """test/replay_probe.py in its own session (stopped with SIGINT like a node)."""
+
+    def __init__(self, mode: str, out: Path, env: dict[str, str], *args: str) -> None:
+        self.out = out
+        self.proc = NodeProcess("probe", env=env, log_path=out.with_suffix(".log"))
+        self.proc.cmd = [sys.executable, PROBE, mode, "--out", str(out), *args]
+
+    def __enter__(self) -> Probe:
+        self.proc.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.proc.stop()
+
+    def ready(self) -> bool:
+        import time
+
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if self.out.exists() and '"ready"' in self.out.read_text():
+                return True
+            if not self.proc.running():
+                raise AssertionError(self.proc.output)
+            time.sleep(0.05)
+        return False
+
+    def records(self, kind: str) -> list[dict[str, Any]]:
+        rows = [json.loads(x) for x in self.out.read_text().splitlines() if x.strip()]
+        return [r for r in rows if r["kind"] == kind]
+
+
+def test_stall_fires_on_heartbeats_without_progress_at_rate0_without_wait_for(tmp_path: Path) -> None:
+    # The fake consumer says hello and keeps heartbeating with counts that never grow. wait_for is
+    # empty: at rate 0 it is flow-controlled all the same, so the window fills and the stall fires.
+    src = tmp_path / "in"
+    make_replay_bag(src, n_per_topic=600, seed=2)
+    env = ros_env()
+    fake = Probe("consumer", tmp_path / "fake.jsonl", env, "--name", "fake", "--topics", "/sampex/mta")
+    play = NodeProcess(
+        "player",
+        ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "topics:=[/sampex/mta]", "-p", "window:=50",
+         "-p", "min_subscribers:=1", "-p", "stall_timeout_s:=2.0"],
+        env=env, log_path=tmp_path / "player.log",
+    )
+    with fake:
+        assert fake.ready()
+        with play:
+            assert play.wait(timeout=60) == 1, play.output
+    out = play.output
+    assert "flow control against fake" in out or "consumer fake said hello during the replay" in out, out
+    assert re.search(r"no acknowledged progress for 2.0 s .*fake: /sampex/mta \d+ unacknowledged", out), out
+    assert "FINISHED" not in out
+
+
+def test_player_refuses_a_consumer_queue_not_deeper_than_its_window(tmp_path: Path) -> None:
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    make_replay_bag(src, n_per_topic=100, seed=2)
+    env = ros_env()
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}", "-p", "qos_depth:=50"], env=env,
+                      log_path=tmp_path / "rec.log")
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "wait_for:=[recorder]"],
+                       env=env, log_path=tmp_path / "player.log")
+    with rec, play:
+        assert play.wait(timeout=60) == 2, play.output
+    line = next(x for x in play.output.splitlines() if x.startswith("player: error: "))
+    assert "consumer recorder" in line and "depth 50" in line and "window 2000" in line, line
+    assert "FINISHED" not in play.output
+    with open_bag_reader(out_bag) as bag:  # the recorder stopped cleanly with nothing recorded
+        assert bag.message_count == 0
+
+
+def test_recorder_reports_shortfall_after_finished_and_closes_the_bag(tmp_path: Path) -> None:
+    # A status claiming 5 messages on /x while only 3 are sent: after incomplete_timeout_s of
+    # silence the recorder names the shortfall, closes a readable bag with the 3 and exits 1.
+    out_bag = tmp_path / "out"
+    env = ros_env()
+    fake = Probe("finished", tmp_path / "fin.jsonl", env, "--topic", "/x", "--count", "5", "--send", "3")
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}", "-p", "topics:=[/x]",
+                                   "-p", "incomplete_timeout_s:=1.0"], env=env, log_path=tmp_path / "rec.log")
+    with fake:
+        assert fake.ready()
+        with rec:
+            assert rec.wait(timeout=60) == 1, rec.output
+    assert re.search(r"replay FINISHED but messages are missing .*recorded /x 3 of 5", rec.output), rec.output
+    assert "Traceback" not in rec.output
+    with open_bag_reader(out_bag) as bag:
+        assert bag.topics["/x"].count == 3 and len(list(bag.messages())) == 3
+
+
+def _jitter_bag(path: Path) -> dict[str, list[int]]:
+    """Two stamped topics, 1 s apart in bag time; header stamps jitter back and are sometimes zero."""
+    T = project_typestore().types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
+    times: dict[str, list[int]] = {"/sampex/mta": [], "/sampex/rs_set": [], "/sampex/tam": []}
+    with open_bag_writer(path) as bag:
+        bag.add_topic("/sampex/mta", "geometry_msgs/msg/Vector3Stamped")
+        bag.add_topic("/sampex/rs_set", "sampex_att_msgs/msg/RateSet")
+        bag.add_topic("/sampex/tam", "sensor_msgs/msg/MagneticField")
+        for i in range(60):
+            t = T0 + i * 10**9
+            jitter = [0, -1_500_000_000, 300_000_000, -800_000_000][i % 4]
+            stamp = 0 if i % 9 == 4 else t + jitter
+            sec, nsec = divmod(stamp, 10**9)
+            h = Header(stamp=Time(sec=sec, nanosec=nsec), frame_id="sampex_body")
+            bag.write("/sampex/mta", t, T["geometry_msgs/msg/Vector3Stamped"](
+                header=h, vector=T["geometry_msgs/msg/Vector3"](x=float(i), y=0.0, z=0.0)))
+            import numpy as np
+
+            bag.write("/sampex/rs_set", t, T["sampex_att_msgs/msg/RateSet"](
+                header=h, sequence=i, counts=np.zeros(2, dtype=np.float32)))
+            bag.write("/sampex/tam", t, T["sensor_msgs/msg/MagneticField"](
+                header=h, magnetic_field=T["geometry_msgs/msg/Vector3"](x=1.0, y=0.0, z=0.0),
+                magnetic_field_covariance=np.zeros(9)))
+            for topic in times:
+                times[topic].append(t)
+    return times
+
+
+@pytest.mark.parametrize("bag_time", ["header", "receipt"])
+def test_filters_clock_status_diagnostics_and_topic_order(tmp_path: Path, bag_time: str) -> None:
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    times = _jitter_bag(src)
+    env = ros_env()
+    listen = Probe("listen", tmp_path / "listen.jsonl", env, "--topics",
+                   "/sampex/mta,/sampex/rs_set=sampex_att_msgs/msg/RateSet")
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}", "-p", f"bag_time:={bag_time}"], env=env,
+                      log_path=tmp_path / "rec.log")
+    # 30 s of bag time at rate 15: two seconds of playing, so both nodes publish diagnostics.
+    play = NodeProcess(
+        "player",
+        ["-p", f"bag:={src}", "-p", "rate:=15.0", "-p", "wait_for:=[recorder]", "-p", "min_subscribers:=2",
+         "-p", "topics:=[/sampex/mta,/sampex/rs_set,/sampex/tam]", "-p", "exclude_topics:=[/sampex/tam]",
+         "-p", "start_offset_s:=10.0", "-p", "duration_s:=30.0"],
+        env=env, log_path=tmp_path / "player.log",
+    )
+    with listen:
+        assert listen.ready()
+        with rec, play:
+            assert play.wait(timeout=90) == 0, play.output
+            assert rec.wait(timeout=30) == 0, rec.output
+    in_range = [t for t in times["/sampex/mta"] if T0 + 10 * 10**9 <= t < T0 + 40 * 10**9]
+    assert len(in_range) == 30
+    # Recorded: exactly the selected topics and range, each topic in its replayed order.
+    with open_bag_reader(out_bag) as bag:
+        assert sorted(bag.topics) == ["/sampex/mta", "/sampex/rs_set"]
+        got: dict[str, list[tuple[int, float]]] = {}
+        for m in bag.messages():
+            msg = bag.deserialize(m)
+            key = msg.vector.x if m.topic == "/sampex/mta" else float(msg.sequence)
+            got.setdefault(m.topic, []).append((m.t_ns, key))
+    for topic, rows in got.items():
+        assert [k for _, k in rows] == [float(i) for i in range(10, 40)], topic  # order kept per topic
+        stored = [t for t, _ in rows]
+        assert stored == sorted(stored), topic
+    restamped = int(re.search(r"restamped: (\d+)", rec.output).group(1))  # type: ignore[union-attr]
+    if bag_time == "header":
+        assert restamped > 0  # stamps that went back or were zero are stored at the topic's last time
+    # /clock: bag time, increasing; reliable from the moment it matched, so a suffix of the range.
+    clocks = [r["t_ns"] for r in listen.records("clock")]
+    assert clocks and clocks == in_range[-len(clocks):]
+    # /replay/status: PLAYING first, FINISHED last with the per-topic totals.
+    states = [r["state"] for r in listen.records("status")]
+    assert states[0] == 0 and states[-1] == 1 and states == sorted(states)
+    final = listen.records("status")[-1]
+    totals = dict(zip(final["topics"], final["counts"], strict=True))
+    assert totals == {"/sampex/mta": 30, "/sampex/rs_set": 30}
+    # /diagnostics from both nodes.
+    diags = listen.records("diag")
+    player_diag = [d for d in diags if d["name"] == "player"]
+    rec_diag = [d for d in diags if d["name"] == "recorder"]
+    assert player_diag and rec_diag
+    keys = {"state", "published", "expected", "window_waits", "flow_controlled"}
+    assert keys <= set(player_diag[-1]["values"])
+    assert player_diag[-1]["values"]["expected"] == "60"
+    assert player_diag[-1]["values"]["flow_controlled"] == "recorder"
+    assert {"recorded", "restamped", "bag_time", "missing"} <= set(rec_diag[-1]["values"])
+    assert rec_diag[-1]["values"]["bag_time"] == bag_time
+
+
+def test_player_alone_does_not_claim_acknowledgement(tmp_path: Path) -> None:
+    src = tmp_path / "in"
+    total = make_replay_bag(src, n_per_topic=20, seed=4)
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "linger_s:=0.2"],
+                       env=ros_env(), log_path=tmp_path / "player.log")
+    with play:
+        assert play.wait(timeout=60) == 0, play.output
+    assert f"FINISHED: {total} messages published (no consumer acknowledged all of them)" in play.output
+    assert "acknowledged by" not in play.output
