@@ -8,16 +8,13 @@ SIGINT to the process group.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import os
-import signal
-import subprocess
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from types import TracebackType
+
+from sampex_att_ros.commands.node_process import NodeProcess as _NodeProcess
 
 __all__ = ["REPO", "NodeProcess", "next_domain_id", "ros_env"]
 
@@ -42,13 +39,8 @@ def ros_env(domain_id: int | None = None) -> dict[str, str]:
     return env
 
 
-class NodeProcess:
-    """A node (``python -m sampex_att_ros.nodes.<name>``) in its own session.
-
-    ``with NodeProcess("player", ["-p", "bag:=x"], env=env) as proc: ...`` starts it;
-    leaving the block sends SIGINT to its process group and waits; ``wait()`` returns
-    the exit code and ``output`` holds what it printed (stdout and stderr merged).
-    """
+class NodeProcess(_NodeProcess):
+    """The package's node launcher, run from the repository, with a readiness poll for tests."""
 
     def __init__(
         self,
@@ -58,68 +50,10 @@ class NodeProcess:
         env: dict[str, str],
         log_path: Path | None = None,
     ) -> None:
-        self.node = node
-        self.cmd = [sys.executable, "-m", f"sampex_att_ros.nodes.{node}", "--ros-args", *ros_args]
-        self.env = env
-        self.log_path = log_path
-        self._log = None
-        self.proc: subprocess.Popen[bytes] | None = None
-
-    def __enter__(self) -> NodeProcess:
-        self.start()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.stop()
-
-    def start(self) -> None:
-        import tempfile
-
-        if self.log_path is None:
-            fd, name = tempfile.mkstemp(prefix=f"{self.node}-", suffix=".log")
-            os.close(fd)
-            self.log_path = Path(name)
-        self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.proc = subprocess.Popen(
-            self.cmd, env=self.env, stdout=self._log, stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL, start_new_session=True, cwd=str(REPO),
-        )
-
-    def wait(self, timeout: float) -> int:
-        """Exit code after the process ends by itself within ``timeout`` seconds."""
-        assert self.proc is not None
-        return self.proc.wait(timeout=timeout)
-
-    def running(self) -> bool:
-        return self.proc is not None and self.proc.poll() is None
+        super().__init__(node, ros_args, env=env, log_path=log_path, cwd=REPO)
 
     def stop(self, timeout: float = 20.0) -> int | None:
-        """SIGINT to the group, then SIGKILL after ``timeout``; returns the exit code."""
-        if self.proc is None:
-            return None
-        if self.proc.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
-        if self._log is not None:
-            self._log.close()
-            self._log = None
-        return self.proc.returncode
-
-    @property
-    def output(self) -> str:
-        if self.log_path is None or not self.log_path.exists():
-            return ""
-        return self.log_path.read_text(errors="replace")
+        return super().stop(timeout)
 
     def wait_for_output(self, text: str, timeout: float) -> bool:
         """True once ``text`` appears in the output (polls; for readiness, not for timing)."""

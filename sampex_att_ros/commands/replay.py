@@ -14,19 +14,17 @@ the node's last output) if any node fails. Ctrl-C stops every node cleanly.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib.util
 import os
-import signal
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 from ..io.bags import STORAGES, bag_summary
 from ..io.errors import BagError
+from .node_process import NodeProcess
 
 __all__ = ["ESTIMATORS", "Estimator", "add_parser", "run"]
 
@@ -112,41 +110,10 @@ def _ros_list(items: list[str]) -> str:
     return "[" + ",".join(items) + "]"
 
 
-class _Child:
-    def __init__(self, name: str, ros_args: list[str], env: dict[str, str], log_dir: Path) -> None:
-        self.name = name
-        self.log_path = log_dir / f"{name}.log"
-        self._log: IO[bytes] = open(self.log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", f"sampex_att_ros.nodes.{name}", "--ros-args", *ros_args],
-            env=env,
-            stdout=self._log,
-            stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL,
-            start_new_session=True,
-        )
-
-    def poll(self) -> int | None:
-        return self.proc.poll()
-
-    def stop(self, timeout: float = 15.0) -> int:
-        if self.proc.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
-        self._log.close()
-        return int(self.proc.returncode)
-
-    def tail(self, n: int = 8) -> str:
-        try:
-            lines = self.log_path.read_text(errors="replace").splitlines()
-        except OSError:
-            return ""
-        return "\n".join("    " + x for x in lines[-n:])
+def _start(name: str, ros_args: list[str], env: dict[str, str], log_dir: Path) -> NodeProcess:
+    child = NodeProcess(name, ros_args, env=env, log_path=log_dir / f"{name}.log")
+    child.start()
+    return child
 
 
 def run(args: argparse.Namespace) -> int:
@@ -204,11 +171,11 @@ def run(args: argparse.Namespace) -> int:
         f"replay: {args.bag} -> {bag_out} (ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; nodes {', '.join(names)})",
         flush=True,
     )
-    children: list[_Child] = []
+    children: list[NodeProcess] = []
     t0 = time.monotonic()
     try:
         for name, ros_args in plan:
-            children.append(_Child(name, ros_args, env, logs))
+            children.append(_start(name, ros_args, env, logs))
         failed = _supervise(children, timeout=args.timeout, t0=t0)
     except KeyboardInterrupt:
         print("replay: interrupted; stopping the nodes", file=sys.stderr, flush=True)
@@ -221,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         for c, code in failed:
             print(
-                f"replay: error: node {c.name} exited with code {code}; its last output ({c.log_path}):\n"
+                f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
                 f"{c.tail()}",
                 file=sys.stderr,
             )
@@ -250,9 +217,9 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _supervise(children: list[_Child], *, timeout: float, t0: float) -> list[tuple[_Child, int]]:
+def _supervise(children: list[NodeProcess], *, timeout: float, t0: float) -> list[tuple[NodeProcess, int]]:
     """Wait until player and recorder end; returns the children that failed."""
-    by_name = {c.name: c for c in children}
+    by_name = {c.node: c for c in children}
     ends = [by_name[n] for n in ("player", "recorder") if n in by_name]
     while True:
         failed = [(c, code) for c in children if (code := c.poll()) is not None and code != 0]
