@@ -281,3 +281,18 @@ def test_runtime_parameter_set_is_validated() -> None:
     assert lines["BAD"].startswith("False parameter rate: must be >= 0.0")
     assert lines["GOOD"] == "True 3.0 ['/a'] True"
     assert lines["DESC"] == "speed"
+
+
+def test_shared_section_names_are_not_refused(tmp_path: Path) -> None:
+    # One params file for every node: a /** name that the player does not declare (the
+    # recorder's storage) is only warned about; the player goes on to its own checks.
+    path = tmp_path / "params.yaml"
+    missing = tmp_path / "no_such_bag"
+    path.write_text(
+        "/**:\n  ros__parameters:\n    use_sim_time: false\n    storage: sqlite3\n"
+        f"player:\n  ros__parameters:\n    bag: {missing}\n"
+    )
+    code, out = _run("player", "--params-file", str(path))
+    _assert_clear(code, out, "player", f"bag {missing}", "no such file or directory")
+    assert "not a parameter" not in out
+    assert "/** section: storage not used by node player" in out

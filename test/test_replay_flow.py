@@ -210,3 +210,24 @@ def test_player_alone_does_not_claim_acknowledgement(tmp_path: Path) -> None:
         assert play.wait(timeout=60) == 0, play.output
     assert f"FINISHED: {total} messages published (no consumer acknowledged all of them)" in play.output
     assert "acknowledged by" not in play.output
+
+
+def test_rate0_without_wait_for_waits_for_a_running_consumer(tmp_path: Path) -> None:
+    # The recorder runs before the player starts; wait_for is empty (the shipped default). At
+    # rate 0 the player waits for every /replay/ack publisher it discovers to say hello, so the
+    # recorder is flow-controlled from the first message and records everything.
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    total = make_replay_bag(src, n_per_topic=3000, seed=77)
+    env = ros_env()
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}"], env=env, log_path=tmp_path / "rec.log")
+    play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={src}",
+                                  "-p", "rate:=0.0"], env=env, log_path=tmp_path / "player.log")
+    with rec:
+        assert rec.wait_for_output("recording to", 60), rec.output
+        with play:
+            assert play.wait(timeout=180) == 0, play.output
+        assert rec.wait(timeout=60) == 0, rec.output
+    assert "flow control against recorder" in play.output, play.output
+    assert "missed" not in play.output
+    with open_bag_reader(out_bag) as bag:
+        assert bag.message_count == total

@@ -99,6 +99,7 @@ __all__ = [
     "run_node",
     "topic_list",
     "wall_timer",
+    "wildcard_parameter_names",
 ]
 
 
@@ -127,6 +128,10 @@ class ProjectNode(Node):
     override :meth:`close` to release files; ``close`` runs once, also after SIGINT/SIGTERM.
     """
 
+    #: names from ``/**`` params-file sections (set by :func:`run_node`): shared by every
+    #: node, so a name this node does not declare is only warned about.
+    shared_parameter_names: frozenset[str] = frozenset()
+
     def __init__(self, name: str, specs: Sequence[ParamSpec], **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.done = False
@@ -134,7 +139,7 @@ class ProjectNode(Node):
         self.faults = FaultCounter(self)
         try:
             self.params = declare_parameters(self, specs)
-            reject_unknown_overrides(self, specs)
+            reject_unknown_overrides(self, specs, shared=self.shared_parameter_names)
         except BaseException:
             self.destroy_node()
             raise
@@ -158,6 +163,31 @@ def _params_files(argv: Sequence[str]) -> list[str]:
         if a == "--params-file" and i + 1 < len(argv):
             files.append(argv[i + 1])
     return files
+
+
+def _flat_names(tree: Any, prefix: str = "") -> set[str]:
+    if not isinstance(tree, dict):
+        return {prefix} if prefix else set()
+    names: set[str] = set()
+    for key, value in tree.items():
+        names |= _flat_names(value, f"{prefix}.{key}" if prefix else str(key))
+    return names
+
+
+def wildcard_parameter_names(argv: Sequence[str]) -> frozenset[str]:
+    """Names set in the ``/**`` (all nodes) sections of the ``--params-file`` files of ``argv``."""
+    names: set[str] = set()
+    for name in _params_files(argv):
+        try:
+            doc = yaml.safe_load(Path(name).read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            continue  # check_params_files reports it
+        if not isinstance(doc, dict):
+            continue
+        for key, section in doc.items():
+            if str(key).lstrip("/") == "**" and isinstance(section, dict):
+                names |= _flat_names(section.get("ros__parameters", {}))
+    return frozenset(names)
 
 
 def check_params_files(argv: Sequence[str]) -> None:
@@ -208,6 +238,7 @@ def run_node(
     try:
         try:
             check_params_files(argv)
+            ProjectNode.shared_parameter_names = wildcard_parameter_names(argv)
             try:
                 rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
             except Exception as exc:  # RCLError: unparsable arguments or params file

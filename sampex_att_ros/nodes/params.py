@@ -155,12 +155,15 @@ def declare_parameters(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]
     return values
 
 
-def reject_unknown_overrides(node: Node, specs: Sequence[ParamSpec]) -> None:
+def reject_unknown_overrides(
+    node: Node, specs: Sequence[ParamSpec], *, shared: frozenset[str] = frozenset()
+) -> None:
     """Raise :class:`ParameterError` naming every start value given for an undeclared name.
 
     Start values come from ``-p name:=value`` and params files (entries for this node
     and for ``/**``). ROS-standard names (:data:`ROS_STANDARD_PARAMETERS`,
-    ``qos_overrides.*``) and every parameter declared on the node are accepted.
+    ``qos_overrides.*``) and every parameter declared on the node are accepted; names in
+    ``shared`` (set in a ``/**`` section, meant for all nodes) are only warned about.
     """
     overrides = getattr(node, "_parameter_overrides", {}) or {}
     known = {s.name for s in specs} | set(ROS_STANDARD_PARAMETERS)
@@ -169,6 +172,12 @@ def reject_unknown_overrides(node: Node, specs: Sequence[ParamSpec]) -> None:
         for name in overrides
         if name not in known and not node.has_parameter(name) and not name.startswith(_ROS_STANDARD_PREFIXES)
     )
+    ignored = [n for n in unknown if n in shared]
+    if ignored:
+        node.get_logger().warning(
+            f"parameters file /** section: {', '.join(ignored)} not used by node {node.get_name()}"
+        )
+    unknown = [n for n in unknown if n not in shared]
     if unknown:
         declared = ", ".join(s.name for s in specs)
         raise ParameterError(

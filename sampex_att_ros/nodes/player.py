@@ -80,6 +80,11 @@ SPECS: tuple[ParamSpec, ...] = (
               read_only=True),
     ParamSpec("min_subscribers", 0, "before starting, wait until every data publisher has this many "
               "subscriptions", check=at_least(0), read_only=True),
+    ParamSpec("discovery_wait_s", 2.0, "at rate 0 with wait_for empty: before starting, wait at least this "
+              "long for consumers already running to be discovered; at rate 0 the player also waits until "
+              "every publisher on /replay/ack has said hello (bounded by startup_timeout_s); name the "
+              "consumers in wait_for to make the start certain",
+              check=at_least(0.0), read_only=True),
     ParamSpec("startup_timeout_s", 30.0, "give up (exit 1, nothing published) when waited consumers or "
               "subscribers are missing after this long; 0 = wait forever", check=at_least(0.0),
               read_only=True),
@@ -169,7 +174,9 @@ class PlayerNode(ProjectNode):
             self.create_publisher(Clock, "/clock", data_qos(100)) if p["publish_clock"] else None
         )
         self._status_pub = self.create_publisher(ReplayStatus, STATUS_TOPIC, latched_qos())
-        self.create_subscription(ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos())
+        self._ack_sub = self.create_subscription(
+            ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos()
+        )
 
         self.flow = FlowLedger(self.topics, window=p["window"], wait_for=p["wait_for"])
         self.flow.all_consumers = p["rate"] == 0
@@ -186,6 +193,7 @@ class PlayerNode(ProjectNode):
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
         self._last_wait_log = 0.0
+        self._silent_ok = False
 
         wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
@@ -257,7 +265,9 @@ class PlayerNode(ProjectNode):
             need = max(listing.get(t, 0), self.params["min_subscribers"])
             if pub.get_subscription_count() < need:
                 unmatched.append(t)
-        if not missing and not unmatched:
+        waited = time.monotonic() - self._t_created
+        silent = self._silent_ack_publishers(waited)
+        if not missing and not unmatched and not silent:
             with self._cv:
                 self.flow.playing = True
                 controlled = self.flow.controlled()
@@ -274,13 +284,20 @@ class PlayerNode(ProjectNode):
             self._worker = threading.Thread(target=self._run, name="player", daemon=True)
             self._worker.start()
             return
-        waited = time.monotonic() - self._t_created
         timeout = self.params["startup_timeout_s"]
+        if not missing and not unmatched and timeout > 0 and waited > timeout:
+            self.get_logger().warning(
+                f"startup_timeout_s ({timeout} s) passed with {silent} publisher(s) on {ACK_TOPIC} that "
+                "never said hello; starting without them"
+            )
+            self._silent_ok = True
+            return
         what = "; ".join(
             x
             for x in (
                 f"consumers not seen: {', '.join(missing)}" if missing else "",
                 f"topics without their subscribers: {', '.join(unmatched)}" if unmatched else "",
+                f"{silent} consumer(s) on {ACK_TOPIC} not yet said hello" if silent else "",
             )
             if x
         )
@@ -291,6 +308,21 @@ class PlayerNode(ProjectNode):
         elif time.monotonic() - self._last_wait_log > 5.0:
             self._last_wait_log = time.monotonic()
             self.get_logger().info(f"waiting to start: {what}")
+
+    def _silent_ack_publishers(self, waited_s: float) -> int:
+        """At rate 0: how many /replay/ack publishers (consumers) have not said hello yet.
+
+        With ``wait_for`` empty it is at least 1 during the first ``discovery_wait_s``, so
+        consumers that are already running are discovered before the first message goes out.
+        """
+        if self.params["rate"] != 0 or self._silent_ok:
+            return 0
+        with self._cv:
+            hello = len(self.flow.consumers)
+        silent = max(0, self._ack_sub.get_publisher_count() - hello)
+        if not self.flow.wait_for and waited_s < self.params["discovery_wait_s"]:
+            return max(silent, 1)
+        return silent
 
     # -- worker -----------------------------------------------------------------------------
     def _run(self) -> None:
@@ -412,7 +444,13 @@ class PlayerNode(ProjectNode):
         elif self._stop_event.wait(self.params["linger_s"]):
             raise _StopRequestError
         if self.params["exit_on_finish"]:
-            self.finish(0)
+            if late and self.params["rate"] == 0:
+                self.get_logger().error(
+                    f"rate 0: {', '.join(late)} missed the start of the replay; name them in wait_for"
+                )
+                self.finish(1)
+            else:
+                self.finish(0)
 
     # -- status and diagnostics -------------------------------------------------------------
     def _publish_status(self) -> None:
