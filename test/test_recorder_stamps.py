@@ -27,3 +27,13 @@ def test_leading_stamp_big_endian_and_rejections() -> None:
     assert leading_stamp_ns(b"\x00\x01\x00\x00" + struct.pack("<i", 5)) is None  # too short
     assert leading_stamp_ns(b"\x00\x01\x00\x00" + struct.pack("<iI", -1, 0)) is None
     assert leading_stamp_ns(b"\x00\x01\x00\x00" + struct.pack("<iI", 1, 1_000_000_000)) is None
+
+
+def test_player_clock_cdr_reads_back_as_its_stamp() -> None:
+    from sampex_att_ros.nodes.bag_time import clock_cdr
+
+    for t_ns in (0, 836_179_205_000_000_001, 1_234_567_890_123_456_789):
+        assert leading_stamp_ns(clock_cdr(t_ns)) == t_ns
+    store = project_typestore()
+    clock = store.deserialize_cdr(clock_cdr(836_179_205_500_000_000), "rosgraph_msgs/msg/Clock")
+    assert (clock.clock.sec, clock.clock.nanosec) == (836_179_205, 500_000_000)

@@ -18,12 +18,21 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "leading_stamp_ns"]
+__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "clock_cdr", "leading_stamp_ns"]
 
 #: Values of the recorder's ``bag_time`` parameter.
 BAG_TIMES = ("receipt", "header")
 #: First field types whose stamp gives the bag time with ``bag_time:=header``.
 STAMP_FIRST_TYPES = frozenset({"std_msgs/msg/Header", "builtin_interfaces/msg/Time"})
+
+
+_CDR_LE = b"\x00\x01\x00\x00"
+
+
+def clock_cdr(t_ns: int) -> bytes:
+    """CDR (little endian) of rosgraph_msgs/Clock at ``t_ns`` ns since 1970 (the player's /clock)."""
+    sec, nsec = divmod(int(t_ns), 1_000_000_000)
+    return _CDR_LE + struct.pack("<iI", sec, nsec)
 
 
 def leading_stamp_ns(data: bytes) -> int | None:

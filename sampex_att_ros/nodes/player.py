@@ -23,7 +23,6 @@ acknowledged count has increased for ``stall_timeout_s`` while it waits.
 
 from __future__ import annotations
 
-import struct
 import threading
 import time
 from collections.abc import Sequence
@@ -35,6 +34,7 @@ from sampex_att_msgs.msg import ReplayAck, ReplayStatus
 from ..io.bags import BagReader
 from ..io.errors import BagError
 from ..io.sources import MdfSource, open_replay_source
+from .bag_time import clock_cdr
 from .common import (
     ACK_TOPIC,
     STATUS_TOPIC,
@@ -56,7 +56,7 @@ from .common import (
     wall_timer,
 )
 
-__all__ = ["SPECS", "PlayerNode", "clock_cdr", "main"]
+__all__ = ["SPECS", "PlayerNode", "main"]
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("bag", "", "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of "
@@ -98,15 +98,6 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("publish_clock", True, "publish /clock (rosgraph_msgs/Clock) with bag time", read_only=True),
     ParamSpec("exit_on_finish", True, "end the node (exit code 0) after FINISHED"),
 )
-
-_CDR_LE = b"\x00\x01\x00\x00"
-
-
-def clock_cdr(t_ns: int) -> bytes:
-    """CDR (little endian) of rosgraph_msgs/Clock at ``t_ns`` ns since 1970."""
-    sec, nsec = divmod(int(t_ns), 1_000_000_000)
-    return _CDR_LE + struct.pack("<iI", sec, nsec)
-
 
 class _StopRequestError(Exception):
     """The node was asked to stop while the worker waited."""

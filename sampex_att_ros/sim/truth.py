@@ -93,6 +93,7 @@ from .truth_modes import (
     initial_phase,
     morr_ram_viable_arcs,
     pb705_state,
+    segment_index,
     steady_spin_start,
     transition_done,
     transition_label,
@@ -227,19 +228,6 @@ def orr_rate_rps(env: Environment) -> FloatArray:
     return np.asarray(sense * np.linalg.norm(h, axis=1) / np.sum(env.r_gei_m**2, axis=1))
 
 
-def _mode_index(env: Environment, modes: Sequence[ModeSegment]) -> NDArray[np.int64]:
-    if len(modes) == 0:
-        raise ScenarioError("modes: at least one ModeSegment is required")
-    starts = np.array([m.start_s for m in modes], dtype=np.float64)
-    if np.any(np.diff(starts) <= 0.0):
-        raise ScenarioError(f"modes: start_s must be strictly increasing, got {starts.tolist()}")
-    if starts[0] > env.t_s[0] + 1e-9:
-        raise ScenarioError(
-            f"modes: the first segment starts at {starts[0]} s, after the grid start {env.t_s[0]} s"
-        )
-    return np.asarray(np.searchsorted(starts, env.t_s + 1e-9, side="right") - 1, dtype=np.int64)
-
-
 def _tuples(a: FloatArray) -> list[Vec3]:
     return [(float(x), float(y), float(z)) for x, y, z in a.tolist()]
 
@@ -268,7 +256,7 @@ def simulate_truth(
         raise SimError(f"env: expected Environment, got {type(env).__name__}")
     if not (math.isfinite(max_step_s) and max_step_s > 0.0):
         raise SimError(f"max_step_s: must be finite and > 0, got {max_step_s}")
-    seg_of = _mode_index(env, modes)
+    seg_of = segment_index(env.t_s, [m.start_s for m in modes])
     n = env.t_s.shape[0]
     dt = env.dt_s
     n_sub = max(1, math.ceil(dt / max_step_s - 1e-9))

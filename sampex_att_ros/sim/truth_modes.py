@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from .dynamics import steady_spin_omega
+from .errors import ScenarioError
 from .pointing import VIABLE_RATE_FRACTION, PointingMode, apply_ram_avoidance, ram_viable_arcs
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "initial_phase",
     "morr_ram_viable_arcs",
     "pb705_state",
+    "segment_index",
     "steady_spin_start",
     "transition_done",
     "transition_label",
@@ -128,3 +130,21 @@ def morr_ram_viable_arcs(
                 phi_ram[sel], max_step_rad=VIABLE_RATE_FRACTION * max_step_rad, margin_rad=margin_rad
             )
     return lo, hi
+
+
+def segment_index(t_s: FloatArray, start_s: Sequence[float]) -> NDArray[np.int64]:
+    """Index of the mode segment in force at each grid time (segments start at ``start_s``).
+
+    Raises :class:`ScenarioError` for no segment, starts not strictly increasing, or a first
+    segment that starts after the grid.
+    """
+    if len(start_s) == 0:
+        raise ScenarioError("modes: at least one ModeSegment is required")
+    starts = np.asarray(start_s, dtype=np.float64)
+    if np.any(np.diff(starts) <= 0.0):
+        raise ScenarioError(f"modes: start_s must be strictly increasing, got {starts.tolist()}")
+    if starts[0] > t_s[0] + 1e-9:
+        raise ScenarioError(
+            f"modes: the first segment starts at {starts[0]} s, after the grid start {t_s[0]} s"
+        )
+    return np.asarray(np.searchsorted(starts, t_s + 1e-9, side="right") - 1, dtype=np.int64)
