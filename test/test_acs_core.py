@@ -249,6 +249,59 @@ def test_spin_mode_is_detected_from_the_rate() -> None:
     assert not forced_off.spin.any() and forced_off.emit.all()  # 6 deg per sample > 1 deg
 
 
+def _arrays_rates(rates: np.ndarray, dt: float, sun_b_deg: float) -> dict:
+    """Like :func:`_arrays` with a per-step rotation rate (rad/s) about the sunline."""
+    n = rates.size + 1
+    t = T0 + dt * np.arange(n)
+    phi = np.concatenate([[0.0], np.cumsum(rates * dt)])
+    rot = Rotation.from_rotvec([0.0, 0.0, -np.pi / 2]) * Rotation.from_rotvec(np.outer(phi, [0.0, 1.0, 0.0]))
+    sun_gei = np.tile([1.0, 0.0, 0.0], (n, 1))
+    b_gei = _field(t, sun_b_deg)
+    return {
+        "t_s": t, "sun_body": rot.apply(sun_gei, inverse=True), "sun_present": np.ones(n, bool),
+        "b_body_T": rot.apply(b_gei, inverse=True), "sun_model_gei": sun_gei, "b_model_gei_T": b_gei,
+        "in_eclipse": np.zeros(n, bool),
+    }
+
+
+def test_spin_detection_has_hysteresis_and_a_noisy_rate_does_not_flap() -> None:
+    rng = np.random.default_rng(11)
+    thr = AcsConfig().spin_rate_threshold_rps
+    # rates scattered around the threshold (+-30 %), then a clear slow-down below half of it
+    noisy = thr * (1.0 + rng.uniform(-0.3, 0.3, 300))
+    noisy[0] = 1.2 * thr  # enter at once
+    rates = np.concatenate([noisy, np.full(50, 0.2 * thr)])
+    a = _arrays_rates(rates, dt=1.0, sun_b_deg=60.0)
+    out = _run(a)
+    assert out.spin[1:301].all()  # entered at the first rate and held through the noise
+    assert not out.spin[302:].any()  # left once the rate fell below spin_exit_fraction * threshold
+    # without hysteresis (exit fraction 1) the same rates flap
+    flappy = _run(a, spin_exit_fraction=1.0)
+    assert np.count_nonzero(np.diff(flappy.spin[1:301].astype(int)) != 0) > 50
+    # entering needs a rate above the threshold: below it (but above half) spin stays off
+    mid = _run(_arrays_rates(np.full(100, 0.7 * thr), dt=1.0, sun_b_deg=60.0))
+    assert not mid.spin.any()
+    # any chunking gives the same spin states and AS sets
+    kw = {k: v for k, v in a.items()}
+    proc = AcsProcessor(AcsConfig())
+    parts = []
+    cuts = np.unique(np.concatenate([[0, rates.size + 1], rng.integers(0, rates.size + 1, 40)]))
+    for lo, hi in itertools.pairwise(cuts):
+        parts.append(proc.process(**{k: v[lo:hi] for k, v in kw.items()}))
+    got = AcsOutput.concat(parts)
+    np.testing.assert_array_equal(got.spin, out.spin)
+    np.testing.assert_array_equal(got.emit, out.emit)
+
+
+@pytest.mark.parametrize(("sun_b_deg", "detected"),
+                         [(12.0, False), (168.0, False), (16.0, True), (90.0, True)])
+def test_spin_rates_near_the_coast_gate_are_ignored(sun_b_deg: float, detected: bool) -> None:
+    # 1 rpm, solved (sun-B above the 5 deg gate) but within 10 deg of it: no rate is trusted
+    out = _run(_arrays(60, dt=1.0, rate=0.1053, sun_b_deg=sun_b_deg))
+    assert (~out.coast).all()
+    assert out.spin[1:].all() if detected else not out.spin.any()
+
+
 # -- PS interpolation and pairing --------------------------------------------------------------
 def test_interpolate_ps_between_bracketing_sets() -> None:
     _fss, _tam, ps, _ = _streams(50)
@@ -403,6 +456,35 @@ def test_config_errors_name_the_parameter() -> None:
 
 
 @pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("as_threshold_deg", math.inf), ("as_threshold_deg", 720.0), ("as_threshold_deg", 0.0),
+        ("as_threshold_deg", math.nan), ("coast_sunlit_deg", math.nan), ("coast_eclipse_deg", -1.0),
+        ("spin_rate_threshold_rps", math.inf), ("spin_exit_fraction", 0.0), ("spin_exit_fraction", 1.5),
+        ("spin_detect_max_gap_s", math.nan), ("spin_interval_s", math.inf), ("fss_max_age_s", -2.0),
+        ("ps_max_gap_s", math.inf), ("sun_hold_max_s", math.inf), ("sun_hold_sunlit_s", math.nan),
+        ("max_time_jump_s", math.inf), ("max_wait_s", math.inf),
+    ],
+)
+def test_non_finite_and_out_of_range_values_name_the_field(name: str, value: float) -> None:
+    with pytest.raises(AcsConfigError, match=rf"AcsConfig\.{name}: expected a finite number"):
+        AcsConfig(**{name: value})  # type: ignore[arg-type]
+
+
+def test_every_float_field_has_a_range_and_the_node_checks_agree() -> None:
+    from sampex_att_ros.core.acs_config import field_problem
+
+    floats = [f.name for f in dataclasses.fields(AcsConfig) if f.type == "float"]
+    for name in floats:
+        assert field_problem(name, math.inf) is not None, name
+        assert field_problem(name, math.nan) is not None, name
+        assert field_problem(name, getattr(AcsConfig(), name)) is None, name
+    assert field_problem("as_threshold_deg", 180.0) is None
+    assert field_problem("as_threshold_deg", 180.5) is not None
+    assert field_problem("spin_mode", "auto") is None and field_problem("spin_mode", "on") is not None
+
+
+@pytest.mark.parametrize(
     ("name", "value", "expected"),
     [
         ("coast_sunlit_deg", "abc", "expected a number, got 'abc' (str)"),
@@ -452,3 +534,18 @@ def test_shape_errors_name_the_field() -> None:
     kw["b_body_T"] = kw["b_body_T"][:4]
     with pytest.raises(ValueError, match="b_body_T"):
         run_acs(**kw)
+
+
+def test_node_parameter_checks_are_the_config_ranges() -> None:
+    pytest.importorskip("rclpy")
+    from sampex_att_ros.nodes.acs_triad import SPECS
+
+    specs = {s.name: s for s in SPECS}
+    for f in dataclasses.fields(AcsConfig):
+        spec = specs[f.name]
+        if f.type == "float":
+            assert spec.check is not None, f.name
+            assert spec.check(math.inf) is not None and spec.check(math.nan) is not None, f.name
+            assert spec.check(getattr(AcsConfig(), f.name)) is None, f.name
+    check = specs["as_threshold_deg"].check
+    assert check is not None and check(720.0) is not None and check(180.0) is None

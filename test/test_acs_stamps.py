@@ -28,6 +28,7 @@ from sampex_att_ros.core.ps_interp import increasing_mask
 from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.core.stamps import (
     BAD_STAMP,
+    DEFAULT_MAX_TIME_JUMP_S,
     DUPLICATE,
     KEEP,
     OUT_OF_ORDER,
@@ -54,8 +55,39 @@ def test_filter_codes_glitch_gap_and_pending() -> None:
     assert f.last == 5.0
     np.testing.assert_array_equal(f.classify([5000.0, np.nan, 10.0]), [TIME_JUMP, BAD_STAMP, KEEP])
     g = StampFilter(max_jump_s=300.0)
-    g.classify([0.0])
+    np.testing.assert_array_equal(g.classify([0.0, 1.0]), [KEEP, KEEP])
     np.testing.assert_array_equal(g.classify([5000.0], final=True), [TIME_JUMP])  # end: unconfirmed
+
+
+def test_first_stamp_has_no_reference_and_is_judged_by_the_next() -> None:
+    # a one-sample stream is kept (at the end nothing contradicts it); before the end it waits
+    np.testing.assert_array_equal(StampFilter().classify([DAY], final=True), [KEEP])
+    f = StampFilter()
+    np.testing.assert_array_equal(f.classify([DAY]), [PENDING])
+    np.testing.assert_array_equal(f.classify([DAY], final=True), [KEEP])
+    assert f.last == DAY
+    # the first sample followed by a real gap (far more than max_jump_s) is kept
+    t = np.array([0.0, 2000.0, 2005.0, 2010.0])
+    np.testing.assert_array_equal(StampFilter(max_jump_s=30.0).classify(t, final=True), [KEEP] * 4)
+    # a first stamp glitched into the future is dropped and the stream starts at the next
+    t = np.array([10.0 + DAY, 10.0, 15.0, 20.0])
+    np.testing.assert_array_equal(StampFilter().classify(t, final=True), [TIME_JUMP, KEEP, KEEP, KEEP])
+    # non-finite stamps before the first do not count as a reference
+    t = np.array([np.nan, 100.0, np.nan, 5000.0])
+    np.testing.assert_array_equal(StampFilter().classify(t, final=True),
+                                  [BAD_STAMP, KEEP, BAD_STAMP, TIME_JUMP])
+
+
+def test_default_max_jump_rejects_a_250_s_glitch() -> None:
+    # nominal 2 s cadence; one stamp +250 s: with the old 300 s default it was accepted and the
+    # next 50 good samples were counted out of order
+    t = 2.0 * np.arange(200)
+    t[100] += 250.0
+    codes = StampFilter().classify(t, final=True)
+    assert codes[100] == TIME_JUMP
+    assert np.count_nonzero(codes == KEEP) == 199
+    assert StampFilter().max_jump_s == DEFAULT_MAX_TIME_JUMP_S == 30.0
+    assert AcsConfig().max_time_jump_s == 30.0 <= AcsConfig().ps_max_gap_s
 
 
 def test_filter_chunking_is_invariant() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
+from sampex_att_ros.core.acs import AcsConfig, AcsConfigError, acs_from_streams
+from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.convert import acs_status_from_messages, as_sets_from_messages
@@ -136,3 +138,44 @@ def test_shipped_params_file_gives_the_defaults() -> None:
 
     shipped = Path(__file__).resolve().parents[1] / "config/acs_triad.yaml"
     assert acs_config_from_params_file(shipped) == AcsConfig()
+
+
+def test_params_file_sections_merge_as_rcl_does(tmp_path: Path) -> None:
+    from sampex_att_ros.pipeline.process import acs_config_from_params_file
+
+    params = tmp_path / "p.yaml"
+    # /** applies to every node (rcl merges it); the node's own section wins; ROS-standard keys
+    # (start_type_description_service, qos_overrides.*) and /** keys for other nodes are skipped
+    params.write_text(
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n    as_threshold_deg: 2.5\n"
+        "    spin_interval_s: 5.0\n    rate: 4.0\n"
+        "/acs_triad:\n  ros__parameters:\n    spin_interval_s: 4.0\n    fss_max_age_s: 3.0\n"
+        "acs_triad:\n  ros__parameters:\n    start_type_description_service: false\n"
+        "    qos_overrides:\n      /sampex/tam:\n        subscription:\n          depth: 5\n"
+        "    fss_max_age_s: 2.0\n    qos_depth: 10\n")
+    cfg = acs_config_from_params_file(params)
+    assert cfg == dataclasses.replace(AcsConfig(), as_threshold_deg=2.5, spin_interval_s=4.0,
+                                      fss_max_age_s=2.0)
+    only_wildcard = tmp_path / "w.yaml"
+    only_wildcard.write_text("/**:\n  ros__parameters:\n    max_time_jump_s: 20.0\n")
+    assert acs_config_from_params_file(only_wildcard).max_time_jump_s == 20.0
+    # an unknown key in the node's own section is still an error; a bad /** value too
+    bad = tmp_path / "b.yaml"
+    bad.write_text("/acs_triad:\n  ros__parameters:\n    rate: 4.0\n")
+    with pytest.raises(AcsConfigError, match="unknown ACS parameter"):
+        acs_config_from_params_file(bad)
+    bad.write_text("/**:\n  ros__parameters:\n    as_threshold_deg: .inf\n")
+    with pytest.raises(AcsConfigError, match="as_threshold_deg: expected a finite number"):
+        acs_config_from_params_file(bad)
+    none = tmp_path / "n.yaml"
+    none.write_text("player:\n  ros__parameters:\n    rate: 4.0\n")
+    with pytest.raises(CoreError, match="no 'acs_triad: ros__parameters:'"):
+        acs_config_from_params_file(none)
+
+
+def test_process_single_tam_sample_is_not_dropped(tmp_path: Path) -> None:
+    s = _streams(40)
+    assert s.tam is not None
+    one = TamSamples(t_s=s.tam.t_s[10:11].copy(), b_body_T=s.tam.b_body_T[10:11].copy())
+    out = acs_from_streams(s.fss, one, s.ps, AcsConfig())  # type: ignore[arg-type]
+    assert len(out) == 1 and not out.dropped[0] and not out.coast[0] and out.emit[0]

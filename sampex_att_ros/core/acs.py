@@ -19,8 +19,8 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
    last one (seed 000 section 3), or, in spin mode, "once every six seconds
    (sometimes a bit less)" (seed 000 section 6): at a sample where the next
    expected sample would leave more than ``spin_interval_s`` since the last AS
-   set.  Spin mode is a parameter or detected from the rotation rate between
-   successive solutions.
+   set.  Spin mode is a parameter or detected, with hysteresis, from the
+   rotation rate between successive solutions (:meth:`AcsProcessor._emission`).
 
 :class:`AcsProcessor` is incremental: it keeps its state (held sunline, last
 solution, last AS set, spin state, latest stamp) across calls, so feeding a
@@ -54,6 +54,7 @@ from .acs_config import (
     REASON_SUN_B_ECLIPSE,
     REASON_SUN_B_SUNLIT,
     SPIN_MODES,
+    SPIN_RATE_MARGIN_DEG,
     AcsConfig,
     AcsConfigError,
 )
@@ -164,7 +165,8 @@ class AcsProcessor:
         self._last_t = -math.inf          # latest accepted stamp
         self._held_sun: FloatArray | None = None
         self._held_sun_t = -math.inf
-        self._prev_sol: tuple[float, tuple[float, ...]] | None = None
+        # previous solution: stamp, quaternion, its sun-B angle is near the coast gate
+        self._prev_sol: tuple[float, tuple[float, ...], bool] | None = None
         self._last_as: tuple[float, tuple[float, ...]] | None = None
         self._spin = self.config.spin_mode == "spin"
         self._model_seen = False          # a sample with a valid model was processed
@@ -301,7 +303,7 @@ class AcsProcessor:
         c["coast_time_s"] += float(np.sum(coast_dt))
         c["coast_samples"] += int(np.count_nonzero(coast[kept_idx]))
         c["coast_sun_b_samples"] += int(np.count_nonzero(np.isin(reason[kept_idx], SUN_B_REASONS)))
-        self._emission(t, q, coast, kept_idx, dt_kept, emit, spin)
+        self._emission(t, q, coast, kept_idx, dt_kept, emit, spin, angle)
 
         if kept_idx.size:
             self._last_t = float(t[kept_idx[-1]])
@@ -318,38 +320,52 @@ class AcsProcessor:
 
     def _emission(
         self, t: FloatArray, q: FloatArray, coast: BoolArray, kept_idx: NDArray[np.intp],
-        dt_kept: FloatArray, emit: BoolArray, spin: BoolArray,
+        dt_kept: FloatArray, emit: BoolArray, spin: BoolArray, angle: FloatArray,
     ) -> None:
         """Spin detection (vectorised) and the AS rule (seed 000 sections 3 and 6).
 
-        Spin state ("auto"): after each solution, whether the rotation rate from the
-        previous solution (if at most ``spin_detect_max_gap_s`` earlier) exceeds
-        ``spin_rate_threshold_rps`` (rad/s); otherwise the state carries over.  The AS rule
-        depends on the last AS set, so it is sequential.
+        Spin state ("auto"), with hysteresis: after each solution, the rotation rate
+        from the previous solution (if at most ``spin_detect_max_gap_s`` earlier) enters
+        spin mode when above ``spin_rate_threshold_rps`` (rad/s) and leaves it when below
+        ``spin_exit_fraction`` times that; in between, or without a rate, the state
+        carries over.  A rate is ignored when either solution's modelled sun-B angle is
+        within ``SPIN_RATE_MARGIN_DEG`` of the sunlit coast gate (below
+        ``coast_sunlit_deg`` + 10 deg or above 180 minus that): near co-alignment the
+        TRIAD noise (~1/sin(sun-B)) would fake a rate.  The state is the last decisive
+        rate's verdict, a forward fill, so any chunking gives the same states.  The AS
+        rule depends on the last AS set, so it is sequential.
         """
         cfg = self.config
         kept_sol = ~coast[kept_idx]
         sol = kept_idx[kept_sol]
         m = sol.size
         # -- spin state per solution
+        margin = math.radians(cfg.coast_sunlit_deg + SPIN_RATE_MARGIN_DEG)
+        with np.errstate(invalid="ignore"):
+            near_gate = ~((angle[sol] >= margin) & (angle[sol] <= math.pi - margin))
         if cfg.spin_mode == "auto" and m:
             qs = q[sol]
             ts = t[sol]
             if self._prev_sol is not None:
                 q_prev = np.vstack([np.asarray(self._prev_sol[1])[None, :], qs[:-1]])
                 t_prev = np.concatenate([[self._prev_sol[0]], ts[:-1]])
+                near_prev = np.concatenate([[self._prev_sol[2]], near_gate[:-1]])
             else:
                 q_prev = np.vstack([np.full((1, 4), np.nan), qs[:-1]])
                 t_prev = np.concatenate([[np.nan], ts[:-1]])
+                near_prev = np.concatenate([[True], near_gate[:-1]])
             gap = ts - t_prev
             dot = np.minimum(np.abs(qs[:, 0] * q_prev[:, 0] + qs[:, 1] * q_prev[:, 1]
                                     + qs[:, 2] * q_prev[:, 2] + qs[:, 3] * q_prev[:, 3]), 1.0)
             with np.errstate(invalid="ignore", divide="ignore"):
                 rate = 2.0 * np.arccos(dot) / gap
-            decided = (gap > 0.0) & (gap <= cfg.spin_detect_max_gap_s)
+            enter = rate > cfg.spin_rate_threshold_rps
+            leave = rate < cfg.spin_exit_fraction * cfg.spin_rate_threshold_rps
+            decided = ((gap > 0.0) & (gap <= cfg.spin_detect_max_gap_s) & ~near_gate & ~near_prev
+                       & (enter | leave))
             pos = np.where(decided, np.arange(m), -1)
             last = np.maximum.accumulate(pos)
-            state = np.where(last >= 0, (rate > cfg.spin_rate_threshold_rps)[np.maximum(last, 0)], self._spin)
+            state = np.where(last >= 0, enter[np.maximum(last, 0)], self._spin)
         else:
             state = np.full(m, self._spin)
         # spin flag of every kept row: the state after the latest solution at or before it
@@ -410,7 +426,7 @@ class AcsProcessor:
         emit[sol[fired]] = True
         if m:
             self._spin = bool(state[-1])
-            self._prev_sol = (float(ts_sol[-1]), tuple(qs_sol[-1].tolist()))
+            self._prev_sol = (float(ts_sol[-1]), tuple(qs_sol[-1].tolist()), bool(near_gate[-1]))
         self._last_as = last_as
 
 

@@ -26,8 +26,10 @@ __all__ = [
     "REASON_SUN_B_ECLIPSE",
     "REASON_SUN_B_SUNLIT",
     "SPIN_MODES",
+    "SPIN_RATE_MARGIN_DEG",
     "AcsConfig",
     "AcsConfigError",
+    "field_problem",
 ]
 
 
@@ -42,6 +44,11 @@ REASON_NO_EPHEMERIS = 5    #: coast: no PS sets around this time (not yet, in a 
 #: Values of ``AcsConfig.spin_mode``: detect from the rate, force the spin-mode AS
 #: rule, or force the non-spin rule (words, not on/off: YAML reads those as booleans).
 SPIN_MODES = ("auto", "spin", "nonspin")
+
+#: Spin detection in "auto" ignores rates from solutions whose modelled sun-B angle is
+#: within this of the sunlit coast gate (below coast_sunlit_deg + it or above 180 minus
+#: that): near co-alignment TRIAD noise grows like 1/sin(sun-B) and would fake a rate.
+SPIN_RATE_MARGIN_DEG = 10.0
 
 _TYPES: dict[str, tuple[type, ...]] = {"float": (int, float), "bool": (bool,), "str": (str,)}
 
@@ -61,8 +68,12 @@ class AcsConfig:
     - ``as_threshold_deg``: AS set when the attitude changed this much (seed 000 s3).
     - ``spin_mode``: "auto" (detect from the rate), "spin" or "nonspin".
     - ``spin_rate_threshold_rps``: rotation rate (rad/s) between successive
-      solutions above which "auto" is in spin mode (1 rpm = 0.105 rad/s; one
+      solutions above which "auto" enters spin mode (1 rpm = 0.105 rad/s; one
       rotation per orbit ~ 0.001 rad/s).
+    - ``spin_exit_fraction``: hysteresis: "auto" leaves spin mode only when the
+      rate falls below this fraction of ``spin_rate_threshold_rps`` (0 < f <= 1;
+      1: no hysteresis); rates in between keep the state.  Rates from solutions
+      near the coast gate (:data:`SPIN_RATE_MARGIN_DEG`) are ignored.
     - ``spin_detect_max_gap_s``: successive solutions further apart give no rate.
     - ``spin_interval_s``: AS cadence in spin mode (seed 000 s6).
     - ``fss_max_age_s``: an FSS sample older than this at a TAM time is not a
@@ -75,7 +86,10 @@ class AcsConfig:
       measured sunline is used at most this long (default 0: coast, NO_SUN).
     - ``max_time_jump_s``: a stamp more than this ahead of its stream's latest
       accepted one is dropped unless the stream's next stamp confirms it
-      (:mod:`.stamps`).
+      (:mod:`.stamps`; default 30 s: above the nominal 1-6 s cadences, below
+      ``ps_max_gap_s``.  Trade-off: a glitch of less than it is accepted and
+      costs the samples of at most that long; a real gap longer than it costs
+      one sample of latency, its first sample waiting for the second).
     - ``max_wait_s``: streaming, for live graphs: a TAM sample waits for FSS and PS
       data at or after its time at most until the TAM stream has advanced this
       far beyond it (stamp time); 0 (default) waits for the data or the end of the
@@ -89,6 +103,7 @@ class AcsConfig:
     as_threshold_deg: float = 1.0
     spin_mode: str = "auto"
     spin_rate_threshold_rps: float = 0.035
+    spin_exit_fraction: float = 0.5
     spin_detect_max_gap_s: float = 30.0
     spin_interval_s: float = 6.0
     fss_max_age_s: float = 6.0
@@ -111,26 +126,10 @@ class AcsConfig:
                 )
             if f.type == "float":
                 object.__setattr__(self, f.name, float(getattr(self, f.name)))
-        for name in ("coast_sunlit_deg", "coast_eclipse_deg"):
-            value = getattr(self, name)
-            if not (0.0 <= value <= 90.0):
-                raise AcsConfigError(f"AcsConfig.{name}: expected 0..90 deg, got {value!r}")
-        for name in ("as_threshold_deg", "spin_rate_threshold_rps", "spin_detect_max_gap_s",
-                     "spin_interval_s", "fss_max_age_s", "ps_max_gap_s", "sun_hold_max_s",
-                     "max_time_jump_s"):
-            value = getattr(self, name)
-            if not value > 0.0:
-                raise AcsConfigError(f"AcsConfig.{name}: expected a positive number, got {value!r}")
-        if not (self.max_wait_s >= 0.0 and math.isfinite(self.max_wait_s)):
-            raise AcsConfigError(
-                f"AcsConfig.max_wait_s: expected a finite number >= 0, got {self.max_wait_s!r}")
-        if not (self.sun_hold_sunlit_s >= 0.0 and math.isfinite(self.sun_hold_sunlit_s)):
-            raise AcsConfigError(
-                f"AcsConfig.sun_hold_sunlit_s: expected a finite number >= 0, got {self.sun_hold_sunlit_s!r}")
-        if self.spin_mode not in SPIN_MODES:
-            raise AcsConfigError(
-                f"AcsConfig.spin_mode: expected one of {', '.join(SPIN_MODES)}, got {self.spin_mode!r}"
-            )
+        for f in fields(self):
+            problem = field_problem(f.name, getattr(self, f.name))
+            if problem is not None:
+                raise AcsConfigError(f"AcsConfig.{f.name}: expected {problem}, got {getattr(self, f.name)!r}")
         if self.max_wait_s != 0.0 and self.max_wait_s < self.ps_max_gap_s:
             raise AcsConfigError(
                 f"AcsConfig.max_wait_s: expected 0 or >= ps_max_gap_s ({self.ps_max_gap_s:g} s) so that a "
@@ -162,3 +161,42 @@ class AcsConfig:
             if source == "AcsConfig":
                 raise
             raise AcsConfigError(f"{source}: {exc}") from None
+
+
+# Range of every field: (low, high, low included); None: not a float field.
+_RANGES: dict[str, tuple[float, float, bool]] = {
+    "coast_sunlit_deg": (0.0, 90.0, True),
+    "coast_eclipse_deg": (0.0, 90.0, True),
+    "as_threshold_deg": (0.0, 180.0, False),
+    "spin_rate_threshold_rps": (0.0, math.inf, False),
+    "spin_exit_fraction": (0.0, 1.0, False),
+    "spin_detect_max_gap_s": (0.0, math.inf, False),
+    "spin_interval_s": (0.0, math.inf, False),
+    "fss_max_age_s": (0.0, math.inf, False),
+    "ps_max_gap_s": (0.0, math.inf, False),
+    "sun_hold_max_s": (0.0, math.inf, False),
+    "sun_hold_sunlit_s": (0.0, math.inf, True),
+    "max_time_jump_s": (0.0, math.inf, False),
+    "max_wait_s": (0.0, math.inf, True),
+}
+
+
+def field_problem(name: str, value: Any) -> str | None:
+    """None if ``value`` is in range for :class:`AcsConfig` field ``name``, else what is expected.
+
+    Float fields must be finite and within their range (e.g. ``as_threshold_deg``
+    in (0, 180]); ``spin_mode`` one of :data:`SPIN_MODES`.  Types are checked by
+    :class:`AcsConfig` itself; the ``acs_triad`` node uses this for its
+    parameter checks, so both accept the same values.
+    """
+    if name == "spin_mode":
+        return None if value in SPIN_MODES else f"one of {', '.join(SPIN_MODES)}"
+    rng = _RANGES.get(name)
+    if rng is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    lo, hi, lo_in = rng
+    ok = math.isfinite(value) and (value >= lo if lo_in else value > lo) and value <= hi
+    if ok:
+        return None
+    low = f"{'>=' if lo_in else '>'} {lo:g}"
+    return f"a finite number {low}" + (f" and <= {hi:g}" if math.isfinite(hi) else "")

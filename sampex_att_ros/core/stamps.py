@@ -17,6 +17,10 @@ order.  Read in arrival order, a sample is classified against the latest
   reference does not move) and the next stamp is judged against the old
   reference.  A candidate with no following stamp is ``PENDING`` until more
   samples arrive; at the end of the stream (``final=True``) it is ``TIME_JUMP``.
+- the first finite stamp of a stream has no reference: it is a candidate kept
+  if the next finite stamp is later (by any amount: a real gap may follow the
+  first sample) and dropped as ``TIME_JUMP`` otherwise; with no following
+  stamp at the end of the stream it is ``KEEP`` (a one-sample stream is valid).
 
 The rule uses only the stream's own samples in their arrival order, so feeding
 a stream whole (batch) or message by message (the ``acs_triad`` node) gives the
@@ -45,11 +49,13 @@ __all__ = [
 ]
 
 #: Default largest forward step (s) accepted without confirmation.  Nominal
-#: cadences are 1-6 s (TAM, FSS, PS sets), PS sets are interpolated across at
-#: most 60 s; 300 s is well above any nominal spacing (so nominal data never
-#: needs confirmation) and bounds what an unconfirmable glitch of less than it
-#: can cost: the samples of at most 300 s of that stream.
-DEFAULT_MAX_TIME_JUMP_S = 300.0
+#: cadences are 1-6 s (TAM, FSS, PS sets) and PS sets are interpolated across
+#: at most 60 s (``ps_max_gap_s``); 30 s is well above any nominal spacing (so
+#: nominal data never needs confirmation) and bounds what an unconfirmable
+#: glitch of less than it can cost: the samples of at most 30 s of that stream
+#: (dropped as out of order).  The price of a smaller value: the first sample
+#: after every real gap longer than it waits for the second (latency, not loss).
+DEFAULT_MAX_TIME_JUMP_S = 30.0
 
 KEEP = 0
 DUPLICATE = 1
@@ -104,13 +110,17 @@ class StampFilter:
             after = np.flatnonzero(finite[j + 1:])
             if after.size == 0:
                 if final:
-                    codes[j] = TIME_JUMP
+                    if last == -math.inf:      # a one-sample stream: nothing contradicts it
+                        codes[j] = KEEP
+                        last = float(t[j])
+                    else:
+                        codes[j] = TIME_JUMP
                     i = n
                     continue
                 codes[j:] = PENDING
                 break
             x = float(t[j + 1 + int(after[0])])
-            if t[j] < x <= t[j] + jump_s:
+            if t[j] < x and (x <= t[j] + jump_s or last == -math.inf):
                 codes[j] = KEEP
                 last = float(t[j])
             else:

@@ -23,13 +23,14 @@ solutions, AS sets, coast time, pending samples and every rejected input.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from geometry_msgs.msg import QuaternionStamped
 from sampex_att_msgs.msg import AcsStatus, Ephemeris, SunSensor
 from sensor_msgs.msg import MagneticField
 
-from ..core.acs import SPIN_MODES, AcsConfig, AcsConfigError, AcsOutput
+from ..core.acs import AcsConfig, AcsConfigError, AcsOutput
+from ..core.acs_config import field_problem
 from ..core.acs_stream import AcsStream
 from ..io import convert as cv
 from ..pipeline.process import acs_status_samples
@@ -42,9 +43,7 @@ from .common import (
     ProjectNode,
     at_least,
     data_qos,
-    greater_than,
     non_empty,
-    one_of,
     run_node,
 )
 
@@ -57,46 +56,62 @@ ATTITUDE_TOPIC = "/acs/attitude"
 STATUS_TOPIC = "/acs/status"
 
 _DEFAULT = AcsConfig()
+
+
+def _field_check(name: str) -> Callable[[object], str | None]:
+    """The range check of AcsConfig field ``name`` (finite, in range), as a ParamSpec check."""
+    def check(value: object) -> str | None:
+        problem = field_problem(name, value)
+        return None if problem is None else f"must be {problem}"
+    return check
+
+
 _CONFIG_SPECS = (
     ParamSpec("coast_sunlit_deg", _DEFAULT.coast_sunlit_deg,
               "coast if the modelled sun-B angle is below this or above 180 minus it, in sunlight (deg)",
-              check=lambda v: None if 0.0 <= v <= 90.0 else "must be in 0..90", read_only=True),
+              check=_field_check("coast_sunlit_deg"), read_only=True),
     ParamSpec("coast_eclipse_deg", _DEFAULT.coast_eclipse_deg,
               "the same gate in eclipse, by the PS sets' eclipse flag (deg)",
-              check=lambda v: None if 0.0 <= v <= 90.0 else "must be in 0..90", read_only=True),
+              check=_field_check("coast_eclipse_deg"), read_only=True),
     ParamSpec("gating_enabled", _DEFAULT.gating_enabled, "false: solve TRIAD even near co-alignment",
               read_only=True),
     ParamSpec("as_threshold_deg", _DEFAULT.as_threshold_deg,
-              "issue an AS set when the inertial attitude changed this much (deg)",
-              check=greater_than(0.0), read_only=True),
+              "issue an AS set when the inertial attitude changed this much (deg, 0 < x <= 180)",
+              check=_field_check("as_threshold_deg"), read_only=True),
     ParamSpec("spin_mode", _DEFAULT.spin_mode,
               "AS rule: auto (spin mode detected from the rate), spin (every spin_interval_s), "
-              "nonspin (1 deg change)", check=one_of(*SPIN_MODES), read_only=True),
+              "nonspin (1 deg change)", check=_field_check("spin_mode"), read_only=True),
     ParamSpec("spin_rate_threshold_rps", _DEFAULT.spin_rate_threshold_rps,
-              "auto spin detection: rotation rate between successive solutions above this (rad/s)",
-              check=greater_than(0.0), read_only=True),
+              "auto spin detection: enter spin mode when the rotation rate between successive solutions "
+              "is above this (rad/s)",
+              check=_field_check("spin_rate_threshold_rps"), read_only=True),
+    ParamSpec("spin_exit_fraction", _DEFAULT.spin_exit_fraction,
+              "auto spin detection, hysteresis: leave spin mode when the rate falls below this fraction "
+              "of spin_rate_threshold_rps (0 < f <= 1)", check=_field_check("spin_exit_fraction"),
+              read_only=True),
     ParamSpec("spin_detect_max_gap_s", _DEFAULT.spin_detect_max_gap_s,
-              "successive solutions further apart give no rate (s)", check=greater_than(0.0), read_only=True),
+              "successive solutions further apart give no rate (s)",
+              check=_field_check("spin_detect_max_gap_s"), read_only=True),
     ParamSpec("spin_interval_s", _DEFAULT.spin_interval_s, "AS cadence in spin mode (s)",
-              check=greater_than(0.0), read_only=True),
+              check=_field_check("spin_interval_s"), read_only=True),
     ParamSpec("fss_max_age_s", _DEFAULT.fss_max_age_s,
               "an FSS sample older than this at a TAM time is no measurement (s)",
-              check=greater_than(0.0), read_only=True),
+              check=_field_check("fss_max_age_s"), read_only=True),
     ParamSpec("ps_max_gap_s", _DEFAULT.ps_max_gap_s, "longest PS-set spacing interpolated across (s)",
-              check=greater_than(0.0), read_only=True),
+              check=_field_check("ps_max_gap_s"), read_only=True),
     ParamSpec("sun_hold_max_s", _DEFAULT.sun_hold_max_s,
               "in eclipse (PS flag) the last measured body sunline is used at most this long (s)",
-              check=greater_than(0.0), read_only=True),
+              check=_field_check("sun_hold_max_s"), read_only=True),
     ParamSpec("sun_hold_sunlit_s", _DEFAULT.sun_hold_sunlit_s,
               "in sunlight without a sun measurement the last one is used at most this long (s; 0: coast)",
-              check=at_least(0.0), read_only=True),
+              check=_field_check("sun_hold_sunlit_s"), read_only=True),
     ParamSpec("max_time_jump_s", _DEFAULT.max_time_jump_s,
               "a stamp more than this ahead of its stream is dropped unless the next one confirms it (s)",
-              check=greater_than(0.0), read_only=True),
+              check=_field_check("max_time_jump_s"), read_only=True),
     ParamSpec("max_wait_s", _DEFAULT.max_wait_s,
               "live graphs: a TAM sample waits for FSS/PS data at most until the TAM stream is this far "
               "past it (s, stamp time; 0 = wait for the data or the end of the replay, the batch rule; "
-              "else >= ps_max_gap_s)", check=at_least(0.0), read_only=True),
+              "else >= ps_max_gap_s)", check=_field_check("max_wait_s"), read_only=True),
 )
 SPECS = (
     *_CONFIG_SPECS,

@@ -17,6 +17,7 @@ from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from ..params_names import ROS_STANDARD_PARAMETERS, is_ros_standard
 from .errors import ParameterError
 
 __all__ = [
@@ -34,10 +35,6 @@ __all__ = [
 
 Check = Callable[[Any], "str | None"]
 
-#: Parameters every rclpy node understands; start values for them are always accepted.
-ROS_STANDARD_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
-#: Prefixes of ROS-standard parameter families (declared lazily by rclpy).
-_ROS_STANDARD_PREFIXES = ("qos_overrides.",)
 
 
 @dataclass(frozen=True)
@@ -166,11 +163,11 @@ def reject_unknown_overrides(
     ``shared`` (set in a ``/**`` section, meant for all nodes) are only warned about.
     """
     overrides = getattr(node, "_parameter_overrides", {}) or {}
-    known = {s.name for s in specs} | set(ROS_STANDARD_PARAMETERS)
+    known = {s.name for s in specs}
     unknown = sorted(
         name
         for name in overrides
-        if name not in known and not node.has_parameter(name) and not name.startswith(_ROS_STANDARD_PREFIXES)
+        if name not in known and not node.has_parameter(name) and not is_ros_standard(name)
     )
     ignored = [n for n in unknown if n in shared]
     if ignored:

@@ -30,6 +30,7 @@ from ..io.bags import open_bag_reader, open_bag_writer
 from ..io.errors import BagError
 from ..io.telemetry_bag import read_telemetry_bag
 from ..io.typestore import project_typestore
+from ..params_names import is_ros_standard
 
 __all__ = [
     "ACS_TOPICS",
@@ -54,17 +55,37 @@ class ProcessResult:
     acs_counters: dict[str, float]
 
 
-#: Parameters of the ``acs_triad`` node that are not ACS parameters (ROS and flow control).
-NODE_ONLY_PARAMS = ("use_sim_time", "qos_depth", "consumer_name")
+#: Parameters of the ``acs_triad`` node that are neither ACS parameters nor ROS-standard
+#: (:mod:`sampex_att_ros.params_names`): flow control and QoS.
+NODE_ONLY_PARAMS = ("qos_depth", "consumer_name")
+
+
+def _flat(tree: dict[Any, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested params-file keys flattened with '.' (as rcl does: ``qos_overrides./t.depth``)."""
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict):
+            out.update(_flat(value, name))
+        else:
+            out[name] = value
+    return out
 
 
 def acs_config_from_params_file(path: Path | str, *, node: str = "acs_triad") -> AcsConfig:
-    """AcsConfig from a ROS params file (``node: ros__parameters: ...``).
+    """AcsConfig from a ROS params file, read as the node reads it.
 
-    The node-only keys (:data:`NODE_ONLY_PARAMS`) are skipped; any other key
-    must be an :class:`AcsConfig` field of the right type.  Errors are
-    :class:`~sampex_att_ros.core.acs.AcsConfigError` / ``CoreError`` with a
-    one-line message naming the file (and the key, line or field).
+    The sections that apply to node ``node`` in the root namespace are merged in
+    rcl's precedence, later winning: ``/**`` (all nodes), then ``/<node>``, then
+    ``<node>`` (each ``ros__parameters:``; at least one must exist).  Nested keys
+    are flattened with '.'.  ROS-standard parameters (``use_sim_time``,
+    ``start_type_description_service``, ``qos_overrides.*``) and the node-only
+    keys (:data:`NODE_ONLY_PARAMS`) are skipped.  Any other key of a node
+    section must be an :class:`AcsConfig` field of the right type; a ``/**``
+    key that is not one is meant for other nodes and is ignored (the node only
+    warns about it).  Errors are :class:`~sampex_att_ros.core.acs.AcsConfigError`
+    / ``CoreError`` with a one-line message naming the file (and the key, line
+    or field).
     """
     path = Path(path)
     try:
@@ -79,11 +100,26 @@ def acs_config_from_params_file(path: Path | str, *, node: str = "acs_triad") ->
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise CoreError(f"params file {path}: invalid YAML{where}: {problem}") from None
-    section = data.get(node) if isinstance(data, dict) else None
-    params = section.get("ros__parameters") if isinstance(section, dict) else None
-    if not isinstance(params, dict):
-        raise CoreError(f"params file {path}: no '{node}: ros__parameters:' mapping")
-    values = {k: v for k, v in params.items() if k not in NODE_ONLY_PARAMS}
+    merged: dict[str, Any] = {}
+    own: set[str] = set()  # keys set by a section naming this node
+    found = False
+    for key in ("/**", f"/{node}", node):
+        section = data.get(key) if isinstance(data, dict) else None
+        if section is None:
+            continue
+        params = section.get("ros__parameters") if isinstance(section, dict) else None
+        if not isinstance(params, dict):
+            raise CoreError(f"params file {path}: '{key}' has no 'ros__parameters:' mapping")
+        found = True
+        flat = _flat(params)
+        merged.update(flat)
+        if key != "/**":
+            own |= set(flat)
+    if not found:
+        raise CoreError(f"params file {path}: no '{node}: ros__parameters:' (or '/**') mapping")
+    names = set(AcsConfig.names())
+    values = {k: v for k, v in merged.items()
+              if not is_ros_standard(k) and k not in NODE_ONLY_PARAMS and (k in names or k in own)}
     return AcsConfig.from_mapping(values, source=f"params file {path} ({node})")
 
 
