@@ -199,13 +199,16 @@ def test_coast_gating_thresholds_at_sim_level(noon_day: SimDay) -> None:
 
 
 def test_as_emission_spin_every_six_seconds() -> None:
-    day = simulate(load_scenario("spin"), hours=0.5)
+    # 16 h: includes a stretch (~15.6 h) where sun-B is ~11-13 deg and noisy TRIAD rates once
+    # made spin detection flicker, so AS sets came 1-5 s apart.
+    day = simulate(load_scenario("spin"), hours=16)
     acs = day.acs
     idx = np.flatnonzero(acs.emit)
     gaps = np.diff(acs.t_s[idx])
     clean = np.array([not acs.coast[a:b].any() for a, b in itertools.pairwise(idx)])
     assert clean.sum() > 100
     assert np.all(gaps[clean] <= 6.0 + 1e-9)
+    assert np.all(gaps[clean] >= 5.0 - 1e-9)  # "every six seconds (sometimes a bit less)"
     assert np.all(gaps[~clean] > 6.0)
 
 
