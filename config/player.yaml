@@ -15,6 +15,7 @@ player:
     window: 2000               # per topic and consumer: most messages published and not yet acknowledged
                                # (each flow-controlled consumer's qos_depth must exceed it)
     min_subscribers: 0         # also wait until every data publisher has this many subscriptions
+    min_consumers: 1           # rate 0: wait until this many consumers said hello on /replay/ack (0: none)
     discovery_wait_s: 2.0      # rate 0, wait_for empty: wait this long for running consumers to be discovered
     startup_timeout_s: 30.0    # give up (exit 1, nothing published) when consumers are missing; 0 = never
     stall_timeout_s: 30.0      # give up (exit 1) when waiting and no acknowledged count grew this long; 0 = never

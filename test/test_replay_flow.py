@@ -149,10 +149,11 @@ def test_filters_clock_status_diagnostics_and_topic_order(tmp_path: Path, bag_ti
                    "/sampex/mta,/sampex/rs_set=sampex_att_msgs/msg/RateSet")
     rec = NodeProcess("recorder", ["-p", f"output:={out_bag}", "-p", f"bag_time:={bag_time}"], env=env,
                       log_path=tmp_path / "rec.log")
-    # 30 s of bag time at rate 15: two seconds of playing, so both nodes publish diagnostics.
+    # 30 s of bag time at rate 5: six seconds of playing, so both nodes publish diagnostics and
+    # status at 1 Hz several times after the listener has matched them.
     play = NodeProcess(
         "player",
-        ["-p", f"bag:={src}", "-p", "rate:=15.0", "-p", "wait_for:=[recorder]", "-p", "min_subscribers:=2",
+        ["-p", f"bag:={src}", "-p", "rate:=5.0", "-p", "wait_for:=[recorder]", "-p", "min_subscribers:=2",
          "-p", "topics:=[/sampex/mta,/sampex/rs_set,/sampex/tam]", "-p", "exclude_topics:=[/sampex/tam]",
          "-p", "start_offset_s:=10.0", "-p", "duration_s:=30.0"],
         env=env, log_path=tmp_path / "player.log",
@@ -204,7 +205,8 @@ def test_filters_clock_status_diagnostics_and_topic_order(tmp_path: Path, bag_ti
 def test_player_alone_does_not_claim_acknowledgement(tmp_path: Path) -> None:
     src = tmp_path / "in"
     total = make_replay_bag(src, n_per_topic=20, seed=4)
-    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "linger_s:=0.2"],
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "linger_s:=0.2",
+                                  "-p", "min_consumers:=0"],
                        env=ros_env(), log_path=tmp_path / "player.log")
     with play:
         assert play.wait(timeout=60) == 0, play.output
@@ -214,8 +216,8 @@ def test_player_alone_does_not_claim_acknowledgement(tmp_path: Path) -> None:
 
 def test_rate0_without_wait_for_waits_for_a_running_consumer(tmp_path: Path) -> None:
     # The recorder runs before the player starts; wait_for is empty (the shipped default). At
-    # rate 0 the player waits for every /replay/ack publisher it discovers to say hello, so the
-    # recorder is flow-controlled from the first message and records everything.
+    # rate 0 the player waits for min_consumers (1) hellos and for every /replay/ack publisher it
+    # discovers, so the recorder is flow-controlled from the first message and records everything.
     src, out_bag = tmp_path / "in", tmp_path / "out"
     total = make_replay_bag(src, n_per_topic=3000, seed=77)
     env = ros_env()

@@ -80,6 +80,8 @@ SPECS: tuple[ParamSpec, ...] = (
               read_only=True),
     ParamSpec("min_subscribers", 0, "before starting, wait until every data publisher has this many "
               "subscriptions", check=at_least(0), read_only=True),
+    ParamSpec("min_consumers", 1, "at rate 0: before starting, wait until at least this many consumers "
+              "have said hello on /replay/ack (0 = start without any)", check=at_least(0), read_only=True),
     ParamSpec("discovery_wait_s", 2.0, "at rate 0 with wait_for empty: before starting, wait at least this "
               "long for consumers already running to be discovered; at rate 0 the player also waits until "
               "every publisher on /replay/ack has said hello (bounded by startup_timeout_s); name the "
@@ -276,7 +278,9 @@ class PlayerNode(ProjectNode):
             self._worker.start()
             return
         timeout = self.params["startup_timeout_s"]
-        if not missing and not unmatched and timeout > 0 and waited > timeout:
+        with self._cv:
+            too_few = self.params["rate"] == 0 and len(self.flow.consumers) < self.params["min_consumers"]
+        if not missing and not unmatched and not too_few and timeout > 0 and waited > timeout:
             self.get_logger().warning(
                 f"startup_timeout_s ({timeout} s) passed with {silent} publisher(s) on {ACK_TOPIC} that "
                 "never said hello; starting without them"
@@ -289,6 +293,9 @@ class PlayerNode(ProjectNode):
                 f"consumers not seen: {', '.join(missing)}" if missing else "",
                 f"topics without their subscribers: {', '.join(unmatched)}" if unmatched else "",
                 f"{silent} consumer(s) on {ACK_TOPIC} not yet said hello" if silent else "",
+                f"rate 0 and fewer than min_consumers ({self.params['min_consumers']}) said hello"
+                if too_few
+                else "",
             )
             if x
         )
@@ -301,7 +308,9 @@ class PlayerNode(ProjectNode):
             self.get_logger().info(f"waiting to start: {what}")
 
     def _silent_ack_publishers(self, waited_s: float) -> int:
-        """At rate 0: how many /replay/ack publishers (consumers) have not said hello yet.
+        """At rate 0: how many consumers the player still waits for the hello of.
+
+        Every /replay/ack publisher it has discovered, and at least ``min_consumers``.
 
         With ``wait_for`` empty it is at least 1 during the first ``discovery_wait_s``, so
         consumers that are already running are discovered before the first message goes out.
@@ -310,7 +319,7 @@ class PlayerNode(ProjectNode):
             return 0
         with self._cv:
             hello = len(self.flow.consumers)
-        silent = max(0, self._ack_sub.get_publisher_count() - hello)
+        silent = max(0, self._ack_sub.get_publisher_count() - hello, self.params["min_consumers"] - hello)
         if not self.flow.wait_for and waited_s < self.params["discovery_wait_s"]:
             return max(silent, 1)
         return silent
