@@ -28,35 +28,28 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
 from sampex_att_ros.core.frames import rotate_gei_to_body
 from sampex_att_ros.core.ps_interp import interpolate_ps
+from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
 
 OUT = Path(__file__).resolve().parent / "results"
 
 
-def _truth_at(day, t: np.ndarray) -> tuple[Rotation, np.ndarray]:
-    tt = day.truth.t_s
-    inside = (t >= tt[0]) & (t <= tt[-1])
-    slerp = Slerp(tt, Rotation.from_quat(day.truth.q_gei_body))
-    return slerp(np.clip(t, tt[0], tt[-1])), inside
+def _truth_at(day, t: np.ndarray) -> np.ndarray:
+    """Truth q_gei_body (N, 4) at ``t``, NaN outside the truth span (core.scoring.truth_at)."""
+    return truth_at(day.truth.t_s, day.truth.q_gei_body, t)
 
 
 def _errors(day, out) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Total error (deg) and pitch error (deg, about body +Y) per row, and the rows compared."""
-    truth, inside = _truth_at(day, out.t_s)
-    ok = inside & np.all(np.isfinite(out.q_gei_body), axis=1)
-    total = np.full(len(out), np.nan)
-    pitch = np.full(len(out), np.nan)
-    if ok.any():
-        err = truth[ok].inv() * Rotation.from_quat(out.q_gei_body[ok])  # body-frame error
-        total[ok] = np.degrees(err.magnitude())
-        pitch[ok] = np.degrees(err.as_rotvec()[:, 1])
-    return total, pitch, ok
+    q_truth = _truth_at(day, out.t_s)
+    total = np.degrees(attitude_error_rad(out.q_gei_body, q_truth))
+    pitch = np.degrees(axis_errors_rad(out.q_gei_body, q_truth)[:, 1])
+    return total, pitch, np.isfinite(total)
 
 
 def _stats(x: np.ndarray) -> dict[str, float]:
@@ -87,9 +80,9 @@ def _passes(t, near, ang, pitch, *, t0: float, max_step_s: float = 30.0) -> list
 def _tam_error_mG(day) -> dict[str, float]:
     """Effective TAM error: measured minus onboard-model field in body (truth attitude), mG."""
     _, b_model, _, valid = interpolate_ps(day.ps, day.tam.t_s)
-    truth, inside = _truth_at(day, day.tam.t_s)
-    ok = valid & inside
-    err = (day.tam.b_body_T[ok] - rotate_gei_to_body(truth[ok].as_quat(), b_model[ok])) * 1e7
+    q_truth = _truth_at(day, day.tam.t_s)
+    ok = valid & np.all(np.isfinite(q_truth), axis=1)
+    err = (day.tam.b_body_T[ok] - rotate_gei_to_body(q_truth[ok], b_model[ok])) * 1e7
     return {"rms_per_axis": float(np.sqrt(np.mean(err**2))),
             "rms_vector": float(np.sqrt(np.mean(np.sum(err**2, axis=1))))}
 
