@@ -3,7 +3,7 @@
     python bench/acs_accuracy.py [--hours H] [--scenarios a,b,...]
 
 For each scenario: simulate (its default seed), run the ACS batch path
-(core.acs.acs_from_streams, what `sampex-att process` and the acs_triad node
+(core.acs.processor.acs_from_streams, what `sampex-att process` and the acs_triad node
 run) on the 5 s telemetry, and compare with the truth attitude (interpolated to
 each TAM time): attitude error outside coast (median, 95th percentile, max,
 deg), coast fraction (coast mode proper, i.e. the sun-B reasons, and no solution
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
-from sampex_att_ros.core.frames import rotate_gei_to_body
-from sampex_att_ros.core.ps_interp import interpolate_ps
+from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.astro.frames import rotate_gei_to_body
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
+from sampex_att_ros.core.streams.ps_interp import interpolate_ps
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
 

@@ -4,7 +4,7 @@
 
 Synthetic streams (a 1-RPO attitude, turning field, PS sets every 6 s): a day of
 TAM samples at 5 s (17,280) and at 1 s (86,400), through
-core.acs.acs_from_streams (pairing, PS interpolation, TRIAD, gating, AS rule);
+core.acs.processor.acs_from_streams (pairing, PS interpolation, TRIAD, gating, AS rule);
 and a spin day (1 rpm about +Y, seed 000 section 6) at 1 s with spin_mode auto
 (detected: an AS set every 6 s) and nonspin (the 1 deg rule: an AS set at
 nearly every sample, the worst case of the sequential AS search).  Also the
@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs import AcsConfig, acs_from_streams
-from sampex_att_ros.core.acs_stream import AcsStream
-from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.acs.stream import AcsStream
+from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 
 OUT = Path(__file__).resolve().parent / "results"
 T0 = 836_179_200.0

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sampex_att_ros.core.eclipse import illumination
-from sampex_att_ros.core.ephemeris import gei_to_geo, geo_to_gei, propagate, synthetic_sampex_tle
-from sampex_att_ros.core.geomag import OnboardFieldModel, igrf_gei
-from sampex_att_ros.core.sun import sun_direction_gei, sun_distance_m
-from sampex_att_ros.core.timescale import utc_from_ydoy
+from sampex_att_ros.core.astro.eclipse import illumination
+from sampex_att_ros.core.astro.ephemeris import gei_to_geo, geo_to_gei, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
+from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

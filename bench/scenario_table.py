@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.geomag import igrf_gei
+from sampex_att_ros.core.astro.ephemeris import propagate
+from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.sim.engine import (
     KIND_BAD_QUATERNION,
     KIND_MF_GAP,

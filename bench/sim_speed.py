@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.geomag import igrf_gei
+from sampex_att_ros.core.astro.ephemeris import propagate
+from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.environment import build_environment, truth_field
 from sampex_att_ros.sim.pointing import PointingMode

@@ -1,5 +1,5 @@
 # Parameters of the acs_triad node (onboard ACS: TRIAD + coast gating, seed 000 sections 2-4, 6).
-# Same names and defaults as sampex_att_ros.core.acs.AcsConfig; degrees only in *_deg.
+# Same names and defaults as sampex_att_ros.core.acs.processor.AcsConfig; degrees only in *_deg.
 # `sampex-att process --acs-params` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard keys (use_sim_time, qos_overrides.*) and the
 # last two keys (node-only) are skipped.

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs import (
+from sampex_att_ros.core.acs.processor import (
     REASON_BAD_INPUT,
     REASON_NO_EPHEMERIS,
     REASON_NO_SUN,
@@ -26,11 +26,11 @@ from sampex_att_ros.core.acs import (
     acs_from_streams,
     run_acs,
 )
-from sampex_att_ros.core.acs_stream import AcsStream, run_streams
-from sampex_att_ros.core.frames import rotation_angle_rad
-from sampex_att_ros.core.ps_interp import interpolate_ps
-from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
-from sampex_att_ros.core.triad import triad_q
+from sampex_att_ros.core.acs.stream import AcsStream, run_streams
+from sampex_att_ros.core.acs.triad import triad_q
+from sampex_att_ros.core.astro.frames import rotation_angle_rad
+from sampex_att_ros.core.streams.ps_interp import interpolate_ps
+from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 
 T0 = 710_553_600.0  # 1992-07-08
 
@@ -472,7 +472,7 @@ def test_non_finite_and_out_of_range_values_name_the_field(name: str, value: flo
 
 
 def test_every_float_field_has_a_range_and_the_node_checks_agree() -> None:
-    from sampex_att_ros.core.acs_config import field_problem
+    from sampex_att_ros.core.acs.config import field_problem
 
     floats = [f.name for f in dataclasses.fields(AcsConfig) if f.type == "float"]
     for name in floats:

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 
-from sampex_att_ros.core.acs import AcsConfig
+from sampex_att_ros.core.acs.processor import AcsConfig
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.pipeline.process import (

@@ -1,4 +1,4 @@
-"""Stamp plausibility (core.stamps) and the bounded wait of the streaming ACS pairing.
+"""Stamp plausibility (core.streams.stamps) and the bounded wait of the streaming ACS pairing.
 
 A single corrupted stamp far in the future must cost one sample, not the rest of
 its stream; a real telemetry gap (> 1100 s, seed 000 section 6) must be
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from test_acs_core import T0, _streams
 
-from sampex_att_ros.core.acs import (
+from sampex_att_ros.core.acs.processor import (
     REASON_BAD_INPUT,
     REASON_NO_SUN,
     REASON_NONE,
@@ -23,10 +23,10 @@ from sampex_att_ros.core.acs import (
     acs_from_streams,
     run_acs,
 )
-from sampex_att_ros.core.acs_stream import AcsStream, run_streams
-from sampex_att_ros.core.ps_interp import increasing_mask
-from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
-from sampex_att_ros.core.stamps import (
+from sampex_att_ros.core.acs.stream import AcsStream, run_streams
+from sampex_att_ros.core.streams.ps_interp import increasing_mask
+from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.stamps import (
     BAD_STAMP,
     DEFAULT_MAX_TIME_JUMP_S,
     DUPLICATE,

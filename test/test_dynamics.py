@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.frames import rotate_gei_to_body
+from sampex_att_ros.core.astro.frames import rotate_gei_to_body
 from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import ControlParams
 from sampex_att_ros.sim.dynamics import (

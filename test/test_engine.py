@@ -7,10 +7,10 @@ from dataclasses import fields, replace
 import numpy as np
 import pytest
 
-from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.frames import fss_angles, rotate_gei_to_body
-from sampex_att_ros.core.geomag import OnboardFieldModel, igrf_gei
-from sampex_att_ros.core.sun import sun_direction_gei
+from sampex_att_ros.core.astro.ephemeris import propagate
+from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
+from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.engine import (
     KIND_COAST,
     KIND_ECLIPSE,

@@ -9,7 +9,7 @@ import pytest
 from ppigrf import ppigrf as ppigrf_module
 from sgp4.api import WGS72, Satrec
 
-from sampex_att_ros.core.ephemeris import (
+from sampex_att_ros.core.astro.ephemeris import (
     SAMPEX_ECCENTRICITY,
     SAMPEX_MEAN_MOTION_REV_PER_DAY,
     SAMPEX_SEMI_MAJOR_AXIS_M,
@@ -29,8 +29,8 @@ from sampex_att_ros.core.ephemeris import (
     synthetic_sampex_tle,
     tle_checksum,
 )
+from sampex_att_ros.core.astro.timescale import gmst_rad, julian_date, utc_from_ydoy
 from sampex_att_ros.core.errors import CoreError, EphemerisError, TleError
-from sampex_att_ros.core.timescale import gmst_rad, julian_date, utc_from_ydoy
 
 T0 = float(utc_from_ydoy(1992, 185, 0.0)[0])  # launch day
 WGS84_B_M = WGS84_A_M * (1.0 - WGS84_F)

@@ -8,7 +8,7 @@ import numpy as np
 import ppigrf
 import pytest
 
-from sampex_att_ros.core.ephemeris import (
+from sampex_att_ros.core.astro.ephemeris import (
     gei_from_geodetic,
     gei_to_geo,
     local_vertical_gei,
@@ -16,9 +16,9 @@ from sampex_att_ros.core.ephemeris import (
     propagate,
     synthetic_sampex_tle,
 )
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel, field_error_nT, igrf_epochs_t_s, igrf_gei
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 from sampex_att_ros.core.errors import FieldModelError
-from sampex_att_ros.core.geomag import OnboardFieldModel, field_error_nT, igrf_epochs_t_s, igrf_gei
-from sampex_att_ros.core.timescale import utc_from_ydoy
 
 UTC = dt.UTC
 

@@ -8,9 +8,9 @@ from datetime import UTC, datetime
 import numpy as np
 import pytest
 
-from sampex_att_ros.core.ephemeris import propagate, synthetic_sampex_tle
-from sampex_att_ros.core.geomag import igrf_gei
-from sampex_att_ros.core.sun import sun_direction_gei
+from sampex_att_ros.core.astro.ephemeris import propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.geomag import igrf_gei
+from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import (
     ControlParams,

@@ -10,9 +10,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.core.acs import AcsConfig, AcsConfigError, acs_from_streams
+from sampex_att_ros.core.acs.processor import AcsConfig, AcsConfigError, acs_from_streams
 from sampex_att_ros.core.errors import CoreError
-from sampex_att_ros.core.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.convert import acs_status_from_messages, as_sets_from_messages
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_telemetry_bag, write_telemetry_bag

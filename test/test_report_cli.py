@@ -19,7 +19,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.core.records import AsSets
+from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_writer
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag

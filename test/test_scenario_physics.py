@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.sun import sun_direction_gei
+from sampex_att_ros.core.astro.ephemeris import propagate
+from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.control import spin_wheel_reference
 from sampex_att_ros.sim.dynamics import angular_momentum_gei, steady_spin_omega
 from sampex_att_ros.sim.engine import SimDay, simulate

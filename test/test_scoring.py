@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.frames import rotate_body_to_gei
+from sampex_att_ros.core.astro.frames import rotate_body_to_gei
 from sampex_att_ros.core.scoring import (
     AXIS_NAMES,
     ErrorStats,

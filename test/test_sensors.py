@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.frames import fss_angles
+from sampex_att_ros.core.astro.frames import fss_angles
 from sampex_att_ros.sim.sensors import (
     FssParams,
     MtaParams,

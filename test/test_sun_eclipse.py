@@ -8,10 +8,9 @@ import warnings
 import numpy as np
 import pytest
 
-from sampex_att_ros.core.eclipse import illumination, in_eclipse
-from sampex_att_ros.core.ephemeris import WGS84_A_M, WGS84_F, propagate, synthetic_sampex_tle
-from sampex_att_ros.core.errors import CoreError, TimeError
-from sampex_att_ros.core.sun import (
+from sampex_att_ros.core.astro.eclipse import illumination, in_eclipse
+from sampex_att_ros.core.astro.ephemeris import WGS84_A_M, WGS84_F, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.sun import (
     ASTRONOMICAL_UNIT_M,
     SUN_RADIUS_M,
     equation_of_equinoxes_rad,
@@ -19,7 +18,8 @@ from sampex_att_ros.core.sun import (
     sun_direction_tod,
     sun_distance_m,
 )
-from sampex_att_ros.core.timescale import utc_from_ydoy
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy
+from sampex_att_ros.core.errors import CoreError, TimeError
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")  # skyfield-data warns that its Earth-orientation file is old

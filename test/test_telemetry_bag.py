@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sampex_att_ros.core.records import (
+from sampex_att_ros.core.streams.records import (
     AsSets,
     FssSamples,
     MtaSamples,

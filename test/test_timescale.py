@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from sgp4.propagation import gstime
 
-from sampex_att_ros.core.errors import TimeError
-from sampex_att_ros.core.timescale import (
+from sampex_att_ros.core.astro.timescale import (
     day_start,
     decimal_year,
     gmst_rad,
@@ -18,6 +17,7 @@ from sampex_att_ros.core.timescale import (
     ydoy_from_utc,
     year_start,
 )
+from sampex_att_ros.core.errors import TimeError
 
 UTC = dt.UTC
 

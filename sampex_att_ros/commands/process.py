@@ -40,7 +40,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..core.acs import AcsConfig
+    from ..core.acs.processor import AcsConfig
     from ..pipeline.process import acs_config_from_params_file, process_bag
 
     config = AcsConfig() if args.acs_params is None else acs_config_from_params_file(args.acs_params)

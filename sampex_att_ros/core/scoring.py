@@ -7,7 +7,7 @@ accuracy benchmarks:
   ``q_gei_body`` (M, 4), ROS order (x, y, z, w)) to arbitrary times by Slerp;
   times outside the truth coverage get NaN rows.
 - :func:`attitude_error_rad` is the total error, the angle of the rotation
-  between estimate and truth (:func:`~sampex_att_ros.core.frames.rotation_angle_rad`).
+  between estimate and truth (:func:`~sampex_att_ros.core.astro.frames.rotation_angle_rad`).
 - :func:`axis_errors_rad` splits it into body-axis components: the rotation
   vector of the small rotation ``dR = R(q_truth)^-1 R(q_est)`` (``R(q_est) =
   R(q_truth) dR``: the estimated body axes are the true ones turned by ``dR``,
@@ -35,9 +35,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation, Slerp
 
-from .arrays import FloatArray
-from .errors import CoreError
-from .frames import as_vector_stack, rotation_angle_rad
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.frames import as_vector_stack, rotation_angle_rad
+from sampex_att_ros.core.errors import CoreError
 
 __all__ = [
     "AXIS_NAMES",

@@ -48,7 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.arrays import FloatArray
-from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
+from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
 from .typestore import project_typestore
 

@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from ..core.timescale import SECONDS_PER_DAY
+from ..core.astro.timescale import SECONDS_PER_DAY
+from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from .errors import MdfError
 from .telemetry_bag import TelemetryStreams, iter_stream_messages
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..core.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
+from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from . import convert as cv
 from .bags import open_bag_reader, open_bag_writer
 from .errors import BagError

@@ -7,7 +7,7 @@ Subscribes /sampex/fss (SunSensor), /sampex/tam (MagneticField) and
 /acs/status (sampex_att_msgs/AcsStatus, stamp = TAM time) and, when the AS-set
 rule fires, an /acs/attitude (geometry_msgs/QuaternionStamped, frame gei,
 sampex_body in gei).  All the work is done by
-:class:`sampex_att_ros.core.acs_stream.AcsStream`, the object the batch path
+:class:`sampex_att_ros.core.acs.stream.AcsStream`, the object the batch path
 (``sampex-att process``) runs: TAM samples wait until PS sets and FSS samples
 at or after their time have arrived, and the rest is flushed when the player
 says FINISHED (/replay/status) or at shutdown, so the node's output equals the
@@ -29,9 +29,9 @@ from geometry_msgs.msg import QuaternionStamped
 from sampex_att_msgs.msg import AcsStatus, Ephemeris, SunSensor
 from sensor_msgs.msg import MagneticField
 
-from ..core.acs import AcsConfig, AcsConfigError, AcsOutput
-from ..core.acs_config import field_problem
-from ..core.acs_stream import AcsStream
+from ..core.acs.config import field_problem
+from ..core.acs.processor import AcsConfig, AcsConfigError, AcsOutput
+from ..core.acs.stream import AcsStream
 from ..io import convert as cv
 from ..pipeline.process import acs_status_samples
 from .common import (

@@ -4,8 +4,8 @@
 and writes a new bag holding every input message (raw CDR, unchanged bag
 times) plus the estimator outputs.  Estimators so far:
 
-- the onboard ACS (:func:`sampex_att_ros.core.acs.acs_from_streams`, the same
-  :class:`~sampex_att_ros.core.acs_stream.AcsStream` the ``acs_triad`` node
+- the onboard ACS (:func:`sampex_att_ros.core.acs.processor.acs_from_streams`, the same
+  :class:`~sampex_att_ros.core.acs.stream.AcsStream` the ``acs_triad`` node
   runs): /acs/status for every TAM sample it accepts and /acs/attitude for every
   AS set it issues, stamped (and bag-timed) with the TAM sample time.
 
@@ -22,8 +22,8 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from ..core.acs import AcsConfig, AcsOutput
-from ..core.acs_stream import run_streams
+from ..core.acs.processor import AcsConfig, AcsOutput
+from ..core.acs.stream import run_streams
 from ..core.errors import CoreError
 from ..io import convert as cv
 from ..io.bags import open_bag_reader, open_bag_writer
@@ -83,7 +83,7 @@ def acs_config_from_params_file(path: Path | str, *, node: str = "acs_triad") ->
     keys (:data:`NODE_ONLY_PARAMS`) are skipped.  Any other key of a node
     section must be an :class:`AcsConfig` field of the right type; a ``/**``
     key that is not one is meant for other nodes and is ignored (the node only
-    warns about it).  Errors are :class:`~sampex_att_ros.core.acs.AcsConfigError`
+    warns about it).  Errors are :class:`~sampex_att_ros.core.acs.processor.AcsConfigError`
     / ``CoreError`` with a one-line message naming the file (and the key, line
     or field).
     """

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
-from ..core.frames import as_vector_stack
+from ..core.astro.frames import as_vector_stack
 from .errors import SimError
 
 __all__ = [

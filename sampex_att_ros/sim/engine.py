@@ -17,7 +17,7 @@
    modelled sun and eclipse, optionally with the Appendix B ephemeris time
    offset) and the RS sets (whole-second spacecraft-clock stamps with daily drift
    and jitter, simple count model);
-5. the onboard ACS (core.acs.acs_from_streams — the code the acs_triad node uses)
+5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node uses)
    on the 1 s onboard samples against the PS model, which yields the AS sets
    (coast gating, 1 deg / 6 s emission rules);
 6. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
@@ -36,12 +36,13 @@ from typing import TypeVar, cast
 
 import numpy as np
 
-from sampex_att_ros.core.acs import AcsConfig, AcsOutput, acs_from_streams
-from sampex_att_ros.core.eclipse import in_eclipse as eclipse_flag
-from sampex_att_ros.core.ephemeris import geodetic_from_gei, propagate
-from sampex_att_ros.core.frames import rotate_gei_to_body
-from sampex_att_ros.core.geomag import OnboardFieldModel
-from sampex_att_ros.core.records import (
+from sampex_att_ros.core.acs.processor import AcsConfig, AcsOutput, acs_from_streams
+from sampex_att_ros.core.astro.eclipse import in_eclipse as eclipse_flag
+from sampex_att_ros.core.astro.ephemeris import geodetic_from_gei, propagate
+from sampex_att_ros.core.astro.frames import rotate_gei_to_body
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel
+from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
+from sampex_att_ros.core.streams.records import (
     AsSets,
     FssSamples,
     MtaSamples,
@@ -50,10 +51,9 @@ from sampex_att_ros.core.records import (
     TamSamples,
     WheelSamples,
 )
-from sampex_att_ros.core.sun import sun_direction_gei, sun_distance_m
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
-from ..core.timescale import SECONDS_PER_DAY
+from ..core.astro.timescale import SECONDS_PER_DAY
 from .environment import build_environment, truth_field
 from .errors import SimError
 from .events import (

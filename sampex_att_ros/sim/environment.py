@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from sampex_att_ros.core.eclipse import illumination
-from sampex_att_ros.core.ephemeris import propagate
-from sampex_att_ros.core.geomag import igrf_gei
-from sampex_att_ros.core.sun import sun_direction_gei, sun_distance_m
+from sampex_att_ros.core.astro.eclipse import illumination
+from sampex_att_ros.core.astro.ephemeris import propagate
+from sampex_att_ros.core.astro.geomag import igrf_gei
+from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
 
 from ..core.arrays import FloatArray
 from .truth import Environment

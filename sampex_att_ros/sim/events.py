@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sampex_att_ros.core.acs import (
+from sampex_att_ros.core.acs.processor import (
     REASON_BAD_INPUT,
     REASON_NO_EPHEMERIS,
     REASON_NO_SUN,

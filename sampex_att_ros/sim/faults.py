@@ -26,10 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.records import AsSets
+from sampex_att_ros.core.streams.records import AsSets
 
 from ..core.arrays import BoolArray, FloatArray
-from ..core.timescale import SECONDS_PER_DAY
+from ..core.astro.timescale import SECONDS_PER_DAY
 
 __all__ = [
     "BadQuaternions",

@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
-from ..core.frames import as_vector_stack, normalize, q_from_attitude_matrix
+from ..core.astro.frames import as_vector_stack, normalize, q_from_attitude_matrix
 from .errors import SimError
 
 __all__ = [

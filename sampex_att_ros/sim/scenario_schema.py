@@ -223,8 +223,8 @@ def _fault_from(ctx: ScenarioReader, cls: Any, data: dict[str, Any], where: str)
 def read_acs(ctx: ScenarioReader, value: Any) -> dict[str, Any]:
     data = ctx.mapping(value, "acs")
     try:
-        from sampex_att_ros.core.acs import AcsConfig
-    except ImportError:  # pragma: no cover - core.acs ships with the package
+        from sampex_att_ros.core.acs.processor import AcsConfig
+    except ImportError:  # pragma: no cover - core.acs.processor ships with the package
         return dict(data)
     defaults = AcsConfig()
     names = {f.name for f in dataclasses.fields(AcsConfig)}

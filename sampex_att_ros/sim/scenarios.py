@@ -29,7 +29,7 @@ A TLE whose epoch is more than ``orbit.max_tle_age_days`` (default
 :data:`MAX_TLE_AGE_DAYS`, 30 days) from the start is refused: sgp4 drifts by
 kilometres a day away from its epoch, and a TLE of another year gives a
 meaningless orbit.  ``field_model`` is the onboard "IGRF-1990 model updated to
-epoch of date" of seed 000 section 2 (core.geomag.OnboardFieldModel): the
+epoch of date" of seed 000 section 2 (core.astro.geomag.OnboardFieldModel): the
 base IGRF epoch and the truncation degree (the flight degree was not found;
 10 is ASSUMED); it gives the PS-set field and the onboard ACS reference.
 
@@ -46,11 +46,12 @@ from typing import Any
 import numpy as np
 import yaml  # type: ignore[import-untyped]
 
-from sampex_att_ros.core.ephemeris import Tle, format_tle_epoch_iso, synthetic_sampex_tle
+from sampex_att_ros.core.astro.ephemeris import Tle, format_tle_epoch_iso, synthetic_sampex_tle
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel
+from sampex_att_ros.core.astro.timescale import SECONDS_PER_DAY, decimal_year, utc_from_ydoy
 from sampex_att_ros.core.errors import CoreError, TleError
-from sampex_att_ros.core.geomag import OnboardFieldModel
-from sampex_att_ros.core.timescale import SECONDS_PER_DAY, decimal_year, utc_from_ydoy
 
+from ..resources import config_path
 from .control import ControlParams
 from .errors import ScenarioError
 from .faults import Fault
@@ -84,7 +85,7 @@ MODE_NAMES = (
 
 FIELD_MODEL_YEARS = OnboardFieldModel().valid_years
 """Decimal years a scenario may span with the default onboard model (IGRF-1990 with its
-secular variation, seed 000 section 2; core.geomag.OnboardFieldModel.valid_years),
+secular variation, seed 000 section 2; core.astro.geomag.OnboardFieldModel.valid_years),
 inside the truth model's IGRF range (ppigrf, 1900-2030).  A ``field_model`` section
 brings its own ``valid_years``."""
 
@@ -94,7 +95,7 @@ MAX_TLE_AGE_DAYS = 30.0
 
 @dataclass(frozen=True)
 class SyntheticOrbit:
-    """Elements of a SYNTHETIC SAMPEX TLE (core.ephemeris.synthetic_sampex_tle), epoch = start."""
+    """Elements of a SYNTHETIC SAMPEX TLE (core.astro.ephemeris.synthetic_sampex_tle), epoch = start."""
 
     raan_deg: float = 0.0
     argp_deg: float = 0.0
@@ -169,14 +170,7 @@ class Scenario:
 
 def scenario_dir() -> Path:
     """config/scenarios of the source tree (or of the installed share directory)."""
-    here = Path(__file__).resolve()
-    candidates = [here.parents[2] / "config" / "scenarios"]
-    for parent in here.parents:
-        candidates.append(parent / "share" / "sampex_att_ros" / "config" / "scenarios")
-    for c in candidates:
-        if c.is_dir():
-            return c
-    return candidates[0]
+    return config_path("scenarios")
 
 
 def scenario_names() -> list[str]:

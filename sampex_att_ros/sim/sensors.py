@@ -61,8 +61,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.frames import as_vector_stack, fss_angles, fss_unit_vector
-from sampex_att_ros.core.records import FssSamples, MtaSamples, TamSamples, WheelSamples
+from sampex_att_ros.core.astro.frames import as_vector_stack, fss_angles, fss_unit_vector
+from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, TamSamples, WheelSamples
 
 from ..core.arrays import BoolArray, FloatArray
 
@@ -312,7 +312,7 @@ def sample_fss(
     """FSS measurements at ``t_s`` (N,) from the true body sun unit vectors (N, 3).
 
     Angles get white noise then digitisation (seed 002 section 4); the reported
-    ``sun_body`` is rebuilt from the digitised angles (core.frames.fss_unit_vector).
+    ``sun_body`` is rebuilt from the digitised angles (core.astro.frames.fss_unit_vector).
     No sun (flag false, angles 0, vector zero) when illumination < threshold, the
     sun is behind the sensor (s_y <= 0) or outside the square field of view.
     """

@@ -29,10 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sampex_att_ros.core.records import RsSets
+from sampex_att_ros.core.streams.records import RsSets
 
 from ..core.arrays import BoolArray, FloatArray
-from ..core.timescale import SECONDS_PER_DAY
+from ..core.astro.timescale import SECONDS_PER_DAY
 
 __all__ = [
     "PS_PER_DAY",

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.arrays import FloatArray
-from ..core.frames import as_vector_stack
+from ..core.astro.frames import as_vector_stack
 from .dynamics import Quat, Vec3, quat_rotate_inverse
 from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 

@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import FloatArray
-from ..core.frames import as_vector_stack
+from ..core.astro.frames import as_vector_stack
 from .control import (
     ControlParams,
     dump_torque_demand,

@@ -17,9 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sampex_att_ros.core.arrays import FloatArray, IntArray
 from sampex_att_ros.core.errors import TimeError
-
-from .arrays import FloatArray, IntArray
 
 __all__ = [
     "JD_UNIX_EPOCH",

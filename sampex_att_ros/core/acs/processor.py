@@ -14,7 +14,7 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
    < 40 deg or > 140 deg in eclipse (seed 000 section 4; the PS eclipse flag
    decides; all parameters);
 3. otherwise solves TRIAD, sunline first, field second (seed 000 section 2;
-   :func:`sampex_att_ros.core.triad.triad_q`);
+   :func:`sampex_att_ros.core.acs.triad.triad_q`);
 4. issues an AS set when the inertial attitude has changed by 1 deg since the
    last one (seed 000 section 3), or, in spin mode, "once every six seconds
    (sometimes a bit less)" (seed 000 section 6): at a sample where the next
@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .acs_config import (
+from sampex_att_ros.core.acs.config import (
     REASON_BAD_INPUT,
     REASON_NO_EPHEMERIS,
     REASON_NO_SUN,
@@ -58,12 +58,12 @@ from .acs_config import (
     AcsConfig,
     AcsConfigError,
 )
-from .arrays import BoolArray, FloatArray
-from .errors import CoreError
-from .ps_interp import increasing_mask
-from .records import AsSets, FssSamples, PsSets, TamSamples
-from .stamps import TIME_JUMP, StampFilter
-from .triad import sun_b_angle_rad, triad_q
+from sampex_att_ros.core.acs.triad import sun_b_angle_rad, triad_q
+from sampex_att_ros.core.arrays import BoolArray, FloatArray
+from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.streams.ps_interp import increasing_mask
+from sampex_att_ros.core.streams.records import AsSets, FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.stamps import TIME_JUMP, StampFilter
 
 __all__ = [
     "REASON_BAD_INPUT",
@@ -483,8 +483,8 @@ def acs_from_streams(
 ) -> AcsOutput:
     """THE batch path: pair each TAM sample with the latest FSS sample (not older
     than ``fss_max_age_s``) and the PS model interpolated at its time, then run the
-    ACS.  Uses :class:`~sampex_att_ros.core.acs_stream.AcsStream`, as the node does.
+    ACS.  Uses :class:`~sampex_att_ros.core.acs.stream.AcsStream`, as the node does.
     """
-    from .acs_stream import run_streams
+    from .stream import run_streams
 
     return run_streams(fss, tam, ps, config)[0]

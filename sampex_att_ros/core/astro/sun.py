@@ -26,10 +26,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.timescale import as_time_stack, decimal_year, julian_centuries_j2000
 from sampex_att_ros.core.errors import TimeError
-from sampex_att_ros.core.timescale import as_time_stack, decimal_year, julian_centuries_j2000
-
-from .arrays import FloatArray
 
 __all__ = [
     "ASTRONOMICAL_UNIT_M",

@@ -6,12 +6,12 @@ Each TAM sample is paired with
   ``fss_max_age_s`` (older, or none: the sunline is not measured; a sample
   flagged sun-present whose vector is non-finite or zero counts as absent), and
 - the modelled sun and field interpolated between the two PS sets that bracket
-  it (:func:`~sampex_att_ros.core.ps_interp.interpolate_model`; outside PS
+  it (:func:`~sampex_att_ros.core.streams.ps_interp.interpolate_model`; outside PS
   coverage: no model, reason NO_EPHEMERIS),
 
-and then run through :class:`~sampex_att_ros.core.acs.AcsProcessor`.
+and then run through :class:`~sampex_att_ros.core.acs.processor.AcsProcessor`.
 
-The same object serves the batch path (:func:`~sampex_att_ros.core.acs.acs_from_streams`
+The same object serves the batch path (:func:`~sampex_att_ros.core.acs.processor.acs_from_streams`
 adds whole streams and flushes) and the ``acs_triad`` node (adds messages as
 they arrive).  A TAM sample is processed as soon as the pairing can no longer
 change: when some PS set at or after its time and some FSS sample at or after
@@ -27,7 +27,7 @@ stream is ahead: a subscriber that drains one topic's backlog faster than
 another's must not release samples early.)
 
 Each input stream is read in arrival order and checked with
-:class:`~sampex_att_ros.core.stamps.StampFilter`: a sample whose stamp is not
+:class:`~sampex_att_ros.core.streams.stamps.StampFilter`: a sample whose stamp is not
 later than the latest accepted one of its stream (duplicate or out of order),
 not finite, or an unconfirmed jump of more than ``max_time_jump_s`` ahead, is
 dropped and counted (a TAM sample keeps its output row, marked dropped); PS
@@ -39,10 +39,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .acs import AcsConfig, AcsOutput, AcsProcessor
-from .ps_interp import interpolate_model
-from .records import FssSamples, PsSets, TamSamples
-from .stamps import DUPLICATE, KEEP, OUT_OF_ORDER, PENDING, TIME_JUMP, StampFilter
+from sampex_att_ros.core.acs.processor import AcsConfig, AcsOutput, AcsProcessor
+from sampex_att_ros.core.streams.ps_interp import interpolate_model
+from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.stamps import DUPLICATE, KEEP, OUT_OF_ORDER, PENDING, TIME_JUMP, StampFilter
 
 __all__ = ["AcsStream", "run_streams"]
 

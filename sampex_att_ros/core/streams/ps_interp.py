@@ -9,7 +9,7 @@ than ``max_gap_s``, are invalid.
 
 A PS set stream is usable only in strictly increasing time order with finite
 vectors; :func:`usable_ps_mask` gives the rule (the same rule the streaming
-pairing in :mod:`sampex_att_ros.core.acs_stream` applies message by message):
+pairing in :mod:`sampex_att_ros.core.acs.stream` applies message by message):
 a set with a non-finite or zero sun or field vector, or a non-finite stamp, is
 unusable; of the rest, a set whose stamp is not later than every earlier usable
 stamp (duplicate or out of order) is dropped.
@@ -20,8 +20,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .arrays import BoolArray, FloatArray
-from .records import PsSets
+from sampex_att_ros.core.arrays import BoolArray, FloatArray
+from sampex_att_ros.core.streams.records import PsSets
 
 __all__ = [
     "DEFAULT_PS_MAX_GAP_S",

@@ -28,12 +28,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sampex_att_ros.core.ephemeris import WGS84_A_M, WGS84_F
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.ephemeris import WGS84_A_M, WGS84_F
+from sampex_att_ros.core.astro.frames import as_vector_stack
+from sampex_att_ros.core.astro.sun import SUN_RADIUS_M
 from sampex_att_ros.core.errors import CoreError
-from sampex_att_ros.core.frames import as_vector_stack
-from sampex_att_ros.core.sun import SUN_RADIUS_M
-
-from .arrays import FloatArray
 
 __all__ = ["illumination", "in_eclipse"]
 

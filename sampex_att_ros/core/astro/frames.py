@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from .arrays import FloatArray
+from sampex_att_ros.core.arrays import FloatArray
 
 __all__ = [
     "as_vector_stack",

@@ -19,7 +19,7 @@ were noticed between QUEST and TRIAD").
 All functions take stacks: body and reference vectors of shape (N, 3) (or (3,)),
 any non-zero length (they are normalised here).  Rows that are degenerate
 (non-finite or zero vectors, sunline parallel or anti-parallel to the field)
-give NaN rows.  Outputs follow :mod:`sampex_att_ros.core.frames`: attitude
+give NaN rows.  Outputs follow :mod:`sampex_att_ros.core.astro.frames`: attitude
 matrices ``A`` (N, 3, 3) map GEI to body; quaternions are ``q_gei_body`` in ROS
 order (x, y, z, w) with w >= 0.
 """
@@ -29,8 +29,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .arrays import FloatArray
-from .frames import as_vector_stack, attitude_matrix, q_from_attitude_matrix
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.frames import as_vector_stack, attitude_matrix, q_from_attitude_matrix
 
 __all__ = [
     "davenport_q",

@@ -33,12 +33,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from ppigrf import ppigrf as _ppigrf
 
-from sampex_att_ros.core.ephemeris import format_tle_epoch_iso, gei_to_geo
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.ephemeris import format_tle_epoch_iso, gei_to_geo
+from sampex_att_ros.core.astro.frames import as_vector_stack
+from sampex_att_ros.core.astro.timescale import as_time_stack, decimal_year
 from sampex_att_ros.core.errors import FieldModelError
-from sampex_att_ros.core.frames import as_vector_stack
-from sampex_att_ros.core.timescale import as_time_stack, decimal_year
-
-from .arrays import FloatArray
 
 __all__ = [
     "IGRF_REFERENCE_RADIUS_M",

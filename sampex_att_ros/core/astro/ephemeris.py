@@ -27,9 +27,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from sgp4.api import SGP4_ERRORS, WGS72, Satrec, SatrecArray
 
-from sampex_att_ros.core.errors import CoreError, EphemerisError, TleError
-from sampex_att_ros.core.frames import as_vector_stack
-from sampex_att_ros.core.timescale import (
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.astro.frames import as_vector_stack
+from sampex_att_ros.core.astro.timescale import (
     JD_UNIX_EPOCH,
     SECONDS_PER_DAY,
     as_time_stack,
@@ -37,8 +37,7 @@ from sampex_att_ros.core.timescale import (
     utc_from_ydoy,
     ydoy_from_utc,
 )
-
-from .arrays import FloatArray
+from sampex_att_ros.core.errors import CoreError, EphemerisError, TleError
 
 __all__ = [
     "SAMPEX_ECCENTRICITY",

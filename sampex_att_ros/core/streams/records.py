@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .arrays import BoolArray, FloatArray, IntArray
+from sampex_att_ros.core.arrays import BoolArray, FloatArray, IntArray
 
 __all__ = [
     "AsSets",

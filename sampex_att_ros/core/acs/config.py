@@ -14,9 +14,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from .errors import CoreError
-from .ps_interp import DEFAULT_PS_MAX_GAP_S
-from .stamps import DEFAULT_MAX_TIME_JUMP_S
+from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.streams.ps_interp import DEFAULT_PS_MAX_GAP_S
+from sampex_att_ros.core.streams.stamps import DEFAULT_MAX_TIME_JUMP_S
 
 __all__ = [
     "REASON_BAD_INPUT",

@@ -1,0 +1,1 @@
+"""Astronomy and geophysics of date: frames, time scales, orbit, sun, eclipse, field models."""

@@ -1,0 +1,1 @@
+"""The data contract: telemetry records, stamp checks, PS-set model interpolation and the synchroniser."""
