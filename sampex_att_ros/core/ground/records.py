@@ -2,8 +2,9 @@
 
 Flag values are the Data Center's Att_Flag (seed 000 Table 1, section 7):
 0-4 non-spin, 100-103 spin, +10 inside a spin transition of Table A1 (Appendix A).
-Trusted ("Trust?" column of Table 1): 0, 1, 100 and 101 (also with +10: no, the
-seed's table marks +10 values as not trusted).
+Trusted ("Trust?" column of Table 1): 0, 1, 100 and 101.  Values with +10 are not
+among the table's "Yes" rows (their inputs were not what the algorithms expect), so
+they are not trusted.
 """
 
 from __future__ import annotations

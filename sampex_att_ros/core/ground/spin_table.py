@@ -151,6 +151,7 @@ def spin_table_from_rows(rows: Iterable[Mapping[str, Any]], *, source: str) -> S
         known = [t for t in times if t is not None]
         if any(b < a for a, b in itertools.pairwise(known)):
             raise CoreError(f"{source}: row {i}: times are not in column order")
-        out.append(SpinTransition(*times, safehold=bool(row.get("safehold", False)),
+        out.append(SpinTransition(times[0], times[1], times[2], times[3],
+                                  safehold=bool(row.get("safehold", False)),
                                   indeterminate=bool(row.get("indeterminate", False))))
     return SpinTable(tuple(out))
