@@ -1,0 +1,69 @@
+"""Pitch, zenith and azimuth of the instrument boresight (DESIGN section 3, seed 000 section 3).
+
+- pitch: angle between the field B and the velocity of particles travelling down the
+  boresight, i.e. along ``-boresight`` (a particle entering the instrument moves
+  opposite to where it looks), in [0, pi];
+- zenith: angle between the boresight and the local vertical, radial outward from the
+  Earth's centre (geocentric), in [0, pi];
+- azimuth: angle of the boresight's projection on the local horizontal plane, from
+  geographic north toward east, in [0, 2 pi).  North is the direction of the Earth's
+  rotation axis projected on that plane; GEI (TEME of date) and GEO share that axis
+  (GEO is GEI rotated by GMST about Z, polar motion ignored), so the geometry is
+  computed in GEI directly.  Undefined (NaN) at the poles, where north is.
+
+All inputs are stacks: ``q_gei_body`` (N, 4) x, y, z, w; ``r_gei_m`` (N, 3) m;
+``b_gei_T`` (N, 3) T (any field model, the same frame); ``boresight_body`` (3,) unit
+in sampex_body (default +Z).  Rows with non-finite or zero inputs give NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..arrays import FloatArray
+from ..astro.frames import as_vector_stack, normalize, rotate_body_to_gei
+
+__all__ = ["BORESIGHT_BODY", "boresight_angles", "boresight_gei"]
+
+#: Default instrument boresight, sampex_body +Z (DESIGN section 3; a parameter where used).
+BORESIGHT_BODY = (0.0, 0.0, 1.0)
+
+_Z = np.array([0.0, 0.0, 1.0])
+
+
+def boresight_gei(q_gei_body: ArrayLike, boresight_body: ArrayLike = BORESIGHT_BODY) -> FloatArray:
+    """(N, 3) unit boresight in GEI: ``R(q) boresight_body``."""
+    q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
+    bore = normalize(np.asarray(boresight_body, dtype=np.float64).reshape(1, 3), name="boresight_body")
+    out = np.full((q.shape[0], 3), np.nan)
+    good = np.all(np.isfinite(q), axis=1) & (np.linalg.norm(q, axis=1) > 0.0)
+    if np.any(good):
+        out[good] = rotate_body_to_gei(q[good], bore)
+    return out
+
+
+def _angle(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Angle (rad) between rows of two unit stacks, robust near 0 and pi."""
+    out: FloatArray = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+    return out
+
+
+def boresight_angles(
+    q_gei_body: ArrayLike,
+    r_gei_m: ArrayLike,
+    b_gei_T: ArrayLike,
+    boresight_body: ArrayLike = BORESIGHT_BODY,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(pitch_rad, zenith_rad, azimuth_rad)``, each (N,), of the boresight (module doc)."""
+    bore = boresight_gei(q_gei_body, boresight_body)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        up = normalize(as_vector_stack(r_gei_m, name="r_gei_m"), name="r_gei_m")
+        b_hat = normalize(as_vector_stack(b_gei_T, name="b_gei_T"), name="b_gei_T")
+        pitch = _angle(b_hat, -bore)
+        zenith = _angle(bore, up)
+        east = normalize(np.cross(_Z, up), name="east")
+        north = np.cross(up, east)
+        azimuth = np.mod(np.arctan2(np.einsum("ij,ij->i", bore, east),
+                                    np.einsum("ij,ij->i", bore, north)), 2.0 * np.pi)
+    return pitch, zenith, azimuth

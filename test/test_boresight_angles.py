@@ -1,0 +1,57 @@
+"""Pitch, zenith and azimuth on cases worked by hand (DESIGN section 3 conventions)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.ground.pointing import boresight_angles
+
+R_EQ = np.array([[7.0e6, 0.0, 0.0]])  # on the equator, 0 deg longitude in GEI
+IDENT = np.array([[0.0, 0.0, 0.0, 1.0]])
+
+
+def _deg(x: np.ndarray) -> float:
+    return float(np.degrees(x[0]))
+
+
+def test_boresight_north_on_equator() -> None:
+    # body +Z = GEI +Z: horizontal, pointing north; zenith 90, azimuth 0
+    b = np.array([[0.0, 0.0, -3e-5]])  # field along -Z (pointing south)
+    pitch, zen, az = boresight_angles(IDENT, R_EQ, b)
+    assert np.isclose(_deg(zen), 90.0)
+    assert np.isclose(_deg(az), 0.0)
+    # particles move down the boresight = -Z = along B: pitch 0
+    assert np.isclose(_deg(pitch), 0.0, atol=1e-9)
+
+
+def test_boresight_east_and_up() -> None:
+    # rotate body +Z onto GEI +Y (east at this point): rotation of -90 deg about X
+    q_east = Rotation.from_euler("x", -90, degrees=True).as_quat()[None, :]
+    pitch, zen, az = boresight_angles(q_east, R_EQ, np.array([[0.0, 0.0, 1.0]]))
+    assert np.isclose(_deg(az), 90.0)
+    assert np.isclose(_deg(zen), 90.0)
+    assert np.isclose(_deg(pitch), 90.0)
+    # rotate body +Z onto GEI +X (radial outward): +90 deg about Y
+    q_up = Rotation.from_euler("y", 90, degrees=True).as_quat()[None, :]
+    pitch, zen, _ = boresight_angles(q_up, R_EQ, np.array([[1.0, 0.0, 0.0]]))
+    assert np.isclose(_deg(zen), 0.0, atol=1e-9)
+    # particles move inward (-X), field outward: pitch 180
+    assert np.isclose(_deg(pitch), 180.0)
+
+
+def test_azimuth_west_is_270_and_other_boresight() -> None:
+    q_west = Rotation.from_euler("x", 90, degrees=True).as_quat()[None, :]  # +Z -> -Y
+    _, _, az = boresight_angles(q_west, R_EQ, np.array([[0.0, 0.0, 1.0]]))
+    assert np.isclose(_deg(az), 270.0)
+    # boresight +Y with identity attitude: GEI +Y = east
+    _, _, az = boresight_angles(IDENT, R_EQ, np.array([[0.0, 0.0, 1.0]]), boresight_body=(0, 1, 0))
+    assert np.isclose(_deg(az), 90.0)
+
+
+def test_bad_rows_are_nan_not_errors() -> None:
+    q = np.vstack([IDENT, [[np.nan, 0, 0, 1]]])
+    r = np.vstack([R_EQ, R_EQ])
+    b = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    pitch, zen, az = boresight_angles(q, r, b)
+    assert np.isfinite(pitch[0]) and np.isnan(pitch[1]) and np.isnan(zen[1]) and np.isnan(az[1])
