@@ -1,0 +1,205 @@
+"""Estimator configurations: one frozen dataclass each, every field a described parameter.
+
+A configuration field is declared once, with :func:`param`::
+
+    @dataclass(frozen=True)
+    class MyConfig(Config):
+        tau_s: float = param(5.0, unit="s", lo=0.0, lo_open=True,
+                             description="Markov time constant of b (seed 002 eq 9)")
+        mode: str = param("full", choices=("full", "no_b"), description="...")
+
+and everything else is derived from it: the type and range checks on construction
+(:meth:`Config.__post_init__`, errors name the field), :meth:`Config.from_mapping`
+(unknown keys named), :meth:`Config.specs` (what a node declares as ROS parameters,
+with description and constraints, and what the documented config/*.yaml is written
+from).  Field types: ``float`` (ints accepted and converted), ``int``, ``bool``,
+``str`` and ``tuple[float, ...]`` (fixed-length vectors such as an inertia diagonal;
+lists accepted).  Range rules apply to numbers and to each element of a vector.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, ClassVar, TypeVar
+
+from .errors import CoreError
+
+__all__ = ["Config", "ConfigError", "ParamInfo", "param"]
+
+C = TypeVar("C", bound="Config")
+
+_KINDS = ("float", "int", "bool", "str", "vector")
+
+
+class ConfigError(CoreError):
+    """A configuration value has the wrong type or is out of range; the message names it."""
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """What one configuration field is: kind, default, unit, range, choices, description."""
+
+    name: str
+    kind: str
+    default: Any
+    description: str
+    unit: str = ""
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple[str, ...] = ()
+    length: int | None = None
+
+    def problem(self, value: Any) -> str | None:
+        """None if ``value`` (already of the right kind) is acceptable, else what is expected."""
+        if self.kind == "str" and self.choices and value not in self.choices:
+            return f"one of {', '.join(self.choices)}"
+        if self.kind == "vector" and self.length is not None and len(value) != self.length:
+            return f"{self.length} numbers"
+        if self.kind not in ("float", "int", "vector"):
+            return None
+        items = list(value) if self.kind == "vector" else [value]
+        for v in items:
+            below = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
+            above = self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi)
+            if not math.isfinite(v) or below or above:
+                return self.constraints()
+        return None
+
+    def constraints(self) -> str:
+        """Human-readable range (``a finite number > 0 and <= 180``), or the choices."""
+        if self.choices:
+            return f"one of {', '.join(self.choices)}"
+        if self.kind not in ("float", "int", "vector"):
+            return ""
+        parts = ["finite numbers" if self.kind == "vector" else "a finite number"]
+        if self.lo is not None:
+            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
+        if self.hi is not None:
+            parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
+        text = parts[0] + (" " + " and ".join(parts[1:]) if len(parts) > 1 else "")
+        return text + (f" ({self.length} of them)" if self.kind == "vector" and self.length else "")
+
+
+def param(
+    default: Any,
+    *,
+    description: str,
+    unit: str = "",
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    choices: tuple[str, ...] = (),
+) -> Any:
+    """A dataclass field with its parameter metadata (see the module doc)."""
+    meta = {"param": {"description": description, "unit": unit, "lo": lo, "hi": hi,
+                      "lo_open": lo_open, "hi_open": hi_open, "choices": tuple(choices)}}
+    return field(default=default, metadata=meta)
+
+
+def _kind(type_text: str) -> str:
+    t = type_text.replace(" ", "")
+    if t.startswith("tuple[float"):
+        return "vector"
+    if t in _KINDS:
+        return t
+    raise TypeError(f"configuration field type {type_text!r} is not one of float, int, bool, str, "
+                    "tuple[float, ...]")
+
+
+class Config:
+    """Mixin for frozen dataclass configurations whose fields are declared with :func:`param`."""
+
+    _specs_cache: ClassVar[dict[type, tuple[ParamInfo, ...]]] = {}
+
+    @classmethod
+    def specs(cls) -> tuple[ParamInfo, ...]:
+        """Every field as a :class:`ParamInfo`, in declaration order."""
+        cached = Config._specs_cache.get(cls)
+        if cached is not None:
+            return cached
+        out = []
+        for f in fields(cls):  # type: ignore[arg-type]
+            meta = f.metadata.get("param")
+            if meta is None:
+                raise TypeError(f"{cls.__name__}.{f.name}: declare configuration fields with param()")
+            if f.default is MISSING:
+                raise TypeError(f"{cls.__name__}.{f.name}: a configuration field needs a default")
+            default: Any = f.default
+            kind = _kind(str(f.type))
+            out.append(ParamInfo(name=f.name, kind=kind, default=default,
+                                 length=len(default) if kind == "vector" else None, **meta))
+        Config._specs_cache[cls] = tuple(out)
+        return Config._specs_cache[cls]
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The field names, in order."""
+        return tuple(s.name for s in cls.specs())
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for spec in self.specs():
+            value = getattr(self, spec.name)
+            converted = _convert(spec, value)
+            if converted is None:
+                expected = {"float": "a number", "int": "an integer", "bool": "true or false",
+                            "str": "a string", "vector": f"a list of {spec.length} numbers"}[spec.kind]
+                hint = (" (YAML reads unquoted on/off/yes/no as booleans)"
+                        if spec.kind == "str" and isinstance(value, bool) else "")
+                raise ConfigError(f"{name}.{spec.name}: expected {expected}, got {value!r}{hint}")
+            object.__setattr__(self, spec.name, converted)
+            problem = spec.problem(converted)
+            if problem is not None:
+                raise ConfigError(f"{name}.{spec.name}: expected {problem}, got {value!r}")
+        self.validate()
+
+    def validate(self) -> None:
+        """Cross-field rules of a subclass (raise :class:`ConfigError` naming the fields)."""
+
+    @classmethod
+    def from_mapping(cls: type[C], values: Mapping[str, Any], *, source: str | None = None) -> C:
+        """Config from a mapping of field names (ROS parameters, a params-file section).
+
+        Unknown keys, wrong types and out-of-range values raise :class:`ConfigError`
+        naming the key and ``source``.
+        """
+        where = source or cls.__name__
+        names = cls.names()
+        unknown = sorted(set(values) - set(names))
+        if unknown:
+            raise ConfigError(f"{where}: unknown parameter(s) {', '.join(map(str, unknown))} "
+                              f"(known: {', '.join(names)})")
+        try:
+            return cls(**dict(values))
+        except ConfigError as exc:
+            if source is None:
+                raise
+            raise ConfigError(f"{source}: {exc}") from None
+
+    def as_mapping(self) -> dict[str, Any]:
+        """Field name -> value (vectors as lists), e.g. for a params file."""
+        return {s.name: list(v) if isinstance(v := getattr(self, s.name), tuple) else v
+                for s in self.specs()}
+
+
+def _convert(spec: ParamInfo, value: Any) -> Any:
+    """``value`` as the field's kind, or None when it is not one."""
+    if spec.kind == "bool":
+        return value if isinstance(value, bool) else None
+    if isinstance(value, bool):
+        return None
+    if spec.kind == "float":
+        return float(value) if isinstance(value, (int, float)) else None
+    if spec.kind == "int":
+        return value if isinstance(value, int) else None
+    if spec.kind == "str":
+        return value if isinstance(value, str) else None
+    if isinstance(value, (list, tuple)) and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        return tuple(float(v) for v in value)
+    return None
