@@ -27,7 +27,7 @@ def time_ordered(streams: Mapping[str, Any], order: Sequence[str]) -> Iterator[t
     with non-finite stamps are skipped (the stamp filters count them).
     """
     names, idx, ts, ranks = [], [], [], []
-    for rank, name in enumerate(order):
+    for name in order:
         rec = streams.get(name)
         if rec is None:
             continue
