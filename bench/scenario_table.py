@@ -24,12 +24,8 @@ import numpy as np
 
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.geomag import igrf_gei
-from sampex_att_ros.sim.engine import (
-    KIND_BAD_QUATERNION,
-    KIND_MF_GAP,
-    KIND_TELEMETRY_GAP,
-    simulate,
-)
+from sampex_att_ros.core.streams.truth import KIND_BAD_QUATERNION, KIND_MF_GAP, KIND_TELEMETRY_GAP
+from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
 
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -11,13 +11,15 @@ from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei
-from sampex_att_ros.sim.engine import (
+from sampex_att_ros.core.streams.truth import (
     KIND_COAST,
     KIND_ECLIPSE,
     KIND_EPHEMERIS_OFFSET,
     KIND_MF_GAP,
     KIND_MODE_CHANGE,
     KIND_TELEMETRY_GAP,
+)
+from sampex_att_ros.sim.engine import (
     SimDay,
     build_ps_sets,
     sample_attitude_sensors,

@@ -20,11 +20,12 @@ from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
 from sampex_att_ros.core.streams.records import AsSets
+from sampex_att_ros.core.streams.truth import TruthSamples
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_writer
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.pipeline.process import process_bag
-from sampex_att_ros.sim.engine import TruthSamples, simulate
+from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario
 
 SCENARIO = "coalignment"  # coast periods within the first quarter hour

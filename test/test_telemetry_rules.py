@@ -11,7 +11,8 @@ import pytest
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body, rotation_angle_rad
 from sampex_att_ros.core.astro.timescale import day_start, utc_from_ydoy
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps
-from sampex_att_ros.sim.engine import KIND_BAD_QUATERNION, SimDay, simulate
+from sampex_att_ros.core.streams.truth import KIND_BAD_QUATERNION
+from sampex_att_ros.sim.engine import SimDay, simulate
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.telemetry import (
     PS_PER_DAY,

@@ -49,6 +49,7 @@ from numpy.typing import NDArray
 
 from ..core.arrays import FloatArray
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
+from ..core.streams.truth import SimEvent, TruthSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
 from .typestore import project_typestore
 
@@ -385,7 +386,6 @@ def truth_to_messages(truth: Any, *, types: TypeResolver | None = None) -> list[
 
 def truth_from_messages(msgs: Sequence[Any]) -> Any:
     """A sim ``TruthSamples`` of TruthState messages."""
-    from ..sim.engine import TruthSamples  # the record type is the simulator's
 
     return TruthSamples(
         t_s=_stamps(msgs),
@@ -423,8 +423,6 @@ def events_to_messages(events: Sequence[Any], *, types: TypeResolver | None = No
 
 def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
     """Sim ``SimEvent`` objects of TruthEvent messages, in message order."""
-    from ..sim.engine import SimEvent
-
     return tuple(
         SimEvent(
             kind=int(m.kind),

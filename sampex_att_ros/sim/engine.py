@@ -54,18 +54,13 @@ from sampex_att_ros.core.streams.records import (
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
+from ..core.streams.truth import (
+    SimEvent,
+    TruthSamples,
+)
 from .environment import build_environment, truth_field
 from .errors import SimError
 from .events import (
-    KIND_BAD_QUATERNION,
-    KIND_COAST,
-    KIND_ECLIPSE,
-    KIND_EPHEMERIS_OFFSET,
-    KIND_MF_GAP,
-    KIND_MODE_CHANGE,
-    KIND_TELEMETRY_GAP,
-    SimEvent,
-    TruthSamples,
     bad_quaternion_events,
     coast_events,
     eclipse_events,
@@ -88,18 +83,9 @@ from .telemetry import (
 from .truth import ModeSegment, simulate_truth
 
 __all__ = [
-    "KIND_BAD_QUATERNION",
-    "KIND_COAST",
-    "KIND_ECLIPSE",
-    "KIND_EPHEMERIS_OFFSET",
-    "KIND_MF_GAP",
-    "KIND_MODE_CHANGE",
-    "KIND_TELEMETRY_GAP",
     "PS_MARGIN_S",
     "SensorReadings",
     "SimDay",
-    "SimEvent",
-    "TruthSamples",
     "build_environment",
     "build_ps_sets",
     "sample_attitude_sensors",

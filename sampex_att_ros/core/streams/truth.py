@@ -1,0 +1,89 @@
+"""Simulator truth records: the /truth/state samples and the /truth/event events.
+
+These are part of the data contract (read from any simulated bag without loading the
+simulator): :class:`TruthSamples` (truth at the 5 s playback times) and
+:class:`SimEvent` (an injected fault, a pointing-mode segment, an onboard-ACS coast
+period or an eclipse; ``kind`` is a sampex_att_msgs/TruthEvent KIND_* number).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..arrays import BoolArray, FloatArray, IntArray
+
+__all__ = [
+    "KIND_BAD_QUATERNION",
+    "KIND_COAST",
+    "KIND_ECLIPSE",
+    "KIND_EPHEMERIS_OFFSET",
+    "KIND_MF_GAP",
+    "KIND_MODE_CHANGE",
+    "KIND_TELEMETRY_GAP",
+    "SimEvent",
+    "TruthSamples",
+]
+
+
+# sampex_att_msgs/TruthEvent KIND_*
+KIND_TELEMETRY_GAP = 0
+KIND_MF_GAP = 1
+KIND_BAD_QUATERNION = 2
+KIND_EPHEMERIS_OFFSET = 3
+KIND_MODE_CHANGE = 4
+KIND_COAST = 5
+KIND_ECLIPSE = 6
+
+
+@dataclass(frozen=True)
+class SimEvent:
+    """A truth event (/truth/event): kind = TruthEvent KIND_*, times UTC s, value SI."""
+
+    kind: int
+    start_s: float
+    end_s: float
+    value: float
+    detail: str
+
+
+@dataclass(frozen=True)
+class TruthSamples:
+    """Truth at the 5 s cadence (/truth/state); all arrays have first axis N.
+
+    q_gei_body (N, 4) xyzw; omega_body_rps (N, 3) body rate w.r.t. GEI; wheel_speed_rps
+    (N,); mode (N,) PointingMode; in_eclipse (N,) (illumination < 1); illumination (N,);
+    coast (N,) onboard-ACS coast state; sun_b_angle_rad (N,) between true sun and true
+    field; b_true_gei_T (N, 3) IGRF of date.
+    """
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+    omega_body_rps: FloatArray
+    wheel_speed_rps: FloatArray
+    mode: IntArray
+    in_eclipse: BoolArray
+    illumination: FloatArray
+    coast: BoolArray
+    sun_b_angle_rad: FloatArray
+    b_true_gei_T: FloatArray
+
+    def __post_init__(self) -> None:
+        n = self.t_s.shape[0]
+        shapes = {
+            "q_gei_body": (n, 4),
+            "omega_body_rps": (n, 3),
+            "wheel_speed_rps": (n,),
+            "mode": (n,),
+            "in_eclipse": (n,),
+            "illumination": (n,),
+            "coast": (n,),
+            "sun_b_angle_rad": (n,),
+            "b_true_gei_T": (n, 3),
+        }
+        for name, want in shapes.items():
+            got = getattr(self, name).shape
+            if got != want:
+                raise ValueError(f"TruthSamples.{name}: expected shape {want}, got {got}")
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
