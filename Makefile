@@ -11,8 +11,8 @@ test: setup
 	@bash tools/test.sh
 
 lint: setup
-	.venv/bin/ruff check sampex_att_ros test bench tools
-	.venv/bin/mypy sampex_att_ros/core sampex_att_ros/sim
+	.venv/bin/ruff check .
+	.venv/bin/mypy sampex_att_ros
 
 clean:
 	rm -rf build .venv .pytest_cache .mypy_cache .ruff_cache

@@ -1,12 +1,43 @@
 """ament_python package sampex_att_ros (installable by colcon and by pip)."""
 
+import ast
 import sys
 from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "sampex_att_ros"
-NODES = ["player", "recorder", "acs_triad"]
+HERE = Path(__file__).resolve().parent
+
+
+def _registered_estimators() -> list[str]:
+    """The names of sampex_att_ros.estimators.BUILTIN (read without importing the package)."""
+    tree = ast.parse((HERE / PACKAGE / "estimators.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.AnnAssign) and getattr(node.target, "id", None) == "BUILTIN":
+            return list(ast.literal_eval(node.value))
+    raise RuntimeError("sampex_att_ros/estimators.py defines no BUILTIN registry")
+
+
+def _launchers(nodes: list[str]) -> list[str]:
+    """Shell launchers for `ros2 run` in a pip-installed prefix (build/ros2_launchers/<node>)."""
+    out_dir = HERE / "build" / "ros2_launchers"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for node in nodes:
+        path = out_dir / node
+        path.write_text(
+            "#!/bin/sh\n"
+            f"# Launcher for `ros2 run {PACKAGE} {node}` in a pip-installed prefix (the console script).\n"
+            f'exec "$(dirname "$(readlink -f "$0")")/../../bin/{node}" "$@"\n'
+        )
+        path.chmod(0o755)
+        paths.append(str(path.relative_to(HERE)))
+    return paths
+
+
+NODES = ["player", "recorder", *_registered_estimators()]
 
 data_files = [
     ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
@@ -19,7 +50,7 @@ data_files = [
 # `ros2 run` looks for at <prefix>/lib/sampex_att_ros/<node> are shipped as data files.
 # colcon installs the console scripts there itself (setup.cfg) and must not get these.
 if "bdist_wheel" in sys.argv:
-    data_files.append((f"lib/{PACKAGE}", [f"resource/lib/{node}" for node in NODES]))
+    data_files.append((f"lib/{PACKAGE}", _launchers(NODES)))
 
 setup(
     name=PACKAGE,

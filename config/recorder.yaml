@@ -18,7 +18,8 @@ recorder:
     ack_every: 256             # send an ack after this many messages (and every 50 ms)
     discovery_period_s: 0.2    # graph scan period for new topics, s
     ready_timeout_s: 5.0       # with topics given: say ready after this long even if a listed topic is missing
-    finish_linger_s: 0.5       # after the replay is complete, stop after this long without messages, s
-    stop_on_finish: true       # end the node when the replay is FINISHED and complete
+    counts_file: ""            # when closing, write published and recorded counts per topic here (empty: none)
+    stop_on_finish: true       # end the node when the replay is FINISHED and complete (every producer's too)
     bag_time: "receipt"        # receipt: node clock at arrival (as rosbag2); header: the leading Header/Time stamp
-    incomplete_timeout_s: 5.0  # after FINISHED with messages missing: this long without any -> log shortfall, close, exit 1
+    incomplete_timeout_s: 5.0  # after FINISHED with messages missing (the player's or a producer's): this long
+                               #   without any -> log the shortfall, close, exit 1

@@ -25,14 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate, replay and process SAMPEX attitude telemetry.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in SUBCOMMANDS:
-        try:
-            module = importlib.import_module(f"sampex_att_ros.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"sampex_att_ros.commands.{name}":
-                raise
-            continue
-        module.add_parser(sub)
+    for name in SUBCOMMANDS:  # a missing command module is an error, never skipped
+        importlib.import_module(f"sampex_att_ros.commands.{name}").add_parser(sub)
     return parser
 
 

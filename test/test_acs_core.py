@@ -537,10 +537,9 @@ def test_shape_errors_name_the_field() -> None:
 
 
 def test_node_parameter_checks_are_the_config_ranges() -> None:
-    pytest.importorskip("rclpy")
-    from sampex_att_ros.nodes.acs_triad import SPECS
+    from sampex_att_ros.nodes.estimator import config_param_specs
 
-    specs = {s.name: s for s in SPECS}
+    specs = {s.name: s for s in config_param_specs(AcsConfig)}
     for f in dataclasses.fields(AcsConfig):
         spec = specs[f.name]
         if f.type == "float":

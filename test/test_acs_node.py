@@ -17,14 +17,10 @@ import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 
 from sampex_att_ros.core.acs.processor import AcsConfig
-from sampex_att_ros.io import convert as cv
+from sampex_att_ros.io.streams import TOPIC_TYPES
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
-from sampex_att_ros.pipeline.process import (
-    NODE_ONLY_PARAMS,
-    acs_config_from_params_file,
-    acs_messages,
-    run_acs_on_bag,
-)
+from sampex_att_ros.io.timestamps import stamp_ns, stamp_to_t_s, t_s_to_stamp
+from sampex_att_ros.params_file import ESTIMATOR_NODE_PARAMS, config_from_params_file
 
 pytestmark = pytest.mark.ros
 
@@ -89,7 +85,7 @@ def _bad_input_bag(bag_dir: Path) -> Path:
     with open_bag_writer(path, storage="mcap") as bag:
         for name, stream in streams.present().items():
             if stream is not None:
-                bag.add_topic(STREAM_TOPICS[name], cv.TOPIC_TYPES[STREAM_TOPICS[name]])
+                bag.add_topic(STREAM_TOPICS[name], TOPIC_TYPES[STREAM_TOPICS[name]])
         for topic, msgtype, t_ns, data in iter_stream_messages(streams):
             k = index.get(topic, 0)
             index[topic] = k + 1
@@ -104,7 +100,7 @@ def _bad_input_bag(bag_dir: Path) -> Path:
                 elif change == "dup":
                     st.sec, st.nanosec = last_stamp[topic]
                 else:
-                    st.sec, st.nanosec = cv.t_s_to_stamp(cv.stamp_to_t_s(st) + float(change))
+                    st.sec, st.nanosec = t_s_to_stamp(stamp_to_t_s(st) + float(change))
                 data = bytes(store.serialize_cdr(msg, msgtype))
             else:
                 msg = store.deserialize_cdr(data, msgtype)
@@ -207,11 +203,26 @@ def _wait_matched(lst: _Listener, timeout: float = 30.0) -> None:
 
 
 def test_node_parameters_are_the_config_fields_plus_node_only_keys() -> None:
-    from sampex_att_ros.nodes.acs_triad import SPECS
+    from sampex_att_ros.nodes.estimator import config_param_specs, node_specs
 
-    names = [spec.name for spec in SPECS]
-    assert names == [*AcsConfig.names(), *(k for k in NODE_ONLY_PARAMS if k != "use_sim_time")]
-    assert "rad/s" in next(spec.description for spec in SPECS if spec.name == "spin_rate_threshold_rps")
+    specs = (*config_param_specs(AcsConfig), *node_specs("acs_triad"))
+    names = [spec.name for spec in specs]
+    assert names == [*AcsConfig.names(), *ESTIMATOR_NODE_PARAMS]
+    assert "rad/s" in next(spec.description for spec in specs if spec.name == "spin_rate_threshold_rps")
+
+
+def _batch(bag: Path, config: AcsConfig) -> tuple[Any, dict[str, float], list[tuple[str, Any]]]:
+    """The ACS over the bag in batch: (AcsOutput, counters, [(topic, message)] as the node publishes)."""
+    from sampex_att_ros.core.acs.estimator import ACS_TRIAD
+    from sampex_att_ros.core.acs.stream import run_streams
+    from sampex_att_ros.core.streams.estimator import run_batch
+    from sampex_att_ros.io.streams import output_messages
+    from sampex_att_ros.io.telemetry_bag import read_streams
+
+    streams = read_streams(bag, ACS_TRIAD.inputs)
+    out, _ = run_streams(streams.get("fss"), streams["tam"], streams.get("ps"), config)
+    outputs, counters = run_batch(ACS_TRIAD, streams, config)
+    return out, counters, [(t, m) for t, _, _, m in output_messages(ACS_TRIAD, outputs)]
 
 
 @pytest.mark.parametrize("which", sorted(_BAGS))
@@ -220,11 +231,10 @@ def test_node_output_equals_batch_message_for_message(
 ) -> None:
     lst, env = listener_env
     bag = _BAGS[which](bag_dir)
-    config = acs_config_from_params_file(ACS_PARAMS)  # what the node loads
-    out, counters = run_acs_on_bag(bag, config=config)
-    expected = list(acs_messages(out))
-    exp_att = [m for t, _, m in expected if t == "/acs/attitude"]
-    exp_st = [m for t, _, m in expected if t == "/acs/status"]
+    config = config_from_params_file(AcsConfig, ACS_PARAMS, node="acs_triad")  # what the node loads
+    out, counters, expected = _batch(bag, config)
+    exp_att = [m for t, m in expected if t == "/acs/attitude"]
+    exp_st = [m for t, m in expected if t == "/acs/status"]
     assert len(exp_att) > 20 and (~out.coast).any()
     if which == "eclipse":  # a coast period in eclipse, the held sunline used
         assert out.coast_sun_b.any() and out.in_eclipse.any() and (out.in_eclipse & ~out.coast).any()
@@ -253,7 +263,7 @@ def test_node_output_equals_batch_message_for_message(
             assert play.wait(timeout=180) == 0, play.output
         assert lst.wait(lambda: len(lst.status) >= len(exp_st) and len(lst.att) >= len(exp_att), 60), (
             len(lst.status), len(exp_st), len(lst.att), len(exp_att), lst.diag[-1:], acs.output)
-        final = {"tam_received": str(int(counters["tam_received"])), "pending_tam": "0",
+        final = {"tam_received": str(int(counters["tam_received"])), "pending": "0",
                  "solutions": str(int(counters["solutions"]))}
         assert lst.wait(lambda: bool(lst.diag) and all(lst.diag[-1].get(k) == v for k, v in final.items()),
                         30), (lst.diag[-1:], final)
@@ -262,15 +272,15 @@ def test_node_output_equals_batch_message_for_message(
     assert "Traceback" not in acs.output + play.output
 
     assert len(lst.att) == len(exp_att) and len(lst.status) == len(exp_st)
-    got_t = np.array([cv.stamp_ns(m.header.stamp) for m in lst.att])
-    exp_t = np.array([cv.stamp_ns(m.header.stamp) for m in exp_att])
+    got_t = np.array([stamp_ns(m.header.stamp) for m in lst.att])
+    exp_t = np.array([stamp_ns(m.header.stamp) for m in exp_att])
     np.testing.assert_array_equal(got_t, exp_t)
     got_q = np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in lst.att])
     exp_q = np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in exp_att])
     np.testing.assert_allclose(got_q, exp_q, atol=1e-12, rtol=0)
     assert all(m.header.frame_id == "gei" for m in lst.att)
-    np.testing.assert_array_equal([cv.stamp_ns(m.header.stamp) for m in lst.status],
-                                  [cv.stamp_ns(m.header.stamp) for m in exp_st])
+    np.testing.assert_array_equal([stamp_ns(m.header.stamp) for m in lst.status],
+                                  [stamp_ns(m.header.stamp) for m in exp_st])
     assert [(m.coast, m.reason, m.in_eclipse, m.sun_measured) for m in lst.status] == [
         (m.coast, m.reason, m.in_eclipse, m.sun_measured) for m in exp_st]
     np.testing.assert_allclose([m.sun_b_angle for m in lst.status], [m.sun_b_angle for m in exp_st],
@@ -302,7 +312,7 @@ def test_node_counts_bad_input_and_survives(
     t0 = 710_553_600.0
 
     def stamp(msg: Any, t: float) -> Any:
-        msg.header.stamp.sec, msg.header.stamp.nanosec = cv.t_s_to_stamp(t)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = t_s_to_stamp(t)
         return msg
 
     def v3(x: float, y: float, z: float) -> Vector3:
@@ -339,7 +349,7 @@ def test_node_counts_bad_input_and_survives(
 
         def done() -> bool:
             return bool(lst.diag) and lst.diag[-1].get("tam_received") == "9" and lst.diag[-1].get(
-                "pending_tam") == "0"
+                "pending") == "0"
         assert lst.wait(done, 30), (lst.diag[-1:], acs.output)
         assert acs.running(), acs.output
     assert acs.proc is not None and acs.proc.returncode == 0, acs.output

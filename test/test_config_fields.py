@@ -37,7 +37,7 @@ def test_defaults_and_conversion() -> None:
     ({"count": 1.5}, r"_Demo.count: expected an integer"),
     ({"mode": "fast"}, r"_Demo.mode: expected one of full, no_b"),
     ({"mode": False}, r"booleans"),
-    ({"on": 1}, r"_Demo.on: expected true or false"),
+    ({"on": 1}, r"_Demo.on: expected bool, got 1 \(int\)"),
     ({"inertia_kgm2": (1.0, 2.0)}, r"expected 3 numbers"),
     ({"inertia_kgm2": (1.0, -2.0, 3.0)}, r"expected finite numbers > 0"),
 ])

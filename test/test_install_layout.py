@@ -13,8 +13,10 @@ from pathlib import Path
 import pytest
 from ros_helpers import ros_env
 
+from sampex_att_ros.estimators import BUILTIN
+
 PREFIX = Path(sys.prefix)
-NODES = ("player", "recorder")
+NODES = ("player", "recorder", *BUILTIN)  # every registered estimator is a node
 HINT = "the package is not installed into this interpreter's prefix; run `make test` (it runs tools/setup.sh)"
 
 
@@ -34,6 +36,16 @@ def test_console_scripts_exist(script: str) -> None:
 def test_ros2_run_launchers_exist(node: str) -> None:
     path = _require(PREFIX / "lib" / "sampex_att_ros" / node)
     assert path.is_file() and os.access(path, os.X_OK), f"{path} is not an executable file"
+
+
+@pytest.mark.parametrize("node", BUILTIN)
+def test_every_registered_estimator_has_its_node_module(node: str) -> None:
+    import importlib
+
+    from sampex_att_ros.estimators import load_estimator
+
+    assert load_estimator(node).name == node
+    assert callable(importlib.import_module(f"sampex_att_ros.nodes.{node}").main)
 
 
 def test_ament_index_marker() -> None:

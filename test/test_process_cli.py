@@ -11,11 +11,11 @@ from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
 from sampex_att_ros.core.acs.processor import AcsConfig, AcsConfigError, acs_from_streams
-from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
-from sampex_att_ros.io.convert import acs_status_from_messages, as_sets_from_messages
+from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_telemetry_bag, write_telemetry_bag
+from sampex_att_ros.params_file import ParamsFileError, config_from_params_file
 
 T0 = 710_553_600.0
 
@@ -57,7 +57,7 @@ def test_process_writes_acs_topics_equal_to_the_core_batch(bag: Path, tmp_path: 
     out = tmp_path / "out"
     assert main(["process", str(bag), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "/acs/attitude" in printed and "AS sets" in printed
+    assert "/acs/attitude" in printed and "acs_triad: " in printed
     s = read_telemetry_bag(bag)
     assert s.fss is not None and s.tam is not None and s.ps is not None
     want = acs_from_streams(s.fss, s.tam, s.ps, AcsConfig())
@@ -69,11 +69,11 @@ def test_process_writes_acs_topics_equal_to_the_core_batch(bag: Path, tmp_path: 
         att = [r.deserialize(m) for m in r.messages(["/acs/attitude"])]
         st = [r.deserialize(m) for m in r.messages(["/acs/status"])]
         bag_times = [m.t_ns for m in r.messages(["/acs/attitude"])]
-    got = as_sets_from_messages(att)
+    got = stream("as_sets").from_messages(att)
     np.testing.assert_array_equal(got.t_s, want.as_sets().t_s)
     np.testing.assert_array_equal(got.q_gei_body, want.as_sets().q_gei_body)
     assert bag_times == [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in att]
-    status = acs_status_from_messages(st)
+    status = stream("acs_status").from_messages(st)
     np.testing.assert_array_equal(status.t_s, want.t_s)
     np.testing.assert_array_equal(status.coast, want.coast)
     np.testing.assert_array_equal(status.reason, want.reason)
@@ -83,14 +83,15 @@ def test_process_writes_acs_topics_equal_to_the_core_batch(bag: Path, tmp_path: 
 def test_process_no_gating_and_params_file(bag: Path, tmp_path: Path) -> None:
     params = tmp_path / "p.yaml"
     params.write_text("acs_triad:\n  ros__parameters:\n    use_sim_time: true\n    as_threshold_deg: 3.0\n")
-    assert main(["process", str(bag), "--out", str(tmp_path / "a"), "--acs-params", str(params)]) == 0
-    assert main(["process", str(bag), "--out", str(tmp_path / "b"), "--no-gating"]) == 0
+    assert main(["process", str(bag), "--out", str(tmp_path / "a"), "--params", str(params)]) == 0
+    no_gating = ["--set", "acs_triad.gating_enabled=false"]
+    assert main(["process", str(bag), "--out", str(tmp_path / "b"), *no_gating]) == 0
     assert main(["process", str(bag), "--out", str(tmp_path / "c")]) == 0
     with open_bag_reader(tmp_path / "a") as a, open_bag_reader(tmp_path / "c") as c, \
             open_bag_reader(tmp_path / "b") as b:
         assert a.topics["/acs/attitude"].count < c.topics["/acs/attitude"].count
-        st_b = acs_status_from_messages([b.deserialize(m) for m in b.messages(["/acs/status"])])
-        st_c = acs_status_from_messages([c.deserialize(m) for m in c.messages(["/acs/status"])])
+        st_b = stream("acs_status").from_messages([b.deserialize(m) for m in b.messages(["/acs/status"])])
+        st_c = stream("acs_status").from_messages([c.deserialize(m) for m in c.messages(["/acs/status"])])
     assert np.count_nonzero(st_b.coast) < np.count_nonzero(st_c.coast)
 
 
@@ -126,7 +127,7 @@ def test_bad_params_file_is_one_line_exit_2_and_writes_nothing(
     params.write_text("acs_triad:\n  ros__parameters:\n    use_sim_time: true\n    qos_depth: 10\n"
                       "    consumer_name: x\n" + body)
     out = tmp_path / "out"
-    assert main(["process", str(bag), "--out", str(out), "--acs-params", str(params)]) == 2
+    assert main(["process", str(bag), "--out", str(out), "--params", str(params)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err, err
     assert expected in err and str(params) in err, err
@@ -134,15 +135,11 @@ def test_bad_params_file_is_one_line_exit_2_and_writes_nothing(
 
 
 def test_shipped_params_file_gives_the_defaults() -> None:
-    from sampex_att_ros.pipeline.process import acs_config_from_params_file
-
     shipped = Path(__file__).resolve().parents[1] / "config/acs_triad.yaml"
-    assert acs_config_from_params_file(shipped) == AcsConfig()
+    assert config_from_params_file(AcsConfig, shipped, node="acs_triad") == AcsConfig()
 
 
 def test_params_file_sections_merge_as_rcl_does(tmp_path: Path) -> None:
-    from sampex_att_ros.pipeline.process import acs_config_from_params_file
-
     params = tmp_path / "p.yaml"
     # /** applies to every node (rcl merges it); the node's own section wins; ROS-standard keys
     # (start_type_description_service, qos_overrides.*) and /** keys for other nodes are skipped
@@ -153,24 +150,24 @@ def test_params_file_sections_merge_as_rcl_does(tmp_path: Path) -> None:
         "acs_triad:\n  ros__parameters:\n    start_type_description_service: false\n"
         "    qos_overrides:\n      /sampex/tam:\n        subscription:\n          depth: 5\n"
         "    fss_max_age_s: 2.0\n    qos_depth: 10\n")
-    cfg = acs_config_from_params_file(params)
+    cfg = config_from_params_file(AcsConfig, params, node="acs_triad")
     assert cfg == dataclasses.replace(AcsConfig(), as_threshold_deg=2.5, spin_interval_s=4.0,
                                       fss_max_age_s=2.0)
     only_wildcard = tmp_path / "w.yaml"
     only_wildcard.write_text("/**:\n  ros__parameters:\n    max_time_jump_s: 20.0\n")
-    assert acs_config_from_params_file(only_wildcard).max_time_jump_s == 20.0
+    assert config_from_params_file(AcsConfig, only_wildcard, node="acs_triad").max_time_jump_s == 20.0
     # an unknown key in the node's own section is still an error; a bad /** value too
     bad = tmp_path / "b.yaml"
     bad.write_text("/acs_triad:\n  ros__parameters:\n    rate: 4.0\n")
     with pytest.raises(AcsConfigError, match="unknown ACS parameter"):
-        acs_config_from_params_file(bad)
+        config_from_params_file(AcsConfig, bad, node="acs_triad")
     bad.write_text("/**:\n  ros__parameters:\n    as_threshold_deg: .inf\n")
     with pytest.raises(AcsConfigError, match="as_threshold_deg: expected a finite number"):
-        acs_config_from_params_file(bad)
+        config_from_params_file(AcsConfig, bad, node="acs_triad")
     none = tmp_path / "n.yaml"
     none.write_text("player:\n  ros__parameters:\n    rate: 4.0\n")
-    with pytest.raises(CoreError, match="no 'acs_triad: ros__parameters:'"):
-        acs_config_from_params_file(none)
+    with pytest.raises(ParamsFileError, match="no 'acs_triad: ros__parameters:'"):
+        config_from_params_file(AcsConfig, none, node="acs_triad")
 
 
 def test_process_single_tam_sample_is_not_dropped(tmp_path: Path) -> None:

@@ -158,7 +158,7 @@ def test_damaged_middle_of_an_mcap_is_refused_before_publishing(tmp_path: Path, 
 
 @pytest.mark.parametrize(
     ("content", "why"),
-    [(None, "no such file"), ("player:\n  ros__parameters:\n    rate: [1\n", "not valid YAML")],
+    [(None, "no such file"), ("player:\n  ros__parameters:\n    rate: [1\n", "invalid YAML")],
 )
 def test_bad_params_file(tmp_path: Path, small_bag: Path, content: str | None, why: str) -> None:
     path = tmp_path / "params.yaml"

@@ -11,7 +11,7 @@ from test_telemetry_bag import synthetic_streams
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.errors import BagError
 from sampex_att_ros.io.mdf import iter_mdf_messages, write_mdf
-from sampex_att_ros.io.sources import MdfSource, is_mdf_directory, open_replay_source
+from sampex_att_ros.io.sources import MdfSource, is_mdf_directory, open_source
 from sampex_att_ros.io.typestore import project_typestore
 
 
@@ -25,7 +25,7 @@ def test_mdf_source_serves_messages_in_time_order_with_bounds(tmp_path: Path) ->
     d = _mdf_dir(tmp_path)
     assert is_mdf_directory(d) and not is_mdf_directory(tmp_path)
     expected = list(iter_mdf_messages(d))
-    with open_replay_source(d) as src:
+    with open_source(d) as src:
         assert isinstance(src, MdfSource)
         got = list(src.messages())
         assert [tuple(m) for m in got] == expected

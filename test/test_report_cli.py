@@ -19,11 +19,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
+from sampex_att_ros.core.acs.records import AcsStatusSamples
 from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.core.streams.truth import TruthSamples
-from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_writer
+from sampex_att_ros.io.streams import TOPIC_TYPES, stream
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
+from sampex_att_ros.io.timestamps import stamp_ns
 from sampex_att_ros.pipeline.process import process_bag
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario
@@ -74,25 +76,25 @@ def test_counts_and_coast_fraction_match_the_batch_run(simulated: dict[str, Any]
     out, res = simulated["stdout"], simulated["res"]
     for topic, n in res.counts.items():
         assert re.search(rf"^\s+{re.escape(topic)}\s+{n}$", out, re.M), topic
-    live = ~res.acs.dropped
-    coast = float(np.mean(res.acs.coast[live]))
+    coast = float(np.mean(res.outputs["acs_triad"]["acs_status"].coast))
     assert 0.05 < coast < 0.95  # the scenario coasts: the fraction is a real check
     m = re.search(r"acs: (\d+) status samples, coast ([\d.]+)%", out)
     assert m is not None, out
-    assert int(m.group(1)) == int(live.sum())
+    assert int(m.group(1)) == len(res.outputs["acs_triad"]["acs_status"])
     assert float(m.group(2)) == pytest.approx(100 * coast, abs=0.05)
     summary = json.loads((simulated["dir"] / "report" / "summary.json").read_text())
     assert summary["acs_status"]["coast_fraction"] == pytest.approx(coast, abs=1e-12)
-    assert summary["topics"]["/acs/attitude"]["count"] == int(res.acs.emit.sum())
+    assert summary["topics"]["/acs/attitude"]["count"] == len(res.outputs["acs_triad"]["acs_attitude"])
 
 
 def test_error_figures_match_an_independent_computation(simulated: dict[str, Any]) -> None:
-    acs, truth = simulated["res"].acs, simulated["day"].truth
-    t, q = acs.t_s[acs.emit], acs.q_gei_body[acs.emit]
+    outputs, truth = simulated["res"].outputs["acs_triad"], simulated["day"].truth
+    att, status = outputs["acs_attitude"], outputs["acs_status"]
+    t, q = att.t_s, att.q_gei_body
     # AS sets are stamped with TAM times, which lie on the 5 s truth grid here: no interpolation
     idx = np.searchsorted(truth.t_s, t)
     assert np.all(truth.t_s[idx] == t)
-    assert not np.any(acs.coast[acs.emit])
+    assert not np.any(status.coast[np.isin(status.t_s, t)])
     total, pitch = _hand_errors_deg(q, truth.q_gei_body[idx])
     row = _row(simulated["stdout"], "/acs/attitude")
     assert row[:2] == [len(t), len(t)]
@@ -136,16 +138,18 @@ def _constructed_bag(path: Path) -> dict[str, Any]:
     pitch[coast_as] = np.radians(10.0)  # must be left out of the statistics
     mid = r0 * Rotation.from_rotvec(np.outer(k + 0.5, [0.0, 0.0, np.radians(1.0)]))
     q_as = (mid * Rotation.from_rotvec(np.outer(pitch, [0.0, 1.0, 0.0]))).as_quat()
-    status = cv.AcsStatusSamples(t_s=t_as, coast=coast_as, reason=coast_as.astype(np.uint8),
-                                 sun_b_angle_rad=np.zeros(n - 1), in_eclipse=np.zeros(n - 1, bool))
-    msgs = [("/truth/state", m) for m in cv.truth_to_messages(truth)]
-    msgs += [("/acs/attitude", m) for m in cv.as_sets_to_messages(AsSets(t_s=t_as, q_gei_body=q_as))]
-    msgs += [("/acs/status", m) for m in cv.acs_status_to_messages(status)]
+    status = AcsStatusSamples(t_s=t_as, coast=coast_as, reason=coast_as.astype(np.uint8),
+                                 sun_b_angle_rad=np.zeros(n - 1), in_eclipse=np.zeros(n - 1, bool),
+                              sun_measured=~coast_as)
+    msgs = [("/truth/state", m) for m in stream("truth").to_messages(truth)]
+    regenerated = AsSets(t_s=t_as, q_gei_body=q_as)
+    msgs += [("/acs/attitude", m) for m in stream("acs_attitude").to_messages(regenerated)]
+    msgs += [("/acs/status", m) for m in stream("acs_status").to_messages(status)]
     with open_bag_writer(path) as bag:
         for topic in ("/truth/state", "/acs/attitude", "/acs/status"):
-            bag.add_topic(topic, cv.TOPIC_TYPES[topic])
-        for topic, m in sorted(msgs, key=lambda tm: cv.stamp_ns(tm[1].header.stamp)):
-            bag.write(topic, cv.stamp_ns(m.header.stamp), m)
+            bag.add_topic(topic, TOPIC_TYPES[topic])
+        for topic, m in sorted(msgs, key=lambda tm: stamp_ns(tm[1].header.stamp)):
+            bag.write(topic, stamp_ns(m.header.stamp), m)
     return {"pitch_deg": np.abs(np.degrees(pitch[~coast_as])), "n": n - 1, "n_coast": int(coast_as.sum())}
 
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from sampex_att_ros.core.acs.records import AcsStatusSamples
 from sampex_att_ros.core.streams.records import (
     AsSets,
     FssSamples,
@@ -21,12 +22,14 @@ from sampex_att_ros.core.streams.records import (
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.errors import BagError
+from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import (
     STREAM_TOPICS,
     TelemetryStreams,
     read_telemetry_bag,
     write_telemetry_bag,
 )
+from sampex_att_ros.io.timestamps import ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
 
 T0 = 711_158_400.0  # 1992-07-15 (day 197) 00:00:00 UTC
 RECORD_FIELDS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets")
@@ -122,13 +125,13 @@ def truth_and_events(seed: int, n: int = 30) -> tuple[Any, tuple[Any, ...]]:
 
 # -- stamps ---------------------------------------------------------------------------------
 def test_stamp_rounds_to_nearest_ns_and_carries() -> None:
-    assert cv.t_s_to_stamp(0.0) == (0, 0)
-    assert cv.t_s_to_stamp(1.5) == (1, 500_000_000)
-    assert cv.t_s_to_stamp(2.0 - 1e-10) == (2, 0)  # rounds up across the second
-    assert cv.t_s_to_stamp(2.0 + 4e-10) == (2, 0)
-    assert cv.t_s_to_stamp(2.0 + 6e-10) == (2, 1)
-    assert cv.t_s_to_stamp(-0.25) == (-1, 750_000_000)  # nanosec stays in [0, 1e9)
-    sec, nsec = cv.t_s_to_stamp(T0 + 0.123456789)
+    assert t_s_to_stamp(0.0) == (0, 0)
+    assert t_s_to_stamp(1.5) == (1, 500_000_000)
+    assert t_s_to_stamp(2.0 - 1e-10) == (2, 0)  # rounds up across the second
+    assert t_s_to_stamp(2.0 + 4e-10) == (2, 0)
+    assert t_s_to_stamp(2.0 + 6e-10) == (2, 1)
+    assert t_s_to_stamp(-0.25) == (-1, 750_000_000)  # nanosec stays in [0, 1e9)
+    sec, nsec = t_s_to_stamp(T0 + 0.123456789)
     assert sec == int(T0) and abs(nsec - 123_456_789) <= 120  # float64 resolution ~0.12 us in 1992
 
 
@@ -136,14 +139,14 @@ def test_stamp_round_trip_exact_for_2026_times() -> None:
     rng = np.random.default_rng(7)
     t = 1.78e9 + rng.uniform(0.0, 86400.0, 5000)
     t = np.concatenate([t, np.floor(t), np.nextafter(np.floor(t), 0.0), np.nextafter(np.floor(t), np.inf)])
-    ns = cv.t_s_to_ns(t)
-    assert cv.ns_to_t_s(ns).tobytes() == t.tobytes()
+    ns = t_s_to_ns(t)
+    assert ns_to_t_s(ns).tobytes() == t.tobytes()
     for x in t[:200]:
-        stamp = cv.t_s_to_stamp(float(x))
+        stamp = t_s_to_stamp(float(x))
         assert 0 <= stamp[1] < 1_000_000_000
         obj = cv.rosbags_types("builtin_interfaces/msg/Time")(sec=stamp[0], nanosec=stamp[1])
-        assert cv.stamp_to_t_s(obj) == float(x)
-        assert cv.t_s_to_stamp(cv.stamp_to_t_s(obj)) == stamp  # stamps made by t_s_to_stamp round-trip
+        assert stamp_to_t_s(obj) == float(x)
+        assert t_s_to_stamp(stamp_to_t_s(obj)) == stamp  # stamps made by t_s_to_stamp round-trip
 
 
 def test_ns_is_correctly_rounded() -> None:
@@ -152,13 +155,13 @@ def test_ns_is_correctly_rounded() -> None:
     rng = np.random.default_rng(11)
     t = np.concatenate([1.78e9 + rng.uniform(0, 1e5, 500), rng.uniform(1e7, 1e9, 500)])
     exact = [round(Fraction(float(x)) * 10**9) for x in t]
-    assert cv.t_s_to_ns(t).tolist() == exact
+    assert t_s_to_ns(t).tolist() == exact
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), 2.0**31 + 5.0, -(2.0**31) - 5.0])
 def test_stamp_rejects_unrepresentable_times(bad: float) -> None:
     with pytest.raises(ValueError, match="t_s"):
-        cv.t_s_to_stamp(bad)
+        t_s_to_stamp(bad)
 
 
 # -- bag round trips ------------------------------------------------------------------------
@@ -193,7 +196,7 @@ def test_bag_time_is_header_stamp_and_messages_in_time_order(tmp_path: Path) -> 
     with open_bag_reader(tmp_path / "bag") as bag:
         for m in bag.messages():
             msg = bag.deserialize(m)
-            assert m.t_ns == cv.stamp_ns(msg.header.stamp)
+            assert m.t_ns == stamp_ns(msg.header.stamp)
             assert m.t_ns >= last
             last = m.t_ns
             body = m.topic in ("/sampex/fss", "/sampex/tam", "/sampex/wheel", "/sampex/mta", "/sampex/rs_set")
@@ -254,38 +257,33 @@ def test_missing_bag_names_path(tmp_path: Path) -> None:
 def test_converters_build_and_read_rclpy_messages() -> None:
     truth, events = truth_and_events(9, n=4)
     streams = synthetic_streams(9, n=6)
-    for name, to, frm in [
-        ("fss", cv.fss_to_messages, cv.fss_from_messages),
-        ("tam", cv.tam_to_messages, cv.tam_from_messages),
-        ("wheel", cv.wheel_to_messages, cv.wheel_from_messages),
-        ("mta", cv.mta_to_messages, cv.mta_from_messages),
-        ("ps", cv.ps_to_messages, cv.ps_from_messages),
-        ("rs", cv.rs_to_messages, cv.rs_from_messages),
-        ("as_sets", cv.as_sets_to_messages, cv.as_sets_from_messages),
-    ]:
+    for name in ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets"):
         record = getattr(streams, name)
-        msgs = to(record, types=cv.rclpy_types)
+        frm = stream(name).from_messages
+        msgs = stream(name).to_messages(record, types=cv.rclpy_types)
         assert ".msg._" in type(msgs[0]).__module__  # a generated rclpy class, not a rosbags one
         assert_same_record(record, frm(msgs), name)
-    msgs = cv.truth_to_messages(truth, types=cv.rclpy_types)
-    assert_same_record(truth, cv.truth_from_messages(msgs), "truth")
-    back = cv.events_from_messages(cv.events_to_messages(events, types=cv.rclpy_types))
+    msgs = stream("truth").to_messages(truth, types=cv.rclpy_types)
+    assert_same_record(truth, stream("truth").from_messages(msgs), "truth")
+    back = stream("events").from_messages(stream("events").to_messages(events, types=cv.rclpy_types))
     assert [e.detail for e in back] == [e.detail for e in events]
 
 
 def test_acs_status_converter_round_trip() -> None:
     rng = np.random.default_rng(2)
     n = 8
-    status = cv.AcsStatusSamples(
+    status = AcsStatusSamples(
         t_s=T0 + 5.0 * np.arange(n),
         coast=rng.uniform(size=n) > 0.5,
         reason=rng.integers(0, 5, n).astype(np.uint8),
         sun_b_angle_rad=rng.uniform(0, np.pi, n),
         in_eclipse=rng.uniform(size=n) > 0.5,
+        sun_measured=rng.uniform(size=n) > 0.5,
     )
+    spec = stream("acs_status")
     for types in (None, cv.rclpy_types):
         assert_same_record(
-            status, cv.acs_status_from_messages(cv.acs_status_to_messages(status, types=types)), "acs"
+            status, spec.from_messages(spec.to_messages(status, types=types)), "acs"
         )
 
 
@@ -300,4 +298,4 @@ def test_wheel_message_without_wheel_joint_is_rejected() -> None:
         effort=np.zeros(0),
     )
     with pytest.raises(ValueError, match="momentum_wheel"):
-        cv.wheel_from_messages([msg])
+        stream("wheel").from_messages([msg])

@@ -7,3 +7,6 @@ uint64[] counts                 # messages received so far on each topic, same o
 bool finished                   # true once the consumer has seen ReplayStatus FINISHED and is done
 uint32 depth                    # KEEP_LAST depth of the consumer's subscriptions, messages (0 = not told);
                                 # the player refuses to start when depth <= its window
+string[] published_topics       # topics this consumer publishes (an estimator's outputs), sorted
+uint64[] published_counts       # messages published so far on each, same order; in the finished
+                                # ack the totals, which the recorder waits for

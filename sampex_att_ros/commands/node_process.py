@@ -19,11 +19,16 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO
 
-__all__ = ["NodeProcess"]
+__all__ = ["NodeProcess", "estimator_process"]
 
 
 class NodeProcess:
     """``with NodeProcess("player", ["-p", "bag:=x"], env=env) as p: ...`` runs the node.
+
+    ``module`` (default ``sampex_att_ros.nodes.<node>``) and ``args`` (before
+    ``--ros-args``) select what runs: an estimator of the registry is
+    ``NodeProcess(name, ..., module="sampex_att_ros.nodes.estimator", args=[name])``
+    (:func:`estimator_process`).
 
     Leaving the block (or :meth:`stop`) sends SIGINT to the process group, waits, and
     SIGKILLs after ``timeout``; :attr:`output` is what the node printed.
@@ -37,9 +42,12 @@ class NodeProcess:
         env: dict[str, str],
         log_path: Path | None = None,
         cwd: Path | None = None,
+        module: str | None = None,
+        args: Sequence[str] = (),
     ) -> None:
         self.node = node
-        self.cmd = [sys.executable, "-m", f"sampex_att_ros.nodes.{node}", "--ros-args", *ros_args]
+        module = module or f"sampex_att_ros.nodes.{node}"
+        self.cmd = [sys.executable, "-m", module, *args, "--ros-args", *ros_args]
         self.env = env
         self.log_path = log_path
         self.cwd = cwd
@@ -105,3 +113,11 @@ class NodeProcess:
     def tail(self, n: int = 8) -> str:
         """The last ``n`` lines of the output, indented."""
         return "\n".join("    " + line for line in self.output.splitlines()[-n:])
+
+
+def estimator_process(
+    name: str, ros_args: Sequence[str] = (), *, env: dict[str, str], log_path: Path | None = None
+) -> NodeProcess:
+    """The generic estimator node running registered estimator ``name``."""
+    return NodeProcess(name, ros_args, env=env, log_path=log_path,
+                       module="sampex_att_ros.nodes.estimator", args=[name])

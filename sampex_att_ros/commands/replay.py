@@ -1,79 +1,53 @@
-"""``sampex-att replay BAG --out DIR``: the node graph over a bag, recorded to DIR/bag.
+"""``sampex-att replay SOURCE --out DIR``: the node graph over a bag or MDF directory, recorded.
 
-Starts the player, the estimator nodes (table :data:`ESTIMATORS`; by default every
-one whose module is installed) and the recorder as separate processes, each in its
-own session, with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the
-user set one, and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set. The player
-flow-controls against the recorder and every estimator (their acks), so a replay at
-``--rate 0`` loses nothing. The recorder records the bag's topics and the
-estimators' outputs. Node logs go to DIR/logs/<node>.log. The command ends when the
-recorder has closed the bag, prints the messages per topic, and exits nonzero (with
-the node's last output) if any node fails. Ctrl-C stops every node cleanly.
+Starts the player, every estimator of the registry (:mod:`sampex_att_ros.estimators`;
+``--nodes`` selects) and the recorder as separate processes, each in its own session,
+with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one, and
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
+the recorder and every estimator (their acks), so a replay at ``--rate 0`` loses
+nothing; the recorder waits for every estimator's published totals.  Node logs go to
+DIR/logs/<node>.log.  The command ends when the recorder has closed DIR/bag, prints
+published against recorded messages for every topic (inputs and outputs, from
+DIR/counts.yaml), and exits 1 when they differ or a node fails (naming the node, with
+its last output).  Ctrl-C stops every node cleanly.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..io.bags import STORAGES, bag_summary
+import yaml  # type: ignore[import-untyped]
+
+from ..io.bags import STORAGES
 from ..io.errors import BagError
-from .node_process import NodeProcess
+from ..io.sources import source_summary
+from ..io.streams import stream
+from .node_process import NodeProcess, estimator_process
 
-__all__ = ["ESTIMATORS", "Estimator", "add_parser", "run"]
-
-
-@dataclass(frozen=True)
-class Estimator:
-    """A node the replay can run between player and recorder.
-
-    ``outputs`` are recorded; ``consumer`` is the name its AckReporter uses in
-    /replay/ack (the player waits for it; None = it does not ack); ``use_sim_time``
-    makes it follow the player's /clock.
-    """
-
-    name: str
-    outputs: tuple[str, ...]
-    consumer: str | None
-    use_sim_time: bool = True
-    extra_args: tuple[str, ...] = ()
-
-    @property
-    def module(self) -> str:
-        return f"sampex_att_ros.nodes.{self.name}"
-
-    def available(self) -> bool:
-        try:
-            return importlib.util.find_spec(self.module) is not None
-        except ModuleNotFoundError:
-            return False
-
-
-#: Estimator nodes, in start order. Add a row when a node is written.
-ESTIMATORS: dict[str, Estimator] = {
-    e.name: e
-    for e in (Estimator("acs_triad", outputs=("/acs/attitude", "/acs/status"), consumer="acs_triad"),)
-}
+__all__ = ["add_parser", "compare_counts", "run"]
 
 
 def add_parser(sub: Any) -> None:
+    from ..estimators import estimator_names
+
     p = sub.add_parser(
         "replay",
-        help="run the node graph over a bag and record it",
+        help="run the node graph over a bag or MDF directory and record it",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
-    p.add_argument("bag", type=Path, help="input bag (rosbag2 directory, .mcap or .db3)")
-    p.add_argument("--out", type=Path, required=True, help="output directory (gets bag/ and logs/)")
+    p.add_argument("bag", metavar="SOURCE", type=Path, help="input bag (rosbag2 directory, .mcap or .db3) "
+                   "or MDF set-table directory")
+    p.add_argument("--out", type=Path, required=True, help="output directory (gets bag/, counts.yaml, logs/)")
     p.add_argument(
         "--nodes",
         default=None,
-        help="comma-separated nodes to run (default: player, every available estimator, recorder)",
+        help="comma-separated nodes to run (default: player, every registered estimator "
+             f"({', '.join(estimator_names())}), recorder)",
     )
     p.add_argument("--rate", type=float, default=0.0, help="player rate (0 = as fast as possible, default)")
     p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="storage of the recorded bag")
@@ -91,18 +65,22 @@ def _isolated_env() -> dict[str, str]:
 
 
 def _select(nodes: str | None) -> list[str]:
+    from ..estimators import estimator_names, load_estimator
+
+    registered = estimator_names()
     if nodes is None:
-        return ["player", *[n for n, e in ESTIMATORS.items() if e.available()], "recorder"]
-    names = [n.strip() for n in nodes.split(",") if n.strip()]
-    known = {"player", "recorder", *ESTIMATORS}
-    bad = [n for n in names if n not in known]
-    if bad:
-        raise ValueError(f"--nodes: unknown node {', '.join(bad)} (known: {', '.join(sorted(known))})")
+        names = ["player", *registered, "recorder"]
+    else:
+        names = [n.strip() for n in nodes.split(",") if n.strip()]
+        known = {"player", "recorder", *registered}
+        bad = [n for n in names if n not in known]
+        if bad:
+            raise ValueError(f"--nodes: unknown node {', '.join(bad)} (known: {', '.join(sorted(known))})")
+        if "player" not in names:
+            raise ValueError("--nodes: the player is needed")
     for n in names:
-        if n in ESTIMATORS and not ESTIMATORS[n].available():
-            raise ValueError(f"--nodes: node {n} is not installed")
-    if "player" not in names:
-        raise ValueError("--nodes: the player is needed")
+        if n in registered:
+            load_estimator(n)  # a missing or broken estimator module is an error here, not later
     return names
 
 
@@ -110,15 +88,26 @@ def _ros_list(items: list[str]) -> str:
     return "[" + ",".join(items) + "]"
 
 
-def _start(name: str, ros_args: list[str], env: dict[str, str], log_dir: Path) -> NodeProcess:
-    child = NodeProcess(name, ros_args, env=env, log_path=log_dir / f"{name}.log")
-    child.start()
-    return child
+def compare_counts(counts_file: Path) -> tuple[list[tuple[str, Any, int, str]], list[str]]:
+    """(rows (topic, published, recorded, publisher), problems) of the recorder's counts file."""
+    doc = yaml.safe_load(counts_file.read_text()) or {}
+    rows, problems = [], []
+    for topic, c in (doc.get("topics") or {}).items():
+        pub, rec, who = c.get("published"), int(c.get("recorded", 0)), c.get("publisher") or "-"
+        rows.append((topic, pub, rec, who))
+        if pub is not None and int(pub) != rec:
+            problems.append(f"{topic} ({rec} of {pub} from {who})")
+    for name, p in (doc.get("producers") or {}).items():
+        if not p.get("finished"):
+            problems.append(f"{name} did not finish")
+    return rows, problems
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..estimators import load_estimator
+
     names = _select(args.nodes)
-    in_summary = bag_summary(args.bag)  # fails early on a missing or corrupt bag
+    in_summary = source_summary(args.bag)  # fails early on a missing or corrupt source
     in_topics = sorted(in_summary)
     out: Path = args.out
     bag_out = out / "bag"
@@ -126,56 +115,40 @@ def run(args: argparse.Namespace) -> int:
         raise BagError(f"bag {bag_out}: already exists, not overwriting")
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
+    counts_file = out / "counts.yaml"
+    counts_file.unlink(missing_ok=True)
     env = _isolated_env()
-    estimators = [ESTIMATORS[n] for n in names if n in ESTIMATORS]
-    wait_for = [e.consumer for e in estimators if e.consumer]
+    estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
+    wait_for = [e.name for e in estimators]
     if "recorder" in names:
         wait_for.append("recorder")
-    record = sorted(set(in_topics) | {t for e in estimators for t in e.outputs})
+    record = sorted(set(in_topics) | {stream(o).topic for e in estimators for o in e.outputs})
 
-    plan: list[tuple[str, list[str]]] = []
+    plan: list[NodeProcess] = []
     if "recorder" in names:
-        plan.append(
-            (
-                "recorder",
-                [
-                    "-p",
-                    f"output:={bag_out}",
-                    "-p",
-                    f"storage:={args.storage}",
-                    "-p",
-                    f"topics:={_ros_list(record)}",
-                    "-p",
-                    "use_sim_time:=true",
-                    # Telemetry stamps are sample times: keep them as bag times.
-                    "-p",
-                    "bag_time:=header",
-                ],
-            )
-        )
+        plan.append(NodeProcess("recorder", [
+            "-p", f"output:={bag_out}", "-p", f"storage:={args.storage}",
+            "-p", f"topics:={_ros_list(record)}", "-p", "use_sim_time:=true",
+            # Telemetry stamps are sample times: keep them as bag times.
+            "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}",
+        ], env=env, log_path=logs / "recorder.log"))
     for e in estimators:
-        plan.append((e.name, [*(["-p", "use_sim_time:=true"] if e.use_sim_time else []), *e.extra_args]))
-    player_args = [
-        "-p",
-        f"bag:={args.bag}",
-        "-p",
-        f"rate:={float(args.rate)}",
-        "-p",
-        f"window:={args.window}",
-    ]
+        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true"], env=env,
+                                      log_path=logs / f"{e.name}.log"))
+    player_args = ["-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
+                   "-p", f"window:={args.window}"]
     if wait_for:
         player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
-    plan.append(("player", player_args))
+    plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
 
-    print(
-        f"replay: {args.bag} -> {bag_out} (ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; nodes {', '.join(names)})",
-        flush=True,
-    )
+    print(f"replay: {args.bag} -> {bag_out} (ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; nodes {', '.join(names)})",
+          flush=True)
     children: list[NodeProcess] = []
     t0 = time.monotonic()
     try:
-        for name, ros_args in plan:
-            children.append(_start(name, ros_args, env, logs))
+        for child in plan:
+            child.start()
+            children.append(child)
         failed = _supervise(children, timeout=args.timeout, t0=t0)
     except KeyboardInterrupt:
         print("replay: interrupted; stopping the nodes", file=sys.stderr, flush=True)
@@ -187,32 +160,28 @@ def run(args: argparse.Namespace) -> int:
             c.stop()
     if failed:
         for c, code in failed:
-            print(
-                f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
-                f"{c.tail()}",
-                file=sys.stderr,
-            )
+            print(f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
+                  f"{c.tail()}", file=sys.stderr)
         return 1
     elapsed = time.monotonic() - t0
     if "recorder" not in names:
         print(f"replay: done in {elapsed:.1f} s (nothing recorded)")
         return 0
-    summary = bag_summary(bag_out)
-    total = sum(i.count for i in summary.values())
+    if not counts_file.exists():
+        print(f"replay: error: the recorder left no counts file {counts_file}", file=sys.stderr)
+        return 1
+    rows, problems = compare_counts(counts_file)
+    total = sum(r[2] for r in rows)
     print(f"replay: {total} messages recorded in {elapsed:.1f} s")
-    width = max((len(t) for t in summary), default=5)
-    print(f"  {'topic':<{width}}  {'recorded':>8}  {'in bag':>8}  type")
-    lost = []
-    for t, info in summary.items():
-        src = in_summary.get(t)
-        if src is not None and info.count != src.count:
-            lost.append(f"{t} ({info.count} of {src.count})")
-        shown = f"{src.count:>8}" if src is not None else f"{'-':>8}"
-        print(f"  {t:<{width}}  {info.count:>8}  {shown}  {info.msgtype}")
-    missing = [t for t in in_topics if t not in summary]
-    if lost or missing:
-        differ = ", ".join(lost + missing)
-        print(f"replay: error: recorded counts differ from the input: {differ}", file=sys.stderr)
+    width = max((len(r[0]) for r in rows), default=5)
+    print(f"  {'topic':<{width}}  {'published':>9}  {'recorded':>8}  publisher")
+    for topic, pub, rec, who in rows:
+        print(f"  {topic:<{width}}  {'-' if pub is None else pub:>9}  {rec:>8}  {who}")
+    recorded = {r[0] for r in rows}
+    missing = [t for t in record if t not in recorded and (t in in_summary and in_summary[t].count)]
+    problems += [f"{t} (not recorded)" for t in missing]
+    if problems:
+        print(f"replay: error: published and recorded counts differ: {', '.join(problems)}", file=sys.stderr)
         return 1
     return 0
 

@@ -63,31 +63,20 @@ def _utc(t_s: float) -> str:
 
 def _read(bag_path: Path) -> dict[str, Any]:
     """Topic table and the streams the report needs (absent ones None)."""
-    from ..io import convert as cv
-    from ..io.bags import open_bag_reader
-    from ..io.errors import BagError
-    from ..io.telemetry_bag import read_telemetry_bag
+    from ..io.sources import open_source
+    from ..io.telemetry_bag import read_streams
 
-    with open_bag_reader(bag_path) as bag:
-        topics = bag.topics
-        span = (bag.start_ns, bag.end_ns) if bag.message_count else None
-        acs_topics = [t for t in ("/acs/attitude", "/acs/status") if t in topics]
-        for t in acs_topics:
-            if topics[t].msgtype != cv.TOPIC_TYPES[t]:
-                raise BagError(f"bag {bag_path}: topic {t} has type {topics[t].msgtype}, "
-                               f"expected {cv.TOPIC_TYPES[t]}")
-        msgs: dict[str, list[Any]] = {t: [] for t in acs_topics}
-        if acs_topics:
-            for m in bag.messages(topics=acs_topics):
-                msgs[m.topic].append(bag.deserialize(m))
-    streams = read_telemetry_bag(bag_path, topics=["/truth/state", "/sampex/as_set"])
+    with open_source(bag_path) as src:
+        topics = src.topics
+        span = (src.start_ns, src.end_ns) if src.message_count else None
+    streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status"])
     return {
         "topics": topics,
         "span_ns": span,
-        "truth": streams.truth,
-        "/sampex/as_set": streams.as_sets,
-        "/acs/attitude": cv.as_sets_from_messages(msgs["/acs/attitude"]) if "/acs/attitude" in msgs else None,
-        "status": cv.acs_status_from_messages(msgs["/acs/status"]) if "/acs/status" in msgs else None,
+        "truth": streams.get("truth"),
+        "/sampex/as_set": streams.get("as_sets"),
+        "/acs/attitude": streams.get("acs_attitude"),
+        "status": streams.get("acs_status"),
     }
 
 

@@ -115,6 +115,10 @@ class Config:
     """Mixin for frozen dataclass configurations whose fields are declared with :func:`param`."""
 
     _specs_cache: ClassVar[dict[type, tuple[ParamInfo, ...]]] = {}
+    #: the exception raised on bad values (a subclass of :class:`ConfigError`)
+    error: ClassVar[type[ConfigError]] = ConfigError
+    #: what the parameters are of, in messages ("unknown ACS parameter(s) ...")
+    label: ClassVar[str] = ""
 
     @classmethod
     def specs(cls) -> tuple[ParamInfo, ...]:
@@ -147,15 +151,17 @@ class Config:
             value = getattr(self, spec.name)
             converted = _convert(spec, value)
             if converted is None:
-                expected = {"float": "a number", "int": "an integer", "bool": "true or false",
-                            "str": "a string", "vector": f"a list of {spec.length} numbers"}[spec.kind]
-                hint = (" (YAML reads unquoted on/off/yes/no as booleans)"
+                expected = {"float": "a number", "int": "an integer", "bool": "bool", "str": "str",
+                            "vector": f"a list of {spec.length} numbers"}[spec.kind]
+                hint = (" (YAML reads unquoted on/off/yes/no as booleans"
+                        + (f"; use {_words(spec.choices)}" if spec.choices else "") + ")"
                         if spec.kind == "str" and isinstance(value, bool) else "")
-                raise ConfigError(f"{name}.{spec.name}: expected {expected}, got {value!r}{hint}")
+                raise self.error(f"{name}.{spec.name}: expected {expected}, got {value!r} "
+                                 f"({type(value).__name__}){hint}")
             object.__setattr__(self, spec.name, converted)
             problem = spec.problem(converted)
             if problem is not None:
-                raise ConfigError(f"{name}.{spec.name}: expected {problem}, got {value!r}")
+                raise self.error(f"{name}.{spec.name}: expected {problem}, got {value!r}")
         self.validate()
 
     def validate(self) -> None:
@@ -172,19 +178,33 @@ class Config:
         names = cls.names()
         unknown = sorted(set(values) - set(names))
         if unknown:
-            raise ConfigError(f"{where}: unknown parameter(s) {', '.join(map(str, unknown))} "
-                              f"(known: {', '.join(names)})")
+            label = f"{cls.label} " if cls.label else ""
+            raise cls.error(f"{where}: unknown {label}parameter(s) {', '.join(map(str, unknown))} "
+                            f"(known: {', '.join(names)})")
         try:
             return cls(**dict(values))
         except ConfigError as exc:
             if source is None:
                 raise
-            raise ConfigError(f"{source}: {exc}") from None
+            raise cls.error(f"{source}: {exc}") from None
+
+    @classmethod
+    def spec(cls, name: str) -> ParamInfo:
+        """The :class:`ParamInfo` of field ``name`` (KeyError if there is none)."""
+        for s in cls.specs():
+            if s.name == name:
+                return s
+        raise KeyError(f"{cls.__name__} has no parameter {name!r}")
 
     def as_mapping(self) -> dict[str, Any]:
         """Field name -> value (vectors as lists), e.g. for a params file."""
         return {s.name: list(v) if isinstance(v := getattr(self, s.name), tuple) else v
                 for s in self.specs()}
+
+
+def _words(items: tuple[str, ...]) -> str:
+    """``a, b or c``."""
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} or {items[-1]}"
 
 
 def _convert(spec: ParamInfo, value: Any) -> Any:

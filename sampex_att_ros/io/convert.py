@@ -1,115 +1,59 @@
-"""Array <-> message converters for every telemetry topic, and stamp helpers.
+"""Record <-> message converters, one pair per stream of :data:`sampex_att_ros.io.streams.STREAMS`.
 
-One function pair per stream (DESIGN section 4 topic table):
+The stream table (:mod:`sampex_att_ros.io.streams`) names each stream once: topic,
+message type, record type and the two functions of this module.  Call them through
+it: ``stream("fss").to_messages(record, types=...)`` and
+``stream("fss").from_messages(msgs)``.
 
-==================  ===================================  ==============================
-topic               type                                 record
-==================  ===================================  ==============================
-/sampex/fss         sampex_att_msgs/msg/SunSensor        FssSamples
-/sampex/tam         sensor_msgs/msg/MagneticField        TamSamples
-/sampex/wheel       sensor_msgs/msg/JointState           WheelSamples
-/sampex/mta         geometry_msgs/msg/Vector3Stamped     MtaSamples
-/sampex/ephemeris   sampex_att_msgs/msg/Ephemeris        PsSets
-/sampex/as_set      geometry_msgs/msg/QuaternionStamped  AsSets
-/sampex/rs_set      sampex_att_msgs/msg/RateSet          RsSets
-/truth/state        sampex_att_msgs/msg/TruthState       sim TruthSamples
-/truth/event        sampex_att_msgs/msg/TruthEvent       sim SimEvent
-/acs/attitude       geometry_msgs/msg/QuaternionStamped  AsSets
-/acs/status         sampex_att_msgs/msg/AcsStatus        AcsStatusSamples
-==================  ===================================  ==============================
-
-``*_to_messages(record, *, types=None)`` builds one message per sample; the
-message classes come from ``types``, a callable ``"pkg/msg/Name" -> class``:
-:func:`rosbags_types` (the default; the project type store) or
-:func:`rclpy_types` (the generated rclpy classes).  Both kinds of class are
-built with keyword arguments of the same names, with plain Python scalars and
-numpy arrays for sequences, so one code path serves bags and nodes.
-``*_from_messages(messages)`` only reads attributes, so it accepts rosbags and
-rclpy messages alike.
+``*_to_messages(record, b)`` builds one message per sample with the
+:class:`MessageBuilder` ``b``, which carries the stream's message class
+(``b.cls``) and the class resolver: :func:`rosbags_types` (the default; the
+project type store) or :func:`rclpy_types` (the generated rclpy classes).  Both
+kinds of class are built with keyword arguments of the same names, with plain
+Python scalars and numpy arrays for sequences, so one code path serves bags and
+nodes.  ``*_from_messages(messages)`` only reads attributes, so it accepts
+rosbags and rclpy messages alike.
 
 Frames: body-frame streams carry ``header.frame_id = "sampex_body"``; ephemeris,
 AS sets and truth carry ``"gei"``.  ``MagneticField.magnetic_field_covariance``
 is all zeros (ROS: unknown) unless a noise sigma is given (diagonal sigma^2).
-Values are copied as they are: a NaN field is written as NaN.
-
-Time stamps: :mod:`sampex_att_ros.io.timestamps` (re-exported here).
-Float64 record fields are carried in float64 message fields (bit-exact); RS
-counts are float32 in the message (integers up to 2**24 are exact).
+Values are copied as they are: a NaN field is written as NaN.  Float64 record
+fields are carried in float64 message fields (bit-exact); RS counts are float32
+in the message (integers up to 2**24 are exact).  Time stamps:
+:mod:`sampex_att_ros.io.timestamps`.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import SimEvent, TruthSamples
-from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
+from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns
 from .typestore import project_typestore
 
 __all__ = [
     "BODY_FRAME",
     "GEI_FRAME",
-    "TOPIC_TYPES",
     "WHEEL_JOINT",
-    "AcsStatusSamples",
+    "MessageBuilder",
     "TypeResolver",
-    "acs_status_from_messages",
-    "acs_status_to_messages",
-    "as_sets_from_messages",
-    "as_sets_to_messages",
-    "events_from_messages",
-    "events_to_messages",
-    "fss_from_messages",
-    "fss_to_messages",
-    "mta_from_messages",
-    "mta_to_messages",
-    "ns_to_t_s",
-    "ps_from_messages",
-    "ps_to_messages",
     "rclpy_types",
     "rosbags_types",
-    "rs_from_messages",
-    "rs_to_messages",
-    "stamp_ns",
-    "stamp_to_t_s",
-    "t_s_to_ns",
-    "t_s_to_stamp",
-    "tam_from_messages",
-    "tam_to_messages",
-    "truth_from_messages",
-    "truth_to_messages",
-    "wheel_from_messages",
-    "wheel_to_messages",
 ]
 
 BODY_FRAME = "sampex_body"
 GEI_FRAME = "gei"
 WHEEL_JOINT = "momentum_wheel"
 
-#: Topic -> message type of every stream (DESIGN section 4).
-TOPIC_TYPES: dict[str, str] = {
-    "/sampex/fss": "sampex_att_msgs/msg/SunSensor",
-    "/sampex/tam": "sensor_msgs/msg/MagneticField",
-    "/sampex/wheel": "sensor_msgs/msg/JointState",
-    "/sampex/mta": "geometry_msgs/msg/Vector3Stamped",
-    "/sampex/ephemeris": "sampex_att_msgs/msg/Ephemeris",
-    "/sampex/as_set": "geometry_msgs/msg/QuaternionStamped",
-    "/sampex/rs_set": "sampex_att_msgs/msg/RateSet",
-    "/truth/state": "sampex_att_msgs/msg/TruthState",
-    "/truth/event": "sampex_att_msgs/msg/TruthEvent",
-    "/acs/attitude": "geometry_msgs/msg/QuaternionStamped",
-    "/acs/status": "sampex_att_msgs/msg/AcsStatus",
-}
-
 TypeResolver = Callable[[str], Any]
-
 
 
 # -- message classes ------------------------------------------------------------------------
@@ -127,19 +71,16 @@ def rclpy_types(name: str) -> Any:
     return getattr(importlib.import_module(f"{pkg}.{kind}"), cls)
 
 
-def _resolver(types: TypeResolver | None) -> TypeResolver:
-    return rosbags_types if types is None else types
-
-
 def _stamps(msgs: Sequence[Any]) -> FloatArray:
     return ns_to_t_s(np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs)))
 
 
-class _Builder:
-    """Caches the classes of common sub-messages for one resolver."""
+class MessageBuilder:
+    """The message class of one stream (``cls``) and its common sub-messages, for one resolver."""
 
-    def __init__(self, types: TypeResolver | None) -> None:
-        self.types = _resolver(types)
+    def __init__(self, msgtype: str, types: TypeResolver | None = None) -> None:
+        self.types = rosbags_types if types is None else types
+        self.cls = self.types(msgtype)
         self.Time = self.types("builtin_interfaces/msg/Time")
         self.Header = self.types("std_msgs/msg/Header")
         self.Vector3 = self.types("geometry_msgs/msg/Vector3")
@@ -164,10 +105,9 @@ def _quat(qs: Sequence[Any]) -> FloatArray:
 
 
 # -- FSS ------------------------------------------------------------------------------------
-def fss_to_messages(fss: FssSamples, *, types: TypeResolver | None = None) -> list[Any]:
+def fss_to_messages(fss: FssSamples, b: MessageBuilder) -> list[Any]:
     """SunSensor messages (frame sampex_body) of an FSS stream."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/fss"])
+    cls = b.cls
     ns = t_s_to_ns(fss.t_s)
     return [
         cls(
@@ -193,12 +133,9 @@ def fss_from_messages(msgs: Sequence[Any]) -> FssSamples:
 
 
 # -- TAM ------------------------------------------------------------------------------------
-def tam_to_messages(
-    tam: TamSamples, *, types: TypeResolver | None = None, noise_sigma_T: float | None = None
-) -> list[Any]:
+def tam_to_messages(tam: TamSamples, b: MessageBuilder, *, noise_sigma_T: float | None = None) -> list[Any]:
     """MagneticField messages (T, frame sampex_body); covariance zeros or diag(sigma^2)."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/tam"])
+    cls = b.cls
     cov = np.zeros(9, dtype=np.float64)
     if noise_sigma_T is not None:
         cov[[0, 4, 8]] = float(noise_sigma_T) ** 2
@@ -219,10 +156,9 @@ def tam_from_messages(msgs: Sequence[Any]) -> TamSamples:
 
 
 # -- wheel ----------------------------------------------------------------------------------
-def wheel_to_messages(wheel: WheelSamples, *, types: TypeResolver | None = None) -> list[Any]:
+def wheel_to_messages(wheel: WheelSamples, b: MessageBuilder) -> list[Any]:
     """JointState messages: name ["momentum_wheel"], velocity [rad/s], no position/effort."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/wheel"])
+    cls = b.cls
     ns = t_s_to_ns(wheel.t_s)
     empty = np.zeros(0, dtype=np.float64)
     return [
@@ -249,10 +185,9 @@ def wheel_from_messages(msgs: Sequence[Any]) -> WheelSamples:
 
 
 # -- MTA ------------------------------------------------------------------------------------
-def mta_to_messages(mta: MtaSamples, *, types: TypeResolver | None = None) -> list[Any]:
+def mta_to_messages(mta: MtaSamples, b: MessageBuilder) -> list[Any]:
     """Vector3Stamped messages: commanded dipole, A m^2, frame sampex_body."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/mta"])
+    cls = b.cls
     ns = t_s_to_ns(mta.t_s)
     return [
         cls(header=b.header(ns[i], BODY_FRAME), vector=b.vec(mta.dipole_body_Am2[i])) for i in range(len(mta))
@@ -265,10 +200,9 @@ def mta_from_messages(msgs: Sequence[Any]) -> MtaSamples:
 
 
 # -- PS sets --------------------------------------------------------------------------------
-def ps_to_messages(ps: PsSets, *, types: TypeResolver | None = None) -> list[Any]:
+def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
     """Ephemeris messages (frame gei) of PS sets."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/ephemeris"])
+    cls = b.cls
     point = b.types("geometry_msgs/msg/Point")
     ns = t_s_to_ns(ps.t_s)
     out = []
@@ -308,10 +242,9 @@ def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
 
 
 # -- AS sets (/sampex/as_set and /acs/attitude) ---------------------------------------------
-def as_sets_to_messages(as_sets: AsSets, *, types: TypeResolver | None = None) -> list[Any]:
+def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
     """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/as_set"])
+    cls = b.cls
     quat = b.types("geometry_msgs/msg/Quaternion")
     ns = t_s_to_ns(as_sets.t_s)
     out = []
@@ -332,10 +265,9 @@ def as_sets_from_messages(msgs: Sequence[Any]) -> AsSets:
 
 
 # -- RS sets --------------------------------------------------------------------------------
-def rs_to_messages(rs: RsSets, *, types: TypeResolver | None = None) -> list[Any]:
+def rs_to_messages(rs: RsSets, b: MessageBuilder) -> list[Any]:
     """RateSet messages (counts as float32) of RS sets; frame sampex_body."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/sampex/rs_set"])
+    cls = b.cls
     ns = t_s_to_ns(rs.t_s)
     counts = np.asarray(rs.counts, dtype=np.float32)
     return [
@@ -358,10 +290,9 @@ def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
 
 
 # -- truth ----------------------------------------------------------------------------------
-def truth_to_messages(truth: Any, *, types: TypeResolver | None = None) -> list[Any]:
+def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
     """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/truth/state"])
+    cls = b.cls
     quat = b.types("geometry_msgs/msg/Quaternion")
     ns = t_s_to_ns(truth.t_s)
     out = []
@@ -384,7 +315,7 @@ def truth_to_messages(truth: Any, *, types: TypeResolver | None = None) -> list[
     return out
 
 
-def truth_from_messages(msgs: Sequence[Any]) -> Any:
+def truth_from_messages(msgs: Sequence[Any]) -> TruthSamples:
     """A sim ``TruthSamples`` of TruthState messages."""
 
     return TruthSamples(
@@ -401,10 +332,9 @@ def truth_from_messages(msgs: Sequence[Any]) -> Any:
     )
 
 
-def events_to_messages(events: Sequence[Any], *, types: TypeResolver | None = None) -> list[Any]:
+def events_to_messages(events: Sequence[SimEvent], b: MessageBuilder) -> list[Any]:
     """TruthEvent messages of sim ``SimEvent`` objects; header stamp = event start."""
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/truth/event"])
+    cls = b.cls
     out = []
     for e in events:
         start, end = t_s_to_ns([e.start_s, e.end_s])
@@ -421,7 +351,7 @@ def events_to_messages(events: Sequence[Any], *, types: TypeResolver | None = No
     return out
 
 
-def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
+def events_from_messages(msgs: Sequence[Any]) -> tuple[SimEvent, ...]:
     """Sim ``SimEvent`` objects of TruthEvent messages, in message order."""
     return tuple(
         SimEvent(
@@ -436,37 +366,11 @@ def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
 
 
 # -- ACS status -----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class AcsStatusSamples:
-    """/acs/status stream: per TAM sample coast flag, reason (AcsStatus REASON_*), sun-B angle (rad),
-    PS eclipse flag and whether the sunline was measured (None: not given, all false)."""
-
-    t_s: FloatArray
-    coast: NDArray[np.bool_]
-    reason: NDArray[np.uint8]
-    sun_b_angle_rad: FloatArray
-    in_eclipse: NDArray[np.bool_]
-    sun_measured: NDArray[np.bool_] | None = None
-
-    def __post_init__(self) -> None:
-        if self.sun_measured is None:
-            object.__setattr__(self, "sun_measured", np.zeros(self.t_s.shape[0], dtype=np.bool_))
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
-
-
-def acs_status_to_messages(status: Any, *, types: TypeResolver | None = None) -> list[Any]:
-    """AcsStatus messages (frame sampex_body) of an object with the AcsStatusSamples fields.
-
-    A core ``AcsOutput`` has them, so ``acs_status_to_messages(acs_output)`` works.
-    """
-    b = _Builder(types)
-    cls = b.types(TOPIC_TYPES["/acs/status"])
+def acs_status_to_messages(status: AcsStatusSamples, b: MessageBuilder) -> list[Any]:
+    """AcsStatus messages (frame sampex_body) of an AcsStatusSamples record."""
+    cls = b.cls
     ns = t_s_to_ns(status.t_s)
-    measured = getattr(status, "sun_measured", None)
-    if measured is None:
-        measured = np.zeros(ns.shape[0], dtype=np.bool_)
+    measured = status.sun_measured
     return [
         cls(
             header=b.header(ns[i], BODY_FRAME),

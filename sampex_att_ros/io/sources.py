@@ -1,12 +1,15 @@
-"""What the player can replay: a rosbag2 bag, or a directory of MDF-style set tables.
+"""Telemetry sources: a rosbag2 bag, or a directory of MDF-style set tables.
 
-:func:`open_replay_source` returns an object with the reading API the player uses
-(``path``, ``topics``, ``message_count``, ``start_ns``, ``end_ns``,
-``messages(topics, *, start_ns, stop_ns)``, ``close()``, context manager):
-a :class:`~sampex_att_ros.io.bags.BagReader` for a bag, an :class:`MdfSource` for a
+:class:`Source` is the one reading interface (as rosbags has one for its storages):
+``path``, ``topics``, ``message_count``, ``start_ns``, ``end_ns``,
+``messages(topics, *, start_ns, stop_ns)``, ``deserialize(message)``, ``close()``,
+context manager.  :func:`open_source` returns a
+:class:`~sampex_att_ros.io.bags.BagReader` for a bag and an :class:`MdfSource` for a
 directory of ``<SET>_<YYYYDDD>.txt`` tables (:mod:`sampex_att_ros.io.mdf`), whose
 messages are the ones :func:`~sampex_att_ros.io.telemetry_bag.write_telemetry_bag`
-would store for the same streams.
+would store for the same streams.  Every command that takes a bag (the player,
+``process``, ``replay``, ``report``, the exports) opens it with :func:`open_source`,
+so each takes an MDF directory as well.
 """
 
 from __future__ import annotations
@@ -15,12 +18,46 @@ import bisect
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
+from typing import Any, Protocol
 
-from .bags import BagMessage, BagReader, TopicInfo, open_bag_reader
+from .bags import BagMessage, TopicInfo, open_bag_reader
 from .errors import BagError
 from .mdf import MDF_FILE_RE, iter_mdf_messages
+from .typestore import project_typestore
 
-__all__ = ["MdfSource", "is_mdf_directory", "open_replay_source"]
+__all__ = ["MdfSource", "Source", "is_mdf_directory", "open_source", "source_summary"]
+
+
+class Source(Protocol):
+    """What every telemetry source offers (a bag reader, an MDF directory)."""
+
+    path: Path
+
+    @property
+    def topics(self) -> dict[str, TopicInfo]: ...
+
+    @property
+    def message_count(self) -> int: ...
+
+    @property
+    def start_ns(self) -> int: ...
+
+    @property
+    def end_ns(self) -> int: ...
+
+    def messages(
+        self, topics: Iterable[str] | None = None, *, start_ns: int | None = None, stop_ns: int | None = None
+    ) -> Iterator[BagMessage]: ...
+
+    def deserialize(self, message: BagMessage) -> Any: ...
+
+    def close(self) -> None: ...
+
+    def __enter__(self) -> Source: ...
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None: ...
 
 
 def is_mdf_directory(path: Path | str) -> bool:
@@ -77,6 +114,10 @@ class MdfSource:
             if wanted is None or m.topic in wanted:
                 yield m
 
+    def deserialize(self, message: BagMessage) -> Any:
+        """The message object (rosbags class) of ``message``'s CDR bytes."""
+        return project_typestore().deserialize_cdr(message.data, message.msgtype)
+
     def close(self) -> None:
         self._messages = []
         self._times = []
@@ -90,8 +131,14 @@ class MdfSource:
         self.close()
 
 
-def open_replay_source(path: Path | str) -> BagReader | MdfSource:
+def open_source(path: Path | str) -> Source:
     """A bag reader, or an :class:`MdfSource` when ``path`` is a directory of MDF tables."""
     if is_mdf_directory(path):
         return MdfSource(path)
     return open_bag_reader(path)
+
+
+def source_summary(path: Path | str) -> dict[str, TopicInfo]:
+    """Topic -> (type, count) of the bag or MDF directory at ``path``; errors name it."""
+    with open_source(path) as src:
+        return src.topics

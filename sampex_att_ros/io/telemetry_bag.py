@@ -14,69 +14,41 @@ Messages with NaN fields are written as they are (the estimators flag them).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from . import convert as cv
-from .bags import open_bag_reader, open_bag_writer
+from ..core.streams.truth import SimEvent, TruthSamples
+from .bags import open_bag_writer
 from .errors import BagError
+from .streams import StreamSpec, stream
+from .timestamps import stamp_ns
 from .typestore import project_typestore
 
 __all__ = [
     "STREAM_TOPICS",
     "TelemetryStreams",
     "iter_stream_messages",
+    "read_streams",
     "read_telemetry_bag",
     "write_telemetry_bag",
 ]
 
-#: TelemetryStreams field -> topic (the events of ``events`` go on /truth/event).
-STREAM_TOPICS: dict[str, str] = {
-    "fss": "/sampex/fss",
-    "tam": "/sampex/tam",
-    "wheel": "/sampex/wheel",
-    "mta": "/sampex/mta",
-    "ps": "/sampex/ephemeris",
-    "rs": "/sampex/rs_set",
-    "as_sets": "/sampex/as_set",
-    "truth": "/truth/state",
-    "events": "/truth/event",
-}
+#: The streams a :class:`TelemetryStreams` holds (its field names), in tie-break order.
+TELEMETRY_FIELDS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "events")
 
-_TO_MESSAGES: dict[str, Callable[..., list[Any]]] = {
-    "fss": cv.fss_to_messages,
-    "tam": cv.tam_to_messages,
-    "wheel": cv.wheel_to_messages,
-    "mta": cv.mta_to_messages,
-    "ps": cv.ps_to_messages,
-    "rs": cv.rs_to_messages,
-    "as_sets": cv.as_sets_to_messages,
-    "truth": cv.truth_to_messages,
-    "events": cv.events_to_messages,
-}
-
-_FROM_MESSAGES: dict[str, Callable[[Sequence[Any]], Any]] = {
-    "fss": cv.fss_from_messages,
-    "tam": cv.tam_from_messages,
-    "wheel": cv.wheel_from_messages,
-    "mta": cv.mta_from_messages,
-    "ps": cv.ps_from_messages,
-    "rs": cv.rs_from_messages,
-    "as_sets": cv.as_sets_from_messages,
-    "truth": cv.truth_from_messages,
-    "events": cv.events_from_messages,
-}
+#: TelemetryStreams field -> topic (from the stream table).
+STREAM_TOPICS: dict[str, str] = {name: stream(name).topic for name in TELEMETRY_FIELDS}
 
 
 @dataclass(frozen=True)
 class TelemetryStreams:
     """All streams of one telemetry span; a stream is None when absent.
 
-    ``truth`` is a sim ``TruthSamples`` (/truth/state) and ``events`` a tuple of sim
-    ``SimEvent`` (/truth/event); both exist only for simulated days.
+    ``truth`` (/truth/state) and ``events`` (/truth/event, a tuple of SimEvent) exist
+    only for simulated days.
     """
 
     fss: FssSamples | None = None
@@ -86,8 +58,8 @@ class TelemetryStreams:
     ps: PsSets | None = None
     rs: RsSets | None = None
     as_sets: AsSets | None = None
-    truth: Any | None = None
-    events: tuple[Any, ...] = field(default_factory=tuple)
+    truth: TruthSamples | None = None
+    events: tuple[SimEvent, ...] = field(default_factory=tuple)
 
     @classmethod
     def from_sim_day(cls, day: Any) -> TelemetryStreams:
@@ -127,17 +99,18 @@ def iter_stream_messages(
     """
     store = project_typestore()
     items: list[tuple[int, int, int, str, bytes]] = []
-    for rank, (name, stream) in enumerate(streams.present().items()):
-        topic = STREAM_TOPICS[name]
-        msgtype = cv.TOPIC_TYPES[topic]
-        kwargs = {"noise_sigma_T": tam_noise_T} if name == "tam" else {}
-        for i, msg in enumerate(_TO_MESSAGES[name](stream, **kwargs)):
+    specs: dict[str, StreamSpec] = {}
+    for rank, (name, record) in enumerate(streams.present().items()):
+        spec = specs[STREAM_TOPICS[name]] = stream(name)
+        kwargs: dict[str, Any] = {"noise_sigma_T": tam_noise_T} if name == "tam" else {}
+        for i, msg in enumerate(spec.to_messages(record, **kwargs)):
             items.append(
-                (cv.stamp_ns(msg.header.stamp), rank, i, topic, bytes(store.serialize_cdr(msg, msgtype)))
+                (stamp_ns(msg.header.stamp), rank, i, spec.topic,
+                 bytes(store.serialize_cdr(msg, spec.msgtype)))
             )
     items.sort(key=lambda it: (it[0], it[1], it[2]))
     for t_ns, _, _, topic, data in items:
-        yield topic, cv.TOPIC_TYPES[topic], t_ns, data
+        yield topic, specs[topic].msgtype, t_ns, data
 
 
 def write_telemetry_bag(
@@ -158,18 +131,47 @@ def write_telemetry_bag(
     present = streams.present()
     with open_bag_writer(path, storage=storage) as bag:
         for name in present:
-            topic = STREAM_TOPICS[name]
-            bag.add_topic(topic, cv.TOPIC_TYPES[topic])
+            bag.add_topic(stream(name).topic, stream(name).msgtype)
         for topic, _, t_ns, data in iter_stream_messages(streams, tam_noise_T=tam_noise_T):
             bag.write(topic, t_ns, data)
         return {t: info.count for t, info in bag.topics.items()}
 
 
+def read_streams(path: Path | str, names: Iterable[str]) -> dict[str, Any]:
+    """The records of streams ``names`` (stream-table names) in the bag or MDF directory at ``path``.
+
+    A stream the source lacks is absent from the result; a topic of the wrong type, or
+    messages that do not convert, raise BagError naming the file and the topic.
+    """
+    from .sources import open_source  # sources -> mdf -> this module: import at call time
+
+    specs = [stream(n) for n in names]
+    wanted = {s.topic: s for s in specs}
+    with open_source(path) as src:
+        for topic, info in src.topics.items():
+            spec = wanted.get(topic)
+            if spec is not None and info.msgtype != spec.msgtype:
+                raise BagError(f"bag {path}: topic {topic} has type {info.msgtype}, expected {spec.msgtype}")
+        present = [t for t in src.topics if t in wanted]
+        msgs: dict[str, list[Any]] = {t: [] for t in present}
+        if present:
+            for m in src.messages(topics=present):
+                msgs[m.topic].append(src.deserialize(m))
+    out: dict[str, Any] = {}
+    for topic, lst in msgs.items():
+        spec = wanted[topic]
+        try:
+            out[spec.name] = spec.from_messages(lst)
+        except ValueError as exc:
+            raise BagError(f"bag {path}: topic {topic}: {exc}") from exc
+    return out
+
+
 def read_telemetry_bag(path: Path | str, *, topics: Iterable[str] | None = None) -> TelemetryStreams:
-    """The streams of the bag at ``path`` (inverse of :func:`write_telemetry_bag`).
+    """The streams of the bag or MDF directory at ``path`` (inverse of :func:`write_telemetry_bag`).
 
     ``topics`` limits reading to those topics of :data:`STREAM_TOPICS` (others None);
-    a topic the bag lacks gives None (events: ()). Other topics of the bag are ignored.
+    a topic the source lacks gives None (events: ()). Other topics are ignored.
     Events come back in bag-time (= start-time) order.
     """
     wanted = set(STREAM_TOPICS.values()) if topics is None else set(topics)
@@ -179,25 +181,7 @@ def read_telemetry_bag(path: Path | str, *, topics: Iterable[str] | None = None)
             f"bag {path}: cannot read topics {', '.join(unknown)} as telemetry "
             f"(known: {', '.join(STREAM_TOPICS.values())})"
         )
-    by_topic = {t: n for n, t in STREAM_TOPICS.items()}
-    values: dict[str, Any] = {}
-    with open_bag_reader(path) as bag:
-        for topic, info in bag.topics.items():
-            if topic in wanted and info.msgtype != cv.TOPIC_TYPES[topic]:
-                raise BagError(
-                    f"bag {path}: topic {topic} has type {info.msgtype}, expected {cv.TOPIC_TYPES[topic]}"
-                )
-        present = [t for t in bag.topics if t in wanted]
-        msgs: dict[str, list[Any]] = {t: [] for t in present}
-        if present:
-            for m in bag.messages(topics=present):
-                msgs[m.topic].append(bag.deserialize(m))
-    for topic, lst in msgs.items():
-        name = by_topic[topic]
-        try:
-            values[name] = _FROM_MESSAGES[name](lst)
-        except ValueError as exc:
-            raise BagError(f"bag {path}: topic {topic}: {exc}") from exc
-    if "events" not in values:
-        values["events"] = ()
+    names = [n for n, t in STREAM_TOPICS.items() if t in wanted]
+    values = read_streams(path, names)
+    values.setdefault("events", ())
     return TelemetryStreams(**values)

@@ -45,18 +45,19 @@ import re
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from types import FrameType
 from typing import Any
 
 import rclpy
-import yaml
+import rclpy.utilities
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..errors import SampexAttError
+from ..params_file import ParamsFileError, load_params_file, wildcard_names
 from .diag import DIAGNOSTICS_TOPIC, Diagnostics, DiagReport, FaultCounter
 from .errors import NodeStartError, ParameterError
 from .flow import ACK_TOPIC, STATUS_TOPIC, AckReporter, FlowLedger
@@ -74,6 +75,7 @@ from .qos import ack_qos, data_qos, latched_qos, wall_timer
 
 __all__ = [
     "ACK_TOPIC",
+    "CPU_LOG_PREFIX",
     "DIAGNOSTICS_TOPIC",
     "STATUS_TOPIC",
     "AckReporter",
@@ -101,6 +103,10 @@ __all__ = [
     "wall_timer",
     "wildcard_parameter_names",
 ]
+
+
+#: Start of the line every node logs at exit with its process CPU time (user + system, s).
+CPU_LOG_PREFIX = "cpu time: "
 
 
 # -- message types ------------------------------------------------------------------------------
@@ -165,47 +171,28 @@ def _params_files(argv: Sequence[str]) -> list[str]:
     return files
 
 
-def _flat_names(tree: Any, prefix: str = "") -> set[str]:
-    if not isinstance(tree, dict):
-        return {prefix} if prefix else set()
-    names: set[str] = set()
-    for key, value in tree.items():
-        names |= _flat_names(value, f"{prefix}.{key}" if prefix else str(key))
-    return names
-
-
 def wildcard_parameter_names(argv: Sequence[str]) -> frozenset[str]:
     """Names set in the ``/**`` (all nodes) sections of the ``--params-file`` files of ``argv``."""
     names: set[str] = set()
     for name in _params_files(argv):
         try:
-            doc = yaml.safe_load(Path(name).read_text())
-        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            names |= wildcard_names(name)
+        except ParamsFileError:
             continue  # check_params_files reports it
-        if not isinstance(doc, dict):
-            continue
-        for key, section in doc.items():
-            if str(key).lstrip("/") == "**" and isinstance(section, dict):
-                names |= _flat_names(section.get("ros__parameters", {}))
     return frozenset(names)
 
 
 def check_params_files(argv: Sequence[str]) -> None:
-    """Raise :class:`ParameterError` naming a ``--params-file`` that is missing or not YAML."""
+    """Raise :class:`ParameterError` naming a ``--params-file`` that is missing or not YAML.
+
+    Files are read as rcl reads them (:mod:`sampex_att_ros.params_file`: the tuple tag
+    that launch writes for list arguments is a plain list).
+    """
     for name in _params_files(argv):
-        path = Path(name)
-        if not path.is_file():
-            why = "no such file" if not path.exists() else "not a regular file"
-            raise ParameterError(f"parameters file {name}: {why}")
         try:
-            yaml.safe_load(path.read_text())
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"parameters file {name}: cannot read: {exc}") from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-            problem = getattr(exc, "problem", None) or type(exc).__name__
-            raise ParameterError(f"parameters file {name}: not valid YAML: {problem}{where}") from None
+            load_params_file(name)
+        except ParamsFileError as exc:
+            raise ParameterError(str(exc)) from None
 
 
 def _rcl_message(exc: BaseException) -> str:
@@ -262,10 +249,12 @@ def run_node(
                 print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
                 node.exit_code = node.exit_code or 1
             executor.shutdown(timeout_sec=1.0)
+            # process CPU (all threads, DDS included) for the benches (bench/node_cpu.py)
+            node.get_logger().info(f"{CPU_LOG_PREFIX}{time.process_time():.3f} s")
         return int(node.exit_code)
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        rclpy.utilities.try_shutdown()
         for s, h in old.items():
             signal.signal(s, h)

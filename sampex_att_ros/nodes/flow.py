@@ -13,7 +13,8 @@ Flow-control protocol (``/replay/ack``, sampex_att_msgs/ReplayAck)
    then sends ReplayAck{consumer, topics (the topics it subscribes to), counts
    (cumulative messages handled per topic), finished=false, depth}: first as a hello,
    then every few hundred messages and at least every 0.5 s. Counts are cumulative, so
-   a lost ack is repaired by the next one.
+   a lost ack is repaired by the next one. A consumer that publishes (an estimator)
+   also sends the topics it publishes and its cumulative published counts.
 2. Flow-controlled consumers: those named in ``wait_for`` (at any rate) and, at rate 0,
    every consumer that has said hello. The player waits (``startup_timeout_s``) until
    every consumer named in ``wait_for`` has said hello and, for every topic a
@@ -31,7 +32,11 @@ Flow-control protocol (``/replay/ack``, sampex_att_msgs/ReplayAck)
 4. After the last message the player waits until every flow-controlled consumer has
    acknowledged everything, publishes ReplayStatus FINISHED with the totals, and
    waits (``finish_timeout_s``) for each one's ack with finished=true (the consumer
-   has flushed its output), then exits.
+   has flushed its output; an estimator's finished ack carries its published totals),
+   then exits.
+5. The recorder also listens to /replay/ack: it closes the bag only once the player's
+   totals have arrived and, for every producer of a topic it records, that producer's
+   finished ack has come and the recorded count equals the published total.
 """
 
 from __future__ import annotations
@@ -80,6 +85,7 @@ class AckReporter:
         announce: bool = True,
         on_finished: Callable[[], None] | None = None,
         depth: int | None = None,
+        published: dict[str, int] | None = None,
     ) -> None:
         self._node = node
         self.consumer = consumer
@@ -96,6 +102,8 @@ class AckReporter:
         self.complete_seen = False
         self.status: ReplayStatus | None = None
         self._on_finished = on_finished
+        #: live counts of what this consumer publishes (topic -> messages), sent in every ack
+        self.published = published if published is not None else {}
         self._lock = threading.Lock()
         self._pub = node.create_publisher(ReplayAck, ACK_TOPIC, ack_qos())
         self._sub = node.create_subscription(ReplayStatus, STATUS_TOPIC, self._on_status, latched_qos())
@@ -167,6 +175,9 @@ class AckReporter:
         msg.counts = counts
         msg.finished = self.finished
         msg.depth = self.depth
+        out_topics = sorted(self.published)
+        msg.published_topics = out_topics
+        msg.published_counts = [int(self.published[t]) for t in out_topics]
         self._pub.publish(msg)
         self._last_sent = time.monotonic()
 

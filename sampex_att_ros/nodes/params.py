@@ -47,7 +47,7 @@ class ParamSpec:
     """
 
     name: str
-    default: bool | int | float | str | list[str]
+    default: bool | int | float | str | list[str] | list[float]
     description: str
     check: Check | None = None
     read_only: bool = False
@@ -64,6 +64,8 @@ class ParamSpec:
             return "float"
         if isinstance(d, str):
             return "str"
+        if d and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in d):
+            return "float_list"
         return "str_list"
 
 
@@ -73,6 +75,7 @@ _TYPES = {
     "float": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
     "str": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
     "str_list": (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
+    "float_list": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
 }
 
 
@@ -86,11 +89,15 @@ def _coerce(spec: ParamSpec, value: Any) -> tuple[Any, str | None]:
         "float": lambda v: isinstance(v, float),
         "str": lambda v: isinstance(v, str),
         "str_list": lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v),
+        "float_list": lambda v: isinstance(v, (list, tuple)) and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v),
     }[kind](value)
     if not ok:
         return value, f"expected a {kind.replace('_', ' ')}, got {value!r}"
     if kind == "str_list":
         value = list(value)
+    if kind == "float_list":
+        value = [float(x) for x in value]
     if spec.check is not None:
         reason = spec.check(value)
         if reason:

@@ -31,9 +31,8 @@ from typing import Any
 from rosgraph_msgs.msg import Clock
 from sampex_att_msgs.msg import ReplayAck, ReplayStatus
 
-from ..io.bags import BagReader
 from ..io.errors import BagError
-from ..io.sources import MdfSource, open_replay_source
+from ..io.sources import Source, open_source
 from .bag_time import clock_cdr
 from .common import (
     ACK_TOPIC,
@@ -116,12 +115,12 @@ class PlayerNode(ProjectNode):
                 f"parameter window: must be < qos_depth ({p['qos_depth']}) so no message is overwritten "
                 f"(got {p['window']})"
             )
-        self._bag: BagReader | MdfSource | None = None
-        self._bag = open_replay_source(p["bag"])
+        bag = open_source(p["bag"])
+        self._bag: Source | None = bag
         try:
             self._setup()
         except BaseException:
-            self._bag.close()
+            bag.close()
             self._bag = None
             raise
 
@@ -319,7 +318,8 @@ class PlayerNode(ProjectNode):
             return 0
         with self._cv:
             hello = len(self.flow.consumers)
-        silent = max(0, self._ack_sub.get_publisher_count() - hello, self.params["min_consumers"] - hello)
+        publishers = int(self._ack_sub.get_publisher_count())
+        silent = max(0, publishers - hello, int(self.params["min_consumers"]) - hello)
         if not self.flow.wait_for and waited_s < self.params["discovery_wait_s"]:
             return max(silent, 1)
         return silent

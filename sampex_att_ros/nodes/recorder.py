@@ -17,11 +17,14 @@
   (:class:`~sampex_att_ros.nodes.flow.AckReporter`, reporting ``qos_depth``); it says
   hello only once it subscribes to every topic the player publishes (and, with
   ``topics`` given, to every listed topic, or after ``ready_timeout_s``).
-* Stops when /replay/status is FINISHED and every counted message has arrived (then
-  ``finish_linger_s`` of quiet for outputs of other nodes), or on SIGINT/SIGTERM; the
-  bag is closed readable in every case. Exit code 0 on a clean finish or stop. When
-  FINISHED came but messages are still missing after ``incomplete_timeout_s`` without
-  any message, it logs each topic's shortfall, closes the bag and exits 1.
+* Stops when /replay/status is FINISHED, every message the player counted has arrived
+  and, for every producer of a recorded topic (an estimator: a consumer whose acks on
+  /replay/ack list published topics), its finished ack has come and every message it
+  published has arrived; or on SIGINT/SIGTERM.  The bag is closed readable in every
+  case; ``counts_file`` then gets published and recorded counts per topic.  Exit code 0
+  on a clean finish or stop.  When FINISHED came but messages (the player's or a
+  producer's) are still missing after ``incomplete_timeout_s`` without any message, it
+  logs each topic's shortfall, closes the bag and exits 1.
 """
 
 from __future__ import annotations
@@ -32,16 +35,21 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml  # type: ignore[import-untyped]
+from sampex_att_msgs.msg import ReplayAck
+
 from ..io.bags import STORAGES, BagWriter, open_bag_writer
 from ..io.typestore import project_typestore
 from .bag_time import BAG_TIMES, BagClock, leading_stamp_ns
 from .common import (
+    ACK_TOPIC,
     AckReporter,
     Diagnostics,
     DiagReport,
     NodeStartError,
     ParamSpec,
     ProjectNode,
+    ack_qos,
     at_least,
     data_qos,
     greater_than,
@@ -119,10 +127,9 @@ SPECS: tuple[ParamSpec, ...] = (
         read_only=True,
     ),
     ParamSpec(
-        "finish_linger_s",
-        0.5,
-        "after everything counted has arrived, stop after this long with no message, s",
-        check=at_least(0.0),
+        "counts_file",
+        "",
+        "when closing, write published and recorded counts per topic to this YAML file (empty: none)",
         read_only=True,
     ),
     ParamSpec("stop_on_finish", True, "end the node when the replay is FINISHED and complete"),
@@ -166,6 +173,9 @@ class RecorderNode(ProjectNode):
         self._exit_after_close = 0
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
+        #: producers seen on /replay/ack: consumer -> (finished, {topic: published})
+        self.producers: dict[str, tuple[bool, dict[str, int]]] = {}
+        self.create_subscription(ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos())
         self.ack = AckReporter(
             self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete,
             depth=p["qos_depth"],
@@ -281,6 +291,33 @@ class RecorderNode(ProjectNode):
             self._write(topic, data, t_ns)
 
     # -- finish -----------------------------------------------------------------------------
+    def _on_ack(self, msg: ReplayAck) -> None:
+        if msg.published_topics and msg.consumer != self.params["consumer_name"]:
+            counts = {t: int(c) for t, c in zip(msg.published_topics, msg.published_counts, strict=False)}
+            self.producers[msg.consumer] = (bool(msg.finished), counts)
+
+    def expected(self) -> dict[str, tuple[str, int]]:
+        """Recorded topics with a known publisher total: topic -> (publisher, count)."""
+        out: dict[str, tuple[str, int]] = {}
+        st = self.ack.status
+        if st is not None:
+            out.update({t: ("player", int(c)) for t, c in zip(st.topics, st.counts, strict=False)
+                        if t in self.counts})
+        for name, (_, counts) in sorted(self.producers.items()):
+            out.update({t: (name, c) for t, c in counts.items() if t in self.counts})
+        return out
+
+    def _producers_waiting(self) -> list[str]:
+        """Producers of recorded topics not finished, or whose messages have not all arrived."""
+        waiting = []
+        for name, (finished, counts) in sorted(self.producers.items()):
+            mine = {t: c for t, c in counts.items() if t in self.counts or self._wanted(t)}
+            if not mine:
+                continue
+            if not finished or any(self.counts.get(t, 0) < c for t, c in mine.items()):
+                waiting.append(name)
+        return waiting
+
     def _on_complete(self) -> None:
         self._finishing_since = time.monotonic()
         self.get_logger().info(f"replay FINISHED and complete: {sum(self.counts.values())} messages")
@@ -298,9 +335,23 @@ class RecorderNode(ProjectNode):
             return
         if not self.params["stop_on_finish"]:
             return
-        if now - max(self._finishing_since, self._last_msg) >= self.params["finish_linger_s"]:
+        waiting = self._producers_waiting()
+        if not waiting:
             self._close_bag()
             self.ack.mark_finished()
+            self._closed_at = now
+        elif now - max(self._finishing_since, self._last_msg) >= self.params["incomplete_timeout_s"]:
+            short = {t: (self.counts.get(t, 0), c) for t, (who, c) in self.expected().items()
+                     if self.counts.get(t, 0) < c}
+            self._shortfall = short
+            what = ", ".join(f"{t} {got} of {pub}" for t, (got, pub) in sorted(short.items()))
+            self.get_logger().error(
+                f"inputs complete but producers {', '.join(waiting)} did not finish or their outputs are "
+                f"missing after {self.params['incomplete_timeout_s']} s without any message"
+                + (f": recorded {what}" if what else ""))
+            self._close_bag()
+            self.ack.mark_finished()
+            self._exit_after_close = 1
             self._closed_at = now
 
     def _check_incomplete(self, now: float) -> None:
@@ -334,11 +385,27 @@ class RecorderNode(ProjectNode):
                 self._writer.write(topic, t_ns, data)
             writer, self._writer = self._writer, None
             writer.close()
+            self._write_counts()
             total = sum(self.counts.values())
             summary = ", ".join(f"{t} {c}" for t, c in sorted(self.counts.items()))
             self.get_logger().info(
                 f"closed {writer.path}: {total} messages ({summary}); restamped: {self._times.restamped}"
             )
+
+    def _write_counts(self) -> None:
+        path = self.params["counts_file"]
+        if not path:
+            return
+        expected = self.expected()
+        doc = {"topics": {t: {"recorded": self.counts[t],
+                              "published": expected[t][1] if t in expected else None,
+                              "publisher": expected[t][0] if t in expected else None}
+                          for t in sorted(self.counts)},
+               "producers": {n: {"finished": f, "published": dict(sorted(c.items()))}
+                             for n, (f, c) in sorted(self.producers.items())}}
+        tmp = Path(path).with_name(Path(path).name + ".tmp")
+        tmp.write_text(yaml.safe_dump(doc, sort_keys=False))
+        tmp.replace(path)
 
     def _diag(self) -> DiagReport:
         now = time.monotonic()

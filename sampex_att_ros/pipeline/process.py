@@ -1,183 +1,124 @@
-"""Batch processing of a telemetry bag without ROS (``sampex-att process``).
+"""Batch processing without ROS (``sampex-att process``): every estimator of the registry.
 
-:func:`process_bag` reads the telemetry streams of a bag, runs the estimators
-and writes a new bag holding every input message (raw CDR, unchanged bag
-times) plus the estimator outputs.  Estimators so far:
-
-- the onboard ACS (:func:`sampex_att_ros.core.acs.processor.acs_from_streams`, the same
-  :class:`~sampex_att_ros.core.acs.stream.AcsStream` the ``acs_triad`` node
-  runs): /acs/status for every TAM sample it accepts and /acs/attitude for every
-  AS set it issues, stamped (and bag-timed) with the TAM sample time.
-
-Input topics that an estimator writes are not copied (they are replaced).
+:func:`process_bag` reads the input streams of the estimators from a bag or an MDF
+directory, runs each estimator with :func:`~sampex_att_ros.core.streams.estimator.run_batch`
+(the same :class:`~sampex_att_ros.core.streams.estimator.Feed` the estimator node
+runs), and writes a new bag holding every input message (raw CDR, unchanged bag
+times) plus every output, each output message stamped and bag-timed with its record
+time.  Input topics that an estimator writes are not copied (they are replaced).
 """
 
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterator
+import shutil
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml  # type: ignore[import-untyped]
-
-from ..core.acs.processor import AcsConfig, AcsOutput
-from ..core.acs.stream import run_streams
-from ..core.errors import CoreError
-from ..io import convert as cv
-from ..io.bags import open_bag_reader, open_bag_writer
+from ..core.config import Config
+from ..core.streams.estimator import EstimatorSpec, run_batch
+from ..estimators import load_all, load_estimator
+from ..io.bags import open_bag_writer
 from ..io.errors import BagError
-from ..io.telemetry_bag import read_telemetry_bag
+from ..io.sources import open_source
+from ..io.streams import output_messages, stream, stream_of_topic
+from ..io.telemetry_bag import read_streams
 from ..io.typestore import project_typestore
-from ..params_names import is_ros_standard
+from ..params_file import config_from_params_file, has_node_section
 
-__all__ = [
-    "ACS_TOPICS",
-    "NODE_ONLY_PARAMS",
-    "ProcessResult",
-    "acs_config_from_params_file",
-    "acs_messages",
-    "acs_status_samples",
-    "process_bag",
-    "run_acs_on_bag",
-]
-
-ACS_TOPICS = ("/acs/attitude", "/acs/status")
+__all__ = ["ProcessResult", "configs_from_params_files", "process_bag", "run_estimators"]
 
 
 @dataclass(frozen=True)
 class ProcessResult:
-    """What :func:`process_bag` did: output counts per topic and the ACS run."""
+    """What :func:`process_bag` did: output counts per topic, outputs and counters per estimator."""
 
     counts: dict[str, int]
-    acs: AcsOutput
-    acs_counters: dict[str, float]
+    outputs: dict[str, dict[str, Any]]
+    counters: dict[str, dict[str, float]]
 
 
-#: Parameters of the ``acs_triad`` node that are neither ACS parameters nor ROS-standard
-#: (:mod:`sampex_att_ros.params_names`): flow control and QoS.
-NODE_ONLY_PARAMS = ("qos_depth", "consumer_name")
+def configs_from_params_files(
+    specs: Sequence[EstimatorSpec], files: Sequence[Path | str]
+) -> dict[str, Config]:
+    """Each estimator's config from the params files that have a section for its node.
 
-
-def _flat(tree: dict[Any, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested params-file keys flattened with '.' (as rcl does: ``qos_overrides./t.depth``)."""
-    out: dict[str, Any] = {}
-    for key, value in tree.items():
-        name = f"{prefix}.{key}" if prefix else str(key)
-        if isinstance(value, dict):
-            out.update(_flat(value, name))
-        else:
-            out[name] = value
+    Files are applied in order (later files win, as several ``--params-file`` do); an
+    estimator no file names keeps its defaults.
+    """
+    out: dict[str, Config] = {}
+    for spec in specs:
+        for f in files:
+            if has_node_section(f, spec.name):
+                out[spec.name] = config_from_params_file(spec.config, f, node=spec.name)
     return out
 
 
-def acs_config_from_params_file(path: Path | str, *, node: str = "acs_triad") -> AcsConfig:
-    """AcsConfig from a ROS params file, read as the node reads it.
-
-    The sections that apply to node ``node`` in the root namespace are merged in
-    rcl's precedence, later winning: ``/**`` (all nodes), then ``/<node>``, then
-    ``<node>`` (each ``ros__parameters:``; at least one must exist).  Nested keys
-    are flattened with '.'.  ROS-standard parameters (``use_sim_time``,
-    ``start_type_description_service``, ``qos_overrides.*``) and the node-only
-    keys (:data:`NODE_ONLY_PARAMS`) are skipped.  Any other key of a node
-    section must be an :class:`AcsConfig` field of the right type; a ``/**``
-    key that is not one is meant for other nodes and is ignored (the node only
-    warns about it).  Errors are :class:`~sampex_att_ros.core.acs.processor.AcsConfigError`
-    / ``CoreError`` with a one-line message naming the file (and the key, line
-    or field).
-    """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise CoreError(f"params file {path}: cannot read: {reason}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise CoreError(f"params file {path}: invalid YAML{where}: {problem}") from None
-    merged: dict[str, Any] = {}
-    own: set[str] = set()  # keys set by a section naming this node
-    found = False
-    for key in ("/**", f"/{node}", node):
-        section = data.get(key) if isinstance(data, dict) else None
-        if section is None:
-            continue
-        params = section.get("ros__parameters") if isinstance(section, dict) else None
-        if not isinstance(params, dict):
-            raise CoreError(f"params file {path}: '{key}' has no 'ros__parameters:' mapping")
-        found = True
-        flat = _flat(params)
-        merged.update(flat)
-        if key != "/**":
-            own |= set(flat)
-    if not found:
-        raise CoreError(f"params file {path}: no '{node}: ros__parameters:' (or '/**') mapping")
-    names = set(AcsConfig.names())
-    values = {k: v for k, v in merged.items()
-              if not is_ros_standard(k) and k not in NODE_ONLY_PARAMS and (k in names or k in own)}
-    return AcsConfig.from_mapping(values, source=f"params file {path} ({node})")
-
-
-def run_acs_on_bag(
-    path: Path | str, *, config: AcsConfig | None = None
-) -> tuple[AcsOutput, dict[str, float]]:
-    """The ACS over the FSS, TAM and PS streams of a bag (a missing FSS or PS topic: empty)."""
-    streams = read_telemetry_bag(path, topics=["/sampex/fss", "/sampex/tam", "/sampex/ephemeris"])
-    if streams.tam is None:
-        raise BagError(f"bag {path}: no /sampex/tam topic, nothing for the ACS to process")
-    return run_streams(streams.fss, streams.tam, streams.ps, config)
-
-
-def acs_status_samples(out: AcsOutput) -> cv.AcsStatusSamples:
-    """The /acs/status rows of an ACS output (dropped rows skipped), as the node publishes them."""
-    live = ~out.dropped
-    return cv.AcsStatusSamples(
-        t_s=out.t_s[live], coast=out.coast[live], reason=out.reason[live],
-        sun_b_angle_rad=out.sun_b_angle_rad[live], in_eclipse=out.in_eclipse[live],
-        sun_measured=out.sun_measured[live],
-    )
-
-
-def acs_messages(out: AcsOutput, *, types: Any = None) -> Iterator[tuple[str, int, Any]]:
-    """(topic, t_ns, message) of the ACS outputs, as the node publishes them (dropped rows skipped)."""
-    status = acs_status_samples(out)
-    for msg in cv.as_sets_to_messages(out.as_sets(), types=types):
-        yield ACS_TOPICS[0], cv.stamp_ns(msg.header.stamp), msg
-    for msg in cv.acs_status_to_messages(status, types=types):
-        yield ACS_TOPICS[1], cv.stamp_ns(msg.header.stamp), msg
+def run_estimators(
+    path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None
+) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
+    """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator."""
+    configs = dict(configs or {})
+    names = sorted({n for s in specs for n in s.inputs})
+    streams = read_streams(path, names)
+    outputs: dict[str, dict[str, Any]] = {}
+    counters: dict[str, dict[str, float]] = {}
+    for spec in specs:
+        missing = [stream(n).topic for n in spec.required if n not in streams]
+        if missing or not any(n in streams for n in spec.inputs):
+            wanted = ", ".join(missing or [stream(n).topic for n in spec.inputs])
+            raise BagError(f"bag {path}: no {wanted} topic: nothing for {spec.name} to process")
+        outputs[spec.name], counters[spec.name] = run_batch(spec, streams, configs.get(spec.name))
+    return outputs, counters
 
 
 def process_bag(
     in_path: Path | str,
     out_path: Path | str,
     *,
-    acs_config: AcsConfig | None = None,
+    configs: Mapping[str, Config] | None = None,
+    estimators: Sequence[str] | None = None,
     storage: str = "mcap",
 ) -> ProcessResult:
-    """Read ``in_path``, run the estimators, write ``out_path`` (refused if it exists)."""
+    """Read ``in_path`` (bag or MDF directory), run the estimators, write ``out_path`` (refused
+    if it exists; nothing is left behind when a step fails)."""
     in_path, out_path = Path(in_path), Path(out_path)
     if out_path.exists() or out_path.is_symlink():
         raise BagError(f"bag {out_path}: already exists, not overwriting")
-    acs, counters = run_acs_on_bag(in_path, config=acs_config)
+    specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
+    outputs, counters = run_estimators(in_path, specs, configs)
     store = project_typestore()
+    produced_topics = [stream(n).topic for s in specs for n in s.outputs]
     produced = sorted(
-        ((t_ns, rank, topic, bytes(store.serialize_cdr(msg, cv.TOPIC_TYPES[topic])))
-         for rank, (topic, t_ns, msg) in enumerate(acs_messages(acs))),
+        (t_ns, rank, topic, bytes(store.serialize_cdr(msg, msgtype)))
+        for rank, (topic, msgtype, t_ns, msg) in enumerate(
+            m for s in specs for m in output_messages(s, outputs[s.name]))
     )
-    with open_bag_reader(in_path) as reader, open_bag_writer(out_path, storage=storage) as writer:
-        copied = [t for t in reader.topics if t not in ACS_TOPICS]
+    partial = out_path.with_name(out_path.name + ".partial")
+    if partial.exists():
+        shutil.rmtree(partial)
+    try:
+        counts = _write(in_path, partial, storage, produced_topics, produced)
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise
+    partial.rename(out_path)
+    return ProcessResult(counts=counts, outputs=outputs, counters=counters)
+
+
+def _write(in_path: Path, out_path: Path, storage: str, produced_topics: list[str],
+           produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
+    """Copy the input's messages (except the produced topics) and merge in the produced ones."""
+    with open_source(in_path) as reader, open_bag_writer(out_path, storage=storage) as writer:
+        copied = [t for t in reader.topics if t not in produced_topics]
         for topic in copied:
             writer.add_topic(topic, reader.topics[topic].msgtype)
-        for topic in ACS_TOPICS:
-            writer.add_topic(topic, cv.TOPIC_TYPES[topic])
+        for topic in produced_topics:
+            writer.add_topic(topic, stream_of_topic(topic).msgtype)
         inputs = ((m.t_ns, -1, m.topic, m.data) for m in reader.messages(topics=copied or None)
                   if m.topic in copied)
         for t_ns, _, topic, data in heapq.merge(inputs, iter(produced), key=lambda it: (it[0], it[1])):
             writer.write(topic, t_ns, data)
-        counts = {t: info.count for t, info in writer.topics.items()}
-    return ProcessResult(counts=counts, acs=acs, acs_counters=counters)
+        return {t: info.count for t, info in writer.topics.items()}

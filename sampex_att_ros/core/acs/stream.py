@@ -37,58 +37,23 @@ sets with non-finite or zero sun or field vectors are dropped and counted.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from sampex_att_ros.core.acs.processor import AcsConfig, AcsOutput, AcsProcessor
 from sampex_att_ros.core.streams.ps_interp import interpolate_model
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
-from sampex_att_ros.core.streams.stamps import DUPLICATE, KEEP, OUT_OF_ORDER, PENDING, TIME_JUMP, StampFilter
+from sampex_att_ros.core.streams.stamps import KEEP, TIME_JUMP
+from sampex_att_ros.core.streams.sync import Synchroniser
 
 __all__ = ["AcsStream", "run_streams"]
 
-_EMPTY_PS: tuple[NDArray[np.float64], ...] = (
-    np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
-_EMPTY_FSS: tuple[NDArray[np.float64], ...] = (np.zeros(0), np.zeros(0), np.zeros((0, 3)))
-_EMPTY_TAM: tuple[NDArray[np.float64], ...] = (np.zeros(0), np.zeros((0, 3)))
-
-
-class _Buffer:
-    """Append-only columns with amortised growth and front pruning."""
-
-    def __init__(self, widths: dict[str, tuple[int, ...]], dtypes: dict[str, type]) -> None:
-        self._widths = widths
-        self._dtypes = dtypes
-        self._cap = 64
-        self._start = 0
-        self._end = 0
-        self._cols: dict[str, NDArray[np.generic]] = {
-            k: np.zeros((self._cap, *w), dtype=dtypes.get(k, np.float64)) for k, w in widths.items()
-        }
-
-    def __len__(self) -> int:
-        return self._end - self._start
-
-    def col(self, name: str) -> NDArray[np.generic]:
-        return self._cols[name][self._start:self._end]
-
-    def extend(self, **cols: NDArray[np.generic]) -> None:
-        m = next(iter(cols.values())).shape[0]
-        if m == 0:
-            return
-        if self._end + m > self._cap:
-            live = self._end - self._start
-            cap = max(64, 2 * (live + m))
-            for k, arr in self._cols.items():
-                new = np.zeros((cap, *self._widths[k]), dtype=arr.dtype)
-                new[:live] = arr[self._start:self._end]
-                self._cols[k] = new
-            self._cap, self._start, self._end = cap, 0, live
-        for k, v in cols.items():
-            self._cols[k][self._end:self._end + m] = v
-        self._end += m
-
-    def drop_front(self, count: int) -> None:
-        self._start += max(0, min(count, len(self)))
+#: Stream columns held by the synchroniser (besides the stamps "t").
+_COLUMNS: dict[str, dict[str, tuple[int, ...]]] = {
+    "ps": {"sun": (3,), "b": (3,), "ecl": ()},
+    "fss": {"present": (), "sun": (3,), "bad": ()},
+    "tam": {"b": (3,)},
+}
+_DTYPES: dict[str, dict[str, type]] = {"ps": {"ecl": np.bool_}, "fss": {"present": np.bool_, "bad": np.bool_}}
 
 
 class AcsStream:
@@ -97,32 +62,14 @@ class AcsStream:
     def __init__(self, config: AcsConfig | None = None) -> None:
         self.config = config if config is not None else AcsConfig()
         self.processor = AcsProcessor(self.config)
-        jump = self.config.max_time_jump_s
-        self._ps = _Buffer({"t": (), "sun": (3,), "b": (3,), "ecl": ()}, {"ecl": np.bool_})
-        self._fss = _Buffer({"t": (), "present": (), "sun": (3,)}, {"present": np.bool_})
-        self._tam = _Buffer({"t": (), "b": (3,), "jump": ()}, {"jump": np.bool_})
-        self._ps_filter = StampFilter(max_jump_s=jump)
-        self._fss_filter = StampFilter(max_jump_s=jump)
-        self._tam_filter = StampFilter(max_jump_s=jump)
-        # rows whose stamp is a time-jump candidate not yet confirmed (:mod:`.stamps`)
-        self._ps_hold: tuple[NDArray[np.float64], ...] = _EMPTY_PS
-        self._fss_hold: tuple[NDArray[np.generic], ...] = _EMPTY_FSS
-        self._tam_hold: tuple[NDArray[np.float64], ...] = _EMPTY_TAM
+        # The horizon waits for PS and FSS; TAM rows are kept whatever their stamp code
+        # (the processor reports every TAM sample, dropped ones marked); max_wait_s is
+        # judged on the TAM stream.
+        self.sync = Synchroniser(_COLUMNS, dtypes=_DTYPES, required=("ps", "fss"),
+                                 max_time_jump_s=self.config.max_time_jump_s,
+                                 max_wait_s=self.config.max_wait_s, wait_on="tam", keep_rejected=("tam",))
         self._ps_first = np.inf
-        self._counts = {
-            "ps_received": 0, "ps_dropped_duplicate": 0, "ps_dropped_out_of_order": 0,
-            "ps_dropped_bad": 0, "ps_dropped_time_jump": 0, "fss_received": 0,
-            "fss_dropped_duplicate": 0, "fss_dropped_out_of_order": 0, "fss_dropped_bad_stamp": 0,
-            "fss_dropped_time_jump": 0, "fss_bad_vector": 0, "tam_received": 0,
-        }
-
-    @property
-    def _ps_last(self) -> float:
-        return self._ps_filter.last
-
-    @property
-    def _fss_last(self) -> float:
-        return self._fss_filter.last
+        self._counts = {"ps_dropped_bad": 0, "fss_bad_vector": 0}
 
     # ----------------------------------------------------------------- inputs
     def add_ps(
@@ -145,24 +92,16 @@ class AcsStream:
             ecl = np.atleast_1d(np.asarray(in_eclipse, dtype=bool))
         good = (np.all(np.isfinite(sun), axis=1) & np.any(sun != 0.0, axis=1)
                 & np.all(np.isfinite(b), axis=1) & np.any(b != 0.0, axis=1) & np.isfinite(t))
-        c = self._counts
-        c["ps_received"] += int(t.shape[0])
-        c["ps_dropped_bad"] += int(np.count_nonzero(~good))
-        self._add_ps_rows(final=False, rows=(t[good], sun[good], b[good], ecl[good].astype(np.float64)))
-        return self._advance(final=False)
-
-    def _add_ps_rows(self, *, final: bool, rows: tuple[NDArray[np.float64], ...]) -> None:
-        t, sun, b, ecl = (np.concatenate([h, r]) for h, r in zip(self._ps_hold, rows, strict=True))
-        codes = self._ps_filter.classify(t, final=final)
-        self._ps_hold = tuple(a[codes == PENDING] for a in (t, sun, b, ecl))
-        c = self._counts
-        c["ps_dropped_duplicate"] += int(np.count_nonzero(codes == DUPLICATE))
-        c["ps_dropped_out_of_order"] += int(np.count_nonzero(codes == OUT_OF_ORDER))
-        c["ps_dropped_time_jump"] += int(np.count_nonzero(codes == TIME_JUMP))
-        keep = codes == KEEP
-        if np.any(keep):
-            self._ps.extend(t=t[keep], sun=sun[keep], b=b[keep], ecl=ecl[keep] != 0.0)
-            self._ps_first = min(self._ps_first, float(t[keep][0]))
+        n_bad = int(np.count_nonzero(~good))
+        if n_bad:
+            t, sun, b, ecl = t[good], sun[good], b[good], ecl[good]
+            self._counts["ps_dropped_bad"] += n_bad
+            self.sync.counters["ps_received"] += n_bad  # received, though not passed on
+        self.sync.add("ps", {"t": t, "sun": sun, "b": b, "ecl": ecl})
+        buf = self.sync.buffer("ps")
+        if len(buf):
+            self._ps_first = min(self._ps_first, float(buf.t()[0]))
+        return self._advance()
 
     def add_fss(
         self,
@@ -172,34 +111,23 @@ class AcsStream:
         sun_present: ArrayLike | None = None,
         sun_body: ArrayLike | None = None,
     ) -> AcsOutput:
-        """Add FSS samples (a record, or t_s (N,), sun_present (N,), sun_body (N, 3) unit body)."""
+        """Add FSS samples (a record, or t_s (N,), sun_present (N,), sun_body (N, 3) unit body).
+
+        A sample flagged sun-present whose vector is non-finite or zero counts as absent
+        (``fss_bad_vector``, counted once its stamp is accepted).
+        """
         if fss is not None:
             t, present, sun = fss.t_s, fss.sun_present, fss.sun_body
         else:
             t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
             present = np.atleast_1d(np.asarray(sun_present, dtype=bool))
             sun = np.asarray(sun_body, dtype=np.float64).reshape(-1, 3)
-        finite = np.isfinite(t)
         ok_vec = np.all(np.isfinite(sun), axis=1) & np.any(sun != 0.0, axis=1)
-        c = self._counts
-        c["fss_received"] += int(t.shape[0])
-        c["fss_dropped_bad_stamp"] += int(np.count_nonzero(~finite))
-        flag = (present & ok_vec).astype(np.float64) + 2.0 * (present & ~ok_vec)
-        self._add_fss_rows(final=False, rows=(t[finite], flag[finite], sun[finite]))
-        return self._advance(final=False)
-
-    def _add_fss_rows(self, *, final: bool, rows: tuple[NDArray[np.generic], ...]) -> None:
-        t, flag, sun = (np.concatenate([h, r]) for h, r in zip(self._fss_hold, rows, strict=True))
-        codes = self._fss_filter.classify(t, final=final)
-        self._fss_hold = tuple(a[codes == PENDING] for a in (t, flag, sun))
-        c = self._counts
-        c["fss_dropped_duplicate"] += int(np.count_nonzero(codes == DUPLICATE))
-        c["fss_dropped_out_of_order"] += int(np.count_nonzero(codes == OUT_OF_ORDER))
-        c["fss_dropped_time_jump"] += int(np.count_nonzero(codes == TIME_JUMP))
-        keep = codes == KEEP
-        c["fss_bad_vector"] += int(np.count_nonzero(keep & (flag == 2.0)))
-        if np.any(keep):
-            self._fss.extend(t=t[keep], present=flag[keep] == 1.0, sun=sun[keep])
+        buf = self.sync.buffer("fss")
+        before = len(buf)
+        self.sync.add("fss", {"t": t, "present": present & ok_vec, "sun": sun, "bad": present & ~ok_vec})
+        self._counts["fss_bad_vector"] += int(np.count_nonzero(buf.col("bad")[before:]))
+        return self._advance()
 
     def add_tam(
         self, tam: TamSamples | None = None, *, t_s: ArrayLike | None = None,
@@ -211,81 +139,74 @@ class AcsStream:
         else:
             t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
             b = np.asarray(b_body_T, dtype=np.float64).reshape(-1, 3)
-        self._counts["tam_received"] += int(t.shape[0])
-        self._add_tam_rows(final=False, rows=(t, b))
-        return self._advance(final=False)
-
-    def _add_tam_rows(self, *, final: bool, rows: tuple[NDArray[np.float64], ...]) -> None:
-        t, b = (np.concatenate([h, r]) for h, r in zip(self._tam_hold, rows, strict=True))
-        codes = self._tam_filter.classify(t, final=final)
-        pending = codes == PENDING
-        self._tam_hold = (t[pending], b[pending])
-        done = ~pending
-        self._tam.extend(t=t[done], b=b[done], jump=codes[done] == TIME_JUMP)
+        self.sync.add("tam", {"t": t, "b": b})
+        return self._advance()
 
     def flush(self) -> AcsOutput:
         """Process every pending TAM sample with the data received so far (end of replay).
 
-        Unconfirmed time-jump candidates (:mod:`.stamps`) are dropped first.
+        Unconfirmed time-jump candidates (:mod:`~sampex_att_ros.core.streams.stamps`) are dropped first.
         """
-        self._add_ps_rows(final=True, rows=_EMPTY_PS)
-        self._add_fss_rows(final=True, rows=_EMPTY_FSS)
-        self._add_tam_rows(final=True, rows=_EMPTY_TAM)
-        return self._advance(final=True)
+        self.sync.flush()
+        return self._advance()
 
     # ----------------------------------------------------------------- state
     @property
     def pending(self) -> int:
         """TAM samples waiting for FSS or PS data at or after their time (or for a stamp check)."""
-        return len(self._tam) + int(self._tam_hold[0].shape[0])
+        return len(self.sync.buffer("tam")) + self.sync.pending("tam")
 
     @property
     def counters(self) -> dict[str, float]:
-        """Input-side counts merged with :attr:`AcsProcessor.counters`."""
-        out: dict[str, float] = dict(self._counts)
+        """Input-side counts merged with :attr:`AcsProcessor.counters` (TAM stamp faults are the
+        processor's ``dropped_*``)."""
+        out: dict[str, float] = {k: v for k, v in self.sync.counters.items()
+                                 if not (k.startswith("tam_") and k != "tam_received")
+                                 and k not in ("ps_dropped_bad_stamp",)}
+        out.update(self._counts)
         out.update(self.processor.counters)
         return out
 
     # ----------------------------------------------------------------- core
-    def _advance(self, *, final: bool) -> AcsOutput:
-        n = len(self._tam)
+    def _advance(self) -> AcsOutput:
+        tam = self.sync.buffer("tam")
+        n = len(tam)
         if n == 0:
             return AcsOutput.empty()
-        t = np.asarray(self._tam.col("t"), dtype=np.float64)
-        jump = np.asarray(self._tam.col("jump"), dtype=bool)
-        if final:
+        t = tam.t()
+        code = tam.col("code")
+        if self.sync.final:
             ready = n
         else:
-            # A sample is ready once both streams have reached its time, or once the TAM
-            # stream has advanced max_wait_s beyond it (a silent FSS or PS stream must not
-            # hold the ACS back for ever); samples are processed in arrival order, so take
-            # the longest ready prefix.
+            # A sample is ready once both streams have reached its time (the synchroniser's
+            # horizon, which with max_wait_s > 0 also moves once the TAM stream is that far
+            # past it); rejected stamps are ready at once.  Samples are processed in arrival
+            # order, so take the longest ready prefix.
             with np.errstate(invalid="ignore"):
-                ok = ~np.isfinite(t) | jump | ((t <= self._ps_last) & (t <= self._fss_last))
-                if self.config.max_wait_s > 0.0:
-                    ok |= self._tam_filter.last - t > self.config.max_wait_s
+                ok = (code != KEEP) | (t <= self.sync.horizon())
             ready = n if bool(np.all(ok)) else int(np.argmin(ok))
         if ready == 0:
             return AcsOutput.empty()
-        t = t[:ready].copy()
-        jump = jump[:ready].copy()
-        b = np.asarray(self._tam.col("b"), dtype=np.float64)[:ready].copy()
-        self._tam.drop_front(ready)
+        rows = tam.take_front(ready)
+        t = np.asarray(rows["t"], dtype=np.float64)
+        jump = np.asarray(rows["code"] == TIME_JUMP)
+        b = np.asarray(rows["b"], dtype=np.float64)
         cfg = self.config
 
-        ps_t = np.asarray(self._ps.col("t"), dtype=np.float64)
+        psb = self.sync.buffer("ps")
+        ps_t = psb.t()
         sun_m, b_m, ecl, valid = interpolate_model(
-            ps_t, np.asarray(self._ps.col("sun"), dtype=np.float64),
-            np.asarray(self._ps.col("b"), dtype=np.float64),
-            np.asarray(self._ps.col("ecl"), dtype=bool), t, max_gap_s=cfg.ps_max_gap_s,
+            ps_t, np.asarray(psb.col("sun"), dtype=np.float64), np.asarray(psb.col("b"), dtype=np.float64),
+            np.asarray(psb.col("ecl"), dtype=bool), t, max_gap_s=cfg.ps_max_gap_s,
         )
-        fss_t = np.asarray(self._fss.col("t"), dtype=np.float64)
+        fb = self.sync.buffer("fss")
+        fss_t = fb.t()
         j = np.searchsorted(fss_t, t, side="right") - 1
         jc = np.clip(j, 0, max(len(fss_t) - 1, 0))
         if len(fss_t):
             fresh = (j >= 0) & (t - fss_t[jc] <= cfg.fss_max_age_s)
-            present = fresh & np.asarray(self._fss.col("present"), dtype=bool)[jc]
-            sun_b = np.asarray(self._fss.col("sun"), dtype=np.float64)[jc]
+            present = fresh & np.asarray(fb.col("present"), dtype=bool)[jc]
+            sun_b = np.asarray(fb.col("sun"), dtype=np.float64)[jc]
         else:
             present = np.zeros(ready, dtype=bool)
             sun_b = np.zeros((ready, 3))
@@ -304,11 +225,9 @@ class AcsStream:
         last = self.processor.last_t_s
         if not np.isfinite(last):
             return
-        for buf in (self._fss, self._ps):
-            if len(buf) > 256:
-                bt = np.asarray(buf.col("t"), dtype=np.float64)
-                k = int(np.searchsorted(bt, last, side="right")) - 1  # last entry <= last
-                buf.drop_front(k)
+        for name in ("fss", "ps"):
+            if len(self.sync.buffer(name)) > 256:
+                self.sync.keep_from(name, last)
 
 
 def run_streams(

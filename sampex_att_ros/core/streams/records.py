@@ -17,9 +17,12 @@ Streams (DESIGN section 4, seed 000 section 3):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from sampex_att_ros.core.arrays import BoolArray, FloatArray, IntArray
 
@@ -31,8 +34,14 @@ __all__ = [
     "RsSets",
     "TamSamples",
     "WheelSamples",
+    "concat_records",
+    "record_columns",
+    "record_from_columns",
 ]
 
+
+
+R = TypeVar("R")
 
 
 def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -> None:
@@ -159,3 +168,37 @@ class AsSets(_Stream):
 
     def __post_init__(self) -> None:
         _check(self, {"q_gei_body": (4,)})
+
+
+def record_columns(record: object) -> dict[str, NDArray[np.generic]]:
+    """The array fields of a record as columns; ``t_s`` becomes ``"t"`` (for a Synchroniser)."""
+    out: dict[str, NDArray[np.generic]] = {}
+    for f in fields(record):  # type: ignore[arg-type]
+        value = getattr(record, f.name)
+        if isinstance(value, np.ndarray):
+            out["t" if f.name == "t_s" else f.name] = value
+    return out
+
+
+def record_from_columns(cls: type[R], cols: Mapping[str, NDArray[np.generic]]) -> R:
+    """Inverse of :func:`record_columns` (extra columns, e.g. a stamp code, are ignored)."""
+    kwargs = {f.name: cols["t" if f.name == "t_s" else f.name] for f in fields(cls)  # type: ignore[arg-type]
+              if ("t" if f.name == "t_s" else f.name) in cols}
+    return cls(**kwargs)
+
+
+def concat_records(cls: type[R], parts: list[R]) -> R:
+    """The rows of several records of type ``cls`` (at least one part: their template), in order.
+
+    With no parts, an empty record needs a template: pass ``[empty_record]``; the
+    estimators' ``concat`` do (an output stream always has one record per call).
+    """
+    if not parts:
+        raise ValueError(f"concat_records({cls.__name__}): no parts (pass an empty record as template)")
+    if len(parts) == 1:
+        return parts[0]
+    kwargs = {}
+    for f in fields(cls):  # type: ignore[arg-type]
+        values = [getattr(p, f.name) for p in parts]
+        kwargs[f.name] = np.concatenate(values) if isinstance(values[0], np.ndarray) else values[0]
+    return cls(**kwargs)

@@ -1,0 +1,249 @@
+"""The generic estimator node: any estimator of the registry as a ROS 2 node.
+
+``python -m sampex_att_ros.nodes.estimator NAME --ros-args --params-file config/NAME.yaml``
+(the per-estimator executables, e.g. ``acs_triad``, are this node with the name fixed).
+
+The node holds no math.  It
+
+* declares one ROS parameter per field of the estimator's configuration (name,
+  default, description with the unit, range check; read-only) plus the node-only
+  parameters of :data:`NODE_SPECS`, and builds the configuration from them;
+* subscribes to the estimator's input streams and publishes its outputs, topics and
+  types from the stream table (:mod:`sampex_att_ros.io.streams`);
+* converts messages to records and feeds the same
+  :class:`~sampex_att_ros.core.streams.estimator.Feed` the batch path runs, so its
+  output equals ``sampex-att process`` message for message.  Messages are converted
+  and fed in small batches (``batch_size`` messages, or whatever arrived within
+  ``batch_period_s`` of wall time): that amortises the per-call cost of the
+  vectorised estimators and changes nothing in the outputs (a Feed's outputs do not
+  depend on how its input is chunked; the node == batch tests prove it);
+* publishes outputs in time order (:func:`~sampex_att_ros.io.streams.output_messages`);
+* takes part in the player's flow control as consumer ``consumer_name`` and, when the
+  player says FINISHED and every input arrived, flushes and reports what it published
+  in its finished ack (the recorder waits for those counts);
+* reports counters, pending samples and faults on /diagnostics; runtime faults are
+  counted, never fatal.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from ..core.config import Config, ConfigError, ParamInfo
+from ..core.streams.estimator import EstimatorSpec, Feed
+from ..errors import SampexAttError
+from ..estimators import load_estimator
+from ..io import convert as cv
+from ..io.streams import output_messages, stream
+from .common import (
+    AckReporter,
+    Diagnostics,
+    DiagReport,
+    ParameterError,
+    ParamSpec,
+    ProjectNode,
+    at_least,
+    data_qos,
+    greater_than,
+    message_class,
+    non_empty,
+    run_node,
+    wall_timer,
+)
+
+__all__ = ["NODE_SPECS", "EstimatorNode", "config_param_specs", "main", "run_estimator"]
+
+
+def _check(info: ParamInfo) -> Callable[[object], str | None]:
+    def check(value: object) -> str | None:
+        v = tuple(value) if info.kind == "vector" and isinstance(value, list) else value
+        problem = info.problem(v)
+        return None if problem is None else f"must be {problem}"
+    return check
+
+
+def config_param_specs(config: type[Config]) -> tuple[ParamSpec, ...]:
+    """One read-only ROS parameter per configuration field (description carries the unit)."""
+    out = []
+    for info in config.specs():
+        default: Any = list(info.default) if info.kind == "vector" else info.default
+        unit = f" [{info.unit}]" if info.unit else ""
+        out.append(ParamSpec(info.name, default, info.description + unit, check=_check(info),
+                             read_only=True, constraints=info.constraints()))
+    return tuple(out)
+
+
+def node_specs(name: str) -> tuple[ParamSpec, ...]:
+    """The node-only parameters (names in :data:`sampex_att_ros.params_file.ESTIMATOR_NODE_PARAMS`)."""
+    return (
+        ParamSpec("qos_depth", 10000, "KEEP_LAST depth of the RELIABLE subscriptions and publishers",
+                  check=at_least(1), read_only=True),
+        ParamSpec("consumer_name", name, "name in the player's flow control (ReplayAck.consumer)",
+                  check=non_empty, read_only=True),
+        ParamSpec("batch_size", 64, "feed the estimator once this many messages have arrived",
+                  check=at_least(1), read_only=True),
+        ParamSpec("batch_period_s", 0.02,
+                  "or once the oldest unfed message has waited this long (wall clock, s)",
+                  check=greater_than(0.0), read_only=True),
+    )
+
+
+#: The node-only parameters of an estimator node named ``acs_triad`` (documentation).
+NODE_SPECS = node_specs("acs_triad")
+
+
+class EstimatorNode(ProjectNode):
+    """Messages in, records through a :class:`Feed`, messages out (see the module doc)."""
+
+    def __init__(self, spec: EstimatorSpec) -> None:
+        super().__init__(spec.name, (*config_param_specs(spec.config), *node_specs(spec.name)))
+        self.spec = spec
+        p = self.params
+        values = {n: (tuple(p[n]) if isinstance(p[n], list) else p[n]) for n in spec.config.names()}
+        try:
+            self.config = spec.config.from_mapping(values, source=f"{spec.name} parameters")
+        except ConfigError as exc:
+            raise ParameterError(str(exc)) from None
+        self.feed = Feed(spec, self.config)
+        depth = int(p["qos_depth"])
+        self._types = cv.rclpy_types
+        self._inputs = {n: stream(n) for n in spec.inputs}
+        self._inbox: dict[str, list[Any]] = {n: [] for n in spec.inputs}
+        self._inbox_since: float | None = None
+        self._inbox_count = 0
+        self._pubs: dict[str, Any] = {}
+        self.published: dict[str, int] = {}
+        for name in spec.outputs:
+            s = stream(name)
+            self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), s.topic, data_qos(depth))
+            self.published[s.topic] = 0
+        self.flushed = False
+        self.ack = AckReporter(self, str(p["consumer_name"]), topics=[s.topic for s in self._inputs.values()],
+                               announce=False, on_finished=self.faults.guard(self._on_finished, "finish"),
+                               published=self.published)
+        for name, s in self._inputs.items():
+            self.create_subscription(message_class(s.msgtype), s.topic,
+                                     self.faults.guard(self._receiver(name), name), data_qos(depth))
+        wall_timer(self, float(p["batch_period_s"]), self.faults.guard(self._on_timer, "batch"))
+        self.diagnostics = Diagnostics(self, self._diag)
+        self.ack.announce()
+        self.get_logger().info(f"{spec.name} ready: {self.config}")
+
+    # -- inputs --------------------------------------------------------------------------------
+    def _receiver(self, name: str) -> Callable[[Any], None]:
+        topic = self._inputs[name].topic
+
+        def on_msg(msg: Any) -> None:
+            self._inbox[name].append(msg)
+            if self._inbox_since is None:
+                self._inbox_since = time.monotonic()
+            self._inbox_count += 1
+            if self._inbox_count >= self.params["batch_size"]:
+                self._drain()
+            self.ack.received(topic)
+
+        return on_msg
+
+    def _on_timer(self) -> None:
+        since = self._inbox_since
+        if since is not None and time.monotonic() - since >= self.params["batch_period_s"]:
+            self._drain()
+
+    def _drain(self) -> None:
+        """Convert and feed what arrived, stream by stream in input order; publish the outputs."""
+        inbox, self._inbox = self._inbox, {n: [] for n in self.spec.inputs}
+        self._inbox_since, self._inbox_count = None, 0
+        for name in self.spec.inputs:
+            msgs = inbox[name]
+            if not msgs:
+                continue
+            for record in self._records(name, msgs):
+                for out in self.feed.add(name, record):
+                    self._publish(out)
+
+    def _records(self, name: str, msgs: list[Any]) -> list[Any]:
+        """The batch as one record; if the converter refuses it, message by message, the
+        refused ones counted as faults."""
+        spec = self._inputs[name]
+        try:
+            return [spec.from_messages(msgs)]
+        except ValueError:
+            out = []
+            for m in msgs:
+                try:
+                    out.append(spec.from_messages([m]))
+                except ValueError as exc:
+                    self.faults.record(f"{name} input", exc)
+            return out
+
+    def _on_finished(self) -> None:
+        """The player is done and every input arrived: flush with the batch rule, report."""
+        self._flush()
+        self.ack.mark_finished()
+
+    def _flush(self) -> None:
+        self._drain()
+        if not self.flushed:
+            for out in self.feed.flush():
+                self._publish(out)
+        self.flushed = True
+
+    # -- outputs -------------------------------------------------------------------------------
+    def _publish(self, outputs: dict[str, Any]) -> None:
+        for topic, _, _, msg in output_messages(self.spec, outputs, types=self._types):
+            self._pubs[topic].publish(msg)
+            self.published[topic] += 1
+
+    def _diag(self) -> DiagReport:
+        c = self.feed.counters
+        rejected = {k: v for k, v in c.items() if ("dropped" in k or "rejected" in k or "bad" in k) and v}
+        values: dict[str, object] = {"pending": self.feed.pending + self._inbox_count,
+                                     "faults": self.faults.count}
+        values.update({f"published {t}": n for t, n in self.published.items()})
+        values.update({k: int(v) if float(v).is_integer() else v for k, v in c.items()})
+        level = Diagnostics.WARN if (rejected or self.faults.count) else Diagnostics.OK
+        msg = ", ".join(f"{n} {t}" for t, n in self.published.items())
+        if rejected:
+            msg += ", rejected: " + ", ".join(f"{k}={int(v)}" for k, v in sorted(rejected.items()))
+        if self.faults.count:
+            msg += f", faults={self.faults.count} (last: {self.faults.last})"
+        if any(isinstance(v, float) and not math.isfinite(v) for v in c.values()):
+            level = Diagnostics.ERROR
+        return DiagReport(level, msg, values)
+
+    def close(self, *, interrupted: bool = False) -> None:
+        if not self.flushed:
+            try:
+                self._flush()
+            except Exception as exc:  # shutting down: count it, do not crash
+                self.faults.record("flush", exc)
+        self.get_logger().info(
+            f"{self.spec.name} done: " + ", ".join(f"{n} on {t}" for t, n in self.published.items()))
+
+
+def run_estimator(name: str, args: Sequence[str] | None = None) -> int:
+    """Run the node of registered estimator ``name`` (exit code; 2 and one line on bad start)."""
+    try:
+        spec = load_estimator(name)
+    except SampexAttError as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    return run_node(lambda: EstimatorNode(spec), prog=name, args=args)
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """``estimator NAME [--ros-args ...]``: the node of estimator NAME."""
+    argv = list(sys.argv if args is None else args)
+    if len(argv) < 2 or argv[1].startswith("-"):
+        print("usage: estimator NAME [--ros-args ...]  (NAME: a registered estimator)", file=sys.stderr)
+        return 2
+    name = argv.pop(1)
+    return run_estimator(name, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
