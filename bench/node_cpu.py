@@ -7,8 +7,9 @@ process CPU time it reports at exit (user + system, every thread, DDS included) 
 DIR/counts.yaml the messages.  Per node: CPU seconds, input messages (the player: messages
 it published; an estimator: messages on its input topics; the recorder: messages it
 recorded), microseconds of CPU per input message, and the graph's wall time.  Medians over
-the runs; the machine is shared and noisy.  Target (issue of the estimator seams): under
-100 us of CPU per input message in an estimator node.
+the runs; the machine is shared and noisy.  For an estimator node also the thread CPU of
+its own callbacks (receive, convert, estimate, publish, ack), which it logs at exit.
+Target: under 100 us of CPU per input message in an estimator node.
 
 Run: python bench/node_cpu.py [--scenario orr_nominal] [--hours 24] [--runs 3]
 Writes bench/results/node_cpu.json and bench/results/node_cpu.md.
@@ -36,16 +37,18 @@ sys.path[:0] = [str(REPO)]
 from sampex_att_ros.estimators import load_all  # noqa: E402
 from sampex_att_ros.io.streams import stream  # noqa: E402
 from sampex_att_ros.nodes.common import CPU_LOG_PREFIX  # noqa: E402
+from sampex_att_ros.nodes.estimator import WORK_CPU_LOG_PREFIX  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
-CPU = re.compile(re.escape(CPU_LOG_PREFIX) + r"([0-9.]+) s")
+CPU = re.compile(r"\]: " + re.escape(CPU_LOG_PREFIX) + r"([0-9.]+) s")
+WORK = re.compile(re.escape(WORK_CPU_LOG_PREFIX) + r"([0-9.]+) s")
 TARGET_US = 100.0
 
 
-def _cpu(log: Path) -> float:
-    found = CPU.findall(log.read_text(errors="replace"))
+def _cpu(log: Path, pattern: re.Pattern[str] = CPU) -> float:
+    found = pattern.findall(log.read_text(errors="replace"))
     if not found:
-        raise RuntimeError(f"{log}: no '{CPU_LOG_PREFIX}' line")
+        raise RuntimeError(f"{log}: no '{pattern.pattern}' line")
     return float(found[-1])
 
 
@@ -65,11 +68,14 @@ def run_once(bag: Path, work: Path) -> dict[str, dict[str, float]]:
     rows["player"] = {"cpu_s": _cpu(out / "logs/player.log"), "messages": sum(published.values())}
     for spec in load_all():
         n = sum(published.get(stream(i).topic, 0) for i in spec.inputs)
-        rows[spec.name] = {"cpu_s": _cpu(out / f"logs/{spec.name}.log"), "messages": n}
+        log = out / f"logs/{spec.name}.log"
+        rows[spec.name] = {"cpu_s": _cpu(log), "work_cpu_s": _cpu(log, WORK), "messages": n}
     rows["recorder"] = {"cpu_s": _cpu(out / "logs/recorder.log"),
                         "messages": sum(int(c["recorded"]) for c in counts.values())}
     for r in rows.values():
         r["us_per_message"] = 1e6 * r["cpu_s"] / max(1.0, r["messages"])
+        if "work_cpu_s" in r:
+            r["work_us_per_message"] = 1e6 * r["work_cpu_s"] / max(1.0, r["messages"])
         r["wall_s"] = wall
     return rows
 
@@ -95,6 +101,8 @@ def main() -> None:
             "cpu_s_median": statistics.median(r[n]["cpu_s"] for r in runs),
             "cpu_s_runs": [round(r[n]["cpu_s"], 3) for r in runs],
             "us_per_message_median": statistics.median(r[n]["us_per_message"] for r in runs),
+            "work_us_per_message_median": (statistics.median(r[n]["work_us_per_message"] for r in runs)
+                                           if "work_us_per_message" in runs[0][n] else None),
         })
     wall = statistics.median(r[nodes[0]]["wall_s"] for r in runs)
     meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs,
@@ -104,10 +112,16 @@ def main() -> None:
     (RESULTS / "node_cpu.json").write_text(json.dumps({"meta": meta, "rows": table}, indent=2) + "\n")
     md = [f"Replay of {args.hours:g} h of `{args.scenario}` at rate 0, median of {args.runs} runs; "
           f"graph wall time {wall:.1f} s.", "",
-          "| node | input messages | CPU s (median; runs) | CPU per input message (us) |",
-          "|---|---|---|---|"]
+          "| node | input messages | process CPU s (median; runs) | process CPU per input message (us) "
+          "| node's own work per input message (us) |",
+          "|---|---|---|---|---|"]
     md += [f"| {r['node']} | {r['messages']} | {r['cpu_s_median']:.2f} "
-           f"({', '.join(map(str, r['cpu_s_runs']))}) | {r['us_per_message_median']:.0f} |" for r in table]
+           f"({', '.join(map(str, r['cpu_s_runs']))}) | {r['us_per_message_median']:.0f} | "
+           + ("" if r["work_us_per_message_median"] is None else f"{r['work_us_per_message_median']:.0f}")
+           + " |" for r in table]
+    md += ["", "Process CPU is the node's whole process at exit (every thread: start-up imports, the "
+           "executor, the DDS threads); own work is the thread CPU of its callbacks: receive, convert, "
+           "estimate, publish, ack."]
     (RESULTS / "node_cpu.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))
 

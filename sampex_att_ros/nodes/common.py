@@ -71,7 +71,7 @@ from .params import (
     reject_unknown_overrides,
     topic_list,
 )
-from .qos import ack_qos, data_qos, latched_qos, wall_timer
+from .qos import ack_qos, data_qos, latched_qos, lean_publisher_events, lean_subscription_events, wall_timer
 
 __all__ = [
     "ACK_TOPIC",
@@ -94,6 +94,8 @@ __all__ = [
     "declare_parameters",
     "greater_than",
     "latched_qos",
+    "lean_publisher_events",
+    "lean_subscription_events",
     "message_class",
     "non_empty",
     "one_of",

@@ -49,13 +49,18 @@ from .common import (
     at_least,
     data_qos,
     greater_than,
+    lean_publisher_events,
+    lean_subscription_events,
     message_class,
     non_empty,
     run_node,
     wall_timer,
 )
 
-__all__ = ["NODE_SPECS", "EstimatorNode", "config_param_specs", "main", "run_estimator"]
+#: Start of the line the node logs at exit with the CPU of its own work (bench/node_cpu.py).
+WORK_CPU_LOG_PREFIX = "work cpu time: "
+
+__all__ = ["NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main", "run_estimator"]
 
 
 def _check(info: ParamInfo) -> Callable[[object], str | None]:
@@ -119,16 +124,25 @@ class EstimatorNode(ProjectNode):
         self.published: dict[str, int] = {}
         for name in spec.outputs:
             s = stream(name)
-            self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), s.topic, data_qos(depth))
+            self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), s.topic, data_qos(depth),
+                                                        event_callbacks=lean_publisher_events())
             self.published[s.topic] = 0
         self.flushed = False
+        #: CPU of this node's own work (receive, convert, estimate, publish, ack), thread time, s
+        self.work_cpu_s = 0.0
         self.ack = AckReporter(self, str(p["consumer_name"]), topics=[s.topic for s in self._inputs.values()],
                                announce=False, on_finished=self.faults.guard(self._on_finished, "finish"),
                                published=self.published)
+        self.lost: dict[str, int] = {s.topic: 0 for s in self._inputs.values()}
+        self._subs: dict[str, Any] = {}
         for name, s in self._inputs.items():
-            self.create_subscription(message_class(s.msgtype), s.topic,
-                                     self.faults.guard(self._receiver(name), name), data_qos(depth))
-        wall_timer(self, float(p["batch_period_s"]), self.faults.guard(self._on_timer, "batch"))
+            self._subs[name] = self.create_subscription(
+                message_class(s.msgtype), s.topic, self.faults.guard(self._receiver(name), name),
+                data_qos(depth), event_callbacks=lean_subscription_events(self._on_lost(s.topic)))
+        # armed only while unfed messages wait: an idle timer still wakes the executor up
+        self._batch_timer = wall_timer(self, float(p["batch_period_s"]),
+                                       self.faults.guard(self._on_timer, "batch"))
+        self._batch_timer.cancel()
         self.diagnostics = Diagnostics(self, self._diag)
         self.ack.announce()
         self.get_logger().info(f"{spec.name} ready: {self.config}")
@@ -138,25 +152,57 @@ class EstimatorNode(ProjectNode):
         topic = self._inputs[name].topic
 
         def on_msg(msg: Any) -> None:
-            self._inbox[name].append(msg)
+            t0 = time.thread_time()
+            try:
+                handle(msg)
+            finally:
+                self.work_cpu_s += time.thread_time() - t0
+
+        def handle(msg: Any) -> None:
+            box = self._inbox[name]
+            box.append(msg)
+            n = 1 + self._take_queued(name, box, int(self.params["batch_size"]))
             if self._inbox_since is None:
                 self._inbox_since = time.monotonic()
-            self._inbox_count += 1
+                self._batch_timer.reset()
+            self._inbox_count += n
             if self._inbox_count >= self.params["batch_size"]:
                 self._drain()
-            self.ack.received(topic)
+            self.ack.received(topic, n)
 
         return on_msg
+
+    def _take_queued(self, name: str, box: list[Any], limit: int) -> int:
+        """Take up to ``limit`` more messages already queued on the subscription (one executor
+        wake-up per burst instead of per message: the wake-up, not the message, is what costs)."""
+        sub = self._subs[name]
+        n = 0
+        with sub.handle:
+            while n < limit:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                box.append(taken[0])
+                n += 1
+        return n
+
+    def _on_lost(self, topic: str) -> Callable[[Any], None]:
+        def on_lost(status: Any) -> None:
+            self.lost[topic] += int(getattr(status, "total_count_change", 1))
+        return on_lost
 
     def _on_timer(self) -> None:
         since = self._inbox_since
         if since is not None and time.monotonic() - since >= self.params["batch_period_s"]:
+            t0 = time.thread_time()
             self._drain()
+            self.work_cpu_s += time.thread_time() - t0
 
     def _drain(self) -> None:
         """Convert and feed what arrived, stream by stream in input order; publish the outputs."""
         inbox, self._inbox = self._inbox, {n: [] for n in self.spec.inputs}
         self._inbox_since, self._inbox_count = None, 0
+        self._batch_timer.cancel()
         for name in self.spec.inputs:
             msgs = inbox[name]
             if not msgs:
@@ -182,7 +228,9 @@ class EstimatorNode(ProjectNode):
 
     def _on_finished(self) -> None:
         """The player is done and every input arrived: flush with the batch rule, report."""
+        t0 = time.thread_time()
         self._flush()
+        self.work_cpu_s += time.thread_time() - t0
         self.ack.mark_finished()
 
     def _flush(self) -> None:
@@ -204,13 +252,19 @@ class EstimatorNode(ProjectNode):
         values: dict[str, object] = {"pending": self.feed.pending + self._inbox_count,
                                      "faults": self.faults.count}
         values.update({f"published {t}": n for t, n in self.published.items()})
+        values.update({f"lost {t}": n for t, n in self.lost.items()})
         values.update({k: int(v) if float(v).is_integer() else v for k, v in c.items()})
         level = Diagnostics.WARN if (rejected or self.faults.count) else Diagnostics.OK
+        lost = sum(self.lost.values())
+        if lost:
+            level = Diagnostics.ERROR
         msg = ", ".join(f"{n} {t}" for t, n in self.published.items())
         if rejected:
             msg += ", rejected: " + ", ".join(f"{k}={int(v)}" for k, v in sorted(rejected.items()))
         if self.faults.count:
             msg += f", faults={self.faults.count} (last: {self.faults.last})"
+        if lost:
+            msg += f", LOST {lost} input messages (DDS message-lost events)"
         if any(isinstance(v, float) and not math.isfinite(v) for v in c.values()):
             level = Diagnostics.ERROR
         return DiagReport(level, msg, values)
@@ -221,6 +275,7 @@ class EstimatorNode(ProjectNode):
                 self._flush()
             except Exception as exc:  # shutting down: count it, do not crash
                 self.faults.record("flush", exc)
+        self.get_logger().info(f"{WORK_CPU_LOG_PREFIX}{self.work_cpu_s:.3f} s")
         self.get_logger().info(
             f"{self.spec.name} done: " + ", ".join(f"{n} on {t}" for t, n in self.published.items()))
 

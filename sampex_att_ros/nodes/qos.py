@@ -7,10 +7,12 @@ from typing import Any
 
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ["ack_qos", "data_qos", "latched_qos", "wall_timer"]
+__all__ = ["ack_qos", "data_qos", "latched_qos", "lean_publisher_events", "lean_subscription_events",
+           "wall_timer"]
 
 
 def data_qos(depth: int) -> QoSProfile:
@@ -41,3 +43,18 @@ def ack_qos() -> QoSProfile:
 def wall_timer(node: Node, period_s: float, callback: Callable[[], Any]) -> Any:
     """A timer on the steady clock: it runs also with use_sim_time before /clock arrives."""
     return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
+def lean_subscription_events(on_lost: Callable[[Any], None]) -> SubscriptionEventCallbacks:
+    """Event callbacks of a data subscription: only message-lost (counted by the node).
+
+    rclpy's default handlers (one waitable each, for incompatible QoS and type) are left
+    out: every waitable is added to the executor's wait set on every wake-up, which was a
+    measured part of an estimator node's CPU per message (bench/node_cpu.py).
+    """
+    return SubscriptionEventCallbacks(message_lost=on_lost, use_default_callbacks=False)
+
+
+def lean_publisher_events() -> PublisherEventCallbacks:
+    """Event callbacks of a data publisher: none (see :func:`lean_subscription_events`)."""
+    return PublisherEventCallbacks(use_default_callbacks=False)
