@@ -1,0 +1,122 @@
+"""Configuration of the ground correction (seed 000 sections 3, 5, 6, 7 and Appendix A).
+
+Every number of the Data Center's rules is a field, with the seed's value as its
+default; values the seed does not give are marked ASSUMED in their description.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..config import Config, ConfigError, param
+
+__all__ = ["ALGORITHMS", "GroundConfig"]
+
+#: Values of :attr:`GroundConfig.algorithm`: the per-day choice from Table A1 (seed 000
+#: section 7, Appendix A), or one algorithm forced for every day.
+ALGORITHMS = ("table", "non_spin", "spin")
+
+
+@dataclass(frozen=True)
+class GroundConfig(Config):
+    """Parameters of :class:`sampex_att_ros.core.ground.correction.GroundCorrection`."""
+
+    algorithm: str = param(
+        "table", choices=ALGORITHMS,
+        description="algorithm per UTC day: 'table' = spin or non-spin from Table A1 (seed 000 "
+        "section 7: whole days), or force 'non_spin' / 'spin' for every day")
+    # --- non-spin days (seed 000 section 5)
+    as_gap_s: float = param(
+        60.0, unit="s", lo=0.0, lo_open=True,
+        description="non-spin: spacing of successive AS sets above which the PS sets between "
+        "them are in coast or a gap (ASSUMED: AS sets come at each 1 deg of attitude change, "
+        "every ~16 s at the 0.06 deg/s orbit rate, seed 000 section 3)")
+    mf_max_age_s: float = param(
+        5.0, unit="s", lo=0.0,
+        description="non-spin: the MF set used for the ground TRIAD is at most this old, else "
+        "flag 3 (seed 000 section 5)")
+    sunline_max_age_s: float = param(
+        1800.0, unit="s", lo=0.0,
+        description="non-spin: AS set (recovered sunline) older than this gives flag 2 "
+        "(seed 000 section 5)")
+    min_sun_b_deg: float = param(
+        10.0, unit="deg", lo=0.0, hi=90.0,
+        description="non-spin: ground TRIAD with a sun-B angle below this (or above 180 minus "
+        "it) is not trusted: interpolated, flag 4 (seed 000 section 5)")
+    nominal_sun_body: tuple[float, ...] = param(
+        (0.0, 1.0, 0.0), lo=-1.0, hi=1.0,
+        description="non-spin: body sunline assumed when no AS quaternion precedes a PS set "
+        "(the solar-panel normal +Y every attitude program keeps on the sun, seed 000 "
+        "section 1); such records get flag 2 (sunline not from a recent AS set)")
+    scrub_off_axis_deg: float = param(
+        10.0, unit="deg", lo=0.0, lo_open=True, hi=180.0,
+        description="AS quaternions whose body sunline is more than this off +Y are bad and "
+        "deleted (seed 000 section 3: 'an isolated jump in the sunline direction to well off "
+        "the spacecraft Y axis'; the value is ASSUMED)")
+    scrub_non_spin: bool = param(
+        True,
+        description="apply the bad-quaternion scrub on non-spin days too (seed 000 describes "
+        "it for the spin redo; the sunline is kept near +Y in every attitude program)")
+    # --- spin days (seed 000 sections 3 and 6)
+    spin_max_update_gap_s: float = param(
+        6.0, unit="s", lo=0.0, lo_open=True,
+        description="spin: bracketing quaternions at most this far apart are interpolated, "
+        "flag 100; farther: the gap fill, flag 101 (seed 000 section 6)")
+    spin_long_gap_s: float = param(
+        1100.0, unit="s", lo=0.0, lo_open=True,
+        description="spin: bracketing quaternions more than this apart: flag 103 (seed 000 "
+        "section 6)")
+    spin_axis_tol_deg: float = param(
+        2.5, unit="deg", lo=0.0, hi=90.0,
+        description="spin: gap rotation axis more than this off the spin axis: flag 102 "
+        "(seed 000 section 6)")
+    spin_rate_rps: float = param(
+        0.1053, unit="rad/s", lo=0.0, lo_open=True,
+        description="spin: nominal spin rate about spin_axis_body, which sets the whole turns "
+        "of a gap (seed 000 section 6)")
+    spin_axis_body: tuple[float, ...] = param(
+        (0.0, 1.0, 0.0), lo=-1.0, hi=1.0,
+        description="spin: nominal spin axis (sign = spin sense), sampex_body +Y, the solar "
+        "panel normal (seed 000 section 6)")
+    rs_period_s: float = param(
+        6.0, unit="s", lo=0.0, lo_open=True,
+        description="RS set accumulation period and cadence (seed 000 section 3)")
+    rs_midpoint_offset_s: float = param(
+        3.0, unit="s", lo=0.0,
+        description="spin: record time = RS stamp + this, the accumulation midpoint (seed 000 "
+        "section 3)")
+    rs_tick_s: float = param(
+        1.0, unit="s", lo=0.0, lo_open=True,
+        description="RS stamp resolution; jitter moves a stamp by whole ticks (seed 000 "
+        "section 3: spacings 6, 6, 5, 7, 6 s)")
+    rs_jitter_max_s: float = param(
+        2.5, unit="s", lo=0.0, lo_open=True,
+        description="RS spacings off the period by more than this are gaps, never jitter "
+        "(ASSUMED)")
+    # --- outputs and bounds
+    boresight_body: tuple[float, ...] = param(
+        (0.0, 0.0, 1.0), lo=-1.0, hi=1.0,
+        description="instrument boresight in sampex_body for pitch, zenith, azimuth "
+        "(DESIGN section 3: +Z)")
+    ps_max_gap_s: float = param(
+        60.0, unit="s", lo=0.0, lo_open=True,
+        description="spin: longest PS spacing interpolated to an RS midpoint for position and "
+        "field")
+    max_wait_s: float = param(
+        7200.0, unit="s", lo=0.0, lo_open=True,
+        description="longest look-ahead: a record still waiting for its right-hand anchor "
+        "this long after its time is emitted with the one-sided rule (bounds memory and "
+        "latency)")
+
+    def validate(self) -> None:
+        for name in ("nominal_sun_body", "spin_axis_body", "boresight_body"):
+            v = getattr(self, name)
+            if len(v) != 3 or math.sqrt(sum(x * x for x in v)) < 1e-6:
+                raise ConfigError(f"GroundConfig.{name}: expected a non-zero 3-vector, got {v!r}")
+        if self.spin_long_gap_s < self.spin_max_update_gap_s:
+            raise ConfigError("GroundConfig.spin_long_gap_s: expected >= spin_max_update_gap_s, "
+                              f"got {self.spin_long_gap_s} < {self.spin_max_update_gap_s}")
+        if self.rs_jitter_max_s >= self.rs_period_s:
+            raise ConfigError("GroundConfig.rs_jitter_max_s: expected < rs_period_s, "
+                              f"got {self.rs_jitter_max_s} >= {self.rs_period_s}")

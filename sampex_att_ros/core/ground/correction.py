@@ -1,0 +1,657 @@
+"""The SAMPEX Data Center's ground correction, streaming (seed 000 sections 3-7, Appendix A).
+
+Inputs (the estimator shape of the project): ``"as_sets"`` (:class:`AsSets`, the
+recorded AS sets, or the regenerated onboard ones), ``"tam"`` (:class:`TamSamples`,
+the MF sets), ``"ps"`` (:class:`PsSets`) and ``"rs"`` (:class:`RsSets`), each sample in
+nondecreasing stamp order across streams, equal stamps in the order of
+:data:`INPUTS`.  Output: ``"ground"`` :class:`GroundAttitude` rows in time order.
+
+Per UTC day one algorithm (seed 000 section 7: "either spinning or non-spinning
+algorithms were used on whole days' data"), chosen from Table A1 by
+:meth:`SpinTable.spin_day` (or forced by :attr:`GroundConfig.algorithm`):
+
+Non-spin days (section 5): one record per PS set, at the PS time.
+  - The PS set's attitude comes from the most recent usable AS quaternion.  When the
+    AS sets on both sides of it are at most ``as_gap_s`` apart (no coast, no gap), that
+    quaternion is the answer: flag 0.  (At the end of the data, without a later AS set,
+    the PS set is in a gap when its AS set is more than ``as_gap_s`` old.)
+  - Otherwise (coast or a gap) TRIAD is redone (:mod:`.nonspin`): body sunline
+    recovered from the last AS quaternion before the gap and the modelled sunline at
+    its time, measured field of the most recent MF set, modelled sunline and field of
+    the PS sets interpolated to that MF time: flag 1; 2 when the AS set is more than
+    1800 s old; 3 (MF set more than 5 s old, or no usable MF / PS model) and 4 (sun-B
+    angle of the solution under 10 deg): slerp between the nearest records with flags
+    0-2 on both sides.
+  - Day and data edges: the previous day's last quaternion and anchors carry over
+    midnight when the input spans days (section 3: "introducing the last quaternion from
+    the previous day").  Before any quaternion at all, the body sunline is taken as
+    ``nominal_sun_body`` (+Y) and the solution gets flag 2 (its sunline is not from a
+    recent AS set).  A flag 3/4 record with an anchor on one side only (start or end
+    of the data, or the other anchor more than ``max_wait_s`` away) holds that anchor's
+    attitude (flag unchanged); with none, its quaternion is NaN.
+
+Spin days (sections 3 and 6): one record per RS set, at its midpoint (straightened
+stamp + 3 s), from the two scrubbed quaternions bracketing it (:mod:`.spin`): 100,
+101, 102, 103.  Where one side is missing (first or last quaternion of the data, all
+quaternions bad, the next one not within ``max_wait_s``) the nearest quaternion is
+turned at the nominal rate about +Y (the MDF generator's rule): flag 103.
+
+Everywhere: quaternions whose body sunline is well off +Y are deleted (section 3);
+10 is added inside the Appendix A transitions (:meth:`SpinTable.transition_mask`);
+pitch, zenith and azimuth of ``boresight_body`` at the record time from the corrected
+attitude, the PS position and the onboard-model field (interpolated to the RS
+midpoint on spin days).
+
+Bounded memory and latency: a record waits at most for (a) the first AS set after it
+or ``as_gap_s`` of stream time (non-spin classification), (b) its right-hand anchor
+(flags 3/4; the quaternion after an RS midpoint) or ``max_wait_s`` of stream time, (c)
+the next RS stamp or ``rs_period_s + rs_jitter_max_s`` (jitter), (d) the PS set after
+an RS midpoint or ``ps_max_gap_s``.  So the latency is at most ``max_wait_s`` (plus one
+sample) and buffers hold at most ``max_wait_s`` of records and of quaternions.
+
+Bad input never raises: non-finite stamps, duplicate or out-of-order stamps (within a
+stream, or earlier than a sample already received on another stream), non-finite or
+zero quaternions and fields are rejected and counted; PS sets with unusable vectors
+still give their record (no ground TRIAD: flag 3 in a gap; NaN angles).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..astro.sun import sun_direction_gei
+from ..astro.timescale import SECONDS_PER_DAY
+from ..errors import CoreError
+from ..streams.merge import take, time_ordered
+from ..streams.records import AsSets, PsSets, RsSets, TamSamples
+from .config import GroundConfig
+from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
+from .qmath import Quat, Vec, boresight_angles_one, q_norm, unit
+from .records import (
+    FLAG_AS_RECENT,
+    FLAG_FIELD_ONLY,
+    FLAG_SPIN_LONG_GAP,
+    FLAG_TRANSITION,
+    TRUSTED_FLAGS,
+    GroundAttitude,
+)
+from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
+from .spin_table import SpinTable
+
+__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "run_ground"]
+
+#: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
+#: that uses them; RS last).
+INPUTS = ("as_sets", "tam", "ps", "rs")
+#: Output stream name.
+OUTPUT = "ground"
+
+_ANCHOR_FLAGS = (0, 1, 2)
+_NAN4 = (math.nan, math.nan, math.nan, math.nan)
+
+
+def _vec(a: Any) -> Vec:
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def _finite(v: tuple[float, ...]) -> bool:
+    return all(math.isfinite(x) for x in v) and any(x != 0.0 for x in v)
+
+
+@dataclass
+class _Ps:
+    """A PS set kept for interpolation."""
+
+    t: float
+    r: Vec
+    b: Vec
+    sun: Vec
+
+
+@dataclass
+class _NsRec:
+    """A non-spin record (one PS set) on its way out."""
+
+    t: float
+    r: Vec | None
+    b: Vec | None
+    as_t: float | None
+    as_q: Quat | None
+    inputs: tuple[Vec, Vec, Vec, Vec] | None   # sun_body, b_body, sun_gei, b_model at MF time
+    mf_age: float
+    flag: int | None = None
+    q: Quat | None = None
+
+
+@dataclass
+class _SpRec:
+    """A spin record (one RS set, at its midpoint) on its way out."""
+
+    t: float
+    r: Vec | None = None
+    b: Vec | None = None
+    ps_done: bool = False
+    flag: int | None = None
+    q: Quat | None = None
+
+
+@dataclass
+class _Out:
+    t: float
+    q: Quat | None
+    base: int
+    spin: bool
+    r: Vec | None
+    b: Vec | None
+
+
+class GroundCorrection:
+    """Streaming ground correction; :meth:`process` one record at a time, :meth:`flush` at the end.
+
+    ``spin_table``: Table A1 (:func:`sampex_att_ros.io.spin_table.load_spin_table`);
+    required when ``config.algorithm`` is ``"table"``; with a forced algorithm and no
+    table, no +10 is added.
+    """
+
+    def __init__(self, config: GroundConfig | None = None, spin_table: SpinTable | None = None) -> None:
+        self.config = config or GroundConfig()
+        if spin_table is None and self.config.algorithm == "table":
+            raise CoreError("GroundCorrection spin_table: required when algorithm is 'table'")
+        self.table = spin_table
+        c = self.config
+        self._min_sun_b = math.radians(c.min_sun_b_deg)
+        self._scrub = math.radians(c.scrub_off_axis_deg)
+        self._axis_tol = math.radians(c.spin_axis_tol_deg)
+        u = unit(_vec(c.spin_axis_body))
+        s = unit(_vec(c.nominal_sun_body))
+        bo = unit(_vec(c.boresight_body))
+        assert u is not None and s is not None and bo is not None  # validated by the config
+        self._spin_axis, self._nominal_sun, self._bore = u, s, bo
+        self._day_spin: dict[int, bool] = {}
+        self._day_tr: dict[tuple[int, bool], bool] = {}
+        self._counts: dict[str, float] = {}
+        self._last: dict[str, float] = {}
+        self._now = -math.inf
+        self._prev_now = -math.inf   # the stream time before the latest sample (latency)
+        # shared inputs
+        self._ps: deque[_Ps] = deque()
+        self._mf: tuple[float, Vec] | None = None
+        self._as: tuple[float, Quat, Vec] | None = None   # last kept AS: t, q, body sunline
+        self._as_early: list[tuple[float, Quat]] = []       # AS sets before the first PS set
+        # non-spin engine
+        self._ns: deque[_NsRec] = deque()
+        self._ns_left: tuple[float, Quat] | None = None
+        self._ns_closed = False   # PS sets now on a spin day: no right-hand anchor will come
+        # spin engine
+        self._rs = RsStraightener(period_s=c.rs_period_s, tick_s=c.rs_tick_s,
+                                  max_off_s=c.rs_jitter_max_s)
+        self._sp: deque[_SpRec] = deque()
+        self._sp_as_t: list[float] = []
+        self._sp_as_q: list[Quat] = []
+        # outputs
+        self._out_ns: deque[_Out] = deque()
+        self._out_sp: deque[_Out] = deque()
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def counters(self) -> dict[str, float]:
+        """Counts for /diagnostics: received/rejected per stream and reason, scrubbed
+        quaternions, corrected RS stamps, records per flag, one-sided fills, pending
+        records, the largest latency (s of stream time)."""
+        out = dict(self._counts)
+        out["rs_jitter_corrected"] = float(self._rs.corrected)
+        out["pending_records"] = float(len(self._ns) + len(self._sp) + len(self._out_ns)
+                                       + len(self._out_sp))
+        out.setdefault("latency_max_s", 0.0)
+        return out
+
+    def process(self, stream: str, record: Any) -> dict[str, GroundAttitude]:
+        """Feed one record (usually one sample) of ``stream``; the output rows that became final."""
+        if stream not in INPUTS:
+            raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
+        handlers: dict[str, Callable[[Any, int, float], None]] = {
+            "as_sets": self._on_as, "tam": self._on_tam, "ps": self._on_ps, "rs": self._on_rs}
+        handler = handlers[stream]
+        t_all = np.asarray(record.t_s, dtype=np.float64)
+        for i in range(t_all.shape[0]):
+            t = float(t_all[i])
+            if self._accept(stream, t):
+                handler(record, i, t)
+            self._advance()
+        return self._release(final=False)
+
+    def flush(self) -> dict[str, GroundAttitude]:
+        """End of data: every remaining record, with the end-of-data rules."""
+        self._release_early_as(force=True)
+        for raw, stamp, _ in self._rs.flush():
+            self._new_rs_record(raw, stamp)
+        for rec in self._ns:
+            if rec.flag is None and rec.as_t is not None:
+                self._classify(rec, gap=rec.t - rec.as_t > self.config.as_gap_s)
+        self._emit_ns(final=True)
+        for srec in self._sp:
+            if srec.flag is None:
+                self._resolve_sp(srec, final=True)
+            srec.ps_done = True
+        self._emit_sp()
+        return self._release(final=True)
+
+    # ------------------------------------------------------------------ input handling
+    def _count(self, key: str, n: float = 1.0) -> None:
+        self._counts[key] = self._counts.get(key, 0.0) + n
+
+    def _accept(self, stream: str, t: float) -> bool:
+        self._count(f"received_{stream}")
+        reason = None
+        last = self._last.get(stream, -math.inf)
+        if not math.isfinite(t):
+            reason = "nonfinite_stamp"
+        elif t == last:
+            reason = "duplicate"
+        elif t < last or t < self._now:
+            reason = "out_of_order"
+        if reason is not None:
+            self._count(f"rejected_{stream}_{reason}")
+            return False
+        self._last[stream] = t
+        if t > self._now:
+            self._prev_now, self._now = self._now, t
+        return True
+
+    def _is_spin_day(self, t: float) -> bool:
+        day = math.floor(t / SECONDS_PER_DAY)
+        got = self._day_spin.get(day)
+        if got is None:
+            alg = self.config.algorithm
+            if alg == "table":
+                assert self.table is not None
+                got = self.table.spin_day(day * SECONDS_PER_DAY)
+            else:
+                got = alg == "spin"
+            self._day_spin[day] = got
+        return got
+
+    def _plus_ten(self, t: float, spin: bool) -> bool:
+        """Appendix A / section 7: +10 inside a spin transition, and for the spin algorithm
+        anywhere outside a full-spin period (the non-spinning part of a spin day: "the
+        non-spinning part of a day calculated using spinning algorithms ... would also have
+        10 added"); rows marked indeterminate never add 10."""
+        if self.table is None:
+            return False
+        if spin and not any(
+                (full := r.full_spin_span_s()) is not None and full[0] <= t <= full[1]
+                for r in self.table.rows):
+            return True
+        day = math.floor(t / SECONDS_PER_DAY)
+        key = (day, spin)
+        touches = self._day_tr.get(key)
+        if touches is None:
+            lo, hi = day * SECONDS_PER_DAY, (day + 1) * SECONDS_PER_DAY
+            spans = [r.span_s() for r in self.table.rows if not r.indeterminate]
+            touches = any(s is not None and s[0] <= hi and s[1] >= lo for s in spans)
+            self._day_tr[key] = touches
+        if not touches:
+            return False
+        return bool(self.table.transition_mask(np.array([t]), spin_algorithm=spin)[0])
+
+    def _sun_at(self, t: float) -> Vec:
+        """Modelled sunline at ``t``: the nearest held PS set (the sun moves ~1 deg a day),
+        else the almanac (:func:`sun_direction_gei`, the same model)."""
+        if self._ps and abs(self._ps[-1].t - t) <= self.config.ps_max_gap_s:
+            return self._ps[-1].sun
+        return _vec(sun_direction_gei(np.array([t]))[0])
+
+    def _on_as(self, rec: AsSets, i: int, t: float) -> None:
+        q = q_norm(tuple(float(x) for x in rec.q_gei_body[i]))  # type: ignore[arg-type]
+        if q is None:
+            self._count("rejected_as_sets_bad_value")
+            return
+        if not self._ps:
+            # the scrub and the sunline need the modelled sun of the PS sets: quaternions
+            # before the first PS set wait for it (at most ps_max_gap_s of stream time)
+            self._as_early.append((t, q))
+            return
+        self._use_as(t, q)
+
+    def _release_early_as(self, *, force: bool) -> None:
+        early = self._as_early
+        if early and (self._ps or force or self._now - early[0][0] > self.config.ps_max_gap_s):
+            self._as_early = []
+            for t, q in early:
+                self._use_as(t, q)
+
+    def _use_as(self, t: float, q: Quat) -> None:
+        spin = self._is_spin_day(t)
+        sun = self._sun_at(t)
+        if (spin or self.config.scrub_non_spin) and sunline_off_axis_rad(
+                q, sun, self._spin_axis if spin else self._nominal_sun) > self._scrub:
+            self._count("as_scrubbed")
+            return
+        self._as = (t, q, recovered_sunline_body(q, sun))
+        # non-spin: the pending PS sets learn whether they sit in an AS gap
+        for ns in self._ns:
+            if ns.flag is None and ns.as_t is not None:
+                self._classify(ns, gap=t - ns.as_t > self.config.as_gap_s)
+        # spin: a new right-hand quaternion
+        self._sp_as_t.append(t)
+        self._sp_as_q.append(q)
+        for sp in self._sp:
+            if sp.flag is None:
+                self._resolve_sp(sp, final=False)
+
+    def _on_tam(self, rec: TamSamples, i: int, t: float) -> None:
+        b = _vec(rec.b_body_T[i])
+        if not _finite(b):
+            self._count("rejected_tam_bad_value")
+            return
+        self._mf = (t, b)
+
+    def _model_at(self, t: float) -> tuple[Vec, Vec] | None:
+        """(sun, field) of the held PS sets linearly interpolated to ``t`` (ps_interp rule)."""
+        ps = self._ps
+        for k in range(len(ps) - 1, -1, -1):
+            p = ps[k]
+            if p.t == t:
+                return p.sun, p.b
+            if p.t < t:
+                if k + 1 >= len(ps):
+                    return None
+                n = ps[k + 1]
+                if n.t - p.t > self.config.ps_max_gap_s:
+                    return None
+                f = (t - p.t) / (n.t - p.t)
+                sun = unit(tuple(a + f * (c - a) for a, c in zip(p.sun, n.sun, strict=True)))  # type: ignore[arg-type]
+                b = tuple(a + f * (c - a) for a, c in zip(p.b, n.b, strict=True))
+                return (sun if sun is not None else p.sun), (b[0], b[1], b[2])
+        return None
+
+    def _on_ps(self, rec: PsSets, i: int, t: float) -> None:
+        r, b, sun = _vec(rec.r_gei_m[i]), _vec(rec.b_model_gei_T[i]), _vec(rec.sun_gei[i])
+        good = _finite(r) and _finite(b) and _finite(sun)
+        if good:
+            su = unit(sun)
+            assert su is not None
+            self._ps.append(_Ps(t, r, b, su))
+            keep = 2.0 * self.config.ps_max_gap_s + 2.0 * self.config.rs_period_s
+            while len(self._ps) > 2 and self._ps[0].t < t - keep:
+                self._ps.popleft()
+        else:
+            self._count("ps_bad_vector")
+        self._release_early_as(force=False)
+        # spin records waiting for the PS set after their midpoint
+        for sp in self._sp:
+            if not sp.ps_done:
+                self._fill_sp_ps(sp)
+        self._ns_closed = self._is_spin_day(t)
+        if self._ns_closed:
+            return
+        self._count("records_non_spin")
+        inputs = None
+        mf_age = math.inf
+        if self._mf is not None:
+            mf_age = t - self._mf[0]
+        if good and self._mf is not None and mf_age <= self.config.mf_max_age_s:
+            model = self._model_at(self._mf[0]) or ((unit(sun) or sun), b)
+            sun_body = self._as[2] if self._as is not None else self._nominal_sun
+            inputs = (sun_body, self._mf[1], model[0], model[1])
+        as_t, as_q = (self._as[0], self._as[1]) if self._as is not None else (None, None)
+        ns = _NsRec(t, r if good else None, b if good else None, as_t, as_q, inputs, mf_age)
+        if as_t is None:
+            self._classify(ns, gap=True)
+        elif t == as_t:
+            self._classify(ns, gap=False)
+        self._ns.append(ns)
+
+    def _on_rs(self, rec: RsSets, i: int, t: float) -> None:
+        for raw, stamp, _ in self._rs.push(t, None):
+            self._new_rs_record(raw, stamp)
+
+    def _new_rs_record(self, raw: float, stamp: float) -> None:
+        tm = stamp + self.config.rs_midpoint_offset_s
+        if not self._is_spin_day(tm):
+            return
+        self._count("records_spin")
+        sp = _SpRec(tm)
+        self._fill_sp_ps(sp)
+        self._resolve_sp(sp, final=False)
+        self._sp.append(sp)
+
+    # ------------------------------------------------------------------ engines
+    def _classify(self, ns: _NsRec, *, gap: bool) -> None:
+        c = self.config
+        if not gap:
+            ns.flag, ns.q = FLAG_AS_RECENT, ns.as_q
+            return
+        q: Quat | None = None
+        sun_b = math.nan
+        if ns.inputs is not None:
+            q, sun_b = ground_solution(*ns.inputs)
+        as_age = math.inf if ns.as_t is None else ns.t - ns.as_t
+        flag = ground_flag(mf_age_s=ns.mf_age, as_age_s=as_age, sun_b_rad=sun_b,
+                           solved=q is not None, mf_max_age_s=c.mf_max_age_s,
+                           sunline_max_age_s=c.sunline_max_age_s, min_sun_b_rad=self._min_sun_b)
+        if ns.as_t is None and flag < FLAG_FIELD_ONLY:
+            flag = FLAG_FIELD_ONLY   # no quaternion yet: nominal sunline, untrusted
+        ns.flag = flag
+        ns.q = q if flag in _ANCHOR_FLAGS else None
+
+    def _fill_sp_ps(self, sp: _SpRec) -> None:
+        ps = self._ps
+        if ps and ps[-1].t >= sp.t:
+            idx = next(k for k in range(len(ps)) if ps[k].t >= sp.t)
+            hi = ps[idx]
+            if hi.t == sp.t:
+                sp.r, sp.b = hi.r, hi.b
+            elif idx > 0 and hi.t - ps[idx - 1].t <= self.config.ps_max_gap_s:
+                lo = ps[idx - 1]
+                f = (sp.t - lo.t) / (hi.t - lo.t)
+                sp.r = tuple(a + f * (c - a) for a, c in zip(lo.r, hi.r, strict=True))  # type: ignore[assignment]
+                sp.b = tuple(a + f * (c - a) for a, c in zip(lo.b, hi.b, strict=True))  # type: ignore[assignment]
+            sp.ps_done = True
+        elif self._now - sp.t > self.config.ps_max_gap_s:
+            sp.ps_done = True   # any later PS set is too far: no position / field
+        if sp.ps_done and sp.r is None:
+            self._count("pointing_without_ps")
+
+    def _resolve_sp(self, sp: _SpRec, *, final: bool) -> None:
+        c = self.config
+        ts, qs = self._sp_as_t, self._sp_as_q
+        i = bisect.bisect_right(ts, sp.t)
+        prev = i - 1 if i > 0 else None
+        nxt = i if i < len(ts) else None
+        if prev is not None and nxt is not None:
+            sp.q, sp.flag = spin_attitude(
+                qs[prev], ts[prev], qs[nxt], ts[nxt], sp.t, max_update_gap_s=c.spin_max_update_gap_s,
+                long_gap_s=c.spin_long_gap_s, axis_tol_rad=self._axis_tol,
+                spin_axis_body=self._spin_axis, spin_rate_rps=c.spin_rate_rps)
+            return
+        timed_out = final or self._now - sp.t > c.max_wait_s
+        anchor = nxt if nxt is not None else (prev if timed_out else None)
+        if anchor is not None:
+            sp.q = spin_propagate(qs[anchor], ts[anchor], sp.t, self._spin_axis, c.spin_rate_rps)
+            sp.flag = FLAG_SPIN_LONG_GAP
+            self._count("spin_one_sided")
+        elif timed_out:
+            sp.q, sp.flag = None, FLAG_SPIN_LONG_GAP
+            self._count("no_attitude")
+
+    def _advance(self) -> None:
+        c = self.config
+        now = self._now
+        self._release_early_as(force=False)
+        for ns in self._ns:
+            if ns.flag is None and ns.as_t is not None and now - ns.as_t > c.as_gap_s:
+                self._classify(ns, gap=True)
+        for raw, stamp, _ in self._rs.advance(now):
+            self._new_rs_record(raw, stamp)
+        for sp in self._sp:
+            if sp.flag is None and now - sp.t > c.max_wait_s:
+                self._resolve_sp(sp, final=False)
+            if not sp.ps_done:
+                self._fill_sp_ps(sp)
+        self._emit_ns(final=False)
+        self._emit_sp()
+        self._prune_as()
+
+    def _prune_as(self) -> None:
+        """Keep the quaternions a pending or future spin record can still need."""
+        low = self._sp[0].t if self._sp else self._now - self.config.rs_jitter_max_s
+        held = self._rs.held_s
+        if held is not None:
+            low = min(low, held - self.config.rs_jitter_max_s)
+        low -= self.config.rs_period_s
+        ts = self._sp_as_t
+        i = bisect.bisect_right(ts, low) - 1   # keep the last one at or before ``low``
+        if i > 64:
+            del ts[:i]
+            del self._sp_as_q[:i]
+
+    def _emit_ns(self, *, final: bool) -> None:
+        c = self.config
+        pend = self._ns
+        while pend:
+            head = pend[0]
+            if head.flag is None:
+                return
+            if head.flag in _ANCHOR_FLAGS:
+                pend.popleft()
+                if head.q is not None:
+                    self._ns_left = (head.t, head.q)
+                self._out_ns.append(_Out(head.t, head.q, head.flag, False, head.r, head.b))
+                continue
+            right = None
+            for later in pend:
+                if later.flag is None:
+                    break
+                if later.flag in _ANCHOR_FLAGS and later.q is not None:
+                    right = (later.t, later.q)
+                    break
+            if right is None and not (final or self._ns_closed) and \
+                    self._now - head.t <= c.max_wait_s:
+                return   # wait for the right-hand anchor (bounded by max_wait_s)
+            left = self._ns_left
+            if left is not None and head.t - left[0] > c.max_wait_s:
+                left = None
+            if right is not None and right[0] - head.t > c.max_wait_s:
+                right = None
+            if left is None or right is None:
+                self._count("interpolation_one_sided")
+            pend.popleft()
+            q = interpolate_between(left, right, head.t)
+            if q is None:
+                self._count("no_attitude")
+            self._out_ns.append(_Out(head.t, q, head.flag, False, head.r, head.b))
+
+    def _emit_sp(self) -> None:
+        while self._sp and self._sp[0].flag is not None and self._sp[0].ps_done:
+            sp = self._sp.popleft()
+            assert sp.flag is not None
+            self._out_sp.append(_Out(sp.t, sp.q, sp.flag, True, sp.r, sp.b))
+
+    # ------------------------------------------------------------------ output
+    def _frontier(self, spin: bool) -> float:
+        """Records of that engine still to come have times >= this."""
+        if spin:
+            low = self._now + self.config.rs_midpoint_offset_s - self.config.rs_jitter_max_s
+            held = self._rs.held_s
+            if held is not None:
+                low = min(low, held + self.config.rs_midpoint_offset_s - self.config.rs_jitter_max_s)
+            if self._sp:
+                low = min(low, self._sp[0].t)
+            return low
+        return min(self._ns[0].t, self._now) if self._ns else self._now
+
+    def _release(self, *, final: bool) -> dict[str, GroundAttitude]:
+        rows: list[_Out] = []
+        a, b = self._out_ns, self._out_sp
+        lim_a = math.inf if final else self._frontier(False)
+        lim_b = math.inf if final else self._frontier(True)
+        while a or b:
+            if a and (not b or a[0].t <= b[0].t):
+                if a[0].t >= lim_b and not final:
+                    break
+                rows.append(a.popleft())
+            else:
+                if b[0].t >= lim_a and not final:
+                    break
+                rows.append(b.popleft())
+        if not rows:
+            return {}
+        return {OUTPUT: self._records(rows)}
+
+    def _records(self, rows: list[_Out]) -> GroundAttitude:
+        n = len(rows)
+        t = np.empty(n)
+        q = np.empty((n, 4))
+        flag = np.empty(n, dtype=np.int64)
+        ang = np.empty((n, 3))
+        lat = self._counts.get("latency_max_s", 0.0)
+        for k, row in enumerate(rows):
+            f = row.base + (FLAG_TRANSITION if self._plus_ten(row.t, row.spin) else 0)
+            qn = q_norm(row.q) if row.q is not None else None
+            t[k] = row.t
+            q[k] = qn if qn is not None else _NAN4
+            flag[k] = f
+            if qn is not None and row.r is not None and row.b is not None:
+                ang[k] = boresight_angles_one(qn, row.r, row.b, self._bore)
+            else:
+                ang[k] = math.nan
+            self._count(f"flag_{f}")
+            if math.isfinite(self._prev_now):
+                lat = max(lat, self._prev_now - row.t)
+        self._counts["latency_max_s"] = lat
+        trusted = np.isin(flag, sorted(TRUSTED_FLAGS))
+        return GroundAttitude(t_s=t, q_gei_body=q, flag=flag, trusted=trusted, pitch_rad=ang[:, 0],
+                              zenith_rad=ang[:, 1], azimuth_rad=ang[:, 2])
+
+
+def _concat(parts: list[GroundAttitude]) -> GroundAttitude:
+    if not parts:
+        e = np.empty(0)
+        return GroundAttitude(t_s=e, q_gei_body=np.empty((0, 4)), flag=np.empty(0, dtype=np.int64),
+                              trusted=np.empty(0, dtype=bool), pitch_rad=e, zenith_rad=e,
+                              azimuth_rad=e)
+    return GroundAttitude(
+        t_s=np.concatenate([p.t_s for p in parts]),
+        q_gei_body=np.concatenate([p.q_gei_body for p in parts]),
+        flag=np.concatenate([p.flag for p in parts]),
+        trusted=np.concatenate([p.trusted for p in parts]),
+        pitch_rad=np.concatenate([p.pitch_rad for p in parts]),
+        zenith_rad=np.concatenate([p.zenith_rad for p in parts]),
+        azimuth_rad=np.concatenate([p.azimuth_rad for p in parts]))
+
+
+def run_ground(
+    streams: Mapping[str, Any], config: GroundConfig | None = None,
+    spin_table: SpinTable | None = None,
+) -> tuple[dict[str, GroundAttitude], dict[str, float]]:
+    """Batch: deliver ``streams`` (names of :data:`INPUTS` -> records or None) sample by
+    sample in time order to one :class:`GroundCorrection`, then flush.
+
+    Returns ``({"ground": GroundAttitude}, counters)``: the same calls as a node makes,
+    so the same output.
+    """
+    gc = GroundCorrection(config, spin_table)
+    parts: list[GroundAttitude] = []
+    for name, i in time_ordered(streams, INPUTS):
+        out = gc.process(name, take(streams[name], i))
+        if OUTPUT in out:
+            parts.append(out[OUTPUT])
+    for stream in INPUTS:   # non-finite stamps are skipped by time_ordered: count them here
+        rec = streams.get(stream)
+        if rec is not None:
+            bad = int(np.count_nonzero(~np.isfinite(np.asarray(rec.t_s, dtype=np.float64))))
+            if bad:
+                gc._count(f"received_{stream}", bad)
+                gc._count(f"rejected_{stream}_nonfinite_stamp", bad)
+    out = gc.flush()
+    if OUTPUT in out:
+        parts.append(out[OUTPUT])
+    return {OUTPUT: _concat(parts)}, gc.counters

@@ -1,0 +1,145 @@
+"""Non-spin rules of seed 000 section 5 (flags 0-4, edges) on hand-built inputs.
+
+The truth turns at 0.001 rad/s about body +Y with +Y on the sun (ground_synth), so
+the body sunline is exactly +Y, TRIAD on exact data returns the truth, and slerp
+between two truth attitudes is the truth between them: every expected attitude and
+flag below follows from the construction, not from the code under test.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ground_synth import (
+    B_NORMAL_GEI_T,
+    Truth,
+    angle_deg,
+    as_sets,
+    day_start,
+    field_at_angle,
+    mf_sets,
+    ps_sets,
+)
+
+from sampex_att_ros.core.ground.config import GroundConfig
+from sampex_att_ros.core.ground.correction import run_ground
+
+T0 = day_start(1993, 50)          # no spin in 1993 (Table A1): a non-spin day
+CFG = GroundConfig(algorithm="non_spin")
+TOL_DEG = 1e-6
+
+
+def _run(streams: dict, cfg: GroundConfig = CFG):  # type: ignore[no-untyped-def]
+    out, counters = run_ground(streams, cfg)
+    return out["ground"], counters
+
+
+def _scenario():  # type: ignore[no-untyped-def]
+    """4002 s: AS every 10 s in [100, 600], [1000, 1200], [3300, 4000]; MF gap [700, 760);
+    model field 5 deg from the sun in [800, 860)."""
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 4002.0, 6.0)
+    t_as = T0 + np.concatenate([np.arange(100.0, 601.0, 10.0), np.arange(1000.0, 1201.0, 10.0),
+                                np.arange(3300.0, 4001.0, 10.0)])
+
+    def field(t: float) -> np.ndarray:
+        return field_at_angle(5.0) if 800.0 <= t - T0 < 860.0 else B_NORMAL_GEI_T
+
+    t_mf = t_ps[~((t_ps - T0 >= 700.0) & (t_ps - T0 < 760.0))]   # MF at the PS stamps
+    streams = {"ps": ps_sets(t_ps, field), "tam": mf_sets(truth, t_mf, field),
+               "as_sets": as_sets(truth, t_as)}
+    return truth, t_as, streams
+
+
+def test_flags_and_attitudes_of_section_5() -> None:
+    truth, t_as, streams = _scenario()
+    g, counters = _run(streams)
+    rel = g.t_s - T0
+    assert np.array_equal(g.t_s, streams["ps"].t_s)          # one record per PS set
+    expected = np.full(rel.shape, 1)
+    expected[rel < 100] = 2                                   # before any quaternion: nominal sunline
+    inside = ((rel >= 100) & (rel <= 600)) | ((rel >= 1000) & (rel <= 1200)) | (rel >= 3300)
+    expected[inside] = 0                                      # AS sets 10 s apart
+    expected[(rel >= 700) & (rel < 760)] = 3                  # MF set more than 5 s old
+    expected[(rel >= 800) & (rel < 860)] = 4                  # sun-B 5 deg < 10 deg
+    expected[(rel > 1200 + 1800) & (rel < 3300)] = 2          # AS set more than 1800 s old
+    assert np.array_equal(g.flag, expected)
+    assert np.array_equal(g.trusted, np.isin(expected, [0, 1]))
+    # flag 0: the most recent AS quaternion (seed 000 section 3)
+    m0 = expected == 0
+    t_prev_as = t_as[np.searchsorted(t_as, g.t_s[m0], side="right") - 1]
+    assert np.all(angle_deg(g.q_gei_body[m0], truth.q(t_prev_as)) < TOL_DEG)
+    # flags 1-4: the truth at the record (exact TRIAD; slerp of a geodesic)
+    m = expected != 0
+    assert np.all(angle_deg(g.q_gei_body[m], truth.q(g.t_s[m])) < TOL_DEG)
+    assert counters["flag_3"] == np.count_nonzero(expected == 3)
+    assert counters["received_ps"] == len(streams["ps"])
+
+
+def test_triad_uses_the_most_recent_mf_set() -> None:
+    """MF sets 4 s before each PS set: the ground TRIAD is the attitude at the MF time."""
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 600.0, 6.0)
+    streams = {"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps[1:] - 4.0),
+               "as_sets": as_sets(truth, T0 + np.array([2.0]))}
+    g, _ = _run(streams)
+    rel = g.t_s - T0
+    later = rel > 2.0 + 60.0
+    assert np.all(g.flag[later] == 1)
+    assert np.all(angle_deg(g.q_gei_body[later], truth.q(g.t_s[later] - 4.0)) < TOL_DEG)
+
+
+def test_end_of_data_holds_the_last_anchor() -> None:
+    """MF sets stop at 1100 s in a coast that lasts to the end: flag 3, the last flag-1 attitude."""
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 1300.0, 6.0)
+    streams = {"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps[t_ps - T0 <= 1100.0]),
+               "as_sets": as_sets(truth, T0 + np.arange(0.0, 1001.0, 10.0))}
+    g, counters = _run(streams)
+    rel = g.t_s - T0
+    tail = rel > 1100.0
+    assert np.all(g.flag[tail] == 3)
+    last_anchor = g.t_s[(g.flag == 1)][-1]
+    assert last_anchor - T0 == pytest.approx(1098.0)
+    assert np.all(angle_deg(g.q_gei_body[tail], truth.q(np.full(tail.sum(), last_anchor))) < TOL_DEG)
+    assert counters["interpolation_one_sided"] == tail.sum()
+
+
+def test_no_anchor_at_all_gives_nan_flag_3() -> None:
+    t_ps = T0 + np.arange(0.0, 120.0, 6.0)
+    g, counters = _run({"ps": ps_sets(t_ps)})      # no MF, no AS
+    assert np.all(g.flag == 3) and np.all(np.isnan(g.q_gei_body))
+    assert np.all(np.isnan(g.pitch_rad)) and not g.trusted.any()
+    assert counters["no_attitude"] == len(t_ps)
+
+
+def test_previous_day_quaternion_bridges_midnight() -> None:
+    """Section 3: PS sets before the first quaternion of a day use the previous day's last one."""
+    truth = Truth(T0, 0.001)
+    mid = T0 + 86400.0
+    t_ps = mid + np.arange(-600.0, 600.0, 6.0)
+    t_as = np.concatenate([mid + np.arange(-600.0, -9.0, 10.0), mid + np.arange(300.0, 600.0, 10.0)])
+    streams = {"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps), "as_sets": as_sets(truth, t_as)}
+    g, _ = _run(streams)
+    early = (g.t_s >= mid) & (g.t_s < mid + 300.0)
+    assert np.all(g.flag[early] == 1)                  # quaternion of the previous day (age < 1800 s)
+    assert np.all(angle_deg(g.q_gei_body[early], truth.q(g.t_s[early])) < TOL_DEG)
+    # the same day alone: no earlier quaternion, the documented fallback (nominal sunline, flag 2)
+    day2 = {k: v.select(v.t_s >= mid) for k, v in streams.items()}
+    g2, _ = _run(day2)
+    early2 = g2.t_s < mid + 300.0
+    assert np.all(g2.flag[early2] == 2) and not g2.trusted[early2].any()
+
+
+def test_ps_set_at_the_as_time_and_short_as_spacing_are_flag_0() -> None:
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 300.0, 6.0)
+    t_as = T0 + np.arange(0.0, 300.0, 55.0)            # 55 s apart: below as_gap_s = 60 s
+    g, _ = _run({"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps), "as_sets": as_sets(truth, t_as)})
+    assert np.all(g.flag == 0)
+    g61, _ = _run({"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps),
+                   "as_sets": as_sets(truth, T0 + np.arange(0.0, 300.0, 61.0))},
+                  GroundConfig(algorithm="non_spin"))
+    rel = g61.t_s - T0
+    on_as = np.isclose(np.mod(rel, 61.0), 0.0)
+    assert np.all(g61.flag[on_as] == 0) and np.all(g61.flag[~on_as & (rel < 244)] == 1)
