@@ -30,9 +30,9 @@ def day_start(year: int, doy: int) -> float:
 
 def field_at_angle(angle_deg: float) -> np.ndarray:
     """Field (T, GEI), 3e-5 T, at ``angle_deg`` from :data:`SUN_GEI` toward GEI +X."""
-    a = np.radians(angle_deg)
+    a = float(np.radians(angle_deg))
     perp = np.array([1.0, 0.0, 0.0])
-    return 3.0e-5 * (np.cos(a) * SUN_GEI + np.sin(a) * perp)
+    return np.asarray(3.0e-5 * (np.cos(a) * SUN_GEI + np.sin(a) * perp))
 
 
 #: The default model field: 60 deg from the sun.

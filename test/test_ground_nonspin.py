@@ -8,6 +8,8 @@ flag below follows from the construction, not from the code under test.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from ground_synth import (
@@ -23,18 +25,19 @@ from ground_synth import (
 
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
+from sampex_att_ros.core.ground.records import GroundAttitude
 
 T0 = day_start(1993, 50)          # no spin in 1993 (Table A1): a non-spin day
 CFG = GroundConfig(algorithm="non_spin")
 TOL_DEG = 1e-6
 
 
-def _run(streams: dict, cfg: GroundConfig = CFG):  # type: ignore[no-untyped-def]
+def _run(streams: dict[str, Any], cfg: GroundConfig = CFG) -> tuple[GroundAttitude, dict[str, float]]:
     out, counters = run_ground(streams, cfg)
     return out["ground"], counters
 
 
-def _scenario():  # type: ignore[no-untyped-def]
+def _scenario() -> tuple[Truth, np.ndarray, dict[str, Any]]:
     """4002 s: AS every 10 s in [100, 600], [1000, 1200], [3300, 4000]; MF gap [700, 760);
     model field 5 deg from the sun in [800, 860)."""
     truth = Truth(T0, 0.001)

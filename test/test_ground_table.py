@@ -1,0 +1,76 @@
+"""Section 7 and Appendix A in the ground correction: the per-day algorithm and the +10 rule.
+
+Expected values are read off Table A1 as printed in seed 000 (times year/day/second).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from ground_synth import Truth, as_sets, day_start, mf_sets, ps_sets, rs_sets
+
+from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.ground.config import GroundConfig
+from sampex_att_ros.core.ground.correction import run_ground
+from sampex_att_ros.io.spin_table import load_spin_table
+
+TABLE = load_spin_table()
+
+
+def _day(year: int, doy: int, t0_s: float, t1_s: float, rate_rps: float) -> dict[str, Any]:
+    """Streams from second t0_s to t1_s of the day: PS, MF, AS, RS every 6 s."""
+    d0 = day_start(year, doy)
+    truth = Truth(d0, rate_rps)
+    t = d0 + np.arange(t0_s, t1_s, 6.0)
+    t_as = np.concatenate([[t[0] - 4.0], t + 2.0, [t[-1] + 8.0]])   # one beyond each end
+    return {"ps": ps_sets(t + 1.0), "tam": mf_sets(truth, t + 1.0), "as_sets": as_sets(truth, t_as),
+            "rs": rs_sets(t)}
+
+
+def test_spin_day_with_spin_up_adds_10_before_full_spin() -> None:
+    """1996/239: spin-up 32343, full spin 34569 (Table A1 row 5): a spin day (full spin
+    for 51831 s > half the day); spin-algorithm records before 34569 get +10."""
+    streams = _day(1996, 239, 33000.0, 36000.0, 0.1053)
+    out, counters = run_ground(streams, spin_table=TABLE)
+    g = out["ground"]
+    sod = g.t_s - day_start(1996, 239)
+    assert np.allclose(sod, streams["rs"].t_s - day_start(1996, 239) + 3.0)   # RS midpoints
+    assert counters["records_spin"] == len(g) and "records_non_spin" not in counters
+    assert np.all(g.flag[sod < 34569.0] == 110) and np.all(g.flag[sod > 34569.0] == 100)
+    assert not g.trusted[sod < 34569.0].any()
+    # the morning, before the spin-up started, is the non-spinning part of a spin day: +10 too
+    early = run_ground(_day(1996, 239, 20000.0, 21000.0, 0.1053), spin_table=TABLE)[0]["ground"]
+    assert np.all(early.flag >= 110)
+
+
+def test_non_spin_day_adds_10_after_spin_up_start() -> None:
+    """1997/321: spin-up 48364, full spin 52331 (34069 s of full spin: a non-spin day);
+    non-spin records between the first and fourth columns get +10."""
+    streams = _day(1997, 321, 47000.0, 50000.0, 0.0)
+    g = run_ground(streams, spin_table=TABLE)[0]["ground"]
+    sod = g.t_s - day_start(1997, 321)
+    assert np.allclose(sod, streams["ps"].t_s - day_start(1997, 321))        # PS times
+    assert np.all(g.flag[sod < 48364.0] == 0) and np.all(g.flag[sod > 48364.0] == 10)
+
+
+def test_spin_down_on_a_spin_day() -> None:
+    """1997/352: spin-down 47285 to 60731; full spin 47285 s of the day: a spin day."""
+    streams = _day(1997, 352, 46000.0, 49000.0, 0.1053)
+    g = run_ground(streams, spin_table=TABLE)[0]["ground"]
+    sod = g.t_s - day_start(1997, 352)
+    assert np.all(g.flag[sod < 47285.0] == 100) and np.all(g.flag[sod > 47285.0] == 110)
+
+
+def test_days_without_spin_and_the_indeterminate_row() -> None:
+    g = run_ground(_day(1993, 50, 0.0, 600.0, 0.0), spin_table=TABLE)[0]["ground"]
+    assert np.all(g.flag == 0)
+    # 2010: inside the last, indeterminate row (spin 2007/269 to 2012/313): spin, never +10
+    g = run_ground(_day(2010, 100, 0.0, 600.0, 0.1053), spin_table=TABLE)[0]["ground"]
+    assert np.all(g.flag == 100)
+
+
+def test_algorithm_table_needs_a_table() -> None:
+    with pytest.raises(CoreError, match="spin_table: required"):
+        run_ground({}, GroundConfig())
