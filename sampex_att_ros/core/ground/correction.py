@@ -175,7 +175,14 @@ class GroundCorrection:
         assert u is not None and s is not None and bo is not None  # validated by the config
         self._spin_axis, self._nominal_sun, self._bore = u, s, bo
         self._day_spin: dict[int, bool] = {}
-        self._day_tr: dict[tuple[int, bool], bool] = {}
+        rows = spin_table.rows if spin_table is not None else ()
+        #: full-spin periods (second to third column) of every row
+        self._full_spans = [f for r in rows if (f := r.full_spin_span_s()) is not None]
+        #: transition rows: (first column, last known column, full-spin period or None)
+        self._tr_rows = [(sp[0], sp[1], r.full_spin_span_s()) for r in rows
+                         if not r.indeterminate and (sp := r.span_s()) is not None]
+        if spin_table is None:
+            self._full_spans = [(-math.inf, math.inf)]   # no table: no +10
         self._counts: dict[str, float] = {}
         self._last: dict[str, float] = {}
         self._now = -math.inf
@@ -195,6 +202,8 @@ class GroundCorrection:
         self._sp: deque[_SpRec] = deque()
         self._sp_as_t: list[float] = []
         self._sp_as_q: list[Quat] = []
+        self._handlers: dict[str, Callable[[Any, int, float], None]] = {
+            "as_sets": self._on_as, "tam": self._on_tam, "ps": self._on_ps, "rs": self._on_rs}
         # outputs
         self._out_ns: deque[_Out] = deque()
         self._out_sp: deque[_Out] = deque()
@@ -216,9 +225,7 @@ class GroundCorrection:
         """Feed one record (usually one sample) of ``stream``; the output rows that became final."""
         if stream not in INPUTS:
             raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
-        handlers: dict[str, Callable[[Any, int, float], None]] = {
-            "as_sets": self._on_as, "tam": self._on_tam, "ps": self._on_ps, "rs": self._on_rs}
-        handler = handlers[stream]
+        handler = self._handlers[stream]
         t_all = np.asarray(record.t_s, dtype=np.float64)
         for i in range(t_all.shape[0]):
             t = float(t_all[i])
@@ -279,27 +286,17 @@ class GroundCorrection:
         return got
 
     def _plus_ten(self, t: float, spin: bool) -> bool:
-        """Appendix A / section 7: +10 inside a spin transition, and for the spin algorithm
-        anywhere outside a full-spin period (the non-spinning part of a spin day: "the
-        non-spinning part of a day calculated using spinning algorithms ... would also have
-        10 added"); rows marked indeterminate never add 10."""
-        if self.table is None:
-            return False
-        if spin and not any(
-                (full := r.full_spin_span_s()) is not None and full[0] <= t <= full[1]
-                for r in self.table.rows):
+        """Appendix A / section 7: +10 inside a spin transition (the rule of
+        :meth:`SpinTable.transition_mask`, evaluated per record on the rows kept in
+        ``_tr_rows``), and for the spin algorithm anywhere outside a full-spin period (the
+        non-spinning part of a spin day: "the non-spinning part of a day calculated using
+        spinning algorithms ... would also have 10 added"); indeterminate rows never add 10."""
+        if spin and not any(f0 <= t <= f1 for f0, f1 in self._full_spans):
             return True
-        day = math.floor(t / SECONDS_PER_DAY)
-        key = (day, spin)
-        touches = self._day_tr.get(key)
-        if touches is None:
-            lo, hi = day * SECONDS_PER_DAY, (day + 1) * SECONDS_PER_DAY
-            spans = [r.span_s() for r in self.table.rows if not r.indeterminate]
-            touches = any(s is not None and s[0] <= hi and s[1] >= lo for s in spans)
-            self._day_tr[key] = touches
-        if not touches:
-            return False
-        return bool(self.table.transition_mask(np.array([t]), spin_algorithm=spin)[0])
+        for lo, hi, full in self._tr_rows:
+            if lo <= t <= hi and not (spin and full is not None and full[0] <= t <= full[1]):
+                return True
+        return False
 
     def _sun_at(self, t: float) -> Vec:
         """Modelled sunline at ``t``: the nearest held PS set (the sun moves ~1 deg a day),
@@ -485,7 +482,8 @@ class GroundCorrection:
     def _advance(self) -> None:
         c = self.config
         now = self._now
-        self._release_early_as(force=False)
+        if self._as_early:
+            self._release_early_as(force=False)
         for ns in self._ns:
             if ns.flag is None and ns.as_t is not None and now - ns.as_t > c.as_gap_s:
                 self._classify(ns, gap=True)
@@ -607,7 +605,7 @@ class GroundCorrection:
             if math.isfinite(self._prev_now):
                 lat = max(lat, self._prev_now - row.t)
         self._counts["latency_max_s"] = lat
-        trusted = np.isin(flag, sorted(TRUSTED_FLAGS))
+        trusted = np.array([int(f) in TRUSTED_FLAGS for f in flag], dtype=bool)
         return GroundAttitude(t_s=t, q_gei_body=q, flag=flag, trusted=trusted, pitch_rad=ang[:, 0],
                               zenith_rad=ang[:, 1], azimuth_rad=ang[:, 2])
 
