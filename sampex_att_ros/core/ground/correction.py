@@ -61,7 +61,7 @@ import bisect
 import math
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -69,7 +69,7 @@ import numpy as np
 from ..astro.sun import sun_direction_gei
 from ..astro.timescale import SECONDS_PER_DAY
 from ..errors import CoreError
-from ..streams.merge import take, time_ordered
+from ..streams.merge import time_ordered
 from ..streams.records import AsSets, PsSets, RsSets, TamSamples
 from .config import GroundConfig
 from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
@@ -85,7 +85,7 @@ from .records import (
 from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
 from .spin_table import SpinTable
 
-__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "run_ground"]
+__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "run_ground", "take_one"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
 #: that uses them; RS last).
@@ -101,8 +101,9 @@ def _vec(a: Any) -> Vec:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-def _finite(v: tuple[float, ...]) -> bool:
-    return all(math.isfinite(x) for x in v) and any(x != 0.0 for x in v)
+def _finite(v: Vec) -> bool:
+    """All components finite and not all zero."""
+    return math.isfinite(v[0] + v[1] + v[2]) and (v[0] != 0.0 or v[1] != 0.0 or v[2] != 0.0)
 
 
 @dataclass
@@ -202,6 +203,7 @@ class GroundCorrection:
         self._sp: deque[_SpRec] = deque()
         self._sp_as_t: list[float] = []
         self._sp_as_q: list[Quat] = []
+        self._received_key = {name: f"received_{name}" for name in INPUTS}
         self._handlers: dict[str, Callable[[Any, int, float], None]] = {
             "as_sets": self._on_as, "tam": self._on_tam, "ps": self._on_ps, "rs": self._on_rs}
         # outputs
@@ -255,7 +257,8 @@ class GroundCorrection:
         self._counts[key] = self._counts.get(key, 0.0) + n
 
     def _accept(self, stream: str, t: float) -> bool:
-        self._count(f"received_{stream}")
+        key = self._received_key[stream]
+        self._counts[key] = self._counts.get(key, 0.0) + 1.0
         reason = None
         last = self._last.get(stream, -math.inf)
         if not math.isfinite(t):
@@ -506,6 +509,8 @@ class GroundCorrection:
             low = min(low, held - self.config.rs_jitter_max_s)
         low -= self.config.rs_period_s
         ts = self._sp_as_t
+        if len(ts) < 128:
+            return
         i = bisect.bisect_right(ts, low) - 1   # keep the last one at or before ``low``
         if i > 64:
             del ts[:i]
@@ -569,6 +574,8 @@ class GroundCorrection:
     def _release(self, *, final: bool) -> dict[str, GroundAttitude]:
         rows: list[_Out] = []
         a, b = self._out_ns, self._out_sp
+        if not (a or b):
+            return {}
         lim_a = math.inf if final else self._frontier(False)
         lim_b = math.inf if final else self._frontier(True)
         while a or b:
@@ -606,8 +613,38 @@ class GroundCorrection:
                 lat = max(lat, self._prev_now - row.t)
         self._counts["latency_max_s"] = lat
         trusted = np.array([int(f) in TRUSTED_FLAGS for f in flag], dtype=bool)
-        return GroundAttitude(t_s=t, q_gei_body=q, flag=flag, trusted=trusted, pitch_rad=ang[:, 0],
-                              zenith_rad=ang[:, 1], azimuth_rad=ang[:, 2])
+        out: GroundAttitude = _unchecked(GroundAttitude, {
+            "t_s": t, "q_gei_body": q, "flag": flag, "trusted": trusted, "pitch_rad": ang[:, 0].copy(),
+            "zenith_rad": ang[:, 1].copy(), "azimuth_rad": ang[:, 2].copy()})
+        return out
+
+
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
+def _unchecked(cls: type, values: dict[str, Any]) -> Any:
+    """An instance of the frozen record dataclass ``cls`` without re-running its shape checks.
+
+    Only for arrays whose shapes hold by construction (one row sliced out of a checked
+    record, or the output rows built together in :meth:`GroundCorrection._records`): the
+    checks cost more than the correction itself at ~50,000 samples a day.
+    """
+    out: Any = object.__new__(cls)
+    for name, value in values.items():
+        object.__setattr__(out, name, value)
+    return out
+
+
+def take_one(record: Any, i: int) -> Any:
+    """Sample ``i`` of a checked record as a one-sample record of the same type (what
+    :func:`sampex_att_ros.core.streams.merge.take` gives, without repeating the checks)."""
+    cls = type(record)
+    names = _FIELD_NAMES.get(cls)
+    if names is None:
+        names = _FIELD_NAMES[cls] = tuple(f.name for f in fields(record))
+    j = slice(i, i + 1)
+    return _unchecked(cls, {n: (v[j] if isinstance(v := getattr(record, n), np.ndarray) else v)
+                            for n in names})
 
 
 def _concat(parts: list[GroundAttitude]) -> GroundAttitude:
@@ -634,12 +671,12 @@ def run_ground(
     sample in time order to one :class:`GroundCorrection`, then flush.
 
     Returns ``({"ground": GroundAttitude}, counters)``: the same calls as a node makes,
-    so the same output.
+    so the same output (samples cut with :func:`take_one`, equal to ``merge.take``).
     """
     gc = GroundCorrection(config, spin_table)
     parts: list[GroundAttitude] = []
     for name, i in time_ordered(streams, INPUTS):
-        out = gc.process(name, take(streams[name], i))
+        out = gc.process(name, take_one(streams[name], i))
         if OUTPUT in out:
             parts.append(out[OUTPUT])
     for stream in INPUTS:   # non-finite stamps are skipped by time_ordered: count them here
