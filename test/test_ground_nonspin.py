@@ -146,3 +146,11 @@ def test_ps_set_at_the_as_time_and_short_as_spacing_are_flag_0() -> None:
     rel = g61.t_s - T0
     on_as = np.isclose(np.mod(rel, 61.0), 0.0)
     assert np.all(g61.flag[on_as] == 0) and np.all(g61.flag[~on_as & (rel < 244)] == 1)
+
+
+def test_flag0_slerp_option_gives_the_truth_between_as_sets() -> None:
+    truth, t_as, streams = _scenario()
+    g, _ = _run(streams, GroundConfig(algorithm="non_spin", flag0_attitude="slerp"))
+    m = (g.flag == 0) & (g.t_s < t_as[-1])
+    assert m.sum() > 200   # (500 + 200 + 700 s) / 6 s of flag-0 records
+    assert np.all(angle_deg(g.q_gei_body[m], truth.q(g.t_s[m])) < TOL_DEG)

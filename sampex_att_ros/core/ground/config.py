@@ -32,6 +32,12 @@ class GroundConfig(Config):
         description="non-spin: spacing of successive AS sets above which the PS sets between "
         "them are in coast or a gap (ASSUMED: AS sets come at each 1 deg of attitude change, "
         "every ~16 s at the 0.06 deg/s orbit rate, seed 000 section 3)")
+    flag0_attitude: str = param(
+        "held", choices=("held", "slerp"),
+        description="non-spin flag 0 attitude: 'held' = the most recent AS quaternion, as the "
+        "PS sets carry it (seed 000 sections 3 and 5, 'direct from PS set'); 'slerp' = between "
+        "the AS sets bracketing the PS time (beyond the seed: removes the up-to-1-deg lag of "
+        "the 1-deg AS rule)")
     mf_max_age_s: float = param(
         5.0, unit="s", lo=0.0,
         description="non-spin: the MF set used for the ground TRIAD is at most this old, else "

@@ -13,7 +13,8 @@ algorithms were used on whole days' data"), chosen from Table A1 by
 Non-spin days (section 5): one record per PS set, at the PS time.
   - The PS set's attitude comes from the most recent usable AS quaternion.  When the
     AS sets on both sides of it are at most ``as_gap_s`` apart (no coast, no gap), that
-    quaternion is the answer: flag 0.  (At the end of the data, without a later AS set,
+    quaternion is the answer: flag 0 (or, with ``flag0_attitude='slerp'``, beyond the
+    seed, the slerp between those two AS sets).  (At the end of the data, without a later AS set,
     the PS set is in a gap when its AS set is more than ``as_gap_s`` old.)
   - Otherwise (coast or a gap) TRIAD is redone (:mod:`.nonspin`): body sunline
     recovered from the last AS quaternion before the gap and the modelled sunline at
@@ -73,7 +74,7 @@ from ..streams.merge import time_ordered
 from ..streams.records import AsSets, PsSets, RsSets, TamSamples
 from .config import GroundConfig
 from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
-from .qmath import Quat, Vec, boresight_angles_one, q_norm, unit
+from .qmath import Quat, Vec, boresight_angles_one, q_norm, q_slerp, unit
 from .records import (
     FLAG_AS_RECENT,
     FLAG_FIELD_ONLY,
@@ -338,7 +339,7 @@ class GroundCorrection:
         # non-spin: the pending PS sets learn whether they sit in an AS gap
         for ns in self._ns:
             if ns.flag is None and ns.as_t is not None:
-                self._classify(ns, gap=t - ns.as_t > self.config.as_gap_s)
+                self._classify(ns, gap=t - ns.as_t > self.config.as_gap_s, nxt=(t, q))
         # spin: a new right-hand quaternion
         self._sp_as_t.append(t)
         self._sp_as_q.append(q)
@@ -424,10 +425,15 @@ class GroundCorrection:
         self._sp.append(sp)
 
     # ------------------------------------------------------------------ engines
-    def _classify(self, ns: _NsRec, *, gap: bool) -> None:
+    def _classify(self, ns: _NsRec, *, gap: bool, nxt: tuple[float, Quat] | None = None) -> None:
+        """Final flag (and attitude, for flags 0-2) of a non-spin record; ``nxt`` is the AS
+        set after it when that is what decided (used by ``flag0_attitude='slerp'``)."""
         c = self.config
         if not gap:
             ns.flag, ns.q = FLAG_AS_RECENT, ns.as_q
+            if c.flag0_attitude == "slerp" and nxt is not None and ns.as_q is not None \
+                    and ns.as_t is not None and ns.t > ns.as_t:
+                ns.q = q_slerp(ns.as_q, nxt[1], (ns.t - ns.as_t) / (nxt[0] - ns.as_t))
             return
         q: Quat | None = None
         sun_b = math.nan
