@@ -28,12 +28,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.pointing import boresight_angles
 from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
@@ -114,9 +116,9 @@ def _true_pitch(day: Any, g: Any) -> np.ndarray:
 def run_scenario(name: str, hours: float | None, table: Any) -> dict[str, Any]:
     day = simulate(load_scenario(name), hours=hours)
     streams = {"as_sets": day.as_sets, "tam": day.tam, "ps": day.ps, "rs": day.rs}
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out, counters = run_ground(streams, spin_table=table)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     g = out["ground"]
     base = np.where(g.flag >= 100, g.flag - 100, g.flag) % 10 + np.where(g.flag >= 100, 100, 0)
     spin_record = g.flag >= 100
@@ -136,8 +138,15 @@ def run_scenario(name: str, hours: float | None, table: Any) -> dict[str, Any]:
         m = g.flag == f
         per_flag[str(int(f))] = {"records": int(m.sum()), "attitude_deg": _stats(err[m]),
                                  "pitch_deg": _stats(pitch_err[m]), "held_as_deg": _stats(err_held[m])}
+    # the beyond-the-seed option: flag-0 attitude slerped between the bracketing AS sets
+    g2 = run_ground(streams, GroundConfig(flag0_attitude="slerp"), spin_table=table)[0]["ground"]
+    m2 = g2.flag == 0
+    slerp0 = _stats(np.degrees(attitude_error_rad(
+        g2.q_gei_body[m2], truth_at(day.truth.t_s, day.truth.q_gei_body, g2.t_s[m2]))))
     return {"scenario": name, "hours": float((day.t_end_s - day.t_start_s) / 3600.0),
-            "records": len(g), "batch_s": elapsed, "confusion": confusion, "per_flag": per_flag,
+            "flag0_slerp_attitude_deg": slerp0,
+            "records": len(g), "batch_s": elapsed, "batch_cpu_s": cpu, "confusion": confusion,
+            "per_flag": per_flag,
             "base_flags": sorted({int(b) for b in base}),
             "counters": {k: v for k, v in counters.items() if not k.startswith("flag_")}}
 
@@ -182,6 +191,9 @@ def main() -> None:
         for f, s in r["per_flag"].items():
             lines.append(f"| {f} | {s['records']} | {_fmt(s['attitude_deg'])} | {_fmt(s['pitch_deg'])} | "
                          f"{_fmt(s['held_as_deg'])} |")
+        if r["flag0_slerp_attitude_deg"]["n"]:
+            lines.append(f"| 0 with flag0_attitude=slerp | {r['flag0_slerp_attitude_deg']['n']} | "
+                         f"{_fmt(r['flag0_slerp_attitude_deg'])} | | |")
         lines.append("")
     exercised = sorted({b for r in results for b in r["base_flags"]})
     lines += ["## Table 1 rows exercised", "",
@@ -203,9 +215,18 @@ def main() -> None:
             targets.append({"scenario": r["scenario"], "flag": f, "met": bool(ok)})
             lines.append(f"| {r['scenario']} | {f} | {a['median']:.2f} | {a['p95']:.2f} | "
                          f"{p['median']:.2f} | {'yes' if ok else 'NO'} |")
-    speed = {r["scenario"]: r["batch_s"] for r in results if r["hours"] >= 23.9}
+            sl = r["flag0_slerp_attitude_deg"]
+            if f == 0 and sl["n"]:
+                ok_sl = sl["median"] < 0.5 and sl["p95"] < 1.5
+                lines.append(f"| {r['scenario']} | 0 (flag0_attitude=slerp) | {sl['median']:.2f} | "
+                             f"{sl['p95']:.2f} | | {'yes' if ok_sl else 'NO'} |")
+    speed = {r["scenario"]: {"wall_s": r["batch_s"], "cpu_s": r["batch_cpu_s"]}
+             for r in results if r["hours"] >= 23.9}
     lines += ["", "## Speed (full day, batch run_ground incl. time-ordered delivery; target < 2 s)", "",
-              "| scenario | s |", "|---|---|"] + [f"| {k} | {v:.2f} |" for k, v in speed.items()]
+              "CPU time of this process and wall time (the wall time includes waiting for a shared, "
+              f"loaded machine: load average {os.getloadavg()[0]:.1f} at the end).", "",
+              "| scenario | CPU s | wall s |", "|---|---|---|"]
+    lines += [f"| {k} | {v['cpu_s']:.2f} | {v['wall_s']:.2f} |" for k, v in speed.items()]
     text = "\n".join(lines) + "\n"
     print(text)
     OUT.mkdir(parents=True, exist_ok=True)
