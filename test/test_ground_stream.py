@@ -180,3 +180,12 @@ def test_take_one_equals_merge_take() -> None:
             assert type(a) is type(b)
             for f in rec.__dataclass_fields__:
                 assert np.array_equal(getattr(a, f), getattr(b, f)), (name, f)
+
+
+def test_regenerated_acs_attitude_is_the_as_input() -> None:
+    s = _nonspin_day()
+    a = run_ground(s, spin_table=TABLE)[0]["ground"]
+    s["acs_attitude"] = s.pop("as_sets")
+    b, counters = run_ground(s, spin_table=TABLE)
+    _equal(a, b["ground"])
+    assert counters["received_acs_attitude"] == len(s["acs_attitude"])

@@ -1,7 +1,7 @@
 """The SAMPEX Data Center's ground correction, streaming (seed 000 sections 3-7, Appendix A).
 
 Inputs (the estimator shape of the project): ``"as_sets"`` (:class:`AsSets`, the
-recorded AS sets, or the regenerated onboard ones), ``"tam"`` (:class:`TamSamples`,
+recorded AS sets) or ``"acs_attitude"`` (the regenerated onboard ones), ``"tam"`` (:class:`TamSamples`,
 the MF sets), ``"ps"`` (:class:`PsSets`) and ``"rs"`` (:class:`RsSets`), each sample in
 nondecreasing stamp order across streams, equal stamps in the order of
 :data:`INPUTS`.  Output: ``"ground"`` :class:`GroundAttitude` rows in time order.
@@ -89,8 +89,9 @@ from .spin_table import SpinTable
 __all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "run_ground", "take_one"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
-#: that uses them; RS last).
-INPUTS = ("as_sets", "tam", "ps", "rs")
+#: that uses them; RS last).  ``"acs_attitude"`` (the regenerated onboard AS sets, the
+#: same :class:`AsSets` record) is the AS input too, in place of the recorded sets.
+INPUTS = ("as_sets", "acs_attitude", "tam", "ps", "rs")
 #: Output stream name.
 OUTPUT = "ground"
 
@@ -205,8 +206,10 @@ class GroundCorrection:
         self._sp_as_t: list[float] = []
         self._sp_as_q: list[Quat] = []
         self._received_key = {name: f"received_{name}" for name in INPUTS}
+        self._stream = ""   # the stream of the sample being handled (counter names)
         self._handlers: dict[str, Callable[[Any, int, float], None]] = {
-            "as_sets": self._on_as, "tam": self._on_tam, "ps": self._on_ps, "rs": self._on_rs}
+            "as_sets": self._on_as, "acs_attitude": self._on_as, "tam": self._on_tam,
+            "ps": self._on_ps, "rs": self._on_rs}
         # outputs
         self._out_ns: deque[_Out] = deque()
         self._out_sp: deque[_Out] = deque()
@@ -229,6 +232,7 @@ class GroundCorrection:
         if stream not in INPUTS:
             raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
         handler = self._handlers[stream]
+        self._stream = stream
         t_all = np.asarray(record.t_s, dtype=np.float64)
         for i in range(t_all.shape[0]):
             t = float(t_all[i])
@@ -312,7 +316,7 @@ class GroundCorrection:
     def _on_as(self, rec: AsSets, i: int, t: float) -> None:
         q = q_norm(tuple(float(x) for x in rec.q_gei_body[i]))  # type: ignore[arg-type]
         if q is None:
-            self._count("rejected_as_sets_bad_value")
+            self._count(f"rejected_{self._stream}_bad_value")
             return
         if not self._ps:
             # the scrub and the sunline need the modelled sun of the PS sets: quaternions
