@@ -22,6 +22,7 @@ from ground_synth import (
     mf_sets,
     ps_sets,
 )
+from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
@@ -154,3 +155,24 @@ def test_flag0_slerp_option_gives_the_truth_between_as_sets() -> None:
     m = (g.flag == 0) & (g.t_s < t_as[-1])
     assert m.sum() > 200   # (500 + 200 + 700 s) / 6 s of flag-0 records
     assert np.all(angle_deg(g.q_gei_body[m], truth.q(g.t_s[m])) < TOL_DEG)
+
+
+def test_non_spin_scrub_deletes_jumps_and_keeps_slow_excursions() -> None:
+    """Sunline 30 deg off +Y all along (a sun acquisition): kept; one isolated jump: deleted."""
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 600.0, 6.0)
+    t_as = T0 + np.arange(0.0, 600.0, 10.0)
+    tilt = Rotation.from_rotvec([np.radians(30.0), 0.0, 0.0])
+    q_off = (truth.rot(t_as) * tilt).as_quat()                   # body sunline 30 deg off +Y
+    streams = {"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps),
+               "as_sets": type(as_sets(truth, t_as))(t_s=t_as, q_gei_body=q_off)}
+    _, counters = _run(streams)
+    assert counters.get("as_scrubbed", 0) == 0
+    q = truth.q(t_as)
+    q[20] = q_off[20]                                             # one isolated jump
+    streams["as_sets"] = type(streams["as_sets"])(t_s=t_as, q_gei_body=q)
+    g, counters = _run(streams)
+    assert counters["as_scrubbed"] == 1
+    assert np.all(g.flag == 0)
+    assert np.all(angle_deg(g.q_gei_body, truth.q(t_as[np.searchsorted(t_as, g.t_s, "right") - 1]))
+                  < np.where(np.abs(g.t_s - t_as[20] - 5.0) < 6.0, 1.0, TOL_DEG))

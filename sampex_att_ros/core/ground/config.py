@@ -62,8 +62,9 @@ class GroundConfig(Config):
         "the spacecraft Y axis'; the value is ASSUMED)")
     scrub_non_spin: bool = param(
         True,
-        description="apply the bad-quaternion scrub on non-spin days too (seed 000 describes "
-        "it for the spin redo; the sunline is kept near +Y in every attitude program)")
+        description="apply the bad-quaternion scrub on non-spin days too, as a jump: off +Y "
+        "and off the previous AS set's sunline by scrub_off_axis_deg (seed 000 describes it "
+        "for the spin redo)")
     # --- spin days (seed 000 sections 3 and 6)
     spin_max_update_gap_s: float = param(
         6.0, unit="s", lo=0.0, lo_open=True,

@@ -74,7 +74,7 @@ from ..streams.merge import time_ordered
 from ..streams.records import AsSets, PsSets, RsSets, TamSamples
 from .config import GroundConfig
 from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
-from .qmath import Quat, Vec, boresight_angles_one, q_norm, q_slerp, unit
+from .qmath import Quat, Vec, angle, boresight_angles_one, q_norm, q_slerp, unit
 from .records import (
     FLAG_AS_RECENT,
     FLAG_FIELD_ONLY,
@@ -195,6 +195,7 @@ class GroundCorrection:
         self._mf: tuple[float, Vec] | None = None
         self._as: tuple[float, Quat, Vec] | None = None   # last kept AS: t, q, body sunline
         self._as_early: list[tuple[float, Quat]] = []       # AS sets before the first PS set
+        self._as_prev_sun: Vec | None = None   # body sunline of the previous AS set received
         # non-spin engine
         self._ns: deque[_NsRec] = deque()
         self._ns_left: tuple[float, Quat] | None = None
@@ -333,13 +334,28 @@ class GroundCorrection:
                 self._use_as(t, q)
 
     def _use_as(self, t: float, q: Quat) -> None:
+        """The bad-quaternion scrub (seed 000 section 3), then the quaternion is used.
+
+        Spin days: the sunline is the spin axis, so any quaternion putting it more than
+        ``scrub_off_axis_deg`` off +Y is bad.  Non-spin days (``scrub_non_spin``): bad
+        only as a *jump*: that far off +Y and that far from the previous AS set's sunline
+        (so a slow, legitimate excursion, e.g. a sun acquisition, is kept after its first
+        step, and the first quaternion of the data is never judged).
+        """
         spin = self._is_spin_day(t)
         sun = self._sun_at(t)
-        if (spin or self.config.scrub_non_spin) and sunline_off_axis_rad(
-                q, sun, self._spin_axis if spin else self._nominal_sun) > self._scrub:
+        sun_body = recovered_sunline_body(q, sun)
+        prev, self._as_prev_sun = self._as_prev_sun, sun_body
+        if spin:
+            bad = sunline_off_axis_rad(q, sun, self._spin_axis) > self._scrub
+        else:
+            bad = (self.config.scrub_non_spin and prev is not None
+                   and sunline_off_axis_rad(q, sun, self._nominal_sun) > self._scrub
+                   and angle(sun_body, prev) > self._scrub)
+        if bad:
             self._count("as_scrubbed")
             return
-        self._as = (t, q, recovered_sunline_body(q, sun))
+        self._as = (t, q, sun_body)
         # non-spin: the pending PS sets learn whether they sit in an AS gap
         for ns in self._ns:
             if ns.flag is None and ns.as_t is not None:
