@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.records import GroundAttitude
+from sampex_att_ros.core.streams.records import AsSets
 
 T0 = day_start(1993, 50)          # no spin in 1993 (Table A1): a non-spin day
 CFG = GroundConfig(algorithm="non_spin")
@@ -165,14 +166,27 @@ def test_non_spin_scrub_deletes_jumps_and_keeps_slow_excursions() -> None:
     tilt = Rotation.from_rotvec([np.radians(30.0), 0.0, 0.0])
     q_off = (truth.rot(t_as) * tilt).as_quat()                   # body sunline 30 deg off +Y
     streams = {"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps),
-               "as_sets": type(as_sets(truth, t_as))(t_s=t_as, q_gei_body=q_off)}
+               "as_sets": AsSets(t_s=t_as, q_gei_body=q_off)}
     _, counters = _run(streams)
     assert counters.get("as_scrubbed", 0) == 0
     q = truth.q(t_as)
     q[20] = q_off[20]                                             # one isolated jump
-    streams["as_sets"] = type(streams["as_sets"])(t_s=t_as, q_gei_body=q)
+    streams["as_sets"] = AsSets(t_s=t_as, q_gei_body=q)
     g, counters = _run(streams)
     assert counters["as_scrubbed"] == 1
     assert np.all(g.flag == 0)
     assert np.all(angle_deg(g.q_gei_body, truth.q(t_as[np.searchsorted(t_as, g.t_s, "right") - 1]))
                   < np.where(np.abs(g.t_s - t_as[20] - 5.0) < 6.0, 1.0, TOL_DEG))
+
+
+def test_recovered_sunline_far_off_y_is_not_trusted() -> None:
+    """A coast whose last AS set had the sunline 30 deg off +Y: flag 2, not 1 (module doc)."""
+    truth = Truth(T0, 0.001)
+    t_ps = T0 + np.arange(0.0, 600.0, 6.0)
+    t_as = T0 + np.array([0.0, 10.0, 20.0, 500.0])
+    tilt = Rotation.from_rotvec([np.radians(30.0), 0.0, 0.0])
+    q_off = (truth.rot(t_as) * tilt).as_quat()
+    g, counters = _run({"ps": ps_sets(t_ps), "tam": mf_sets(truth, t_ps),
+                        "as_sets": AsSets(t_s=t_as, q_gei_body=q_off)})
+    gap = g.t_s - T0 > 20.0            # the coast, and the end of the data after 500 s
+    assert np.all(g.flag[gap] == 2) and counters["sunline_off_y"] == gap.sum()

@@ -20,9 +20,11 @@ Non-spin days (section 5): one record per PS set, at the PS time.
     recovered from the last AS quaternion before the gap and the modelled sunline at
     its time, measured field of the most recent MF set, modelled sunline and field of
     the PS sets interpolated to that MF time: flag 1; 2 when the AS set is more than
-    1800 s old; 3 (MF set more than 5 s old, or no usable MF / PS model) and 4 (sun-B
-    angle of the solution under 10 deg): slerp between the nearest records with flags
-    0-2 on both sides.
+    1800 s old (and, beyond the seed, when the recovered sunline is more than
+    ``scrub_off_axis_deg`` off +Y, where section 5's reason to trust it fails); 3 (MF
+    set more than 5 s old, or no usable MF / PS model) and 4 (sun-B angle of the
+    solution under 10 deg): slerp between the nearest records with flags 0-2 on both
+    sides.
   - Day and data edges: the previous day's last quaternion and anchors carry over
     midnight when the input spans days (section 3: "introducing the last quaternion from
     the previous day").  Before any quaternion at all, the body sunline is taken as
@@ -465,6 +467,12 @@ class GroundCorrection:
                            sunline_max_age_s=c.sunline_max_age_s, min_sun_b_rad=self._min_sun_b)
         if ns.as_t is None and flag < FLAG_FIELD_ONLY:
             flag = FLAG_FIELD_ONLY   # no quaternion yet: nominal sunline, untrusted
+        elif flag < FLAG_FIELD_ONLY and ns.inputs is not None and \
+                angle(ns.inputs[0], self._nominal_sun) > self._scrub:
+            # section 5 trusts the held sunline because every attitude program keeps it near
+            # +Y; one recovered far off +Y (e.g. a sun acquisition) is not trusted: flag 2
+            flag = FLAG_FIELD_ONLY
+            self._count("sunline_off_y")
         ns.flag = flag
         ns.q = q if flag in _ANCHOR_FLAGS else None
 
