@@ -24,8 +24,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from sampex_att_ros.core.acs.estimator import ACS_TRIAD
 from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
 from sampex_att_ros.core.acs.stream import AcsStream
+from sampex_att_ros.core.streams.estimator import Feed
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 
 OUT = Path(__file__).resolve().parent / "results"
@@ -96,6 +98,26 @@ def main() -> None:
     rows.append({"case": "streaming, 1 h at 5 s, message by message (PS, FSS, TAM)", "samples": 720,
                  "median_s": float(np.median(runs)), "min_s": float(np.min(runs)), "runs_s": runs,
                  "per_tam_sample_us": 1e6 * float(np.median(runs)) / 720})
+
+    def batched(size: int = 64) -> None:
+        """As the acs_triad node feeds it: what arrived, ``size`` messages at a time, per stream."""
+        feed = Feed(ACS_TRIAD)
+        t_all = np.concatenate([ps.t_s, fss.t_s, tam.t_s])
+        which = np.concatenate([np.zeros(len(ps), int), np.ones(len(fss), int), np.full(len(tam), 2)])
+        order = np.lexsort((which, t_all))
+        records = (ps, fss, tam)
+        for k in range(0, order.shape[0], size):
+            chunk = order[k:k + size]
+            for j, name in enumerate(ACS_TRIAD.inputs):
+                rows_j = np.sort(chunk[which[chunk] == j] - [0, len(ps), len(ps) + len(fss)][j])
+                if rows_j.size:
+                    feed.add(name, records[j].select(np.isin(np.arange(len(records[j])), rows_j)))
+        feed.flush()
+
+    runs = timed(batched, max(3, args.repeats // 2))
+    rows.append({"case": "streaming, 1 h at 5 s, in batches of 64 messages (as the node feeds)",
+                 "samples": 720, "median_s": float(np.median(runs)), "min_s": float(np.min(runs)),
+                 "runs_s": runs, "per_tam_sample_us": 1e6 * float(np.median(runs)) / 720})
     OUT.mkdir(parents=True, exist_ok=True)
     meta = {"python": platform.python_version(), "numpy": np.__version__, "machine": platform.machine(),
             "repeats": args.repeats}

@@ -28,6 +28,7 @@ __all__ = ["BUILTIN", "ENV_VAR", "EstimatorLoadError", "estimator_names", "load_
 #: Built-in estimators, in graph start order: name -> "module:attribute" of its spec.
 BUILTIN: dict[str, str] = {
     "acs_triad": "sampex_att_ros.core.acs.estimator:ACS_TRIAD",
+    "ground_correction": "sampex_att_ros.ground_correction:GROUND_CORRECTION",
 }
 
 #: Extra estimators: "name=module:attribute[,name=module:attribute...]".

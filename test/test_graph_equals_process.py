@@ -15,6 +15,7 @@ import pytest
 import yaml
 from ros_helpers import REPO, ros_env
 
+from sampex_att_ros.estimators import estimator_names
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import STREAMS
 
@@ -70,7 +71,8 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     assert sorted(graph) == sorted(batch)
     outputs = [s.topic for s in STREAMS if s.role == "estimate"]
-    assert all(len(batch[t]) > 100 for t in outputs if t in batch) and "/acs/attitude" in batch
+    assert all(len(batch[t]) > 100 for t in outputs if t in batch)
+    assert "/acs/attitude" in batch and "/ground/attitude" in batch
     for topic in batch:
         assert len(graph[topic]) == len(batch[topic]), topic
         bad = [i for i, (g, b) in enumerate(zip(graph[topic], batch[topic], strict=True)) if not _same(g, b)]
@@ -78,7 +80,7 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     counts = yaml.safe_load((tmp_path / "graph" / "counts.yaml").read_text())
     for topic, c in counts["topics"].items():
         assert c["published"] == c["recorded"] == len(batch[topic]), (topic, c)
-        assert c["publisher"] in ("player", "acs_triad"), c
+        assert c["publisher"] in ("player", *estimator_names()), c
     for topic in outputs:
         if topic in batch:
             assert f"  {topic}" in rep.stdout

@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 
 from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
+from ..core.ground.records import GroundAttitude
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import SimEvent, TruthSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns
@@ -393,4 +394,35 @@ def acs_status_from_messages(msgs: Sequence[Any]) -> AcsStatusSamples:
         sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
         sun_measured=np.array([bool(getattr(m, "sun_measured", False)) for m in msgs], dtype=np.bool_),
+    )
+
+
+# -- ground correction ----------------------------------------------------------------------
+def ground_to_messages(att: GroundAttitude, b: MessageBuilder) -> list[Any]:
+    """CorrectedAttitude messages (frame gei) of ground-corrected records."""
+    cls = b.cls
+    quat = b.types("geometry_msgs/msg/Quaternion")
+    ns = t_s_to_ns(att.t_s)
+    out = []
+    for i in range(len(att)):
+        q = att.q_gei_body[i]
+        out.append(cls(
+            header=b.header(ns[i], GEI_FRAME),
+            orientation=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+            flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
+            zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]),
+        ))
+    return out
+
+
+def ground_from_messages(msgs: Sequence[Any]) -> GroundAttitude:
+    """GroundAttitude of CorrectedAttitude messages."""
+    return GroundAttitude(
+        t_s=_stamps(msgs),
+        q_gei_body=_quat([m.orientation for m in msgs]),
+        flag=np.array([m.flag for m in msgs], dtype=np.int64),
+        trusted=np.array([bool(m.trusted) for m in msgs], dtype=np.bool_),
+        pitch_rad=np.array([m.pitch for m in msgs], dtype=np.float64),
+        zenith_rad=np.array([m.zenith for m in msgs], dtype=np.float64),
+        azimuth_rad=np.array([m.azimuth for m in msgs], dtype=np.float64),
     )

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..core.acs.records import AcsStatusSamples
+from ..core.ground.records import GroundAttitude
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import SimEvent, TruthSamples
 from . import convert as cv
@@ -89,6 +90,9 @@ STREAMS: tuple[StreamSpec, ...] = (
                cv.as_sets_to_messages, cv.as_sets_from_messages, ESTIMATE, "regenerated AS sets"),
     StreamSpec("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus", AcsStatusSamples,
                cv.acs_status_to_messages, cv.acs_status_from_messages, ESTIMATE, "onboard-ACS status"),
+    StreamSpec("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude", GroundAttitude,
+               cv.ground_to_messages, cv.ground_from_messages, ESTIMATE,
+               "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),
 )
 
 _BY_NAME = {s.name: s for s in STREAMS}

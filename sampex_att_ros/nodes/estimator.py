@@ -60,7 +60,8 @@ from .common import (
 #: Start of the line the node logs at exit with the CPU of its own work (bench/node_cpu.py).
 WORK_CPU_LOG_PREFIX = "work cpu time: "
 
-__all__ = ["NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main", "run_estimator"]
+__all__ = ["NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main",
+           "run_estimator"]
 
 
 def _check(info: ParamInfo) -> Callable[[object], str | None]:
@@ -116,8 +117,8 @@ class EstimatorNode(ProjectNode):
         self.feed = Feed(spec, self.config)
         depth = int(p["qos_depth"])
         self._types = cv.rclpy_types
-        self._inputs = {n: stream(n) for n in spec.inputs}
-        self._inbox: dict[str, list[Any]] = {n: [] for n in spec.inputs}
+        self._inputs = {n: stream(n) for n in self.feed.inputs}
+        self._inbox: dict[str, list[Any]] = {n: [] for n in self.feed.inputs}
         self._inbox_since: float | None = None
         self._inbox_count = 0
         self._pubs: dict[str, Any] = {}
@@ -200,10 +201,10 @@ class EstimatorNode(ProjectNode):
 
     def _drain(self) -> None:
         """Convert and feed what arrived, stream by stream in input order; publish the outputs."""
-        inbox, self._inbox = self._inbox, {n: [] for n in self.spec.inputs}
+        inbox, self._inbox = self._inbox, {n: [] for n in self.feed.inputs}
         self._inbox_since, self._inbox_count = None, 0
         self._batch_timer.cancel()
-        for name in self.spec.inputs:
+        for name in self.feed.inputs:
             msgs = inbox[name]
             if not msgs:
                 continue

@@ -59,18 +59,25 @@ def configs_from_params_files(
 def run_estimators(
     path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
-    """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator."""
+    """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator.
+
+    Estimators run in order; one that reads another's output (the ground correction fed
+    the regenerated AS sets) gets what the earlier one produced, as in the graph.
+    """
     configs = dict(configs or {})
-    names = sorted({n for s in specs for n in s.inputs})
+    produced = {n for s in specs for n in s.outputs}
+    names = sorted({n for s in specs for n in s.inputs} - produced)
     streams = read_streams(path, names)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
     for spec in specs:
+        config = configs.get(spec.name, spec.config())
         missing = [stream(n).topic for n in spec.required if n not in streams]
-        if missing or not any(n in streams for n in spec.inputs):
+        if missing or not any(n in streams for n in spec.inputs_for(config)):
             wanted = ", ".join(missing or [stream(n).topic for n in spec.inputs])
             raise BagError(f"bag {path}: no {wanted} topic: nothing for {spec.name} to process")
-        outputs[spec.name], counters[spec.name] = run_batch(spec, streams, configs.get(spec.name))
+        outputs[spec.name], counters[spec.name] = run_batch(spec, streams, config)
+        streams.update(outputs[spec.name])
     return outputs, counters
 
 

@@ -26,6 +26,10 @@ class GroundConfig(Config):
         "table", choices=ALGORITHMS,
         description="algorithm per UTC day: 'table' = spin or non-spin from Table A1 (seed 000 "
         "section 7: whole days), or force 'non_spin' / 'spin' for every day")
+    as_source: str = param(
+        "as_sets", choices=("as_sets", "acs_attitude"),
+        description="AS sets to correct: 'as_sets' = the recorded ones (/sampex/as_set, what the Data "
+        "Center had), 'acs_attitude' = those the acs_triad node regenerates (/acs/attitude)")
     # --- non-spin days (seed 000 section 5)
     as_gap_s: float = param(
         60.0, unit="s", lo=0.0, lo_open=True,

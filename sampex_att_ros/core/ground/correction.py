@@ -88,7 +88,7 @@ from .records import (
 from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
 from .spin_table import SpinTable
 
-__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "run_ground", "take_one"]
+__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "concat_ground", "run_ground", "take_one"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
 #: that uses them; RS last).  ``"acs_attitude"`` (the regenerated onboard AS sets, the
@@ -681,7 +681,8 @@ def take_one(record: Any, i: int) -> Any:
                             for n in names})
 
 
-def _concat(parts: list[GroundAttitude]) -> GroundAttitude:
+def concat_ground(parts: list[GroundAttitude]) -> GroundAttitude:
+    """The rows of several ground records, in order (an empty record for none)."""
     if not parts:
         e = np.empty(0)
         return GroundAttitude(t_s=e, q_gei_body=np.empty((0, 4)), flag=np.empty(0, dtype=np.int64),
@@ -723,4 +724,4 @@ def run_ground(
     out = gc.flush()
     if OUTPUT in out:
         parts.append(out[OUTPUT])
-    return {OUTPUT: _concat(parts)}, gc.counters
+    return {OUTPUT: concat_ground(parts)}, gc.counters

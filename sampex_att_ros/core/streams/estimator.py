@@ -77,7 +77,9 @@ class EstimatorSpec:
     makes the estimator from a config; ``ordering`` one of :data:`ORDERINGS`;
     ``concat`` joins output records of one stream (``concat(name, [records])``);
     ``records`` gives the record type of each input stream (for ``"time"`` ordering);
-    ``required`` names the inputs without which there is nothing to estimate.
+    ``required`` names the inputs without which there is nothing to estimate;
+    ``select_inputs(config)``, when given, picks the inputs a configuration uses among
+    ``inputs`` (e.g. the recorded or the regenerated AS sets).
     """
 
     name: str
@@ -90,10 +92,18 @@ class EstimatorSpec:
     ordering: str = "stream"
     records: Mapping[str, type] | None = None
     required: tuple[str, ...] = ()
+    select_inputs: Callable[[Any], tuple[str, ...]] | None = None
 
     def __post_init__(self) -> None:
         if self.ordering not in ORDERINGS:
             raise ValueError(f"estimator {self.name}: ordering must be one of {ORDERINGS}")
+
+    def inputs_for(self, config: Any) -> tuple[str, ...]:
+        """The input streams a configuration reads (all of ``inputs`` unless ``select_inputs``)."""
+        if self.select_inputs is None:
+            return self.inputs
+        chosen = self.select_inputs(config)
+        return tuple(n for n in self.inputs if n in chosen)
 
 
 def concat_outputs(spec: EstimatorSpec, parts: list[dict[str, Any]]) -> dict[str, Any]:
@@ -118,12 +128,13 @@ class Feed:
         self.spec = spec
         self.config = spec.config() if config is None else config
         self.estimator = spec.build(self.config)
+        self.inputs = spec.inputs_for(self.config)
         self.sync: Synchroniser | None = None
         if spec.ordering == "time":
             if spec.records is None:
                 raise ValueError(f"estimator {spec.name}: time ordering needs the input record types")
             self.sync = Synchroniser(
-                dict.fromkeys(spec.inputs),
+                dict.fromkeys(self.inputs),
                 max_time_jump_s=float(getattr(self.config, "max_time_jump_s", DEFAULT_MAX_TIME_JUMP_S)),
                 max_wait_s=float(getattr(self.config, "max_wait_s", 0.0)))
 
@@ -159,7 +170,7 @@ class Feed:
     @property
     def pending(self) -> int:
         held = 0 if self.sync is None else sum(
-            len(self.sync.buffer(n)) + self.sync.pending(n) for n in self.spec.inputs)
+            len(self.sync.buffer(n)) + self.sync.pending(n) for n in self.inputs)
         return held + int(self.estimator.pending)
 
     @property
@@ -180,7 +191,7 @@ def run_batch(
     """
     feed = Feed(spec, config)
     parts: list[dict[str, Any]] = []
-    for name in spec.inputs:
+    for name in feed.inputs:
         if streams.get(name) is not None:
             parts += feed.add(name, streams[name])
     parts += feed.flush()
