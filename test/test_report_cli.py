@@ -187,3 +187,13 @@ def test_missing_dir_or_bag_exits_2_naming_the_path(tmp_path: Path) -> None:
     assert code == 2 and str(tmp_path / "nope") in err
     code, _, err = run_cli("report", str(tmp_path))
     assert code == 2 and str(tmp_path / "bag") in err
+
+
+def test_ground_rows_by_flag(simulated: dict[str, Any]) -> None:
+    ground = simulated["res"].outputs["ground_correction"]["ground_attitude"]
+    flags = json.loads((simulated["dir"] / "report" / "summary.json").read_text())["ground_flags"]
+    assert sum(f["records"] for f in flags.values()) == len(ground)
+    for flag, f in flags.items():
+        assert f["records"] == int(np.count_nonzero(ground.flag == int(flag)))
+        assert f["trusted"] == (int(flag) in (0, 1, 100, 101))
+    assert "/ground/attitude by Att_Flag" in simulated["stdout"]

@@ -69,7 +69,8 @@ def _read(bag_path: Path) -> dict[str, Any]:
     with open_source(bag_path) as src:
         topics = src.topics
         span = (src.start_ns, src.end_ns) if src.message_count else None
-    streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status"])
+    streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
+                                      "ps"])
     return {
         "topics": topics,
         "span_ns": span,
@@ -77,6 +78,8 @@ def _read(bag_path: Path) -> dict[str, Any]:
         "/sampex/as_set": streams.get("as_sets"),
         "/acs/attitude": streams.get("acs_attitude"),
         "status": streams.get("acs_status"),
+        "ground": streams.get("ground_attitude"),
+        "ps": streams.get("ps"),
     }
 
 
@@ -135,7 +138,49 @@ def build_summary(bag_path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
                 "scored": int(np.count_nonzero(s.included)),
                 **{k: getattr(s, k).as_dict() for k in ("total", "roll", "pitch", "yaw")},
             }
+        ground = data["ground"]
+        if ground is not None and len(ground):
+            summary["ground_flags"] = _ground_by_flag(ground, truth, data["ps"])
     return summary, {"status": status, "scores": scores}
+
+
+def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
+    """Per Att_Flag: records, attitude error vs truth and |pitch error| (deg) of /ground/attitude.
+
+    The truth pitch uses the same geometry (:func:`~sampex_att_ros.core.ground.pointing.boresight_angles`,
+    boresight +Z) with the true attitude and the PS sets' position and model field
+    interpolated to the record time.
+    """
+    from ..core.ground.pointing import boresight_angles
+    from ..core.scoring import score_attitude, truth_at
+
+    out: dict[str, Any] = {}
+    good = np.all(np.isfinite(ground.q_gei_body), axis=1)
+    q = np.where(good[:, None], ground.q_gei_body, np.array([0.0, 0.0, 0.0, 1.0]))
+    s = score_attitude(ground.t_s, q, truth.t_s, truth.q_gei_body, include=good)
+    pitch_err = np.full(len(ground), np.nan)
+    if ps is not None and len(ps) > 1:
+        r = np.stack([np.interp(ground.t_s, ps.t_s, ps.r_gei_m[:, k]) for k in range(3)], axis=1)
+        b = np.stack([np.interp(ground.t_s, ps.t_s, ps.b_model_gei_T[:, k]) for k in range(3)], axis=1)
+        q_true = truth_at(truth.t_s, truth.q_gei_body, ground.t_s)
+        pitch_true, _, _ = boresight_angles(q_true, r, b)
+        pitch_err = np.abs(ground.pitch_rad - pitch_true)
+    for flag in np.unique(ground.flag):
+        sel = ground.flag == flag
+        tot = np.degrees(s.total_rad[sel & s.included])
+        pe = np.degrees(pitch_err[sel])
+        pe = pe[np.isfinite(pe)]
+        out[str(int(flag))] = {
+            "records": int(np.count_nonzero(sel)),
+            "trusted": bool(ground.trusted[sel][0]),
+            "scored": int(tot.size),
+            "median_deg": float(np.median(tot)) if tot.size else None,
+            "p95_deg": float(np.percentile(tot, 95)) if tot.size else None,
+            "max_deg": float(tot.max()) if tot.size else None,
+            "pitch_median_deg": float(np.median(pe)) if pe.size else None,
+            "pitch_p95_deg": float(np.percentile(pe, 95)) if pe.size else None,
+        }
+    return out
 
 
 def _fmt(v: float | None, spec: str = ".3f") -> str:
@@ -176,6 +221,15 @@ def render_text(summary: dict[str, Any]) -> str:
             f"{_fmt(tot['p95_deg']):>7} {_fmt(tot['max_deg']):>7}  {_fmt(pit['median_deg']):>13} "
             f"{_fmt(pit['p95_deg']):>7} {_fmt(pit['max_deg']):>7}"
         )
+    flags = summary.get("ground_flags")
+    if flags:
+        lines.append("/ground/attitude by Att_Flag vs truth, deg (pitch: of particles down the boresight):")
+        lines.append(f"  {'flag':>4} {'trusted':>7} {'records':>7}  {'median':>7} {'p95':>7} {'max':>7}"
+                     f"  {'pitch median':>12} {'p95':>7}")
+        for flag, f in flags.items():
+            lines.append(f"  {flag:>4} {'yes' if f['trusted'] else 'no':>7} {f['records']:>7}  "
+                         f"{_fmt(f['median_deg']):>7} {_fmt(f['p95_deg']):>7} {_fmt(f['max_deg']):>7}  "
+                         f"{_fmt(f['pitch_median_deg']):>12} {_fmt(f['pitch_p95_deg']):>7}")
     return "\n".join(lines)
 
 
@@ -205,6 +259,14 @@ def render_markdown(summary: dict[str, Any]) -> str:
             out.append(f"| {topic} | {a['messages']} | {a['scored']} | {_fmt(tot['median_deg'])} | "
                        f"{_fmt(tot['p95_deg'])} | {_fmt(tot['max_deg'])} | {_fmt(tot['rms_deg'])} | "
                        f"{_fmt(pit['median_deg'])} | {_fmt(pit['p95_deg'])} | {_fmt(pit['max_deg'])} |")
+    flags = summary.get("ground_flags")
+    if flags:
+        out += ["", "Ground correction (/ground/attitude) by Att_Flag, error vs truth (deg).", "",
+                "| flag | trusted | records | median | p95 | max | pitch median | pitch p95 |",
+                "|---:|---|---:|---:|---:|---:|---:|---:|"]
+        out += [f"| {flag} | {'yes' if f['trusted'] else 'no'} | {f['records']} | {_fmt(f['median_deg'])} | "
+                f"{_fmt(f['p95_deg'])} | {_fmt(f['max_deg'])} | {_fmt(f['pitch_median_deg'])} | "
+                f"{_fmt(f['pitch_p95_deg'])} |" for flag, f in flags.items()]
     return "\n".join(out) + "\n"
 
 
