@@ -19,7 +19,8 @@ recorder:
     discovery_period_s: 0.2    # graph scan period for new topics, s
     ready_timeout_s: 5.0       # with topics given: say ready after this long even if a listed topic is missing
     counts_file: ""            # when closing, write published and recorded counts per topic here (empty: none)
-    stop_on_finish: true       # end the node when the replay is FINISHED and complete (every producer's too)
+    exit_on_finished: true     # end the node when the replay is FINISHED and complete (every producer's
+                               #   outputs arrived) or ABORTED
     bag_time: "receipt"        # receipt: node clock at arrival (as rosbag2); header: the leading Header/Time stamp
     incomplete_timeout_s: 5.0  # after FINISHED with messages missing (the player's or a producer's): this long
                                #   without any -> log the shortfall, close, exit 1

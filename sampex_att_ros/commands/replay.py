@@ -133,8 +133,8 @@ def run(args: argparse.Namespace) -> int:
             "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}",
         ], env=env, log_path=logs / "recorder.log"))
     for e in estimators:
-        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true"], env=env,
-                                      log_path=logs / f"{e.name}.log"))
+        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true", "-p", "exit_on_finished:=true"],
+                                      env=env, log_path=logs / f"{e.name}.log"))
     player_args = ["-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
                    "-p", f"window:={args.window}"]
     if wait_for:

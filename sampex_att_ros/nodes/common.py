@@ -102,6 +102,7 @@ __all__ = [
     "reject_unknown_overrides",
     "run_node",
     "topic_list",
+    "usage",
     "wall_timer",
     "wildcard_parameter_names",
 ]
@@ -203,20 +204,44 @@ def _rcl_message(exc: BaseException) -> str:
     return re.sub(r",? at /[^ ,]+:\d+", "", text).strip()
 
 
+def usage(prog: str, summary: str, specs: Sequence[ParamSpec]) -> str:
+    """What ``<node> --help`` prints: how to run it and every parameter with its default."""
+    lines = [f"usage: {prog} [--help] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] "
+             "[-r FROM:=TO ...]]", "", summary.strip(), "", "parameters (NAME  default  description):"]
+    for spec in specs:
+        default = spec.default if not isinstance(spec.default, str) else repr(spec.default)
+        ro = "" if spec.read_only else " (may be set while running)"
+        lines.append(f"  {spec.name}  {default}  {spec.description}{ro}")
+    lines += ["", f"example: ros2 run sampex_att_ros {prog} --ros-args --params-file config/{prog}.yaml"]
+    return "\n".join(lines)
+
+
+def _wants_help(argv: Sequence[str]) -> bool:
+    head = list(argv[1:])
+    if "--ros-args" in head:
+        head = head[:head.index("--ros-args")]
+    return any(a in ("-h", "--help") for a in head)
+
+
 def run_node(
     factory: Callable[[], ProjectNode],
     *,
     prog: str,
     args: Sequence[str] | None = None,
     spin_timeout_s: float = 0.1,
+    help_text: Callable[[], str] | None = None,
 ) -> int:
     """Init rclpy, build the node, spin until it is done or SIGINT/SIGTERM, close; exit code.
 
+    ``-h``/``--help`` (before ``--ros-args``) prints ``help_text()`` and returns 0.
     Start failures (:class:`~sampex_att_ros.errors.SampexAttError`: bad parameter or
     params file, missing bag, unknown type; or rcl refusing the arguments) print one
     line ``<node>: error: ...`` and return 2.
     """
     argv = list(sys.argv if args is None else args)
+    if help_text is not None and _wants_help(argv):
+        print(help_text())
+        return 0
     stop = threading.Event()
 
     def on_signal(signum: int, frame: FrameType | None) -> None:

@@ -52,15 +52,23 @@ class DiagReport:
 
 
 class Diagnostics:
-    """Publishes ``collect()`` as a DiagnosticArray on /diagnostics every ``period_s``."""
+    """Publishes ``collect()`` as a DiagnosticArray on /diagnostics every ``period_s``.
+
+    Stamps come from the node clock (bag time for nodes with use_sim_time), or from
+    ``stamp_ns()`` (the player: the bag time it publishes on /clock), so one graph has one
+    time base.
+    """
 
     OK = 0
     WARN = 1
     ERROR = 2
 
-    def __init__(self, node: Node, collect: Callable[[], DiagReport], *, period_s: float = 1.0) -> None:
+    def __init__(self, node: Node, collect: Callable[[], DiagReport], *, period_s: float = 1.0,
+                 stamp_ns: Callable[[], int] | None = None) -> None:
         self._node = node
         self._collect = collect
+        #: the time base of the stamps: the node clock (sim time under use_sim_time), or ``stamp_ns``
+        self._stamp_ns = stamp_ns
         self._pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._timer = wall_timer(node, period_s, self.publish)
 
@@ -76,6 +84,9 @@ class Diagnostics:
         st.hardware_id = "sampex_att_ros"
         st.values = [KeyValue(key=str(k), value=str(v)) for k, v in rep.values.items()]
         arr = DiagnosticArray()
-        arr.header.stamp = self._node.get_clock().now().to_msg()
+        if self._stamp_ns is None:
+            arr.header.stamp = self._node.get_clock().now().to_msg()
+        else:
+            arr.header.stamp.sec, arr.header.stamp.nanosec = divmod(int(self._stamp_ns()), 1_000_000_000)
         arr.status = [st]
         self._pub.publish(arr)

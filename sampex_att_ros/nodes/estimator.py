@@ -54,6 +54,7 @@ from .common import (
     message_class,
     non_empty,
     run_node,
+    usage,
     wall_timer,
 )
 
@@ -95,6 +96,9 @@ def node_specs(name: str) -> tuple[ParamSpec, ...]:
         ParamSpec("batch_period_s", 0.02,
                   "or once the oldest unfed message has waited this long (wall clock, s)",
                   check=greater_than(0.0), read_only=True),
+        ParamSpec("exit_on_finished", False,
+                  "end the node (exit 0) once the replay is FINISHED or ABORTED and the output flushed "
+                  "(true in the launch file and in sampex-att replay)"),
     )
 
 
@@ -133,7 +137,8 @@ class EstimatorNode(ProjectNode):
         self.work_cpu_s = 0.0
         self.ack = AckReporter(self, str(p["consumer_name"]), topics=[s.topic for s in self._inputs.values()],
                                announce=False, on_finished=self.faults.guard(self._on_finished, "finish"),
-                               published=self.published)
+                               published=self.published,
+                               on_aborted=self.faults.guard(self._on_aborted, "abort"))
         self.lost: dict[str, int] = {s.topic: 0 for s in self._inputs.values()}
         self._subs: dict[str, Any] = {}
         for name, s in self._inputs.items():
@@ -233,6 +238,22 @@ class EstimatorNode(ProjectNode):
         self._flush()
         self.work_cpu_s += time.thread_time() - t0
         self.ack.mark_finished()
+        self._maybe_exit()
+
+    def _on_aborted(self) -> None:
+        """The player stopped before the end: flush what arrived (a partial output), stop."""
+        self.get_logger().info("replay ABORTED: flushing what arrived")
+        self._flush()
+        self.ack.mark_finished()
+        self._maybe_exit()
+
+    def _maybe_exit(self) -> None:
+        if self.params["exit_on_finished"]:
+            # after the finished ack has had a moment to leave (a one-shot wall timer)
+            def stop() -> None:
+                timer.cancel()
+                self.finish(0)
+            timer = wall_timer(self, 0.3, stop)
 
     def _flush(self) -> None:
         self._drain()
@@ -288,7 +309,9 @@ def run_estimator(name: str, args: Sequence[str] | None = None) -> int:
     except SampexAttError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
         return 2
-    return run_node(lambda: EstimatorNode(spec), prog=name, args=args)
+    return run_node(lambda: EstimatorNode(spec), prog=name, args=args,
+                    help_text=lambda: usage(name, f"The {name} node: {spec.description}.",
+                                            (*config_param_specs(spec.config), *node_specs(name))))
 
 
 def main(args: Sequence[str] | None = None) -> int:

@@ -71,7 +71,8 @@ class AckReporter:
     is done).
 
     ``announce=False`` holds acks back until :meth:`announce` (a consumer that is still
-    creating its subscriptions must not let the player start).
+    creating its subscriptions must not let the player start).  ``on_aborted()`` runs once
+    when /replay/status says ABORTED (the player was stopped before the end).
     """
 
     def __init__(
@@ -86,6 +87,7 @@ class AckReporter:
         on_finished: Callable[[], None] | None = None,
         depth: int | None = None,
         published: dict[str, int] | None = None,
+        on_aborted: Callable[[], None] | None = None,
     ) -> None:
         self._node = node
         self.consumer = consumer
@@ -102,6 +104,8 @@ class AckReporter:
         self.complete_seen = False
         self.status: ReplayStatus | None = None
         self._on_finished = on_finished
+        self._on_aborted = on_aborted
+        self.aborted_seen = False
         #: live counts of what this consumer publishes (topic -> messages), sent in every ack
         self.published = published if published is not None else {}
         self._lock = threading.Lock()
@@ -189,6 +193,10 @@ class AckReporter:
         self.status = msg
         if msg.state == ReplayStatus.FINISHED:
             self._check_complete()
+        elif msg.state == ReplayStatus.ABORTED and not self.aborted_seen:
+            self.aborted_seen = True
+            if self._on_aborted is not None:
+                self._on_aborted()
 
     def _check_complete(self) -> None:
         if self.complete_seen or not self.is_complete():

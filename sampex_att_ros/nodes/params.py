@@ -128,7 +128,15 @@ def declare_parameters(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]
         try:
             if spec.kind == "str_list":
                 param = node.declare_parameter(spec.name, py_type, desc)
-                value = param.value if param.type_ != Parameter.Type.NOT_SET else list(spec.default)  # type: ignore[arg-type]
+                if param.type_ == Parameter.Type.NOT_SET:
+                    # rclpy types an empty list value as a byte array, and a parameter declared
+                    # with a type only is "not set": one such parameter empties the whole answer of
+                    # `ros2 param get/dump`.  Give it its (empty) string-array default directly.
+                    default = list(spec.default) if isinstance(spec.default, list) else []
+                    node._parameters[spec.name] = Parameter(spec.name, py_type, default)
+                    value = default
+                else:
+                    value = param.value
             else:
                 value = node.declare_parameter(spec.name, spec.default, desc).value
         except Exception as exc:  # InvalidParameterTypeException and friends

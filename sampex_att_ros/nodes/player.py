@@ -7,7 +7,9 @@ CDR bytes of the bag (no Python message objects in the loop). ``/clock``
 (rosgraph_msgs/Clock) follows bag time; ``/replay/status`` (sampex_att_msgs/ReplayStatus,
 RELIABLE + TRANSIENT_LOCAL so late joiners get the last one) is sent at 1 Hz and at
 the end with state FINISHED and the per-topic totals; then the node exits with code 0
-(``exit_on_finish``). Before anything is published the selected topics are read once
+(``exit_on_finish``).  Stopped before the end (SIGINT/SIGTERM) or failing, it publishes
+a last status ABORTED with what it published, so consumers flush and stop too.
+Before anything is published the selected topics are read once
 over the whole bag and the counts compared with the bag's own (a damaged bag is an
 error, not a short replay).
 
@@ -52,6 +54,7 @@ from .common import (
     non_empty,
     run_node,
     topic_list,
+    usage,
     wall_timer,
 )
 
@@ -189,7 +192,9 @@ class PlayerNode(ProjectNode):
 
         wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
-        self.diagnostics = Diagnostics(self, self._diag)
+        # stamped with the bag time published on /clock: the time base of the graph
+        self.diagnostics = Diagnostics(self, self._diag,
+                                       stamp_ns=(lambda: self._last_t_ns) if p["publish_clock"] else None)
         self._publish_status()
         wait = ", ".join(self.flow.wait_for) or "no consumer"
         self.get_logger().info(
@@ -457,7 +462,9 @@ class PlayerNode(ProjectNode):
         msg = ReplayStatus()
         t = self._last_t_ns
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t), 1_000_000_000)
-        msg.state = ReplayStatus.FINISHED if self.state == "finished" else ReplayStatus.PLAYING
+        msg.state = {"finished": ReplayStatus.FINISHED, "aborted": ReplayStatus.ABORTED}.get(
+            self.state, ReplayStatus.PLAYING)
+        msg.rate = float(self.params["rate"])
         msg.topics = list(self.topics)
         msg.counts = [int(self.published[t]) for t in self.topics]
         self._status_pub.publish(msg)
@@ -487,6 +494,12 @@ class PlayerNode(ProjectNode):
         return DiagReport(level, self.faults.last or self.state, values)
 
     def close(self, *, interrupted: bool = False) -> None:
+        if hasattr(self, "_status_pub") and self.state != "finished":
+            # stopped or failed before the end: say so, so consumers flush and stop
+            self.state = "aborted"
+            self._publish_status()
+            self.get_logger().info(f"replay ABORTED after {sum(self.published.values())} messages")
+            time.sleep(0.3)  # let the latched status reach the consumers before the process exits
         if hasattr(self, "_stop_event"):
             self._stop_event.set()
             with self._cv:
@@ -499,7 +512,8 @@ class PlayerNode(ProjectNode):
 
 
 def main(args: Sequence[str] | None = None) -> int:
-    return run_node(PlayerNode, prog="player", args=args)
+    return run_node(PlayerNode, prog="player", args=args,
+                    help_text=lambda: usage("player", (__doc__ or "").split("\n\n")[0], SPECS))
 
 
 if __name__ == "__main__":

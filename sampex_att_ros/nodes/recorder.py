@@ -58,6 +58,7 @@ from .common import (
     one_of,
     run_node,
     topic_list,
+    usage,
     wall_timer,
 )
 
@@ -132,7 +133,8 @@ SPECS: tuple[ParamSpec, ...] = (
         "when closing, write published and recorded counts per topic to this YAML file (empty: none)",
         read_only=True,
     ),
-    ParamSpec("stop_on_finish", True, "end the node when the replay is FINISHED and complete"),
+    ParamSpec("exit_on_finished", True, "end the node (exit 0) when the replay is FINISHED and complete "
+              "(every producer's outputs arrived) or ABORTED"),
     ParamSpec(
         "bag_time",
         "receipt",
@@ -178,7 +180,7 @@ class RecorderNode(ProjectNode):
         self.create_subscription(ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos())
         self.ack = AckReporter(
             self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete,
-            depth=p["qos_depth"],
+            depth=p["qos_depth"], on_aborted=self.faults.guard(self._on_aborted, "abort"),
         )
         wall_timer(self, p["discovery_period_s"], self.faults.guard(self._discover, "discovery"))
         wall_timer(self, 0.05, self.faults.guard(self._tick, "finish"))
@@ -252,6 +254,11 @@ class RecorderNode(ProjectNode):
         st = self.ack.status
         if st is None:
             return  # the player's topic list is not known yet
+        if st.rate == 0.0 and self._times.mode == "receipt" and self.get_parameter("use_sim_time").value:
+            self._abort("parameter bag_time: 'receipt' with use_sim_time:=true at player rate 0 would store "
+                        "/clock times that run ahead of the messages (the player publishes as fast as "
+                        "acknowledgements allow); use bag_time:=header, or replay at a rate above 0")
+            return
         need = [t for t in st.topics if self._wanted(t) and t not in self._skipped]
         if any(t not in self._subs for t in need):
             return
@@ -318,6 +325,14 @@ class RecorderNode(ProjectNode):
                 waiting.append(name)
         return waiting
 
+    def _on_aborted(self) -> None:
+        """The player stopped before the end: close a readable bag with what arrived, stop."""
+        self.get_logger().info(f"replay ABORTED: closing the bag with {sum(self.counts.values())} messages")
+        if self.params["exit_on_finished"] and self._closed_at is None:
+            self._close_bag()
+            self.ack.mark_finished()
+            self._closed_at = time.monotonic()
+
     def _on_complete(self) -> None:
         self._finishing_since = time.monotonic()
         self.get_logger().info(f"replay FINISHED and complete: {sum(self.counts.values())} messages")
@@ -333,7 +348,7 @@ class RecorderNode(ProjectNode):
         if self._finishing_since is None:
             self._check_incomplete(now)
             return
-        if not self.params["stop_on_finish"]:
+        if not self.params["exit_on_finished"]:
             return
         waiting = self._producers_waiting()
         if not waiting:
@@ -371,7 +386,7 @@ class RecorderNode(ProjectNode):
             f"replay FINISHED but messages are missing after {self.params['incomplete_timeout_s']} s "
             f"without any: recorded {what}"
         )
-        if self.params["stop_on_finish"]:
+        if self.params["exit_on_finished"]:
             self._close_bag()
             self.ack.mark_finished()
             self._exit_after_close = 1
@@ -441,7 +456,8 @@ class RecorderNode(ProjectNode):
 
 
 def main(args: Sequence[str] | None = None) -> int:
-    return run_node(RecorderNode, prog="recorder", args=args)
+    return run_node(RecorderNode, prog="recorder", args=args,
+                    help_text=lambda: usage("recorder", (__doc__ or "").split("\n\n")[0], SPECS))
 
 
 if __name__ == "__main__":
