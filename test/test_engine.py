@@ -80,7 +80,7 @@ def test_truth_samples_are_consistent() -> None:
     assert np.allclose(tr.b_true_gei_T, igrf_gei(r, tr.t_s), atol=1e-12)
     # truth coast = the onboard ACS coast state at the same time
     j = np.searchsorted(day.acs.t_s, tr.t_s)
-    assert np.array_equal(tr.coast, day.acs.coast[j])
+    assert np.array_equal(tr.acs_coast, day.acs.coast[j])
     # onboard-model field differs from the truth by a realistic amount (tens to ~300 nT)
     b_true = igrf_gei(day.ps.r_gei_m, day.ps.t_s)
     err = np.linalg.norm(day.ps.b_model_gei_T - b_true, axis=1) * 1e9

@@ -180,6 +180,6 @@ def test_shipped_default_bag_holds_every_stream_and_a_coast_period() -> None:
     s = read_telemetry_bag(DEFAULT_BAG)
     for f in (*RECORD_FIELDS, "truth"):
         assert getattr(s, f) is not None and len(getattr(s, f)) > 0, f
-    assert s.truth.coast.any() and not s.truth.coast.all()
+    assert s.truth.acs_coast.any() and not s.truth.acs_coast.all()
     assert any(e.kind == KIND_COAST for e in s.events)
     assert DEFAULT_BAG.stat().st_size < 5_000_000

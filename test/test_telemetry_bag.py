@@ -108,7 +108,7 @@ def truth_and_events(seed: int, n: int = 30) -> tuple[Any, tuple[Any, ...]]:
         mode=rng.integers(0, 7, n).astype(np.int64),
         in_eclipse=rng.uniform(size=n) > 0.5,
         illumination=rng.uniform(size=n),
-        coast=rng.uniform(size=n) > 0.8,
+        acs_coast=rng.uniform(size=n) > 0.8,
         sun_b_angle_rad=rng.uniform(0, np.pi, n),
         b_true_gei_T=rng.normal(scale=3e-5, size=(n, 3)),
     )

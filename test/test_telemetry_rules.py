@@ -176,7 +176,7 @@ def test_as_emission_none_in_coast(noon_day: SimDay) -> None:
     assert acs.emit.sum() > 50
     assert not np.any(acs.coast[acs.emit])
     assert np.all(_steady_steps(noon_day) >= 0.99)
-    truth_coast_at_as = np.interp(noon_day.as_sets.t_s, noon_day.truth.t_s, noon_day.truth.coast)
+    truth_coast_at_as = np.interp(noon_day.as_sets.t_s, noon_day.truth.t_s, noon_day.truth.acs_coast)
     assert np.mean(truth_coast_at_as == 0) > 0.9
 
 

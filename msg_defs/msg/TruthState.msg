@@ -13,6 +13,6 @@ float64 wheel_speed             # rad/s, momentum wheel about body +Y
 uint8 mode                      # pointing law in force, one of MODE_*
 bool in_eclipse                 # true in umbra or penumbra
 float64 illumination            # 0 (umbra) .. 1 (full sun)
-bool coast                      # onboard ACS in coast mode at this time
+bool acs_coast                  # the simulated spacecraft's own ACS state: coast (no update) at this time; not an independent truth
 float64 sun_b_angle             # rad, angle between true sun and true field
 geometry_msgs/Vector3 b_true    # T, gei, true field (IGRF of date)

@@ -63,7 +63,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 def _coast_fraction(day: Any) -> float:
     coast = np.asarray(day.acs.coast, dtype=bool) if getattr(day, "acs", None) is not None else None
     if coast is None or coast.size == 0:
-        coast = np.asarray(day.truth.coast, dtype=bool)
+        coast = np.asarray(day.truth.acs_coast, dtype=bool)
     return float(coast.mean()) if coast.size else float("nan")
 
 

@@ -376,7 +376,7 @@ def truth_to_messages(truth: Any, *, types: TypeResolver | None = None) -> list[
                 mode=int(truth.mode[i]),
                 in_eclipse=bool(truth.in_eclipse[i]),
                 illumination=float(truth.illumination[i]),
-                coast=bool(truth.coast[i]),
+                acs_coast=bool(truth.acs_coast[i]),
                 sun_b_angle=float(truth.sun_b_angle_rad[i]),
                 b_true=b.vec(truth.b_true_gei_T[i]),
             )
@@ -395,7 +395,7 @@ def truth_from_messages(msgs: Sequence[Any]) -> Any:
         mode=np.array([m.mode for m in msgs], dtype=np.int64),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
         illumination=np.array([m.illumination for m in msgs], dtype=np.float64),
-        coast=np.array([bool(m.coast) for m in msgs], dtype=np.bool_),
+        acs_coast=np.array([bool(m.acs_coast) for m in msgs], dtype=np.bool_),
         sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
         b_true_gei_T=_vec3([m.b_true for m in msgs]),
     )

@@ -113,7 +113,10 @@ class ControlParams:
         ram_margin_rad: extra margin beyond 90 deg from ram in the MORR_RAM target, rad
             (3 deg: the truth lags the target by ~2 deg, so it stays >= 90 deg).
         acquisition_engage_rad: in SUN_ACQUISITION the wheel switches from speed hold to
-            the 1-RPO rate loop once +Y is within this angle of the sun (latched), rad.
+            the ORR phase loop once +Y is within this angle of the sun and the transverse
+            rate below ``acquisition_engage_rate_rps`` (latched), rad.
+        acquisition_engage_rate_rps: that transverse-rate limit, rad/s (ASSUMED 0.1
+            deg/s: the nutation of PB705, 0.6 deg/s, damped).
         acquisition_wheel_gain_per_s: speed-hold gain g, 1/s.
         rod_pitch_weight: w_pitch of the torque projection (1 = plain cross-product law).
         rods_enabled / wheel_enabled: switch the actuators off (tests, fault scenarios).
@@ -132,6 +135,7 @@ class ControlParams:
     max_slew_accel_rps2: float = math.radians(0.03)
     ram_margin_rad: float = math.radians(3.0)
     acquisition_engage_rad: float = math.radians(10.0)
+    acquisition_engage_rate_rps: float = math.radians(0.1)
     acquisition_wheel_gain_per_s: float = 0.05
     rod_pitch_weight: float = 10.0
     rods_enabled: bool = True
@@ -151,6 +155,7 @@ class ControlParams:
             "max_slew_rate_rps",
             "ram_margin_rad",
             "acquisition_engage_rad",
+            "acquisition_engage_rate_rps",
             "acquisition_wheel_gain_per_s",
         ):
             value = getattr(self, name)

@@ -70,6 +70,7 @@ from .events import (
 )
 from .faults import BadQuaternions, EphemerisOffset, ephemeris_offset_s, gap_mask, inject_bad_quaternions
 from .pointing import PointingMode
+from .onboard import onboard_inputs
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
 from .telemetry import (
@@ -80,7 +81,7 @@ from .telemetry import (
     rs_counts,
     rs_schedule,
 )
-from .truth import ModeSegment, simulate_truth
+from .truth import ModeSegment, TruthTrajectory, simulate_truth
 
 __all__ = [
     "PS_MARGIN_S",
@@ -116,6 +117,8 @@ class SimDay:
     truth: TruthSamples
     events: tuple[SimEvent, ...]
     acs: AcsOutput
+    trajectory: TruthTrajectory | None = None
+    """The truth on the simulation grid, with what the control laws used (sim.truth)."""
 
 
 @dataclass(frozen=True)
@@ -302,14 +305,6 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         for m in scenario.modes
         if t0 + m.start_s < t1
     ]
-    truth = simulate_truth(
-        env,
-        params=scenario.spacecraft,
-        modes=modes,
-        rng=rng_truth,
-        control=scenario.control,
-        **scenario.initial,
-    )
 
     # -- telemetry schedules: playback (5 s) is a decimation of the onboard grid (1 s)
     ps_phase = tel.ps_phase_s if tel.ps_phase_s is not None else float(rng_phase.uniform(0.0, 5.0))
@@ -324,17 +319,41 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     if t_pb.size and (pb_in_ob.max() >= t_ob.size or np.max(np.abs(t_ob[pb_in_ob] - t_pb)) > 1e-6):
         raise SimError("playback times are not onboard sample times")  # pragma: no cover
 
-    # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading)
+    # -- PS sets and the onboard model (Appendix B offset shared by both); they do not
+    # depend on the attitude, and the ACS in the control loop needs the model
+    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
+    ps, ps_all = build_ps_sets(
+        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
+    )
+
+    # -- truth: the control loop steers by the onboard ACS's own estimate (sim.onboard),
+    # from the sensor readings drawn below (copies of the generators fix the same noise)
+    acs_config = AcsConfig(**scenario.acs)
+    sens = scenario.sensors
+    onboard = onboard_inputs(
+        n, i_ob, t_ob, ps_all, sensors=sens, acs=acs_config, rng_fss=rng_fss, rng_tam=rng_tam
+    )
+    truth = simulate_truth(
+        env,
+        params=scenario.spacecraft,
+        modes=modes,
+        rng=rng_truth,
+        control=scenario.control,
+        onboard=onboard,
+        **scenario.initial,
+    )
+
+    # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading),
+    # the rods' field that of the dipole in force at each reading
     sun_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.sun_gei[i_ob])
     b_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.b_gei_T[i_ob])
-    sens = scenario.sensors
     readings = sample_attitude_sensors(
         t_ob,
         pb_in_ob,
         sun_body=sun_body,
         b_body_T=b_body,
         illumination=env.illumination[i_ob],
-        dipole_body_Am2=truth.dipole_body_Am2[i_ob],
+        dipole_body_Am2=truth.dipole_in_force_body_Am2()[i_ob],
         sensors=sens,
         rng_fss=rng_fss,
         rng_tam=rng_tam,
@@ -343,14 +362,9 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     wheel = sample_wheel(t_pb, truth.wheel_speed_rps[i_pb], params=sens.wheel, rng=rng_wheel)
     mta = sample_mta(t_pb, truth.dipole_body_Am2[i_pb], params=sens.mta)
 
-    # -- PS sets and the onboard model (Appendix B offset shared by both)
-    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
-    ps, ps_all = build_ps_sets(
-        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
-    )
-
-    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B)
-    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, AcsConfig(**scenario.acs))
+    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B):
+    # the core ACS on the readings the control loop used, which yields the AS sets
+    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, acs_config)
     as_sets = acs.as_sets()
 
     # -- RS sets: whole-second clock stamps, drift per UTC day, jitter (seed 000 section 3)
@@ -411,4 +425,5 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         truth=truth_rec,
         events=tuple(events),
         acs=acs,
+        trajectory=truth,
     )

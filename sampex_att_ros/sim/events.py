@@ -67,7 +67,8 @@ def _angle(a: FloatArray, b: FloatArray) -> FloatArray:
 def truth_samples(
     t_pb: FloatArray, i_pb: IntArray, env: Environment, truth: TruthTrajectory, acs: AcsOutput
 ) -> TruthSamples:
-    """Truth at the playback times ``t_pb`` (grid indices ``i_pb``); coast = latest ACS state."""
+    """Truth at the playback times ``t_pb`` (grid indices ``i_pb``); ``acs_coast`` = the
+    simulated ACS's own coast state at the latest onboard sample (not independent truth)."""
     j = np.searchsorted(acs.t_s, t_pb + 1e-6, side="right") - 1
     coast = np.where(j >= 0, acs.coast[np.clip(j, 0, None)], False)
     return TruthSamples(
@@ -78,7 +79,7 @@ def truth_samples(
         mode=np.asarray(truth.mode[i_pb], dtype=np.int64),
         in_eclipse=env.illumination[i_pb] < 1.0,
         illumination=env.illumination[i_pb].copy(),
-        coast=np.asarray(coast, dtype=bool),
+        acs_coast=np.asarray(coast, dtype=bool),
         sun_b_angle_rad=_angle(env.sun_gei[i_pb], env.b_gei_T[i_pb]),
         b_true_gei_T=env.b_gei_T[i_pb].copy(),
     )

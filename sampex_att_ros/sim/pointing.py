@@ -11,15 +11,26 @@ rotation about +Y (e1 is always defined: the sun stays within 23.5 deg of the eq
 
 Laws (all arrays are (N, 3) GEI stacks on one time grid; angles rad):
 
-* ORR (seed 000 section 1, Figure 2): one inertial turn per orbit about the sunline, the
-  boresight aimed upward over one polar region and, half an orbit later, over the other.
-  ``phi = sgn(n . s) (u - pi/2)`` with ``u`` the argument of latitude and ``n`` the orbit
-  normal: at the northernmost point the boresight is e1 (the projection of the zenith there
-  for a dawn-dusk orbit), at the southernmost -e1; for a dawn-dusk orbit this *is* the
-  projection of the local zenith onto the plane normal to the sun at every point, and for
-  any other orbit it is its uniform-rate version (the literal projection is singular when
-  the zenith passes through the sunline in noon-midnight orbits).  The sense flips with
-  the sign of ``n . s`` ("opposite sense of revolution about the sunline", seed 000 s. 1).
+* ORR (seed 000 section 1, Figure 2): one inertial turn per orbit about the sunline, "the
+  sensors are aimed upward when the spacecraft passes above one polar region and then,
+  after half a rotation of the spacecraft (in an inertial frame) and half an orbit, aimed
+  upward above the other polar region".  The phase is referenced to the zenith: at the
+  northernmost point of the orbit (argument of latitude u = pi/2) the boresight is the
+  projection of the local zenith there onto the plane normal to the sun, and it turns
+  uniformly at the orbit rate from it, ``phi = phi_zen(u = pi/2) + sgn(n . s) (u - pi/2)``
+  (``n`` the orbit normal), so half an orbit later it is the projection of the zenith at
+  the southernmost point (the opposite of the northern one).  For a dawn-dusk orbit this is
+  the projection of the local zenith at every point; for any other orbit it is its
+  uniform-rate version (the literal projection is singular when the zenith passes through
+  the sunline in noon-midnight orbits).  The sense flips with the sign of ``n . s``
+  ("opposite sense of revolution about the sunline", seed 000 s. 1).
+* Ram constraint (seed 000 section 1): "programmed into the spacecraft's Attitude Control
+  Subsystem (ACS) before launch, requiring that the boresight vector ... always be pointed
+  at least 90 deg away from the ram direction"; "the requirement for ram avoidance was
+  dropped late in the year" 1996.  It applies to ORR and MORR_RAM while it is in force
+  (:func:`ram_constraint_in_force`, :data:`RAM_CONSTRAINT_DROPPED_T_S`): the preferred
+  phase is followed only through admissible phases, which makes the turns and reversals of
+  the slew-limited target where the admissible half circle moves.
 * MORR (seed 000 section 1, Markley et al. 1995): where ``|B| < 0.3 G`` the boresight is
   perpendicular to B (``z = +-(s x B)/|s x B|``, the sign kept continuous along each
   low-field pass, starting from the side nearest the previous boresight); elsewhere along
@@ -59,6 +70,7 @@ from .errors import SimError
 
 __all__ = [
     "LOW_FIELD_T",
+    "RAM_CONSTRAINT_DROPPED_T_S",
     "SPIN_RATE_RPS",
     "VIABLE_RATE_FRACTION",
     "PhaseSlewLimiter",
@@ -72,6 +84,7 @@ __all__ = [
     "morr_preferred_phase",
     "orr_phase",
     "phase_of",
+    "ram_constraint_in_force",
     "ram_phase",
     "ram_viable_arcs",
     "sun_angle_rad",
@@ -91,6 +104,15 @@ SPIN_RATE_RPS = 0.1053
 
 LOW_FIELD_T = 3.0e-5
 """MORR field-magnitude threshold, 0.3 G (seed 000 section 1)."""
+
+RAM_CONSTRAINT_DROPPED_T_S = 849398400.0
+"""UTC s of 1996-12-01 00:00: the ram constraint is in force before it.  Seed 000 section 1
+says only "dropped late in the year" (1996); the date is ASSUMED."""
+
+
+def ram_constraint_in_force(t_s: float) -> bool:
+    """True while the pre-launch ram constraint was programmed (before late 1996)."""
+    return t_s < RAM_CONSTRAINT_DROPPED_T_S
 
 
 class PointingMode(enum.IntEnum):
@@ -168,7 +190,12 @@ def boresight_angle_to_rad(q_gei_body: ArrayLike, vec_gei: ArrayLike) -> FloatAr
 
 
 def orr_phase(r_gei_m: ArrayLike, v_gei_mps: ArrayLike, sun_gei: ArrayLike) -> FloatArray:
-    """ORR phase ``sgn(n . s) (u - pi/2)`` (rad, wrapped), u = argument of latitude."""
+    """ORR phase (rad, wrapped) referenced to the zenith (seed 000 Figure 2).
+
+    ``phi = phi_zen + sgn(n . s) (u - pi/2)``: ``u`` the argument of latitude, ``n`` the
+    orbit normal, ``phi_zen`` the phase of the zenith at the northernmost point of the
+    orbit (the unit vector ``n x node``) projected onto the plane normal to the sun.
+    """
     r = as_vector_stack(r_gei_m, name="r_gei_m")
     v = as_vector_stack(v_gei_mps, name="v_gei_mps")
     s = normalize(sun_gei, name="sun_gei")
@@ -176,10 +203,11 @@ def orr_phase(r_gei_m: ArrayLike, v_gei_mps: ArrayLike, sun_gei: ArrayLike) -> F
         raise SimError(f"orr_phase: shapes differ, r {r.shape}, v {v.shape}, sun {s.shape}")
     n = normalize(np.cross(r, v), name="orbit normal")
     node = normalize(np.cross(np.array([0.0, 0.0, 1.0]), n), name="ascending node")
+    north = np.cross(n, node)  # zenith at the northernmost point (u = pi/2)
     rhat = normalize(r, name="r_gei_m")
-    u = np.arctan2(np.sum(rhat * np.cross(n, node), axis=1), np.sum(rhat * node, axis=1))
+    u = np.arctan2(np.sum(rhat * north, axis=1), np.sum(rhat * node, axis=1))
     sense = np.where(np.sum(n * s, axis=1) >= 0.0, 1.0, -1.0)
-    return wrap_pi(sense * (u - 0.5 * np.pi))
+    return wrap_pi(phase_of(north, s) + sense * (u - 0.5 * np.pi))
 
 
 def ram_phase(v_gei_mps: ArrayLike, sun_gei: ArrayLike) -> FloatArray:

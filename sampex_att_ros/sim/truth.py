@@ -74,6 +74,7 @@ from .dynamics import (
     rk4_step,
 )
 from .errors import ScenarioError, SimError
+from .onboard import OnboardAcs, OnboardInputs
 from .pointing import (
     SPIN_RATE_RPS,
     PhaseSlewLimiter,
@@ -81,6 +82,7 @@ from .pointing import (
     attitude_from_phase,
     morr_preferred_phase,
     orr_phase,
+    ram_constraint_in_force,
     ram_phase,
     sun_plane_basis,
 )
@@ -91,7 +93,7 @@ from .truth_modes import (
     SPIN_MODES,
     TRANSITION_TOLERANCE,
     initial_phase,
-    morr_ram_viable_arcs,
+    ram_arcs_by_segment,
     pb705_state,
     segment_index,
     steady_spin_start,
@@ -176,13 +178,28 @@ class ModeSegment:
 
     ``spin_rate_rps``: SPIN target and SPIN_UP end rate (rad/s, positive about +Y);
     ``ramp_s``: duration of the SPIN_UP / SPIN_DOWN rate ramp (assumed 2400 s, within the
-    ~2000-6000 s of seed 000 Appendix A).
+    ~2000-6000 s of seed 000 Appendix A);
+    ``ram_avoidance``: the ram constraint applies (boresight >= 90 deg from the velocity,
+    seed 000 section 1); None: by the law and the date (:meth:`ram_constrained`).
     """
 
     start_s: float
     mode: PointingMode
     spin_rate_rps: float = SPIN_RATE_RPS
     ramp_s: float = 2400.0
+    ram_avoidance: bool | None = None
+
+    def ram_constrained(self) -> bool:
+        """The ram constraint applies: as set, else MORR_RAM always, MORR_NORAM never, ORR
+        and SUN_ACQUISITION (which hands over to ORR) while the constraint programmed
+        before launch was in force (:func:`.pointing.ram_constraint_in_force`)."""
+        if self.ram_avoidance is not None:
+            return bool(self.ram_avoidance)
+        if self.mode == PointingMode.MORR_RAM:
+            return True
+        if self.mode in (PointingMode.ORR, PointingMode.SUN_ACQUISITION):
+            return ram_constraint_in_force(self.start_s)
+        return False
 
     def __post_init__(self) -> None:
         try:
@@ -209,6 +226,15 @@ class TruthTrajectory:
         achieved state (a scheduled SPIN is SPIN_UP until at full spin, see above).
         torque_ext_body_Nm: (N, 3) external torque at t_k (magnetic + gravity gradient +
         noise).
+        q_est_gei_body: (N, 4) the attitude the control laws used at t_k: the onboard
+        ACS estimate (:mod:`.onboard`), or the truth when run with perfect knowledge.
+        omega_est_body_rps: (N, 3) the body rate the control laws used, rad/s.
+        acs_solution: (N,) the onboard ACS solved TRIAD at t_k (false: coast, no sample,
+        or perfect knowledge).
+        phase_cmd_rad: (N,) target phase of the boresight about the sunline commanded for
+        t_k in the non-spin laws (and sun acquisition once engaged), rad, continuous; NaN
+        elsewhere.
+        ram_constrained: (N,) the ram constraint applied to the law in force.
     """
 
     t_s: FloatArray
@@ -219,6 +245,18 @@ class TruthTrajectory:
     dipole_body_Am2: FloatArray
     mode: NDArray[np.int64]
     torque_ext_body_Nm: FloatArray
+    q_est_gei_body: FloatArray
+    omega_est_body_rps: FloatArray
+    acs_solution: NDArray[np.bool_]
+    phase_cmd_rad: FloatArray
+    ram_constrained: NDArray[np.bool_]
+
+    def dipole_in_force_body_Am2(self) -> FloatArray:
+        """(N, 3) rod dipole acting at t_k, when the sensors are read: the one commanded
+        at t_k-1 (zero at the first step), A m^2, body."""
+        d = np.zeros_like(self.dipole_body_Am2)
+        d[1:] = self.dipole_body_Am2[:-1]
+        return d
 
 
 def orr_rate_rps(env: Environment) -> FloatArray:
@@ -243,6 +281,7 @@ def simulate_truth(
     wheel_speed0_rps: float | None = None,
     control: ControlParams = ControlParams(),  # noqa: B008 - frozen, immutable default
     max_step_s: float = 1.0,
+    onboard: OnboardInputs | None = None,
 ) -> TruthTrajectory:
     """Integrate the controlled attitude over ``env``'s grid; see the module docstring.
 
@@ -250,7 +289,10 @@ def simulate_truth(
     rate about +Y = the law's rate, nominal wheel speed), or PB705-like tumbling when the
     first mode is SUN_ACQUISITION.  ``rng`` draws the noise torque and the random parts of
     the default initial state.  ``max_step_s`` bounds the RK4 step (grid steps longer than
-    that are split into equal sub-steps with the commands held).
+    that are split into equal sub-steps with the commands held).  ``onboard``: what the
+    simulated ACS knows besides its sensors (:mod:`.onboard`); the control laws then use
+    the ACS's own estimate.  None: they use the truth (perfect knowledge; tests of the
+    laws themselves).
     """
     if not isinstance(env, Environment):
         raise SimError(f"env: expected Environment, got {type(env).__name__}")
@@ -283,12 +325,13 @@ def simulate_truth(
     rods_ok = control.rods_enabled and params.magnetic_torque
 
     # Laws precomputed on the grid (vectorised).
+    seg_ram = [m.ram_constrained() for m in modes]
     phi_orr = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
     w_orr = orr_rate_rps(env)
     phi_morr = morr_preferred_phase(env.r_gei_m, env.sun_gei, env.b_gei_T, phi_start_rad=float(phi_orr[0]))
     phi_ram = ram_phase(env.v_gei_mps, env.sun_gei)
-    viable_lo, viable_hi = morr_ram_viable_arcs(
-        seg_of, [m.mode for m in modes], phi_ram, max_step_rad=max_step, margin_rad=margin
+    viable_lo, viable_hi = ram_arcs_by_segment(
+        seg_of, seg_ram, phi_ram, max_step_rad=max_step, margin_rad=margin
     )
     e1, e2 = sun_plane_basis(env.sun_gei)
     if params.env_noise_torque_Nm > 0.0:
@@ -297,18 +340,8 @@ def simulate_truth(
         noise = np.zeros((n, 3))
 
     # Initial state.
-    first = modes[int(seg_of[0])]
-    if first.mode == PointingMode.SUN_ACQUISITION and (q0_gei_body is None or omega0_body_rps is None):
-        q_def, w_def = pb705_state(env.sun_gei[0], rng)
-    else:
-        phi0 = initial_phase(first.mode, float(phi_orr[0]), float(phi_morr[0]), float(phi_ram[0]), margin)
-        q_def = attitude_from_phase(env.sun_gei[0], phi0)[0]
-        rate0 = (
-            first.spin_rate_rps
-            if first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN)
-            else float(w_orr[0])
-        )
-        w_def = np.array([0.0, rate0, 0.0])
+    first_i = int(seg_of[0])
+    first = modes[first_i]
     speed_def = params.wheel_speed_nominal_rps
     spin_start = first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN)
     if spin_start and kp_ok:  # the spin-mode wheel momentum of the momentum exchange
@@ -316,6 +349,19 @@ def simulate_truth(
     speed0 = speed_def if wheel_speed0_rps is None else float(wheel_speed0_rps)
     if not (math.isfinite(speed0) and abs(speed0) <= params.wheel_speed_max_rps):
         raise SimError(f"wheel_speed0_rps: must be finite and within +-wheel_speed_max_rps, got {speed0}")
+    if first.mode == PointingMode.SUN_ACQUISITION and (q0_gei_body is None or omega0_body_rps is None):
+        q_def, w_def = pb705_state(env.sun_gei[0], rng, inertia, iw * speed0)
+    else:
+        phi0 = initial_phase(
+            first.mode, float(phi_orr[0]), float(phi_morr[0]), float(phi_ram[0]), margin, seg_ram[first_i]
+        )
+        q_def = attitude_from_phase(env.sun_gei[0], phi0)[0]
+        rate0 = (
+            first.spin_rate_rps
+            if first.mode in (PointingMode.SPIN, PointingMode.SPIN_DOWN)
+            else float(w_orr[0])
+        )
+        w_def = np.array([0.0, rate0, 0.0])
     if spin_start and first.spin_rate_rps != 0.0:
         q_def, w_def = steady_spin_start(q_def, inertia, iw * speed0, first.spin_rate_rps)
     q0 = q_def if q0_gei_body is None else as_vector_stack(q0_gei_body, name="q0_gei_body", width=4)[0]
@@ -327,6 +373,15 @@ def simulate_truth(
     q: Quat = (float(q0[0]), float(q0[1]), float(q0[2]), float(q0[3]))
     lg: Vec3 = (float(l0[0]), float(l0[1]), float(l0[2]))
     h = iw * speed0
+    if onboard is not None:
+        if onboard.is_sample.shape != (n,):
+            raise SimError(f"onboard: expected inputs for {n} grid steps, got {onboard.is_sample.shape}")
+        # the ACS had been running before the span: it starts knowing the state
+        ob: OnboardAcs | None = OnboardAcs(
+            onboard, q, (float(w0[0]), float(w0[1]), float(w0[2])), inertia_kgm2=inertia, h0_Nms=h
+        )
+    else:
+        ob = None
 
     # Outputs.
     out_q = np.empty((n, 4))
@@ -336,6 +391,11 @@ def simulate_truth(
     out_mu = np.empty((n, 3))
     out_text = np.empty((n, 3))
     out_mode = np.empty(n, dtype=np.int64)
+    out_qe = np.empty((n, 4))
+    out_we = np.empty((n, 3))
+    out_sol = np.zeros(n, dtype=bool)
+    out_phi = np.full(n, np.nan)
+    out_ram = np.zeros(n, dtype=bool)
 
     r_l = _tuples(env.r_gei_m)
     b_l = _tuples(env.b_gei_T)
@@ -343,6 +403,7 @@ def simulate_truth(
     e1_l = _tuples(e1)
     e2_l = _tuples(e2)
     nz_l = _tuples(noise)
+    ill_l = env.illumination.tolist()
     phi_orr_l = phi_orr.tolist()
     phi_morr_l = phi_morr.tolist()
     phi_ram_l = phi_ram.tolist()
@@ -353,6 +414,10 @@ def simulate_truth(
     seg_l = seg_of.tolist()
     torque = ExternalTorque(params)
     zero: Vec3 = (0.0, 0.0, 0.0)
+    i00, i01, i02 = (float(v) for v in inertia[0])
+    i10, i11, i12 = (float(v) for v in inertia[1])
+    i20, i21, i22 = (float(v) for v in inertia[2])
+    engage_rate = control.acquisition_engage_rate_rps
 
     seg_cur = -1
     phi_cmd = 0.0
@@ -363,6 +428,8 @@ def simulate_truth(
     label = PointingMode.ORR  # the mode label while a transition is not yet achieved
     pending = False
     spin_ref = SPIN_RATE_RPS  # full rate of the last spin-type segment
+    mu: Vec3 = zero  # dipole commanded at the previous step, in force at the reading
+    rod_torque: Vec3 = zero  # the ACS's reckoning of the rods' torque over the last step
     for k in range(n):
         w = omega_from_momentum(q, lg, h, inv_i)
         out_q[k] = q
@@ -371,18 +438,31 @@ def simulate_truth(
         seg = modes[seg_l[k]]
         mode = seg.mode
 
-        s_b = quat_rotate_inverse(q, s_l[k])
-        b_b = quat_rotate_inverse(q, b_l[k])
-        zx, zy, zz = quat_rotate(q, (0.0, 0.0, 1.0))
+        # What the ACS knows (module .onboard), or the truth with perfect knowledge.
+        if ob is not None:
+            ob.update(k, t_l[k], dt, q, s_l[k], b_l[k], ill_l[k], mu, h, rod_torque)
+            qc, wc = ob.q, ob.w
+            s_b, b_b, eclipse = ob.sun_body, ob.b_body, ob.eclipse
+            out_sol[k] = ob.solution
+        else:
+            qc, wc = q, w
+            s_b = quat_rotate_inverse(q, s_l[k])
+            b_b = quat_rotate_inverse(q, b_l[k])
+            eclipse = ill_l[k] < 1.0
+        out_qe[k] = qc
+        out_we[k] = wc
+        zx, zy, zz = quat_rotate(qc, (0.0, 0.0, 1.0))
         a1, a2 = e1_l[k], e2_l[k]
         phi_b = math.atan2(zx * a2[0] + zy * a2[1] + zz * a2[2], zx * a1[0] + zy * a1[1] + zz * a1[2])
         if seg_l[k] != seg_cur:
             prev = modes[seg_cur].mode if seg_cur >= 0 else None
+            handover = prev == PointingMode.SUN_ACQUISITION and engaged and mode == PointingMode.ORR
             seg_cur = seg_l[k]
-            phi_cmd = phi_b
-            rate_start = w[1]
-            rate_prev = w[1]
-            limiter.reset(phi_b, w[1] * dt)
+            if not handover:  # from an engaged acquisition ORR goes on from the same target
+                phi_cmd = phi_b
+                rate_prev = wc[1]
+                limiter.reset(phi_b, wc[1] * dt)
+            rate_start = wc[1]
             t_seg0 = t_l[k]
             engaged = False
             label, pending = transition_label(mode, prev)
@@ -391,37 +471,45 @@ def simulate_truth(
         if pending and transition_done(mode, w[1], seg.spin_rate_rps, w_orr_l[k], spin_ref):
             pending = False
         out_mode[k] = int(label if pending else mode)
+        ram_on = seg_ram[seg_l[k]]
+        out_ram[k] = ram_on
 
         # Wheel: pitch (seed 002 section 2).  y_err / y_gain: the rods' pitch-momentum demand.
         y_err = h - h_nom
         y_gain = control.momentum_dump_gain_per_s
-        if mode in (PointingMode.ORR, PointingMode.MORR_NORAM, PointingMode.MORR_RAM):
+        if mode == PointingMode.SUN_ACQUISITION and not engaged:
+            # engaged once +Y is near the sun and the nutation damped (by the ACS's own
+            # sunline and rates); the limiter starts from the body's phase and rate
+            if s_b[1] >= cos_engage and math.hypot(wc[0], wc[2]) < engage_rate:
+                engaged = True
+                phi_cmd = phi_b
+                rate_prev = wc[1]
+                limiter.reset(phi_b, wc[1] * dt)
+        phased = mode in (PointingMode.ORR, PointingMode.MORR_NORAM, PointingMode.MORR_RAM) or (
+            mode == PointingMode.SUN_ACQUISITION and engaged
+        )
+        if phased:
             # target at t_k+1 (phi_cmd is the one at t_k): the rate and acceleration
-            # feed-forward then act over the step in which the target moves
-            j = k + 1 if k + 1 < n and seg_l[k + 1] == seg_l[k] else k
-            if mode == PointingMode.ORR:
-                new = limiter.step(phi_orr_l[j])
-            elif mode == PointingMode.MORR_NORAM:
-                new = limiter.step(phi_morr_l[j])
+            # feed-forward then act over the step in which the target moves; an engaged
+            # acquisition tracks the ORR target, so the hand-over needs no slew
+            j = k + 1 if k + 1 < n and (seg_l[k + 1] == seg_l[k] or seg_ram[seg_l[k + 1]] == ram_on) else k
+            pref = phi_morr_l[j] if mode in (PointingMode.MORR_NORAM, PointingMode.MORR_RAM) else phi_orr_l[j]
+            if ram_on:
+                new = limiter.step(pref, phi_ram_l[j], (vlo_l[j], vhi_l[j]))
             else:
-                new = limiter.step(phi_morr_l[j], phi_ram_l[j], (vlo_l[j], vhi_l[j]))
+                new = limiter.step(pref)
+            out_phi[k] = phi_cmd
             rate_next = (new - phi_cmd) / dt
             accel = (rate_next - rate_prev) / dt
             rate_cmd = 0.5 * (rate_next + rate_prev)
             rate_prev = rate_next
             err = (phi_cmd - phi_b + math.pi) % (2.0 * math.pi) - math.pi
             phi_cmd = new
-            tau = wheel_pitch_torque(err, w[1] - rate_cmd, iy, control, accel)
-        elif mode == PointingMode.SUN_ACQUISITION:
-            if not engaged and s_b[1] >= cos_engage:
-                engaged = True
-            if engaged:
-                rate_cmd = w_orr_l[k]
-                tau = wheel_pitch_torque(0.0, w[1] - rate_cmd, iy, control)
-            else:  # the rods hold the body's pitch rate instead of dumping
-                rate_cmd = rate_start
-                y_err = iy * (w[1] - rate_start)
-                tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
+            tau = wheel_pitch_torque(err, wc[1] - rate_cmd, iy, control, accel)
+        elif mode == PointingMode.SUN_ACQUISITION:  # the rods hold the body's pitch rate
+            rate_cmd = rate_start
+            y_err = iy * (wc[1] - rate_start)
+            tau = wheel_speed_hold_torque(h / iw, params.wheel_speed_nominal_rps, iw, control)
         else:  # spin modes: wheel momentum exchange, the rods hold the total pitch momentum
             if mode == PointingMode.SPIN:
                 rate_cmd, accel = seg.spin_rate_rps, 0.0
@@ -429,20 +517,24 @@ def simulate_truth(
                 end = seg.spin_rate_rps if mode == PointingMode.SPIN_UP else w_orr_l[k]
                 rate_cmd, accel = spin_rate_command(t_l[k] - t_seg0, seg.ramp_s, rate_start, end)
             y_err = h - spin_wheel_reference(h_nom, iy, rate_cmd, w_orr_l[k])
-            tau = wheel_rate_torque(w[1] - rate_cmd, accel, iy, control)
+            tau = wheel_rate_torque(wc[1] - rate_cmd, accel, iy, control)
         if kp_ok:
             tau = limit_wheel_torque(tau, h, dt, torque_max_Nm=tau_max, h_max_Nms=h_max)
         else:  # no wheel (failed 2007/229, seed 000 Appendix A): the rods hold the pitch rate
             tau = 0.0
-            y_err = iy * (w[1] - rate_cmd)
+            y_err = iy * (wc[1] - rate_cmd)
             y_gain = control.rod_rate_hold_gain_per_s
 
-        # Rods: precession, nutation damping, dumping.
-        if rods_ok:
-            l_b = quat_rotate_inverse(q, lg)
+        # Rods: precession, nutation damping, dumping; none in eclipse (seed 002 s. 7).
+        if rods_ok and not eclipse:
+            l_b = (
+                i00 * wc[0] + i01 * wc[1] + i02 * wc[2],
+                i10 * wc[0] + i11 * wc[1] + i12 * wc[2] + h,
+                i20 * wc[0] + i21 * wc[1] + i22 * wc[2],
+            )  # the ACS's momentum: I w_est + h (eq 5)
             mu = rod_dipole_prioritised(
                 rod_torque_demand(
-                    s_b, w, l_b, ix, iz, control_transition if mode in RAMP_MODES else control
+                    s_b, wc, l_b, ix, iz, control_transition if mode in RAMP_MODES else control
                 ),
                 dump_torque_demand(y_err, y_gain, control.pitch_rod_torque_max_Nm),
                 b_b,
@@ -452,6 +544,9 @@ def simulate_truth(
             )
         else:
             mu = zero
+        rod_torque = (
+            mu[1] * b_b[2] - mu[2] * b_b[1], mu[2] * b_b[0] - mu[0] * b_b[2], mu[0] * b_b[1] - mu[1] * b_b[0]
+        )
         out_tw[k] = tau
         out_mu[k] = mu
 
@@ -484,6 +579,11 @@ def simulate_truth(
         dipole_body_Am2=out_mu,
         mode=out_mode,
         torque_ext_body_Nm=out_text,
+        q_est_gei_body=out_qe,
+        omega_est_body_rps=out_we,
+        acs_solution=out_sol,
+        phase_cmd_rad=out_phi,
+        ram_constrained=out_ram,
     )
 
 

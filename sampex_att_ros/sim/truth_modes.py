@@ -27,12 +27,12 @@ __all__ = [
     "NON_SPIN_MODES",
     "PB705_OMEGA_T_RPS",
     "PB705_OMEGA_Y_RPS",
-    "PB705_SUN_ANGLE_RAD",
+    "PB705_MOMENTUM_SUN_ANGLE_RAD",
     "RAMP_MODES",
     "SPIN_MODES",
     "TRANSITION_TOLERANCE",
     "initial_phase",
-    "morr_ram_viable_arcs",
+    "ram_arcs_by_segment",
     "pb705_state",
     "segment_index",
     "steady_spin_start",
@@ -42,22 +42,32 @@ __all__ = [
 
 PB705_OMEGA_Y_RPS = math.radians(0.3)
 PB705_OMEGA_T_RPS = math.radians(0.6)
-PB705_SUN_ANGLE_RAD = math.radians(60.0)  # assumed: the paper gives rates, not the sun angle
+PB705_MOMENTUM_SUN_ANGLE_RAD = math.radians(15.0)
+"""Angle between the total angular momentum and the sun at the start of the PB705-like
+acquisition (ASSUMED: the paper gives rates, not angles).  Seed 002 section 5 used the FSS
+and the TAM from t = 0, so the sun is in the FSS field of view from the start: +Y cones
+about the momentum at ``atan(I_t w_t / L_y)`` ~ 10 deg (0.6 deg/s transverse rate), so
+it stays 5-25 deg from the sun, inside the +-32 deg (ASSUMED) field of view."""
 
 
-def pb705_state(sun0: FloatArray, rng: np.random.Generator) -> tuple[FloatArray, FloatArray]:
-    """PB705-like tumbling start: +Y 60 deg (assumed) from the sun, w = (0.6 cos p, 0.3,
-    0.6 sin p) deg/s with random phases."""
+def pb705_state(
+    sun0: FloatArray, rng: np.random.Generator, inertia: ArrayLike, wheel_momentum_Nms: float
+) -> tuple[FloatArray, FloatArray]:
+    """PB705-like tumbling start (seed 002 section 5): w = (0.6 cos p, 0.3, 0.6 sin p)
+    deg/s with a random phase p, the total momentum ``I w + h y`` (eq 5) at
+    :data:`PB705_MOMENTUM_SUN_ANGLE_RAD` from the sun in a random direction, a random
+    rotation about it.  Returns ``(q_gei_body (4,), w_body (3,) rad/s)``."""
     s = sun0 / np.linalg.norm(sun0)
-    perp = np.cross(s, rng.normal(size=3))
-    perp /= np.linalg.norm(perp)
-    y_axis = math.cos(PB705_SUN_ANGLE_RAD) * s + math.sin(PB705_SUN_ANGLE_RAD) * perp
-    z_axis = np.cross(y_axis, rng.normal(size=3))
-    z_axis /= np.linalg.norm(z_axis)
-    x_axis = np.cross(y_axis, z_axis)
-    q0 = Rotation.from_matrix(np.stack([x_axis, y_axis, z_axis], axis=1)).as_quat()
     p = rng.uniform(0.0, 2.0 * math.pi)
     w0 = np.array([PB705_OMEGA_T_RPS * math.cos(p), PB705_OMEGA_Y_RPS, PB705_OMEGA_T_RPS * math.sin(p)])
+    l_body = np.asarray(inertia, dtype=np.float64) @ w0 + np.array([0.0, wheel_momentum_Nms, 0.0])
+    perp = np.cross(s, rng.normal(size=3))
+    perp /= np.linalg.norm(perp)
+    ang = PB705_MOMENTUM_SUN_ANGLE_RAD
+    l_gei = math.cos(ang) * s + math.sin(ang) * perp
+    align = Rotation.align_vectors([l_gei], [l_body / np.linalg.norm(l_body)])[0]
+    roll = Rotation.from_rotvec(rng.uniform(0.0, 2.0 * math.pi) * l_gei)
+    q0 = (roll * align).as_quat()
     return np.asarray(q0, dtype=np.float64), w0
 
 
@@ -87,13 +97,14 @@ def transition_done(mode: PointingMode, wy: float, spin_rate: float, w_orr: floa
 
 
 def initial_phase(
-    mode: PointingMode, phi_orr: float, phi_morr: float, phi_ram: float, margin: float
+    mode: PointingMode, phi_orr: float, phi_morr: float, phi_ram: float, margin: float, ram: bool
 ) -> float:
-    if mode in (PointingMode.MORR_NORAM,):
-        return phi_morr
-    if mode == PointingMode.MORR_RAM:
-        return float(apply_ram_avoidance(phi_morr, phi_ram, margin_rad=margin))
-    return phi_orr
+    """Phase of the first law's target at the start (rad); ``ram``: the ram constraint
+    applies to the segment (nearest admissible phase)."""
+    phi = phi_morr if mode in (PointingMode.MORR_NORAM, PointingMode.MORR_RAM) else phi_orr
+    if ram:
+        return float(apply_ram_avoidance(phi, phi_ram, margin_rad=margin))
+    return phi
 
 
 def steady_spin_start(
@@ -110,21 +121,22 @@ def steady_spin_start(
     return np.asarray(q, dtype=np.float64), w
 
 
-def morr_ram_viable_arcs(
+def ram_arcs_by_segment(
     seg_of: NDArray[np.int64],
-    seg_modes: Sequence[PointingMode],
+    seg_ram: Sequence[bool],
     phi_ram: FloatArray,
     *,
     max_step_rad: float,
     margin_rad: float,
 ) -> tuple[FloatArray, FloatArray]:
     """Look-ahead arcs ``(lo, hi)`` (N,) of :func:`.pointing.ram_viable_arcs` computed
-    separately over each MORR_RAM segment (``seg_of``: segment index per sample), at
-    :data:`.pointing.VIABLE_RATE_FRACTION` of the per-step limit; zeros elsewhere."""
+    separately over each segment with the ram constraint (``seg_ram[i]`` for segment i;
+    ``seg_of``: segment index per sample), at :data:`.pointing.VIABLE_RATE_FRACTION` of the
+    per-step limit; zeros elsewhere."""
     lo = np.zeros(phi_ram.shape[0])
     hi = np.zeros(phi_ram.shape[0])
     for i_seg in np.unique(seg_of).tolist():
-        if seg_modes[i_seg] == PointingMode.MORR_RAM:
+        if seg_ram[i_seg]:
             sel = np.flatnonzero(seg_of == i_seg)
             lo[sel], hi[sel] = ram_viable_arcs(
                 phi_ram[sel], max_step_rad=VIABLE_RATE_FRACTION * max_step_rad, margin_rad=margin_rad

@@ -52,8 +52,11 @@ class TruthSamples:
 
     q_gei_body (N, 4) xyzw; omega_body_rps (N, 3) body rate w.r.t. GEI; wheel_speed_rps
     (N,); mode (N,) PointingMode; in_eclipse (N,) (illumination < 1); illumination (N,);
-    coast (N,) onboard-ACS coast state; sun_b_angle_rad (N,) between true sun and true
-    field; b_true_gei_T (N, 3) IGRF of date.
+    acs_coast (N,) the simulated spacecraft's own onboard ACS state (coast: no TRIAD
+    update, seed 000 section 4) at the latest onboard sample, i.e. what that ACS decided,
+    not an independent truth (for independent conditions use ``sun_b_angle_rad`` and
+    ``in_eclipse``); sun_b_angle_rad (N,) between true sun and true field; b_true_gei_T
+    (N, 3) IGRF of date.
     """
 
     t_s: FloatArray
@@ -63,7 +66,7 @@ class TruthSamples:
     mode: IntArray
     in_eclipse: BoolArray
     illumination: FloatArray
-    coast: BoolArray
+    acs_coast: BoolArray
     sun_b_angle_rad: FloatArray
     b_true_gei_T: FloatArray
 
@@ -76,7 +79,7 @@ class TruthSamples:
             "mode": (n,),
             "in_eclipse": (n,),
             "illumination": (n,),
-            "coast": (n,),
+            "acs_coast": (n,),
             "sun_b_angle_rad": (n,),
             "b_true_gei_T": (n, 3),
         }

@@ -1,0 +1,435 @@
+"""The simulated spacecraft's own attitude knowledge, inside the control loop.
+
+The flight ACS steered by its own attitude, not by the truth (seed 000 section 2, Figure
+3): the sun sensor (FSS) and magnetometer (TAM) readings against the modelled sunline and
+field, TRIAD with the sunline first, and coast mode (no update) when the modelled sun-B
+angle is within 5 deg of co-alignment in sunlight or 40 deg in eclipse (section 4).  "The
+spacecraft's attitude did not freeze in coast mode - maneuvers under way when coast mode
+was entered continued to be carried out, including spinning if in that state" (section
+4): in coast the ACS propagates its last attitude with its rate estimate, so the true
+attitude drifts away from what the ACS believes, and outside coast it wanders by the
+TRIAD error (FSS 0.5 deg digitisation, TAM errors, seed 002 section 4).
+
+Per onboard sample (the 1 s grid on which :mod:`.engine` draws the sensors), in the truth
+loop of :mod:`.truth`:
+
+1. the FSS and TAM readings of the true attitude, from noise drawn beforehand with
+   generators that are copies of the ones :func:`.engine.sample_attitude_sensors` then
+   uses, so the readings are bit for bit those of :mod:`.sensors` (``sample_fss``,
+   ``sample_tam``, ``compensate_rods``), which stay the one definition of the sensor
+   models.  The TAM reading contains the field of the rods in force at the reading (the
+   dipole commanded at the previous step) and is compensated with it (seed 000 App. B);
+2. the ACS solution as :class:`sampex_att_ros.core.acs.processor.AcsProcessor` makes it
+   (held sunline in eclipse, coast gating, TRIAD): written again here with plain floats
+   because it runs once per step (measured: one ``AcsProcessor.process`` call of one
+   sample costs ~570 us, 49 s a day; this ~15 us).  test/test_onboard_loop.py checks that
+   the attitude the controller used equals the core ACS output on the same readings;
+3. the rate estimate (no gyros): a second-order tracking loop on the TRIAD solutions
+   (ASSUMED: the flight rate estimator is not described in the seeds).  With the residual
+   ``r`` = rotation vector from the tracker's propagated attitude to the TRIAD one (body),
+   ``q_f <- q_f (x) exp(2 zeta wf dt r)``, ``w <- w + wf^2 dt r``
+   (:class:`OnboardEstimatorParams`); a constant rate is followed without lag, unlike a
+   low-pass of differenced solutions, whose lag (~30 s for the needed smoothing)
+   destabilised the 20 s pitch loop (measured).  After a coast the tracker restarts
+   from the first solution, keeping its rate;
+4. the estimate the control laws use: the TRIAD attitude when there is a solution, else
+   the previous estimate propagated with the rate estimate (eq 1 of seed 002 with the
+   estimated rate held); the body sunline from the FSS when it sees the sun, else the
+   modelled sun rotated into the body by the estimate; the body field from the
+   compensated TAM reading.
+
+Eclipse (the ACS's own flag, from the PS-set model as the ACS gating uses it) switches
+the torque rods off: "during eclipses when there is no magnetic control" (seed 002
+section 7); :mod:`.truth` applies it.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.acs.config import AcsConfig
+from ..core.acs.triad import sun_b_angle_rad
+from ..core.arrays import BoolArray, FloatArray, IntArray
+from ..core.streams.ps_interp import interpolate_ps
+from ..core.streams.records import PsSets
+from .dynamics import Quat, Vec3, inverse_inertia_tuple, quat_rotate, quat_rotate_inverse
+from .errors import SimError
+from .sensors import FssParams, SensorConfig, TamParams
+
+__all__ = ["OnboardAcs", "OnboardEstimatorParams", "OnboardInputs", "onboard_inputs"]
+
+#: |s x b| below this makes the TRIAD degenerate (as core.acs.triad).
+_MIN_SIN = 1e-8
+
+
+@dataclass(frozen=True)
+class OnboardEstimatorParams:
+    """Rate tracker of the simulated ACS (ASSUMED: not described in the seeds).
+
+    rate_bandwidth_rps: natural frequency wf of the tracking loop, rad/s (0.2: four times
+        the 0.05 rad/s pitch-loop bandwidth of :class:`.control.ControlParams`; with the
+        ~0.2 deg TRIAD pitch noise of 1 mG TAM noise the rate noise is ~0.02 deg/s).
+    rate_damping: damping ratio zeta of the loop (0.7).
+    """
+
+    rate_bandwidth_rps: float = field(
+        default=0.2, metadata={"unit": "rad/s", "range": "(0, 1/dt)", "description": "rate tracker bandwidth"}
+    )
+    rate_damping: float = field(
+        default=0.7, metadata={"unit": "1", "range": "(0, 2]", "description": "rate tracker damping ratio"}
+    )
+
+    def __post_init__(self) -> None:
+        for name in ("rate_bandwidth_rps", "rate_damping"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise SimError(f"OnboardEstimatorParams.{name}: must be finite and > 0, got {value}")
+
+
+@dataclass(frozen=True)
+class OnboardInputs:
+    """What the simulated ACS knows besides its sensors, on the truth grid (N steps).
+
+    Attributes (rows of steps that are not onboard samples are unused):
+        is_sample: (N,) the step is an onboard sensor sample.
+        sun_model_gei: (N, 3) modelled sun (unit), from the PS sets (core ps_interp).
+        b_model_gei_T: (N, 3) modelled field, T, GEI (the onboard model of the PS sets).
+        model_valid: (N,) PS coverage at the sample.
+        ps_eclipse: (N,) eclipse by the PS sets (the ACS gating's eclipse flag).
+        gated: (N,) coast gate on the modelled sun-B angle (seed 000 section 4).
+        fss_noise: (N, 2) standard normal draws of the FSS alpha and beta noise.
+        tam_noise: (N, 3) standard normal draws of the TAM noise.
+        fss / tam: the sensor parameters.  acs: the ACS configuration (sun hold limits).
+        estimator: rate estimation parameters.
+    """
+
+    is_sample: BoolArray
+    sun_model_gei: FloatArray
+    b_model_gei_T: FloatArray
+    model_valid: BoolArray
+    ps_eclipse: BoolArray
+    gated: BoolArray
+    fss_noise: FloatArray
+    tam_noise: FloatArray
+    fss: FssParams
+    tam: TamParams
+    acs: AcsConfig
+    estimator: OnboardEstimatorParams = OnboardEstimatorParams()
+
+
+def onboard_inputs(
+    n_grid: int,
+    i_onboard: IntArray,
+    t_onboard_s: FloatArray,
+    ps_all: PsSets,
+    *,
+    sensors: SensorConfig,
+    acs: AcsConfig,
+    rng_fss: np.random.Generator,
+    rng_tam: np.random.Generator,
+    estimator: OnboardEstimatorParams | None = None,
+) -> OnboardInputs:
+    """:class:`OnboardInputs` for a grid of ``n_grid`` steps with onboard samples at grid
+    indices ``i_onboard`` (M,) (times ``t_onboard_s``).
+
+    The noise is drawn from COPIES of ``rng_fss`` / ``rng_tam`` in the order
+    :func:`.sensors.sample_fss` (alpha (M,), then beta (M,)) and
+    :func:`.sensors.sample_tam` ((M, 3)) draw it, so the generators themselves are left
+    for those functions, which then give the same readings.  The model is the PS sets
+    interpolated as :class:`sampex_att_ros.core.acs.stream.AcsStream` does.
+    """
+    m = int(i_onboard.shape[0])
+    g_fss = copy.deepcopy(rng_fss)
+    g_tam = copy.deepcopy(rng_tam)
+    na = g_fss.standard_normal(m)
+    nb = g_fss.standard_normal(m)
+    nt = g_tam.standard_normal((m, 3))
+    sun_m, b_m, ecl, valid = interpolate_ps(ps_all, t_onboard_s, max_gap_s=acs.ps_max_gap_s)
+    with np.errstate(invalid="ignore"):
+        angle = sun_b_angle_rad(sun_m, b_m)
+        lim = np.where(ecl, math.radians(acs.coast_eclipse_deg), math.radians(acs.coast_sunlit_deg))
+        gated = acs.gating_enabled & ((angle < lim) | (angle > math.pi - lim))
+
+    def grid(values: FloatArray, width: int) -> FloatArray:
+        out = np.full((n_grid, width), np.nan)
+        out[i_onboard] = values.reshape(m, width)
+        return out
+
+    def flags(values: BoolArray) -> BoolArray:
+        out = np.zeros(n_grid, dtype=bool)
+        out[i_onboard] = values
+        return out
+
+    return OnboardInputs(
+        is_sample=flags(np.ones(m, dtype=bool)),
+        sun_model_gei=grid(sun_m, 3),
+        b_model_gei_T=grid(b_m, 3),
+        model_valid=flags(valid),
+        ps_eclipse=flags(ecl),
+        gated=flags(np.asarray(gated, dtype=bool) & valid),
+        fss_noise=grid(np.stack([na, nb], axis=1), 2),
+        tam_noise=grid(nt, 3),
+        fss=sensors.fss,
+        tam=sensors.tam,
+        acs=acs,
+        estimator=estimator if estimator is not None else OnboardEstimatorParams(),
+    )
+
+
+def _quantize(x: float, step: float) -> float:
+    """As :func:`.sensors.quantize` (numpy's round-half-even, like Python's round)."""
+    return x if step <= 0.0 else round(x / step) * step
+
+
+def _quat_from_matrix(r: tuple[float, ...]) -> Quat:
+    """(x, y, z, w), w >= 0, of a row-major rotation matrix (body -> GEI)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
+    tr = r00 + r11 + r22
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        q = ((r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s, 0.25 * s)
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
+        q = (0.25 * s, (r01 + r10) / s, (r02 + r20) / s, (r21 - r12) / s)
+    elif r11 > r22:
+        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
+        q = ((r01 + r10) / s, 0.25 * s, (r12 + r21) / s, (r02 - r20) / s)
+    else:
+        s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
+        q = ((r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s)
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    sign = 1.0 if q[3] >= 0.0 else -1.0
+    return (sign * q[0] / n, sign * q[1] / n, sign * q[2] / n, sign * q[3] / n)
+
+
+def _cross(a: Vec3, b: Vec3) -> Vec3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _unit(a: Vec3) -> tuple[Vec3, float]:
+    n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    if n == 0.0:
+        return a, 0.0
+    return (a[0] / n, a[1] / n, a[2] / n), n
+
+
+def triad_quat(sun_body: Vec3, b_body: Vec3, sun_ref: Vec3, b_ref: Vec3) -> Quat | None:
+    """TRIAD (seed 000 section 2, sunline first) as ``q_gei_body``; None if degenerate.
+
+    Plain-float form of :func:`sampex_att_ros.core.acs.triad.triad_q`:
+    ``A = [t1 t2 t3][r1 r2 r3]^T``, ``R(q) = A^T = sum r_i t_i^T``.
+    """
+    t1, _ = _unit(sun_body)
+    t2, st = _unit(_cross(t1, _unit(b_body)[0]))
+    r1, _ = _unit(sun_ref)
+    r2, sr = _unit(_cross(r1, _unit(b_ref)[0]))
+    if not (st > _MIN_SIN and sr > _MIN_SIN):
+        return None
+    t3 = _cross(t1, t2)
+    r3 = _cross(r1, r2)
+    rows = tuple(
+        r1[i] * t1[j] + r2[i] * t2[j] + r3[i] * t3[j] for i in range(3) for j in range(3)
+    )
+    return _quat_from_matrix(rows)
+
+
+def _qmul(a: Quat, b: Quat) -> Quat:
+    """Hamilton product a (x) b, (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+
+
+def propagate_body_rate(q: Quat, w: Vec3, dt: float) -> Quat:
+    """``q (x) exp(w dt / 2)``: eq 1 of seed 002 with a constant body rate ``w`` (rad/s)."""
+    th = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * dt
+    if th == 0.0:
+        return q
+    k = math.sin(0.5 * th) / th * dt
+    return _qmul(q, (k * w[0], k * w[1], k * w[2], math.cos(0.5 * th)))
+
+
+def body_rate_between(q0: Quat, q1: Quat, dt: float) -> Vec3:
+    """Constant body rate (rad/s) taking ``q0`` to ``q1`` in ``dt`` (inverse of
+    :func:`propagate_body_rate`, shortest rotation)."""
+    x, y, z, w = _qmul((-q0[0], -q0[1], -q0[2], q0[3]), q1)
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    if s == 0.0:
+        return (0.0, 0.0, 0.0)
+    k = 2.0 * math.atan2(s, w) / (s * dt)
+    return (k * x, k * y, k * z)
+
+
+class OnboardAcs:
+    """The simulated ACS's attitude knowledge, stepped by :func:`.truth.simulate_truth`.
+
+    After :meth:`update` the attributes the control laws read are ``q`` (attitude
+    estimate, (x, y, z, w)), ``w`` (body rate estimate, rad/s), ``sun_body`` (unit body
+    sunline), ``b_body`` (body field, T), ``eclipse`` (the ACS's eclipse flag) and
+    ``solution`` (TRIAD solved at this step; false = coast or no sample).
+    """
+
+    __slots__ = (
+        "_ab", "_cm", "_fss", "_held", "_held_t", "_in", "_inertia", "_inv_i", "_kq", "_kw",
+        "_l_gei", "_qf", "_tam", "_track",
+        "b_body", "eclipse", "q", "solution", "sun_body", "sun_measured", "w",
+    )  # fmt: skip
+
+    def __init__(
+        self, inputs: OnboardInputs, q0: Quat, w0: Vec3, *, inertia_kgm2: FloatArray, h0_Nms: float
+    ) -> None:
+        self._in = inputs
+        self._inertia = tuple(float(v) for v in np.asarray(inertia_kgm2, dtype=np.float64).ravel())
+        self._inv_i = inverse_inertia_tuple(inertia_kgm2)
+        self._l_gei: Vec3 = quat_rotate(q0, self._momentum_body(w0, h0_Nms))
+        tam = inputs.tam
+        self._cm = tuple(float(v) for v in tam.calibration_matrix().ravel())
+        self._ab = tuple(float(v) for v in tam.coupling().ravel())
+        self._fss = inputs.fss
+        self._tam = tam
+        est = inputs.estimator
+        self._kq = 2.0 * est.rate_damping * est.rate_bandwidth_rps
+        self._kw = est.rate_bandwidth_rps**2
+        self._held: Vec3 | None = None
+        self._held_t = -math.inf
+        self._qf: Quat = q0  # the tracker's attitude
+        self._track = True  # the tracker follows the solutions (false after a coast)
+        self.q: Quat = q0
+        self.w: Vec3 = w0
+        self.sun_body: Vec3 = quat_rotate_inverse(q0, (0.0, 1.0, 0.0))
+        self.b_body: Vec3 = (0.0, 0.0, 0.0)
+        self.eclipse = False
+        self.solution = False
+        self.sun_measured = False
+
+    def _momentum_body(self, w: Vec3, h: float) -> Vec3:
+        """``I w + h y`` (seed 002 eq 5), N m s, body."""
+        i = self._inertia
+        return (
+            i[0] * w[0] + i[1] * w[1] + i[2] * w[2],
+            i[3] * w[0] + i[4] * w[1] + i[5] * w[2] + h,
+            i[6] * w[0] + i[7] * w[1] + i[8] * w[2],
+        )
+
+    def _rate_from_momentum(self, q: Quat, h: float) -> Vec3:
+        """``I^-1 (A L_gei - h y)`` (eq 5 inverted), rad/s."""
+        lx, ly, lz = quat_rotate_inverse(q, self._l_gei)
+        ly -= h
+        v = self._inv_i
+        return (
+            v[0] * lx + v[1] * ly + v[2] * lz,
+            v[3] * lx + v[4] * ly + v[5] * lz,
+            v[6] * lx + v[7] * ly + v[8] * lz,
+        )
+
+    def _read_fss(self, k: int, s_true: Vec3, illumination: float) -> Vec3 | None:
+        p = self._fss
+        sigma = math.radians(p.noise_deg)
+        step = math.radians(p.quantum_deg)
+        na, nb = self._in.fss_noise[k]
+        alpha = _quantize(math.atan2(s_true[0], s_true[1]) + sigma * float(na), step)
+        beta = _quantize(math.atan2(s_true[2], s_true[1]) + sigma * float(nb), step)
+        fov = math.radians(p.fov_half_deg)
+        if not (illumination >= p.illumination_threshold and s_true[1] > 0.0
+                and abs(alpha) <= fov and abs(beta) <= fov):
+            return None
+        return _unit((math.tan(alpha), 1.0, math.tan(beta)))[0]
+
+    def _read_tam(self, k: int, b_true: Vec3, dipole: Vec3) -> Vec3:
+        c, a, p = self._cm, self._ab, self._tam
+        noise = self._in.tam_noise[k]
+        out = []
+        for i in range(3):
+            raw = (
+                c[3 * i] * b_true[0] + c[3 * i + 1] * b_true[1] + c[3 * i + 2] * b_true[2]
+                + p.bias_T[i]
+                + a[3 * i] * dipole[0] + a[3 * i + 1] * dipole[1] + a[3 * i + 2] * dipole[2]
+                + p.noise_T * float(noise[i])
+            )
+            known = (1.0 - p.rod_compensation_residual) * (
+                a[3 * i] * dipole[0] + a[3 * i + 1] * dipole[1] + a[3 * i + 2] * dipole[2]
+            )
+            out.append(_quantize(raw, p.quantum_T) - known)
+        return (out[0], out[1], out[2])
+
+    def update(
+        self, k: int, t_s: float, dt_s: float, q_true: Quat, sun_gei: Vec3, b_gei_T: Vec3,
+        illumination: float, dipole_body_Am2: Vec3, h_Nms: float, torque_body_Nm: Vec3,
+    ) -> None:
+        """Advance to grid step ``k`` (time ``t_s``, ``dt_s`` after the previous step).
+
+        ``q_true``, ``sun_gei``, ``b_gei_T`` and ``illumination`` are the truth the
+        sensors see; ``dipole_body_Am2`` the rod dipole in force at the reading;
+        ``h_Nms`` the wheel momentum now (the wheel knows its speed); ``torque_body_Nm``
+        the rod torque the ACS applied over the last step by its own reckoning
+        (``mu x b`` with its field reading).  Between solutions the estimate is
+        propagated with the Euler equations (seed 002 eqs 1, 4, 5): the momentum held in
+        GEI except for that torque, the rate ``I^-1 (A L - h y)``, so the wheel's own
+        torque, which moves momentum between wheel and body, is accounted for.
+        """
+        inp = self._in
+        self.solution = False
+        self.sun_measured = False
+        if k > 0:
+            tx, ty, tz = quat_rotate(self._qf, torque_body_Nm)
+            lg = self._l_gei
+            self._l_gei = (lg[0] + tx * dt_s, lg[1] + ty * dt_s, lg[2] + tz * dt_s)
+            w_old = self.w
+            self._qf = propagate_body_rate(self._qf, w_old, dt_s)
+            self.q = propagate_body_rate(self.q, w_old, dt_s)
+            self.w = self._rate_from_momentum(self._qf, h_Nms)
+        if not inp.is_sample[k]:
+            return
+        s_true = quat_rotate_inverse(q_true, sun_gei)
+        b_true = quat_rotate_inverse(q_true, b_gei_T)
+        sun = self._read_fss(k, s_true, illumination)
+        self.b_body = self._read_tam(k, b_true, dipole_body_Am2)
+        self.eclipse = bool(inp.ps_eclipse[k])
+        cfg = inp.acs
+        if sun is not None:
+            self._held, self._held_t = sun, t_s
+            self.sun_measured = True
+            sun_use: Vec3 | None = sun
+        else:
+            limit = cfg.sun_hold_max_s if self.eclipse else cfg.sun_hold_sunlit_s
+            sun_use = self._held if t_s - self._held_t <= limit else None
+        q_sol: Quat | None = None
+        valid = bool(inp.model_valid[k])
+        if valid and sun_use is not None and not inp.gated[k]:
+            sm = inp.sun_model_gei[k]
+            bm = inp.b_model_gei_T[k]
+            q_sol = triad_quat(
+                sun_use, self.b_body, (float(sm[0]), float(sm[1]), float(sm[2])),
+                (float(bm[0]), float(bm[1]), float(bm[2])),
+            )
+        if q_sol is None:
+            self._track = False
+        else:
+            if self._track:
+                r = body_rate_between(self._qf, q_sol, 1.0)  # rotation vector, rad
+                self._qf = propagate_body_rate(self._qf, r, min(1.0, self._kq * dt_s))
+                g = self._kw * dt_s
+                w = self.w
+                self.w = (w[0] + g * r[0], w[1] + g * r[1], w[2] + g * r[2])
+            else:
+                self._qf = q_sol
+                self._track = True
+            self._l_gei = quat_rotate(self._qf, self._momentum_body(self.w, h_Nms))
+            self.q = q_sol
+            self.solution = True
+        if sun is not None:
+            self.sun_body = sun
+        elif valid:
+            sm = inp.sun_model_gei[k]
+            self.sun_body = quat_rotate_inverse(self.q, (float(sm[0]), float(sm[1]), float(sm[2])))
