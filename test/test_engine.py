@@ -235,17 +235,22 @@ def _b_magnitude_residual_nT(day: SimDay) -> np.ndarray:
 
 
 def test_rod_contamination_makes_spin_mf_sets_noisier_than_orr() -> None:
-    """Seed 000 App. B: noticeable rod deviations in spin mode, none visible in ORR."""
+    """Seed 000 App. B: noticeable rod deviations in spin mode, none visible in ORR.
+
+    Over the sunlit samples: in eclipse there is no magnetic control (seed 002 section 7),
+    so no rod field either."""
     orr = simulate(load_scenario("orr_nominal"), hours=1.0)
     spin = simulate(load_scenario("spin"), hours=1.0)
     rms = {}
     for name, day in (("orr", orr), ("spin", spin)):
-        res = _b_magnitude_residual_nT(day)
+        lit = ~day.truth.in_eclipse
+        assert lit.sum() > 100
+        res = _b_magnitude_residual_nT(day)[lit]
         rms[name] = float(np.sqrt(np.mean(res**2)))
         # the same measurement without the rod field (the calibration errors alone)
         c = day.scenario.sensors.tam.coupling()
         clean = day.tam.b_body_T - day.mta.dipole_body_Am2 @ c.T
-        base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1)) * 1e9
+        base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1))[lit] * 1e9
         rms[name + "_no_rods"] = float(np.sqrt(np.mean(base**2)))
     # spin: the rods dominate the |B| residual; ORR: they add almost nothing
     assert rms["spin"] > 2.0 * rms["orr"]

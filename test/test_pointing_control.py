@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from sampex_att_ros.core.astro.ephemeris import propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
 from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.analytic_env import analytic_environment
@@ -37,6 +38,7 @@ from sampex_att_ros.sim.pointing import (
     target_phase_sequence,
     wrap_pi,
 )
+from sampex_att_ros.sim.sensors import FssParams
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
 from sampex_att_ros.sim.truth import (
     Environment,
@@ -94,6 +96,47 @@ def test_orr_law_is_zenith_projection_for_dawn_dusk() -> None:
     env = analytic_environment(duration_s=ORBIT_S, dt_s=10.0, sun_gei=normal)
     phi = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
     np.testing.assert_allclose(np.cos(phi - phase_of(env.r_gei_m, env.sun_gei)), 1.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("sun", [(0.0, -1.0, 0.0), (1.0, 0.0, 0.3), SUN_OBLIQUE, (0.3, 0.9, -0.35)])
+def test_orr_phase_is_referenced_to_the_zenith_over_both_poles(sun: tuple[float, float, float]) -> None:
+    """Seed 000 section 1 / Figure 2: "aimed upward when the spacecraft passes above one
+    polar region and then, after half a rotation ... and half an orbit, aimed upward above
+    the other": at the northernmost and southernmost points the boresight is the
+    projection of the local zenith onto the plane normal to the sun, whatever the orbit's
+    orientation to the sun (not only dawn-dusk)."""
+    env = analytic_environment(duration_s=ORBIT_S, dt_s=1.0, sun_gei=sun)
+    phi = orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei)
+    zen = phase_of(env.r_gei_m, env.sun_gei)
+    z = env.r_gei_m[:, 2]
+    for k in (int(np.argmax(z)), int(np.argmin(z))):
+        assert abs(float(wrap_pi(phi[k] - zen[k]))) < math.radians(0.1)  # 1 s grid: ~0.06 deg
+    # half a rotation between them, at the uniform orbit rate
+    k_n, k_s = int(np.argmax(z)), int(np.argmin(z))
+    assert abs(abs(float(wrap_pi(phi[k_n] - phi[k_s]))) - math.pi) < math.radians(0.1)
+
+
+def test_orr_truth_obeys_the_ram_constraint_with_turns_and_reversals() -> None:
+    """Seed 000 section 1: the constraint "programmed ... before launch" (ORR of 1992) puts
+    the boresight at least 90 deg from ram, and causes "occasional complex turns and
+    reversals".  A near noon-midnight orbit, where the free ORR law comes within 90 deg."""
+    env = analytic_environment(duration_s=2.0 * ORBIT_S, dt_s=1.0, sun_gei=(1.0, 0.0, 0.3))
+    free = attitude_from_phase(env.sun_gei, orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei))
+    assert np.mean(boresight_angle_to_rad(free, env.v_gei_mps) < math.pi / 2) > 0.1
+    seg = ModeSegment(env.t_s[0], PointingMode.ORR)
+    assert seg.ram_constrained()  # t = 0 (1970): before late 1996
+    tr = _run(env, [seg])
+    target = attitude_from_phase(env.sun_gei, tr.phase_cmd_rad)
+    assert np.min(boresight_angle_to_rad(target, env.v_gei_mps)) >= math.pi / 2
+    assert np.min(boresight_angle_to_rad(tr.q_gei_body, env.v_gei_mps)) >= math.pi / 2
+    rate = np.diff(tr.phase_cmd_rad)
+    assert np.max(np.abs(rate)) <= ControlParams().max_slew_rate_rps * env.dt_s + 1e-12
+    # reversals: the commanded rotation about the sunline changes sense
+    moving = rate[np.abs(rate) > 1e-6]
+    assert np.count_nonzero(np.diff(np.sign(moving)) != 0) >= 2
+    # without the constraint (after late 1996) the free law is followed
+    tr_free = _run(env, [ModeSegment(env.t_s[0], PointingMode.ORR, ram_avoidance=False)])
+    assert np.min(boresight_angle_to_rad(tr_free.q_gei_body, env.v_gei_mps)) < math.radians(80.0)
 
 
 def test_morr_ram_target_law_never_within_90_deg_of_ram(env_two_orbits: Environment) -> None:
@@ -257,7 +300,7 @@ def test_morr_ram_truth_stays_away_from_ram(env_two_orbits: Environment) -> None
     env = env_two_orbits
     tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.MORR_RAM)])
     ram = np.degrees(boresight_angle_to_rad(tr.q_gei_body, env.v_gei_mps))
-    assert np.min(ram) > 88.0  # target 93 deg when binding (3 deg margin); measured ~90.5
+    assert np.min(ram) >= 90.0  # seed 000 section 1: "at least 90 deg away from the ram direction"
     assert np.percentile(ram, 1) < 100.0  # the constraint binds
     assert np.max(sun_angle_rad(tr.q_gei_body, env.sun_gei)) < math.radians(2.0)
 
@@ -323,7 +366,8 @@ def test_spin_up_reaches_spin_and_spin_down_returns() -> None:
 
 def test_sun_acquisition_pb705_like() -> None:
     env = analytic_environment(duration_s=7200.0, dt_s=1.0, sun_gei=SUN_OBLIQUE)
-    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.SUN_ACQUISITION)], seed=5)
+    # the free ORR law after the hand-over (the ram constraint is tested on its own)
+    tr = _run(env, [ModeSegment(env.t_s[0], PointingMode.SUN_ACQUISITION, ram_avoidance=False)], seed=5)
     w = np.degrees(tr.omega_body_rps)
     early = env.t_s - env.t_s[0] < 600.0
     # PB705 (seed 002 section 5): w_y ~0.3 deg/s, w_x and w_z sinusoidal, ~0.6 deg/s
@@ -332,14 +376,39 @@ def test_sun_acquisition_pb705_like() -> None:
     x = w[early, 0]
     i = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
     assert 105.0 < np.mean(np.diff(i)) < 135.0  # nutation period ~120 s
+    # FSS and TAM used from t = 0 (seed 002 section 5): the sun in the FSS field of view
+    # throughout, though off +Y by more than the wheel's engagement angle at first
+    s_b = rotate_gei_to_body(tr.q_gei_body, env.sun_gei)
+    alpha, beta = fss_angles(s_b)
+    fov = math.radians(FssParams().fov_half_deg)
+    assert np.all(s_b[:, 1] > 0.0) and np.max(np.abs(alpha)) < fov and np.max(np.abs(beta)) < fov
     sun = np.degrees(sun_angle_rad(tr.q_gei_body, env.sun_gei))
-    assert sun[0] > 50.0
+    assert np.max(sun[early]) > math.degrees(ControlParams().acquisition_engage_rad)
     last = env.t_s - env.t_s[0] > 6600.0
-    assert np.max(sun[last]) < 2.0  # measured ~0.3 deg
+    assert np.max(sun[last]) < 2.0  # the 2 deg requirement of seed 002 section 2
     # transition to 1-RPO (seed 002 Table 1, PB705)
     rate_orr = float(np.median(np.abs(orr_rate_rps(env))))
     assert abs(np.median(tr.omega_body_rps[last, 1]) - rate_orr) < math.radians(0.003)
     assert np.max(np.hypot(w[last, 0], w[last, 2])) < 0.01
+
+
+def test_acquisition_hands_over_to_orr_without_a_re_phasing_slew() -> None:
+    """Issue 8 item 5: once engaged, the acquisition follows the ORR target itself, so the
+    ORR segment starts on its target: the commanded phase is the ORR law's (ram-admissible)
+    goal from the first sample of ORR on, never a slew from elsewhere."""
+    env = analytic_environment(duration_s=5400.0, dt_s=1.0, sun_gei=SUN_OBLIQUE)
+    t0 = float(env.t_s[0])
+    tr = _run(env, [ModeSegment(t0, PointingMode.SUN_ACQUISITION), ModeSegment(t0 + 3600.0, PointingMode.ORR)],
+              seed=5)  # fmt: skip
+    orr = env.t_s >= t0 + 3600.0
+    goal = apply_ram_avoidance(
+        orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei), ram_phase(env.v_gei_mps, env.sun_gei),
+        margin_rad=ControlParams().ram_margin_rad,
+    )  # fmt: skip
+    off = np.abs(wrap_pi(tr.phase_cmd_rad[orr] - goal[orr]))
+    # the slew-limited target on its goal (to within one step of the goal's own motion)
+    assert np.max(off) <= ControlParams().max_slew_rate_rps * env.dt_s
+    assert np.all(np.isfinite(tr.phase_cmd_rad[orr]))
 
 
 def test_coarse_grid_uses_substeps_and_agrees() -> None:

@@ -19,7 +19,15 @@ from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.control import spin_wheel_reference
 from sampex_att_ros.sim.dynamics import angular_momentum_gei, steady_spin_omega
 from sampex_att_ros.sim.engine import SimDay, simulate
-from sampex_att_ros.sim.pointing import SPIN_RATE_RPS, PointingMode, boresight_angle_to_rad, sun_angle_rad
+from sampex_att_ros.sim.pointing import (
+    SPIN_RATE_RPS,
+    PointingMode,
+    attitude_from_phase,
+    boresight_angle_to_rad,
+    orr_phase,
+    sun_angle_rad,
+    wrap_pi,
+)
 from sampex_att_ros.sim.scenarios import ModeSpec, Scenario, load_scenario, scenario_names
 
 SPIN_UP_START_S = 32343.0 - 28800.0  # offsets from the spin_up scenario start (1996/239/28800)
@@ -51,12 +59,17 @@ def test_spin_up_reaches_full_spin_at_table_a1_time(spin_up_day: SimDay) -> None
     # ... and not much earlier: the spin-up lasts the 2226 s of Table A1
     assert ratio[_at(day, FULL_SPIN_S - 120.0)] < 0.99
     assert 0.45 < ratio[_at(day, 0.5 * (SPIN_UP_START_S + FULL_SPIN_S))] < 0.55
-    # before the spin-up: a non-spinning MORR_RAM day at the 0.2 deg/s slew limit, also
-    # where the velocity passes near the sunline (~3090 s) and the ram phase turns at
-    # ~0.9 deg/s: the look-ahead limiter waits at the arc's leading edge (measured 0.21)
-    wy_before = np.abs(np.degrees(tr.omega_body_rps[t < SPIN_UP_START_S, 1]))
-    assert np.median(wy_before) < 0.21
-    assert np.max(wy_before) < 0.23
+    # before the spin-up: a non-spinning MORR_RAM day, also where the velocity passes near
+    # the sunline (~3090 s) and the ram phase turns at ~0.9 deg/s: the look-ahead limiter
+    # keeps the commanded target at the slew limit, and the rotation stays "fairly modest"
+    # (seed 000 section 1), i.e. far below the 1 rpm of the spin
+    traj = day.trajectory
+    assert traj is not None
+    before = traj.t_s - day.t_start_s < SPIN_UP_START_S
+    limit = load_scenario("spin_up").control.max_slew_rate_rps
+    assert np.nanmax(np.abs(np.diff(traj.phase_cmd_rad[before]))) <= limit * (traj.t_s[1] - traj.t_s[0]) + 1e-12
+    wy_before = np.abs(tr.omega_body_rps[t < SPIN_UP_START_S, 1])
+    assert np.max(wy_before) < 0.1 * SPIN_RATE_RPS
 
 
 def test_spin_up_mode_label_follows_the_achieved_rate(spin_up_day: SimDay) -> None:
@@ -123,23 +136,18 @@ SWEEP_SPANS_S: dict[str, tuple[float, float]] = {
     "sun_acquisition": (0.0, 7200.0),  # PB705-like acquisition, then 1 h of ORR
 }
 DEFAULT_SPAN_S = (0.0, 6000.0)
-COAST_BAND: dict[str, tuple[float, float]] = {
-    # plausible onboard-ACS coast fraction over the span (measured in brackets); the
-    # full-day figures are in bench/results/scenario_table.md
-    "coalignment": (0.10, 0.40),  # [0.23] two sunlit co-alignments + eclipse
-    "eclipse": (0.0, 0.15),  # [0.05]
-    "gaps": (0.02, 0.25),  # [0.11]
-    "morr_noram": (0.0, 0.05),  # [0.00] high beta
-    "morr_ram": (0.08, 0.40),  # [0.23]
-    "noon_midnight": (0.10, 0.45),  # [0.26] "especially ... noon-midnight" (seed 000 s. 4)
-    "orr_nominal": (0.0, 0.02),  # [0.00] dawn-dusk
-    "reentry": (0.05, 0.35),  # [0.17] (0.94 when the wheel-less spin drifted off the sun)
-    "spin": (0.05, 0.35),  # [0.20]
-    "spin_up": (0.05, 0.40),  # [0.20]
-    "sun_acquisition": (0.0, 0.15),  # [0.02]
-}
 SETTLE_S = 600.0  # after each change of the mode label
 NON_SPIN = (PointingMode.ORR, PointingMode.MORR_RAM, PointingMode.MORR_NORAM)
+
+
+def test_coast_occupies_more_of_a_noon_midnight_day() -> None:
+    """Seed 000 section 4: coast "could occupy a significant fraction of the day,
+    especially when the orbit was in a noon-midnight orientation" (the ACS's own coast
+    against the dawn-dusk ORR day of the same summer)."""
+    noon = simulate(load_scenario("noon_midnight"), hours=3.0)
+    dawn = simulate(load_scenario("orr_nominal"), hours=3.0)
+    assert np.mean(noon.acs.coast_sun_b) > 0.1
+    assert np.mean(noon.acs.coast_sun_b) > 2.0 * np.mean(dawn.acs.coast_sun_b)
 
 
 def _span_scenario(name: str) -> tuple[Scenario, float]:
@@ -176,7 +184,6 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
     sun_gei = sun_direction_gei(tr.t_s)
     sun = np.degrees(sun_angle_rad(tr.q_gei_body, sun_gei))
     wy = tr.omega_body_rps[:, 1]
-    settled = _since_label_change(t, mode) >= SETTLE_S
     spin = mode == PointingMode.SPIN
     non_spin = np.isin(mode, NON_SPIN)
     ramp = np.isin(mode, (PointingMode.SPIN_UP, PointingMode.SPIN_DOWN))
@@ -215,39 +222,56 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
         )  # fmt: skip
         cos_l = np.sum(l_gei * sun_gei[spin], axis=1) / np.linalg.norm(l_gei, axis=1)
         assert np.degrees(np.arccos(np.min(cos_l))) < 1.5
-    if non_spin.any():
-        assert np.max(sun[non_spin]) < 1.5
+    if non_spin.any():  # held on the sun within the 2 deg requirement (seed 002 section 2)
+        assert np.max(sun[non_spin]) < 2.0
     if ramp.any():
         assert np.max(sun[ramp]) < 5.0  # transitions: measured 2.4 deg
-    if acq.any():
-        assert sun[0] > 50.0  # PB705-like start, then acquired
-        assert np.max(sun[acq & (t > 0.8 * 3600.0)]) < 3.0
+    if acq.any():  # PB705-like start with the sun in the FSS field (seed 002 s. 5), then acquired
+        assert np.all(day.fss.sun_present[day.fss.t_s - day.t_start_s < 600.0])
+        assert np.max(sun[acq & (t > 0.8 * 3600.0)]) < 2.0
 
     # rate about +Y near the mode's nominal rate
     if spin.any():  # 1 rpm, 0.1053 rad/s (seed 000 section 6), rods alone too
         assert np.max(np.abs(wy[spin] / SPIN_RATE_RPS - 1.0)) < 0.02
-    if non_spin.any():  # slew limit 0.2 deg/s on the target; the truth follows it
-        assert np.max(np.abs(np.degrees(wy[non_spin]))) < 0.25
-        orr = (mode == PointingMode.ORR) & (_since_label_change(t, mode) > 1800.0)
-        if orr.any():  # 1-RPO: one inertial turn per orbit, ~0.06 deg/s (seed 002 s. 2)
+    traj = day.trajectory
+    assert traj is not None
+    step = traj.t_s[1] - traj.t_s[0]
+    if non_spin.any():  # the slew limit on the commanded target; the truth "fairly modest"
+        dphi = np.diff(traj.phase_cmd_rad)
+        assert np.nanmax(np.abs(dphi)) <= sc.control.max_slew_rate_rps * step + 1e-12
+        assert np.max(np.abs(wy[non_spin])) < 0.1 * SPIN_RATE_RPS
+        # 1-RPO: one inertial turn per orbit, ~0.06 deg/s (seed 002 s. 2), where the ram
+        # constraint does not move the target off the ORR law (5 s truth samples)
+        r5, v5 = propagate(sc.orbit_tle(), tr.t_s)
+        i5 = np.rint((tr.t_s - traj.t_s[0]) / step).astype(np.int64)
+        on_law = np.abs(wrap_pi(traj.phase_cmd_rad[i5] - orr_phase(r5, v5, sun_gei))) < math.radians(0.5)
+        orr = (mode == PointingMode.ORR) & (_since_label_change(t, mode) > 1800.0) & on_law
+        if orr.sum() > 100:
             r, v = propagate(sc.orbit_tle(), tr.t_s[orr])
             n_orb = np.linalg.norm(np.cross(r, v), axis=1) / np.sum(r**2, axis=1)
-            assert abs(np.median(np.abs(wy[orr])) - np.median(n_orb)) < math.radians(0.005)
+            # the mean: the truth wanders about the law by the ACS's estimation error
+            sense = np.sign(np.sum(np.cross(r, v) * sun_gei[orr], axis=1))
+            assert abs(np.mean(wy[orr] * sense) - np.mean(n_orb)) < math.radians(0.005)
     if acq.any():
         assert np.max(np.abs(np.degrees(wy[acq]))) < 0.45  # PB705: w_y ~0.3 deg/s
 
-    # MORR_RAM: boresight >= 90 deg from the velocity once settled
-    ram_mode = (mode == PointingMode.MORR_RAM) & settled
-    if ram_mode.any():
-        _, v = propagate(sc.orbit_tle(), tr.t_s[ram_mode])
-        ram = np.degrees(boresight_angle_to_rad(tr.q_gei_body[ram_mode], v))
-        assert np.min(ram) >= 90.0
+    # ram constraint (seed 000 section 1: ORR and MORR before late 1996): the commanded
+    # boresight at least 90 deg from the velocity; the truth follows within the 2 deg
+    # requirement wherever the ACS has a solution (in coast it drifts)
+    constrained = traj.ram_constrained & np.isfinite(traj.phase_cmd_rad)
+    if constrained.any():
+        _, v_all = propagate(sc.orbit_tle(), traj.t_s)
+        target = attitude_from_phase(sun_direction_gei(traj.t_s[constrained]), traj.phase_cmd_rad[constrained])
+        assert np.min(np.degrees(boresight_angle_to_rad(target, v_all[constrained]))) >= 90.0
+        ram = np.degrees(boresight_angle_to_rad(traj.q_gei_body, v_all))
+        assert np.min(ram[constrained & traj.acs_solution]) >= 88.0
         if name == "morr_ram":
-            assert np.min(ram) < 100.0  # the constraint binds in the span
+            assert np.min(ram[constrained]) < 100.0  # the constraint binds in the span
 
     # onboard ACS: the FSS sees the sun whenever it is sunlit (outside the acquisition),
-    # so coast comes from the sun-B geometry only (seed 000 section 4) and its fraction
-    # is plausible for the orbit
+    # so coast comes from the sun-B geometry only (seed 000 section 4): the ACS's coast
+    # fraction is the fraction of time the independent condition (true sun-B angle and
+    # true eclipse) is inside the gate, up to the onboard field model's error
     ill = np.interp(day.fss.t_s, tr.t_s, tr.illumination)
     acq_fss = np.interp(day.fss.t_s, tr.t_s, acq.astype(float)) > 0.0
     sunlit = (ill >= 1.0) & ~acq_fss
@@ -257,8 +281,6 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
     geometric = float(np.mean((ang < lim) | (ang > 180.0 - lim)))
     coast = float(np.mean(day.acs.coast))
     assert abs(coast - geometric) < 0.05, (coast, geometric)
-    lo, hi = COAST_BAND[name]
-    assert lo <= coast <= hi, coast
 
     # each span holds its scenario's defining feature
     if name == "coalignment":  # sun and B parallel or antiparallel within 5 deg, sunlit

@@ -360,7 +360,8 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     )
     fss, tam = readings.fss, readings.tam
     wheel = sample_wheel(t_pb, truth.wheel_speed_rps[i_pb], params=sens.wheel, rng=rng_wheel)
-    mta = sample_mta(t_pb, truth.dipole_body_Am2[i_pb], params=sens.mta)
+    # the torquer telemetry: the dipole acting at the sample time, as the MF set sees it
+    mta = sample_mta(t_pb, truth.dipole_in_force_body_Am2()[i_pb], params=sens.mta)
 
     # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B):
     # the core ACS on the readings the control loop used, which yields the AS sets
