@@ -1,10 +1,15 @@
-"""Speed of a full simulated day (sim.engine.simulate) and of its stages.
+"""Speed of a full simulated day (sim.engine.simulate), stage by stage.
 
 Times ``simulate(load_scenario(NAME))`` for a full day (median of ``--repeats``
-runs, default 3) and, once, the stages: environment (orbit, sun, illumination,
-IGRF truth every 10 s + cubic spline), truth dynamics, and the rest (sensors,
-PS/RS sets, onboard ACS, faults, truth records).  Also measures the error of the
-10 s IGRF + spline truth field against IGRF at every 1 s point of the day.
+runs, default 3); every stage of the engine is timed inside those same runs
+(``simulate(..., timings=...)``: wall time between the engine's stage marks),
+and the table gives each stage's median: environment (grid, orbit, sun,
+illumination, IGRF truth every 10 s + cubic spline), telemetry schedules and
+PS sets, the truth in closed loop (dynamics, control laws and the onboard ACS
+estimate they steer by), the sensor draw, the core onboard ACS (AS sets), RS
+sets, faults, truth records.  The time outside every stage mark is printed as
+such.  Also measures the error of the 10 s IGRF + spline truth field against
+IGRF at every 1 s point of the day.
 
 Run: python bench/sim_speed.py [--scenario orr_nominal] [--repeats 3]
 Writes bench/results/sim_speed.json and bench/results/sim_speed.md.
@@ -24,12 +29,21 @@ import numpy as np
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.sim.engine import simulate
-from sampex_att_ros.sim.environment import build_environment, truth_field
-from sampex_att_ros.sim.pointing import PointingMode
+from sampex_att_ros.sim.environment import truth_field
 from sampex_att_ros.sim.scenarios import load_scenario
-from sampex_att_ros.sim.truth import ModeSegment, simulate_truth
 
 RESULTS = Path(__file__).resolve().parent / "results"
+
+STAGES = {
+    "environment": "environment (grid, orbit, sun, illumination, IGRF)",
+    "schedules_ps_sets": "telemetry schedules, PS sets (onboard field model)",
+    "truth_closed_loop": "truth in closed loop (dynamics, control, onboard estimate)",
+    "sensors": "sensor draw (FSS, TAM, wheel, MTA)",
+    "onboard_acs_as_sets": "core onboard ACS on the readings (AS sets)",
+    "rs_sets": "RS sets",
+    "faults": "faults",
+    "truth_records": "truth records and events",
+}
 
 
 def main() -> None:
@@ -38,25 +52,21 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     sc = load_scenario(args.scenario)
-    runs = []
+    runs: list[float] = []
+    stage_runs: dict[str, list[float]] = {k: [] for k in STAGES}
     for _ in range(args.repeats):
+        timings: dict[str, float] = {}
         start = time.perf_counter()
-        simulate(sc)
+        simulate(sc, timings=timings)
         runs.append(time.perf_counter() - start)
+        missing = set(STAGES) - set(timings)
+        if missing:
+            raise SystemExit(f"simulate() did not time the stages {sorted(missing)}")
+        for k in STAGES:
+            stage_runs[k].append(timings[k])
+    stages = {k: statistics.median(v) for k, v in stage_runs.items()}
+    outside = [r - sum(stage_runs[k][i] for k in STAGES) for i, r in enumerate(runs)]
     t = sc.start_t_s + np.arange(0.0, sc.duration_s + sc.dt_s, sc.dt_s)
-    start = time.perf_counter()
-    env = build_environment(sc, t)
-    t_env = time.perf_counter() - start
-    modes = [
-        ModeSegment(start_s=sc.start_t_s + m.start_s, mode=PointingMode(m.mode_index), **m.params)
-        for m in sc.modes
-    ]
-    start = time.perf_counter()
-    simulate_truth(
-        env, params=sc.spacecraft, modes=modes, rng=np.random.default_rng(0),
-        control=sc.control, **sc.initial,
-    )
-    t_truth = time.perf_counter() - start
     r, _ = propagate(sc.orbit_tle(), t)
     err_nT = np.linalg.norm(truth_field(r, t) - igrf_gei(r, t), axis=1) * 1e9
     result = {
@@ -66,9 +76,8 @@ def main() -> None:
         "repeats": args.repeats,
         "simulate_median_s": statistics.median(runs),
         "simulate_runs_s": runs,
-        "environment_s": t_env,
-        "truth_dynamics_s": t_truth,
-        "rest_s": statistics.median(runs) - t_env - t_truth,
+        "stages_median_s": stages,
+        "outside_stage_marks_median_s": statistics.median(outside),
         "igrf_spline_error_median_nT": float(np.median(err_nT)),
         "igrf_spline_error_max_nT": float(np.max(err_nT)),
         "python": platform.python_version(),
@@ -79,12 +88,14 @@ def main() -> None:
     md = [
         f"# Simulator speed: scenario {sc.name}, {sc.duration_s:.0f} s at dt {sc.dt_s} s",
         "",
+        f"Each stage timed inside the same {args.repeats} runs (median).",
+        "",
         "| quantity | value |",
         "|---|---|",
         f"| simulate(), median of {args.repeats} | {result['simulate_median_s']:.2f} s |",
-        f"| environment (orbit, sun, illumination, IGRF) | {t_env:.2f} s |",
-        f"| truth dynamics | {t_truth:.2f} s |",
-        f"| sensors, sets, onboard ACS, faults, truth records | {result['rest_s']:.2f} s |",
+        *(f"| {label} | {stages[k]:.2f} s |" for k, label in STAGES.items()),
+        "| outside the stage marks (argument checks, result assembly) | "
+        f"{result['outside_stage_marks_median_s']:.3f} s |",
         f"| IGRF 10 s + cubic spline error, median | {result['igrf_spline_error_median_nT']:.2e} nT |",
         f"| IGRF 10 s + cubic spline error, max | {result['igrf_spline_error_max_nT']:.2e} nT |",
         "",

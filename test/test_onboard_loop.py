@@ -52,7 +52,7 @@ def _traj(day: SimDay) -> TruthTrajectory:
 
 def _grid_index(day: SimDay, t_s: np.ndarray) -> np.ndarray:
     tr = _traj(day)
-    idx = np.rint((t_s - tr.t_s[0]) / (tr.t_s[1] - tr.t_s[0])).astype(np.int64)
+    idx: np.ndarray = np.rint((t_s - tr.t_s[0]) / (tr.t_s[1] - tr.t_s[0])).astype(np.int64)
     assert np.allclose(tr.t_s[idx], t_s)
     return idx
 
@@ -151,16 +151,23 @@ def test_ram_constraint_is_dropped_late_in_1996() -> None:
     assert not ModeSegment(before.start_s, PointingMode.ORR, ram_avoidance=False).ram_constrained()
 
 
+def _vec(rng: np.random.Generator, scale: float = 1.0) -> tuple[float, float, float]:
+    x, y, z = (scale * rng.normal(size=3)).tolist()
+    return (x, y, z)
+
+
 def test_scalar_triad_and_propagation_match_their_definitions() -> None:
     from sampex_att_ros.core.acs.triad import triad_q
 
     rng = np.random.default_rng(4)
     for _ in range(20):
-        sb, bb, sr, br = (tuple(rng.normal(size=3).tolist()) for _ in range(4))
-        q = np.array(triad_quat(sb, bb, sr, br))  # type: ignore[arg-type]
+        sb, bb, sr, br = (_vec(rng) for _ in range(4))
+        q = np.array(triad_quat(sb, bb, sr, br))
         ref = triad_q(sun_body=sb, b_body=bb, sun_ref=sr, b_ref=br)[0]
         assert abs(abs(float(np.dot(q, ref))) - 1.0) < 1e-12
-        w = tuple((1e-2 * rng.normal(size=3)).tolist())
-        q1 = propagate_body_rate(tuple(q.tolist()), w, 5.0)  # type: ignore[arg-type]
-        np.testing.assert_allclose(body_rate_between(tuple(q.tolist()), q1, 5.0), w, atol=1e-12)  # type: ignore[arg-type]
+        w = _vec(rng, 1e-2)
+        q0 = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+        w = (float(w[0]), float(w[1]), float(w[2]))
+        q1 = propagate_body_rate(q0, w, 5.0)
+        np.testing.assert_allclose(body_rate_between(q0, q1, 5.0), w, atol=1e-12)
     assert triad_quat((0.0, 1.0, 0.0), (0.0, 2.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)) is None

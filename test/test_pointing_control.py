@@ -398,8 +398,8 @@ def test_acquisition_hands_over_to_orr_without_a_re_phasing_slew() -> None:
     goal from the first sample of ORR on, never a slew from elsewhere."""
     env = analytic_environment(duration_s=5400.0, dt_s=1.0, sun_gei=SUN_OBLIQUE)
     t0 = float(env.t_s[0])
-    tr = _run(env, [ModeSegment(t0, PointingMode.SUN_ACQUISITION), ModeSegment(t0 + 3600.0, PointingMode.ORR)],
-              seed=5)  # fmt: skip
+    modes = [ModeSegment(t0, PointingMode.SUN_ACQUISITION), ModeSegment(t0 + 3600.0, PointingMode.ORR)]
+    tr = _run(env, modes, seed=5)
     orr = env.t_s >= t0 + 3600.0
     goal = apply_ram_avoidance(
         orr_phase(env.r_gei_m, env.v_gei_mps, env.sun_gei), ram_phase(env.v_gei_mps, env.sun_gei),

@@ -67,7 +67,8 @@ def test_spin_up_reaches_full_spin_at_table_a1_time(spin_up_day: SimDay) -> None
     assert traj is not None
     before = traj.t_s - day.t_start_s < SPIN_UP_START_S
     limit = load_scenario("spin_up").control.max_slew_rate_rps
-    assert np.nanmax(np.abs(np.diff(traj.phase_cmd_rad[before]))) <= limit * (traj.t_s[1] - traj.t_s[0]) + 1e-12
+    step = traj.t_s[1] - traj.t_s[0]
+    assert np.nanmax(np.abs(np.diff(traj.phase_cmd_rad[before]))) <= limit * step + 1e-12
     wy_before = np.abs(tr.omega_body_rps[t < SPIN_UP_START_S, 1])
     assert np.max(wy_before) < 0.1 * SPIN_RATE_RPS
 
@@ -261,7 +262,8 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
     constrained = traj.ram_constrained & np.isfinite(traj.phase_cmd_rad)
     if constrained.any():
         _, v_all = propagate(sc.orbit_tle(), traj.t_s)
-        target = attitude_from_phase(sun_direction_gei(traj.t_s[constrained]), traj.phase_cmd_rad[constrained])
+        sun_c = sun_direction_gei(traj.t_s[constrained])
+        target = attitude_from_phase(sun_c, traj.phase_cmd_rad[constrained])
         assert np.min(np.degrees(boresight_angle_to_rad(target, v_all[constrained]))) >= 90.0
         ram = np.degrees(boresight_angle_to_rad(traj.q_gei_body, v_all))
         assert np.min(ram[constrained & traj.acs_solution]) >= 88.0

@@ -31,8 +31,9 @@ same scenario and seed give identical arrays.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
-from typing import TypeVar, cast
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -69,8 +70,8 @@ from .events import (
     truth_samples,
 )
 from .faults import BadQuaternions, EphemerisOffset, ephemeris_offset_s, gap_mask, inject_bad_quaternions
-from .pointing import PointingMode
 from .onboard import onboard_inputs
+from .pointing import PointingMode
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
 from .telemetry import (
@@ -263,8 +264,32 @@ def _onboard_schedule(
 # the day
 
 
-def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None = None) -> SimDay:
-    """Simulate ``scenario`` (``hours`` overrides its duration; ``seed`` its seed)."""
+class _StageClock:
+    """Wall time of each stage of :func:`simulate` into ``timings`` (s), when given."""
+
+    def __init__(self, timings: dict[str, float] | None) -> None:
+        self.timings = timings
+        self.last = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        if self.timings is not None:
+            self.timings[stage] = self.timings.get(stage, 0.0) + now - self.last
+        self.last = now
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    seed: int | None = None,
+    hours: float | None = None,
+    timings: dict[str, float] | None = None,
+) -> SimDay:
+    """Simulate ``scenario`` (``hours`` overrides its duration; ``seed`` its seed).
+
+    ``timings``: if given, receives the wall time (s) of each stage by name (bench/).
+    """
+    clock = _StageClock(timings)
     seed = scenario.seed if seed is None else int(seed)
     if seed < 0:
         raise SimError(f"seed: expected >= 0, got {seed}")
@@ -296,11 +321,12 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     t_grid = g0 + np.arange(n, dtype=np.float64) * dt
 
     env = build_environment(scenario, t_grid)
+    clock.lap("environment")
     modes = [
         ModeSegment(
             start_s=max(t0 + m.start_s, float(t_grid[0])),
             mode=PointingMode(m.mode_index),
-            **m.params,
+            **cast(dict[str, Any], m.params),  # numbers; ModeSegment checks each
         )
         for m in scenario.modes
         if t0 + m.start_s < t1
@@ -326,6 +352,8 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
     )
 
+    clock.lap("schedules_ps_sets")
+
     # -- truth: the control loop steers by the onboard ACS's own estimate (sim.onboard),
     # from the sensor readings drawn below (copies of the generators fix the same noise)
     acs_config = AcsConfig(**scenario.acs)
@@ -342,6 +370,7 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         onboard=onboard,
         **scenario.initial,
     )
+    clock.lap("truth_closed_loop")
 
     # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading),
     # the rods' field that of the dipole in force at each reading
@@ -363,10 +392,13 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     # the torquer telemetry: the dipole acting at the sample time, as the MF set sees it
     mta = sample_mta(t_pb, truth.dipole_in_force_body_Am2()[i_pb], params=sens.mta)
 
+    clock.lap("sensors")
+
     # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B):
     # the core ACS on the readings the control loop used, which yields the AS sets
     acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, acs_config)
     as_sets = acs.as_sets()
+    clock.lap("onboard_acs_as_sets")
 
     # -- RS sets: whole-second clock stamps, drift per UTC day, jitter (seed 000 section 3)
     rs_phase = (ps_phase + tel.rs_offset_s) % tel.rs_period_s
@@ -387,6 +419,8 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     )
     rs = make_rs_sets(stamps, counts)
 
+    clock.lap("rs_sets")
+
     # -- faults
     tm_gaps, mf_gaps, events = fault_intervals(scenario.faults, t0=t0, t1=t1)
     if tm_gaps:
@@ -404,12 +438,15 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
             as_sets, bad_t = inject_bad_quaternions(as_sets, fault=f, t_ref_s=t0, rng=rng_faults)
             events.extend(bad_quaternion_events(f, bad_t))
 
+    clock.lap("faults")
+
     # -- truth samples and events
     truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
     events.extend(mode_events(truth, t_grid))
     events.extend(coast_events(acs, tel.onboard_period_s))
     events.extend(eclipse_events(env, dt))
     events.sort(key=lambda e: (e.start_s, e.kind))
+    clock.lap("truth_records")
 
     return SimDay(
         scenario=scenario,

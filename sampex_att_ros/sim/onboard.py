@@ -231,10 +231,17 @@ def triad_quat(sun_body: Vec3, b_body: Vec3, sun_ref: Vec3, b_ref: Vec3) -> Quat
         return None
     t3 = _cross(t1, t2)
     r3 = _cross(r1, r2)
-    rows = tuple(
-        r1[i] * t1[j] + r2[i] * t2[j] + r3[i] * t3[j] for i in range(3) for j in range(3)
-    )
-    return _quat_from_matrix(rows)
+    return _quat_from_matrix((
+        r1[0] * t1[0] + r2[0] * t2[0] + r3[0] * t3[0],
+        r1[0] * t1[1] + r2[0] * t2[1] + r3[0] * t3[1],
+        r1[0] * t1[2] + r2[0] * t2[2] + r3[0] * t3[2],
+        r1[1] * t1[0] + r2[1] * t2[0] + r3[1] * t3[0],
+        r1[1] * t1[1] + r2[1] * t2[1] + r3[1] * t3[1],
+        r1[1] * t1[2] + r2[1] * t2[2] + r3[1] * t3[2],
+        r1[2] * t1[0] + r2[2] * t2[0] + r3[2] * t3[0],
+        r1[2] * t1[1] + r2[2] * t2[1] + r3[2] * t3[1],
+        r1[2] * t1[2] + r2[2] * t2[2] + r3[2] * t3[2],
+    ))
 
 
 def _qmul(a: Quat, b: Quat) -> Quat:
@@ -281,8 +288,9 @@ class OnboardAcs:
     """
 
     __slots__ = (
-        "_ab", "_cm", "_fss", "_held", "_held_t", "_in", "_inertia", "_inv_i", "_kq", "_kw",
-        "_l_gei", "_qf", "_tam", "_track",
+        "_ab", "_bm", "_cm", "_ecl", "_fss", "_gated", "_held", "_held_t", "_in", "_inertia",
+        "_inv_i", "_kq", "_kw", "_l_gei", "_nf", "_nt", "_qf", "_sample", "_sm", "_tam",
+        "_track", "_valid",
         "b_body", "eclipse", "q", "solution", "sun_body", "sun_measured", "w",
     )  # fmt: skip
 
@@ -290,6 +298,15 @@ class OnboardAcs:
         self, inputs: OnboardInputs, q0: Quat, w0: Vec3, *, inertia_kgm2: FloatArray, h0_Nms: float
     ) -> None:
         self._in = inputs
+        # plain Python lists: per-step numpy indexing costs more than the arithmetic
+        self._sample: list[bool] = inputs.is_sample.tolist()
+        self._valid: list[bool] = inputs.model_valid.tolist()
+        self._ecl: list[bool] = inputs.ps_eclipse.tolist()
+        self._gated: list[bool] = inputs.gated.tolist()
+        self._sm: list[list[float]] = inputs.sun_model_gei.tolist()
+        self._bm: list[list[float]] = inputs.b_model_gei_T.tolist()
+        self._nf: list[list[float]] = inputs.fss_noise.tolist()
+        self._nt: list[list[float]] = inputs.tam_noise.tolist()
         self._inertia = tuple(float(v) for v in np.asarray(inertia_kgm2, dtype=np.float64).ravel())
         self._inv_i = inverse_inertia_tuple(inertia_kgm2)
         self._l_gei: Vec3 = quat_rotate(q0, self._momentum_body(w0, h0_Nms))
@@ -337,9 +354,9 @@ class OnboardAcs:
         p = self._fss
         sigma = math.radians(p.noise_deg)
         step = math.radians(p.quantum_deg)
-        na, nb = self._in.fss_noise[k]
-        alpha = _quantize(math.atan2(s_true[0], s_true[1]) + sigma * float(na), step)
-        beta = _quantize(math.atan2(s_true[2], s_true[1]) + sigma * float(nb), step)
+        na, nb = self._nf[k]
+        alpha = _quantize(math.atan2(s_true[0], s_true[1]) + sigma * na, step)
+        beta = _quantize(math.atan2(s_true[2], s_true[1]) + sigma * nb, step)
         fov = math.radians(p.fov_half_deg)
         if not (illumination >= p.illumination_threshold and s_true[1] > 0.0
                 and abs(alpha) <= fov and abs(beta) <= fov):
@@ -348,14 +365,14 @@ class OnboardAcs:
 
     def _read_tam(self, k: int, b_true: Vec3, dipole: Vec3) -> Vec3:
         c, a, p = self._cm, self._ab, self._tam
-        noise = self._in.tam_noise[k]
+        noise = self._nt[k]
         out = []
         for i in range(3):
             raw = (
                 c[3 * i] * b_true[0] + c[3 * i + 1] * b_true[1] + c[3 * i + 2] * b_true[2]
                 + p.bias_T[i]
                 + a[3 * i] * dipole[0] + a[3 * i + 1] * dipole[1] + a[3 * i + 2] * dipole[2]
-                + p.noise_T * float(noise[i])
+                + p.noise_T * noise[i]
             )
             known = (1.0 - p.rod_compensation_residual) * (
                 a[3 * i] * dipole[0] + a[3 * i + 1] * dipole[1] + a[3 * i + 2] * dipole[2]
@@ -389,13 +406,13 @@ class OnboardAcs:
             self._qf = propagate_body_rate(self._qf, w_old, dt_s)
             self.q = propagate_body_rate(self.q, w_old, dt_s)
             self.w = self._rate_from_momentum(self._qf, h_Nms)
-        if not inp.is_sample[k]:
+        if not self._sample[k]:
             return
         s_true = quat_rotate_inverse(q_true, sun_gei)
         b_true = quat_rotate_inverse(q_true, b_gei_T)
         sun = self._read_fss(k, s_true, illumination)
         self.b_body = self._read_tam(k, b_true, dipole_body_Am2)
-        self.eclipse = bool(inp.ps_eclipse[k])
+        self.eclipse = self._ecl[k]
         cfg = inp.acs
         if sun is not None:
             self._held, self._held_t = sun, t_s
@@ -405,14 +422,11 @@ class OnboardAcs:
             limit = cfg.sun_hold_max_s if self.eclipse else cfg.sun_hold_sunlit_s
             sun_use = self._held if t_s - self._held_t <= limit else None
         q_sol: Quat | None = None
-        valid = bool(inp.model_valid[k])
-        if valid and sun_use is not None and not inp.gated[k]:
-            sm = inp.sun_model_gei[k]
-            bm = inp.b_model_gei_T[k]
-            q_sol = triad_quat(
-                sun_use, self.b_body, (float(sm[0]), float(sm[1]), float(sm[2])),
-                (float(bm[0]), float(bm[1]), float(bm[2])),
-            )
+        valid = self._valid[k]
+        if valid and sun_use is not None and not self._gated[k]:
+            sm = self._sm[k]
+            bm = self._bm[k]
+            q_sol = triad_quat(sun_use, self.b_body, (sm[0], sm[1], sm[2]), (bm[0], bm[1], bm[2]))
         if q_sol is None:
             self._track = False
         else:
@@ -431,5 +445,5 @@ class OnboardAcs:
         if sun is not None:
             self.sun_body = sun
         elif valid:
-            sm = inp.sun_model_gei[k]
-            self.sun_body = quat_rotate_inverse(self.q, (float(sm[0]), float(sm[1]), float(sm[2])))
+            sm = self._sm[k]
+            self.sun_body = quat_rotate_inverse(self.q, (sm[0], sm[1], sm[2]))

@@ -93,8 +93,8 @@ from .truth_modes import (
     SPIN_MODES,
     TRANSITION_TOLERANCE,
     initial_phase,
-    ram_arcs_by_segment,
     pb705_state,
+    ram_arcs_by_segment,
     segment_index,
     steady_spin_start,
     transition_done,
@@ -212,6 +212,12 @@ class ModeSegment:
             raise ScenarioError(f"ModeSegment.ramp_s: must be finite and > 0, got {self.ramp_s}")
         if not math.isfinite(self.spin_rate_rps):
             raise ScenarioError(f"ModeSegment.spin_rate_rps: must be finite, got {self.spin_rate_rps}")
+        if self.ram_avoidance is not None:
+            if self.ram_avoidance not in (0, 1):
+                raise ScenarioError(
+                    f"ModeSegment.ram_avoidance: expected true/false (1/0), got {self.ram_avoidance}"
+                )
+            object.__setattr__(self, "ram_avoidance", bool(self.ram_avoidance))
 
 
 @dataclass(frozen=True)
@@ -477,14 +483,18 @@ def simulate_truth(
         # Wheel: pitch (seed 002 section 2).  y_err / y_gain: the rods' pitch-momentum demand.
         y_err = h - h_nom
         y_gain = control.momentum_dump_gain_per_s
-        if mode == PointingMode.SUN_ACQUISITION and not engaged:
-            # engaged once +Y is near the sun and the nutation damped (by the ACS's own
-            # sunline and rates); the limiter starts from the body's phase and rate
-            if s_b[1] >= cos_engage and math.hypot(wc[0], wc[2]) < engage_rate:
-                engaged = True
-                phi_cmd = phi_b
-                rate_prev = wc[1]
-                limiter.reset(phi_b, wc[1] * dt)
+        # sun acquisition engages once +Y is near the sun and the nutation damped (by the
+        # ACS's own sunline and rates); the limiter starts from the body's phase and rate
+        if (
+            mode == PointingMode.SUN_ACQUISITION
+            and not engaged
+            and s_b[1] >= cos_engage
+            and math.hypot(wc[0], wc[2]) < engage_rate
+        ):
+            engaged = True
+            phi_cmd = phi_b
+            rate_prev = wc[1]
+            limiter.reset(phi_b, wc[1] * dt)
         phased = mode in (PointingMode.ORR, PointingMode.MORR_NORAM, PointingMode.MORR_RAM) or (
             mode == PointingMode.SUN_ACQUISITION and engaged
         )
@@ -492,12 +502,10 @@ def simulate_truth(
             # target at t_k+1 (phi_cmd is the one at t_k): the rate and acceleration
             # feed-forward then act over the step in which the target moves; an engaged
             # acquisition tracks the ORR target, so the hand-over needs no slew
-            j = k + 1 if k + 1 < n and (seg_l[k + 1] == seg_l[k] or seg_ram[seg_l[k + 1]] == ram_on) else k
+            same = k + 1 < n and (seg_l[k + 1] == seg_l[k] or seg_ram[seg_l[k + 1]] == ram_on)
+            j = k + 1 if same else k
             pref = phi_morr_l[j] if mode in (PointingMode.MORR_NORAM, PointingMode.MORR_RAM) else phi_orr_l[j]
-            if ram_on:
-                new = limiter.step(pref, phi_ram_l[j], (vlo_l[j], vhi_l[j]))
-            else:
-                new = limiter.step(pref)
+            new = limiter.step(pref, phi_ram_l[j], (vlo_l[j], vhi_l[j])) if ram_on else limiter.step(pref)
             out_phi[k] = phi_cmd
             rate_next = (new - phi_cmd) / dt
             accel = (rate_next - rate_prev) / dt

@@ -25,15 +25,15 @@ from .pointing import VIABLE_RATE_FRACTION, PointingMode, apply_ram_avoidance, r
 
 __all__ = [
     "NON_SPIN_MODES",
+    "PB705_MOMENTUM_SUN_ANGLE_RAD",
     "PB705_OMEGA_T_RPS",
     "PB705_OMEGA_Y_RPS",
-    "PB705_MOMENTUM_SUN_ANGLE_RAD",
     "RAMP_MODES",
     "SPIN_MODES",
     "TRANSITION_TOLERANCE",
     "initial_phase",
-    "ram_arcs_by_segment",
     "pb705_state",
+    "ram_arcs_by_segment",
     "segment_index",
     "steady_spin_start",
     "transition_done",
