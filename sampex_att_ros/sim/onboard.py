@@ -28,10 +28,11 @@ loop of :mod:`.truth`:
    (ASSUMED: the flight rate estimator is not described in the seeds).  With the residual
    ``r`` = rotation vector from the tracker's propagated attitude to the TRIAD one (body),
    ``q_f <- q_f (x) exp(2 zeta wf dt r)``, ``w <- w + wf^2 dt r``
-   (:class:`OnboardEstimatorParams`); a constant rate is followed without lag, unlike a
-   low-pass of differenced solutions, whose lag (~30 s for the needed smoothing)
-   destabilised the 20 s pitch loop (measured).  After a coast the tracker restarts
-   from the first solution, keeping its rate;
+   (:class:`OnboardEstimatorParams`), between solutions propagated with the Euler
+   equations (below), so a constant rate and the wheel's own torque are followed without
+   lag, unlike a low-pass of differenced solutions, whose lag (~30 s for the needed
+   smoothing) destabilised the 20 s pitch loop (measured).  After a coast the tracker
+   restarts from the first solution, keeping its rate;
 4. the estimate the control laws use: the TRIAD attitude when there is a solution, else
    the previous estimate propagated with the rate estimate (eq 1 of seed 002 with the
    estimated rate held); the body sunline from the FSS when it sees the sun, else the
@@ -70,14 +71,20 @@ _MIN_SIN = 1e-8
 class OnboardEstimatorParams:
     """Rate tracker of the simulated ACS (ASSUMED: not described in the seeds).
 
-    rate_bandwidth_rps: natural frequency wf of the tracking loop, rad/s (0.2: four times
-        the 0.05 rad/s pitch-loop bandwidth of :class:`.control.ControlParams`; with the
-        ~0.2 deg TRIAD pitch noise of 1 mG TAM noise the rate noise is ~0.02 deg/s).
+    rate_bandwidth_rps: natural frequency wf of the tracking loop, rad/s (0.05).  The
+        prediction between solutions is the Euler propagation with the wheel momentum and
+        the ACS's own rod torque, which already carries the wheel's torque and the
+        nutation, so the loop only corrects what is not modelled; a low bandwidth keeps
+        the rate noise of the ~0.2 deg TRIAD pitch noise small, and that rate error is
+        what the attitude drifts by in coast.  Measured on the noon_midnight day (24 h):
+        rate error rms about +Y 0.036 / 0.012 / 0.007 deg/s and true boresight within 90
+        deg of ram 5.7 / 1.2 / 0.7 % of the time for wf = 0.2 / 0.05 / 0.02 rad/s; at
+        0.02 rad/s the wheel-less 1 rpm spin (``reentry``) let the sun 8 deg off +Y.
     rate_damping: damping ratio zeta of the loop (0.7).
     """
 
     rate_bandwidth_rps: float = field(
-        default=0.2, metadata={"unit": "rad/s", "range": "(0, 1/dt)", "description": "rate tracker bandwidth"}
+        default=0.05, metadata={"unit": "rad/s", "range": "(0, 1/dt)", "description": "rate tracker bandwidth"}
     )
     rate_damping: float = field(
         default=0.7, metadata={"unit": "1", "range": "(0, 2]", "description": "rate tracker damping ratio"}
