@@ -1,6 +1,8 @@
 """Speed of the truth simulator: one day at a 1 s step (median of 3 runs).
 
-Environment: the analytic test environment (circular 600 km, 82 deg orbit, fixed sun,
+Perfect knowledge: the control laws use the truth (no ``onboard`` inputs), so this times
+the dynamics and the laws alone; the closed loop with the onboard ACS estimate is in
+bench/sim_speed.py.  Environment: the analytic test environment (circular 600 km, 82 deg orbit, fixed sun,
 tilted dipole) so that only ``simulate_truth`` is timed.  The day mixes the laws:
 ORR, MORR_RAM, MORR_NORAM (6 h each), then spin-up and spin (6 h).  Also (not timed) 6 h
 of the wheel-less spin (wheel failed, rods alone: the ``reentry`` scenario's control).
@@ -97,7 +99,7 @@ def main() -> None:
         "max_abs_rate_error_pct": round(100.0 * float(np.max(np.abs(err6))), 3),
     }
     result = {
-        "what": "simulate_truth, one day, 1 s step, ORR/MORR_RAM/MORR_NORAM/SPIN_UP/SPIN",
+        "what": "simulate_truth, perfect knowledge, one day, 1 s step, ORR/MORR_RAM/MORR_NORAM/SPIN_UP/SPIN",
         "steps": n,
         "runs_s": [round(x, 3) for x in times],
         "median_s": round(med, 3),

@@ -84,7 +84,8 @@ class OnboardEstimatorParams:
     """
 
     rate_bandwidth_rps: float = field(
-        default=0.05, metadata={"unit": "rad/s", "range": "(0, 1/dt)", "description": "rate tracker bandwidth"}
+        default=0.05,
+        metadata={"unit": "rad/s", "range": "(0, 1/dt)", "description": "rate tracker bandwidth"},
     )
     rate_damping: float = field(
         default=0.7, metadata={"unit": "1", "range": "(0, 2]", "description": "rate tracker damping ratio"}

@@ -8,19 +8,28 @@ held over it.  The pointing law in force comes from a schedule of :class:`ModeSe
 
 Per step k (state at t_k, commands held on [t_k, t_k+1)):
 
-1. body sun and field: ``s_b = A s``, ``b_b = A B`` (A = R(q)^T);
-2. target about +Y (:mod:`.pointing`): the slew- and acceleration-limited ORR / MORR /
-   MORR_RAM phase at t_k+1 (:class:`.pointing.PhaseSlewLimiter`, starting from the body's
-   own phase and rate at the segment start; MORR_RAM on the look-ahead arcs of
-   :func:`.pointing.ram_viable_arcs`), followed by the wheel with rate and acceleration
-   feed-forward, or the spin-rate profile
-   (1 rpm, linear ramps over ``ramp_s`` from the rate at the start of SPIN_UP / SPIN_DOWN);
+1. what the ACS knows (:mod:`.onboard`, when ``onboard`` inputs are given, as
+   :func:`.engine.simulate` does): the FSS and TAM read the true attitude (the TAM with
+   the field of the rods in force, the dipole of step k-1), the onboard ACS solves TRIAD
+   or coasts (seed 000 sections 2-4), its rate tracker and Euler propagation give the
+   attitude and rate the control laws use; the body sunline is the FSS's, the body field
+   the compensated TAM's.  Without ``onboard`` the laws use the truth (perfect knowledge:
+   the tests of the laws themselves);
+2. target about +Y (:mod:`.pointing`): the slew- and acceleration-limited ORR / MORR phase
+   at t_k+1 (:class:`.pointing.PhaseSlewLimiter`, starting from the ACS's phase and rate at
+   the segment start), through the look-ahead arcs of :func:`.pointing.ram_viable_arcs`
+   where the ram constraint applies (:meth:`ModeSegment.ram_constrained`: MORR_RAM, and
+   ORR before late 1996, seed 000 section 1), followed by the wheel with rate and
+   acceleration feed-forward, or the spin-rate profile (1 rpm, linear ramps over
+   ``ramp_s`` from the rate at the start of SPIN_UP / SPIN_DOWN);
 3. actuators (:mod:`.control`): in ORR/MORR the wheel tracks the phase and the rods dump
    wheel momentum; in the spin modes the wheel drives the spin rate by momentum exchange
    and the rods hold the total pitch momentum at its non-spin value (ASSUMED, see
    :mod:`.control`); without a wheel (``ControlParams.wheel_enabled`` false, the
    2007-2012 spin) the rods hold the commanded pitch rate instead; in every mode the rods
-   precess the momentum onto the sun and damp nutation; torque, speed and dipole limits;
+   precess the momentum onto the sun and damp nutation; no rods in eclipse (the ACS's
+   eclipse flag: "during eclipses when there is no magnetic control", seed 002 section
+   7); torque, speed and dipole limits;
 4. one RK4 step (or several if the grid step exceeds ``max_step_s``).
 
 The mode label follows what is achieved (seed 000 Table A1 columns "full spin reached" and
@@ -32,12 +41,16 @@ without one the wheel stays at its nominal speed) and to the steady spin of the 
 momentum actually on board.
 
 Sun acquisition (seed 002 section 5, PB705): the wheel is held at its nominal speed while
-the rods precess +Y toward the sun and damp nutation; once the sun is within
-``ControlParams.acquisition_engage_rad`` the wheel drives w_y to the 1-RPO rate
-("w_y drops from 0.3 to 0.06 deg/s partly due to a substantial wheel torque").  The
-default initial state of a SUN_ACQUISITION start is PB705-like: w_y = 0.3 deg/s and a
-transverse rate of 0.6 deg/s (which, with the wheel momentum, nutates at ~120 s), +Y
-60 deg from the sun, random phases from ``rng``.
+the rods precess the momentum onto the sun and damp nutation, holding the pitch rate;
+once +Y is within ``ControlParams.acquisition_engage_rad`` of the sun and the transverse
+rate below ``acquisition_engage_rate_rps`` (the ACS's own sunline and rates) the wheel
+follows the ORR target ("w_y drops from 0.3 to 0.06 deg/s partly due to a substantial
+wheel torque"), from the body's phase and rate, so a following ORR segment continues
+from the same target: the hand-over to 1-RPO needs no re-phasing slew.  The default
+initial state of a SUN_ACQUISITION start is PB705-like: w_y = 0.3 deg/s and a transverse
+rate of 0.6 deg/s (which, with the wheel momentum, nutates at ~120 s), the momentum 15
+deg (ASSUMED) from the sun so that the FSS sees the sun from t = 0 (:func:`.truth_modes.
+pb705_state`), random phases from ``rng``.
 """
 
 from __future__ import annotations
