@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body, rotation_angle_rad
+from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.core.astro.timescale import day_start, utc_from_ydoy
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps
 from sampex_att_ros.core.streams.truth import KIND_BAD_QUATERNION
@@ -176,8 +177,26 @@ def test_as_emission_none_in_coast(noon_day: SimDay) -> None:
     assert acs.emit.sum() > 50
     assert not np.any(acs.coast[acs.emit])
     assert np.all(_steady_steps(noon_day) >= 0.99)
-    truth_coast_at_as = np.interp(noon_day.as_sets.t_s, noon_day.truth.t_s, noon_day.truth.acs_coast)
-    assert np.mean(truth_coast_at_as == 0) > 0.9
+    # independent conditions (not the ACS's own coast flag): at the AS times the TRUE sun-B
+    # angle is outside the seed 000 section 4 gate of the TRUE illumination, up to how far
+    # the onboard field model's direction is from the true field (measured here from the
+    # PS sets against IGRF of date); AS times within 12 s (two PS sets) of an eclipse
+    # edge are left out, where the PS eclipse flag and the illumination may differ
+    ps = noon_day.ps
+    b_true = igrf_gei(ps.r_gei_m, ps.t_s)
+    cos_m = np.sum(ps.b_model_gei_T * b_true, axis=1) / (
+        np.linalg.norm(ps.b_model_gei_T, axis=1) * np.linalg.norm(b_true, axis=1))
+    slack = float(np.max(np.degrees(np.arccos(np.clip(cos_m, -1.0, 1.0)))))
+    tr = noon_day.truth
+    t_as = noon_day.as_sets.t_s
+    ang = np.degrees(np.interp(t_as, tr.t_s, tr.sun_b_angle_rad))
+    lit = tr.illumination >= 1.0
+    edges = tr.t_s[1:][lit[1:] != lit[:-1]]
+    near_edge = np.min(np.abs(t_as[:, None] - edges[None, :]), axis=1) <= 12.0 if edges.size else False
+    ecl = np.interp(t_as, tr.t_s, (~lit).astype(float)) > 0.5
+    gate = np.where(ecl, 40.0, 5.0) - slack
+    inside = (ang < gate) | (ang > 180.0 - gate)
+    assert not np.any(inside & ~near_edge)
 
 
 def test_coast_gating_thresholds_at_sim_level(noon_day: SimDay) -> None:
