@@ -1,25 +1,28 @@
-"""The simulator day: scenario -> environment -> truth -> sensors -> telemetry sets.
+"""The simulator day: scenario -> environment -> PS sets -> closed-loop truth -> telemetry.
 
 :func:`simulate` runs, in order:
 
 1. the environment on a uniform grid (``scenario.dt_s``, 1 or 0.5 s, anchored at
    the UTC day start so every telemetry time lies on it): orbit, sun,
    illumination and the IGRF truth field (sim.environment.build_environment);
-2. the truth dynamics (sim.truth.simulate_truth) with the scenario's mode segments;
-3. the attitude sensors, drawn ONCE on the onboard grid (1 s): the FSS and the
-   raw TAM reading (with torque-rod contamination); the onboard ACS uses the FSS
+2. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
+   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
+   modelled sun and eclipse, optionally with the Appendix B ephemeris time
+   offset): they do not depend on the attitude, and the ACS needs them;
+3. the truth in closed loop (sim.truth.simulate_truth with sim.onboard): the
+   control laws steer by the onboard ACS's own estimate, made from the sensor
+   readings of the true attitude against the PS model (seed 000 sections 2-4);
+4. the attitude sensors, drawn ONCE on the onboard grid (1 s), the same draw the
+   loop used (copies of the generators): the FSS and the raw TAM reading (with
+   the field of the rods in force at the reading); the onboard ACS uses the FSS
    sample and the rod-compensated TAM reading (seed 000 Appendix B), and the
    downlinked 5 s playback streams are the same readings decimated (the MF set
    at t is the reading the ACS used at t, before compensation).  Wheel and MTA
-   telemetry at the 5 s playback times;
-4. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
-   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
-   modelled sun and eclipse, optionally with the Appendix B ephemeris time
-   offset) and the RS sets (whole-second spacecraft-clock stamps with daily drift
-   and jitter, simple count model);
-5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node uses)
-   on the 1 s onboard samples against the PS model, which yields the AS sets
-   (coast gating, 1 deg / 6 s emission rules);
+   (the dipole in force) telemetry at the 5 s playback times;
+5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node
+   uses) on the 1 s onboard samples against the PS model, which yields the AS sets
+   (coast gating, 1 deg / 6 s emission rules), and the RS sets (whole-second
+   spacecraft-clock stamps with daily drift and jitter, simple count model);
 6. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
    isolated bad AS quaternions) and the truth records (sim.events): 5 s
    :class:`TruthSamples` and a :class:`SimEvent` for every injected fault, mode
