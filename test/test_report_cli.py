@@ -127,7 +127,7 @@ def _constructed_bag(path: Path) -> dict[str, Any]:
     zeros, f = np.zeros(n), np.zeros(n, dtype=bool)
     truth = TruthSamples(t_s=t_truth, q_gei_body=q_truth, omega_body_rps=np.zeros((n, 3)),
                          wheel_speed_rps=zeros, mode=np.zeros(n, np.int64), in_eclipse=f,
-                         illumination=np.ones(n), coast=f, sun_b_angle_rad=zeros,
+                         illumination=np.ones(n), acs_coast=f, sun_b_angle_rad=zeros,
                          b_true_gei_T=np.ones((n, 3)))
     t_as = t_truth[:-1] + 2.5
     k = np.arange(n - 1)
