@@ -253,8 +253,10 @@ def test_rod_contamination_makes_spin_mf_sets_noisier_than_orr() -> None:
         base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1))[lit] * 1e9
         rms[name + "_no_rods"] = float(np.sqrt(np.mean(base**2)))
     # spin: the rods dominate the |B| residual; ORR: they add almost nothing
-    assert rms["spin"] > 2.0 * rms["orr"]
-    assert rms["spin"] > 2.0 * rms["spin_no_rods"]
+    assert rms["spin"] > rms["orr"]  # noisier in spin than in ORR (Figures B1, B2)
+    # "a lot of magnetometer noise due to the torque rods" (Figure B3): in spin the rods'
+    # part of the residual (in quadrature) is larger than the calibration errors' part
+    assert rms["spin"] ** 2 - rms["spin_no_rods"] ** 2 > rms["spin_no_rods"] ** 2
     assert abs(rms["orr"] - rms["orr_no_rods"]) < 0.05 * rms["orr_no_rods"]
     assert 100.0 < rms["orr"] < 400.0  # the ASSUMED calibration budget (~2.5 mG)
 

@@ -216,7 +216,7 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
         w_ss = steady_spin_omega(craft.inertia(), h_now, SPIN_RATE_RPS)
         offset = math.degrees(math.acos(w_ss[1] / np.linalg.norm(w_ss)))
         assert offset < 6.0
-        assert np.max(sun[spin]) < offset + 1.5
+        assert np.max(sun[spin]) < offset + 2.0  # the 2 deg requirement of seed 002 s. 2 about that axis
         l_gei = angular_momentum_gei(
             tr.q_gei_body[spin], tr.omega_body_rps[spin], speed[spin] * craft.wheel_inertia_kgm2,
             craft.inertia(),

@@ -81,6 +81,9 @@ class OnboardEstimatorParams:
         deg of ram 5.7 / 1.2 / 0.7 % of the time for wf = 0.2 / 0.05 / 0.02 rad/s; at
         0.02 rad/s the wheel-less 1 rpm spin (``reentry``) let the sun 8 deg off +Y.
     rate_damping: damping ratio zeta of the loop (0.7).
+    inertia_error: fractional errors of the ACS's own inertia model on the diagonal, the
+        products kept (ASSUMED +3 / -2 / +2.5 %: a pre-launch mass-properties estimate;
+        the truth is :class:`.spacecraft.SpacecraftParams`), used by its Euler propagation.
     """
 
     rate_bandwidth_rps: float = field(
@@ -90,12 +93,32 @@ class OnboardEstimatorParams:
     rate_damping: float = field(
         default=0.7, metadata={"unit": "1", "range": "(0, 2]", "description": "rate tracker damping ratio"}
     )
+    inertia_error: tuple[float, float, float] = field(
+        default=(0.03, -0.02, 0.025),
+        metadata={
+            "unit": "1",
+            "range": "(-0.5, 0.5) each",
+            "description": "fractional error of the ACS's inertia model on Ixx, Iyy, Izz (ASSUMED)",
+        },
+    )
 
     def __post_init__(self) -> None:
         for name in ("rate_bandwidth_rps", "rate_damping"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise SimError(f"OnboardEstimatorParams.{name}: must be finite and > 0, got {value}")
+        err = self.inertia_error
+        if len(err) != 3 or not all(math.isfinite(e) and abs(e) < 0.5 for e in err):
+            raise SimError(
+                f"OnboardEstimatorParams.inertia_error: expected 3 values in (-0.5, 0.5), got {err}"
+            )
+
+    def model_inertia(self, inertia_kgm2: FloatArray) -> FloatArray:
+        """The ACS's inertia model (3, 3) kg m^2: the diagonal of ``inertia_kgm2`` scaled by
+        ``1 + inertia_error``."""
+        model = np.array(inertia_kgm2, dtype=np.float64)
+        model[np.diag_indices(3)] *= 1.0 + np.asarray(self.inertia_error, dtype=np.float64)
+        return model
 
 
 @dataclass(frozen=True)
@@ -289,7 +312,9 @@ def body_rate_between(q0: Quat, q1: Quat, dt: float) -> Vec3:
 class OnboardAcs:
     """The simulated ACS's attitude knowledge, stepped by :func:`.truth.simulate_truth`.
 
-    After :meth:`update` the attributes the control laws read are ``q`` (attitude
+    ``inertia_kgm2`` is the spacecraft's inertia; the ACS propagates with its own model of
+    it (:meth:`OnboardEstimatorParams.model_inertia`).  After :meth:`update` the
+    attributes the control laws read are ``q`` (attitude
     estimate, (x, y, z, w)), ``w`` (body rate estimate, rad/s), ``sun_body`` (unit body
     sunline), ``b_body`` (body field, T), ``eclipse`` (the ACS's eclipse flag) and
     ``solution`` (TRIAD solved at this step; false = coast or no sample).
@@ -306,6 +331,7 @@ class OnboardAcs:
         self, inputs: OnboardInputs, q0: Quat, w0: Vec3, *, inertia_kgm2: FloatArray, h0_Nms: float
     ) -> None:
         self._in = inputs
+        inertia_kgm2 = inputs.estimator.model_inertia(inertia_kgm2)
         # plain Python lists: per-step numpy indexing costs more than the arithmetic
         self._sample: list[bool] = inputs.is_sample.tolist()
         self._valid: list[bool] = inputs.model_valid.tolist()
