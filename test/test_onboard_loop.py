@@ -171,3 +171,25 @@ def test_scalar_triad_and_propagation_match_their_definitions() -> None:
         q1 = propagate_body_rate(q0, w, 5.0)
         np.testing.assert_allclose(body_rate_between(q0, q1, 5.0), w, atol=1e-12)
     assert triad_quat((0.0, 1.0, 0.0), (0.0, 2.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)) is None
+
+
+def test_spinning_continues_in_coast() -> None:
+    """Seed 000 section 4: in coast "maneuvers under way ... continued to be carried out,
+    including spinning": the ACS propagates its attitude at the spin rate and keeps the
+    spin going (both at full spin by the simulator's 1 % definition, truth_modes)."""
+    from sampex_att_ros.sim.pointing import SPIN_RATE_RPS
+    from sampex_att_ros.sim.truth_modes import TRANSITION_TOLERANCE
+
+    day = simulate(load_scenario("spin"), hours=1.5)
+    tr = _traj(day)
+    coast = ~tr.acs_solution
+    assert coast.sum() > 300
+    w_est = tr.omega_est_body_rps[coast, 1]
+    w_true = tr.omega_body_rps[coast, 1]
+    assert np.max(np.abs(w_est / SPIN_RATE_RPS - 1.0)) < TRANSITION_TOLERANCE
+    assert np.max(np.abs(w_true / SPIN_RATE_RPS - 1.0)) < TRANSITION_TOLERANCE
+    # the propagated attitude turns: between successive coast samples by ~6 deg/s
+    i = np.flatnonzero(coast[1:] & coast[:-1])
+    step = np.degrees(rotation_angle_rad(tr.q_est_gei_body[i], tr.q_est_gei_body[i + 1]))
+    dt = tr.t_s[1] - tr.t_s[0]
+    assert np.median(step) / dt == pytest.approx(math.degrees(SPIN_RATE_RPS), rel=TRANSITION_TOLERANCE)

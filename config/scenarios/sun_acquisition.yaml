@@ -13,8 +13,11 @@ orbit:
   # launch-day dawn-dusk plane: RAAN = sun RA + 90 deg (1992/186: 191.25 deg).
   synthetic: {raan_deg: 191.25, argp_deg: 90.0, mean_anomaly_deg: 0.0}
 modes:
-  - {start_s: 0.0, mode: sun_acquisition}     # default initial state: PB705-like rates
-  - {start_s: 3600.0, mode: orr}               # ASSUMED: 1 h of acquisition
+  - {start_s: 0.0, mode: sun_acquisition}     # default initial state: PB705-like rates,
+                                               # the sun in the FSS field from t = 0 (the
+                                               # momentum 15 deg ASSUMED from the sun)
+  - {start_s: 3600.0, mode: orr}               # ASSUMED: 1 h of acquisition; the engaged
+                                               # acquisition already follows the ORR target
 # Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
 # 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
 # scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise
