@@ -15,14 +15,14 @@ loop of :mod:`.truth`:
 
 1. the FSS and TAM readings of the true attitude, from noise drawn beforehand with
    generators that are copies of the ones :func:`.engine.sample_attitude_sensors` then
-   uses, so the readings are bit for bit those of :mod:`.sensors` (``sample_fss``,
-   ``sample_tam``, ``compensate_rods``), which stay the one definition of the sensor
-   models.  The TAM reading contains the field of the rods in force at the reading (the
+   uses, so the readings are those of :mod:`.sensors` (``sample_fss``, ``sample_tam``,
+   ``compensate_rods``; the same arithmetic, equal to rounding), which stay the one
+   definition of the sensor models.  The TAM reading contains the field of the rods in force at the reading (the
    dipole commanded at the previous step) and is compensated with it (seed 000 App. B);
 2. the ACS solution as :class:`sampex_att_ros.core.acs.processor.AcsProcessor` makes it
    (held sunline in eclipse, coast gating, TRIAD): written again here with plain floats
    because it runs once per step (measured: one ``AcsProcessor.process`` call of one
-   sample costs ~570 us, 49 s a day; this ~15 us).  test/test_onboard_loop.py checks that
+   sample costs ~570 us, 49 s a day; a whole :meth:`OnboardAcs.update` here ~19 us).  test/test_onboard_loop.py checks that
    the attitude the controller used equals the core ACS output on the same readings;
 3. the rate estimate (no gyros): a second-order tracking loop on the TRIAD solutions
    (ASSUMED: the flight rate estimator is not described in the seeds).  With the residual
@@ -34,8 +34,9 @@ loop of :mod:`.truth`:
    smoothing) destabilised the 20 s pitch loop (measured).  After a coast the tracker
    restarts from the first solution, keeping its rate;
 4. the estimate the control laws use: the TRIAD attitude when there is a solution, else
-   the previous estimate propagated with the rate estimate (eq 1 of seed 002 with the
-   estimated rate held); the body sunline from the FSS when it sees the sun, else the
+   the previous estimate propagated (eq 1 of seed 002) with the rate of the Euler
+   equations (eqs 4-5): the ACS's momentum estimate, held in GEI except for its own rod
+   torque, less the wheel momentum, through its inertia model; the body sunline from the FSS when it sees the sun, else the
    modelled sun rotated into the body by the estimate; the body field from the
    compensated TAM reading.
 
