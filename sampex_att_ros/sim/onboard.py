@@ -1,33 +1,35 @@
 """The simulated spacecraft's own attitude knowledge, inside the control loop.
 
 The flight ACS steered by its own attitude, not by the truth (seed 000 section 2, Figure
-3): the sun sensor (FSS) and magnetometer (TAM) readings against the modelled sunline and
-field, TRIAD with the sunline first, and coast mode (no update) when the modelled sun-B
-angle is within 5 deg of co-alignment in sunlight or 40 deg in eclipse (section 4).  "The
-spacecraft's attitude did not freeze in coast mode - maneuvers under way when coast mode
-was entered continued to be carried out, including spinning if in that state" (section
-4): in coast the ACS propagates its last attitude with its rate estimate, so the true
-attitude drifts away from what the ACS believes, and outside coast it wanders by the
-TRIAD error (FSS 0.5 deg digitisation, TAM errors, seed 002 section 4).
+3): the sun sensor (FSS) and magnetometer (TAM) readings against the modelled sunline
+and field, TRIAD with the sunline first, and coast mode (no update) when the modelled
+sun-B angle is within 5 deg of co-alignment in sunlight or 40 deg in eclipse (section
+4).  "The spacecraft's attitude did not freeze in coast mode - maneuvers under way when
+coast mode was entered continued to be carried out, including spinning if in that state"
+(section 4): in coast the ACS propagates its last attitude with its rate estimate, so
+the true attitude drifts away from what the ACS believes, and outside coast it wanders
+by the TRIAD error (FSS 0.5 deg digitisation, TAM errors, seed 002 section 4).
 
-Per onboard sample (the 1 s grid on which :mod:`.engine` draws the sensors), in the truth
-loop of :mod:`.truth`:
+Per onboard sample (the 1 s grid on which :mod:`.engine` draws the sensors), in the
+truth loop of :mod:`.truth`:
 
 1. the FSS and TAM readings of the true attitude, from noise drawn beforehand with
    generators that are copies of the ones :func:`.engine.sample_attitude_sensors` then
    uses, so the readings are those of :mod:`.sensors` (``sample_fss``, ``sample_tam``,
    ``compensate_rods``; the same arithmetic, equal to rounding), which stay the one
-   definition of the sensor models.  The TAM reading contains the field of the rods in force at the reading (the
-   dipole commanded at the previous step) and is compensated with it (seed 000 App. B);
+   definition of the sensor models.  The TAM reading contains the field of the rods in
+   force at the reading (the dipole commanded at the previous step) and is compensated
+   with it (seed 000 App. B);
 2. the ACS solution as :class:`sampex_att_ros.core.acs.processor.AcsProcessor` makes it
    (held sunline in eclipse, coast gating, TRIAD): written again here with plain floats
    because it runs once per step (measured: one ``AcsProcessor.process`` call of one
-   sample costs ~570 us, 49 s a day; a whole :meth:`OnboardAcs.update` here ~19 us).  test/test_onboard_loop.py checks that
-   the attitude the controller used equals the core ACS output on the same readings;
+   sample costs ~570 us, 49 s a day; a whole :meth:`OnboardAcs.update` here ~19 us).
+   test/test_onboard_loop.py checks that the attitude the controller used equals the
+   core ACS output on the same readings;
 3. the rate estimate (no gyros): a second-order tracking loop on the TRIAD solutions
-   (ASSUMED: the flight rate estimator is not described in the seeds).  With the residual
-   ``r`` = rotation vector from the tracker's propagated attitude to the TRIAD one (body),
-   ``q_f <- q_f (x) exp(2 zeta wf dt r)``, ``w <- w + wf^2 dt r``
+   (ASSUMED: the flight rate estimator is not described in the seeds).  With the
+   residual ``r`` = rotation vector from the tracker's propagated attitude to the TRIAD
+   one (body), ``q_f <- q_f (x) exp(2 zeta wf dt r)``, ``w <- w + wf^2 dt r``
    (:class:`OnboardEstimatorParams`), between solutions propagated with the Euler
    equations (below), so a constant rate and the wheel's own torque are followed without
    lag, unlike a low-pass of differenced solutions, whose lag (~30 s for the needed
@@ -36,9 +38,9 @@ loop of :mod:`.truth`:
 4. the estimate the control laws use: the TRIAD attitude when there is a solution, else
    the previous estimate propagated (eq 1 of seed 002) with the rate of the Euler
    equations (eqs 4-5): the ACS's momentum estimate, held in GEI except for its own rod
-   torque, less the wheel momentum, through its inertia model; the body sunline from the FSS when it sees the sun, else the
-   modelled sun rotated into the body by the estimate; the body field from the
-   compensated TAM reading.
+   torque, less the wheel momentum, through its inertia model; the body sunline from the
+   FSS when it sees the sun, else the modelled sun rotated into the body by the
+   estimate; the body field from the compensated TAM reading.
 
 Eclipse (the ACS's own flag, from the PS-set model as the ACS gating uses it) switches
 the torque rods off: "during eclipses when there is no magnetic control" (seed 002
