@@ -30,6 +30,7 @@ from sampex_att_ros.sim.pointing import (
     PointingMode,
     attitude_from_phase,
     boresight_angle_to_rad,
+    sun_angle_rad,
 )
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.sensors import FssParams
@@ -97,16 +98,9 @@ def test_sun_on_plus_y_only_as_finely_as_the_fss_sees_it() -> None:
     see with a 0.5 deg FSS; the controlled sunline wanders within the digitisation."""
     day = simulate(load_scenario("orr_nominal"), hours=3.0)
     tr = _traj(day)
-    sun = np.degrees(np.arccos(np.clip(np.sum(
-        sun_direction_gei(tr.t_s) * _body_y(tr.q_gei_body), axis=1), -1.0, 1.0)))
+    sun = np.degrees(sun_angle_rad(tr.q_gei_body, sun_direction_gei(tr.t_s)))
     assert np.percentile(sun, 95) > 0.04
     assert np.max(sun) < KNOWLEDGE_REQUIREMENT_DEG
-
-
-def _body_y(q: np.ndarray) -> np.ndarray:
-    from sampex_att_ros.sim.pointing import body_axis_gei
-
-    return body_axis_gei(q, 1)
 
 
 def test_no_magnetic_control_in_eclipse(noon_day: SimDay) -> None:
@@ -193,3 +187,25 @@ def test_spinning_continues_in_coast() -> None:
     step = np.degrees(rotation_angle_rad(tr.q_est_gei_body[i], tr.q_est_gei_body[i + 1]))
     dt = tr.t_s[1] - tr.t_s[0]
     assert np.median(step) / dt == pytest.approx(math.degrees(SPIN_RATE_RPS), rel=TRANSITION_TOLERANCE)
+
+
+def test_half_second_grid_propagates_between_onboard_samples() -> None:
+    """On a 0.5 s grid the sensors are still read every 1 s (the onboard grid): between
+    samples the ACS propagates, and its solutions are still the core ACS's."""
+    from dataclasses import replace
+
+    sc = replace(load_scenario("noon_midnight"), dt_s=0.5)
+    day = simulate(sc, hours=0.75)
+    tr = _traj(day)
+    acs = day.acs
+    idx = _grid_index(day, acs.t_s)
+    assert tr.t_s.size > 2 * acs.t_s.size - 5
+    np.testing.assert_array_equal(tr.acs_solution[idx], ~acs.coast)
+    off = np.ones(tr.t_s.size, dtype=bool)
+    off[idx] = False
+    assert not np.any(tr.acs_solution[off])
+    sol = ~acs.coast
+    diff = np.degrees(rotation_angle_rad(tr.q_est_gei_body[idx[sol]], acs.q_gei_body[sol]))
+    assert np.max(diff) < 1e-5
+    sun = np.degrees(sun_angle_rad(tr.q_gei_body, sun_direction_gei(tr.t_s)))
+    assert np.max(sun) < KNOWLEDGE_REQUIREMENT_DEG
