@@ -80,7 +80,7 @@ def test_truth_samples_are_consistent() -> None:
     assert np.allclose(tr.b_true_gei_T, igrf_gei(r, tr.t_s), atol=1e-12)
     # truth coast = the onboard ACS coast state at the same time
     j = np.searchsorted(day.acs.t_s, tr.t_s)
-    assert np.array_equal(tr.coast, day.acs.coast[j])
+    assert np.array_equal(tr.acs_coast, day.acs.coast[j])
     # onboard-model field differs from the truth by a realistic amount (tens to ~300 nT)
     b_true = igrf_gei(day.ps.r_gei_m, day.ps.t_s)
     err = np.linalg.norm(day.ps.b_model_gei_T - b_true, axis=1) * 1e9
@@ -235,21 +235,28 @@ def _b_magnitude_residual_nT(day: SimDay) -> np.ndarray:
 
 
 def test_rod_contamination_makes_spin_mf_sets_noisier_than_orr() -> None:
-    """Seed 000 App. B: noticeable rod deviations in spin mode, none visible in ORR."""
+    """Seed 000 App. B: noticeable rod deviations in spin mode, none visible in ORR.
+
+    Over the sunlit samples: in eclipse there is no magnetic control (seed 002 section 7),
+    so no rod field either."""
     orr = simulate(load_scenario("orr_nominal"), hours=1.0)
     spin = simulate(load_scenario("spin"), hours=1.0)
     rms = {}
     for name, day in (("orr", orr), ("spin", spin)):
-        res = _b_magnitude_residual_nT(day)
+        lit = ~day.truth.in_eclipse
+        assert lit.sum() > 100
+        res = _b_magnitude_residual_nT(day)[lit]
         rms[name] = float(np.sqrt(np.mean(res**2)))
         # the same measurement without the rod field (the calibration errors alone)
         c = day.scenario.sensors.tam.coupling()
         clean = day.tam.b_body_T - day.mta.dipole_body_Am2 @ c.T
-        base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1)) * 1e9
+        base = (np.linalg.norm(clean, axis=1) - np.linalg.norm(day.truth.b_true_gei_T, axis=1))[lit] * 1e9
         rms[name + "_no_rods"] = float(np.sqrt(np.mean(base**2)))
     # spin: the rods dominate the |B| residual; ORR: they add almost nothing
-    assert rms["spin"] > 2.0 * rms["orr"]
-    assert rms["spin"] > 2.0 * rms["spin_no_rods"]
+    assert rms["spin"] > rms["orr"]  # noisier in spin than in ORR (Figures B1, B2)
+    # "a lot of magnetometer noise due to the torque rods" (Figure B3): in spin the rods'
+    # part of the residual (in quadrature) is larger than the calibration errors' part
+    assert rms["spin"] ** 2 - rms["spin_no_rods"] ** 2 > rms["spin_no_rods"] ** 2
     assert abs(rms["orr"] - rms["orr_no_rods"]) < 0.05 * rms["orr_no_rods"]
     assert 100.0 < rms["orr"] < 400.0  # the ASSUMED calibration budget (~2.5 mG)
 

@@ -1,25 +1,28 @@
-"""The simulator day: scenario -> environment -> truth -> sensors -> telemetry sets.
+"""The simulator day: scenario -> environment -> PS sets -> closed-loop truth -> telemetry.
 
 :func:`simulate` runs, in order:
 
 1. the environment on a uniform grid (``scenario.dt_s``, 1 or 0.5 s, anchored at
    the UTC day start so every telemetry time lies on it): orbit, sun,
    illumination and the IGRF truth field (sim.environment.build_environment);
-2. the truth dynamics (sim.truth.simulate_truth) with the scenario's mode segments;
-3. the attitude sensors, drawn ONCE on the onboard grid (1 s): the FSS and the
-   raw TAM reading (with torque-rod contamination); the onboard ACS uses the FSS
+2. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
+   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
+   modelled sun and eclipse, optionally with the Appendix B ephemeris time
+   offset): they do not depend on the attitude, and the ACS needs them;
+3. the truth in closed loop (sim.truth.simulate_truth with sim.onboard): the
+   control laws steer by the onboard ACS's own estimate, made from the sensor
+   readings of the true attitude against the PS model (seed 000 sections 2-4);
+4. the attitude sensors, drawn ONCE on the onboard grid (1 s), the same draw the
+   loop used (copies of the generators): the FSS and the raw TAM reading (with
+   the field of the rods in force at the reading); the onboard ACS uses the FSS
    sample and the rod-compensated TAM reading (seed 000 Appendix B), and the
    downlinked 5 s playback streams are the same readings decimated (the MF set
    at t is the reading the ACS used at t, before compensation).  Wheel and MTA
-   telemetry at the 5 s playback times;
-4. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
-   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
-   modelled sun and eclipse, optionally with the Appendix B ephemeris time
-   offset) and the RS sets (whole-second spacecraft-clock stamps with daily drift
-   and jitter, simple count model);
-5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node uses)
-   on the 1 s onboard samples against the PS model, which yields the AS sets
-   (coast gating, 1 deg / 6 s emission rules);
+   (the dipole in force) telemetry at the 5 s playback times;
+5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node
+   uses) on the 1 s onboard samples against the PS model, which yields the AS sets
+   (coast gating, 1 deg / 6 s emission rules), and the RS sets (whole-second
+   spacecraft-clock stamps with daily drift and jitter, simple count model);
 6. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
    isolated bad AS quaternions) and the truth records (sim.events): 5 s
    :class:`TruthSamples` and a :class:`SimEvent` for every injected fault, mode
@@ -31,8 +34,9 @@ same scenario and seed give identical arrays.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
-from typing import TypeVar, cast
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -69,6 +73,7 @@ from .events import (
     truth_samples,
 )
 from .faults import BadQuaternions, EphemerisOffset, ephemeris_offset_s, gap_mask, inject_bad_quaternions
+from .onboard import onboard_inputs
 from .pointing import PointingMode
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
@@ -80,7 +85,7 @@ from .telemetry import (
     rs_counts,
     rs_schedule,
 )
-from .truth import ModeSegment, simulate_truth
+from .truth import ModeSegment, TruthTrajectory, simulate_truth
 
 __all__ = [
     "PS_MARGIN_S",
@@ -116,6 +121,8 @@ class SimDay:
     truth: TruthSamples
     events: tuple[SimEvent, ...]
     acs: AcsOutput
+    trajectory: TruthTrajectory | None = None
+    """The truth on the simulation grid, with what the control laws used (sim.truth)."""
 
 
 @dataclass(frozen=True)
@@ -260,8 +267,32 @@ def _onboard_schedule(
 # the day
 
 
-def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None = None) -> SimDay:
-    """Simulate ``scenario`` (``hours`` overrides its duration; ``seed`` its seed)."""
+class _StageClock:
+    """Wall time of each stage of :func:`simulate` into ``timings`` (s), when given."""
+
+    def __init__(self, timings: dict[str, float] | None) -> None:
+        self.timings = timings
+        self.last = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        if self.timings is not None:
+            self.timings[stage] = self.timings.get(stage, 0.0) + now - self.last
+        self.last = now
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    seed: int | None = None,
+    hours: float | None = None,
+    timings: dict[str, float] | None = None,
+) -> SimDay:
+    """Simulate ``scenario`` (``hours`` overrides its duration; ``seed`` its seed).
+
+    ``timings``: if given, receives the wall time (s) of each stage by name (bench/).
+    """
+    clock = _StageClock(timings)
     seed = scenario.seed if seed is None else int(seed)
     if seed < 0:
         raise SimError(f"seed: expected >= 0, got {seed}")
@@ -293,23 +324,16 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     t_grid = g0 + np.arange(n, dtype=np.float64) * dt
 
     env = build_environment(scenario, t_grid)
+    clock.lap("environment")
     modes = [
         ModeSegment(
             start_s=max(t0 + m.start_s, float(t_grid[0])),
             mode=PointingMode(m.mode_index),
-            **m.params,
+            **cast(dict[str, Any], m.params),  # numbers; ModeSegment checks each
         )
         for m in scenario.modes
         if t0 + m.start_s < t1
     ]
-    truth = simulate_truth(
-        env,
-        params=scenario.spacecraft,
-        modes=modes,
-        rng=rng_truth,
-        control=scenario.control,
-        **scenario.initial,
-    )
 
     # -- telemetry schedules: playback (5 s) is a decimation of the onboard grid (1 s)
     ps_phase = tel.ps_phase_s if tel.ps_phase_s is not None else float(rng_phase.uniform(0.0, 5.0))
@@ -324,34 +348,60 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     if t_pb.size and (pb_in_ob.max() >= t_ob.size or np.max(np.abs(t_ob[pb_in_ob] - t_pb)) > 1e-6):
         raise SimError("playback times are not onboard sample times")  # pragma: no cover
 
-    # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading)
+    # -- PS sets and the onboard model (Appendix B offset shared by both); they do not
+    # depend on the attitude, and the ACS in the control loop needs the model
+    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
+    ps, ps_all = build_ps_sets(
+        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
+    )
+
+    clock.lap("schedules_ps_sets")
+
+    # -- truth: the control loop steers by the onboard ACS's own estimate (sim.onboard),
+    # from the sensor readings drawn below (copies of the generators fix the same noise)
+    acs_config = AcsConfig(**scenario.acs)
+    sens = scenario.sensors
+    onboard = onboard_inputs(
+        n, i_ob, t_ob, ps_all, sensors=sens, acs=acs_config, rng_fss=rng_fss, rng_tam=rng_tam
+    )
+    truth = simulate_truth(
+        env,
+        params=scenario.spacecraft,
+        modes=modes,
+        rng=rng_truth,
+        control=scenario.control,
+        onboard=onboard,
+        **scenario.initial,
+    )
+    clock.lap("truth_closed_loop")
+
+    # -- sensors: one draw on the onboard grid (seed 000 Appendix B: MF set = raw reading),
+    # the rods' field that of the dipole in force at each reading
     sun_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.sun_gei[i_ob])
     b_body = rotate_gei_to_body(truth.q_gei_body[i_ob], env.b_gei_T[i_ob])
-    sens = scenario.sensors
     readings = sample_attitude_sensors(
         t_ob,
         pb_in_ob,
         sun_body=sun_body,
         b_body_T=b_body,
         illumination=env.illumination[i_ob],
-        dipole_body_Am2=truth.dipole_body_Am2[i_ob],
+        dipole_body_Am2=truth.dipole_in_force_body_Am2()[i_ob],
         sensors=sens,
         rng_fss=rng_fss,
         rng_tam=rng_tam,
     )
     fss, tam = readings.fss, readings.tam
     wheel = sample_wheel(t_pb, truth.wheel_speed_rps[i_pb], params=sens.wheel, rng=rng_wheel)
-    mta = sample_mta(t_pb, truth.dipole_body_Am2[i_pb], params=sens.mta)
+    # the torquer telemetry: the dipole acting at the sample time, as the MF set sees it
+    mta = sample_mta(t_pb, truth.dipole_in_force_body_Am2()[i_pb], params=sens.mta)
 
-    # -- PS sets and the onboard model (Appendix B offset shared by both)
-    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
-    ps, ps_all = build_ps_sets(
-        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
-    )
+    clock.lap("sensors")
 
-    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B)
-    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, AcsConfig(**scenario.acs))
+    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B):
+    # the core ACS on the readings the control loop used, which yields the AS sets
+    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, acs_config)
     as_sets = acs.as_sets()
+    clock.lap("onboard_acs_as_sets")
 
     # -- RS sets: whole-second clock stamps, drift per UTC day, jitter (seed 000 section 3)
     rs_phase = (ps_phase + tel.rs_offset_s) % tel.rs_period_s
@@ -372,6 +422,8 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     )
     rs = make_rs_sets(stamps, counts)
 
+    clock.lap("rs_sets")
+
     # -- faults
     tm_gaps, mf_gaps, events = fault_intervals(scenario.faults, t0=t0, t1=t1)
     if tm_gaps:
@@ -389,12 +441,15 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
             as_sets, bad_t = inject_bad_quaternions(as_sets, fault=f, t_ref_s=t0, rng=rng_faults)
             events.extend(bad_quaternion_events(f, bad_t))
 
+    clock.lap("faults")
+
     # -- truth samples and events
     truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
     events.extend(mode_events(truth, t_grid))
     events.extend(coast_events(acs, tel.onboard_period_s))
     events.extend(eclipse_events(env, dt))
     events.sort(key=lambda e: (e.start_s, e.kind))
+    clock.lap("truth_records")
 
     return SimDay(
         scenario=scenario,
@@ -411,4 +466,5 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         truth=truth_rec,
         events=tuple(events),
         acs=acs,
+        trajectory=truth,
     )
