@@ -18,6 +18,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ReplayAck.msg"
   "msg/TruthState.msg"
   "msg/TruthEvent.msg"
+  "msg/TruthRsSet.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

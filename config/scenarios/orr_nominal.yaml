@@ -22,7 +22,7 @@ modes:
 # (the flight truncation was not found).  These are the defaults of every scenario.
 field_model: {epoch_year: 1990.0, degree: 10}
 telemetry:
-  ps_phase_s: null            # drawn from the seed in [0, 5) s
+  rs_phase_s: null            # first RS accumulation of the day: a whole second 0-5, drawn from the seed (the PS phase follows it)
   rs_clock_drift_s_per_day: 1.0   # seed 000 section 3 ("about 1 s ... by the end of the day")
   rs_jitter_probability: 0.01     # ASSUMED rate of +-1 s stamp jitter
 faults:

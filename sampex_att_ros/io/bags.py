@@ -122,6 +122,13 @@ class BagReader:
         return sum(t.count for t in self._topics.values())
 
     @property
+    def custom_data(self) -> dict[str, str]:
+        """The bag metadata's ``custom_data`` (rosbag2 v6+; empty when absent)."""
+        meta = getattr(self._reader, "metadata", None)
+        data = getattr(meta, "custom", None) if meta is not None else None
+        return {str(k): str(v) for k, v in (data or {}).items()}
+
+    @property
     def start_ns(self) -> int:
         """Time of the first message (ns); 0 for an empty bag."""
         return int(self._reader.start_time) if self.message_count else 0
@@ -292,6 +299,13 @@ class BagWriter:
                 ) from exc
         self._writer.write(conn, int(t_ns), data if isinstance(data, bytes) else bytes(data))
         self._counts[topic] += 1
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Store ``key: value`` (strings) in the bag metadata (rosbag2 ``custom_data``)."""
+        self._check_open()
+        if not isinstance(key, str) or not isinstance(value, str):
+            raise BagError(f"bag {self.path}: custom data key and value must be strings, got {key!r}")
+        self._writer.set_custom_data(key, value)
 
     def _check_open(self) -> None:
         if self._closed:

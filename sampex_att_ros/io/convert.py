@@ -14,6 +14,7 @@ topic               type                                 record
 /sampex/rs_set      sampex_att_msgs/msg/RateSet          RsSets
 /truth/state        sampex_att_msgs/msg/TruthState       sim TruthSamples
 /truth/event        sampex_att_msgs/msg/TruthEvent       sim SimEvent
+/truth/rs_set       sampex_att_msgs/msg/TruthRsSet       sim RsTruth
 /acs/attitude       geometry_msgs/msg/QuaternionStamped  AsSets
 /acs/status         sampex_att_msgs/msg/AcsStatus        AcsStatusSamples
 ==================  ===================================  ==============================
@@ -49,7 +50,7 @@ from numpy.typing import NDArray
 
 from ..core.arrays import FloatArray
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from ..core.streams.truth import SimEvent, TruthSamples
+from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
 from .typestore import project_typestore
 
@@ -77,6 +78,8 @@ __all__ = [
     "rosbags_types",
     "rs_from_messages",
     "rs_to_messages",
+    "rs_truth_from_messages",
+    "rs_truth_to_messages",
     "stamp_ns",
     "stamp_to_t_s",
     "t_s_to_ns",
@@ -104,6 +107,7 @@ TOPIC_TYPES: dict[str, str] = {
     "/sampex/rs_set": "sampex_att_msgs/msg/RateSet",
     "/truth/state": "sampex_att_msgs/msg/TruthState",
     "/truth/event": "sampex_att_msgs/msg/TruthEvent",
+    "/truth/rs_set": "sampex_att_msgs/msg/TruthRsSet",
     "/acs/attitude": "geometry_msgs/msg/QuaternionStamped",
     "/acs/status": "sampex_att_msgs/msg/AcsStatus",
 }
@@ -143,6 +147,7 @@ class _Builder:
         self.Time = self.types("builtin_interfaces/msg/Time")
         self.Header = self.types("std_msgs/msg/Header")
         self.Vector3 = self.types("geometry_msgs/msg/Vector3")
+        self.Quaternion = self.types("geometry_msgs/msg/Quaternion")
 
     def time(self, ns: int) -> Any:
         sec, nsec = divmod(int(ns), NS_PER_S)
@@ -153,6 +158,9 @@ class _Builder:
 
     def vec(self, v: NDArray[np.float64]) -> Any:
         return self.Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def quat(self, q: NDArray[np.float64]) -> Any:
+        return self.Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
 
 
 def _vec3(vs: Sequence[Any]) -> FloatArray:
@@ -286,6 +294,11 @@ def ps_to_messages(ps: PsSets, *, types: TypeResolver | None = None) -> list[Any
                 b_model=b.vec(ps.b_model_gei_T[i]),
                 sun=b.vec(ps.sun_gei[i]),
                 in_eclipse=bool(ps.in_eclipse[i]),
+                mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
+                mdf_pitch=float(ps.mdf_pitch_rad[i]),
+                mdf_zenith=float(ps.mdf_zenith_rad[i]),
+                mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
+                mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
             )
         )
     return out
@@ -304,6 +317,11 @@ def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
         b_model_gei_T=_vec3([m.b_model for m in msgs]),
         sun_gei=_vec3([m.sun for m in msgs]),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        q_mdf_gei_body=_quat([m.mdf_orientation for m in msgs]),
+        mdf_pitch_rad=np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
+        mdf_zenith_rad=np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
+        mdf_azimuth_rad=np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
+        mdf_quaternion_age_s=np.array([m.mdf_quaternion_age for m in msgs], dtype=np.float64),
     )
 
 
@@ -339,7 +357,16 @@ def rs_to_messages(rs: RsSets, *, types: TypeResolver | None = None) -> list[Any
     ns = t_s_to_ns(rs.t_s)
     counts = np.asarray(rs.counts, dtype=np.float32)
     return [
-        cls(header=b.header(ns[i], BODY_FRAME), sequence=int(rs.sequence[i]), counts=counts[i].copy())
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs.sequence[i]),
+            counts=counts[i].copy(),
+            mdf_orientation=b.quat(rs.q_mdf_gei_body[i]),
+            mdf_pitch=float(rs.mdf_pitch_rad[i]),
+            mdf_zenith=float(rs.mdf_zenith_rad[i]),
+            mdf_azimuth=float(rs.mdf_azimuth_rad[i]),
+            mdf_coast=bool(rs.mdf_coast[i]),
+        )
         for i in range(len(rs))
     ]
 
@@ -353,7 +380,42 @@ def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
     width = widths.pop() if widths else 0
     counts = np.array(rows, dtype=np.float64).reshape(len(msgs), width)
     return RsSets(
-        t_s=_stamps(msgs), sequence=np.array([m.sequence for m in msgs], dtype=np.int64), counts=counts
+        t_s=_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        counts=counts,
+        q_mdf_gei_body=_quat([m.mdf_orientation for m in msgs]),
+        mdf_pitch_rad=np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
+        mdf_zenith_rad=np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
+        mdf_azimuth_rad=np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
+        mdf_coast=np.array([bool(m.mdf_coast) for m in msgs], dtype=np.bool_),
+    )
+
+
+# -- RS-set truth ---------------------------------------------------------------------------
+def rs_truth_to_messages(rs_truth: Any, *, types: TypeResolver | None = None) -> list[Any]:
+    """TruthRsSet messages of a sim ``RsTruth`` (stamp = the set's clock stamp)."""
+    b = _Builder(types)
+    cls = b.types(TOPIC_TYPES["/truth/rs_set"])
+    ns = t_s_to_ns(rs_truth.t_s)
+    start = t_s_to_ns(rs_truth.accumulation_start_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs_truth.sequence[i]),
+            accumulation_start=b.time(start[i]),
+            jitter=int(rs_truth.jitter_s[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
+
+
+def rs_truth_from_messages(msgs: Sequence[Any]) -> Any:
+    """A sim ``RsTruth`` of TruthRsSet messages."""
+    return RsTruth(
+        t_s=_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        accumulation_start_s=np.array([stamp_to_t_s(m.accumulation_start) for m in msgs], dtype=np.float64),
+        jitter_s=np.array([m.jitter for m in msgs], dtype=np.int64),
     )
 
 
@@ -415,6 +477,8 @@ def events_to_messages(events: Sequence[Any], *, types: TypeResolver | None = No
                 start=b.time(start),
                 end=b.time(end),
                 value=float(e.value),
+                value_end=float(e.value_end),
+                model=np.asarray(e.model, dtype=np.float64),
                 detail=str(e.detail),
             )
         )
@@ -430,6 +494,8 @@ def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
             end_s=stamp_to_t_s(m.end),
             value=float(m.value),
             detail=str(m.detail),
+            value_end=float(m.value_end),
+            model=tuple(float(c) for c in m.model),
         )
         for m in msgs
     )

@@ -29,6 +29,7 @@ __all__ = [
     "STREAM_TOPICS",
     "TelemetryStreams",
     "iter_stream_messages",
+    "read_bag_metadata",
     "read_telemetry_bag",
     "write_telemetry_bag",
 ]
@@ -43,6 +44,7 @@ STREAM_TOPICS: dict[str, str] = {
     "rs": "/sampex/rs_set",
     "as_sets": "/sampex/as_set",
     "truth": "/truth/state",
+    "rs_truth": "/truth/rs_set",
     "events": "/truth/event",
 }
 
@@ -55,6 +57,7 @@ _TO_MESSAGES: dict[str, Callable[..., list[Any]]] = {
     "rs": cv.rs_to_messages,
     "as_sets": cv.as_sets_to_messages,
     "truth": cv.truth_to_messages,
+    "rs_truth": cv.rs_truth_to_messages,
     "events": cv.events_to_messages,
 }
 
@@ -67,6 +70,7 @@ _FROM_MESSAGES: dict[str, Callable[[Sequence[Any]], Any]] = {
     "rs": cv.rs_from_messages,
     "as_sets": cv.as_sets_from_messages,
     "truth": cv.truth_from_messages,
+    "rs_truth": cv.rs_truth_from_messages,
     "events": cv.events_from_messages,
 }
 
@@ -75,8 +79,10 @@ _FROM_MESSAGES: dict[str, Callable[[Sequence[Any]], Any]] = {
 class TelemetryStreams:
     """All streams of one telemetry span; a stream is None when absent.
 
-    ``truth`` is a sim ``TruthSamples`` (/truth/state) and ``events`` a tuple of sim
-    ``SimEvent`` (/truth/event); both exist only for simulated days.
+    ``truth`` is a sim ``TruthSamples`` (/truth/state), ``rs_truth`` an ``RsTruth``
+    (/truth/rs_set) and ``events`` a tuple of sim ``SimEvent`` (/truth/event); they
+    exist only for simulated days.  ``metadata``: bag custom_data strings (a simulated
+    bag carries its spacecraft constants under sim.assumed_truth.ASSUMED_TRUTH_KEY).
     """
 
     fss: FssSamples | None = None
@@ -87,7 +93,9 @@ class TelemetryStreams:
     rs: RsSets | None = None
     as_sets: AsSets | None = None
     truth: Any | None = None
+    rs_truth: Any | None = None
     events: tuple[Any, ...] = field(default_factory=tuple)
+    metadata: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def from_sim_day(cls, day: Any) -> TelemetryStreams:
@@ -101,7 +109,9 @@ class TelemetryStreams:
             rs=day.rs,
             as_sets=day.as_sets,
             truth=day.truth,
+            rs_truth=getattr(day, "rs_truth", None),
             events=tuple(day.events),
+            metadata=_sim_metadata(day),
         )
 
     def present(self) -> dict[str, Any]:
@@ -115,6 +125,22 @@ class TelemetryStreams:
             elif value is not None:
                 out[name] = value
         return out
+
+
+def _sim_metadata(day: Any) -> dict[str, str]:
+    """The bag metadata of a sim day: its assumed-truth spacecraft constants (JSON)."""
+    import json
+
+    record = getattr(day, "assumed_truth", None)
+    if not record:
+        return {}
+    return {"sampex_att_ros.assumed_truth": json.dumps(record, sort_keys=True)}
+
+
+def read_bag_metadata(path: Path | str) -> dict[str, str]:
+    """The custom_data strings of the bag at ``path`` (e.g. the sim's assumed truth JSON)."""
+    with open_bag_reader(path) as bag:
+        return bag.custom_data
 
 
 def iter_stream_messages(
@@ -160,6 +186,8 @@ def write_telemetry_bag(
         for name in present:
             topic = STREAM_TOPICS[name]
             bag.add_topic(topic, cv.TOPIC_TYPES[topic])
+        for key, value in streams.metadata.items():
+            bag.set_custom_data(key, value)
         for topic, _, t_ns, data in iter_stream_messages(streams, tam_noise_T=tam_noise_T):
             bag.write(topic, t_ns, data)
         return {t: info.count for t, info in bag.topics.items()}
@@ -182,6 +210,7 @@ def read_telemetry_bag(path: Path | str, *, topics: Iterable[str] | None = None)
     by_topic = {t: n for n, t in STREAM_TOPICS.items()}
     values: dict[str, Any] = {}
     with open_bag_reader(path) as bag:
+        values["metadata"] = bag.custom_data
         for topic, info in bag.topics.items():
             if topic in wanted and info.msgtype != cv.TOPIC_TYPES[topic]:
                 raise BagError(

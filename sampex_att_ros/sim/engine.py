@@ -31,8 +31,8 @@ same scenario and seed give identical arrays.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TypeVar, cast
+from dataclasses import dataclass, field
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -55,28 +55,43 @@ from sampex_att_ros.core.streams.records import (
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.streams.truth import (
+    RsTruth,
     SimEvent,
     TruthSamples,
 )
 from .environment import build_environment, truth_field
 from .errors import SimError
+from .assumed_truth import assumed_truth_record
 from .events import (
+    as_early_events,
     bad_quaternion_events,
     coast_events,
+    coast_runs,
     eclipse_events,
     fault_intervals,
     mode_events,
     truth_samples,
 )
-from .faults import BadQuaternions, EphemerisOffset, ephemeris_offset_s, gap_mask, inject_bad_quaternions
+from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
+from .spin_schedule import spin_transition_events
+from .faults import (
+    BadQuaternions,
+    EphemerisOffset,
+    advance_spin_as_sets,
+    ephemeris_offset_s,
+    gap_mask,
+    inject_bad_quaternions,
+)
 from .pointing import PointingMode
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
 from .telemetry import (
     make_rs_sets,
     periodic_schedule,
+    ps_phase_of_day,
     ps_schedule,
     rs_clock_stamps,
+    rs_clock_ticks,
     rs_counts,
     rs_schedule,
 )
@@ -116,6 +131,8 @@ class SimDay:
     truth: TruthSamples
     events: tuple[SimEvent, ...]
     acs: AcsOutput
+    rs_truth: RsTruth | None = None
+    assumed_truth: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -172,7 +189,7 @@ def build_ps_sets(
     t0: float,
     t1: float,
     *,
-    phase_s: float,
+    phase_s: float | dict[float, float],
     model: OnboardFieldModel,
     offsets: list[EphemerisOffset] | None = None,
     margin_s: float = PS_MARGIN_S,
@@ -180,8 +197,9 @@ def build_ps_sets(
     """PS sets of the span [t0, t1) (seed 000 section 3), and the same with margins.
 
     Times: :func:`sim.telemetry.ps_schedule` (14,400 a UTC day, the first ``phase_s``
-    in [0, 5] s into the day, then every 6 s).  Each set: sgp4 ephemeris at
-    ``t + offset(t)`` (Appendix B in-track time offset, summed over ``offsets``),
+    in [0, 5] s into the day, or per day from a mapping, then every 6 s).  Each set:
+    sgp4 ephemeris at ``t - offset(t)`` (Appendix B: the onboard ephemeris lags the
+    craft by the in-track time offset, summed over ``offsets``),
     geodetic position, ``model`` field at that position (the onboard model, seed
     000 section 2-3), modelled sun and eclipse flag.  Returns ``(ps, ps_all)``:
     ``ps`` holds the sets in [t0, t1) with sequence 0..N-1, ``ps_all`` also those
@@ -190,7 +208,8 @@ def build_ps_sets(
     t_ps = ps_schedule(t0 - margin_s, t1 + margin_s, phase_s=phase_s)
     t_eph = t_ps.copy()
     for f in offsets or []:
-        t_eph = t_eph + ephemeris_offset_s(t_ps, t_ref_s=scenario.start_t_s, fault=f)
+        # the onboard propagator lags the craft: r_ps(t) = r(t - offset(t)) (faults module)
+        t_eph = t_eph - ephemeris_offset_s(t_ps, t_ref_s=scenario.start_t_s, fault=f)
     r, v = propagate(scenario.orbit_tle(), t_eph)
     lat, lon, alt = geodetic_from_gei(r, t_ps)
     sun = sun_direction_gei(t_ps)
@@ -312,7 +331,6 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     )
 
     # -- telemetry schedules: playback (5 s) is a decimation of the onboard grid (1 s)
-    ps_phase = tel.ps_phase_s if tel.ps_phase_s is not None else float(rng_phase.uniform(0.0, 5.0))
     pb_phase = _phase_on_grid(tel.playback_phase_s, dt)
     t_pb = periodic_schedule(t0, t1, period_s=tel.playback_period_s, phase_s=pb_phase)
     i_pb = _grid_index(t_grid, t_pb, dt, "playback")
@@ -343,19 +361,11 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     wheel = sample_wheel(t_pb, truth.wheel_speed_rps[i_pb], params=sens.wheel, rng=rng_wheel)
     mta = sample_mta(t_pb, truth.dipole_body_Am2[i_pb], params=sens.mta)
 
-    # -- PS sets and the onboard model (Appendix B offset shared by both)
-    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
-    ps, ps_all = build_ps_sets(
-        scenario, t0, t1, phase_s=ps_phase, model=scenario.field_model, offsets=offsets
-    )
-
-    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B)
-    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, AcsConfig(**scenario.acs))
-    as_sets = acs.as_sets()
-
-    # -- RS sets: whole-second clock stamps, drift per UTC day, jitter (seed 000 section 3)
-    rs_phase = (ps_phase + tel.rs_offset_s) % tel.rs_period_s
-    t_rs = rs_schedule(t0, t1, phase_s=rs_phase, period_s=tel.rs_period_s)
+    # -- RS sets: accumulations on whole UTC seconds, the first of each day rs_phase
+    # (0-5 s) into it; whole-second clock stamps with daily drift and jitter (seed 000
+    # section 3).  Drawn before the PS sets, whose phase follows the first RS stamp.
+    rs_phase = int(tel.rs_phase_s) if tel.rs_phase_s is not None else int(rng_phase.integers(0, 6))
+    t_rs = rs_schedule(t0, t1, phase_s=float(rs_phase), period_s=tel.rs_period_s)
     b_mag = np.linalg.norm(env.b_gei_T, axis=1)
     counts = rs_counts(
         np.interp(t_rs + 0.5 * tel.rs_period_s, t_grid, b_mag),
@@ -370,28 +380,90 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         jitter_probability=tel.rs_jitter_probability,
         rng=rng_rs,
     )
+    ticks = rs_clock_ticks(t_rs, clock_offset_s=tel.rs_clock_offset_s,
+                           drift_s_per_day=tel.rs_clock_drift_s_per_day)
     rs = make_rs_sets(stamps, counts)
+    rs_truth = RsTruth(
+        t_s=rs.t_s.copy(),
+        sequence=rs.sequence.copy(),
+        accumulation_start_s=t_rs.copy(),
+        jitter_s=np.rint(stamps - ticks).astype(np.int64),
+    )
+    tm_gaps = fault_intervals(scenario.faults, t0=t0, t1=t1).telemetry
+    if tm_gaps:
+        rs_keep = ~gap_mask(t_rs, tm_gaps)
+        rs = _keep(rs, rs_keep)
+        rs_truth = rs_truth.select(rs_keep)
 
-    # -- faults
-    tm_gaps, mf_gaps, events = fault_intervals(scenario.faults, t0=t0, t1=t1)
+    # -- PS sets (computed on the ground: present in telemetry gaps too) and the onboard
+    # model (Appendix B lag shared by both); phase = first RS stamp of each day
+    offsets = [f for f in scenario.faults if isinstance(f, EphemerisOffset)]
+    days = np.arange(
+        np.floor((t0 - PS_MARGIN_S) / SECONDS_PER_DAY), np.floor((t1 + PS_MARGIN_S) / SECONDS_PER_DAY) + 1
+    ) * SECONDS_PER_DAY
+    # the day's first RS stamp: the first downlinked one for days starting in the span,
+    # else (a span starting mid-day) the scheduled first stamp of the day
+    first_tick = rs_clock_ticks(
+        np.array([day0 + rs_phase]),
+        clock_offset_s=tel.rs_clock_offset_s,
+        drift_s_per_day=tel.rs_clock_drift_s_per_day,
+    )[0] - day0
+    rs_day = np.floor(rs.t_s / SECONDS_PER_DAY) * SECONDS_PER_DAY
+    phases = ps_phase_of_day(
+        rs.t_s[rs_day >= t0],
+        days,
+        default_phase_s=float(np.mod(first_tick, tel.ps_period_s)),
+        period_s=tel.ps_period_s,
+    )
+    ps, ps_all = build_ps_sets(
+        scenario, t0, t1, phase_s=phases, model=scenario.field_model, offsets=offsets
+    )
+
+    # -- onboard ACS on the 1 s samples (rod contamination compensated, seed 000 App. B);
+    # spin-mode AS sets sometimes a second early (seed 000 section 6)
+    acs = acs_from_streams(readings.fss_onboard, readings.tam_onboard, ps_all, AcsConfig(**scenario.acs))
+    emit, early_t = advance_spin_as_sets(
+        acs.t_s,
+        acs.emit,
+        acs.spin,
+        ~acs.coast & np.all(np.isfinite(acs.q_gei_body), axis=1),
+        probability=tel.spin_as_early_probability,
+        rng=rng_faults,
+    )
+    as_sets = AsSets(t_s=acs.t_s[emit].copy(), q_gei_body=acs.q_gei_body[emit].copy())
+
+    # -- faults: telemetry gaps (every downlinked stream but the PS sets), AS-only gaps,
+    # MF gaps (some placed in coast), isolated bad AS quaternions
+    gaps = fault_intervals(
+        scenario.faults, t0=t0, t1=t1, coast_runs=coast_runs(acs, tel.onboard_period_s)
+    )
+    events = list(gaps.events)
+    events.extend(as_early_events(early_t, 1.0))
     if tm_gaps:
         fss = _keep(fss, ~gap_mask(fss.t_s, tm_gaps))
         tam = _keep(tam, ~gap_mask(tam.t_s, tm_gaps))
         wheel = _keep(wheel, ~gap_mask(wheel.t_s, tm_gaps))
         mta = _keep(mta, ~gap_mask(mta.t_s, tm_gaps))
-        ps = _keep(ps, ~gap_mask(ps.t_s, tm_gaps))
-        rs = _keep(rs, ~gap_mask(t_rs, tm_gaps))
-        as_sets = _keep(as_sets, ~gap_mask(as_sets.t_s, tm_gaps))
-    if mf_gaps:
-        tam = _keep(tam, ~gap_mask(tam.t_s, mf_gaps))
+    if tm_gaps or gaps.as_only:
+        as_sets = _keep(as_sets, ~gap_mask(as_sets.t_s, tm_gaps + gaps.as_only))
+    if gaps.mf:
+        tam = _keep(tam, ~gap_mask(tam.t_s, gaps.mf))
     for f in scenario.faults:
         if isinstance(f, BadQuaternions):
             as_sets, bad_t = inject_bad_quaternions(as_sets, fault=f, t_ref_s=t0, rng=rng_faults)
             events.extend(bad_quaternion_events(f, bad_t))
 
+    # -- the MDF generator's attitude (seed 000 sections 3-4, 6): PS sets from the most
+    # recent AS set of the day; RS sets on spin days (spin AS rule in force onboard)
+    ps = ps_mdf_attitude(ps, as_sets)
+    j_rs = np.clip(np.searchsorted(acs.t_s, rs.t_s + RS_MIDPOINT_S), 0, max(len(acs) - 1, 0))
+    rs_spin = acs.spin[j_rs] if len(acs) else np.zeros(len(rs), dtype=bool)
+    rs = rs_mdf_attitude(rs, as_sets, ps_all, np.asarray(rs_spin, dtype=bool))
+
     # -- truth samples and events
     truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
     events.extend(mode_events(truth, t_grid))
+    events.extend(spin_transition_events(scenario.spin_transitions, t0=t0, t1=t1))
     events.extend(coast_events(acs, tel.onboard_period_s))
     events.extend(eclipse_events(env, dt))
     events.sort(key=lambda e: (e.start_s, e.kind))
@@ -411,4 +483,6 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         truth=truth_rec,
         events=tuple(events),
         acs=acs,
+        rs_truth=rs_truth,
+        assumed_truth=assumed_truth_record(scenario),
     )

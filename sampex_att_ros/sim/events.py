@@ -2,8 +2,9 @@
 
 - :class:`TruthSamples`: the /truth/state stream (truth at the playback times).
 - :class:`SimEvent`: one /truth/event (sampex_att_msgs/TruthEvent): an injected
-  fault (telemetry gap, MF gap, bad AS quaternion, ephemeris offset), a pointing
-  mode segment, an onboard-ACS coast period (seed 000 section 4) or an eclipse.
+  fault (telemetry gap, AS-only gap, MF gap, bad AS quaternion, early spin AS set,
+  ephemeris offset with its declared time law), a pointing mode segment, a Table A1
+  spin transition, an onboard-ACS coast period (seed 000 section 4) or an eclipse.
 
 The record types live in :mod:`sampex_att_ros.core.streams.truth` (the data
 contract); the builders here turn the engine's arrays into those records, and the
@@ -11,6 +12,8 @@ engine (sim.engine.simulate) calls them.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,6 +28,8 @@ from sampex_att_ros.core.acs.processor import (
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.streams.truth import (
+    KIND_AS_EARLY,
+    KIND_AS_GAP,
     KIND_BAD_QUATERNION,
     KIND_COAST,
     KIND_ECLIPSE,
@@ -35,13 +40,25 @@ from ..core.streams.truth import (
     SimEvent,
     TruthSamples,
 )
-from .faults import BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap, ephemeris_offset_s
+from .faults import (
+    AsGap,
+    BadQuaternions,
+    EphemerisOffset,
+    Fault,
+    MfGap,
+    TelemetryGap,
+    ephemeris_offset_model,
+    ephemeris_offset_s,
+)
 from .scenarios import MODE_NAMES
 from .truth import Environment, TruthTrajectory
 
 __all__ = [
+    "FaultIntervals",
+    "as_early_events",
     "bad_quaternion_events",
     "coast_events",
+    "coast_runs",
     "eclipse_events",
     "fault_intervals",
     "mode_events",
@@ -84,31 +101,54 @@ def truth_samples(
     )
 
 
-def fault_intervals(
-    faults: tuple[Fault, ...], *, t0: float, t1: float
-) -> tuple[list[tuple[float, float]], list[tuple[float, float]], list[SimEvent]]:
-    """Absolute telemetry-gap and MF-gap intervals [start, end) and their events.
+@dataclass(frozen=True)
+class FaultIntervals:
+    """Absolute [start, end) intervals of the gap faults of a span, and their events."""
 
-    Also the ephemeris-offset event (one per fault, spanning the day).  Offsets in
-    the scenario are from its start ``t0``; ``t1`` is the end of the span: gaps
-    starting at or after it (a shortened run) are left out.
+    telemetry: list[tuple[float, float]]
+    as_only: list[tuple[float, float]]
+    mf: list[tuple[float, float]]
+    events: list[SimEvent]
+
+
+def fault_intervals(
+    faults: tuple[Fault, ...],
+    *,
+    t0: float,
+    t1: float,
+    coast_runs: list[tuple[float, float]] | None = None,
+) -> FaultIntervals:
+    """Absolute telemetry-gap, AS-gap and MF-gap intervals [start, end) and their events.
+
+    Also the ephemeris-offset event (one per fault, spanning the span, with its time
+    law in fields: value at start, value_end, model coefficients per second).  Offsets
+    in the scenario are from its start ``t0`` (an MF gap with ``in_coast = k`` from the
+    start of ``coast_runs[k]``); ``t1`` is the end of the span: gaps starting at or
+    after it (a shortened run) are left out.
     """
     events: list[SimEvent] = []
-    tm_gaps: list[tuple[float, float]] = []
-    mf_gaps: list[tuple[float, float]] = []
+    tm: list[tuple[float, float]] = []
+    as_only: list[tuple[float, float]] = []
+    mf: list[tuple[float, float]] = []
+    runs = coast_runs or []
     for f in faults:
-        if isinstance(f, (TelemetryGap, MfGap)) and t0 + f.start_s >= t1:
-            continue
-        if isinstance(f, TelemetryGap):
-            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
-            tm_gaps.append((a, b))
-            events.append(
-                SimEvent(KIND_TELEMETRY_GAP, a, b, f.duration_s, f"telemetry gap of {f.duration_s:g} s")
-            )
-        elif isinstance(f, MfGap):
-            a, b = t0 + f.start_s, t0 + f.start_s + f.duration_s
-            mf_gaps.append((a, b))
-            events.append(SimEvent(KIND_MF_GAP, a, b, f.duration_s, f"MF gap of {f.duration_s:g} s"))
+        if isinstance(f, (TelemetryGap, AsGap, MfGap)):
+            base = t0
+            if isinstance(f, MfGap) and f.in_coast >= 0:
+                if f.in_coast >= len(runs):
+                    continue
+                base = runs[f.in_coast][0]
+            a, b = base + f.start_s, base + f.start_s + f.duration_s
+            if a >= t1:
+                continue
+            if isinstance(f, TelemetryGap):
+                kind, label, target = KIND_TELEMETRY_GAP, "telemetry gap (PS sets kept)", tm
+            elif isinstance(f, AsGap):
+                kind, label, target = KIND_AS_GAP, "AS-only gap", as_only
+            else:
+                kind, label, target = KIND_MF_GAP, "MF gap", mf
+            target.append((a, b))
+            events.append(SimEvent(kind, a, b, f.duration_s, f"{label} of {f.duration_s:g} s"))
         elif isinstance(f, EphemerisOffset):
             off = ephemeris_offset_s(np.array([t0, t1]), t_ref_s=t0, fault=f)
             events.append(
@@ -117,11 +157,37 @@ def fault_intervals(
                     t0,
                     t1,
                     float(off[0]),
-                    f"PS ephemeris in-track time offset {off[0]:g} s at start, "
-                    f"{off[1]:g} s at end (seed 000 Appendix B)",
+                    "onboard/PS ephemeris lags the craft in-track, r_ps(t) = r(t - offset(t)); "
+                    "value/value_end = offset (s) at start/end, model = its polynomial in "
+                    "t - start (seed 000 Appendix B)",
+                    value_end=float(off[1]),
+                    model=ephemeris_offset_model(f),
                 )
             )
-    return tm_gaps, mf_gaps, events
+    return FaultIntervals(tm, as_only, mf, events)
+
+
+def as_early_events(times_s: FloatArray, advance_s: float) -> list[SimEvent]:
+    """One KIND_AS_EARLY event per spin-mode AS set issued early (value = advance, s)."""
+    return [
+        SimEvent(
+            KIND_AS_EARLY,
+            float(t),
+            float(t),
+            float(advance_s),
+            f"spin-mode AS set {advance_s:g} s early (seed 000 section 6)",
+        )
+        for t in times_s
+    ]
+
+
+def coast_runs(acs: AcsOutput, period_s: float) -> list[tuple[float, float]]:
+    """[start, end) UTC s of every onboard-ACS coast run (gated on the sun-B angle)."""
+    out = []
+    for a, b in _runs(acs.coast_sun_b):
+        end = float(acs.t_s[b]) if b < acs.t_s.shape[0] else float(acs.t_s[b - 1] + period_s)
+        out.append((float(acs.t_s[a]), end))
+    return out
 
 
 def bad_quaternion_events(fault: BadQuaternions, times_s: FloatArray) -> list[SimEvent]:

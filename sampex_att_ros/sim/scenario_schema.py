@@ -19,7 +19,7 @@ import numpy as np
 from sampex_att_ros.core.errors import CoreError
 
 from .errors import ScenarioError, SimError
-from .faults import BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap
+from .faults import AsGap, BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap
 from .sensors import FssParams, MtaParams, SensorConfig, TamParams, WheelParams
 from .telemetry import RsCountModel, TelemetryParams
 
@@ -150,16 +150,19 @@ def read_telemetry(ctx: ScenarioReader, value: Any) -> TelemetryParams:
         extra["count_model"] = ctx.dataclass_from(
             RsCountModel, data.pop("count_model"), "telemetry.count_model"
         )
-    if "ps_phase_s" in data and data["ps_phase_s"] is not None:
-        phase = ctx.number(data["ps_phase_s"], "telemetry.ps_phase_s")
-        if not 0.0 <= phase <= 5.0:
-            raise ctx.fail("telemetry.ps_phase_s", f"expected in [0, 5] s, got {phase}")
+    if "rs_phase_s" in data:
+        raw = data.pop("rs_phase_s")
+        phase = None if raw is None else ctx.integer(raw, "telemetry.rs_phase_s")
+        if phase is not None and not 0 <= phase <= 5:
+            raise ctx.fail("telemetry.rs_phase_s", f"expected a whole second 0-5, got {phase}")
+        extra["rs_phase_s"] = phase
     result: TelemetryParams = ctx.dataclass_from(TelemetryParams, data, "telemetry", **extra)
     return result
 
 
 _FAULT_KINDS: dict[str, Any] = {
     "telemetry_gap": TelemetryGap,
+    "as_gap": AsGap,
     "mf_gap": MfGap,
     "bad_quaternions": BadQuaternions,
     "ephemeris_offset": EphemerisOffset,
@@ -207,7 +210,7 @@ def _fault_from(ctx: ScenarioReader, cls: Any, data: dict[str, Any], where: str)
         w = f"{where}.{f.name}"
         if f.name == "at_s":
             kwargs[f.name] = tuple(raw)
-        elif f.name == "count":
+        elif f.name in ("count", "in_coast"):
             kwargs[f.name] = ctx.integer(raw, w)
         elif f.name == "duration_s" and raw is None and cls is BadQuaternions:
             kwargs[f.name] = None

@@ -17,6 +17,9 @@ Layout (every assumed number is documented in the file itself)::
       max_tle_age_days: float      # |TLE epoch - start| limit, default 30 days
     field_model: {epoch_year: float, degree: int}   # onboard/PS model, default 1990, 10
     modes: [{start_s: float (offset from start), mode: NAME, params: {...}}]
+    spin_transition:               # instead of modes: segments from a Table A1 row
+      {table_a1_row: "YYYY/DDD", transition: spin_up|spin_down, non_spin_mode: NAME,
+       spin_rate_rps: float}       # (sim.spin_schedule; seed 000 Appendix A)
     initial: {q_gei_body: [x, y, z, w], omega_body_rps: [3], wheel_speed_rps: float}
     spacecraft: {SpacecraftParams field: value}
     control: {ControlParams field: value}
@@ -58,6 +61,7 @@ from .faults import Fault
 from .scenario_schema import ScenarioReader, read_acs, read_faults, read_sensors, read_telemetry
 from .sensors import SensorConfig
 from .spacecraft import SpacecraftParams
+from .spin_schedule import SpinTransitionSpec, table_a1_segments
 from .telemetry import TelemetryParams
 
 __all__ = [
@@ -138,6 +142,7 @@ class Scenario:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     telemetry: TelemetryParams = field(default_factory=TelemetryParams)
     faults: tuple[Fault, ...] = ()
+    spin_transitions: tuple[SpinTransitionSpec, ...] = ()
     acs: dict[str, Any] = field(default_factory=dict)
     field_model: OnboardFieldModel = field(default_factory=OnboardFieldModel)
     source: str = ""
@@ -181,8 +186,10 @@ def scenario_names() -> list[str]:
 # ---------------------------------------------------------------------------
 # sections
 
-_TOP_REQUIRED = {"name", "description", "start", "duration_s", "seed", "orbit", "modes"}
+_TOP_REQUIRED = {"name", "description", "start", "duration_s", "seed", "orbit"}
 _TOP_ALLOWED = _TOP_REQUIRED | {
+    "modes",
+    "spin_transition",
     "dt_s",
     "initial",
     "spacecraft",
@@ -297,6 +304,35 @@ def _modes(ctx: ScenarioReader, value: Any, duration_s: float) -> tuple[ModeSpec
     return tuple(out)
 
 
+def _spin_transition(
+    ctx: ScenarioReader, value: Any, t0: float, duration_s: float
+) -> tuple[list[dict[str, Any]], SpinTransitionSpec]:
+    """Mode segments of a ``spin_transition`` section from the shipped Table A1."""
+    from ..io.spin_table import load_spin_table  # the table file is read by io
+
+    where = "spin_transition"
+    data = ctx.mapping(value, where)
+    keys = {"table_a1_row", "transition", "non_spin_mode", "spin_rate_rps"}
+    ctx.keys(data, where, allowed=keys, required={"table_a1_row", "transition", "non_spin_mode"})
+    non_spin = ctx.string(data["non_spin_mode"], f"{where}.non_spin_mode").lower()
+    if non_spin not in ("orr", "morr_ram", "morr_noram"):
+        raise ctx.fail(f"{where}.non_spin_mode", f"expected orr, morr_ram or morr_noram, got {non_spin!r}")
+    rate = ctx.number(data.get("spin_rate_rps", 0.1053), f"{where}.spin_rate_rps")
+    try:
+        segs, spec = table_a1_segments(
+            load_spin_table(),
+            row_day=ctx.string(data["table_a1_row"], f"{where}.table_a1_row"),
+            transition=ctx.string(data["transition"], f"{where}.transition"),
+            t0_s=t0,
+            duration_s=duration_s,
+            non_spin_mode=non_spin,
+            spin_rate_rps=rate,
+        )
+    except (ScenarioError, CoreError) as exc:
+        raise ctx.fail(where, str(exc)) from exc
+    return [{"start_s": a, "mode": m, "params": p} for a, m, p in segs], spec
+
+
 def _initial(ctx: ScenarioReader, value: Any) -> dict[str, Any]:
     data = ctx.mapping(value, "initial")
     ctx.keys(
@@ -341,7 +377,15 @@ def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) 
     if dt not in (0.5, 1.0):
         raise ctx.fail("dt_s", f"expected 0.5 or 1.0 s, got {dt}")
     tle, orbit = _orbit(ctx, top["orbit"], t0)
-    modes = _modes(ctx, top["modes"], duration)
+    if ("modes" in top) == ("spin_transition" in top):
+        raise ctx.fail("modes", "give exactly one of 'modes' or 'spin_transition'")
+    transitions: tuple[SpinTransitionSpec, ...] = ()
+    if "spin_transition" in top:
+        raw_modes, spec = _spin_transition(ctx, top["spin_transition"], t0, duration)
+        modes = _modes(ctx, raw_modes, duration)
+        transitions = (spec,)
+    else:
+        modes = _modes(ctx, top["modes"], duration)
     initial = _initial(ctx, top["initial"]) if "initial" in top else {}
     spacecraft = (
         ctx.dataclass_from(SpacecraftParams, top["spacecraft"], "spacecraft")
@@ -373,6 +417,7 @@ def parse_scenario(data: Any, *, source: str, expected_name: str | None = None) 
         sensors=sensors,
         telemetry=telemetry,
         faults=faults,
+        spin_transitions=transitions,
         acs=acs,
         field_model=field_model,
         source=source,

@@ -50,8 +50,22 @@ dataclasses whose defaults come from seed 002 section 4 and SAMPEX_FACTS
   subtracts ``(1 - rod_compensation_residual) C_rod m`` from the digitised raw
   reading (residual ASSUMED 0), so the onboard sample and the downlinked MF set
   are the same reading after/before compensation.
-- Wheel tachometer noise ~1 rad/s (seed 002 section 4).
-- MTA telemetry: the commanded dipole, optionally digitised (ASSUMED step 0).
+- Wheel tachometer noise ~1 rad/s (seed 002 section 4).  Telemetry quirks of seed 002
+  section 7 as options: a conversion factor ``scale`` (ASSUMED 1) and ``sign`` (-1 =
+  "wheel speeds ... deliberately given the wrong sign", Figure 5; "used during
+  prelaunch tests ... to detect and rectify the conversion factor for telemetered wheel
+  data"), and ``hold_first`` (the SIM722 run: "a constant wheel speed equal to the value
+  at 0 sec", Figure 3).
+- MTA telemetry: the commanded dipole, optionally digitised (ASSUMED step 0).  A torquer
+  calibration error (seed 002 Figure 6: "rate errors of about 1 deg/hour appear in phase
+  with MTA activity ... the MTA needs to be calibrated") is an option: the rods produce
+  ``m_true = (I + diag(scale_factor_error)) R(misalignment) m_cmd`` and the telemetry
+  reports ``m_cmd``; the truth dynamics use ``m_true`` (the dipole of the control law),
+  so the telemetered dipole is ``M^-1 m_true`` (both ASSUMED 0 by default).
+- Torque-rod field in the raw MF sets (seed 000 Appendix B: "that information is not
+  available to us in the MDFs"): the MF sets keep ``C_rod m_true``; the coupling
+  ``C_rod`` is published with the bag's assumed truth (sim.assumed_truth), so a filter
+  that has the torquer telemetry (the RTSF) can subtract ``C_rod M m_cmd``.
 """
 
 from __future__ import annotations
@@ -257,24 +271,54 @@ def _triple(v: FloatArray) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class WheelParams:
-    """Wheel tachometer: noise_rps (seed 002 section 4: ~1 rad/s), quantum_rps (ASSUMED 0)."""
+    """Wheel tachometer (module docstring; seed 002 sections 4 and 7).
+
+    noise_rps: white noise, rad/s (seed 002 section 4: ~1 rad/s).
+    quantum_rps: digitisation, rad/s (ASSUMED 0).
+    scale: telemetry conversion factor, dimensionless, > 0 (ASSUMED 1).
+    sign: +1, or -1 for the wrong-sign telemetry of seed 002 Figure 5.
+    hold_first: report the first sample's speed throughout (seed 002 Figure 3, SIM722).
+    """
 
     noise_rps: float = 1.0
     quantum_rps: float = 0.0
+    scale: float = 1.0
+    sign: float = 1.0
+    hold_first: bool = False
 
     def __post_init__(self) -> None:
         _require(self.noise_rps >= 0.0, "WheelParams.noise_rps", ">= 0", self.noise_rps)
         _require(self.quantum_rps >= 0.0, "WheelParams.quantum_rps", ">= 0", self.quantum_rps)
+        _require(self.scale > 0.0, "WheelParams.scale", "> 0", self.scale)
+        _require(self.sign in (-1.0, 1.0), "WheelParams.sign", "+1 or -1", self.sign)
 
 
 @dataclass(frozen=True)
 class MtaParams:
-    """Torquer dipole telemetry: quantum_Am2 digitisation (ASSUMED 0 = exact)."""
+    """Torquer dipole telemetry and calibration (module docstring; seed 002 Figure 6).
+
+    quantum_Am2: digitisation, A m^2 (ASSUMED 0 = exact).
+    scale_factor_error: per-rod fractional error of the produced dipole (ASSUMED 0); > -1.
+    misalignment_deg: rotation vector (deg) of the rods' axes from the body axes (ASSUMED 0).
+    """
 
     quantum_Am2: float = 0.0
+    scale_factor_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    misalignment_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         _require(self.quantum_Am2 >= 0.0, "MtaParams.quantum_Am2", ">= 0", self.quantum_Am2)
+        _require(len(self.scale_factor_error) == 3 and min(self.scale_factor_error) > -1.0,
+                 "MtaParams.scale_factor_error", "3 values, each > -1", self.scale_factor_error)
+        _require(len(self.misalignment_deg) == 3
+                 and float(np.linalg.norm(self.misalignment_deg)) < 10.0,
+                 "MtaParams.misalignment_deg", "3 values, norm < 10 deg", self.misalignment_deg)
+
+    def dipole_matrix(self) -> FloatArray:
+        """``M`` (3, 3): produced dipole = M commanded dipole (I for a calibrated MTA)."""
+        rot = Rotation.from_rotvec(np.deg2rad(np.asarray(self.misalignment_deg, dtype=np.float64)))
+        scale = np.diag(1.0 + np.asarray(self.scale_factor_error, dtype=np.float64))
+        return np.asarray(scale @ rot.as_matrix(), dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -412,14 +456,21 @@ def sample_wheel(
     w = np.asarray(speed_true_rps, dtype=np.float64)
     if w.shape != t.shape:
         raise ValueError(f"sample_wheel: t_s {t.shape} and speed {w.shape} must share N")
-    noisy = w + params.noise_rps * rng.standard_normal(t.shape[0])
+    noisy = params.sign * params.scale * w + params.noise_rps * rng.standard_normal(t.shape[0])
+    if params.hold_first and noisy.size:
+        noisy = np.full_like(noisy, noisy[0])
     return WheelSamples(t_s=t.copy(), speed_rps=quantize(noisy, params.quantum_rps))
 
 
 def sample_mta(t_s: FloatArray, dipole_body_Am2: FloatArray, *, params: MtaParams) -> MtaSamples:
-    """Torquer telemetry at ``t_s``: the commanded dipole (N, 3) A m^2, digitised."""
+    """Torquer telemetry at ``t_s``: the commanded dipole ``M^-1 m_true`` (N, 3) A m^2, digitised.
+
+    ``dipole_body_Am2`` is the dipole the rods really produce (the truth dynamics);
+    ``M`` = :meth:`MtaParams.dipole_matrix` (identity by default).
+    """
     t = _times(t_s)
     m = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
     if m.shape[0] != t.shape[0]:
         raise ValueError(f"sample_mta: t_s {t.shape} and dipole {m.shape} must share N")
-    return MtaSamples(t_s=t.copy(), dipole_body_Am2=quantize(m, params.quantum_Am2))
+    cmd = np.linalg.solve(params.dipole_matrix(), m.T).T
+    return MtaSamples(t_s=t.copy(), dipole_body_Am2=quantize(cmd, params.quantum_Am2))

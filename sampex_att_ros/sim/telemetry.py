@@ -3,7 +3,13 @@
 - Playback streams (FSS, TAM/MF, wheel, MTA): every 5 s (SAMPEX_FACTS, seed 002
   section 4), anchored at the start of the UTC day plus a phase.
 - PS sets: exactly 14,400 a day, the first 0-5 s into the day, then every 6 s
-  (seed 000 section 3 and SAMPEX_FACTS "14,400 PS sets a day").
+  (seed 000 section 3 and SAMPEX_FACTS "14,400 PS sets a day").  They are computed on
+  the ground, so they exist in telemetry gaps too.  Their phase is that of the first
+  RS set of the day: "the phasing was chosen so that a PS set time stamp would
+  synchronize with the time stamp of the first RS set of the day"
+  (:func:`ps_phase_of_day`: that whole-second stamp modulo 6 s).
+- The RS accumulations start on whole UTC seconds, the first of each day
+  ``rs_phase_s`` (an integer 0-5 s) into it (ASSUMED: drawn from the seed when None).
 - RS sets: 6 s accumulations starting at their time stamp (seed 000 section 3).
   The stamp is "read off a spacecraft clock": whole clock seconds (the clock
   reading at the start of the accumulation, truncated to its 1 s tick), from a
@@ -41,8 +47,10 @@ __all__ = [
     "correct_rs_jitter",
     "make_rs_sets",
     "periodic_schedule",
+    "ps_phase_of_day",
     "ps_schedule",
     "rs_clock_stamps",
+    "rs_clock_ticks",
     "rs_counts",
     "rs_schedule",
 ]
@@ -88,29 +96,33 @@ class TelemetryParams:
 
     playback_period_s: 5 s playback streams; playback_phase_s: offset from the day
       start (ASSUMED 0; rounded to the simulation grid by the engine).
-    ps_period_s: 6 s; ps_phase_s: first PS set this far into the day, in [0, 5];
-      None = drawn uniformly from [0, 5) with the scenario seed.
-    rs_period_s: 6 s accumulation; rs_offset_s: RS accumulation starts this long after
-      the PS times (ASSUMED 0).
+    ps_period_s: 6 s (the PS phase follows the first RS stamp of each day).
+    rs_phase_s: the first RS accumulation of each UTC day starts this many whole
+      seconds into it, 0-5; None = drawn from {0, ..., 5} with the scenario seed.
+    rs_period_s: 6 s accumulation.
     rs_clock_offset_s: spacecraft clock minus UTC at 00:00 UTC of each day (ASSUMED 0).
     rs_clock_drift_s_per_day: linear clock drift over each UTC day (seed 000: about 1 s
       by the end of the day).
     rs_jitter_probability: chance that an RS stamp is off by +-1 s (ASSUMED 0.01);
       jittered sets are isolated (never two in a row).
-    onboard_period_s: cadence of the onboard ACS samples (ASSUMED 1 s).
+    onboard_period_s: cadence of the onboard ACS samples (ASSUMED 1 s; 0.5 s with a 0.5 s
+      real-time stream, seed 002 section 4 "0.5 sec for real-time data").
+    spin_as_early_probability: chance that a spin-mode AS set comes 1 s early, after which
+      the 6 s cadence continues from it (seed 000 section 6: "once every six seconds
+      (sometimes a bit less)"; ASSUMED 0.01).
     count_model: RS count rates.
     """
 
     playback_period_s: float = 5.0
     playback_phase_s: float = 0.0
     ps_period_s: float = 6.0
-    ps_phase_s: float | None = None
+    rs_phase_s: int | None = None
     rs_period_s: float = 6.0
-    rs_offset_s: float = 0.0
     rs_clock_offset_s: float = 0.0
     rs_clock_drift_s_per_day: float = 1.0
     rs_jitter_probability: float = 0.01
     onboard_period_s: float = 1.0
+    spin_as_early_probability: float = 0.01
     count_model: RsCountModel = RsCountModel()
 
     def __post_init__(self) -> None:
@@ -118,8 +130,17 @@ class TelemetryParams:
             value = getattr(self, name)
             if not value > 0.0:
                 raise ValueError(f"TelemetryParams.{name}: expected > 0, got {value}")
-        if self.ps_phase_s is not None and not 0.0 <= self.ps_phase_s <= 5.0:
-            raise ValueError(f"TelemetryParams.ps_phase_s: expected in [0, 5], got {self.ps_phase_s}")
+        if self.rs_phase_s is not None and (
+            isinstance(self.rs_phase_s, bool) or self.rs_phase_s not in range(6)
+        ):
+            raise ValueError(
+                f"TelemetryParams.rs_phase_s: expected an integer 0-5 s, got {self.rs_phase_s!r}"
+            )
+        if not 0.0 <= self.spin_as_early_probability <= 0.5:
+            raise ValueError(
+                "TelemetryParams.spin_as_early_probability: expected in [0, 0.5], "
+                f"got {self.spin_as_early_probability}"
+            )
         if not 0.0 <= self.playback_phase_s < self.playback_period_s:
             raise ValueError(
                 "TelemetryParams.playback_phase_s: expected in [0, playback_period_s), "
@@ -146,26 +167,57 @@ def periodic_schedule(
 
 
 def ps_schedule(
-    t_start_s: float, t_end_s: float, *, phase_s: float, period_s: float = 6.0
+    t_start_s: float,
+    t_end_s: float,
+    *,
+    phase_s: float | dict[float, float],
+    period_s: float = 6.0,
 ) -> FloatArray:
     """PS set times in [t_start, t_end): per UTC day ``day + phase + 6 k``, k < 14,400.
 
     With ``phase_s`` in [0, 5] a full day holds exactly 14,400 sets, the first
-    0-5 s into the day (seed 000 section 3).
+    0-5 s into the day (seed 000 section 3).  ``phase_s`` may map each day start
+    (UTC s) to its own phase (:func:`ps_phase_of_day`); a day it lacks takes the
+    phase of the nearest listed day.
     """
-    if not 0.0 <= phase_s <= 5.0:
-        raise ValueError(f"ps_schedule phase_s: expected in [0, 5], got {phase_s}")
+    phases = phase_s if isinstance(phase_s, dict) else {0.0: float(phase_s)}
+    if not phases:
+        raise ValueError("ps_schedule phase_s: expected at least one phase")
+    for ph in phases.values():
+        if not 0.0 <= ph <= 5.0:
+            raise ValueError(f"ps_schedule phase_s: expected in [0, 5], got {ph}")
     per_day = round(SECONDS_PER_DAY / period_s)
     day0 = np.floor(t_start_s / SECONDS_PER_DAY) * SECONDS_PER_DAY
     out: list[FloatArray] = []
     day = day0
+    keys = sorted(phases)
     while day < t_end_s:
-        t = day + phase_s + np.arange(per_day, dtype=np.float64) * period_s
+        ph = phases[min(keys, key=lambda k: abs(k - day))]
+        t = day + ph + np.arange(per_day, dtype=np.float64) * period_s
         out.append(t[(t >= t_start_s) & (t < t_end_s)])
         day += SECONDS_PER_DAY
     if not out:
         return np.zeros(0, dtype=np.float64)
     return np.asarray(np.concatenate(out), dtype=np.float64)
+
+
+def ps_phase_of_day(
+    rs_stamps_s: FloatArray, day_starts_s: FloatArray, *, default_phase_s: float, period_s: float = 6.0
+) -> dict[float, float]:
+    """PS phase (s, 0-5) of each UTC day: its first RS stamp modulo the 6 s period.
+
+    Seed 000 section 3: "the phasing was chosen so that a PS set time stamp would
+    synchronize with the time stamp of the first RS set of the day".  ``rs_stamps_s``
+    are the downlinked (whole-second) RS stamps, increasing; a day without one takes
+    ``default_phase_s`` (the scheduled first stamp of the day).
+    """
+    stamps = np.asarray(rs_stamps_s, dtype=np.float64)
+    out: dict[float, float] = {}
+    for day in np.asarray(day_starts_s, dtype=np.float64):
+        inside = stamps[(stamps >= day) & (stamps < day + SECONDS_PER_DAY)]
+        phase = float(np.mod(inside[0] - day, period_s)) if inside.size else float(default_phase_s)
+        out[float(day)] = phase
+    return out
 
 
 def rs_schedule(
@@ -174,6 +226,21 @@ def rs_schedule(
     """True (UTC) start times of the RS accumulations in [t_start, t_end - period]."""
     t = periodic_schedule(t_start_s, t_end_s, period_s=period_s, phase_s=phase_s % period_s)
     return np.asarray(t[t + period_s <= t_end_s + 1e-9], dtype=np.float64)
+
+
+def rs_clock_ticks(
+    t_true_s: FloatArray, *, clock_offset_s: float, drift_s_per_day: float, tick_s: float = 1.0
+) -> FloatArray:
+    """Whole-tick spacecraft-clock readings (N,) at the UTC times ``t_true_s`` (no jitter).
+
+    ``floor((t + offset + drift (t - day_start) / 86400) / tick) tick`` (see
+    :func:`rs_clock_stamps`).
+    """
+    t = np.asarray(t_true_s, dtype=np.float64)
+    day = np.floor(t / SECONDS_PER_DAY) * SECONDS_PER_DAY
+    clock = t + clock_offset_s + drift_s_per_day * (t - day) / SECONDS_PER_DAY
+    # 1e-6 s guards stamps that sit exactly on a tick against rounding of t
+    return np.asarray(np.floor(clock / tick_s + 1e-6) * tick_s, dtype=np.float64)
 
 
 def rs_clock_stamps(
@@ -197,10 +264,7 @@ def rs_clock_stamps(
         raise ValueError(f"rs_clock_stamps tick_s: expected > 0, got {tick_s}")
     t = np.asarray(t_true_s, dtype=np.float64)
     n = t.shape[0]
-    day = np.floor(t / SECONDS_PER_DAY) * SECONDS_PER_DAY
-    clock = t + clock_offset_s + drift_s_per_day * (t - day) / SECONDS_PER_DAY
-    # 1e-6 s guards stamps that sit exactly on a tick against rounding of t
-    ticks = np.floor(clock / tick_s + 1e-6) * tick_s
+    ticks = rs_clock_ticks(t, clock_offset_s=clock_offset_s, drift_s_per_day=drift_s_per_day, tick_s=tick_s)
     draw = rng.random(n) < jitter_probability
     signs = np.where(rng.random(n) < 0.5, -1.0, 1.0)
     jitter = np.zeros(n, dtype=bool)

@@ -17,7 +17,7 @@ Streams (DESIGN section 4, seed 000 section 3):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -51,6 +51,20 @@ def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -
             raise ValueError(
                 f"{type(record).__name__}.{f.name}: expected shape {want}, got {value.shape}"
             )
+
+
+def _nan(*shape: int) -> FloatArray:
+    return np.full(shape, np.nan, dtype=np.float64)
+
+
+def _fill_optional(record: object, defaults: dict[str, tuple[tuple[int, ...], object]]) -> None:
+    """Replace optional fields left at their empty default by (N, ...) arrays of a fill value."""
+    n = record.t_s.shape[0]  # type: ignore[attr-defined]
+    for name, (trailing, fill) in defaults.items():
+        value = getattr(record, name)
+        if isinstance(value, np.ndarray) and value.shape[0] == 0 and n > 0:
+            dtype = np.bool_ if isinstance(fill, bool) else np.float64
+            object.__setattr__(record, name, np.full((n, *trailing), fill, dtype=dtype))
 
 
 class _Stream:
@@ -119,7 +133,15 @@ class MtaSamples(_Stream):
 
 @dataclass(frozen=True)
 class PsSets(_Stream):
-    """PS sets: ephemeris (gei), geodetic position, onboard-model field (T, gei), sun (gei)."""
+    """PS sets: ephemeris (gei), geodetic position, onboard-model field (T, gei), sun (gei).
+
+    The ``mdf_*`` fields are the MDF generator's attitude of each set (seed 000 sections
+    3-4): ``q_mdf_gei_body`` (N, 4) the most recent AS quaternion of the day (the first one
+    of the day before it; direction cosines A = R(q)^T), pitch/zenith/azimuth (N,) rad
+    computed from it with this set's position and model field, and
+    ``mdf_quaternion_age_s`` (N,) the PS time minus the time of the AS set used.  NaN
+    where unknown (no AS set that day, or a source without them); optional (NaN-filled).
+    """
 
     t_s: FloatArray
     sequence: IntArray
@@ -131,23 +153,69 @@ class PsSets(_Stream):
     b_model_gei_T: FloatArray
     sun_gei: FloatArray
     in_eclipse: BoolArray
+    q_mdf_gei_body: FloatArray = field(default_factory=lambda: _nan(0, 4))
+    mdf_pitch_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_zenith_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_azimuth_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_quaternion_age_s: FloatArray = field(default_factory=lambda: _nan(0))
 
     def __post_init__(self) -> None:
-        _check(self, {"r_gei_m": (3,), "v_gei_mps": (3,), "b_model_gei_T": (3,), "sun_gei": (3,)})
+        _fill_optional(
+            self,
+            {
+                "q_mdf_gei_body": ((4,), np.nan),
+                "mdf_pitch_rad": ((), np.nan),
+                "mdf_zenith_rad": ((), np.nan),
+                "mdf_azimuth_rad": ((), np.nan),
+                "mdf_quaternion_age_s": ((), np.nan),
+            },
+        )
+        _check(
+            self,
+            {
+                "r_gei_m": (3,),
+                "v_gei_mps": (3,),
+                "b_model_gei_T": (3,),
+                "sun_gei": (3,),
+                "q_mdf_gei_body": (4,),
+            },
+        )
 
 
 @dataclass(frozen=True)
 class RsSets(_Stream):
-    """RS sets: spacecraft-clock stamps (drift and jitter included) and 6 s counts."""
+    """RS sets: spacecraft-clock stamps (drift and jitter included) and 6 s counts.
+
+    The ``mdf_*`` fields are the MDF generator's RS-set attitude on spin days (seed 000
+    sections 3 and 6) at the accumulation midpoint (stamp + 3 s): ``q_mdf_gei_body``
+    (N, 4), pitch/zenith/azimuth (N,) rad, and ``mdf_coast`` (N,) true where the coast
+    rule (0.1053 rad/s about +Y from the last quaternion) gave it.  NaN (coast false)
+    on non-spin days and where unknown; optional (NaN-filled).
+    """
 
     t_s: FloatArray
     sequence: IntArray
     counts: FloatArray
+    q_mdf_gei_body: FloatArray = field(default_factory=lambda: _nan(0, 4))
+    mdf_pitch_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_zenith_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_azimuth_rad: FloatArray = field(default_factory=lambda: _nan(0))
+    mdf_coast: BoolArray = field(default_factory=lambda: np.zeros(0, dtype=np.bool_))
 
     def __post_init__(self) -> None:
         if self.counts.ndim != 2:
             raise ValueError(f"RsSets.counts: expected shape (N, channels), got {self.counts.shape}")
-        _check(self, {"counts": (self.counts.shape[1],)})
+        _fill_optional(
+            self,
+            {
+                "q_mdf_gei_body": ((4,), np.nan),
+                "mdf_pitch_rad": ((), np.nan),
+                "mdf_zenith_rad": ((), np.nan),
+                "mdf_azimuth_rad": ((), np.nan),
+                "mdf_coast": ((), False),
+            },
+        )
+        _check(self, {"counts": (self.counts.shape[1],), "q_mdf_gei_body": (4,)})
 
 
 @dataclass(frozen=True)

@@ -8,18 +8,22 @@ period or an eclipse; ``kind`` is a sampex_att_msgs/TruthEvent KIND_* number).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..arrays import BoolArray, FloatArray, IntArray
 
 __all__ = [
+    "KIND_AS_EARLY",
+    "KIND_AS_GAP",
     "KIND_BAD_QUATERNION",
     "KIND_COAST",
     "KIND_ECLIPSE",
     "KIND_EPHEMERIS_OFFSET",
     "KIND_MF_GAP",
     "KIND_MODE_CHANGE",
+    "KIND_SPIN_TRANSITION",
     "KIND_TELEMETRY_GAP",
+    "RsTruth",
     "SimEvent",
     "TruthSamples",
 ]
@@ -33,17 +37,61 @@ KIND_EPHEMERIS_OFFSET = 3
 KIND_MODE_CHANGE = 4
 KIND_COAST = 5
 KIND_ECLIPSE = 6
+KIND_AS_GAP = 7
+KIND_SPIN_TRANSITION = 8
+KIND_AS_EARLY = 9
 
 
 @dataclass(frozen=True)
 class SimEvent:
-    """A truth event (/truth/event): kind = TruthEvent KIND_*, times UTC s, value SI."""
+    """A truth event (/truth/event): kind = TruthEvent KIND_*, times UTC s, values SI.
+
+    value / value_end: the kind's value at start / end (NaN if unused); model: its
+    declared time law, polynomial coefficients in (t - start_s) s, lowest order first
+    (KIND_EPHEMERIS_OFFSET: s, s/s, s/s^2); empty if none.
+    """
 
     kind: int
     start_s: float
     end_s: float
     value: float
     detail: str
+    value_end: float = float("nan")
+    model: tuple[float, ...] = field(default_factory=tuple)
+
+
+@dataclass(frozen=True)
+class RsTruth:
+    """Truth of every RS set (/truth/rs_set, seed 000 section 3), first axis N.
+
+    t_s: the set's spacecraft-clock stamp (as in RsSets); sequence: its sequence
+    number; accumulation_start_s: the true UTC start of its 6 s accumulation; jitter_s:
+    the isolated +-1 s stamp jitter (int, 0 = none).
+    """
+
+    t_s: FloatArray
+    sequence: IntArray
+    accumulation_start_s: FloatArray
+    jitter_s: IntArray
+
+    def __post_init__(self) -> None:
+        n = self.t_s.shape[0]
+        for name in ("sequence", "accumulation_start_s", "jitter_s"):
+            got = getattr(self, name).shape
+            if got != (n,):
+                raise ValueError(f"RsTruth.{name}: expected shape ({n},), got {got}")
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+    def select(self, mask: BoolArray) -> RsTruth:
+        """The sets where ``mask`` (N,) is true."""
+        return RsTruth(
+            t_s=self.t_s[mask],
+            sequence=self.sequence[mask],
+            accumulation_start_s=self.accumulation_start_s[mask],
+            jitter_s=self.jitter_s[mask],
+        )
 
 
 @dataclass(frozen=True)
