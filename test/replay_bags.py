@@ -97,11 +97,21 @@ def make_replay_bag(path: Path, *, n_per_topic: int = 3000, seed: int = 1, stora
                     b_model=v3(V3, rng.normal(size=3) * 3e-5),
                     sun=v3(V3, s),
                     in_eclipse=bool(i % 3 == 0),
+                    mdf_orientation=Q(x=q[0], y=q[1], z=q[2], w=q[3]),
+                    mdf_pitch=float(rng.uniform(0, 3.1)),
+                    mdf_zenith=float(rng.uniform(0, 3.1)),
+                    mdf_azimuth=float(rng.uniform(0, 6.2)),
+                    mdf_quaternion_age=float(rng.uniform(0, 600)),
                 ),
                 "/sampex/rs_set": T["sampex_att_msgs/msg/RateSet"](
                     header=h,
                     sequence=i,
                     counts=rng.uniform(0, 1e4, size=int(rng.integers(0, 17))).astype(np.float32),
+                    mdf_orientation=Q(x=q[0], y=q[1], z=q[2], w=q[3]),
+                    mdf_pitch=float("nan"),
+                    mdf_zenith=float("nan"),
+                    mdf_azimuth=float("nan"),
+                    mdf_coast=False,
                 ),
             }
             for topic, msg in msgs.items():

@@ -22,8 +22,16 @@ def _rateset(i: int, n: int) -> object:
         stamp=T["builtin_interfaces/msg/Time"](sec=1000 + i, nanosec=7), frame_id="x"
     )
     rng = np.random.default_rng(i)
+    nan = float("nan")
     return T["sampex_att_msgs/msg/RateSet"](
-        header=hdr, sequence=i, counts=rng.uniform(0, 9, n).astype(np.float32)
+        header=hdr,
+        sequence=i,
+        counts=rng.uniform(0, 9, n).astype(np.float32),
+        mdf_orientation=T["geometry_msgs/msg/Quaternion"](x=nan, y=nan, z=nan, w=nan),
+        mdf_pitch=nan,
+        mdf_zenith=nan,
+        mdf_azimuth=nan,
+        mdf_coast=False,
     )
 
 

@@ -123,9 +123,12 @@ def test_gaps_and_ephemeris_offset_injection() -> None:
     day = simulate(replace(sc, faults=faults), hours=0.75)
     t0 = sc.start_t_s
     gap = (t0 + 600.0, t0 + 1800.0)
-    for rec in (day.fss, day.tam, day.wheel, day.mta, day.ps, day.as_sets):
+    for rec in (day.fss, day.tam, day.wheel, day.mta, day.as_sets):
         assert not np.any((rec.t_s >= gap[0]) & (rec.t_s < gap[1]))
         assert np.any(rec.t_s >= gap[1])
+    # the ground computes the PS sets: present in the gap, exactly 6 s apart (seed 000 sec. 3)
+    assert np.all(np.diff(day.ps.t_s) == 6.0)
+    assert np.any((day.ps.t_s >= gap[0]) & (day.ps.t_s < gap[1]))
     assert not np.any((day.rs.t_s >= gap[0] + 2.0) & (day.rs.t_s < gap[1] - 2.0))
     mf = (day.tam.t_s >= t0 + 120.0) & (day.tam.t_s < t0 + 220.0)
     assert not mf.any()
@@ -133,9 +136,10 @@ def test_gaps_and_ephemeris_offset_injection() -> None:
     assert len(day.truth) == 540  # truth is never gapped
     kinds = [e.kind for e in day.events]
     assert KIND_TELEMETRY_GAP in kinds and KIND_MF_GAP in kinds and KIND_EPHEMERIS_OFFSET in kinds
-    # PS ephemeris at t + offset(t), offset = 60 s + 86400 s/day^2 * tau^2 (tau in days)
+    # the onboard/PS ephemeris lags the craft (seed 000 Appendix B): r(t - offset(t)),
+    # offset = 60 s + 86400 s/day^2 * tau^2 (tau in days)
     tau = (day.ps.t_s - t0) / 86400.0
-    r, _ = propagate(sc.orbit_tle(), day.ps.t_s + 60.0 + 86400.0 * tau**2)
+    r, _ = propagate(sc.orbit_tle(), day.ps.t_s - 60.0 - 86400.0 * tau**2)
     assert np.allclose(day.ps.r_gei_m, r, atol=1e-6)
     r_true, _ = propagate(sc.orbit_tle(), day.ps.t_s)
     assert np.all(np.linalg.norm(day.ps.r_gei_m - r_true, axis=1) > 60.0 * 7000.0)

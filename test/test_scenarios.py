@@ -59,7 +59,7 @@ def test_scenario_contents() -> None:
     re = load_scenario("reentry")
     assert any(isinstance(f, EphemerisOffset) for f in re.faults)
     assert re.orbit.mean_motion_rev_per_day > 15.3  # low orbit
-    assert load_scenario("orr_nominal").telemetry.ps_phase_s is None
+    assert load_scenario("orr_nominal").telemetry.rs_phase_s is None
 
 
 def test_unknown_scenario_lists_known_names() -> None:
@@ -86,7 +86,8 @@ def test_malformed_yaml_names_the_file(tmp_path: Path) -> None:
         (lambda d: d.update(sensors={"fss": {"fov_half_deg": 120.0}}), "sensors.fss"),
         (lambda d: d.update(faults=[{"kind": "meteor"}]), "faults[0].kind"),
         (lambda d: d.update(faults=[{"kind": "mf_gap", "start_s": 1.0}]), "faults[0].duration_s"),
-        (lambda d: d.update(telemetry={"ps_phase_s": 7.0}), "telemetry.ps_phase_s"),
+        (lambda d: d.update(telemetry={"rs_phase_s": 7}), "telemetry.rs_phase_s"),
+        (lambda d: d.update(telemetry={"rs_phase_s": 2.5}), "telemetry.rs_phase_s"),
         (lambda d: d.update(acs={"coast_sunlit_deg": "5"}), "acs.coast_sunlit_deg"),
         (lambda d: d.update(acs={"no_such": 1.0}), "acs.no_such"),
         (lambda d: d.update(field_model={"degree": 14}), "field_model.degree"),

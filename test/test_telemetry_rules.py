@@ -120,9 +120,10 @@ def test_simulated_rs_sets(orr_day: SimDay) -> None:
     assert np.array_equal(rs.t_s, np.round(rs.t_s))  # spacecraft clock: whole seconds
     fixed = correct_rs_jitter(rs.t_s)
     assert np.all(np.diff(fixed) == 6.0)
-    # the stamps are the accumulation starts (the PS times) truncated to the clock tick
+    # accumulations start on whole seconds; the PS phase is that of the day's first RS
+    # stamp (seed 000 section 3: a PS stamp synchronises with the first RS set of the day)
     ps0 = orr_day.ps.t_s[0]
-    assert -1.0 < rs.t_s[0] - ps0 <= 0.0 and ps0 % 1.0 > 0.0
+    assert rs.t_s[0] == ps0 and ps0 % 1.0 == 0.0
 
 
 @pytest.mark.parametrize("name", ["orr_nominal"])
@@ -236,5 +237,6 @@ def test_rs_parameters_from_the_scenario() -> None:
     tel = replace(sc.telemetry, rs_jitter_probability=0.0, rs_clock_offset_s=2.0)
     day = simulate(replace(sc, telemetry=tel, faults=()), hours=0.2)
     assert np.all(np.diff(day.rs.t_s) == 6.0)
-    # stamp = floor(PS time + 2 s offset + drift), drift < 0.01 s this early in the day
-    assert day.rs.t_s[0] == np.floor(day.ps.t_s[0] + 2.0)
+    # stamp = floor(accumulation start + 2 s offset + drift), drift < 0.01 s this early
+    # in the day; the PS sets follow the first stamp's phase (seed 000 section 3)
+    assert np.all(np.mod(day.rs.t_s - day.ps.t_s[0], 6.0) == 0.0)
