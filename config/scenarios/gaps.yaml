@@ -20,6 +20,12 @@ faults:
   - {kind: mf_gap, start_s: 50400.0, duration_s: 600.0}
   - {kind: telemetry_gap, start_s: 10800.0, duration_s: 2400.0}   # > 1800 s: flag 2
   - {kind: bad_quaternions, count: 2, off_axis_deg: 45.0}
+  # An AS-only dropout of 2400 s with the MF sets present (> 1800 s: flag 2), and MF
+  # gaps inside onboard coast periods (flag 3: the ground needs fresh MF sets there).
+  # ASSUMED times/lengths.
+  - {kind: as_gap, start_s: 36000.0, duration_s: 2400.0}
+  - {kind: mf_gap, in_coast: 0, start_s: 30.0, duration_s: 120.0}
+  - {kind: mf_gap, in_coast: 3, start_s: 10.0, duration_s: 60.0}
 # Sensors: the sim/sensors.py defaults (no sensors section).  FSS 0.5 deg and TAM
 # 0.3 mG digitisation from seed 002 section 4; TAM bias (+2.0, -1.5, +1.0) mG,
 # scale-factor errors (+0.8, -1.0, +0.6) %, misalignment 0.56 deg and 1 mG noise

@@ -24,6 +24,10 @@ faults:
   # ASSUMED magnitudes (Figure B4 has no tabulated values): 20 s at the start of
   # the day, growing by 10 s/day and 20 s/day^2 (50 s at the end).
   - {kind: ephemeris_offset, offset_s: 20.0, rate_s_per_day: 10.0, accel_s_per_day2: 20.0}
+  # A 600 s AS-only gap (ASSUMED time): without the wheel the spin axis is ~5 deg off
+  # +Y, so the rotation between the quaternions bracketing it is > 2.5 deg off Y
+  # (flag 102, seed 000 section 6).
+  - {kind: as_gap, start_s: 30000.0, duration_s: 600.0}
 # The momentum wheel failed on 2007/229 (seed 000 Appendix A): wheel stopped and
 # its control loop off.  The craft was spun up to ~1 rpm "so that the spacecraft's
 # angular momentum would provide stability no longer available from the reaction

@@ -119,6 +119,13 @@ _TABLES: dict[str, _Table] = {
             ("b_model_gei_T", _xyz("B_model", "T", "onboard-model field, gei")),
             ("sun_gei", _xyz("Sun", "-", "modelled sun unit vector, gei")),
             ("in_eclipse", (_Col("Eclipse", "0/1", "1 in umbra or penumbra", True),)),
+            ("q_mdf_gei_body", _xyz("MDF_Q", "-", "MDF attitude: most recent AS quaternion of the day "
+                                    "(the first one before it; seed 000 sections 3-4), sampex_body in gei; "
+                                    "direction cosines A = R(q)^T", "XYZW")),
+            ("mdf_pitch_rad", (_Col("MDF_Pitch", "rad", "MDF pitch of particles down the boresight"),)),
+            ("mdf_zenith_rad", (_Col("MDF_Zenith", "rad", "MDF boresight angle from local zenith"),)),
+            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF boresight azimuth from north toward east"),)),
+            ("mdf_quaternion_age_s", (_Col("MDF_Q_age", "s", "PS time minus time of the AS set used"),)),
         ),
         {"sequence": np.int64, "in_eclipse": np.bool_},
     ),
@@ -127,8 +134,16 @@ _TABLES: dict[str, _Table] = {
         "RS set: payload counts accumulated for 6 s from the stamp "
         "(spacecraft clock, drift and jitter included)",
         RsSets,
-        (("sequence", (_Col("Sequence", "-", "RS set index within the day", True),)),),
-        {"sequence": np.int64},
+        (
+            ("sequence", (_Col("Sequence", "-", "RS set index within the day", True),)),
+            ("q_mdf_gei_body", _xyz("MDF_Q", "-", "MDF spin-day attitude at stamp + 3 s (seed 000 "
+                                    "sections 3, 6), sampex_body in gei, NaN off spin days", "XYZW")),
+            ("mdf_pitch_rad", (_Col("MDF_Pitch", "rad", "MDF pitch at stamp + 3 s"),)),
+            ("mdf_zenith_rad", (_Col("MDF_Zenith", "rad", "MDF zenith angle at stamp + 3 s"),)),
+            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF azimuth at stamp + 3 s"),)),
+            ("mdf_coast", (_Col("MDF_Coast", "0/1", "1 = coast rule, 0.1053 rad/s about +Y", True),)),
+        ),
+        {"sequence": np.int64, "mdf_coast": np.bool_},
     ),
     "FSS": _Table(
         "fss",
