@@ -124,7 +124,8 @@ class BagReader:
     @property
     def custom_data(self) -> dict[str, str]:
         """The bag metadata's ``custom_data`` (rosbag2 v6+; empty when absent)."""
-        meta = getattr(self._reader, "metadata", None)
+        storage = getattr(self._reader, "storage", None)
+        meta = getattr(storage, "metadata", None)
         data = getattr(meta, "custom", None) if meta is not None else None
         return {str(k): str(v) for k, v in (data or {}).items()}
 

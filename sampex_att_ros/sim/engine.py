@@ -55,10 +55,12 @@ from sampex_att_ros.core.streams.records import (
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.streams.truth import (
+    KIND_BAD_QUATERNION,
     RsTruth,
     SimEvent,
     TruthSamples,
 )
+from ..io.spin_table import load_spin_table
 from .environment import build_environment, truth_field
 from .errors import SimError
 from .assumed_truth import assumed_truth_record
@@ -72,6 +74,7 @@ from .events import (
     mode_events,
     truth_samples,
 )
+from .flag_labels import table1_flag_labels
 from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
 from .spin_schedule import spin_transition_events
 from .faults import (
@@ -133,6 +136,7 @@ class SimDay:
     acs: AcsOutput
     rs_truth: RsTruth | None = None
     assumed_truth: dict[str, Any] = field(default_factory=dict)
+    flag_labels: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 @dataclass(frozen=True)
@@ -460,6 +464,24 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     rs_spin = acs.spin[j_rs] if len(acs) else np.zeros(len(rs), dtype=bool)
     rs = rs_mdf_attitude(rs, as_sets, ps_all, np.asarray(rs_spin, dtype=bool))
 
+    # -- truth labels: the Table 1 flag each PS set should get (sim.flag_labels)
+    bad_times = np.array([e.start_s for e in events if e.kind == KIND_BAD_QUATERNION])
+    good_as = ~np.isin(as_sets.t_s, bad_times)
+    j_ps = np.searchsorted(acs.t_s, ps.t_s + 1e-6, side="right") - 1
+    coast_ps = np.where(j_ps >= 0, acs.coast[np.clip(j_ps, 0, None)], True) if len(acs) else np.ones(len(ps), bool)
+    gap_ps = gap_mask(ps.t_s, tm_gaps + gaps.as_only)
+    cos_sb = np.einsum("ij,ij->i", ps.sun_gei, ps.b_model_gei_T) / np.linalg.norm(ps.b_model_gei_T, axis=1)
+    flag_labels = table1_flag_labels(
+        ps.t_s,
+        as_good_t_s=as_sets.t_s[good_as],
+        tam_t_s=tam.t_s,
+        acs_coast_at_ps=np.asarray(coast_ps, dtype=bool),
+        gap_at_ps=gap_ps,
+        sun_b_model_rad=np.arccos(np.clip(cos_sb, -1.0, 1.0)),
+        true_q_at=lambda ts: truth.q_gei_body[_grid_index(t_grid, np.rint(ts / dt) * dt, dt, "AS")],
+        spin_table=load_spin_table(),
+    )
+
     # -- truth samples and events
     truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
     events.extend(mode_events(truth, t_grid))
@@ -485,4 +507,5 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
         acs=acs,
         rs_truth=rs_truth,
         assumed_truth=assumed_truth_record(scenario),
+        flag_labels=flag_labels,
     )
