@@ -19,6 +19,7 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
@@ -47,7 +48,7 @@ def main() -> None:
     parser.add_argument("--hours", type=float, default=None)
     parser.add_argument("names", nargs="*")
     args = parser.parse_args()
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in args.names or scenario_names():
         sc = load_scenario(name)
         start = time.perf_counter()

@@ -245,9 +245,11 @@ def test_bag_carries_assumed_truth_rs_truth_and_event_fields(midnight: SimDay, t
     # the rod field stays in the raw MF sets with this coupling (seed 000 Appendix B)
     assert np.allclose(meta["rod_to_tam_T_per_Am2"], sc.sensors.tam.coupling())
     back = read_telemetry_bag(path)
-    assert back.rs_truth is not None and np.array_equal(back.rs_truth.jitter_s, day.rs_truth.jitter_s)
-    ev = [e for e in back.events if e.kind == KIND_EPHEMERIS_OFFSET][0]
-    want = [e for e in day.events if e.kind == KIND_EPHEMERIS_OFFSET][0]
+    assert back.rs_truth is not None and day.rs_truth is not None
+    assert np.array_equal(back.rs_truth.jitter_s, day.rs_truth.jitter_s)
+    ev = next(e for e in back.events if e.kind == KIND_EPHEMERIS_OFFSET)
+    want = next(e for e in day.events if e.kind == KIND_EPHEMERIS_OFFSET)
     assert ev.value_end == want.value_end and ev.model == want.model
+    assert back.ps is not None and back.rs is not None
     assert np.array_equal(back.ps.q_mdf_gei_body, day.ps.q_mdf_gei_body, equal_nan=True)
     assert np.array_equal(back.rs.mdf_coast, day.rs.mdf_coast)

@@ -124,7 +124,7 @@ _TABLES: dict[str, _Table] = {
                                     "direction cosines A = R(q)^T", "XYZW")),
             ("mdf_pitch_rad", (_Col("MDF_Pitch", "rad", "MDF pitch of particles down the boresight"),)),
             ("mdf_zenith_rad", (_Col("MDF_Zenith", "rad", "MDF boresight angle from local zenith"),)),
-            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF boresight azimuth from north toward east"),)),
+            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF boresight azimuth, north toward east"),)),
             ("mdf_quaternion_age_s", (_Col("MDF_Q_age", "s", "PS time minus time of the AS set used"),)),
         ),
         {"sequence": np.int64, "in_eclipse": np.bool_},

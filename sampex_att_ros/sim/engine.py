@@ -61,9 +61,9 @@ from ..core.streams.truth import (
     TruthSamples,
 )
 from ..io.spin_table import load_spin_table
+from .assumed_truth import assumed_truth_record
 from .environment import build_environment, truth_field
 from .errors import SimError
-from .assumed_truth import assumed_truth_record
 from .events import (
     as_early_events,
     bad_quaternion_events,
@@ -74,9 +74,6 @@ from .events import (
     mode_events,
     truth_samples,
 )
-from .flag_labels import table1_flag_labels
-from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
-from .spin_schedule import spin_transition_events
 from .faults import (
     BadQuaternions,
     EphemerisOffset,
@@ -85,9 +82,12 @@ from .faults import (
     gap_mask,
     inject_bad_quaternions,
 )
+from .flag_labels import table1_flag_labels
+from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
 from .pointing import PointingMode
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
+from .spin_schedule import spin_transition_events
 from .telemetry import (
     make_rs_sets,
     periodic_schedule,
@@ -468,7 +468,10 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     bad_times = np.array([e.start_s for e in events if e.kind == KIND_BAD_QUATERNION])
     good_as = ~np.isin(as_sets.t_s, bad_times)
     j_ps = np.searchsorted(acs.t_s, ps.t_s + 1e-6, side="right") - 1
-    coast_ps = np.where(j_ps >= 0, acs.coast[np.clip(j_ps, 0, None)], True) if len(acs) else np.ones(len(ps), bool)
+    if len(acs):
+        coast_ps = np.where(j_ps >= 0, acs.coast[np.clip(j_ps, 0, None)], True)
+    else:
+        coast_ps = np.ones(len(ps), dtype=bool)
     gap_ps = gap_mask(ps.t_s, tm_gaps + gaps.as_only)
     cos_sb = np.einsum("ij,ij->i", ps.sun_gei, ps.b_model_gei_T) / np.linalg.norm(ps.b_model_gei_T, axis=1)
     flag_labels = table1_flag_labels(

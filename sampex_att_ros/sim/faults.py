@@ -186,7 +186,7 @@ def advance_spin_as_sets(
     if t.size < 3 or probability <= 0.0:
         return out, np.zeros(0, dtype=np.float64)
     dt = float(np.median(np.diff(t)))
-    shift = int(round(advance_s / dt))
+    shift = round(advance_s / dt)
     early: list[float] = []
     idx = np.flatnonzero(out & spin)
     k = 1
@@ -201,12 +201,14 @@ def advance_spin_as_sets(
             j += 1
         run = idx[k : j + 1]
         target = run - shift
-        if np.all(target >= 0) and np.all(valid[target]) and np.all(spin[target]):
-            out[run] = False
-            out[target] = True
-            early.append(float(t[target[0]]))
+        if not (np.all(target >= 0) and np.all(valid[target]) and np.all(spin[target])):
+            k += 1
+            continue
+        out[run] = False
+        out[target] = True
+        early.append(float(t[target[0]]))
         idx = np.flatnonzero(out & spin)
-        k = int(np.searchsorted(idx, run[-1] - shift, side="right"))
+        k = int(np.searchsorted(idx, target[0], side="right"))  # the next set may come early too
     return out, np.asarray(early, dtype=np.float64)
 
 

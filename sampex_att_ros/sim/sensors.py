@@ -472,5 +472,5 @@ def sample_mta(t_s: FloatArray, dipole_body_Am2: FloatArray, *, params: MtaParam
     m = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
     if m.shape[0] != t.shape[0]:
         raise ValueError(f"sample_mta: t_s {t.shape} and dipole {m.shape} must share N")
-    cmd = np.linalg.solve(params.dipole_matrix(), m.T).T
+    cmd = np.asarray(np.linalg.solve(params.dipole_matrix(), m.T).T, dtype=np.float64)
     return MtaSamples(t_s=t.copy(), dipole_body_Am2=quantize(cmd, params.quantum_Am2))
