@@ -137,6 +137,11 @@ COAST_BAND: dict[str, tuple[float, float]] = {
     "spin": (0.05, 0.35),  # [0.20]
     "spin_up": (0.05, 0.40),  # [0.20]
     "sun_acquisition": (0.0, 0.15),  # [0.02]
+    "realtime_pb705": (0.0, 0.15),  # as sun_acquisition, 0.5 s stream
+    "pb705_wheel_sign": (0.0, 0.15),  # as sun_acquisition, wheel telemetry negated
+    "spin_faults": (0.05, 0.35),  # as spin (same orbit plane and date)
+    "spin_midnight": (0.0, 0.35),  # a 4 h spin span
+    "spin_down": (0.0, 0.35),  # spin day, high beta
 }
 SETTLE_S = 600.0  # after each change of the mode label
 NON_SPIN = (PointingMode.ORR, PointingMode.MORR_RAM, PointingMode.MORR_NORAM)

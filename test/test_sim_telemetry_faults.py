@@ -253,3 +253,16 @@ def test_bag_carries_assumed_truth_rs_truth_and_event_fields(midnight: SimDay, t
     assert back.ps is not None and back.rs is not None
     assert np.array_equal(back.ps.q_mdf_gei_body, day.ps.q_mdf_gei_body, equal_nan=True)
     assert np.array_equal(back.rs.mdf_coast, day.rs.mdf_coast)
+
+
+def test_mdf_tables_carry_mdf_attitude_and_assumed_truth(tmp_path: Path) -> None:
+    from sampex_att_ros.io.mdf import read_mdf, write_mdf
+
+    day = simulate(load_scenario("spin_faults"), hours=0.5)
+    streams = TelemetryStreams.from_sim_day(day)
+    write_mdf(tmp_path / "mdf", streams)
+    back = read_mdf(tmp_path / "mdf")
+    assert back.metadata == streams.metadata and ASSUMED_TRUTH_KEY in back.metadata
+    assert back.ps is not None and back.rs is not None
+    assert np.array_equal(back.ps.mdf_pitch_rad, day.ps.mdf_pitch_rad, equal_nan=True)
+    assert np.array_equal(back.rs.q_mdf_gei_body, day.rs.q_mdf_gei_body, equal_nan=True)

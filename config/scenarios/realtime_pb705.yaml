@@ -5,17 +5,17 @@
 name: realtime_pb705
 description: >-
   PB705-like sun acquisition then 1-RPO, 1992-07-04, telemetered every 0.5 s (real
-  time), torquers miscalibrated.  One hour.  SYNTHETIC orbit.
+  time), torquers miscalibrated.  1.5 hours.  SYNTHETIC orbit.
 start: {year: 1992, doy: 186, sod: 3600.0}
-duration_s: 3600.0
-seed: 7050
+duration_s: 5400.0
+seed: 705
 dt_s: 0.5
 orbit:
   # launch-day dawn-dusk plane, as scenario sun_acquisition.
   synthetic: {raan_deg: 191.25, argp_deg: 90.0, mean_anomaly_deg: 0.0}
 modes:
   - {start_s: 0.0, mode: sun_acquisition}
-  - {start_s: 1800.0, mode: orr}               # ASSUMED: 30 min of acquisition
+  - {start_s: 3600.0, mode: orr}               # ASSUMED: 1 h of acquisition (as sun_acquisition)
 telemetry:
   playback_period_s: 0.5                       # real-time stream (seed 002 section 4)
   onboard_period_s: 0.5

@@ -35,10 +35,11 @@ from types import TracebackType
 from typing import Any, NamedTuple
 
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from .errors import BagError, MessageDefinitionError
-from .typestore import project_typestore
+from .typestore import CUSTOM_PACKAGE, project_typestore
 
 __all__ = [
     "STORAGES",
@@ -98,6 +99,36 @@ class BagReader:
         except Exception as exc:
             self.close()
             raise BagError(f"bag {self.path}: cannot read its topics: {_cause(exc)}") from exc
+        self._own_stores = self._older_definitions()
+
+    def _older_definitions(self) -> dict[str, Typestore]:
+        """Topic -> a type store of the bag's own definition, for sampex_att_msgs types the
+        bag recorded with an older definition than the project's (fields added since).
+
+        Such messages deserialise with their recorded layout; the converters give the
+        missing fields their documented fill values (NaN, empty).
+        """
+        out: dict[str, Typestore] = {}
+        for conn in self._reader.connections:
+            data = getattr(getattr(conn, "msgdef", None), "data", "") or ""
+            if not conn.msgtype.startswith(f"{CUSTOM_PACKAGE}/") or not data:
+                continue
+            try:
+                ours = self.typestore.generate_msgdef(conn.msgtype)[0]
+            except Exception:  # a type the project does not define: deserialize() refuses it
+                continue
+            if ours.strip() == data.strip():
+                continue
+            try:
+                store = get_typestore(Stores.ROS2_JAZZY)
+                store.register(get_types_from_msg(data, conn.msgtype))
+            except Exception as exc:
+                raise BagError(
+                    f"bag {self.path}: topic {conn.topic}: cannot parse its recorded definition of "
+                    f"{conn.msgtype}: {_cause(exc)}"
+                ) from exc
+            out[conn.topic] = store
+        return out
 
     def _read_topics(self) -> dict[str, TopicInfo]:
         topics: dict[str, TopicInfo] = {}
@@ -200,8 +231,9 @@ class BagReader:
             raise MessageDefinitionError(
                 f"bag {self.path}: topic {message.topic}: type {message.msgtype} has no definition"
             )
+        store = self._own_stores.get(message.topic, self.typestore)
         try:
-            return self.typestore.deserialize_cdr(message.data, message.msgtype)
+            return store.deserialize_cdr(message.data, message.msgtype)
         except Exception as exc:
             raise BagError(
                 f"bag {self.path}: topic {message.topic}: cannot deserialise {message.msgtype}: {_cause(exc)}"

@@ -317,12 +317,24 @@ def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
         b_model_gei_T=_vec3([m.b_model for m in msgs]),
         sun_gei=_vec3([m.sun for m in msgs]),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
-        q_mdf_gei_body=_quat([m.mdf_orientation for m in msgs]),
-        mdf_pitch_rad=np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
-        mdf_zenith_rad=np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
-        mdf_azimuth_rad=np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
-        mdf_quaternion_age_s=np.array([m.mdf_quaternion_age for m in msgs], dtype=np.float64),
+        **_mdf_fields(msgs, "mdf_quaternion_age", "mdf_quaternion_age_s"),
     )
+
+
+def _mdf_fields(msgs: Sequence[Any], extra: str, extra_field: str) -> dict[str, Any]:
+    """The MDF attitude fields of Ephemeris / RateSet messages; {} (record fill values) for
+    messages recorded before those fields existed."""
+    if not msgs or not hasattr(msgs[0], "mdf_orientation"):
+        return {}
+    out: dict[str, Any] = {
+        "q_mdf_gei_body": _quat([m.mdf_orientation for m in msgs]),
+        "mdf_pitch_rad": np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
+        "mdf_zenith_rad": np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
+        "mdf_azimuth_rad": np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
+    }
+    dtype = np.bool_ if extra == "mdf_coast" else np.float64
+    out[extra_field] = np.array([getattr(m, extra) for m in msgs], dtype=dtype)
+    return out
 
 
 # -- AS sets (/sampex/as_set and /acs/attitude) ---------------------------------------------
@@ -383,11 +395,7 @@ def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
         t_s=_stamps(msgs),
         sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
         counts=counts,
-        q_mdf_gei_body=_quat([m.mdf_orientation for m in msgs]),
-        mdf_pitch_rad=np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
-        mdf_zenith_rad=np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
-        mdf_azimuth_rad=np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
-        mdf_coast=np.array([bool(m.mdf_coast) for m in msgs], dtype=np.bool_),
+        **_mdf_fields(msgs, "mdf_coast", "mdf_coast"),
     )
 
 
@@ -494,8 +502,8 @@ def events_from_messages(msgs: Sequence[Any]) -> tuple[Any, ...]:
             end_s=stamp_to_t_s(m.end),
             value=float(m.value),
             detail=str(m.detail),
-            value_end=float(m.value_end),
-            model=tuple(float(c) for c in m.model),
+            value_end=float(getattr(m, "value_end", float("nan"))),
+            model=tuple(float(c) for c in getattr(m, "model", ())),
         )
         for m in msgs
     )

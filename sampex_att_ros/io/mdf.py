@@ -25,11 +25,16 @@ the sum are exact in float64).  Values are SI (rad, T, m, m/s, A m^2) and
 printed with ``%.17g``, so every float64 reads back to the same value; NaN is
 printed ``nan`` (its payload and sign are not kept); booleans are 0/1.
 An empty or absent stream writes no file and reads back as None.
+
+The streams' ``metadata`` (a simulated span's assumed-truth spacecraft constants,
+sim.assumed_truth) goes to the side record ``DIR/METADATA.json`` (a JSON object of
+strings), read back into ``TelemetryStreams.metadata``.
 """
 
 from __future__ import annotations
 
 import calendar
+import json
 import re
 import time
 from collections.abc import Iterator
@@ -48,6 +53,7 @@ from .telemetry_bag import TelemetryStreams, iter_stream_messages
 __all__ = [
     "MDF_FILE_RE",
     "MDF_SETS",
+    "METADATA_FILE",
     "iter_mdf_messages",
     "mdf_file_name",
     "read_mdf",
@@ -55,6 +61,9 @@ __all__ = [
     "write_mdf",
 ]
 
+
+METADATA_FILE = "METADATA.json"
+"""Side record of the streams' metadata strings (module docstring)."""
 
 MDF_FILE_RE = re.compile(r"^(?P<set>[A-Z]+)_(?P<year>\d{4})(?P<doy>\d{3})\.txt$")
 
@@ -268,6 +277,8 @@ def write_mdf(directory: Path | str, streams: TelemetryStreams) -> list[Path]:
     if directory.exists() and not directory.is_dir():
         raise MdfError(f"MDF directory {directory}: exists and is not a directory")
     files = _plan(directory, streams)
+    if streams.metadata:
+        files.append((directory / METADATA_FILE, json.dumps(streams.metadata, sort_keys=True, indent=1), ""))
     clash = [str(p) for p, _, _ in files if p.exists()]
     if clash:
         raise MdfError(f"MDF table {clash[0]}: already exists, not overwriting")
@@ -352,6 +363,15 @@ def read_mdf(directory: Path | str) -> TelemetryStreams:
         order = np.argsort(cols["t_s"], kind="stable")
         cols = {k: v[order] for k, v in cols.items()}
         values[_TABLES[name].key] = _record(name, f"{name} tables in {directory}", cols)
+    side = directory / METADATA_FILE
+    if side.is_file():
+        try:
+            meta = json.loads(side.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise MdfError(f"MDF metadata {side}: unreadable: {exc}") from exc
+        if not isinstance(meta, dict) or not all(isinstance(v, str) for v in meta.values()):
+            raise MdfError(f"MDF metadata {side}: expected a JSON object of strings")
+        values["metadata"] = {str(k): v for k, v in meta.items()}
     return TelemetryStreams(**values)
 
 

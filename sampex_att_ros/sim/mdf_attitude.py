@@ -70,6 +70,11 @@ def direction_cosines(q_gei_body: ArrayLike) -> FloatArray:
     return out
 
 
+def _canonical(*arrays: FloatArray) -> tuple[FloatArray, ...]:
+    """The arrays with every NaN the canonical quiet NaN (arithmetic can flip its sign)."""
+    return tuple(np.where(np.isnan(a), np.nan, a) for a in arrays)
+
+
 def _day(t_s: FloatArray) -> FloatArray:
     return np.asarray(np.floor(t_s / SECONDS_PER_DAY) * SECONDS_PER_DAY, dtype=np.float64)
 
@@ -110,7 +115,7 @@ def ps_mdf_attitude(
     ok = idx >= 0
     q[ok] = as_sets.q_gei_body[idx[ok]]
     age[ok] = ps.t_s[ok] - as_sets.t_s[idx[ok]]
-    pitch, zenith, azimuth = boresight_angles(q, ps.r_gei_m, ps.b_model_gei_T, boresight_body)
+    pitch, zenith, azimuth = _canonical(*boresight_angles(q, ps.r_gei_m, ps.b_model_gei_T, boresight_body))
     return PsSets(
         **{
             **ps.__dict__,
@@ -187,7 +192,7 @@ def rs_mdf_attitude(
     else:
         b_gei = np.full((n, 3), np.nan)
         r_gei = np.full((n, 3), np.nan)
-    pitch, zenith, azimuth = boresight_angles(q, r_gei, b_gei, boresight_body)
+    pitch, zenith, azimuth = _canonical(*boresight_angles(q, r_gei, b_gei, boresight_body))
     return RsSets(
         **{
             **rs.__dict__,
