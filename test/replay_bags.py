@@ -108,10 +108,10 @@ def make_replay_bag(path: Path, *, n_per_topic: int = 3000, seed: int = 1, stora
                     sequence=i,
                     counts=rng.uniform(0, 1e4, size=int(rng.integers(0, 17))).astype(np.float32),
                     mdf_orientation=Q(x=q[0], y=q[1], z=q[2], w=q[3]),
-                    mdf_pitch=float("nan"),
-                    mdf_zenith=float("nan"),
-                    mdf_azimuth=float("nan"),
-                    mdf_coast=False,
+                    mdf_pitch=float(rng.uniform(0, 3.1)),
+                    mdf_zenith=float(rng.uniform(0, 3.1)),
+                    mdf_azimuth=float(rng.uniform(0, 6.2)),
+                    mdf_coast=bool(i % 5 == 0),
                 ),
             }
             for topic, msg in msgs.items():

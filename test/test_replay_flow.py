@@ -130,8 +130,11 @@ def _jitter_bag(path: Path) -> dict[str, list[int]]:
                 header=h, vector=T["geometry_msgs/msg/Vector3"](x=float(i), y=0.0, z=0.0)))
             import numpy as np
 
+            nan = float("nan")
             bag.write("/sampex/rs_set", t, T["sampex_att_msgs/msg/RateSet"](
-                header=h, sequence=i, counts=np.zeros(2, dtype=np.float32)))
+                header=h, sequence=i, counts=np.zeros(2, dtype=np.float32),
+                mdf_orientation=T["geometry_msgs/msg/Quaternion"](x=nan, y=nan, z=nan, w=nan),
+                mdf_pitch=nan, mdf_zenith=nan, mdf_azimuth=nan, mdf_coast=False))
             bag.write("/sampex/tam", t, T["sensor_msgs/msg/MagneticField"](
                 header=h, magnetic_field=T["geometry_msgs/msg/Vector3"](x=1.0, y=0.0, z=0.0),
                 magnetic_field_covariance=np.zeros(9)))

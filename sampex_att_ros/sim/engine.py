@@ -12,18 +12,26 @@
    downlinked 5 s playback streams are the same readings decimated (the MF set
    at t is the reading the ACS used at t, before compensation).  Wheel and MTA
    telemetry at the 5 s playback times;
-4. the PS sets (seed 000 section 3; :func:`build_ps_sets`: 14,400 a day,
-   ephemeris, the scenario's ONBOARD field model (``field_model`` section),
-   modelled sun and eclipse, optionally with the Appendix B ephemeris time
-   offset) and the RS sets (whole-second spacecraft-clock stamps with daily drift
-   and jitter, simple count model);
+4. the RS sets (accumulations on whole UTC seconds, the first of each day 0-5 s
+   into it; whole-second spacecraft-clock stamps with daily drift and jitter,
+   simple count model) and their truth (:class:`RsTruth`: true accumulation start
+   and jitter label), then the PS sets (seed 000 section 3; :func:`build_ps_sets`:
+   14,400 a day phased on the first RS stamp of the day, present in telemetry
+   gaps since the ground computes them; ephemeris, the scenario's ONBOARD field
+   model (``field_model`` section), modelled sun and eclipse, optionally lagging
+   the craft by the Appendix B time offset);
 5. the onboard ACS (core.acs.processor.acs_from_streams — the code the acs_triad node uses)
    on the 1 s onboard samples against the PS model, which yields the AS sets
-   (coast gating, 1 deg / 6 s emission rules);
-6. fault injection (telemetry gaps on all downlinked streams, MF gaps on TAM,
-   isolated bad AS quaternions) and the truth records (sim.events): 5 s
-   :class:`TruthSamples` and a :class:`SimEvent` for every injected fault, mode
-   change, coast period and eclipse.
+   (coast gating, 1 deg / 6 s emission rules; some spin-mode sets 1 s early,
+   sim.faults.advance_spin_as_sets);
+6. fault injection (telemetry gaps on every downlinked stream but the PS sets,
+   AS-only gaps, MF gaps on TAM, isolated bad AS quaternions);
+7. the MDF generator's attitude (sim.mdf_attitude): PS sets from the most recent AS
+   quaternion of the day, RS sets on spin days at the accumulation midpoint;
+8. the truth records (sim.events): 5 s :class:`TruthSamples`, a :class:`SimEvent`
+   for every injected fault, mode change, Table A1 transition, coast period and
+   eclipse, the Table 1 flag each PS set should get (sim.flag_labels) and the
+   assumed-truth spacecraft constants (sim.assumed_truth).
 
 Every random draw comes from child generators of ``SeedSequence(seed)``, so the
 same scenario and seed give identical arrays.
@@ -118,7 +126,12 @@ PS_MARGIN_S = 30.0
 
 @dataclass(frozen=True)
 class SimDay:
-    """A simulated telemetry span with its truth (shared API contract)."""
+    """A simulated telemetry span with its truth (shared API contract).
+
+    rs_truth: true accumulation start and jitter label of every downlinked RS set;
+    assumed_truth: the spacecraft constants the simulator used (sim.assumed_truth);
+    flag_labels: (len(ps),) the Table 1 flag each PS set should get (sim.flag_labels).
+    """
 
     scenario: Scenario
     seed: int
