@@ -266,3 +266,39 @@ def test_mdf_tables_carry_mdf_attitude_and_assumed_truth(tmp_path: Path) -> None
     assert back.ps is not None and back.rs is not None
     assert np.array_equal(back.ps.mdf_pitch_rad, day.ps.mdf_pitch_rad, equal_nan=True)
     assert np.array_equal(back.rs.q_mdf_gei_body, day.rs.q_mdf_gei_body, equal_nan=True)
+
+
+def test_latest_quaternion_of_the_day_rule() -> None:
+    from sampex_att_ros.sim.mdf_attitude import latest_of_day
+
+    d = 10 * SECONDS_PER_DAY
+    t_as = np.array([d - 50.0, d + 100.0, d + 160.0, d + SECONDS_PER_DAY + 30.0])
+    t = np.array([d - 10.0, d + 2.0, d + 100.0, d + 150.0, d + 9000.0, d + SECONDS_PER_DAY + 1.0])
+    # before the first AS set of its day a PS set takes that first set, not the previous day's
+    assert latest_of_day(t_as, t).tolist() == [0, 1, 1, 1, 2, 3]
+    assert latest_of_day(t_as, np.array([d + 3 * SECONDS_PER_DAY])).tolist() == [-1]
+
+
+def test_ps_phase_is_the_first_rs_stamp_modulo_6() -> None:
+    from sampex_att_ros.sim.telemetry import ps_phase_of_day
+
+    d = 20 * SECONDS_PER_DAY
+    stamps = np.array([d + 44.0, d + 50.0, d + SECONDS_PER_DAY + 3.0])
+    phases = ps_phase_of_day(stamps, np.array([d, d + SECONDS_PER_DAY, d + 2 * SECONDS_PER_DAY]),
+                             default_phase_s=5.0)
+    assert phases == {d: 2.0, d + SECONDS_PER_DAY: 3.0, d + 2 * SECONDS_PER_DAY: 5.0}
+
+
+def test_unknown_table_a1_row_is_refused_with_the_rows() -> None:
+    import yaml  # type: ignore[import-untyped]
+
+    from sampex_att_ros.sim.errors import ScenarioError
+    from sampex_att_ros.sim.scenarios import parse_scenario, scenario_dir
+
+    data = yaml.safe_load((scenario_dir() / "spin_up.yaml").read_text())
+    data["spin_transition"]["table_a1_row"] = "1996/240"
+    with pytest.raises(ScenarioError, match=r"spin_transition.*no row starting on '1996/240'.*1996/239"):
+        parse_scenario(data, source="x.yaml")
+    data["spin_transition"]["table_a1_row"] = "1996/032"  # a 1996 test: no full-spin time
+    with pytest.raises(ScenarioError, match="spin_up times are not known"):
+        parse_scenario(data, source="x.yaml")
