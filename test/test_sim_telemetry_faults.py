@@ -302,3 +302,14 @@ def test_unknown_table_a1_row_is_refused_with_the_rows() -> None:
     data["spin_transition"]["table_a1_row"] = "1996/032"  # a 1996 test: no full-spin time
     with pytest.raises(ScenarioError, match="spin_up times are not known"):
         parse_scenario(data, source="x.yaml")
+
+
+def test_flag_labels_travel_as_events(spin_faults: SimDay) -> None:
+    from sampex_att_ros.core.streams.truth import KIND_FLAG_LABEL
+
+    ps = spin_faults.ps
+    rebuilt = np.full(len(ps), -1)
+    for e in spin_faults.events:
+        if e.kind == KIND_FLAG_LABEL:
+            rebuilt[(ps.t_s >= e.start_s) & (ps.t_s < e.end_s)] = int(e.value)
+    assert np.array_equal(rebuilt, spin_faults.flag_labels)

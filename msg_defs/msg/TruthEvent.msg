@@ -9,6 +9,7 @@ uint8 KIND_ECLIPSE = 6          # eclipse [start, end)
 uint8 KIND_AS_GAP = 7           # no AS sets in [start, end), every other stream present
 uint8 KIND_SPIN_TRANSITION = 8  # spin-up or spin-down [start, end) on Table A1 times; value = Table A1 row
 uint8 KIND_AS_EARLY = 9         # a spin-mode AS set issued less than 6 s after the previous one
+uint8 KIND_FLAG_LABEL = 10      # PS sets in [start, end) should get the Table 1 flag value (truth label)
 std_msgs/Header header          # stamp = start of the event
 uint8 kind                      # one of KIND_*
 builtin_interfaces/Time start   # UTC

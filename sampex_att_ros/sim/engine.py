@@ -90,7 +90,7 @@ from .faults import (
     gap_mask,
     inject_bad_quaternions,
 )
-from .flag_labels import table1_flag_labels
+from .flag_labels import flag_label_events, table1_flag_labels
 from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
 from .pointing import PointingMode
 from .scenarios import Scenario
@@ -502,6 +502,7 @@ def simulate(scenario: Scenario, *, seed: int | None = None, hours: float | None
     truth_rec = truth_samples(t_pb, i_pb, env, truth, acs)
     events.extend(mode_events(truth, t_grid))
     events.extend(spin_transition_events(scenario.spin_transitions, t0=t0, t1=t1))
+    events.extend(flag_label_events(ps.t_s, flag_labels, period_s=tel.ps_period_s))
     events.extend(coast_events(acs, tel.onboard_period_s))
     events.extend(eclipse_events(env, dt))
     events.sort(key=lambda e: (e.start_s, e.kind))

@@ -31,9 +31,11 @@ from scipy.spatial.transform import Rotation
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.ground.spin_table import SpinTable
+from ..core.streams.truth import KIND_FLAG_LABEL, SimEvent
 
 __all__ = [
     "AS_STALE_S",
+    "flag_label_events",
     "MF_STALE_S",
     "SPIN_AXIS_LIMIT_RAD",
     "SPIN_GAP_LONG_S",
@@ -133,3 +135,24 @@ def table1_flag_labels(
                 full |= (t >= span[0]) & (t <= span[1])
         plus |= spin_day & ~full
     return np.asarray(flags + 10 * plus, dtype=np.int64)
+
+
+def flag_label_events(t_ps: FloatArray, flags: IntArray, *, period_s: float = 6.0) -> list[SimEvent]:
+    """KIND_FLAG_LABEL events: one per run of PS sets with the same label, [first, last + 6 s)."""
+    t = np.asarray(t_ps, dtype=np.float64)
+    f = np.asarray(flags, dtype=np.int64)
+    if t.size == 0:
+        return []
+    cut = np.flatnonzero((np.diff(f) != 0) | (np.diff(t) > period_s + 1e-6)) + 1
+    starts = np.concatenate([[0], cut])
+    ends = np.concatenate([cut, [t.size]])
+    return [
+        SimEvent(
+            KIND_FLAG_LABEL,
+            float(t[a]),
+            float(t[b - 1] + period_s),
+            float(f[a]),
+            f"PS sets should get Table 1 flag {int(f[a])} (truth label, seed 000 sections 5-7)",
+        )
+        for a, b in zip(starts, ends, strict=True)
+    ]
