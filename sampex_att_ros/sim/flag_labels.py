@@ -35,12 +35,12 @@ from ..core.streams.truth import KIND_FLAG_LABEL, SimEvent
 
 __all__ = [
     "AS_STALE_S",
-    "flag_label_events",
     "MF_STALE_S",
     "SPIN_AXIS_LIMIT_RAD",
     "SPIN_GAP_LONG_S",
     "SPIN_SPACING_S",
     "SUN_B_MIN_RAD",
+    "flag_label_events",
     "rotation_axis_off_y_rad",
     "table1_flag_labels",
 ]
