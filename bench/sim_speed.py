@@ -36,11 +36,11 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 STAGES = {
     "environment": "environment (grid, orbit, sun, illumination, IGRF)",
-    "schedules_ps_sets": "telemetry schedules, PS sets (onboard field model)",
+    "schedules_ps_sets": "PS sets (onboard field model)",
     "truth_closed_loop": "truth in closed loop (dynamics, control, onboard estimate)",
     "sensors": "sensor draw (FSS, TAM, wheel, MTA)",
     "onboard_acs_as_sets": "core onboard ACS on the readings (AS sets)",
-    "rs_sets": "RS sets",
+    "rs_sets": "telemetry schedules, RS sets",
     "faults": "faults",
     "truth_records": "truth records and events",
 }

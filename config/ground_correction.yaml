@@ -80,3 +80,6 @@ ground_correction:
     batch_size: 64                  # feed the estimator once this many messages have arrived
     batch_period_s: 0.02            # or once the oldest unfed message has waited this long (wall
                                     #   clock, s)
+    exit_on_finished: false         # end the node (exit 0) once the replay is FINISHED or ABORTED
+                                    #   and the output flushed (true in the launch file and in sampex-
+                                    #   att replay)

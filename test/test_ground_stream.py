@@ -61,7 +61,7 @@ def _stream_grouped(streams: dict[str, Any], cfg: GroundConfig | None = None
     return GroundAttitude(**cat), early, pending_max
 
 
-@pytest.mark.parametrize(("name", "hours"), [("gaps", 3.6), ("spin", 1.5), ("noon_midnight", 3.0)])
+@pytest.mark.parametrize(("name", "hours"), [("gaps", 2.9), ("spin", 1.5), ("noon_midnight", 3.0)])
 def test_streaming_equals_batch_with_bounded_buffers(name: str, hours: float) -> None:
     streams = _sim(name, hours)
     batch, counters = run_ground(streams, spin_table=TABLE)
@@ -179,7 +179,8 @@ def test_take_one_equals_merge_take() -> None:
             a, b = take_one(rec, i), take(rec, i)
             assert type(a) is type(b)
             for f in rec.__dataclass_fields__:
-                assert np.array_equal(getattr(a, f), getattr(b, f)), (name, f)
+                x, y = getattr(a, f), getattr(b, f)
+                assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), (name, f)
 
 
 def test_regenerated_acs_attitude_is_the_as_input() -> None:

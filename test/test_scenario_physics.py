@@ -135,6 +135,7 @@ SWEEP_SPANS_S: dict[str, tuple[float, float]] = {
     "coalignment": (2.4 * 3600.0, 5400.0),  # the 3.0 h sunlit co-alignment pass (sun-B < 1 deg)
     "spin_up": (0.0, FULL_SPIN_S + 600.0),  # MORR_RAM incl. the ram turn near 3090 s, spin-up, spin
     "sun_acquisition": (0.0, 7200.0),  # PB705-like acquisition, then 1 h of ORR
+    "pb705_wheel_sign": (0.0, 7200.0),  # the same day as sun_acquisition
 }
 DEFAULT_SPAN_S = (0.0, 6000.0)
 SETTLE_S = 600.0  # after each change of the mode label
@@ -164,6 +165,21 @@ def _span_scenario(name: str) -> tuple[Scenario, float]:
             sc, tle=sc.orbit_tle(), start_t_s=sc.start_t_s + offset, modes=modes, faults=()
         )
     return sc, duration
+
+
+#: Settling time of the pointing loop after the ACS regains a solution (ASSUMED: several
+#: times the ~120 s nutation period of seed 002 section 2).
+ACS_SETTLE_S = 600.0
+
+
+def _since_false(t: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """Seconds since ``ok`` was last false (since the span start when it never was)."""
+    bad = np.flatnonzero(~ok)
+    last = np.full(t.shape, t[0])
+    if bad.size:
+        k = np.searchsorted(bad, np.arange(t.size), side="right") - 1
+        last = np.where(k >= 0, t[bad[np.maximum(k, 0)]], t[0])
+    return np.asarray(t - last)
 
 
 def _since_label_change(t: np.ndarray, mode: np.ndarray) -> np.ndarray:
@@ -266,7 +282,10 @@ def test_every_scenario_has_sane_physics(name: str) -> None:
         target = attitude_from_phase(sun_c, traj.phase_cmd_rad[constrained])
         assert np.min(np.degrees(boresight_angle_to_rad(target, v_all[constrained]))) >= 90.0
         ram = np.degrees(boresight_angle_to_rad(traj.q_gei_body, v_all))
-        assert np.min(ram[constrained & traj.acs_solution]) >= 88.0
+        # where the ACS has had a solution for a while: after a coast period or an MF gap
+        # the loop first has to pull the drifted attitude back (ACS_SETTLE_S)
+        settled = traj.acs_solution & (_since_false(traj.t_s, traj.acs_solution) >= ACS_SETTLE_S)
+        assert np.min(ram[constrained & settled]) >= 88.0
         if name == "morr_ram":
             assert np.min(ram[constrained]) < 100.0  # the constraint binds in the span
 

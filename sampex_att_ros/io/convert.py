@@ -36,7 +36,7 @@ from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
 from ..core.ground.records import GroundAttitude
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from ..core.streams.truth import SimEvent, TruthSamples
+from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns
 from .typestore import project_typestore
 
@@ -85,6 +85,7 @@ class MessageBuilder:
         self.Time = self.types("builtin_interfaces/msg/Time")
         self.Header = self.types("std_msgs/msg/Header")
         self.Vector3 = self.types("geometry_msgs/msg/Vector3")
+        self.Quaternion = self.types("geometry_msgs/msg/Quaternion")
 
     def time(self, ns: int) -> Any:
         sec, nsec = divmod(int(ns), NS_PER_S)
@@ -95,6 +96,9 @@ class MessageBuilder:
 
     def vec(self, v: NDArray[np.float64]) -> Any:
         return self.Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def quat(self, q: NDArray[np.float64]) -> Any:
+        return self.Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
 
 
 def _vec3(vs: Sequence[Any]) -> FloatArray:
@@ -221,6 +225,11 @@ def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
                 b_model=b.vec(ps.b_model_gei_T[i]),
                 sun=b.vec(ps.sun_gei[i]),
                 in_eclipse=bool(ps.in_eclipse[i]),
+                mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
+                mdf_pitch=float(ps.mdf_pitch_rad[i]),
+                mdf_zenith=float(ps.mdf_zenith_rad[i]),
+                mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
+                mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
             )
         )
     return out
@@ -239,7 +248,24 @@ def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
         b_model_gei_T=_vec3([m.b_model for m in msgs]),
         sun_gei=_vec3([m.sun for m in msgs]),
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        **_mdf_fields(msgs, "mdf_quaternion_age", "mdf_quaternion_age_s"),
     )
+
+
+def _mdf_fields(msgs: Sequence[Any], extra: str, extra_field: str) -> dict[str, Any]:
+    """The MDF attitude fields of Ephemeris / RateSet messages; {} (record fill values) for
+    messages recorded before those fields existed."""
+    if not msgs or not hasattr(msgs[0], "mdf_orientation"):
+        return {}
+    out: dict[str, Any] = {
+        "q_mdf_gei_body": _quat([m.mdf_orientation for m in msgs]),
+        "mdf_pitch_rad": np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
+        "mdf_zenith_rad": np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
+        "mdf_azimuth_rad": np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
+    }
+    dtype = np.bool_ if extra == "mdf_coast" else np.float64
+    out[extra_field] = np.array([getattr(m, extra) for m in msgs], dtype=dtype)
+    return out
 
 
 # -- AS sets (/sampex/as_set and /acs/attitude) ---------------------------------------------
@@ -272,7 +298,16 @@ def rs_to_messages(rs: RsSets, b: MessageBuilder) -> list[Any]:
     ns = t_s_to_ns(rs.t_s)
     counts = np.asarray(rs.counts, dtype=np.float32)
     return [
-        cls(header=b.header(ns[i], BODY_FRAME), sequence=int(rs.sequence[i]), counts=counts[i].copy())
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs.sequence[i]),
+            counts=counts[i].copy(),
+            mdf_orientation=b.quat(rs.q_mdf_gei_body[i]),
+            mdf_pitch=float(rs.mdf_pitch_rad[i]),
+            mdf_zenith=float(rs.mdf_zenith_rad[i]),
+            mdf_azimuth=float(rs.mdf_azimuth_rad[i]),
+            mdf_coast=bool(rs.mdf_coast[i]),
+        )
         for i in range(len(rs))
     ]
 
@@ -286,7 +321,37 @@ def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
     width = widths.pop() if widths else 0
     counts = np.array(rows, dtype=np.float64).reshape(len(msgs), width)
     return RsSets(
-        t_s=_stamps(msgs), sequence=np.array([m.sequence for m in msgs], dtype=np.int64), counts=counts
+        t_s=_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        counts=counts,
+        **_mdf_fields(msgs, "mdf_coast", "mdf_coast"),
+    )
+
+
+# -- RS-set truth ---------------------------------------------------------------------------
+def rs_truth_to_messages(rs_truth: RsTruth, b: MessageBuilder) -> list[Any]:
+    """TruthRsSet messages of a sim ``RsTruth`` (stamp = the set's clock stamp)."""
+    cls = b.cls
+    ns = t_s_to_ns(rs_truth.t_s)
+    start = t_s_to_ns(rs_truth.accumulation_start_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs_truth.sequence[i]),
+            accumulation_start=b.time(start[i]),
+            jitter=int(rs_truth.jitter_s[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
+
+
+def rs_truth_from_messages(msgs: Sequence[Any]) -> RsTruth:
+    """A sim ``RsTruth`` of TruthRsSet messages."""
+    return RsTruth(
+        t_s=_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        accumulation_start_s=np.array([stamp_to_t_s(m.accumulation_start) for m in msgs], dtype=np.float64),
+        jitter_s=np.array([m.jitter for m in msgs], dtype=np.int64),
     )
 
 
@@ -346,6 +411,8 @@ def events_to_messages(events: Sequence[SimEvent], b: MessageBuilder) -> list[An
                 start=b.time(start),
                 end=b.time(end),
                 value=float(e.value),
+                value_end=float(e.value_end),
+                model=np.asarray(e.model, dtype=np.float64),
                 detail=str(e.detail),
             )
         )
@@ -361,6 +428,8 @@ def events_from_messages(msgs: Sequence[Any]) -> tuple[SimEvent, ...]:
             end_s=stamp_to_t_s(m.end),
             value=float(m.value),
             detail=str(m.detail),
+            value_end=float(getattr(m, "value_end", float("nan"))),
+            model=tuple(float(c) for c in getattr(m, "model", ())),
         )
         for m in msgs
     )

@@ -25,11 +25,16 @@ the sum are exact in float64).  Values are SI (rad, T, m, m/s, A m^2) and
 printed with ``%.17g``, so every float64 reads back to the same value; NaN is
 printed ``nan`` (its payload and sign are not kept); booleans are 0/1.
 An empty or absent stream writes no file and reads back as None.
+
+The streams' ``metadata`` (a simulated span's assumed-truth spacecraft constants,
+sim.assumed_truth) goes to the side record ``DIR/METADATA.json`` (a JSON object of
+strings), read back into ``TelemetryStreams.metadata``.
 """
 
 from __future__ import annotations
 
 import calendar
+import json
 import re
 import time
 from collections.abc import Iterator
@@ -48,13 +53,18 @@ from .telemetry_bag import TelemetryStreams, iter_stream_messages
 __all__ = [
     "MDF_FILE_RE",
     "MDF_SETS",
+    "METADATA_FILE",
     "iter_mdf_messages",
     "mdf_file_name",
     "read_mdf",
+    "read_mdf_metadata",
     "read_mdf_table",
     "write_mdf",
 ]
 
+
+METADATA_FILE = "METADATA.json"
+"""Side record of the streams' metadata strings (module docstring)."""
 
 MDF_FILE_RE = re.compile(r"^(?P<set>[A-Z]+)_(?P<year>\d{4})(?P<doy>\d{3})\.txt$")
 
@@ -119,6 +129,13 @@ _TABLES: dict[str, _Table] = {
             ("b_model_gei_T", _xyz("B_model", "T", "onboard-model field, gei")),
             ("sun_gei", _xyz("Sun", "-", "modelled sun unit vector, gei")),
             ("in_eclipse", (_Col("Eclipse", "0/1", "1 in umbra or penumbra", True),)),
+            ("q_mdf_gei_body", _xyz("MDF_Q", "-", "MDF attitude: most recent AS quaternion of the day "
+                                    "(the first one before it; seed 000 sections 3-4), sampex_body in gei; "
+                                    "direction cosines A = R(q)^T", "XYZW")),
+            ("mdf_pitch_rad", (_Col("MDF_Pitch", "rad", "MDF pitch of particles down the boresight"),)),
+            ("mdf_zenith_rad", (_Col("MDF_Zenith", "rad", "MDF boresight angle from local zenith"),)),
+            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF boresight azimuth, north toward east"),)),
+            ("mdf_quaternion_age_s", (_Col("MDF_Q_age", "s", "PS time minus time of the AS set used"),)),
         ),
         {"sequence": np.int64, "in_eclipse": np.bool_},
     ),
@@ -127,8 +144,16 @@ _TABLES: dict[str, _Table] = {
         "RS set: payload counts accumulated for 6 s from the stamp "
         "(spacecraft clock, drift and jitter included)",
         RsSets,
-        (("sequence", (_Col("Sequence", "-", "RS set index within the day", True),)),),
-        {"sequence": np.int64},
+        (
+            ("sequence", (_Col("Sequence", "-", "RS set index within the day", True),)),
+            ("q_mdf_gei_body", _xyz("MDF_Q", "-", "MDF spin-day attitude at stamp + 3 s (seed 000 "
+                                    "sections 3, 6), sampex_body in gei, NaN off spin days", "XYZW")),
+            ("mdf_pitch_rad", (_Col("MDF_Pitch", "rad", "MDF pitch at stamp + 3 s"),)),
+            ("mdf_zenith_rad", (_Col("MDF_Zenith", "rad", "MDF zenith angle at stamp + 3 s"),)),
+            ("mdf_azimuth_rad", (_Col("MDF_Azimuth", "rad", "MDF azimuth at stamp + 3 s"),)),
+            ("mdf_coast", (_Col("MDF_Coast", "0/1", "1 = coast rule, 0.1053 rad/s about +Y", True),)),
+        ),
+        {"sequence": np.int64, "mdf_coast": np.bool_},
     ),
     "FSS": _Table(
         "fss",
@@ -253,6 +278,8 @@ def write_mdf(directory: Path | str, streams: TelemetryStreams) -> list[Path]:
     if directory.exists() and not directory.is_dir():
         raise MdfError(f"MDF directory {directory}: exists and is not a directory")
     files = _plan(directory, streams)
+    if streams.metadata:
+        files.append((directory / METADATA_FILE, json.dumps(streams.metadata, sort_keys=True, indent=1), ""))
     clash = [str(p) for p, _, _ in files if p.exists()]
     if clash:
         raise MdfError(f"MDF table {clash[0]}: already exists, not overwriting")
@@ -337,7 +364,22 @@ def read_mdf(directory: Path | str) -> TelemetryStreams:
         order = np.argsort(cols["t_s"], kind="stable")
         cols = {k: v[order] for k, v in cols.items()}
         values[_TABLES[name].key] = _record(name, f"{name} tables in {directory}", cols)
+    values["metadata"] = read_mdf_metadata(directory)
     return TelemetryStreams(**values)
+
+
+def read_mdf_metadata(directory: Path | str) -> dict[str, str]:
+    """The side record ``DIR/METADATA.json`` (strings; {} when absent); MdfError naming it."""
+    side = Path(directory) / METADATA_FILE
+    if not side.is_file():
+        return {}
+    try:
+        meta = json.loads(side.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise MdfError(f"MDF metadata {side}: unreadable: {exc}") from exc
+    if not isinstance(meta, dict) or not all(isinstance(v, str) for v in meta.values()):
+        raise MdfError(f"MDF metadata {side}: expected a JSON object of strings")
+    return {str(k): v for k, v in meta.items()}
 
 
 def iter_mdf_messages(directory: Path | str) -> Iterator[tuple[str, str, int, bytes]]:

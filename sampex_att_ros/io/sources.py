@@ -22,7 +22,7 @@ from typing import Any, Protocol
 
 from .bags import BagMessage, TopicInfo, open_bag_reader
 from .errors import BagError
-from .mdf import MDF_FILE_RE, iter_mdf_messages
+from .mdf import MDF_FILE_RE, iter_mdf_messages, read_mdf_metadata
 from .typestore import project_typestore
 
 __all__ = ["MdfSource", "Source", "is_mdf_directory", "open_source", "source_summary"]
@@ -44,6 +44,9 @@ class Source(Protocol):
 
     @property
     def end_ns(self) -> int: ...
+
+    @property
+    def custom_data(self) -> dict[str, str]: ...
 
     def messages(
         self, topics: Iterable[str] | None = None, *, start_ns: int | None = None, stop_ns: int | None = None
@@ -113,6 +116,11 @@ class MdfSource:
         for m in self._messages[lo:hi]:
             if wanted is None or m.topic in wanted:
                 yield m
+
+    @property
+    def custom_data(self) -> dict[str, str]:
+        """The directory's METADATA.json side record ({} when absent)."""
+        return read_mdf_metadata(self.path)
 
     def deserialize(self, message: BagMessage) -> Any:
         """The message object (rosbags class) of ``message``'s CDR bytes."""

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 from ..core.acs.records import AcsStatusSamples
 from ..core.ground.records import GroundAttitude
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from ..core.streams.truth import SimEvent, TruthSamples
+from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from . import convert as cv
 from .errors import BagError
 from .timestamps import stamp_ns
@@ -86,6 +86,9 @@ STREAMS: tuple[StreamSpec, ...] = (
                cv.truth_to_messages, cv.truth_from_messages, TRUTH, "simulator truth, 5 s"),
     StreamSpec("events", "/truth/event", "sampex_att_msgs/msg/TruthEvent", SimEvent,
                cv.events_to_messages, cv.events_from_messages, TRUTH, "simulator events"),
+    StreamSpec("rs_truth", "/truth/rs_set", "sampex_att_msgs/msg/TruthRsSet", RsTruth,
+               cv.rs_truth_to_messages, cv.rs_truth_from_messages, TRUTH,
+               "simulator truth of each RS set: accumulation start, clock jitter"),
     StreamSpec("acs_attitude", "/acs/attitude", "geometry_msgs/msg/QuaternionStamped", AsSets,
                cv.as_sets_to_messages, cv.as_sets_from_messages, ESTIMATE, "regenerated AS sets"),
     StreamSpec("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus", AcsStatusSamples,

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from ..core.streams.truth import SimEvent, TruthSamples
+from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from .bags import open_bag_writer
 from .errors import BagError
 from .streams import StreamSpec, stream
@@ -31,13 +31,14 @@ __all__ = [
     "STREAM_TOPICS",
     "TelemetryStreams",
     "iter_stream_messages",
+    "read_bag_metadata",
     "read_streams",
     "read_telemetry_bag",
     "write_telemetry_bag",
 ]
 
 #: The streams a :class:`TelemetryStreams` holds (its field names), in tie-break order.
-TELEMETRY_FIELDS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "events")
+TELEMETRY_FIELDS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "rs_truth", "events")
 
 #: TelemetryStreams field -> topic (from the stream table).
 STREAM_TOPICS: dict[str, str] = {name: stream(name).topic for name in TELEMETRY_FIELDS}
@@ -47,8 +48,10 @@ STREAM_TOPICS: dict[str, str] = {name: stream(name).topic for name in TELEMETRY_
 class TelemetryStreams:
     """All streams of one telemetry span; a stream is None when absent.
 
-    ``truth`` (/truth/state) and ``events`` (/truth/event, a tuple of SimEvent) exist
-    only for simulated days.
+    ``truth`` (/truth/state), ``rs_truth`` (/truth/rs_set) and ``events`` (/truth/event,
+    a tuple of SimEvent) exist only for simulated days.  ``metadata``: bag custom_data
+    strings (a simulated bag carries its spacecraft constants under
+    sim.assumed_truth.ASSUMED_TRUTH_KEY; an MDF directory in its METADATA.json).
     """
 
     fss: FssSamples | None = None
@@ -59,7 +62,9 @@ class TelemetryStreams:
     rs: RsSets | None = None
     as_sets: AsSets | None = None
     truth: TruthSamples | None = None
+    rs_truth: RsTruth | None = None
     events: tuple[SimEvent, ...] = field(default_factory=tuple)
+    metadata: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def from_sim_day(cls, day: Any) -> TelemetryStreams:
@@ -73,7 +78,9 @@ class TelemetryStreams:
             rs=day.rs,
             as_sets=day.as_sets,
             truth=day.truth,
+            rs_truth=getattr(day, "rs_truth", None),
             events=tuple(day.events),
+            metadata=_sim_metadata(day),
         )
 
     def present(self) -> dict[str, Any]:
@@ -87,6 +94,25 @@ class TelemetryStreams:
             elif value is not None:
                 out[name] = value
         return out
+
+
+def _sim_metadata(day: Any) -> dict[str, str]:
+    """The bag metadata of a sim day: its assumed-truth spacecraft constants (JSON)."""
+    import json
+
+    record = getattr(day, "assumed_truth", None)
+    if not record:
+        return {}
+    return {"sampex_att_ros.assumed_truth": json.dumps(record, sort_keys=True)}
+
+
+def read_bag_metadata(path: Path | str) -> dict[str, str]:
+    """The custom_data strings of the bag or MDF directory at ``path`` (e.g. the sim's assumed
+    truth JSON)."""
+    from .sources import open_source  # sources -> mdf -> this module: import at call time
+
+    with open_source(path) as src:
+        return src.custom_data
 
 
 def iter_stream_messages(
@@ -132,6 +158,8 @@ def write_telemetry_bag(
     with open_bag_writer(path, storage=storage) as bag:
         for name in present:
             bag.add_topic(stream(name).topic, stream(name).msgtype)
+        for key, value in streams.metadata.items():
+            bag.set_custom_data(key, value)
         for topic, _, t_ns, data in iter_stream_messages(streams, tam_noise_T=tam_noise_T):
             bag.write(topic, t_ns, data)
         return {t: info.count for t, info in bag.topics.items()}
@@ -184,4 +212,5 @@ def read_telemetry_bag(path: Path | str, *, topics: Iterable[str] | None = None)
     names = [n for n, t in STREAM_TOPICS.items() if t in wanted]
     values = read_streams(path, names)
     values.setdefault("events", ())
+    values["metadata"] = read_bag_metadata(path)
     return TelemetryStreams(**values)

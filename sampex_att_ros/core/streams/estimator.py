@@ -32,13 +32,13 @@ outputs.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 from ..config import Config
 from .records import record_columns, record_from_columns
-from .stamps import DEFAULT_MAX_TIME_JUMP_S
 from .sync import Synchroniser
 
 __all__ = ["ORDERINGS", "Estimator", "EstimatorSpec", "Feed", "concat_outputs", "run_batch"]
@@ -120,8 +120,14 @@ class Feed:
     ``"stream"`` estimators get each record as it comes.  ``"time"`` estimators get
     theirs through a :class:`~sampex_att_ros.core.streams.sync.Synchroniser` over
     their inputs (stamp checks per stream, release once every input has reached a
-    time), one sample at a time in time order, ties in the order of ``inputs``;
-    ``max_time_jump_s`` and ``max_wait_s`` come from the config when it has them.
+    time), one sample at a time in time order, ties in the order of ``inputs``.
+    ``max_time_jump_s`` comes from the config when it has one (without it no stamp is
+    judged a jump: sparse streams such as the AS sets legitimately pause for minutes);
+    ``live_max_wait_s``, when the config has it and it is above 0, lets a live graph
+    release a time once some input is that far past it although another input is
+    silent (bounded latency, at the cost of node == batch); by default the feed waits
+    for every input, so the node's outputs equal the batch outputs whatever the order in
+    which DDS delivers the topics.
     """
 
     def __init__(self, spec: EstimatorSpec, config: Any | None = None) -> None:
@@ -135,16 +141,20 @@ class Feed:
                 raise ValueError(f"estimator {spec.name}: time ordering needs the input record types")
             self.sync = Synchroniser(
                 dict.fromkeys(self.inputs),
-                max_time_jump_s=float(getattr(self.config, "max_time_jump_s", DEFAULT_MAX_TIME_JUMP_S)),
-                max_wait_s=float(getattr(self.config, "max_wait_s", 0.0)))
+                max_time_jump_s=float(getattr(self.config, "max_time_jump_s", math.inf)),
+                max_wait_s=float(getattr(self.config, "live_max_wait_s", 0.0)))
 
-    def add(self, stream: str, record: Any) -> list[dict[str, Any]]:
-        """Feed ``record`` of input ``stream``; the output dicts that became final."""
+    def add(self, stream: str, record: Any, *, release: bool = True) -> list[dict[str, Any]]:
+        """Feed ``record`` of input ``stream``; the output dicts that became final.
+
+        ``release=False`` (batch: whole streams one after the other) only buffers, so a
+        live-graph ``max_wait_s`` cannot release one stream before the others are in.
+        """
         if self.sync is None:
             out = self.estimator.process(stream, record)
             return [out] if out else []
         self.sync.add(stream, record_columns(record))
-        return self._release()
+        return self._release() if release else []
 
     def flush(self) -> list[dict[str, Any]]:
         """End of the data: release and process everything held, then flush the estimator."""
@@ -193,6 +203,6 @@ def run_batch(
     parts: list[dict[str, Any]] = []
     for name in feed.inputs:
         if streams.get(name) is not None:
-            parts += feed.add(name, streams[name])
+            parts += feed.add(name, streams[name], release=False)
     parts += feed.flush()
     return concat_outputs(spec, parts), feed.counters
