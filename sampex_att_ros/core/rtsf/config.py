@@ -1,0 +1,141 @@
+"""Configuration of the RTSF (seed 002): every tunable number, with the paper's value as default.
+
+Model constants (inertia, wheel inertia, torquer scale, TAM rod coupling) are the
+filter's own knowledge of the spacecraft.  Their defaults are a pre-flight model
+that differs from the simulator's assumed truth by realistic amounts, labelled on
+each field (the filter never reads simulator values):
+
+- principal inertias (17.0, 18.5, 17.0) kg m^2 (truth 16.5, 19.0, 17.5: +3.0 %,
+  -2.6 %, -2.9 %), no products of inertia (truth has 0.15 and 0.1 kg m^2);
+- wheel inertia 3.3e-3 kg m^2 (truth 3.2e-3: +3.1 %);
+- torquer dipole scale 0.97 (telemetered dipole taken 3 % low);
+- TAM torque-rod coupling 1.9e-7 T per A m^2 along body +Y (truth 2.0e-7: -5 %).
+
+Tuning (seed 002 section 4): tau = t_upd = the 5 s playback period; the attitude
+process noise Q_11 = Q_22 = Q_33 = 3e-8 rad^2/s^2 x the telemetry period (the
+~1.7e-4 rad/s rate noise from the wheel-speed noise); p_inf = 3e-8 rad^2/s^2 so
+that Q_44..66 = 2 p_inf / tau (eq 11); TAM 3 mG.  FSS: the 0.5 deg digitisation
+step, whose uniform quantisation error has the standard deviation 0.5/sqrt(12) =
+0.144 deg (the paper used 0.5 deg as the sigma; set ``fss_sigma_deg`` to reproduce it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sampex_att_ros.core.config import Config, ConfigError, param
+
+__all__ = ["INITIALISERS", "MODES", "REINIT_CHOICES", "RtsfConfig"]
+
+#: Filter modes: full; without b estimation (Figure 8); without Euler propagation,
+#: kinematic with b (Figure 7); TAM only (Figures 10-12).
+MODES = ("full", "no_b", "kinematic", "tam_only")
+#: Initialisers (seed 002 sections 5 and 7).
+INITIALISERS = ("zero", "apriori", "triad", "da")
+#: Initialiser used after a detected divergence or a long gap.
+REINIT_CHOICES = ("same", "triad", "da", "zero")
+
+
+@dataclass(frozen=True)
+class RtsfConfig(Config):
+    """RTSF parameters (SI unless the name says deg; see the module doc for the defaults)."""
+
+    mode: str = param("full", choices=MODES, description=(
+        "full; no_b: b not estimated (Figure 8); kinematic: no Euler propagation, omega held "
+        "and corrected by b (Figure 7); tam_only: FSS ignored (Figures 10-12)"))
+    initialiser: str = param("triad", choices=INITIALISERS, description=(
+        "zero: body = GEI, omega = 0 (section 5); apriori: first TRIAD solution turned by "
+        "init_attitude_error_deg, TRIAD rate + init_rate_error_dps (Figure 4); triad: first "
+        "TRIAD pair; da: TAM-only deterministic algorithm (section 7)"))
+    reinit_initialiser: str = param("triad", choices=REINIT_CHOICES, description=(
+        "initialiser after a divergence or a gap longer than max_gap_s (same: initialiser)"))
+    # --- model constants (defaults differ from the simulator's truth, module doc)
+    inertia_diag_kgm2: tuple[float, ...] = param(
+        (17.0, 18.5, 17.0), unit="kg m^2", lo=0.0, lo_open=True,
+        description="principal inertias Ixx, Iyy, Izz (eq 5); pre-flight model, a few % off")
+    inertia_products_kgm2: tuple[float, ...] = param(
+        (0.0, 0.0, 0.0), unit="kg m^2", lo=-5.0, hi=5.0,
+        description="products of inertia Ixy, Ixz, Iyz (tensor entries; eq 5)")
+    wheel_inertia_kgm2: float = param(3.3e-3, unit="kg m^2", lo=0.0, lo_open=True, description=(
+        "wheel axial inertia I_whl, h = (0, I_whl w_whl, 0) (section 3)"))
+    mta_scale: float = param(0.97, lo=0.0, hi=2.0, description=(
+        "scale applied to the telemetered torquer dipole in N_mag = mu x B (section 3)"))
+    tam_rod_coupling_T_per_Am2: float = param(1.9e-7, unit="T/(A m^2)", lo=0.0, hi=1e-5, description=(
+        "k of the torque-rod field k (3 u u^T - I) mu subtracted from the TAM reading"))
+    tam_rod_direction: tuple[float, ...] = param((0.0, 1.0, 0.0), lo=-1.0, hi=1.0, description=(
+        "u, body direction from the rods to the TAM (normalised)"))
+    gravity_gradient: bool = param(True, description="model the gravity-gradient torque (eq 4)")
+    # --- tuning (section 4)
+    tau_s: float = param(5.0, unit="s", lo=0.0, lo_open=True, description=(
+        "Markov time constant of b (eq 10); the telemetry period"))
+    t_upd_s: float = param(5.0, unit="s", lo=0.0, description=(
+        "b is updated (eq 17) only when this long has passed since its last update"))
+    telemetry_period_s: float = param(5.0, unit="s", lo=0.0, lo_open=True, description=(
+        "Delta t of section 4 in Q_11..33 = q_rate_var x Delta t"))
+    q_rate_var_rps2: float = param(3e-8, unit="rad^2/s^2", lo=0.0, description=(
+        "rate-noise variance: P_22 grows by it x Delta t^2 between measurements (section 4)"))
+    p_inf_rps2: float = param(3e-8, unit="rad^2/s^2", lo=0.0, lo_open=True, description=(
+        "converged b variance p_inf; Q_44..66 = 2 p_inf / tau (eq 11)"))
+    fss_sigma_deg: float = param(0.5 / math.sqrt(12.0), unit="deg", lo=0.0, lo_open=True, description=(
+        "FSS angle standard deviation for R: the 0.5 deg digitisation step of section 4 as a "
+        "uniform quantisation error, 0.5/sqrt(12) = 0.144 deg (the paper put 0.5 itself)"))
+    tam_sigma_T: float = param(3e-7, unit="T", lo=0.0, lo_open=True, description=(
+        "TAM per-axis standard deviation for R (3 mG, section 4)"))
+    p0_attitude_deg: float = param(5.0, unit="deg", lo=0.0, lo_open=True, description=(
+        "initial attitude sigma per axis after a TRIAD or DA initialisation"))
+    p0_attitude_coarse_deg: float = param(60.0, unit="deg", lo=0.0, lo_open=True, description=(
+        "initial attitude sigma per axis after a zero or a priori initialisation"))
+    init_attitude_error_deg: tuple[float, ...] = param(
+        (-27.0, -91.0, 21.0), unit="deg", lo=-180.0, hi=180.0, description=(
+            "apriori: body-axis x-y-z Euler angles applied to the first TRIAD attitude (Figure 4)"))
+    init_rate_error_dps: tuple[float, ...] = param(
+        (-0.5, 0.3, 0.4), unit="deg/s", lo=-10.0, hi=10.0,
+        description="apriori: error added to the first TRIAD rate (Figure 4)")
+    # --- measurements and robustness
+    gate_probability: float = param(0.9999, lo=0.5, hi=1.0, hi_open=True, description=(
+        "NIS gate: an update whose NIS exceeds this chi-square quantile is rejected"))
+    grace_s: float = param(1200.0, unit="s", lo=0.0, description=(
+        "after a (re)initialisation no gating and no divergence test for this long"))
+    divergence_sun_angle_deg: float = param(20.0, unit="deg", lo=0.0, lo_open=True, hi=180.0,
+                                            description="sun angle above this counts toward divergence")
+    divergence_time_s: float = param(300.0, unit="s", lo=0.0, lo_open=True, description=(
+        "sun angle out of bounds, or every update gated, this long: divergence, re-initialise"))
+    fss_min_boresight_cos: float = param(0.2, lo=0.0, hi=1.0, description=(
+        "angles update only if the predicted sun has s_y above this; else the tangent-plane form"))
+    wheel_max_age_s: float = param(30.0, unit="s", lo=0.0, lo_open=True, description=(
+        "an older wheel sample is stale: the last wheel momentum is held (counted)"))
+    mta_max_age_s: float = param(30.0, unit="s", lo=0.0, lo_open=True, description=(
+        "an older MTA sample is stale: zero dipole (counted)"))
+    ps_max_gap_s: float = param(60.0, unit="s", lo=0.0, lo_open=True, description=(
+        "longest PS-set spacing interpolated across (core.streams.ps_interp)"))
+    max_gap_s: float = param(600.0, unit="s", lo=0.0, lo_open=True, description=(
+        "a longer gap between epochs is not propagated: re-initialise (counted)"))
+    max_step_s: float = param(5.0, unit="s", lo=0.0, lo_open=True, description=(
+        "longest Runge-Kutta step of the propagation (eqs 1, 4)"))
+    # --- deterministic algorithm (section 7)
+    da_window_s: float = param(100.0, unit="s", lo=10.0, description=(
+        "length of the TAM batch the derivatives are fitted on (section 7: 100 s)"))
+    da_stride_s: float = param(25.0, unit="s", lo=0.0, lo_open=True,
+                               description="spacing of successive DA batches")
+    da_poly_degree: int = param(3, lo=2, hi=6, description=(
+        "degree of the polynomial fitted to each field component over a batch"))
+    da_windows: int = param(4, lo=2, hi=50, description=(
+        "batches whose solutions are chained by the constancy of L in GEI before accepting"))
+    da_l_tolerance: float = param(0.1, lo=0.0, lo_open=True, description=(
+        "largest change of L_gei between chained batches, fraction of |L| (after torques)"))
+    da_max_rate_rps: float = param(0.05, unit="rad/s", lo=0.0, lo_open=True,
+                                   description="DA solutions with a larger |omega| are discarded")
+    da_phi_grid: int = param(720, lo=36, hi=100000,
+                             description="points of the Phi scan for the roots of the resultant")
+
+    def validate(self) -> None:
+        if self.t_upd_s < 0.0:
+            raise ConfigError("RtsfConfig.t_upd_s: expected >= 0")
+        if self.da_windows * self.da_stride_s > 20.0 * self.da_window_s:
+            raise ConfigError("RtsfConfig.da_windows, da_stride_s: the chain spans more than 20 batches")
+        u = self.tam_rod_direction
+        if len(u) != 3 or sum(x * x for x in u) == 0.0:
+            raise ConfigError("RtsfConfig.tam_rod_direction: expected a non-zero 3-vector")
+        if len(self.inertia_diag_kgm2) != 3 or len(self.inertia_products_kgm2) != 3:
+            raise ConfigError("RtsfConfig.inertia_diag_kgm2, inertia_products_kgm2: expected 3 numbers each")

@@ -1,0 +1,662 @@
+"""The RTSF as a streaming estimator (seed 002 section 3) and its batch path.
+
+:class:`RtsfFilter` receives samples of its input streams ``("ps", "wheel", "mta",
+"fss", "tam")`` in nondecreasing stamp order across streams (ties in that order:
+core.streams.merge.time_ordered) and returns the states that became final.
+
+Epochs.  The FSS and TAM samples of one stamp form a measurement epoch.  An epoch
+is processed once a PS set at or after its stamp has arrived (the onboard model
+field and sun are interpolated between the two bracketing PS sets,
+core.streams.ps_interp.interpolate_model; the spacecraft position, for the gravity
+gradient, by the same linear rule) and a later sample of any stream shows that no
+more samples of that stamp can come; at :meth:`RtsfFilter.flush`, with what has
+arrived.  If no PS set comes, an epoch is released once the streams are
+``ps_max_gap_s`` past it (then without a model: propagation only).  Wheel speed and
+torquer dipole are the latest samples at or before the epoch.
+
+Each epoch (seed 002 section 3):
+
+1. propagation from the previous epoch: eq 8 gives omega(+), L(+) = I omega(+) + h
+   (eq 5), eqs 1 and 4 are integrated (:func:`.model.propagate_dynamic`, torques
+   N = mu x B + gravity gradient) to q(-), L(-) and omega(-) = I^-1 (L(-) - h);
+   mode ``kinematic`` holds omega (no eq 4).  b(-) = b(+) exp(-dt/tau) (eq 10
+   without noise); P = Phi P Phi^T + Q_d with the closed-form Phi of eq 18 and the
+   trapezoidal Q_d (eq 19; :func:`.model.transition_matrix`).
+2. updates, sequential by sensor, each a vector update (eqs 20-22): first the FSS
+   (its two angles, alpha and beta; R from 0.5 deg), then the TAM (three
+   components, torque-rod field removed; R from 3 mG), the state corrected (eq 17)
+   after each.  The b rows of the gain are used only when ``t_upd_s`` has passed
+   since the last b update (section 4) and never in mode ``no_b``; otherwise b is
+   a consider state.  eq 8 (omega(+) = omega(-) - b(+)) is applied at the epochs
+   where b was updated.  An update whose NIS exceeds the chi-square quantile
+   ``gate_probability`` is rejected and counted (not during ``grace_s`` after an
+   initialisation).  The FSS is not used when the PS sets say eclipse (a sun
+   reported in eclipse is counted and rejected), nor in mode ``tam_only``.
+3. divergence: a sun angle (predicted vs measured sun) above
+   ``divergence_sun_angle_deg``, or every update rejected by the gate, for
+   ``divergence_time_s`` -> re-initialisation with ``reinit_initialiser``
+   (counted); so does a gap between epochs longer than ``max_gap_s``.
+
+Initialisers (``initialiser``): ``zero`` (body = GEI, omega = 0; section 5),
+``apriori`` (the first TRIAD attitude turned by ``init_attitude_error_deg`` as
+body x-y-z Euler angles, the rate of the first two TRIAD solutions plus
+``init_rate_error_dps``; Figure 4), ``triad`` (the first two TRIAD solutions
+within 30 s: attitude and differenced rate) and ``da`` (:mod:`.da`: batches of
+``da_window_s`` of TAM data every ``da_stride_s``; ``da_windows`` batches chained
+by the constancy of L in GEI; the chosen solution initialises the filter at its
+batch centre and the epochs after it are processed; the other solutions are
+counted as spurious).  No state is output before the initialisation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+from scipy.stats import chi2
+
+from sampex_att_ros.core.acs.triad import triad_q
+from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.config import ConfigError
+from sampex_att_ros.core.rtsf.config import RtsfConfig
+from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
+from sampex_att_ros.core.rtsf.model import (
+    apply_correction,
+    cross3,
+    discrete_process_noise,
+    fss_angles_model,
+    fss_tangent_model,
+    joseph_update,
+    propagate_dynamic,
+    propagate_kinematic,
+    tam_model,
+    transition_matrix,
+)
+from sampex_att_ros.core.rtsf.records import (
+    MODE_FSS_TAM,
+    MODE_PROPAGATING,
+    MODE_TAM_ONLY,
+    RtsfStates,
+)
+from sampex_att_ros.core.streams.merge import take, time_ordered
+from sampex_att_ros.core.streams.ps_interp import interpolate_model
+
+__all__ = ["INPUTS", "OUTPUT", "RtsfFilter", "run_rtsf"]
+
+#: Input streams, in the tie order of equal stamps.
+INPUTS = ("ps", "wheel", "mta", "fss", "tam")
+#: Output stream name.
+OUTPUT = "rtsf"
+
+_TRIAD_PAIR_MAX_S = 30.0
+
+
+@dataclass
+class _Epoch:
+    """Measurements of one stamp with their model values (body/GEI as named, SI)."""
+
+    t_s: float
+    tam_b_body_T: FloatArray | None = None
+    fss_present: bool = False
+    fss_angles_rad: FloatArray | None = None
+    fss_sun_body: FloatArray | None = None
+    sun_gei: FloatArray | None = None
+    b_gei_T: FloatArray | None = None
+    r_gei_m: FloatArray | None = None
+    in_eclipse: bool = False
+    h_body_Nms: FloatArray | None = None
+    dipole_body_Am2: FloatArray | None = None
+    tam_ok: bool = False
+
+    @property
+    def model_ok(self) -> bool:
+        return self.b_gei_T is not None
+
+    @property
+    def fss_ok(self) -> bool:
+        return self.fss_present and self.fss_sun_body is not None and self.model_ok and not self.in_eclipse
+
+
+class RtsfFilter:
+    """Streaming RTSF: ``process(stream, record)``, ``flush()``, ``counters`` (module doc)."""
+
+    inputs = INPUTS
+
+    def __init__(self, config: RtsfConfig | None = None) -> None:
+        cfg = config if config is not None else RtsfConfig()
+        self.config = cfg
+        i = np.diag(np.asarray(cfg.inertia_diag_kgm2, dtype=np.float64))
+        ixy, ixz, iyz = cfg.inertia_products_kgm2
+        i[0, 1] = i[1, 0] = ixy
+        i[0, 2] = i[2, 0] = ixz
+        i[1, 2] = i[2, 1] = iyz
+        if np.linalg.eigvalsh(i)[0] <= 0.0:
+            raise ConfigError("RtsfConfig.inertia_diag_kgm2, inertia_products_kgm2: "
+                              "the inertia tensor is not positive definite")
+        self._inertia = i
+        self._inertia_inv = np.asarray(np.linalg.inv(i), dtype=np.float64)
+        u = np.asarray(cfg.tam_rod_direction, dtype=np.float64)
+        u = u / np.linalg.norm(u)
+        self._rod = cfg.tam_rod_coupling_T_per_Am2 * (3.0 * np.outer(u, u) - np.eye(3))
+        self._qc = np.array([cfg.q_rate_var_rps2 * cfg.telemetry_period_s] * 3
+                            + [2.0 * cfg.p_inf_rps2 / cfg.tau_s] * 3)
+        self._r_fss = np.eye(2) * math.radians(cfg.fss_sigma_deg) ** 2
+        self._r_tam = np.eye(3) * cfg.tam_sigma_T**2
+        self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
+        # input buffers
+        self._ps_t: list[float] = []
+        self._ps_rows: list[tuple[FloatArray, FloatArray, FloatArray, bool]] = []
+        self._wheel: deque[tuple[float, float]] = deque(maxlen=64)
+        self._mta: deque[tuple[float, FloatArray]] = deque(maxlen=64)
+        self._pending: deque[_Epoch] = deque()
+        self._last: dict[str, float] = {name: -math.inf for name in INPUTS}
+        self._t_seen = -math.inf
+        # filter state
+        self._init_method = cfg.initialiser
+        self._initialised = False
+        self._history: deque[_Epoch] = deque()
+        self._da_batches: deque[list[DaSolution]] = deque()
+        self._da_last_end = -math.inf
+        self.da_log: list[tuple[float, int]] = []
+        self._t = math.nan
+        self._q = np.array([0.0, 0.0, 0.0, 1.0])
+        self._b = np.zeros(3)
+        self._w_plus = np.zeros(3)
+        self._p = np.eye(6)
+        self._h_prev = np.zeros(3)
+        self._h_last_known: FloatArray | None = None
+        self._t_init = math.nan
+        self._t_b_upd = -math.inf
+        self._prev_epoch: _Epoch | None = None
+        self._sun_bad_since = math.nan
+        self._gated_since = math.nan
+        self._rows: list[tuple[Any, ...]] = []
+        names = ["epochs", "outputs", "late", "initialisations", "reinit_gap", "reinit_divergence",
+                 "fss_in_eclipse", "fss_no_model", "fss_tangent", "fss_bad_vector", "tam_no_model",
+                 "tam_bad_vector", "ps_bad_vector", "wheel_bad", "mta_bad", "updates_fss",
+                 "updates_tam", "updates_b", "gated_fss", "gated_tam", "wheel_missing",
+                 "wheel_stale", "mta_stale", "no_model_propagation", "da_batches",
+                 "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting"]
+        self._c: dict[str, float] = {n: 0.0 for n in names}
+        for name in INPUTS:
+            self._c[f"{name}_received"] = 0.0
+            self._c[f"{name}_duplicate"] = 0.0
+            self._c[f"{name}_out_of_order"] = 0.0
+            self._c[f"{name}_bad_stamp"] = 0.0
+
+    # ------------------------------------------------------------------ API
+    @property
+    def counters(self) -> dict[str, float]:
+        """Counts for /diagnostics: received, rejected by reason, gated, re-initialisations, ..."""
+        out = dict(self._c)
+        out["initialised"] = 1.0 if self._initialised else 0.0
+        return out
+
+    def process(self, stream: str, record: Any) -> dict[str, RtsfStates]:
+        """Add one record (usually one sample) of ``stream``; return the final states."""
+        if stream not in INPUTS:
+            self._c.setdefault(f"unknown_stream_{stream}", 0.0)
+            self._c[f"unknown_stream_{stream}"] += 1.0
+            return {}
+        t_all = np.atleast_1d(np.asarray(record.t_s, dtype=np.float64))
+        for k in range(t_all.shape[0]):
+            self._add_sample(stream, record, k, float(t_all[k]))
+        self._drain(final=False)
+        return self._take_rows()
+
+    def flush(self) -> dict[str, RtsfStates]:
+        """Process every pending epoch with what has arrived (end of the data)."""
+        self._drain(final=True)
+        return self._take_rows()
+
+    # ------------------------------------------------------------------ inputs
+    def _stamp_ok(self, stream: str, t: float) -> bool:
+        c = self._c
+        c[f"{stream}_received"] += 1.0
+        if not math.isfinite(t):
+            c[f"{stream}_bad_stamp"] += 1.0
+            return False
+        last = self._last[stream]
+        if t == last:
+            c[f"{stream}_duplicate"] += 1.0
+            return False
+        if t < last:
+            c[f"{stream}_out_of_order"] += 1.0
+            return False
+        if self._initialised and t < self._t:
+            c["late"] += 1.0
+            return False
+        self._last[stream] = t
+        self._t_seen = max(self._t_seen, t)
+        return True
+
+    def _epoch_at(self, t: float) -> _Epoch:
+        if self._pending and self._pending[-1].t_s == t:
+            return self._pending[-1]
+        ep = _Epoch(t_s=t)
+        self._pending.append(ep)
+        return ep
+
+    def _add_sample(self, stream: str, rec: Any, k: int, t: float) -> None:
+        if not self._stamp_ok(stream, t):
+            return
+        c = self._c
+        if stream == "ps":
+            sun = np.asarray(rec.sun_gei[k], dtype=np.float64)
+            b = np.asarray(rec.b_model_gei_T[k], dtype=np.float64)
+            r = np.asarray(rec.r_gei_m[k], dtype=np.float64)
+            if not (_good(sun) and _good(b) and _good(r)):
+                c["ps_bad_vector"] += 1.0
+                return
+            self._ps_t.append(t)
+            self._ps_rows.append((sun, b, r, bool(rec.in_eclipse[k])))
+        elif stream == "wheel":
+            w = float(rec.speed_rps[k])
+            if not math.isfinite(w):
+                c["wheel_bad"] += 1.0
+                return
+            self._wheel.append((t, w))
+        elif stream == "mta":
+            m = np.asarray(rec.dipole_body_Am2[k], dtype=np.float64)
+            if not np.all(np.isfinite(m)):
+                c["mta_bad"] += 1.0
+                return
+            self._mta.append((t, m))
+        elif stream == "fss":
+            present = bool(rec.sun_present[k])
+            ep = self._epoch_at(t)
+            if not present:
+                return
+            sun = np.asarray(rec.sun_body[k], dtype=np.float64)
+            ang = np.array([float(rec.alpha_rad[k]), float(rec.beta_rad[k])])
+            if not (_good(sun) and np.all(np.isfinite(ang))):
+                c["fss_bad_vector"] += 1.0
+                return
+            ep.fss_present = True
+            ep.fss_angles_rad = ang
+            ep.fss_sun_body = sun / math.sqrt(float(sun @ sun))
+        else:  # tam
+            b = np.asarray(rec.b_body_T[k], dtype=np.float64)
+            ep = self._epoch_at(t)
+            if not _good(b):
+                c["tam_bad_vector"] += 1.0
+                return
+            ep.tam_b_body_T = b
+            ep.tam_ok = True
+
+    # ------------------------------------------------------------------ release
+    def _drain(self, *, final: bool) -> None:
+        cfg = self.config
+        ps_last = self._ps_t[-1] if self._ps_t else -math.inf
+        ready: list[_Epoch] = []
+        while self._pending:
+            ep = self._pending[0]
+            ok = final or (ps_last >= ep.t_s and self._t_seen > ep.t_s) or (
+                self._t_seen - ep.t_s > cfg.ps_max_gap_s)
+            if not ok:
+                break
+            ready.append(self._pending.popleft())
+        if not ready:
+            return
+        self._attach_model(ready)
+        for ep in ready:
+            self._run_epoch(ep)
+        self._prune_ps()
+
+    def _attach_model(self, eps: list[_Epoch]) -> None:
+        cfg = self.config
+        t = np.array([e.t_s for e in eps])
+        if self._ps_t:
+            pt = np.asarray(self._ps_t)
+            sun = np.array([r[0] for r in self._ps_rows])
+            b = np.array([r[1] for r in self._ps_rows])
+            r = np.array([r[2] for r in self._ps_rows])
+            ecl = np.array([r[3] for r in self._ps_rows], dtype=bool)
+            sun_i, b_i, ecl_i, valid = interpolate_model(pt, sun, b, ecl, t, max_gap_s=cfg.ps_max_gap_s)
+            # the position by the same linear rule (passed as the "field" argument)
+            _, r_i, _, _ = interpolate_model(pt, sun, r, ecl, t, max_gap_s=cfg.ps_max_gap_s)
+        else:
+            valid = np.zeros(t.shape[0], dtype=bool)
+        for j, ep in enumerate(eps):
+            if valid[j]:
+                ep.sun_gei, ep.b_gei_T, ep.r_gei_m = sun_i[j], b_i[j], r_i[j]
+                ep.in_eclipse = bool(ecl_i[j])
+            ep.h_body_Nms = self._wheel_h(ep.t_s)
+            ep.dipole_body_Am2 = self._dipole(ep.t_s)
+            if ep.tam_ok and ep.tam_b_body_T is not None:
+                # torque-rod field removed with the telemetered dipole (seed 000 Appendix B)
+                ep.tam_b_body_T = ep.tam_b_body_T - self._rod @ ep.dipole_body_Am2
+
+    def _wheel_h(self, t: float) -> FloatArray:
+        cfg = self.config
+        for tw, w in reversed(self._wheel):
+            if tw <= t:
+                if t - tw > cfg.wheel_max_age_s:
+                    break
+                h = np.array([0.0, cfg.wheel_inertia_kgm2 * w, 0.0])
+                self._h_last_known = h
+                return h
+        if self._h_last_known is not None:
+            self._c["wheel_stale"] += 1.0
+            return self._h_last_known
+        self._c["wheel_missing"] += 1.0
+        return np.zeros(3)
+
+    def _dipole(self, t: float) -> FloatArray:
+        for tm, m in reversed(self._mta):
+            if tm <= t:
+                if t - tm <= self.config.mta_max_age_s:
+                    return m
+                break
+        self._c["mta_stale"] += 1.0
+        return np.zeros(3)
+
+    def _prune_ps(self) -> None:
+        if len(self._ps_t) <= 32:
+            return
+        horizon = self._pending[0].t_s if self._pending else self._t_seen
+        k = 0
+        while k + 2 < len(self._ps_t) and self._ps_t[k + 1] <= horizon:
+            k += 1
+        if k:
+            del self._ps_t[:k]
+            del self._ps_rows[:k]
+
+    # ------------------------------------------------------------------ epochs
+    def _run_epoch(self, ep: _Epoch) -> None:
+        self._c["epochs"] += 1.0
+        self._history.append(ep)
+        keep = self.config.da_window_s + self.config.da_windows * self.config.da_stride_s + 60.0
+        while self._history and self._history[0].t_s < ep.t_s - keep:
+            self._history.popleft()
+        if self._initialised:
+            self._step(ep)
+            return
+        self._try_initialise()
+
+    def _try_initialise(self) -> None:
+        hist = list(self._history)
+        method = self._init_method
+        got: tuple[int, FloatArray, FloatArray, float, float] | None = None
+        if method == "zero":
+            got = (len(hist) - 1, np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3),
+                   self.config.p0_attitude_coarse_deg, hist[-1].t_s)
+        elif method in ("triad", "apriori"):
+            got = self._init_triad(hist, apriori=method == "apriori")
+        else:
+            got = self._init_da(hist)
+        if got is None:
+            self._c["init_waiting"] += 1.0
+            return
+        j, q, w, p0_deg, t0 = got
+        cfg = self.config
+        self._initialised = True
+        self._c["initialisations"] += 1.0
+        self._q = q / np.linalg.norm(q)
+        self._b = np.zeros(3)
+        self._w_plus = np.asarray(w, dtype=np.float64)
+        self._p = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
+        self._t = t0
+        self._t_init = t0
+        self._t_b_upd = -math.inf
+        self._sun_bad_since = math.nan
+        self._gated_since = math.nan
+        start = hist[j]
+        self._h_prev = start.h_body_Nms if start.h_body_Nms is not None else np.zeros(3)
+        self._prev_epoch = None
+        self._da_batches.clear()
+        for ep in hist[j:]:
+            if not self._initialised:
+                break
+            self._step(ep)
+
+    def _triad_at(self, ep: _Epoch) -> FloatArray | None:
+        if not (ep.fss_ok and ep.tam_ok) or ep.sun_gei is None or ep.b_gei_T is None \
+                or ep.fss_sun_body is None or ep.tam_b_body_T is None:
+            return None
+        q = triad_q(sun_body=ep.fss_sun_body, b_body=ep.tam_b_body_T, sun_ref=ep.sun_gei,
+                    b_ref=ep.b_gei_T)[0]
+        return q if np.all(np.isfinite(q)) else None
+
+    def _init_triad(self, hist: list[_Epoch], *, apriori: bool
+                    ) -> tuple[int, FloatArray, FloatArray, float, float] | None:
+        if len(hist) < 2:
+            return None
+        q2 = self._triad_at(hist[-1])
+        if q2 is None:
+            return None
+        for k in range(len(hist) - 2, -1, -1):
+            dt = hist[-1].t_s - hist[k].t_s
+            if dt > _TRIAD_PAIR_MAX_S:
+                return None
+            q1 = self._triad_at(hist[k])
+            if q1 is not None:
+                break
+        else:
+            return None
+        r1, r2 = Rotation.from_quat(q1), Rotation.from_quat(q2)
+        w = (r1.inv() * r2).as_rotvec() / dt
+        cfg = self.config
+        if apriori:
+            q = (r2 * Rotation.from_euler("xyz", cfg.init_attitude_error_deg, degrees=True)).as_quat()
+            w = w + np.radians(np.asarray(cfg.init_rate_error_dps))
+            return len(hist) - 1, np.asarray(q), w, cfg.p0_attitude_coarse_deg, hist[-1].t_s
+        return len(hist) - 1, q2, w, cfg.p0_attitude_deg, hist[-1].t_s
+
+    def _init_da(self, hist: list[_Epoch]) -> tuple[int, FloatArray, FloatArray, float, float] | None:
+        cfg = self.config
+        t_end = hist[-1].t_s
+        if t_end - hist[0].t_s < cfg.da_window_s - 1e-6 or t_end < self._da_last_end + cfg.da_stride_s - 1e-6:
+            return None
+        self._da_last_end = t_end
+        batch = [e for e in hist if e.t_s >= t_end - cfg.da_window_s - 1e-6 and e.tam_ok and e.model_ok]
+        if len(batch) < max(8, cfg.da_poly_degree + 3):
+            self._da_batches.clear()
+            return None
+        t = np.array([e.t_s for e in batch])
+        b = np.array([e.tam_b_body_T for e in batch])
+        r = np.array([e.b_gei_T for e in batch])
+        h = np.array([e.h_body_Nms if e.h_body_Nms is not None else np.zeros(3) for e in batch])
+        mu = cfg.mta_scale * np.mean([e.dipole_body_Am2 if e.dipole_body_Am2 is not None else np.zeros(3)
+                                      for e in batch], axis=0)
+        sols = da_solutions(t, b, r, h, mu, self._inertia, degree=cfg.da_poly_degree,
+                            phi_grid=cfg.da_phi_grid, max_rate_rps=cfg.da_max_rate_rps)
+        self._c["da_batches"] += 1.0
+        self.da_log.append((0.5 * (t[0] + t[-1]), len(sols)))
+        if not sols:
+            self._da_batches.clear()
+            return None
+        if self._da_batches and sols[0].t_s - self._da_batches[-1][0].t_s > 2.0 * cfg.da_stride_s + 1e-6:
+            self._da_batches.clear()
+        self._da_batches.append(sols)
+        while len(self._da_batches) > cfg.da_windows:
+            self._da_batches.popleft()
+        if len(self._da_batches) < cfg.da_windows:
+            return None
+        idx, _ = chain_solutions(list(self._da_batches), cfg.da_l_tolerance)
+        if idx is None:
+            self._c["da_chain_rejected"] += 1.0
+            return None
+        chosen = self._da_batches[-1][idx[-1]]
+        self._c["da_spurious"] += float(len(self._da_batches[-1]) - 1)
+        # start at the epoch nearest the batch centre; the state is moved there kinematically
+        j = int(np.argmin([abs(e.t_s - chosen.t_s) for e in hist]))
+        q = propagate_kinematic(chosen.q_gei_body, chosen.omega_body_rps, hist[j].t_s - chosen.t_s)
+        return j, q, chosen.omega_body_rps, cfg.p0_attitude_deg, hist[j].t_s
+
+    def _reinitialise(self, ep: _Epoch, reason: str) -> None:
+        self._c[reason] += 1.0
+        self._initialised = False
+        choice = self.config.reinit_initialiser
+        self._init_method = self.config.initialiser if choice == "same" else choice
+        self._history.clear()
+        self._history.append(ep)
+        self._da_batches.clear()
+        self._da_last_end = -math.inf
+        self._try_initialise()
+
+    def _propagate(self, ep: _Epoch, dt: float) -> None:
+        cfg = self.config
+        h1 = ep.h_body_Nms if ep.h_body_Nms is not None else self._h_prev
+        prev = self._prev_epoch
+        if cfg.mode == "kinematic":
+            self._q = propagate_kinematic(self._q, self._w_plus, dt)
+            w_minus = self._w_plus
+        else:
+            b0 = b1 = r0 = r1 = None
+            if prev is not None and prev.model_ok and ep.model_ok:
+                b0, b1 = prev.b_gei_T, ep.b_gei_T
+                if cfg.gravity_gradient:
+                    r0, r1 = prev.r_gei_m, ep.r_gei_m
+            else:
+                self._c["no_model_propagation"] += 1.0
+            m = prev.dipole_body_Am2 if prev is not None else None
+            mu = cfg.mta_scale * (m if m is not None else np.zeros(3))
+            l_plus = self._inertia @ self._w_plus + self._h_prev
+            self._q, _, w_minus = propagate_dynamic(
+                self._q, l_plus, dt, inertia_kgm2=self._inertia, inertia_inv=self._inertia_inv,
+                h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
+                r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
+        phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
+        self._p = phi @ self._p @ phi.T + discrete_process_noise(phi, self._qc, dt)
+        self._p = 0.5 * (self._p + self._p.T)
+        self._b = self._b * math.exp(-dt / cfg.tau_s)
+        self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
+        self._h_prev = h1
+
+    def _step(self, ep: _Epoch) -> None:
+        cfg = self.config
+        dt = ep.t_s - self._t
+        if dt > cfg.max_gap_s:
+            self._reinitialise(ep, "reinit_gap")
+            return
+        if dt > 0.0:
+            self._propagate(ep, dt)
+        self._t = ep.t_s
+        after_grace = ep.t_s - self._t_init >= cfg.grace_s
+        update_b = cfg.mode != "no_b" and ep.t_s - self._t_b_upd >= cfg.t_upd_s - 1e-6
+        b_updated = False
+        nis_sum, dof, attempted, accepted = 0.0, 0, 0, 0
+        fss_used = False
+        sun_angle = math.nan
+        c = self._c
+        if ep.fss_present and cfg.mode != "tam_only":
+            if not ep.model_ok:
+                c["fss_no_model"] += 1.0
+            elif ep.in_eclipse:
+                c["fss_in_eclipse"] += 1.0
+            elif ep.fss_sun_body is not None and ep.fss_angles_rad is not None and ep.sun_gei is not None:
+                z, s_pred, h = fss_angles_model(self._q, ep.sun_gei)
+                sun_angle = math.atan2(float(np.linalg.norm(cross3(s_pred, ep.fss_sun_body))),
+                                       float(s_pred @ ep.fss_sun_body))
+                if s_pred[1] > cfg.fss_min_boresight_cos:
+                    y = ep.fss_angles_rad - z
+                    y = (y + math.pi) % (2.0 * math.pi) - math.pi
+                else:
+                    c["fss_tangent"] += 1.0
+                    y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
+                dx, p_new, nis = joseph_update(self._p, y, h, self._r_fss, update_b=update_b)
+                attempted += 1
+                if after_grace and nis > self._gate[2]:
+                    c["gated_fss"] += 1.0
+                else:
+                    self._q, self._b = apply_correction(self._q, self._b, dx)
+                    self._p = p_new
+                    c["updates_fss"] += 1.0
+                    c["nis_fss_sum"] += nis
+                    nis_sum += nis
+                    dof += 2
+                    accepted += 1
+                    fss_used = True
+                    b_updated = b_updated or update_b
+        if ep.tam_ok and ep.tam_b_body_T is not None:
+            if not ep.model_ok or ep.b_gei_T is None:
+                c["tam_no_model"] += 1.0
+            else:
+                v, h = tam_model(self._q, ep.b_gei_T)
+                y = ep.tam_b_body_T - v
+                dx, p_new, nis = joseph_update(self._p, y, h, self._r_tam, update_b=update_b)
+                attempted += 1
+                if after_grace and nis > self._gate[3]:
+                    c["gated_tam"] += 1.0
+                else:
+                    self._q, self._b = apply_correction(self._q, self._b, dx)
+                    self._p = p_new
+                    c["updates_tam"] += 1.0
+                    c["nis_tam_sum"] += nis
+                    nis_sum += nis
+                    dof += 3
+                    accepted += 1
+                    b_updated = b_updated or update_b
+        if b_updated:
+            self._t_b_upd = ep.t_s
+            c["updates_b"] += 1.0
+            self._w_plus = self._w_plus - self._b  # eq 8
+        self._prev_epoch = ep
+        mode = MODE_FSS_TAM if fss_used else (MODE_TAM_ONLY if accepted else MODE_PROPAGATING)
+        self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(), self._p.copy(),
+                           sun_angle, nis_sum if dof else math.nan, dof, mode))
+        c["outputs"] += 1.0
+        if after_grace and self._diverged(ep.t_s, sun_angle, attempted, accepted):
+            self._reinitialise(ep, "reinit_divergence")
+
+    def _diverged(self, t: float, sun_angle: float, attempted: int, accepted: int) -> bool:
+        cfg = self.config
+        if math.isfinite(sun_angle):
+            if sun_angle > math.radians(cfg.divergence_sun_angle_deg):
+                if math.isnan(self._sun_bad_since):
+                    self._sun_bad_since = t
+            else:
+                self._sun_bad_since = math.nan
+        if attempted:
+            if accepted == 0:
+                if math.isnan(self._gated_since):
+                    self._gated_since = t
+            else:
+                self._gated_since = math.nan
+        worst = max(t - self._sun_bad_since if math.isfinite(self._sun_bad_since) else 0.0,
+                    t - self._gated_since if math.isfinite(self._gated_since) else 0.0)
+        return worst >= cfg.divergence_time_s
+
+    def _take_rows(self) -> dict[str, RtsfStates]:
+        if not self._rows:
+            return {}
+        rows = self._rows
+        self._rows = []
+        rec = RtsfStates(
+            t_s=np.array([r[0] for r in rows]), q_gei_body=np.array([r[1] for r in rows]),
+            omega_body_rps=np.array([r[2] for r in rows]), b_rps=np.array([r[3] for r in rows]),
+            covariance=np.array([r[4] for r in rows]), sun_angle_rad=np.array([r[5] for r in rows]),
+            nis=np.array([r[6] for r in rows]), nis_dof=np.array([r[7] for r in rows], dtype=np.int64),
+            mode=np.array([r[8] for r in rows], dtype=np.uint8))
+        return {OUTPUT: rec}
+
+
+def _good(v: FloatArray) -> bool:
+    return bool(np.all(np.isfinite(v)) and np.any(v != 0.0))
+
+
+def run_rtsf(
+    streams: Mapping[str, Any], config: RtsfConfig | None = None
+) -> tuple[dict[str, RtsfStates], dict[str, float]]:
+    """Batch path: every sample of ``streams`` through one :class:`RtsfFilter`, then flush.
+
+    ``streams`` maps the names of :data:`INPUTS` to records (None or missing:
+    no samples); delivery by core.streams.merge.time_ordered, one sample at a
+    time, exactly as the node.  Returns ``({"rtsf": RtsfStates}, counters)``.
+    """
+    filt = RtsfFilter(config)
+    parts: list[RtsfStates] = []
+    for name, i in time_ordered(streams, INPUTS):
+        out = filt.process(name, take(streams[name], i))
+        if OUTPUT in out:
+            parts.append(out[OUTPUT])
+    out = filt.flush()
+    if OUTPUT in out:
+        parts.append(out[OUTPUT])
+    return {OUTPUT: RtsfStates.concat(parts)}, filt.counters

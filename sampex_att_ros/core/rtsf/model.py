@@ -1,0 +1,354 @@
+"""Pure step functions of the RTSF (seed 002 section 3): propagation, Jacobians, updates.
+
+Conventions (DESIGN section 3, :mod:`sampex_att_ros.core.astro.frames`): ``q`` is
+``q_gei_body`` (x, y, z, w), ``v_gei = R(q) v_body`` and the seed's attitude
+matrix is ``A(q) = R(q)^T`` (v_body = A v_gei).  Numerically ``q`` is the seed's
+(Shuster's) quaternion, so eqs 1-2 apply to it unchanged: ``dq/dt = 1/2 Omega(w) q``
+with ``Omega(w) = [[-[w x], w], [-w^T, 0]]`` (eq 3 defines ``[w x]``), which is
+the Hamilton product ``1/2 q * (w, 0)``.
+
+Error state (eqs 12-16): ``x = (alpha, Delta b)`` with ``A(q_hat) = A(dq) A(q_true)``,
+``dq ~ (alpha/2, 1)``, i.e. ``R(q_hat) = R(q_true) exp([alpha x])``: ``alpha`` is the
+rotation vector of ``R(q_true)^-1 R(q_hat)`` (the body-axis errors of
+:func:`sampex_att_ros.core.scoring.axis_errors_rad`).  ``b_hat = b_true - Delta b``
+(eq 14), so ``omega_hat = omega_true + Delta b + eta_w`` (eq 15).
+
+Quaternion products are hand-written here (a measured hot loop: the filter calls
+these ~20,000 times a day; scipy's Rotation costs ~10 us per call).  Their
+agreement with scipy is tested.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sampex_att_ros.core.arrays import FloatArray
+
+__all__ = [
+    "MU_EARTH_M3PS2",
+    "apply_correction",
+    "attitude_matrix_1",
+    "cross3",
+    "discrete_process_noise",
+    "error_dynamics_matrix",
+    "euler_rhs",
+    "fss_angles_model",
+    "fss_tangent_model",
+    "gravity_gradient_torque",
+    "joseph_update",
+    "kinematics_rhs",
+    "omega_matrix",
+    "propagate_dynamic",
+    "propagate_kinematic",
+    "quat_from_rotvec",
+    "quat_mul",
+    "skew",
+    "tam_model",
+    "transition_matrix",
+]
+
+#: Earth's gravitational parameter (WGS-84), m^3/s^2 (gravity gradient, eq 4).
+MU_EARTH_M3PS2 = 3.986004418e14
+
+
+def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Cross product of two 3-vectors (numpy.cross costs ~20 us on (3,) arrays)."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def skew(v: FloatArray) -> FloatArray:
+    """``[v x]`` of eq 3, (3, 3)."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def omega_matrix(w: FloatArray) -> FloatArray:
+    """``Omega(w)`` of eq 2, (4, 4), acting on (x, y, z, w) quaternions."""
+    m = np.zeros((4, 4))
+    m[:3, :3] = -skew(w)
+    m[:3, 3] = w
+    m[3, :3] = -w
+    return m
+
+
+def quat_mul(p: FloatArray, q: FloatArray) -> FloatArray:
+    """Hamilton product ``p * q`` of (x, y, z, w) quaternions: ``R(p q) = R(p) R(q)``."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return np.array([
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+        pw * qw - px * qx - py * qy - pz * qz,
+    ])
+
+
+def quat_from_rotvec(v: FloatArray) -> FloatArray:
+    """Unit quaternion (x, y, z, w) of the rotation vector ``v`` (rad)."""
+    ang = math.sqrt(float(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+    if ang < 1e-8:
+        return np.array([0.5 * v[0], 0.5 * v[1], 0.5 * v[2], 1.0 - ang * ang / 8.0])
+    s = math.sin(0.5 * ang) / ang
+    return np.array([s * v[0], s * v[1], s * v[2], math.cos(0.5 * ang)])
+
+
+def attitude_matrix_1(q: FloatArray) -> FloatArray:
+    """Seed attitude matrix ``A(q) = R(q)^T`` (3, 3) of one (x, y, z, w) quaternion."""
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)],
+        [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)],
+        [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def kinematics_rhs(q: FloatArray, omega_body_rps: FloatArray) -> FloatArray:
+    """``dq/dt = 1/2 Omega(omega) q`` (eqs 1-2), (4,)."""
+    wx, wy, wz = omega_body_rps
+    x, y, z, w = q
+    return 0.5 * np.array([
+        w * wx + y * wz - z * wy,
+        w * wy + z * wx - x * wz,
+        w * wz + x * wy - y * wx,
+        -(x * wx + y * wy + z * wz),
+    ])
+
+
+def euler_rhs(l_body_Nms: FloatArray, omega_body_rps: FloatArray, torque_body_Nm: FloatArray) -> FloatArray:
+    """``dL/dt = N_tot - omega x L`` (eq 4), body frame, N m."""
+    return torque_body_Nm - cross3(omega_body_rps, l_body_Nms)
+
+
+def gravity_gradient_torque(r_body_m: FloatArray, inertia_kgm2: FloatArray) -> FloatArray:
+    """Gravity-gradient torque ``3 mu / |r|^3  r_hat x (I r_hat)`` (body, N m), ``r`` in body."""
+    rn = math.sqrt(float(r_body_m @ r_body_m))
+    if not rn > 0.0:
+        return np.zeros(3)
+    u = r_body_m / rn
+    return 3.0 * MU_EARTH_M3PS2 / rn**3 * cross3(u, inertia_kgm2 @ u)
+
+
+def propagate_dynamic(
+    q: FloatArray,
+    l_body_Nms: FloatArray,
+    dt_s: float,
+    *,
+    inertia_kgm2: FloatArray,
+    inertia_inv: FloatArray,
+    h0_body_Nms: FloatArray,
+    h1_body_Nms: FloatArray,
+    dipole_body_Am2: FloatArray,
+    b0_gei_T: FloatArray | None,
+    b1_gei_T: FloatArray | None,
+    r0_gei_m: FloatArray | None,
+    r1_gei_m: FloatArray | None,
+    max_step_s: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Integrate eqs 1 and 4 over ``dt_s`` by classical Runge-Kutta (steps <= ``max_step_s``).
+
+    ``omega = I^-1 (L - h)`` (eq 5) with the wheel momentum ``h`` linear between
+    ``h0`` (start) and ``h1`` (end) (the wheel torque is implicit through h,
+    section 3); torques: ``N_mag = mu x B`` with ``B = A(q) B_gei`` (B_gei linear
+    between ``b0`` and ``b1``; None: no magnetic torque) and the gravity gradient
+    (``r`` linear; None: none).  Returns ``(q, L, omega)`` at the end, q normalised,
+    omega = ``I^-1 (L - h1)`` (section 3: "the uncorrected rates at t_k+1").
+    """
+    n = max(1, math.ceil(dt_s / max_step_s - 1e-9))
+    h = dt_s / n
+
+    def rhs(tf: float, qs: FloatArray, ls: FloatArray) -> tuple[FloatArray, FloatArray]:
+        hw = h0_body_Nms + tf * (h1_body_Nms - h0_body_Nms)
+        w = inertia_inv @ (ls - hw)
+        torque = np.zeros(3)
+        if b0_gei_T is not None and b1_gei_T is not None:
+            a = attitude_matrix_1(qs)
+            torque = cross3(dipole_body_Am2, a @ (b0_gei_T + tf * (b1_gei_T - b0_gei_T)))
+            if r0_gei_m is not None and r1_gei_m is not None:
+                torque = torque + gravity_gradient_torque(a @ (r0_gei_m + tf * (r1_gei_m - r0_gei_m)),
+                                                          inertia_kgm2)
+        elif r0_gei_m is not None and r1_gei_m is not None:
+            a = attitude_matrix_1(qs)
+            torque = gravity_gradient_torque(a @ (r0_gei_m + tf * (r1_gei_m - r0_gei_m)), inertia_kgm2)
+        return kinematics_rhs(qs, w), euler_rhs(ls, w, torque)
+
+    qs, ls = q, l_body_Nms
+    for i in range(n):
+        f0 = i / n
+        fm = (i + 0.5) / n
+        f1 = (i + 1.0) / n
+        k1q, k1l = rhs(f0, qs, ls)
+        k2q, k2l = rhs(fm, qs + 0.5 * h * k1q, ls + 0.5 * h * k1l)
+        k3q, k3l = rhs(fm, qs + 0.5 * h * k2q, ls + 0.5 * h * k2l)
+        k4q, k4l = rhs(f1, qs + h * k3q, ls + h * k3l)
+        qs = qs + (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+        ls = ls + (h / 6.0) * (k1l + 2.0 * k2l + 2.0 * k3l + k4l)
+        qs = qs / math.sqrt(float(qs @ qs))
+    return qs, ls, inertia_inv @ (ls - h1_body_Nms)
+
+
+def propagate_kinematic(q: FloatArray, omega_body_rps: FloatArray, dt_s: float) -> FloatArray:
+    """Eq 1 for a constant rate, exactly: ``q(t+dt) = q * exp(omega dt)`` (Hamilton), normalised."""
+    out = quat_mul(q, quat_from_rotvec(omega_body_rps * dt_s))
+    return out / math.sqrt(float(out @ out))
+
+
+def error_dynamics_matrix(omega_body_rps: FloatArray, tau_s: float) -> FloatArray:
+    """``F(omega_hat)`` of eq 18, (6, 6): ``[[-[w x], I], [0, -I/tau]]``."""
+    f = np.zeros((6, 6))
+    f[:3, :3] = -skew(omega_body_rps)
+    f[:3, 3:] = np.eye(3)
+    f[3:, 3:] = -np.eye(3) / tau_s
+    return f
+
+
+def transition_matrix(omega_body_rps: FloatArray, dt_s: float, tau_s: float) -> FloatArray:
+    """``Phi = expm(F dt)`` of eq 18 for a constant ``omega_hat``, in closed form, (6, 6).
+
+    With ``W = [w x]``, ``|w| = s``, ``a = 1/tau``:
+    ``Phi_11 = exp(-W dt) = I - sin(s dt)/s W + (1 - cos(s dt))/s^2 W^2`` (Rodrigues),
+    ``Phi_22 = exp(-a dt) I``, ``Phi_21 = 0`` and
+    ``Phi_12 = int_0^dt exp(-W u) exp(-a (dt - u)) du = c0 I - c1 W + c2 W^2`` with
+    ``c0 = (1 - e^{-a dt})/a``, ``c1 = S/s``, ``c2 = (c0 - C)/s^2``, where
+    ``S = [a sin(s dt) - s cos(s dt) + s e^{-a dt}]/(a^2 + s^2)`` and
+    ``C = [a cos(s dt) + s sin(s dt) - a e^{-a dt}]/(a^2 + s^2)`` are the integrals
+    of ``e^{-a(dt-u)} sin(s u)`` and ``cos(s u)``.  For ``s dt < 1e-3`` the series
+    limits are used.  (Tested against scipy.linalg.expm.)
+    """
+    a = 1.0 / tau_s
+    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
+    w = skew(omega_body_rps)
+    w2 = w @ w
+    e = math.exp(-a * dt_s)
+    c0 = (1.0 - e) / a
+    if s * dt_s < 1e-3:
+        # series in s: sin(su)/s ~ u - s^2 u^3/6, (1 - cos(su))/s^2 ~ u^2/2 - s^2 u^4/24
+        m1 = _moment(a, dt_s, 1)
+        m2 = _moment(a, dt_s, 2)
+        m3 = _moment(a, dt_s, 3)
+        m4 = _moment(a, dt_s, 4)
+        c1 = m1 - s * s * m3 / 6.0
+        c2 = m2 / 2.0 - s * s * m4 / 24.0
+        sin_s, one_cos = dt_s - (s * dt_s) ** 2 * dt_s / 6.0, dt_s**2 / 2.0 - s * s * dt_s**4 / 24.0
+    else:
+        sd, cd = math.sin(s * dt_s), math.cos(s * dt_s)
+        den = a * a + s * s
+        big_s = (a * sd - s * cd + s * e) / den
+        big_c = (a * cd + s * sd - a * e) / den
+        c1 = big_s / s
+        c2 = (c0 - big_c) / (s * s)
+        sin_s, one_cos = sd / s, (1.0 - cd) / (s * s)
+    phi = np.zeros((6, 6))
+    phi[:3, :3] = np.eye(3) - sin_s * w + one_cos * w2
+    phi[:3, 3:] = c0 * np.eye(3) - c1 * w + c2 * w2
+    phi[3:, 3:] = e * np.eye(3)
+    return phi
+
+
+def _moment(a: float, dt: float, k: int) -> float:
+    """``int_0^dt u^k e^{-a (dt - u)} du`` (exact, by recursion on k)."""
+    # I_k = dt^k / a - (k / a) I_{k-1}, I_0 = (1 - e^{-a dt}) / a; stable for a dt not tiny
+    if a * dt < 1e-3:
+        # e^{-a(dt-u)} ~ 1 - a (dt - u)
+        return dt ** (k + 1) / (k + 1) - a * (dt ** (k + 2) / (k + 1) - dt ** (k + 2) / (k + 2))
+    val = (1.0 - math.exp(-a * dt)) / a
+    for j in range(1, k + 1):
+        val = dt**j / a - (j / a) * val
+    return val
+
+
+def discrete_process_noise(phi: FloatArray, q_density: FloatArray, dt_s: float) -> FloatArray:
+    """``Q_d = int_0^dt Phi(s) Q Phi(s)^T ds`` by the trapezoidal rule (second order), (6, 6).
+
+    ``q_density`` (6,) is the diagonal spectral density Q of eq 19 (section 4):
+    ``Q_d = (Phi Q Phi^T + Q) dt / 2``.
+    """
+    qd = phi * q_density[None, :] @ phi.T
+    qd[np.diag_indices(6)] += q_density
+    return 0.5 * dt_s * qd
+
+
+def tam_model(q: FloatArray, b_gei_T: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """TAM prediction ``V_B_hat = A(q_hat) V_I`` (3,) and ``H = [-[V_B_hat x], 0]`` (3, 6) (eq 20)."""
+    v = attitude_matrix_1(q) @ b_gei_T
+    h = np.zeros((3, 6))
+    h[:, :3] = -skew(v)
+    return v, h
+
+
+def fss_angles_model(q: FloatArray, sun_gei: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """FSS angles prediction (alpha, beta) (2,), the body sun (3,) and ``H`` (2, 6).
+
+    ``alpha = atan2(s_x, s_y)``, ``beta = atan2(s_z, s_y)`` (DESIGN section 3); the
+    angle residuals are ``G y_vec`` with ``G = d(alpha, beta)/ds`` at the predicted
+    sun, so ``H = G [-[s x], 0]`` (eq 20 restricted to the two measured angles,
+    section 3 "only the corresponding components of y are used").
+    """
+    s = attitude_matrix_1(q) @ sun_gei
+    sx, sy, sz = s
+    dxy = sx * sx + sy * sy
+    dzy = sz * sz + sy * sy
+    g = np.array([[sy / dxy, -sx / dxy, 0.0], [0.0, -sz / dzy, sy / dzy]])
+    h = np.zeros((2, 6))
+    h[:, :3] = g @ (-skew(s))
+    return np.array([math.atan2(sx, sy), math.atan2(sz, sy)]), s, h
+
+
+def fss_tangent_model(
+    q: FloatArray, sun_gei: FloatArray, sun_meas_body: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Large-error form of the FSS update: residual (2,) and ``H`` (2, 6).
+
+    When the predicted sun is far from the boresight the angle linearisation is
+    poor; the vector residual ``y = V_B - V_B_hat`` of eq 20 is then projected on
+    two unit vectors normal to the measured sun (two independent components, as
+    the two angles): ``y2 = E^T y``, ``H = E^T [-[V_B_hat x], 0]``.
+    """
+    s = attitude_matrix_1(q) @ sun_gei
+    m = sun_meas_body / math.sqrt(float(sun_meas_body @ sun_meas_body))
+    ref = np.array([1.0, 0.0, 0.0]) if abs(m[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    e1 = cross3(m, ref)
+    e1 /= math.sqrt(float(e1 @ e1))
+    e2 = cross3(m, e1)
+    et = np.stack([e1, e2])
+    h = np.zeros((2, 6))
+    h[:, :3] = et @ (-skew(s))
+    return et @ (m - s), h
+
+
+def joseph_update(
+    p: FloatArray, y: FloatArray, h: FloatArray, r: FloatArray, *, update_b: bool
+) -> tuple[FloatArray, FloatArray, float]:
+    """Kalman update (eqs 21-22): correction ``x* = K y`` (6,), ``P(+)`` and the NIS.
+
+    ``K = P H^T (H P H^T + R)^-1`` (eq 21).  When b is not to be updated (between
+    t_upd instants, or mode no_b) the b rows of K are zeroed (b is then a
+    "consider" state: its uncertainty still enters the attitude covariance).  P(+)
+    is the Joseph form ``(I - K H) P (I - K H)^T + K R K^T``, valid for any gain
+    and positive definite, then symmetrised (section 3).  NIS = ``y^T S^-1 y``.
+    """
+    pht = p @ h.T
+    s = h @ pht + r
+    s_inv = np.linalg.inv(s)
+    k = pht @ s_inv
+    if not update_b:
+        k[3:, :] = 0.0
+    ikh = np.eye(6) - k @ h
+    p_new = ikh @ p @ ikh.T + k @ r @ k.T
+    p_new = 0.5 * (p_new + p_new.T)
+    return k @ y, p_new, float(y @ s_inv @ y)
+
+
+def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Eq 17: ``q(+) = q(-) (x) (dq*)^-1`` and ``b(+) = b(-) + Delta b*``.
+
+    With the seed's reversed product, ``A(q+) = A(dq*)^T A(q-)``, i.e.
+    ``R(q+) = R(q-) exp(-[alpha* x])``: ``q+ = q- * rotvec(-alpha*)`` (Hamilton).
+    """
+    out = quat_mul(q, quat_from_rotvec(-dx[:3]))
+    out = out / math.sqrt(float(out @ out))
+    if out[3] < 0.0:
+        out = -out
+    return out, b + dx[3:]
