@@ -118,8 +118,9 @@ class RtsfConfig(Config):
         "length of the TAM batch the derivatives are fitted on (section 7: 100 s)"))
     da_stride_s: float = param(25.0, unit="s", lo=0.0, lo_open=True,
                                description="spacing of successive DA batches")
-    da_poly_degree: int = param(3, lo=2, hi=6, description=(
-        "degree of the polynomial fitted to each field component over a batch"))
+    da_poly_degree: int = param(4, lo=2, hi=6, description=(
+        "degree of the polynomial fitted to each field component over a batch (a 100 s batch "
+        "spans most of the ~120 s nutation period: lower degrees bias the second derivatives)"))
     da_windows: int = param(4, lo=2, hi=50, description=(
         "batches whose solutions are chained by the constancy of L in GEI before accepting"))
     da_l_tolerance: float = param(0.1, lo=0.0, lo_open=True, description=(

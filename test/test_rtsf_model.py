@@ -1,0 +1,222 @@
+"""RTSF step functions (seed 002 section 3): Jacobians against finite differences, closed
+forms against scipy, the Kalman update and the Markov covariance limit of eq 11."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.astro.frames import attitude_matrix, fss_angles
+from sampex_att_ros.core.rtsf.model import (
+    apply_correction,
+    attitude_matrix_1,
+    cross3,
+    discrete_process_noise,
+    error_dynamics_matrix,
+    fss_angles_model,
+    fss_tangent_model,
+    joseph_update,
+    kinematics_rhs,
+    omega_matrix,
+    propagate_dynamic,
+    propagate_kinematic,
+    quat_from_rotvec,
+    quat_mul,
+    tam_model,
+    transition_matrix,
+)
+from sampex_att_ros.core.scoring import axis_errors_rad
+
+RNG = np.random.default_rng(20260)
+
+
+def _rand_q() -> np.ndarray:
+    return np.asarray(Rotation.random(random_state=RNG).as_quat())
+
+
+def test_quaternion_helpers_match_scipy() -> None:
+    for _ in range(20):
+        p, q = _rand_q(), _rand_q()
+        ref = (Rotation.from_quat(p) * Rotation.from_quat(q)).as_quat()
+        got = quat_mul(p, q)
+        assert np.allclose(got, ref) or np.allclose(got, -ref)
+        assert np.allclose(attitude_matrix_1(p), attitude_matrix(p)[0], atol=1e-14)
+        v = RNG.normal(size=3)
+        assert np.allclose(Rotation.from_quat(quat_from_rotvec(v)).as_rotvec(), Rotation.from_rotvec(v).as_rotvec())
+        a, b = RNG.normal(size=3), RNG.normal(size=3)
+        assert np.allclose(cross3(a, b), np.cross(a, b))
+
+
+def test_kinematics_is_eq_1_and_2() -> None:
+    """dq/dt = 1/2 Omega(w) q with Omega of eq 2 equals the hand-written form."""
+    for _ in range(10):
+        q, w = _rand_q(), RNG.normal(size=3) * 0.01
+        assert np.allclose(kinematics_rhs(q, w), 0.5 * omega_matrix(w) @ q, atol=1e-16)
+        # and integrates to R(q(t)) = R(q0) exp([w x] t) for a constant body rate
+        q1 = propagate_kinematic(q, w, 7.0)
+        ref = (Rotation.from_quat(q) * Rotation.from_rotvec(w * 7.0)).as_quat()
+        assert np.allclose(q1, ref) or np.allclose(q1, -ref)
+
+
+@pytest.mark.parametrize("omega", [np.zeros(3), np.array([1e-6, -2e-6, 3e-7]), np.array([0.001, 0.0105, -0.002]),
+                                   np.array([0.02, -0.01, 0.015])])
+@pytest.mark.parametrize(("dt", "tau"), [(5.0, 5.0), (5.0, 1.0), (5.0, 25.0), (0.5, 0.5), (60.0, 5.0)])
+def test_transition_matrix_is_expm_of_eq_18(omega: np.ndarray, dt: float, tau: float) -> None:
+    phi = transition_matrix(omega, dt, tau)
+    ref = expm(error_dynamics_matrix(omega, tau) * dt)
+    assert np.max(np.abs(phi - ref)) < 1e-9 * max(1.0, float(np.max(np.abs(ref))))
+
+
+def test_propagation_jacobian_against_finite_differences() -> None:
+    """x(t) = Phi x(0) for the error state of eqs 13 and 18 (kinematics, constant rate).
+
+    Truth turns at w; the estimate starts at R(q_true) exp([alpha0 x]) and turns at
+    w + Delta b(t), Delta b(t) = Delta b0 exp(-t/tau) (eq 15).  The attitude error
+    alpha(t) is the rotation vector of R(q_true)^-1 R(q_hat).
+    """
+    w = np.array([0.004, 0.0105, -0.003])
+    tau, dt = 5.0, 5.0
+    phi = transition_matrix(w, dt, tau)
+    q_true0 = _rand_q()
+    for k in range(6):
+        eps = 1e-6
+        x0 = np.zeros(6)
+        x0[k] = eps
+        q_hat = quat_mul(q_true0, quat_from_rotvec(x0[:3]))
+        q_true = q_true0.copy()
+        n = 2000
+        h = dt / n
+        for i in range(n):  # fine Euler-midpoint steps of both attitudes
+            db = x0[3:] * np.exp(-(i + 0.5) * h / tau)
+            q_hat = propagate_kinematic(q_hat, w + db, h)
+            q_true = propagate_kinematic(q_true, w, h)
+        alpha = Rotation.from_quat(q_true).inv() * Rotation.from_quat(q_hat)
+        col = alpha.as_rotvec() / eps
+        # second-order terms are O(eps): the column must agree to ~1e-5 relative
+        assert np.allclose(col, phi[:3, k], atol=1e-5 * max(1.0, dt)), k
+
+
+def _fd_measurement(fun, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    """d y / d alpha by central differences: y = V_B - h(q_hat), q_hat = q exp([alpha x])."""
+    cols = []
+    for k in range(3):
+        d = np.zeros(3)
+        d[k] = eps
+        plus = fun(quat_mul(q, quat_from_rotvec(d)))
+        minus = fun(quat_mul(q, quat_from_rotvec(-d)))
+        cols.append(-(plus - minus) / (2 * eps))
+    return np.stack(cols, axis=1)
+
+
+def test_tam_jacobian_against_finite_differences() -> None:
+    for _ in range(10):
+        q = _rand_q()
+        b_gei = RNG.normal(size=3) * 3e-5
+        _, h = tam_model(q, b_gei)
+        fd = _fd_measurement(lambda qq: tam_model(qq, b_gei)[0], q)
+        assert np.allclose(h[:, :3], fd, atol=1e-12, rtol=1e-6)
+        assert np.all(h[:, 3:] == 0.0)
+
+
+def test_fss_jacobians_against_finite_differences() -> None:
+    for _ in range(10):
+        q = _rand_q()
+        # a sun within 40 deg of +Y body
+        s_body = Rotation.from_rotvec(RNG.normal(size=3) * 0.3).apply([0.0, 1.0, 0.0])
+        sun_gei = Rotation.from_quat(q).apply(s_body)
+        z, s_pred, h = fss_angles_model(q, sun_gei)
+        assert np.allclose(z, np.concatenate(fss_angles(s_pred)))
+        fd = _fd_measurement(lambda qq: fss_angles_model(qq, sun_gei)[0], q)
+        assert np.allclose(h[:, :3], fd, atol=1e-8)
+        meas = Rotation.from_rotvec(RNG.normal(size=3) * 0.01).apply(s_body)
+        _, ht = fss_tangent_model(q, sun_gei, meas)
+        # the residual is y = E^T (V_B - V_B_hat): H = dy/dalpha
+        fdt = _fd_measurement(lambda qq: -fss_tangent_model(qq, sun_gei, meas)[0], q)
+        assert np.allclose(ht[:, :3], fdt, atol=1e-8)
+
+
+def test_correction_undoes_the_error_of_eqs_12_and_17() -> None:
+    """With x* = (alpha, Delta b) exactly the error, eq 17 returns the truth; alpha is scoring's axis error."""
+    q_true = _rand_q()
+    alpha = np.radians([1.0, -2.0, 0.5])
+    q_hat = quat_mul(q_true, quat_from_rotvec(alpha))
+    assert np.allclose(axis_errors_rad(q_hat, q_true)[0], alpha, atol=1e-12)
+    b_true = np.array([1e-4, 2e-4, -3e-4])
+    db = np.array([1e-5, -1e-5, 2e-5])
+    q_new, b_new = apply_correction(q_hat, b_true - db, np.concatenate([alpha, db]))
+    assert (Rotation.from_quat(q_new).inv() * Rotation.from_quat(q_true)).magnitude() < 1e-10
+    assert np.allclose(b_new, b_true)
+
+
+def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
+    a = RNG.normal(size=(6, 6))
+    p = a @ a.T * 1e-4 + np.eye(6) * 1e-6
+    h = np.zeros((3, 6))
+    h[:, :3] = RNG.normal(size=(3, 3))
+    r = np.eye(3) * 1e-3
+    y = RNG.normal(size=3) * 0.01
+    dx, p_new, nis = joseph_update(p, y, h, r, update_b=True)
+    s = h @ p @ h.T + r
+    k = p @ h.T @ np.linalg.inv(s)
+    assert np.allclose(dx, k @ y)
+    assert np.allclose(p_new, (np.eye(6) - k @ h) @ p, atol=1e-15)  # eq 21 with the optimal gain
+    assert nis == pytest.approx(float(y @ np.linalg.solve(s, y)))
+    dx2, p2, _ = joseph_update(p, y, h, r, update_b=False)
+    assert np.all(dx2[3:] == 0.0) and np.allclose(dx2[:3], dx[:3])
+    for m in (p_new, p2):
+        assert np.allclose(m, m.T) and np.linalg.eigvalsh(m)[0] > 0.0
+    # the consider update never reduces the b variance below what it was
+    assert np.all(np.diag(p2)[3:] <= np.diag(p)[3:] + 1e-18)
+
+
+def test_b_covariance_converges_to_p_inf_of_eq_11() -> None:
+    """Without measurements the b variances of eq 19 tend to p_inf = Q tau / 2 (Figure 1)."""
+    tau, dt, p_inf = 5.0, 5.0, 3e-8
+    qc = np.array([1.5e-7] * 3 + [2 * p_inf / tau] * 3)
+    p = np.diag([1e-4] * 3 + [1e-4] * 3)
+    w = np.array([0.0, 0.00105, 0.0])
+    for _ in range(200):
+        phi = transition_matrix(w, dt, tau)
+        p = phi @ p @ phi.T + discrete_process_noise(phi, qc, dt)
+    # trapezoidal Q_d is second order: its b limit is p_inf (1 + e^-2) / (1 - e^-2) dt / tau / 2
+    e2 = np.exp(-2 * dt / tau)
+    assert np.allclose(np.diag(p)[3:], p_inf * (1 + e2) / (1 - e2) * dt / tau, rtol=1e-9)
+    assert np.allclose(np.diag(p)[3:], p_inf, rtol=0.1)  # within 10 % of eq 11 at dt = tau
+
+
+def test_torque_free_propagation_conserves_momentum_and_matches_a_reference() -> None:
+    """Eqs 1, 4, 5 by RK4 against a tight scipy integration over 600 s at PB705-like rates.
+
+    600 s of propagation alone (no sun, e.g. co-alignment) must cost well under the
+    2 deg knowledge requirement: below 1/20 of it with the default 5 s step; halving
+    the step must shrink the error by more than 8 (fourth order: 16).
+    """
+    inertia = np.array([[16.5, 0.15, 0.0], [0.15, 19.0, 0.1], [0.0, 0.1, 17.5]])
+    inv = np.linalg.inv(inertia)
+    hw = np.array([0.0, 0.89, 0.0])
+    q0 = _rand_q()
+    w0 = np.radians([0.3, 0.25, -0.4])
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        q, lb = y[:4] / np.linalg.norm(y[:4]), y[4:]
+        w = inv @ (lb - hw)
+        return np.concatenate([kinematics_rhs(q, w), -np.cross(w, lb)])
+
+    ref = solve_ivp(rhs, (0.0, 600.0), np.concatenate([q0, inertia @ w0 + hw]), rtol=1e-12, atol=1e-14)
+    q_ref = ref.y[:4, -1] / np.linalg.norm(ref.y[:4, -1])
+    errs = []
+    for step in (5.0, 2.5):
+        q, lb = q0, inertia @ w0 + hw
+        for _ in range(120):
+            q, lb, w = propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=hw,
+                                         h1_body_Nms=hw, dipole_body_Am2=np.zeros(3), b0_gei_T=None,
+                                         b1_gei_T=None, r0_gei_m=None, r1_gei_m=None, max_step_s=step)
+        errs.append(np.degrees((Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude()))
+    assert errs[0] < 0.1
+    assert errs[1] < errs[0] / 8.0
+    l_gei0 = Rotation.from_quat(q0).apply(inertia @ w0 + hw)
+    assert np.allclose(Rotation.from_quat(q).apply(lb), l_gei0, rtol=1e-6, atol=1e-8)
+    assert np.allclose(w, inv @ (lb - hw))
