@@ -33,7 +33,7 @@ Each epoch (seed 002 section 3):
    initialisation).  The FSS is not used when the PS sets say eclipse (a sun
    reported in eclipse is counted and rejected), nor in mode ``tam_only``.
 3. divergence: a sun angle (predicted vs measured sun) above
-   ``divergence_sun_angle_deg``, or every update rejected by the gate, for
+   ``divergence_sun_angle_deg``, or every update of one sensor rejected by the gate, for
    ``divergence_time_s`` -> re-initialisation with ``reinit_initialiser``
    (counted); so does a gap between epochs longer than ``max_gap_s``.
 
@@ -174,7 +174,7 @@ class RtsfFilter:
         self._t_b_upd = -math.inf
         self._prev_epoch: _Epoch | None = None
         self._sun_bad_since = math.nan
-        self._gated_since = math.nan
+        self._gated_since: dict[str, float] = {"fss": math.nan, "tam": math.nan}
         self._rows: list[tuple[Any, ...]] = []
         names = ["epochs", "outputs", "late", "initialisations", "reinit_gap", "reinit_divergence",
                  "fss_in_eclipse", "fss_no_model", "fss_tangent", "fss_bad_vector", "tam_no_model",
@@ -318,8 +318,12 @@ class RtsfFilter:
             r = np.array([r[2] for r in self._ps_rows])
             ecl = np.array([r[3] for r in self._ps_rows], dtype=bool)
             sun_i, b_i, ecl_i, valid = interpolate_model(pt, sun, b, ecl, t, max_gap_s=cfg.ps_max_gap_s)
-            # the position by the same linear rule (passed as the "field" argument)
-            _, r_i, _, _ = interpolate_model(pt, sun, r, ecl, t, max_gap_s=cfg.ps_max_gap_s)
+            # the position (gravity gradient only) by the same linear rule between the bracketing sets
+            hi = np.clip(np.searchsorted(pt, t, side="left"), 0, pt.shape[0] - 1)
+            lo = np.maximum(hi - 1, 0)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                wgt = np.where(pt[hi] > pt[lo], (t - pt[lo]) / (pt[hi] - pt[lo]), 0.0)
+            r_i = r[lo] + wgt[:, None] * (r[hi] - r[lo])
         else:
             valid = np.zeros(t.shape[0], dtype=bool)
         for j, ep in enumerate(eps):
@@ -405,7 +409,7 @@ class RtsfFilter:
         self._t_init = t0
         self._t_b_upd = -math.inf
         self._sun_bad_since = math.nan
-        self._gated_since = math.nan
+        self._gated_since = {"fss": math.nan, "tam": math.nan}
         start = hist[j]
         self._h_prev = start.h_body_Nms if start.h_body_Nms is not None else np.zeros(3)
         self._prev_epoch = None
@@ -541,7 +545,8 @@ class RtsfFilter:
         after_grace = ep.t_s - self._t_init >= cfg.grace_s
         update_b = cfg.mode != "no_b" and ep.t_s - self._t_b_upd >= cfg.t_upd_s - 1e-6
         b_updated = False
-        nis_sum, dof, attempted, accepted = 0.0, 0, 0, 0
+        nis_sum, dof, accepted = 0.0, 0, 0
+        tried: dict[str, bool] = {}  # sensor -> accepted
         fss_used = False
         sun_angle = math.nan
         c = self._c
@@ -561,7 +566,7 @@ class RtsfFilter:
                     c["fss_tangent"] += 1.0
                     y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
                 dx, p_new, nis = joseph_update(self._p, y, h, self._r_fss, update_b=update_b)
-                attempted += 1
+                tried["fss"] = False
                 if after_grace and nis > self._gate[2]:
                     c["gated_fss"] += 1.0
                 else:
@@ -572,6 +577,7 @@ class RtsfFilter:
                     nis_sum += nis
                     dof += 2
                     accepted += 1
+                    tried["fss"] = True
                     fss_used = True
                     b_updated = b_updated or update_b
         if ep.tam_ok and ep.tam_b_body_T is not None:
@@ -581,7 +587,7 @@ class RtsfFilter:
                 v, h = tam_model(self._q, ep.b_gei_T)
                 y = ep.tam_b_body_T - v
                 dx, p_new, nis = joseph_update(self._p, y, h, self._r_tam, update_b=update_b)
-                attempted += 1
+                tried["tam"] = False
                 if after_grace and nis > self._gate[3]:
                     c["gated_tam"] += 1.0
                 else:
@@ -592,6 +598,7 @@ class RtsfFilter:
                     nis_sum += nis
                     dof += 3
                     accepted += 1
+                    tried["tam"] = True
                     b_updated = b_updated or update_b
         if b_updated:
             self._t_b_upd = ep.t_s
@@ -602,10 +609,11 @@ class RtsfFilter:
         self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(), self._p.copy(),
                            sun_angle, nis_sum if dof else math.nan, dof, mode))
         c["outputs"] += 1.0
-        if after_grace and self._diverged(ep.t_s, sun_angle, attempted, accepted):
+        if after_grace and self._diverged(ep.t_s, sun_angle, tried):
             self._reinitialise(ep, "reinit_divergence")
 
-    def _diverged(self, t: float, sun_angle: float, attempted: int, accepted: int) -> bool:
+    def _diverged(self, t: float, sun_angle: float, tried: dict[str, bool]) -> bool:
+        """Sun angle above its bound, or one sensor's every update gated, for divergence_time_s."""
         cfg = self.config
         if math.isfinite(sun_angle):
             if sun_angle > math.radians(cfg.divergence_sun_angle_deg):
@@ -613,14 +621,13 @@ class RtsfFilter:
                     self._sun_bad_since = t
             else:
                 self._sun_bad_since = math.nan
-        if attempted:
-            if accepted == 0:
-                if math.isnan(self._gated_since):
-                    self._gated_since = t
-            else:
-                self._gated_since = math.nan
-        worst = max(t - self._sun_bad_since if math.isfinite(self._sun_bad_since) else 0.0,
-                    t - self._gated_since if math.isfinite(self._gated_since) else 0.0)
+        for sensor, ok in tried.items():
+            if ok:
+                self._gated_since[sensor] = math.nan
+            elif math.isnan(self._gated_since[sensor]):
+                self._gated_since[sensor] = t
+        starts = [self._sun_bad_since, *self._gated_since.values()]
+        worst = max((t - s for s in starts if math.isfinite(s)), default=0.0)
         return worst >= cfg.divergence_time_s
 
     def _take_rows(self) -> dict[str, RtsfStates]:
@@ -638,7 +645,9 @@ class RtsfFilter:
 
 
 def _good(v: FloatArray) -> bool:
-    return bool(np.all(np.isfinite(v)) and np.any(v != 0.0))
+    """A finite, non-zero 3-vector."""
+    a, b, c = float(v[0]), float(v[1]), float(v[2])
+    return math.isfinite(a + b + c) and not (a == 0.0 and b == 0.0 and c == 0.0)
 
 
 def run_rtsf(

@@ -331,7 +331,7 @@ def joseph_update(
     """
     pht = p @ h.T
     s = h @ pht + r
-    s_inv = np.linalg.inv(s)
+    s_inv = _inv_small(s)
     k = pht @ s_inv
     if not update_b:
         k[3:, :] = 0.0
@@ -339,6 +339,21 @@ def joseph_update(
     p_new = ikh @ p @ ikh.T + k @ r @ k.T
     p_new = 0.5 * (p_new + p_new.T)
     return k @ y, p_new, float(y @ s_inv @ y)
+
+
+def _inv_small(s: FloatArray) -> FloatArray:
+    """Inverse of a 2x2 or 3x3 symmetric positive definite matrix by cofactors (hot loop)."""
+    if s.shape == (2, 2):
+        a, b, c, d = float(s[0, 0]), float(s[0, 1]), float(s[1, 0]), float(s[1, 1])
+        det = a * d - b * c
+        return np.array([[d, -b], [-c, a]]) / det
+    if s.shape == (3, 3):
+        (a, b, c), (d, e, f), (g, h, i) = s.tolist()
+        co = np.array([[e * i - f * h, c * h - b * i, b * f - c * e],
+                       [f * g - d * i, a * i - c * g, c * d - a * f],
+                       [d * h - e * g, b * g - a * h, a * e - b * d]])
+        return co / (a * co[0, 0] + b * co[1, 0] + c * co[2, 0])
+    return np.asarray(np.linalg.inv(s), dtype=np.float64)
 
 
 def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -1,0 +1,309 @@
+"""The RTSF filter end to end: synthetic truth (noiseless and noisy), bad input, the
+estimator shape (process/flush/counters, batch = sample by sample)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.astro.frames import fss_angles
+from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates, run_rtsf
+from sampex_att_ros.core.rtsf.records import MODE_FSS_TAM, MODE_TAM_ONLY
+from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
+from sampex_att_ros.core.streams.merge import take, time_ordered
+from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, PsSets, TamSamples, WheelSamples
+
+T0 = 7.1e8  # 1992-07 (s UTC)
+INERTIA = np.array([[16.5, 0.15, 0.0], [0.15, 19.0, 0.1], [0.0, 0.1, 17.5]])
+I_WHL = 3.2e-3
+W_WHL = 278.0
+N_ORBIT = 2 * math.pi / 5800.0
+SUN_GEI = np.array([0.3, 0.9, 0.2]) / np.linalg.norm([0.3, 0.9, 0.2])
+
+#: The filter's model equal to the synthetic truth (for the noiseless case only).
+EXACT = RtsfConfig(inertia_diag_kgm2=(16.5, 19.0, 17.5), inertia_products_kgm2=(0.15, 0.0, 0.1),
+                   wheel_inertia_kgm2=I_WHL, mta_scale=1.0, tam_rod_coupling_T_per_Am2=0.0,
+                   gravity_gradient=False)
+
+
+def _field(t: np.ndarray) -> np.ndarray:
+    """Reference field (T, GEI) turning at twice the orbit rate."""
+    x = N_ORBIT * (t - T0)
+    return 3e-5 * np.stack([np.cos(2 * x), 0.8 * np.sin(2 * x), 0.4 + 0.3 * np.sin(x)], axis=-1)
+
+
+def synthetic(duration_s: float, *, noise: bool, seed: int = 1, w0_dps=(0.004, 0.06, -0.003)):
+    """Streams (ps, wheel, mta, fss, tam) and truth (t, q, w) of a torque-free momentum-bias craft
+    with its +Y axis near the sun.  noise: FSS 0.5 deg digitisation, TAM 3 mG white, wheel 1 rad/s."""
+    rng = np.random.default_rng(seed)
+    inv = np.linalg.inv(INERTIA)
+    h = np.array([0.0, I_WHL * W_WHL, 0.0])
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        q, lb = y[:4] / np.linalg.norm(y[:4]), y[4:]
+        w = inv @ (lb - h)
+        x, yy, z, s = q
+        dq = 0.5 * np.array([s * w[0] + yy * w[2] - z * w[1], s * w[1] + z * w[0] - x * w[2],
+                             s * w[2] + x * w[1] - yy * w[0], -(x * w[0] + yy * w[1] + z * w[2])])
+        return np.concatenate([dq, -np.cross(w, lb)])
+
+    t = T0 + np.arange(0.0, duration_s + 1e-9, 5.0)
+    r0, _ = Rotation.align_vectors([SUN_GEI], [[0.0, 1.0, 0.0]])  # body +Y -> sun
+    q0 = (r0 * Rotation.from_rotvec(np.radians([1.0, 0.0, -1.0]))).as_quat()
+    w0 = np.radians(np.asarray(w0_dps))
+    sol = solve_ivp(rhs, (T0, t[-1]), np.concatenate([q0, INERTIA @ w0 + h]), t_eval=t, rtol=1e-10, atol=1e-12,
+                    method="DOP853")
+    q = sol.y[:4].T / np.linalg.norm(sol.y[:4].T, axis=1, keepdims=True)
+    w = (inv @ (sol.y[4:] - h[:, None])).T
+    rot = Rotation.from_quat(q)
+    s_body = rot.apply(SUN_GEI, inverse=True)
+    b_body = rot.apply(_field(t), inverse=True)
+    alpha, beta = fss_angles(s_body)
+    wheel = np.full(t.shape, W_WHL)
+    if noise:
+        step = math.radians(0.5)
+        alpha = np.round((alpha + rng.normal(0, math.radians(0.05), t.shape)) / step) * step
+        beta = np.round((beta + rng.normal(0, math.radians(0.05), t.shape)) / step) * step
+        s_meas = np.stack([np.tan(alpha), np.ones_like(alpha), np.tan(beta)], axis=1)
+        s_body = s_meas / np.linalg.norm(s_meas, axis=1, keepdims=True)
+        b_body = b_body + rng.normal(0, 3e-7, b_body.shape)
+        wheel = wheel + rng.normal(0, 1.0, t.shape)
+    n = t.shape[0]
+    t_ps = T0 - 3.0 + np.arange(0.0, duration_s + 12.0, 6.0)
+    m = t_ps.shape[0]
+    x = N_ORBIT * (t_ps - T0)
+    r_gei = 6.98e6 * np.stack([np.cos(x), np.sin(x) * 0.14, np.sin(x) * 0.99], axis=1)
+    ps = PsSets(t_s=t_ps, sequence=np.arange(m, dtype=np.int64), r_gei_m=r_gei, v_gei_mps=np.zeros((m, 3)),
+                lat_rad=np.zeros(m), lon_rad=np.zeros(m), alt_m=np.full(m, 6e5), b_model_gei_T=_field(t_ps),
+                sun_gei=np.tile(SUN_GEI, (m, 1)), in_eclipse=np.zeros(m, dtype=bool))
+    streams = {
+        "ps": ps,
+        "wheel": WheelSamples(t_s=t.copy(), speed_rps=wheel),
+        "mta": MtaSamples(t_s=t.copy(), dipole_body_Am2=np.zeros((n, 3))),
+        "fss": FssSamples(t_s=t.copy(), sun_present=np.ones(n, dtype=bool), alpha_rad=alpha, beta_rad=beta,
+                          sun_body=s_body),
+        "tam": TamSamples(t_s=t.copy(), b_body_T=b_body),
+    }
+    return streams, (t, q, w)
+
+
+def _err_deg(out: RtsfStates, truth) -> np.ndarray:
+    t, q, _ = truth
+    return np.degrees(attitude_error_rad(out.q_gei_body, truth_at(t, q, out.t_s)))
+
+
+def _rate_err_dps(out: RtsfStates, truth) -> np.ndarray:
+    t, _, w = truth
+    wt = np.stack([np.interp(out.t_s, t, w[:, i]) for i in range(3)], axis=1)
+    return np.degrees(np.linalg.norm(out.omega_body_rps - wt, axis=1))
+
+
+def test_noiseless_case_converges_to_truth() -> None:
+    """Exact model, exact measurements, a priori errors of a few degrees: after 600 s the
+    error is below a tenth of the FSS digitisation (0.05 deg) and the rate error below
+    the 0.0003 deg/s b accuracy of section 4."""
+    streams, truth = synthetic(1800.0, noise=False)
+    cfg = replace(EXACT, initialiser="apriori", init_attitude_error_deg=(5.0, -8.0, 4.0),
+                  init_rate_error_dps=(0.02, -0.01, 0.02))
+    out, cnt = run_rtsf(streams, cfg)
+    r = out["rtsf"]
+    late = r.t_s - r.t_s[0] > 600.0
+    assert np.max(_err_deg(r, truth)[late]) < 0.05
+    assert np.median(_rate_err_dps(r, truth)[late]) < 3e-4
+    assert cnt["updates_fss"] > 0 and cnt["updates_tam"] > 0 and cnt["gated_fss"] == 0
+
+
+def test_covariance_stays_symmetric_positive_definite_over_a_day() -> None:
+    """A simulated nominal day (scenario orr_nominal), default configuration."""
+    from sampex_att_ros.sim.engine import simulate
+    from sampex_att_ros.sim.scenarios import load_scenario
+
+    day = simulate(load_scenario("orr_nominal"))
+    streams = {"ps": day.ps, "wheel": day.wheel, "mta": day.mta, "fss": day.fss, "tam": day.tam}
+    out, cnt = run_rtsf(streams)
+    r = out["rtsf"]
+    assert len(r) > 17000 and np.all(np.isfinite(r.covariance))
+    p = r.covariance
+    assert np.max(np.abs(p - np.transpose(p, (0, 2, 1)))) == 0.0
+    assert np.min(np.linalg.eigvalsh(p)) > 0.0
+    assert np.allclose(np.linalg.norm(r.q_gei_body, axis=1), 1.0, atol=1e-12)
+    assert cnt["reinit_gap"] == 0
+    # the 2 deg knowledge requirement (section 2) holds after the first minutes
+    err = np.degrees(attitude_error_rad(r.q_gei_body, truth_at(day.truth.t_s, day.truth.q_gei_body, r.t_s)))
+    assert np.percentile(err[r.t_s - r.t_s[0] > 300.0], 99) < 2.0
+
+
+@pytest.mark.parametrize("initialiser", ["zero", "apriori", "triad", "da"])
+def test_each_initialiser_converges_below_the_requirement(initialiser: str) -> None:
+    streams, truth = synthetic(3600.0, noise=True, seed=3)
+    out, cnt = run_rtsf(streams, RtsfConfig(initialiser=initialiser))
+    r = out["rtsf"]
+    assert cnt["initialisations"] >= 1
+    late = r.t_s - T0 > 1800.0
+    assert late.sum() > 100
+    assert np.median(_err_deg(r, truth)[late]) < 2.0
+    if initialiser == "da":
+        # the DA needs da_windows batches of 100 s, 25 s apart before it starts the filter
+        assert r.t_s[0] >= T0 + 100.0 and cnt["da_batches"] >= 4
+        assert cnt["da_spurious"] >= 0
+
+
+@pytest.mark.parametrize("mode", ["full", "no_b", "kinematic", "tam_only"])
+def test_each_mode(mode: str) -> None:
+    streams, truth = synthetic(3600.0, noise=True, seed=4)
+    cfg = RtsfConfig(mode=mode, initialiser="zero" if mode == "tam_only" else "triad")
+    out, cnt = run_rtsf(streams, cfg)
+    r = out["rtsf"]
+    modes = set(np.unique(r.mode).tolist())
+    if mode == "tam_only":
+        assert MODE_FSS_TAM not in modes and MODE_TAM_ONLY in modes and cnt["updates_fss"] == 0
+    else:
+        assert MODE_FSS_TAM in modes
+    late = r.t_s - T0 > 2400.0
+    if mode == "no_b":
+        # Figure 8: without b the model errors (here the default model's wheel inertia, 3 % off
+        # the truth: ~0.09 deg/s of pitch rate) are never corrected and the attitude degrades
+        assert cnt["updates_b"] == 0 and np.all(r.b_rps == 0.0)
+        full, _ = run_rtsf(streams, RtsfConfig())
+        assert np.median(_err_deg(r, truth)[late]) > 2.0 * np.median(_err_deg(full["rtsf"], truth)[
+            full["rtsf"].t_s - T0 > 2400.0])
+        return
+    assert cnt["updates_b"] > 0
+    # every other mode meets the 2 deg requirement in this slowly varying case (Figure 7: kinematic)
+    assert np.median(_err_deg(r, truth)[late]) < 2.0
+
+
+def test_t_upd_limits_b_updates() -> None:
+    streams, _ = synthetic(600.0, noise=True, seed=5)
+    _, c5 = run_rtsf(streams, RtsfConfig(tau_s=25.0, t_upd_s=25.0))
+    _, c1 = run_rtsf(streams, RtsfConfig())
+    assert c1["updates_b"] > 4 * c5["updates_b"] > 0
+
+
+def test_sample_by_sample_equals_batch_and_multi_sample_records() -> None:
+    streams, _ = synthetic(900.0, noise=True, seed=6)
+    batch, _ = run_rtsf(streams)
+    f = RtsfFilter(RtsfConfig())
+    parts = []
+    for name, i in time_ordered(streams, RtsfFilter.inputs):
+        parts.append(f.process(name, take(streams[name], i)).get("rtsf", RtsfStates.empty()))
+    parts.append(f.flush().get("rtsf", RtsfStates.empty()))
+    node = RtsfStates.concat(parts)
+    for field in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance", "nis", "mode"):
+        assert np.array_equal(getattr(node, field), getattr(batch["rtsf"], field), equal_nan=True)
+
+
+def _counts_after(streams, cfg: RtsfConfig | None = None):
+    out, cnt = run_rtsf(streams, cfg)
+    return out["rtsf"], cnt
+
+
+def test_bad_samples_are_counted_never_raised() -> None:
+    streams, truth = synthetic(1800.0, noise=True, seed=8)
+    tam, fss, ps = streams["tam"], streams["fss"], streams["ps"]
+    b = tam.b_body_T.copy()
+    b[50] = np.nan
+    b[51] = 0.0
+    s = fss.sun_body.copy()
+    s[60] = np.nan
+    wheel_speed = streams["wheel"].speed_rps.copy()
+    wheel_speed[70] = np.inf
+    dip = streams["mta"].dipole_body_Am2.copy()
+    dip[80] = np.nan
+    ps_b = ps.b_model_gei_T.copy()
+    ps_b[90] = 0.0
+    bad = dict(streams)
+    bad["tam"] = TamSamples(t_s=tam.t_s, b_body_T=b)
+    bad["fss"] = replace(fss, sun_body=s)
+    bad["wheel"] = replace(streams["wheel"], speed_rps=wheel_speed)
+    bad["mta"] = replace(streams["mta"], dipole_body_Am2=dip)
+    bad["ps"] = replace(ps, b_model_gei_T=ps_b)
+    r, c = _counts_after(bad)
+    assert c["tam_bad_vector"] == 2 and c["fss_bad_vector"] == 1 and c["wheel_bad"] == 1
+    assert c["mta_bad"] == 1 and c["ps_bad_vector"] == 1
+    assert np.median(_err_deg(r, truth)[r.t_s - T0 > 600]) < 2.0
+
+
+def test_duplicate_and_out_of_order_stamps_are_dropped_and_counted() -> None:
+    streams, _ = synthetic(600.0, noise=True, seed=9)
+    f = RtsfFilter()
+    order = list(time_ordered(streams, RtsfFilter.inputs))
+    n = 0
+    for k, (name, i) in enumerate(order):
+        f.process(name, take(streams[name], i))
+        if name == "tam" and k > 200 and n < 3:
+            f.process(name, take(streams[name], i))  # duplicate
+            f.process(name, take(streams[name], i - 2))  # out of order
+            n += 1
+    f.flush()
+    c = f.counters
+    assert c["tam_duplicate"] == 3 and c["tam_out_of_order"] == 3
+    nan_t = TamSamples(t_s=np.array([np.nan]), b_body_T=np.ones((1, 3)))
+    assert f.process("tam", nan_t) == {} and f.counters["tam_bad_stamp"] == 1
+
+
+def test_hours_long_gap_reinitialises() -> None:
+    streams, truth = synthetic(4 * 3600.0, noise=True, seed=10)
+    gap = lambda rec: rec.select((rec.t_s < T0 + 1800.0) | (rec.t_s > T0 + 1800.0 + 3 * 3600.0))  # noqa: E731
+    cut = {k: gap(v) for k, v in streams.items()}
+    r, c = _counts_after(cut)
+    assert c["reinit_gap"] == 1 and c["initialisations"] == 2
+    assert np.median(_err_deg(r, truth)[r.t_s - T0 > 1800 + 3 * 3600 + 600]) < 2.0
+
+
+@pytest.mark.parametrize("missing", ["wheel", "mta", "ps"])
+def test_missing_streams_are_counted(missing: str) -> None:
+    streams, _ = synthetic(600.0, noise=True, seed=11)
+    streams = dict(streams)
+    streams[missing] = None
+    r, c = _counts_after(streams, RtsfConfig(initialiser="zero"))
+    if missing == "wheel":
+        assert c["wheel_missing"] > 100 and len(r) > 100
+    elif missing == "mta":
+        assert c["mta_stale"] > 100 and len(r) > 100
+    else:
+        assert c["tam_no_model"] > 100 and c["updates_tam"] == 0
+
+
+def test_fss_present_in_eclipse_is_rejected_and_counted() -> None:
+    streams, truth = synthetic(1800.0, noise=True, seed=12)
+    ps = streams["ps"]
+    ecl = (ps.t_s > T0 + 900.0) & (ps.t_s < T0 + 1200.0)
+    streams = dict(streams)
+    streams["ps"] = replace(ps, in_eclipse=ecl)
+    r, c = _counts_after(streams)
+    assert c["fss_in_eclipse"] >= 55
+    span = (r.t_s > T0 + 910.0) & (r.t_s < T0 + 1190.0)
+    assert np.all(r.mode[span] == MODE_TAM_ONLY) and np.all(np.isnan(r.sun_angle_rad[span]))
+
+
+def test_model_constants_differ_from_the_simulators_truth() -> None:
+    """No inverse crime: the defaults are a few percent off the simulator's assumed truth."""
+    from sampex_att_ros.sim.sensors import TamParams
+    from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
+
+    cfg = RtsfConfig()
+    truth_diag = np.diag(DEFAULT_SPACECRAFT.inertia())
+    rel = np.abs(np.asarray(cfg.inertia_diag_kgm2) / truth_diag - 1.0)
+    assert np.all((rel > 0.01) & (rel < 0.1))
+    rel_w = abs(cfg.wheel_inertia_kgm2 / DEFAULT_SPACECRAFT.wheel_inertia_kgm2 - 1.0)
+    assert 0.01 < rel_w < 0.1
+    rel_k = abs(cfg.tam_rod_coupling_T_per_Am2 / TamParams().rod_coupling_T_per_Am2 - 1.0)
+    assert 0.01 < rel_k < 0.1
+    assert 0.01 < abs(cfg.mta_scale - 1.0) < 0.1
+
+
+def test_config_rejects_bad_values_naming_the_field() -> None:
+    from sampex_att_ros.core.config import ConfigError
+
+    with pytest.raises(ConfigError, match="RtsfConfig.tau_s"):
+        RtsfConfig(tau_s=0.0)
+    with pytest.raises(ConfigError, match="RtsfConfig.mode"):
+        RtsfConfig(mode="fast")
+    with pytest.raises(ConfigError, match="inertia"):
+        RtsfFilter(RtsfConfig(inertia_diag_kgm2=(1.0, 1.0, 1.0), inertia_products_kgm2=(2.0, 0.0, 0.0)))
