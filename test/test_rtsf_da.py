@@ -12,7 +12,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.rtsf.da import chain_solutions, da_solutions, fit_derivatives
+from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions, fit_derivatives
 
 INERTIA = np.array([[16.5, 0.15, 0.0], [0.15, 19.0, 0.1], [0.0, 0.1, 17.5]])
 H_BODY = np.array([0.0, 0.89, 0.0])
@@ -49,7 +49,7 @@ def _truth(w0_dps: tuple[float, float, float], t_end: float) -> tuple[np.ndarray
     return t, q, w, b_ref, b_body
 
 
-def _errors(sol, q_true: np.ndarray, w_true: np.ndarray) -> tuple[float, float]:
+def _errors(sol: DaSolution, q_true: np.ndarray, w_true: np.ndarray) -> tuple[float, float]:
     att = np.degrees((Rotation.from_quat(sol.q_gei_body).inv() * Rotation.from_quat(q_true)).magnitude())
     rate = np.degrees(np.linalg.norm(sol.omega_body_rps - w_true))
     return float(att), float(rate)
@@ -92,8 +92,9 @@ def test_da_recovers_attitude_and_rate_and_the_chain_rejects_the_spurious_soluti
 
 
 def test_chain_refuses_inconsistent_batches() -> None:
-    t, q, w, b_ref, b_body = _truth((0.02, 0.06, -0.02), 200.0)
-    s1 = da_solutions(t[:21], b_body[:21], b_ref[:21], np.tile(H_BODY, (21, 1)), np.zeros(3), INERTIA, degree=4)
+    t, _, _, b_ref, b_body = _truth((0.02, 0.06, -0.02), 200.0)
+    s1 = da_solutions(t[:21], b_body[:21], b_ref[:21], np.tile(H_BODY, (21, 1)), np.zeros(3), INERTIA,
+                      degree=4)
     # a batch of another spacecraft state (L differs): no chain within 10 %
     t2, _, _, b_ref2, b_body2 = _truth((0.3, -0.2, 0.25), 200.0)
     s2 = da_solutions(t2[:21] + 25.0, b_body2[:21], b_ref2[:21], np.tile(H_BODY, (21, 1)), np.zeros(3),

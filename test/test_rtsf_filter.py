@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -37,7 +38,11 @@ def _field(t: np.ndarray) -> np.ndarray:
     return 3e-5 * np.stack([np.cos(2 * x), 0.8 * np.sin(2 * x), 0.4 + 0.3 * np.sin(x)], axis=-1)
 
 
-def synthetic(duration_s: float, *, noise: bool, seed: int = 1, w0_dps=(0.004, 0.06, -0.003)):
+Truth = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def synthetic(duration_s: float, *, noise: bool, seed: int = 1,
+              w0_dps: tuple[float, float, float] = (0.004, 0.06, -0.003)) -> tuple[dict[str, Any], Truth]:
     """Streams (ps, wheel, mta, fss, tam) and truth (t, q, w) of a torque-free momentum-bias craft
     with its +Y axis near the sun.  noise: FSS 0.5 deg digitisation, TAM 3 mG white, wheel 1 rad/s."""
     rng = np.random.default_rng(seed)
@@ -56,7 +61,8 @@ def synthetic(duration_s: float, *, noise: bool, seed: int = 1, w0_dps=(0.004, 0
     r0, _ = Rotation.align_vectors([SUN_GEI], [[0.0, 1.0, 0.0]])  # body +Y -> sun
     q0 = (r0 * Rotation.from_rotvec(np.radians([1.0, 0.0, -1.0]))).as_quat()
     w0 = np.radians(np.asarray(w0_dps))
-    sol = solve_ivp(rhs, (T0, t[-1]), np.concatenate([q0, INERTIA @ w0 + h]), t_eval=t, rtol=1e-10, atol=1e-12,
+    sol = solve_ivp(rhs, (T0, t[-1]), np.concatenate([q0, INERTIA @ w0 + h]), t_eval=t, rtol=1e-10,
+                    atol=1e-12,
                     method="DOP853")
     q = sol.y[:4].T / np.linalg.norm(sol.y[:4].T, axis=1, keepdims=True)
     w = (inv @ (sol.y[4:] - h[:, None])).T
@@ -92,15 +98,15 @@ def synthetic(duration_s: float, *, noise: bool, seed: int = 1, w0_dps=(0.004, 0
     return streams, (t, q, w)
 
 
-def _err_deg(out: RtsfStates, truth) -> np.ndarray:
+def _err_deg(out: RtsfStates, truth: Truth) -> np.ndarray:
     t, q, _ = truth
-    return np.degrees(attitude_error_rad(out.q_gei_body, truth_at(t, q, out.t_s)))
+    return np.asarray(np.degrees(attitude_error_rad(out.q_gei_body, truth_at(t, q, out.t_s))))
 
 
-def _rate_err_dps(out: RtsfStates, truth) -> np.ndarray:
+def _rate_err_dps(out: RtsfStates, truth: Truth) -> np.ndarray:
     t, _, w = truth
     wt = np.stack([np.interp(out.t_s, t, w[:, i]) for i in range(3)], axis=1)
-    return np.degrees(np.linalg.norm(out.omega_body_rps - wt, axis=1))
+    return np.asarray(np.degrees(np.linalg.norm(out.omega_body_rps - wt, axis=1)))
 
 
 def test_noiseless_case_converges_to_truth() -> None:
@@ -198,7 +204,8 @@ def test_sample_by_sample_equals_batch_and_multi_sample_records() -> None:
         assert np.array_equal(getattr(node, field), getattr(batch["rtsf"], field), equal_nan=True)
 
 
-def _counts_after(streams, cfg: RtsfConfig | None = None):
+def _counts_after(streams: dict[str, Any], cfg: RtsfConfig | None = None
+                  ) -> tuple[RtsfStates, dict[str, float]]:
     out, cnt = run_rtsf(streams, cfg)
     return out["rtsf"], cnt
 
@@ -249,8 +256,8 @@ def test_duplicate_and_out_of_order_stamps_are_dropped_and_counted() -> None:
 
 def test_hours_long_gap_reinitialises() -> None:
     streams, truth = synthetic(4 * 3600.0, noise=True, seed=10)
-    gap = lambda rec: rec.select((rec.t_s < T0 + 1800.0) | (rec.t_s > T0 + 1800.0 + 3 * 3600.0))  # noqa: E731
-    cut = {k: gap(v) for k, v in streams.items()}
+    a, b = T0 + 1800.0, T0 + 1800.0 + 3 * 3600.0
+    cut = {k: v.select((v.t_s < a) | (v.t_s > b)) for k, v in streams.items()}
     r, c = _counts_after(cut)
     assert c["reinit_gap"] == 1 and c["initialisations"] == 2
     assert np.median(_err_deg(r, truth)[r.t_s - T0 > 1800 + 3 * 3600 + 600]) < 2.0
@@ -271,7 +278,7 @@ def test_missing_streams_are_counted(missing: str) -> None:
 
 
 def test_fss_present_in_eclipse_is_rejected_and_counted() -> None:
-    streams, truth = synthetic(1800.0, noise=True, seed=12)
+    streams, _ = synthetic(1800.0, noise=True, seed=12)
     ps = streams["ps"]
     ecl = (ps.t_s > T0 + 900.0) & (ps.t_s < T0 + 1200.0)
     streams = dict(streams)
@@ -301,9 +308,9 @@ def test_model_constants_differ_from_the_simulators_truth() -> None:
 def test_config_rejects_bad_values_naming_the_field() -> None:
     from sampex_att_ros.core.config import ConfigError
 
-    with pytest.raises(ConfigError, match="RtsfConfig.tau_s"):
+    with pytest.raises(ConfigError, match=r"RtsfConfig\.tau_s"):
         RtsfConfig(tau_s=0.0)
-    with pytest.raises(ConfigError, match="RtsfConfig.mode"):
+    with pytest.raises(ConfigError, match=r"RtsfConfig\.mode"):
         RtsfConfig(mode="fast")
     with pytest.raises(ConfigError, match="inertia"):
         RtsfFilter(RtsfConfig(inertia_diag_kgm2=(1.0, 1.0, 1.0), inertia_products_kgm2=(2.0, 0.0, 0.0)))

@@ -3,6 +3,9 @@ forms against scipy, the Kalman update and the Markov covariance limit of eq 11.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -45,7 +48,8 @@ def test_quaternion_helpers_match_scipy() -> None:
         assert np.allclose(got, ref) or np.allclose(got, -ref)
         assert np.allclose(attitude_matrix_1(p), attitude_matrix(p)[0], atol=1e-14)
         v = RNG.normal(size=3)
-        assert np.allclose(Rotation.from_quat(quat_from_rotvec(v)).as_rotvec(), Rotation.from_rotvec(v).as_rotvec())
+        assert np.allclose(Rotation.from_quat(quat_from_rotvec(v)).as_rotvec(),
+                           Rotation.from_rotvec(v).as_rotvec())
         a, b = RNG.normal(size=3), RNG.normal(size=3)
         assert np.allclose(cross3(a, b), np.cross(a, b))
 
@@ -61,8 +65,8 @@ def test_kinematics_is_eq_1_and_2() -> None:
         assert np.allclose(q1, ref) or np.allclose(q1, -ref)
 
 
-@pytest.mark.parametrize("omega", [np.zeros(3), np.array([1e-6, -2e-6, 3e-7]), np.array([0.001, 0.0105, -0.002]),
-                                   np.array([0.02, -0.01, 0.015])])
+@pytest.mark.parametrize("omega", [np.zeros(3), np.array([1e-6, -2e-6, 3e-7]),
+                                   np.array([0.001, 0.0105, -0.002]), np.array([0.02, -0.01, 0.015])])
 @pytest.mark.parametrize(("dt", "tau"), [(5.0, 5.0), (5.0, 1.0), (5.0, 25.0), (0.5, 0.5), (60.0, 5.0)])
 def test_transition_matrix_is_expm_of_eq_18(omega: np.ndarray, dt: float, tau: float) -> None:
     phi = transition_matrix(omega, dt, tau)
@@ -99,7 +103,7 @@ def test_propagation_jacobian_against_finite_differences() -> None:
         assert np.allclose(col, phi[:3, k], atol=1e-5 * max(1.0, dt)), k
 
 
-def _fd_measurement(fun, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+def _fd_measurement(fun: Callable[[np.ndarray], np.ndarray], q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
     """d y / d alpha by central differences: y = V_B - h(q_hat), q_hat = q exp([alpha x])."""
     cols = []
     for k in range(3):
@@ -111,12 +115,25 @@ def _fd_measurement(fun, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
     return np.stack(cols, axis=1)
 
 
+def _tam_pred(q: np.ndarray, *, b_gei: np.ndarray) -> np.ndarray:
+    return tam_model(q, b_gei)[0]
+
+
+def _fss_pred(q: np.ndarray, *, sun_gei: np.ndarray) -> np.ndarray:
+    return fss_angles_model(q, sun_gei)[0]
+
+
+def _tangent_pred(q: np.ndarray, *, sun_gei: np.ndarray, meas: np.ndarray) -> np.ndarray:
+    """Minus the residual (a prediction up to a constant) of the tangent-plane form."""
+    return -fss_tangent_model(q, sun_gei, meas)[0]
+
+
 def test_tam_jacobian_against_finite_differences() -> None:
     for _ in range(10):
         q = _rand_q()
         b_gei = RNG.normal(size=3) * 3e-5
         _, h = tam_model(q, b_gei)
-        fd = _fd_measurement(lambda qq: tam_model(qq, b_gei)[0], q)
+        fd = _fd_measurement(partial(_tam_pred, b_gei=b_gei), q)
         assert np.allclose(h[:, :3], fd, atol=1e-12, rtol=1e-6)
         assert np.all(h[:, 3:] == 0.0)
 
@@ -129,17 +146,19 @@ def test_fss_jacobians_against_finite_differences() -> None:
         sun_gei = Rotation.from_quat(q).apply(s_body)
         z, s_pred, h = fss_angles_model(q, sun_gei)
         assert np.allclose(z, np.concatenate(fss_angles(s_pred)))
-        fd = _fd_measurement(lambda qq: fss_angles_model(qq, sun_gei)[0], q)
+        fd = _fd_measurement(partial(_fss_pred, sun_gei=sun_gei), q)
         assert np.allclose(h[:, :3], fd, atol=1e-8)
         meas = Rotation.from_rotvec(RNG.normal(size=3) * 0.01).apply(s_body)
         _, ht = fss_tangent_model(q, sun_gei, meas)
         # the residual is y = E^T (V_B - V_B_hat): H = dy/dalpha
-        fdt = _fd_measurement(lambda qq: -fss_tangent_model(qq, sun_gei, meas)[0], q)
+        fdt = _fd_measurement(partial(_tangent_pred, sun_gei=sun_gei, meas=meas), q)
         assert np.allclose(ht[:, :3], fdt, atol=1e-8)
 
 
 def test_correction_undoes_the_error_of_eqs_12_and_17() -> None:
-    """With x* = (alpha, Delta b) exactly the error, eq 17 returns the truth; alpha is scoring's axis error."""
+    """With x* = (alpha, Delta b) exactly the error, eq 17 returns the truth.
+
+    alpha is the axis error of core.scoring."""
     q_true = _rand_q()
     alpha = np.radians([1.0, -2.0, 0.5])
     q_hat = quat_mul(q_true, quat_from_rotvec(alpha))
@@ -211,7 +230,8 @@ def test_torque_free_propagation_conserves_momentum_and_matches_a_reference() ->
     for step in (5.0, 2.5):
         q, lb = q0, inertia @ w0 + hw
         for _ in range(120):
-            q, lb, w = propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=hw,
+            q, lb, w = propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv,
+                                         h0_body_Nms=hw,
                                          h1_body_Nms=hw, dipole_body_Am2=np.zeros(3), b0_gei_T=None,
                                          b1_gei_T=None, r0_gei_m=None, r1_gei_m=None, max_step_s=step)
         errs.append(np.degrees((Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude()))

@@ -346,13 +346,15 @@ def _inv_small(s: FloatArray) -> FloatArray:
     if s.shape == (2, 2):
         a, b, c, d = float(s[0, 0]), float(s[0, 1]), float(s[1, 0]), float(s[1, 1])
         det = a * d - b * c
-        return np.array([[d, -b], [-c, a]]) / det
+        inv2: FloatArray = np.array([[d, -b], [-c, a]]) / det
+        return inv2
     if s.shape == (3, 3):
         (a, b, c), (d, e, f), (g, h, i) = s.tolist()
         co = np.array([[e * i - f * h, c * h - b * i, b * f - c * e],
                        [f * g - d * i, a * i - c * g, c * d - a * f],
                        [d * h - e * g, b * g - a * h, a * e - b * d]])
-        return co / (a * co[0, 0] + b * co[1, 0] + c * co[2, 0])
+        out: FloatArray = co / (a * co[0, 0] + b * co[1, 0] + c * co[2, 0])
+        return out
     return np.asarray(np.linalg.inv(s), dtype=np.float64)
 
 

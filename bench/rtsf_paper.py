@@ -1,0 +1,364 @@
+"""The RTSF (seed 002) on the simulator's analogues of the paper's data sets: our figure
+beside the paper's, for every experiment of the paper (issue 9).
+
+    python bench/rtsf_paper.py [--quick]
+
+Data sets (seed 002 Table 1 -> scenario, sampex_att_ros.sim):
+  PB705 (sun acquisition, then 1-RPO)  -> sun_acquisition (3 h; acquisition the first hour)
+  PASS53 (nominal 1-RPO)               -> orr_nominal (a day; 6 h for the figures)
+  SIM722 / PB722 (eclipse)             -> eclipse (the first eclipse of the day)
+  PB825 (sun-B co-alignment)           -> coalignment (6 h)
+Options applied to the telemetry here (documented per row): the wheel speed held at
+its first value (Figure 3, SIM722), its sign flipped (Figure 5), the torquer dipole
+telemetry scaled by 1.3 (Figure 6: an MTA calibration error), FSS removed (TAM-only
+figures).  The filter runs with its default configuration (sampex_att_ros.core.rtsf
+.config: the paper's tuning, a model a few percent off the simulator's truth) except
+for the parameter each experiment varies.  Accuracy is scored against the simulator's
+truth (TruthSamples) with core.scoring; TRIAD is the onboard-ACS batch path.
+
+Definitions: "converge below 2 deg" = first time after which the attitude error stays
+below 2 deg for 600 s; sun angle = angle between predicted and measured sun vectors
+before the update (section 4); NEES = alpha^T P_aa^-1 alpha with alpha the true
+body-axis error; NIS per sensor = its normalised innovation squared per degree of
+freedom (counters nis_*_sum / updates).
+
+Writes bench/results/rtsf_paper.json and .md (one table).  Speed figures depend on
+the machine's load; the table prints the load average beside them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
+from sampex_att_ros.core.rtsf.da import da_solutions
+from sampex_att_ros.core.rtsf.filter import RtsfFilter
+from sampex_att_ros.core.rtsf.model import (
+    discrete_process_noise,
+    joseph_update,
+    propagate_dynamic,
+    tam_model,
+    transition_matrix,
+)
+from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
+from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, WheelSamples
+from sampex_att_ros.sim.engine import simulate
+from sampex_att_ros.sim.scenarios import load_scenario
+
+OUT = Path(__file__).resolve().parent / "results"
+P_INF = RtsfConfig().p_inf_rps2
+ROWS: list[dict[str, Any]] = []
+
+
+def row(fig: str, quantity: str, paper: str, ours: float | str, target: str = "", note: str = "") -> None:
+    val = ours if isinstance(ours, str) else (f"{ours:.4g}" if math.isfinite(ours) else "n/a")
+    ROWS.append({"figure": fig, "quantity": quantity, "paper": paper, "ours": val, "target": target,
+                 "note": note, "value": None if isinstance(ours, str) or not math.isfinite(ours) else ours})
+    print(f"{fig:8s} | {quantity:58s} | {paper:22s} | {val:>10s} | {target}")
+
+
+def streams_of(day: Any, **over: Any) -> dict[str, Any]:
+    s = {"ps": day.ps, "wheel": day.wheel, "mta": day.mta, "fss": day.fss, "tam": day.tam}
+    s.update(over)
+    return s
+
+
+def run(streams: dict[str, Any], **cfg: Any) -> tuple[Any, dict[str, float], float]:
+    t0 = time.perf_counter()
+    out, cnt = run_rtsf(streams, RtsfConfig(**cfg))
+    return out["rtsf"], cnt, time.perf_counter() - t0
+
+
+def errors_deg(day: Any, r: Any) -> tuple[np.ndarray, np.ndarray]:
+    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, r.t_s)
+    return np.degrees(attitude_error_rad(r.q_gei_body, q_t)), np.degrees(axis_errors_rad(r.q_gei_body, q_t))
+
+
+def rate_err_dps(day: Any, r: Any) -> np.ndarray:
+    wt = np.stack([np.interp(r.t_s, day.truth.t_s, day.truth.omega_body_rps[:, i]) for i in range(3)], axis=1)
+    return np.asarray(np.degrees(np.linalg.norm(r.omega_body_rps - wt, axis=1)))
+
+
+def converge_time(t: np.ndarray, err: np.ndarray, t0: float, bound: float = 2.0, hold: float = 600.0) -> float:
+    """First time (s after t0) after which err < bound for ``hold`` seconds (NaN if never)."""
+    bad = ~(err < bound)
+    for k in range(t.shape[0]):
+        if bad[k]:
+            continue
+        nxt = np.flatnonzero(bad[k:] & (t[k:] <= t[k] + hold))
+        if nxt.size == 0 and t[-1] >= t[k] + hold:
+            return float(t[k] - t0)
+    return math.nan
+
+
+def med(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.median(x)) if x.size else math.nan
+
+
+def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
+    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
+    ok = ~acs.coast
+    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
+    e_triad = np.degrees(attitude_error_rad(acs.q_gei_body, q_t))
+    idx = np.searchsorted(r.t_s, acs.t_s)
+    idx_c = np.clip(idx, 0, len(r) - 1)
+    have = (idx < len(r)) & (r.t_s[idx_c] == acs.t_s)
+    e_rtsf = np.full(acs.t_s.shape, np.nan)
+    e_rtsf[have] = np.degrees(attitude_error_rad(r.q_gei_body[idx_c[have]], q_t[have]))
+    both = ok & have
+    row("TRIAD", f"{name}: median error outside coast, TRIAD (deg)", "-", med(e_triad[both]))
+    row("TRIAD", f"{name}: median error outside coast, RTSF (deg)", "-", med(e_rtsf[both]),
+        "< TRIAD's")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="shorter spans (smoke run)")
+    args = ap.parse_args()
+    hours_orr = 6.0 if args.quick else 24.0
+    load = os.getloadavg()[0]
+    print(f"{'figure':8s} | {'quantity':58s} | {'paper':22s} | {'ours':>10s} | target")
+
+    # ------------------------------------------------------------ PB705: sun acquisition
+    sa = simulate(load_scenario("sun_acquisition"))
+    acq_end = sa.t_start_s + 3600.0
+    s705 = streams_of(sa)
+
+    r, cnt, _ = run(s705)  # default: TRIAD initialiser
+    pbb = r.covariance[:, 3:, 3:][:, [0, 1, 2], [0, 1, 2]]
+    late = r.t_s > sa.t_start_s + 1800.0
+    row("Fig 1", "converged b variance / p_inf (median of 3 axes, t > 1800 s)", "~1 (converges)",
+        float(np.median(pbb[late]) / P_INF))
+
+    for tau, tu, paper in [(5.0, 5.0, "0.25 deg, best"), (1.0, 5.0, "~1 deg"),
+                           (25.0, 5.0, "diverges (to 180 deg)"), (25.0, 25.0, "larger than a")]:
+        r2, c2, _ = run(s705, tau_s=tau, t_upd_s=tu)
+        e2, _ = errors_deg(sa, r2)
+        m = r2.t_s > sa.t_start_s + 300.0
+        sun = np.degrees(r2.sun_angle_rad[m])
+        row("Fig 2", f"tau {tau:g} s, t_upd {tu:g} s: mean sun angle (deg)", paper, float(np.nanmean(sun)))
+        row("Fig 2", f"tau {tau:g} s, t_upd {tu:g} s: median attitude error / re-inits (deg / n)", "-",
+            f"{med(e2[m]):.3g} / {int(c2['reinit_divergence'])}")
+
+    for init, paper, target in [("apriori", "~300 s", "< 150 s"), ("zero", "converges", "")]:
+        r2, c2, _ = run(s705, initialiser=init)
+        e2, _ = errors_deg(sa, r2)
+        row("Fig 4", f"{init} initial errors: time to converge below 2 deg (s)", paper,
+            converge_time(r2.t_s, e2, r2.t_s[0]), target,
+            "apriori: (-27, -91, 21) deg, (-0.5, 0.3, 0.4) deg/s on the first TRIAD solution")
+
+    # Figure 5: wheel speed with the wrong sign
+    flipped = WheelSamples(t_s=sa.wheel.t_s, speed_rps=-sa.wheel.speed_rps)
+    r2, c2, _ = run(streams_of(sa, wheel=flipped))
+    e2, _ = errors_deg(sa, r2)
+    row("Fig 5", "wrong wheel sign: time to converge below 2 deg (s)", "corrected by b",
+        converge_time(r2.t_s, e2, r2.t_s[0]), "", "wheel telemetry sign flipped")
+    row("Fig 5", "wrong wheel sign: peak |b_y| (deg/s) / median error after 1-RPO (deg)", "large b_y",
+        f"{np.degrees(np.max(np.abs(r2.b_rps[:, 1]))):.3g} / {med(e2[r2.t_s > acq_end + 600]):.3g}")
+
+    # Figure 8: without b, small a priori errors (TRIAD start)
+    r_nb, c_nb, _ = run(s705, mode="no_b")
+    e_nb, _ = errors_deg(sa, r_nb)
+    e_full, _ = errors_deg(sa, r)
+    row("Fig 8", "no b: median error (deg) [full filter beside]", "degrades",
+        f"{med(e_nb):.3g} [{med(e_full):.3g}]", "", f"re-inits {int(c_nb['reinit_divergence'])}")
+
+    # Figure 10: TAM only from zero initial conditions
+    r10, c10, _ = run(s705, mode="tam_only", initialiser="zero")
+    e10, _ = errors_deg(sa, r10)
+    t10 = converge_time(r10.t_s, e10, r10.t_s[0])
+    row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10)
+    m = r10.t_s > r10.t_s[0] + 1000.0
+    row("Fig 10", "TAM only, zero IC: median error after 1000 s (deg)", "1.5 (0.1 simulated)",
+        med(e10[m]), "< 1 deg")
+    row("Fig 10", "TAM only, zero IC: median rate error after 1000 s (deg/s)", "0.01",
+        med(rate_err_dps(sa, r10)[m]))
+    triad_vs_rtsf("sun_acquisition", sa, r)
+
+    # ------------------------------------------------------------ PB722 / SIM722: eclipse
+    ec = simulate(load_scenario("eclipse"), hours=6.0)
+    ecl = ec.ps.in_eclipse
+    k0 = int(np.argmax(ecl))
+    k1 = k0 + int(np.argmax(~ecl[k0:]))
+    e_start, e_end = float(ec.ps.t_s[k0]), float(ec.ps.t_s[k1])
+    row("Eclipse", "first eclipse length (s)", "-", e_end - e_start)
+    span = lambda rec, a=e_start - 300.0, b=e_end: rec.select((rec.t_s >= a) & (rec.t_s <= b))  # noqa: E731
+    s_ec = {k: span(v) for k, v in streams_of(ec).items()}
+
+    # Figure 3: constant wheel speed input (SIM722): rate accuracy
+    w0 = float(s_ec["wheel"].speed_rps[0])
+    const = WheelSamples(t_s=s_ec["wheel"].t_s, speed_rps=np.full(len(s_ec["wheel"]), w0))
+    r3, c3, _ = run({**s_ec, "wheel": const})
+    m3 = r3.t_s > e_start + 600.0
+    row("Fig 3", "constant wheel input: median rate error in eclipse (deg/s)", "0.0003 (b accuracy)",
+        med(rate_err_dps(ec, r3)[m3]))
+    dw = np.interp(r3.t_s, ec.truth.t_s, ec.truth.wheel_speed_rps) - w0
+    implied = np.degrees(RtsfConfig().wheel_inertia_kgm2 * dw / RtsfConfig().inertia_diag_kgm2[1])
+    # eq 8 subtracts b(+) at every b update: the total correction is the sum of b over them
+    total_b = np.degrees(np.cumsum(r3.b_rps[:, 1]))
+    row("Fig 3", "constant wheel: total b_y correction vs wheel-implied w_y change, end (deg/s)",
+        "~0.01 both", f"{total_b[-1]:.3g} vs {implied[-1]:.3g}", "", "w_y change = I_whl dw / I_yy")
+
+    # Figure 11: DA solution counts over the eclipse, and accuracy of the chosen solution
+    cfg = RtsfConfig()
+    f_da = RtsfFilter(replace(cfg, initialiser="da", mode="tam_only"))
+    counts: list[int] = []
+    att_err: list[float] = []
+    tam, ps = s_ec["tam"], s_ec["ps"]
+    from sampex_att_ros.core.streams.ps_interp import interpolate_ps
+    _, b_ref, _, valid = interpolate_ps(ec.ps, tam.t_s)
+    h = np.zeros((len(tam), 3))
+    h[:, 1] = cfg.wheel_inertia_kgm2 * np.interp(tam.t_s, ec.wheel.t_s, ec.wheel.speed_rps)
+    mu = np.stack([np.interp(tam.t_s, ec.mta.t_s, ec.mta.dipole_body_Am2[:, i]) for i in range(3)], axis=1)
+    b_corr = tam.b_body_T - mu @ f_da._rod.T
+    inertia = f_da._inertia
+    for a in np.arange(e_start, e_end - 100.0, 25.0):
+        sel = (tam.t_s >= a) & (tam.t_s <= a + 100.0) & valid
+        if sel.sum() < 10:
+            continue
+        sols = da_solutions(tam.t_s[sel], b_corr[sel], b_ref[sel], h[sel], cfg.mta_scale * mu[sel].mean(axis=0),
+                            inertia, degree=cfg.da_poly_degree, max_rate_rps=cfg.da_max_rate_rps)
+        counts.append(len(sols))
+        if sols:
+            qt = truth_at(ec.truth.t_s, ec.truth.q_gei_body, np.array([sols[0].t_s]))
+            att_err.append(float(np.min([np.degrees(attitude_error_rad(s.q_gei_body, qt)[0]) for s in sols])))
+    cnt_arr = np.asarray(counts)
+    row("Fig 11", "DA batches in eclipse: solutions min / median / max", "2, up to 4",
+        f"{cnt_arr.min()} / {np.median(cnt_arr):.0f} / {cnt_arr.max()}" if cnt_arr.size else "none")
+    row("Fig 11", "DA: median error of the best solution per batch (deg)", "coarse (1.5 after RTSF)",
+        med(np.asarray(att_err)))
+
+    # Figure 12: TAM-only RTSF in eclipse from zero IC vs the DA
+    tam_only = {**s_ec, "fss": None}
+    for init, paper, target in [("zero", "slow (~1000 s)", ""), ("da", "much faster (~400 s)", "< 300 s")]:
+        r12, c12, _ = run(tam_only, mode="tam_only", initialiser=init)
+        e12, _ = errors_deg(ec, r12)
+        row("Fig 12", f"TAM only in eclipse, {init}: time to converge below 2 deg (s from data start)", paper,
+            converge_time(r12.t_s, e12, e_start - 300.0) if len(r12) else math.nan, target,
+            f"spurious DA solutions {int(c12.get('da_spurious', 0))}" if init == "da" else "")
+    r_ec, _, _ = run(streams_of(ec))
+    triad_vs_rtsf("eclipse", ec, r_ec)
+
+    # ------------------------------------------------------------ PB825: co-alignment
+    co = simulate(load_scenario("coalignment"))
+    r9, c9, _ = run(streams_of(co))
+    _, ax9 = errors_deg(co, r9)
+    free = acs_from_streams(co.fss, co.tam, co.ps, replace(AcsConfig(**co.scenario.acs), gating_enabled=False))
+    ang = np.degrees(free.sun_b_angle_rad)
+    near = free.sun_measured & ~free.in_eclipse & ((ang < 5.0) | (ang > 175.0))
+    q_t = truth_at(co.truth.t_s, co.truth.q_gei_body, free.t_s)
+    pitch_triad = np.abs(np.degrees(axis_errors_rad(free.q_gei_body, q_t)[:, 1]))
+    near_r = np.isin(r9.t_s, free.t_s[near])
+    row("Fig 9", "co-alignment (sun-B < 5 deg): TRIAD peak |pitch error| (deg)", "~25",
+        float(np.nanmax(pitch_triad[near])) if near.any() else math.nan, "", "TRIAD with gating disabled")
+    row("Fig 9", "co-alignment (sun-B < 5 deg): RTSF peak |pitch error| (deg)", "nearly flat",
+        float(np.nanmax(np.abs(ax9[near_r, 1]))) if near_r.any() else math.nan, "< 1 deg")
+    fold = np.minimum(ang, 180.0 - ang)
+    wide = free.sun_measured & ~free.in_eclipse & (fold >= 5.0) & (fold < 15.0)
+    wide_r = np.isin(r9.t_s, free.t_s[wide])
+    row("Fig 9", "sun-B 5-15 deg: peak |pitch error|, TRIAD / RTSF (deg)", "-",
+        f"{np.nanmax(pitch_triad[wide]):.3g} / {np.nanmax(np.abs(ax9[wide_r, 1])):.3g}" if wide.any() else "n/a",
+        "", "pitch from the TAM alone, its ~3 mG systematic error / sin(sun-B)")
+    triad_vs_rtsf("coalignment", co, r9)
+
+    # ------------------------------------------------------------ PASS53: nominal day
+    orr = simulate(load_scenario("orr_nominal"), hours=hours_orr)
+    s53 = streams_of(orr)
+    r53, c53, el = run(s53)
+    days = (orr.t_end_s - orr.t_start_s) / 86400.0
+    e53, ax53 = errors_deg(orr, r53)
+    alpha = np.radians(ax53)
+    p_aa = r53.covariance[:, :3, :3]
+    ok = np.all(np.isfinite(alpha), axis=1)
+    nees = np.einsum("ni,ni->n", alpha[ok], np.linalg.solve(p_aa[ok], alpha[ok][:, :, None])[:, :, 0])
+    lo, hi = 0.2158, 9.348  # chi-square 3 dof, 2.5 % and 97.5 %
+    row("NEES", "attitude NEES: fraction inside the 95 % bounds [0.216, 9.35]", "-",
+        float(np.mean((nees > lo) & (nees < hi))), "0.95")
+    row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)), "3")
+    row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-", c53["nis_fss_sum"] / max(2 * c53["updates_fss"], 1))
+    row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-", c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
+    row("Speed", f"batch: seconds per simulated day (load {load:.1f} on 2 cores)", "real time", el / days,
+        "< 5 s")
+    n_in = sum(len(v) for v in s53.values())
+    row("Speed", "core throughput, input samples per second (batch = node delivery)", "-", n_in / el)
+    triad_vs_rtsf("orr_nominal", orr, r53)
+
+    # Figure 6: MTA scale error (telemetered dipole x 1.3), PASS53-like
+    scaled = MtaSamples(t_s=orr.mta.t_s, dipole_body_Am2=1.3 * orr.mta.dipole_body_Am2)
+    r6, _, _ = run(streams_of(orr, mta=scaled))
+    mu_i = np.linalg.norm(np.stack([np.interp(r6.t_s, orr.mta.t_s, orr.mta.dipole_body_Am2[:, i])
+                                    for i in range(3)], axis=1), axis=1)
+    bmag = np.degrees(np.linalg.norm(r6.b_rps, axis=1)) * 3600.0
+    m6 = r6.t_s > r6.t_s[0] + 600.0
+    corr = float(np.corrcoef(mu_i[m6], bmag[m6])[0, 1])
+    base = np.degrees(np.linalg.norm(r53.b_rps, axis=1)) * 3600.0
+    mu_53 = np.linalg.norm(np.stack([np.interp(r53.t_s, orr.mta.t_s, orr.mta.dipole_body_Am2[:, i])
+                                     for i in range(3)], axis=1), axis=1)
+    m53 = r53.t_s > r53.t_s[0] + 600.0
+    corr0 = float(np.corrcoef(mu_53[m53], base[m53])[0, 1])
+    row("Fig 6", "correlation |b| vs |dipole|: MTA scale error 1.3 [no error]", "in phase",
+        f"{corr:.3g} [{corr0:.3g}]", "> no error")
+    active = mu_i > np.percentile(mu_i, 75)
+    row("Fig 6", "mean |b| with the torquers most / least active (deg/h)", "~1 deg/h",
+        f"{bmag[m6 & active].mean():.3g} / {bmag[m6 & ~active].mean():.3g}")
+
+    # Figure 7: kinematic (no Euler) with b, zero initial conditions
+    r7, c7, _ = run(s53, mode="kinematic", initialiser="zero")
+    wy_t = np.interp(r7.t_s, orr.truth.t_s, orr.truth.omega_body_rps[:, 1])
+    dwy = np.degrees(np.abs(r7.omega_body_rps[:, 1] - wy_t))
+    row("Fig 7", "kinematic + b, zero IC: time until |w_y error| < 0.01 deg/s (s)", "quickly",
+        converge_time(r7.t_s, dwy, r7.t_s[0], bound=0.01, hold=600.0))
+    e7, _ = errors_deg(orr, r7)
+    row("Fig 7", "kinematic + b: median attitude error after 1800 s (deg)", "-", med(e7[r7.t_s > r7.t_s[0] + 1800]))
+
+    # ------------------------------------------------------------ speed of the steps
+    rng = np.random.default_rng(9)
+    inertia = f_da._inertia
+    inv = np.linalg.inv(inertia)
+    q = np.array([0.1, 0.2, 0.3, 0.927])
+    q /= np.linalg.norm(q)
+    lb = inertia @ np.array([0.0, 0.00105, 0.0]) + np.array([0, 0.9, 0])
+    b0 = rng.normal(size=3) * 3e-5
+    r0 = np.array([7e6, 0.0, 0.0])
+    n = 3000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=lb * 0,
+                          h1_body_Nms=lb * 0, dipole_body_Am2=np.ones(3), b0_gei_T=b0, b1_gei_T=b0,
+                          r0_gei_m=r0, r1_gei_m=r0, max_step_s=5.0)
+        phi = transition_matrix(np.array([0.0, 0.00105, 0.0]), 5.0, 5.0)
+        discrete_process_noise(phi, np.ones(6) * 1e-8, 5.0)
+    us_prop = (time.perf_counter() - t0) / n * 1e6
+    p = np.eye(6) * 1e-4
+    t0 = time.perf_counter()
+    for _ in range(n):
+        v, hm = tam_model(q, b0)
+        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True)
+    us_upd = (time.perf_counter() - t0) / n * 1e6
+    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop)
+    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd)
+
+    OUT.mkdir(exist_ok=True)
+    (OUT / "rtsf_paper.json").write_text(json.dumps({"rows": ROWS, "load_average": load,
+                                                     "quick": args.quick}, indent=2) + "\n")
+    lines = ["# RTSF (seed 002) on the simulator's analogues of the paper's data sets", "",
+             "Produced by `python bench/rtsf_paper.py`; definitions in its docstring.", "",
+             "| figure | quantity | paper | ours | target | note |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['figure']} | {r['quantity']} | {r['paper']} | {r['ours']} | {r['target']} | {r['note']} |"
+              for r in ROWS]
+    (OUT / "rtsf_paper.md").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
