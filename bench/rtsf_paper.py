@@ -51,7 +51,7 @@ from sampex_att_ros.core.rtsf.model import (
     transition_matrix,
 )
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
-from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, WheelSamples
+from sampex_att_ros.core.streams.records import MtaSamples, WheelSamples
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario
 
@@ -203,19 +203,24 @@ def main() -> None:
     m3 = r3.t_s > e_start + 600.0
     row("Fig 3", "constant wheel input: median rate error in eclipse (deg/s)", "0.0003 (b accuracy)",
         med(rate_err_dps(ec, r3)[m3]))
-    dw = np.interp(r3.t_s, ec.truth.t_s, ec.truth.wheel_speed_rps) - w0
-    implied = np.degrees(RtsfConfig().wheel_inertia_kgm2 * dw / RtsfConfig().inertia_diag_kgm2[1])
-    # eq 8 subtracts b(+) at every b update: the total correction is the sum of b over them
-    total_b = np.degrees(np.cumsum(r3.b_rps[:, 1]))
-    row("Fig 3", "constant wheel: total b_y correction vs wheel-implied w_y change, end (deg/s)",
-        "~0.01 both", f"{total_b[-1]:.3g} vs {implied[-1]:.3g}", "", "w_y change = I_whl dw / I_yy")
+    # The wheel's momentum change turns into a body-rate change dw_y = -I_whl dw / I_yy (L conserved);
+    # fed a constant wheel speed, the filter must find it in b: eq 8 subtracts b(+) at every update,
+    # so the extra correction is the difference of the summed b_y from the run fed the real wheel.
+    r3r, _, _ = run(s_ec)
+    n3 = min(len(r3), len(r3r))
+    extra = np.degrees(np.sum(r3.b_rps[:n3, 1]) - np.sum(r3r.b_rps[:n3, 1]))
+    dw = float(np.interp(r3.t_s[n3 - 1], ec.truth.t_s, ec.truth.wheel_speed_rps)) - w0
+    implied = -np.degrees(RtsfConfig().wheel_inertia_kgm2 * dw / RtsfConfig().inertia_diag_kgm2[1])
+    row("Fig 3", "constant wheel: extra sum of b_y vs the true w_y change from the wheel (deg/s)",
+        "~0.01 both, sign of eq 6", f"{extra:.3g} vs {implied:.3g}", "opposite signs (eq 8: w - b)",
+        "b_y sums minus the real-wheel run's")
 
     # Figure 11: DA solution counts over the eclipse, and accuracy of the chosen solution
     cfg = RtsfConfig()
     f_da = RtsfFilter(replace(cfg, initialiser="da", mode="tam_only"))
     counts: list[int] = []
     att_err: list[float] = []
-    tam, ps = s_ec["tam"], s_ec["ps"]
+    tam = s_ec["tam"]
     from sampex_att_ros.core.streams.ps_interp import interpolate_ps
     _, b_ref, _, valid = interpolate_ps(ec.ps, tam.t_s)
     h = np.zeros((len(tam), 3))

@@ -314,3 +314,33 @@ def test_config_rejects_bad_values_naming_the_field() -> None:
         RtsfConfig(mode="fast")
     with pytest.raises(ConfigError, match="inertia"):
         RtsfFilter(RtsfConfig(inertia_diag_kgm2=(1.0, 1.0, 1.0), inertia_products_kgm2=(2.0, 0.0, 0.0)))
+
+
+def test_one_bad_sample_is_gated_and_does_not_derail_the_filter() -> None:
+    """A TAM sample 50 mG off (finite, plausible-looking) after the grace period is rejected by
+    the NIS gate and counted: the states are exactly those of the data without that sample."""
+    streams, truth = synthetic(1800.0, noise=True, seed=13)
+    tam = streams["tam"]
+    b = tam.b_body_T.copy()
+    k = int(np.searchsorted(tam.t_s, T0 + 1500.0))
+    b[k] += np.array([5e-6, -3e-6, 2e-6])
+    cfg = RtsfConfig(grace_s=600.0)
+    r, c = _counts_after({**streams, "tam": TamSamples(t_s=tam.t_s, b_body_T=b)}, cfg)
+    b0 = tam.b_body_T.copy()
+    b0[k] = np.nan  # the same sample absent (flagged bad at the input)
+    r0, c0 = _counts_after({**streams, "tam": TamSamples(t_s=tam.t_s, b_body_T=b0)}, cfg)
+    assert c["gated_tam"] == c0["gated_tam"] + 1 and c0["tam_bad_vector"] == 1
+    assert np.array_equal(r.q_gei_body, r0.q_gei_body) and np.array_equal(r.covariance, r0.covariance)
+    after = (r.t_s >= T0 + 1500.0) & (r.t_s < T0 + 1600.0)
+    assert np.max(_err_deg(r, truth)[after]) < 2.0
+
+
+def test_divergence_is_detected_and_the_filter_reinitialised() -> None:
+    """Started 180 deg wrong about the sunline with a confident covariance and no grace, the
+    TAM updates are all gated: after divergence_time_s the filter re-initialises by TRIAD."""
+    streams, truth = synthetic(2400.0, noise=True, seed=14)
+    cfg = RtsfConfig(initialiser="apriori", init_attitude_error_deg=(0.0, 180.0, 0.0),
+                     init_rate_error_dps=(0.0, 0.0, 0.0), p0_attitude_coarse_deg=0.5, grace_s=0.0)
+    r, c = _counts_after(streams, cfg)
+    assert c["reinit_divergence"] >= 1 and c["initialisations"] >= 2
+    assert np.median(_err_deg(r, truth)[r.t_s > T0 + 1200.0]) < 2.0
