@@ -89,7 +89,8 @@ def rate_err_dps(day: Any, r: Any) -> np.ndarray:
     return np.asarray(np.degrees(np.linalg.norm(r.omega_body_rps - wt, axis=1)))
 
 
-def converge_time(t: np.ndarray, err: np.ndarray, t0: float, bound: float = 2.0, hold: float = 600.0) -> float:
+def converge_time(t: np.ndarray, err: np.ndarray, t0: float, bound: float = 2.0,
+                  hold: float = 600.0) -> float:
     """First time (s after t0) after which err < bound for ``hold`` seconds (NaN if never)."""
     bad = ~(err < bound)
     for k in range(t.shape[0]):
@@ -135,7 +136,7 @@ def main() -> None:
     acq_end = sa.t_start_s + 3600.0
     s705 = streams_of(sa)
 
-    r, cnt, _ = run(s705)  # default: TRIAD initialiser
+    r, _, _ = run(s705)  # default: TRIAD initialiser
     pbb = r.covariance[:, 3:, 3:][:, [0, 1, 2], [0, 1, 2]]
     late = r.t_s > sa.t_start_s + 1800.0
     row("Fig 1", "converged b variance / p_inf (median of 3 axes, t > 1800 s)", "~1 (converges)",
@@ -175,7 +176,7 @@ def main() -> None:
         f"{med(e_nb):.3g} [{med(e_full):.3g}]", "", f"re-inits {int(c_nb['reinit_divergence'])}")
 
     # Figure 10: TAM only from zero initial conditions
-    r10, c10, _ = run(s705, mode="tam_only", initialiser="zero")
+    r10, _, _ = run(s705, mode="tam_only", initialiser="zero")
     e10, _ = errors_deg(sa, r10)
     t10 = converge_time(r10.t_s, e10, r10.t_s[0])
     row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10)
@@ -193,13 +194,13 @@ def main() -> None:
     k1 = k0 + int(np.argmax(~ecl[k0:]))
     e_start, e_end = float(ec.ps.t_s[k0]), float(ec.ps.t_s[k1])
     row("Eclipse", "first eclipse length (s)", "-", e_end - e_start)
-    span = lambda rec, a=e_start - 300.0, b=e_end: rec.select((rec.t_s >= a) & (rec.t_s <= b))  # noqa: E731
-    s_ec = {k: span(v) for k, v in streams_of(ec).items()}
+    a_ec, b_ec = e_start - 300.0, e_end
+    s_ec = {k: v.select((v.t_s >= a_ec) & (v.t_s <= b_ec)) for k, v in streams_of(ec).items()}
 
     # Figure 3: constant wheel speed input (SIM722): rate accuracy
     w0 = float(s_ec["wheel"].speed_rps[0])
     const = WheelSamples(t_s=s_ec["wheel"].t_s, speed_rps=np.full(len(s_ec["wheel"]), w0))
-    r3, c3, _ = run({**s_ec, "wheel": const})
+    r3, _, _ = run({**s_ec, "wheel": const})
     m3 = r3.t_s > e_start + 600.0
     row("Fig 3", "constant wheel input: median rate error in eclipse (deg/s)", "0.0003 (b accuracy)",
         med(rate_err_dps(ec, r3)[m3]))
@@ -232,7 +233,8 @@ def main() -> None:
         sel = (tam.t_s >= a) & (tam.t_s <= a + 100.0) & valid
         if sel.sum() < 10:
             continue
-        sols = da_solutions(tam.t_s[sel], b_corr[sel], b_ref[sel], h[sel], cfg.mta_scale * mu[sel].mean(axis=0),
+        sols = da_solutions(tam.t_s[sel], b_corr[sel], b_ref[sel], h[sel],
+                            cfg.mta_scale * mu[sel].mean(axis=0),
                             inertia, degree=cfg.da_poly_degree, max_rate_rps=cfg.da_max_rate_rps)
         counts.append(len(sols))
         if sols:
@@ -257,9 +259,10 @@ def main() -> None:
 
     # ------------------------------------------------------------ PB825: co-alignment
     co = simulate(load_scenario("coalignment"))
-    r9, c9, _ = run(streams_of(co))
+    r9, _, _ = run(streams_of(co))
     _, ax9 = errors_deg(co, r9)
-    free = acs_from_streams(co.fss, co.tam, co.ps, replace(AcsConfig(**co.scenario.acs), gating_enabled=False))
+    ungated = replace(AcsConfig(**co.scenario.acs), gating_enabled=False)
+    free = acs_from_streams(co.fss, co.tam, co.ps, ungated)
     ang = np.degrees(free.sun_b_angle_rad)
     near = free.sun_measured & ~free.in_eclipse & ((ang < 5.0) | (ang > 175.0))
     q_t = truth_at(co.truth.t_s, co.truth.q_gei_body, free.t_s)
@@ -273,7 +276,8 @@ def main() -> None:
     wide = free.sun_measured & ~free.in_eclipse & (fold >= 5.0) & (fold < 15.0)
     wide_r = np.isin(r9.t_s, free.t_s[wide])
     row("Fig 9", "sun-B 5-15 deg: peak |pitch error|, TRIAD / RTSF (deg)", "-",
-        f"{np.nanmax(pitch_triad[wide]):.3g} / {np.nanmax(np.abs(ax9[wide_r, 1])):.3g}" if wide.any() else "n/a",
+        f"{np.nanmax(pitch_triad[wide]):.3g} / {np.nanmax(np.abs(ax9[wide_r, 1])):.3g}"
+        if wide.any() else "n/a",
         "", "pitch from the TAM alone, its ~3 mG systematic error / sin(sun-B)")
     triad_vs_rtsf("coalignment", co, r9)
 
@@ -282,7 +286,7 @@ def main() -> None:
     s53 = streams_of(orr)
     r53, c53, el = run(s53)
     days = (orr.t_end_s - orr.t_start_s) / 86400.0
-    e53, ax53 = errors_deg(orr, r53)
+    _, ax53 = errors_deg(orr, r53)
     alpha = np.radians(ax53)
     p_aa = r53.covariance[:, :3, :3]
     ok = np.all(np.isfinite(alpha), axis=1)
@@ -291,8 +295,10 @@ def main() -> None:
     row("NEES", "attitude NEES: fraction inside the 95 % bounds [0.216, 9.35]", "-",
         float(np.mean((nees > lo) & (nees < hi))), "0.95")
     row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)), "3")
-    row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-", c53["nis_fss_sum"] / max(2 * c53["updates_fss"], 1))
-    row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-", c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
+    row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-",
+        c53["nis_fss_sum"] / max(2 * c53["updates_fss"], 1))
+    row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-",
+        c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
     row("Speed", f"batch: seconds per simulated day (load {load:.1f} on 2 cores)", "real time", el / days,
         "< 5 s")
     n_in = sum(len(v) for v in s53.values())
@@ -319,18 +325,19 @@ def main() -> None:
         f"{bmag[m6 & active].mean():.3g} / {bmag[m6 & ~active].mean():.3g}")
 
     # Figure 7: kinematic (no Euler) with b, zero initial conditions
-    r7, c7, _ = run(s53, mode="kinematic", initialiser="zero")
+    r7, _, _ = run(s53, mode="kinematic", initialiser="zero")
     wy_t = np.interp(r7.t_s, orr.truth.t_s, orr.truth.omega_body_rps[:, 1])
     dwy = np.degrees(np.abs(r7.omega_body_rps[:, 1] - wy_t))
     row("Fig 7", "kinematic + b, zero IC: time until |w_y error| < 0.01 deg/s (s)", "quickly",
         converge_time(r7.t_s, dwy, r7.t_s[0], bound=0.01, hold=600.0))
     e7, _ = errors_deg(orr, r7)
-    row("Fig 7", "kinematic + b: median attitude error after 1800 s (deg)", "-", med(e7[r7.t_s > r7.t_s[0] + 1800]))
+    row("Fig 7", "kinematic + b: median attitude error after 1800 s (deg)", "-",
+        med(e7[r7.t_s > r7.t_s[0] + 1800]))
 
     # ------------------------------------------------------------ speed of the steps
     rng = np.random.default_rng(9)
     inertia = f_da._inertia
-    inv = np.linalg.inv(inertia)
+    inv = np.asarray(np.linalg.inv(inertia), dtype=np.float64)
     q = np.array([0.1, 0.2, 0.3, 0.927])
     q /= np.linalg.norm(q)
     lb = inertia @ np.array([0.0, 0.00105, 0.0]) + np.array([0, 0.9, 0])
@@ -360,7 +367,8 @@ def main() -> None:
     lines = ["# RTSF (seed 002) on the simulator's analogues of the paper's data sets", "",
              "Produced by `python bench/rtsf_paper.py`; definitions in its docstring.", "",
              "| figure | quantity | paper | ours | target | note |", "|---|---|---|---|---|---|"]
-    lines += [f"| {r['figure']} | {r['quantity']} | {r['paper']} | {r['ours']} | {r['target']} | {r['note']} |"
+    lines += [f"| {r['figure']} | {r['quantity']} | {r['paper']} | {r['ours']} | {r['target']} "
+              f"| {r['note']} |"
               for r in ROWS]
     (OUT / "rtsf_paper.md").write_text("\n".join(lines) + "\n")
 

@@ -45,7 +45,10 @@ within 30 s: attitude and differenced rate) and ``da`` (:mod:`.da`: batches of
 ``da_window_s`` of TAM data every ``da_stride_s``; ``da_windows`` batches chained
 by the constancy of L in GEI; the chosen solution initialises the filter at its
 batch centre and the epochs after it are processed; the other solutions are
-counted as spurious).  No state is output before the initialisation.
+counted as spurious).  No state is output before the initialisation; the epoch
+that initialised the filter is then processed as a measurement epoch too (for
+TRIAD its information is used twice, a small effect beside P0).  In mode
+``tam_only`` a re-initialisation that would need the sun uses the DA instead.
 """
 
 from __future__ import annotations
@@ -149,8 +152,10 @@ class RtsfFilter:
         self._r_tam = np.eye(3) * cfg.tam_sigma_T**2
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
         # input buffers
-        self._ps_t: list[float] = []
-        self._ps_rows: list[tuple[FloatArray, FloatArray, FloatArray, bool]] = []
+        # PS sets as rows (t, sun_gei 3, b_model_gei_T 3, r_gei_m 3, in_eclipse) in [_ps_lo, _ps_hi)
+        self._ps = np.zeros((256, 11))
+        self._ps_lo = 0
+        self._ps_hi = 0
         self._wheel: deque[tuple[float, float]] = deque(maxlen=64)
         self._mta: deque[tuple[float, FloatArray]] = deque(maxlen=64)
         self._pending: deque[_Epoch] = deque()
@@ -253,8 +258,7 @@ class RtsfFilter:
             if not (_good(sun) and _good(b) and _good(r)):
                 c["ps_bad_vector"] += 1.0
                 return
-            self._ps_t.append(t)
-            self._ps_rows.append((sun, b, r, bool(rec.in_eclipse[k])))
+            self._ps_append(t, sun, b, r, bool(rec.in_eclipse[k]))
         elif stream == "wheel":
             w = float(rec.speed_rps[k])
             if not math.isfinite(w):
@@ -292,7 +296,7 @@ class RtsfFilter:
     # ------------------------------------------------------------------ release
     def _drain(self, *, final: bool) -> None:
         cfg = self.config
-        ps_last = self._ps_t[-1] if self._ps_t else -math.inf
+        ps_last = float(self._ps[self._ps_hi - 1, 0]) if self._ps_hi > self._ps_lo else -math.inf
         ready: list[_Epoch] = []
         while self._pending:
             ep = self._pending[0]
@@ -311,12 +315,9 @@ class RtsfFilter:
     def _attach_model(self, eps: list[_Epoch]) -> None:
         cfg = self.config
         t = np.array([e.t_s for e in eps])
-        if self._ps_t:
-            pt = np.asarray(self._ps_t)
-            sun = np.array([r[0] for r in self._ps_rows])
-            b = np.array([r[1] for r in self._ps_rows])
-            r = np.array([r[2] for r in self._ps_rows])
-            ecl = np.array([r[3] for r in self._ps_rows], dtype=bool)
+        if self._ps_hi > self._ps_lo:
+            rows = self._ps[self._ps_lo:self._ps_hi]
+            pt, sun, b, r, ecl = rows[:, 0], rows[:, 1:4], rows[:, 4:7], rows[:, 7:10], rows[:, 10] != 0.0
             sun_i, b_i, ecl_i, valid = interpolate_model(pt, sun, b, ecl, t, max_gap_s=cfg.ps_max_gap_s)
             # the position (gravity gradient only) by the same linear rule between the bracketing sets
             hi = np.clip(np.searchsorted(pt, t, side="left"), 0, pt.shape[0] - 1)
@@ -360,16 +361,28 @@ class RtsfFilter:
         self._c["mta_stale"] += 1.0
         return np.zeros(3)
 
+    def _ps_append(self, t: float, sun: FloatArray, b: FloatArray, r: FloatArray, ecl: bool) -> None:
+        if self._ps_hi == self._ps.shape[0]:
+            live = self._ps[self._ps_lo:self._ps_hi]
+            grown = np.zeros((max(256, 2 * live.shape[0] + 16), 11))
+            grown[:live.shape[0]] = live
+            self._ps, self._ps_lo, self._ps_hi = grown, 0, live.shape[0]
+        row = self._ps[self._ps_hi]
+        row[0] = t
+        row[1:4] = sun
+        row[4:7] = b
+        row[7:10] = r
+        row[10] = 1.0 if ecl else 0.0
+        self._ps_hi += 1
+
     def _prune_ps(self) -> None:
-        if len(self._ps_t) <= 32:
+        """Forget PS sets that no pending or later epoch can bracket (keep >= 2 before them)."""
+        if self._ps_hi - self._ps_lo <= 32:
             return
         horizon = self._pending[0].t_s if self._pending else self._t_seen
-        k = 0
-        while k + 2 < len(self._ps_t) and self._ps_t[k + 1] <= horizon:
-            k += 1
-        if k:
-            del self._ps_t[:k]
-            del self._ps_rows[:k]
+        t = self._ps[self._ps_lo:self._ps_hi, 0]
+        k = max(0, int(np.searchsorted(t, horizon, side="right")) - 2)
+        self._ps_lo += k
 
     # ------------------------------------------------------------------ epochs
     def _run_epoch(self, ep: _Epoch) -> None:
@@ -497,7 +510,10 @@ class RtsfFilter:
         self._c[reason] += 1.0
         self._initialised = False
         choice = self.config.reinit_initialiser
-        self._init_method = self.config.initialiser if choice == "same" else choice
+        method = self.config.initialiser if choice == "same" else choice
+        if self.config.mode == "tam_only" and method in ("triad", "apriori"):
+            method = "da"  # no sun measurement may be used: the TAM-only initialiser
+        self._init_method = method
         self._history.clear()
         self._history.append(ep)
         self._da_batches.clear()
