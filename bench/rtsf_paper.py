@@ -344,15 +344,16 @@ def main() -> None:
     b0 = rng.normal(size=3) * 3e-5
     r0 = np.array([7e6, 0.0, 0.0])
     n = 3000
+    p = np.eye(6) * 1e-4
     t0 = time.perf_counter()
     for _ in range(n):
         propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=lb * 0,
                           h1_body_Nms=lb * 0, dipole_body_Am2=np.ones(3), b0_gei_T=b0, b1_gei_T=b0,
                           r0_gei_m=r0, r1_gei_m=r0, max_step_s=5.0)
-        phi = transition_matrix(np.array([0.0, 0.00105, 0.0]), 5.0, 5.0)
-        discrete_process_noise(phi, np.ones(6) * 1e-8, 5.0)
+        w_b = np.array([0.0, 0.00105, 0.0])
+        phi = transition_matrix(w_b, 5.0, 5.0)
+        phi @ p @ phi.T + discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8)
     us_prop = (time.perf_counter() - t0) / n * 1e6
-    p = np.eye(6) * 1e-4
     t0 = time.perf_counter()
     for _ in range(n):
         v, hm = tam_model(q, b0)

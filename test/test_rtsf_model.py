@@ -192,18 +192,33 @@ def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
 
 
 def test_b_covariance_converges_to_p_inf_of_eq_11() -> None:
-    """Without measurements the b variances of eq 19 tend to p_inf = Q tau / 2 (Figure 1)."""
-    tau, dt, p_inf = 5.0, 5.0, 3e-8
-    qc = np.array([1.5e-7] * 3 + [2 * p_inf / tau] * 3)
-    p = np.diag([1e-4] * 3 + [1e-4] * 3)
-    w = np.array([0.0, 0.00105, 0.0])
-    for _ in range(200):
-        phi = transition_matrix(w, dt, tau)
-        p = phi @ p @ phi.T + discrete_process_noise(phi, qc, dt)
-    # trapezoidal Q_d is second order: its b limit is p_inf (1 + e^-2) / (1 - e^-2) dt / tau / 2
-    e2 = np.exp(-2 * dt / tau)
-    assert np.allclose(np.diag(p)[3:], p_inf * (1 + e2) / (1 - e2) * dt / tau, rtol=1e-9)
-    assert np.allclose(np.diag(p)[3:], p_inf, rtol=0.1)  # within 10 % of eq 11 at dt = tau
+    """Without measurements the b variances of eq 19 tend to p_inf = Q tau / 2 (eq 11, Figure 1)."""
+    for tau in (1.0, 5.0, 25.0):
+        dt, p_inf = 5.0, 3e-8
+        qc = np.array([1.5e-7] * 3 + [2 * p_inf / tau] * 3)
+        p = np.diag([1e-4] * 3 + [1e-4] * 3)
+        w = np.array([0.0, 0.00105, 0.0])
+        for _ in range(400):
+            phi = transition_matrix(w, dt, tau)
+            p = phi @ p @ phi.T + discrete_process_noise(w, dt, tau, qc)
+        assert np.allclose(np.diag(p)[3:], p_inf, rtol=1e-3)
+
+
+def test_discrete_process_noise_matches_van_loan() -> None:
+    """Q_d against the exact Van Loan construction expm([[-F, Q], [0, F^T]] dt)."""
+    cases = [(np.array([0.001, 0.0105, -0.002]), 5.0, 5.0), (np.array([0.02, -0.01, 0.015]), 5.0, 1.0),
+             (np.zeros(3), 0.5, 0.5)]
+    for w, dt, tau in cases:
+        qc = np.array([1.5e-7] * 3 + [1.2e-8] * 3)
+        f = error_dynamics_matrix(w, tau)
+        m = np.zeros((12, 12))
+        m[:6, :6] = -f
+        m[:6, 6:] = np.diag(qc)
+        m[6:, 6:] = f.T
+        e = expm(m * dt)
+        qd_ref = e[6:, 6:].T @ e[:6, 6:]
+        qd = discrete_process_noise(w, dt, tau, qc)
+        assert np.allclose(qd, qd_ref, rtol=1e-4, atol=1e-6 * float(np.max(np.abs(qd_ref))))
 
 
 def test_torque_free_propagation_conserves_momentum_and_matches_a_reference() -> None:

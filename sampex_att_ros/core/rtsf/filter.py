@@ -20,8 +20,9 @@ Each epoch (seed 002 section 3):
    (eq 5), eqs 1 and 4 are integrated (:func:`.model.propagate_dynamic`, torques
    N = mu x B + gravity gradient) to q(-), L(-) and omega(-) = I^-1 (L(-) - h);
    mode ``kinematic`` holds omega (no eq 4).  b(-) = b(+) exp(-dt/tau) (eq 10
-   without noise); P = Phi P Phi^T + Q_d with the closed-form Phi of eq 18 and the
-   trapezoidal Q_d (eq 19; :func:`.model.transition_matrix`).
+   without noise); P = Phi P Phi^T + Q_d with the closed-form Phi of eq 18 and Q_d
+   by quadrature of eq 19 (:func:`.model.transition_matrix`,
+   :func:`.model.discrete_process_noise`).
 2. updates, sequential by sensor, each a vector update (eqs 20-22): first the FSS
    (its two angles, alpha and beta; R from 0.5 deg), then the TAM (three
    components, torque-rod field removed; R from 3 mG), the state corrected (eq 17)
@@ -543,7 +544,7 @@ class RtsfFilter:
                 h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
                 r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
-        self._p = phi @ self._p @ phi.T + discrete_process_noise(phi, self._qc, dt)
+        self._p = phi @ self._p @ phi.T + discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._qc)
         self._p = 0.5 * (self._p + self._p.T)
         self._b = self._b * math.exp(-dt / cfg.tau_s)
         self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates

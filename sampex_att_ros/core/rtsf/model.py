@@ -259,15 +259,32 @@ def _moment(a: float, dt: float, k: int) -> float:
     return val
 
 
-def discrete_process_noise(phi: FloatArray, q_density: FloatArray, dt_s: float) -> FloatArray:
-    """``Q_d = int_0^dt Phi(s) Q Phi(s)^T ds`` by the trapezoidal rule (second order), (6, 6).
+#: 3-point Gauss-Legendre nodes and weights on [0, 1].
+_GL_X = (0.5 - math.sqrt(0.15), 0.5, 0.5 + math.sqrt(0.15))
+_GL_W = (5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0)
 
-    ``q_density`` (6,) is the diagonal spectral density Q of eq 19 (section 4):
-    ``Q_d = (Phi Q Phi^T + Q) dt / 2``.
+
+def discrete_process_noise(
+    omega_body_rps: FloatArray, dt_s: float, tau_s: float, q_density: FloatArray
+) -> FloatArray:
+    """``Q_d = int_0^dt Phi(s) Q Phi(s)^T ds`` (eq 19 over one step), (6, 6).
+
+    ``q_density`` (6,) is the diagonal spectral density Q of eq 19 (section 4).  The
+    integral is taken by composite 3-point Gauss-Legendre quadrature, one panel per
+    tau of the step, with the closed-form Phi of :func:`transition_matrix` (exact for
+    integrands of degree 5; e^{-2s/tau} over one tau is resolved to ~1e-5 relative),
+    so the b variance without measurements tends to p_inf = Q tau / 2 of eq 11
+    (Figure 1); a trapezoidal rule would overshoot it by 31 % at dt = tau.
     """
-    qd = phi * q_density[None, :] @ phi.T
-    qd[np.diag_indices(6)] += q_density
-    return 0.5 * dt_s * qd
+    panels = max(1, math.ceil(dt_s / tau_s - 1e-9))
+    width = dt_s / panels
+    qd = np.zeros((6, 6))
+    for k in range(panels):
+        for x, w in zip(_GL_X, _GL_W, strict=True):
+            phi = transition_matrix(omega_body_rps, (k + x) * width, tau_s)
+            qd += w * ((phi * q_density[None, :]) @ phi.T)
+    out: FloatArray = width * qd
+    return out
 
 
 def tam_model(q: FloatArray, b_gei_T: FloatArray) -> tuple[FloatArray, FloatArray]:
