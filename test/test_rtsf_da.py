@@ -103,3 +103,14 @@ def test_chain_refuses_inconsistent_batches() -> None:
     idx, worst = chain_solutions([s1, s2], tolerance=0.01)
     assert idx is None and worst > 0.01
     assert chain_solutions([s1, []], tolerance=0.1)[0] is None
+
+
+def test_degenerate_batches_give_no_solution_and_never_raise() -> None:
+    t = np.arange(0.0, 101.0, 5.0)
+    h = np.tile(H_BODY, (t.shape[0], 1))
+    const = np.tile([2e-5, 1e-5, -3e-5], (t.shape[0], 1))
+    assert da_solutions(t, const, const, h, np.zeros(3), INERTIA) == []
+    rng = np.random.default_rng(3)
+    noise = rng.normal(size=(t.shape[0], 3)) * 3e-5
+    for sol in da_solutions(t, noise, const + noise[::-1] * 0.1, h, np.zeros(3), INERTIA):
+        assert np.all(np.isfinite(sol.q_gei_body)) and np.linalg.norm(sol.omega_body_rps) <= 0.05

@@ -124,6 +124,7 @@ def test_noiseless_case_converges_to_truth() -> None:
     assert cnt["updates_fss"] > 0 and cnt["updates_tam"] > 0 and cnt["gated_fss"] == 0
 
 
+@pytest.mark.slow
 def test_covariance_stays_symmetric_positive_definite_over_a_day() -> None:
     """A simulated nominal day (scenario orr_nominal), default configuration."""
     from sampex_att_ros.sim.engine import simulate

@@ -189,6 +189,7 @@ def da_solutions(
     phi_grid: int = 720,
     max_rate_rps: float = 0.05,
     max_residual: float = 0.05,
+    min_field_rate_rps: float = 1e-5,
 ) -> list[DaSolution]:
     """Every DA solution (module doc, steps 1-5) for one batch, at its centre time.
 
@@ -196,7 +197,9 @@ def da_solutions(
     removed); ``b_ref_gei_T`` (N, 3) model field, T, GEI; ``h_body_Nms`` (N, 3)
     wheel momentum, body; ``dipole_body_Am2`` (3,) the torquer dipole (batch mean);
     ``inertia_kgm2`` (3, 3).  Returns the solutions whose rate is below
-    ``max_rate_rps`` and whose relative residual is below ``max_residual``.
+    ``max_rate_rps`` and whose relative residual is below ``max_residual``; none if
+    the reference field turns slower than ``min_field_rate_rps`` (|dr/dt| / |r|: the
+    pair (r, dr/dt) then fixes no attitude, step 3).
     """
     t_c = 0.5 * (float(t_s[0]) + float(t_s[-1]))
     fb = fit_derivatives(t_s, b_body_T, t_c, degree)
@@ -205,6 +208,10 @@ def da_solutions(
     b, db, d2b = fb
     r, dr, d2r = fr
     h, dh = fh[0], fh[1]
+    r_norm = float(np.linalg.norm(r))
+    if not (r_norm > 0.0 and float(np.linalg.norm(dr)) / r_norm >= min_field_rate_rps
+            and float(np.linalg.norm(b)) > 0.0):
+        return []
     bt = _Batch(b=b, db=db, d2b=d2b, r=r, dr=dr, d2r=d2r, h=h, dh=dh,
                 mu=np.asarray(dipole_body_Am2, dtype=np.float64),
                 inertia=np.asarray(inertia_kgm2, dtype=np.float64),
@@ -223,7 +230,7 @@ def da_solutions(
     for i in np.flatnonzero(np.sign(res[:-1]) * np.sign(res[1:]) < 0):
         try:
             phi = float(brentq(f, grid[i], grid[i + 1], xtol=1e-12, maxiter=100))
-        except ValueError:
+        except (ValueError, RuntimeError):
             continue
         c, a, w_perp, e1 = _residual_terms(np.array([phi]), bt)
         w1 = _common_root(c)
