@@ -121,6 +121,14 @@ def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
     row("TRIAD", f"{name}: median error outside coast, TRIAD (deg)", "-", med(e_triad[both]))
     row("TRIAD", f"{name}: median error outside coast, RTSF (deg)", "-", med(e_rtsf[both]),
         "< TRIAD's")
+    ecl = np.asarray(acs.in_eclipse, dtype=bool)
+    if ecl[both].any():
+        row("TRIAD", f"{name}: sunlit / eclipse median error, TRIAD (deg)", "-",
+            f"{med(e_triad[both & ~ecl]):.3g} / {med(e_triad[both & ecl]):.3g}", "",
+            "TRIAD holds the last body sunline in eclipse (seed 000 s4)")
+        row("TRIAD", f"{name}: sunlit / eclipse median error, RTSF (deg)", "-",
+            f"{med(e_rtsf[both & ~ecl]):.3g} / {med(e_rtsf[both & ecl]):.3g}", "",
+            "TAM only in eclipse (seed 002)")
 
 
 def main() -> None:

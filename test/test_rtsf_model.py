@@ -255,3 +255,43 @@ def test_torque_free_propagation_conserves_momentum_and_matches_a_reference() ->
     l_gei0 = Rotation.from_quat(q0).apply(inertia @ w0 + hw)
     assert np.allclose(Rotation.from_quat(q).apply(lb), l_gei0, rtol=1e-6, atol=1e-8)
     assert np.allclose(w, inv @ (lb - hw))
+
+
+def test_propagation_with_magnetic_and_gravity_gradient_torques() -> None:
+    """Eq 4 with N = mu x A(q) B + 3 mu_E / r^3 r_hat x I r_hat and a changing wheel momentum,
+    against scipy with the torques written independently here (30 s, 1 s steps)."""
+    inertia = np.array([[17.0, 0.2, 0.0], [0.2, 18.5, 0.1], [0.0, 0.1, 17.0]])
+    inv = np.linalg.inv(inertia)
+    mu = np.array([20.0, -10.0, 5.0])  # A m^2, a strong torque to make it visible
+    b0, b1 = np.array([2e-5, -1e-5, 3e-5]), np.array([2.2e-5, -0.8e-5, 2.9e-5])
+    r0, r1 = np.array([6.9e6, 1e6, 0.5e6]), np.array([6.85e6, 1.2e6, 0.6e6])
+    h0, h1 = np.array([0.0, 0.89, 0.0]), np.array([0.0, 0.80, 0.0])
+    dt = 30.0
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        f = t / dt
+        q, lb = y[:4] / np.linalg.norm(y[:4]), y[4:]
+        hw = h0 + f * (h1 - h0)
+        w = inv @ (lb - hw)
+        a = Rotation.from_quat(q).as_matrix().T
+        rb = a @ (r0 + f * (r1 - r0))
+        u = rb / np.linalg.norm(rb)
+        n = np.cross(mu, a @ (b0 + f * (b1 - b0))) + 3 * 3.986004418e14 / np.linalg.norm(rb) ** 3 * np.cross(
+            u, inertia @ u)
+        return np.concatenate([0.5 * omega_matrix(w) @ q, n - np.cross(w, lb)])
+
+    q0 = _rand_q()
+    l0 = inertia @ np.radians([0.1, 0.3, -0.2]) + h0
+    ref = solve_ivp(rhs, (0.0, dt), np.concatenate([q0, l0]), rtol=1e-12, atol=1e-15)
+    q, lb, _ = propagate_dynamic(q0, l0, dt, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=h0,
+                                 h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1, r0_gei_m=r0,
+                                 r1_gei_m=r1, max_step_s=1.0)
+    # far below the rate noise of section 4 (1.7e-4 rad/s, i.e. ~3e-3 N m s of momentum)
+    assert np.allclose(lb, ref.y[4:, -1], rtol=0.0, atol=1e-6)
+    q_ref = ref.y[:4, -1] / np.linalg.norm(ref.y[:4, -1])
+    assert (Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude() < 1e-6
+    # and the torque made a difference
+    _, l_free, _ = propagate_dynamic(q0, l0, dt, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=h0,
+                                          h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=None, b1_gei_T=None,
+                                          r0_gei_m=None, r1_gei_m=None, max_step_s=1.0)
+    assert np.linalg.norm(l_free - lb) > 1e-4

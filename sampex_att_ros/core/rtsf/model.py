@@ -157,35 +157,86 @@ def propagate_dynamic(
     omega = ``I^-1 (L - h1)`` (section 3: "the uncorrected rates at t_k+1").
     """
     n = max(1, math.ceil(dt_s / max_step_s - 1e-9))
-    h = dt_s / n
+    step = dt_s / n
+    # Plain floats: this is the filter's hot loop (~4x faster than numpy on 3-vectors);
+    # tested against a tight scipy integration (test_rtsf_model).
+    ii = inertia_inv.tolist()
+    im = inertia_kgm2.tolist()
+    h0 = [float(v) for v in h0_body_Nms]
+    dh = [float(a) - b for a, b in zip(h1_body_Nms, h0, strict=True)]
+    mu = [float(v) for v in dipole_body_Am2]
+    mag = b0_gei_T is not None and b1_gei_T is not None
+    gg = r0_gei_m is not None and r1_gei_m is not None
+    zero = np.zeros(3)
+    bg0 = [float(v) for v in (b0_gei_T if b0_gei_T is not None else zero)]
+    dbg = [float(a) - b for a, b in zip(b1_gei_T if b1_gei_T is not None else zero, bg0, strict=True)]
+    rg0 = [float(v) for v in (r0_gei_m if r0_gei_m is not None else zero)]
+    drg = [float(a) - b for a, b in zip(r1_gei_m if r1_gei_m is not None else zero, rg0, strict=True)]
 
-    def rhs(tf: float, qs: FloatArray, ls: FloatArray) -> tuple[FloatArray, FloatArray]:
-        hw = h0_body_Nms + tf * (h1_body_Nms - h0_body_Nms)
-        w = inertia_inv @ (ls - hw)
-        torque = np.zeros(3)
-        if b0_gei_T is not None and b1_gei_T is not None:
-            a = attitude_matrix_1(qs)
-            torque = cross3(dipole_body_Am2, a @ (b0_gei_T + tf * (b1_gei_T - b0_gei_T)))
-            if r0_gei_m is not None and r1_gei_m is not None:
-                torque = torque + gravity_gradient_torque(a @ (r0_gei_m + tf * (r1_gei_m - r0_gei_m)),
-                                                          inertia_kgm2)
-        elif r0_gei_m is not None and r1_gei_m is not None:
-            a = attitude_matrix_1(qs)
-            torque = gravity_gradient_torque(a @ (r0_gei_m + tf * (r1_gei_m - r0_gei_m)), inertia_kgm2)
-        return kinematics_rhs(qs, w), euler_rhs(ls, w, torque)
+    def rhs(tf: float, y: list[float]) -> list[float]:
+        qx, qy, qz, qw, l0, l1, l2 = y
+        v0, v1, v2 = l0 - h0[0] - tf * dh[0], l1 - h0[1] - tf * dh[1], l2 - h0[2] - tf * dh[2]
+        w0 = ii[0][0] * v0 + ii[0][1] * v1 + ii[0][2] * v2
+        w1 = ii[1][0] * v0 + ii[1][1] * v1 + ii[1][2] * v2
+        w2 = ii[2][0] * v0 + ii[2][1] * v1 + ii[2][2] * v2
+        t0 = t1 = t2 = 0.0
+        if mag or gg:
+            # A(q) = R(q)^T rows
+            a00 = 1 - 2 * (qy * qy + qz * qz)
+            a01 = 2 * (qx * qy + qw * qz)
+            a02 = 2 * (qx * qz - qw * qy)
+            a10 = 2 * (qx * qy - qw * qz)
+            a11 = 1 - 2 * (qx * qx + qz * qz)
+            a12 = 2 * (qy * qz + qw * qx)
+            a20 = 2 * (qx * qz + qw * qy)
+            a21 = 2 * (qy * qz - qw * qx)
+            a22 = 1 - 2 * (qx * qx + qy * qy)
+            if mag:
+                g0, g1, g2 = bg0[0] + tf * dbg[0], bg0[1] + tf * dbg[1], bg0[2] + tf * dbg[2]
+                c0 = a00 * g0 + a01 * g1 + a02 * g2
+                c1 = a10 * g0 + a11 * g1 + a12 * g2
+                c2 = a20 * g0 + a21 * g1 + a22 * g2
+                t0 = mu[1] * c2 - mu[2] * c1
+                t1 = mu[2] * c0 - mu[0] * c2
+                t2 = mu[0] * c1 - mu[1] * c0
+            if gg:
+                g0, g1, g2 = rg0[0] + tf * drg[0], rg0[1] + tf * drg[1], rg0[2] + tf * drg[2]
+                u0 = a00 * g0 + a01 * g1 + a02 * g2
+                u1 = a10 * g0 + a11 * g1 + a12 * g2
+                u2 = a20 * g0 + a21 * g1 + a22 * g2
+                rn = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+                if rn > 0.0:
+                    u0, u1, u2 = u0 / rn, u1 / rn, u2 / rn
+                    j0 = im[0][0] * u0 + im[0][1] * u1 + im[0][2] * u2
+                    j1 = im[1][0] * u0 + im[1][1] * u1 + im[1][2] * u2
+                    j2 = im[2][0] * u0 + im[2][1] * u1 + im[2][2] * u2
+                    k = 3.0 * MU_EARTH_M3PS2 / rn**3
+                    t0 += k * (u1 * j2 - u2 * j1)
+                    t1 += k * (u2 * j0 - u0 * j2)
+                    t2 += k * (u0 * j1 - u1 * j0)
+        return [
+            0.5 * (qw * w0 + qy * w2 - qz * w1),
+            0.5 * (qw * w1 + qz * w0 - qx * w2),
+            0.5 * (qw * w2 + qx * w1 - qy * w0),
+            -0.5 * (qx * w0 + qy * w1 + qz * w2),
+            t0 - (w1 * l2 - w2 * l1),
+            t1 - (w2 * l0 - w0 * l2),
+            t2 - (w0 * l1 - w1 * l0),
+        ]
 
-    qs, ls = q, l_body_Nms
+    y = [float(v) for v in q] + [float(v) for v in l_body_Nms]
     for i in range(n):
-        f0 = i / n
-        fm = (i + 0.5) / n
-        f1 = (i + 1.0) / n
-        k1q, k1l = rhs(f0, qs, ls)
-        k2q, k2l = rhs(fm, qs + 0.5 * h * k1q, ls + 0.5 * h * k1l)
-        k3q, k3l = rhs(fm, qs + 0.5 * h * k2q, ls + 0.5 * h * k2l)
-        k4q, k4l = rhs(f1, qs + h * k3q, ls + h * k3l)
-        qs = qs + (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-        ls = ls + (h / 6.0) * (k1l + 2.0 * k2l + 2.0 * k3l + k4l)
-        qs = qs / math.sqrt(float(qs @ qs))
+        f0, fm, f1 = i / n, (i + 0.5) / n, (i + 1.0) / n
+        k1 = rhs(f0, y)
+        k2 = rhs(fm, [a + 0.5 * step * b for a, b in zip(y, k1, strict=True)])
+        k3 = rhs(fm, [a + 0.5 * step * b for a, b in zip(y, k2, strict=True)])
+        k4 = rhs(f1, [a + step * b for a, b in zip(y, k3, strict=True)])
+        y = [a + (step / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+             for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4, strict=True)]
+        nq = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+        y[0], y[1], y[2], y[3] = y[0] / nq, y[1] / nq, y[2] / nq, y[3] / nq
+    qs = np.array(y[:4])
+    ls = np.array(y[4:])
     return qs, ls, inertia_inv @ (ls - h1_body_Nms)
 
 
@@ -217,10 +268,16 @@ def transition_matrix(omega_body_rps: FloatArray, dt_s: float, tau_s: float) -> 
     of ``e^{-a(dt-u)} sin(s u)`` and ``cos(s u)``.  For ``s dt < 1e-3`` the series
     limits are used.  (Tested against scipy.linalg.expm.)
     """
-    a = 1.0 / tau_s
-    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
     w = skew(omega_body_rps)
-    w2 = w @ w
+    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
+    return _phi(w, w @ w, s, dt_s, 1.0 / tau_s)
+
+
+_EYE3 = np.eye(3)
+
+
+def _phi(w: FloatArray, w2: FloatArray, s: float, dt_s: float, a: float) -> FloatArray:
+    """Phi of :func:`transition_matrix` from ``W = [w x]``, ``W^2``, ``|w|``, dt and 1/tau."""
     e = math.exp(-a * dt_s)
     c0 = (1.0 - e) / a
     if s * dt_s < 1e-3:
@@ -241,9 +298,9 @@ def transition_matrix(omega_body_rps: FloatArray, dt_s: float, tau_s: float) -> 
         c2 = (c0 - big_c) / (s * s)
         sin_s, one_cos = sd / s, (1.0 - cd) / (s * s)
     phi = np.zeros((6, 6))
-    phi[:3, :3] = np.eye(3) - sin_s * w + one_cos * w2
-    phi[:3, 3:] = c0 * np.eye(3) - c1 * w + c2 * w2
-    phi[3:, 3:] = e * np.eye(3)
+    phi[:3, :3] = _EYE3 - sin_s * w + one_cos * w2
+    phi[:3, 3:] = c0 * _EYE3 - c1 * w + c2 * w2
+    phi[3, 3] = phi[4, 4] = phi[5, 5] = e
     return phi
 
 
@@ -278,10 +335,13 @@ def discrete_process_noise(
     """
     panels = max(1, math.ceil(dt_s / tau_s - 1e-9))
     width = dt_s / panels
+    wm = skew(omega_body_rps)
+    wm2 = wm @ wm
+    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
     qd = np.zeros((6, 6))
     for k in range(panels):
         for x, w in zip(_GL_X, _GL_W, strict=True):
-            phi = transition_matrix(omega_body_rps, (k + x) * width, tau_s)
+            phi = _phi(wm, wm2, s, (k + x) * width, 1.0 / tau_s)
             qd += w * ((phi * q_density[None, :]) @ phi.T)
     out: FloatArray = width * qd
     return out
