@@ -165,7 +165,8 @@ def main() -> None:
         e2, _ = errors_deg(sa, r2)
         row("Fig 4", f"{init} initial errors: time to converge below 2 deg (s)", paper,
             converge_time(r2.t_s, e2, r2.t_s[0]), target,
-            "apriori: (-27, -91, 21) deg, (-0.5, 0.3, 0.4) deg/s on the first TRIAD solution")
+            ("apriori: (-27, -91, 21) deg, (-0.5, 0.3, 0.4) deg/s on the first TRIAD solution; "
+             if init == "apriori" else "") + f"divergence re-inits {int(c2['reinit_divergence'])}")
 
     # Figure 5: wheel speed with the wrong sign
     flipped = WheelSamples(t_s=sa.wheel.t_s, speed_rps=-sa.wheel.speed_rps)
@@ -184,10 +185,11 @@ def main() -> None:
         f"{med(e_nb):.3g} [{med(e_full):.3g}]", "", f"re-inits {int(c_nb['reinit_divergence'])}")
 
     # Figure 10: TAM only from zero initial conditions
-    r10, _, _ = run(s705, mode="tam_only", initialiser="zero")
+    r10, c10, _ = run(s705, mode="tam_only", initialiser="zero")
     e10, _ = errors_deg(sa, r10)
     t10 = converge_time(r10.t_s, e10, r10.t_s[0])
-    row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10)
+    row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10, "",
+        f"divergence re-inits (by the DA) {int(c10['reinit_divergence'])}")
     m = r10.t_s > r10.t_s[0] + 1000.0
     row("Fig 10", "TAM only, zero IC: median error after 1000 s (deg)", "1.5 (0.1 simulated)",
         med(e10[m]), "< 1 deg")
@@ -261,7 +263,8 @@ def main() -> None:
         e12, _ = errors_deg(ec, r12)
         row("Fig 12", f"TAM only in eclipse, {init}: time to converge below 2 deg (s from data start)", paper,
             converge_time(r12.t_s, e12, e_start - 300.0) if len(r12) else math.nan, target,
-            f"spurious DA solutions {int(c12.get('da_spurious', 0))}" if init == "da" else "")
+            f"divergence re-inits {int(c12['reinit_divergence'])}"
+            + (f"; spurious DA solutions {int(c12['da_spurious'])}" if init == "da" else ""))
     r_ec, _, _ = run(streams_of(ec))
     triad_vs_rtsf("eclipse", ec, r_ec)
 
