@@ -1,0 +1,171 @@
+"""Field-line quantities of the PS-set product from SpacePy's IRBEM interface.
+
+Everything here is computed by ``spacepy.irbempy`` (IRBEM-LIB), the library the
+radiation-belt community uses for these quantities, never by a hand-written
+trace: internal field IGRF of date (IRBEM's own coefficients), external field
+none (``extMag='0'``: the external models need OMNI data fetched at run time,
+and a quiet internal field is what the Data Center's PS sets used too).
+
+Per point (GEO position at its time):
+
+- ``get_Lm`` with a local pitch angle of 90 deg: McIlwain L (``Lm``; IRBEM
+  returns a negative value where the field line is closed but reaches the
+  atmosphere, the absolute value is the L value, SpacePy documentation), B at the
+  point ``Blocal``, the minimum B on the field line ``Bmin`` and the magnetic local
+  time ``MLT`` (hours);
+- ``find_magequator``: the location of that minimum (the magnetic equator of the
+  field line);
+- ``find_footpoint`` with ``hemi='north'`` / ``'south'`` and ``alt=100``: B and
+  geodetic location where the field line crosses 100 km altitude.
+
+IRBEM reports failures (open field lines, traces that leave the model) as its fill
+value, which SpacePy turns into NaN; they stay NaN here and become the PS-set fill
+value on export.  Positions come in as GEI (TEME of date, the project's GEI) and are
+rotated to GEO with :func:`sampex_att_ros.core.astro.ephemeris.gei_to_geo`.
+
+Shapes: ``t_s`` (N,) s UTC since 1970, ``r_gei_m`` (N, 3) m.  Work is done in
+chunks of ``chunk`` points (IRBEM's arrays are sized per call).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..core.arrays import FloatArray
+from ..core.astro.ephemeris import gei_to_geo, geodetic_from_geo
+from ..core.astro.frames import as_vector_stack
+from ..core.astro.timescale import as_time_stack
+
+__all__ = [
+    "FIELD_LINE_MODEL",
+    "FieldLineColumns",
+    "irbem_inputs",
+    "field_line_columns",
+]
+
+#: Field model of every column of this module (stated in the PS-set header).
+FIELD_LINE_MODEL = "IGRF of date (IRBEM-LIB via spacepy.irbempy), no external field (extMag='0')"
+
+#: Radius unit of IRBEM's GEO Cartesian input, km (spacepy.coordinates uses Re = 6371.2 km).
+IRBEM_RE_KM = 6371.2
+
+_FOOT_ALT_KM = 100.0
+
+
+@dataclass(frozen=True)
+class FieldLineColumns:
+    """IRBEM results per point, each (N,), NaN where IRBEM gave no value.
+
+    ``l_shell`` |Lm| (dimensionless), ``lm_signed`` Lm as IRBEM gives it (negative:
+    closed line reaching the atmosphere), ``b_local_nT``, ``mlt_h`` (hours),
+    ``eq_b_nT``, ``eq_alt_km``, ``eq_lon_deg`` (east, 0-360), ``eq_lat_deg`` (geodetic),
+    ``north_*`` / ``south_*`` the same at the 100 km foot points; ``seconds`` wall
+    time per IRBEM call name.
+    """
+
+    l_shell: FloatArray
+    lm_signed: FloatArray
+    b_local_nT: FloatArray
+    mlt_h: FloatArray
+    eq_b_nT: FloatArray
+    eq_alt_km: FloatArray
+    eq_lon_deg: FloatArray
+    eq_lat_deg: FloatArray
+    north_b_nT: FloatArray
+    north_alt_km: FloatArray
+    north_lon_deg: FloatArray
+    north_lat_deg: FloatArray
+    south_b_nT: FloatArray
+    south_alt_km: FloatArray
+    south_lon_deg: FloatArray
+    south_lat_deg: FloatArray
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+def irbem_inputs(t_s: ArrayLike, r_gei_m: ArrayLike) -> tuple[object, object]:
+    """(spacepy Ticktock, spacepy Coords GEO car in Re) of GEI positions (N, 3) m at ``t_s``."""
+    import spacepy.coordinates as spc
+    import spacepy.time as spt
+
+    t = as_time_stack(t_s)
+    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    geo_re = gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0)
+    ticks = spt.Ticktock(_iso(t), "ISO")
+    return ticks, spc.Coords(geo_re, "GEO", "car", ticks=ticks)
+
+
+def _iso(t: FloatArray) -> list[str]:
+    ms = np.round(t * 1000.0).astype("int64").astype("datetime64[ms]")
+    return [str(x) for x in ms]
+
+
+def _nan_fill(x: object) -> FloatArray:
+    a = np.asarray(x, dtype=np.float64).reshape(-1)
+    return np.where(np.abs(a) > 1e30, np.nan, a)
+
+
+def _geodetic_deg(geo_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(alt_km, lon_deg 0-360, lat_deg) WGS-84 of GEO Cartesian points in Re (NaN kept)."""
+    out = np.full((geo_re.shape[0], 3), np.nan)
+    ok = np.all(np.isfinite(geo_re), axis=1) & (np.abs(geo_re) < 1e30).all(axis=1)
+    if np.any(ok):
+        lat, lon, alt = geodetic_from_geo(geo_re[ok] * IRBEM_RE_KM * 1000.0)
+        out[ok, 0] = alt / 1000.0
+        out[ok, 1] = np.mod(np.degrees(lon), 360.0)
+        out[ok, 2] = np.degrees(lat)
+    return out[:, 0], out[:, 1], out[:, 2]
+
+
+def field_line_columns(t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000) -> FieldLineColumns:
+    """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
+
+    Rows with a non-finite time or position are NaN without calling IRBEM.
+    """
+    import spacepy.irbempy as ib
+
+    t = as_time_stack(t_s)
+    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    if r.shape[0] != t.shape[0]:
+        raise ValueError(f"r_gei_m: {r.shape[0]} positions but {t.shape[0]} times in t_s")
+    if chunk < 1:
+        raise ValueError(f"chunk: expected >= 1, got {chunk}")
+    n = t.shape[0]
+    names = [f.name for f in FieldLineColumns.__dataclass_fields__.values() if f.name != "seconds"]
+    cols = {k: np.full(n, np.nan) for k in names}
+    secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0}
+    good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
+    for start in range(0, good.size, chunk):
+        idx = good[start : start + chunk]
+        ticks, loci = irbem_inputs(t[idx], r[idx])
+        c0 = time.perf_counter()
+        lm = ib.get_Lm(ticks, loci, [90.0], extMag="0", intMag="IGRF")
+        c1 = time.perf_counter()
+        eq = ib.find_magequator(ticks, loci, extMag="0")
+        c2 = time.perf_counter()
+        fn = ib.find_footpoint(ticks, loci, extMag="0", hemi="north", alt=_FOOT_ALT_KM)
+        fs = ib.find_footpoint(ticks, loci, extMag="0", hemi="south", alt=_FOOT_ALT_KM)
+        c3 = time.perf_counter()
+        secs["get_Lm"] += c1 - c0
+        secs["find_magequator"] += c2 - c1
+        secs["find_footpoint"] += c3 - c2
+        lm_s = _nan_fill(lm["Lm"])
+        cols["lm_signed"][idx] = lm_s
+        cols["l_shell"][idx] = np.abs(lm_s)
+        cols["b_local_nT"][idx] = _nan_fill(lm["Blocal"])
+        cols["mlt_h"][idx] = _nan_fill(lm["MLT"])
+        cols["eq_b_nT"][idx] = _nan_fill(eq["Bmin"])
+        eq_xyz = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
+        alt, lon, lat = _geodetic_deg(eq_xyz)
+        cols["eq_alt_km"][idx], cols["eq_lon_deg"][idx], cols["eq_lat_deg"][idx] = alt, lon, lat
+        for pre, res in (("north", fn), ("south", fs)):
+            cols[f"{pre}_b_nT"][idx] = _nan_fill(res["Bfoot"])
+            gdz = np.asarray(res["loci"].data, dtype=np.float64).reshape(-1, 3)  # alt km, lat, lon
+            gdz = np.where(np.abs(gdz) > 1e30, np.nan, gdz)
+            cols[f"{pre}_alt_km"][idx] = gdz[:, 0]
+            cols[f"{pre}_lat_deg"][idx] = gdz[:, 1]
+            cols[f"{pre}_lon_deg"][idx] = np.mod(gdz[:, 2], 360.0)
+    return FieldLineColumns(**cols, seconds=secs)
