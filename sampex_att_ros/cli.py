@@ -16,7 +16,7 @@ from .errors import SampexAttError
 
 __all__ = ["main"]
 
-SUBCOMMANDS = ("simulate", "process", "replay", "report")
+SUBCOMMANDS = ("simulate", "process", "replay", "report", "export_psset", "time_offset")
 
 
 def build_parser() -> argparse.ArgumentParser:

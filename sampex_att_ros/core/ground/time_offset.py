@@ -18,6 +18,11 @@ MF-set magnitude is compared directly).
 2. Robust sample selection: samples whose residual at the coarse minimum is more
    than ``clip_sigma`` robust standard deviations (1.4826 MAD) from the median are
    dropped (torque-rod transients, seed 000 Appendix B).
+   With ``fit_tam_bias`` every residual series is first reduced by its least-squares
+   fit on ``[1, B_meas / |B_meas|]``: a constant |B| error and a body-frame
+   magnetometer bias b (|B_meas - b| ~ |B_meas| - b . u, attitude independent, the
+   linearised scalar-checking calibration); an uncorrected bias of 150 nT per axis
+   otherwise moves the offset by seconds in spin, where u follows the orbit.
 3. Fine scan (``fine_step_s`` over ``+-fine_half_width_s`` around the coarse
    minimum): exact, the PS position interpolated to ``t_i - dt`` (cubic Hermite on
    position and velocity) and the field model evaluated there at ``t_i``.  A
@@ -117,6 +122,8 @@ class TimeOffsetConfig(Config):
     n_windows: int = param(4, lo=0, hi=48, description="windows of the drift fit (0: no drift fit)")
     drift_min_significance: float = param(3.0, lo=0.0,
                                           description="|slope| / its standard error needed to report a drift")
+    fit_tam_bias: bool = param(True, description="fit a body-frame magnetometer bias and a |B| offset jointly "
+                               "(attitude-independent, linearised: |B_meas - b| ~ |B_meas| - b . B_meas/|B_meas|)")
     field_model: str = param("igrf10", choices=("igrf10", "igrf", "onboard"),
                              description="|B| model: IGRF of date to degree 10 (default; the full degree-13 "
                                          "field differs by ~10 nT at 400-700 km, the size of the real field's "
@@ -247,29 +254,53 @@ def _integrated_autocorr(res: FloatArray) -> float:
 class _Problem:
     """Samples, PS track and model for one estimate (precomputes the coarse track)."""
 
-    def __init__(self, t: FloatArray, b_meas: FloatArray, ps: PsSets, model: FieldModel) -> None:
+    def __init__(self, t: FloatArray, b_meas: FloatArray, ps: PsSets, model: FieldModel,
+                 u_meas: FloatArray | None = None) -> None:
         self.t = t
         self.b_meas = b_meas
+        self.u_meas = u_meas
         self.ps = ps
         self.model = model
         self.t_ps, self.spl = _ps_track(ps)
         r = np.asarray(self.spl(self.t_ps), dtype=np.float64)
         self.track_nT = np.linalg.norm(model(r, self.t_ps), axis=1) * _T_TO_NT
 
+    def basis(self, sel: np.ndarray) -> FloatArray | None:
+        """Orthonormal basis (K, 4) of [1, u_meas] for the joint bias fit, or None (no fit)."""
+        if self.u_meas is None:
+            return None
+        design = np.concatenate([np.ones((int(np.count_nonzero(sel)), 1)), self.u_meas[sel]], axis=1)
+        q, _ = np.linalg.qr(design)
+        out: FloatArray = q
+        return out
+
+    @staticmethod
+    def project(res: FloatArray, q: FloatArray | None) -> FloatArray:
+        """Residual less its least-squares fit on the bias basis ``q`` (identity when None)."""
+        if q is None:
+            return res
+        out: FloatArray = res - q @ (q.T @ res)
+        return out
+
     def coarse_ms(self, offsets: FloatArray, sel: np.ndarray) -> FloatArray:
         out = np.empty(offsets.size)
+        q = self.basis(sel)
         for k, dt in enumerate(offsets):
             mod = np.interp(self.t[sel] - dt, self.t_ps, self.track_nT)
-            out[k] = np.mean((self.b_meas[sel] - mod) ** 2)
+            out[k] = np.mean(self.project(self.b_meas[sel] - mod, q) ** 2)
         return out
+
+    def residual(self, dt: float, sel: np.ndarray, q: FloatArray | None) -> FloatArray:
+        return self.project(self.b_meas[sel] - self.exact_model(dt, sel), q)
 
     def exact_model(self, dt: float, sel: np.ndarray) -> FloatArray:
         r = np.asarray(self.spl(self.t[sel] - dt), dtype=np.float64)
         return np.linalg.norm(self.model(r, self.t[sel]), axis=1) * _T_TO_NT
 
     def fine_sq(self, offsets: FloatArray, sel: np.ndarray) -> FloatArray:
-        """Squared residuals (G, K) on the fine grid."""
-        return np.stack([(self.b_meas[sel] - self.exact_model(float(dt), sel)) ** 2 for dt in offsets])
+        """Squared (bias-projected) residuals (G, K) on the fine grid."""
+        q = self.basis(sel)
+        return np.stack([self.residual(float(dt), sel, q) ** 2 for dt in offsets])
 
 
 @dataclass(frozen=True)
@@ -306,7 +337,8 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
                    f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination)")
     # robust selection at the coarse minimum
     idx = np.flatnonzero(sel)
-    res = prob.b_meas[idx] - np.interp(prob.t[idx] - coarse_x[k], prob.t_ps, prob.track_nT)
+    res = prob.project(prob.b_meas[idx] - np.interp(prob.t[idx] - coarse_x[k], prob.t_ps, prob.track_nT),
+                       prob.basis(sel))
     med = np.median(res)
     mad = 1.4826 * np.median(np.abs(res - med))
     keep_i = idx[np.abs(res - med) <= cfg.clip_sigma * max(mad, 1e-9)]
@@ -329,7 +361,7 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
         return bad("the RMS curve has no parabolic minimum", fine, sel2, n_clip)
     # curvature estimate with the effective number of samples
     t_sel = prob.t[sel2]
-    res_j = prob.b_meas[sel2] - prob.exact_model(x0, sel2)
+    res_j = prob.residual(x0, sel2, prob.basis(sel2))
     ms_min = float(np.mean(res_j**2))
     n_eff = t_sel.size / _integrated_autocorr(res_j)
     sigma_curv = float(np.sqrt(2.0 * ms_min / (n_eff * curv)))
@@ -374,7 +406,8 @@ def estimate_time_offset(
         raise TimeOffsetError("PS sets: no ephemeris records")
     b_meas = np.linalg.norm(tam.b_body_T, axis=1) * _T_TO_NT
     t = tam.t_s
-    prob = _Problem(t, b_meas, ps, model)
+    u = tam.b_body_T / np.where(b_meas > 0.0, b_meas / _T_TO_NT, 1.0)[:, None] if cfg.fit_tam_bias else None
+    prob = _Problem(t, b_meas, ps, model, u)
     w = cfg.search_half_width_s + cfg.fine_half_width_s
     sel = np.isfinite(t) & np.isfinite(b_meas) & (b_meas > 0.0)
     sel &= (t - w >= prob.t_ps[0]) & (t + w <= prob.t_ps[-1])

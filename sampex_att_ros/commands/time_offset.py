@@ -1,0 +1,115 @@
+"""``sampex-att time-offset``: the seed 000 Appendix B in-track ephemeris time offset.
+
+    sampex-att time-offset BAG [--plot PNG] [--field-model igrf10|igrf|onboard]
+                               [--apply --out BAG2]
+
+Prints the offset minimising the RMS of |B measured| - |B model| (positive: the
+PS ephemeris runs ahead of the spacecraft), its bootstrap and curvature
+uncertainties, the drift statement and per-window offsets
+(:mod:`sampex_att_ros.core.ground.time_offset`).  ``--plot`` draws the RMS curve
+and measured vs modelled |B| (seed Figures B1-B3).  ``--apply`` writes BAG2 with
+the telemetry of BAG and the PS ephemeris re-derived at ``t - offset(t)``
+(geodetic position, onboard-model field and eclipse recomputed); the corrected
+attitude follows by processing BAG2.  An undetermined offset ends with a message
+and exit code 1; nothing is applied.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser", "run", "plot_result"]
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    p: argparse.ArgumentParser = sub.add_parser(
+        "time-offset",
+        help="estimate the in-track ephemeris time offset from |B| (seed 000 Appendix B)",
+        description=__doc__.split("\n\n")[0] if __doc__ else None,
+    )
+    p.add_argument("bag", metavar="BAG", type=Path, help="telemetry bag (or MDF directory) with TAM and PS sets")
+    p.add_argument("--plot", metavar="PNG", type=Path, default=None, help="write the RMS-curve / |B| figure")
+    p.add_argument("--field-model", choices=("igrf10", "igrf", "onboard"), default="igrf10",
+                   help="|B| model (default igrf10: IGRF of date to degree 10)")
+    p.add_argument("--max-sigma", metavar="S", type=float, default=None,
+                   help="largest accepted bootstrap 1-sigma, s (default 5)")
+    p.add_argument("--apply", action="store_true", help="write BAG2 with the re-derived ephemeris")
+    p.add_argument("--out", metavar="BAG2", type=Path, default=None, help="bag to create with --apply")
+    p.set_defaults(run=run)
+    return p
+
+
+def plot_result(res: Any, path: Path, title: str) -> None:
+    """RMS curve (coarse and fine) and measured vs modelled |B| (Figures B1-B3)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(10, 8))
+    ax0.plot(res.coarse.offset_s, res.coarse.rms_nT, "-", label="coarse (PS-track |B|)")
+    ax0.plot(res.fine.offset_s, res.fine.rms_nT, "o-", ms=3, label="fine (exact model)")
+    if res.valid:
+        ax0.axvline(res.offset_s, color="k", lw=0.8, label=f"offset {res.offset_s:.2f} +- {res.sigma_s:.2f} s")
+    ax0.set_xlabel("trial offset (s), + = PS ephemeris ahead")
+    ax0.set_ylabel("RMS |B meas| - |B model| (nT)")
+    ax0.legend()
+    ax0.set_title(title)
+    h = (res.t_used_s - res.t_used_s[0]) / 3600.0 if res.t_used_s.size else np.zeros(0)
+    ax1.plot(h, res.b_meas_nT, ".", ms=1, label="measured |B| (TAM)")
+    ax1.plot(h, res.b_model_zero_nT, "-", lw=0.6, label="model at the PS ephemeris")
+    if res.valid:
+        ax1.plot(h, res.b_model_best_nT, "-", lw=0.6, label="model at the shifted ephemeris")
+    ax1.set_xlabel("hours from the first sample")
+    ax1.set_ylabel("|B| (nT)")
+    ax1.legend(markerscale=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError, estimate_time_offset, rederive_ps
+    from ..io.telemetry_bag import write_telemetry_bag
+    from ._inputs import read_streams
+
+    if args.apply and args.out is None:
+        raise TimeOffsetError("--apply needs --out BAG2")
+    if args.out is not None and args.out.exists():
+        raise TimeOffsetError(f"{args.out}: already exists, not overwriting")
+    cfg = TimeOffsetConfig(field_model=args.field_model)
+    if args.max_sigma is not None:
+        cfg = dataclasses.replace(cfg, max_sigma_s=args.max_sigma)
+    streams = read_streams(args.bag, ["tam", "ps"] if not args.apply else list(_ALL))
+    try:
+        res = estimate_time_offset(streams.tam, streams.ps, cfg)
+    except TimeOffsetError as exc:
+        raise TimeOffsetError(f"{args.bag}: {exc}") from exc
+    print(f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
+          f"field model {cfg.field_model}")
+    print(f"RMS |B meas| - |B model|: {res.rms_zero_nT:.1f} nT at offset 0")
+    if args.plot is not None:
+        plot_result(res, args.plot, f"{args.bag.name}: Appendix B time offset")
+        print(f"wrote {args.plot}")
+    if not res.valid:
+        print(f"time offset NOT determined: {res.reason}")
+        return 1
+    print(f"time offset {res.offset_s:+.2f} s +- {res.sigma_s:.2f} s (bootstrap), "
+          f"+- {res.sigma_curvature_s:.2f} s (curvature); RMS {res.rms_min_nT:.1f} nT at the offset")
+    for k, w in enumerate(res.windows):
+        txt = f"{w.offset_s:+.2f} +- {w.sigma_s:.2f} s" if w.valid else f"not determined ({w.reason})"
+        print(f"  window {k}: {w.n_samples} samples, {txt}")
+    print(res.drift_statement)
+    if args.apply:
+        assert streams.ps is not None
+        ps2 = rederive_ps(streams.ps, res.offset_at(streams.ps.t_s))
+        counts = write_telemetry_bag(args.out, dataclasses.replace(streams, ps=ps2))
+        print(f"wrote {args.out} ({sum(counts.values())} messages, ephemeris re-derived at t - offset(t))")
+    return 0
+
+
+_ALL = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "events")

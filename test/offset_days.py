@@ -1,0 +1,56 @@
+"""Telemetry days with a known in-track ephemeris time offset (seed 000 Appendix B).
+
+A SYNTHETIC low orbit of the re-entry year (the reentry scenario's elements,
+~400 km).  The true position is ``propagate(tle, t)``; the PS ephemeris is the
+same orbit at ``t + offset(t)`` (it runs ahead by ``offset``, the convention of
+:mod:`sampex_att_ros.core.ground.time_offset`), with the onboard-model field at
+that position.  The magnetometer measures the IGRF of date (degree 13) at the TRUE
+position, rotated into a slowly spinning body frame, plus seeded Gaussian noise
+per axis (``tam_noise_nT``) and an optional constant bias.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.astro.eclipse import in_eclipse
+from sampex_att_ros.core.astro.ephemeris import geodetic_from_gei, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
+from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy
+from sampex_att_ros.core.streams.records import PsSets, TamSamples
+from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+
+
+def offset_day(
+    year: int = 2012,
+    doy: int = 270,
+    *,
+    hours: float = 24.0,
+    offset_s: float = 30.0,
+    drift_s_per_day: float = 0.0,
+    tam_noise_nT: float = 100.0,
+    tam_bias_nT: float = 150.0,
+    seed: int = 0,
+) -> tuple[TelemetryStreams, float]:
+    """(streams with ps and tam, day start t_s).  offset(t) = offset_s + drift * (t - t0) / day."""
+    t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
+    tle = synthetic_sampex_tle(t0, raan_deg=220.0, argp_deg=90.0, eccentricity=0.001,
+                               mean_motion_rev_per_day=15.55, bstar_per_earth_radius=2.0e-4)
+    n_ps = int(hours * 600)
+    t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps)
+    off = offset_s + drift_s_per_day * (t_ps - t0) / 86400.0
+    r, v = propagate(tle, t_ps + off)
+    lat, lon, alt = geodetic_from_gei(r, t_ps)
+    sun = sun_direction_gei(t_ps)
+    ps = PsSets(t_s=t_ps, sequence=np.arange(n_ps, dtype=np.int64), r_gei_m=r, v_gei_mps=v,
+                lat_rad=lat, lon_rad=lon, alt_m=alt, b_model_gei_T=OnboardFieldModel().field_gei(r, t_ps),
+                sun_gei=sun, in_eclipse=in_eclipse(r, sun, sun_distance_m(t_ps)))
+    t_tam = t0 + 1.0 + 5.0 * np.arange(int(hours * 720))
+    r_true, _ = propagate(tle, t_tam)
+    rng = np.random.default_rng(seed)
+    rot = Rotation.from_rotvec(np.outer(0.1053 * (t_tam - t0), [0.0, 1.0, 0.0]))
+    b_body = rot.inv().apply(igrf_gei(r_true, t_tam))
+    b_body += (rng.normal(0.0, tam_noise_nT, b_body.shape) + tam_bias_nT) * 1e-9
+    return TelemetryStreams(ps=ps, tam=TamSamples(t_s=t_tam, b_body_T=b_body)), t0
