@@ -63,7 +63,7 @@ def _shc() -> tuple[FloatArray, dict[tuple[int, int], FloatArray], dict[tuple[in
 
     g_df, h_df = _pp.read_shc(_pp.shc_fn)
     idx = g_df.index
-    years = np.array([ts.year + (ts.dayofyear - 1) / 365.25 for ts in idx], dtype=np.float64)
+    years = np.array([ts.year + (ts.day_of_year - 1) / 365.25 for ts in idx], dtype=np.float64)
     keys = [(1, 0), (1, 1), (2, 0), (2, 1), (2, 2)]
     g = {k: np.asarray(g_df[k].to_numpy(), dtype=np.float64) for k in keys}
     h = {k: np.asarray(h_df[k].to_numpy(), dtype=np.float64) for k in keys}

@@ -1,0 +1,158 @@
+"""PS-set export (io/psset.py, product/*): write a span, parse it back with plain numpy."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from sampex_att_ros.core.astro.ephemeris import gei_to_geo, geodetic_from_gei, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel
+from sampex_att_ros.core.astro.sun import sun_direction_gei
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy
+from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted
+from sampex_att_ros.core.streams.records import PsSets
+from sampex_att_ros.io import psset
+from sampex_att_ros.product.export import export_psset
+
+N_PS = 600  # one hour of PS sets
+
+
+def _ps(year: int = 2000, doy: int = 100, n: int = N_PS, sod0: float = 3.0) -> PsSets:
+    t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
+    tle = synthetic_sampex_tle(t0)
+    t = t0 + sod0 + 6.0 * np.arange(n)
+    r, v = propagate(tle, t)
+    lat, lon, alt = geodetic_from_gei(r, t)
+    return PsSets(t_s=t, sequence=np.arange(n, dtype=np.int64), r_gei_m=r, v_gei_mps=v, lat_rad=lat,
+                  lon_rad=lon, alt_m=alt, b_model_gei_T=OnboardFieldModel().field_gei(r, t),
+                  sun_gei=sun_direction_gei(t), in_eclipse=np.zeros(n, dtype=bool))
+
+
+def _spin_attitude(ps: PsSets) -> tuple[GroundAttitude, np.ndarray]:
+    """Spin records at RS midpoints (PS time + 1 s clock drift + 3 s); every 7th PS row has none."""
+    rng = np.random.default_rng(11)
+    rows = np.array([i for i in range(len(ps)) if i % 7 != 3])
+    t = ps.t_s[rows] + 1.0 + 3.0
+    q = Rotation.random(rows.size, random_state=rng).as_quat()
+    flag = np.where(rows % 2 == 0, 100, 101).astype(np.int64)
+    flag[:5] = 113
+    att = GroundAttitude(t_s=t, q_gei_body=q, flag=flag, trusted=is_trusted(flag),
+                         pitch_rad=rng.uniform(0, np.pi, rows.size), zenith_rad=rng.uniform(0, np.pi, rows.size),
+                         azimuth_rad=rng.uniform(0, 2 * np.pi, rows.size))
+    return att, rows
+
+
+def _data_rows(path: Path) -> list[list[str]]:
+    lines = path.read_text().splitlines()
+    start = lines.index("BEGIN DATA")
+    return [line.split() for line in lines[start + 1 :]]
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, PsSets, GroundAttitude, np.ndarray]:
+    ps = _ps()
+    att, rows = _spin_attitude(ps)
+    out = tmp_path_factory.mktemp("psset")
+    path, _ = export_psset(out, ps, att, first_orbit=1000, source="test-day")
+    return path, ps, att, rows
+
+
+def test_file_name_and_every_row_has_72_columns(written: tuple[Path, PsSets, GroundAttitude, np.ndarray]) -> None:
+    path, ps, _, _ = written
+    assert path.name == "PSSet_6sec_2000100_2000100.txt"
+    rows = _data_rows(path)
+    assert len(rows) == len(ps)
+    assert {len(r) for r in rows} == {72}
+
+
+def test_time_and_position_columns(written: tuple[Path, PsSets, GroundAttitude, np.ndarray]) -> None:
+    path, ps, _, _ = written
+    data = np.array(_data_rows(path), dtype=np.float64)
+    assert np.all(data[:, 0] == 2000) and np.all(data[:, 1] == 100)
+    sod = ps.t_s - float(utc_from_ydoy(2000, 100, 0.0)[0])
+    np.testing.assert_allclose(data[:, 3], sod, atol=5e-4)
+    np.testing.assert_allclose(data[:, 10:13], ps.r_gei_m / 1e3, atol=5e-5)  # printed to 0.1 m
+    np.testing.assert_allclose(data[:, 13:16], ps.v_gei_mps / 1e3, atol=5e-7)
+    np.testing.assert_allclose(data[:, 9], ps.alt_m / 1e3, atol=5e-5)
+    geo = gei_to_geo(ps.r_gei_m, ps.t_s)
+    np.testing.assert_allclose(data[:, 6], np.linalg.norm(geo, axis=1) / 1e3, atol=5e-5)
+    assert data[0, 5] == 1000 and np.all(np.diff(data[:, 5]) >= 0)
+
+
+def test_attitude_columns_match_the_ground_attitude(written: tuple[Path, PsSets, GroundAttitude, np.ndarray]) -> None:
+    path, ps, att, rows = written
+    data = np.array(_data_rows(path), dtype=np.float64)
+    a = Rotation.from_quat(att.q_gei_body).as_matrix().transpose(0, 2, 1)  # body-from-GEI
+    col_major = a.transpose(0, 2, 1).reshape(-1, 9)  # A11 A21 A31 A12 ...
+    np.testing.assert_allclose(data[rows, 59:68], col_major, atol=1e-6)
+    np.testing.assert_allclose(data[rows, 68], np.degrees(att.pitch_rad), atol=1e-4)
+    np.testing.assert_allclose(data[rows, 69], np.degrees(att.zenith_rad), atol=1e-4)
+    np.testing.assert_allclose(data[rows, 70], np.degrees(att.azimuth_rad), atol=1e-4)
+    assert np.array_equal(data[rows, 71], att.flag)
+    day0 = float(utc_from_ydoy(2000, 100, 0.0)[0])
+    np.testing.assert_allclose(data[rows, 2], att.t_s - day0, atol=5e-4)  # RS midpoint
+    assert np.all(data[rows, 4] == 1)
+    none = np.setdiff1d(np.arange(len(ps)), rows)
+    assert np.all(data[none, 71] == psset.FILL_INT)
+    assert np.all(data[none, 59:71] == psset.FILL_FLOAT)
+    assert np.all(data[none, 4] == 0)
+
+
+def test_field_line_columns_match_spacepy_called_directly(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
+    import spacepy.coordinates as spc
+    import spacepy.irbempy as ib
+    import spacepy.time as spt
+
+    path, ps, _, _ = written
+    df = psset.read(path)
+    pick = np.array([0, 137, 301, 455, 599])
+    geo = gei_to_geo(ps.r_gei_m[pick], ps.t_s[pick]) / 6371.2e3
+    iso = [str(np.datetime64(int(round(t * 1000)), "ms")) for t in ps.t_s[pick]]
+    ticks = spt.Ticktock(iso, "ISO")
+    lm = ib.get_Lm(ticks, spc.Coords(geo, "GEO", "car", ticks=ticks), [90], extMag="0", intMag="IGRF")
+    lval = np.abs(np.asarray(lm["Lm"]).reshape(-1))
+    ok = np.isfinite(lval)
+    assert ok.sum() >= 3
+    np.testing.assert_allclose(df["L_Shell"].to_numpy()[pick][ok], lval[ok], rtol=1e-5)
+    np.testing.assert_allclose(df["B_Mag"].to_numpy()[pick], np.asarray(lm["Blocal"]), atol=0.01)
+    np.testing.assert_allclose(df["MLT"].to_numpy()[pick], np.asarray(lm["MLT"]), atol=1e-4)
+
+
+def test_header_documents_every_column_and_reader_roundtrip(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
+    path, ps, _, _ = written
+    df = psset.read(path)
+    assert list(df.columns) == list(psset.COLUMN_NAMES) and len(df) == len(ps)
+    header = "\n".join(df.attrs["header"])
+    for k, name in enumerate(psset.COLUMN_NAMES):
+        assert f"# {k:2d} {name} [" in header
+    assert "sampex_att_ros" in header and "test-day" in header and "IGRF" in header
+    assert df["Mirror_Alt"].isna().all()  # documented fill, never invented
+    assert (df["Invariant_Lat"].dropna() >= 0).all()
+
+
+def test_no_attitude_gives_fill_and_says_so(tmp_path: Path) -> None:
+    ps = _ps(2012, 5, n=20, sod0=1.0)
+    path, _ = export_psset(tmp_path, ps, None)
+    assert path.name == "PSSet_6sec_2012005_2012005.txt"
+    df = psset.read(path, keep_fill=True)
+    assert (df["Att_Flag"] == psset.FILL_INT).all() and (df["A11"] == psset.FILL_FLOAT).all()
+    assert any("FILL: no ground-corrected attitude" in h for h in df.attrs["header"])
+    with pytest.raises(psset.PsSetError, match="already exists"):
+        export_psset(tmp_path, ps, None)
+
+
+def test_reader_names_a_bad_row(tmp_path: Path) -> None:
+    p = tmp_path / "PSSet_6sec_2000001_2000001.txt"
+    p.write_text("# x\nBEGIN DATA\n" + " ".join(["1"] * 72) + "\n" + " ".join(["1"] * 71) + "\n")
+    with pytest.raises(psset.PsSetError, match="data row 2 .* 71 fields"):
+        psset.read(p)
+    p.write_text("no header\n")
+    with pytest.raises(psset.PsSetError, match="BEGIN DATA"):
+        psset.read(p)

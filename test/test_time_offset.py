@@ -1,0 +1,117 @@
+"""Appendix B time offset (core/ground/time_offset.py) and the time-offset / export-psset commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from offset_days import offset_day
+
+from sampex_att_ros.cli import main
+from sampex_att_ros.core.astro.ephemeris import propagate, synthetic_sampex_tle
+from sampex_att_ros.core.ground.time_offset import (
+    TimeOffsetError,
+    estimate_time_offset,
+    parabola_minimum,
+    rederive_ps,
+)
+from sampex_att_ros.core.streams.records import TamSamples
+from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
+
+REQUIRED_S = 1.0  # issue 11: the injected offset is recovered within 1 s
+
+
+def test_parabola_minimum_is_the_vertex() -> None:
+    x = np.linspace(-3, 5, 9)
+    x0, curv = parabola_minimum(x, 2.0 * (x - 1.25) ** 2 + 7.0)
+    assert x0 == pytest.approx(1.25) and curv == pytest.approx(4.0)
+    assert np.isnan(parabola_minimum(x, -(x**2))[0])
+
+
+@pytest.mark.parametrize("offset_s", [-35.0, 42.0])
+def test_injected_offset_recovered_within_1_s(offset_s: float) -> None:
+    streams, _ = offset_day(hours=6.0, offset_s=offset_s, seed=4)
+    res = estimate_time_offset(streams.tam, streams.ps)
+    assert res.valid, res.reason
+    assert abs(res.offset_s - offset_s) < REQUIRED_S
+    assert 0.0 < res.sigma_s < REQUIRED_S and np.isfinite(res.sigma_curvature_s)
+    assert res.rms_min_nT < res.rms_zero_nT
+
+
+def test_linear_drift_over_a_day_is_reported() -> None:
+    streams, t0 = offset_day(hours=24.0, offset_s=20.0, drift_s_per_day=30.0, seed=5)
+    res = estimate_time_offset(streams.tam, streams.ps)
+    assert res.valid and res.drift_supported, res.drift_statement
+    t = t0 + np.array([3 * 3600.0, 12 * 3600.0, 21 * 3600.0])
+    np.testing.assert_allclose(res.offset_at(t), 20.0 + 30.0 * (t - t0) / 86400.0, atol=REQUIRED_S)
+
+
+def test_no_tam_is_a_clear_error() -> None:
+    streams, _ = offset_day(hours=2.0)
+    with pytest.raises(TimeOffsetError, match="no magnetometer"):
+        estimate_time_offset(None, streams.ps)
+    empty = TamSamples(t_s=np.zeros(0), b_body_T=np.zeros((0, 3)))
+    with pytest.raises(TimeOffsetError, match="no magnetometer"):
+        estimate_time_offset(empty, streams.ps)
+
+
+def test_heavy_rod_noise_gives_no_number() -> None:
+    # spin-mode torque-rod fields of order 1e4 nT (seed 000 Appendix B, Figure B2)
+    streams, _ = offset_day(hours=6.0, offset_s=42.0, tam_noise_nT=15000.0, seed=6)
+    res = estimate_time_offset(streams.tam, streams.ps)
+    assert not res.valid and np.isnan(res.offset_s)
+    assert "noisy" in res.reason
+
+
+def test_rederived_ephemeris_is_the_true_orbit() -> None:
+    streams, t0 = offset_day(hours=2.0, offset_s=42.0)
+    assert streams.ps is not None
+    ps2 = rederive_ps(streams.ps, np.full(len(streams.ps), 42.0))
+    tle = synthetic_sampex_tle(t0, raan_deg=220.0, argp_deg=90.0, eccentricity=0.001,
+                               mean_motion_rev_per_day=15.55, bstar_per_earth_radius=2.0e-4)
+    r_true, _ = propagate(tle, streams.ps.t_s)
+    err = np.linalg.norm(ps2.r_gei_m - r_true, axis=1)
+    # inside: Hermite interpolation on a 6 s grid; the first 42 s: two-body + J2 vs SGP4
+    assert np.max(err[streams.ps.t_s - 42.0 >= streams.ps.t_s[0]]) < 1.0
+    assert np.max(err) < 50.0
+
+
+def test_time_offset_cli_apply_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    streams, _ = offset_day(hours=6.0, offset_s=42.0, seed=7)
+    bag = tmp_path / "day.bag"
+    write_telemetry_bag(bag, streams)
+    png, bag2 = tmp_path / "b.png", tmp_path / "day2.bag"
+    assert main(["time-offset", str(bag), "--plot", str(png), "--apply", "--out", str(bag2)]) == 0
+    out = capsys.readouterr().out
+    assert "time offset +4" in out and "(bootstrap)" in out and png.stat().st_size > 10000
+    ps2 = read_telemetry_bag(bag2).ps
+    assert ps2 is not None and streams.ps is not None
+    shift = np.linalg.norm(ps2.r_gei_m - streams.ps.r_gei_m, axis=1).mean()
+    assert shift > 42.0 * 7000.0 * 0.9  # moved back along the orbit by ~42 s at ~7.6 km/s
+
+
+def test_time_offset_cli_messages(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    streams, _ = offset_day(hours=2.0)
+    bag = tmp_path / "noTAM.bag"
+    write_telemetry_bag(bag, type(streams)(ps=streams.ps))
+    assert main(["time-offset", str(bag)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "noTAM.bag" in err[0] and "no magnetometer" in err[0]
+    noisy, _ = offset_day(hours=6.0, tam_noise_nT=15000.0, seed=8)
+    bag2 = tmp_path / "noisy.bag"
+    write_telemetry_bag(bag2, noisy)
+    assert main(["time-offset", str(bag2), "--apply", "--out", str(tmp_path / "x.bag")]) == 1
+    assert "NOT determined" in capsys.readouterr().out and not (tmp_path / "x.bag").exists()
+
+
+def test_export_psset_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    streams, _ = offset_day(hours=0.5)
+    bag = tmp_path / "day.bag"
+    write_telemetry_bag(bag, streams)
+    assert main(["export-psset", str(bag), "--out", str(tmp_path / "out")]) == 0
+    files = list((tmp_path / "out").glob("PSSet_6sec_*.txt"))
+    assert [f.name for f in files] == ["PSSet_6sec_2012270_2012270.txt"]
+    assert "attitude columns: fill" in capsys.readouterr().out
+    assert main(["export-psset", str(tmp_path / "missing"), "--out", str(tmp_path / "o2")]) == 2
+    assert "missing" in capsys.readouterr().err
