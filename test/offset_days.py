@@ -36,18 +36,33 @@ def offset_day(
 ) -> tuple[TelemetryStreams, float]:
     """(streams with ps and tam, day start t_s).  offset(t) = offset_s + drift * (t - t0) / day."""
     t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
-    tle = synthetic_sampex_tle(t0, raan_deg=220.0, argp_deg=90.0, eccentricity=0.001,
-                               mean_motion_rev_per_day=15.55, bstar_per_earth_radius=2.0e-4)
+    tle = synthetic_sampex_tle(
+        t0,
+        raan_deg=220.0,
+        argp_deg=90.0,
+        eccentricity=0.001,
+        mean_motion_rev_per_day=15.55,
+        bstar_per_earth_radius=2.0e-4,
+    )
     n_ps = int(hours * 600)
-    t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps)
+    t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps, dtype=np.float64)
     off = offset_s + drift_s_per_day * (t_ps - t0) / 86400.0
     r, v = propagate(tle, t_ps + off)
     lat, lon, alt = geodetic_from_gei(r, t_ps)
     sun = sun_direction_gei(t_ps)
-    ps = PsSets(t_s=t_ps, sequence=np.arange(n_ps, dtype=np.int64), r_gei_m=r, v_gei_mps=v,
-                lat_rad=lat, lon_rad=lon, alt_m=alt, b_model_gei_T=OnboardFieldModel().field_gei(r, t_ps),
-                sun_gei=sun, in_eclipse=in_eclipse(r, sun, sun_distance_m(t_ps)))
-    t_tam = t0 + 1.0 + 5.0 * np.arange(int(hours * 720))
+    ps = PsSets(
+        t_s=t_ps,
+        sequence=np.arange(n_ps, dtype=np.int64),
+        r_gei_m=r,
+        v_gei_mps=v,
+        lat_rad=lat,
+        lon_rad=lon,
+        alt_m=alt,
+        b_model_gei_T=OnboardFieldModel().field_gei(r, t_ps),
+        sun_gei=sun,
+        in_eclipse=in_eclipse(r, sun, sun_distance_m(t_ps)),
+    )
+    t_tam = t0 + 1.0 + 5.0 * np.arange(int(hours * 720), dtype=np.float64)
     r_true, _ = propagate(tle, t_tam)
     rng = np.random.default_rng(seed)
     rot = Rotation.from_rotvec(np.outer(0.1053 * (t_tam - t0), [0.0, 1.0, 0.0]))

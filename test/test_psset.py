@@ -23,12 +23,21 @@ N_PS = 600  # one hour of PS sets
 def _ps(year: int = 2000, doy: int = 100, n: int = N_PS, sod0: float = 3.0) -> PsSets:
     t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
     tle = synthetic_sampex_tle(t0)
-    t = t0 + sod0 + 6.0 * np.arange(n)
+    t = t0 + sod0 + 6.0 * np.arange(n, dtype=np.float64)
     r, v = propagate(tle, t)
     lat, lon, alt = geodetic_from_gei(r, t)
-    return PsSets(t_s=t, sequence=np.arange(n, dtype=np.int64), r_gei_m=r, v_gei_mps=v, lat_rad=lat,
-                  lon_rad=lon, alt_m=alt, b_model_gei_T=OnboardFieldModel().field_gei(r, t),
-                  sun_gei=sun_direction_gei(t), in_eclipse=np.zeros(n, dtype=bool))
+    return PsSets(
+        t_s=t,
+        sequence=np.arange(n, dtype=np.int64),
+        r_gei_m=r,
+        v_gei_mps=v,
+        lat_rad=lat,
+        lon_rad=lon,
+        alt_m=alt,
+        b_model_gei_T=OnboardFieldModel().field_gei(r, t),
+        sun_gei=sun_direction_gei(t),
+        in_eclipse=np.zeros(n, dtype=bool),
+    )
 
 
 def _spin_attitude(ps: PsSets) -> tuple[GroundAttitude, np.ndarray]:
@@ -39,9 +48,15 @@ def _spin_attitude(ps: PsSets) -> tuple[GroundAttitude, np.ndarray]:
     q = Rotation.random(rows.size, random_state=rng).as_quat()
     flag = np.where(rows % 2 == 0, 100, 101).astype(np.int64)
     flag[:5] = 113
-    att = GroundAttitude(t_s=t, q_gei_body=q, flag=flag, trusted=is_trusted(flag),
-                         pitch_rad=rng.uniform(0, np.pi, rows.size), zenith_rad=rng.uniform(0, np.pi, rows.size),
-                         azimuth_rad=rng.uniform(0, 2 * np.pi, rows.size))
+    att = GroundAttitude(
+        t_s=t,
+        q_gei_body=q,
+        flag=flag,
+        trusted=is_trusted(flag),
+        pitch_rad=rng.uniform(0, np.pi, rows.size),
+        zenith_rad=rng.uniform(0, np.pi, rows.size),
+        azimuth_rad=rng.uniform(0, 2 * np.pi, rows.size),
+    )
     return att, rows
 
 
@@ -60,7 +75,9 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, PsSets, Gro
     return path, ps, att, rows
 
 
-def test_file_name_and_every_row_has_72_columns(written: tuple[Path, PsSets, GroundAttitude, np.ndarray]) -> None:
+def test_file_name_and_every_row_has_72_columns(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
     path, ps, _, _ = written
     assert path.name == "PSSet_6sec_2000100_2000100.txt"
     rows = _data_rows(path)
@@ -82,7 +99,9 @@ def test_time_and_position_columns(written: tuple[Path, PsSets, GroundAttitude, 
     assert data[0, 5] == 1000 and np.all(np.diff(data[:, 5]) >= 0)
 
 
-def test_attitude_columns_match_the_ground_attitude(written: tuple[Path, PsSets, GroundAttitude, np.ndarray]) -> None:
+def test_attitude_columns_match_the_ground_attitude(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
     path, ps, att, rows = written
     data = np.array(_data_rows(path), dtype=np.float64)
     a = Rotation.from_quat(att.q_gei_body).as_matrix().transpose(0, 2, 1)  # body-from-GEI
@@ -112,7 +131,7 @@ def test_field_line_columns_match_spacepy_called_directly(
     df = psset.read(path)
     pick = np.array([0, 137, 301, 455, 599])
     geo = gei_to_geo(ps.r_gei_m[pick], ps.t_s[pick]) / 6371.2e3
-    iso = [str(np.datetime64(int(round(t * 1000)), "ms")) for t in ps.t_s[pick]]
+    iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
     ticks = spt.Ticktock(iso, "ISO")
     lm = ib.get_Lm(ticks, spc.Coords(geo, "GEO", "car", ticks=ticks), [90], extMag="0", intMag="IGRF")
     lval = np.abs(np.asarray(lm["Lm"]).reshape(-1))
@@ -151,7 +170,7 @@ def test_no_attitude_gives_fill_and_says_so(tmp_path: Path) -> None:
 def test_reader_names_a_bad_row(tmp_path: Path) -> None:
     p = tmp_path / "PSSet_6sec_2000001_2000001.txt"
     p.write_text("# x\nBEGIN DATA\n" + " ".join(["1"] * 72) + "\n" + " ".join(["1"] * 71) + "\n")
-    with pytest.raises(psset.PsSetError, match="data row 2 .* 71 fields"):
+    with pytest.raises(psset.PsSetError, match=r"data row 2 .* 71 fields"):
         psset.read(p)
     p.write_text("no header\n")
     with pytest.raises(psset.PsSetError, match="BEGIN DATA"):

@@ -27,9 +27,16 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
     p.add_argument("source", metavar="BAG_OR_DIR", type=Path, help="telemetry bag or MDF set-table directory")
-    p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output directory (created if missing)")
-    p.add_argument("--first-orbit", metavar="N", type=int, default=None,
-                   help="orbit number of the first record (default: Orbit_Number is fill)")
+    p.add_argument(
+        "--out", metavar="DIR", type=Path, required=True, help="output directory (created if missing)"
+    )
+    p.add_argument(
+        "--first-orbit",
+        metavar="N",
+        type=int,
+        default=None,
+        help="orbit number of the first record (default: Orbit_Number is fill)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace an existing file of the same name")
     p.set_defaults(run=run)
     return p
@@ -45,8 +52,14 @@ def run(args: argparse.Namespace) -> int:
         raise PsSetError(f"{args.source}: no PS sets (/sampex/ephemeris): nothing to export")
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    path, res = export_psset(args.out, streams.ps, None, first_orbit=args.first_orbit,
-                             source=args.source.name, overwrite=args.overwrite)
+    path, res = export_psset(
+        args.out,
+        streams.ps,
+        None,
+        first_orbit=args.first_orbit,
+        source=args.source.name,
+        overwrite=args.overwrite,
+    )
     parts = ", ".join(f"{k} {v:.2f} s" for k, v in res.seconds.items())
     print(f"wrote {path} ({len(streams.ps)} records) in {time.perf_counter() - t0:.2f} s ({parts})")
     print("attitude columns: fill (no ground-corrected attitude in this input)")

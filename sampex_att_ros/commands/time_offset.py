@@ -21,7 +21,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run", "plot_result"]
+__all__ = ["add_parser", "plot_result", "run"]
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -30,12 +30,23 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="estimate the in-track ephemeris time offset from |B| (seed 000 Appendix B)",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
-    p.add_argument("bag", metavar="BAG", type=Path, help="telemetry bag (or MDF directory) with TAM and PS sets")
+    p.add_argument(
+        "bag", metavar="BAG", type=Path, help="telemetry bag (or MDF directory) with TAM and PS sets"
+    )
     p.add_argument("--plot", metavar="PNG", type=Path, default=None, help="write the RMS-curve / |B| figure")
-    p.add_argument("--field-model", choices=("igrf10", "igrf", "onboard"), default="igrf10",
-                   help="|B| model (default igrf10: IGRF of date to degree 10)")
-    p.add_argument("--max-sigma", metavar="S", type=float, default=None,
-                   help="largest accepted bootstrap 1-sigma, s (default 5)")
+    p.add_argument(
+        "--field-model",
+        choices=("igrf10", "igrf", "onboard"),
+        default="igrf10",
+        help="|B| model (default igrf10: IGRF of date to degree 10)",
+    )
+    p.add_argument(
+        "--max-sigma",
+        metavar="S",
+        type=float,
+        default=None,
+        help="largest accepted bootstrap 1-sigma, s (default 5)",
+    )
     p.add_argument("--apply", action="store_true", help="write BAG2 with the re-derived ephemeris")
     p.add_argument("--out", metavar="BAG2", type=Path, default=None, help="bag to create with --apply")
     p.set_defaults(run=run)
@@ -54,7 +65,9 @@ def plot_result(res: Any, path: Path, title: str) -> None:
     ax0.plot(res.coarse.offset_s, res.coarse.rms_nT, "-", label="coarse (PS-track |B|)")
     ax0.plot(res.fine.offset_s, res.fine.rms_nT, "o-", ms=3, label="fine (exact model)")
     if res.valid:
-        ax0.axvline(res.offset_s, color="k", lw=0.8, label=f"offset {res.offset_s:.2f} +- {res.sigma_s:.2f} s")
+        ax0.axvline(
+            res.offset_s, color="k", lw=0.8, label=f"offset {res.offset_s:.2f} +- {res.sigma_s:.2f} s"
+        )
     ax0.set_xlabel("trial offset (s), + = PS ephemeris ahead")
     ax0.set_ylabel("RMS |B meas| - |B model| (nT)")
     ax0.legend()
@@ -89,8 +102,10 @@ def run(args: argparse.Namespace) -> int:
         res = estimate_time_offset(streams.tam, streams.ps, cfg)
     except TimeOffsetError as exc:
         raise TimeOffsetError(f"{args.bag}: {exc}") from exc
-    print(f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
-          f"field model {cfg.field_model}")
+    print(
+        f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
+        f"field model {cfg.field_model}"
+    )
     print(f"RMS |B meas| - |B model|: {res.rms_zero_nT:.1f} nT at offset 0")
     if args.plot is not None:
         plot_result(res, args.plot, f"{args.bag.name}: Appendix B time offset")
@@ -98,8 +113,10 @@ def run(args: argparse.Namespace) -> int:
     if not res.valid:
         print(f"time offset NOT determined: {res.reason}")
         return 1
-    print(f"time offset {res.offset_s:+.2f} s +- {res.sigma_s:.2f} s (bootstrap), "
-          f"+- {res.sigma_curvature_s:.2f} s (curvature); RMS {res.rms_min_nT:.1f} nT at the offset")
+    print(
+        f"time offset {res.offset_s:+.2f} s +- {res.sigma_s:.2f} s (bootstrap), "
+        f"+- {res.sigma_curvature_s:.2f} s (curvature); RMS {res.rms_min_nT:.1f} nT at the offset"
+    )
     for k, w in enumerate(res.windows):
         txt = f"{w.offset_s:+.2f} +- {w.sigma_s:.2f} s" if w.valid else f"not determined ({w.reason})"
         print(f"  window {k}: {w.n_samples} samples, {txt}")

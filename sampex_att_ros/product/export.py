@@ -143,12 +143,18 @@ def psset_columns(
     cols["B_Mag"] = fl.b_local_nT
     cols["MLT"] = fl.mlt_h
     with np.errstate(invalid="ignore"):
-        cols["Invariant_Lat"] = np.where(fl.l_shell >= 1.0, np.degrees(np.arccos(np.sqrt(1.0 / fl.l_shell))), np.nan)
+        cols["Invariant_Lat"] = np.where(
+            fl.l_shell >= 1.0, np.degrees(np.arccos(np.sqrt(1.0 / fl.l_shell))), np.nan
+        )
         for key, pre in (("Loss_Cone_1", "north"), ("Loss_Cone_2", "south")):
             ratio = fl.b_local_nT / getattr(fl, f"{pre}_b_nT")
             cols[key] = np.where(ratio <= 1.0, np.degrees(np.arcsin(np.sqrt(ratio))), np.nan)
     cols["Equator_B_Mag"] = fl.eq_b_nT
-    cols["Equator_Alt"], cols["Equator_Long"], cols["Equator_Lat"] = fl.eq_alt_km, fl.eq_lon_deg, fl.eq_lat_deg
+    cols["Equator_Alt"], cols["Equator_Long"], cols["Equator_Lat"] = (
+        fl.eq_alt_km,
+        fl.eq_lon_deg,
+        fl.eq_lat_deg,
+    )
     for pre, name in (("north", "North100km"), ("south", "South100km")):
         cols[f"{name}_B_Mag"] = getattr(fl, f"{pre}_b_nT")
         cols[f"{name}_Alt"] = getattr(fl, f"{pre}_alt_km")
@@ -169,10 +175,10 @@ def psset_columns(
     if attitude is not None:
         idx, t_att = match_attitude(t, attitude)
         rows = np.flatnonzero(idx >= 0)
-        k = idx[rows]
-        n_att = rows.size
+        rec = idx[rows]
+        n_att = int(rows.size)
         if rows.size:
-            q = attitude.q_gei_body[k]
+            q = attitude.q_gei_body[rec]
             qok = np.all(np.isfinite(q), axis=1) & (np.linalg.norm(q, axis=1) > 0.0)
             a = np.full((rows.size, 3, 3), np.nan)
             if np.any(qok):
@@ -180,17 +186,24 @@ def psset_columns(
             for col in range(3):
                 for row in range(3):
                     cols[f"A{row + 1}{col + 1}"][rows] = a[:, row, col]
-            cols["Pitch"][rows] = np.degrees(attitude.pitch_rad[k])
-            cols["Zenith"][rows] = np.degrees(attitude.zenith_rad[k])
-            cols["Azimuth"][rows] = np.degrees(attitude.azimuth_rad[k])
-            cols["Att_Flag"][rows] = attitude.flag[k].astype(np.float64)
-            spin = attitude.flag[k] >= SPIN_FLAG_MIN
+            cols["Pitch"][rows] = np.degrees(attitude.pitch_rad[rec])
+            cols["Zenith"][rows] = np.degrees(attitude.zenith_rad[rec])
+            cols["Azimuth"][rows] = np.degrees(attitude.azimuth_rad[rec])
+            cols["Att_Flag"][rows] = attitude.flag[rec].astype(np.float64)
+            spin = attitude.flag[rec] >= SPIN_FLAG_MIN
             cols["Sec_of_day"][rows] = np.where(spin, t_att[rows] - day_start(t[rows]), sod[rows])
             cols["Flag_rstime"][rows] = spin.astype(np.float64)
     secs["derived_attitude"] = time.perf_counter() - c2
 
-    header = _header(ps, attitude, n_att, source=source, attitude_source=attitude_source,
-                     first_orbit=first_orbit, dipole=dip)
+    header = _header(
+        ps,
+        attitude,
+        n_att,
+        source=source,
+        attitude_source=attitude_source,
+        first_orbit=first_orbit,
+        dipole=dip,
+    )
     return ExportResult(columns=cols, header=header, seconds=secs)
 
 
@@ -212,34 +225,49 @@ def _header(
         "time: UTC; Year, Day-of-year, Sec_of_day (seconds of the UTC day)",
         "frames: gei = GEI of date (TEME); geo = Earth-fixed (GEI rotated by GMST); geodetic = WGS-84",
         f"field models: B_X..B_Phi, Declination, Dip: {ONBOARD_MODEL};",
-        f"  L_Shell, B_Mag, MLT, Invariant_Lat, Loss_Cone_*, Equator_*, North100km_*, South100km_*, "
-        f"Vertical_Cutoff, SAA_Flag: {FIELD_LINE_MODEL} (better than the onboard model far from 1990);",
-        f"  ECD_*, Magnetic_*, Dipole_*: IGRF-of-date dipole of {dipole.year:.3f}: |m| = {dipole.moment_Am2:.5e} A m^2, "
-        f"eccentric-dipole centre offset {np.linalg.norm(dipole.offset_geo_m) / 1e3:.1f} km (Fraser-Smith 1987)",
-        "Loss_Cone_1 / _2: local pitch angle of particles mirroring at the northern / southern 100 km foot point",
+        "  L_Shell, B_Mag, MLT, Invariant_Lat, Loss_Cone_*, Equator_*, North100km_*, South100km_*, "
+        f"Vertical_Cutoff, SAA_Flag: {FIELD_LINE_MODEL} "
+        "(better than the onboard model far from 1990);",
+        f"  ECD_*, Magnetic_*, Dipole_*: IGRF-of-date dipole of {dipole.year:.3f}: "
+        f"|m| = {dipole.moment_Am2:.5e} A m^2, eccentric-dipole centre offset "
+        f"{np.linalg.norm(dipole.offset_geo_m) / 1e3:.1f} km (Fraser-Smith 1987)",
+        "Loss_Cone_1 / _2: local pitch angle of particles mirroring at the northern / southern "
+        "100 km foot point",
         "Vertical_Cutoff: Stormer C / L^2, C = mu0 |m| c / (16 pi a^2) = "
         f"{gp.stormer_constant_gv(dipole.moment_Am2):.3f} GV (approximation: centred dipole with McIlwain L, "
         "no penumbra, no external field)",
-        "SAA_Flag: 1 where B_Mag < 0.8 x the centred-dipole |B| at the point and -60 <= geodetic latitude <= 10 deg",
-        "Mirror_Alt/Long/Lat: fill: the conjugate mirror point needs a field-line trace stopped at B = B_Mag, "
+        "SAA_Flag: 1 where B_Mag < 0.8 x the centred-dipole |B| at the point and "
+        "-60 <= geodetic latitude <= 10 deg",
+        "Mirror_Alt/Long/Lat: fill: the conjugate mirror point needs a field-line trace stopped "
+        "at B = B_Mag, "
         "which the IRBEM interface used does not provide",
-        "Orbit_Number: " + ("fill: no absolute orbit count given" if first_orbit is None
-                            else f"{first_orbit} at the first record + ascending-node (GEI Z - to +) crossings"),
+        "Orbit_Number: "
+        + (
+            "fill: no absolute orbit count given"
+            if first_orbit is None
+            else f"{first_orbit} at the first record + ascending-node (GEI Z - to +) crossings"
+        ),
         "attitude: A = R(q)^T body-from-GEI (v_body = A v_gei), written column by column "
         "(A11 A21 A31 A12 A22 A32 A13 A23 A33); Pitch: angle between B and the velocity of "
         "particles travelling down the boresight; Zenith: boresight to radial outward; Azimuth: "
         "boresight horizontal projection from geographic north toward east",
     ]
     if attitude is None:
-        lines.append("attitude columns: FILL: no ground-corrected attitude was given for this "
-                     "input (A11..A33, Pitch, Zenith, Azimuth fill; Att_Flag -1); Sec_of_day = PS time, "
-                     "Flag_rstime = 0")
+        lines.append(
+            "attitude columns: FILL: no ground-corrected attitude was given for this "
+            "input (A11..A33, Pitch, Zenith, Azimuth fill; Att_Flag -1); Sec_of_day = PS time, "
+            "Flag_rstime = 0"
+        )
     else:
-        lines.append(f"attitude columns: ground correction (seed 000 sections 5-7) "
-                     f"{attitude_source or ''}; {n_att} of {n} rows have an attitude record")
-        lines.append("  non-spin records (flags 0-4, 10-14) at PS times go to the PS row of the same time; "
-                     "spin records (flags 100-103, 110-113) at RS midpoints (stamp + 3 s, seed 000 section 3) go "
-                     "to the PS row nearest the RS stamp (within 3 s): Sec_of_day = the midpoint, Flag_rstime = 1")
+        lines.append(
+            f"attitude columns: ground correction (seed 000 sections 5-7) "
+            f"{attitude_source or ''}; {n_att} of {n} rows have an attitude record"
+        )
+        lines.append(
+            "  non-spin records (flags 0-4, 10-14) at PS times go to the PS row of the same time; "
+            "spin records (flags 100-103, 110-113) at RS midpoints (stamp + 3 s, seed 000 section 3) go "
+            "to the PS row nearest the RS stamp (within 3 s): Sec_of_day = the midpoint, Flag_rstime = 1"
+        )
         lines.append("  Att_Flag: 0, 1, 100, 101 trusted (seed 000 Table 1); -1 no attitude record")
     return lines
 

@@ -43,8 +43,8 @@ from ..core.astro.timescale import as_time_stack
 __all__ = [
     "FIELD_LINE_MODEL",
     "FieldLineColumns",
-    "irbem_inputs",
     "field_line_columns",
+    "irbem_inputs",
 ]
 
 #: Field model of every column of this module (stated in the PS-set header).

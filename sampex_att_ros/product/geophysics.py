@@ -129,7 +129,9 @@ class DipoleFrame:
     def centred_field_nT(self, r_geo_m: FloatArray) -> FloatArray:
         """|B| (N,) of the centred dipole at GEO points, nT."""
         rad, _, lat = self.spherical(r_geo_m, eccentric=False)
-        out: FloatArray = _MU0 * self.moment_Am2 / (4.0 * np.pi * rad**3) * np.sqrt(1.0 + 3.0 * np.sin(lat) ** 2) * 1e9
+        out: FloatArray = (
+            _MU0 * self.moment_Am2 / (4.0 * np.pi * rad**3) * np.sqrt(1.0 + 3.0 * np.sin(lat) ** 2) * 1e9
+        )
         return out
 
 
@@ -150,7 +152,9 @@ def vertical_cutoff_gv(l_shell: ArrayLike, moment_Am2: float) -> FloatArray:
     """Stormer vertical cutoff C / L^2 (GV), NaN where L is not finite or below 1."""
     lv = np.asarray(l_shell, dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out: FloatArray = np.where(np.isfinite(lv) & (lv >= 1.0), stormer_constant_gv(moment_Am2) / lv**2, np.nan)
+        out: FloatArray = np.where(
+            np.isfinite(lv) & (lv >= 1.0), stormer_constant_gv(moment_Am2) / lv**2, np.nan
+        )
     return out
 
 
@@ -189,7 +193,9 @@ def saa_flag(
     """SAA flag (N,) 1.0 / 0.0, NaN where ``b_local_nT`` is NaN (module doc)."""
     b = np.asarray(b_local_nT, dtype=np.float64)
     lat = np.asarray(lat_deg, dtype=np.float64)
-    inside = (b < ratio * dipole.centred_field_nT(r_geo_m)) & (lat >= lat_range_deg[0]) & (lat <= lat_range_deg[1])
+    inside = (
+        (b < ratio * dipole.centred_field_nT(r_geo_m)) & (lat >= lat_range_deg[0]) & (lat <= lat_range_deg[1])
+    )
     out: FloatArray = np.where(np.isfinite(b), inside.astype(np.float64), np.nan)
     return out
 

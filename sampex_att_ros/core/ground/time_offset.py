@@ -46,8 +46,10 @@ Shapes: TAM ``t_s`` (M,), ``b_body_T`` (M, 3); PS sets (N,); SI units.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
@@ -63,14 +65,14 @@ from ..streams.records import PsSets, TamSamples
 
 __all__ = [
     "FieldModel",
-    "field_model",
-    "rederive_ps",
     "OffsetCurve",
     "TimeOffsetConfig",
     "TimeOffsetError",
     "TimeOffsetResult",
     "estimate_time_offset",
+    "field_model",
     "parabola_minimum",
+    "rederive_ps",
     "shift_ps_positions",
 ]
 
@@ -102,33 +104,49 @@ class TimeOffsetError(CoreError):
 class TimeOffsetConfig(Config):
     """Parameters of the Appendix B offset estimate (module doc, steps 1-5)."""
 
-    search_half_width_s: float = param(300.0, unit="s", lo=10.0, hi=3000.0,
-                                       description="offsets searched: -w..+w (coarse scan)")
+    search_half_width_s: float = param(
+        300.0, unit="s", lo=10.0, hi=3000.0, description="offsets searched: -w..+w (coarse scan)"
+    )
     coarse_step_s: float = param(2.0, unit="s", lo=0.1, hi=60.0, description="coarse scan step")
-    fine_half_width_s: float = param(6.0, unit="s", lo=1.0, hi=120.0,
-                                     description="fine scan: +-this around the coarse minimum")
+    fine_half_width_s: float = param(
+        6.0, unit="s", lo=1.0, hi=120.0, description="fine scan: +-this around the coarse minimum"
+    )
     fine_step_s: float = param(1.0, unit="s", lo=0.05, hi=10.0, description="fine scan step")
-    clip_sigma: float = param(5.0, lo=2.0, hi=100.0,
-                              description="drop samples this many robust sigmas from the median residual")
+    clip_sigma: float = param(
+        5.0, lo=2.0, hi=100.0, description="drop samples this many robust sigmas from the median residual"
+    )
     min_samples: int = param(500, lo=10, description="fewest usable TAM samples (whole day)")
     min_window_samples: int = param(200, lo=10, description="fewest usable TAM samples per drift window")
-    max_sigma_s: float = param(5.0, unit="s", lo=0.0, lo_open=True,
-                               description="largest bootstrap 1-sigma accepted as a determined offset")
-    min_contrast: float = param(0.2, lo=0.0,
-                                description="least (RMS at the search edges - RMS min) / RMS min")
+    max_sigma_s: float = param(
+        5.0,
+        unit="s",
+        lo=0.0,
+        lo_open=True,
+        description="largest bootstrap 1-sigma accepted as a determined offset",
+    )
+    min_contrast: float = param(
+        0.2, lo=0.0, description="least (RMS at the search edges - RMS min) / RMS min"
+    )
     block_s: float = param(900.0, unit="s", lo=10.0, description="moving-block bootstrap block length")
     n_bootstrap: int = param(200, lo=10, description="bootstrap resamples")
     seed: int = param(0, lo=0, description="bootstrap random seed")
     n_windows: int = param(4, lo=0, hi=48, description="windows of the drift fit (0: no drift fit)")
-    drift_min_significance: float = param(3.0, lo=0.0,
-                                          description="|slope| / its standard error needed to report a drift")
-    fit_tam_bias: bool = param(True, description="fit a body-frame magnetometer bias and a |B| offset jointly "
-                               "(attitude-independent, linearised: |B_meas - b| ~ |B_meas| - b . B_meas/|B_meas|)")
-    field_model: str = param("igrf10", choices=("igrf10", "igrf", "onboard"),
-                             description="|B| model: IGRF of date to degree 10 (default; the full degree-13 "
-                                         "field differs by ~10 nT at 400-700 km, the size of the real field's "
-                                         "unmodelled crustal part), IGRF of date to 13, or the onboard "
-                                         "IGRF-1990+SV model of the PS sets (the Data Center's choice)")
+    drift_min_significance: float = param(
+        3.0, lo=0.0, description="|slope| / its standard error needed to report a drift"
+    )
+    fit_tam_bias: bool = param(
+        True,
+        description="fit a body-frame magnetometer bias and a |B| offset jointly "
+        "(attitude-independent, linearised: |B_meas - b| ~ |B_meas| - b . B_meas/|B_meas|)",
+    )
+    field_model: str = param(
+        "igrf10",
+        choices=("igrf10", "igrf", "onboard"),
+        description="|B| model: IGRF of date to degree 10 (default; the full degree-13 "
+        "field differs by ~10 nT at 400-700 km, the size of the real field's "
+        "unmodelled crustal part), IGRF of date to 13, or the onboard "
+        "IGRF-1990+SV model of the PS sets (the Data Center's choice)",
+    )
 
 
 @dataclass(frozen=True)
@@ -190,7 +208,9 @@ class TimeOffsetResult:
         """Offset (s) to apply at times ``t_s``: the drift line when supported, else constant."""
         t = np.asarray(t_s, dtype=np.float64)
         if self.drift_supported:
-            out: FloatArray = self.drift_intercept_s + self.drift_s_per_day * (t - self.drift_t_ref_s) / 86400.0
+            out: FloatArray = (
+                self.drift_intercept_s + self.drift_s_per_day * (t - self.drift_t_ref_s) / 86400.0
+            )
             return out
         return np.full(t.shape, self.offset_s)
 
@@ -214,7 +234,11 @@ def parabola_minimum(x: FloatArray, y: FloatArray) -> tuple[float, float]:
 
 def _ps_track(ps: PsSets) -> tuple[FloatArray, CubicHermiteSpline]:
     """Strictly increasing finite PS sets -> (times, Hermite spline of position on r and v)."""
-    ok = np.isfinite(ps.t_s) & np.all(np.isfinite(ps.r_gei_m), axis=1) & np.all(np.isfinite(ps.v_gei_mps), axis=1)
+    ok = (
+        np.isfinite(ps.t_s)
+        & np.all(np.isfinite(ps.r_gei_m), axis=1)
+        & np.all(np.isfinite(ps.v_gei_mps), axis=1)
+    )
     t, r, v = ps.t_s[ok], ps.r_gei_m[ok], ps.v_gei_mps[ok]
     order = np.argsort(t, kind="stable")
     t, r, v = t[order], r[order], v[order]
@@ -254,8 +278,14 @@ def _integrated_autocorr(res: FloatArray) -> float:
 class _Problem:
     """Samples, PS track and model for one estimate (precomputes the coarse track)."""
 
-    def __init__(self, t: FloatArray, b_meas: FloatArray, ps: PsSets, model: FieldModel,
-                 u_meas: FloatArray | None = None) -> None:
+    def __init__(
+        self,
+        t: FloatArray,
+        b_meas: FloatArray,
+        ps: PsSets,
+        model: FieldModel,
+        u_meas: FloatArray | None = None,
+    ) -> None:
         self.t = t
         self.b_meas = b_meas
         self.u_meas = u_meas
@@ -295,7 +325,8 @@ class _Problem:
 
     def exact_model(self, dt: float, sel: np.ndarray) -> FloatArray:
         r = np.asarray(self.spl(self.t[sel] - dt), dtype=np.float64)
-        return np.linalg.norm(self.model(r, self.t[sel]), axis=1) * _T_TO_NT
+        out: FloatArray = np.linalg.norm(self.model(r, self.t[sel]), axis=1) * _T_TO_NT
+        return out
 
     def fine_sq(self, offsets: FloatArray, sel: np.ndarray) -> FloatArray:
         """Squared (bias-projected) residuals (G, K) on the fine grid."""
@@ -333,12 +364,15 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
     edge = 0.5 * (coarse.rms_nT[0] + coarse.rms_nT[-1])
     contrast = (edge - coarse.rms_nT[k]) / coarse.rms_nT[k]
     if contrast < cfg.min_contrast:
-        return bad(f"the RMS curve is too flat to locate a minimum: (edge - min) / min = {contrast:.3f} "
-                   f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination)")
+        return bad(
+            f"the RMS curve is too flat to locate a minimum: (edge - min) / min = {contrast:.3f} "
+            f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination)"
+        )
     # robust selection at the coarse minimum
     idx = np.flatnonzero(sel)
-    res = prob.project(prob.b_meas[idx] - np.interp(prob.t[idx] - coarse_x[k], prob.t_ps, prob.track_nT),
-                       prob.basis(sel))
+    res = prob.project(
+        prob.b_meas[idx] - np.interp(prob.t[idx] - coarse_x[k], prob.t_ps, prob.track_nT), prob.basis(sel)
+    )
     med = np.median(res)
     mad = 1.4826 * np.median(np.abs(res - med))
     keep_i = idx[np.abs(res - med) <= cfg.clip_sigma * max(mad, 1e-9)]
@@ -346,15 +380,21 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
     sel2[keep_i] = True
     n_clip = int(idx.size - keep_i.size)
     centre = float(coarse_x[k])
-    fine_x = centre + np.arange(-cfg.fine_half_width_s, cfg.fine_half_width_s + 0.5 * cfg.fine_step_s,
-                                cfg.fine_step_s)
+    fine_x = centre + np.arange(
+        -cfg.fine_half_width_s, cfg.fine_half_width_s + 0.5 * cfg.fine_step_s, cfg.fine_step_s
+    )
     sq = prob.fine_sq(fine_x, sel2)  # (G, K)
     fms = np.mean(sq, axis=1)
     fine = OffsetCurve(fine_x, np.sqrt(fms))
     j = int(np.argmin(fms))
     if j in (0, fine_x.size - 1):
-        return bad("the exact RMS curve has its minimum on the edge of the fine scan "
-                   f"{fine_x[0]:.1f}..{fine_x[-1]:.1f} s", fine, sel2, n_clip)
+        return bad(
+            "the exact RMS curve has its minimum on the edge of the fine scan "
+            f"{fine_x[0]:.1f}..{fine_x[-1]:.1f} s",
+            fine,
+            sel2,
+            n_clip,
+        )
     lo, hi = max(0, j - 3), min(fine_x.size, j + 4)
     x0, curv = parabola_minimum(fine_x[lo:hi], fms[lo:hi])
     if not np.isfinite(x0):
@@ -381,12 +421,32 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
         boots.append(xb if np.isfinite(xb) else fine_x[jb])
     sigma = float(np.std(boots, ddof=1)) if nb >= 2 else float("inf")
     if nb < 2:
-        return _Fit(False, "fewer than 2 bootstrap blocks: the data span is too short for an uncertainty",
-                    np.nan, np.nan, sigma_curv, float(np.sqrt(ms_min)), coarse, fine, sel2, n_clip)
+        return _Fit(
+            False,
+            "fewer than 2 bootstrap blocks: the data span is too short for an uncertainty",
+            np.nan,
+            np.nan,
+            sigma_curv,
+            float(np.sqrt(ms_min)),
+            coarse,
+            fine,
+            sel2,
+            n_clip,
+        )
     if sigma > cfg.max_sigma_s:
-        return _Fit(False, f"offset not determined: bootstrap uncertainty {sigma:.2f} s > {cfg.max_sigma_s:g} s "
-                    "(magnetometer too noisy, e.g. torque-rod contamination in spin)",
-                    np.nan, np.nan, sigma_curv, float(np.sqrt(ms_min)), coarse, fine, sel2, n_clip)
+        return _Fit(
+            False,
+            f"offset not determined: bootstrap uncertainty {sigma:.2f} s > {cfg.max_sigma_s:g} s "
+            "(magnetometer too noisy, e.g. torque-rod contamination in spin)",
+            np.nan,
+            np.nan,
+            sigma_curv,
+            float(np.sqrt(ms_min)),
+            coarse,
+            fine,
+            sel2,
+            n_clip,
+        )
     return _Fit(True, "", float(x0), sigma, sigma_curv, float(np.sqrt(ms_min)), coarse, fine, sel2, n_clip)
 
 
@@ -422,43 +482,63 @@ def estimate_time_offset(
     rms_zero = float(np.sqrt(np.mean((b_meas[fit.sel] - prob.exact_model(0.0, fit.sel)) ** 2)))
     t_used = t[fit.sel]
     best = prob.exact_model(fit.offset_s, fit.sel) if fit.valid else np.full(t_used.size, np.nan)
-    common = dict(
-        sigma_curvature_s=fit.sigma_curv_s, rms_min_nT=fit.rms_min_nT, rms_zero_nT=rms_zero,
-        n_samples=int(np.count_nonzero(fit.sel)), n_clipped=fit.n_clipped, coarse=fit.coarse, fine=fit.fine,
-        t_used_s=t_used, b_meas_nT=b_meas[fit.sel], b_model_zero_nT=prob.exact_model(0.0, fit.sel),
+    common: dict[str, Any] = dict(
+        sigma_curvature_s=fit.sigma_curv_s,
+        rms_min_nT=fit.rms_min_nT,
+        rms_zero_nT=rms_zero,
+        n_samples=int(np.count_nonzero(fit.sel)),
+        n_clipped=fit.n_clipped,
+        coarse=fit.coarse,
+        fine=fit.fine,
+        t_used_s=t_used,
+        b_meas_nT=b_meas[fit.sel],
+        b_model_zero_nT=prob.exact_model(0.0, fit.sel),
         b_model_best_nT=best,
     )
     if not fit.valid:
-        return TimeOffsetResult(valid=False, reason=fit.reason, offset_s=np.nan, sigma_s=np.nan,
-                                drift_statement="no drift fit: the offset of the day is not determined", **common)
+        return TimeOffsetResult(
+            valid=False,
+            reason=fit.reason,
+            offset_s=np.nan,
+            sigma_s=np.nan,
+            drift_statement="no drift fit: the offset of the day is not determined",
+            **common,
+        )
     windows, drift = _drift(prob, sel, cfg, rng)
-    return TimeOffsetResult(valid=True, reason="", offset_s=fit.offset_s, sigma_s=fit.sigma_s,
-                            windows=windows, **drift, **common)
+    return TimeOffsetResult(
+        valid=True, reason="", offset_s=fit.offset_s, sigma_s=fit.sigma_s, windows=windows, **drift, **common
+    )
 
 
 def _drift(
     prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.Generator
-) -> tuple[tuple[WindowEstimate, ...], dict[str, object]]:
+) -> tuple[tuple[WindowEstimate, ...], dict[str, Any]]:
     if cfg.n_windows < 2:
         return (), {"drift_statement": "no drift fit requested (n_windows < 2)"}
     t_sel = prob.t[sel]
     edges = np.linspace(t_sel[0], t_sel[-1], cfg.n_windows + 1)
     wins: list[WindowEstimate] = []
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
+    for a, b in itertools.pairwise(edges):
         wsel = sel & (prob.t >= a) & (prob.t <= b)
         nw = int(np.count_nonzero(wsel))
         mid = 0.5 * (a + b)
         if nw < cfg.min_window_samples:
-            wins.append(WindowEstimate(mid, np.nan, np.nan, nw, False, f"{nw} samples < {cfg.min_window_samples}"))
+            wins.append(
+                WindowEstimate(mid, np.nan, np.nan, nw, False, f"{nw} samples < {cfg.min_window_samples}")
+            )
             continue
         f = _fit(prob, wsel, cfg, rng)
         wins.append(WindowEstimate(mid, f.offset_s, f.sigma_s, nw, f.valid, f.reason))
     ok = [w for w in wins if w.valid]
     if len(ok) < len(wins) or len(ok) < 3:
         bad = [f"{k}: {w.reason}" for k, w in enumerate(wins) if not w.valid]
-        return tuple(wins), {"drift_statement": (
-            f"drift not determined: {len(ok)} of {len(wins)} windows give a valid offset"
-            + (f" ({'; '.join(bad)})" if bad else "") + "; a constant offset is reported, as in seed 000 App. B")}
+        return tuple(wins), {
+            "drift_statement": (
+                f"drift not determined: {len(ok)} of {len(wins)} windows give a valid offset"
+                + (f" ({'; '.join(bad)})" if bad else "")
+                + "; a constant offset is reported, as in seed 000 App. B"
+            )
+        }
     tm = np.array([w.t_mid_s for w in ok])
     y = np.array([w.offset_s for w in ok])
     s = np.array([max(w.sigma_s, 1e-3) for w in ok])
@@ -473,19 +553,25 @@ def _drift(
     scale = max(1.0, chi2 / dof)  # inflate when the windows scatter more than their sigmas
     slope, slope_sig = float(coef[1]), float(np.sqrt(cov[1, 1] * scale))
     signif = abs(slope) / slope_sig if slope_sig > 0 else np.inf
-    out: dict[str, object] = {
-        "drift_s_per_day": slope, "drift_sigma_s_per_day": slope_sig,
-        "drift_intercept_s": float(coef[0]), "drift_t_ref_s": t_ref,
+    out: dict[str, Any] = {
+        "drift_s_per_day": slope,
+        "drift_sigma_s_per_day": slope_sig,
+        "drift_intercept_s": float(coef[0]),
+        "drift_t_ref_s": t_ref,
     }
     if signif >= cfg.drift_min_significance:
         out["drift_supported"] = True
-        out["drift_statement"] = (f"linear drift supported: {slope:+.2f} +- {slope_sig:.2f} s/day "
-                                  f"({signif:.1f} sigma, {len(ok)} windows, reduced chi2 {chi2 / dof:.2f})")
+        out["drift_statement"] = (
+            f"linear drift supported: {slope:+.2f} +- {slope_sig:.2f} s/day "
+            f"({signif:.1f} sigma, {len(ok)} windows, reduced chi2 {chi2 / dof:.2f})"
+        )
     else:
         out["drift_s_per_day"] = float("nan")
         out["drift_sigma_s_per_day"] = float("nan")
-        out["drift_statement"] = (f"drift not supported by the data: slope {slope:+.2f} +- {slope_sig:.2f} s/day "
-                                  f"is {signif:.1f} sigma < {cfg.drift_min_significance:g}; constant offset reported")
+        out["drift_statement"] = (
+            f"drift not supported by the data: slope {slope:+.2f} +- {slope_sig:.2f} s/day "
+            f"is {signif:.1f} sigma < {cfg.drift_min_significance:g}; constant offset reported"
+        )
     return tuple(wins), out
 
 
@@ -514,8 +600,9 @@ def _propagate_j2(r0: FloatArray, v0: FloatArray, dts: FloatArray) -> tuple[Floa
             continue
         order = m[np.argsort(np.abs(dts[m]))]
         span = (0.0, float(dts[order[-1]])) if dts[order[-1]] != 0 else (0.0, sign * 1e-9)
-        sol = solve_ivp(_j2_rhs, span, np.concatenate([r0, v0]), t_eval=dts[order], rtol=1e-11, atol=1e-6,
-                        method="DOP853")
+        sol = solve_ivp(
+            _j2_rhs, span, np.concatenate([r0, v0]), t_eval=dts[order], rtol=1e-11, atol=1e-6, method="DOP853"
+        )
         out_r[order] = sol.y[:3].T
         out_v[order] = sol.y[3:].T
     return out_r, out_v
@@ -546,7 +633,14 @@ def rederive_ps(ps: PsSets, offset_s: FloatArray, model: OnboardFieldModel | Non
     lat, lon, alt = geodetic_from_gei(r, ps.t_s)
     m = model or OnboardFieldModel()
     return PsSets(
-        t_s=ps.t_s, sequence=ps.sequence, r_gei_m=r, v_gei_mps=v, lat_rad=lat, lon_rad=lon, alt_m=alt,
-        b_model_gei_T=m.field_gei(r, ps.t_s), sun_gei=ps.sun_gei,
+        t_s=ps.t_s,
+        sequence=ps.sequence,
+        r_gei_m=r,
+        v_gei_mps=v,
+        lat_rad=lat,
+        lon_rad=lon,
+        alt_m=alt,
+        b_model_gei_T=m.field_gei(r, ps.t_s),
+        sun_gei=ps.sun_gei,
         in_eclipse=in_eclipse(r, ps.sun_gei, sun_distance_m(ps.t_s)),
     )
