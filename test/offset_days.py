@@ -6,7 +6,11 @@ same orbit at ``t + offset(t)`` (it runs ahead by ``offset``, the convention of
 :mod:`sampex_att_ros.core.ground.time_offset`), with the onboard-model field at
 that position.  The magnetometer measures the IGRF of date (degree 13) at the TRUE
 position, rotated into a slowly spinning body frame, plus seeded Gaussian noise
-per axis (``tam_noise_nT``) and an optional constant bias.
+per axis (``tam_noise_nT``) and an optional constant bias.  With
+``rod_field_rms_nT`` > 0 the torque rods add ``C m(t)`` (seed 000 Appendix B): m is
+a commanded dipole mostly on body Y that follows the spin with random amplitude
+(seeded), C a fixed coupling matrix chosen here (not the simulator's), scaled so
+the rod field has that rms; the MTA stream carries m.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from sampex_att_ros.core.astro.ephemeris import geodetic_from_gei, propagate, sy
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
-from sampex_att_ros.core.streams.records import PsSets, TamSamples
+from sampex_att_ros.core.streams.records import MtaSamples, PsSets, TamSamples
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams
 
 
@@ -32,6 +36,7 @@ def offset_day(
     drift_s_per_day: float = 0.0,
     tam_noise_nT: float = 100.0,
     tam_bias_nT: float = 150.0,
+    rod_field_rms_nT: float = 0.0,
     seed: int = 0,
 ) -> tuple[TelemetryStreams, float]:
     """(streams with ps and tam, day start t_s).  offset(t) = offset_s + drift * (t - t0) / day."""
@@ -68,4 +73,16 @@ def offset_day(
     rot = Rotation.from_rotvec(np.outer(0.1053 * (t_tam - t0), [0.0, 1.0, 0.0]))
     b_body = rot.inv().apply(igrf_gei(r_true, t_tam))
     b_body += (rng.normal(0.0, tam_noise_nT, b_body.shape) + tam_bias_nT) * 1e-9
-    return TelemetryStreams(ps=ps, tam=TamSamples(t_s=t_tam, b_body_T=b_body)), t0
+    mta = None
+    if rod_field_rms_nT > 0.0:
+        phase = 0.1053 * (t_tam - t0)
+        amp = np.abs(np.cumsum(rng.normal(0.0, 0.05, t_tam.size))) + 1.0
+        m = np.stack(
+            [0.3 * amp * np.cos(phase), amp * np.sign(np.sin(phase / 7.0)), 0.3 * amp * np.sin(phase)], axis=1
+        )
+        coupling = np.array([[-1.0, 0.2, 0.1], [0.3, 2.0, -0.2], [0.1, -0.1, -1.0]])
+        rod = m @ coupling.T
+        rod *= rod_field_rms_nT / np.sqrt(np.mean(np.sum(rod**2, axis=1)))
+        b_body += rod * 1e-9
+        mta = MtaSamples(t_s=t_tam.copy(), dipole_body_Am2=m)
+    return TelemetryStreams(ps=ps, tam=TamSamples(t_s=t_tam, b_body_T=b_body), mta=mta), t0

@@ -64,6 +64,17 @@ def test_heavy_rod_noise_gives_no_number() -> None:
     assert "noisy" in res.reason
 
 
+def test_torque_rod_field_is_fitted_from_the_mta_dipole() -> None:
+    # 10,000 nT rms rod field (spin-mode torque rods, seed 000 Appendix B): with the MTA
+    # stream the rod coupling is fitted and the offset recovered; without it, no number.
+    streams, _ = offset_day(hours=6.0, offset_s=42.0, rod_field_rms_nT=10000.0, seed=9)
+    res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
+    assert res.valid, res.reason
+    assert abs(res.offset_s - 42.0) < REQUIRED_S and res.sigma_s < REQUIRED_S
+    blind = estimate_time_offset(streams.tam, streams.ps)
+    assert not blind.valid and np.isnan(blind.offset_s) and "torque-rod" in blind.reason
+
+
 def test_rederived_ephemeris_is_the_true_orbit() -> None:
     streams, t0 = offset_day(hours=2.0, offset_s=42.0)
     assert streams.ps is not None

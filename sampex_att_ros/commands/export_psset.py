@@ -37,6 +37,13 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         default=None,
         help="orbit number of the first record (default: Orbit_Number is fill)",
     )
+    p.add_argument(
+        "--workers",
+        metavar="N",
+        type=int,
+        default=1,
+        help="processes for the IRBEM field-line columns (default 1)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace an existing file of the same name")
     p.set_defaults(run=run)
     return p
@@ -59,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
         first_orbit=args.first_orbit,
         source=args.source.name,
         overwrite=args.overwrite,
+        workers=args.workers,
     )
     parts = ", ".join(f"{k} {v:.2f} s" for k, v in res.seconds.items())
     print(f"wrote {path} ({len(streams.ps)} records) in {time.perf_counter() - t0:.2f} s ({parts})")

@@ -97,14 +97,15 @@ def run(args: argparse.Namespace) -> int:
     cfg = TimeOffsetConfig(field_model=args.field_model)
     if args.max_sigma is not None:
         cfg = dataclasses.replace(cfg, max_sigma_s=args.max_sigma)
-    streams = read_streams(args.bag, ["tam", "ps"] if not args.apply else list(_ALL))
+    streams = read_streams(args.bag, ["tam", "ps", "mta"] if not args.apply else list(_ALL))
     try:
-        res = estimate_time_offset(streams.tam, streams.ps, cfg)
+        res = estimate_time_offset(streams.tam, streams.ps, cfg, mta=streams.mta)
     except TimeOffsetError as exc:
         raise TimeOffsetError(f"{args.bag}: {exc}") from exc
     print(
         f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
-        f"field model {cfg.field_model}"
+        f"field model {cfg.field_model}, calibration regressors: "
+        f"{'bias + rod coupling (MTA)' if streams.mta is not None else 'bias'}"
     )
     print(f"RMS |B meas| - |B model|: {res.rms_zero_nT:.1f} nT at offset 0")
     if args.plot is not None:

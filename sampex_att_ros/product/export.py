@@ -90,6 +90,7 @@ def psset_columns(
     source: str = "",
     attitude_source: str = "",
     chunk: int = 2000,
+    workers: int = 1,
 ) -> ExportResult:
     """All 72 PS-set columns of the PS sets ``ps`` (module doc); header lines describe them."""
     secs: dict[str, float] = {}
@@ -136,7 +137,8 @@ def psset_columns(
     secs["ephemeris_dipole_local_field"] = time.perf_counter() - c0
 
     c1 = time.perf_counter()
-    fl = field_line_columns(t, r, chunk=chunk)
+    fl = field_line_columns(t, r, chunk=chunk, workers=workers)
+    secs.update({f"irbem_{k}": v for k, v in fl.seconds.items()})
     secs["field_line_irbem"] = time.perf_counter() - c1
     c2 = time.perf_counter()
     cols["L_Shell"] = fl.l_shell
@@ -260,8 +262,9 @@ def _header(
         )
     else:
         lines.append(
-            f"attitude columns: ground correction (seed 000 sections 5-7) "
-            f"{attitude_source or ''}; {n_att} of {n} rows have an attitude record"
+            "attitude columns: ground correction (seed 000 sections 5-7)"
+            + (f" from {attitude_source}" if attitude_source else "")
+            + f"; {n_att} of {n} rows have an attitude record"
         )
         lines.append(
             "  non-spin records (flags 0-4, 10-14) at PS times go to the PS row of the same time; "
@@ -281,11 +284,14 @@ def export_psset(
     source: str = "",
     attitude_source: str = "",
     overwrite: bool = False,
+    workers: int = 1,
 ) -> tuple[Path, ExportResult]:
     """Write the PS-set file of ``ps`` (one span) into ``out_dir``; returns its path and the columns."""
     if len(ps) == 0:
         raise psset.PsSetError(f"PS-set export {source or ''}: no PS sets in the input")
-    res = psset_columns(ps, attitude, first_orbit=first_orbit, source=source, attitude_source=attitude_source)
+    res = psset_columns(
+        ps, attitude, first_orbit=first_orbit, source=source, attitude_source=attitude_source, workers=workers
+    )
     c0 = time.perf_counter()
     path = psset.write(out_dir, res.columns, header_lines=res.header, time_s=ps.t_s, overwrite=overwrite)
     res.seconds["write_text"] = time.perf_counter() - c0

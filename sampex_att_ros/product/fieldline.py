@@ -120,52 +120,73 @@ def _geodetic_deg(geo_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArra
     return out[:, 0], out[:, 1], out[:, 2]
 
 
-def field_line_columns(t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000) -> FieldLineColumns:
-    """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
-
-    Rows with a non-finite time or position are NaN without calling IRBEM.
-    """
+def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
+    """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points."""
     import spacepy.irbempy as ib
 
+    ticks, loci = irbem_inputs(t, r)
+    c0 = time.perf_counter()
+    lm = ib.get_Lm(ticks, loci, [90.0], extMag="0", intMag="IGRF")
+    c1 = time.perf_counter()
+    eq = ib.find_magequator(ticks, loci, extMag="0")
+    c2 = time.perf_counter()
+    fn = ib.find_footpoint(ticks, loci, extMag="0", hemi="north", alt=_FOOT_ALT_KM)
+    fs = ib.find_footpoint(ticks, loci, extMag="0", hemi="south", alt=_FOOT_ALT_KM)
+    c3 = time.perf_counter()
+    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2}
+    cols: dict[str, FloatArray] = {}
+    lm_s = _nan_fill(lm["Lm"])
+    cols["lm_signed"] = lm_s
+    cols["l_shell"] = np.abs(lm_s)
+    cols["b_local_nT"] = _nan_fill(lm["Blocal"])
+    cols["mlt_h"] = _nan_fill(lm["MLT"])
+    cols["eq_b_nT"] = _nan_fill(eq["Bmin"])
+    eq_xyz = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
+    cols["eq_alt_km"], cols["eq_lon_deg"], cols["eq_lat_deg"] = _geodetic_deg(eq_xyz)
+    for pre, res in (("north", fn), ("south", fs)):
+        cols[f"{pre}_b_nT"] = _nan_fill(res["Bfoot"])
+        gdz = np.asarray(res["loci"].data, dtype=np.float64).reshape(-1, 3)  # alt km, lat, lon
+        gdz = np.where(np.abs(gdz) > 1e30, np.nan, gdz)
+        cols[f"{pre}_alt_km"] = gdz[:, 0]
+        cols[f"{pre}_lat_deg"] = gdz[:, 1]
+        cols[f"{pre}_lon_deg"] = np.mod(gdz[:, 2], 360.0)
+    return cols, secs
+
+
+def field_line_columns(
+    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1
+) -> FieldLineColumns:
+    """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
+
+    Rows with a non-finite time or position are NaN without calling IRBEM.  ``workers``
+    > 1 spreads the chunks over that many processes (``concurrent.futures``); the
+    results do not depend on it.  ``seconds`` sums the per-call times over chunks
+    (CPU-side, so with workers > 1 it exceeds the wall time).
+    """
     t = as_time_stack(t_s)
     r = as_vector_stack(r_gei_m, name="r_gei_m")
     if r.shape[0] != t.shape[0]:
         raise ValueError(f"r_gei_m: {r.shape[0]} positions but {t.shape[0]} times in t_s")
     if chunk < 1:
         raise ValueError(f"chunk: expected >= 1, got {chunk}")
+    if workers < 1:
+        raise ValueError(f"workers: expected >= 1, got {workers}")
     n = t.shape[0]
     names = [f.name for f in FieldLineColumns.__dataclass_fields__.values() if f.name != "seconds"]
     cols = {k: np.full(n, np.nan) for k in names}
     secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0}
     good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
-    for start in range(0, good.size, chunk):
-        idx = good[start : start + chunk]
-        ticks, loci = irbem_inputs(t[idx], r[idx])
-        c0 = time.perf_counter()
-        lm = ib.get_Lm(ticks, loci, [90.0], extMag="0", intMag="IGRF")
-        c1 = time.perf_counter()
-        eq = ib.find_magequator(ticks, loci, extMag="0")
-        c2 = time.perf_counter()
-        fn = ib.find_footpoint(ticks, loci, extMag="0", hemi="north", alt=_FOOT_ALT_KM)
-        fs = ib.find_footpoint(ticks, loci, extMag="0", hemi="south", alt=_FOOT_ALT_KM)
-        c3 = time.perf_counter()
-        secs["get_Lm"] += c1 - c0
-        secs["find_magequator"] += c2 - c1
-        secs["find_footpoint"] += c3 - c2
-        lm_s = _nan_fill(lm["Lm"])
-        cols["lm_signed"][idx] = lm_s
-        cols["l_shell"][idx] = np.abs(lm_s)
-        cols["b_local_nT"][idx] = _nan_fill(lm["Blocal"])
-        cols["mlt_h"][idx] = _nan_fill(lm["MLT"])
-        cols["eq_b_nT"][idx] = _nan_fill(eq["Bmin"])
-        eq_xyz = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
-        alt, lon, lat = _geodetic_deg(eq_xyz)
-        cols["eq_alt_km"][idx], cols["eq_lon_deg"][idx], cols["eq_lat_deg"][idx] = alt, lon, lat
-        for pre, res in (("north", fn), ("south", fs)):
-            cols[f"{pre}_b_nT"][idx] = _nan_fill(res["Bfoot"])
-            gdz = np.asarray(res["loci"].data, dtype=np.float64).reshape(-1, 3)  # alt km, lat, lon
-            gdz = np.where(np.abs(gdz) > 1e30, np.nan, gdz)
-            cols[f"{pre}_alt_km"][idx] = gdz[:, 0]
-            cols[f"{pre}_lat_deg"][idx] = gdz[:, 1]
-            cols[f"{pre}_lon_deg"][idx] = np.mod(gdz[:, 2], 360.0)
+    parts = [good[s : s + chunk] for s in range(0, good.size, chunk)]
+    if workers == 1 or len(parts) < 2:
+        results = [_chunk_columns(t[idx], r[idx]) for idx in parts]
+    else:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts]))
+    for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
+        for k, v in part_cols.items():
+            cols[k][idx] = v
+        for name, sec in part_secs.items():
+            secs[name] += sec
     return FieldLineColumns(**cols, seconds=secs)

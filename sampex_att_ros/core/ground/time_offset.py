@@ -22,7 +22,16 @@ MF-set magnitude is compared directly).
    fit on ``[1, B_meas / |B_meas|]``: a constant |B| error and a body-frame
    magnetometer bias b (|B_meas - b| ~ |B_meas| - b . u, attitude independent, the
    linearised scalar-checking calibration); an uncorrected bias of 150 nT per axis
-   otherwise moves the offset by seconds in spin, where u follows the orbit.
+   otherwise moves the offset by seconds in spin, where u follows the orbit.  With
+   MTA telemetry (``fit_rod_coupling``) the regressors ``u_j m_k`` of the commanded
+   rod dipole m are added: the rod field at the magnetometer is a linear map C m
+   (seed 000 Appendix B: the ACS removed it with the rod currents, which the MDFs
+   lack; the commanded dipole of the MTA stream stands in for them), and with
+   ``fit_tam_scale`` a symmetric scale / non-orthogonality matrix D (regressors
+   |B| u_j u_k): the attitude-independent TWOSTEP-style calibration.  The fit is
+   first iterated on the vectors (``calibration_passes`` Gauss-Newton passes at the
+   coarse minimum: subtract ``b + C m``, refit), then kept linear in the scans.
+   ``b_meas_nT`` of the result is the calibrated magnitude.
 3. Fine scan (``fine_step_s`` over ``+-fine_half_width_s`` around the coarse
    minimum): exact, the PS position interpolated to ``t_i - dt`` (cubic Hermite on
    position and velocity) and the field model evaluated there at ``t_i``.  A
@@ -61,7 +70,7 @@ from ..astro.geomag import OnboardFieldModel, igrf_gei
 from ..astro.sun import sun_distance_m
 from ..config import Config, param
 from ..errors import CoreError
-from ..streams.records import PsSets, TamSamples
+from ..streams.records import MtaSamples, PsSets, TamSamples
 
 __all__ = [
     "FieldModel",
@@ -138,6 +147,19 @@ class TimeOffsetConfig(Config):
         True,
         description="fit a body-frame magnetometer bias and a |B| offset jointly "
         "(attitude-independent, linearised: |B_meas - b| ~ |B_meas| - b . B_meas/|B_meas|)",
+    )
+    fit_rod_coupling: bool = param(
+        True,
+        description="with MTA telemetry, also fit the torque-rod field at the magnetometer, a linear "
+        "map C of the commanded dipole m (9 regressors u_j m_k, the linearised |B_meas - b - C m|)",
+    )
+    fit_tam_scale: bool = param(
+        True,
+        description="also fit a symmetric scale-factor / non-orthogonality matrix D of the magnetometer "
+        "(6 regressors |B| u_j u_k)",
+    )
+    calibration_passes: int = param(
+        3, lo=0, hi=20, description="Gauss-Newton passes of the bias / rod-coupling fit before the scans"
     )
     field_model: str = param(
         "igrf10",
@@ -296,7 +318,7 @@ class _Problem:
         self.track_nT = np.linalg.norm(model(r, self.t_ps), axis=1) * _T_TO_NT
 
     def basis(self, sel: np.ndarray) -> FloatArray | None:
-        """Orthonormal basis (K, 4) of [1, u_meas] for the joint bias fit, or None (no fit)."""
+        """Orthonormal basis (K, 1 + P) of [1, regressors] for the joint calibration fit, or None."""
         if self.u_meas is None:
             return None
         design = np.concatenate([np.ones((int(np.count_nonzero(sel)), 1)), self.u_meas[sel]], axis=1)
@@ -359,11 +381,11 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
         return _Fit(False, reason, np.nan, np.nan, np.nan, float(np.sqrt(np.min(ms))), coarse, fine, s, nc)
 
     k = int(np.argmin(ms))
-    if k in (0, coarse_x.size - 1):
-        return bad(f"the RMS curve has its minimum on the edge of the search range +-{w:g} s")
     edge = 0.5 * (coarse.rms_nT[0] + coarse.rms_nT[-1])
     contrast = (edge - coarse.rms_nT[k]) / coarse.rms_nT[k]
-    if contrast < cfg.min_contrast:
+    if k in (0, coarse_x.size - 1) and contrast >= cfg.min_contrast:
+        return bad(f"the RMS curve has its minimum on the edge of the search range +-{w:g} s")
+    if k in (0, coarse_x.size - 1) or contrast < cfg.min_contrast:
         return bad(
             f"the RMS curve is too flat to locate a minimum: (edge - min) / min = {contrast:.3f} "
             f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination)"
@@ -456,27 +478,36 @@ def estimate_time_offset(
     config: TimeOffsetConfig | None = None,
     *,
     model: FieldModel | None = None,
+    mta: MtaSamples | None = None,
 ) -> TimeOffsetResult:
-    """The Appendix B offset of one span (module doc); ``model`` (default: the config's) gives B (T, GEI)."""
+    """The Appendix B offset of one span (module doc).
+
+    ``model`` (default: the config's) gives B (T, GEI); ``mta`` (the commanded
+    torque-rod dipole) enables the rod-coupling regressors when
+    ``config.fit_rod_coupling``.
+    """
     cfg = config or TimeOffsetConfig()
     model = model or field_model(cfg.field_model)
     if tam is None or len(tam) == 0:
         raise TimeOffsetError("TAM: no magnetometer (MF set) samples: the offset needs measured |B|")
     if ps is None or len(ps) == 0:
         raise TimeOffsetError("PS sets: no ephemeris records")
-    b_meas = np.linalg.norm(tam.b_body_T, axis=1) * _T_TO_NT
+    b_raw = np.linalg.norm(tam.b_body_T, axis=1) * _T_TO_NT
     t = tam.t_s
-    u = tam.b_body_T / np.where(b_meas > 0.0, b_meas / _T_TO_NT, 1.0)[:, None] if cfg.fit_tam_bias else None
-    prob = _Problem(t, b_meas, ps, model, u)
+    t_ps, _ = _ps_track(ps)
     w = cfg.search_half_width_s + cfg.fine_half_width_s
-    sel = np.isfinite(t) & np.isfinite(b_meas) & (b_meas > 0.0)
-    sel &= (t - w >= prob.t_ps[0]) & (t + w <= prob.t_ps[-1])
+    sel = np.isfinite(t) & np.isfinite(b_raw) & (b_raw > 0.0)
+    sel &= (t - w >= t_ps[0]) & (t + w <= t_ps[-1])
     n = int(np.count_nonzero(sel))
     if n < cfg.min_samples:
         raise TimeOffsetError(
             f"TAM: {n} usable samples inside the PS coverage less the +-{w:g} s search margin, "
             f"need {cfg.min_samples}"
         )
+    m = _mta_at(tam, mta, cfg)
+    b_vec = _calibrate(tam, m, ps, model, sel, cfg)
+    b_meas = np.linalg.norm(b_vec, axis=1) * _T_TO_NT
+    prob = _Problem(t, b_meas, ps, model, _regressors(b_vec, m, cfg))
     rng = np.random.default_rng(cfg.seed)
     fit = _fit(prob, sel, cfg, rng)
     rms_zero = float(np.sqrt(np.mean((b_meas[fit.sel] - prob.exact_model(0.0, fit.sel)) ** 2)))
@@ -573,6 +604,87 @@ def _drift(
             f"is {signif:.1f} sigma < {cfg.drift_min_significance:g}; constant offset reported"
         )
     return tuple(wins), out
+
+
+def _mta_at(tam: TamSamples, mta: MtaSamples | None, cfg: TimeOffsetConfig) -> FloatArray | None:
+    """Commanded dipole (M, 3) A m^2 at the TAM times: the latest MTA sample at or before each
+    (zero before the first and where not finite); None without usable MTA data."""
+    if not (cfg.fit_tam_bias and cfg.fit_rod_coupling) or mta is None or len(mta) == 0:
+        return None
+    order = np.argsort(mta.t_s, kind="stable")
+    t_m, dip = mta.t_s[order], mta.dipole_body_Am2[order]
+    k = np.searchsorted(t_m, tam.t_s, side="right") - 1
+    m = np.where((k >= 0)[:, None], dip[np.maximum(k, 0)], 0.0)
+    m = np.where(np.isfinite(m), m, 0.0)
+    return m if np.any(m != 0.0) else None
+
+
+_SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def _regressors(b_vec_T: FloatArray, m: FloatArray | None, cfg: TimeOffsetConfig) -> FloatArray | None:
+    """Calibration regressors (M, P), the linearised |B_meas - D B_meas - b - C m|.
+
+    u = B/|B| (bias b, 3); with ``fit_tam_scale`` |B| u_j u_k (symmetric scale /
+    non-orthogonality D_jk, 6; off-diagonal terms doubled); with m, u_j m_k (rod
+    coupling C_jk, 9).  |B| in nT.
+    """
+    if not cfg.fit_tam_bias:
+        return None
+    mag = np.linalg.norm(b_vec_T, axis=1)
+    u = b_vec_T / np.where(mag > 0.0, mag, 1.0)[:, None]
+    cols = [u]
+    if cfg.fit_tam_scale:
+        mag_nT = (mag * _T_TO_NT)[:, None]
+        cols.append(
+            np.stack([(1.0 if j == k else 2.0) * u[:, j] * u[:, k] for j, k in _SYM], axis=1) * mag_nT
+        )
+    if m is not None:
+        cols.append((u[:, :, None] * m[:, None, :]).reshape(-1, 9))
+    out: FloatArray = np.concatenate(cols, axis=1)
+    return out
+
+
+def _calibrate(
+    tam: TamSamples,
+    m: FloatArray | None,
+    ps: PsSets,
+    model: FieldModel,
+    sel: np.ndarray,
+    cfg: TimeOffsetConfig,
+) -> FloatArray:
+    """Magnetometer vectors (M, 3) T less the fitted bias b and rod field C m (Gauss-Newton).
+
+    Each pass: coarse-scan minimum with the current vectors, least squares of the
+    magnitude residual on [1, u, u_j m_k] there, subtract ``b + C m``.  The
+    linearised fit alone leaves |C m|^2 / (2 |B|) (~150 nT for a 3000 nT rod field).
+    """
+    b_vec = tam.b_body_T.copy()
+    if not cfg.fit_tam_bias:
+        return b_vec
+    w = cfg.search_half_width_s
+    coarse_x = np.arange(-w, w + 0.5 * cfg.coarse_step_s, cfg.coarse_step_s)
+    for _ in range(cfg.calibration_passes):
+        mag = np.linalg.norm(b_vec, axis=1) * _T_TO_NT
+        reg = _regressors(b_vec, m, cfg)
+        assert reg is not None
+        prob = _Problem(tam.t_s, mag, ps, model, reg)
+        dt = float(coarse_x[int(np.argmin(prob.coarse_ms(coarse_x, sel)))])
+        res = mag[sel] - np.interp(tam.t_s[sel] - dt, prob.t_ps, prob.track_nT)
+        design = np.concatenate([np.ones((res.size, 1)), reg[sel]], axis=1)
+        coef = np.linalg.lstsq(design, res, rcond=None)[0]
+        delta = np.broadcast_to(coef[1:4], b_vec.shape).copy()  # nT
+        k = 4
+        if cfg.fit_tam_scale:
+            d = np.zeros((3, 3))
+            for (j, i), c in zip(_SYM, coef[4:10], strict=True):
+                d[j, i] = d[i, j] = c
+            delta += (b_vec * _T_TO_NT) @ d.T
+            k = 10
+        if m is not None:
+            delta += m @ coef[k : k + 9].reshape(3, 3).T
+        b_vec = b_vec - delta / _T_TO_NT
+    return b_vec
 
 
 # ------------------------------------------------------- re-derived ephemeris

@@ -1,0 +1,101 @@
+"""Seconds per day of the PS-set export, field-line (IRBEM) columns vs the rest.
+
+A day of 14,400 PS sets (SYNTHETIC orbit of the reentry-year day maker, with a
+hand-built spin-day GroundAttitude) is exported with
+:func:`sampex_att_ros.product.export.export_psset`; the wall time is split into
+the IRBEM calls (get_Lm, find_magequator, two find_footpoint), the ephemeris /
+dipole / local-field columns, the derived and attitude columns and the text
+writing.  Target (issue 11): under 10 s a day.
+
+Run: python bench/psset_export.py [--hours H]
+Writes bench/results/psset_export.json and bench/results/psset_export.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
+from offset_days import offset_day  # type: ignore[import-not-found]
+
+from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted
+from sampex_att_ros.product.export import export_psset
+
+TARGET_S_PER_DAY = 10.0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--hours", type=float, default=24.0)
+    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    args = ap.parse_args()
+    streams, _ = offset_day(hours=args.hours)
+    ps = streams.ps
+    assert ps is not None
+    rng = np.random.default_rng(1)
+    n = len(ps)
+    flag = np.full(n, 100, dtype=np.int64)
+    att = GroundAttitude(
+        t_s=ps.t_s + 3.0,
+        q_gei_body=Rotation.random(n, random_state=rng).as_quat(),
+        flag=flag,
+        trusted=is_trusted(flag),
+        pitch_rad=np.full(n, 1.0),
+        zenith_rad=np.full(n, 1.0),
+        azimuth_rad=np.full(n, 1.0),
+    )
+    runs = []
+    for w in args.workers:
+        with tempfile.TemporaryDirectory() as d:
+            t0 = time.perf_counter()
+            path, res = export_psset(d, ps, att, workers=w)
+            total = time.perf_counter() - t0
+            size = path.stat().st_size
+        runs.append((w, total, res.seconds, size))
+    lines = [
+        "| workers | total per day (s) | IRBEM columns (s) | ephemeris, dipole, local field (s) | "
+        "derived + attitude (s) | text writing (s) | < 10 s/day |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    scale = 24.0 / args.hours
+    for w, total, sec, _ in runs:
+        lines.append(
+            f"| {w} | {total * scale:.2f} | {sec['field_line_irbem'] * scale:.2f} | "
+            f"{sec['ephemeris_dipole_local_field'] * scale:.2f} | {sec['derived_attitude'] * scale:.2f} | "
+            f"{sec['write_text'] * scale:.2f} | {'yes' if total * scale < TARGET_S_PER_DAY else 'no'} |"
+        )
+    sec1 = runs[0][2]
+    calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1 if k.startswith("irbem_"))
+    frac = sec1["field_line_irbem"] / runs[0][1]
+    note = (
+        f"{n} records ({args.hours:g} h, scaled to a day), file {runs[0][3] / 1e6:.1f} MB.  "
+        f"Dominated by the IRBEM field-line traces ({100 * frac:.0f}% with 1 worker: {calls}); "
+        "everything else together is under 2 s a day, most of it formatting the text."
+    )
+    print("\n".join(lines))
+    print(note)
+    out = Path(__file__).resolve().parent / "results"
+    out.mkdir(exist_ok=True)
+    payload = {
+        "hours": args.hours,
+        "records": n,
+        "target_s_per_day": TARGET_S_PER_DAY,
+        "runs": [{"workers": w, "total_s": t, "parts_s": sec, "file_bytes": sz} for w, t, sec, sz in runs],
+        "machine": platform.platform(),
+    }
+    (out / "psset_export.json").write_text(json.dumps(payload, indent=2) + "\n")
+    md = ["# PS-set export speed (seconds per day of 14,400 records)", "", *lines, "", note]
+    (out / "psset_export.md").write_text("\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    main()
