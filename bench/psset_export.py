@@ -14,6 +14,7 @@ Writes bench/results/psset_export.json and bench/results/psset_export.md.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import platform
 import sys
@@ -25,10 +26,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
-from offset_days import offset_day  # type: ignore[import-not-found]
+offset_day = importlib.import_module("offset_days").offset_day
 
-from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted
-from sampex_att_ros.product.export import export_psset
+from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted  # noqa: E402
+from sampex_att_ros.product.export import export_psset  # noqa: E402
 
 TARGET_S_PER_DAY = 10.0
 

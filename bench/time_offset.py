@@ -1,90 +1,139 @@
 """Appendix B time offset recovered over a sequence of re-entry-year days (seed 000 Figure B4).
 
-Each day is made by the test day maker (``test/offset_days.py``: SYNTHETIC ~400 km
-orbit, PS ephemeris ahead of the true orbit by a known offset, magnetometer = IGRF
-of date at the true position + 100 nT noise and 150 nT bias per axis, seeded).
-The injected offsets follow an ASSUMED growth shaped like Figure B4 (no values are
-tabulated in the seed): 2 s + 0.5 s exp((doy - 250) / 15), with the matching
-within-day drift.  For each day the estimate, its bootstrap sigma, the error
-against the day-mean injected offset and the drift statement are listed.
+Two kinds of simulated 2012 days, each with a known injected offset (the PS
+ephemeris ahead of the true orbit by offset(t) = a + r tau, tau = fraction of day):
 
-Run: python bench/time_offset.py [--hours H]
-Writes bench/results/time_offset.json and .md (and time_offset_b4.png).
+- ``maker``: the test day maker (``test/offset_days.py``; SYNTHETIC ~400 km orbit,
+  magnetometer = IGRF at the true position + 100 nT noise, 150 nT bias per axis and
+  a 3000 nT rms torque-rod field carried by the MTA stream), fast;
+- ``sim``: the full simulator on the reentry scenario (spin, rods, ACS, sensor
+  errors), its ephemeris-offset fault replaced by the day's a and r (the
+  simulator's convention at the time of writing: PS ephemeris computed at t + offset).
+
+The offsets follow an ASSUMED growth shaped like Figure B4 (no values are
+tabulated in the seed): 2 s + 60 s exp((doy - 318) / 20) (re-entry on day 318),
+the within-day rate its derivative.  Per day: the constant estimate and its
+bootstrap sigma against the day-mean injected offset, and the RMS over the day of
+``offset_at(t)`` (drift line when supported) against the injected offset(t).
+
+Run: python bench/time_offset.py [--hours H] [--sim-days N]
+Writes bench/results/time_offset.json, .md and time_offset_b4.png.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import importlib
 import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
-from offset_days import offset_day  # type: ignore[import-not-found]
+offset_day = importlib.import_module("offset_days").offset_day
 
-from sampex_att_ros.core.ground.time_offset import estimate_time_offset
+from sampex_att_ros.core.astro.timescale import utc_from_ydoy  # noqa: E402
+from sampex_att_ros.core.ground.time_offset import estimate_time_offset  # noqa: E402
 
-DAYS = (120, 200, 240, 255, 265, 275, 285, 295)
+MAKER_DAYS = (120, 200, 240, 260, 275, 290, 300, 310)
+SIM_DAYS = (250, 280, 300, 312)
 
 
 def injected(doy: float) -> float:
-    return 2.0 + 0.5 * float(np.exp((doy - 250.0) / 15.0))
+    return 2.0 + 60.0 * float(np.exp((doy - 318.0) / 20.0))
+
+
+def _row(kind: str, doy: int, streams: Any, t_day0: float, a: float, r: float) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
+    dt = time.perf_counter() - t0
+    tau = (res.t_used_s - t_day0) / 86400.0
+    truth_t = a + r * tau
+    mean_true = float(np.mean(truth_t)) if tau.size else float("nan")
+    rms_t = (
+        float(np.sqrt(np.mean((res.offset_at(res.t_used_s) - truth_t) ** 2))) if res.valid else float("nan")
+    )
+    return {
+        "kind": kind,
+        "doy": doy,
+        "injected_mean_s": mean_true,
+        "rate_injected_s_per_day": r,
+        "valid": res.valid,
+        "reason": res.reason,
+        "offset_s": res.offset_s,
+        "sigma_s": res.sigma_s,
+        "error_s": res.offset_s - mean_true,
+        "drift_supported": res.drift_supported,
+        "drift_s_per_day": res.drift_s_per_day,
+        "rms_offset_t_error_s": rms_t,
+        "drift_statement": res.drift_statement,
+        "rms_min_nT": res.rms_min_nT,
+        "seconds": dt,
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--hours", type=float, default=24.0)
+    ap.add_argument("--sim-days", type=int, default=len(SIM_DAYS))
     args = ap.parse_args()
     rows = []
-    for k, doy in enumerate(DAYS):
-        off0 = injected(doy)
-        drift = injected(doy + 1) - off0
-        streams, _ = offset_day(
-            2012, doy, hours=args.hours, offset_s=off0, drift_s_per_day=drift, seed=100 + k
+    for k, doy in enumerate(MAKER_DAYS):
+        a, r = injected(doy), injected(doy + 1) - injected(doy)
+        streams, t_day0 = offset_day(
+            2012, doy, hours=args.hours, offset_s=a, drift_s_per_day=r, rod_field_rms_nT=3000.0, seed=100 + k
         )
-        t0 = time.perf_counter()
-        res = estimate_time_offset(streams.tam, streams.ps)
-        dt = time.perf_counter() - t0
-        mean_true = off0 + drift * 0.5 * args.hours / 24.0
-        rows.append(
-            {
-                "doy": doy,
-                "injected_mean_s": mean_true,
-                "drift_injected_s_per_day": drift,
-                "valid": res.valid,
-                "offset_s": res.offset_s,
-                "sigma_s": res.sigma_s,
-                "error_s": res.offset_s - mean_true,
-                "drift_s_per_day": res.drift_s_per_day,
-                "drift_statement": res.drift_statement,
-                "seconds": dt,
-            }
-        )
+        rows.append(_row("maker", doy, streams, t_day0, a, r))
+        print(rows[-1]["kind"], doy, f"{rows[-1]['error_s']:+.2f}", flush=True)
+    if args.sim_days:
+        from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+        from sampex_att_ros.sim.engine import simulate
+        from sampex_att_ros.sim.faults import EphemerisOffset
+        from sampex_att_ros.sim.scenarios import load_scenario
+
+        base = load_scenario("reentry")
+        for doy in SIM_DAYS[: args.sim_days]:
+            a, r = injected(doy), injected(doy + 1) - injected(doy)
+            t_day0 = float(utc_from_ydoy(2012, doy, 0.0)[0])
+            faults = tuple(f for f in base.faults if not isinstance(f, EphemerisOffset))
+            sc = dataclasses.replace(base, start_t_s=t_day0, faults=(*faults, EphemerisOffset(a, r, 0.0)))
+            day = simulate(sc, hours=args.hours)
+            rows.append(_row("sim", doy, TelemetryStreams.from_sim_day(day), t_day0, a, r))
+            print(rows[-1]["kind"], doy, f"{rows[-1]['error_s']:+.2f}", flush=True)
     head = (
-        "| 2012 day | injected mean (s) | estimate (s) | sigma (s) | error (s) "
-        "| drift injected / found (s/day) | time (s) |"
+        "| source | 2012 day | injected mean (s) | estimate (s) | sigma (s) | error (s) | rate injected / "
+        "found (s/day) | RMS offset(t) error (s) | RMS resid. (nT) | time (s) |"
     )
-    lines = [head, "|---|---|---|---|---|---|---|"]
-    for r in rows:
+    lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
+    for x in rows:
         lines.append(
-            f"| {r['doy']} | {r['injected_mean_s']:.2f} | {r['offset_s']:.2f} | {r['sigma_s']:.2f} | "
-            f"{r['error_s']:+.2f} | {r['drift_injected_s_per_day']:.2f} / {r['drift_s_per_day']:.2f} | "
-            f"{r['seconds']:.1f} |"
+            f"| {x['kind']} | {x['doy']} | {x['injected_mean_s']:.2f} | {x['offset_s']:.2f} | "
+            f"{x['sigma_s']:.2f} | "
+            f"{x['error_s']:+.2f} | {x['rate_injected_s_per_day']:.2f} / {x['drift_s_per_day']:.2f} | "
+            f"{x['rms_offset_t_error_s']:.2f} | {x['rms_min_nT']:.0f} | {x['seconds']:.1f} |"
         )
-    err = np.array([abs(r["error_s"]) for r in rows])
-    summary = f"max |error| {np.nanmax(err):.2f} s over {len(rows)} days (requirement 1 s)"
-    print("\n".join(lines))
-    print(summary)
+    summary = []
+    for kind in ("maker", "sim"):
+        err = np.array([abs(x["error_s"]) for x in rows if x["kind"] == kind])
+        if err.size:
+            summary.append(
+                f"{kind}: max |constant error| {np.nanmax(err):.2f} s over {err.size} days "
+                f"(requirement 1 s); {int(np.sum(err < 1.0))} of {err.size} within 1 s"
+            )
+    text = "\n".join(lines) + "\n\n" + "\n".join(summary)
+    print(text)
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     (out / "time_offset.json").write_text(json.dumps({"hours": args.hours, "days": rows}, indent=2) + "\n")
     (out / "time_offset.md").write_text(
-        "# Appendix B time offset over 2012 (simulated, Figure B4)\n\n"
-        + "\n".join(lines)
-        + f"\n\n{summary}\n"
+        "# Appendix B time offset over 2012 (simulated, seed 000 Figure B4)\n\n"
+        "Injected growth ASSUMED (2 s + 60 s exp((doy - 318) / 20)); see bench/time_offset.py.\n\n"
+        + text
+        + "\n"
     )
     import matplotlib
 
@@ -92,11 +141,17 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4))
-    yr = [2012 + (r["doy"] - 0.5) / 366 for r in rows]
-    ax.plot(yr, [r["injected_mean_s"] for r in rows], "k-", label="injected (day mean)")
-    ax.errorbar(
-        yr, [r["offset_s"] for r in rows], yerr=[r["sigma_s"] for r in rows], fmt="o", label="estimated"
-    )
+    doys = np.arange(100, 319)
+    ax.plot(2012 + (doys + 0.5) / 366, [injected(d + 0.5) for d in doys], "k-", lw=0.8, label="injected")
+    for kind, mk in (("maker", "o"), ("sim", "s")):
+        sel = [x for x in rows if x["kind"] == kind]
+        ax.errorbar(
+            [2012 + (x["doy"] + 0.5) / 366 for x in sel],
+            [x["offset_s"] for x in sel],
+            yerr=[x["sigma_s"] for x in sel],
+            fmt=mk,
+            label=f"estimated ({kind})",
+        )
     ax.set_xlabel("decimal year")
     ax.set_ylabel("time offset (s)")
     ax.legend()

@@ -175,3 +175,26 @@ def test_reader_names_a_bad_row(tmp_path: Path) -> None:
     p.write_text("no header\n")
     with pytest.raises(psset.PsSetError, match="BEGIN DATA"):
         psset.read(p)
+
+
+def test_non_spin_attitude_maps_to_the_same_ps_time(tmp_path: Path) -> None:
+    ps = _ps(n=20)
+    rng = np.random.default_rng(3)
+    q = Rotation.random(20, random_state=rng).as_quat()
+    flag = np.array([0, 1, 2, 3, 4] * 4, dtype=np.int64)
+    ang = np.full(20, 0.5)
+    att = GroundAttitude(
+        t_s=ps.t_s.copy(),
+        q_gei_body=q,
+        flag=flag,
+        trusted=is_trusted(flag),
+        pitch_rad=ang,
+        zenith_rad=ang,
+        azimuth_rad=ang,
+    )
+    path, _ = export_psset(tmp_path, ps, att)
+    data = np.array(_data_rows(path), dtype=np.float64)
+    assert np.array_equal(data[:, 71], flag) and np.all(data[:, 4] == 0)
+    np.testing.assert_allclose(data[:, 2], data[:, 3], atol=0.0)
+    a = Rotation.from_quat(q).as_matrix().transpose(0, 2, 1)
+    np.testing.assert_allclose(data[:, 59:68], a.transpose(0, 2, 1).reshape(-1, 9), atol=1e-6)
