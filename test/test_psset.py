@@ -142,6 +142,30 @@ def test_field_line_columns_match_spacepy_called_directly(
     np.testing.assert_allclose(df["MLT"].to_numpy()[pick], np.asarray(lm["MLT"]), atol=1e-4)
 
 
+def test_conjugate_mirror_point_has_the_local_field(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
+    import spacepy.coordinates as spc
+    import spacepy.irbempy as ib
+    import spacepy.time as spt
+
+    from sampex_att_ros.product.fieldline import MIRROR_TOL
+
+    path, ps, _, _ = written
+    df = psset.read(path)
+    have = df["Mirror_Alt"].notna().to_numpy()
+    assert have.mean() > 0.5  # most of an orbit has a conjugate point above 100 km
+    pick = np.flatnonzero(have)[::40]
+    gdz = np.stack([df["Mirror_Alt"], df["Mirror_Lat"], df["Mirror_Long"]], axis=1)[pick]
+    iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
+    ticks = spt.Ticktock(iso, "ISO")
+    b = ib.get_Bfield(ticks, spc.Coords(gdz, "GDZ", "sph", ticks=ticks, use_irbem=True), extMag="0")
+    np.testing.assert_allclose(np.asarray(b["Blocal"]), df["B_Mag"].to_numpy()[pick], rtol=MIRROR_TOL + 1e-4)
+    # the other half of the line: opposite side of the field line's equator from the spacecraft
+    sc_side = np.sign(np.degrees(ps.lat_rad[pick]) - df["Equator_Lat"].to_numpy()[pick])
+    assert np.all(np.sign(gdz[:, 1] - df["Equator_Lat"].to_numpy()[pick]) == -sc_side)
+
+
 def test_header_documents_every_column_and_reader_roundtrip(
     written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
 ) -> None:
@@ -152,7 +176,6 @@ def test_header_documents_every_column_and_reader_roundtrip(
     for k, name in enumerate(psset.COLUMN_NAMES):
         assert f"# {k:2d} {name} [" in header
     assert "sampex_att_ros" in header and "test-day" in header and "IGRF" in header
-    assert df["Mirror_Alt"].isna().all()  # documented fill, never invented
     assert (df["Invariant_Lat"].dropna() >= 0).all()
 
 

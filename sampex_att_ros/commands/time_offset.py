@@ -73,7 +73,8 @@ def plot_result(res: Any, path: Path, title: str) -> None:
     ax0.legend()
     ax0.set_title(title)
     h = (res.t_used_s - res.t_used_s[0]) / 3600.0 if res.t_used_s.size else np.zeros(0)
-    ax1.plot(h, res.b_meas_nT, ".", ms=1, label="measured |B| (TAM)")
+    ax1.plot(h, res.b_raw_nT, ".", ms=1, color="0.7", label="measured |B| (TAM, raw)")
+    ax1.plot(h, res.b_meas_nT, ".", ms=1, label="measured |B| (TAM, calibrated)")
     ax1.plot(h, res.b_model_zero_nT, "-", lw=0.6, label="model at the PS ephemeris")
     if res.valid:
         ax1.plot(h, res.b_model_best_nT, "-", lw=0.6, label="model at the shifted ephemeris")

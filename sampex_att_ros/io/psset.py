@@ -22,14 +22,13 @@ a pandas DataFrame (fill values -> NaN unless ``keep_fill``) with the header as
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
-from ..core.arrays import FloatArray
 from ..core.astro.timescale import ydoy_from_utc
 from .errors import IoError
 
@@ -279,16 +278,3 @@ def read(path: Path | str, *, keep_fill: bool = False) -> pd.DataFrame:
             df[d.name] = df[d.name].astype(np.int64)
     df.attrs["header"] = lines[:start]
     return df
-
-
-def with_how(docs: Sequence[ColumnDoc], updates: Mapping[str, str]) -> tuple[ColumnDoc, ...]:
-    """``docs`` with the ``how`` text of the named columns replaced (unknown names raise)."""
-    unknown = sorted(set(updates) - set(COLUMN_NAMES))
-    if unknown:
-        raise PsSetError(f"PS-set column documentation: unknown columns {', '.join(unknown)}")
-    return tuple(replace(d, how=updates[d.name]) if d.name in updates else d for d in docs)
-
-
-def as_float(values: ArrayLike) -> FloatArray:
-    """Column values as a float64 (N,) array (helper for exporters)."""
-    return np.asarray(values, dtype=np.float64).reshape(-1)

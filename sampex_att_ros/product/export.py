@@ -41,7 +41,7 @@ from ..core.ground.records import GroundAttitude
 from ..core.streams.records import PsSets
 from ..io import psset
 from . import geophysics as gp
-from .fieldline import FIELD_LINE_MODEL, field_line_columns
+from .fieldline import FIELD_LINE_MODEL, MIRROR_TOL, field_line_columns
 
 __all__ = ["ExportResult", "export_psset", "match_attitude", "psset_columns"]
 
@@ -162,8 +162,11 @@ def psset_columns(
         cols[f"{name}_Alt"] = getattr(fl, f"{pre}_alt_km")
         cols[f"{name}_Long"] = getattr(fl, f"{pre}_lon_deg")
         cols[f"{name}_Lat"] = getattr(fl, f"{pre}_lat_deg")
-    for name in ("Mirror_Alt", "Mirror_Long", "Mirror_Lat"):
-        cols[name] = np.full(n, np.nan)
+    cols["Mirror_Alt"], cols["Mirror_Long"], cols["Mirror_Lat"] = (
+        fl.mirror_alt_km,
+        fl.mirror_lon_deg,
+        fl.mirror_lat_deg,
+    )
     cols["Vertical_Cutoff"] = gp.vertical_cutoff_gv(fl.l_shell, dip.moment_Am2)
     cols["SAA_Flag"] = gp.saa_flag(fl.b_local_nT, r_geo, np.degrees(ps.lat_rad), dip)
 
@@ -240,9 +243,10 @@ def _header(
         "no penumbra, no external field)",
         "SAA_Flag: 1 where B_Mag < 0.8 x the centred-dipole |B| at the point and "
         "-60 <= geodetic latitude <= 10 deg",
-        "Mirror_Alt/Long/Lat: fill: the conjugate mirror point needs a field-line trace stopped "
-        "at B = B_Mag, "
-        "which the IRBEM interface used does not provide",
+        "Mirror_Alt/Long/Lat: conjugate mirror point, where |B| on the other half of the field line "
+        f"equals B_Mag (IRBEM foot-point traces from the line's equator, |B| matched within "
+        f"{MIRROR_TOL:.1%}); fill where it lies below 100 km, where the spacecraft sits at its line's "
+        "equator, or where the trace fails",
         "Orbit_Number: "
         + (
             "fill: no absolute orbit count given"

@@ -18,6 +18,20 @@ Per point (GEO position at its time):
 - ``find_footpoint`` with ``hemi='north'`` / ``'south'`` and ``alt=100``: B and
   geodetic location where the field line crosses 100 km altitude.
 
+- the conjugate mirror point (seed 000 section 3: "the conjugate point for
+  particles mirroring at the spacecraft"): the point of the other half of the
+  field line (beyond its magnetic equator) where |B| equals B at the spacecraft.
+  IRBEM's foot-point trace (``find_foot_point1``, the routine behind
+  ``find_footpoint``, called per point through ``spacepy.irbempy.irbemlib``)
+  stops at a given altitude below its start, so it is started at the field line's
+  magnetic-equator point and the altitude is solved for: a first guess from
+  the 100 km foot point with B ~ r^-3, then secant steps in log B vs log r
+  (``MIRROR_STEPS`` traces in all, the closest kept).  Kept when the |B| found
+  is within ``MIRROR_TOL`` of B at the spacecraft; fill where the conjugate lies below 100 km (particles mirroring at
+  the spacecraft reach the atmosphere in the other hemisphere), where B at the
+  spacecraft is within 0.1 % of the equator's (the conjugate is the spacecraft's
+  own neighbourhood) or where the trace fails.
+
 IRBEM reports failures (open field lines, traces that leave the model) as its fill
 value, which SpacePy turns into NaN; they stay NaN here and become the PS-set fill
 value on export.  Positions come in as GEI (TEME of date, the project's GEI) and are
@@ -54,6 +68,10 @@ FIELD_LINE_MODEL = "IGRF of date (IRBEM-LIB via spacepy.irbempy), no external fi
 IRBEM_RE_KM = 6371.2
 
 _FOOT_ALT_KM = 100.0
+#: Largest relative |B| mismatch accepted at the conjugate mirror point.
+MIRROR_TOL = 0.005
+#: Traces per point for the conjugate mirror point (first guess + secant steps).
+MIRROR_STEPS = 3
 
 
 @dataclass(frozen=True)
@@ -63,8 +81,9 @@ class FieldLineColumns:
     ``l_shell`` |Lm| (dimensionless), ``lm_signed`` Lm as IRBEM gives it (negative:
     closed line reaching the atmosphere), ``b_local_nT``, ``mlt_h`` (hours),
     ``eq_b_nT``, ``eq_alt_km``, ``eq_lon_deg`` (east, 0-360), ``eq_lat_deg`` (geodetic),
-    ``north_*`` / ``south_*`` the same at the 100 km foot points; ``seconds`` wall
-    time per IRBEM call name.
+    ``north_*`` / ``south_*`` the same at the 100 km foot points; ``mirror_*`` the
+    conjugate mirror point (``mirror_b_nT`` the |B| IRBEM found there); ``seconds``
+    wall time per IRBEM call name.
     """
 
     l_shell: FloatArray
@@ -83,6 +102,10 @@ class FieldLineColumns:
     south_alt_km: FloatArray
     south_lon_deg: FloatArray
     south_lat_deg: FloatArray
+    mirror_alt_km: FloatArray
+    mirror_lon_deg: FloatArray
+    mirror_lat_deg: FloatArray
+    mirror_b_nT: FloatArray
     seconds: dict[str, float] = field(default_factory=dict)
 
 
@@ -120,7 +143,98 @@ def _geodetic_deg(geo_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArra
     return out[:, 0], out[:, 1], out[:, 2]
 
 
-def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
+def _foot_points_at(
+    ticks: object, loci: object, alt_km: FloatArray, hemi: np.ndarray
+) -> tuple[FloatArray, FloatArray]:
+    """IRBEM find_foot_point1 per point with its own stop altitude (km) and hemisphere (+1 N, -1 S).
+
+    Returns (|B| nT (K,), GDZ alt km / lat / lon deg (K, 3)); NaN where IRBEM fails
+    or the altitude is not finite.
+    """
+    import ctypes
+
+    import spacepy.irbempy as ib
+
+    d = ib.prep_irbem(ticks, loci, extMag="0", options=[1, 0, 3, 0, 0])
+    opts = (ib.int4 * 5)(1, 0, 3, 0, 0)
+    n = alt_km.shape[0]
+    b = np.full(n, np.nan)
+    gdz = np.full((n, 3), np.nan)
+    xf = np.empty(3)
+    bf = np.empty(3)
+    bm = np.empty((), np.float64)
+    p3 = ctypes.POINTER(ib.real8 * 3)
+    for i in np.flatnonzero(np.isfinite(alt_km)):
+        ib.irbemlib.find_foot_point1(
+            ib.int4(d["kext"]),
+            opts,
+            ib.int4(d["sysaxes"]),
+            ib.int4(d["iyearsat"][i]),
+            ib.int4(d["idoysat"][i]),
+            ib.real8(d["utsat"][i]),
+            ib.real8(d["xin1"][i]),
+            ib.real8(d["xin2"][i]),
+            ib.real8(d["xin3"][i]),
+            ib.real8(alt_km[i]),
+            ib.int4(int(hemi[i])),
+            d["magin"][:, i].ctypes.data_as(ctypes.POINTER(ib.real8 * 25)),
+            xf.ctypes.data_as(p3),
+            bf.ctypes.data_as(p3),
+            bm.ctypes.data_as(ctypes.POINTER(ib.real8)),
+        )
+        b[i] = float(bm)
+        gdz[i] = xf
+    bad = ~(np.abs(b) < 1e30)
+    b[bad] = np.nan
+    gdz[bad] = np.nan
+    gdz[np.abs(gdz) > 1e30] = np.nan
+    return b, gdz
+
+
+def _conjugate_mirror(
+    ticks: object, loci: object, cols: dict[str, FloatArray], sc_lat_deg: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """(|B| nT (K,), GDZ (K, 3)) of the conjugate mirror point (module doc); NaN = fill.
+
+    ``loci`` are the field lines' magnetic-equator points: IRBEM's foot-point trace
+    only stops on the way down from its start, and the conjugate point may lie
+    above the spacecraft, so each trace starts at the top of the line.
+    """
+    re = IRBEM_RE_KM
+    bl = cols["b_local_nT"]
+    north_other = sc_lat_deg < cols["eq_lat_deg"]  # spacecraft south of its field-line equator
+    hemi = np.where(north_other, 1, -1)
+    b100 = np.where(north_other, cols["north_b_nT"], cols["south_b_nT"])
+    top = cols["eq_alt_km"] - 1.0
+    ok = np.isfinite(bl) & np.isfinite(b100) & (bl < b100) & (bl > 1.001 * cols["eq_b_nT"]) & (top > 100.0)
+    h_prev = np.full(bl.shape, _FOOT_ALT_KM)
+    b_prev = b100
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h = np.where(ok, (re + _FOOT_ALT_KM) * (b100 / bl) ** (1.0 / 3.0) - re, np.nan)
+    best_b = np.full(bl.shape, np.nan)
+    best_g = np.full((bl.shape[0], 3), np.nan)
+    for _ in range(MIRROR_STEPS):
+        h = np.where(np.isfinite(h), np.clip(h, _FOOT_ALT_KM, top), np.nan)
+        b_new, g_new = _foot_points_at(ticks, loci, h, hemi)
+        with np.errstate(invalid="ignore"):
+            better = np.isfinite(b_new) & ~(np.abs(best_b / bl - 1.0) <= np.abs(b_new / bl - 1.0))
+        best_b = np.where(better, b_new, best_b)
+        best_g = np.where(better[:, None], g_new, best_g)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            # secant in log B vs log r through the last two points of the line
+            expo = np.log(b_prev / b_new) / np.log((re + h) / (re + h_prev))
+            h_next = (re + h) * (b_new / bl) ** (1.0 / expo) - re
+        h_next = np.where(np.isfinite(h_next) & (expo > 0.5), h_next, np.nan)
+        h_prev, b_prev, h = h, b_new, h_next
+    b, g = best_b, best_g
+    with np.errstate(invalid="ignore"):
+        good = ok & (np.abs(b / bl - 1.0) <= MIRROR_TOL)
+    return np.where(good, b, np.nan), np.where(good[:, None], g, np.nan)
+
+
+def _chunk_columns(
+    t: FloatArray, r: FloatArray, mirror: bool = True
+) -> tuple[dict[str, FloatArray], dict[str, float]]:
     """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points."""
     import spacepy.irbempy as ib
 
@@ -150,11 +264,28 @@ def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray],
         cols[f"{pre}_alt_km"] = gdz[:, 0]
         cols[f"{pre}_lat_deg"] = gdz[:, 1]
         cols[f"{pre}_lon_deg"] = np.mod(gdz[:, 2], 360.0)
+    n = t.shape[0]
+    cols["mirror_b_nT"] = np.full(n, np.nan)
+    cols["mirror_alt_km"] = np.full(n, np.nan)
+    cols["mirror_lat_deg"] = np.full(n, np.nan)
+    cols["mirror_lon_deg"] = np.full(n, np.nan)
+    if mirror:
+        c4 = time.perf_counter()
+        import spacepy.coordinates as spc
+
+        sc_lat = np.degrees(geodetic_from_geo(gei_to_geo(r, t))[0])
+        eq_ok = np.all(np.isfinite(eq_xyz) & (np.abs(eq_xyz) < 1e30), axis=1)
+        start = np.where(eq_ok[:, None], eq_xyz, gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0))
+        eq_loci = spc.Coords(start, "GEO", "car", ticks=ticks)
+        mb, mg = _conjugate_mirror(ticks, eq_loci, cols, sc_lat)
+        cols["mirror_b_nT"], cols["mirror_alt_km"], cols["mirror_lat_deg"] = mb, mg[:, 0], mg[:, 1]
+        cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
+        secs["conjugate_mirror"] = time.perf_counter() - c4
     return cols, secs
 
 
 def field_line_columns(
-    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1
+    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1, mirror: bool = True
 ) -> FieldLineColumns:
     """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
 
@@ -175,15 +306,24 @@ def field_line_columns(
     names = [f.name for f in FieldLineColumns.__dataclass_fields__.values() if f.name != "seconds"]
     cols = {k: np.full(n, np.nan) for k in names}
     secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0}
+    if mirror:
+        secs["conjugate_mirror"] = 0.0
     good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
     parts = [good[s : s + chunk] for s in range(0, good.size, chunk)]
     if workers == 1 or len(parts) < 2:
-        results = [_chunk_columns(t[idx], r[idx]) for idx in parts]
+        results = [_chunk_columns(t[idx], r[idx], mirror) for idx in parts]
     else:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts]))
+            results = list(
+                pool.map(
+                    _chunk_columns,
+                    [t[idx] for idx in parts],
+                    [r[idx] for idx in parts],
+                    [mirror] * len(parts),
+                )
+            )
     for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
         for k, v in part_cols.items():
             cols[k][idx] = v

@@ -34,7 +34,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.arrays import FloatArray, IntArray
-from ..core.astro.ephemeris import gei_to_geo
 from ..core.astro.frames import as_vector_stack
 from ..core.astro.timescale import as_time_stack
 
@@ -215,8 +214,3 @@ def orbit_numbers(r_gei_m: ArrayLike, first_orbit: int | None) -> FloatArray:
     up[1:] = (z[:-1] < 0.0) & (z[1:] >= 0.0)
     out: IntArray = first_orbit + np.cumsum(up)
     return out.astype(np.float64)
-
-
-def geo_positions(r_gei_m: ArrayLike, t_s: ArrayLike) -> FloatArray:
-    """GEO positions (N, 3) m of GEI positions (helper)."""
-    return gei_to_geo(r_gei_m, t_s)

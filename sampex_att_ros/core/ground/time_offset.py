@@ -199,8 +199,8 @@ class TimeOffsetResult:
     ``valid`` is False; ``reason`` then says why.  ``rms_min_nT`` is the RMS at the
     offset, ``rms_zero_nT`` at no offset.  ``drift_s_per_day`` and its sigma are
     NaN unless ``drift_supported``; ``drift_statement`` always says what was found.
-    ``t_used_s`` (K,) / ``b_meas_nT`` / ``b_model_zero_nT`` / ``b_model_best_nT``
-    are the samples used (for Figures B1-B3 style plots).
+    ``t_used_s`` (K,) / ``b_meas_nT`` (calibrated) / ``b_raw_nT`` (as measured) /
+    ``b_model_zero_nT`` / ``b_model_best_nT`` are the samples used (for Figures B1-B3 style plots).
     """
 
     valid: bool
@@ -223,6 +223,7 @@ class TimeOffsetResult:
     drift_statement: str = ""
     t_used_s: FloatArray = field(default_factory=lambda: np.zeros(0))
     b_meas_nT: FloatArray = field(default_factory=lambda: np.zeros(0))
+    b_raw_nT: FloatArray = field(default_factory=lambda: np.zeros(0))
     b_model_zero_nT: FloatArray = field(default_factory=lambda: np.zeros(0))
     b_model_best_nT: FloatArray = field(default_factory=lambda: np.zeros(0))
 
@@ -522,6 +523,7 @@ def estimate_time_offset(
         coarse=fit.coarse,
         fine=fit.fine,
         t_used_s=t_used,
+        b_raw_nT=b_raw[fit.sel],
         b_meas_nT=b_meas[fit.sel],
         b_model_zero_nT=prob.exact_model(0.0, fit.sel),
         b_model_best_nT=best,
