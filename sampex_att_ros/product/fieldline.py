@@ -27,8 +27,9 @@ Per point (GEO position at its time):
   magnetic-equator point and the altitude is solved for: a first guess from
   the 100 km foot point with B ~ r^-3, then secant steps in log B vs log r
   (``MIRROR_STEPS`` traces in all, the closest kept).  Kept when the |B| found
-  is within ``MIRROR_TOL`` of B at the spacecraft; fill where the conjugate lies below 100 km (particles mirroring at
-  the spacecraft reach the atmosphere in the other hemisphere), where B at the
+  is within ``MIRROR_TOL`` of B at the spacecraft; fill where the conjugate lies
+  below 100 km (particles mirroring at the spacecraft reach the atmosphere in the
+  other hemisphere), where B at the
   spacecraft is within 0.1 % of the equator's (the conjugate is the spacecraft's
   own neighbourhood) or where the trace fails.
 
