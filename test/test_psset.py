@@ -17,7 +17,7 @@ from sampex_att_ros.core.streams.records import PsSets
 from sampex_att_ros.io import psset
 from sampex_att_ros.product.export import export_psset
 
-N_PS = 600  # one hour of PS sets
+N_PS = 14400  # one day of PS sets (seed 000 section 3)
 
 
 def _ps(year: int = 2000, doy: int = 100, n: int = N_PS, sod0: float = 3.0) -> PsSets:
@@ -129,7 +129,7 @@ def test_field_line_columns_match_spacepy_called_directly(
 
     path, ps, _, _ = written
     df = psset.read(path)
-    pick = np.array([0, 137, 301, 455, 599])
+    pick = np.array([0, 1371, 3012, 4559, 7001, 9876, 12345, 14399])
     geo = gei_to_geo(ps.r_gei_m[pick], ps.t_s[pick]) / 6371.2e3
     iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
     ticks = spt.Ticktock(iso, "ISO")
@@ -155,7 +155,7 @@ def test_conjugate_mirror_point_has_the_local_field(
     df = psset.read(path)
     have = df["Mirror_Alt"].notna().to_numpy()
     assert have.mean() > 0.5  # most of an orbit has a conjugate point above 100 km
-    pick = np.flatnonzero(have)[::40]
+    pick = np.flatnonzero(have)[::700]
     gdz = np.stack([df["Mirror_Alt"], df["Mirror_Lat"], df["Mirror_Long"]], axis=1)[pick]
     iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
     ticks = spt.Ticktock(iso, "ISO")
