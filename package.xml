@@ -26,6 +26,8 @@
   <exec_depend>python3-sgp4</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-ppigrf-pip</exec_depend>
+  <exec_depend>python3-pandas</exec_depend>
+  <exec_depend>python3-spacepy-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ahrs-pip</test_depend>
