@@ -17,6 +17,7 @@ from sampex_att_ros.core.ground.time_offset import (
     rederive_ps,
 )
 from sampex_att_ros.core.streams.records import TamSamples
+from sampex_att_ros.io.mdf import write_mdf
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
 
 REQUIRED_S = 1.0  # issue 11: the injected offset is recovered within 1 s
@@ -132,3 +133,8 @@ def test_export_psset_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert "attitude columns: fill" in capsys.readouterr().out
     assert main(["export-psset", str(tmp_path / "missing"), "--out", str(tmp_path / "o2")]) == 2
     assert "missing" in capsys.readouterr().err
+    mdf = tmp_path / "mdf"
+    mdf.mkdir()
+    write_mdf(mdf, streams)
+    assert main(["export-psset", str(mdf), "--out", str(tmp_path / "o3")]) == 0
+    assert (tmp_path / "o3" / "PSSet_6sec_2012270_2012270.txt").exists()
