@@ -34,12 +34,16 @@ def offset_day(
     hours: float = 24.0,
     offset_s: float = 30.0,
     drift_s_per_day: float = 0.0,
+    accel_s_per_day2: float = 0.0,
     tam_noise_nT: float = 100.0,
     tam_bias_nT: float = 150.0,
     rod_field_rms_nT: float = 0.0,
     seed: int = 0,
 ) -> tuple[TelemetryStreams, float]:
-    """(streams with ps and tam, day start t_s).  offset(t) = offset_s + drift * (t - t0) / day."""
+    """(streams with ps, tam (and mta), day start t_s).
+
+    offset(t) = offset_s + drift tau + accel tau^2, tau = (t - t0) / day.
+    """
     t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
     tle = synthetic_sampex_tle(
         t0,
@@ -51,7 +55,8 @@ def offset_day(
     )
     n_ps = int(hours * 600)
     t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps, dtype=np.float64)
-    off = offset_s + drift_s_per_day * (t_ps - t0) / 86400.0
+    tau = (t_ps - t0) / 86400.0
+    off = offset_s + drift_s_per_day * tau + accel_s_per_day2 * tau**2
     r, v = propagate(tle, t_ps + off)
     lat, lon, alt = geodetic_from_gei(r, t_ps)
     sun = sun_direction_gei(t_ps)

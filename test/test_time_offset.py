@@ -48,6 +48,23 @@ def test_linear_drift_over_a_day_is_reported() -> None:
     np.testing.assert_allclose(res.offset_at(t), 20.0 + 30.0 * (t - t0) / 86400.0, atol=REQUIRED_S)
 
 
+def test_faster_than_linear_growth_is_followed_by_the_windows() -> None:
+    # drag near re-entry: 20 s + 10 s/day tau + 20 s/day^2 tau^2 (the reentry scenario's shape)
+    streams, t0 = offset_day(
+        hours=24.0,
+        offset_s=20.0,
+        drift_s_per_day=10.0,
+        accel_s_per_day2=20.0,
+        rod_field_rms_nT=3000.0,
+        seed=12,
+    )
+    res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
+    assert res.valid and res.drift_supported and res.piecewise, res.drift_statement
+    tau = (res.t_used_s - t0) / 86400.0
+    err = res.offset_at(res.t_used_s) - (20.0 + 10.0 * tau + 20.0 * tau**2)
+    assert np.sqrt(np.mean(err**2)) < REQUIRED_S
+
+
 def test_no_tam_is_a_clear_error() -> None:
     streams, _ = offset_day(hours=2.0)
     with pytest.raises(TimeOffsetError, match="no magnetometer"):

@@ -41,7 +41,10 @@ MF-set magnitude is compared directly).
    ``sigma^2 = 2 ms_min / (N_eff ms'')`` with ``N_eff`` = N / integrated
    autocorrelation time of the residuals.
 5. Drift: the same estimate in ``n_windows`` equal parts of the day and a weighted
-   straight line through them.  The drift is reported as supported only if every
+   straight line through them (seed 000 App. B tried a linear drift); when the
+   windows scatter about the line by more than ``max_reduced_chi2`` (an offset
+   growing faster than linearly, as drag does near re-entry) the offset applied is
+   the window estimates joined linearly.  The drift is reported as supported only if every
    window has a valid estimate and the slope differs from zero by at least
    ``drift_min_significance`` standard errors; otherwise the result says why not.
 
@@ -139,7 +142,13 @@ class TimeOffsetConfig(Config):
     block_s: float = param(900.0, unit="s", lo=10.0, description="moving-block bootstrap block length")
     n_bootstrap: int = param(200, lo=10, description="bootstrap resamples")
     seed: int = param(0, lo=0, description="bootstrap random seed")
-    n_windows: int = param(4, lo=0, hi=48, description="windows of the drift fit (0: no drift fit)")
+    n_windows: int = param(8, lo=0, hi=48, description="windows of the drift fit (0: no drift fit)")
+    max_reduced_chi2: float = param(
+        4.0,
+        lo=0.0,
+        lo_open=True,
+        description="above this reduced chi2 of the drift line the windows are joined piecewise instead",
+    )
     drift_min_significance: float = param(
         3.0, lo=0.0, description="|slope| / its standard error needed to report a drift"
     )
@@ -198,7 +207,9 @@ class TimeOffsetResult:
     ``offset_s`` / ``sigma_s`` (bootstrap) / ``sigma_curvature_s`` are NaN when
     ``valid`` is False; ``reason`` then says why.  ``rms_min_nT`` is the RMS at the
     offset, ``rms_zero_nT`` at no offset.  ``drift_s_per_day`` and its sigma are
-    NaN unless ``drift_supported``; ``drift_statement`` always says what was found.
+    NaN unless ``drift_supported``; ``piecewise`` when the windows depart from the
+    line by more than their uncertainties (``offset_at`` then joins the windows);
+    ``drift_statement`` always says what was found.
     ``t_used_s`` (K,) / ``b_meas_nT`` (calibrated) / ``b_raw_nT`` (as measured) /
     ``b_model_zero_nT`` / ``b_model_best_nT`` are the samples used (for Figures B1-B3 style plots).
     """
@@ -216,6 +227,7 @@ class TimeOffsetResult:
     fine: OffsetCurve
     windows: tuple[WindowEstimate, ...] = ()
     drift_supported: bool = False
+    piecewise: bool = False
     drift_s_per_day: float = float("nan")
     drift_sigma_s_per_day: float = float("nan")
     drift_intercept_s: float = float("nan")
@@ -228,8 +240,21 @@ class TimeOffsetResult:
     b_model_best_nT: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def offset_at(self, t_s: FloatArray) -> FloatArray:
-        """Offset (s) to apply at times ``t_s``: the drift line when supported, else constant."""
+        """Offset (s) to apply at times ``t_s``.
+
+        ``piecewise``: the window estimates joined linearly (extended linearly past
+        the first and last window mid-points); else the drift line when supported;
+        else the constant.
+        """
         t = np.asarray(t_s, dtype=np.float64)
+        if self.piecewise:
+            tm = np.array([w.t_mid_s for w in self.windows])
+            y = np.array([w.offset_s for w in self.windows])
+            pw: FloatArray = np.interp(t, tm, y)
+            lo, hi = t < tm[0], t > tm[-1]
+            pw[lo] = y[0] + (t[lo] - tm[0]) * (y[1] - y[0]) / (tm[1] - tm[0])
+            pw[hi] = y[-1] + (t[hi] - tm[-1]) * (y[-1] - y[-2]) / (tm[-1] - tm[-2])
+            return pw
         if self.drift_supported:
             out: FloatArray = (
                 self.drift_intercept_s + self.drift_s_per_day * (t - self.drift_t_ref_s) / 86400.0
@@ -598,6 +623,12 @@ def _drift(
             f"linear drift supported: {slope:+.2f} +- {slope_sig:.2f} s/day "
             f"({signif:.1f} sigma, {len(ok)} windows, reduced chi2 {chi2 / dof:.2f})"
         )
+        if chi2 / dof > cfg.max_reduced_chi2:
+            out["piecewise"] = True
+            out["drift_statement"] += (
+                f"; the windows depart from a straight line (reduced chi2 > {cfg.max_reduced_chi2:g}): "
+                "the offset is applied as the window estimates joined linearly"
+            )
     else:
         out["drift_s_per_day"] = float("nan")
         out["drift_sigma_s_per_day"] = float("nan")
