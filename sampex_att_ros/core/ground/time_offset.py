@@ -414,7 +414,8 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
     if k in (0, coarse_x.size - 1) or contrast < cfg.min_contrast:
         return bad(
             f"the RMS curve is too flat to locate a minimum: (edge - min) / min = {contrast:.3f} "
-            f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination)"
+            f"< {cfg.min_contrast:g} (magnetometer too noisy, e.g. torque-rod contamination, "
+            "or field-model error)"
         )
     # robust selection at the coarse minimum
     idx = np.flatnonzero(sel)
@@ -485,7 +486,7 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
         return _Fit(
             False,
             f"offset not determined: bootstrap uncertainty {sigma:.2f} s > {cfg.max_sigma_s:g} s "
-            "(magnetometer too noisy, e.g. torque-rod contamination in spin)",
+            "(magnetometer too noisy, e.g. torque-rod contamination in spin, or field-model error)",
             np.nan,
             np.nan,
             sigma_curv,
