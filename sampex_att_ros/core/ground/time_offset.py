@@ -30,22 +30,22 @@ MF-set magnitude is compared directly).
    ``fit_tam_scale`` a symmetric scale / non-orthogonality matrix D (regressors
    |B| u_j u_k): the attitude-independent TWOSTEP-style calibration.  The fit is
    first iterated on the vectors (``calibration_passes`` Gauss-Newton passes at the
-   coarse minimum: subtract ``b + C m``, refit), then kept linear in the scans.
+   coarse minimum: subtract ``b + D B + C m``, refit), then kept linear in the scans.
    ``b_meas_nT`` of the result is the calibrated magnitude.
 3. Fine scan (``fine_step_s`` over ``+-fine_half_width_s`` around the coarse
    minimum): exact, the PS position interpolated to ``t_i - dt`` (cubic Hermite on
    position and velocity) and the field model evaluated there at ``t_i``.  A
    parabola through the mean-square curve near its minimum gives the offset.
-4. Uncertainty: a moving-block bootstrap (blocks of ``block_s``, ``n_bootstrap``
-   resamples, seeded) of the fine mean-square curve; also the curvature estimate
+4. Uncertainty: a block bootstrap (non-overlapping blocks of ``block_s`` drawn with
+   replacement, ``n_bootstrap`` resamples, seeded) of the fine mean-square curve; also the curvature estimate
    ``sigma^2 = 2 ms_min / (N_eff ms'')`` with ``N_eff`` = N / integrated
    autocorrelation time of the residuals.
 5. Drift: the same estimate in ``n_windows`` equal parts of the day and a weighted
    straight line through them (seed 000 App. B tried a linear drift); when the
    windows scatter about the line by more than ``max_reduced_chi2`` (an offset
    growing faster than linearly, as drag does near re-entry) the offset applied is
-   the window estimates joined linearly.  The drift is reported as supported only if every
-   window has a valid estimate and the slope differs from zero by at least
+   the window estimates joined linearly.  The drift is reported as supported only
+   if every window has a valid estimate and the slope differs from zero by at least
    ``drift_min_significance`` standard errors; otherwise the result says why not.
 
 Bad input raises :class:`TimeOffsetError` (no or too few TAM samples, no PS
@@ -139,7 +139,7 @@ class TimeOffsetConfig(Config):
     min_contrast: float = param(
         0.2, lo=0.0, description="least (RMS at the search edges - RMS min) / RMS min"
     )
-    block_s: float = param(900.0, unit="s", lo=10.0, description="moving-block bootstrap block length")
+    block_s: float = param(900.0, unit="s", lo=10.0, description="block-bootstrap block length")
     n_bootstrap: int = param(200, lo=10, description="bootstrap resamples")
     seed: int = param(0, lo=0, description="bootstrap random seed")
     n_windows: int = param(8, lo=0, hi=48, description="windows of the drift fit (0: no drift fit)")
