@@ -454,7 +454,7 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
     ms_min = float(np.mean(res_j**2))
     n_eff = t_sel.size / _integrated_autocorr(res_j)
     sigma_curv = float(np.sqrt(2.0 * ms_min / (n_eff * curv)))
-    # moving-block bootstrap of the fine curve
+    # block bootstrap of the fine curve (non-overlapping time blocks)
     blocks = np.floor((t_sel - t_sel[0]) / cfg.block_s).astype(np.int64)
     nb = int(blocks.max()) + 1
     bsum = np.zeros((fine_x.size, nb))
