@@ -71,4 +71,18 @@ if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
 else
   say "sampex_att_ros up to date"
 fi
-say "ready: $VENV"
+# The environment ros2cli and launch need for this install (a venv is a ROS prefix):
+# `source .venv/setup.bash`, then `ros2 run/launch/topic/param ...` find the package.
+cat > "$VENV/setup.bash" <<'SETUP'
+# Source this file (bash) to use the sampex_att_ros install in this venv with ros2cli and
+# launch: `source .venv/setup.bash`, then `ros2 run sampex_att_ros player --ros-args ...`.
+_sampex_prefix=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+export AMENT_PREFIX_PATH="$_sampex_prefix${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+export PATH="$_sampex_prefix/bin${PATH:+:$PATH}"
+export LD_LIBRARY_PATH="$_sampex_prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+_sampex_site=$("$_sampex_prefix/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+export PYTHONPATH="$_sampex_site${PYTHONPATH:+:$PYTHONPATH}"
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+unset _sampex_prefix _sampex_site
+SETUP
+say "ready: $VENV (environment for ros2cli and launch: source $VENV/setup.bash)"

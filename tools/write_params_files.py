@@ -32,7 +32,10 @@ def _yaml(value: Any) -> str:
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_yaml(v) for v in value) + "]"
     if isinstance(value, float):
-        return repr(value)
+        text = repr(value)  # YAML 1.1 (PyYAML) reads 3e-08 as a string: write 3.0e-08
+        if "e" in text and "." not in text.split("e")[0]:
+            text = text.replace("e", ".0e", 1)
+        return text
     return str(value)
 
 

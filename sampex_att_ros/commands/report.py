@@ -40,7 +40,7 @@ __all__ = [
 #: Files written into DIR/report/.
 REPORT_FILES = ("summary.json", "summary.md", "acs_error.png")
 
-_SCORED_TOPICS = ("/acs/attitude", "/sampex/as_set")
+_SCORED_TOPICS = ("/acs/attitude", "/rtsf/odometry", "/sampex/as_set")
 _REASONS = {1: "sun-B sunlit", 2: "sun-B eclipse", 3: "no sun", 4: "bad input", 5: "no ephemeris"}
 
 
@@ -70,13 +70,14 @@ def _read(bag_path: Path) -> dict[str, Any]:
         topics = src.topics
         span = (src.start_ns, src.end_ns) if src.message_count else None
     streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
-                                      "ps"])
+                                      "ps", "rtsf_odometry"])
     return {
         "topics": topics,
         "span_ns": span,
         "truth": streams.get("truth"),
         "/sampex/as_set": streams.get("as_sets"),
         "/acs/attitude": streams.get("acs_attitude"),
+        "/rtsf/odometry": streams.get("rtsf_odometry"),
         "status": streams.get("acs_status"),
         "ground": streams.get("ground_attitude"),
         "ps": streams.get("ps"),

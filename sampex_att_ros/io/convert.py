@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
 from ..core.ground.records import GroundAttitude
+from ..core.rtsf.records import RtsfOdometry, RtsfStates, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns
@@ -494,4 +495,89 @@ def ground_from_messages(msgs: Sequence[Any]) -> GroundAttitude:
         pitch_rad=np.array([m.pitch for m in msgs], dtype=np.float64),
         zenith_rad=np.array([m.zenith for m in msgs], dtype=np.float64),
         azimuth_rad=np.array([m.azimuth for m in msgs], dtype=np.float64),
+    )
+
+
+# -- RTSF -----------------------------------------------------------------------------------
+def rtsf_odometry_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any]:
+    """nav_msgs/Odometry (frame gei, child sampex_body) of RTSF states.
+
+    Pose: position not estimated (zero, variances -1: unknown); orientation q_gei_body,
+    its covariance the attitude block of P turned into gei (rotations about the gei
+    axes, as REP-103 reads the pose covariance in ``header.frame_id``).  Twist (child
+    frame sampex_body): linear unknown (variances -1); angular the corrected rate
+    omega(+), its covariance the b block of P.
+    """
+    cls = b.cls
+    pose_cls = b.types("geometry_msgs/msg/PoseWithCovariance")
+    pose_t = b.types("geometry_msgs/msg/Pose")
+    point = b.types("geometry_msgs/msg/Point")
+    twist_cls = b.types("geometry_msgs/msg/TwistWithCovariance")
+    twist_t = b.types("geometry_msgs/msg/Twist")
+    ns = t_s_to_ns(states.t_s)
+    att_gei = _attitude_cov_gei(states.q_gei_body, states.covariance[:, :3, :3])
+    out = []
+    for i in range(len(states)):
+        pc = np.zeros((6, 6))
+        pc[0, 0] = pc[1, 1] = pc[2, 2] = -1.0
+        pc[3:, 3:] = att_gei[i]
+        tc = np.zeros((6, 6))
+        tc[0, 0] = tc[1, 1] = tc[2, 2] = -1.0
+        tc[3:, 3:] = states.covariance[i, 3:, 3:]
+        out.append(cls(
+            header=b.header(ns[i], GEI_FRAME), child_frame_id=BODY_FRAME,
+            pose=pose_cls(pose=pose_t(position=point(x=0.0, y=0.0, z=0.0),
+                                      orientation=b.quat(states.q_gei_body[i])),
+                          covariance=pc.reshape(36)),
+            twist=twist_cls(twist=twist_t(linear=b.vec(np.zeros(3)), angular=b.vec(states.omega_body_rps[i])),
+                            covariance=tc.reshape(36)),
+        ))
+    return out
+
+
+def _attitude_cov_gei(q_gei_body: FloatArray, p_body: FloatArray) -> FloatArray:
+    """(N, 3, 3) R(q) P R(q)^T: body attitude-error covariance as rotations about gei axes."""
+    from ..core.astro.frames import attitude_matrix
+
+    out = np.full(p_body.shape, np.nan)
+    good = np.all(np.isfinite(q_gei_body), axis=1) & (np.linalg.norm(q_gei_body, axis=1) > 0.0)
+    if np.any(good):
+        a = attitude_matrix(q_gei_body[good])  # v_body = A v_gei, so R = A^T
+        out[good] = np.einsum("nji,njk,nkl->nil", a, p_body[good], a)
+    return out
+
+
+def rtsf_odometry_from_messages(msgs: Sequence[Any]) -> RtsfOdometry:
+    """RtsfOdometry of Odometry messages."""
+    pc = np.array([np.asarray(m.pose.covariance, dtype=np.float64) for m in msgs]).reshape(len(msgs), 6, 6)
+    tc = np.array([np.asarray(m.twist.covariance, dtype=np.float64) for m in msgs]).reshape(len(msgs), 6, 6)
+    return RtsfOdometry(
+        t_s=_stamps(msgs), q_gei_body=_quat([m.pose.pose.orientation for m in msgs]),
+        omega_body_rps=_vec3([m.twist.twist.angular for m in msgs]),
+        attitude_cov_gei_rad2=np.ascontiguousarray(pc[:, 3:, 3:]),
+        rate_cov_body_rps2=np.ascontiguousarray(tc[:, 3:, 3:]),
+    )
+
+
+def rtsf_state_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any]:
+    """RtsfState messages (frame sampex_body) of RTSF states."""
+    cls = b.cls
+    ns = t_s_to_ns(states.t_s)
+    diag = np.diagonal(states.covariance, axis1=1, axis2=2)
+    return [cls(header=b.header(ns[i], BODY_FRAME), rate=b.vec(states.omega_body_rps[i]),
+                rate_correction=b.vec(states.b_rps[i]), covariance_diagonal=diag[i].copy(),
+                sun_angle=float(states.sun_angle_rad[i]), nis=float(states.nis[i]), mode=int(states.mode[i]))
+            for i in range(len(states))]
+
+
+def rtsf_state_from_messages(msgs: Sequence[Any]) -> RtsfStateSamples:
+    """RtsfStateSamples of RtsfState messages."""
+    return RtsfStateSamples(
+        t_s=_stamps(msgs), omega_body_rps=_vec3([m.rate for m in msgs]),
+        b_rps=_vec3([m.rate_correction for m in msgs]),
+        covariance_diagonal=np.array([np.asarray(m.covariance_diagonal, dtype=np.float64) for m in msgs]
+                                     ).reshape(len(msgs), 6),
+        sun_angle_rad=np.array([m.sun_angle for m in msgs], dtype=np.float64),
+        nis=np.array([m.nis for m in msgs], dtype=np.float64),
+        mode=np.array([m.mode for m in msgs], dtype=np.uint8),
     )

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..core.acs.records import AcsStatusSamples
 from ..core.ground.records import GroundAttitude
+from ..core.rtsf.records import RtsfOdometry, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from . import convert as cv
@@ -93,6 +94,12 @@ STREAMS: tuple[StreamSpec, ...] = (
                cv.as_sets_to_messages, cv.as_sets_from_messages, ESTIMATE, "regenerated AS sets"),
     StreamSpec("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus", AcsStatusSamples,
                cv.acs_status_to_messages, cv.acs_status_from_messages, ESTIMATE, "onboard-ACS status"),
+    StreamSpec("rtsf_odometry", "/rtsf/odometry", "nav_msgs/msg/Odometry", RtsfOdometry,
+               cv.rtsf_odometry_to_messages, cv.rtsf_odometry_from_messages, ESTIMATE,
+               "RTSF attitude and rate with covariances from P"),
+    StreamSpec("rtsf_state", "/rtsf/state", "sampex_att_msgs/msg/RtsfState", RtsfStateSamples,
+               cv.rtsf_state_to_messages, cv.rtsf_state_from_messages, ESTIMATE,
+               "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
     StreamSpec("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude", GroundAttitude,
                cv.ground_to_messages, cv.ground_from_messages, ESTIMATE,
                "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),

@@ -263,11 +263,15 @@ class RecorderNode(ProjectNode):
         if any(t not in self._subs for t in need):
             return
         listed = [t for t in self.params["topics"] if t not in self._skipped]
-        if any(t not in self._subs for t in listed):
+        # every subscription matched to its publisher(s): a producer's first messages are
+        # not lost to a match still in progress when the player starts (VOLATILE durability)
+        unmatched = [t for t in self._subs if self._subs[t].get_publisher_count() == 0]
+        if any(t not in self._subs for t in listed) or unmatched:
             if time.monotonic() - self._t0 < self.params["ready_timeout_s"]:
                 return
-            left = [t for t in listed if t not in self._subs]
-            self.get_logger().warning(f"ready_timeout_s passed; not yet on the graph: {', '.join(left)}")
+            left = [t for t in listed if t not in self._subs] + unmatched
+            self.get_logger().warning(f"ready_timeout_s passed; not yet on the graph or not matched: "
+                                      f"{', '.join(left)}")
         self.ack.announce()
         self.get_logger().info(f"ready: {len(self._subs)} topics")
 

@@ -187,7 +187,8 @@ class RtsfFilter:
                  "tam_bad_vector", "ps_bad_vector", "wheel_bad", "mta_bad", "updates_fss",
                  "updates_tam", "updates_b", "gated_fss", "gated_tam", "wheel_missing",
                  "wheel_stale", "mta_stale", "no_model_propagation", "da_batches",
-                 "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting"]
+                 "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting",
+                 "update_nonfinite", "reinit_nonfinite", "step_fault"]
         self._c: dict[str, float] = {n: 0.0 for n in names}
         for name in INPUTS:
             self._c[f"{name}_received"] = 0.0
@@ -196,6 +197,11 @@ class RtsfFilter:
             self._c[f"{name}_bad_stamp"] = 0.0
 
     # ------------------------------------------------------------------ API
+    @property
+    def pending(self) -> int:
+        """Measurement epochs waiting (for their PS set, or the end of their stamp)."""
+        return len(self._pending)
+
     @property
     def counters(self) -> dict[str, float]:
         """Counts for /diagnostics: received, rejected by reason, gated, re-initialisations, ..."""
@@ -393,7 +399,7 @@ class RtsfFilter:
         while self._history and self._history[0].t_s < ep.t_s - keep:
             self._history.popleft()
         if self._initialised:
-            self._step(ep)
+            self._safe_step(ep)
             return
         self._try_initialise()
 
@@ -431,7 +437,7 @@ class RtsfFilter:
         for ep in hist[j:]:
             if not self._initialised:
                 break
-            self._step(ep)
+            self._safe_step(ep)
 
     def _triad_at(self, ep: _Epoch) -> FloatArray | None:
         if not (ep.fss_ok and ep.tam_ok) or ep.sun_gei is None or ep.b_gei_T is None \
@@ -550,6 +556,15 @@ class RtsfFilter:
         self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
         self._h_prev = h1
 
+    def _safe_step(self, ep: _Epoch) -> None:
+        """:meth:`_step`, a numerical fault (overflow, a singular matrix) counted and followed
+        by a re-initialisation instead of raised: bad input never ends the filter."""
+        try:
+            self._step(ep)
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+            self._c["step_fault"] += 1.0
+            self._reinitialise(ep, "reinit_nonfinite")
+
     def _step(self, ep: _Epoch) -> None:
         cfg = self.config
         dt = ep.t_s - self._t
@@ -558,6 +573,9 @@ class RtsfFilter:
             return
         if dt > 0.0:
             self._propagate(ep, dt)
+            if not (np.all(np.isfinite(self._q)) and np.all(np.isfinite(self._p))):
+                self._reinitialise(ep, "reinit_nonfinite")  # a numerical fault: never carried on
+                return
         self._t = ep.t_s
         after_grace = ep.t_s - self._t_init >= cfg.grace_s
         update_b = cfg.mode != "no_b" and ep.t_s - self._t_b_upd >= cfg.t_upd_s - 1e-6
@@ -584,7 +602,9 @@ class RtsfFilter:
                     y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
                 dx, p_new, nis = joseph_update(self._p, y, h, self._r_fss, update_b=update_b)
                 tried["fss"] = False
-                if after_grace and nis > self._gate[2]:
+                if not _finite_update(dx, p_new, nis):
+                    c["update_nonfinite"] += 1.0
+                elif after_grace and nis > self._gate[2]:
                     c["gated_fss"] += 1.0
                 else:
                     self._q, self._b = apply_correction(self._q, self._b, dx)
@@ -605,7 +625,9 @@ class RtsfFilter:
                 y = ep.tam_b_body_T - v
                 dx, p_new, nis = joseph_update(self._p, y, h, self._r_tam, update_b=update_b)
                 tried["tam"] = False
-                if after_grace and nis > self._gate[3]:
+                if not _finite_update(dx, p_new, nis):
+                    c["update_nonfinite"] += 1.0
+                elif after_grace and nis > self._gate[3]:
                     c["gated_tam"] += 1.0
                 else:
                     self._q, self._b = apply_correction(self._q, self._b, dx)
@@ -659,6 +681,11 @@ class RtsfFilter:
             nis=np.array([r[6] for r in rows]), nis_dof=np.array([r[7] for r in rows], dtype=np.int64),
             mode=np.array([r[8] for r in rows], dtype=np.uint8))
         return {OUTPUT: rec}
+
+
+def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
+    """An update whose correction, covariance and NIS are all finite (else it is rejected)."""
+    return bool(np.all(np.isfinite(dx)) and np.all(np.isfinite(p_new)) and math.isfinite(nis))
 
 
 def _good(v: FloatArray) -> bool:

@@ -205,7 +205,7 @@ def propagate_dynamic(
                 u1 = a10 * g0 + a11 * g1 + a12 * g2
                 u2 = a20 * g0 + a21 * g1 + a22 * g2
                 rn = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-                if rn > 0.0:
+                if rn > _MIN_GG_RADIUS_M:  # no gravity-gradient torque for an implausible position
                     u0, u1, u2 = u0 / rn, u1 / rn, u2 / rn
                     j0 = im[0][0] * u0 + im[0][1] * u1 + im[0][2] * u2
                     j1 = im[1][0] * u0 + im[1][1] * u1 + im[1][2] * u2
@@ -317,6 +317,10 @@ def _moment(a: float, dt: float, k: int) -> float:
 
 
 #: 3-point Gauss-Legendre nodes and weights on [0, 1].
+#: Positions closer to the Earth's centre than this (m; below the surface) are bad input:
+#: the gravity-gradient torque (eq 6) is left out rather than blown up.
+_MIN_GG_RADIUS_M = 6.0e6
+
 _GL_X = (0.5 - math.sqrt(0.15), 0.5, 0.5 + math.sqrt(0.15))
 _GL_W = (5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0)
 

@@ -31,6 +31,8 @@ __all__ = [
     "MODE_INITIALISING",
     "MODE_PROPAGATING",
     "MODE_TAM_ONLY",
+    "RtsfOdometry",
+    "RtsfStateSamples",
     "RtsfStates",
 ]
 
@@ -76,3 +78,38 @@ class RtsfStates(_Stream):
         return cls(**{name: np.concatenate([getattr(p, name) for p in parts])
                       for name in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance",
                                    "sun_angle_rad", "nis", "nis_dof", "mode")})
+
+
+@dataclass(frozen=True)
+class RtsfOdometry(_Stream):
+    """/rtsf/odometry read back: t_s (N,); q_gei_body (N, 4); omega_body_rps (N, 3);
+    attitude_cov_gei_rad2 (N, 3, 3), the attitude-error block of P turned into gei (the
+    covariance of rotations about the gei axes); rate_cov_body_rps2 (N, 3, 3), the b block
+    of P (the uncertainty of the corrected rate, body)."""
+
+    t_s: FloatArray
+    q_gei_body: FloatArray
+    omega_body_rps: FloatArray
+    attitude_cov_gei_rad2: FloatArray
+    rate_cov_body_rps2: FloatArray
+
+    def __post_init__(self) -> None:
+        _check(self, {"q_gei_body": (4,), "omega_body_rps": (3,), "attitude_cov_gei_rad2": (3, 3),
+                      "rate_cov_body_rps2": (3, 3)})
+
+
+@dataclass(frozen=True)
+class RtsfStateSamples(_Stream):
+    """/rtsf/state read back: t_s (N,); omega_body_rps, b_rps (N, 3); covariance_diagonal
+    (N, 6) of P; sun_angle_rad, nis (N,); mode (N,) uint8."""
+
+    t_s: FloatArray
+    omega_body_rps: FloatArray
+    b_rps: FloatArray
+    covariance_diagonal: FloatArray
+    sun_angle_rad: FloatArray
+    nis: FloatArray
+    mode: NDArray[np.uint8]
+
+    def __post_init__(self) -> None:
+        _check(self, {"omega_body_rps": (3,), "b_rps": (3,), "covariance_diagonal": (6,)})
