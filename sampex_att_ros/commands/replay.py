@@ -53,6 +53,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="storage of the recorded bag")
     p.add_argument("--window", type=int, default=2000, help="player flow-control window (messages)")
     p.add_argument("--timeout", type=float, default=0.0, help="give up after this many seconds (0 = never)")
+    p.add_argument("--namespace", default="", help="run the whole graph under this namespace (its topics "
+                   "and /clock move with it; the recorded bag keeps the topics' own names)")
     p.set_defaults(run=run)
 
 
@@ -118,6 +120,11 @@ def run(args: argparse.Namespace) -> int:
     counts_file = out / "counts.yaml"
     counts_file.unlink(missing_ok=True)
     env = _isolated_env()
+    ns = args.namespace.strip("/")
+    if ns and not all(part.isidentifier() for part in ns.split("/")):
+        raise ValueError(f"--namespace {args.namespace!r}: not a ROS namespace")
+    # every node in the namespace, /clock (which use_sim_time reads by its absolute name) with it
+    ns_args = ["-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock"] if ns else []
     estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
     wait_for = [e.name for e in estimators]
     if "recorder" in names:
@@ -130,19 +137,20 @@ def run(args: argparse.Namespace) -> int:
             "-p", f"output:={bag_out}", "-p", f"storage:={args.storage}",
             "-p", f"topics:={_ros_list(record)}", "-p", "use_sim_time:=true",
             # Telemetry stamps are sample times: keep them as bag times.
-            "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}",
+            "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}", *ns_args,
         ], env=env, log_path=logs / "recorder.log"))
     for e in estimators:
-        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true", "-p", "exit_on_finished:=true"],
-                                      env=env, log_path=logs / f"{e.name}.log"))
+        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true", "-p", "exit_on_finished:=true",
+                                               *ns_args], env=env, log_path=logs / f"{e.name}.log"))
     player_args = ["-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
                    "-p", f"window:={args.window}"]
     if wait_for:
         player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    player_args += ns_args
     plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
 
-    print(f"replay: {args.bag} -> {bag_out} (ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}; nodes {', '.join(names)})",
-          flush=True)
+    where = f"ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}" + (f", namespace /{ns}" if ns else "")
+    print(f"replay: {args.bag} -> {bag_out} ({where}; nodes {', '.join(names)})", flush=True)
     children: list[NodeProcess] = []
     t0 = time.monotonic()
     try:

@@ -71,7 +71,15 @@ from .params import (
     reject_unknown_overrides,
     topic_list,
 )
-from .qos import ack_qos, data_qos, latched_qos, lean_publisher_events, lean_subscription_events, wall_timer
+from .qos import (
+    ack_qos,
+    data_qos,
+    graph_name,
+    latched_qos,
+    lean_publisher_events,
+    lean_subscription_events,
+    wall_timer,
+)
 
 __all__ = [
     "ACK_TOPIC",
@@ -92,6 +100,7 @@ __all__ = [
     "check_params_files",
     "data_qos",
     "declare_parameters",
+    "graph_name",
     "greater_than",
     "latched_qos",
     "lean_publisher_events",

@@ -48,6 +48,7 @@ from .common import (
     ProjectNode,
     at_least,
     data_qos,
+    graph_name,
     greater_than,
     lean_publisher_events,
     lean_subscription_events,
@@ -129,7 +130,8 @@ class EstimatorNode(ProjectNode):
         self.published: dict[str, int] = {}
         for name in spec.outputs:
             s = stream(name)
-            self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), s.topic, data_qos(depth),
+            self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), graph_name(s.topic),
+                                                        data_qos(depth),
                                                         event_callbacks=lean_publisher_events())
             self.published[s.topic] = 0
         self.flushed = False
@@ -143,7 +145,7 @@ class EstimatorNode(ProjectNode):
         self._subs: dict[str, Any] = {}
         for name, s in self._inputs.items():
             self._subs[name] = self.create_subscription(
-                message_class(s.msgtype), s.topic, self.faults.guard(self._receiver(name), name),
+                message_class(s.msgtype), graph_name(s.topic), self.faults.guard(self._receiver(name), name),
                 data_qos(depth), event_callbacks=lean_subscription_events(self._on_lost(s.topic)))
         # armed only while unfed messages wait: an idle timer still wakes the executor up
         self._batch_timer = wall_timer(self, float(p["batch_period_s"]),

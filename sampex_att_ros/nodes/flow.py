@@ -53,8 +53,9 @@ from .qos import ack_qos, latched_qos, wall_timer
 
 __all__ = ["ACK_TOPIC", "STATUS_TOPIC", "AckReporter", "ConsumerState", "FlowLedger"]
 
-STATUS_TOPIC = "/replay/status"
-ACK_TOPIC = "/replay/ack"
+#: Relative names: a namespace moves the replay protocol with the graph.
+STATUS_TOPIC = "replay/status"
+ACK_TOPIC = "replay/ack"
 
 
 class AckReporter:

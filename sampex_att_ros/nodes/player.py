@@ -49,6 +49,7 @@ from .common import (
     ack_qos,
     at_least,
     data_qos,
+    graph_name,
     latched_qos,
     message_class,
     non_empty,
@@ -164,9 +165,12 @@ class PlayerNode(ProjectNode):
                     self.expected[m.topic] += 1
 
         depth = p["qos_depth"]
-        self._pubs = {t: self.create_publisher(classes[t], t, data_qos(depth)) for t in self.topics}
+        # bag topics under their relative names: a namespace moves them with the graph
+        self._pubs = {t: self.create_publisher(classes[t], graph_name(t), data_qos(depth))
+                      for t in self.topics}
         self._clock_pub = (
-            self.create_publisher(Clock, "/clock", data_qos(100)) if p["publish_clock"] else None
+            # relative too: in a namespace the graph's nodes remap /clock to <ns>/clock
+            self.create_publisher(Clock, "clock", data_qos(100)) if p["publish_clock"] else None
         )
         self._status_pub = self.create_publisher(ReplayStatus, STATUS_TOPIC, latched_qos())
         self._ack_sub = self.create_subscription(

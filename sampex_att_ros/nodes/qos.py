@@ -11,8 +11,8 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ["ack_qos", "data_qos", "latched_qos", "lean_publisher_events", "lean_subscription_events",
-           "wall_timer"]
+__all__ = ["ack_qos", "data_qos", "graph_name", "latched_qos", "lean_publisher_events",
+           "lean_subscription_events", "wall_timer"]
 
 
 def data_qos(depth: int) -> QoSProfile:
@@ -58,3 +58,13 @@ def lean_subscription_events(on_lost: Callable[[Any], None]) -> SubscriptionEven
 def lean_publisher_events() -> PublisherEventCallbacks:
     """Event callbacks of a data publisher: none (see :func:`lean_subscription_events`)."""
     return PublisherEventCallbacks(use_default_callbacks=False)
+
+
+def graph_name(topic: str) -> str:
+    """The name a node uses for a stream topic: relative (``sampex/fss`` for ``/sampex/fss``).
+
+    Topics are named absolute in bags, acks and the stream table; nodes create their
+    publishers and subscriptions under the relative name, so a namespace (``-r __ns:=/sat1``)
+    or a remap moves the whole graph.  In the root namespace both are the same topic.
+    """
+    return topic.lstrip("/")

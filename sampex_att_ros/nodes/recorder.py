@@ -194,11 +194,21 @@ class RecorderNode(ProjectNode):
             return topic in listed
         return topic not in self.params["exclude_topics"]
 
+    def _bag_name(self, full: str) -> str | None:
+        """The name a graph topic is recorded under: the part below this node's namespace
+        (``/sat1/sampex/fss`` -> ``/sampex/fss`` for a recorder in ``/sat1``), so a
+        namespaced graph records a bag like any other; None for a topic outside it."""
+        ns = self.get_namespace().rstrip("/")
+        if not ns:
+            return full
+        return full[len(ns):] if full.startswith(ns + "/") else None
+
     def _discover(self) -> None:
         if self._writer is None:
             return
-        for topic, types in self.get_topic_names_and_types():
-            if topic in self._subs or topic in self._skipped or not self._wanted(topic):
+        for full, types in self.get_topic_names_and_types():
+            topic = self._bag_name(full)
+            if topic is None or topic in self._subs or topic in self._skipped or not self._wanted(topic):
                 continue
             msgtype = types[0]
             why = None
@@ -226,12 +236,13 @@ class RecorderNode(ProjectNode):
             self.ack.add_topic(topic)
             self._subs[topic] = self.create_subscription(
                 cls,
-                topic,
+                full,
                 self.faults.guard(lambda data, t=topic: self._on_msg(t, data), f"topic {topic}"),
                 data_qos(self.params["qos_depth"]),
                 raw=True,
             )
-            self.get_logger().info(f"recording {topic} ({msgtype})")
+            self.get_logger().info(f"recording {full} as {topic} ({msgtype})" if full != topic
+                                   else f"recording {topic} ({msgtype})")
         if not self.ack.announced:
             self._maybe_announce()
 

@@ -1,0 +1,115 @@
+"""The graph as a ROS user runs it: two graphs side by side under namespaces, SIGINT to the
+player ending the whole graph cleanly, list parameters with values, a launch-written params
+file (``!!python/tuple``) accepted."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from ros_helpers import REPO, NodeProcess, next_domain_id, ros_env
+
+from sampex_att_ros.io.sources import open_source, source_summary
+
+pytestmark = pytest.mark.ros
+
+BAG = REPO / "bags" / "default.mcap"
+
+
+def _replay(out: Path, env: dict[str, str], *extra: str) -> subprocess.Popen[str]:
+    cmd = [sys.executable, "-m", "sampex_att_ros.cli", "replay", str(BAG), "--out", str(out),
+           "--nodes", "player,acs_triad,ground_correction,recorder", *extra]
+    return subprocess.Popen(cmd, env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def test_two_graphs_side_by_side_under_namespaces(tmp_path: Path) -> None:
+    env = ros_env(next_domain_id())  # one DDS domain for both graphs: only the namespaces separate them
+    a = _replay(tmp_path / "a", env, "--namespace", "sat1")
+    b = _replay(tmp_path / "b", env, "--namespace", "sat2")
+    out_a, _ = a.communicate(timeout=400)
+    out_b, _ = b.communicate(timeout=400)
+    assert a.returncode == 0, out_a
+    assert b.returncode == 0, out_b
+    src = source_summary(BAG)
+    for d in ("a", "b"):
+        got = source_summary(tmp_path / d / "bag")
+        for topic, info in src.items():  # every input topic complete, under its own name
+            assert got[topic].count == info.count, (d, topic)
+        assert got["/acs/attitude"].count > 100
+        assert got["/ground/attitude"].count == src["/sampex/ephemeris"].count
+        counts = yaml.safe_load((tmp_path / d / "counts.yaml").read_text())["topics"]
+        assert all(c["published"] == c["recorded"] for c in counts.values() if c["published"] is not None)
+
+
+def test_sigint_to_the_player_ends_the_graph_cleanly(tmp_path: Path) -> None:
+    env = ros_env()
+    out = tmp_path / "bag"
+    rec = NodeProcess("recorder", ["-p", f"output:={out}", "-p", "bag_time:=header",
+                                   "-p", "use_sim_time:=true"], env=env, log_path=tmp_path / "rec.log")
+    acs = NodeProcess("acs_triad", ["-p", "exit_on_finished:=true", "-p", "use_sim_time:=true"],
+                      env=env, log_path=tmp_path / "acs.log")
+    play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=5.0",
+                                  "-p", "wait_for:=[recorder,acs_triad]"],
+                       env=env, log_path=tmp_path / "play.log")
+    with rec, acs, play:
+        assert play.wait_for_output("playing at rate", 90), play.output
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and "acs_triad" not in rec.output:
+            time.sleep(0.2)
+        time.sleep(3.0)  # some bag time replayed (at 5x real time)
+        assert play.proc is not None
+        os.killpg(play.proc.pid, signal.SIGINT)
+        assert play.wait(timeout=30) == 0, play.output
+        assert acs.wait(timeout=30) == 0, acs.output
+        assert rec.wait(timeout=30) == 0, rec.output
+    assert "ABORTED" in play.output and "Traceback" not in rec.output + acs.output + play.output
+    with open_source(out) as bag:  # readable, with what was received
+        assert bag.topics["/sampex/tam"].count > 10
+        assert bag.topics["/sampex/tam"].count < source_summary(BAG)["/sampex/tam"].count
+        assert "/acs/status" in bag.topics and bag.topics["/acs/status"].count > 0
+
+
+def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_path: Path) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+
+    env = ros_env()
+    params = tmp_path / "launch_params.yaml"  # what launch_ros writes for a list argument
+    params.write_text("/**:\n  ros__parameters:\n    exclude_topics: !!python/tuple\n    - /rosout\n"
+                      "    - /clock\n")
+    rec = NodeProcess("recorder", ["--params-file", str(params), "-p", f"output:={tmp_path / 'b'}"],
+                      env=env, log_path=tmp_path / "rec.log")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("param_probe", context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    try:
+        with rec:
+            assert rec.wait_for_output("recording to", 60), rec.output
+            client = AsyncParameterClient(node, "recorder")
+            assert client.wait_for_services(timeout_sec=30)
+            names_f = client.list_parameters()
+            executor.spin_until_future_complete(names_f, timeout_sec=30)
+            names = list(names_f.result().result.names)
+            assert {"topics", "exclude_topics", "output"} <= set(names)
+            got_f = client.get_parameters(names)
+            executor.spin_until_future_complete(got_f, timeout_sec=30)
+            got = got_f.result().values
+            values = {n: parameter_value_to_python(v) for n, v in zip(names, got, strict=True)}
+            assert values["topics"] == [] and values["exclude_topics"] == ["/rosout", "/clock"]
+            assert all(v.type != 0 for v in got_f.result().values)  # every one set (not NOT_SET)
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+    assert rec.proc is not None and rec.proc.returncode == 0, rec.output
