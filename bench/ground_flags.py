@@ -77,7 +77,7 @@ def _conditions(day: Any, t: np.ndarray, spin_record: np.ndarray) -> np.ndarray:
     spin_modes = {MODE_NAMES.index(m) for m in ("spin",) if m in MODE_NAMES}
     trans_modes = {MODE_NAMES.index(m) for m in ("spin_up", "spin_down") if m in MODE_NAMES}
     mode = _nearest(tr.t_s, tr.mode, t)
-    coast = _nearest(tr.t_s, tr.coast, t).astype(bool)
+    coast = _nearest(tr.t_s, tr.acs_coast, t).astype(bool)  # the simulated ACS in coast
     sun_b = np.degrees(_nearest(tr.t_s, tr.sun_b_angle_rad, t))
     tel = [(e.start_s, e.end_s + 60.0) for e in day.events if e.kind == KIND_TELEMETRY_GAP]
     mfg = [(e.start_s, e.end_s) for e in day.events if e.kind == KIND_MF_GAP]

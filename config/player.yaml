@@ -19,6 +19,8 @@ player:
     discovery_wait_s: 2.0      # rate 0, wait_for empty: wait this long for running consumers to be discovered
     startup_timeout_s: 30.0    # give up (exit 1, nothing published) when consumers are missing; 0 = never
     stall_timeout_s: 30.0      # give up (exit 1) when waiting and no acknowledged count grew this long; 0 = never
+    consumer_timeout_s: 10.0   # a flow-controlled consumer silent this long has left: reported, and a
+                               #   wait for it ends the replay (exit 1); 0 = never
     finish_timeout_s: 10.0     # after FINISHED, wait at most this long for consumers to report finished
     linger_s: 1.0              # after FINISHED with no consumer waited for, keep the latched status up this long
     publish_clock: true        # publish /clock (bag time)

@@ -113,3 +113,26 @@ def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_pat
         node.destroy_node()
         rclpy.shutdown(context=ctx)
     assert rec.proc is not None and rec.proc.returncode == 0, rec.output
+
+
+def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
+    from sampex_att_ros.cli import main as cli
+
+    bag = tmp_path / "day"
+    assert cli(["simulate", "--scenario", "orr_nominal", "--hours", "8", "--out", str(bag)]) == 0
+    env = ros_env()
+    rec = NodeProcess("recorder", ["-p", f"output:={tmp_path / 'rec'}", "-p", "bag_time:=header"],
+                      env=env, log_path=tmp_path / "rec.log")
+    play = NodeProcess("player", ["-p", f"bag:={bag}", "-p", "rate:=0.0", "-p", "wait_for:=[recorder]",
+                                  "-p", "consumer_timeout_s:=2.0", "-p", "stall_timeout_s:=60.0"],
+                       env=env, log_path=tmp_path / "play.log")
+    with rec, play:
+        assert play.wait_for_output("playing at rate", 90), play.output
+        assert rec.proc is not None
+        os.killpg(rec.proc.pid, signal.SIGKILL)  # the recorder dies without a word
+        t0 = time.monotonic()
+        code = play.wait(timeout=60)
+        waited = time.monotonic() - t0
+    assert code == 1, play.output
+    assert "consumer recorder left the graph" in play.output, play.output
+    assert waited < 30.0, (waited, play.output)  # noticed long before stall_timeout_s (60 s)

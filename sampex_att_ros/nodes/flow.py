@@ -225,6 +225,7 @@ class ConsumerState:
     finished: bool = False
     late: bool = False
     last_progress: float = 0.0
+    last_seen: float = 0.0
 
     def done(self, topic: str) -> int:
         """Messages of ``topic`` accounted for: acknowledged plus missed before hello."""
@@ -269,6 +270,7 @@ class FlowLedger:
             self.last_progress = now
         st.topics = {t for t in topics if t in self.published}
         st.depth = int(depth)
+        st.last_seen = now
         for t, c in zip(topics, counts, strict=False):
             if t not in self.published:
                 continue
@@ -341,6 +343,12 @@ class FlowLedger:
 
     def all_acked(self) -> bool:
         return not self.behind()
+
+    def departed(self, now: float, timeout_s: float) -> list[str]:
+        """Flow-controlled consumers not finished and silent for more than ``timeout_s``
+        (consumers heartbeat every 0.5 s): they have left the graph."""
+        return [c for c in self.controlled()
+                if not self.consumers[c].finished and now - self.consumers[c].last_seen > timeout_s]
 
     def unfinished(self) -> list[str]:
         """Controlled consumers that have not reported finished."""

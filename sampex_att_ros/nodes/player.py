@@ -96,6 +96,9 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("stall_timeout_s", 30.0, "give up (exit 1) when the player waits for acknowledgements and no "
               "acknowledged count has increased for this long, s; 0 = never", check=at_least(0.0),
               read_only=True),
+    ParamSpec("consumer_timeout_s", 10.0, "a flow-controlled consumer silent this long (no ack; consumers "
+              "heartbeat every 0.5 s) has left: reported at once, and a wait for it ends the replay "
+              "(exit 1); 0 = never", check=at_least(0.0), read_only=True),
     ParamSpec("finish_timeout_s", 10.0, "after FINISHED, wait this long at most for flow-controlled "
               "consumers to report finished", check=at_least(0.0), read_only=True),
     ParamSpec("linger_s", 1.0, "after FINISHED, keep the latched status up this long when no consumer is "
@@ -196,6 +199,8 @@ class PlayerNode(ProjectNode):
 
         wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
+        self._reported_gone: set[str] = set()
+        wall_timer(self, 1.0, self.faults.guard(self._report_departed, "consumers"))
         # stamped with the bag time published on /clock: the time base of the graph
         self.diagnostics = Diagnostics(self, self._diag,
                                        stamp_ns=(lambda: self._last_t_ns) if p["publish_clock"] else None)
@@ -361,7 +366,15 @@ class PlayerNode(ProjectNode):
             while not ready():
                 if self._stop_event.is_set():
                     raise _StopRequestError
-                quiet = time.monotonic() - max(t_wait, self.flow.last_progress)
+                now = time.monotonic()
+                gone_after = self.params["consumer_timeout_s"]
+                gone = self.flow.departed(now, gone_after) if gone_after > 0 else []
+                if gone:
+                    raise BagError(
+                        f"consumer {', '.join(gone)} left the graph (no acknowledgement for "
+                        f"{gone_after:g} s, consumer_timeout_s) while {what}; replay abandoned"
+                    )
+                quiet = now - max(t_wait, self.flow.last_progress)
                 if stall > 0 and quiet > stall:
                     behind = self.flow.behind()
                     lag = "; ".join(
@@ -462,6 +475,17 @@ class PlayerNode(ProjectNode):
                 self.finish(0)
 
     # -- status and diagnostics -------------------------------------------------------------
+    def _report_departed(self) -> None:
+        """Log, once, every flow-controlled consumer that has stopped acknowledging."""
+        timeout = self.params["consumer_timeout_s"]
+        if timeout <= 0 or self.state not in ("playing",):
+            return
+        with self._cv:
+            gone = [c for c in self.flow.departed(time.monotonic(), timeout) if c not in self._reported_gone]
+        for c in gone:
+            self._reported_gone.add(c)
+            self.get_logger().error(f"consumer {c} left the graph: no acknowledgement for {timeout:g} s")
+
     def _publish_status(self) -> None:
         msg = ReplayStatus()
         t = self._last_t_ns
