@@ -115,6 +115,9 @@ def test_report_files(simulated: dict[str, Any]) -> None:
     assert (rep / "acs_error.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     md = (rep / "summary.md").read_text()
     assert "| /acs/attitude |" in md and "/truth/state" in md
+    page = (rep / "report.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and page.count("data:image/png;base64,") >= 3
+    assert "Accuracy per estimator" in page and "Ground correction per Att_Flag" in page
     code, out, _ = run_cli("report", str(simulated["dir"]), "--json")
     assert code == 0 and json.loads(out)["truth"] is True
 

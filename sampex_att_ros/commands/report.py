@@ -38,7 +38,7 @@ __all__ = [
 ]
 
 #: Files written into DIR/report/.
-REPORT_FILES = ("summary.json", "summary.md", "acs_error.png")
+REPORT_FILES = ("summary.json", "summary.md", "report.html", "acs_error.png")
 
 _SCORED_TOPICS = ("/acs/attitude", "/rtsf/odometry", "/sampex/as_set")
 _REASONS = {1: "sun-B sunlit", 2: "sun-B eclipse", 3: "no sun", 4: "bad input", 5: "no ephemeris"}
@@ -70,7 +70,7 @@ def _read(bag_path: Path) -> dict[str, Any]:
         topics = src.topics
         span = (src.start_ns, src.end_ns) if src.message_count else None
     streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
-                                      "ps", "rtsf_odometry"])
+                                      "ps", "rtsf_odometry", "rtsf_state"])
     return {
         "topics": topics,
         "span_ns": span,
@@ -78,6 +78,7 @@ def _read(bag_path: Path) -> dict[str, Any]:
         "/sampex/as_set": streams.get("as_sets"),
         "/acs/attitude": streams.get("acs_attitude"),
         "/rtsf/odometry": streams.get("rtsf_odometry"),
+        "rtsf_state": streams.get("rtsf_state"),
         "status": streams.get("acs_status"),
         "ground": streams.get("ground_attitude"),
         "ps": streams.get("ps"),
@@ -142,7 +143,7 @@ def build_summary(bag_path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
         ground = data["ground"]
         if ground is not None and len(ground):
             summary["ground_flags"] = _ground_by_flag(ground, truth, data["ps"])
-    return summary, {"status": status, "scores": scores}
+    return summary, {"status": status, "scores": scores, "data": data}
 
 
 def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
@@ -319,9 +320,18 @@ def write_report(out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
     summary, plot = build_summary(bag_path)
     report_dir = out_dir / "report"
     report_dir.mkdir(exist_ok=True)
-    files = [report_dir / "summary.json", report_dir / "summary.md"]
+    files = [report_dir / "summary.json", report_dir / "summary.md", report_dir / "report.html"]
     files[0].write_text(json.dumps(summary, indent=2) + "\n")
     files[1].write_text(render_markdown(summary))
+    from .report_html import write_html
+
+    counts_file = out_dir / "counts.yaml"
+    counts = None
+    if counts_file.exists():
+        import yaml  # type: ignore[import-untyped]
+
+        counts = (yaml.safe_load(counts_file.read_text()) or {}).get("topics")
+    write_html(files[2], summary, plot["data"], counts)
     png = report_dir / "acs_error.png"
     if _plot(png, plot):
         files.append(png)
