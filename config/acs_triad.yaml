@@ -51,6 +51,8 @@ acs_triad:
     batch_size: 64                  # feed the estimator once this many messages have arrived
     batch_period_s: 0.02            # or once the oldest unfed message has waited this long (wall
                                     #   clock, s)
+    ready_timeout_s: 5.0            # before saying hello to the player, wait at most this long for
+                                    #   a subscriber on every output (s)
     exit_on_finished: false         # end the node (exit 0) once the replay is FINISHED or ABORTED
                                     #   and the output flushed (true in the launch file and in sampex-
                                     #   att replay)

@@ -35,7 +35,7 @@ __all__ = [
 
 #: Node-only parameters of an estimator node (declared by nodes/estimator.py).
 ESTIMATOR_NODE_PARAMS = ("qos_depth", "consumer_name", "batch_size", "batch_period_s",
-                         "exit_on_finished")
+                         "ready_timeout_s", "exit_on_finished")
 
 
 class ParamsFileError(SampexAttError, ValueError):

@@ -97,6 +97,9 @@ def node_specs(name: str) -> tuple[ParamSpec, ...]:
         ParamSpec("batch_period_s", 0.02,
                   "or once the oldest unfed message has waited this long (wall clock, s)",
                   check=greater_than(0.0), read_only=True),
+        ParamSpec("ready_timeout_s", 5.0,
+                  "before saying hello to the player, wait at most this long for a subscriber on every "
+                  "output (s)", check=at_least(0.0), read_only=True),
         ParamSpec("exit_on_finished", False,
                   "end the node (exit 0) once the replay is FINISHED or ABORTED and the output flushed "
                   "(true in the launch file and in sampex-att replay)"),
@@ -152,8 +155,27 @@ class EstimatorNode(ProjectNode):
                                        self.faults.guard(self._on_timer, "batch"))
         self._batch_timer.cancel()
         self.diagnostics = Diagnostics(self, self._diag)
+        # Say hello (let the player start) once every output has a matched subscriber, so a
+        # recorder's subscriptions are matched from this side too and the first outputs are
+        # not lost (VOLATILE durability), or after ready_timeout_s in a graph nobody records.
+        self._t_start = time.monotonic()
+        self._ready_timer = wall_timer(self, 0.05, self.faults.guard(self._announce_when_matched, "start"))
+        self.get_logger().info(f"{spec.name} configured: {self.config}")
+
+    def _announce_when_matched(self) -> None:
+        if self.ack.announced:
+            self._ready_timer.cancel()
+            return
+        unmatched = [t for t, pub in self._pubs.items() if pub.get_subscription_count() == 0]
+        waited = time.monotonic() - self._t_start
+        if unmatched and waited < self.params["ready_timeout_s"]:
+            return
+        self._ready_timer.cancel()
         self.ack.announce()
-        self.get_logger().info(f"{spec.name} ready: {self.config}")
+        if unmatched:
+            self.get_logger().info(f"ready ({', '.join(unmatched)} not subscribed after {waited:.1f} s)")
+        else:
+            self.get_logger().info("ready: every output subscribed")
 
     # -- inputs --------------------------------------------------------------------------------
     def _receiver(self, name: str) -> Callable[[Any], None]:

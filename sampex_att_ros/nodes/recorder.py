@@ -29,6 +29,7 @@
 
 from __future__ import annotations
 
+import math
 import shutil
 import time
 from collections.abc import Sequence
@@ -53,6 +54,7 @@ from .common import (
     at_least,
     data_qos,
     greater_than,
+    lean_subscription_events,
     message_class,
     non_empty,
     one_of,
@@ -177,6 +179,8 @@ class RecorderNode(ProjectNode):
         self._rate = 0.0
         #: producers seen on /replay/ack: consumer -> (finished, {topic: published})
         self.producers: dict[str, tuple[bool, dict[str, int]]] = {}
+        self._producer_seen: dict[str, float] = {}  # when each producer last acked (monotonic)
+        self.lost: dict[str, int] = {}  # DDS message-lost events per topic
         self.create_subscription(ReplayAck, ACK_TOPIC, self.faults.guard(self._on_ack, "ack"), ack_qos())
         self.ack = AckReporter(
             self, p["consumer_name"], every=p["ack_every"], announce=False, on_finished=self._on_complete,
@@ -240,11 +244,19 @@ class RecorderNode(ProjectNode):
                 self.faults.guard(lambda data, t=topic: self._on_msg(t, data), f"topic {topic}"),
                 data_qos(self.params["qos_depth"]),
                 raw=True,
+                event_callbacks=lean_subscription_events(self._on_lost_cb(topic)),
             )
             self.get_logger().info(f"recording {full} as {topic} ({msgtype})" if full != topic
                                    else f"recording {topic} ({msgtype})")
         if not self.ack.announced:
             self._maybe_announce()
+
+    def _on_lost_cb(self, topic: str) -> Any:
+        def on_lost(status: Any) -> None:
+            n = int(getattr(status, "total_count_change", 1))
+            self.lost[topic] = self.lost.get(topic, 0) + n
+            self.get_logger().error(f"DDS reports {n} message(s) lost on {topic}", throttle_duration_sec=1.0)
+        return on_lost
 
     def _skip(self, topic: str, why: str) -> None:
         self._skipped[topic] = why
@@ -317,6 +329,7 @@ class RecorderNode(ProjectNode):
         if msg.published_topics and msg.consumer != self.params["consumer_name"]:
             counts = {t: int(c) for t, c in zip(msg.published_topics, msg.published_counts, strict=False)}
             self.producers[msg.consumer] = (bool(msg.finished), counts)
+            self._producer_seen[msg.consumer] = time.monotonic()
 
     def expected(self) -> dict[str, tuple[str, int]]:
         """Recorded topics with a known publisher total: topic -> (publisher, count)."""
@@ -366,11 +379,17 @@ class RecorderNode(ProjectNode):
         if not self.params["exit_on_finished"]:
             return
         waiting = self._producers_waiting()
+        timeout = self.params["incomplete_timeout_s"]
+        # a producer still working (not finished, acking: it heartbeats every 0.5 s) is waited
+        # for however long it takes; one that went silent, or finished while its messages stay
+        # missing, for incomplete_timeout_s
+        working = [p for p in waiting if not self.producers[p][0]
+                   and now - self._producer_seen.get(p, -math.inf) < timeout]
         if not waiting:
             self._close_bag()
             self.ack.mark_finished()
             self._closed_at = now
-        elif now - max(self._finishing_since, self._last_msg) >= self.params["incomplete_timeout_s"]:
+        elif not working and now - max(self._finishing_since, self._last_msg) >= timeout:
             short = {t: (self.counts.get(t, 0), c) for t, (who, c) in self.expected().items()
                      if self.counts.get(t, 0) < c}
             self._shortfall = short
@@ -452,6 +471,7 @@ class RecorderNode(ProjectNode):
             "bag_time": self._times.mode,
             "restamped": self._times.restamped,
             "missing": sum(pub - got for got, pub in self._shortfall.values()),
+            "lost_dds": sum(self.lost.values()),
             "faults": self.faults.count,
         }
         values.update({f"recorded {t}": c for t, c in sorted(self.counts.items())})
