@@ -146,6 +146,20 @@ def build_summary(bag_path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     return summary, {"status": status, "scores": scores, "data": data}
 
 
+def true_pitch_rad(ground: Any, truth: Any, ps: Any) -> np.ndarray | None:
+    """(N,) the true pitch at the ground records: the true attitude with the PS sets' position
+    and model field interpolated to the record times (the product's own geometry,
+    :func:`~sampex_att_ros.core.ground.pointing.boresight_angles`); None without PS sets."""
+    from ..core.ground.pointing import boresight_angles
+    from ..core.scoring import truth_at
+
+    if ps is None or len(ps) < 2:
+        return None
+    r = np.stack([np.interp(ground.t_s, ps.t_s, ps.r_gei_m[:, k]) for k in range(3)], axis=1)
+    b = np.stack([np.interp(ground.t_s, ps.t_s, ps.b_model_gei_T[:, k]) for k in range(3)], axis=1)
+    return boresight_angles(truth_at(truth.t_s, truth.q_gei_body, ground.t_s), r, b)[0]
+
+
 def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
     """Per Att_Flag: records, attitude error vs truth and |pitch error| (deg) of /ground/attitude.
 
@@ -153,20 +167,14 @@ def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
     boresight +Z) with the true attitude and the PS sets' position and model field
     interpolated to the record time.
     """
-    from ..core.ground.pointing import boresight_angles
-    from ..core.scoring import score_attitude, truth_at
+    from ..core.scoring import score_attitude
 
     out: dict[str, Any] = {}
     good = np.all(np.isfinite(ground.q_gei_body), axis=1)
     q = np.where(good[:, None], ground.q_gei_body, np.array([0.0, 0.0, 0.0, 1.0]))
     s = score_attitude(ground.t_s, q, truth.t_s, truth.q_gei_body, include=good)
-    pitch_err = np.full(len(ground), np.nan)
-    if ps is not None and len(ps) > 1:
-        r = np.stack([np.interp(ground.t_s, ps.t_s, ps.r_gei_m[:, k]) for k in range(3)], axis=1)
-        b = np.stack([np.interp(ground.t_s, ps.t_s, ps.b_model_gei_T[:, k]) for k in range(3)], axis=1)
-        q_true = truth_at(truth.t_s, truth.q_gei_body, ground.t_s)
-        pitch_true, _, _ = boresight_angles(q_true, r, b)
-        pitch_err = np.abs(ground.pitch_rad - pitch_true)
+    pitch_true = true_pitch_rad(ground, truth, ps)
+    pitch_err = np.full(len(ground), np.nan) if pitch_true is None else np.abs(ground.pitch_rad - pitch_true)
     for flag in np.unique(ground.flag):
         sel = ground.flag == flag
         tot = np.degrees(s.total_rad[sel & s.included])

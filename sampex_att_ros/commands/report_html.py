@@ -58,8 +58,8 @@ def _figures(data: dict[str, Any]) -> list[tuple[str, str]]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..core.ground.pointing import boresight_angles
     from ..core.scoring import attitude_error_rad, truth_at
+    from .report import true_pitch_rad
 
     truth, status, ground = data["truth"], data["status"], data["ground"]
     out: list[tuple[str, str]] = []
@@ -130,11 +130,8 @@ def _figures(data: dict[str, Any]) -> list[tuple[str, str]]:
             out.append(("Ground correction flags over the span", _png(fig)))
         finally:
             plt.close(fig)
-        ps = data.get("ps")
-        if ps is not None and len(ps) > 1:
-            r = np.stack([np.interp(ground.t_s, ps.t_s, ps.r_gei_m[:, k]) for k in range(3)], axis=1)
-            b = np.stack([np.interp(ground.t_s, ps.t_s, ps.b_model_gei_T[:, k]) for k in range(3)], axis=1)
-            true_pitch = boresight_angles(truth_at(truth.t_s, truth.q_gei_body, ground.t_s), r, b)[0]
+        true_pitch = true_pitch_rad(ground, truth, data.get("ps"))
+        if true_pitch is not None:
             fig, ax = plt.subplots(figsize=(11, 3))
             try:
                 th = (ground.t_s - t0) / 3600.0

@@ -273,7 +273,6 @@ def _mdf_fields(msgs: Sequence[Any], extra: str, extra_field: str) -> dict[str, 
 def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
     """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
     cls = b.cls
-    quat = b.types("geometry_msgs/msg/Quaternion")
     ns = t_s_to_ns(as_sets.t_s)
     out = []
     for i in range(len(as_sets)):
@@ -281,7 +280,7 @@ def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
         out.append(
             cls(
                 header=b.header(ns[i], GEI_FRAME),
-                quaternion=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+                quaternion=b.quat(q),
             )
         )
     return out
@@ -360,7 +359,6 @@ def rs_truth_from_messages(msgs: Sequence[Any]) -> RsTruth:
 def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
     """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
     cls = b.cls
-    quat = b.types("geometry_msgs/msg/Quaternion")
     ns = t_s_to_ns(truth.t_s)
     out = []
     for i in range(ns.shape[0]):
@@ -368,7 +366,7 @@ def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
         out.append(
             cls(
                 header=b.header(ns[i], GEI_FRAME),
-                orientation=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+                orientation=b.quat(q),
                 angular_velocity=b.vec(truth.omega_body_rps[i]),
                 wheel_speed=float(truth.wheel_speed_rps[i]),
                 mode=int(truth.mode[i]),
@@ -471,14 +469,13 @@ def acs_status_from_messages(msgs: Sequence[Any]) -> AcsStatusSamples:
 def ground_to_messages(att: GroundAttitude, b: MessageBuilder) -> list[Any]:
     """CorrectedAttitude messages (frame gei) of ground-corrected records."""
     cls = b.cls
-    quat = b.types("geometry_msgs/msg/Quaternion")
     ns = t_s_to_ns(att.t_s)
     out = []
     for i in range(len(att)):
         q = att.q_gei_body[i]
         out.append(cls(
             header=b.header(ns[i], GEI_FRAME),
-            orientation=quat(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])),
+            orientation=b.quat(q),
             flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
             zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]),
         ))

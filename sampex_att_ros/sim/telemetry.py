@@ -39,6 +39,7 @@ from sampex_att_ros.core.streams.records import RsSets
 
 from ..core.arrays import BoolArray, FloatArray
 from ..core.astro.timescale import SECONDS_PER_DAY
+from ..core.ground.spin import straighten_rs_stamp
 
 __all__ = [
     "PS_PER_DAY",
@@ -277,26 +278,17 @@ def rs_clock_stamps(
 
 
 def correct_rs_jitter(stamps_s: FloatArray, *, period_s: float = 6.0) -> FloatArray:
-    """Undo isolated +-1 s stamp jitter (seed 000 section 3), keeping the gradual drift.
-
-    With ``before``/``after`` the spacings to the predecessor/successor minus the
-    period, a stamp below both neighbours' cadence (before <= -1, after >= +1,
-    e.g. spacings 5, 7 or 5, 8 next to a drift tick) is moved 1 s later, one above
-    both (before >= +1, after <= -1) 1 s earlier; spacings off by more than 2 s
-    (data gaps) are left alone.  The scan is sequential, each test using the
-    corrected predecessor.  A jitter that merely moves a drift tick by one set
-    (spacings 7, 6 instead of 6, 7) cannot be told from the drift and stays.
+    """Undo isolated stamp jitter of whole-second RS stamps (seed 000 section 3), keeping the
+    gradual drift: the ground correction's rule,
+    :func:`sampex_att_ros.core.ground.spin.straighten_rs_stamp` (1 s ticks, spacings off by
+    more than 2.5 s are data gaps and left alone), scanned in order, each stamp against its
+    corrected predecessor.  A jitter that merely moves a drift tick by one set (spacings
+    7, 6 instead of 6, 7) cannot be told from the drift and stays.
     """
     s = np.asarray(stamps_s, dtype=np.float64).copy()
     for i in range(1, s.shape[0] - 1):
-        before = s[i] - s[i - 1] - period_s  # uses the already corrected predecessor
-        after = s[i + 1] - s[i] - period_s
-        if max(abs(before), abs(after)) > 2.5:
-            continue
-        if before < -0.5 and after > 0.5:
-            s[i] += 1.0
-        elif before > 0.5 and after < -0.5:
-            s[i] -= 1.0
+        s[i] = straighten_rs_stamp(float(s[i - 1]), float(s[i]), float(s[i + 1]), period_s=period_s,
+                                   tick_s=1.0, max_off_s=2.5)
     return s
 
 

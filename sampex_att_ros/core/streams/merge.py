@@ -13,10 +13,26 @@ from collections.abc import Iterator, Mapping, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
-__all__ = ["take", "time_ordered"]
+__all__ = ["merged_order", "take", "time_ordered"]
 
 R = TypeVar("R")
+
+
+def merged_order(stamps: Sequence[NDArray[np.float64]]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """(stream position, row) of every row of the stamp arrays, in delivery order.
+
+    Nondecreasing stamp; equal stamps by position in ``stamps`` (the input order), then
+    by row.  The one ordering rule of the batch merge and of the synchroniser.
+    """
+    if not stamps:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    t_all = np.concatenate(stamps)
+    pos = np.concatenate([np.full(t.shape[0], k, dtype=np.intp) for k, t in enumerate(stamps)])
+    row = np.concatenate([np.arange(t.shape[0], dtype=np.intp) for t in stamps])
+    perm = np.lexsort((row, pos, t_all))
+    return pos[perm], row[perm]
 
 
 def time_ordered(streams: Mapping[str, Any], order: Sequence[str]) -> Iterator[tuple[str, int]]:
@@ -26,24 +42,12 @@ def time_ordered(streams: Mapping[str, Any], order: Sequence[str]) -> Iterator[t
     missing name: no samples); ``order`` ranks the names for equal stamps.  Samples
     with non-finite stamps are skipped (the stamp filters count them).
     """
-    names, idx, ts, ranks = [], [], [], []
-    for name in order:
-        rec = streams.get(name)
-        if rec is None:
-            continue
-        t = np.asarray(rec.t_s, dtype=np.float64)
-        keep = np.flatnonzero(np.isfinite(t))
-        names.append(name)
-        idx.append(keep)
-        ts.append(t[keep])
-        ranks.append(np.full(keep.shape[0], len(names) - 1))
-    if not names:
-        return
-    t_all = np.concatenate(ts)
-    stream_all = np.concatenate(ranks)
-    i_all = np.concatenate(idx)
-    for k in np.lexsort((i_all, stream_all, t_all)):
-        yield names[int(stream_all[k])], int(i_all[k])
+    names = [n for n in order if streams.get(n) is not None]
+    stamps = [np.asarray(streams[n].t_s, dtype=np.float64) for n in names]
+    finite = [np.flatnonzero(np.isfinite(t)) for t in stamps]
+    pos, row = merged_order([t[k] for t, k in zip(stamps, finite, strict=True)])
+    for p, r in zip(pos.tolist(), row.tolist(), strict=True):
+        yield names[p], int(finite[p][r])
 
 
 def take(record: R, i: int) -> R:

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .merge import merged_order
 from .stamps import (
     BAD_STAMP,
     DEFAULT_MAX_TIME_JUMP_S,
@@ -263,27 +264,16 @@ class Synchroniser:
 
         Equal stamps come in :attr:`order`; each run is the consecutive rows of one stream.
         """
-        names = list(self.order if names is None else names)
+        names = [n for n in self.order if names is None or n in names]
         upto = self.horizon()
-        parts = {n: self.pop(n, upto) for n in names}
-        ts, ranks, idx = [], [], []
-        for r, n in enumerate(names):
-            t = parts[n]["t"]
-            ts.append(t)
-            ranks.append(np.full(t.shape[0], self.order.index(n) if n in self.order else r))
-            idx.append(np.arange(t.shape[0]))
-        if not ts or sum(t.shape[0] for t in ts) == 0:
-            return []
-        t_all, r_all, i_all = np.concatenate(ts), np.concatenate(ranks), np.concatenate(idx)
-        perm = np.lexsort((i_all, r_all, t_all))
-        r_sorted = r_all[perm]
-        cuts = np.flatnonzero(np.diff(r_sorted)) + 1
+        parts = [self.pop(n, upto) for n in names]
+        pos, row = merged_order([np.asarray(p["t"], dtype=np.float64) for p in parts])
+        cuts = np.flatnonzero(np.diff(pos)) + 1
         out: list[tuple[str, Columns]] = []
-        by_rank = {self.order.index(n) if n in self.order else r: n for r, n in enumerate(names)}
-        for seg in np.split(perm, cuts):
-            n = by_rank[int(r_all[seg[0]])]
-            rows = i_all[seg]
-            out.append((n, {k: v[rows] for k, v in parts[n].items()}))
+        for seg_pos, seg_row in zip(np.split(pos, cuts), np.split(row, cuts), strict=True):
+            if seg_pos.size:
+                part = parts[int(seg_pos[0])]
+                out.append((names[int(seg_pos[0])], {k: v[seg_row] for k, v in part.items()}))
         return out
 
     def keep_from(self, name: str, t_s: float, *, at_least: int = 1) -> None:
