@@ -78,6 +78,7 @@ from .qos import (
     latched_qos,
     lean_publisher_events,
     lean_subscription_events,
+    output_qos,
     wall_timer,
 )
 
@@ -108,6 +109,7 @@ __all__ = [
     "message_class",
     "non_empty",
     "one_of",
+    "output_qos",
     "reject_unknown_overrides",
     "run_node",
     "topic_list",

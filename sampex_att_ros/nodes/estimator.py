@@ -54,6 +54,7 @@ from .common import (
     lean_subscription_events,
     message_class,
     non_empty,
+    output_qos,
     run_node,
     usage,
     wall_timer,
@@ -134,7 +135,7 @@ class EstimatorNode(ProjectNode):
         for name in spec.outputs:
             s = stream(name)
             self._pubs[s.topic] = self.create_publisher(message_class(s.msgtype), graph_name(s.topic),
-                                                        data_qos(depth),
+                                                        output_qos(depth),
                                                         event_callbacks=lean_publisher_events())
             self.published[s.topic] = 0
         self.flushed = False

@@ -11,8 +11,16 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ["ack_qos", "data_qos", "graph_name", "latched_qos", "lean_publisher_events",
-           "lean_subscription_events", "wall_timer"]
+__all__ = [
+    "ack_qos",
+    "data_qos",
+    "graph_name",
+    "latched_qos",
+    "lean_publisher_events",
+    "lean_subscription_events",
+    "output_qos",
+    "wall_timer",
+]
 
 
 def data_qos(depth: int) -> QoSProfile:
@@ -20,6 +28,22 @@ def data_qos(depth: int) -> QoSProfile:
     return QoSProfile(
         reliability=ReliabilityPolicy.RELIABLE,
         history=HistoryPolicy.KEEP_LAST,
+        depth=int(depth),
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+def output_qos(depth: int) -> QoSProfile:
+    """Estimator outputs: RELIABLE, KEEP_ALL (resource limit ``depth``), VOLATILE.
+
+    KEEP_ALL makes a publish wait while a subscriber lags by the limit, instead of dropping
+    its oldest unacknowledged samples (which KEEP_LAST does without any message-lost event
+    at the reader); the waiting estimator stops acknowledging its inputs, so the player
+    waits too: the recorder paces the whole graph and no output is lost.
+    """
+    return QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_ALL,
         depth=int(depth),
         durability=DurabilityPolicy.VOLATILE,
     )
