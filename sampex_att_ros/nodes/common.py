@@ -52,6 +52,7 @@ from typing import Any
 
 import rclpy
 import rclpy.utilities
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -234,6 +235,30 @@ def _wants_help(argv: Sequence[str]) -> bool:
     return any(a in ("-h", "--help") for a in head)
 
 
+#: At exit, how long a node waits for its RELIABLE subscribers to acknowledge what it
+#: published, s.  A lost DDS sample is repaired only while its writer lives (Fast DDS
+#: heartbeats every 3 s by default): a node that exits right after its last publish (an
+#: estimator's finished ack, its last outputs) would otherwise lose it under load.
+DELIVERY_TIMEOUT_S = 5.0
+
+
+def _deliver_published(node: Node) -> None:
+    """Wait (at most :data:`DELIVERY_TIMEOUT_S` in all) until every publisher's samples are
+    acknowledged by the subscribers still matched; log the ones that are not."""
+    deadline = time.monotonic() + DELIVERY_TIMEOUT_S
+    unacked = []
+    for pub in list(node.publishers):
+        left_s = max(0.0, deadline - time.monotonic())
+        try:
+            if not pub.wait_for_all_acked(Duration(nanoseconds=int(left_s * 1e9))):
+                unacked.append(pub.topic_name)
+        except Exception:  # a publisher already destroyed: nothing to deliver
+            continue
+    if unacked:
+        node.get_logger().warning(f"not acknowledged by every subscriber after {DELIVERY_TIMEOUT_S} s: "
+                                  + ", ".join(sorted(unacked)))
+
+
 def run_node(
     factory: Callable[[], ProjectNode],
     *,
@@ -287,6 +312,7 @@ def run_node(
                 print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
                 node.exit_code = node.exit_code or 1
             executor.shutdown(timeout_sec=1.0)
+            _deliver_published(node)
             # process CPU (all threads, DDS included) for the benches (bench/node_cpu.py)
             node.get_logger().info(f"{CPU_LOG_PREFIX}{time.process_time():.3f} s")
         return int(node.exit_code)
