@@ -64,7 +64,8 @@ def _messages(path: Path) -> dict[str, list[Any]]:
 
 
 def test_replay_records_what_process_writes(tmp_path: Path) -> None:
-    rep = _cli("replay", str(BAG), "--out", str(tmp_path / "graph"))
+    # with the progress display (a listener only: the recording must not change)
+    rep = _cli("replay", str(BAG), "--out", str(tmp_path / "graph"), "--progress", "on")
     assert rep.returncode == 0, rep.stdout + rep.stderr
     proc = _cli("process", str(BAG), "--out", str(tmp_path / "batch"))
     assert proc.returncode == 0, proc.stderr
@@ -84,3 +85,7 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     for topic in outputs:
         if topic in batch:
             assert f"  {topic}" in rep.stdout
+    # the display's last state: the whole bag replayed, every node's backlog drained
+    last = rep.stderr.replace("\r", "\n").strip().splitlines()[-1]
+    assert "replay (bag time): 100%" in last, last
+    assert all(f"{n} 0" in last for n in ("recorder", *estimator_names())), last

@@ -3,6 +3,7 @@ sets to /acs/attitude, every quaternion sign-flipped by a configuration switch."
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,4 +45,30 @@ TOY = EstimatorSpec(
     name="toy", description="a pass-through of the recorded AS sets", inputs=("as_sets",),
     outputs=("acs_attitude",), config=ToyConfig, build=Toy,
     concat=lambda name, parts: concat_records(AsSets, parts or [AsSets(np.zeros(0), np.zeros((0, 4)))]),
+)
+
+
+@dataclass(frozen=True)
+class CrasherConfig(Config):
+    crash_after: int = param(500, lo=1, description="AS sets handled before the process dies")
+
+
+class Crasher(Toy):
+    """The toy, whose process dies (exit code 3, no clean-up: a crash) after ``crash_after``
+    AS sets."""
+
+    def __init__(self, config: CrasherConfig) -> None:
+        super().__init__(ToyConfig())
+        self.crash_after = config.crash_after
+
+    def process(self, stream: str, record: Any) -> dict[str, Any]:
+        out = super().process(stream, record)
+        if self.seen >= self.crash_after:
+            os._exit(3)
+        return out
+
+
+CRASHER = EstimatorSpec(
+    name="crasher", description="the toy, crashing mid-run", inputs=("as_sets",),
+    outputs=("acs_attitude",), config=CrasherConfig, build=Crasher, concat=TOY.concat,
 )

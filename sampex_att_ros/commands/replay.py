@@ -6,16 +6,25 @@ with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one,
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
 the recorder and every estimator (their acks), so a replay at ``--rate 0`` loses
 nothing; the recorder waits for every estimator's published totals.  Node logs go to
-DIR/logs/<node>.log.  The command ends when the recorder has closed DIR/bag, prints
-published against recorded messages for every topic (inputs and outputs, from
-DIR/counts.yaml), and exits 1 when they differ or a node fails (naming the node, with
-its last output).  Ctrl-C stops every node cleanly.
+DIR/logs/<node>.log.  Every node gets its shipped ``config/<node>.yaml`` (and the
+``--params`` files) as ``ros2 launch`` gives them, then the command's own settings.
+The recorder writes DIR/bag.partial; the command ends when it has closed it, prints
+published against recorded messages for every topic (inputs and outputs), and only
+when every node ended well and nothing was lost renames it DIR/bag (with
+DIR/counts.yaml).  Otherwise it exits 1 naming the failed node (with its last output)
+or the topics that differ, and the incomplete recording stays DIR/bag.partial.  An
+estimator with nothing to read in SOURCE is refused before anything starts.  Ctrl-C
+stops every node cleanly (exit 130, the recording kept as DIR/bag.partial).  A
+progress display (``--progress``) shows bag time replayed, messages per second and
+each node's backlog.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -25,9 +34,12 @@ import yaml  # type: ignore[import-untyped]
 
 from ..io.bags import STORAGES
 from ..io.errors import BagError
-from ..io.sources import source_summary
-from ..io.streams import stream
+from ..io.sources import open_source
+from ..io.streams import TOPIC_TYPES, stream, stream_of_topic
+from ..pipeline.process import check_inputs
+from ..resources import config_path
 from .node_process import NodeProcess, estimator_process
+from .progress import PROGRESS_CHOICES, ProgressMonitor, ReplayProgress, progress_wanted
 
 __all__ = ["add_parser", "compare_counts", "run"]
 
@@ -53,6 +65,12 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="storage of the recorded bag")
     p.add_argument("--window", type=int, default=2000, help="player flow-control window (messages)")
     p.add_argument("--timeout", type=float, default=0.0, help="give up after this many seconds (0 = never)")
+    p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[],
+                   help="more ROS params files, given to every node after its own config/<node>.yaml "
+                        "(a node takes its own section and /**; repeatable)")
+    p.add_argument("--progress", choices=PROGRESS_CHOICES, default="auto",
+                   help="progress display on stderr (bag time replayed, messages per second, each node's "
+                        "backlog): auto = when stderr is a terminal (default), on, off")
     p.add_argument("--namespace", default="", help="run the whole graph under this namespace (its topics "
                    "and /clock move with it; the recorded bag keeps the topics' own names)")
     p.set_defaults(run=run)
@@ -109,15 +127,24 @@ def run(args: argparse.Namespace) -> int:
     from ..estimators import load_estimator
 
     names = _select(args.nodes)
-    in_summary = source_summary(args.bag)  # fails early on a missing or corrupt source
+    with open_source(args.bag) as src:  # fails early on a missing or corrupt source
+        in_summary, start_ns, end_ns = src.topics, src.start_ns, src.end_ns
     in_topics = sorted(in_summary)
+    estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
+    # the batch rule: an estimator with nothing to read is an error before anything starts
+    check_inputs(args.bag, {stream_of_topic(t).name for t, info in in_summary.items()
+                            if info.count and t in TOPIC_TYPES}, estimators)
     out: Path = args.out
     bag_out = out / "bag"
     if bag_out.exists():
         raise BagError(f"bag {bag_out}: already exists, not overwriting")
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
-    counts_file = out / "counts.yaml"
+    (out / "counts.yaml").unlink(missing_ok=True)
+    # recorded under .partial names, renamed only when the replay is complete
+    bag_partial, counts_file = out / "bag.partial", out / "counts.partial.yaml"
+    if bag_partial.exists():
+        shutil.rmtree(bag_partial)
     counts_file.unlink(missing_ok=True)
     env = _isolated_env()
     ns = args.namespace.strip("/")
@@ -125,27 +152,38 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--namespace {args.namespace!r}: not a ROS namespace")
     # every node in the namespace, /clock (which use_sim_time reads by its absolute name) with it
     ns_args = ["-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock"] if ns else []
-    estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
     wait_for = [e.name for e in estimators]
     if "recorder" in names:
         wait_for.append("recorder")
     record = sorted(set(in_topics) | {stream(o).topic for e in estimators for o in e.outputs})
 
+    for f in args.params:
+        if not Path(f).is_file():
+            raise ValueError(f"--params {f}: no such file")
+
+    def params_files(node: str) -> list[str]:
+        """``--params-file`` of the node's shipped config/<node>.yaml, then the user's, as a launch
+        file gives them; the command's own ``-p`` settings come after and win."""
+        own = config_path(f"{node}.yaml")
+        files = ([own] if own.exists() else []) + [Path(f).resolve() for f in args.params]
+        return [a for f in files for a in ("--params-file", str(f))]
+
     plan: list[NodeProcess] = []
     if "recorder" in names:
         plan.append(NodeProcess("recorder", [
-            "-p", f"output:={bag_out}", "-p", f"storage:={args.storage}",
+            *params_files("recorder"), "-p", f"output:={bag_partial}", "-p", f"storage:={args.storage}",
             "-p", f"topics:={_ros_list(record)}", "-p", "use_sim_time:=true",
             # Telemetry stamps are sample times: keep them as bag times.
             "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}", *ns_args,
         ], env=env, log_path=logs / "recorder.log"))
     for e in estimators:
-        plan.append(estimator_process(e.name, ["-p", "use_sim_time:=true", "-p", "exit_on_finished:=true",
-                                               *ns_args], env=env, log_path=logs / f"{e.name}.log"))
-    player_args = ["-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
+        plan.append(estimator_process(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
+                                               "-p", "exit_on_finished:=true", *ns_args],
+                                      env=env, log_path=logs / f"{e.name}.log"))
+    player_args = [*params_files("player"), "-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
                    "-p", f"window:={args.window}"]
-    if wait_for:
-        player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    # always given: the nodes of this run, not the params file's whole graph
+    player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
     player_args += ns_args
     plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
 
@@ -153,25 +191,47 @@ def run(args: argparse.Namespace) -> int:
     print(f"replay: {args.bag} -> {bag_out} ({where}; nodes {', '.join(names)})", flush=True)
     children: list[NodeProcess] = []
     t0 = time.monotonic()
+    monitor = (ProgressMonitor(ReplayProgress(start_ns, end_ns), env=env, namespace=ns)
+               if progress_wanted(args.progress) else contextlib.nullcontext())
     try:
-        for child in plan:
-            child.start()
-            children.append(child)
-        failed = _supervise(children, timeout=args.timeout, t0=t0)
+        with monitor:
+            for child in plan:
+                child.start()
+                children.append(child)
+            failed = _supervise(children, timeout=args.timeout, t0=t0)
     except KeyboardInterrupt:
         print("replay: interrupted; stopping the nodes", file=sys.stderr, flush=True)
         for c in reversed(children):
             c.stop()
+        _keep_partial(bag_partial, counts_file)
         return 130
     finally:
         for c in children:
             c.stop()
+    code = _outcome(failed, names, counts_file, record, in_summary, time.monotonic() - t0)
+    if code == 0 and "recorder" in names:
+        bag_partial.rename(bag_out)
+        counts_file.rename(out / "counts.yaml")
+    elif code:
+        _keep_partial(bag_partial, counts_file)
+    return code
+
+
+def _keep_partial(bag_partial: Path, counts_file: Path) -> None:
+    """Say where an incomplete recording is (never under the complete names)."""
+    if bag_partial.exists():
+        print(f"replay: the incomplete recording is kept as {bag_partial}"
+              + (f" (counts in {counts_file})" if counts_file.exists() else ""), file=sys.stderr)
+
+
+def _outcome(failed: list[tuple[NodeProcess, int]], names: list[str], counts_file: Path, record: list[str],
+             in_summary: dict[str, Any], elapsed: float) -> int:
+    """Print the result of a replay; its exit code (0: every node ended well, nothing lost)."""
     if failed:
         for c, code in failed:
             print(f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
                   f"{c.tail()}", file=sys.stderr)
         return 1
-    elapsed = time.monotonic() - t0
     if "recorder" not in names:
         print(f"replay: done in {elapsed:.1f} s (nothing recorded)")
         return 0
@@ -192,7 +252,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"replay: error: published and recorded counts differ: {', '.join(problems)}", file=sys.stderr)
         return 1
     return 0
-
 
 def _supervise(children: list[NodeProcess], *, timeout: float, t0: float) -> list[tuple[NodeProcess, int]]:
     """Wait until player and recorder end; returns the children that failed."""

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import resource
 import signal
 import sys
 import threading
@@ -86,6 +87,7 @@ from .qos import (
 __all__ = [
     "ACK_TOPIC",
     "CPU_LOG_PREFIX",
+    "PEAK_MEMORY_LOG_PREFIX",
     "DIAGNOSTICS_TOPIC",
     "STATUS_TOPIC",
     "AckReporter",
@@ -122,6 +124,8 @@ __all__ = [
 
 #: Start of the line every node logs at exit with its process CPU time (user + system, s).
 CPU_LOG_PREFIX = "cpu time: "
+#: Start of the line a node logs at exit with its peak resident memory (bench/pipeline.py).
+PEAK_MEMORY_LOG_PREFIX = "peak memory: "
 
 
 # -- message types ------------------------------------------------------------------------------
@@ -313,8 +317,11 @@ def run_node(
                 node.exit_code = node.exit_code or 1
             executor.shutdown(timeout_sec=1.0)
             _deliver_published(node)
-            # process CPU (all threads, DDS included) for the benches (bench/node_cpu.py)
+            # process CPU (all threads, DDS included) for the benches (bench/pipeline.py)
             node.get_logger().info(f"{CPU_LOG_PREFIX}{time.process_time():.3f} s")
+            # ru_maxrss: KiB on Linux
+            peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+            node.get_logger().info(f"{PEAK_MEMORY_LOG_PREFIX}{peak_mib:.1f} MiB")
         return int(node.exit_code)
     finally:
         if node is not None:

@@ -60,10 +60,12 @@ from .common import (
     wall_timer,
 )
 
-#: Start of the line the node logs at exit with the CPU of its own work (bench/node_cpu.py).
+#: Start of the line the node logs at exit with the CPU of its own work (bench/pipeline.py).
 WORK_CPU_LOG_PREFIX = "work cpu time: "
+#: Start of the line it logs at exit with the input messages DDS reported lost (bench/pipeline.py).
+LOST_LOG_PREFIX = "input messages lost: "
 
-__all__ = ["NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main",
+__all__ = ["LOST_LOG_PREFIX", "NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main",
            "run_estimator"]
 
 
@@ -323,6 +325,7 @@ class EstimatorNode(ProjectNode):
             except Exception as exc:  # shutting down: count it, do not crash
                 self.faults.record("flush", exc)
         self.get_logger().info(f"{WORK_CPU_LOG_PREFIX}{self.work_cpu_s:.3f} s")
+        self.get_logger().info(f"{LOST_LOG_PREFIX}{sum(self.lost.values())}")
         self.get_logger().info(
             f"{self.spec.name} done: " + ", ".join(f"{n} on {t}" for t, n in self.published.items()))
 

@@ -74,7 +74,7 @@ def lean_subscription_events(on_lost: Callable[[Any], None]) -> SubscriptionEven
 
     rclpy's default handlers (one waitable each, for incompatible QoS and type) are left
     out: every waitable is added to the executor's wait set on every wake-up, which was a
-    measured part of an estimator node's CPU per message (bench/node_cpu.py).
+    measured part of an estimator node's CPU per message (bench/pipeline.py).
     """
     return SubscriptionEventCallbacks(message_lost=on_lost, use_default_callbacks=False)
 

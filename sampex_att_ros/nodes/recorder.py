@@ -448,7 +448,8 @@ class RecorderNode(ProjectNode):
         expected = self.expected()
         doc = {"topics": {t: {"recorded": self.counts[t],
                               "published": expected[t][1] if t in expected else None,
-                              "publisher": expected[t][0] if t in expected else None}
+                              "publisher": expected[t][0] if t in expected else None,
+                              "lost_dds": self.lost.get(t, 0)}
                           for t in sorted(self.counts)},
                "producers": {n: {"finished": f, "published": dict(sorted(c.items()))}
                              for n, (f, c) in sorted(self.producers.items())}}

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import heapq
 import shutil
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -57,28 +58,52 @@ def configs_from_params_files(
 
 
 def run_estimators(
-    path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None
+    path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None,
+    *, seconds: dict[str, float] | None = None,
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
     """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator.
 
     Estimators run in order; one that reads another's output (the ground correction fed
     the regenerated AS sets) gets what the earlier one produced, as in the graph.
+    ``seconds`` (when given) gets the wall time of reading the source (key ``"read"``)
+    and of each estimator's run (bench/pipeline.py).
     """
+    t0 = time.perf_counter()
     configs = dict(configs or {})
     produced = {n for s in specs for n in s.outputs}
     names = sorted({n for s in specs for n in s.inputs} - produced)
     streams = read_streams(path, names)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
+    check_inputs(path, set(streams), specs, configs)
+    times = {"read": time.perf_counter() - t0}
     for spec in specs:
         config = configs.get(spec.name, spec.config())
-        missing = [stream(n).topic for n in spec.required if n not in streams]
-        if missing or not any(n in streams for n in spec.inputs_for(config)):
+        t0 = time.perf_counter()
+        outputs[spec.name], counters[spec.name] = run_batch(spec, streams, config)
+        times[spec.name] = time.perf_counter() - t0
+        streams.update(outputs[spec.name])
+    if seconds is not None:
+        seconds.update(times)
+    return outputs, counters
+
+
+def check_inputs(
+    path: Path | str, available: set[str], specs: Sequence[EstimatorSpec],
+    configs: Mapping[str, Config] | None = None,
+) -> None:
+    """Refuse (BagError naming the source and the topics) when an estimator of ``specs``
+    would get nothing: a required input stream absent, or none of the streams its
+    configuration reads.  ``available``: stream names of the source; the outputs of
+    the estimators before it in ``specs`` count as available (the graph's order)."""
+    have = set(available)
+    for spec in specs:
+        config = (configs or {}).get(spec.name, spec.config())
+        missing = [stream(n).topic for n in spec.required if n not in have]
+        if missing or not any(n in have for n in spec.inputs_for(config)):
             wanted = ", ".join(missing or [stream(n).topic for n in spec.inputs])
             raise BagError(f"bag {path}: no {wanted} topic: nothing for {spec.name} to process")
-        outputs[spec.name], counters[spec.name] = run_batch(spec, streams, config)
-        streams.update(outputs[spec.name])
-    return outputs, counters
+        have.update(spec.outputs)
 
 
 def process_bag(
@@ -88,14 +113,18 @@ def process_bag(
     configs: Mapping[str, Config] | None = None,
     estimators: Sequence[str] | None = None,
     storage: str = "mcap",
+    seconds: dict[str, float] | None = None,
 ) -> ProcessResult:
     """Read ``in_path`` (bag or MDF directory), run the estimators, write ``out_path`` (refused
-    if it exists; nothing is left behind when a step fails)."""
+    if it exists; nothing is left behind when a step fails).  ``seconds``: as
+    :func:`run_estimators`, plus ``"write"`` (serialising and writing the bag)."""
     in_path, out_path = Path(in_path), Path(out_path)
     if out_path.exists() or out_path.is_symlink():
         raise BagError(f"bag {out_path}: already exists, not overwriting")
     specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
-    outputs, counters = run_estimators(in_path, specs, configs)
+    times: dict[str, float] = {}
+    outputs, counters = run_estimators(in_path, specs, configs, seconds=times)
+    t0 = time.perf_counter()
     store = project_typestore()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
     produced = sorted(
@@ -112,6 +141,9 @@ def process_bag(
         shutil.rmtree(partial, ignore_errors=True)
         raise
     partial.rename(out_path)
+    times["write"] = time.perf_counter() - t0
+    if seconds is not None:
+        seconds.update(times)
     return ProcessResult(counts=counts, outputs=outputs, counters=counters)
 
 

@@ -1,0 +1,180 @@
+"""A simulated day through the whole graph and through ``sampex-att process``.
+
+Simulates ``--hours`` of a scenario (default a full day of ``orr_nominal``) into a bag,
+then ``--runs`` times each:
+
+* the graph: ``sampex-att replay`` (player -> every registered estimator -> recorder,
+  separate processes over DDS, rate 0, lossless).  Wall time of the command, real-time
+  factor (bag time replayed / wall time), messages lost (published minus recorded over
+  every topic, outputs included, plus DDS message-lost events seen by the recorder and
+  by every estimator), and per node: process CPU (user + system, every thread, DDS
+  included), CPU per input message, the thread CPU of an estimator's own callbacks, and
+  peak resident memory, all from the lines each node logs at exit;
+* ``process``: the same estimators without ROS, in this process
+  (:func:`sampex_att_ros.pipeline.process.process_bag`): seconds for reading the source,
+  for each estimator, and for writing the bag.
+
+Medians over the runs (the machine is shared and noisy).  Targets (issue "the main job"):
+the graph replays a day in under 60 s with nothing lost; ``process`` runs every
+estimator in under 10 s a day.  Estimator nodes: under 100 us of CPU per input message.
+
+Run: python bench/pipeline.py [--scenario orr_nominal] [--hours 24] [--runs 3]
+Writes bench/results/pipeline.json and bench/results/pipeline.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(REPO)]
+
+from sampex_att_ros.estimators import load_all  # noqa: E402
+from sampex_att_ros.io.sources import open_source  # noqa: E402
+from sampex_att_ros.io.streams import stream  # noqa: E402
+from sampex_att_ros.nodes.common import CPU_LOG_PREFIX, PEAK_MEMORY_LOG_PREFIX  # noqa: E402
+from sampex_att_ros.nodes.estimator import LOST_LOG_PREFIX, WORK_CPU_LOG_PREFIX  # noqa: E402
+from sampex_att_ros.pipeline.process import process_bag  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parent / "results"
+TARGET_GRAPH_S = 60.0
+TARGET_PROCESS_S = 10.0
+TARGET_US = 100.0
+
+
+def _logged(log: Path, prefix: str) -> float:
+    found = re.findall(r"\]: " + re.escape(prefix) + r"([0-9.]+)", log.read_text(errors="replace"))
+    if not found:
+        raise RuntimeError(f"{log}: no '{prefix}' line")
+    return float(found[-1])
+
+
+def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(60 + os.getpid() % 30), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    out = work / f"replay-{time.monotonic_ns()}"
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "replay", str(bag), "--out", str(out),
+                           "--progress", "off"], env=env, cwd=str(REPO), capture_output=True, text=True,
+                          check=False)
+    wall = time.monotonic() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"replay failed:\n{proc.stdout}\n{proc.stderr}")
+    counts = yaml.safe_load((out / "counts.yaml").read_text())["topics"]
+    published = {t: int(c["published"]) for t, c in counts.items() if c["publisher"] == "player"}
+    lost = sum(int(c["published"] or 0) - int(c["recorded"]) + int(c.get("lost_dds", 0)) for c in counts.values())
+    nodes: dict[str, dict[str, float]] = {}
+    logs = out / "logs"
+    nodes["player"] = {"messages": sum(published.values())}
+    for spec in load_all():
+        log = logs / f"{spec.name}.log"
+        nodes[spec.name] = {"messages": sum(published.get(stream(i).topic, 0) for i in spec.inputs),
+                            "work_cpu_s": _logged(log, WORK_CPU_LOG_PREFIX)}
+        lost += int(_logged(log, LOST_LOG_PREFIX))
+    nodes["recorder"] = {"messages": sum(int(c["recorded"]) for c in counts.values())}
+    for name, row in nodes.items():
+        log = logs / f"{name}.log"
+        row["cpu_s"] = _logged(log, CPU_LOG_PREFIX)
+        row["peak_mib"] = _logged(log, PEAK_MEMORY_LOG_PREFIX)
+        row["us_per_message"] = 1e6 * row["cpu_s"] / max(1.0, row["messages"])
+        if "work_cpu_s" in row:
+            row["work_us_per_message"] = 1e6 * row["work_cpu_s"] / max(1.0, row["messages"])
+    return {"wall_s": wall, "rtf": span_s / wall, "lost": lost, "nodes": nodes}
+
+
+def process_once(bag: Path, work: Path) -> dict[str, float]:
+    seconds: dict[str, float] = {}
+    t0 = time.perf_counter()
+    process_bag(bag, work / f"process-{time.monotonic_ns()}", seconds=seconds)
+    seconds["total"] = time.perf_counter() - t0
+    return seconds
+
+
+def _med(values: list[float]) -> float:
+    return float(statistics.median(values))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenario", default="orr_nominal")
+    ap.add_argument("--hours", type=float, default=24.0)
+    ap.add_argument("--runs", type=int, default=3)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix="pipeline-") as tmp:
+        work = Path(tmp)
+        bag = work / "in"
+        subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "simulate", "--scenario", args.scenario,
+                        "--hours", str(args.hours), "--out", str(bag)], cwd=str(REPO), check=True,
+                       capture_output=True)
+        with open_source(bag) as src:
+            span_s = (src.end_ns - src.start_ns) * 1e-9
+            n_in = src.message_count
+        graphs = [graph_once(bag, work, span_s) for _ in range(args.runs)]
+        processes = [process_once(bag, work) for _ in range(args.runs)]
+    names = list(graphs[0]["nodes"])
+    node_rows = [{
+        "node": n, "messages": int(graphs[0]["nodes"][n]["messages"]),
+        "cpu_s": _med([g["nodes"][n]["cpu_s"] for g in graphs]),
+        "cpu_s_runs": [round(g["nodes"][n]["cpu_s"], 2) for g in graphs],
+        "us_per_message": _med([g["nodes"][n]["us_per_message"] for g in graphs]),
+        "work_us_per_message": (_med([g["nodes"][n]["work_us_per_message"] for g in graphs])
+                                if "work_us_per_message" in graphs[0]["nodes"][n] else None),
+        "peak_mib": _med([g["nodes"][n]["peak_mib"] for g in graphs]),
+    } for n in names]
+    steps = list(processes[0])
+    process_rows = [{"step": k, "seconds": _med([p[k] for p in processes]),
+                     "seconds_runs": [round(p[k], 2) for p in processes]} for k in steps]
+    graph = {"wall_s": _med([g["wall_s"] for g in graphs]), "wall_s_runs": [round(g["wall_s"], 1) for g in graphs],
+             "rtf": _med([g["rtf"] for g in graphs]), "lost_max": max(g["lost"] for g in graphs)}
+    load = os.getloadavg()[0]
+    meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs, "input_messages": n_in,
+            "bag_span_s": span_s, "python": platform.python_version(), "machine": platform.machine(),
+            "cores": os.cpu_count(), "load_1min_at_end": round(load, 2),
+            "targets": {"graph_wall_s": TARGET_GRAPH_S, "process_s": TARGET_PROCESS_S,
+                        "estimator_us_per_message": TARGET_US}}
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "pipeline.json").write_text(json.dumps(
+        {"meta": meta, "graph": graph, "nodes": node_rows, "process": process_rows}, indent=2) + "\n")
+    total = next(r["seconds"] for r in process_rows if r["step"] == "total")
+    md = [f"{args.hours:g} h of `{args.scenario}` ({n_in} input messages), median of {args.runs} runs on "
+          f"{os.cpu_count()} cores (1-min load at the end {load:.1f}).", "",
+          "| path | wall time s (median; runs) | real-time factor | messages lost (max of runs) | target |",
+          "|---|---|---|---|---|",
+          f"| graph: `sampex-att replay` (5 processes over DDS) | {graph['wall_s']:.1f} "
+          f"({', '.join(map(str, graph['wall_s_runs']))}) | {graph['rtf']:.0f} | {graph['lost_max']} "
+          f"| < {TARGET_GRAPH_S:g} s, nothing lost |",
+          f"| batch: `sampex-att process` | {total:.1f} "
+          f"({', '.join(str(r) for r in next(p['seconds_runs'] for p in process_rows if p['step'] == 'total'))}) "
+          f"| {span_s / total:.0f} | - | < {TARGET_PROCESS_S:g} s |", "",
+          "| node | input messages | process CPU s (median; runs) | CPU per input message (us) "
+          "| own work per input message (us) | peak memory (MiB) |",
+          "|---|---|---|---|---|---|"]
+    md += [f"| {r['node']} | {r['messages']} | {r['cpu_s']:.2f} ({', '.join(map(str, r['cpu_s_runs']))}) | "
+           f"{r['us_per_message']:.0f} | "
+           + ("" if r["work_us_per_message"] is None else f"{r['work_us_per_message']:.0f}")
+           + f" | {r['peak_mib']:.0f} |" for r in node_rows]
+    md += ["", "| `process` step | seconds (median; runs) |", "|---|---|"]
+    md += [f"| {r['step']} | {r['seconds']:.2f} ({', '.join(map(str, r['seconds_runs']))}) |" for r in process_rows]
+    md += ["", "Process CPU is a node's whole process at exit (every thread: start-up imports, the executor, "
+           "the DDS threads); own work is the thread CPU of an estimator's callbacks (receive, convert, "
+           "estimate, publish, ack); peak memory is the process's maximum resident set. On 2 cores the five "
+           "processes share the CPU: the graph's wall time is bounded by the sum of their CPU, not by any "
+           "one node."]
+    (RESULTS / "pipeline.md").write_text("\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
