@@ -63,7 +63,8 @@ def _logged(log: Path, prefix: str) -> float:
 
 
 def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(60 + os.getpid() % 30), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(60 + os.getpid() % 30),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     out = work / f"replay-{time.monotonic_ns()}"
     t0 = time.monotonic()
     proc = subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "replay", str(bag), "--out", str(out),
@@ -74,7 +75,8 @@ def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
         raise RuntimeError(f"replay failed:\n{proc.stdout}\n{proc.stderr}")
     counts = yaml.safe_load((out / "counts.yaml").read_text())["topics"]
     published = {t: int(c["published"]) for t, c in counts.items() if c["publisher"] == "player"}
-    lost = sum(int(c["published"] or 0) - int(c["recorded"]) + int(c.get("lost_dds", 0)) for c in counts.values())
+    lost = sum(int(c["published"] or 0) - int(c["recorded"]) + int(c.get("lost_dds", 0))
+               for c in counts.values())
     nodes: dict[str, dict[str, float]] = {}
     logs = out / "logs"
     nodes["player"] = {"messages": sum(published.values())}
@@ -136,7 +138,8 @@ def main() -> None:
     steps = list(processes[0])
     process_rows = [{"step": k, "seconds": _med([p[k] for p in processes]),
                      "seconds_runs": [round(p[k], 2) for p in processes]} for k in steps]
-    graph = {"wall_s": _med([g["wall_s"] for g in graphs]), "wall_s_runs": [round(g["wall_s"], 1) for g in graphs],
+    graph = {"wall_s": _med([g["wall_s"] for g in graphs]),
+             "wall_s_runs": [round(g["wall_s"], 1) for g in graphs],
              "rtf": _med([g["rtf"] for g in graphs]), "lost_max": max(g["lost"] for g in graphs)}
     load = os.getloadavg()[0]
     meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs, "input_messages": n_in,
@@ -147,7 +150,8 @@ def main() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "pipeline.json").write_text(json.dumps(
         {"meta": meta, "graph": graph, "nodes": node_rows, "process": process_rows}, indent=2) + "\n")
-    total = next(r["seconds"] for r in process_rows if r["step"] == "total")
+    total_row = next(r for r in process_rows if r["step"] == "total")
+    total = total_row["seconds"]
     md = [f"{args.hours:g} h of `{args.scenario}` ({n_in} input messages), median of {args.runs} runs on "
           f"{os.cpu_count()} cores (1-min load at the end {load:.1f}).", "",
           "| path | wall time s (median; runs) | real-time factor | messages lost (max of runs) | target |",
@@ -156,7 +160,7 @@ def main() -> None:
           f"({', '.join(map(str, graph['wall_s_runs']))}) | {graph['rtf']:.0f} | {graph['lost_max']} "
           f"| < {TARGET_GRAPH_S:g} s, nothing lost |",
           f"| batch: `sampex-att process` | {total:.1f} "
-          f"({', '.join(str(r) for r in next(p['seconds_runs'] for p in process_rows if p['step'] == 'total'))}) "
+          f"({', '.join(map(str, total_row['seconds_runs']))}) "
           f"| {span_s / total:.0f} | - | < {TARGET_PROCESS_S:g} s |", "",
           "| node | input messages | process CPU s (median; runs) | CPU per input message (us) "
           "| own work per input message (us) | peak memory (MiB) |",
@@ -166,7 +170,8 @@ def main() -> None:
            + ("" if r["work_us_per_message"] is None else f"{r['work_us_per_message']:.0f}")
            + f" | {r['peak_mib']:.0f} |" for r in node_rows]
     md += ["", "| `process` step | seconds (median; runs) |", "|---|---|"]
-    md += [f"| {r['step']} | {r['seconds']:.2f} ({', '.join(map(str, r['seconds_runs']))}) |" for r in process_rows]
+    md += [f"| {r['step']} | {r['seconds']:.2f} ({', '.join(map(str, r['seconds_runs']))}) |"
+           for r in process_rows]
     md += ["", "Process CPU is a node's whole process at exit (every thread: start-up imports, the executor, "
            "the DDS threads); own work is the thread CPU of an estimator's callbacks (receive, convert, "
            "estimate, publish, ack); peak memory is the process's maximum resident set. On 2 cores the five "

@@ -21,7 +21,8 @@ HERE = Path(__file__).resolve().parent
 T0 = 710_553_600.0
 
 
-def _cli(*args: str, env: dict[str, str] | None = None, timeout: float = 240) -> subprocess.CompletedProcess[str]:
+def _cli(*args: str, env: dict[str, str] | None = None,
+         timeout: float = 240) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", *args], env=env or ros_env(),
                           cwd=str(REPO), capture_output=True, text=True, timeout=timeout, check=False)
 

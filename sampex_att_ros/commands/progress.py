@@ -130,6 +130,7 @@ class ProgressMonitor:
 
     def _run(self) -> None:
         import rclpy
+        from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         from sampex_att_msgs.msg import ReplayAck, ReplayStatus
         from tqdm import tqdm  # type: ignore[import-untyped]
@@ -137,7 +138,7 @@ class ProgressMonitor:
         from ..nodes.flow import ACK_TOPIC, STATUS_TOPIC
         from ..nodes.qos import ack_qos, latched_qos
 
-        ctx = rclpy.Context()
+        ctx = Context()
         rclpy.init(context=ctx, domain_id=int(self._env.get("ROS_DOMAIN_ID", "0")))
         node = rclpy.create_node("replay_progress", namespace="/" + self._namespace if self._namespace
                                  else "", context=ctx, start_parameter_services=False)
@@ -180,6 +181,6 @@ class ProgressMonitor:
                 bar.set_postfix_str(p.describe(), refresh=False)
             bar.close()
             executor.shutdown(timeout_sec=1.0)
-            node.destroy_node()
+            node.destroy_node()  # type: ignore[no-untyped-call]
             rclpy.shutdown(context=ctx)
 

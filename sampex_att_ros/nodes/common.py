@@ -87,8 +87,8 @@ from .qos import (
 __all__ = [
     "ACK_TOPIC",
     "CPU_LOG_PREFIX",
-    "PEAK_MEMORY_LOG_PREFIX",
     "DIAGNOSTICS_TOPIC",
+    "PEAK_MEMORY_LOG_PREFIX",
     "STATUS_TOPIC",
     "AckReporter",
     "DiagReport",

@@ -65,8 +65,8 @@ WORK_CPU_LOG_PREFIX = "work cpu time: "
 #: Start of the line it logs at exit with the input messages DDS reported lost (bench/pipeline.py).
 LOST_LOG_PREFIX = "input messages lost: "
 
-__all__ = ["LOST_LOG_PREFIX", "NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs", "main",
-           "run_estimator"]
+__all__ = ["LOST_LOG_PREFIX", "NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs",
+           "main", "run_estimator"]
 
 
 def _check(info: ParamInfo) -> Callable[[object], str | None]:
