@@ -1,14 +1,15 @@
 """Appendix B time offset recovered over a sequence of re-entry-year days (seed 000 Figure B4).
 
 Two kinds of simulated 2012 days, each with a known injected offset (the PS
-ephemeris ahead of the true orbit by offset(t) = a + r tau, tau = fraction of day):
+ephemeris lagging the true orbit by offset(t) = a + r tau, tau = fraction of day: the
+convention of core/ground/time_offset.py and of the simulator):
 
 - ``maker``: the test day maker (``test/offset_days.py``; SYNTHETIC ~400 km orbit,
   magnetometer = IGRF at the true position + 100 nT noise, 150 nT bias per axis and
   a 3000 nT rms torque-rod field carried by the MTA stream), fast;
 - ``sim``: the full simulator on the reentry scenario (spin, rods, ACS, sensor
-  errors), its ephemeris-offset fault replaced by the day's a and r (the
-  simulator's convention at the time of writing: PS ephemeris computed at t + offset).
+  errors), its ephemeris-offset fault replaced by the day's a and r (PS ephemeris
+  computed at t - offset).
 
 The offsets follow an ASSUMED growth shaped like Figure B4 (no values are
 tabulated in the seed): 2 s + 60 s exp((doy - 318) / 20) (re-entry on day 318),

@@ -2,7 +2,7 @@
 
 A SYNTHETIC low orbit of the re-entry year (the reentry scenario's elements,
 ~400 km).  The true position is ``propagate(tle, t)``; the PS ephemeris is the
-same orbit at ``t + offset(t)`` (it runs ahead by ``offset``, the convention of
+same orbit at ``t - offset(t)`` (it lags by ``offset``, the convention of
 :mod:`sampex_att_ros.core.ground.time_offset`), with the onboard-model field at
 that position.  The magnetometer measures the IGRF of date (degree 13) at the TRUE
 position, rotated into a slowly spinning body frame, plus seeded Gaussian noise
@@ -57,7 +57,7 @@ def offset_day(
     t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps, dtype=np.float64)
     tau = (t_ps - t0) / 86400.0
     off = offset_s + drift_s_per_day * tau + accel_s_per_day2 * tau**2
-    r, v = propagate(tle, t_ps + off)
+    r, v = propagate(tle, t_ps - off)
     lat, lon, alt = geodetic_from_gei(r, t_ps)
     sun = sun_direction_gei(t_ps)
     ps = PsSets(

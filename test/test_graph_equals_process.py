@@ -89,3 +89,29 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     last = rep.stderr.replace("\r", "\n").strip().splitlines()[-1]
     assert "replay (bag time): 100%" in last, last
     assert all(f"{n} 0" in last for n in ("recorder", *estimator_names())), last
+
+
+@pytest.fixture(scope="module")
+def spin_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """5.5 h of scenario spin_faults: the first AS set after the first PS sets, a 1500 s AS gap
+    (flag 103), a 300 s one (flag 101), AS sets sometimes 5 s apart, bad quaternions."""
+    path = tmp_path_factory.mktemp("spin") / "spin_faults"
+    sim = _cli("simulate", "--scenario", "spin_faults", "--hours", "5.5", "--out", str(path))
+    assert sim.returncode == 0, sim.stderr
+    return path
+
+
+def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_path: Path) -> None:
+    rep = _cli("replay", str(spin_bag), "--out", str(tmp_path / "graph"),
+               "--nodes", "player,ground_correction,recorder")
+    assert rep.returncode == 0, rep.stdout + rep.stderr
+    proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"), "--estimators", "ground_correction")
+    assert proc.returncode == 0, proc.stderr
+    graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
+    ground = batch["/ground/attitude"]
+    flags = {m["flag"] for m in ground}
+    # the spin rules of seed 000 section 6 are all exercised: interpolated, rate-tuned, long gap
+    assert {100, 101, 103} <= flags, flags
+    assert len(graph["/ground/attitude"]) == len(ground)
+    bad = [i for i, (g, b) in enumerate(zip(graph["/ground/attitude"], ground, strict=True)) if not _same(g, b)]
+    assert not bad, (len(bad), graph["/ground/attitude"][bad[0]], ground[bad[0]])

@@ -155,3 +155,23 @@ def test_export_psset_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     write_mdf(mdf, streams)
     assert main(["export-psset", str(mdf), "--out", str(tmp_path / "o3")]) == 0
     assert (tmp_path / "o3" / "PSSet_6sec_2012270_2012270.txt").exists()
+
+
+@pytest.mark.slow
+def test_reentry_scenario_offset_recovered_by_the_simulator_convention() -> None:
+    """The full simulator's re-entry day (spin, rods, sensor errors; its ephemeris lags by
+    20 s + 10 s/day tau + 20 s/day^2 tau^2): the applied offset(t) within 1 s of the
+    injected one, in the same sign convention (the truth comes from the scenario file)."""
+    from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+    from sampex_att_ros.sim.engine import simulate
+    from sampex_att_ros.sim.faults import EphemerisOffset, ephemeris_offset_s
+    from sampex_att_ros.sim.scenarios import load_scenario
+
+    sc = load_scenario("reentry")
+    streams = TelemetryStreams.from_sim_day(simulate(sc))
+    res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
+    assert res.valid, res.reason
+    fault = next(f for f in sc.faults if isinstance(f, EphemerisOffset))
+    truth = ephemeris_offset_s(res.t_used_s, t_ref_s=sc.start_t_s, fault=fault)
+    rms = float(np.sqrt(np.mean((res.offset_at(res.t_used_s) - truth) ** 2)))
+    assert rms < REQUIRED_S, (rms, res.offset_s, res.drift_statement)

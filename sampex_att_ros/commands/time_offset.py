@@ -4,11 +4,11 @@
                                [--apply --out BAG2]
 
 Prints the offset minimising the RMS of |B measured| - |B model| (positive: the
-PS ephemeris runs ahead of the spacecraft), its bootstrap and curvature
+PS ephemeris lags the spacecraft, as drag makes it), its bootstrap and curvature
 uncertainties, the drift statement and per-window offsets
 (:mod:`sampex_att_ros.core.ground.time_offset`).  ``--plot`` draws the RMS curve
 and measured vs modelled |B| (seed Figures B1-B3).  ``--apply`` writes BAG2 with
-the telemetry of BAG and the PS ephemeris re-derived at ``t - offset(t)``
+the telemetry of BAG and the PS ephemeris re-derived at ``t + offset(t)``
 (geodetic position, onboard-model field and eclipse recomputed); the corrected
 attitude follows by processing BAG2.  An undetermined offset ends with a message
 and exit code 1; nothing is applied.
@@ -68,7 +68,7 @@ def plot_result(res: Any, path: Path, title: str) -> None:
         ax0.axvline(
             res.offset_s, color="k", lw=0.8, label=f"offset {res.offset_s:.2f} +- {res.sigma_s:.2f} s"
         )
-    ax0.set_xlabel("trial offset (s), + = PS ephemeris ahead")
+    ax0.set_xlabel("trial offset (s), + = PS ephemeris lags the craft")
     ax0.set_ylabel("RMS |B meas| - |B model| (nT)")
     ax0.legend()
     ax0.set_title(title)
@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         assert streams.ps is not None
         ps2 = rederive_ps(streams.ps, res.offset_at(streams.ps.t_s))
         counts = write_telemetry_bag(args.out, dataclasses.replace(streams, ps=ps2))
-        print(f"wrote {args.out} ({sum(counts.values())} messages, ephemeris re-derived at t - offset(t))")
+        print(f"wrote {args.out} ({sum(counts.values())} messages, ephemeris re-derived at t + offset(t))")
     return 0
 
 

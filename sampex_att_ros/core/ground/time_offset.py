@@ -2,18 +2,19 @@
 
 Drag moves the real spacecraft along its orbit away from the onboard propagator's
 ephemeris, so the PS-set ephemeris is modelled as the true orbit displaced in
-time.  Convention: ``offset_s`` > 0 means the PS ephemeris runs AHEAD of the
-spacecraft, ``r_ps(t) = r_true(t + offset_s)``; the corrected position is
-``r_true(t) = r_ps(t - offset_s)``.
+time.  Convention (the simulator's, :mod:`sampex_att_ros.sim.faults`): ``offset_s`` > 0
+means the PS ephemeris LAGS the spacecraft, ``r_ps(t) = r_true(t - offset_s)`` (drag
+under-modelled: the real craft, lower and faster, is ahead of the onboard propagator,
+as near re-entry); the corrected position is ``r_true(t) = r_ps(t + offset_s)``.
 
 Estimate (Appendix B, Figures B1-B4): the offset minimising
-``RMS(dt) = sqrt(mean_i (|B_meas(t_i)| - |B_model(r_ps(t_i - dt), t_i)|)^2)`` over
+``RMS(dt) = sqrt(mean_i (|B_meas(t_i)| - |B_model(r_ps(t_i + dt), t_i)|)^2)`` over
 the magnetometer samples ``t_i`` (|B| does not depend on the attitude, so the raw
 MF-set magnitude is compared directly).
 
 1. Coarse scan (``coarse_step_s`` over ``+-search_half_width_s``): the modelled
    magnitude along the PS track, ``|B_model(r_ps(tau), tau)|``, is interpolated at
-   ``tau = t_i - dt`` (one field evaluation per PS set; it neglects the Earth's
+   ``tau = t_i + dt`` (one field evaluation per PS set; it neglects the Earth's
    rotation during ``dt``, which is why step 2 exists).
 2. Robust sample selection: samples whose residual at the coarse minimum is more
    than ``clip_sigma`` robust standard deviations (1.4826 MAD) from the median are
@@ -33,7 +34,7 @@ MF-set magnitude is compared directly).
    coarse minimum: subtract ``b + D B + C m``, refit), then kept linear in the scans.
    ``b_meas_nT`` of the result is the calibrated magnitude.
 3. Fine scan (``fine_step_s`` over ``+-fine_half_width_s`` around the coarse
-   minimum): exact, the PS position interpolated to ``t_i - dt`` (cubic Hermite on
+   minimum): exact, the PS position interpolated to ``t_i + dt`` (cubic Hermite on
    position and velocity) and the field model evaluated there at ``t_i``.  A
    parabola through the mean-square curve near its minimum gives the offset.
 4. Uncertainty: a block bootstrap (non-overlapping blocks of ``block_s`` drawn with
@@ -298,12 +299,13 @@ def _ps_track(ps: PsSets) -> tuple[FloatArray, CubicHermiteSpline]:
 
 
 def shift_ps_positions(ps: PsSets, t_s: FloatArray, dt_s: float | FloatArray) -> FloatArray:
-    """PS-set position (M, 3) m GEI interpolated at ``t_s - dt_s`` (cubic Hermite on r, v).
+    """PS-set position (M, 3) m GEI interpolated at ``t_s + dt_s`` (cubic Hermite on r, v): the
+    true position at ``t_s`` for an ephemeris lagging by ``dt_s``.
 
     Times outside the PS coverage give NaN (no extrapolation).
     """
     t_ps, spl = _ps_track(ps)
-    tau = np.asarray(t_s, dtype=np.float64) - dt_s
+    tau = np.asarray(t_s, dtype=np.float64) + dt_s
     out = np.asarray(spl(tau), dtype=np.float64)
     out[(tau < t_ps[0]) | (tau > t_ps[-1])] = np.nan
     return out
@@ -364,7 +366,7 @@ class _Problem:
         out = np.empty(offsets.size)
         q = self.basis(sel)
         for k, dt in enumerate(offsets):
-            mod = np.interp(self.t[sel] - dt, self.t_ps, self.track_nT)
+            mod = np.interp(self.t[sel] + dt, self.t_ps, self.track_nT)
             out[k] = np.mean(self.project(self.b_meas[sel] - mod, q) ** 2)
         return out
 
@@ -372,7 +374,7 @@ class _Problem:
         return self.project(self.b_meas[sel] - self.exact_model(dt, sel), q)
 
     def exact_model(self, dt: float, sel: np.ndarray) -> FloatArray:
-        r = np.asarray(self.spl(self.t[sel] - dt), dtype=np.float64)
+        r = np.asarray(self.spl(self.t[sel] + dt), dtype=np.float64)
         out: FloatArray = np.linalg.norm(self.model(r, self.t[sel]), axis=1) * _T_TO_NT
         return out
 
@@ -704,7 +706,7 @@ def _calibrate(
         assert reg is not None
         prob = _Problem(tam.t_s, mag, ps, model, reg)
         dt = float(coarse_x[int(np.argmin(prob.coarse_ms(coarse_x, sel)))])
-        res = mag[sel] - np.interp(tam.t_s[sel] - dt, prob.t_ps, prob.track_nT)
+        res = mag[sel] - np.interp(tam.t_s[sel] + dt, prob.t_ps, prob.track_nT)
         design = np.concatenate([np.ones((res.size, 1)), reg[sel]], axis=1)
         coef = np.linalg.lstsq(design, res, rcond=None)[0]
         delta = np.broadcast_to(coef[1:4], b_vec.shape).copy()  # nT
@@ -755,7 +757,8 @@ def _propagate_j2(r0: FloatArray, v0: FloatArray, dts: FloatArray) -> tuple[Floa
 
 
 def rederive_ps(ps: PsSets, offset_s: FloatArray, model: OnboardFieldModel | None = None) -> PsSets:
-    """PS sets with the ephemeris moved back along the orbit: state at ``t - offset_s`` (N,).
+    """PS sets with the ephemeris moved forward along the orbit to where the craft is: state
+    at ``t + offset_s`` (N,) of the lagging PS track (module convention).
 
     Inside the PS coverage the state is the cubic Hermite interpolant of the PS
     position and velocity; past the first / last set (at most ``|offset|`` seconds)
@@ -768,7 +771,7 @@ def rederive_ps(ps: PsSets, offset_s: FloatArray, model: OnboardFieldModel | Non
     if off.shape != ps.t_s.shape or not np.all(np.isfinite(off)):
         raise TimeOffsetError(f"offset_s: expected {ps.t_s.shape[0]} finite values")
     t_ps, spl = _ps_track(ps)
-    tau = ps.t_s - off
+    tau = ps.t_s + off
     r = np.asarray(spl(tau), dtype=np.float64)
     v = np.asarray(spl(tau, 1), dtype=np.float64)
     for edge, side in ((0, tau < t_ps[0]), (t_ps.size - 1, tau > t_ps[-1])):
