@@ -105,7 +105,8 @@ def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_p
     rep = _cli("replay", str(spin_bag), "--out", str(tmp_path / "graph"),
                "--nodes", "player,ground_correction,recorder")
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"), "--estimators", "ground_correction")
+    proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"),
+                "--estimators", "ground_correction")
     assert proc.returncode == 0, proc.stderr
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     ground = batch["/ground/attitude"]
@@ -113,5 +114,6 @@ def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_p
     # the spin rules of seed 000 section 6 are all exercised: interpolated, rate-tuned, long gap
     assert {100, 101, 103} <= flags, flags
     assert len(graph["/ground/attitude"]) == len(ground)
-    bad = [i for i, (g, b) in enumerate(zip(graph["/ground/attitude"], ground, strict=True)) if not _same(g, b)]
+    bad = [i for i, (g, b) in enumerate(zip(graph["/ground/attitude"], ground, strict=True))
+           if not _same(g, b)]
     assert not bad, (len(bad), graph["/ground/attitude"][bad[0]], ground[bad[0]])
