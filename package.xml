@@ -15,6 +15,7 @@
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>rcl_interfaces</depend>
   <depend>sampex_att_msgs</depend>
 

@@ -1,27 +1,57 @@
-# Parameters of the player node (sampex_att_ros.nodes.player).
-# Use: player --ros-args --params-file config/player.yaml -p bag:=PATH
-# Every value here is the default; the bag has none and must be given.
+# Parameters of the player node (sampex_att_ros.nodes.player): replays a bag onto its recorded
+# topics, without loss at any speed.
+# Generated from sampex_att_ros.nodes.player.SPECS by tools/write_params_files.py (every
+# parameter is declared once, there).
+# Use: ros2 run sampex_att_ros player --ros-args --params-file config/player.yaml -p bag:=PATH
+# Every value is the default, except: wait_for names the graph's consumers, so the player waits
+# for them (startup_timeout_s) and none misses the first messages; running fewer, name those
+# (-p "wait_for:=[recorder]"), or none (-p "wait_for:=[]").
 player:
   ros__parameters:
-    # bag: "path/to/bag"       # rosbag2 directory, or a .mcap/.db3 file (required)
-    rate: 1.0                  # speed over bag time; 1.0 = real time, 0.0 = as fast as flow control allows
-    start_offset_s: 0.0        # bag time skipped after the first message, s
-    duration_s: 0.0            # bag time replayed, s (0.0 = to the end)
-    topics: []                 # topics to replay (empty = all topics of the bag)
-    exclude_topics: []         # topics not to replay
-    qos_depth: 10000           # KEEP_LAST depth of the RELIABLE data publishers (> window)
-    wait_for: []               # consumers (ReplayAck.consumer names) to wait for before starting; at rate 0
-                               # every consumer that says hello is flow-controlled anyway
-    window: 2000               # per topic and consumer: most messages published and not yet acknowledged
-                               # (each flow-controlled consumer's qos_depth must exceed it)
-    min_subscribers: 0         # also wait until every data publisher has this many subscriptions
-    min_consumers: 1           # rate 0: wait until this many consumers said hello on /replay/ack (0: none)
-    discovery_wait_s: 2.0      # rate 0, wait_for empty: wait this long for running consumers to be discovered
-    startup_timeout_s: 30.0    # give up (exit 1, nothing published) when consumers are missing; 0 = never
-    stall_timeout_s: 30.0      # give up (exit 1) when waiting and no acknowledged count grew this long; 0 = never
-    consumer_timeout_s: 10.0   # a flow-controlled consumer silent this long has left: reported, and a
-                               #   wait for it ends the replay (exit 1); 0 = never
-    finish_timeout_s: 10.0     # after FINISHED, wait at most this long for consumers to report finished
-    linger_s: 1.0              # after FINISHED with no consumer waited for, keep the latched status up this long
-    publish_clock: true        # publish /clock (bag time)
-    exit_on_finish: true       # exit with code 0 after FINISHED
+    # bag: PATH                     # (required) what to replay: a rosbag2 directory, a .mcap/.db3
+                                    #   file, or a directory of MDF set tables
+    rate: 1.0                       # speed over bag time: 1.0 = real time, 0 = as fast as flow
+                                    #   control allows
+    start_offset_s: 0.0             # bag time skipped after the first message, s
+    duration_s: 0.0                 # bag time replayed from the start point, s (0 = to the end)
+    topics: []                      # topics to replay (empty = every topic of the bag)
+    exclude_topics: []              # topics not to replay
+    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE data publishers (must exceed
+                                    #   window)
+    wait_for: [recorder, acs_triad, rtsf, ground_correction]
+                                    # consumer names (ReplayAck.consumer) to wait for before
+                                    # starting and to flow-control against at any rate (at rate 0
+                                    # every consumer that has said hello is flow-controlled too);
+                                    # the shipped config/player.yaml names the graph's consumers
+    window: 2000                    # per topic and flow-controlled consumer: most messages
+                                    #   published and not yet acknowledged (each such consumer's queue
+                                    #   depth must exceed it)
+    min_subscribers: 0              # before starting, wait until every data publisher has this many
+                                    #   subscriptions
+    min_consumers: 1                # at rate 0: before starting, wait until at least this many
+                                    #   consumers have said hello on /replay/ack (0 = start without
+                                    #   any)
+    discovery_wait_s: 2.0           # at rate 0 with wait_for empty: before starting, wait at least
+                                    #   this long for consumers already running to be discovered; at
+                                    #   rate 0 the player also waits until every publisher on
+                                    #   /replay/ack has said hello (bounded by startup_timeout_s);
+                                    #   name the consumers in wait_for to make the start certain
+    startup_timeout_s: 30.0         # give up (exit 1, nothing published) when waited consumers or
+                                    #   subscribers are missing after this long; 0 = wait forever
+    stall_timeout_s: 30.0           # give up (exit 1) when the player waits for acknowledgements
+                                    #   and no acknowledged count has increased for this long, s; 0 =
+                                    #   never
+    consumer_timeout_s: 10.0        # a flow-controlled consumer silent this long (no ack; consumers
+                                    #   heartbeat every 0.5 s) has left: reported at once, and a wait
+                                    #   for it ends the replay (exit 1); 0 = never
+    finish_timeout_s: 10.0          # after FINISHED, wait this long at most for flow-controlled
+                                    #   consumers to report finished
+    linger_s: 1.0                   # after FINISHED, keep the latched status up this long when no
+                                    #   consumer is flow-controlled
+    delay_s: 0.0                    # once the consumers are ready, wait this long (wall clock, s)
+                                    #   before the first message (rosbag2 play's --delay)
+    start_paused: false             # start paused (rosbag2 play's --start-paused): ready, but
+                                    #   nothing is published until ~/resume or ~/toggle_paused
+                                    #   (std_srvs/srv/Trigger) is called
+    publish_clock: true             # publish /clock (rosgraph_msgs/Clock) with bag time
+    exit_on_finished: true          # end the node (exit code 0) after FINISHED

@@ -7,7 +7,8 @@ config/*.yaml), the estimators and the recorder with ``exit_on_finished`` so the
 ends when the replay ends (FINISHED, or ABORTED on Ctrl-C).  ``namespace`` moves the
 whole graph, /clock included (its nodes use relative topic names; /clock is remapped
 into the namespace), so two graphs can run side by side.  The player waits for the four
-consumers before it starts, so nothing is lost at any rate.
+consumers before it starts, so nothing is lost at any rate: its ``wait_for`` names the nodes
+this launch starts (the shipped player.yaml names the same four).
 """
 
 from __future__ import annotations

@@ -3,7 +3,9 @@
 Every test that talks DDS uses :func:`ros_env` (a unique ROS_DOMAIN_ID and
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and starts node processes with
 :class:`NodeProcess`, which runs them in their own session and stops them with
-SIGINT to the process group.
+SIGINT to the process group.  :class:`GraphClient` is an rclpy node of the test process
+on the same domain (its own context) that calls services and sets parameters, as
+``ros2 service call`` and ``ros2 param set`` would.
 """
 
 from __future__ import annotations
@@ -13,10 +15,12 @@ import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from types import TracebackType
+from typing import Any
 
 from sampex_att_ros.commands.node_process import NodeProcess as _NodeProcess
 
-__all__ = ["REPO", "NodeProcess", "next_domain_id", "ros_env"]
+__all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]
 
 REPO = Path(__file__).resolve().parents[1]
 # Domain ids 0-101 and 215-232 are safe on Linux; each pytest worker takes its own block.
@@ -65,3 +69,64 @@ class NodeProcess(_NodeProcess):
                 return text in self.output
             time.sleep(0.05)
         return False
+
+
+class GraphClient:
+    """``with GraphClient(env) as ros: ros.trigger("/player/pause")``: a node on ``env``'s domain."""
+
+    def __init__(self, env: dict[str, str], name: str = "test_client") -> None:
+        self.domain_id = int(env["ROS_DOMAIN_ID"])
+        self.name = name
+
+    def __enter__(self) -> GraphClient:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # as ros_env's processes
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=self.domain_id)
+        self.node = rclpy.create_node(self.name, context=self.ctx)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        import rclpy
+
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+    def _result(self, future: Any, what: str, timeout: float) -> Any:
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        if not future.done():
+            raise AssertionError(f"{what}: no answer within {timeout} s")
+        return future.result()
+
+    def trigger(self, service: str, timeout: float = 30.0) -> tuple[bool, str]:
+        """Call std_srvs/srv/Trigger ``service``; (success, message)."""
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise AssertionError(f"service {service}: not available within {timeout} s")
+            answer = self._result(client.call_async(Trigger.Request()), f"service {service}", timeout)
+            return bool(answer.success), str(answer.message)
+        finally:
+            self.node.destroy_client(client)
+
+    def set_parameter(self, node: str, name: str, value: Any, timeout: float = 30.0) -> tuple[bool, str]:
+        """Set parameter ``name`` of ``node``; (successful, reason)."""
+        from rclpy.parameter import Parameter
+        from rclpy.parameter_client import AsyncParameterClient
+
+        client = AsyncParameterClient(self.node, node)
+        if not client.wait_for_services(timeout_sec=timeout):
+            raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
+        answer = self._result(client.set_parameters([Parameter(name, value=value)]),
+                              f"set {node} {name}", timeout)
+        result = answer.results[0]
+        return bool(result.successful), str(result.reason)

@@ -125,6 +125,11 @@ def test_unknown_include_topic(small_bag: Path) -> None:
         ("player", ["-p", "window:=0"], "window"),
         ("player", ["-p", "start_offset_s:=-3"], "start_offset_s"),
         ("player", ["-p", "window:=20000", "-p", "qos_depth:=1000"], "window"),
+        ("player", ["-p", "delay_s:=-0.5"], "delay_s"),
+        ("player", ["-p", "delay_s:=soon"], "delay_s"),
+        ("player", ["-p", "start_paused:=maybe"], "start_paused"),
+        ("player", ["-p", "start_paused:=1"], "start_paused"),
+        ("player", ["-p", "exit_on_finish:=true"], "exit_on_finish"),  # renamed exit_on_finished
         ("recorder", ["-p", "storage:=zip"], "storage"),
         ("recorder", ["-p", "qos_depth:=0"], "qos_depth"),
         ("recorder", ["-p", "topics:=[relative/name]"], "topics"),

@@ -1,17 +1,22 @@
-"""Player and recorder over DDS: flow-control failures, filters, /clock, status, diagnostics, bag time."""
+"""Player and recorder over DDS: flow-control failures, filters, /clock, status, diagnostics, bag time;
+the player's start as ``ros2 bag play``'s (start_paused and the pause services, delay_s, the shipped
+params file's wait_for)."""
 
 from __future__ import annotations
 
 import json
 import re
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 from replay_bags import make_replay_bag
-from ros_helpers import REPO, NodeProcess, ros_env
+from ros_helpers import REPO, GraphClient, NodeProcess, ros_env
 
+from sampex_att_ros.estimators import BUILTIN
 from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
 from sampex_att_ros.io.typestore import project_typestore
 
@@ -19,6 +24,17 @@ pytestmark = pytest.mark.ros
 
 PROBE = str(REPO / "test" / "replay_probe.py")
 T0 = 836_179_200 * 10**9
+PAUSED = 3  # sampex_att_msgs/msg/ReplayStatus.PAUSED
+
+
+def _until(ready: Callable[[], bool], timeout: float = 60.0) -> bool:
+    """Poll ``ready()`` until true (for readiness, never for timing)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if ready():
+            return True
+        time.sleep(0.05)
+    return ready()
 
 
 class Probe:
@@ -37,8 +53,6 @@ class Probe:
         self.proc.stop()
 
     def ready(self) -> bool:
-        import time
-
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             if self.out.exists() and '"ready"' in self.out.read_text():
@@ -218,21 +232,154 @@ def test_player_alone_does_not_claim_acknowledgement(tmp_path: Path) -> None:
 
 
 def test_rate0_without_wait_for_waits_for_a_running_consumer(tmp_path: Path) -> None:
-    # The recorder runs before the player starts; wait_for is empty (the shipped default). At
-    # rate 0 the player waits for min_consumers (1) hellos and for every /replay/ack publisher it
-    # discovers, so the recorder is flow-controlled from the first message and records everything.
+    # The recorder runs before the player starts; wait_for is emptied (the code default; the shipped
+    # file names the graph's consumers). At rate 0 the player waits for min_consumers (1) hellos and
+    # for every /replay/ack publisher it discovers, so the recorder is flow-controlled from the
+    # first message and records everything.
     src, out_bag = tmp_path / "in", tmp_path / "out"
     total = make_replay_bag(src, n_per_topic=3000, seed=77)
     env = ros_env()
     rec = NodeProcess("recorder", ["-p", f"output:={out_bag}"], env=env, log_path=tmp_path / "rec.log")
     play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={src}",
-                                  "-p", "rate:=0.0"], env=env, log_path=tmp_path / "player.log")
+                                  "-p", "rate:=0.0", "-p", "wait_for:=[]"], env=env,
+                       log_path=tmp_path / "player.log")
     with rec:
         assert rec.wait_for_output("recording to", 60), rec.output
         with play:
             assert play.wait(timeout=180) == 0, play.output
         assert rec.wait(timeout=60) == 0, rec.output
+    assert "waiting for no consumer" in play.output, play.output
     assert "flow control against recorder" in play.output, play.output
     assert "missed" not in play.output
     with open_bag_reader(out_bag) as bag:
         assert bag.message_count == total
+
+
+def _published(listen: Probe) -> int:
+    """Messages published according to the last /replay/status the listener got (-1: none yet)."""
+    st = listen.records("status")
+    return sum(st[-1]["counts"]) if st else -1
+
+
+def test_start_paused_publishes_nothing_until_resumed(tmp_path: Path) -> None:
+    # Rate 1 over a bag with a step every 5 s: started paused, nothing goes out until ~/toggle_paused;
+    # ~/pause then stops it (its answer gives the exact count; /replay/status says PAUSED, /clock
+    # stands still); ~/resume and rate 0 play the rest, and the recorder gets every message.
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    total = make_replay_bag(src, n_per_topic=50, seed=5)
+    env = ros_env()
+    listen = Probe("listen", tmp_path / "listen.jsonl", env)
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}"], env=env, log_path=tmp_path / "rec.log")
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=1.0", "-p", "wait_for:=[recorder]",
+                                  "-p", "start_paused:=true"], env=env, log_path=tmp_path / "player.log")
+    with listen:
+        assert listen.ready()
+        with rec, play, GraphClient(env) as ros:
+            assert play.wait_for_output("paused: nothing is published until /player/resume or "
+                                        "/player/toggle_paused", 90), play.output
+            assert _until(lambda: any(r["state"] == PAUSED for r in listen.records("status")))
+            time.sleep(2.0)  # ready and paused for a while: still nothing published
+            assert ros.trigger("/player/pause") == (True, "already paused (0 messages published)")
+            assert all(sum(r["counts"]) == 0 for r in listen.records("status"))
+            assert not listen.records("clock")
+
+            assert ros.trigger("/player/toggle_paused") == (True, "resumed after 0 messages")
+            assert _until(lambda: _published(listen) > 0), play.output
+            ok, answer = ros.trigger("/player/pause")
+            paused_at = re.fullmatch(r"paused after (\d+) messages", answer)
+            assert ok and paused_at is not None, answer
+            n = int(paused_at.group(1))
+            assert 0 < n < total
+            assert _until(lambda: listen.records("status")[-1]["state"] == PAUSED)
+            clocks = len(listen.records("clock"))
+            time.sleep(2.5)  # paused at rate 1 across more than a 1 Hz status and a 5 s bag step
+            last = listen.records("status")[-1]
+            assert last["state"] == PAUSED and sum(last["counts"]) == n, last
+            assert len(listen.records("clock")) == clocks  # /clock stood still
+
+            assert ros.trigger("/player/resume") == (True, f"resumed after {n} messages")
+            assert ros.set_parameter("player", "rate", 0.0) == (True, "")  # the rest as fast as it goes
+            assert play.wait(timeout=120) == 0, play.output
+            assert rec.wait(timeout=60) == 0, rec.output
+    states = [r["state"] for r in listen.records("status")]
+    assert states[-1] == 1 and PAUSED in states  # FINISHED at the end
+    clocks_seen = [r["t_ns"] for r in listen.records("clock")]
+    assert clocks_seen == sorted(clocks_seen)
+    with open_bag_reader(out_bag) as bag:
+        assert bag.message_count == total
+
+
+def test_stall_timeout_does_not_fire_while_paused(tmp_path: Path) -> None:
+    # A consumer that never acknowledges fills the window; the player, paused while it waits, is
+    # not stalled however long the pause lasts; after the resume the stall clock runs again.
+    src = tmp_path / "in"
+    make_replay_bag(src, n_per_topic=600, seed=2)
+    env = ros_env()
+    fake = Probe("consumer", tmp_path / "fake.jsonl", env, "--name", "fake", "--topics", "/sampex/mta")
+    listen = Probe("listen", tmp_path / "listen.jsonl", env)
+    play = NodeProcess(
+        "player",
+        ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "topics:=[/sampex/mta]", "-p", "window:=50",
+         "-p", "wait_for:=[fake]", "-p", "stall_timeout_s:=6.0"],
+        env=env, log_path=tmp_path / "player.log",
+    )
+    with fake, listen:
+        assert fake.ready() and listen.ready()
+        with play, GraphClient(env) as ros:
+            assert _until(lambda: _published(listen) == 50, 90), play.output  # the window is full
+            assert ros.trigger("/player/pause") == (True, "paused after 50 messages"), play.output
+            time.sleep(9.0)  # longer than stall_timeout_s
+            assert play.running(), play.output
+            assert "no acknowledged progress" not in play.output
+            assert ros.trigger("/player/resume") == (True, "resumed after 50 messages")
+            assert play.wait(timeout=60) == 1, play.output
+    assert re.search(r"no acknowledged progress for 6.0 s .*fake: /sampex/mta 50 unacknowledged",
+                     play.output), play.output
+
+
+def _log_time_ns(output: str, text: str) -> int:
+    """The stamp (ns, system time) of the first ROS log line containing ``text``."""
+    m = re.search(r"\[(\d+)\.(\d{9})\] \[player\]: " + re.escape(text), output)
+    assert m is not None, output
+    return int(m.group(1)) * 10**9 + int(m.group(2))
+
+
+def test_delay_s_delays_the_first_message(tmp_path: Path) -> None:
+    # The recorder stores receipt times (its system clock, like the log stamps): the first
+    # message arrives at least delay_s after the player logged that its consumers were ready.
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    total = make_replay_bag(src, n_per_topic=20, seed=6)
+    env = ros_env()
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}"], env=env, log_path=tmp_path / "rec.log")
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", "rate:=0.0", "-p", "wait_for:=[recorder]",
+                                  "-p", "delay_s:=2.0"], env=env, log_path=tmp_path / "player.log")
+    with rec, play:
+        assert play.wait(timeout=90) == 0, play.output
+        assert rec.wait(timeout=60) == 0, rec.output
+    assert "first message in 2 s (delay_s)" in play.output
+    ready_ns = _log_time_ns(play.output, "playing at rate 0.0")
+    with open_bag_reader(out_bag) as bag:
+        assert bag.message_count == total
+        first_ns = min(m.t_ns for m in bag.messages())
+    assert first_ns - ready_ns >= 2 * 10**9, (first_ns - ready_ns, play.output)
+
+
+def test_shipped_params_file_waits_for_the_graph_consumers(tmp_path: Path) -> None:
+    # config/player.yaml names the graph's consumers: with none of them running the player
+    # publishes nothing and names every missing one in one line.
+    src = tmp_path / "in"
+    make_replay_bag(src, n_per_topic=20, seed=8)
+    play = NodeProcess("player", ["--params-file", str(REPO / "config/player.yaml"), "-p", f"bag:={src}",
+                                  "-p", "startup_timeout_s:=2.0"], env=ros_env(),
+                       log_path=tmp_path / "player.log")
+    with play:
+        assert play.wait(timeout=60) == 1, play.output
+    out = play.output
+    errors = [x for x in out.splitlines() if x.startswith("player: error: ")]
+    assert len(errors) == 1, out
+    consumers = ["recorder", *BUILTIN]
+    assert f"consumers not seen: {', '.join(consumers)}" in errors[0], errors[0]
+    assert "startup_timeout_s (2 s) passed" in errors[0] and "nothing published" in errors[0]
+    assert "waiting to start: consumers not seen" in out  # it said whom it waited for meanwhile
+    assert "playing at rate" not in out and "ABORTED after 0 messages" in out
+    assert "Traceback" not in out

@@ -5,11 +5,12 @@ Starts the player, every estimator of the registry (:mod:`sampex_att_ros.estimat
 with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one, and
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
 the recorder and every estimator (their acks), so a replay at ``--rate 0`` loses
-nothing; the recorder waits for every estimator's published totals.  Node logs go to
-DIR/logs/<node>.log.  The command ends when the recorder has closed DIR/bag, prints
-published against recorded messages for every topic (inputs and outputs, from
-DIR/counts.yaml), and exits 1 when they differ or a node fails (naming the node, with
-its last output).  Ctrl-C stops every node cleanly.
+nothing; its ``wait_for`` names exactly the nodes started (a ``--nodes`` subset waits for
+no absent node; the player alone waits for none).  The recorder waits for every
+estimator's published totals.  Node logs go to DIR/logs/<node>.log.  The command ends
+when the recorder has closed DIR/bag, prints published against recorded messages for
+every topic (inputs and outputs, from DIR/counts.yaml), and exits 1 when they differ or a
+node fails (naming the node, with its last output).  Ctrl-C stops every node cleanly.
 """
 
 from __future__ import annotations
@@ -144,8 +145,10 @@ def run(args: argparse.Namespace) -> int:
                                                *ns_args], env=env, log_path=logs / f"{e.name}.log"))
     player_args = ["-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
                    "-p", f"window:={args.window}"]
-    if wait_for:
-        player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    # exactly the consumers of this run (a --nodes subset waits for none that is absent)
+    player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    if not wait_for:  # the player alone: nobody to wait for at rate 0 either
+        player_args += ["-p", "min_consumers:=0", "-p", "discovery_wait_s:=0.0"]
     player_args += ns_args
     plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
 

@@ -1,4 +1,5 @@
-"""Bag time of recorded messages (the recorder's ``bag_time`` rule), free of ROS.
+"""Bag time, free of ROS: of recorded messages (the recorder's ``bag_time`` rule) and of a
+replay (the player's :class:`PlayClock`).
 
 ``receipt`` (default, rosbag2's semantics): a message is stored at the node clock when
 it arrives. ``header``: a message whose type starts with a std_msgs/Header or a
@@ -12,13 +13,16 @@ that jitters back, a clock that steps back) is stored at that last time instead;
 a topic wait for its first real stamp. Every such message is counted in
 :attr:`BagClock.restamped`. (Both storages return messages of equal time in the order
 they were written.)
+
+:class:`PlayClock` is the player's schedule at a rate > 0: when each bag time is due on the
+wall clock, with pause and resume (bag time stands still while paused).
 """
 
 from __future__ import annotations
 
 import struct
 
-__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "clock_cdr", "leading_stamp_ns"]
+__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "PlayClock", "clock_cdr", "leading_stamp_ns"]
 
 #: Values of the recorder's ``bag_time`` parameter.
 BAG_TIMES = ("receipt", "header")
@@ -101,3 +105,65 @@ class BagClock:
         out = [(topic, int(fallback_ns), d) for topic, msgs in self.held.items() for d in msgs]
         self.held.clear()
         return out
+
+
+class PlayClock:
+    """Wall-clock schedule of bag time at a rate > 0, with pause and resume (as rosbag2 play's).
+
+    Anchored at ``(wall0, bag0)`` with ``rate``, bag time ``b`` is due at wall time
+    ``wall0 + (b - bag0) / rate`` (seconds of a monotonic clock; bag times in ns).  The
+    player anchors it at its first message and again at the next message after a rate
+    change.  :meth:`pause` freezes bag time where it is; :meth:`resume` re-anchors there, so
+    the replay continues from where it stopped and no bag time passes while paused.
+    Paused before it is anchored (``start_paused``), it simply stays unanchored.
+    """
+
+    def __init__(self) -> None:
+        self.rate = 0.0
+        self.paused = False
+        self._anchor: tuple[float, int] | None = None
+        self._frozen_ns: int | None = None
+
+    @property
+    def anchored(self) -> bool:
+        return self._anchor is not None
+
+    def anchor(self, wall: float, bag_ns: int, rate: float) -> None:
+        """Bag time ``bag_ns`` is due at ``wall``; from there bag time runs at ``rate`` (> 0)."""
+        if rate <= 0:
+            raise ValueError(f"PlayClock: rate must be > 0 (got {rate})")
+        self.rate = float(rate)
+        self._anchor = (float(wall), int(bag_ns))
+        self._frozen_ns = int(bag_ns) if self.paused else None  # anchored while paused: frozen there
+
+    def bag_now(self, wall: float) -> int | None:
+        """Bag time (ns) at wall time ``wall``: frozen while paused; None before the anchor."""
+        if self._anchor is None:
+            return None
+        if self._frozen_ns is not None:
+            return self._frozen_ns
+        wall0, bag0 = self._anchor
+        return bag0 + round((wall - wall0) * self.rate * 1e9)
+
+    def due(self, bag_ns: int) -> float | None:
+        """Wall time at which ``bag_ns`` is due; None while paused or before the anchor."""
+        if self._anchor is None or self.paused:
+            return None
+        wall0, bag0 = self._anchor
+        return wall0 + (int(bag_ns) - bag0) / 1e9 / self.rate
+
+    def pause(self, wall: float) -> None:
+        """Stop bag time at ``wall`` (no-op when already paused)."""
+        if self.paused:
+            return
+        self._frozen_ns = self.bag_now(wall)
+        self.paused = True
+
+    def resume(self, wall: float) -> None:
+        """Let bag time run again from where :meth:`pause` stopped it (no-op when running)."""
+        if not self.paused:
+            return
+        self.paused = False
+        if self._frozen_ns is not None:
+            self._anchor = (float(wall), self._frozen_ns)
+        self._frozen_ns = None

@@ -7,11 +7,33 @@ CDR bytes of the bag (no Python message objects in the loop). ``/clock``
 (rosgraph_msgs/Clock) follows bag time; ``/replay/status`` (sampex_att_msgs/ReplayStatus,
 RELIABLE + TRANSIENT_LOCAL so late joiners get the last one) is sent at 1 Hz and at
 the end with state FINISHED and the per-topic totals; then the node exits with code 0
-(``exit_on_finish``).  Stopped before the end (SIGINT/SIGTERM) or failing, it publishes
+(``exit_on_finished``).  Stopped before the end (SIGINT/SIGTERM) or failing, it publishes
 a last status ABORTED with what it published, so consumers flush and stop too.
 Before anything is published the selected topics are read once
 over the whole bag and the counts compared with the bag's own (a damaged bag is an
 error, not a short replay).
+
+Start, pause and resume, as ``ros2 bag play``: once its consumers are ready the player
+waits ``delay_s`` (``--delay``) before the first message; with ``start_paused``
+(``--start-paused``) it is ready but publishes nothing until resumed.  The services
+``~/pause``, ``~/resume`` and ``~/toggle_paused`` (rosbag2's names) control it at any time
+before the last message; /replay/status says PAUSED meanwhile.  They are
+std_srvs/srv/Trigger rather than Empty: the answer tells the caller whether the call did
+something (``success`` false once the replay has nothing left to publish) and what
+(``message``: "paused after N messages", "already paused"), and
+``ros2 service call /player/resume std_srvs/srv/Trigger`` needs no request fields either.
+While paused, bag time stands still (at rate > 0 the replay resumes from the bag time
+where it stopped, and /clock, published with the messages, stays where it was), and
+neither flow control nor ``stall_timeout_s`` fires: a paused player is not stalled (the
+stall clock restarts at resume).
+
+``wait_for`` defaults to no consumer, so the player run on its own (or by a tool that
+names its own consumers, as ``sampex-att replay`` does) waits for nobody; the shipped
+``config/player.yaml`` names the graph's consumers (the recorder and every built-in
+estimator, written by ``tools/write_params_files.py``), so
+``ros2 run sampex_att_ros player --ros-args --params-file config/player.yaml -p bag:=...``
+never loses the first messages: it waits for them (``startup_timeout_s``) and names the
+missing ones.  ``-p "wait_for:=[...]"`` narrows it to the consumers actually run.
 
 Flow control (protocol: :mod:`sampex_att_ros.nodes.flow`): consumers acknowledge on
 ``/replay/ack``; the player keeps at most ``window`` unacknowledged messages per topic
@@ -32,10 +54,11 @@ from typing import Any
 
 from rosgraph_msgs.msg import Clock
 from sampex_att_msgs.msg import ReplayAck, ReplayStatus
+from std_srvs.srv import Trigger
 
 from ..io.errors import BagError
 from ..io.sources import Source, open_source
-from .bag_time import clock_cdr
+from .bag_time import PlayClock, clock_cdr
 from .common import (
     ACK_TOPIC,
     STATUS_TOPIC,
@@ -59,7 +82,7 @@ from .common import (
     wall_timer,
 )
 
-__all__ = ["SPECS", "PlayerNode", "main"]
+__all__ = ["CONTROL_SERVICES", "SPECS", "PlayerNode", "main"]
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("bag", "", "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of "
@@ -77,7 +100,8 @@ SPECS: tuple[ParamSpec, ...] = (
               check=at_least(1), read_only=True),
     ParamSpec("wait_for", [], "consumer names (ReplayAck.consumer) to wait for before starting and to "
               "flow-control against at any rate (at rate 0 every consumer that has said hello is "
-              "flow-controlled too)", read_only=True),
+              "flow-controlled too); the shipped config/player.yaml names the graph's consumers",
+              read_only=True),
     ParamSpec("window", 2000, "per topic and flow-controlled consumer: most messages published and not yet "
               "acknowledged (each such consumer's queue depth must exceed it)", check=at_least(1),
               read_only=True),
@@ -103,9 +127,17 @@ SPECS: tuple[ParamSpec, ...] = (
               "consumers to report finished", check=at_least(0.0), read_only=True),
     ParamSpec("linger_s", 1.0, "after FINISHED, keep the latched status up this long when no consumer is "
               "flow-controlled", check=at_least(0.0), read_only=True),
+    ParamSpec("delay_s", 0.0, "once the consumers are ready, wait this long (wall clock, s) before the "
+              "first message (rosbag2 play's --delay)", check=at_least(0.0), read_only=True),
+    ParamSpec("start_paused", False, "start paused (rosbag2 play's --start-paused): ready, but nothing is "
+              "published until ~/resume or ~/toggle_paused (std_srvs/srv/Trigger) is called",
+              read_only=True),
     ParamSpec("publish_clock", True, "publish /clock (rosgraph_msgs/Clock) with bag time", read_only=True),
-    ParamSpec("exit_on_finish", True, "end the node (exit code 0) after FINISHED"),
+    ParamSpec("exit_on_finished", True, "end the node (exit code 0) after FINISHED"),
 )
+
+#: The pause services (``~/<name>``, std_srvs/srv/Trigger), as rosbag2 play names them.
+CONTROL_SERVICES = ("pause", "resume", "toggle_paused")
 
 class _StopRequestError(Exception):
     """The node was asked to stop while the worker waited."""
@@ -190,12 +222,22 @@ class PlayerNode(ProjectNode):
         self._last_t_ns = self._start_ns
         self.window_waits = 0
         self._t_created = time.monotonic()
-        self._t_play: float | None = None
         self._t_end: float | None = None
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
         self._last_wait_log = 0.0
         self._silent_ok = False
+        # pause state (under self._cv): the worker holds before its next message while paused
+        self._paused = bool(p["start_paused"])
+        self._play_clock = PlayClock()
+        if self._paused:
+            self._play_clock.pause(time.monotonic())
+        self._all_published = False
+        self._t_first: float | None = None
+        self._paused_since: float | None = time.monotonic() if self._paused else None
+        self._paused_s = 0.0  # wall time paused after the first message (not in the FINISHED speed)
+        self._control_services = [self.create_service(Trigger, f"~/{name}", self._control(name))
+                                  for name in CONTROL_SERVICES]
 
         wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
@@ -278,7 +320,6 @@ class PlayerNode(ProjectNode):
                 self.flow.playing = True
                 controlled = self.flow.controlled()
             self.state = "playing"
-            self._t_play = time.monotonic()
             rate = self.params["rate"]
             how = (
                 f"flow control against {', '.join(controlled)}"
@@ -286,7 +327,15 @@ class PlayerNode(ProjectNode):
                 else "no consumer to flow-control against yet"
             )
             late = " (consumers that say hello later join it)" if rate == 0 else ""
-            self.get_logger().info(f"playing at rate {rate}: {how}{late}")
+            delay = self.params["delay_s"]
+            first = f"; first message in {delay:g} s (delay_s)" if delay > 0 else ""
+            self.get_logger().info(f"playing at rate {rate}: {how}{late}{first}")
+            with self._cv:
+                paused = self._paused
+            if paused:
+                names = " or ".join(self.resolve_service_name(f"~/{n}") for n in ("resume", "toggle_paused"))
+                self.get_logger().info(f"paused: nothing is published until {names} is called "
+                                       "(std_srvs/srv/Trigger)")
             self._worker = threading.Thread(target=self._run, name="player", daemon=True)
             self._worker.start()
             return
@@ -313,9 +362,9 @@ class PlayerNode(ProjectNode):
             if x
         )
         if timeout > 0 and waited > timeout:
-            self.get_logger().error(f"startup_timeout_s ({timeout} s) passed; {what}; nothing published")
+            hint = " (start them, or name in wait_for only the consumers you run)" if missing else ""
             self.state = "failed"
-            self.finish(1)
+            self.fail(f"startup_timeout_s ({timeout:g} s) passed; {what}; nothing published{hint}", 1)
         elif time.monotonic() - self._last_wait_log > 5.0:
             self._last_wait_log = time.monotonic()
             self.get_logger().info(f"waiting to start: {what}")
@@ -359,6 +408,8 @@ class PlayerNode(ProjectNode):
 
         A stall is measured from the later of the start of this wait and the last time an
         acknowledged count increased (heartbeat acks with unchanged counts do not count).
+        A ``ready`` that is also true while paused ends the wait at a pause, so the stall
+        clock starts again after the resume.
         """
         stall = self.params["stall_timeout_s"]
         t_wait = time.monotonic()
@@ -390,36 +441,47 @@ class PlayerNode(ProjectNode):
     def _play(self) -> None:
         assert self._bag is not None
         pubs, published, clock_pub, flow = self._pubs, self.published, self._clock_pub, self.flow
-        wall0: float | None = None
-        bag0 = 0
-        cur_rate = None
+        cur_rate: float | None = None
         last_clock = -1
         stop = self._stop_event
+        if self.params["delay_s"] > 0 and stop.wait(self.params["delay_s"]):
+            raise _StopRequestError
         for m in self._bag.messages(self.topics, start_ns=self._start_ns, stop_ns=self._stop_ns):
             if stop.is_set():
                 raise _StopRequestError
             topic = m.topic
-            rate = self.params["rate"]
-            if rate != cur_rate:
-                with self._cv:
-                    flow.all_consumers = rate == 0
-                    flow.recompute()
-            if rate > 0:
-                if rate != cur_rate or wall0 is None:
-                    wall0, bag0 = time.monotonic(), m.t_ns
-                delay = wall0 + (m.t_ns - bag0) / 1e9 / rate - time.monotonic()
-                if delay > 0 and stop.wait(delay):
-                    raise _StopRequestError
-            cur_rate = rate
-            if not flow.may_publish(topic):
-                self.window_waits += 1
-                self._wait(lambda t=topic: flow.may_publish(t), f"topic {topic} has a full window")
-            if clock_pub is not None and m.t_ns != last_clock:
-                clock_pub.publish(clock_cdr(m.t_ns))
-                last_clock = m.t_ns
-            pubs[topic].publish(m.data)
-            published[topic] += 1
-            self._last_t_ns = m.t_ns
+            while True:  # until m has gone out: not paused, due (rate > 0), credit in its window
+                self._hold_while_paused()
+                rate = self.params["rate"]
+                if rate != cur_rate:
+                    with self._cv:
+                        flow.all_consumers = rate == 0
+                        flow.recompute()
+                        if rate > 0:  # the next message is due now; bag time runs at the new rate
+                            self._play_clock.anchor(time.monotonic(), m.t_ns, rate)
+                    cur_rate = rate
+                if rate > 0 and not self._sleep_until_due(m.t_ns):
+                    continue  # paused, or the rate changed, while waiting for its time
+                if not flow.may_publish(topic):
+                    self.window_waits += 1
+                    self._wait(lambda t=topic: flow.may_publish(t) or self._paused,
+                               f"topic {topic} has a full window")
+                with self._cv:  # a pause answered before this point holds this message back
+                    if self._paused:
+                        continue
+                    if clock_pub is not None and m.t_ns != last_clock:
+                        clock_pub.publish(clock_cdr(m.t_ns))
+                        last_clock = m.t_ns
+                    pubs[topic].publish(m.data)
+                    published[topic] += 1
+                    self._last_t_ns = m.t_ns
+                    if self._t_first is None:
+                        self._t_first = time.monotonic()
+                break
+        with self._cv:  # a pause that came with the last message has nothing left to hold
+            self._all_published = True
+            self._paused = False
+            self._play_clock.resume(time.monotonic())
         short = {t: (published[t], n) for t, n in self.expected.items() if published[t] != n}
         if short:
             raise BagError(
@@ -428,13 +490,87 @@ class PlayerNode(ProjectNode):
                 + " messages (changed while playing?)"
             )
 
+    def _hold_while_paused(self) -> None:
+        """Block while paused (no stall or flow-control clock runs); a stop request ends it."""
+        if not self._paused:  # unlocked fast path; publishing checks again under the lock
+            return
+        with self._cv:
+            while self._paused:
+                if self._stop_event.is_set():
+                    raise _StopRequestError
+                self._cv.wait(0.1)
+
+    def _sleep_until_due(self, t_ns: int) -> bool:
+        """Wait until bag time ``t_ns`` is due (rate > 0): True then, False as soon as the player
+        is paused or its rate changes (the caller looks again)."""
+        with self._cv:
+            while True:
+                if self._stop_event.is_set():
+                    raise _StopRequestError
+                due = self._play_clock.due(t_ns)
+                if due is None or self.params["rate"] != self._play_clock.rate:
+                    return False
+                left = due - time.monotonic()
+                if left <= 0:
+                    return True
+                self._cv.wait(min(left, 0.1))
+
+    # -- pause services ---------------------------------------------------------------------
+    def _control(self, action: str) -> Any:
+        """The handler of service ``~/<action>`` (std_srvs/srv/Trigger)."""
+
+        def handle(request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+            try:
+                response.success, response.message = self._set_paused(action)
+            except Exception as exc:  # answer the caller; count the fault
+                self.faults.record(f"~/{action}", exc)
+                response.success, response.message = False, f"{type(exc).__name__}: {exc}"
+            return response
+
+        return handle
+
+    def _set_paused(self, action: str) -> tuple[bool, str]:
+        """Pause, resume or toggle; (success, message) for the Trigger answer."""
+        now = time.monotonic()
+        with self._cv:
+            if self.state not in ("waiting", "playing") or self._all_published:
+                what = ("has published every message" if self._all_published else
+                        {"finished": "has finished", "aborted": "was aborted"}.get(self.state, "has failed"))
+                return False, f"the replay {what}: nothing to {action.replace('_', ' ')}"
+            want = not self._paused if action == "toggle_paused" else action == "pause"
+            changed = want != self._paused
+            if changed:
+                self._paused = want
+                if want:
+                    self._play_clock.pause(now)
+                    self._paused_since = now
+                else:
+                    self._play_clock.resume(now)
+                    if self._paused_since is not None and self._t_first is not None:
+                        self._paused_s += now - max(self._paused_since, self._t_first)
+                    self._paused_since = None
+                self._cv.notify_all()
+            n = sum(self.published.values())  # exact: the worker publishes under the lock
+        if not changed:
+            return True, f"already {'paused' if want else 'playing'} ({n} messages published)"
+        if want:
+            message = f"paused after {n} messages"
+        elif self.state == "waiting":
+            message = "resumed: playing starts once the consumers are ready"
+        else:
+            message = f"resumed after {n} messages"
+        self.get_logger().info(f"{message} (~/{action})")
+        self._publish_status()
+        return True, message
+
     def _end(self) -> None:
         self._wait(self.flow.all_acked, "waiting for the last acknowledgements")
         self.state = "finished"
         self._t_end = time.monotonic()
         self._publish_status()
         total = sum(self.published.values())
-        dt = self._t_end - (self._t_play or self._t_end)
+        # from the first message published to the last acknowledgement, time paused left out
+        dt = self._t_end - (self._t_first or self._t_end) - self._paused_s
         speed = f" ({total / dt:.0f} msg/s)" if dt > 0 else ""
         with self._cv:
             acked_by = self.flow.acknowledged_by()
@@ -447,8 +583,10 @@ class PlayerNode(ProjectNode):
         )
         if late:
             how += f"; {', '.join(late)} said hello late and missed the start"
+        paused = f" (not counting {self._paused_s:.1f} s paused)" if self._paused_s > 0 else ""
         self.get_logger().info(
-            f"FINISHED: {total} messages {how} in {dt:.3f} s{speed}; window waits: {self.window_waits}"
+            f"FINISHED: {total} messages {how} in {dt:.3f} s{paused}{speed}; "
+            f"window waits: {self.window_waits}"
         )
         if self.flow.controlled():
             deadline = time.monotonic() + self.params["finish_timeout_s"]
@@ -465,7 +603,7 @@ class PlayerNode(ProjectNode):
                     self._cv.wait(0.1)
         elif self._stop_event.wait(self.params["linger_s"]):
             raise _StopRequestError
-        if self.params["exit_on_finish"]:
+        if self.params["exit_on_finished"]:
             if late and self.params["rate"] == 0:
                 self.get_logger().error(
                     f"rate 0: {', '.join(late)} missed the start of the replay; name them in wait_for"
@@ -490,8 +628,10 @@ class PlayerNode(ProjectNode):
         msg = ReplayStatus()
         t = self._last_t_ns
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t), 1_000_000_000)
-        msg.state = {"finished": ReplayStatus.FINISHED, "aborted": ReplayStatus.ABORTED}.get(
-            self.state, ReplayStatus.PLAYING)
+        ended = {"finished": ReplayStatus.FINISHED, "aborted": ReplayStatus.ABORTED}.get(self.state)
+        with self._cv:
+            paused = self._paused
+        msg.state = ended if ended is not None else ReplayStatus.PAUSED if paused else ReplayStatus.PLAYING
         msg.rate = float(self.params["rate"])
         msg.topics = list(self.topics)
         msg.counts = [int(self.published[t]) for t in self.topics]
@@ -508,8 +648,10 @@ class PlayerNode(ProjectNode):
         with self._cv:
             controlled = self.flow.controlled()
             quiet = now - self.flow.last_progress
+            paused = self._paused
         values: dict[str, object] = {
             "state": self.state,
+            "paused": paused,
             "published": total,
             "expected": sum(self.expected.values()),
             "rate_msgs_per_s": round(self._rate, 1),
@@ -519,7 +661,7 @@ class PlayerNode(ProjectNode):
             "faults": self.faults.count,
         }
         values.update({f"published {t}": c for t, c in self.published.items()})
-        return DiagReport(level, self.faults.last or self.state, values)
+        return DiagReport(level, self.faults.last or ("paused" if paused else self.state), values)
 
     def close(self, *, interrupted: bool = False) -> None:
         if hasattr(self, "_status_pub") and self.state != "finished":
