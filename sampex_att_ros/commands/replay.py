@@ -5,7 +5,9 @@ Starts the player, every estimator of the registry (:mod:`sampex_att_ros.estimat
 with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one, and
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
 the recorder and every estimator (their acks), so a replay at ``--rate 0`` loses
-nothing; the recorder waits for every estimator's published totals.  Node logs go to
+nothing; its ``wait_for`` names exactly the nodes started (a ``--nodes`` subset waits for
+no absent node; the player alone waits for none).  The recorder waits for every
+estimator's published totals.  Node logs go to
 DIR/logs/<node>.log.  Every node gets its shipped ``config/<node>.yaml`` (and the
 ``--params`` files) as ``ros2 launch`` gives them, then the command's own settings.
 The recorder writes DIR/bag.partial; the command ends when it has closed it, prints
@@ -182,8 +184,10 @@ def run(args: argparse.Namespace) -> int:
                                       env=env, log_path=logs / f"{e.name}.log"))
     player_args = [*params_files("player"), "-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
                    "-p", f"window:={args.window}"]
-    # always given: the nodes of this run, not the params file's whole graph
+    # exactly the consumers of this run (a --nodes subset waits for none that is absent)
     player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    if not wait_for:  # the player alone: nobody to wait for at rate 0 either
+        player_args += ["-p", "min_consumers:=0", "-p", "discovery_wait_s:=0.0"]
     player_args += ns_args
     plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
 
