@@ -1,14 +1,19 @@
-"""The whole graph: player -> acs_triad, rtsf, ground_correction -> recorder.
+"""The whole graph: player -> every built-in estimator -> recorder.
 
-    ros2 launch sampex_att_ros graph.launch.py bag:=BAG output:=NEW_BAG [rate:=1.0] [namespace:=sat1]
+    ros2 launch sampex_att_ros graph.launch.py bag:=BAG output:=DIR [rate:=1.0] [namespace:=sat1]
 
-Every node reads its params file from the package's share/config (the files of
-config/*.yaml), the estimators and the recorder with ``exit_on_finished`` so the launch
-ends when the replay ends (FINISHED, or ABORTED on Ctrl-C).  ``namespace`` moves the
-whole graph, /clock included (its nodes use relative topic names; /clock is remapped
-into the namespace), so two graphs can run side by side.  The player waits for the four
-consumers before it starts, so nothing is lost at any rate: its ``wait_for`` names the nodes
-this launch starts (the shipped player.yaml names the same four).
+``output`` is a new directory laid out as ``sampex-att replay`` leaves it: DIR/bag (the
+recording) and DIR/counts.yaml (published vs recorded per topic), so ``sampex-att report
+DIR`` and ``sampex-att export-psset DIR/bag`` take it as they are.  Every node reads its
+params file from the package's share/config (the files of config/*.yaml); the estimators
+(the built-in ones of ``sampex_att_ros.estimators``: acs_triad, rtsf, ground_correction)
+and the recorder run with ``exit_on_finished``, so the launch ends when the replay ends
+(FINISHED, or ABORTED on Ctrl-C).  A node that exits with an error ends the whole launch
+at once, the reason naming the node.  ``namespace`` moves the whole graph, /clock
+included (its nodes use relative topic names; /clock is remapped into the namespace), so
+two graphs can run side by side.  The player waits for the consumers this launch starts
+(the shipped player.yaml names the same ones), so nothing is lost at any rate.
+graph.launch.xml is the same graph in launch's XML front end.
 """
 
 from __future__ import annotations
@@ -16,14 +21,24 @@ from __future__ import annotations
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from sampex_att_ros.estimators import BUILTIN
 
 from launch import LaunchDescription
 
 PACKAGE = "sampex_att_ros"
-ESTIMATORS = ("acs_triad", "rtsf", "ground_correction")
+
+
+def _end_on_failure(event, context):  # type: ignore[no-untyped-def]
+    """A node exited with an error: end the launch, naming it (launch then exits non-zero)."""
+    if event.returncode != 0:
+        return [EmitEvent(event=Shutdown(reason=f"node {event.action.node_name} exited with code "
+                                                f"{event.returncode}"))]
+    return None
 
 
 def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
@@ -31,16 +46,21 @@ def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
     config = os.path.join(share, "config")
     ns = LaunchConfiguration("namespace").perform(context).strip("/")
     rate = float(LaunchConfiguration("rate").perform(context))
+    out_dir = os.path.abspath(LaunchConfiguration("output").perform(context))
+    if os.path.exists(out_dir):
+        raise RuntimeError(f"output {out_dir}: already exists, not overwriting")
+    os.makedirs(out_dir)
     clock = [("/clock", f"/{ns}/clock")] if ns else []
     common = {"use_sim_time": True}
     nodes = [
         Node(package=PACKAGE, executable="recorder", name="recorder", namespace=ns, output="screen",
              parameters=[os.path.join(config, "recorder.yaml"), common,
-                         {"output": LaunchConfiguration("output").perform(context),
+                         {"output": os.path.join(out_dir, "bag"),
+                          "counts_file": os.path.join(out_dir, "counts.yaml"),
                           "bag_time": "header", "exit_on_finished": True}],
              remappings=clock),
     ]
-    for name in ESTIMATORS:
+    for name in BUILTIN:
         nodes.append(Node(package=PACKAGE, executable=name, name=name, namespace=ns, output="screen",
                           parameters=[os.path.join(config, f"{name}.yaml"), common,
                                       {"exit_on_finished": True}],
@@ -48,15 +68,15 @@ def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
     nodes.append(Node(package=PACKAGE, executable="player", name="player", namespace=ns, output="screen",
                       parameters=[os.path.join(config, "player.yaml"),
                                   {"bag": LaunchConfiguration("bag").perform(context), "rate": rate,
-                                   "wait_for": ["recorder", *ESTIMATORS]}],
+                                   "wait_for": ["recorder", *BUILTIN]}],
                       remappings=clock))
-    return nodes
+    return [*nodes, RegisterEventHandler(OnProcessExit(on_exit=_end_on_failure))]
 
 
 def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("bag", description="bag or MDF directory to replay"),
-        DeclareLaunchArgument("output", description="bag to record (a new path)"),
+        DeclareLaunchArgument("output", description="directory to create: DIR/bag, DIR/counts.yaml"),
         DeclareLaunchArgument("rate", default_value="1.0",
                               description="replay rate (0 = as fast as possible)"),
         DeclareLaunchArgument("namespace", default_value="", description="namespace of the whole graph"),
