@@ -345,3 +345,33 @@ def test_divergence_is_detected_and_the_filter_reinitialised() -> None:
     r, c = _counts_after(streams, cfg)
     assert c["reinit_divergence"] >= 1 and c["initialisations"] >= 2
     assert np.median(_err_deg(r, truth)[r.t_s > T0 + 1200.0]) < 2.0
+
+
+def test_one_epoch_model_interpolation_is_the_batch_rule() -> None:
+    """The filter's per-epoch PS interpolation (plain floats) gives what
+    core.streams.ps_interp.interpolate_model gives for the sun, field and eclipse, at PS stamps,
+    between them, outside them and across a gap; the position follows the same linear rule."""
+    from sampex_att_ros.core.rtsf.filter import _ps_model_at
+    from sampex_att_ros.core.streams.ps_interp import interpolate_model
+
+    rng = np.random.default_rng(3)
+    pt = np.concatenate([np.arange(0.0, 60.0, 6.0), np.arange(200.0, 230.0, 6.0)])  # a 146 s gap
+    m = pt.shape[0]
+    rows = np.column_stack([pt, rng.normal(size=(m, 3)), rng.normal(size=(m, 3)) * 3e-5,
+                            rng.normal(size=(m, 3)) * 7e6, (rng.random(m) < 0.3).astype(float)])
+    t = np.concatenate([pt, rng.uniform(-10.0, 240.0, 200), [np.inf]])
+    sun, b, ecl, valid = interpolate_model(pt, rows[:, 1:4], rows[:, 4:7], rows[:, 10] != 0.0, t,
+                                           max_gap_s=60.0)
+    for j, tj in enumerate(t):
+        got = _ps_model_at(rows, int(np.searchsorted(pt, tj, side="left")), float(tj), 60.0)
+        assert (got is not None) == bool(valid[j]), tj
+        if got is None:
+            continue
+        np.testing.assert_allclose(got[0], sun[j], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(got[1], b[j], rtol=0, atol=1e-20)
+        assert got[3] == bool(ecl[j])
+        hi = min(int(np.searchsorted(pt, tj)), m - 1)
+        lo = max(hi - 1, 0)
+        wgt = (tj - pt[lo]) / (pt[hi] - pt[lo]) if pt[hi] > pt[lo] else 0.0
+        np.testing.assert_allclose(got[2], rows[lo, 7:10] + wgt * (rows[hi, 7:10] - rows[lo, 7:10]),
+                                   rtol=1e-15, atol=1e-8)

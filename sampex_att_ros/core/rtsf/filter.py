@@ -71,7 +71,6 @@ from sampex_att_ros.core.rtsf.config import RtsfConfig
 from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
 from sampex_att_ros.core.rtsf.model import (
     apply_correction,
-    cross3,
     discrete_process_noise,
     fss_angles_model,
     fss_tangent_model,
@@ -87,8 +86,7 @@ from sampex_att_ros.core.rtsf.records import (
     MODE_TAM_ONLY,
     RtsfStates,
 )
-from sampex_att_ros.core.streams.merge import take, time_ordered
-from sampex_att_ros.core.streams.ps_interp import interpolate_model
+from sampex_att_ros.core.streams.merge import time_ordered
 
 __all__ = ["INPUTS", "OUTPUT", "RtsfFilter", "run_rtsf"]
 
@@ -98,6 +96,9 @@ INPUTS = ("ps", "wheel", "mta", "fss", "tam")
 OUTPUT = "rtsf"
 
 _TRIAD_PAIR_MAX_S = 30.0
+#: Per input stream: its received, bad-stamp, duplicate and out-of-order counter names.
+_STAMP_COUNTERS = {name: (f"{name}_received", f"{name}_bad_stamp", f"{name}_duplicate",
+                          f"{name}_out_of_order") for name in INPUTS}
 
 
 @dataclass
@@ -221,6 +222,21 @@ class RtsfFilter:
         self._drain(final=False)
         return self._take_rows()
 
+    def process_row(self, stream: str, record: Any, k: int) -> None:
+        """``process(stream, take(record, k))`` without building the one-sample input record
+        or the output record (the batch path): the states are kept for the next
+        :meth:`process`, :meth:`flush` or :meth:`take_states`."""
+        if stream not in INPUTS:
+            self._c.setdefault(f"unknown_stream_{stream}", 0.0)
+            self._c[f"unknown_stream_{stream}"] += 1.0
+            return
+        self._add_sample(stream, record, k, float(record.t_s[k]))
+        self._drain(final=False)
+
+    def take_states(self) -> dict[str, RtsfStates]:
+        """The states made final since the last call (or process/flush), as one record."""
+        return self._take_rows()
+
     def flush(self) -> dict[str, RtsfStates]:
         """Process every pending epoch with what has arrived (end of the data)."""
         self._drain(final=True)
@@ -229,16 +245,17 @@ class RtsfFilter:
     # ------------------------------------------------------------------ inputs
     def _stamp_ok(self, stream: str, t: float) -> bool:
         c = self._c
-        c[f"{stream}_received"] += 1.0
+        received, bad_stamp, duplicate, out_of_order = _STAMP_COUNTERS[stream]
+        c[received] += 1.0
         if not math.isfinite(t):
-            c[f"{stream}_bad_stamp"] += 1.0
+            c[bad_stamp] += 1.0
             return False
         last = self._last[stream]
         if t == last:
-            c[f"{stream}_duplicate"] += 1.0
+            c[duplicate] += 1.0
             return False
         if t < last:
-            c[f"{stream}_out_of_order"] += 1.0
+            c[out_of_order] += 1.0
             return False
         if self._initialised and t < self._t:
             c["late"] += 1.0
@@ -320,24 +337,22 @@ class RtsfFilter:
         self._prune_ps()
 
     def _attach_model(self, eps: list[_Epoch]) -> None:
+        """Model sun, field, position and eclipse (PS sets), wheel momentum and dipole of ``eps``.
+
+        The sun, field and eclipse follow core.streams.ps_interp.interpolate_model (the rule
+        of the batch ACS), evaluated here one epoch at a time in plain floats (the filter
+        releases epochs one by one; numpy on a single row costs more than the arithmetic).
+        """
         cfg = self.config
-        t = np.array([e.t_s for e in eps])
-        if self._ps_hi > self._ps_lo:
-            rows = self._ps[self._ps_lo:self._ps_hi]
-            pt, sun, b, r, ecl = rows[:, 0], rows[:, 1:4], rows[:, 4:7], rows[:, 7:10], rows[:, 10] != 0.0
-            sun_i, b_i, ecl_i, valid = interpolate_model(pt, sun, b, ecl, t, max_gap_s=cfg.ps_max_gap_s)
-            # the position (gravity gradient only) by the same linear rule between the bracketing sets
-            hi = np.clip(np.searchsorted(pt, t, side="left"), 0, pt.shape[0] - 1)
-            lo = np.maximum(hi - 1, 0)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                wgt = np.where(pt[hi] > pt[lo], (t - pt[lo]) / (pt[hi] - pt[lo]), 0.0)
-            r_i = r[lo] + wgt[:, None] * (r[hi] - r[lo])
-        else:
-            valid = np.zeros(t.shape[0], dtype=bool)
+        n_ps = self._ps_hi - self._ps_lo
+        rows = self._ps[self._ps_lo:self._ps_hi]
+        his: list[int] = (np.searchsorted(rows[:, 0], [e.t_s for e in eps], side="left").tolist()
+                          if n_ps else [])
         for j, ep in enumerate(eps):
-            if valid[j]:
-                ep.sun_gei, ep.b_gei_T, ep.r_gei_m = sun_i[j], b_i[j], r_i[j]
-                ep.in_eclipse = bool(ecl_i[j])
+            if n_ps:
+                model = _ps_model_at(rows, his[j], ep.t_s, cfg.ps_max_gap_s)
+                if model is not None:
+                    ep.sun_gei, ep.b_gei_T, ep.r_gei_m, ep.in_eclipse = model
             ep.h_body_Nms = self._wheel_h(ep.t_s)
             ep.dipole_body_Am2 = self._dipole(ep.t_s)
             if ep.tam_ok and ep.tam_b_body_T is not None:
@@ -550,8 +565,11 @@ class RtsfFilter:
                 h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
                 r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
-        self._p = phi @ self._p @ phi.T + discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._qc)
-        self._p = 0.5 * (self._p + self._p.T)
+        p = phi @ self._p @ phi.T
+        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._qc)
+        p += p.T  # numpy buffers the overlapping transpose
+        p *= 0.5
+        self._p = p
         self._b = self._b * math.exp(-dt / cfg.tau_s)
         self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
         self._h_prev = h1
@@ -573,7 +591,7 @@ class RtsfFilter:
             return
         if dt > 0.0:
             self._propagate(ep, dt)
-            if not (np.all(np.isfinite(self._q)) and np.all(np.isfinite(self._p))):
+            if not (np.isfinite(self._q).all() and np.isfinite(self._p).all()):
                 self._reinitialise(ep, "reinit_nonfinite")  # a numerical fault: never carried on
                 return
         self._t = ep.t_s
@@ -592,8 +610,7 @@ class RtsfFilter:
                 c["fss_in_eclipse"] += 1.0
             elif ep.fss_sun_body is not None and ep.fss_angles_rad is not None and ep.sun_gei is not None:
                 z, s_pred, h = fss_angles_model(self._q, ep.sun_gei)
-                sun_angle = math.atan2(float(np.linalg.norm(cross3(s_pred, ep.fss_sun_body))),
-                                       float(s_pred @ ep.fss_sun_body))
+                sun_angle = _angle_between(s_pred, ep.fss_sun_body)
                 if s_pred[1] > cfg.fss_min_boresight_cos:
                     y = ep.fss_angles_rad - z
                     y = (y + math.pi) % (2.0 * math.pi) - math.pi
@@ -685,12 +702,60 @@ class RtsfFilter:
 
 def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
     """An update whose correction, covariance and NIS are all finite (else it is rejected)."""
-    return bool(np.all(np.isfinite(dx)) and np.all(np.isfinite(p_new)) and math.isfinite(nis))
+    return bool(math.isfinite(nis) and np.isfinite(dx).all() and np.isfinite(p_new).all())
+
+
+def _ps_model_at(
+    rows: FloatArray, hi: int, t: float, max_gap_s: float
+) -> tuple[FloatArray, FloatArray, FloatArray, bool] | None:
+    """Sun (unit), field and position (gei) and eclipse at ``t`` from the PS rows
+    (t, sun 3, b 3, r 3, eclipse) bracketing it, ``hi`` = first row at or after ``t``;
+    None where core.streams.ps_interp.interpolate_model calls the time invalid.
+
+    Sun and field: linear between the bracketing sets (a stamp equal to a set takes it
+    exactly), the sun renormalised, invalid outside the sets or across a gap above
+    ``max_gap_s``; eclipse if either set says so.  Position (the gravity gradient only):
+    the same linear rule between rows ``max(hi - 1, 0)`` and ``min(hi, m - 1)``.
+    """
+    m = rows.shape[0]
+    if not math.isfinite(t):
+        return None
+    hi_c = min(hi, m - 1)
+    row_hi = rows[hi_c].tolist()
+    exact = hi < m and row_hi[0] == t
+    if exact:
+        lo = hi_c
+    elif 0 < hi < m:
+        lo = hi - 1
+    else:
+        return None
+    row_lo = rows[lo].tolist() if lo != hi_c else row_hi
+    span = row_hi[0] - row_lo[0]
+    if not span <= max_gap_s:
+        return None
+    w = 0.0 if exact else (t - row_lo[0]) / span
+    s0, s1, s2 = (row_lo[i] + w * (row_hi[i] - row_lo[i]) for i in (1, 2, 3))
+    sn = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+    b = np.array([row_lo[i] + w * (row_hi[i] - row_lo[i]) for i in (4, 5, 6)])
+    # position: between rows max(hi_c - 1, 0) and hi_c (weight 1 at an exact stamp)
+    r_lo = rows[hi_c - 1].tolist() if hi_c > 0 else row_hi
+    pt_lo, pt_hi = r_lo[0], row_hi[0]
+    wr = (t - pt_lo) / (pt_hi - pt_lo) if pt_hi > pt_lo else 0.0
+    r = np.array([r_lo[i] + wr * (row_hi[i] - r_lo[i]) for i in (7, 8, 9)])
+    return np.array([s0 / sn, s1 / sn, s2 / sn]), b, r, (row_lo[10] != 0.0) or (row_hi[10] != 0.0)
+
+
+def _angle_between(a: FloatArray, b: FloatArray) -> float:
+    """Angle (rad) between two 3-vectors, ``atan2(|a x b|, a . b)`` (accurate at 0 and pi)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    return math.atan2(math.sqrt(c0 * c0 + c1 * c1 + c2 * c2), a0 * b0 + a1 * b1 + a2 * b2)
 
 
 def _good(v: FloatArray) -> bool:
     """A finite, non-zero 3-vector."""
-    a, b, c = float(v[0]), float(v[1]), float(v[2])
+    a, b, c = v.tolist()
     return math.isfinite(a + b + c) and not (a == 0.0 and b == 0.0 and c == 0.0)
 
 
@@ -704,12 +769,7 @@ def run_rtsf(
     time, exactly as the node.  Returns ``({"rtsf": RtsfStates}, counters)``.
     """
     filt = RtsfFilter(config)
-    parts: list[RtsfStates] = []
     for name, i in time_ordered(streams, INPUTS):
-        out = filt.process(name, take(streams[name], i))
-        if OUTPUT in out:
-            parts.append(out[OUTPUT])
+        filt.process_row(name, streams[name], i)  # = filt.process(name, take(streams[name], i))
     out = filt.flush()
-    if OUTPUT in out:
-        parts.append(out[OUTPUT])
-    return {OUTPUT: RtsfStates.concat(parts)}, filt.counters
+    return {OUTPUT: out.get(OUTPUT, RtsfStates.empty())}, filt.counters

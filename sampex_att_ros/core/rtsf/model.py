@@ -105,6 +105,15 @@ def attitude_matrix_1(q: FloatArray) -> FloatArray:
     ])
 
 
+def _body_of(q: FloatArray, v_gei: FloatArray) -> tuple[float, float, float]:
+    """``A(q) v`` (v_body of eq 20, ``A = R(q)^T``) as three floats (hot loop: no 3x3 array)."""
+    x, y, z, w = q.tolist()
+    v0, v1, v2 = v_gei.tolist()
+    return ((1 - 2 * (y * y + z * z)) * v0 + 2 * (x * y + w * z) * v1 + 2 * (x * z - w * y) * v2,
+            2 * (x * y - w * z) * v0 + (1 - 2 * (x * x + z * z)) * v1 + 2 * (y * z + w * x) * v2,
+            2 * (x * z + w * y) * v0 + 2 * (y * z - w * x) * v1 + (1 - 2 * (x * x + y * y)) * v2)
+
+
 def kinematics_rhs(q: FloatArray, omega_body_rps: FloatArray) -> FloatArray:
     """``dq/dt = 1/2 Omega(omega) q`` (eqs 1-2), (4,)."""
     wx, wy, wz = omega_body_rps
@@ -160,25 +169,27 @@ def propagate_dynamic(
     step = dt_s / n
     # Plain floats: this is the filter's hot loop (~4x faster than numpy on 3-vectors);
     # tested against a tight scipy integration (test_rtsf_model).
-    ii = inertia_inv.tolist()
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia_inv.tolist()
     im = inertia_kgm2.tolist()
-    h0 = [float(v) for v in h0_body_Nms]
-    dh = [float(a) - b for a, b in zip(h1_body_Nms, h0, strict=True)]
-    mu = [float(v) for v in dipole_body_Am2]
+    h00, h01, h02 = _floats3(h0_body_Nms)
+    h10, h11, h12 = _floats3(h1_body_Nms)
+    dh0, dh1, dh2 = h10 - h00, h11 - h01, h12 - h02
+    mu = _floats3(dipole_body_Am2)
     mag = b0_gei_T is not None and b1_gei_T is not None
     gg = r0_gei_m is not None and r1_gei_m is not None
-    zero = np.zeros(3)
-    bg0 = [float(v) for v in (b0_gei_T if b0_gei_T is not None else zero)]
-    dbg = [float(a) - b for a, b in zip(b1_gei_T if b1_gei_T is not None else zero, bg0, strict=True)]
-    rg0 = [float(v) for v in (r0_gei_m if r0_gei_m is not None else zero)]
-    drg = [float(a) - b for a, b in zip(r1_gei_m if r1_gei_m is not None else zero, rg0, strict=True)]
+    bg0 = _floats3(b0_gei_T) if b0_gei_T is not None else [0.0, 0.0, 0.0]
+    bg1 = _floats3(b1_gei_T) if b1_gei_T is not None else [0.0, 0.0, 0.0]
+    dbg = [bg1[0] - bg0[0], bg1[1] - bg0[1], bg1[2] - bg0[2]]
+    rg0 = _floats3(r0_gei_m) if r0_gei_m is not None else [0.0, 0.0, 0.0]
+    rg1 = _floats3(r1_gei_m) if r1_gei_m is not None else [0.0, 0.0, 0.0]
+    drg = [rg1[0] - rg0[0], rg1[1] - rg0[1], rg1[2] - rg0[2]]
 
     def rhs(tf: float, y: list[float]) -> list[float]:
         qx, qy, qz, qw, l0, l1, l2 = y
-        v0, v1, v2 = l0 - h0[0] - tf * dh[0], l1 - h0[1] - tf * dh[1], l2 - h0[2] - tf * dh[2]
-        w0 = ii[0][0] * v0 + ii[0][1] * v1 + ii[0][2] * v2
-        w1 = ii[1][0] * v0 + ii[1][1] * v1 + ii[1][2] * v2
-        w2 = ii[2][0] * v0 + ii[2][1] * v1 + ii[2][2] * v2
+        v0, v1, v2 = l0 - h00 - tf * dh0, l1 - h01 - tf * dh1, l2 - h02 - tf * dh2
+        w0 = i00 * v0 + i01 * v1 + i02 * v2
+        w1 = i10 * v0 + i11 * v1 + i12 * v2
+        w2 = i20 * v0 + i21 * v1 + i22 * v2
         t0 = t1 = t2 = 0.0
         if mag or gg:
             # A(q) = R(q)^T rows
@@ -224,20 +235,35 @@ def propagate_dynamic(
             t2 - (w0 * l1 - w1 * l0),
         ]
 
-    y = [float(v) for v in q] + [float(v) for v in l_body_Nms]
+    y = _floats(q) + _floats(l_body_Nms)
+    half, sixth = 0.5 * step, step / 6.0
     for i in range(n):
         f0, fm, f1 = i / n, (i + 0.5) / n, (i + 1.0) / n
         k1 = rhs(f0, y)
-        k2 = rhs(fm, [a + 0.5 * step * b for a, b in zip(y, k1, strict=True)])
-        k3 = rhs(fm, [a + 0.5 * step * b for a, b in zip(y, k2, strict=True)])
-        k4 = rhs(f1, [a + step * b for a, b in zip(y, k3, strict=True)])
-        y = [a + (step / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-             for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4, strict=True)]
+        k2 = rhs(fm, [a + half * b for a, b in zip(y, k1)])  # noqa: B905 (7 and 7)
+        k3 = rhs(fm, [a + half * b for a, b in zip(y, k2)])  # noqa: B905
+        k4 = rhs(f1, [a + step * b for a, b in zip(y, k3)])  # noqa: B905
+        y = [a + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+             for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]  # noqa: B905
         nq = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0], y[1], y[2], y[3] = y[0] / nq, y[1] / nq, y[2] / nq, y[3] / nq
     qs = np.array(y[:4])
     ls = np.array(y[4:])
     return qs, ls, inertia_inv @ (ls - h1_body_Nms)
+
+
+def _floats(v: FloatArray) -> list[float]:
+    """The entries of a 1-d array as Python floats (plain-float arithmetic in the hot loops)."""
+    out: list[float] = np.asarray(v, dtype=np.float64).tolist()
+    return out
+
+
+def _floats3(v: FloatArray) -> list[float]:
+    """:func:`_floats` of a 3-vector, checked."""
+    out = _floats(v)
+    if len(out) != 3:
+        raise ValueError(f"expected a 3-vector, got {len(out)} entries")
+    return out
 
 
 def propagate_kinematic(q: FloatArray, omega_body_rps: FloatArray, dt_s: float) -> FloatArray:
@@ -268,24 +294,57 @@ def transition_matrix(omega_body_rps: FloatArray, dt_s: float, tau_s: float) -> 
     of ``e^{-a(dt-u)} sin(s u)`` and ``cos(s u)``.  For ``s dt < 1e-3`` the series
     limits are used.  (Tested against scipy.linalg.expm.)
     """
-    w = skew(omega_body_rps)
-    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
-    return _phi(w, w @ w, s, dt_s, 1.0 / tau_s)
+    wv, s = _rate_parts(omega_body_rps)
+    sin_s, one_cos, c0, c1, c2, e = _phi_coefficients(s, dt_s, 1.0 / tau_s)
+    a11 = _block(1.0, -sin_s, one_cos, wv)
+    a12 = _block(c0, -c1, c2, wv)
+    return np.array([a11[0] + a12[0], a11[1] + a12[1], a11[2] + a12[2],
+                     [0.0, 0.0, 0.0, e, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, e, 0.0],
+                     [0.0, 0.0, 0.0, 0.0, 0.0, e]])
 
 
 _EYE3 = np.eye(3)
 
 
+def _rate_parts(omega_body_rps: FloatArray) -> tuple[tuple[float, float, float], float]:
+    """``(w_x, w_y, w_z)`` as floats and ``s = |w|``."""
+    wx, wy, wz = _floats3(omega_body_rps)
+    return (wx, wy, wz), math.sqrt(wx * wx + wy * wy + wz * wz)
+
+
+def _block(x: float, y: float, z: float, wv: tuple[float, float, float]) -> list[list[float]]:
+    """The 3x3 ``x I + y W + z W^2`` as nested lists, ``W = [w x]`` (eq 3) and
+    ``W^2 = w w^T - |w|^2 I`` (diagonal ``-(w_j^2 + w_k^2)``, as ``W @ W`` sums it).
+
+    Every 3x3 block of Phi and Q_d (eqs 18-19) has this form; building it entry by entry
+    costs less than the numpy expression on 3x3 arrays (the filter's hot loop)."""
+    wx, wy, wz = wv
+    xx, yy, zz = wx * wx, wy * wy, wz * wz
+    zxy, zxz, zyz = z * (wx * wy), z * (wx * wz), z * (wy * wz)
+    return [[x + z * (-zz - yy), -y * wz + zxy, y * wy + zxz],
+            [y * wz + zxy, x + z * (-zz - xx), -y * wx + zyz],
+            [-y * wy + zxz, y * wx + zyz, x + z * (-yy - xx)]]
+
+
 def _phi(w: FloatArray, w2: FloatArray, s: float, dt_s: float, a: float) -> FloatArray:
     """Phi of :func:`transition_matrix` from ``W = [w x]``, ``W^2``, ``|w|``, dt and 1/tau."""
+    sin_s, one_cos, c0, c1, c2, e = _phi_coefficients(s, dt_s, a)
+    phi = np.zeros((6, 6))
+    phi[:3, :3] = _EYE3 - sin_s * w + one_cos * w2
+    phi[:3, 3:] = c0 * _EYE3 - c1 * w + c2 * w2
+    phi[3, 3] = phi[4, 4] = phi[5, 5] = e
+    return phi
+
+
+def _phi_coefficients(s: float, dt_s: float, a: float) -> tuple[float, float, float, float, float, float]:
+    """``(sin(s dt)/s, (1 - cos(s dt))/s^2, c0, c1, c2, e^{-a dt})``: the scalars of
+    :func:`transition_matrix`, ``Phi_11 = I - (sin/s) W + ((1-cos)/s^2) W^2``,
+    ``Phi_12 = c0 I - c1 W + c2 W^2``, ``Phi_22 = e I``."""
     e = math.exp(-a * dt_s)
     c0 = (1.0 - e) / a
     if s * dt_s < 1e-3:
         # series in s: sin(su)/s ~ u - s^2 u^3/6, (1 - cos(su))/s^2 ~ u^2/2 - s^2 u^4/24
-        m1 = _moment(a, dt_s, 1)
-        m2 = _moment(a, dt_s, 2)
-        m3 = _moment(a, dt_s, 3)
-        m4 = _moment(a, dt_s, 4)
+        m1, m2, m3, m4 = _moments_1_to_4(a, dt_s)
         c1 = m1 - s * s * m3 / 6.0
         c2 = m2 / 2.0 - s * s * m4 / 24.0
         sin_s, one_cos = dt_s - (s * dt_s) ** 2 * dt_s / 6.0, dt_s**2 / 2.0 - s * s * dt_s**4 / 24.0
@@ -297,11 +356,21 @@ def _phi(w: FloatArray, w2: FloatArray, s: float, dt_s: float, a: float) -> Floa
         c1 = big_s / s
         c2 = (c0 - big_c) / (s * s)
         sin_s, one_cos = sd / s, (1.0 - cd) / (s * s)
-    phi = np.zeros((6, 6))
-    phi[:3, :3] = _EYE3 - sin_s * w + one_cos * w2
-    phi[:3, 3:] = c0 * _EYE3 - c1 * w + c2 * w2
-    phi[3, 3] = phi[4, 4] = phi[5, 5] = e
-    return phi
+    return sin_s, one_cos, c0, c1, c2, e
+
+
+def _moments_1_to_4(a: float, dt: float) -> tuple[float, float, float, float]:
+    """:func:`_moment` for k = 1..4 from one pass of its recursion (the same values)."""
+    if a * dt < 1e-3:
+        m = [dt ** (k + 1) / (k + 1) - a * (dt ** (k + 2) / (k + 1) - dt ** (k + 2) / (k + 2))
+             for k in (1, 2, 3, 4)]
+        return m[0], m[1], m[2], m[3]
+    val = (1.0 - math.exp(-a * dt)) / a
+    out = []
+    for j in (1, 2, 3, 4):
+        val = dt**j / a - (j / a) * val
+        out.append(val)
+    return out[0], out[1], out[2], out[3]
 
 
 def _moment(a: float, dt: float, k: int) -> float:
@@ -336,27 +405,63 @@ def discrete_process_noise(
     integrands of degree 5; e^{-2s/tau} over one tau is resolved to ~1e-5 relative),
     so the b variance without measurements tends to p_inf = Q tau / 2 of eq 11
     (Figure 1); a trapezoidal rule would overshoot it by 31 % at dt = tau.
+
+    Closed form of the integrand (the filter's case, Q = diag(q_a I, q_b I) as in
+    section 4).  With ``Phi(u) = [[A, B], [0, e I]]`` (:func:`transition_matrix`:
+    ``A = exp(-W u)``, ``B = c0 I - c1 W + c2 W^2``, ``e = e^{-u/tau}``, ``W = [w x]``,
+    ``W^T = -W``, ``W^3 = -s^2 W``, ``s = |w|``):
+    ``Phi Q Phi^T = [[q_a A A^T + q_b B B^T, q_b e B], [q_b e B^T, q_b e^2 I]]`` with
+    ``A A^T = I`` (a rotation) and
+    ``B B^T = (c0 I - c1 W + c2 W^2)(c0 I + c1 W + c2 W^2)
+            = c0^2 I + (2 c0 c2 - c1^2 - s^2 c2^2) W^2``.
+    Every block is ``x I + y W + z W^2``, so the quadrature sums five scalars per node
+    and builds one 6x6 matrix (the filter's hot loop: ~20,000 calls a day).  A Q
+    without that block structure takes the general matrix quadrature.
     """
     panels = max(1, math.ceil(dt_s / tau_s - 1e-9))
     width = dt_s / panels
-    wm = skew(omega_body_rps)
-    wm2 = wm @ wm
-    s = math.sqrt(float(omega_body_rps @ omega_body_rps))
-    qd = np.zeros((6, 6))
+    wv, s = _rate_parts(omega_body_rps)
+    a = 1.0 / tau_s
+    qv = np.asarray(q_density, dtype=np.float64).tolist()
+    q_a, q_b = qv[0], qv[3]
+    if not (qv[1] == qv[2] == q_a and qv[4] == qv[5] == q_b):
+        wm = skew(omega_body_rps)
+        wm2 = wm @ wm
+        qd = np.zeros((6, 6))
+        for k in range(panels):
+            for x, w in zip(_GL_X, _GL_W, strict=True):
+                phi = _phi(wm, wm2, s, (k + x) * width, a)
+                qd += w * ((phi * q_density[None, :]) @ phi.T)
+        general: FloatArray = width * qd
+        return general
+    s2 = s * s
+    g0 = g2 = h0 = h1 = h2 = e2 = 0.0  # sums of w_node x the scalars of the blocks
     for k in range(panels):
         for x, w in zip(_GL_X, _GL_W, strict=True):
-            phi = _phi(wm, wm2, s, (k + x) * width, 1.0 / tau_s)
-            qd += w * ((phi * q_density[None, :]) @ phi.T)
-    out: FloatArray = width * qd
-    return out
+            _, _, c0, c1, c2, e = _phi_coefficients(s, (k + x) * width, a)
+            g0 += w * (q_a + q_b * c0 * c0)
+            g2 += w * (q_b * (2.0 * c0 * c2 - c1 * c1 - s2 * c2 * c2))
+            we = w * q_b * e
+            h0 += we * c0
+            h1 += we * c1
+            h2 += we * c2
+            e2 += we * e
+    aa = _block(width * g0, 0.0, width * g2, wv)
+    ab = _block(width * h0, -width * h1, width * h2, wv)  # Q_d,12; Q_d,21 = its transpose
+    bb = width * e2
+    return np.array([aa[0] + ab[0], aa[1] + ab[1], aa[2] + ab[2],
+                     [ab[0][0], ab[1][0], ab[2][0], bb, 0.0, 0.0],
+                     [ab[0][1], ab[1][1], ab[2][1], 0.0, bb, 0.0],
+                     [ab[0][2], ab[1][2], ab[2][2], 0.0, 0.0, bb]])
 
 
 def tam_model(q: FloatArray, b_gei_T: FloatArray) -> tuple[FloatArray, FloatArray]:
     """TAM prediction ``V_B_hat = A(q_hat) V_I`` (3,) and ``H = [-[V_B_hat x], 0]`` (3, 6) (eq 20)."""
-    v = attitude_matrix_1(q) @ b_gei_T
-    h = np.zeros((3, 6))
-    h[:, :3] = -skew(v)
-    return v, h
+    v0, v1, v2 = _body_of(q, b_gei_T)
+    h = np.array([[0.0, v2, -v1, 0.0, 0.0, 0.0],
+                  [-v2, 0.0, v0, 0.0, 0.0, 0.0],
+                  [v1, -v0, 0.0, 0.0, 0.0, 0.0]])
+    return np.array([v0, v1, v2]), h
 
 
 def fss_angles_model(q: FloatArray, sun_gei: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -366,15 +471,19 @@ def fss_angles_model(q: FloatArray, sun_gei: FloatArray) -> tuple[FloatArray, Fl
     angle residuals are ``G y_vec`` with ``G = d(alpha, beta)/ds`` at the predicted
     sun, so ``H = G [-[s x], 0]`` (eq 20 restricted to the two measured angles,
     section 3 "only the corresponding components of y are used").
+
+    ``G = [[g00, g01, 0], [0, g11, g12]]`` with ``g00 = s_y/(s_x^2 + s_y^2)``,
+    ``g01 = -s_x/(s_x^2 + s_y^2)``, ``g11 = -s_z/(s_z^2 + s_y^2)``, ``g12 = s_y/(s_z^2 + s_y^2)``
+    and ``-[s x] = [[0, s_z, -s_y], [-s_z, 0, s_x], [s_y, -s_x, 0]]``, multiplied out.
     """
-    s = attitude_matrix_1(q) @ sun_gei
-    sx, sy, sz = s
+    sx, sy, sz = _body_of(q, sun_gei)
     dxy = sx * sx + sy * sy
     dzy = sz * sz + sy * sy
-    g = np.array([[sy / dxy, -sx / dxy, 0.0], [0.0, -sz / dzy, sy / dzy]])
-    h = np.zeros((2, 6))
-    h[:, :3] = g @ (-skew(s))
-    return np.array([math.atan2(sx, sy), math.atan2(sz, sy)]), s, h
+    g00, g01 = sy / dxy, -sx / dxy
+    g11, g12 = -sz / dzy, sy / dzy
+    h = np.array([[-g01 * sz, g00 * sz, g01 * sx - g00 * sy, 0.0, 0.0, 0.0],
+                  [g12 * sy - g11 * sz, -g12 * sx, g11 * sx, 0.0, 0.0, 0.0]])
+    return np.array([math.atan2(sx, sy), math.atan2(sz, sy)]), np.array([sx, sy, sz]), h
 
 
 def fss_tangent_model(
@@ -411,15 +520,21 @@ def joseph_update(
     and positive definite, then symmetrised (section 3).  NIS = ``y^T S^-1 y``.
     """
     pht = p @ h.T
-    s = h @ pht + r
+    s = h @ pht
+    s += r
     s_inv = _inv_small(s)
     k = pht @ s_inv
     if not update_b:
         k[3:, :] = 0.0
-    ikh = np.eye(6) - k @ h
-    p_new = ikh @ p @ ikh.T + k @ r @ k.T
-    p_new = 0.5 * (p_new + p_new.T)
+    ikh = _EYE6 - k @ h
+    p_new = ikh @ p @ ikh.T
+    p_new += k @ r @ k.T
+    p_new += p_new.T  # numpy buffers the overlapping transpose
+    p_new *= 0.5
     return k @ y, p_new, float(y @ s_inv @ y)
+
+
+_EYE6 = np.eye(6)
 
 
 def _inv_small(s: FloatArray) -> FloatArray:
@@ -445,8 +560,21 @@ def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[Floa
     With the seed's reversed product, ``A(q+) = A(dq*)^T A(q-)``, i.e.
     ``R(q+) = R(q-) exp(-[alpha* x])``: ``q+ = q- * rotvec(-alpha*)`` (Hamilton).
     """
-    out = quat_mul(q, quat_from_rotvec(-dx[:3]))
-    out = out / math.sqrt(float(out @ out))
-    if out[3] < 0.0:
-        out = -out
-    return out, b + dx[3:]
+    px, py, pz, pw = q.tolist()
+    d0, d1, d2, d3, d4, d5 = dx.tolist()
+    v0, v1, v2 = -d0, -d1, -d2
+    ang = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)  # quat_from_rotvec, inlined (hot loop)
+    if ang < 1e-8:
+        qx, qy, qz, qw = 0.5 * v0, 0.5 * v1, 0.5 * v2, 1.0 - ang * ang / 8.0
+    else:
+        sc = math.sin(0.5 * ang) / ang
+        qx, qy, qz, qw = sc * v0, sc * v1, sc * v2, math.cos(0.5 * ang)
+    ox = pw * qx + px * qw + py * qz - pz * qy  # quat_mul(q, dq), inlined
+    oy = pw * qy - px * qz + py * qw + pz * qx
+    oz = pw * qz + px * qy - py * qx + pz * qw
+    ow = pw * qw - px * qx - py * qy - pz * qz
+    nq = math.sqrt(ox * ox + oy * oy + oz * oz + ow * ow)
+    if ow < 0.0:
+        nq = -nq
+    b0, b1, b2 = b.tolist()
+    return np.array([ox / nq, oy / nq, oz / nq, ow / nq]), np.array([b0 + d3, b1 + d4, b2 + d5])
