@@ -43,6 +43,26 @@ rtsf:
                                     #   measurements (section 4) [rad^2/s^2]; a finite number >= 0
     p_inf_rps2: 3.0e-08             # converged b variance p_inf; Q_44..66 = 2 p_inf / tau (eq 11)
                                     #   [rad^2/s^2]; a finite number > 0
+    transverse_noise: paper         # paper: Q_11 = Q_33 = Q_22 and the same p_inf on x and z
+                                    #   (section 4, set for the large transverse rates of sun
+                                    #   acquisition); dynamic: once converged (transverse_after_s
+                                    #   after an initialisation, never in mode kinematic) the x and z
+                                    #   rate noise is what the Euler propagation leaves: the wheel
+                                    #   noise acts about +Y only (its axis), so x and z get
+                                    #   torque_uncertainty_Nm and the inertia_uncertainty of the
+                                    #   gyroscopic term, per telemetry period (module doc); one of
+                                    #   paper, dynamic
+    transverse_after_s: 300.0       # transverse_noise dynamic: the paper's values for this long
+                                    #   after an initialisation (seed 002 Figure 4: converged in ~300
+                                    #   s from large a priori errors) [s]; a finite number >= 0
+    torque_uncertainty_Nm: 1.0e-06  # unmodelled torque about x and z (transverse_noise dynamic):
+                                    #   the environmental torques of section 4 (~1e-6 N m) not in the
+                                    #   model (aerodynamic, radiation, the residual of gravity
+                                    #   gradient and mu x B) [N m]; a finite number >= 0
+    inertia_uncertainty: 0.03       # fractional uncertainty of the model inertia (transverse_noise
+                                    #   dynamic): the pre-flight model is a few % off (module doc), so
+                                    #   omega = I^-1 (L - h) and the gyroscopic term omega x L of eq 4
+                                    #   are uncertain by this fraction; a finite number >= 0 and <= 1
     fss_sigma_deg: 0.14433756729740646  # FSS angle standard deviation for R: the 0.5 deg
                                     #   digitisation step of section 4 as a uniform quantisation
                                     #   error, 0.5/sqrt(12) = 0.144 deg (the paper put 0.5 itself)

@@ -375,3 +375,24 @@ def test_one_epoch_model_interpolation_is_the_batch_rule() -> None:
         wgt = (tj - pt[lo]) / (pt[hi] - pt[lo]) if pt[hi] > pt[lo] else 0.0
         np.testing.assert_allclose(got[2], rows[lo, 7:10] + wgt * (rows[hi, 7:10] - rows[lo, 7:10]),
                                    rtol=1e-15, atol=1e-8)
+
+
+def test_dynamic_transverse_noise_keeps_the_wheel_axis_and_lowers_x_and_z() -> None:
+    """transverse_noise dynamic: the paper's Q while converging and in mode kinematic; after
+    transverse_after_s Q_22 and Q_55 unchanged, Q_11 = Q_33 and Q_44 = Q_66 lowered."""
+    cfg = RtsfConfig(transverse_noise="dynamic")
+    f = RtsfFilter(cfg)
+    f._t_init, f._w_plus = 0.0, np.array([1e-4, 1.05e-3, -2e-4])
+    lb = f._inertia @ f._w_plus + np.array([0.0, 0.9, 0.0])
+    f._t = cfg.transverse_after_s - 1.0
+    assert np.array_equal(f._process_density(lb), f._qc)
+    f._t = cfg.transverse_after_s + 1.0
+    q = f._process_density(lb)
+    assert q[1] == f._qc[1] and q[4] == f._qc[4]
+    assert q[0] == q[2] and q[3] == q[5] and 0.0 < q[0] < 1e-2 * f._qc[0] and q[3] < 1e-2 * f._qc[3]
+    kin = RtsfFilter(replace(cfg, mode="kinematic"))
+    kin._t_init, kin._t, kin._w_plus = 0.0, 1e6, f._w_plus
+    assert np.array_equal(kin._process_density(lb), kin._qc)
+    paper = RtsfFilter(RtsfConfig())
+    paper._t_init, paper._t = 0.0, 1e6
+    assert np.array_equal(paper._process_density(lb), paper._qc)

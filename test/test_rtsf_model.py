@@ -205,11 +205,13 @@ def test_b_covariance_converges_to_p_inf_of_eq_11() -> None:
 
 
 def test_discrete_process_noise_matches_van_loan() -> None:
-    """Q_d against the exact Van Loan construction expm([[-F, Q], [0, F^T]] dt)."""
+    """Q_d against the exact Van Loan construction expm([[-F, Q], [0, F^T]] dt), for the
+    closed-form integrand (Q = diag(q_a I, q_b I)) and the general quadrature (any diagonal Q)."""
     cases = [(np.array([0.001, 0.0105, -0.002]), 5.0, 5.0), (np.array([0.02, -0.01, 0.015]), 5.0, 1.0),
              (np.zeros(3), 0.5, 0.5)]
-    for w, dt, tau in cases:
-        qc = np.array([1.5e-7] * 3 + [1.2e-8] * 3)
+    for (w, dt, tau), qc in [(c, q) for c in cases
+                             for q in (np.array([1.5e-7] * 3 + [1.2e-8] * 3),  # closed form
+                                       np.array([2e-9, 1.5e-7, 3e-9, 1e-10, 1.2e-8, 2e-10]))]:
         f = error_dynamics_matrix(w, tau)
         m = np.zeros((12, 12))
         m[:6, :6] = -f

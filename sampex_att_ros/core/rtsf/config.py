@@ -17,6 +17,30 @@ process noise Q_11 = Q_22 = Q_33 = 3e-8 rad^2/s^2 x the telemetry period (the
 that Q_44..66 = 2 p_inf / tau (eq 11); TAM 3 mG.  FSS: the 0.5 deg digitisation
 step, whose uniform quantisation error has the standard deviation 0.5/sqrt(12) =
 0.144 deg (the paper used 0.5 deg as the sigma; set ``fss_sigma_deg`` to reproduce it).
+
+Transverse rate noise (``transverse_noise``).  The paper gives Q_11 and Q_33 the
+wheel-noise value of Q_22 "to provide for the situation in which omega_x and omega_z are
+substantial (as during Sun acquisition)", and one p_inf for the three b axes.  The wheel
+noise acts about the wheel axis, +Y, only: with it on x and z too, the filter lets every
+TAM sample turn the sunline, and in eclipse (TAM only) the ~0.5-1 deg direction error of
+the TAM's calibration and the field model (correlated over minutes, not white) becomes
+the attitude error, while the momentum-biased spacecraft (h = 0.9 N m s along +Y) holds
+its sunline far better than that through the dynamics the filter integrates (eq 4).
+``dynamic`` keeps the paper's values while the filter converges (``transverse_after_s``
+after an initialisation; always in mode ``kinematic``, which does not integrate eq 4) and
+then sets the x and z rate-noise variance per telemetry period Delta t to
+``sigma_perp^2 = (Delta t / I_perp)^2 [N_u^2 + (eps |omega| |L|)^2]``: the unmodelled
+torque ``N_u`` (``torque_uncertainty_Nm``) and the inertia uncertainty ``eps``
+(``inertia_uncertainty``) of omega = I^-1 (L - h) in the gyroscopic term omega x L
+(``|delta omega x L| <= eps |omega| |L|``), at the current rate and momentum, never above
+the paper's value.  Q_11 = Q_33 = sigma_perp^2 Delta t and p_inf on x and z =
+sigma_perp^2 p_inf / q_rate_var (the paper's ratio of the two).  Measured on the
+simulator (bench/rtsf_paper.py, issue notes): eclipse-phase median error 0.95 -> 0.37 deg,
+but the x/z covariance then falls far below the real error (the FSS quantisation and the
+TAM calibration errors are correlated, not white: attitude NEES mean 9 -> 52), the sunlit
+and sun-acquisition accuracy degrade and the TAM-only start from zero (Figure 10) no
+longer converges; so ``paper`` stays the default until the correlated sensor errors are
+modelled (a TAM bias state or consider parameters).
 """
 
 from __future__ import annotations
@@ -77,6 +101,24 @@ class RtsfConfig(Config):
         "rate-noise variance: P_22 grows by it x Delta t^2 between measurements (section 4)"))
     p_inf_rps2: float = param(3e-8, unit="rad^2/s^2", lo=0.0, lo_open=True, description=(
         "converged b variance p_inf; Q_44..66 = 2 p_inf / tau (eq 11)"))
+    transverse_noise: str = param("paper", choices=("paper", "dynamic"), description=(
+        "paper: Q_11 = Q_33 = Q_22 and the same p_inf on x and z (section 4, set for the large "
+        "transverse rates of sun acquisition); dynamic: once converged (transverse_after_s after an "
+        "initialisation, never in mode kinematic) the x and z rate noise is what the Euler "
+        "propagation leaves: the wheel noise acts about +Y only (its axis), so x and z get "
+        "torque_uncertainty_Nm and the inertia_uncertainty of the gyroscopic term, per "
+        "telemetry period (module doc)"))
+    transverse_after_s: float = param(300.0, unit="s", lo=0.0, description=(
+        "transverse_noise dynamic: the paper's values for this long after an initialisation "
+        "(seed 002 Figure 4: converged in ~300 s from large a priori errors)"))
+    torque_uncertainty_Nm: float = param(1e-6, unit="N m", lo=0.0, description=(
+        "unmodelled torque about x and z (transverse_noise dynamic): the environmental torques "
+        "of section 4 (~1e-6 N m) not in the model (aerodynamic, radiation, the residual of "
+        "gravity gradient and mu x B)"))
+    inertia_uncertainty: float = param(0.03, lo=0.0, hi=1.0, description=(
+        "fractional uncertainty of the model inertia (transverse_noise dynamic): the pre-flight "
+        "model is a few % off (module doc), so omega = I^-1 (L - h) and the gyroscopic term "
+        "omega x L of eq 4 are uncertain by this fraction"))
     fss_sigma_deg: float = param(0.5 / math.sqrt(12.0), unit="deg", lo=0.0, lo_open=True, description=(
         "FSS angle standard deviation for R: the 0.5 deg digitisation step of section 4 as a "
         "uniform quantisation error, 0.5/sqrt(12) = 0.144 deg (the paper put 0.5 itself)"))

@@ -546,6 +546,7 @@ class RtsfFilter:
         cfg = self.config
         h1 = ep.h_body_Nms if ep.h_body_Nms is not None else self._h_prev
         prev = self._prev_epoch
+        l_plus = self._inertia @ self._w_plus + self._h_prev
         if cfg.mode == "kinematic":
             self._q = propagate_kinematic(self._q, self._w_plus, dt)
             w_minus = self._w_plus
@@ -559,20 +560,37 @@ class RtsfFilter:
                 self._c["no_model_propagation"] += 1.0
             m = prev.dipole_body_Am2 if prev is not None else None
             mu = cfg.mta_scale * (m if m is not None else np.zeros(3))
-            l_plus = self._inertia @ self._w_plus + self._h_prev
             self._q, _, w_minus = propagate_dynamic(
                 self._q, l_plus, dt, inertia_kgm2=self._inertia, inertia_inv=self._inertia_inv,
                 h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
                 r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
         p = phi @ self._p @ phi.T
-        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._qc)
+        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._process_density(l_plus))
         p += p.T  # numpy buffers the overlapping transpose
         p *= 0.5
         self._p = p
         self._b = self._b * math.exp(-dt / cfg.tau_s)
         self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
         self._h_prev = h1
+
+    def _process_density(self, l_body_Nms: FloatArray) -> FloatArray:
+        """Q of eq 19 for this propagation (config module doc, ``transverse_noise``)."""
+        cfg = self.config
+        if (cfg.transverse_noise == "paper" or cfg.mode == "kinematic"
+                or self._t - self._t_init < cfg.transverse_after_s):
+            return self._qc
+        # |delta(omega x L)| <= eps |omega| |L| (eq 4 with I uncertain by eps), over one period
+        w2n = float(self._w_plus @ self._w_plus) * float(l_body_Nms @ l_body_Nms)
+        dt = cfg.telemetry_period_s
+        i_perp = min(self._inertia[0, 0], self._inertia[2, 2])
+        var = (cfg.torque_uncertainty_Nm ** 2 + cfg.inertia_uncertainty ** 2 * w2n) * (dt / i_perp) ** 2
+        var = min(var, cfg.q_rate_var_rps2)  # never above the paper's value
+        ratio = var / cfg.q_rate_var_rps2 if cfg.q_rate_var_rps2 > 0.0 else 0.0
+        qc = self._qc.copy()
+        qc[0] = qc[2] = var * dt
+        qc[3] = qc[5] = self._qc[3] * ratio
+        return qc
 
     def _safe_step(self, ep: _Epoch) -> None:
         """:meth:`_step`, a numerical fault (overflow, a singular matrix) counted and followed
