@@ -45,7 +45,7 @@ data_files = [
     (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
     (f"share/{PACKAGE}/config/scenarios", sorted(glob("config/scenarios/*.yaml"))),
     (f"share/{PACKAGE}/msg_defs", sorted(glob("msg_defs/msg/*.msg"))),
-    (f"share/{PACKAGE}/launch", sorted(glob("launch/*.launch.py"))),
+    (f"share/{PACKAGE}/launch", sorted(glob("launch/*.launch.py") + glob("launch/*.launch.xml"))),
 ]
 # With pip (a wheel) setup.cfg's install_scripts does not apply, so the launchers that
 # `ros2 run` looks for at <prefix>/lib/sampex_att_ros/<node> are shipped as data files.

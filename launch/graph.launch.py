@@ -46,10 +46,8 @@ def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
     config = os.path.join(share, "config")
     ns = LaunchConfiguration("namespace").perform(context).strip("/")
     rate = float(LaunchConfiguration("rate").perform(context))
+    # the recorder creates DIR and refuses an existing DIR/bag (the launch then ends, naming it)
     out_dir = os.path.abspath(LaunchConfiguration("output").perform(context))
-    if os.path.exists(out_dir):
-        raise RuntimeError(f"output {out_dir}: already exists, not overwriting")
-    os.makedirs(out_dir)
     clock = [("/clock", f"/{ns}/clock")] if ns else []
     common = {"use_sim_time": True}
     nodes = [
@@ -76,7 +74,7 @@ def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
 def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("bag", description="bag or MDF directory to replay"),
-        DeclareLaunchArgument("output", description="directory to create: DIR/bag, DIR/counts.yaml"),
+        DeclareLaunchArgument("output", description="output directory: gets DIR/bag and DIR/counts.yaml"),
         DeclareLaunchArgument("rate", default_value="1.0",
                               description="replay rate (0 = as fast as possible)"),
         DeclareLaunchArgument("namespace", default_value="", description="namespace of the whole graph"),

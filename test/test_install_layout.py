@@ -71,3 +71,20 @@ def test_launcher_reaches_the_node(tmp_path: Path) -> None:
     assert proc.returncode == 2, out
     assert f"player: error: bag {missing}: no such file or directory" in out
     assert "Traceback" not in out
+
+
+def test_launch_files_installed_and_the_xml_twin_starts_the_same_graph() -> None:
+    import xml.etree.ElementTree as ET
+
+    share = PREFIX / "share" / "sampex_att_ros"
+    _require(share / "launch" / "graph.launch.py")
+    root = ET.parse(_require(share / "launch" / "graph.launch.xml")).getroot()
+    nodes = {n.get("exec"): n for n in root.iter("node")}
+    assert set(nodes) == {"player", "recorder", *BUILTIN}
+    for name, node in nodes.items():
+        files = [p.get("from") for p in node.iter("param") if p.get("from")]
+        assert files == [f"$(var cfg)/{name}.yaml"], (name, files)
+        assert (share / "config" / f"{name}.yaml").is_file()
+        if name != "player":
+            assert any(p.get("name") == "exit_on_finished" and p.get("value") == "true"
+                       for p in node.iter("param")), name

@@ -51,8 +51,10 @@ def test_two_graphs_side_by_side_under_namespaces(tmp_path: Path) -> None:
 def test_sigint_to_the_player_ends_the_graph_cleanly(tmp_path: Path) -> None:
     env = ros_env()
     out = tmp_path / "bag"
+    counts = tmp_path / "counts.yaml"
     rec = NodeProcess("recorder", ["-p", f"output:={out}", "-p", "bag_time:=header",
-                                   "-p", "use_sim_time:=true"], env=env, log_path=tmp_path / "rec.log")
+                                   "-p", "use_sim_time:=true", "-p", f"counts_file:={counts}"],
+                      env=env, log_path=tmp_path / "rec.log")
     acs = NodeProcess("acs_triad", ["-p", "exit_on_finished:=true", "-p", "use_sim_time:=true"],
                       env=env, log_path=tmp_path / "acs.log")
     play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=5.0",
@@ -74,6 +76,12 @@ def test_sigint_to_the_player_ends_the_graph_cleanly(tmp_path: Path) -> None:
         assert bag.topics["/sampex/tam"].count > 10
         assert bag.topics["/sampex/tam"].count < source_summary(BAG)["/sampex/tam"].count
         assert "/acs/status" in bag.topics and bag.topics["/acs/status"].count > 0
+    # the estimator's flush after ABORTED is recorded too: every output it published
+    doc = yaml.safe_load(counts.read_text())
+    assert doc["producers"]["acs_triad"]["finished"], doc["producers"]
+    for topic in ("/acs/attitude", "/acs/status"):
+        c = doc["topics"][topic]
+        assert c["publisher"] == "acs_triad" and c["recorded"] == c["published"], (topic, c)
 
 
 def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_path: Path) -> None:

@@ -61,7 +61,7 @@ else
   say "sampex_att_msgs up to date"
 fi
 
-pkg_sum=$(digest setup.py setup.cfg package.xml $(find sampex_att_ros config resource -type f \( -name "*.py" -o -name "*.yaml" -o -path "resource/*" \) 2>/dev/null | sort))
+pkg_sum=$(digest setup.py setup.cfg package.xml $(find sampex_att_ros config resource launch -type f \( -name "*.py" -o -name "*.yaml" -o -name "*.xml" -o -path "resource/*" \) 2>/dev/null | sort))
 if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
   say "installing sampex_att_ros into .venv"
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
@@ -82,7 +82,14 @@ export PATH="$_sampex_prefix/bin${PATH:+:$PATH}"
 export LD_LIBRARY_PATH="$_sampex_prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 _sampex_site=$("$_sampex_prefix/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 export PYTHONPATH="$_sampex_site${PYTHONPATH:+:$PYTHONPATH}"
+# The ROS wheels' vendored shared libraries (site-packages/ros_*.libs) reach the loader only
+# through a .pth hook of this venv's own python; ros2cli or launch run by another interpreter
+# need them on the library path to import rclpy.
+for _sampex_libs in "$_sampex_site"/ros_*.libs; do
+  [ -d "$_sampex_libs" ] && LD_LIBRARY_PATH="$LD_LIBRARY_PATH:$_sampex_libs"
+done
+export LD_LIBRARY_PATH
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
-unset _sampex_prefix _sampex_site
+unset _sampex_prefix _sampex_site _sampex_libs
 SETUP
 say "ready: $VENV (environment for ros2cli and launch: source $VENV/setup.bash)"

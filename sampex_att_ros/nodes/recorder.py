@@ -175,6 +175,7 @@ class RecorderNode(ProjectNode):
         self._shortfall: dict[str, tuple[int, int]] = {}
         self._closed_at: float | None = None
         self._exit_after_close = 0
+        self._aborted = False
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
         #: producers seen on /replay/ack: consumer -> (finished, {topic: published})
@@ -354,12 +355,14 @@ class RecorderNode(ProjectNode):
         return waiting
 
     def _on_aborted(self) -> None:
-        """The player stopped before the end: close a readable bag with what arrived, stop."""
-        self.get_logger().info(f"replay ABORTED: closing the bag with {sum(self.counts.values())} messages")
-        if self.params["exit_on_finished"] and self._closed_at is None:
-            self._close_bag()
-            self.ack.mark_finished()
-            self._closed_at = time.monotonic()
+        """The player stopped before the end: wait, as after FINISHED, for the producers to flush
+        what they made of the inputs that arrived (their finished acks and outputs), then close
+        a readable bag with everything received and stop (exit 0)."""
+        self.get_logger().info(f"replay ABORTED with {sum(self.counts.values())} messages recorded: "
+                               "waiting for the producers' last outputs")
+        self._aborted = True
+        if self._finishing_since is None:
+            self._finishing_since = time.monotonic()
 
     def _on_complete(self) -> None:
         self._finishing_since = time.monotonic()
@@ -386,6 +389,16 @@ class RecorderNode(ProjectNode):
         working = [p for p in waiting if not self.producers[p][0]
                    and now - self._producer_seen.get(p, -math.inf) < timeout]
         if not waiting:
+            if self._aborted:
+                self.get_logger().info(f"closing the bag with {sum(self.counts.values())} messages "
+                                       "(replay ABORTED)")
+            self._close_bag()
+            self.ack.mark_finished()
+            self._closed_at = now
+        elif self._aborted and not working and now - max(self._finishing_since, self._last_msg) >= timeout:
+            # a stop, not a failure: a readable bag with what arrived, exit 0
+            self.get_logger().warning(f"replay ABORTED: producers {', '.join(waiting)} did not report "
+                                      f"their last outputs within {timeout} s; closing with what arrived")
             self._close_bag()
             self.ack.mark_finished()
             self._closed_at = now
