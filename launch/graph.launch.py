@@ -26,9 +26,9 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from sampex_att_ros.estimators import BUILTIN
 
 from launch import LaunchDescription
+from sampex_att_ros.estimators import BUILTIN
 
 PACKAGE = "sampex_att_ros"
 
