@@ -4,7 +4,8 @@
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-acs_triad:
+# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+/**/acs_triad:
   ros__parameters:
     coast_sunlit_deg: 5.0           # coast if the modelled sun-B angle is below this or above 180
                                     #   minus it, in sunlight (seed 000 section 4) [deg]; a finite

@@ -5,7 +5,8 @@
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-ground_correction:
+# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+/**/ground_correction:
   ros__parameters:
     algorithm: table                # algorithm per UTC day: 'table' = spin or non-spin from Table
                                     #   A1 (seed 000 section 7: whole days), or force 'non_spin' /

@@ -6,7 +6,8 @@
 # Every value is the default, except: wait_for names the graph's consumers, so the player waits
 # for them (startup_timeout_s) and none misses the first messages; running fewer, name those
 # (-p "wait_for:=[recorder]"), or none (-p "wait_for:=[]").
-player:
+# Keyed /**/player: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+/**/player:
   ros__parameters:
     # bag: PATH                     # (required) what to replay: a rosbag2 directory, a .mcap/.db3
                                     #   file, or a directory of MDF set tables

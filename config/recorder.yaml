@@ -1,7 +1,8 @@
 # Parameters of the recorder node (sampex_att_ros.nodes.recorder).
 # Use: recorder --ros-args --params-file config/recorder.yaml -p output:=NEW_BAG
 # Every value here is the default; the output has none and must be given.
-recorder:
+# Keyed /**/recorder: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+/**/recorder:
   ros__parameters:
     # output: "path/to/new_bag"  # bag directory to create (an existing path is refused; required)
     storage: "mcap"            # mcap or sqlite3

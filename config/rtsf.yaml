@@ -5,7 +5,8 @@
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-rtsf:
+# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+/**/rtsf:
   ros__parameters:
     mode: full                      # full; no_b: b not estimated (Figure 8); kinematic: no Euler
                                     #   propagation, omega held and corrected by b (Figure 7);

@@ -21,9 +21,8 @@ from __future__ import annotations
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
-from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
@@ -34,10 +33,11 @@ PACKAGE = "sampex_att_ros"
 
 
 def _end_on_failure(event, context):  # type: ignore[no-untyped-def]
-    """A node exited with an error: end the launch, naming it (launch then exits non-zero)."""
-    if event.returncode != 0:
-        return [EmitEvent(event=Shutdown(reason=f"node {event.action.node_name} exited with code "
-                                                f"{event.returncode}"))]
+    """A node exited with an error: end the launch naming it, with a non-zero exit code (launch
+    reports an exception raised here and exits 1; a Shutdown event would exit 0).  Exits while
+    the launch is already ending (nodes stopped by SIGINT) are not failures."""
+    if event.returncode != 0 and not context.is_shutdown:
+        raise RuntimeError(f"node {event.action.node_name} exited with code {event.returncode}")
     return None
 
 

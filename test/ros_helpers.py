@@ -130,3 +130,14 @@ class GraphClient:
                               f"set {node} {name}", timeout)
         result = answer.results[0]
         return bool(result.successful), str(result.reason)
+
+    def get_parameters(self, node: str, names: list[str], timeout: float = 30.0) -> dict[str, Any]:
+        """Values of parameters ``names`` of ``node`` (a full name: namespace included)."""
+        from rclpy.parameter import parameter_value_to_python
+        from rclpy.parameter_client import AsyncParameterClient
+
+        client = AsyncParameterClient(self.node, node)
+        if not client.wait_for_services(timeout_sec=timeout):
+            raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
+        answer = self._result(client.get_parameters(names), f"get {node} {names}", timeout)
+        return {n: parameter_value_to_python(v) for n, v in zip(names, answer.values, strict=True)}

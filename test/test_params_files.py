@@ -29,7 +29,7 @@ def test_shipped_params_files_give_the_defaults() -> None:
 def test_shipped_player_params_file_gives_the_defaults_and_the_graph_consumers() -> None:
     from sampex_att_ros.nodes.player import SPECS
 
-    values = load_params_file(REPO / "config" / "player.yaml")["player"]["ros__parameters"]
+    values = load_params_file(REPO / "config" / "player.yaml")["/**/player"]["ros__parameters"]
     assert values.pop("wait_for") == ["recorder", *BUILTIN]
     assert values == {s.name: s.default for s in SPECS if s.name not in ("bag", "wait_for")}
     assert next(s.default for s in SPECS if s.name == "wait_for") == []  # the code default waits for none

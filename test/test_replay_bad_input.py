@@ -240,7 +240,7 @@ def test_signal_mid_replay_leaves_readable_bag(tmp_path: Path, storage: str, sig
         assert rec.proc is not None
         os.killpg(rec.proc.pid, signum)
         assert rec.wait(timeout=30) == 0, rec.output
-        assert "stop requested: closing the bag" in rec.output
+        assert "stop requested" in rec.output
     assert "Traceback" not in rec.output
     with open_bag_reader(out) as bag:
         counts = {t: i.count for t, i in bag.topics.items()}

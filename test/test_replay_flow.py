@@ -15,6 +15,7 @@ from typing import Any
 import pytest
 from replay_bags import make_replay_bag
 from ros_helpers import REPO, GraphClient, NodeProcess, ros_env
+from test_replay_roundtrip import _load
 
 from sampex_att_ros.estimators import BUILTIN
 from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
@@ -383,3 +384,29 @@ def test_shipped_params_file_waits_for_the_graph_consumers(tmp_path: Path) -> No
     assert "waiting to start: consumers not seen" in out  # it said whom it waited for meanwhile
     assert "playing at rate" not in out and "ABORTED after 0 messages" in out
     assert "Traceback" not in out
+
+
+@pytest.mark.parametrize(("rate", "n_per_topic"), [(1.0, 6), (20.0, 100)])
+def test_a_recorder_started_after_the_player_gets_every_message(
+        tmp_path: Path, rate: float, n_per_topic: int) -> None:
+    """Issue: at rate 1 the first messages were lost to a recorder that subscribed 1-2 s after
+    the player started.  The player waits for the consumers it names, so a recorder started
+    later still gets every message, at real time and faster."""
+    src, out_bag = tmp_path / "in", tmp_path / "out"
+    total = make_replay_bag(src, n_per_topic=n_per_topic, seed=21)
+    env = ros_env()
+    play = NodeProcess("player", ["-p", f"bag:={src}", "-p", f"rate:={rate}", "-p", "wait_for:=[recorder]"],
+                       env=env, log_path=tmp_path / "player.log")
+    rec = NodeProcess("recorder", ["-p", f"output:={out_bag}"], env=env, log_path=tmp_path / "rec.log")
+    with play:
+        assert play.wait_for_output("waiting to start", 60), play.output  # up, nothing published
+        with rec:
+            assert play.wait(timeout=120) == 0, play.output
+            assert rec.wait(timeout=60) == 0, rec.output
+    _, _, want = _load(src)
+    _, _, got = _load(out_bag)
+    assert sum(len(v) for v in want.values()) == total
+    assert sorted(got) == sorted(want)
+    for topic in want:  # every message, in order, every field (CDR padding bytes may differ)
+        assert len(got[topic]) == len(want[topic]), topic
+        assert got[topic] == want[topic], topic

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from ros_helpers import REPO, NodeProcess, next_domain_id, ros_env
+from ros_helpers import REPO, GraphClient, NodeProcess, next_domain_id, ros_env
 
 from sampex_att_ros.io.sources import open_source, source_summary
 
@@ -144,3 +144,18 @@ def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
     assert code == 1, play.output
     assert "consumer recorder left the graph" in play.output, play.output
     assert waited < 30.0, (waited, play.output)  # noticed long before stall_timeout_s (60 s)
+
+
+def test_shipped_params_files_apply_under_a_namespace(tmp_path: Path) -> None:
+    """config/*.yaml are keyed /**/<node>: a node moved into a namespace still takes its file
+    (the player's wait_for, which differs from the code default, shows it)."""
+    from sampex_att_ros.estimators import BUILTIN
+
+    env = ros_env()
+    play = NodeProcess("player", ["-r", "__ns:=/satx", "--params-file", str(REPO / "config" / "player.yaml"),
+                                  "-p", f"bag:={BAG}", "-p", "startup_timeout_s:=0.0"],
+                       env=env, log_path=tmp_path / "play.log")
+    with play, GraphClient(env) as ros:
+        assert play.wait_for_output("waiting to start", 60), play.output
+        got = ros.get_parameters("/satx/player", ["wait_for", "window"])
+        assert sorted(got["wait_for"]) == sorted(["recorder", *BUILTIN]), got

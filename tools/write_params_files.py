@@ -81,7 +81,8 @@ def params_file_text(spec: EstimatorSpec) -> str:
         "# (every parameter is declared once, there).  Degrees only in *_deg, else SI.",
         "# `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section",
         "# applies, this node's section wins; ROS-standard and node-only keys are skipped.",
-        f"{spec.name}:",
+        "# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).",
+        f"/**/{spec.name}:",
         "  ros__parameters:",
     ]
     for info in spec.config.specs():
@@ -106,7 +107,8 @@ def player_file_text() -> str:
         "# Every value is the default, except: wait_for names the graph's consumers, so the player waits",
         "# for them (startup_timeout_s) and none misses the first messages; running fewer, name those",
         '# (-p "wait_for:=[recorder]"), or none (-p "wait_for:=[]").',
-        "player:",
+        "# Keyed /**/player: it applies to the node in any namespace (launch namespace:=, -r __ns:=).",
+        "/**/player:",
         "  ros__parameters:",
     ]
     for spec in PLAYER_SPECS:

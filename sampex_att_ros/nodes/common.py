@@ -178,6 +178,12 @@ class ProjectNode(Node):
         print(f"{self.get_name()}: error: {message}", file=sys.stderr, flush=True)
         self.finish(exit_code)
 
+    def stop_requested(self) -> float:
+        """The first SIGINT/SIGTERM came: how long (s) to keep spinning to end cleanly, calling
+        :meth:`finish` when done (0, the default: stop at once).  A second signal, or the
+        time running out, stops the node whatever it is doing."""
+        return 0.0
+
     def close(self, *, interrupted: bool = False) -> None:
         """Release resources (called once by :func:`run_node`)."""
 
@@ -283,8 +289,10 @@ def run_node(
         print(help_text())
         return 0
     stop = threading.Event()
+    signals = [0]
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
+        signals[0] += 1
         stop.set()
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -303,8 +311,14 @@ def run_node(
             return 2
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        drain_until: float | None = None
         try:
-            while not stop.is_set() and not node.done:
+            while not node.done:
+                if stop.is_set():
+                    if drain_until is None:  # the first signal: the node may end its work first
+                        drain_until = time.monotonic() + node.stop_requested()
+                    if signals[0] > 1 or time.monotonic() >= drain_until:
+                        break
                 try:
                     executor.spin_once(timeout_sec=spin_timeout_s)
                 except Exception as exc:  # an unguarded callback fault: count it, keep running

@@ -324,6 +324,10 @@ class EstimatorNode(ProjectNode):
                 self._flush()
             except Exception as exc:  # shutting down: count it, do not crash
                 self.faults.record("flush", exc)
+        if not self.ack.finished:
+            # stopped by a signal: the finished ack with the published totals, so a recorder
+            # that drains (nodes/recorder.py stop_requested) knows what to wait for
+            self.ack.mark_finished()
         self.get_logger().info(f"{WORK_CPU_LOG_PREFIX}{self.work_cpu_s:.3f} s")
         self.get_logger().info(f"{LOST_LOG_PREFIX}{sum(self.lost.values())}")
         self.get_logger().info(

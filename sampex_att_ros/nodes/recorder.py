@@ -155,6 +155,11 @@ SPECS: tuple[ParamSpec, ...] = (
     ),
 )
 
+#: After a stop signal, the longest the recorder keeps recording the producers' last outputs, s
+#: (under launch's 5 s from SIGINT to SIGTERM).
+STOP_DRAIN_S = 3.0
+
+
 class RecorderNode(ProjectNode):
     """Subscribes (raw) to the selected topics and writes them to a new bag."""
 
@@ -176,6 +181,7 @@ class RecorderNode(ProjectNode):
         self._closed_at: float | None = None
         self._exit_after_close = 0
         self._aborted = False
+        self._stopping = False  # a stop signal came: drain, then close (stop_requested)
         self._rate_mark = (time.monotonic(), 0)
         self._rate = 0.0
         #: producers seen on /replay/ack: consumer -> (finished, {topic: published})
@@ -366,7 +372,8 @@ class RecorderNode(ProjectNode):
 
     def _on_complete(self) -> None:
         self._finishing_since = time.monotonic()
-        self.get_logger().info(f"replay FINISHED and complete: {sum(self.counts.values())} messages")
+        self.get_logger().info(f"replay FINISHED and every message of the player arrived "
+                               f"({sum(self.counts.values())} recorded so far)")
 
     def _tick(self) -> None:
         now = time.monotonic()
@@ -379,7 +386,7 @@ class RecorderNode(ProjectNode):
         if self._finishing_since is None:
             self._check_incomplete(now)
             return
-        if not self.params["exit_on_finished"]:
+        if not self.params["exit_on_finished"] and not self._stopping:
             return
         waiting = self._producers_waiting()
         timeout = self.params["incomplete_timeout_s"]
@@ -497,6 +504,20 @@ class RecorderNode(ProjectNode):
             level = Diagnostics.ERROR
         message = self.faults.last or ("incomplete" if self._shortfall else "")
         return DiagReport(level, message or ("recording" if self._writer else "closed"), values)
+
+    def stop_requested(self) -> float:
+        """SIGINT/SIGTERM (launch sends it to every node at once): as on ABORTED, keep recording
+        for up to :data:`STOP_DRAIN_S` while the producers flush and report their last outputs
+        (they do on the same signal), then close; a second signal closes at once."""
+        if self._writer is None or self._closed_at is not None:
+            return 0.0
+        self.get_logger().info("stop requested: waiting for the producers' last outputs "
+                               f"(at most {STOP_DRAIN_S} s)")
+        self._stopping = True
+        self._aborted = True
+        if self._finishing_since is None:
+            self._finishing_since = time.monotonic()
+        return STOP_DRAIN_S
 
     def close(self, *, interrupted: bool = False) -> None:
         if interrupted:
