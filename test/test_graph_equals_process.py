@@ -85,6 +85,10 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     for topic in outputs:
         if topic in batch:
             assert f"  {topic}" in rep.stdout
+    # DIR holds the recorded bag, the PS-set export of the recording and the report
+    graph_dir = tmp_path / "graph"
+    assert len(list((graph_dir / "psset").glob("PSSet_6sec_*_*.txt"))) == 1
+    assert (graph_dir / "report" / "report.html").stat().st_size > 10_000
     # the display's last state: the whole bag replayed, every node's backlog drained
     last = rep.stderr.replace("\r", "\n").strip().splitlines()[-1]
     assert "replay (bag time): 100%" in last, last

@@ -10,11 +10,7 @@ cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
 BAG=${DEMO_BAG:-bags/default.mcap}
 OUT=out/demo
-echo "[demo] replaying $BAG through the node graph into $OUT/"
+echo "[demo] replaying $BAG through the node graph into $OUT/ (then the PS-set export and the report)"
 rm -rf "$OUT"
 .venv/bin/sampex-att replay "$BAG" --out "$OUT"
-echo "[demo] PS-set file of the span from the recorded /ground/attitude:"
-.venv/bin/sampex-att export-psset "$OUT/bag" --out "$OUT/psset"
-echo "[demo] recorded bag in $OUT/bag; report:"
-.venv/bin/sampex-att report "$OUT"
-echo "[demo] done: $OUT/bag, $OUT/counts.yaml, $OUT/psset/ and $OUT/report/"
+echo "[demo] done: $OUT/bag, $OUT/counts.yaml, $OUT/psset/ and $OUT/report/report.html"

@@ -27,6 +27,7 @@ import argparse
 import contextlib
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -70,6 +71,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[],
                    help="more ROS params files, given to every node after its own config/<node>.yaml "
                         "(a node takes its own section and /**; repeatable)")
+    p.add_argument("--no-psset", action="store_true",
+                   help="do not write the PS-set export DIR/psset/ (written by default when the recording "
+                        "has PS sets and the ground correction's output)")
+    p.add_argument("--no-report", action="store_true", help="do not write the report DIR/report/")
     p.add_argument("--progress", choices=PROGRESS_CHOICES, default="auto",
                    help="progress display on stderr (bag time replayed, messages per second, each node's "
                         "backlog): auto = when stderr is a terminal (default), on, off")
@@ -195,6 +200,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"replay: {args.bag} -> {bag_out} ({where}; nodes {', '.join(names)})", flush=True)
     children: list[NodeProcess] = []
     t0 = time.monotonic()
+
+    def on_term(signum: int, frame: object) -> None:  # SIGTERM stops the nodes as Ctrl-C does
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
     monitor = (ProgressMonitor(ReplayProgress(start_ns, end_ns), env=env, namespace=ns)
                if progress_wanted(args.progress) else contextlib.nullcontext())
     try:
@@ -216,9 +226,33 @@ def run(args: argparse.Namespace) -> int:
     if code == 0 and "recorder" in names:
         bag_partial.rename(bag_out)
         counts_file.rename(out / "counts.yaml")
+        _products(args, out)
     elif code:
         _keep_partial(bag_partial, counts_file)
     return code
+
+
+def _products(args: argparse.Namespace, out: Path) -> None:
+    """After a complete replay: the PS-set export of the recording (DIR/psset/, from the
+    recorded /ground/attitude, as ``export-psset DIR/bag``) and the report (DIR/report/, as
+    ``report DIR``), unless switched off or the recording lacks their inputs."""
+    from . import export_psset, report
+
+    bag = out / "bag"
+    with open_source(bag) as src:
+        have = {t for t, info in src.topics.items() if info.count}
+    if args.no_psset:
+        pass
+    elif {stream("ps").topic, stream("ground_attitude").topic} <= have:
+        print("replay: PS-set export of the recording:", flush=True)
+        export_psset.run(argparse.Namespace(source=bag, out=out / "psset", first_orbit=None, workers=1,
+                                            params=list(args.params), overwrite=True))
+    else:
+        print(f"replay: no PS-set export: the recording has no {stream('ps').topic} and "
+              f"{stream('ground_attitude').topic}", flush=True)
+    if not args.no_report:
+        print("replay: report of the recording:", flush=True)
+        report.run(argparse.Namespace(dir=out, json=False))
 
 
 def _keep_partial(bag_partial: Path, counts_file: Path) -> None:
