@@ -68,7 +68,8 @@ def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
     out = work / f"replay-{time.monotonic_ns()}"
     t0 = time.monotonic()
     proc = subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "replay", str(bag), "--out", str(out),
-                           "--progress", "off", "--no-psset", "--no-report"], env=env, cwd=str(REPO), capture_output=True, text=True,
+                           "--progress", "off", "--no-psset", "--no-report"],
+                          env=env, cwd=str(REPO), capture_output=True, text=True,
                           check=False)
     wall = time.monotonic() - t0
     if proc.returncode != 0:
