@@ -7,7 +7,9 @@ the IRBEM calls (get_Lm, find_magequator, two find_footpoint), the ephemeris /
 dipole / local-field columns, the derived and attitude columns and the text
 writing.  Target (issue 11): under 10 s a day.
 
-Run: python bench/psset_export.py [--hours H]
+Medians of ``--runs`` runs per worker count (the machine is shared and noisy).
+
+Run: python bench/psset_export.py [--hours H] [--runs N]
 Writes bench/results/psset_export.json and bench/results/psset_export.md.
 """
 
@@ -38,6 +40,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--hours", type=float, default=24.0)
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--runs", type=int, default=3, help="runs per worker count (medians are reported)")
     args = ap.parse_args()
     streams, _ = offset_day(hours=args.hours)
     ps = streams.ps
@@ -56,12 +59,16 @@ def main() -> None:
     )
     runs = []
     for w in args.workers:
-        with tempfile.TemporaryDirectory() as d:
-            t0 = time.perf_counter()
-            path, res = export_psset(d, ps, att, workers=w)
-            total = time.perf_counter() - t0
-            size = path.stat().st_size
-        runs.append((w, total, res.seconds, size))
+        totals, parts = [], []
+        for _ in range(args.runs):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                path, res = export_psset(d, ps, att, workers=w)
+                totals.append(time.perf_counter() - t0)
+                size = path.stat().st_size
+            parts.append(res.seconds)
+        med = {k: float(np.median([p[k] for p in parts])) for k in parts[0]}
+        runs.append((w, float(np.median(totals)), med, size))
     lines = [
         "| workers | total per day (s) | IRBEM columns (s) | ephemeris, dipole, local field (s) | "
         "derived + attitude (s) | text writing (s) | < 10 s/day |",
@@ -78,7 +85,8 @@ def main() -> None:
     calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1 if k.startswith("irbem_"))
     frac = sec1["field_line_irbem"] / runs[0][1]
     note = (
-        f"{n} records ({args.hours:g} h, scaled to a day), file {runs[0][3] / 1e6:.1f} MB.  "
+        f"{n} records ({args.hours:g} h, scaled to a day), median of {args.runs} runs, "
+        f"file {runs[0][3] / 1e6:.1f} MB.  "
         f"Dominated by the IRBEM field-line traces ({100 * frac:.0f}% with 1 worker: {calls}); "
         "everything else together is under 2 s a day, most of it formatting the text."
     )

@@ -221,3 +221,18 @@ def test_non_spin_attitude_maps_to_the_same_ps_time(tmp_path: Path) -> None:
     np.testing.assert_allclose(data[:, 2], data[:, 3], atol=0.0)
     a = Rotation.from_quat(q).as_matrix().transpose(0, 2, 1)
     np.testing.assert_allclose(data[:, 59:68], a.transpose(0, 2, 1).reshape(-1, 9), atol=1e-6)
+
+
+def test_field_line_columns_do_not_depend_on_workers_or_chunks() -> None:
+    from sampex_att_ros.product.fieldline import FieldLineColumns, field_line_columns
+
+    t0 = 710_553_600.0
+    t = t0 + 6.0 * np.arange(300)
+    r, _ = propagate(synthetic_sampex_tle(t0), t)
+    r[7] = np.nan  # a row without a position: NaN, no IRBEM call
+    one = field_line_columns(t, r, workers=1)
+    two = field_line_columns(t, r, workers=2, chunk=70)
+    for name in FieldLineColumns.__dataclass_fields__:
+        if name != "seconds":
+            np.testing.assert_array_equal(getattr(one, name), getattr(two, name), err_msg=name)
+    assert np.isnan(one.l_shell[7]) and np.isfinite(one.l_shell[:7]).all()

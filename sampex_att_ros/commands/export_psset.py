@@ -14,11 +14,16 @@ header says which.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 from typing import Any
 
 __all__ = ["add_parser", "run"]
+
+
+#: IRBEM traces dominate the export (bench/psset_export.py): one process per CPU, at most 4.
+DEFAULT_WORKERS = max(1, min(4, os.cpu_count() or 1))
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -42,8 +47,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         "--workers",
         metavar="N",
         type=int,
-        default=1,
-        help="processes for the IRBEM field-line columns (default 1)",
+        default=DEFAULT_WORKERS,
+        help=f"processes for the IRBEM field-line columns (default {DEFAULT_WORKERS}: this machine's "
+             "CPUs, at most 4; the output does not depend on it)",
     )
     p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[],
                    help="params file of the ground_correction node (when the correction is run here)")

@@ -245,7 +245,8 @@ def _products(args: argparse.Namespace, out: Path) -> None:
         pass
     elif {stream("ps").topic, stream("ground_attitude").topic} <= have:
         print("replay: PS-set export of the recording:", flush=True)
-        export_psset.run(argparse.Namespace(source=bag, out=out / "psset", first_orbit=None, workers=1,
+        export_psset.run(argparse.Namespace(source=bag, out=out / "psset", first_orbit=None,
+                                            workers=export_psset.DEFAULT_WORKERS,
                                             params=list(args.params), overwrite=True))
     else:
         print(f"replay: no PS-set export: the recording has no {stream('ps').topic} and "

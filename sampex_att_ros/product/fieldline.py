@@ -310,7 +310,12 @@ def field_line_columns(
     if mirror:
         secs["conjugate_mirror"] = 0.0
     good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
-    parts = [good[s : s + chunk] for s in range(0, good.size, chunk)]
+    # equal parts of at most ``chunk`` points, a multiple of ``workers`` of them so every
+    # process gets the same share (the wall time is the busiest worker's)
+    n_parts = -(-good.size // chunk)
+    if workers > 1:
+        n_parts = workers * -(-max(n_parts, 2 * workers) // workers)
+    parts = [p for p in np.array_split(good, max(n_parts, 1)) if p.size]
     if workers == 1 or len(parts) < 2:
         results = [_chunk_columns(t[idx], r[idx], mirror) for idx in parts]
     else:
