@@ -71,6 +71,10 @@ if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
 else
   say "sampex_att_ros up to date"
 fi
+# SpacePy writes its configuration file (in the user's home) on its first import; first
+# imports in concurrent processes (the PS-set export's workers, two replays) race on it.
+"$VENV/bin/python" -c "import spacepy.irbempy" > /dev/null 2>&1 \
+  || { echo "[setup] error: spacepy.irbempy does not import" >&2; exit 1; }
 # The environment ros2cli and launch need for this install (a venv is a ROS prefix):
 # `source .venv/setup.bash`, then `ros2 run/launch/topic/param ...` find the package.
 cat > "$VENV/setup.bash" <<'SETUP'

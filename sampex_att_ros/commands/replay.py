@@ -30,6 +30,7 @@ import shutil
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -226,34 +227,43 @@ def run(args: argparse.Namespace) -> int:
     if code == 0 and "recorder" in names:
         bag_partial.rename(bag_out)
         counts_file.rename(out / "counts.yaml")
-        _products(args, out)
+        code = _products(args, out)
     elif code:
         _keep_partial(bag_partial, counts_file)
     return code
 
 
-def _products(args: argparse.Namespace, out: Path) -> None:
+def _products(args: argparse.Namespace, out: Path) -> int:
     """After a complete replay: the PS-set export of the recording (DIR/psset/, from the
     recorded /ground/attitude, as ``export-psset DIR/bag``) and the report (DIR/report/, as
-    ``report DIR``), unless switched off or the recording lacks their inputs."""
+    ``report DIR``), unless switched off or the recording lacks their inputs.  Exit code: 1
+    and one line naming the step when one fails (the recording itself is complete)."""
     from . import export_psset, report
 
     bag = out / "bag"
     with open_source(bag) as src:
         have = {t for t, info in src.topics.items() if info.count}
+    steps: list[tuple[str, Callable[[], object]]] = []
     if args.no_psset:
         pass
     elif {stream("ps").topic, stream("ground_attitude").topic} <= have:
-        print("replay: PS-set export of the recording:", flush=True)
-        export_psset.run(argparse.Namespace(source=bag, out=out / "psset", first_orbit=None,
-                                            workers=export_psset.DEFAULT_WORKERS,
-                                            params=list(args.params), overwrite=True))
+        steps.append(("PS-set export", lambda: export_psset.run(argparse.Namespace(
+            source=bag, out=out / "psset", first_orbit=None, workers=export_psset.DEFAULT_WORKERS,
+            params=list(args.params), overwrite=True))))
     else:
         print(f"replay: no PS-set export: the recording has no {stream('ps').topic} and "
               f"{stream('ground_attitude').topic}", flush=True)
     if not args.no_report:
-        print("replay: report of the recording:", flush=True)
-        report.run(argparse.Namespace(dir=out, json=False))
+        steps.append(("report", lambda: report.run(argparse.Namespace(dir=out, json=False))))
+    for what, step in steps:
+        print(f"replay: {what} of the recording:", flush=True)
+        try:
+            step()
+        except Exception as exc:  # say which step, keep the (complete) recording
+            print(f"replay: error: {what} of {bag} failed ({exc.__class__.__name__}: {exc}); the "
+                  "recording itself is complete", file=sys.stderr)
+            return 1
+    return 0
 
 
 def _keep_partial(bag_partial: Path, counts_file: Path) -> None:

@@ -321,6 +321,9 @@ def field_line_columns(
     else:
         from concurrent.futures import ProcessPoolExecutor
 
+        import spacepy.irbempy  # noqa: F401  - once here, before the workers: its first import
+        # writes SpacePy's configuration file, which concurrent first imports would race on
+
         with ProcessPoolExecutor(max_workers=workers) as pool:
             results = list(
                 pool.map(
