@@ -141,3 +141,13 @@ class GraphClient:
             raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
         answer = self._result(client.get_parameters(names), f"get {node} {names}", timeout)
         return {n: parameter_value_to_python(v) for n, v in zip(names, answer.values, strict=True)}
+
+    def list_parameters(self, node: str, timeout: float = 30.0) -> list[str]:
+        """Every parameter name of ``node`` (as ``ros2 param list``)."""
+        from rclpy.parameter_client import AsyncParameterClient
+
+        client = AsyncParameterClient(self.node, node)
+        if not client.wait_for_services(timeout_sec=timeout):
+            raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
+        answer = self._result(client.list_parameters(), f"list {node}", timeout)
+        return sorted(answer.result.names)

@@ -159,3 +159,36 @@ def test_shipped_params_files_apply_under_a_namespace(tmp_path: Path) -> None:
         assert play.wait_for_output("waiting to start", 60), play.output
         got = ros.get_parameters("/satx/player", ["wait_for", "window"])
         assert sorted(got["wait_for"]) == sorted(["recorder", *BUILTIN]), got
+
+
+#: How each node is started so that it stays up (the player paused, waiting for nobody).
+_NODE_ARGS = {
+    "player": ["-p", f"bag:={BAG}", "-p", "start_paused:=true", "-p", "wait_for:=[]"],
+    "recorder": [],
+    "acs_triad": [], "rtsf": [], "ground_correction": [],
+}
+
+
+@pytest.mark.parametrize("name", sorted(_NODE_ARGS))
+def test_param_list_get_dump_round_trip_on_every_node(tmp_path: Path, name: str) -> None:
+    """As ``ros2 param list/get/dump``: every parameter has a value (list parameters included),
+    and a dump of them is a params file the node starts from with the same values."""
+    env = ros_env()
+    extra = ["-p", f"output:={tmp_path / 'bag1'}"] if name == "recorder" else []
+    first = NodeProcess(name, [*_NODE_ARGS[name], *extra], env=env, log_path=tmp_path / "first.log")
+    with first, GraphClient(env) as ros:
+        names = ros.list_parameters(f"/{name}")
+        values = ros.get_parameters(f"/{name}", names)
+    assert first.proc is not None and first.proc.returncode == 0, first.output
+    assert names and all(v is not None for v in values.values()), values  # none NOT_SET, lists included
+    if name != "acs_triad":  # every other node has list parameters (topics, vectors)
+        assert any(isinstance(v, list) for v in values.values()), values
+    if name == "recorder":
+        values["output"] = str(tmp_path / "bag2")  # a new bag: the dump's would exist
+    dump = tmp_path / "dump.yaml"
+    dump.write_text(yaml.safe_dump({f"/{name}": {"ros__parameters": values}}))
+    again = NodeProcess(name, ["--params-file", str(dump)], env=env, log_path=tmp_path / "again.log")
+    with again, GraphClient(env) as ros:
+        got = ros.get_parameters(f"/{name}", names)
+    assert again.proc is not None and again.proc.returncode == 0, again.output
+    assert got == values
