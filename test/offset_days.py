@@ -19,12 +19,18 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.eclipse import in_eclipse
-from sampex_att_ros.core.astro.ephemeris import geodetic_from_gei, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.ephemeris import Tle, geodetic_from_gei, propagate, synthetic_sampex_tle
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 from sampex_att_ros.core.streams.records import MtaSamples, PsSets, TamSamples
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+
+
+def reentry_year_tle(t0: float) -> Tle:
+    """The SYNTHETIC ~400 km orbit of these days (the reentry scenario's elements), epoch ``t0``."""
+    return synthetic_sampex_tle(t0, raan_deg=220.0, argp_deg=90.0, eccentricity=0.001,
+                                mean_motion_rev_per_day=15.55, bstar_per_earth_radius=2.0e-4)
 
 
 def offset_day(
@@ -45,14 +51,7 @@ def offset_day(
     offset(t) = offset_s + drift tau + accel tau^2, tau = (t - t0) / day.
     """
     t0 = float(utc_from_ydoy(year, doy, 0.0)[0])
-    tle = synthetic_sampex_tle(
-        t0,
-        raan_deg=220.0,
-        argp_deg=90.0,
-        eccentricity=0.001,
-        mean_motion_rev_per_day=15.55,
-        bstar_per_earth_radius=2.0e-4,
-    )
+    tle = reentry_year_tle(t0)
     n_ps = int(hours * 600)
     t_ps = t0 + 3.0 + 6.0 * np.arange(n_ps, dtype=np.float64)
     tau = (t_ps - t0) / 86400.0

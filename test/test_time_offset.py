@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from offset_days import offset_day
+from offset_days import offset_day, reentry_year_tle
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.core.astro.ephemeris import propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.ground.time_offset import (
     TimeOffsetError,
     estimate_time_offset,
@@ -97,15 +97,7 @@ def test_rederived_ephemeris_is_the_true_orbit() -> None:
     streams, t0 = offset_day(hours=2.0, offset_s=42.0)
     assert streams.ps is not None
     ps2 = rederive_ps(streams.ps, np.full(len(streams.ps), 42.0))
-    tle = synthetic_sampex_tle(
-        t0,
-        raan_deg=220.0,
-        argp_deg=90.0,
-        eccentricity=0.001,
-        mean_motion_rev_per_day=15.55,
-        bstar_per_earth_radius=2.0e-4,
-    )
-    r_true, _ = propagate(tle, streams.ps.t_s)
+    r_true, _ = propagate(reentry_year_tle(t0), streams.ps.t_s)
     err = np.linalg.norm(ps2.r_gei_m - r_true, axis=1)
     # inside: Hermite interpolation on a 6 s grid; the first 42 s: two-body + J2 vs SGP4
     assert np.max(err[streams.ps.t_s - 42.0 >= streams.ps.t_s[0]]) < 1.0

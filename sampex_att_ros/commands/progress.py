@@ -113,7 +113,6 @@ class ProgressMonitor:
         self._period_s = period_s
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._lock = threading.Lock()
 
     def __enter__(self) -> ProgressMonitor:
         for key in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION", "ROS_LOCALHOST_ONLY"):
@@ -144,15 +143,16 @@ class ProgressMonitor:
                                  else "", context=ctx, start_parameter_services=False)
         p = self.progress
 
+        # the callbacks run in this thread (the executor below), as the drawing does: no lock
+        def counts(msg: Any) -> dict[str, int]:
+            return dict(zip(msg.topics, (int(c) for c in msg.counts), strict=False))
+
         def on_status(msg: Any) -> None:
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            with self._lock:
-                p.on_status(stamp_ns, dict(zip(msg.topics, (int(c) for c in msg.counts), strict=False)),
-                            int(msg.state), time.monotonic())
+            p.on_status(stamp_ns, counts(msg), int(msg.state), time.monotonic())
 
         def on_ack(msg: Any) -> None:
-            with self._lock:
-                p.on_ack(str(msg.consumer), dict(zip(msg.topics, (int(c) for c in msg.counts), strict=False)))
+            p.on_ack(str(msg.consumer), counts(msg))
 
         node.create_subscription(ReplayStatus, STATUS_TOPIC, on_status, latched_qos())
         node.create_subscription(ReplayAck, ACK_TOPIC, on_ack, ack_qos())
@@ -160,6 +160,12 @@ class ProgressMonitor:
         executor.add_node(node)
         bar = tqdm(total=round(p.span_s), unit="s", desc="replay (bag time)", file=sys.stderr,
                    dynamic_ncols=True, leave=True)
+
+        def draw() -> None:
+            bar.n = round(p.replayed_s)
+            bar.set_postfix_str(p.describe(), refresh=False)
+            bar.refresh()
+
         next_draw = 0.0
         try:
             while not self._stop.is_set():
@@ -167,18 +173,13 @@ class ProgressMonitor:
                 now = time.monotonic()
                 if now >= next_draw:
                     next_draw = now + self._period_s
-                    with self._lock:
-                        bar.n = round(p.replayed_s)
-                        bar.set_postfix_str(p.describe(), refresh=False)
-                    bar.refresh()
+                    draw()
             # what arrived while the graph ended (the last acks, the FINISHED status)
             deadline = time.monotonic() + 1.0
             while time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
         finally:
-            with self._lock:
-                bar.n = round(p.replayed_s)
-                bar.set_postfix_str(p.describe(), refresh=False)
+            draw()
             bar.close()
             executor.shutdown(timeout_sec=1.0)
             node.destroy_node()  # type: ignore[no-untyped-call]

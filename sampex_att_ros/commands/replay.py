@@ -244,15 +244,14 @@ def _products(args: argparse.Namespace, out: Path) -> int:
     with open_source(bag) as src:
         have = {t for t, info in src.topics.items() if info.count}
     steps: list[tuple[str, Callable[[], object]]] = []
-    if args.no_psset:
-        pass
-    elif {stream("ps").topic, stream("ground_attitude").topic} <= have:
+    needed = {stream("ps").topic, stream("ground_attitude").topic}
+    if not args.no_psset and needed <= have:
         steps.append(("PS-set export", lambda: export_psset.run(argparse.Namespace(
             source=bag, out=out / "psset", first_orbit=None, workers=export_psset.DEFAULT_WORKERS,
             params=list(args.params), overwrite=True))))
-    else:
-        print(f"replay: no PS-set export: the recording has no {stream('ps').topic} and "
-              f"{stream('ground_attitude').topic}", flush=True)
+    elif not args.no_psset:
+        print(f"replay: no PS-set export: the recording has no {' and '.join(sorted(needed - have))}",
+              flush=True)
     if not args.no_report:
         steps.append(("report", lambda: report.run(argparse.Namespace(dir=out, json=False))))
     for what, step in steps:
@@ -301,6 +300,7 @@ def _outcome(failed: list[tuple[NodeProcess, int]], names: list[str], counts_fil
         print(f"replay: error: published and recorded counts differ: {', '.join(problems)}", file=sys.stderr)
         return 1
     return 0
+
 
 def _supervise(children: list[NodeProcess], *, timeout: float, t0: float) -> list[tuple[NodeProcess, int]]:
     """Wait until player and recorder end; returns the children that failed."""

@@ -45,7 +45,6 @@ import re
 import resource
 import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Sequence
 from types import FrameType
@@ -288,12 +287,10 @@ def run_node(
     if help_text is not None and _wants_help(argv):
         print(help_text())
         return 0
-    stop = threading.Event()
-    signals = [0]
+    signals = [0]  # SIGINT/SIGTERM received so far
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
         signals[0] += 1
-        stop.set()
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     node: ProjectNode | None = None
@@ -314,7 +311,7 @@ def run_node(
         drain_until: float | None = None
         try:
             while not node.done:
-                if stop.is_set():
+                if signals[0]:
                     if drain_until is None:  # the first signal: the node may end its work first
                         drain_until = time.monotonic() + node.stop_requested()
                     if signals[0] > 1 or time.monotonic() >= drain_until:
@@ -325,7 +322,7 @@ def run_node(
                     node.faults.record("executor", exc)
         finally:
             try:
-                node.close(interrupted=stop.is_set() and not node.done)
+                node.close(interrupted=bool(signals[0]) and not node.done)
             except SampexAttError as exc:
                 print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
                 node.exit_code = node.exit_code or 1

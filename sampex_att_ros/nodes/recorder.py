@@ -366,6 +366,10 @@ class RecorderNode(ProjectNode):
         a readable bag with everything received and stop (exit 0)."""
         self.get_logger().info(f"replay ABORTED with {sum(self.counts.values())} messages recorded: "
                                "waiting for the producers' last outputs")
+        self._drain()
+
+    def _drain(self) -> None:
+        """Stopped early (ABORTED or a signal): close once the producers' last outputs are in."""
         self._aborted = True
         if self._finishing_since is None:
             self._finishing_since = time.monotonic()
@@ -399,16 +403,12 @@ class RecorderNode(ProjectNode):
             if self._aborted:
                 self.get_logger().info(f"closing the bag with {sum(self.counts.values())} messages "
                                        "(replay ABORTED)")
-            self._close_bag()
-            self.ack.mark_finished()
-            self._closed_at = now
+            self._close_and_finish(now)
         elif self._aborted and not working and now - max(self._finishing_since, self._last_msg) >= timeout:
             # a stop, not a failure: a readable bag with what arrived, exit 0
             self.get_logger().warning(f"replay ABORTED: producers {', '.join(waiting)} did not report "
                                       f"their last outputs within {timeout} s; closing with what arrived")
-            self._close_bag()
-            self.ack.mark_finished()
-            self._closed_at = now
+            self._close_and_finish(now)
         elif not working and now - max(self._finishing_since, self._last_msg) >= timeout:
             short = {t: (self.counts.get(t, 0), c) for t, (who, c) in self.expected().items()
                      if self.counts.get(t, 0) < c}
@@ -418,10 +418,7 @@ class RecorderNode(ProjectNode):
                 f"inputs complete but producers {', '.join(waiting)} did not finish or their outputs are "
                 f"missing after {self.params['incomplete_timeout_s']} s without any message"
                 + (f": recorded {what}" if what else ""))
-            self._close_bag()
-            self.ack.mark_finished()
-            self._exit_after_close = 1
-            self._closed_at = now
+            self._close_and_finish(now, exit_code=1)
 
     def _check_incomplete(self, now: float) -> None:
         """FINISHED seen but messages missing: after incomplete_timeout_s of silence, give up."""
@@ -441,10 +438,15 @@ class RecorderNode(ProjectNode):
             f"without any: recorded {what}"
         )
         if self.params["exit_on_finished"]:
-            self._close_bag()
-            self.ack.mark_finished()
-            self._exit_after_close = 1
-            self._closed_at = now
+            self._close_and_finish(now, exit_code=1)
+
+    def _close_and_finish(self, now: float, exit_code: int = 0) -> None:
+        """Close the bag, send the finished ack, and end the node (with ``exit_code``) once that
+        ack has had a moment to leave (:meth:`_tick`)."""
+        self._close_bag()
+        self.ack.mark_finished()
+        self._exit_after_close = exit_code
+        self._closed_at = now
 
     def _close_bag(self) -> None:
         if self._writer is not None:
@@ -514,9 +516,7 @@ class RecorderNode(ProjectNode):
         self.get_logger().info("stop requested: waiting for the producers' last outputs "
                                f"(at most {STOP_DRAIN_S} s)")
         self._stopping = True
-        self._aborted = True
-        if self._finishing_since is None:
-            self._finishing_since = time.monotonic()
+        self._drain()
         return STOP_DRAIN_S
 
     def close(self, *, interrupted: bool = False) -> None:

@@ -472,32 +472,15 @@ def _fit(prob: _Problem, sel: np.ndarray, cfg: TimeOffsetConfig, rng: np.random.
         boots.append(xb if np.isfinite(xb) else fine_x[jb])
     sigma = float(np.std(boots, ddof=1)) if nb >= 2 else float("inf")
     if nb < 2:
-        return _Fit(
-            False,
-            "fewer than 2 bootstrap blocks: the data span is too short for an uncertainty",
-            np.nan,
-            np.nan,
-            sigma_curv,
-            float(np.sqrt(ms_min)),
-            coarse,
-            fine,
-            sel2,
-            n_clip,
-        )
-    if sigma > cfg.max_sigma_s:
-        return _Fit(
-            False,
-            f"offset not determined: bootstrap uncertainty {sigma:.2f} s > {cfg.max_sigma_s:g} s "
-            "(magnetometer too noisy, e.g. torque-rod contamination in spin, or field-model error)",
-            np.nan,
-            np.nan,
-            sigma_curv,
-            float(np.sqrt(ms_min)),
-            coarse,
-            fine,
-            sel2,
-            n_clip,
-        )
+        reason = "fewer than 2 bootstrap blocks: the data span is too short for an uncertainty"
+    elif sigma > cfg.max_sigma_s:
+        reason = (f"offset not determined: bootstrap uncertainty {sigma:.2f} s > {cfg.max_sigma_s:g} s "
+                  "(magnetometer too noisy, e.g. torque-rod contamination in spin, or field-model error)")
+    else:
+        reason = ""
+    if reason:
+        return _Fit(False, reason, np.nan, np.nan, sigma_curv, float(np.sqrt(ms_min)), coarse, fine, sel2,
+                    n_clip)
     return _Fit(True, "", float(x0), sigma, sigma_curv, float(np.sqrt(ms_min)), coarse, fine, sel2, n_clip)
 
 
