@@ -26,7 +26,8 @@ __all__ = ["GROUND_CORRECTION", "GroundEstimator"]
 
 
 class GroundEstimator:
-    """:class:`GroundCorrection` under the stream-table name of its output."""
+    """:class:`GroundCorrection` under the stream-table name of its output (a
+    :class:`~sampex_att_ros.core.streams.estimator.RowEstimator`)."""
 
     def __init__(self, config: GroundConfig) -> None:
         table = load_spin_table() if config.algorithm == "table" else None
@@ -34,6 +35,13 @@ class GroundEstimator:
 
     def process(self, stream: str, record: Any) -> dict[str, Any]:
         out = self.correction.process(stream, record)
+        return {"ground_attitude": out[OUTPUT]} if OUTPUT in out else {}
+
+    def process_row(self, stream: str, record: Any, k: int) -> None:
+        self.correction.process_row(stream, record, k)
+
+    def take(self) -> dict[str, Any]:
+        out = self.correction.take()
         return {"ground_attitude": out[OUTPUT]} if OUTPUT in out else {}
 
     def flush(self) -> dict[str, Any]:

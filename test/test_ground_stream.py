@@ -10,7 +10,7 @@ from ground_synth import Truth, as_sets, day_start, mf_sets, ps_sets, rs_sets
 
 from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.ground.config import GroundConfig
-from sampex_att_ros.core.ground.correction import INPUTS, GroundCorrection, run_ground, take_one
+from sampex_att_ros.core.ground.correction import INPUTS, GroundCorrection, run_ground
 from sampex_att_ros.core.ground.records import GroundAttitude
 from sampex_att_ros.core.streams.merge import take, time_ordered
 from sampex_att_ros.io.spin_table import load_spin_table
@@ -169,18 +169,6 @@ def test_nan_in_any_field_is_counted(stream: str, field: str, spin: bool) -> Non
 def test_unknown_stream_is_an_error() -> None:
     with pytest.raises(CoreError, match="stream: 'fss' is not one of"):
         GroundCorrection(GroundConfig(), TABLE).process("fss", None)
-
-
-def test_take_one_equals_merge_take() -> None:
-    s = _spin_day()
-
-    for name, rec in s.items():
-        for i in (0, 7, len(rec) - 1):
-            a, b = take_one(rec, i), take(rec, i)
-            assert type(a) is type(b)
-            for f in rec.__dataclass_fields__:
-                x, y = getattr(a, f), getattr(b, f)
-                assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), (name, f)
 
 
 def test_regenerated_acs_attitude_is_the_as_input() -> None:

@@ -165,11 +165,15 @@ def write_telemetry_bag(
         return {t: info.count for t, info in bag.topics.items()}
 
 
-def read_streams(path: Path | str, names: Iterable[str]) -> dict[str, Any]:
+def read_streams(
+    path: Path | str, names: Iterable[str], *, raw: list[tuple[int, str, bytes]] | None = None
+) -> dict[str, Any]:
     """The records of streams ``names`` (stream-table names) in the bag or MDF directory at ``path``.
 
     A stream the source lacks is absent from the result; a topic of the wrong type, or
-    messages that do not convert, raise BagError naming the file and the topic.
+    messages that do not convert, raise BagError naming the file and the topic.  ``raw``,
+    when given, gets ``(t_ns, topic, CDR bytes)`` of every message of the source, every
+    topic, in time order (a copy of the source without reading it twice).
     """
     from .sources import open_source  # sources -> mdf -> this module: import at call time
 
@@ -182,7 +186,12 @@ def read_streams(path: Path | str, names: Iterable[str]) -> dict[str, Any]:
                 raise BagError(f"bag {path}: topic {topic} has type {info.msgtype}, expected {spec.msgtype}")
         present = [t for t in src.topics if t in wanted]
         msgs: dict[str, list[Any]] = {t: [] for t in present}
-        if present:
+        if raw is not None:
+            for m in src.messages():
+                raw.append((m.t_ns, m.topic, m.data))
+                if m.topic in msgs:
+                    msgs[m.topic].append(src.deserialize(m))
+        elif present:
             for m in src.messages(topics=present):
                 msgs[m.topic].append(src.deserialize(m))
     out: dict[str, Any] = {}

@@ -10,11 +10,11 @@ time.  Input topics that an estimator writes are not copied (they are replaced).
 
 from __future__ import annotations
 
-import heapq
 import shutil
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
@@ -59,20 +59,21 @@ def configs_from_params_files(
 
 def run_estimators(
     path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None,
-    *, seconds: dict[str, float] | None = None,
+    *, seconds: dict[str, float] | None = None, raw: list[tuple[int, str, bytes]] | None = None,
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
     """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator.
 
     Estimators run in order; one that reads another's output (the ground correction fed
     the regenerated AS sets) gets what the earlier one produced, as in the graph.
     ``seconds`` (when given) gets the wall time of reading the source (key ``"read"``)
-    and of each estimator's run (bench/pipeline.py).
+    and of each estimator's run (bench/pipeline.py); ``raw`` (when given) every message of
+    the source as :func:`~sampex_att_ros.io.telemetry_bag.read_streams` gives them.
     """
     t0 = time.perf_counter()
     configs = dict(configs or {})
     produced = {n for s in specs for n in s.outputs}
     names = sorted({n for s in specs for n in s.inputs} - produced)
-    streams = read_streams(path, names)
+    streams = read_streams(path, names, raw=raw)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
     check_inputs(path, set(streams), specs, configs)
@@ -123,7 +124,8 @@ def process_bag(
         raise BagError(f"bag {out_path}: already exists, not overwriting")
     specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
     times: dict[str, float] = {}
-    outputs, counters = run_estimators(in_path, specs, configs, seconds=times)
+    raw: list[tuple[int, str, bytes]] = []
+    outputs, counters = run_estimators(in_path, specs, configs, seconds=times, raw=raw)
     t0 = time.perf_counter()
     store = project_typestore()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
@@ -136,7 +138,7 @@ def process_bag(
     if partial.exists():
         shutil.rmtree(partial)
     try:
-        counts = _write(in_path, partial, storage, produced_topics, produced)
+        counts = _write(in_path, partial, storage, raw, produced_topics, produced)
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
         raise
@@ -147,17 +149,22 @@ def process_bag(
     return ProcessResult(counts=counts, outputs=outputs, counters=counters)
 
 
-def _write(in_path: Path, out_path: Path, storage: str, produced_topics: list[str],
-           produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
-    """Copy the input's messages (except the produced topics) and merge in the produced ones."""
-    with open_source(in_path) as reader, open_bag_writer(out_path, storage=storage) as writer:
-        copied = [t for t in reader.topics if t not in produced_topics]
+def _write(in_path: Path, out_path: Path, storage: str, raw: list[tuple[int, str, bytes]],
+           produced_topics: list[str], produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
+    """The input's messages ``raw`` (except the produced topics) merged with the produced ones
+    (equal times: inputs first, then the produced in their order)."""
+    with open_source(in_path) as reader:
+        types = {t: info.msgtype for t, info in reader.topics.items()}
+    with open_bag_writer(out_path, storage=storage) as writer:
+        copied = [t for t in types if t not in produced_topics]
         for topic in copied:
-            writer.add_topic(topic, reader.topics[topic].msgtype)
+            writer.add_topic(topic, types[topic])
         for topic in produced_topics:
             writer.add_topic(topic, stream_of_topic(topic).msgtype)
-        inputs = ((m.t_ns, -1, m.topic, m.data) for m in reader.messages(topics=copied or None)
-                  if m.topic in copied)
-        for t_ns, _, topic, data in heapq.merge(inputs, iter(produced), key=lambda it: (it[0], it[1])):
+        keep = set(copied)
+        merged = [(t_ns, -1, topic, data) for t_ns, topic, data in raw if topic in keep]
+        merged += produced
+        merged.sort(key=itemgetter(0, 1))  # two sorted runs: one linear merge
+        for t_ns, _, topic, data in merged:
             writer.write(topic, t_ns, data)
         return {t: info.count for t, info in writer.topics.items()}

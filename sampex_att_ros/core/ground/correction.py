@@ -64,7 +64,7 @@ import bisect
 import math
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -88,7 +88,7 @@ from .records import (
 from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
 from .spin_table import SpinTable
 
-__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "concat_ground", "run_ground", "take_one"]
+__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "concat_ground", "run_ground"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
 #: that uses them; RS last).  ``"acs_attitude"`` (the regenerated onboard AS sets, the
@@ -192,6 +192,7 @@ class GroundCorrection:
         self._last: dict[str, float] = {}
         self._now = -math.inf
         self._prev_now = -math.inf   # the stream time before the latest sample (latency)
+        self._ready: list[_Out] = []  # output rows released, not yet taken
         # shared inputs
         self._ps: deque[_Ps] = deque()
         self._mf: tuple[float, Vec] | None = None
@@ -226,7 +227,7 @@ class GroundCorrection:
         out = dict(self._counts)
         out["rs_jitter_corrected"] = float(self._rs.corrected)
         out["pending_records"] = float(len(self._ns) + len(self._sp) + len(self._out_ns)
-                                       + len(self._out_sp))
+                                       + len(self._out_sp) + len(self._ready))
         out.setdefault("latency_max_s", 0.0)
         return out
 
@@ -234,15 +235,25 @@ class GroundCorrection:
         """Feed one record (usually one sample) of ``stream``; the output rows that became final."""
         if stream not in INPUTS:
             raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
-        handler = self._handlers[stream]
+        for i in range(np.shape(record.t_s)[0]):
+            self.process_row(stream, record, i)
+        return self.take()
+
+    def process_row(self, stream: str, record: Any, k: int) -> None:
+        """Row ``k`` of ``record`` as :meth:`process` takes it, the outputs kept for :meth:`take`."""
+        if stream not in INPUTS:
+            raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
         self._stream = stream
-        t_all = np.asarray(record.t_s, dtype=np.float64)
-        for i in range(t_all.shape[0]):
-            t = float(t_all[i])
-            if self._accept(stream, t):
-                handler(record, i, t)
-            self._advance()
-        return self._release(final=False)
+        t = float(record.t_s[k])
+        if self._accept(stream, t):
+            self._handlers[stream](record, k, t)
+        self._advance()
+        self._release(final=False)
+
+    def take(self) -> dict[str, GroundAttitude]:
+        """The output rows released since the last call (or process/flush), as one record."""
+        rows, self._ready = self._ready, []
+        return {OUTPUT: self._records(rows)} if rows else {}
 
     def flush(self) -> dict[str, GroundAttitude]:
         """End of data: every remaining record, with the end-of-data rules."""
@@ -258,7 +269,8 @@ class GroundCorrection:
                 self._resolve_sp(srec, final=True)
             srec.ps_done = True
         self._emit_sp()
-        return self._release(final=True)
+        self._release(final=True)
+        return self.take()
 
     # ------------------------------------------------------------------ input handling
     def _count(self, key: str, n: float = 1.0) -> None:
@@ -605,25 +617,28 @@ class GroundCorrection:
             return low
         return min(self._ns[0].t, self._now) if self._ns else self._now
 
-    def _release(self, *, final: bool) -> dict[str, GroundAttitude]:
-        rows: list[_Out] = []
+    def _release(self, *, final: bool) -> None:
+        """Move the output rows now final, in time order, to those :meth:`take` returns;
+        the latency (stream time past a row when it is released) is measured here."""
         a, b = self._out_ns, self._out_sp
         if not (a or b):
-            return {}
+            return
         lim_a = math.inf if final else self._frontier(False)
         lim_b = math.inf if final else self._frontier(True)
+        ready = self._ready
+        n0 = len(ready)
         while a or b:
             if a and (not b or a[0].t <= b[0].t):
                 if a[0].t >= lim_b and not final:
                     break
-                rows.append(a.popleft())
+                ready.append(a.popleft())
             else:
                 if b[0].t >= lim_a and not final:
                     break
-                rows.append(b.popleft())
-        if not rows:
-            return {}
-        return {OUTPUT: self._records(rows)}
+                ready.append(b.popleft())
+        if len(ready) > n0 and math.isfinite(self._prev_now):
+            lat = self._prev_now - min(row.t for row in ready[n0:])
+            self._counts["latency_max_s"] = max(self._counts.get("latency_max_s", 0.0), lat)
 
     def _records(self, rows: list[_Out]) -> GroundAttitude:
         n = len(rows)
@@ -631,7 +646,6 @@ class GroundCorrection:
         q = np.empty((n, 4))
         flag = np.empty(n, dtype=np.int64)
         ang = np.empty((n, 3))
-        lat = self._counts.get("latency_max_s", 0.0)
         for k, row in enumerate(rows):
             f = row.base + (FLAG_TRANSITION if self._plus_ten(row.t, row.spin) else 0)
             qn = q_norm(row.q) if row.q is not None else None
@@ -643,9 +657,6 @@ class GroundCorrection:
             else:
                 ang[k] = math.nan
             self._count(f"flag_{f}")
-            if math.isfinite(self._prev_now):
-                lat = max(lat, self._prev_now - row.t)
-        self._counts["latency_max_s"] = lat
         trusted = np.array([int(f) in TRUSTED_FLAGS for f in flag], dtype=bool)
         out: GroundAttitude = _unchecked(GroundAttitude, {
             "t_s": t, "q_gei_body": q, "flag": flag, "trusted": trusted, "pitch_rad": ang[:, 0].copy(),
@@ -653,32 +664,16 @@ class GroundCorrection:
         return out
 
 
-_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
-
-
 def _unchecked(cls: type, values: dict[str, Any]) -> Any:
     """An instance of the frozen record dataclass ``cls`` without re-running its shape checks.
 
-    Only for arrays whose shapes hold by construction (one row sliced out of a checked
-    record, or the output rows built together in :meth:`GroundCorrection._records`): the
-    checks cost more than the correction itself at ~50,000 samples a day.
+    Only for arrays whose shapes hold by construction (the output rows built together in
+    :meth:`GroundCorrection._records`).
     """
     out: Any = object.__new__(cls)
     for name, value in values.items():
         object.__setattr__(out, name, value)
     return out
-
-
-def take_one(record: Any, i: int) -> Any:
-    """Sample ``i`` of a checked record as a one-sample record of the same type (what
-    :func:`sampex_att_ros.core.streams.merge.take` gives, without repeating the checks)."""
-    cls = type(record)
-    names = _FIELD_NAMES.get(cls)
-    if names is None:
-        names = _FIELD_NAMES[cls] = tuple(f.name for f in fields(record))
-    j = slice(i, i + 1)
-    return _unchecked(cls, {n: (v[j] if isinstance(v := getattr(record, n), np.ndarray) else v)
-                            for n in names})
 
 
 def concat_ground(parts: list[GroundAttitude]) -> GroundAttitude:
@@ -706,14 +701,12 @@ def run_ground(
     sample in time order to one :class:`GroundCorrection`, then flush.
 
     Returns ``({"ground": GroundAttitude}, counters)``: the same calls as a node makes,
-    so the same output (samples cut with :func:`take_one`, equal to ``merge.take``).
+    so the same output (:meth:`GroundCorrection.process_row` = ``process`` of one sample).
     """
     gc = GroundCorrection(config, spin_table)
-    parts: list[GroundAttitude] = []
     for name, i in time_ordered(streams, INPUTS):
-        out = gc.process(name, take_one(streams[name], i))
-        if OUTPUT in out:
-            parts.append(out[OUTPUT])
+        gc.process_row(name, streams[name], i)
+    parts = [gc.take().get(OUTPUT)]
     for stream in INPUTS:   # non-finite stamps are skipped by time_ordered: count them here
         rec = streams.get(stream)
         if rec is not None:
@@ -721,7 +714,5 @@ def run_ground(
             if bad:
                 gc._count(f"received_{stream}", bad)
                 gc._count(f"rejected_{stream}_nonfinite_stamp", bad)
-    out = gc.flush()
-    if OUTPUT in out:
-        parts.append(out[OUTPUT])
-    return {OUTPUT: concat_ground(parts)}, gc.counters
+    parts.append(gc.flush().get(OUTPUT))
+    return {OUTPUT: concat_ground([p for p in parts if p is not None])}, gc.counters

@@ -22,7 +22,8 @@ __all__ = ["RTSF", "RtsfEstimator"]
 
 
 class RtsfEstimator:
-    """:class:`RtsfFilter` under the stream-table names of its two outputs."""
+    """:class:`RtsfFilter` under the stream-table names of its two outputs (a
+    :class:`~sampex_att_ros.core.streams.estimator.RowEstimator`)."""
 
     def __init__(self, config: RtsfConfig) -> None:
         self.filter = RtsfFilter(config)
@@ -36,6 +37,12 @@ class RtsfEstimator:
 
     def process(self, stream: str, record: Any) -> dict[str, Any]:
         return self._outputs(self.filter.process(stream, record))
+
+    def process_row(self, stream: str, record: Any, k: int) -> None:
+        self.filter.process_row(stream, record, k)
+
+    def take(self) -> dict[str, Any]:
+        return self._outputs(self.filter.take_states())
 
     def flush(self) -> dict[str, Any]:
         return self._outputs(self.filter.flush())

@@ -27,7 +27,8 @@ built, and its delivery ``ordering``:
 
 :func:`run_batch` is the batch path (whole streams into a :class:`Feed`); the node
 feeds the same :class:`Feed` message by message, so node and batch give the same
-outputs.
+outputs.  A ``"time"`` estimator that also implements :class:`RowEstimator` is handed
+rows of each released record instead of one-sample records (same outputs, less cost).
 """
 
 from __future__ import annotations
@@ -35,13 +36,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 from ..config import Config
+from .merge import take
 from .records import record_columns, record_from_columns
 from .sync import Synchroniser
 
-__all__ = ["ORDERINGS", "Estimator", "EstimatorSpec", "Feed", "concat_outputs", "run_batch"]
+__all__ = ["ORDERINGS", "Estimator", "EstimatorSpec", "Feed", "RowEstimator", "concat_outputs", "run_batch"]
 
 ORDERINGS = ("stream", "time")
 
@@ -65,6 +67,26 @@ class Estimator(Protocol):
     @property
     def pending(self) -> int:
         """Input samples held, not yet turned into outputs."""
+        ...
+
+
+@runtime_checkable
+class RowEstimator(Estimator, Protocol):
+    """An estimator of ``"time"`` ordering that also takes samples as rows of a larger record.
+
+    ``process_row(stream, record, k)`` must do what ``process(stream, take(record, k))``
+    does, keeping the outputs; ``take()`` returns the outputs made final since the last
+    call.  The :class:`Feed` then hands it the released rows of each stream as one record
+    (one shape check per release instead of one per sample, one output record per release
+    instead of one per sample): the same outputs, at a fraction of the cost per sample.
+    """
+
+    def process_row(self, stream: str, record: Any, k: int) -> None:
+        """Take row ``k`` of ``record`` of input stream ``stream``; keep what becomes final."""
+        ...
+
+    def take(self) -> dict[str, Any]:
+        """The outputs made final since the last call (keyed by output stream name)."""
         ...
 
 
@@ -167,14 +189,22 @@ class Feed:
 
     def _release(self) -> list[dict[str, Any]]:
         assert self.sync is not None and self.spec.records is not None
+        names, columns, pos, row = self.sync.pop_merged()
+        if pos.size == 0:
+            return []
+        records = [record_from_columns(self.spec.records[n], c) if c["t"].shape[0] else None
+                   for n, c in zip(names, columns, strict=True)]
+        est = self.estimator
+        if isinstance(est, RowEstimator):
+            for p, r in zip(pos.tolist(), row.tolist(), strict=True):
+                est.process_row(names[p], records[p], r)
+            out = est.take()
+            return [out] if out else []
         parts: list[dict[str, Any]] = []
-        for name, cols in self.sync.pop_time_ordered():
-            cls = self.spec.records[name]
-            for i in range(cols["t"].shape[0]):
-                out = self.estimator.process(name, record_from_columns(
-                    cls, {k: v[i:i + 1] for k, v in cols.items()}))
-                if out:
-                    parts.append(out)
+        for p, r in zip(pos.tolist(), row.tolist(), strict=True):
+            out = est.process(names[p], take(records[p], r))
+            if out:
+                parts.append(out)
         return parts
 
     @property

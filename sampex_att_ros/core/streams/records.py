@@ -43,6 +43,17 @@ __all__ = [
 
 R = TypeVar("R")
 
+_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...]:
+    """The dataclass field names of ``cls``, looked up once per class (records are built
+    per sample in the graph: ``dataclasses.fields`` each time costs more than the check)."""
+    names = _FIELDS.get(cls)
+    if names is None:
+        names = _FIELDS[cls] = tuple(f.name for f in fields(cls))
+    return names
+
 
 def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -> None:
     """Validate that every array field has first axis N = len(t_s) and its trailing shape."""
@@ -51,14 +62,14 @@ def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -
         raise ValueError(f"{type(record).__name__}.t_s: expected shape (N,), got {np.shape(t)}")
     n = t.shape[0]
     trailing = trailing or {}
-    for f in fields(record):  # type: ignore[arg-type]
-        value = getattr(record, f.name)
+    for name in _field_names(type(record)):
+        value = getattr(record, name)
         if not isinstance(value, np.ndarray):
             continue
-        want = (n, *trailing.get(f.name, ()))
+        want = (n, *trailing.get(name, ()))
         if value.shape != want:
             raise ValueError(
-                f"{type(record).__name__}.{f.name}: expected shape {want}, got {value.shape}"
+                f"{type(record).__name__}.{name}: expected shape {want}, got {value.shape}"
             )
 
 
@@ -87,9 +98,9 @@ class _Stream:
     def select(self, mask: BoolArray) -> _Stream:
         """A record of the same type holding the samples where ``mask`` is true."""
         kwargs = {}
-        for f in fields(self):  # type: ignore[arg-type]
-            value = getattr(self, f.name)
-            kwargs[f.name] = value[mask] if isinstance(value, np.ndarray) else value
+        for name in _field_names(type(self)):
+            value = getattr(self, name)
+            kwargs[name] = value[mask] if isinstance(value, np.ndarray) else value
         return type(self)(**kwargs)
 
 
@@ -241,17 +252,17 @@ class AsSets(_Stream):
 def record_columns(record: object) -> dict[str, NDArray[np.generic]]:
     """The array fields of a record as columns; ``t_s`` becomes ``"t"`` (for a Synchroniser)."""
     out: dict[str, NDArray[np.generic]] = {}
-    for f in fields(record):  # type: ignore[arg-type]
-        value = getattr(record, f.name)
+    for name in _field_names(type(record)):
+        value = getattr(record, name)
         if isinstance(value, np.ndarray):
-            out["t" if f.name == "t_s" else f.name] = value
+            out["t" if name == "t_s" else name] = value
     return out
 
 
 def record_from_columns(cls: type[R], cols: Mapping[str, NDArray[np.generic]]) -> R:
     """Inverse of :func:`record_columns` (extra columns, e.g. a stamp code, are ignored)."""
-    kwargs = {f.name: cols["t" if f.name == "t_s" else f.name] for f in fields(cls)  # type: ignore[arg-type]
-              if ("t" if f.name == "t_s" else f.name) in cols}
+    kwargs = {n: cols["t" if n == "t_s" else n] for n in _field_names(cls)
+              if ("t" if n == "t_s" else n) in cols}
     return cls(**kwargs)
 
 

@@ -20,7 +20,7 @@ in any interleaving, in a node.  The synchroniser makes both the same:
    the data (:meth:`Synchroniser.flush`) everything is released.
 4. Clients either take released rows stream by stream (:meth:`Synchroniser.pop`,
    the onboard ACS, which pairs vectorised) or in time order across streams
-   (:meth:`Synchroniser.pop_time_ordered`: the RTSF and the ground correction), and
+   (:meth:`Synchroniser.pop_merged`: the RTSF and the ground correction), and
    keep in the buffers only what they still need: a bounded look-behind
    (:meth:`Synchroniser.keep_from`) and the look-ahead the horizon implies.
 """
@@ -156,7 +156,7 @@ class Synchroniser:
     implicit; None: taken from the first rows added) and ``dtypes`` optionally to
     column dtypes; ``required`` names the
     streams the release horizon waits for (default: all); the order of ``streams``
-    ranks the names for equal stamps in :meth:`pop_time_ordered`.  ``max_wait_s`` is
+    ranks the names for equal stamps in :meth:`pop_merged`.  ``max_wait_s`` is
     judged on the progress of stream ``wait_on`` (default: the newest of all): a
     client driven by one stream (the ACS by its TAM samples) must not release early
     because another topic's backlog drained faster.  Streams in ``keep_rejected``
@@ -259,22 +259,20 @@ class Synchroniser:
         k = int(np.searchsorted(buf.t(), upto, side="right"))
         return buf.take_front(k)
 
-    def pop_time_ordered(self, names: Iterable[str] | None = None) -> list[tuple[str, Columns]]:
-        """The released rows of ``names`` (default: all) as runs in stamp order.
+    def pop_merged(
+        self, names: Iterable[str] | None = None
+    ) -> tuple[list[str], list[Columns], NDArray[np.intp], NDArray[np.intp]]:
+        """The released rows of ``names`` (default: all) and their delivery order.
 
-        Equal stamps come in :attr:`order`; each run is the consecutive rows of one stream.
+        Returns ``(names, columns, pos, row)``: the rows of ``names[k]`` released now are
+        ``columns[k]``; row ``row[i]`` of stream ``names[pos[i]]`` is the i-th in stamp
+        order, equal stamps in :attr:`order` (:func:`~.merge.merged_order`).
         """
-        names = [n for n in self.order if names is None or n in names]
+        chosen = [n for n in self.order if names is None or n in names]
         upto = self.horizon()
-        parts = [self.pop(n, upto) for n in names]
+        parts = [self.pop(n, upto) for n in chosen]
         pos, row = merged_order([np.asarray(p["t"], dtype=np.float64) for p in parts])
-        cuts = np.flatnonzero(np.diff(pos)) + 1
-        out: list[tuple[str, Columns]] = []
-        for seg_pos, seg_row in zip(np.split(pos, cuts), np.split(row, cuts), strict=True):
-            if seg_pos.size:
-                part = parts[int(seg_pos[0])]
-                out.append((names[int(seg_pos[0])], {k: v[seg_row] for k, v in part.items()}))
-        return out
+        return chosen, parts, pos, row
 
     def keep_from(self, name: str, t_s: float, *, at_least: int = 1) -> None:
         """Forget rows of ``name`` before the last one at or before ``t_s`` (bounded look-behind),
