@@ -3,7 +3,8 @@
 A day of 14,400 PS sets (SYNTHETIC orbit of the reentry-year day maker, with a
 hand-built spin-day GroundAttitude) is exported with
 :func:`sampex_att_ros.product.export.export_psset`; the wall time is split into
-the IRBEM calls (get_Lm, find_magequator, two find_footpoint), the ephemeris /
+the IRBEM calls (get_Lm, find_magequator, the two 100 km foot points, the conjugate
+mirror point), the ephemeris /
 dipole / local-field columns, the derived and attitude columns and the text
 writing.  Target (issue 11): under 10 s a day.
 

@@ -142,6 +142,37 @@ def test_field_line_columns_match_spacepy_called_directly(
     np.testing.assert_allclose(df["MLT"].to_numpy()[pick], np.asarray(lm["MLT"]), atol=1e-4)
 
 
+def test_foot_points_match_find_footpoint_from_the_spacecraft(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
+    """The export traces one foot from the field line's equator (module doc of
+    product/fieldline.py); spacepy's find_footpoint traces both from the spacecraft.
+    On closed lines (L < 10) the two traces of one line must end at the same point to
+    within IRBEM's own stop tolerance: it stops within ~1 km of the 100 km altitude, so
+    2 km on the ground (0.02 deg) and 3 x 1 km / 6471 km (0.05 %, B ~ r^-3) in |B|,
+    with a factor 2 on the latter."""
+    import spacepy.coordinates as spc
+    import spacepy.irbempy as ib
+    import spacepy.time as spt
+
+    path, ps, _, _ = written
+    df = psset.read(path)
+    pick = np.arange(0, len(ps), 97)
+    geo = gei_to_geo(ps.r_gei_m[pick], ps.t_s[pick]) / 6371.2e3
+    ticks = spt.Ticktock([str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]], "ISO")
+    loci = spc.Coords(geo, "GEO", "car", ticks=ticks)
+    closed = df["L_Shell"].to_numpy()[pick] < 10.0
+    assert closed.sum() > 50
+    for hemi, pre in (("north", "North100km"), ("south", "South100km")):
+        ref = ib.find_footpoint(ticks, loci, extMag="0", hemi=hemi, alt=100.0)
+        gdz = np.asarray(ref["loci"].data).reshape(-1, 3)[closed]
+        np.testing.assert_allclose(df[f"{pre}_Lat"].to_numpy()[pick][closed], gdz[:, 1], atol=0.02)
+        lon_diff = (df[f"{pre}_Long"].to_numpy()[pick][closed] - gdz[:, 2] + 180.0) % 360.0 - 180.0
+        assert np.all(np.abs(lon_diff * np.cos(np.radians(gdz[:, 1]))) < 0.02)
+        np.testing.assert_allclose(df[f"{pre}_B_Mag"].to_numpy()[pick][closed],
+                                   np.asarray(ref["Bfoot"]).reshape(-1)[closed], rtol=1e-3)
+
+
 def test_conjugate_mirror_point_has_the_local_field(
     written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
 ) -> None:

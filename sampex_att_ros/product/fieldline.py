@@ -15,23 +15,42 @@ Per point (GEO position at its time):
   time ``MLT`` (hours);
 - ``find_magequator``: the location of that minimum (the magnetic equator of the
   field line);
-- ``find_footpoint`` with ``hemi='north'`` / ``'south'`` and ``alt=100``: B and
-  geodetic location where the field line crosses 100 km altitude.
+- IRBEM's foot-point trace (``find_foot_point1``, the routine behind
+  ``spacepy.irbempy.find_footpoint``, called per point through
+  ``spacepy.irbempy.irbemlib``) with ``alt=100`` and hemisphere north (+1) / south
+  (-1): B and geodetic location where the field line crosses 100 km altitude.  The
+  trace costs in proportion to its length, and any point of the line is as good a
+  start as another, so the foot in the spacecraft's own half of the line (the side
+  of its magnetic equator the spacecraft is on) is traced from the spacecraft and
+  the other from the line's magnetic-equator point (half a line instead of a whole
+  one); both from the spacecraft where the equator is unknown.  A test checks them
+  against ``find_footpoint`` called from the spacecraft.
 
 - the conjugate mirror point (seed 000 section 3: "the conjugate point for
   particles mirroring at the spacecraft"): the point of the other half of the
   field line (beyond its magnetic equator) where |B| equals B at the spacecraft.
-  IRBEM's foot-point trace (``find_foot_point1``, the routine behind
-  ``find_footpoint``, called per point through ``spacepy.irbempy.irbemlib``)
-  stops at a given altitude below its start, so it is started at the field line's
-  magnetic-equator point and the altitude is solved for: a first guess from
-  the 100 km foot point with B ~ r^-3, then secant steps in log B vs log r
-  (``MIRROR_STEPS`` traces in all, the closest kept).  Kept when the |B| found
-  is within ``MIRROR_TOL`` of B at the spacecraft; fill where the conjugate lies
-  below 100 km (particles mirroring at the spacecraft reach the atmosphere in the
-  other hemisphere), where B at the
-  spacecraft is within 0.1 % of the equator's (the conjugate is the spacecraft's
-  own neighbourhood) or where the trace fails.
+  The foot-point trace stops at a given altitude below its start, so the altitude
+  is solved for, in ``MIRROR_STEPS`` traces (the closest kept):
+
+  1. first guess: the spacecraft's place on its own half of the line, carried to
+     the other half.  With x = log(r / r_eq) / log(r_foot / r_eq) and
+     y = log(B / B_eq) / log(B_foot / B_eq) on each half (0 at the equator, 1 at the
+     100 km foot), y = x^p through the spacecraft's (x, y) gives p; the other half's
+     y of B = B_sc then gives its x, hence r.  (A dipole's halves are mirror images,
+     so there the guess is exact.)  Where that is undefined (the spacecraft at its
+     equator), B ~ r^-3 from the other foot.  The guess is raised by
+     ``MIRROR_MARGIN_KM`` so the first trace usually stops above the point;
+  2. each next altitude by a secant in log B vs log r through the last two
+     points of the line (the first pair: the 100 km foot and the first trace);
+  3. a trace that stopped above the point (|B| still below B_sc) is the start of
+     the next, which then covers the few kilometres left instead of half the line;
+     one that went below restarts from the last start above it.
+
+  Kept when the |B| found is within ``MIRROR_TOL`` of B at the spacecraft; fill
+  where the conjugate lies below 100 km (particles mirroring at the spacecraft
+  reach the atmosphere in the other hemisphere), where B at the spacecraft is
+  within 0.1 % of the equator's (the conjugate is the spacecraft's own
+  neighbourhood) or where the trace fails.
 
 IRBEM reports failures (open field lines, traces that leave the model) as its fill
 value, which SpacePy turns into NaN; they stay NaN here and become the PS-set fill
@@ -51,7 +70,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..core.arrays import FloatArray
-from ..core.astro.ephemeris import gei_to_geo, geodetic_from_geo
+from ..core.astro.ephemeris import gei_to_geo, geo_from_geodetic, geodetic_from_geo
 from ..core.astro.frames import as_vector_stack
 from ..core.astro.timescale import as_time_stack
 
@@ -73,6 +92,8 @@ _FOOT_ALT_KM = 100.0
 MIRROR_TOL = 0.005
 #: Traces per point for the conjugate mirror point (first guess + secant steps).
 MIRROR_STEPS = 3
+#: Height added to the first guess of the conjugate mirror altitude, km (module doc).
+MIRROR_MARGIN_KM = 100.0
 
 
 @dataclass(frozen=True)
@@ -120,6 +141,18 @@ def irbem_inputs(t_s: ArrayLike, r_gei_m: ArrayLike) -> tuple[object, object]:
     geo_re = gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0)
     ticks = spt.Ticktock(_iso(t), "ISO")
     return ticks, spc.Coords(geo_re, "GEO", "car", ticks=ticks)
+
+
+def _geo_loci(ticks: object, geo_re: FloatArray) -> object:
+    import spacepy.coordinates as spc
+
+    return spc.Coords(geo_re, "GEO", "car", ticks=ticks)
+
+
+def _geo_re_of_gdz(gdz: FloatArray) -> FloatArray:
+    """GEO Cartesian (K, 3) Re of IRBEM GDZ points (alt km, lat deg, lon deg) (K, 3)."""
+    return geo_from_geodetic(np.radians(gdz[:, 1]), np.radians(gdz[:, 2]), gdz[:, 0] * 1000.0) / (
+        IRBEM_RE_KM * 1000.0)
 
 
 def _iso(t: FloatArray) -> list[str]:
@@ -193,44 +226,57 @@ def _foot_points_at(
 
 
 def _conjugate_mirror(
-    ticks: object, loci: object, cols: dict[str, FloatArray], sc_lat_deg: FloatArray
+    ticks: object, eq_re: FloatArray, sc_r_km: FloatArray, cols: dict[str, FloatArray],
+    other_north: np.ndarray, foot_r_km: dict[str, FloatArray],
 ) -> tuple[FloatArray, FloatArray]:
     """(|B| nT (K,), GDZ (K, 3)) of the conjugate mirror point (module doc); NaN = fill.
 
-    ``loci`` are the field lines' magnetic-equator points: IRBEM's foot-point trace
-    only stops on the way down from its start, and the conjugate point may lie
-    above the spacecraft, so each trace starts at the top of the line.
+    ``eq_re`` (K, 3) GEO Re: the field lines' magnetic-equator points; ``sc_r_km`` the
+    spacecraft's geocentric distance; ``other_north`` True where the other half of the
+    line ends in the north; ``foot_r_km`` geocentric distance of the ``"north"`` and
+    ``"south"`` 100 km foot points.
     """
     re = IRBEM_RE_KM
-    bl = cols["b_local_nT"]
-    north_other = sc_lat_deg < cols["eq_lat_deg"]  # spacecraft south of its field-line equator
-    hemi = np.where(north_other, 1, -1)
-    b100 = np.where(north_other, cols["north_b_nT"], cols["south_b_nT"])
+    bl, beq = cols["b_local_nT"], cols["eq_b_nT"]
+    hemi = np.where(other_north, 1, -1)
+    b_oth = np.where(other_north, cols["north_b_nT"], cols["south_b_nT"])
+    b_own = np.where(other_north, cols["south_b_nT"], cols["north_b_nT"])
+    r_oth = np.where(other_north, foot_r_km["north"], foot_r_km["south"])
+    r_own = np.where(other_north, foot_r_km["south"], foot_r_km["north"])
+    eq_r = np.linalg.norm(eq_re, axis=1) * re
     top = cols["eq_alt_km"] - 1.0
-    ok = np.isfinite(bl) & np.isfinite(b100) & (bl < b100) & (bl > 1.001 * cols["eq_b_nT"]) & (top > 100.0)
-    h_prev = np.full(bl.shape, _FOOT_ALT_KM)
-    b_prev = b100
+    ok = np.isfinite(bl) & np.isfinite(b_oth) & (bl < b_oth) & (bl > 1.001 * beq) & (top > 100.0)
     with np.errstate(invalid="ignore", divide="ignore"):
-        h = np.where(ok, (re + _FOOT_ALT_KM) * (b100 / bl) ** (1.0 / 3.0) - re, np.nan)
+        # 1. the spacecraft's place on its half, y = x^p, carried to the other half
+        x_sc = np.log(sc_r_km / eq_r) / np.log(r_own / eq_r)
+        p = np.log(np.log(bl / beq) / np.log(b_own / beq)) / np.log(x_sc)
+        x_m = (np.log(bl / beq) / np.log(b_oth / beq)) ** (1.0 / p)
+        h = eq_r * (r_oth / eq_r) ** x_m - (r_oth - _FOOT_ALT_KM)  # geodetic: less the foot's local radius
+        h = np.where(np.isfinite(h), h, (re + _FOOT_ALT_KM) * (b_oth / bl) ** (1.0 / 3.0) - re)
+    h = np.where(ok & np.isfinite(h), np.clip(h + MIRROR_MARGIN_KM, _FOOT_ALT_KM, top), np.nan)
+    start, top_k = eq_re.copy(), top.copy()
+    h_prev, b_prev = np.full(bl.shape, _FOOT_ALT_KM), b_oth
     best_b = np.full(bl.shape, np.nan)
     best_g = np.full((bl.shape[0], 3), np.nan)
     for _ in range(MIRROR_STEPS):
-        h = np.where(np.isfinite(h), np.clip(h, _FOOT_ALT_KM, top), np.nan)
-        b_new, g_new = _foot_points_at(ticks, loci, h, hemi)
+        b_new, g_new = _foot_points_at(ticks, _geo_loci(ticks, start), h, hemi)
         with np.errstate(invalid="ignore"):
             better = np.isfinite(b_new) & ~(np.abs(best_b / bl - 1.0) <= np.abs(b_new / bl - 1.0))
+            above = np.isfinite(b_new) & (b_new < bl)  # 3. stopped short: start the next here
         best_b = np.where(better, b_new, best_b)
         best_g = np.where(better[:, None], g_new, best_g)
+        start = np.where(above[:, None], _geo_re_of_gdz(np.where(above[:, None], g_new, 0.0)), start)
+        top_k = np.where(above, g_new[:, 0] - 0.01, top_k)
         with np.errstate(invalid="ignore", divide="ignore"):
-            # secant in log B vs log r through the last two points of the line
+            # 2. secant in log B vs log r through the last two points of the line
             expo = np.log(b_prev / b_new) / np.log((re + h) / (re + h_prev))
             h_next = (re + h) * (b_new / bl) ** (1.0 / expo) - re
         h_next = np.where(np.isfinite(h_next) & (expo > 0.5), h_next, np.nan)
-        h_prev, b_prev, h = h, b_new, h_next
-    b, g = best_b, best_g
+        h_prev, b_prev = h, b_new
+        h = np.where(np.isfinite(h_next), np.clip(h_next, _FOOT_ALT_KM, top_k), np.nan)
     with np.errstate(invalid="ignore"):
-        good = ok & (np.abs(b / bl - 1.0) <= MIRROR_TOL)
-    return np.where(good, b, np.nan), np.where(good[:, None], g, np.nan)
+        good = ok & (np.abs(best_b / bl - 1.0) <= MIRROR_TOL)
+    return np.where(good, best_b, np.nan), np.where(good[:, None], best_g, np.nan)
 
 
 def _chunk_columns(
@@ -245,10 +291,6 @@ def _chunk_columns(
     c1 = time.perf_counter()
     eq = ib.find_magequator(ticks, loci, extMag="0")
     c2 = time.perf_counter()
-    fn = ib.find_footpoint(ticks, loci, extMag="0", hemi="north", alt=_FOOT_ALT_KM)
-    fs = ib.find_footpoint(ticks, loci, extMag="0", hemi="south", alt=_FOOT_ALT_KM)
-    c3 = time.perf_counter()
-    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2}
     cols: dict[str, FloatArray] = {}
     lm_s = _nan_fill(lm["Lm"])
     cols["lm_signed"] = lm_s
@@ -256,15 +298,28 @@ def _chunk_columns(
     cols["b_local_nT"] = _nan_fill(lm["Blocal"])
     cols["mlt_h"] = _nan_fill(lm["MLT"])
     cols["eq_b_nT"] = _nan_fill(eq["Bmin"])
-    eq_xyz = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
-    cols["eq_alt_km"], cols["eq_lon_deg"], cols["eq_lat_deg"] = _geodetic_deg(eq_xyz)
-    for pre, res in (("north", fn), ("south", fs)):
-        cols[f"{pre}_b_nT"] = _nan_fill(res["Bfoot"])
-        gdz = np.asarray(res["loci"].data, dtype=np.float64).reshape(-1, 3)  # alt km, lat, lon
-        gdz = np.where(np.abs(gdz) > 1e30, np.nan, gdz)
+    eq_re = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
+    eq_ok = np.all(np.isfinite(eq_re) & (np.abs(eq_re) < 1e30), axis=1)
+    eq_re = np.where(eq_ok[:, None], eq_re, np.nan)
+    cols["eq_alt_km"], cols["eq_lon_deg"], cols["eq_lat_deg"] = _geodetic_deg(eq_re)
+    sc_m = gei_to_geo(r, t)
+    sc_re = sc_m / (IRBEM_RE_KM * 1000.0)
+    with np.errstate(invalid="ignore"):
+        north_half = np.degrees(geodetic_from_geo(sc_m)[0]) > cols["eq_lat_deg"]  # False where eq unknown
+    south_half = ~north_half & eq_ok
+    foot_r_km: dict[str, FloatArray] = {}
+    for pre, hemi, own in (("north", 1, north_half), ("south", -1, south_half)):
+        start = np.where((own | ~eq_ok)[:, None], sc_re, eq_re)  # module doc: own half from the spacecraft
+        b, gdz = _foot_points_at(ticks, _geo_loci(ticks, start), np.full(t.shape[0], _FOOT_ALT_KM),
+                                 np.full(t.shape[0], hemi))
+        cols[f"{pre}_b_nT"] = b
         cols[f"{pre}_alt_km"] = gdz[:, 0]
         cols[f"{pre}_lat_deg"] = gdz[:, 1]
         cols[f"{pre}_lon_deg"] = np.mod(gdz[:, 2], 360.0)
+        foot_r_km[pre] = np.linalg.norm(_geo_re_of_gdz(np.nan_to_num(gdz)), axis=1) * IRBEM_RE_KM
+        foot_r_km[pre][~np.isfinite(b)] = np.nan
+    c3 = time.perf_counter()
+    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2}
     n = t.shape[0]
     cols["mirror_b_nT"] = np.full(n, np.nan)
     cols["mirror_alt_km"] = np.full(n, np.nan)
@@ -272,13 +327,8 @@ def _chunk_columns(
     cols["mirror_lon_deg"] = np.full(n, np.nan)
     if mirror:
         c4 = time.perf_counter()
-        import spacepy.coordinates as spc
-
-        sc_lat = np.degrees(geodetic_from_geo(gei_to_geo(r, t))[0])
-        eq_ok = np.all(np.isfinite(eq_xyz) & (np.abs(eq_xyz) < 1e30), axis=1)
-        start = np.where(eq_ok[:, None], eq_xyz, gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0))
-        eq_loci = spc.Coords(start, "GEO", "car", ticks=ticks)
-        mb, mg = _conjugate_mirror(ticks, eq_loci, cols, sc_lat)
+        sc_r_km = np.linalg.norm(sc_m, axis=1) / 1000.0
+        mb, mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
         cols["mirror_b_nT"], cols["mirror_alt_km"], cols["mirror_lat_deg"] = mb, mg[:, 0], mg[:, 1]
         cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
         secs["conjugate_mirror"] = time.perf_counter() - c4
