@@ -128,7 +128,7 @@ def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
             "TRIAD holds the last body sunline in eclipse (seed 000 s4)")
         row("TRIAD", f"{name}: sunlit / eclipse median error, RTSF (deg)", "-",
             f"{med(e_rtsf[both & ~ecl]):.3g} / {med(e_rtsf[both & ecl]):.3g}", "",
-            "TAM only in eclipse (seed 002)")
+            "held sunline + TAM in eclipse (eclipse_sun_hold_deg; the paper: TAM only)")
 
 
 def main() -> None:

@@ -70,6 +70,11 @@
                                     #   [deg]; a finite number > 0
     tam_sigma_T: 3.0e-07            # TAM per-axis standard deviation for R (3 mG, section 4) [T]; a
                                     #   finite number > 0
+    eclipse_sun_hold_deg: 0.5       # sigma of the held body sunline, a measurement in eclipse (seed
+                                    #   000 s4: the ACS holds the sunline it last measured, so the
+                                    #   control keeps it there); one FSS digitisation step, as the
+                                    #   held sample keeps its quantisation error all eclipse; 0 = TAM
+                                    #   only (the paper) [deg]; a finite number >= 0 and <= 90
     p0_attitude_deg: 5.0            # initial attitude sigma per axis after a TRIAD or DA
                                     #   initialisation [deg]; a finite number > 0
     p0_attitude_coarse_deg: 60.0    # initial attitude sigma per axis after a zero or a priori

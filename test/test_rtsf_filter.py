@@ -290,6 +290,39 @@ def test_fss_present_in_eclipse_is_rejected_and_counted() -> None:
     assert np.all(r.mode[span] == MODE_TAM_ONLY) and np.all(np.isnan(r.sun_angle_rad[span]))
 
 
+def test_held_sunline_in_eclipse_keeps_the_sun_axis_the_tam_cannot() -> None:
+    """eclipse_sun_hold_deg: in eclipse the last measured body sunline is a measurement.
+    The craft spins about +Y, its sun axis, so the true body sunline stays where it was
+    last measured, while the TAM is misaligned by 2 deg: TAM only, the attitude follows
+    the misaligned field; with the held sunline the estimated sun stays within 3 sigma
+    (3 x eclipse_sun_hold_deg) of the true body sunline.  Counted, and never in tam_only."""
+    streams, truth = synthetic(2400.0, noise=True, seed=21, w0_dps=(0.0, 0.06, 0.0))
+    tam = streams["tam"]
+    mis = Rotation.from_rotvec(np.radians([2.0, 0.0, 0.0]))
+    streams = dict(streams, tam=replace(tam, b_body_T=mis.apply(tam.b_body_T)))
+    ps = streams["ps"]
+    ecl = ps.t_s > T0 + 1200.0
+    streams["ps"] = replace(ps, in_eclipse=ecl)
+    t, q, _ = truth
+
+    def sun_err_deg(out: RtsfStates) -> np.ndarray:
+        est = Rotation.from_quat(out.q_gei_body).apply(SUN_GEI, inverse=True)
+        tru = Rotation.from_quat(truth_at(t, q, out.t_s)).apply(SUN_GEI, inverse=True)
+        return np.degrees(np.arccos(np.clip(np.sum(est * tru, axis=1), -1.0, 1.0)))
+
+    cfg = RtsfConfig()
+    held, c_held = _counts_after(streams, cfg)
+    tam_only, c_tam = _counts_after(streams, replace(cfg, eclipse_sun_hold_deg=0.0))
+    in_ecl = held.t_s > T0 + 1500.0
+    n_ecl = int(np.count_nonzero(held.t_s >= T0 + 1200.0))  # the epoch at 1200 s has an eclipse PS set after it
+    assert c_held["updates_sun_hold"] + c_held["gated_sun_hold"] == n_ecl
+    assert c_tam["updates_sun_hold"] == 0
+    assert np.max(sun_err_deg(held)[in_ecl]) < 3.0 * cfg.eclipse_sun_hold_deg
+    assert np.median(sun_err_deg(held)[in_ecl]) < np.median(sun_err_deg(tam_only)[in_ecl])
+    _, c_mode = _counts_after(streams, replace(cfg, mode="tam_only"))
+    assert c_mode["updates_sun_hold"] == 0
+
+
 def test_model_constants_differ_from_the_simulators_truth() -> None:
     """No inverse crime: the defaults are a few percent off the simulator's assumed truth."""
     from sampex_att_ros.sim.sensors import TamParams

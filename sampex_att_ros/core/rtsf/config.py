@@ -124,6 +124,10 @@ class RtsfConfig(Config):
         "uniform quantisation error, 0.5/sqrt(12) = 0.144 deg (the paper put 0.5 itself)"))
     tam_sigma_T: float = param(3e-7, unit="T", lo=0.0, lo_open=True, description=(
         "TAM per-axis standard deviation for R (3 mG, section 4)"))
+    eclipse_sun_hold_deg: float = param(0.5, unit="deg", lo=0.0, hi=90.0, description=(
+        "sigma of the held body sunline, a measurement in eclipse (seed 000 s4: the ACS holds the "
+        "sunline it last measured, so the control keeps it there); one FSS digitisation step, "
+        "as the held sample keeps its quantisation error all eclipse; 0 = TAM only (the paper)"))
     p0_attitude_deg: float = param(5.0, unit="deg", lo=0.0, lo_open=True, description=(
         "initial attitude sigma per axis after a TRIAD or DA initialisation"))
     p0_attitude_coarse_deg: float = param(60.0, unit="deg", lo=0.0, lo_open=True, description=(

@@ -33,6 +33,13 @@ Each epoch (seed 002 section 3):
    ``gate_probability`` is rejected and counted (not during ``grace_s`` after an
    initialisation).  The FSS is not used when the PS sets say eclipse (a sun
    reported in eclipse is counted and rejected), nor in mode ``tam_only``.
+   Past the paper (``eclipse_sun_hold_deg`` > 0, not in ``tam_only``): in eclipse
+   the last measured body sunline is a measurement of the modelled sun (the
+   tangent-plane form of the FSS update, R = eclipse_sun_hold_deg^2 per axis,
+   gated as the FSS): the onboard ACS holds the sunline it last saw through an
+   eclipse (seed 000 section 4) and steers by it, so the real sunline stays near
+   it; without it the attitude about the sun comes from the TAM alone and its
+   calibration errors (counters ``updates_sun_hold``, ``gated_sun_hold``).
 3. divergence: a sun angle (predicted vs measured sun) above
    ``divergence_sun_angle_deg``, or every update of one sensor rejected by the gate, for
    ``divergence_time_s`` -> re-initialisation with ``reinit_initialiser``
@@ -151,6 +158,7 @@ class RtsfFilter:
         self._qc = np.array([cfg.q_rate_var_rps2 * cfg.telemetry_period_s] * 3
                             + [2.0 * cfg.p_inf_rps2 / cfg.tau_s] * 3)
         self._r_fss = np.eye(2) * math.radians(cfg.fss_sigma_deg) ** 2
+        self._r_hold = np.eye(2) * math.radians(cfg.eclipse_sun_hold_deg) ** 2
         self._r_tam = np.eye(3) * cfg.tam_sigma_T**2
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
         # input buffers
@@ -179,6 +187,7 @@ class RtsfFilter:
         self._h_last_known: FloatArray | None = None
         self._t_init = math.nan
         self._t_b_upd = -math.inf
+        self._sun_hold: FloatArray | None = None  # last measured body sunline (eclipse_sun_hold_deg)
         self._prev_epoch: _Epoch | None = None
         self._sun_bad_since = math.nan
         self._gated_since: dict[str, float] = {"fss": math.nan, "tam": math.nan}
@@ -189,7 +198,8 @@ class RtsfFilter:
                  "updates_tam", "updates_b", "gated_fss", "gated_tam", "wheel_missing",
                  "wheel_stale", "mta_stale", "no_model_propagation", "da_batches",
                  "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting",
-                 "update_nonfinite", "reinit_nonfinite", "step_fault"]
+                 "update_nonfinite", "reinit_nonfinite", "step_fault", "updates_sun_hold",
+                 "gated_sun_hold"]
         self._c: dict[str, float] = {n: 0.0 for n in names}
         for name in INPUTS:
             self._c[f"{name}_received"] = 0.0
@@ -443,6 +453,7 @@ class RtsfFilter:
         self._t = t0
         self._t_init = t0
         self._t_b_upd = -math.inf
+        self._sun_hold = None
         self._sun_bad_since = math.nan
         self._gated_since = {"fss": math.nan, "tam": math.nan}
         start = hist[j]
@@ -652,6 +663,18 @@ class RtsfFilter:
                     tried["fss"] = True
                     fss_used = True
                     b_updated = b_updated or update_b
+                    self._sun_hold = ep.fss_sun_body
+        if (not fss_used and self._sun_hold is not None and cfg.eclipse_sun_hold_deg > 0.0
+                and cfg.mode != "tam_only" and ep.model_ok and ep.in_eclipse and ep.sun_gei is not None):
+            y, h = fss_tangent_model(self._q, ep.sun_gei, self._sun_hold)
+            dx, p_new, nis = joseph_update(self._p, y, h, self._r_hold, update_b=update_b)
+            if _finite_update(dx, p_new, nis) and not (after_grace and nis > self._gate[2]):
+                self._q, self._b = apply_correction(self._q, self._b, dx)
+                self._p = p_new
+                c["updates_sun_hold"] += 1.0
+                b_updated = b_updated or update_b
+            else:
+                c["gated_sun_hold"] += 1.0
         if ep.tam_ok and ep.tam_b_body_T is not None:
             if not ep.model_ok or ep.b_gei_T is None:
                 c["tam_no_model"] += 1.0
