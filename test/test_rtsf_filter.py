@@ -314,7 +314,7 @@ def test_held_sunline_in_eclipse_keeps_the_sun_axis_the_tam_cannot() -> None:
     held, c_held = _counts_after(streams, cfg)
     tam_only, c_tam = _counts_after(streams, replace(cfg, eclipse_sun_hold_deg=0.0))
     in_ecl = held.t_s > T0 + 1500.0
-    n_ecl = int(np.count_nonzero(held.t_s >= T0 + 1200.0))  # the epoch at 1200 s has an eclipse PS set after it
+    n_ecl = int(np.count_nonzero(held.t_s >= T0 + 1200.0))  # the 1200 s epoch: an eclipse PS set follows
     assert c_held["updates_sun_hold"] + c_held["gated_sun_hold"] == n_ecl
     assert c_tam["updates_sun_hold"] == 0
     assert np.max(sun_err_deg(held)[in_ecl]) < 3.0 * cfg.eclipse_sun_hold_deg
