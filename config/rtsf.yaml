@@ -86,6 +86,10 @@
                                     #   [deg/s]; finite numbers >= -10 and <= 10 (3 of them)
     gate_probability: 0.9999        # NIS gate: an update whose NIS exceeds this chi-square quantile
                                     #   is rejected; a finite number >= 0.5 and < 1
+    adaptive_q_nis: 3.0             # within grace_s of an initialisation, Q is scaled by the NIS
+                                    #   per dof above this (filter module doc); a finite number >= 0
+    adaptive_q_max: 100.0           # largest scale of Q (1 = the paper's Q throughout); 100: rate
+                                    #   sigma x 10; a finite number >= 1 and <= 1e+06
     grace_s: 1200.0                 # after a (re)initialisation no gating and no divergence test
                                     #   for this long [s]; a finite number >= 0
     divergence_sun_angle_deg: 20.0  # sun angle above this counts toward divergence [deg]; a finite

@@ -85,8 +85,11 @@ def test_a_node_crashing_mid_run_fails_the_replay_and_leaves_only_a_partial_reco
     # nothing under the names of a complete replay; the partial recording is readable
     assert not (out / "bag").exists() and not (out / "counts.yaml").exists()
     assert f"incomplete recording is kept as {out / 'bag.partial'}" in proc.stderr
+    # readable, and less than a whole run (6000 inputs + 3000 outputs); which topic got how far
+    # before the stop depends on DDS timing
     with open_source(out / "bag.partial") as src:
-        assert 0 < src.topics["/sampex/as_set"].count < 3000
+        assert 0 < sum(i.count for i in src.topics.values()) < 6000 + 3000
+        assert len(list(src.messages())) == sum(i.count for i in src.topics.values())
     # the report refuses the directory: it has no complete bag
     _one_error(_cli("report", str(out)), "report", str(out / "bag"))
 

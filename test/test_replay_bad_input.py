@@ -301,3 +301,17 @@ def test_shared_section_names_are_not_refused(tmp_path: Path) -> None:
     _assert_clear(code, out, "player", f"bag {missing}", "no such file or directory")
     assert "not a parameter" not in out
     assert "/** section: storage not used by node player" in out
+
+
+def test_a_hung_teardown_ends_the_node_process_with_its_exit_code() -> None:
+    """run_node's teardown watchdog: a node whose DDS teardown blocks (here: a process that
+    sleeps where destroy_node would return) still exits, with the node's code and one line."""
+    code = ("import time\n"
+            "import sampex_att_ros.nodes.common as c\n"
+            "c.TEARDOWN_TIMEOUT_S = 0.2\n"
+            "c._teardown_watchdog('player', 7)\n"
+            "time.sleep(60)\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=str(REPO), capture_output=True, text=True,
+                          timeout=50, check=False)
+    assert proc.returncode == 7
+    assert proc.stderr.strip() == "player: DDS teardown did not finish within 0.2 s; exiting with code 7"

@@ -160,6 +160,22 @@ def test_each_initialiser_converges_below_the_requirement(initialiser: str) -> N
         assert cnt["da_spurious"] >= 0
 
 
+@pytest.mark.parametrize("initialiser", ["zero", "apriori"])
+def test_coarse_start_converges_within_the_target(initialiser: str) -> None:
+    """Issue target: from the paper's a priori errors (Figure 4: (-27, -91, 21) deg and
+    (-0.5, 0.3, 0.4) deg/s) below 2 deg in under 150 s, and staying there; zero initial
+    conditions likewise.  Adaptive Q is what takes the rate error up (filter module doc):
+    it must have acted, and only within grace_s."""
+    streams, truth = synthetic(1800.0, noise=True, seed=5)
+    cfg = RtsfConfig(initialiser=initialiser)
+    out, cnt = run_rtsf(streams, cfg)
+    r = out["rtsf"]
+    err = _err_deg(r, truth)
+    after = r.t_s - r.t_s[0] >= 150.0
+    assert after.sum() > 200 and np.all(err[after] < 2.0), float(np.max(err[after]))
+    assert 0 < cnt["q_scaled"] <= cfg.grace_s / 5.0
+
+
 @pytest.mark.parametrize("mode", ["full", "no_b", "kinematic", "tam_only"])
 def test_each_mode(mode: str) -> None:
     streams, truth = synthetic(3600.0, noise=True, seed=4)

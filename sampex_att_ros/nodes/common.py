@@ -41,10 +41,12 @@ Parameters, QoS, diagnostics and flow control live in :mod:`.params`, :mod:`.qos
 from __future__ import annotations
 
 import importlib
+import os
 import re
 import resource
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from types import FrameType
@@ -335,8 +337,33 @@ def run_node(
             node.get_logger().info(f"{PEAK_MEMORY_LOG_PREFIX}{peak_mib:.1f} MiB")
         return int(node.exit_code)
     finally:
+        watchdog = _teardown_watchdog(prog, int(node.exit_code) if node is not None else 2)
         if node is not None:
             node.destroy_node()
         rclpy.utilities.try_shutdown()
+        watchdog.cancel()
         for s, h in old.items():
             signal.signal(s, h)
+
+
+#: Longest wait for the node's DDS entities to be destroyed at exit (s).  The node's work is
+#: done and logged by then (bag closed, last messages acknowledged); a participant whose
+#: deletion blocks (a known class of DDS teardown hangs, seen here under heavy load) must not
+#: keep the process, and the graph waiting for it, alive.
+TEARDOWN_TIMEOUT_S = 10.0
+
+
+def _teardown_watchdog(prog: str, code: int) -> threading.Timer:
+    """A started timer that ends the process with ``code`` if teardown outlasts
+    :data:`TEARDOWN_TIMEOUT_S` (one line on stderr saying so)."""
+
+    def force_exit() -> None:
+        print(f"{prog}: DDS teardown did not finish within {TEARDOWN_TIMEOUT_S:g} s; "
+              f"exiting with code {code}", file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        os._exit(code)
+
+    timer = threading.Timer(TEARDOWN_TIMEOUT_S, force_exit)
+    timer.daemon = True
+    timer.start()
+    return timer

@@ -141,6 +141,11 @@ class RtsfConfig(Config):
     # --- measurements and robustness
     gate_probability: float = param(0.9999, lo=0.5, hi=1.0, hi_open=True, description=(
         "NIS gate: an update whose NIS exceeds this chi-square quantile is rejected"))
+    adaptive_q_nis: float = param(3.0, lo=0.0, description=(
+        "within grace_s of an initialisation, Q is scaled by the NIS per dof above this "
+        "(filter module doc)"))
+    adaptive_q_max: float = param(100.0, lo=1.0, hi=1e6, description=(
+        "largest scale of Q (1 = the paper's Q throughout); 100: rate sigma x 10"))
     grace_s: float = param(1200.0, unit="s", lo=0.0, description=(
         "after a (re)initialisation no gating and no divergence test for this long"))
     divergence_sun_angle_deg: float = param(20.0, unit="deg", lo=0.0, lo_open=True, hi=180.0,

@@ -40,6 +40,15 @@ Each epoch (seed 002 section 3):
    eclipse (seed 000 section 4) and steers by it, so the real sunline stays near
    it; without it the attitude about the sun comes from the TAM alone and its
    calibration errors (counters ``updates_sun_hold``, ``gated_sun_hold``).
+   Adaptive Q after an initialisation (past the paper; covariance matching, Mehra
+   1972): within ``grace_s`` of it, while an epoch's NIS per degree of freedom is
+   above ``adaptive_q_nis``, the next propagation's Q (eq 19) is scaled by that NIS
+   per dof, at most ``adaptive_q_max`` (counter ``q_scaled``).  The innovations then
+   say the state is farther off than P does (the EKF's P collapses after its first
+   update whatever the error, and the rate error of a coarse start enters b only
+   p_inf at a time); scaling Q by the observed over the predicted innovation variance
+   lets b take up that rate error at once.  After ``grace_s``, or with
+   ``adaptive_q_max`` = 1, the paper's Q.
 3. divergence: a sun angle (predicted vs measured sun) above
    ``divergence_sun_angle_deg``, or every update of one sensor rejected by the gate, for
    ``divergence_time_s`` -> re-initialisation with ``reinit_initialiser``
@@ -188,6 +197,7 @@ class RtsfFilter:
         self._t_init = math.nan
         self._t_b_upd = -math.inf
         self._sun_hold: FloatArray | None = None  # last measured body sunline (eclipse_sun_hold_deg)
+        self._q_scale = 1.0
         self._prev_epoch: _Epoch | None = None
         self._sun_bad_since = math.nan
         self._gated_since: dict[str, float] = {"fss": math.nan, "tam": math.nan}
@@ -199,7 +209,7 @@ class RtsfFilter:
                  "wheel_stale", "mta_stale", "no_model_propagation", "da_batches",
                  "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting",
                  "update_nonfinite", "reinit_nonfinite", "step_fault", "updates_sun_hold",
-                 "gated_sun_hold"]
+                 "gated_sun_hold", "q_scaled"]
         self._c: dict[str, float] = {n: 0.0 for n in names}
         for name in INPUTS:
             self._c[f"{name}_received"] = 0.0
@@ -454,6 +464,7 @@ class RtsfFilter:
         self._t_init = t0
         self._t_b_upd = -math.inf
         self._sun_hold = None
+        self._q_scale = 1.0
         self._sun_bad_since = math.nan
         self._gated_since = {"fss": math.nan, "tam": math.nan}
         start = hist[j]
@@ -577,7 +588,8 @@ class RtsfFilter:
                 r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
         p = phi @ self._p @ phi.T
-        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, self._process_density(l_plus))
+        qc = self._process_density(l_plus) * self._q_scale  # adaptive Q (module doc)
+        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, qc)
         p += p.T  # numpy buffers the overlapping transpose
         p *= 0.5
         self._p = p
@@ -702,12 +714,25 @@ class RtsfFilter:
             c["updates_b"] += 1.0
             self._w_plus = self._w_plus - self._b  # eq 8
         self._prev_epoch = ep
+        self._adapt_q(nis_sum, dof, after_grace)
         mode = MODE_FSS_TAM if fss_used else (MODE_TAM_ONLY if accepted else MODE_PROPAGATING)
         self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(), self._p.copy(),
                            sun_angle, nis_sum if dof else math.nan, dof, mode))
         c["outputs"] += 1.0
         if after_grace and self._diverged(ep.t_s, sun_angle, tried):
             self._reinitialise(ep, "reinit_divergence")
+
+    def _adapt_q(self, nis_sum: float, dof: int, after_grace: bool) -> None:
+        """Scale of Q for the next propagation (module doc, adaptive Q): NIS per dof when it
+        is above ``adaptive_q_nis`` within ``grace_s`` of an initialisation, at most
+        ``adaptive_q_max``; 1 otherwise."""
+        cfg = self.config
+        ratio = nis_sum / dof if dof else 0.0
+        if after_grace or cfg.adaptive_q_max <= 1.0 or ratio <= cfg.adaptive_q_nis:
+            self._q_scale = 1.0
+            return
+        self._q_scale = min(ratio, cfg.adaptive_q_max)
+        self._c["q_scaled"] += 1.0
 
     def _diverged(self, t: float, sun_angle: float, tried: dict[str, bool]) -> bool:
         """Sun angle above its bound, or one sensor's every update gated, for divergence_time_s."""
