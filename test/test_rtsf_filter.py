@@ -221,6 +221,41 @@ def test_sample_by_sample_equals_batch_and_multi_sample_records() -> None:
         assert np.array_equal(getattr(node, field), getattr(batch["rtsf"], field), equal_nan=True)
 
 
+def test_feed_gives_a_plain_time_estimator_the_same_outputs_as_a_row_estimator() -> None:
+    """The Feed's two paths (core/streams/estimator.py): an estimator of "time" ordering without
+    process_row/take gets one-sample records; the RTSF (a RowEstimator) gets rows.  Same outputs."""
+    from sampex_att_ros.core.rtsf.estimator import RTSF
+    from sampex_att_ros.core.streams.estimator import RowEstimator, run_batch
+
+    class Plain:  # the RTSF behind the plain Estimator protocol only
+        def __init__(self, config: RtsfConfig) -> None:
+            self.inner = RTSF.build(config)
+
+        def process(self, stream: str, record: Any) -> dict[str, Any]:
+            return self.inner.process(stream, record)
+
+        def flush(self) -> dict[str, Any]:
+            return self.inner.flush()
+
+        @property
+        def counters(self) -> dict[str, float]:
+            return dict(self.inner.counters)
+
+        @property
+        def pending(self) -> int:
+            return int(self.inner.pending)
+
+    streams, _ = synthetic(900.0, noise=True, seed=7)
+    assert isinstance(RTSF.build(RtsfConfig()), RowEstimator)
+    assert not isinstance(Plain(RtsfConfig()), RowEstimator)
+    rows, c_rows = run_batch(RTSF, streams)
+    plain, c_plain = run_batch(replace(RTSF, build=Plain), streams)
+    assert len(rows["rtsf_state"]) > 150 and c_rows == c_plain
+    for field in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance", "nis", "mode"):
+        assert np.array_equal(getattr(rows["rtsf_state"], field), getattr(plain["rtsf_state"], field),
+                              equal_nan=True)
+
+
 def _counts_after(streams: dict[str, Any], cfg: RtsfConfig | None = None
                   ) -> tuple[RtsfStates, dict[str, float]]:
     out, cnt = run_rtsf(streams, cfg)
