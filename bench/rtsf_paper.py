@@ -8,6 +8,8 @@ Data sets (seed 002 Table 1 -> scenario, sampex_att_ros.sim):
   PASS53 (nominal 1-RPO)               -> orr_nominal (a day; 6 h for the figures)
   SIM722 / PB722 (eclipse)             -> eclipse (the first eclipse of the day)
   PB825 (sun-B co-alignment)           -> coalignment (6 h)
+Beside them, TRIAD vs RTSF outside coast on every other non-spin scenario (OTHER_NONSPIN,
+each its own length): the target that the RTSF beats TRIAD on every scenario.
 Options applied to the telemetry here (documented per row): the wheel speed held at
 its first value (Figure 3, SIM722), its sign flipped (Figure 5), the torquer dipole
 telemetry scaled by 1.3 (Figure 6: an MTA calibration error), FSS removed (TAM-only
@@ -58,6 +60,9 @@ from sampex_att_ros.sim.scenarios import load_scenario
 OUT = Path(__file__).resolve().parent / "results"
 P_INF = RtsfConfig().p_inf_rps2
 ROWS: list[dict[str, Any]] = []
+#: Non-spin scenarios not used above for a paper figure (compared with TRIAD only).
+OTHER_NONSPIN = ("demo", "gaps", "morr_noram", "morr_ram", "noon_midnight", "pb705_wheel_sign",
+                 "realtime_pb705")
 
 
 def row(fig: str, quantity: str, paper: str, ours: float | str, target: str = "", note: str = "") -> None:
@@ -344,6 +349,13 @@ def main() -> None:
     e7, _ = errors_deg(orr, r7)
     row("Fig 7", "kinematic + b: median attitude error after 1800 s (deg)", "-",
         med(e7[r7.t_s > r7.t_s[0] + 1800]))
+
+    # ------------------------------------------------------------ the other non-spin scenarios
+    # (the target "outside coast the RTSF beats TRIAD's median error on every scenario"; the
+    # spin scenarios are the ground correction's, seed 000 section 6)
+    for name in OTHER_NONSPIN:
+        day = simulate(load_scenario(name), hours=6.0 if args.quick else None)
+        triad_vs_rtsf(name, day, run(streams_of(day))[0])
 
     # ------------------------------------------------------------ speed of the steps
     rng = np.random.default_rng(9)
