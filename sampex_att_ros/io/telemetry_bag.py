@@ -29,6 +29,7 @@ from .typestore import project_typestore
 
 __all__ = [
     "STREAM_TOPICS",
+    "SourceCopy",
     "TelemetryStreams",
     "iter_stream_messages",
     "read_bag_metadata",
@@ -165,15 +166,23 @@ def write_telemetry_bag(
         return {t: info.count for t, info in bag.topics.items()}
 
 
-def read_streams(
-    path: Path | str, names: Iterable[str], *, raw: list[tuple[int, str, bytes]] | None = None
-) -> dict[str, Any]:
+@dataclass
+class SourceCopy:
+    """What :func:`read_streams` saw of a source besides the streams (``copy=``): the type of
+    every topic (empty ones too) and ``(t_ns, topic, CDR bytes)`` of every message in time
+    order, so a copy of the source needs no second read (an MDF directory is parsed whole
+    on every open)."""
+
+    types: dict[str, str] = field(default_factory=dict)
+    messages: list[tuple[int, str, bytes]] = field(default_factory=list)
+
+
+def read_streams(path: Path | str, names: Iterable[str], *, copy: SourceCopy | None = None) -> dict[str, Any]:
     """The records of streams ``names`` (stream-table names) in the bag or MDF directory at ``path``.
 
     A stream the source lacks is absent from the result; a topic of the wrong type, or
-    messages that do not convert, raise BagError naming the file and the topic.  ``raw``,
-    when given, gets ``(t_ns, topic, CDR bytes)`` of every message of the source, every
-    topic, in time order (a copy of the source without reading it twice).
+    messages that do not convert, raise BagError naming the file and the topic.  ``copy``,
+    when given, is filled with every topic and message of the source (:class:`SourceCopy`).
     """
     from .sources import open_source  # sources -> mdf -> this module: import at call time
 
@@ -186,9 +195,10 @@ def read_streams(
                 raise BagError(f"bag {path}: topic {topic} has type {info.msgtype}, expected {spec.msgtype}")
         present = [t for t in src.topics if t in wanted]
         msgs: dict[str, list[Any]] = {t: [] for t in present}
-        if raw is not None:
+        if copy is not None:
+            copy.types.update({t: info.msgtype for t, info in src.topics.items()})
             for m in src.messages():
-                raw.append((m.t_ns, m.topic, m.data))
+                copy.messages.append((m.t_ns, m.topic, m.data))
                 if m.topic in msgs:
                     msgs[m.topic].append(src.deserialize(m))
         elif present:

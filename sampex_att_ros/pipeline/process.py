@@ -23,9 +23,8 @@ from ..core.streams.estimator import EstimatorSpec, run_batch
 from ..estimators import load_all, load_estimator
 from ..io.bags import open_bag_writer
 from ..io.errors import BagError
-from ..io.sources import open_source
 from ..io.streams import output_messages, stream, stream_of_topic
-from ..io.telemetry_bag import read_streams
+from ..io.telemetry_bag import SourceCopy, read_streams
 from ..io.typestore import project_typestore
 from ..params_file import config_from_params_file, has_node_section
 
@@ -59,21 +58,21 @@ def configs_from_params_files(
 
 def run_estimators(
     path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None,
-    *, seconds: dict[str, float] | None = None, raw: list[tuple[int, str, bytes]] | None = None,
+    *, seconds: dict[str, float] | None = None, copy: SourceCopy | None = None,
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
     """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator.
 
     Estimators run in order; one that reads another's output (the ground correction fed
     the regenerated AS sets) gets what the earlier one produced, as in the graph.
     ``seconds`` (when given) gets the wall time of reading the source (key ``"read"``)
-    and of each estimator's run (bench/pipeline.py); ``raw`` (when given) every message of
-    the source as :func:`~sampex_att_ros.io.telemetry_bag.read_streams` gives them.
+    and of each estimator's run (bench/pipeline.py); ``copy`` (when given) every topic and
+    message of the source (:class:`~sampex_att_ros.io.telemetry_bag.SourceCopy`).
     """
     t0 = time.perf_counter()
     configs = dict(configs or {})
     produced = {n for s in specs for n in s.outputs}
     names = sorted({n for s in specs for n in s.inputs} - produced)
-    streams = read_streams(path, names, raw=raw)
+    streams = read_streams(path, names, copy=copy)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
     check_inputs(path, set(streams), specs, configs)
@@ -124,8 +123,8 @@ def process_bag(
         raise BagError(f"bag {out_path}: already exists, not overwriting")
     specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
     times: dict[str, float] = {}
-    raw: list[tuple[int, str, bytes]] = []
-    outputs, counters = run_estimators(in_path, specs, configs, seconds=times, raw=raw)
+    source = SourceCopy()
+    outputs, counters = run_estimators(in_path, specs, configs, seconds=times, copy=source)
     t0 = time.perf_counter()
     store = project_typestore()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
@@ -138,7 +137,7 @@ def process_bag(
     if partial.exists():
         shutil.rmtree(partial)
     try:
-        counts = _write(in_path, partial, storage, raw, produced_topics, produced)
+        counts = _write(partial, storage, source, produced_topics, produced)
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
         raise
@@ -149,20 +148,18 @@ def process_bag(
     return ProcessResult(counts=counts, outputs=outputs, counters=counters)
 
 
-def _write(in_path: Path, out_path: Path, storage: str, raw: list[tuple[int, str, bytes]],
-           produced_topics: list[str], produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
-    """The input's messages ``raw`` (except the produced topics) merged with the produced ones
-    (equal times: inputs first, then the produced in their order)."""
-    with open_source(in_path) as reader:
-        types = {t: info.msgtype for t, info in reader.topics.items()}
+def _write(out_path: Path, storage: str, source: SourceCopy, produced_topics: list[str],
+           produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
+    """The input's topics and messages (except the produced topics) merged with the produced
+    ones (equal times: inputs first, then the produced in their order)."""
     with open_bag_writer(out_path, storage=storage) as writer:
-        copied = [t for t in types if t not in produced_topics]
+        copied = [t for t in source.types if t not in produced_topics]
         for topic in copied:
-            writer.add_topic(topic, types[topic])
+            writer.add_topic(topic, source.types[topic])
         for topic in produced_topics:
             writer.add_topic(topic, stream_of_topic(topic).msgtype)
         keep = set(copied)
-        merged = [(t_ns, -1, topic, data) for t_ns, topic, data in raw if topic in keep]
+        merged = [(t_ns, -1, topic, data) for t_ns, topic, data in source.messages if topic in keep]
         merged += produced
         merged.sort(key=itemgetter(0, 1))  # two sorted runs: one linear merge
         for t_ns, _, topic, data in merged:

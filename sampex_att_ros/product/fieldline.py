@@ -133,17 +133,17 @@ class FieldLineColumns:
 
 def irbem_inputs(t_s: ArrayLike, r_gei_m: ArrayLike) -> tuple[object, object]:
     """(spacepy Ticktock, spacepy Coords GEO car in Re) of GEI positions (N, 3) m at ``t_s``."""
-    import spacepy.coordinates as spc
     import spacepy.time as spt
 
     t = as_time_stack(t_s)
     r = as_vector_stack(r_gei_m, name="r_gei_m")
     geo_re = gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0)
     ticks = spt.Ticktock(_iso(t), "ISO")
-    return ticks, spc.Coords(geo_re, "GEO", "car", ticks=ticks)
+    return ticks, _geo_loci(ticks, geo_re)
 
 
 def _geo_loci(ticks: object, geo_re: FloatArray) -> object:
+    """spacepy Coords of GEO Cartesian points (K, 3) Re at ``ticks`` (IRBEM's input)."""
     import spacepy.coordinates as spc
 
     return spc.Coords(geo_re, "GEO", "car", ticks=ticks)

@@ -236,13 +236,16 @@ class GroundCorrection:
         if stream not in INPUTS:
             raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
         for i in range(np.shape(record.t_s)[0]):
-            self.process_row(stream, record, i)
+            self._row(stream, record, i)
         return self.take()
 
     def process_row(self, stream: str, record: Any, k: int) -> None:
         """Row ``k`` of ``record`` as :meth:`process` takes it, the outputs kept for :meth:`take`."""
         if stream not in INPUTS:
             raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
+        self._row(stream, record, k)
+
+    def _row(self, stream: str, record: Any, k: int) -> None:
         self._stream = stream
         t = float(record.t_s[k])
         if self._accept(stream, t):

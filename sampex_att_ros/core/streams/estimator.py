@@ -156,6 +156,8 @@ class Feed:
         self.spec = spec
         self.config = spec.config() if config is None else config
         self.estimator = spec.build(self.config)
+        #: the estimator takes rows (RowEstimator): checked once, not per release (per message)
+        self._rows = isinstance(self.estimator, RowEstimator)
         self.inputs = spec.inputs_for(self.config)
         self.sync: Synchroniser | None = None
         if spec.ordering == "time":
@@ -195,7 +197,8 @@ class Feed:
         records = [record_from_columns(self.spec.records[n], c) if c["t"].shape[0] else None
                    for n, c in zip(names, columns, strict=True)]
         est = self.estimator
-        if isinstance(est, RowEstimator):
+        if self._rows:
+            assert isinstance(est, RowEstimator)
             for p, r in zip(pos.tolist(), row.tolist(), strict=True):
                 est.process_row(names[p], records[p], r)
             out = est.take()
