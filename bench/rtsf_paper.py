@@ -10,6 +10,10 @@ Data sets (seed 002 Table 1 -> scenario, sampex_att_ros.sim):
   PB825 (sun-B co-alignment)           -> coalignment (6 h)
 Beside them, TRIAD vs RTSF outside coast on every other non-spin scenario (OTHER_NONSPIN,
 each its own length): the target that the RTSF beats TRIAD on every scenario.
+Beside them, the same filter with the paper's TAM model (tam_calibration false) where the
+calibration states matter (Figure 9, NEES), its calibration estimates beside the simulated
+instrument, and the comparisons repeated on TAMs drawn by TamParams.with_drawn_calibration
+(the scenarios' instrument is one draw).
 Options applied to the telemetry here (documented per row): the wheel speed held at
 its first value (Figure 3, SIM722), its sign flipped (Figure 5), the torquer dipole
 telemetry scaled by 1.3 (Figure 6: an MTA calibration error), FSS removed (TAM-only
@@ -46,10 +50,13 @@ from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
 from sampex_att_ros.core.rtsf.da import da_solutions
 from sampex_att_ros.core.rtsf.filter import RtsfFilter
 from sampex_att_ros.core.rtsf.model import (
+    TAM_CAL_BORESIGHT,
+    TAM_CAL_STATES,
     discrete_process_noise,
     joseph_update,
+    propagate_augmented_covariance,
     propagate_dynamic,
-    tam_model,
+    tam_calibrated_model,
     transition_matrix,
 )
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
@@ -107,9 +114,39 @@ def converge_time(t: np.ndarray, err: np.ndarray, t0: float, bound: float = 2.0,
     return math.nan
 
 
+def nees_of(day: Any, r: Any) -> np.ndarray:
+    """Attitude NEES alpha^T P_aa^-1 alpha per epoch (alpha: the true body-axis error)."""
+    _, ax = errors_deg(day, r)
+    alpha = np.radians(ax)
+    ok = np.all(np.isfinite(alpha), axis=1)
+    p_aa = r.covariance[ok, :3, :3]
+    return np.asarray(np.einsum("ni,ni->n", alpha[ok], np.linalg.solve(p_aa, alpha[ok][:, :, None])[:, :, 0]))
+
+
+def triad_axes_deg(day: Any) -> tuple[Any, np.ndarray]:
+    """The onboard ACS (TRIAD) and its body-axis errors (deg) outside coast (NaN in coast)."""
+    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
+    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
+    ax = np.degrees(axis_errors_rad(acs.q_gei_body, q_t))
+    ax[acs.coast] = np.nan
+    return acs, ax
+
+
 def med(x: np.ndarray) -> float:
     x = x[np.isfinite(x)]
     return float(np.median(x)) if x.size else math.nan
+
+
+def triad_and_rtsf_errors(day: Any, r: Any) -> tuple[np.ndarray, np.ndarray]:
+    """TRIAD's and the RTSF's attitude errors (deg) at the TRIAD epochs outside coast that
+    the RTSF has too."""
+    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
+    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
+    idx = np.searchsorted(r.t_s, acs.t_s)
+    idx_c = np.clip(idx, 0, len(r) - 1)
+    have = (idx < len(r)) & (r.t_s[idx_c] == acs.t_s) & ~acs.coast
+    e_t = np.degrees(attitude_error_rad(acs.q_gei_body[have], q_t[have]))
+    return e_t, np.degrees(attitude_error_rad(r.q_gei_body[idx_c[have]], q_t[have]))
 
 
 def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
@@ -287,7 +324,14 @@ def main() -> None:
     row("Fig 9", "co-alignment (sun-B < 5 deg): TRIAD peak |pitch error| (deg)", "~25",
         float(np.nanmax(pitch_triad[near])) if near.any() else math.nan, "", "TRIAD with gating disabled")
     row("Fig 9", "co-alignment (sun-B < 5 deg): RTSF peak |pitch error| (deg)", "nearly flat",
-        float(np.nanmax(np.abs(ax9[near_r, 1]))) if near_r.any() else math.nan, "< 1 deg")
+        float(np.nanmax(np.abs(ax9[near_r, 1]))) if near_r.any() else math.nan, "< 1 deg",
+        "TAM calibration states (tam_calibration)")
+    r9p, _, _ = run(streams_of(co), tam_calibration=False)
+    _, ax9p = errors_deg(co, r9p)
+    near_p = np.isin(r9p.t_s, free.t_s[near])
+    row("Fig 9", "co-alignment (sun-B < 5 deg): peak |pitch error|, the paper's TAM model (deg)", "-",
+        float(np.nanmax(np.abs(ax9p[near_p, 1]))) if near_p.any() else math.nan, "",
+        "tam_calibration false: the whole TAM error white in R (seed 002 section 4)")
     fold = np.minimum(ang, 180.0 - ang)
     wide = free.sun_measured & ~free.in_eclipse & (fold >= 5.0) & (fold < 15.0)
     wide_r = np.isin(r9.t_s, free.t_s[wide])
@@ -303,14 +347,30 @@ def main() -> None:
     r53, c53, el = run(s53)
     days = (orr.t_end_s - orr.t_start_s) / 86400.0
     _, ax53 = errors_deg(orr, r53)
-    alpha = np.radians(ax53)
-    p_aa = r53.covariance[:, :3, :3]
-    ok = np.all(np.isfinite(alpha), axis=1)
-    nees = np.einsum("ni,ni->n", alpha[ok], np.linalg.solve(p_aa[ok], alpha[ok][:, :, None])[:, :, 0])
+    nees = nees_of(orr, r53)
     lo, hi = 0.2158, 9.348  # chi-square 3 dof, 2.5 % and 97.5 %
     row("NEES", "attitude NEES: fraction inside the 95 % bounds [0.216, 9.35]", "-",
         float(np.mean((nees > lo) & (nees < hi))), "0.95")
     row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)), "3")
+    r53p, _, _ = run(s53, tam_calibration=False)
+    nees_p = nees_of(orr, r53p)
+    row("NEES", "attitude NEES, the paper's TAM model: fraction inside / mean", "-",
+        f"{np.mean((nees_p > lo) & (nees_p < hi)):.3g} / {np.mean(nees_p):.3g}", "",
+        "tam_calibration false")
+    inst = orr.scenario.sensors.tam
+    for j, ax in enumerate("xyz"):
+        mis_note = ("consider state: not estimated (filter module doc)" if ax == "y" else "")
+        row("TAM cal", f"{ax}: bias (nT), scale factor (%), misalignment (deg): estimated", "-",
+            f"{c53[f'tam_cal_bias_{ax}_nT']:.0f}, {c53[f'tam_cal_scale_{ax}_pct']:.2f}, "
+            f"{c53[f'tam_cal_misalignment_{ax}_deg']:.2f}", "", mis_note)
+        row("TAM cal", f"{ax}: bias (nT), scale factor (%), misalignment (deg): the instrument", "-",
+            f"{inst.bias_T[j] * 1e9:.0f}, {inst.scale_factor_error[j] * 100:.2f}, "
+            f"{inst.misalignment_deg[j]:.2f}", "", "the simulator's TAM (truth; never read by the filter)")
+    _, ax_t53 = triad_axes_deg(orr)
+    row("Pitch", "orr_nominal: mean pitch error outside coast, TRIAD / RTSF (deg)", "-",
+        f"{np.nanmean(ax_t53[:, 1]):.3g} / {np.nanmean(ax53[:, 1]):.3g}", "",
+        f"the TAM's misalignment about the FSS boresight, {inst.misalignment_deg[1]:+.2f} deg, "
+        "turns every estimate's pitch (opposite sign)")
     row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-",
         c53["nis_fss_sum"] / max(2 * c53["updates_fss"], 1))
     row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-",
@@ -357,6 +417,37 @@ def main() -> None:
         day = simulate(load_scenario(name), hours=6.0 if args.quick else None)
         triad_vs_rtsf(name, day, run(streams_of(day))[0])
 
+    # ------------------------------------------------------------ other TAM instruments
+    # The default instrument is one draw; the same comparisons on instruments drawn by
+    # TamParams.with_drawn_calibration (seeded), 6 h each: TRIAD vs RTSF outside coast on
+    # orr_nominal, and the co-alignment peak pitch error.
+    rng_inst = np.random.default_rng(2026)
+    n_inst = 2 if args.quick else 6
+    wins, margins, peaks = 0, [], []
+    for _ in range(n_inst):
+        for name in ("orr_nominal", "coalignment"):
+            sc = load_scenario(name)
+            sc = replace(sc, sensors=replace(sc.sensors, tam=sc.sensors.tam.with_drawn_calibration(rng_inst)))
+            day = simulate(sc, hours=6.0)
+            r_i = run(streams_of(day))[0]
+            if name == "orr_nominal":
+                e_t, e_r = triad_and_rtsf_errors(day, r_i)
+                margins.append(med(e_t) - med(e_r))
+                wins += int(margins[-1] > 0.0)
+            else:
+                fr = acs_from_streams(day.fss, day.tam, day.ps,
+                                      replace(AcsConfig(**day.scenario.acs), gating_enabled=False))
+                a_i = np.degrees(fr.sun_b_angle_rad)
+                near_i = fr.sun_measured & ~fr.in_eclipse & ((a_i < 5.0) | (a_i > 175.0))
+                nr = np.isin(r_i.t_s, fr.t_s[near_i])
+                _, ax_i = errors_deg(day, r_i)
+                peaks.append(float(np.nanmax(np.abs(ax_i[nr, 1]))) if nr.any() else math.nan)
+    row("TAM draws", f"orr_nominal 6 h, {n_inst} drawn TAMs: RTSF median below TRIAD's (count)", "-",
+        f"{wins} of {n_inst}", "", "median margin TRIAD - RTSF "
+        f"{np.median(margins):.3g} deg (min {np.min(margins):.3g}); TamParams.with_drawn_calibration")
+    row("TAM draws", f"coalignment 6 h, {n_inst} drawn TAMs: RTSF peak |pitch error| (deg), worst", "-",
+        float(np.nanmax(peaks)), "< 1 deg", f"each: {', '.join(f'{x:.2f}' for x in peaks)}")
+
     # ------------------------------------------------------------ speed of the steps
     rng = np.random.default_rng(9)
     inertia = f_da._inertia
@@ -367,7 +458,10 @@ def main() -> None:
     b0 = rng.normal(size=3) * 3e-5
     r0 = np.array([7e6, 0.0, 0.0])
     n = 3000
-    p = np.eye(6) * 1e-4
+    n_state = 6 + TAM_CAL_STATES  # the default filter: (alpha, Delta b) and the TAM calibration
+    p = np.eye(n_state) * 1e-4
+    cal = np.zeros(TAM_CAL_STATES)
+    q_c = np.full(TAM_CAL_STATES, 1e-12)
     t0 = time.perf_counter()
     for _ in range(n):
         propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=lb * 0,
@@ -375,15 +469,22 @@ def main() -> None:
                           r0_gei_m=r0, r1_gei_m=r0, max_step_s=5.0)
         w_b = np.array([0.0, 0.00105, 0.0])
         phi = transition_matrix(w_b, 5.0, 5.0)
-        phi @ p @ phi.T + discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8)
+        propagate_augmented_covariance(p, phi, discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8), q_c)
     us_prop = (time.perf_counter() - t0) / n * 1e6
     t0 = time.perf_counter()
     for _ in range(n):
-        v, hm = tam_model(q, b0)
-        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True)
+        v, hm = tam_calibrated_model(q, b0, cal)
+        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True, consider=[6 + TAM_CAL_BORESIGHT])
     us_upd = (time.perf_counter() - t0) / n * 1e6
-    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop)
-    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd)
+    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, "",
+        f"{n_state} states")
+    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd, "", f"{n_state} states")
+    t0 = time.perf_counter()
+    acc = 0.0
+    for i in range(1_000_000):
+        acc += i * 0.5
+    row("Speed", "machine reference: ns per iteration of a plain Python float loop", "-",
+        (time.perf_counter() - t0) * 1e3, "", "to compare the speed rows across machines")
 
     OUT.mkdir(exist_ok=True)
     (OUT / "rtsf_paper.json").write_text(json.dumps({"rows": ROWS, "load_average": load,

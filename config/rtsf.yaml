@@ -70,6 +70,24 @@
                                     #   [deg]; a finite number > 0
     tam_sigma_T: 3.0e-07            # TAM per-axis standard deviation for R (3 mG, section 4) [T]; a
                                     #   finite number > 0
+    tam_calibration: true           # estimate the TAM's bias, scale factors, non-orthogonality and
+                                    #   misalignment as states of the filter (filter module doc, TAM
+                                    #   calibration; never in mode tam_only); false: the paper, the
+                                    #   whole TAM error white in R
+    tam_bias_sigma_T: 3.0e-07       # prior sigma per axis of the TAM bias (tam_calibration): a pre-
+                                    #   flight calibration known to the paper's 3 mG effective error
+                                    #   (section 4) [T]; a finite number > 0
+    tam_matrix_sigma: 0.01          # prior sigma of each entry of D = S + [m x] in b_tam = (I + D)
+                                    #   b + bias (tam_calibration): 1 % in scale and non-
+                                    #   orthogonality, 0.57 deg of misalignment per axis; a finite
+                                    #   number > 0 and <= 0.5
+    tam_calibration_drift_per_day: 0.1  # random walk of the calibration states: the sigma they may
+                                    #   drift in a day, as a fraction of their prior sigma
+                                    #   (temperature, ageing); 0 = constants; a finite number >= 0
+    tam_estimate_boresight_misalignment: false  # tam_calibration: estimate m_y, the TAM
+                                    #   misalignment about the FSS boresight, too; false:
+                                    #   a consider state (its prior in P, never updated;
+                                    #   filter module doc)
     eclipse_sun_hold_deg: 0.5       # sigma of the held body sunline, a measurement in eclipse (seed
                                     #   000 s4: the ACS holds the sunline it last measured, so the
                                     #   control keeps it there); one FSS digitisation step, as the

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 from sampex_att_ros.core.astro.frames import fss_angles
 from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates, run_rtsf
 from sampex_att_ros.core.rtsf.records import MODE_FSS_TAM, MODE_TAM_ONLY
-from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
+from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
 from sampex_att_ros.core.streams.merge import take, time_ordered
 from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, PsSets, TamSamples, WheelSamples
 
@@ -346,7 +346,9 @@ def test_held_sunline_in_eclipse_keeps_the_sun_axis_the_tam_cannot() -> None:
     The craft spins about +Y, its sun axis, so the true body sunline stays where it was
     last measured, while the TAM is misaligned by 2 deg: TAM only, the attitude follows
     the misaligned field; with the held sunline the estimated sun stays within 3 sigma
-    (3 x eclipse_sun_hold_deg) of the true body sunline.  Counted, and never in tam_only."""
+    (3 x eclipse_sun_hold_deg) of the true body sunline.  Counted, and never in tam_only.
+    The paper's TAM model (tam_calibration off): a 2 deg misalignment is far outside the
+    calibration prior (0.57 deg), and the test is of the hold alone."""
     streams, truth = synthetic(2400.0, noise=True, seed=21, w0_dps=(0.0, 0.06, 0.0))
     tam = streams["tam"]
     mis = Rotation.from_rotvec(np.radians([2.0, 0.0, 0.0]))
@@ -361,7 +363,7 @@ def test_held_sunline_in_eclipse_keeps_the_sun_axis_the_tam_cannot() -> None:
         tru = Rotation.from_quat(truth_at(t, q, out.t_s)).apply(SUN_GEI, inverse=True)
         return np.degrees(np.arccos(np.clip(np.sum(est * tru, axis=1), -1.0, 1.0)))
 
-    cfg = RtsfConfig()
+    cfg = RtsfConfig(tam_calibration=False)
     held, c_held = _counts_after(streams, cfg)
     tam_only, c_tam = _counts_after(streams, replace(cfg, eclipse_sun_hold_deg=0.0))
     in_ecl = held.t_s > T0 + 1500.0
@@ -372,6 +374,43 @@ def test_held_sunline_in_eclipse_keeps_the_sun_axis_the_tam_cannot() -> None:
     assert np.median(sun_err_deg(held)[in_ecl]) < np.median(sun_err_deg(tam_only)[in_ecl])
     _, c_mode = _counts_after(streams, replace(cfg, mode="tam_only"))
     assert c_mode["updates_sun_hold"] == 0
+
+
+def test_tam_calibration_is_learnt_and_the_attitude_stays_consistent() -> None:
+    """tam_calibration: a TAM with a bias, scale-factor errors and a misalignment (the
+    simulator's default instrument) over two orbits.  The bias, scale factors and the
+    misalignment normal to the FSS boresight are found within 3 sigma of the filter's own
+    covariance, which has shrunk below the prior; m_y, the misalignment about the boresight,
+    is never updated (a consider state) and its prior keeps the pitch error inside 3 sigma;
+    the attitude error is below the uncalibrated filter's."""
+    streams, truth = synthetic(11600.0, noise=True, seed=31)
+    bias = np.array([2.0e-7, -1.5e-7, 1.0e-7])
+    scale = np.array([0.008, -0.010, 0.006])
+    mis = np.radians([0.30, -0.40, 0.25])
+    tam = streams["tam"]
+    m = np.diag(1.0 + scale) @ Rotation.from_rotvec(mis).as_matrix()
+    streams = dict(streams, tam=replace(tam, b_body_T=tam.b_body_T @ m.T + bias))
+    cfg = RtsfConfig()
+    filt = RtsfFilter(cfg)
+    for name, i in time_ordered(streams, RtsfFilter.inputs):
+        filt.process_row(name, streams[name], i)
+    r = filt.flush()["rtsf"]
+    cal = filt.tam_calibration
+    assert cal is not None
+    est, sig = cal
+    prior = np.array([cfg.tam_bias_sigma_T] * 3 + [cfg.tam_matrix_sigma] * 9)
+    want = np.concatenate([bias, scale, np.zeros(3), mis])
+    learnt = [0, 1, 2, 3, 4, 5, 9, 11]  # bias, scale factors, m_x, m_z
+    assert np.all(np.abs(est - want)[learnt] < 3.0 * sig[learnt]), (est - want) / sig
+    assert np.all(sig[learnt] < 0.5 * prior[learnt])
+    assert est[10] == 0.0 and sig[10] == pytest.approx(prior[10], rel=0.05)
+    t, q, _ = truth
+    late = r.t_s > T0 + 5800.0
+    pitch = axis_errors_rad(r.q_gei_body, truth_at(t, q, r.t_s))[:, 1]
+    assert np.all(np.abs(pitch[late]) < 3.0 * np.sqrt(r.covariance[late, 1, 1]))
+    plain, _ = run_rtsf(streams, replace(cfg, tam_calibration=False))
+    p_late = plain["rtsf"].t_s > T0 + 5800.0
+    assert np.median(_err_deg(r, truth)[late]) < np.median(_err_deg(plain["rtsf"], truth)[p_late])
 
 
 def test_model_constants_differ_from_the_simulators_truth() -> None:

@@ -14,6 +14,8 @@ from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import attitude_matrix, fss_angles
 from sampex_att_ros.core.rtsf.model import (
+    TAM_CAL_BORESIGHT,
+    TAM_CAL_STATES,
     apply_correction,
     attitude_matrix_1,
     cross3,
@@ -24,10 +26,13 @@ from sampex_att_ros.core.rtsf.model import (
     joseph_update,
     kinematics_rhs,
     omega_matrix,
+    propagate_augmented_covariance,
     propagate_dynamic,
     propagate_kinematic,
     quat_from_rotvec,
     quat_mul,
+    tam_calibrated_model,
+    tam_calibration_matrix,
     tam_model,
     transition_matrix,
 )
@@ -138,6 +143,69 @@ def test_tam_jacobian_against_finite_differences() -> None:
         assert np.all(h[:, 3:] == 0.0)
 
 
+def _rand_cal() -> np.ndarray:
+    """Calibration states of a few mG and a few percent (model.TAM_CAL_STATES)."""
+    return np.concatenate([RNG.normal(size=3) * 3e-7, RNG.normal(size=9) * 0.01])
+
+
+def test_tam_calibration_matrix_is_scale_nonorthogonality_and_misalignment() -> None:
+    """D = S + [m x]: its symmetric part is S, its antisymmetric part the small rotation of
+    the misalignment m (to first order the rotation matrix of m minus I)."""
+    cal = _rand_cal()
+    d = tam_calibration_matrix(cal)
+    sxx, syy, szz, sxy, sxz, syz = cal[3:9]
+    assert np.allclose(0.5 * (d + d.T), [[sxx, sxy, sxz], [sxy, syy, syz], [sxz, syz, szz]])
+    only_m = np.zeros(TAM_CAL_STATES)
+    only_m[9:] = cal[9:]
+    rot = Rotation.from_rotvec(cal[9:]).as_matrix() - np.eye(3)
+    assert np.allclose(tam_calibration_matrix(only_m), rot, atol=float(cal[9:] @ cal[9:]))
+    assert TAM_CAL_BORESIGHT == 10  # m_y, the rotation about +Y (the FSS boresight)
+    assert np.allclose(tam_calibration_matrix(np.eye(TAM_CAL_STATES)[TAM_CAL_BORESIGHT]),
+                       [[0, 0, 1], [0, 0, 0], [-1, 0, 0]])
+
+
+def test_tam_calibrated_jacobian_against_finite_differences() -> None:
+    """H of z = (I + D) A(q) V_I + bias on (alpha, Delta b, Delta cal), the error convention
+    of eqs 12-14 (truth minus estimate for the calibration, as for b)."""
+    for _ in range(10):
+        q = _rand_q()
+        b_gei = RNG.normal(size=3) * 3e-5
+        cal = _rand_cal()
+        z, h = tam_calibrated_model(q, b_gei, cal)
+        assert h.shape == (3, 6 + TAM_CAL_STATES)
+        assert np.allclose(z, (np.eye(3) + tam_calibration_matrix(cal)) @ tam_model(q, b_gei)[0] + cal[:3])
+        fd = _fd_measurement(lambda qq, c=cal, b=b_gei: tam_calibrated_model(qq, b, c)[0], q)
+        assert np.allclose(h[:, :3], fd, atol=1e-12, rtol=1e-6)
+        assert np.all(h[:, 3:6] == 0.0)
+        for k in range(TAM_CAL_STATES):
+            eps = 1e-9 if k < 3 else 1e-6
+            d = np.zeros(TAM_CAL_STATES)
+            d[k] = eps
+            plus = tam_calibrated_model(q, b_gei, cal + d)[0]
+            col = (plus - tam_calibrated_model(q, b_gei, cal - d)[0]) / (2 * eps)
+            assert np.allclose(h[:, 6 + k], col, atol=1e-15, rtol=1e-7), k
+
+
+def test_augmented_covariance_is_the_block_form() -> None:
+    """propagate_augmented_covariance = Phi_aug P Phi_aug^T + Q_aug with Phi_aug = diag(Phi, I)."""
+    n = 6 + TAM_CAL_STATES
+    a = RNG.normal(size=(n, n))
+    p = a @ a.T * 1e-6
+    phi = transition_matrix(np.array([0.001, 0.002, -0.001]), 5.0, 5.0)
+    q_d = discrete_process_noise(np.array([0.001, 0.002, -0.001]), 5.0, 5.0, np.full(6, 1e-8))
+    q_c = RNG.uniform(size=TAM_CAL_STATES) * 1e-9
+    phi_aug = np.eye(n)
+    phi_aug[:6, :6] = phi
+    q_aug = np.zeros((n, n))
+    q_aug[:6, :6] = q_d
+    q_aug[6:, 6:] = np.diag(q_c)
+    want = phi_aug @ p @ phi_aug.T + q_aug
+    got = propagate_augmented_covariance(p, phi, q_d, q_c)
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-20) and np.array_equal(got, got.T)
+    six = propagate_augmented_covariance(p[:6, :6], phi, q_d, np.zeros(0))
+    assert np.allclose(six, phi @ p[:6, :6] @ phi.T + q_d, rtol=1e-12, atol=1e-20)
+
+
 def test_fss_jacobians_against_finite_differences() -> None:
     for _ in range(10):
         q = _rand_q()
@@ -189,6 +257,11 @@ def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
         assert np.allclose(m, m.T) and np.linalg.eigvalsh(m)[0] > 0.0
     # the consider update never reduces the b variance below what it was
     assert np.all(np.diag(p2)[3:] <= np.diag(p)[3:] + 1e-18)
+    # consider states by index: their correction is zero, the others' gain is still optimal
+    # for the states it updates (eq 21 with the consider rows of K zeroed), P(+) stays SPD
+    dx3, p3, _ = joseph_update(p, y, h, r, update_b=True, consider=[4])
+    assert dx3[4] == 0.0 and np.allclose(dx3[[0, 1, 2, 3, 5]], dx[[0, 1, 2, 3, 5]])
+    assert np.allclose(p3, p3.T) and np.linalg.eigvalsh(p3)[0] > 0.0 and p3[4, 4] <= p[4, 4] + 1e-18
 
 
 def test_b_covariance_converges_to_p_inf_of_eq_11() -> None:

@@ -39,8 +39,13 @@ simulator (bench/rtsf_paper.py, issue notes): eclipse-phase median error 0.95 ->
 but the x/z covariance then falls far below the real error (the FSS quantisation and the
 TAM calibration errors are correlated, not white: attitude NEES mean 9 -> 52), the sunlit
 and sun-acquisition accuracy degrade and the TAM-only start from zero (Figure 10) no
-longer converges; so ``paper`` stays the default until the correlated sensor errors are
-modelled (a TAM bias state or consider parameters).
+longer converges; so ``paper`` stays the default (measured before ``tam_calibration``,
+which now models the TAM's correlated errors; the FSS quantisation error is still white in R).
+
+TAM calibration (``tam_calibration``, filter module doc): the prior sigmas are a pre-flight
+calibration's, not the simulator's instrument: 3 mG of bias per axis (the paper's effective
+error), 1 % per entry of the calibration matrix (scale, non-orthogonality; 0.57 deg of
+misalignment per axis).
 """
 
 from __future__ import annotations
@@ -124,6 +129,22 @@ class RtsfConfig(Config):
         "uniform quantisation error, 0.5/sqrt(12) = 0.144 deg (the paper put 0.5 itself)"))
     tam_sigma_T: float = param(3e-7, unit="T", lo=0.0, lo_open=True, description=(
         "TAM per-axis standard deviation for R (3 mG, section 4)"))
+    tam_calibration: bool = param(True, description=(
+        "estimate the TAM's bias, scale factors, non-orthogonality and misalignment as states of "
+        "the filter (filter module doc, TAM calibration; never in mode tam_only); false: the paper, "
+        "the whole TAM error white in R"))
+    tam_bias_sigma_T: float = param(3e-7, unit="T", lo=0.0, lo_open=True, description=(
+        "prior sigma per axis of the TAM bias (tam_calibration): a pre-flight calibration known to "
+        "the paper's 3 mG effective error (section 4)"))
+    tam_matrix_sigma: float = param(0.01, lo=0.0, lo_open=True, hi=0.5, description=(
+        "prior sigma of each entry of D = S + [m x] in b_tam = (I + D) b + bias (tam_calibration): "
+        "1 % in scale and non-orthogonality, 0.57 deg of misalignment per axis"))
+    tam_calibration_drift_per_day: float = param(0.1, lo=0.0, description=(
+        "random walk of the calibration states: the sigma they may drift in a day, as a fraction "
+        "of their prior sigma (temperature, ageing); 0 = constants"))
+    tam_estimate_boresight_misalignment: bool = param(False, description=(
+        "tam_calibration: estimate m_y, the TAM misalignment about the FSS boresight, too; "
+        "false: a consider state (its prior in P, never updated; filter module doc)"))
     eclipse_sun_hold_deg: float = param(0.5, unit="deg", lo=0.0, hi=90.0, description=(
         "sigma of the held body sunline, a measurement in eclipse (seed 000 s4: the ACS holds the "
         "sunline it last measured, so the control keeps it there); one FSS digitisation step, "

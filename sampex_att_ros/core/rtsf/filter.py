@@ -49,6 +49,30 @@ Each epoch (seed 002 section 3):
    p_inf at a time); scaling Q by the observed over the predicted innovation variance
    lets b take up that rate error at once.  After ``grace_s``, or with
    ``adaptive_q_max`` = 1, the paper's Q.
+   TAM calibration (past the paper, ``tam_calibration``; not in mode ``tam_only``): the
+   state is ``(alpha, Delta b, cal)`` with ``cal`` (12,) the TAM's bias, the symmetric
+   part S of its calibration matrix (scale factors, non-orthogonality) and its
+   misalignment m, ``b_tam = (I + S + [m x]) b_body + bias`` (the TWOSTEP model, Alonso
+   and Shuster 2002; :func:`.model.tam_calibrated_model`), constants with a random walk
+   of ``tam_calibration_drift_per_day`` of their prior (``tam_bias_sigma_T``,
+   ``tam_matrix_sigma``) a day (:func:`.model.propagate_augmented_covariance`).  Seed 002
+   puts the TAM's whole effective error (3 mG, section 4) in a white R; most of it is
+   these constants, and taken as white they are averaged as if independent: P falls far
+   below the real error (attitude NEES mean 8.9 for 3 on the nominal day), and near
+   sun-B co-alignment, where the TAM alone gives the rotation about the sun line, its
+   calibration error becomes pitch error 1/sin(sun-B) times over (Figure 9).  The
+   calibration is left out within ``grace_s`` of an initialisation (H's columns and the
+   gain zero: a converging filter's large residuals are attitude and rate), is never
+   corrected by the held sunline (a consider state there), and outlives re-initialisations.
+   m_y, the misalignment about the FSS boresight (+Y), is always a consider state: it
+   turns the TAM reading about the sun line, as the attitude's pitch does, and with the
+   sun on the boresight (the FSS angles within 0.71 deg 99.9 % of the time in every
+   scenario) neither the FSS nor the TAM tells the two apart; only the modelled magnetic
+   torque depends on the pitch, through model errors (estimated, m_y went to +0.5 deg on
+   the coalignment scenario whether the instrument's was -0.4 or 0 deg).  Its prior stays
+   in P, so the pitch covariance holds the error it leaves, an error every estimator of
+   this spacecraft shares (TRIAD's pitch too).  The estimates are in :attr:`tam_calibration`
+   and the counters (``tam_cal_*``).
 3. divergence: a sun angle (predicted vs measured sun) above
    ``divergence_sun_angle_deg``, or every update of one sensor rejected by the gate, for
    ``divergence_time_s`` -> re-initialisation with ``reinit_initialiser``
@@ -86,13 +110,17 @@ from sampex_att_ros.core.config import ConfigError
 from sampex_att_ros.core.rtsf.config import RtsfConfig
 from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
 from sampex_att_ros.core.rtsf.model import (
+    TAM_CAL_BORESIGHT,
+    TAM_CAL_STATES,
     apply_correction,
     discrete_process_noise,
     fss_angles_model,
     fss_tangent_model,
     joseph_update,
+    propagate_augmented_covariance,
     propagate_dynamic,
     propagate_kinematic,
+    tam_calibrated_model,
     tam_model,
     transition_matrix,
 )
@@ -112,6 +140,8 @@ INPUTS = ("ps", "wheel", "mta", "fss", "tam")
 OUTPUT = "rtsf"
 
 _TRIAD_PAIR_MAX_S = 30.0
+#: The TAM calibration states, after (alpha, Delta b).
+_CAL_STATES = slice(6, None)
 #: Per input stream: its received, bad-stamp, duplicate and out-of-order counter names.
 _STAMP_COUNTERS = {name: (f"{name}_received", f"{name}_bad_stamp", f"{name}_duplicate",
                           f"{name}_out_of_order") for name in INPUTS}
@@ -169,6 +199,17 @@ class RtsfFilter:
         self._r_fss = np.eye(2) * math.radians(cfg.fss_sigma_deg) ** 2
         self._r_hold = np.eye(2) * math.radians(cfg.eclipse_sun_hold_deg) ** 2
         self._r_tam = np.eye(3) * cfg.tam_sigma_T**2
+        # TAM calibration states after (alpha, Delta b) (module doc, model.TAM_CAL_STATES)
+        self._cal = cfg.tam_calibration and cfg.mode != "tam_only"
+        n_cal = TAM_CAL_STATES if self._cal else 0
+        self._n = 6 + n_cal
+        cal_sigma = np.array([cfg.tam_bias_sigma_T] * 3 + [cfg.tam_matrix_sigma] * 9 if n_cal else [])
+        self._cal_p0 = np.diag(cal_sigma**2)
+        self._cal_rw = (cfg.tam_calibration_drift_per_day * cal_sigma) ** 2 / 86400.0  # per s
+        self._e = np.zeros(n_cal)
+        self._cal_p_kept = False
+        # m_y, the misalignment about the FSS boresight, a consider state (module doc)
+        self._consider = None if cfg.tam_estimate_boresight_misalignment else [6 + TAM_CAL_BORESIGHT]
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
         # input buffers
         # PS sets as rows (t, sun_gei 3, b_model_gei_T 3, r_gei_m 3, in_eclipse) in [_ps_lo, _ps_hi)
@@ -191,7 +232,7 @@ class RtsfFilter:
         self._q = np.array([0.0, 0.0, 0.0, 1.0])
         self._b = np.zeros(3)
         self._w_plus = np.zeros(3)
-        self._p = np.eye(6)
+        self._p = np.eye(self._n)
         self._h_prev = np.zeros(3)
         self._h_last_known: FloatArray | None = None
         self._t_init = math.nan
@@ -228,7 +269,22 @@ class RtsfFilter:
         """Counts for /diagnostics: received, rejected by reason, gated, re-initialisations, ..."""
         out = dict(self._c)
         out["initialised"] = 1.0 if self._initialised else 0.0
+        if self._cal:  # the TAM calibration as estimated (module doc): bias, scale factors, misalignment
+            e = self._e.tolist()
+            for j, ax in enumerate("xyz"):
+                out[f"tam_cal_bias_{ax}_nT"] = e[j] * 1e9
+                out[f"tam_cal_scale_{ax}_pct"] = e[3 + j] * 100.0
+                out[f"tam_cal_misalignment_{ax}_deg"] = math.degrees(e[9 + j])
         return out
+
+    @property
+    def tam_calibration(self) -> tuple[FloatArray, FloatArray] | None:
+        """The TAM calibration states (12,) and their standard deviations (12,)
+        (model.TAM_CAL_STATES: bias in T, then D's symmetric part S_xx, S_yy, S_zz, S_xy,
+        S_xz, S_yz and the misalignment m_x, m_y, m_z in rad); None without tam_calibration."""
+        if not self._cal:
+            return None
+        return self._e.copy(), np.sqrt(np.diag(self._p)[6:])
 
     def process(self, stream: str, record: Any) -> dict[str, RtsfStates]:
         """Add one record (usually one sample) of ``stream``; return the final states."""
@@ -459,7 +515,12 @@ class RtsfFilter:
         self._q = q / np.linalg.norm(q)
         self._b = np.zeros(3)
         self._w_plus = np.asarray(w, dtype=np.float64)
-        self._p = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
+        # the sensor-error states outlive an attitude solution: kept (zero and the prior at the start)
+        p_ee = self._p[6:, 6:].copy() if self._cal_p_kept else self._cal_p0
+        self._p = np.zeros((self._n, self._n))
+        self._p[:6, :6] = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
+        self._p[6:, 6:] = p_ee
+        self._cal_p_kept = True
         self._t = t0
         self._t_init = t0
         self._t_b_upd = -math.inf
@@ -587,12 +648,9 @@ class RtsfFilter:
                 h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
                 r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
-        p = phi @ self._p @ phi.T
         qc = self._process_density(l_plus) * self._q_scale  # adaptive Q (module doc)
-        p += discrete_process_noise(self._w_plus, dt, cfg.tau_s, qc)
-        p += p.T  # numpy buffers the overlapping transpose
-        p *= 0.5
-        self._p = p
+        q_d = discrete_process_noise(self._w_plus, dt, cfg.tau_s, qc)
+        self._p = propagate_augmented_covariance(self._p, phi, q_d, self._cal_rw * dt)
         self._b = self._b * math.exp(-dt / cfg.tau_s)
         self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
         self._h_prev = h1
@@ -658,14 +716,15 @@ class RtsfFilter:
                 else:
                     c["fss_tangent"] += 1.0
                     y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
-                dx, p_new, nis = joseph_update(self._p, y, h, self._r_fss, update_b=update_b)
+                h = self._augment(h)
+                dx, p_new, nis = self._kalman(y, h, self._r_fss, update_b, after_grace)
                 tried["fss"] = False
                 if not _finite_update(dx, p_new, nis):
                     c["update_nonfinite"] += 1.0
                 elif after_grace and nis > self._gate[2]:
                     c["gated_fss"] += 1.0
                 else:
-                    self._q, self._b = apply_correction(self._q, self._b, dx)
+                    self._correct(dx)
                     self._p = p_new
                     c["updates_fss"] += 1.0
                     c["nis_fss_sum"] += nis
@@ -679,9 +738,10 @@ class RtsfFilter:
         if (not fss_used and self._sun_hold is not None and cfg.eclipse_sun_hold_deg > 0.0
                 and cfg.mode != "tam_only" and ep.model_ok and ep.in_eclipse and ep.sun_gei is not None):
             y, h = fss_tangent_model(self._q, ep.sun_gei, self._sun_hold)
-            dx, p_new, nis = joseph_update(self._p, y, h, self._r_hold, update_b=update_b)
+            dx, p_new, nis = self._kalman(y, self._augment(h), self._r_hold, update_b, after_grace,
+                                          learn=False)
             if _finite_update(dx, p_new, nis) and not (after_grace and nis > self._gate[2]):
-                self._q, self._b = apply_correction(self._q, self._b, dx)
+                self._correct(dx)
                 self._p = p_new
                 c["updates_sun_hold"] += 1.0
                 b_updated = b_updated or update_b
@@ -691,16 +751,19 @@ class RtsfFilter:
             if not ep.model_ok or ep.b_gei_T is None:
                 c["tam_no_model"] += 1.0
             else:
-                v, h = tam_model(self._q, ep.b_gei_T)
+                if self._cal:
+                    v, h = tam_calibrated_model(self._q, ep.b_gei_T, self._e)
+                else:
+                    v, h = tam_model(self._q, ep.b_gei_T)
                 y = ep.tam_b_body_T - v
-                dx, p_new, nis = joseph_update(self._p, y, h, self._r_tam, update_b=update_b)
+                dx, p_new, nis = self._kalman(y, h, self._r_tam, update_b, after_grace)
                 tried["tam"] = False
                 if not _finite_update(dx, p_new, nis):
                     c["update_nonfinite"] += 1.0
                 elif after_grace and nis > self._gate[3]:
                     c["gated_tam"] += 1.0
                 else:
-                    self._q, self._b = apply_correction(self._q, self._b, dx)
+                    self._correct(dx)
                     self._p = p_new
                     c["updates_tam"] += 1.0
                     c["nis_tam_sum"] += nis
@@ -716,11 +779,41 @@ class RtsfFilter:
         self._prev_epoch = ep
         self._adapt_q(nis_sum, dof, after_grace)
         mode = MODE_FSS_TAM if fss_used else (MODE_TAM_ONLY if accepted else MODE_PROPAGATING)
-        self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(), self._p.copy(),
-                           sun_angle, nis_sum if dof else math.nan, dof, mode))
+        self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(),
+                           self._p[:6, :6].copy(), sun_angle, nis_sum if dof else math.nan, dof, mode))
         c["outputs"] += 1.0
         if after_grace and self._diverged(ep.t_s, sun_angle, tried):
             self._reinitialise(ep, "reinit_divergence")
+
+    def _kalman(self, y: FloatArray, h: FloatArray, r: FloatArray, update_b: bool, after_grace: bool,
+                learn: bool = True) -> tuple[FloatArray, FloatArray, float]:
+        """:func:`.model.joseph_update` on the whole state (module doc, TAM calibration): within
+        grace_s of an initialisation the calibration states are left out (their columns of H
+        zero, their gain zero: a converging filter's large residuals are attitude and rate,
+        not calibration); without ``learn`` they are all consider states (their uncertainty
+        in S, their gain zero), as m_y always is."""
+        if not self._cal:
+            return joseph_update(self._p, y, h, r, update_b=update_b)
+        if after_grace and learn:
+            return joseph_update(self._p, y, h, r, update_b=update_b, consider=self._consider)
+        if not after_grace:
+            h = h.copy()
+            h[:, 6:] = 0.0
+        return joseph_update(self._p, y, h, r, update_b=update_b, consider=_CAL_STATES)
+
+    def _augment(self, h: FloatArray) -> FloatArray:
+        """``h`` (k, 6) of eq 20 widened with zero columns to the whole state (k, n)."""
+        if h.shape[1] == self._n:
+            return h
+        out = np.zeros((h.shape[0], self._n))
+        out[:, :6] = h
+        return out
+
+    def _correct(self, dx: FloatArray) -> None:
+        """Eq 17 on (q, b) and ``cal(+) = cal(-) + dx_cal`` on the TAM calibration states."""
+        self._q, self._b = apply_correction(self._q, self._b, dx)
+        if self._cal:
+            self._e = self._e + dx[6:]
 
     def _adapt_q(self, nis_sum: float, dof: int, after_grace: bool) -> None:
         """Scale of Q for the next propagation (module doc, adaptive Q): NIS per dof when it

@@ -28,6 +28,8 @@ from sampex_att_ros.core.arrays import FloatArray
 
 __all__ = [
     "MU_EARTH_M3PS2",
+    "TAM_CAL_BORESIGHT",
+    "TAM_CAL_STATES",
     "apply_correction",
     "attitude_matrix_1",
     "cross3",
@@ -40,11 +42,14 @@ __all__ = [
     "joseph_update",
     "kinematics_rhs",
     "omega_matrix",
+    "propagate_augmented_covariance",
     "propagate_dynamic",
     "propagate_kinematic",
     "quat_from_rotvec",
     "quat_mul",
     "skew",
+    "tam_calibrated_model",
+    "tam_calibration_matrix",
     "tam_model",
     "transition_matrix",
 ]
@@ -464,6 +469,49 @@ def tam_model(q: FloatArray, b_gei_T: FloatArray) -> tuple[FloatArray, FloatArra
     return np.array([v0, v1, v2]), h
 
 
+#: Calibration states of the TAM after (alpha, Delta b): the bias (3, T), then the calibration
+#: matrix ``D = S + [m x]`` of ``b_tam = (I + D) b_body + bias`` as S_xx, S_yy, S_zz, S_xy,
+#: S_xz, S_yz (symmetric: scale factors and non-orthogonality) and m_x, m_y, m_z (misalignment).
+TAM_CAL_STATES = 12
+#: Index of m_y, the misalignment about the FSS boresight, within the calibration states.
+TAM_CAL_BORESIGHT = 10
+
+
+def tam_calibration_matrix(cal: FloatArray) -> FloatArray:
+    """``D = S + [m x]`` (3, 3) from the calibration states ``cal`` (:data:`TAM_CAL_STATES`)."""
+    sxx, syy, szz, sxy, sxz, syz, mx, my, mz = cal[3:12].tolist()
+    return np.array([[sxx, sxy - mz, sxz + my],
+                     [sxy + mz, syy, syz - mx],
+                     [sxz - my, syz + mx, szz]])
+
+
+def tam_calibrated_model(
+    q: FloatArray, b_gei_T: FloatArray, cal: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """TAM prediction with the calibration states, ``z_hat = (I + D) A(q_hat) V_I + bias`` (3,),
+    and its Jacobian ``H`` (3, 6 + 12) on ``(alpha, Delta b, Delta cal)``.
+
+    ``cal`` (12,): the bias (T) and D's symmetric part and misalignment
+    (:data:`TAM_CAL_STATES`, :func:`tam_calibration_matrix`), TAM axes = body axes to first
+    order.  The model is the calibration of TWOSTEP (Alonso and Shuster 2002),
+    ``b_tam = (I + D) b_body + bias``, taken into the attitude filter as states.  The
+    error convention is eq 14's for b (truth minus estimate), so with ``v = A(q_hat) V_I``
+    and eq 20's ``H_alpha = -[v x]``: ``H = [(I + D) H_alpha, 0, I, dz/dS, dz/dm]`` with
+    ``dz/dS_xx = (v_x, 0, 0)`` (likewise yy, zz), ``dz/dS_xy = (v_y, v_x, 0)``,
+    ``dz/dS_xz = (v_z, 0, v_x)``, ``dz/dS_yz = (0, v_z, v_y)`` and ``dz/dm_j = e_j x v``:
+    ``(0, -v_z, v_y)``, ``(v_z, 0, -v_x)``, ``(-v_y, v_x, 0)``.
+    """
+    v, h = tam_model(q, b_gei_T)
+    dmat = _EYE3 + tam_calibration_matrix(cal)
+    v0, v1, v2 = v.tolist()
+    out = np.zeros((3, 6 + TAM_CAL_STATES))
+    out[:, :3] = dmat @ h[:, :3]
+    out[:, 6:] = [[1.0, 0.0, 0.0, v0, 0.0, 0.0, v1, v2, 0.0, 0.0, v2, -v1],
+                  [0.0, 1.0, 0.0, 0.0, v1, 0.0, v0, 0.0, v2, -v2, 0.0, v0],
+                  [0.0, 0.0, 1.0, 0.0, 0.0, v2, 0.0, v0, v1, v1, -v0, 0.0]]
+    return dmat @ v + cal[:3], out
+
+
 def fss_angles_model(q: FloatArray, sun_gei: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """FSS angles prediction (alpha, beta) (2,), the body sun (3,) and ``H`` (2, 6).
 
@@ -509,13 +557,17 @@ def fss_tangent_model(
 
 
 def joseph_update(
-    p: FloatArray, y: FloatArray, h: FloatArray, r: FloatArray, *, update_b: bool
+    p: FloatArray, y: FloatArray, h: FloatArray, r: FloatArray, *, update_b: bool,
+    consider: slice | list[int] | None = None,
 ) -> tuple[FloatArray, FloatArray, float]:
-    """Kalman update (eqs 21-22): correction ``x* = K y`` (6,), ``P(+)`` and the NIS.
+    """Kalman update (eqs 21-22): correction ``x* = K y`` (n,), ``P(+)`` (n, n) and the NIS.
 
+    ``p`` (n, n), ``h`` (k, n), ``r`` (k, k), ``y`` (k,); n = 6 (alpha, Delta b) or more
+    with the filter's sensor-error states appended after them.
     ``K = P H^T (H P H^T + R)^-1`` (eq 21).  When b is not to be updated (between
     t_upd instants, or mode no_b) the b rows of K are zeroed (b is then a
-    "consider" state: its uncertainty still enters the attitude covariance).  P(+)
+    "consider" state: its uncertainty still enters the attitude covariance); so are the
+    states ``consider`` (an index or a slice of the state; None: none).  P(+)
     is the Joseph form ``(I - K H) P (I - K H)^T + K R K^T``, valid for any gain
     and positive definite, then symmetrised (section 3).  NIS = ``y^T S^-1 y``.
     """
@@ -525,8 +577,10 @@ def joseph_update(
     s_inv = _inv_small(s)
     k = pht @ s_inv
     if not update_b:
-        k[3:, :] = 0.0
-    ikh = _EYE6 - k @ h
+        k[3:6, :] = 0.0
+    if consider is not None:
+        k[consider, :] = 0.0
+    ikh = _eye(p.shape[0]) - k @ h
     p_new = ikh @ p @ ikh.T
     p_new += k @ r @ k.T
     p_new += p_new.T  # numpy buffers the overlapping transpose
@@ -534,7 +588,41 @@ def joseph_update(
     return k @ y, p_new, float(y @ s_inv @ y)
 
 
-_EYE6 = np.eye(6)
+_EYES: dict[int, FloatArray] = {}
+
+
+def _eye(n: int) -> FloatArray:
+    """``np.eye(n)``, built once per size (hot loop)."""
+    eye = _EYES.get(n)
+    if eye is None:
+        eye = _EYES[n] = np.eye(n)
+    return eye
+
+
+def propagate_augmented_covariance(
+    p: FloatArray, phi: FloatArray, q_d: FloatArray, q_c: FloatArray
+) -> FloatArray:
+    """Covariance of ``(x, c)`` after one step, (6 + m, 6 + m): ``x`` the (alpha, Delta b)
+    error of eqs 12-19 and ``c`` (m,) constant calibration parameters with a random walk
+    of variance ``q_c`` (m,) over the step, so (``Phi_aug = diag(Phi, I)``,
+    ``Q_aug = diag(Q_d, diag(q_c))``, ``Phi_aug P Phi_aug^T + Q_aug`` by blocks)::
+
+        P_xx -> Phi P_xx Phi^T + Q_d,   P_xc -> Phi P_xc,   P_cc -> P_cc + diag(q_c)
+
+    symmetrised.  ``m = 0`` is eq 19's step alone.
+    """
+    out = np.empty_like(p)
+    out[:6, :6] = phi @ p[:6, :6] @ phi.T
+    out[:6, :6] += q_d
+    if p.shape[0] > 6:
+        pxc = phi @ p[:6, 6:]
+        out[:6, 6:] = pxc
+        out[6:, :6] = pxc.T
+        out[6:, 6:] = p[6:, 6:]
+        out[6:, 6:] += np.diag(q_c)
+    out += out.T  # numpy buffers the overlapping transpose
+    out *= 0.5
+    return out
 
 
 def _inv_small(s: FloatArray) -> FloatArray:
@@ -555,13 +643,14 @@ def _inv_small(s: FloatArray) -> FloatArray:
 
 
 def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Eq 17: ``q(+) = q(-) (x) (dq*)^-1`` and ``b(+) = b(-) + Delta b*``.
+    """Eq 17: ``q(+) = q(-) (x) (dq*)^-1`` and ``b(+) = b(-) + Delta b*`` (``dx[:6]``; entries
+    after them, the sensor-error states, are the caller's).
 
     With the seed's reversed product, ``A(q+) = A(dq*)^T A(q-)``, i.e.
     ``R(q+) = R(q-) exp(-[alpha* x])``: ``q+ = q- * rotvec(-alpha*)`` (Hamilton).
     """
     px, py, pz, pw = q.tolist()
-    d0, d1, d2, d3, d4, d5 = dx.tolist()
+    d0, d1, d2, d3, d4, d5 = dx[:6].tolist()
     v0, v1, v2 = -d0, -d1, -d2
     ang = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)  # quat_from_rotvec, inlined (hot loop)
     if ang < 1e-8:
