@@ -492,9 +492,8 @@ def main() -> None:
     lines = ["# RTSF (seed 002) on the simulator's analogues of the paper's data sets", "",
              "Produced by `python bench/rtsf_paper.py`; definitions in its docstring.", "",
              "| figure | quantity | paper | ours | target | note |", "|---|---|---|---|---|---|"]
-    lines += [f"| {r['figure']} | {r['quantity']} | {r['paper']} | {r['ours']} | {r['target']} "
-              f"| {r['note']} |"
-              for r in ROWS]
+    cells = ("figure", "quantity", "paper", "ours", "target", "note")
+    lines += ["| " + " | ".join(str(r[c]).replace("|", "\\|") for c in cells) + " |" for r in ROWS]
     (OUT / "rtsf_paper.md").write_text("\n".join(lines) + "\n")
 
 

@@ -515,7 +515,7 @@ class RtsfFilter:
         self._q = q / np.linalg.norm(q)
         self._b = np.zeros(3)
         self._w_plus = np.asarray(w, dtype=np.float64)
-        # the sensor-error states outlive an attitude solution: kept (zero and the prior at the start)
+        # the TAM calibration outlives an attitude solution: kept (zero and its prior at the start)
         p_ee = self._p[6:, 6:].copy() if self._cal_p_kept else self._cal_p0
         self._p = np.zeros((self._n, self._n))
         self._p[:6, :6] = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
