@@ -114,22 +114,19 @@ def converge_time(t: np.ndarray, err: np.ndarray, t0: float, bound: float = 2.0,
     return math.nan
 
 
-def nees_of(day: Any, r: Any) -> np.ndarray:
-    """Attitude NEES alpha^T P_aa^-1 alpha per epoch (alpha: the true body-axis error)."""
-    _, ax = errors_deg(day, r)
-    alpha = np.radians(ax)
+def nees_of(ax_deg: np.ndarray, r: Any) -> np.ndarray:
+    """Attitude NEES alpha^T P_aa^-1 alpha per epoch, ``ax_deg`` the true body-axis errors of ``r``."""
+    alpha = np.radians(ax_deg)
     ok = np.all(np.isfinite(alpha), axis=1)
     p_aa = r.covariance[ok, :3, :3]
     return np.asarray(np.einsum("ni,ni->n", alpha[ok], np.linalg.solve(p_aa, alpha[ok][:, :, None])[:, :, 0]))
 
 
-def triad_axes_deg(day: Any) -> tuple[Any, np.ndarray]:
-    """The onboard ACS (TRIAD) and its body-axis errors (deg) outside coast (NaN in coast)."""
-    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
-    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
-    ax = np.degrees(axis_errors_rad(acs.q_gei_body, q_t))
-    ax[acs.coast] = np.nan
-    return acs, ax
+def triad_of(day: Any, **acs_over: Any) -> tuple[Any, np.ndarray]:
+    """The onboard ACS (TRIAD) batch of ``day`` (its scenario's AcsConfig, ``acs_over`` applied)
+    and the true attitude at its epochs."""
+    acs = acs_from_streams(day.fss, day.tam, day.ps, replace(AcsConfig(**day.scenario.acs), **acs_over))
+    return acs, truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
 
 
 def med(x: np.ndarray) -> float:
@@ -137,29 +134,38 @@ def med(x: np.ndarray) -> float:
     return float(np.median(x)) if x.size else math.nan
 
 
-def triad_and_rtsf_errors(day: Any, r: Any) -> tuple[np.ndarray, np.ndarray]:
-    """TRIAD's and the RTSF's attitude errors (deg) at the TRIAD epochs outside coast that
-    the RTSF has too."""
-    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
-    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
-    idx = np.searchsorted(r.t_s, acs.t_s)
-    idx_c = np.clip(idx, 0, len(r) - 1)
-    have = (idx < len(r)) & (r.t_s[idx_c] == acs.t_s) & ~acs.coast
-    e_t = np.degrees(attitude_error_rad(acs.q_gei_body[have], q_t[have]))
-    return e_t, np.degrees(attitude_error_rad(r.q_gei_body[idx_c[have]], q_t[have]))
-
-
-def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
-    acs = acs_from_streams(day.fss, day.tam, day.ps, AcsConfig(**day.scenario.acs))
-    ok = ~acs.coast
-    q_t = truth_at(day.truth.t_s, day.truth.q_gei_body, acs.t_s)
+def paired_errors(day: Any, r: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+    """TRIAD, the TRIAD epochs outside coast that the RTSF has too, and TRIAD's and the
+    RTSF's attitude errors (deg) at every TRIAD epoch (NaN where the RTSF has none)."""
+    acs, q_t = triad_of(day)
     e_triad = np.degrees(attitude_error_rad(acs.q_gei_body, q_t))
     idx = np.searchsorted(r.t_s, acs.t_s)
     idx_c = np.clip(idx, 0, len(r) - 1)
     have = (idx < len(r)) & (r.t_s[idx_c] == acs.t_s)
     e_rtsf = np.full(acs.t_s.shape, np.nan)
     e_rtsf[have] = np.degrees(attitude_error_rad(r.q_gei_body[idx_c[have]], q_t[have]))
-    both = ok & have
+    return acs, ~acs.coast & have, e_triad, e_rtsf
+
+
+def coalignment_epochs(day: Any) -> tuple[Any, np.ndarray, np.ndarray]:
+    """TRIAD with its gating disabled, its sun-B angle (deg) and its sunlit epochs with
+    sun-B below 5 deg or above 175 deg (Figure 9)."""
+    free, _ = triad_of(day, gating_enabled=False)
+    ang = np.degrees(free.sun_b_angle_rad)
+    return free, ang, free.sun_measured & ~free.in_eclipse & ((ang < 5.0) | (ang > 175.0))
+
+
+def peak_pitch_deg(day: Any, r: Any, t_s: np.ndarray) -> float:
+    """Largest |pitch error| (deg) of ``r`` at its epochs among ``t_s`` (NaN if none)."""
+    sel = np.isin(r.t_s, t_s)
+    if not sel.any():
+        return math.nan
+    _, ax = errors_deg(day, r)
+    return float(np.nanmax(np.abs(ax[sel, 1])))
+
+
+def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
+    acs, both, e_triad, e_rtsf = paired_errors(day, r)
     row("TRIAD", f"{name}: median error outside coast, TRIAD (deg)", "-", med(e_triad[both]))
     row("TRIAD", f"{name}: median error outside coast, RTSF (deg)", "-", med(e_rtsf[both]),
         "< TRIAD's")
@@ -314,23 +320,16 @@ def main() -> None:
     co = simulate(load_scenario("coalignment"))
     r9, _, _ = run(streams_of(co))
     _, ax9 = errors_deg(co, r9)
-    ungated = replace(AcsConfig(**co.scenario.acs), gating_enabled=False)
-    free = acs_from_streams(co.fss, co.tam, co.ps, ungated)
-    ang = np.degrees(free.sun_b_angle_rad)
-    near = free.sun_measured & ~free.in_eclipse & ((ang < 5.0) | (ang > 175.0))
+    free, ang, near = coalignment_epochs(co)
     q_t = truth_at(co.truth.t_s, co.truth.q_gei_body, free.t_s)
     pitch_triad = np.abs(np.degrees(axis_errors_rad(free.q_gei_body, q_t)[:, 1]))
-    near_r = np.isin(r9.t_s, free.t_s[near])
     row("Fig 9", "co-alignment (sun-B < 5 deg): TRIAD peak |pitch error| (deg)", "~25",
         float(np.nanmax(pitch_triad[near])) if near.any() else math.nan, "", "TRIAD with gating disabled")
     row("Fig 9", "co-alignment (sun-B < 5 deg): RTSF peak |pitch error| (deg)", "nearly flat",
-        float(np.nanmax(np.abs(ax9[near_r, 1]))) if near_r.any() else math.nan, "< 1 deg",
-        "TAM calibration states (tam_calibration)")
+        peak_pitch_deg(co, r9, free.t_s[near]), "< 1 deg", "TAM calibration states (tam_calibration)")
     r9p, _, _ = run(streams_of(co), tam_calibration=False)
-    _, ax9p = errors_deg(co, r9p)
-    near_p = np.isin(r9p.t_s, free.t_s[near])
     row("Fig 9", "co-alignment (sun-B < 5 deg): peak |pitch error|, the paper's TAM model (deg)", "-",
-        float(np.nanmax(np.abs(ax9p[near_p, 1]))) if near_p.any() else math.nan, "",
+        peak_pitch_deg(co, r9p, free.t_s[near]), "",
         "tam_calibration false: the whole TAM error white in R (seed 002 section 4)")
     fold = np.minimum(ang, 180.0 - ang)
     wide = free.sun_measured & ~free.in_eclipse & (fold >= 5.0) & (fold < 15.0)
@@ -347,13 +346,13 @@ def main() -> None:
     r53, c53, el = run(s53)
     days = (orr.t_end_s - orr.t_start_s) / 86400.0
     _, ax53 = errors_deg(orr, r53)
-    nees = nees_of(orr, r53)
+    nees = nees_of(ax53, r53)
     lo, hi = 0.2158, 9.348  # chi-square 3 dof, 2.5 % and 97.5 %
     row("NEES", "attitude NEES: fraction inside the 95 % bounds [0.216, 9.35]", "-",
         float(np.mean((nees > lo) & (nees < hi))), "0.95")
     row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)), "3")
     r53p, _, _ = run(s53, tam_calibration=False)
-    nees_p = nees_of(orr, r53p)
+    nees_p = nees_of(errors_deg(orr, r53p)[1], r53p)
     row("NEES", "attitude NEES, the paper's TAM model: fraction inside / mean", "-",
         f"{np.mean((nees_p > lo) & (nees_p < hi)):.3g} / {np.mean(nees_p):.3g}", "",
         "tam_calibration false")
@@ -366,9 +365,10 @@ def main() -> None:
         row("TAM cal", f"{ax}: bias (nT), scale factor (%), misalignment (deg): the instrument", "-",
             f"{inst.bias_T[j] * 1e9:.0f}, {inst.scale_factor_error[j] * 100:.2f}, "
             f"{inst.misalignment_deg[j]:.2f}", "", "the simulator's TAM (truth; never read by the filter)")
-    _, ax_t53 = triad_axes_deg(orr)
+    acs53, q_t53 = triad_of(orr)
+    pitch_t53 = np.degrees(axis_errors_rad(acs53.q_gei_body, q_t53)[~acs53.coast, 1])
     row("Pitch", "orr_nominal: mean pitch error outside coast, TRIAD / RTSF (deg)", "-",
-        f"{np.nanmean(ax_t53[:, 1]):.3g} / {np.nanmean(ax53[:, 1]):.3g}", "",
+        f"{np.nanmean(pitch_t53):.3g} / {np.nanmean(ax53[:, 1]):.3g}", "",
         f"the TAM's misalignment about the FSS boresight, {inst.misalignment_deg[1]:+.2f} deg, "
         "turns every estimate's pitch (opposite sign)")
     row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-",
@@ -431,17 +431,12 @@ def main() -> None:
             day = simulate(sc, hours=6.0)
             r_i = run(streams_of(day))[0]
             if name == "orr_nominal":
-                e_t, e_r = triad_and_rtsf_errors(day, r_i)
-                margins.append(med(e_t) - med(e_r))
+                _, both_i, e_t, e_r = paired_errors(day, r_i)
+                margins.append(med(e_t[both_i]) - med(e_r[both_i]))
                 wins += int(margins[-1] > 0.0)
             else:
-                fr = acs_from_streams(day.fss, day.tam, day.ps,
-                                      replace(AcsConfig(**day.scenario.acs), gating_enabled=False))
-                a_i = np.degrees(fr.sun_b_angle_rad)
-                near_i = fr.sun_measured & ~fr.in_eclipse & ((a_i < 5.0) | (a_i > 175.0))
-                nr = np.isin(r_i.t_s, fr.t_s[near_i])
-                _, ax_i = errors_deg(day, r_i)
-                peaks.append(float(np.nanmax(np.abs(ax_i[nr, 1]))) if nr.any() else math.nan)
+                fr, _, near_i = coalignment_epochs(day)
+                peaks.append(peak_pitch_deg(day, r_i, fr.t_s[near_i]))
     row("TAM draws", f"orr_nominal 6 h, {n_inst} drawn TAMs: RTSF median below TRIAD's (count)", "-",
         f"{wins} of {n_inst}", "", "median margin TRIAD - RTSF "
         f"{np.median(margins):.3g} deg (min {np.min(margins):.3g}); TamParams.with_drawn_calibration")

@@ -204,10 +204,8 @@ class RtsfFilter:
         n_cal = TAM_CAL_STATES if self._cal else 0
         self._n = 6 + n_cal
         cal_sigma = np.array([cfg.tam_bias_sigma_T] * 3 + [cfg.tam_matrix_sigma] * 9 if n_cal else [])
-        self._cal_p0 = np.diag(cal_sigma**2)
         self._cal_rw = (cfg.tam_calibration_drift_per_day * cal_sigma) ** 2 / 86400.0  # per s
         self._e = np.zeros(n_cal)
-        self._cal_p_kept = False
         # m_y, the misalignment about the FSS boresight, a consider state (module doc)
         self._consider = None if cfg.tam_estimate_boresight_misalignment else [6 + TAM_CAL_BORESIGHT]
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
@@ -232,7 +230,8 @@ class RtsfFilter:
         self._q = np.array([0.0, 0.0, 0.0, 1.0])
         self._b = np.zeros(3)
         self._w_plus = np.zeros(3)
-        self._p = np.eye(self._n)
+        # P's calibration block holds the prior until the first initialisation (module doc)
+        self._p = np.diag([1.0] * 6 + (cal_sigma**2).tolist())
         self._h_prev = np.zeros(3)
         self._h_last_known: FloatArray | None = None
         self._t_init = math.nan
@@ -515,12 +514,11 @@ class RtsfFilter:
         self._q = q / np.linalg.norm(q)
         self._b = np.zeros(3)
         self._w_plus = np.asarray(w, dtype=np.float64)
-        # the TAM calibration outlives an attitude solution: kept (zero and its prior at the start)
-        p_ee = self._p[6:, 6:].copy() if self._cal_p_kept else self._cal_p0
+        # the TAM calibration outlives an attitude solution: its estimate and covariance are kept
+        p_cal = self._p[6:, 6:].copy()
         self._p = np.zeros((self._n, self._n))
         self._p[:6, :6] = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
-        self._p[6:, 6:] = p_ee
-        self._cal_p_kept = True
+        self._p[6:, 6:] = p_cal
         self._t = t0
         self._t_init = t0
         self._t_b_upd = -math.inf

@@ -563,7 +563,7 @@ def joseph_update(
     """Kalman update (eqs 21-22): correction ``x* = K y`` (n,), ``P(+)`` (n, n) and the NIS.
 
     ``p`` (n, n), ``h`` (k, n), ``r`` (k, k), ``y`` (k,); n = 6 (alpha, Delta b) or more
-    with the filter's sensor-error states appended after them.
+    with the TAM calibration states appended after them.
     ``K = P H^T (H P H^T + R)^-1`` (eq 21).  When b is not to be updated (between
     t_upd instants, or mode no_b) the b rows of K are zeroed (b is then a
     "consider" state: its uncertainty still enters the attitude covariance); so are the
@@ -644,7 +644,7 @@ def _inv_small(s: FloatArray) -> FloatArray:
 
 def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Eq 17: ``q(+) = q(-) (x) (dq*)^-1`` and ``b(+) = b(-) + Delta b*`` (``dx[:6]``; entries
-    after them, the sensor-error states, are the caller's).
+    after them, the TAM calibration states, are the caller's).
 
     With the seed's reversed product, ``A(q+) = A(dq*)^T A(q-)``, i.e.
     ``R(q+) = R(q-) exp(-[alpha* x])``: ``q+ = q- * rotvec(-alpha*)`` (Hamilton).
