@@ -413,6 +413,28 @@ def test_tam_calibration_is_learnt_and_the_attitude_stays_consistent() -> None:
     assert np.median(_err_deg(r, truth)[late]) < np.median(_err_deg(plain["rtsf"], truth)[p_late])
 
 
+def test_a_numerical_fault_in_the_calibration_is_not_carried_into_the_next_solution() -> None:
+    """The TAM calibration outlives a re-initialisation, but not a non-finite one: after a
+    fault poisons the state and P, the filter re-initialises (counted) and its outputs are
+    finite again, the calibration back at its prior."""
+    streams, _ = synthetic(3000.0, noise=True, seed=41)
+    filt = RtsfFilter(RtsfConfig())
+    order = list(time_ordered(streams, RtsfFilter.inputs))
+    half = len(order) // 2
+    for name, i in order[:half]:
+        filt.process_row(name, streams[name], i)
+    filt.take_states()
+    filt._p[:, :] = np.nan  # a numerical fault
+    filt._e[:] = np.nan
+    for name, i in order[half:]:
+        filt.process_row(name, streams[name], i)
+    r = filt.flush()["rtsf"]
+    assert filt.counters["reinit_nonfinite"] >= 1
+    assert len(r) > 100 and np.isfinite(r.q_gei_body[-100:]).all() and np.isfinite(r.covariance[-100:]).all()
+    cal = filt.tam_calibration
+    assert cal is not None and np.isfinite(cal[0]).all() and np.isfinite(cal[1]).all()
+
+
 def test_model_constants_differ_from_the_simulators_truth() -> None:
     """No inverse crime: the defaults are a few percent off the simulator's assumed truth."""
     from sampex_att_ros.sim.sensors import TamParams

@@ -204,6 +204,7 @@ class RtsfFilter:
         n_cal = TAM_CAL_STATES if self._cal else 0
         self._n = 6 + n_cal
         cal_sigma = np.array([cfg.tam_bias_sigma_T] * 3 + [cfg.tam_matrix_sigma] * 9 if n_cal else [])
+        self._cal_p0 = np.diag(cal_sigma**2)
         self._cal_rw = (cfg.tam_calibration_drift_per_day * cal_sigma) ** 2 / 86400.0  # per s
         self._e = np.zeros(n_cal)
         # m_y, the misalignment about the FSS boresight, a consider state (module doc)
@@ -231,7 +232,8 @@ class RtsfFilter:
         self._b = np.zeros(3)
         self._w_plus = np.zeros(3)
         # P's calibration block holds the prior until the first initialisation (module doc)
-        self._p = np.diag([1.0] * 6 + (cal_sigma**2).tolist())
+        self._p = np.eye(self._n)
+        self._p[6:, 6:] = self._cal_p0
         self._h_prev = np.zeros(3)
         self._h_last_known: FloatArray | None = None
         self._t_init = math.nan
@@ -514,8 +516,12 @@ class RtsfFilter:
         self._q = q / np.linalg.norm(q)
         self._b = np.zeros(3)
         self._w_plus = np.asarray(w, dtype=np.float64)
-        # the TAM calibration outlives an attitude solution: its estimate and covariance are kept
+        # the TAM calibration outlives an attitude solution: its estimate and covariance are
+        # kept, unless a numerical fault left them non-finite (then the prior again)
         p_cal = self._p[6:, 6:].copy()
+        if not (np.isfinite(p_cal).all() and np.isfinite(self._e).all()):
+            p_cal = self._cal_p0
+            self._e = np.zeros(self._e.shape[0])
         self._p = np.zeros((self._n, self._n))
         self._p[:6, :6] = np.diag([math.radians(p0_deg) ** 2] * 3 + [cfg.p_inf_rps2] * 3)
         self._p[6:, 6:] = p_cal
