@@ -469,7 +469,7 @@ def main() -> None:
     t0 = time.perf_counter()
     for _ in range(n):
         v, hm = tam_calibrated_model(q, b0, cal)
-        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True, consider=[6 + TAM_CAL_BORESIGHT])
+        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True, consider=6 + TAM_CAL_BORESIGHT)
     us_upd = (time.perf_counter() - t0) / n * 1e6
     row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, "",
         f"{n_state} states")

@@ -1,9 +1,9 @@
 """Helpers for tests that start DDS participants.
 
-Every test that talks DDS uses :func:`ros_env` (a unique ROS_DOMAIN_ID and
-ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and starts node processes with
-:class:`NodeProcess`, which runs them in their own session and stops them with
-SIGINT to the process group.  :class:`GraphClient` is an rclpy node of the test process
+Every test that talks DDS uses :func:`ros_env` (a ROS_DOMAIN_ID unique within the run,
+across pytest-xdist workers too, and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and starts
+node processes with :class:`NodeProcess`, which runs them in their own session and stops
+them with SIGINT to the process group.  :class:`GraphClient` is an rclpy node of the test process
 on the same domain (its own context) that calls services and sets parameters, as
 ``ros2 service call`` and ``ros2 param set`` would.
 """
@@ -23,13 +23,31 @@ from sampex_att_ros.commands.node_process import NodeProcess as _NodeProcess
 __all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]
 
 REPO = Path(__file__).resolve().parents[1]
-# Domain ids 0-101 and 215-232 are safe on Linux; each pytest worker takes its own block.
-_counter = itertools.count(10 + (os.getpid() % 8) * 10)
+
+
+def _worker() -> tuple[int, int]:
+    """(index, count) of this pytest-xdist worker (``gw<index>`` of PYTEST_XDIST_WORKER_COUNT);
+    (0, 1) in a run without workers."""
+    name = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if name.startswith("gw") and name[2:].isdigit():
+        return int(name[2:]), max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+    return 0, 1
+
+
+# Domain ids 1-100 (0-101 and 215-232 are safe on Linux): the workers of one run interleave
+# (worker w of n takes the run's offset + w, + w + n, + w + 2n, ... mod 100), so no two of
+# its tests share a domain; the offset (from the run's id, or the process id without
+# workers) keeps two runs on one host apart most of the time.
+_WORKER, _WORKERS = _worker()
+_RUN_OFFSET = (int(os.environ["PYTEST_XDIST_TESTRUNUID"], 16) if os.environ.get("PYTEST_XDIST_TESTRUNUID")
+               else os.getpid()) % 100 // _WORKERS * _WORKERS
+_counter = itertools.count()
 
 
 def next_domain_id() -> int:
-    """A ROS_DOMAIN_ID not used by any other test of this run."""
-    return next(_counter) % 100 + 1
+    """A ROS_DOMAIN_ID not used by any other test of this run (its worker's next one)."""
+    slot = _RUN_OFFSET + _WORKER + _WORKERS * next(_counter)
+    return slot % (100 // _WORKERS * _WORKERS) + 1
 
 
 def ros_env(domain_id: int | None = None) -> dict[str, str]:

@@ -259,7 +259,7 @@ def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
     assert np.all(np.diag(p2)[3:] <= np.diag(p)[3:] + 1e-18)
     # consider states by index: their correction is zero, the others' gain is still optimal
     # for the states it updates (eq 21 with the consider rows of K zeroed), P(+) stays SPD
-    dx3, p3, _ = joseph_update(p, y, h, r, update_b=True, consider=[4])
+    dx3, p3, _ = joseph_update(p, y, h, r, update_b=True, consider=4)
     assert dx3[4] == 0.0 and np.allclose(dx3[[0, 1, 2, 3, 5]], dx[[0, 1, 2, 3, 5]])
     assert np.allclose(p3, p3.T) and np.linalg.eigvalsh(p3)[0] > 0.0 and p3[4, 4] <= p[4, 4] + 1e-18
 

@@ -6,4 +6,5 @@ cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 echo "[test] running pytest (test/)"
-exec .venv/bin/python -m pytest "$@"
+# -n auto: one worker per core; loadscope keeps a module (its fixtures) on one worker.
+exec .venv/bin/python -m pytest -n auto --dist loadscope "$@"

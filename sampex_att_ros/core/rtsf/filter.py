@@ -208,7 +208,7 @@ class RtsfFilter:
         self._cal_rw = (cfg.tam_calibration_drift_per_day * cal_sigma) ** 2 / 86400.0  # per s
         self._e = np.zeros(n_cal)
         # m_y, the misalignment about the FSS boresight, a consider state (module doc)
-        self._consider = None if cfg.tam_estimate_boresight_misalignment else [6 + TAM_CAL_BORESIGHT]
+        self._consider = None if cfg.tam_estimate_boresight_misalignment else 6 + TAM_CAL_BORESIGHT
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
         # input buffers
         # PS sets as rows (t, sun_gei 3, b_model_gei_T 3, r_gei_m 3, in_eclipse) in [_ps_lo, _ps_hi)
@@ -368,7 +368,7 @@ class RtsfFilter:
             self._wheel.append((t, w))
         elif stream == "mta":
             m = np.asarray(rec.dipole_body_Am2[k], dtype=np.float64)
-            if not np.all(np.isfinite(m)):
+            if not _all_finite(m):
                 c["mta_bad"] += 1.0
                 return
             self._mta.append((t, m))
@@ -378,12 +378,12 @@ class RtsfFilter:
             if not present:
                 return
             sun = np.asarray(rec.sun_body[k], dtype=np.float64)
-            ang = np.array([float(rec.alpha_rad[k]), float(rec.beta_rad[k])])
-            if not (_good(sun) and np.all(np.isfinite(ang))):
+            alpha, beta = float(rec.alpha_rad[k]), float(rec.beta_rad[k])
+            if not (_good(sun) and math.isfinite(alpha) and math.isfinite(beta)):
                 c["fss_bad_vector"] += 1.0
                 return
             ep.fss_present = True
-            ep.fss_angles_rad = ang
+            ep.fss_angles_rad = np.array([alpha, beta])
             ep.fss_sun_body = sun / math.sqrt(float(sun @ sun))
         else:  # tam
             b = np.asarray(rec.b_body_T[k], dtype=np.float64)
@@ -694,7 +694,7 @@ class RtsfFilter:
             return
         if dt > 0.0:
             self._propagate(ep, dt)
-            if not (np.isfinite(self._q).all() and np.isfinite(self._p).all()):
+            if not _all_finite(self._q, self._p):
                 self._reinitialise(ep, "reinit_nonfinite")  # a numerical fault: never carried on
                 return
         self._t = ep.t_s
@@ -863,9 +863,19 @@ class RtsfFilter:
         return {OUTPUT: rec}
 
 
+def _all_finite(*arrays: FloatArray) -> bool:
+    """Every entry of ``arrays`` finite, told by the sum of their sums (hot loop: one
+    reduction per array instead of a mask and a test); a sum that overflows although its
+    entries are finite (entries near 1e308, themselves a numerical fault) counts as not."""
+    total = 0.0
+    for a in arrays:
+        total += float(a.sum())
+    return math.isfinite(total)
+
+
 def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
     """An update whose correction, covariance and NIS are all finite (else it is rejected)."""
-    return bool(math.isfinite(nis) and np.isfinite(dx).all() and np.isfinite(p_new).all())
+    return math.isfinite(nis) and _all_finite(dx, p_new)
 
 
 def _ps_model_at(

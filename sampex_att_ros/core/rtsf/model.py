@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from sampex_att_ros.core.arrays import FloatArray
 
@@ -175,19 +176,20 @@ def propagate_dynamic(
     # Plain floats: this is the filter's hot loop (~4x faster than numpy on 3-vectors);
     # tested against a tight scipy integration (test_rtsf_model).
     (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = inertia_inv.tolist()
-    im = inertia_kgm2.tolist()
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = inertia_kgm2.tolist()
     h00, h01, h02 = _floats3(h0_body_Nms)
     h10, h11, h12 = _floats3(h1_body_Nms)
     dh0, dh1, dh2 = h10 - h00, h11 - h01, h12 - h02
-    mu = _floats3(dipole_body_Am2)
+    mu0, mu1, mu2 = _floats3(dipole_body_Am2)
     mag = b0_gei_T is not None and b1_gei_T is not None
     gg = r0_gei_m is not None and r1_gei_m is not None
-    bg0 = _floats3(b0_gei_T) if b0_gei_T is not None else [0.0, 0.0, 0.0]
-    bg1 = _floats3(b1_gei_T) if b1_gei_T is not None else [0.0, 0.0, 0.0]
-    dbg = [bg1[0] - bg0[0], bg1[1] - bg0[1], bg1[2] - bg0[2]]
-    rg0 = _floats3(r0_gei_m) if r0_gei_m is not None else [0.0, 0.0, 0.0]
-    rg1 = _floats3(r1_gei_m) if r1_gei_m is not None else [0.0, 0.0, 0.0]
-    drg = [rg1[0] - rg0[0], rg1[1] - rg0[1], rg1[2] - rg0[2]]
+    bx0, by0, bz0 = _floats3(b0_gei_T) if b0_gei_T is not None else (0.0, 0.0, 0.0)
+    bx1, by1, bz1 = _floats3(b1_gei_T) if b1_gei_T is not None else (0.0, 0.0, 0.0)
+    dbx, dby, dbz = bx1 - bx0, by1 - by0, bz1 - bz0
+    rx0, ry0, rz0 = _floats3(r0_gei_m) if r0_gei_m is not None else (0.0, 0.0, 0.0)
+    rx1, ry1, rz1 = _floats3(r1_gei_m) if r1_gei_m is not None else (0.0, 0.0, 0.0)
+    drx, dry, drz = rx1 - rx0, ry1 - ry0, rz1 - rz0
+    k_gg = 3.0 * MU_EARTH_M3PS2
 
     def rhs(tf: float, y: list[float]) -> list[float]:
         qx, qy, qz, qw, l0, l1, l2 = y
@@ -208,25 +210,25 @@ def propagate_dynamic(
             a21 = 2 * (qy * qz - qw * qx)
             a22 = 1 - 2 * (qx * qx + qy * qy)
             if mag:
-                g0, g1, g2 = bg0[0] + tf * dbg[0], bg0[1] + tf * dbg[1], bg0[2] + tf * dbg[2]
+                g0, g1, g2 = bx0 + tf * dbx, by0 + tf * dby, bz0 + tf * dbz
                 c0 = a00 * g0 + a01 * g1 + a02 * g2
                 c1 = a10 * g0 + a11 * g1 + a12 * g2
                 c2 = a20 * g0 + a21 * g1 + a22 * g2
-                t0 = mu[1] * c2 - mu[2] * c1
-                t1 = mu[2] * c0 - mu[0] * c2
-                t2 = mu[0] * c1 - mu[1] * c0
+                t0 = mu1 * c2 - mu2 * c1
+                t1 = mu2 * c0 - mu0 * c2
+                t2 = mu0 * c1 - mu1 * c0
             if gg:
-                g0, g1, g2 = rg0[0] + tf * drg[0], rg0[1] + tf * drg[1], rg0[2] + tf * drg[2]
+                g0, g1, g2 = rx0 + tf * drx, ry0 + tf * dry, rz0 + tf * drz
                 u0 = a00 * g0 + a01 * g1 + a02 * g2
                 u1 = a10 * g0 + a11 * g1 + a12 * g2
                 u2 = a20 * g0 + a21 * g1 + a22 * g2
                 rn = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
                 if rn > _MIN_GG_RADIUS_M:  # no gravity-gradient torque for an implausible position
                     u0, u1, u2 = u0 / rn, u1 / rn, u2 / rn
-                    j0 = im[0][0] * u0 + im[0][1] * u1 + im[0][2] * u2
-                    j1 = im[1][0] * u0 + im[1][1] * u1 + im[1][2] * u2
-                    j2 = im[2][0] * u0 + im[2][1] * u1 + im[2][2] * u2
-                    k = 3.0 * MU_EARTH_M3PS2 / rn**3
+                    j0 = m00 * u0 + m01 * u1 + m02 * u2
+                    j1 = m10 * u0 + m11 * u1 + m12 * u2
+                    j2 = m20 * u0 + m21 * u1 + m22 * u2
+                    k = k_gg / rn**3
                     t0 += k * (u1 * j2 - u2 * j1)
                     t1 += k * (u2 * j0 - u0 * j2)
                     t2 += k * (u0 * j1 - u1 * j0)
@@ -252,9 +254,10 @@ def propagate_dynamic(
              for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]  # noqa: B905
         nq = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0], y[1], y[2], y[3] = y[0] / nq, y[1] / nq, y[2] / nq, y[3] / nq
-    qs = np.array(y[:4])
-    ls = np.array(y[4:])
-    return qs, ls, inertia_inv @ (ls - h1_body_Nms)
+    l0, l1, l2 = y[4] - h10, y[5] - h11, y[6] - h12
+    w_end = np.array([i00 * l0 + i01 * l1 + i02 * l2, i10 * l0 + i11 * l1 + i12 * l2,
+                      i20 * l0 + i21 * l1 + i22 * l2])
+    return np.array(y[:4]), np.array(y[4:]), w_end
 
 
 def _floats(v: FloatArray) -> list[float]:
@@ -501,15 +504,23 @@ def tam_calibrated_model(
     ``dz/dS_xz = (v_z, 0, v_x)``, ``dz/dS_yz = (0, v_z, v_y)`` and ``dz/dm_j = e_j x v``:
     ``(0, -v_z, v_y)``, ``(v_z, 0, -v_x)``, ``(-v_y, v_x, 0)``.
     """
-    v, h = tam_model(q, b_gei_T)
-    dmat = _EYE3 + tam_calibration_matrix(cal)
-    v0, v1, v2 = v.tolist()
-    out = np.zeros((3, 6 + TAM_CAL_STATES))
-    out[:, :3] = dmat @ h[:, :3]
-    out[:, 6:] = [[1.0, 0.0, 0.0, v0, 0.0, 0.0, v1, v2, 0.0, 0.0, v2, -v1],
-                  [0.0, 1.0, 0.0, 0.0, v1, 0.0, v0, 0.0, v2, -v2, 0.0, v0],
-                  [0.0, 0.0, 1.0, 0.0, 0.0, v2, 0.0, v0, v1, v1, -v0, 0.0]]
-    return dmat @ v + cal[:3], out
+    v0, v1, v2 = _body_of(q, b_gei_T)
+    c0, c1, c2, sxx, syy, szz, sxy, sxz, syz, mx, my, mz = cal.tolist()
+    # I + D (tam_calibration_matrix) and (I + D) H_alpha, H_alpha = -[v x], in plain floats
+    d00, d01, d02 = 1.0 + sxx, sxy - mz, sxz + my
+    d10, d11, d12 = sxy + mz, 1.0 + syy, syz - mx
+    d20, d21, d22 = sxz - my, syz + mx, 1.0 + szz
+    z = np.array([d00 * v0 + d01 * v1 + d02 * v2 + c0,
+                  d10 * v0 + d11 * v1 + d12 * v2 + c1,
+                  d20 * v0 + d21 * v1 + d22 * v2 + c2])
+    h = np.array([
+        [d02 * v1 - d01 * v2, d00 * v2 - d02 * v0, d01 * v0 - d00 * v1, 0.0, 0.0, 0.0,
+         1.0, 0.0, 0.0, v0, 0.0, 0.0, v1, v2, 0.0, 0.0, v2, -v1],
+        [d12 * v1 - d11 * v2, d10 * v2 - d12 * v0, d11 * v0 - d10 * v1, 0.0, 0.0, 0.0,
+         0.0, 1.0, 0.0, 0.0, v1, 0.0, v0, 0.0, v2, -v2, 0.0, v0],
+        [d22 * v1 - d21 * v2, d20 * v2 - d22 * v0, d21 * v0 - d20 * v1, 0.0, 0.0, 0.0,
+         0.0, 0.0, 1.0, 0.0, 0.0, v2, 0.0, v0, v1, v1, -v0, 0.0]])
+    return z, h
 
 
 def fss_angles_model(q: FloatArray, sun_gei: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -558,7 +569,7 @@ def fss_tangent_model(
 
 def joseph_update(
     p: FloatArray, y: FloatArray, h: FloatArray, r: FloatArray, *, update_b: bool,
-    consider: slice | list[int] | None = None,
+    consider: int | slice | None = None,
 ) -> tuple[FloatArray, FloatArray, float]:
     """Kalman update (eqs 21-22): correction ``x* = K y`` (n,), ``P(+)`` (n, n) and the NIS.
 
@@ -567,7 +578,7 @@ def joseph_update(
     ``K = P H^T (H P H^T + R)^-1`` (eq 21).  When b is not to be updated (between
     t_upd instants, or mode no_b) the b rows of K are zeroed (b is then a
     "consider" state: its uncertainty still enters the attitude covariance); so are the
-    states ``consider`` (an index or a slice of the state; None: none).  P(+)
+    states ``consider`` (an index or a slice of the state, basic indexing; None: none).  P(+)
     is the Joseph form ``(I - K H) P (I - K H)^T + K R K^T``, valid for any gain
     and positive definite, then symmetrised (section 3).  NIS = ``y^T S^-1 y``.
     """
@@ -577,9 +588,9 @@ def joseph_update(
     s_inv = _inv_small(s)
     k = pht @ s_inv
     if not update_b:
-        k[3:6, :] = 0.0
+        k[3:6] = 0.0
     if consider is not None:
-        k[consider, :] = 0.0
+        k[consider] = 0.0
     ikh = _eye(p.shape[0]) - k @ h
     p_new = ikh @ p @ ikh.T
     p_new += k @ r @ k.T
@@ -609,20 +620,34 @@ def propagate_augmented_covariance(
 
         P_xx -> Phi P_xx Phi^T + Q_d,   P_xc -> Phi P_xc,   P_cc -> P_cc + diag(q_c)
 
-    symmetrised.  ``m = 0`` is eq 19's step alone.
+    ``m = 0`` is eq 19's step alone.  ``p`` must be symmetric (every P of the filter is):
+    then only ``P_xx`` needs symmetrising, the other blocks are symmetric by construction.
     """
-    out = np.empty_like(p)
-    out[:6, :6] = phi @ p[:6, :6] @ phi.T
-    out[:6, :6] += q_d
-    if p.shape[0] > 6:
+    n = p.shape[0]
+    out = np.empty((n, n))
+    pxx = phi @ p[:6, :6] @ phi.T
+    pxx += q_d
+    pxx += pxx.T  # numpy buffers the overlapping transpose
+    pxx *= 0.5
+    out[:6, :6] = pxx
+    if n > 6:
         pxc = phi @ p[:6, 6:]
         out[:6, 6:] = pxc
         out[6:, :6] = pxc.T
         out[6:, 6:] = p[6:, 6:]
-        out[6:, 6:] += np.diag(q_c)
-    out += out.T  # numpy buffers the overlapping transpose
-    out *= 0.5
+        out.reshape(-1)[_diagonal_after_6(n)] += q_c
     return out
+
+
+_DIAG_AFTER_6: dict[int, npt.NDArray[np.intp]] = {}
+
+
+def _diagonal_after_6(n: int) -> npt.NDArray[np.intp]:
+    """Flat indices of the diagonal entries 6..n-1 of an (n, n) C-ordered matrix (hot loop)."""
+    idx = _DIAG_AFTER_6.get(n)
+    if idx is None:
+        idx = _DIAG_AFTER_6[n] = np.arange(6, n, dtype=np.intp) * (n + 1)
+    return idx
 
 
 def _inv_small(s: FloatArray) -> FloatArray:
