@@ -344,6 +344,8 @@ def main() -> None:
     orr = simulate(load_scenario("orr_nominal"), hours=hours_orr)
     s53 = streams_of(orr)
     r53, c53, el = run(s53)
+    # the batch speed: median of three runs of the same day (this run and two more)
+    el = float(np.median([el] + [run(s53)[2] for _ in range(0 if args.quick else 2)]))
     days = (orr.t_end_s - orr.t_start_s) / 86400.0
     _, ax53 = errors_deg(orr, r53)
     nees = nees_of(ax53, r53)
@@ -376,7 +378,7 @@ def main() -> None:
     row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-",
         c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
     row("Speed", f"batch: seconds per simulated day (load {load:.1f} on 2 cores)", "real time", el / days,
-        "< 5 s")
+        "< 5 s", "median of 3 runs of the nominal day; the machine reference row below scales it")
     n_in = sum(len(v) for v in s53.values())
     row("Speed", "core throughput, input samples per second (batch = node delivery)", "-", n_in / el)
     triad_vs_rtsf("orr_nominal", orr, r53)
