@@ -42,6 +42,8 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(REPO)]
 
+from machine import reference_ns_per_iteration  # noqa: E402
+
 from sampex_att_ros.estimators import load_all  # noqa: E402
 from sampex_att_ros.io.sources import open_source  # noqa: E402
 from sampex_att_ros.io.streams import stream  # noqa: E402
@@ -124,8 +126,10 @@ def main() -> None:
         with open_source(bag) as src:
             span_s = (src.end_ns - src.start_ns) * 1e-9
             n_in = src.message_count
+        ref_before = reference_ns_per_iteration()
         graphs = [graph_once(bag, work, span_s) for _ in range(args.runs)]
         processes = [process_once(bag, work) for _ in range(args.runs)]
+        ref_after = reference_ns_per_iteration()
     names = list(graphs[0]["nodes"])
     node_rows = [{
         "node": n, "messages": int(graphs[0]["nodes"][n]["messages"]),
@@ -146,6 +150,7 @@ def main() -> None:
     meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs, "input_messages": n_in,
             "bag_span_s": span_s, "python": platform.python_version(), "machine": platform.machine(),
             "cores": os.cpu_count(), "load_1min_at_end": round(load, 2),
+            "machine_reference_ns": [round(ref_before, 1), round(ref_after, 1)],
             "targets": {"graph_wall_s": TARGET_GRAPH_S, "process_s": TARGET_PROCESS_S,
                         "estimator_us_per_message": TARGET_US}}
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -154,7 +159,8 @@ def main() -> None:
     total_row = next(r for r in process_rows if r["step"] == "total")
     total = total_row["seconds"]
     md = [f"{args.hours:g} h of `{args.scenario}` ({n_in} input messages), median of {args.runs} runs on "
-          f"{os.cpu_count()} cores (1-min load at the end {load:.1f}).", "",
+          f"{os.cpu_count()} cores (1-min load at the end {load:.1f}; machine reference, bench/machine.py: "
+          f"{ref_before:.0f} ns before the runs, {ref_after:.0f} ns after).", "",
           "| path | wall time s (median; runs) | real-time factor | messages lost (max of runs) | target |",
           "|---|---|---|---|---|",
           f"| graph: `sampex-att replay` (5 processes over DDS) | {graph['wall_s']:.1f} "

@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from machine import reference_ns_per_iteration
 
 from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
 from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
@@ -343,6 +344,7 @@ def main() -> None:
     # ------------------------------------------------------------ PASS53: nominal day
     orr = simulate(load_scenario("orr_nominal"), hours=hours_orr)
     s53 = streams_of(orr)
+    ref_before = reference_ns_per_iteration()
     r53, c53, el = run(s53)
     # the batch speed: median of three runs of the same day (this run and two more)
     el = float(np.median([el] + [run(s53)[2] for _ in range(0 if args.quick else 2)]))
@@ -476,12 +478,9 @@ def main() -> None:
     row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, "",
         f"{n_state} states")
     row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd, "", f"{n_state} states")
-    t0 = time.perf_counter()
-    acc = 0.0
-    for i in range(1_000_000):
-        acc += i * 0.5
-    row("Speed", "machine reference: ns per iteration of a plain Python float loop", "-",
-        (time.perf_counter() - t0) * 1e3, "", "to compare the speed rows across machines")
+    row("Speed", "machine reference: ns per iteration of a plain Python float loop, before the "
+        "batch runs / at the end", "-", f"{ref_before:.0f} / {reference_ns_per_iteration():.0f}", "",
+        "bench/machine.py: the speed rows scale with it")
 
     OUT.mkdir(exist_ok=True)
     (OUT / "rtsf_paper.json").write_text(json.dumps({"rows": ROWS, "load_average": load,
