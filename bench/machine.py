@@ -1,7 +1,7 @@
 """The machine reference of the speed benches: how fast this machine runs plain Python now.
 
-A shared machine's speed drifts within one session (seen: from 100 to 400 ns per iteration
-of the loop below within an hour).  The speed benches print this figure beside their own,
+A shared machine's speed drifts (seen: from 100 to 400 ns per iteration of the loop below
+within an hour).  The speed benches print this figure beside their own,
 measured before and after their runs, so that figures from different runs or machines can
 be compared: a figure scales with it.
 """
