@@ -65,7 +65,10 @@ setup(
     description="Replay SAMPEX telemetry and reproduce its attitude systems as a ROS 2 node graph.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [f"{node} = {PACKAGE}.nodes.{node}:main" for node in NODES]
+        # the player and recorder have a module each; every estimator runs the one generic
+        # estimator node, which reads the estimator's name from the program's name
+        "console_scripts": [f"{node} = {PACKAGE}.nodes.{node}:main" for node in ("player", "recorder")]
+        + [f"{name} = {PACKAGE}.nodes.estimator:program_main" for name in _registered_estimators()]
         + ["sampex-att = sampex_att_ros.cli:main"],
     },
 )

@@ -39,13 +39,12 @@ def test_ros2_run_launchers_exist(node: str) -> None:
 
 
 @pytest.mark.parametrize("node", BUILTIN)
-def test_every_registered_estimator_has_its_node_module(node: str) -> None:
-    import importlib
-
+def test_every_registered_estimator_script_runs_the_generic_node(node: str) -> None:
     from sampex_att_ros.estimators import load_estimator
 
     assert load_estimator(node).name == node
-    assert callable(importlib.import_module(f"sampex_att_ros.nodes.{node}").main)
+    script = _require(PREFIX / "bin" / node).read_text()
+    assert "from sampex_att_ros.nodes.estimator import program_main" in script, script
 
 
 def test_ament_index_marker() -> None:
@@ -70,6 +69,22 @@ def test_launcher_reaches_the_node(tmp_path: Path) -> None:
     out = proc.stdout + proc.stderr
     assert proc.returncode == 2, out
     assert f"player: error: bag {missing}: no such file or directory" in out
+    assert "Traceback" not in out
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("node", BUILTIN)
+def test_estimator_launcher_runs_the_estimator_it_is_named_after(node: str, tmp_path: Path) -> None:
+    """The ros2-run launcher of each estimator reaches the generic estimator node, which takes
+    the estimator from the program's name: a bad override is refused naming that node."""
+    launcher = _require(PREFIX / "lib" / "sampex_att_ros" / node)
+    env = ros_env()
+    env.pop("PYTHONPATH", None)
+    proc = subprocess.run([str(launcher), "--ros-args", "-p", "no_such_parameter:=1"], env=env,
+                          cwd=str(tmp_path), capture_output=True, text=True, timeout=60, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 2, out
+    assert f"{node}: error: parameter no_such_parameter: not a parameter of node {node}" in out
     assert "Traceback" not in out
 
 

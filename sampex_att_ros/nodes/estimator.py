@@ -31,6 +31,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 from ..core.config import Config, ConfigError, ParamInfo
@@ -344,6 +345,13 @@ def run_estimator(name: str, args: Sequence[str] | None = None) -> int:
     return run_node(lambda: EstimatorNode(spec), prog=name, args=args,
                     help_text=lambda: usage(name, f"The {name} node: {spec.description}.",
                                             (*config_param_specs(spec.config), *node_specs(name))))
+
+
+def program_main() -> int:
+    """The console script of every registered estimator: the program's own name
+    (``acs_triad``, ``rtsf``, ...; setup.py installs one script per registry entry, and
+    ``ros2 run`` and launch start it by that name) is the estimator it runs."""
+    return run_estimator(Path(sys.argv[0]).name)
 
 
 def main(args: Sequence[str] | None = None) -> int:
