@@ -37,7 +37,7 @@ def _launchers(nodes: list[str]) -> list[str]:
     return paths
 
 
-NODES = ["player", "recorder", *_registered_estimators()]
+NODES = ["player", "recorder", *_registered_estimators(), "estimator"]
 
 data_files = [
     ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
@@ -69,6 +69,8 @@ setup(
         # estimator node, which reads the estimator's name from the program's name
         "console_scripts": [f"{node} = {PACKAGE}.nodes.{node}:main" for node in ("player", "recorder")]
         + [f"{name} = {PACKAGE}.nodes.estimator:program_main" for name in _registered_estimators()]
+        # `estimator NAME`: an estimator joined through the registry's environment variable
+        + [f"estimator = {PACKAGE}.nodes.estimator:main"]
         + ["sampex-att = sampex_att_ros.cli:main"],
     },
 )

@@ -1,19 +1,19 @@
-"""The whole graph: player -> every built-in estimator -> recorder.
+"""The whole graph: player -> every registered estimator -> recorder.
 
     ros2 launch sampex_att_ros graph.launch.py bag:=BAG output:=DIR [rate:=1.0] [namespace:=sat1]
 
 ``output`` is a new directory laid out as ``sampex-att replay`` leaves it: DIR/bag (the
 recording) and DIR/counts.yaml (published vs recorded per topic), so ``sampex-att report
-DIR`` and ``sampex-att export-psset DIR/bag`` take it as they are.  Every node reads its
+DIR`` and ``sampex-att export-psset DIR/bag`` take it as they are. Every node reads its
 params file from the package's share/config (the files of config/*.yaml); the estimators
-(the built-in ones of ``sampex_att_ros.estimators``: acs_triad, rtsf, ground_correction)
-and the recorder run with ``exit_on_finished``, so the launch ends when the replay ends
-(FINISHED, or ABORTED on Ctrl-C).  A node that exits with an error ends the whole launch
-at once, the reason naming the node.  ``namespace`` moves the whole graph, /clock
-included (its nodes use relative topic names; /clock is remapped into the namespace), so
-two graphs can run side by side.  The player waits for the consumers this launch starts
-(the shipped player.yaml names the same ones), so nothing is lost at any rate.
-graph.launch.xml is the same graph in launch's XML front end.
+(every one of the registry ``sampex_att_ros.estimators``, those joined through its
+environment variable included) and the recorder run with ``exit_on_finished``, so the launch
+ends when the replay ends (FINISHED, or ABORTED on Ctrl-C). A node that exits with an error
+ends the whole launch at once, the reason naming the node. ``namespace`` moves the whole
+graph, /clock included (its nodes use relative topic names; /clock is remapped into the
+namespace), so two graphs can run side by side. The player waits for the consumers this
+launch starts (the shipped player.yaml names the same ones), so nothing is lost at any rate.
+graph.launch.xml is the same graph in launch's XML front end (it includes this file).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from sampex_att_ros.estimators import BUILTIN
+from sampex_att_ros.estimators import BUILTIN, estimator_names
 
 PACKAGE = "sampex_att_ros"
 
@@ -58,15 +58,22 @@ def _graph(context, *args, **kwargs):  # type: ignore[no-untyped-def]
                           "bag_time": "header", "exit_on_finished": True}],
              remappings=clock),
     ]
-    for name in BUILTIN:
-        nodes.append(Node(package=PACKAGE, executable=name, name=name, namespace=ns, output="screen",
-                          parameters=[os.path.join(config, f"{name}.yaml"), common,
+    estimators = estimator_names()
+    for name in estimators:
+        # a built-in estimator has its own executable; one joined through the registry's
+        # environment variable runs as the generic `estimator NAME` node with its own
+        # params file, if the package ships one
+        own = name in BUILTIN
+        params = os.path.join(config, f"{name}.yaml")
+        nodes.append(Node(package=PACKAGE, executable=name if own else "estimator",
+                          arguments=[] if own else [name], name=name, namespace=ns, output="screen",
+                          parameters=[*([params] if os.path.exists(params) else []), common,
                                       {"exit_on_finished": True}],
                           remappings=clock))
     nodes.append(Node(package=PACKAGE, executable="player", name="player", namespace=ns, output="screen",
                       parameters=[os.path.join(config, "player.yaml"),
                                   {"bag": LaunchConfiguration("bag").perform(context), "rate": rate,
-                                   "wait_for": ["recorder", *BUILTIN]}],
+                                   "wait_for": ["recorder", *estimators]}],
                       remappings=clock))
     return [*nodes, RegisterEventHandler(OnProcessExit(on_exit=_end_on_failure))]
 
