@@ -16,10 +16,10 @@ recorded AS, MF, PS and RS sets with Table A1, and compare with the truth:
   p95, max (deg); beside them the error of the uncorrected attitude the correction
   replaces: the most recent AS quaternion held (frozen in coast), which is what the
   PS sets carry;
-- targets (issue): flags 0, 1, 100, 101 under 0.5 deg median and 1.5 deg p95 attitude
-  error, pitch error under 1 deg median on those flags;
+- targets (bench/targets.py, issue 10): attitude error median and p95, pitch error median,
+  on flags 0, 1, 100, 101;
 - every row of Table 1 exercised by some scenario, or "not exercised";
-- speed: one full simulated day (orr_nominal, spin) in batch, target < 2 s.
+- speed: one full simulated day (orr_nominal, spin) in batch, against its target.
 
 Writes bench/results/ground_flags.json and .md.
 """
@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from targets import GROUND_TARGET_FLAGS, TARGETS
 
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
@@ -46,7 +47,10 @@ from sampex_att_ros.sim.scenarios import MODE_NAMES, load_scenario, scenario_nam
 
 OUT = Path(__file__).resolve().parent / "results"
 TABLE1 = (0, 1, 2, 3, 4, 100, 101, 102, 103)
-TARGET_FLAGS = (0, 1, 100, 101)
+#: The accuracy targets of a flag's records: (target, the per-flag statistic it limits).
+ACCURACY = ((TARGETS["ground_attitude_median"], "attitude_deg", "median"),
+            (TARGETS["ground_attitude_p95"], "attitude_deg", "p95"),
+            (TARGETS["ground_pitch_median"], "pitch_deg", "median"))
 CONDITIONS = ("spin transition", "telemetry gap", "coast + MF gap", "coast + sun-B < 10 deg",
               "coast", "MF gap (no coast)", "nominal")
 
@@ -201,28 +205,28 @@ def main() -> None:
     for f in TABLE1:
         by = [r["scenario"] for r in results if f in r["base_flags"]]
         lines.append(f"| {f} | {', '.join(by) if by else 'not exercised'} |")
-    lines += ["", "## Targets (per scenario, flags 0, 1, 100, 101: attitude median < 0.5, p95 < 1.5; "
-              "pitch median < 1 deg)", "", "| scenario | flag | attitude median | p95 | pitch median | "
-              "met |", "|---|---|---|---|---|---|"]
-    targets = []
+    limits = ", ".join(f"{fig.split('_')[0]} {stat} {t.text}" for t, fig, stat in ACCURACY)
+    lines += ["", f"## Targets (per scenario, flags {', '.join(map(str, GROUND_TARGET_FLAGS))}: {limits})",
+              "", "| scenario | flag | attitude median | p95 | pitch median | met |",
+              "|---|---|---|---|---|---|"]
     for r in results:
-        for f in TARGET_FLAGS:
+        for f in GROUND_TARGET_FLAGS:
             s = r["per_flag"].get(str(f))
             if s is None or not s["attitude_deg"]["n"]:
                 continue
             a, p = s["attitude_deg"], s["pitch_deg"]
-            ok = a["median"] < 0.5 and a["p95"] < 1.5 and p["median"] < 1.0
-            targets.append({"scenario": r["scenario"], "flag": f, "met": bool(ok)})
+            ok = all(t.met(s[fig][stat]) for t, fig, stat in ACCURACY)
             lines.append(f"| {r['scenario']} | {f} | {a['median']:.2f} | {a['p95']:.2f} | "
                          f"{p['median']:.2f} | {'yes' if ok else 'NO'} |")
             sl = r["flag0_slerp_attitude_deg"]
             if f == 0 and sl["n"]:
-                ok_sl = sl["median"] < 0.5 and sl["p95"] < 1.5
+                ok_sl = all(t.met(sl[stat]) for t, fig, stat in ACCURACY if fig == "attitude_deg")
                 lines.append(f"| {r['scenario']} | 0 (flag0_attitude=slerp) | {sl['median']:.2f} | "
                              f"{sl['p95']:.2f} | | {'yes' if ok_sl else 'NO'} |")
     speed = {r["scenario"]: {"wall_s": r["batch_s"], "cpu_s": r["batch_cpu_s"]}
              for r in results if r["hours"] >= 23.9}
-    lines += ["", "## Speed (full day, batch run_ground incl. time-ordered delivery; target < 2 s)", "",
+    lines += ["", "## Speed (full day, batch run_ground incl. time-ordered delivery; target "
+              f"{TARGETS['ground_day'].text})", "",
               "CPU time of this process and wall time (the wall time includes waiting for a shared, "
               f"loaded machine: load average {os.getloadavg()[0]:.1f} at the end).", "",
               "| scenario | CPU s | wall s |", "|---|---|---|"]
@@ -232,7 +236,7 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "ground_flags.md").write_text(text)
     (OUT / "ground_flags.json").write_text(json.dumps(
-        {"scenarios": results, "exercised_flags": exercised, "targets": targets, "speed_s": speed},
+        {"scenarios": results, "exercised_flags": exercised, "speed_s": speed},
         indent=1, default=float) + "\n")
 
 

@@ -14,9 +14,8 @@ then ``--runs`` times each:
   (:func:`sampex_att_ros.pipeline.process.process_bag`): seconds for reading the source,
   for each estimator, and for writing the bag.
 
-Medians over the runs (the machine is shared and noisy).  Targets (issue "the main job"):
-the graph replays a day in under 60 s with nothing lost; ``process`` runs every
-estimator in under 10 s a day.  Estimator nodes: under 100 us of CPU per input message.
+Medians over the runs (the machine is shared and noisy).  Targets: bench/targets.py (the
+graph's day, nothing lost, ``process``'s day, an estimator node's CPU per input message).
 
 Run: python bench/pipeline.py [--scenario orr_nominal] [--hours 24] [--runs 3]
 Writes bench/results/pipeline.json and bench/results/pipeline.md.
@@ -43,6 +42,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(REPO)]
 
 from machine import reference_ns_per_iteration  # noqa: E402
+from targets import column  # noqa: E402
 
 from sampex_att_ros.estimators import load_all  # noqa: E402
 from sampex_att_ros.io.sources import open_source  # noqa: E402
@@ -52,9 +52,6 @@ from sampex_att_ros.nodes.estimator import LOST_LOG_PREFIX, WORK_CPU_LOG_PREFIX 
 from sampex_att_ros.pipeline.process import process_bag  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
-TARGET_GRAPH_S = 60.0
-TARGET_PROCESS_S = 10.0
-TARGET_US = 100.0
 
 
 def _logged(log: Path, prefix: str) -> float:
@@ -150,9 +147,7 @@ def main() -> None:
     meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs, "input_messages": n_in,
             "bag_span_s": span_s, "python": platform.python_version(), "machine": platform.machine(),
             "cores": os.cpu_count(), "load_1min_at_end": round(load, 2),
-            "machine_reference_ns": [round(ref_before, 1), round(ref_after, 1)],
-            "targets": {"graph_wall_s": TARGET_GRAPH_S, "process_s": TARGET_PROCESS_S,
-                        "estimator_us_per_message": TARGET_US}}
+            "machine_reference_ns": [round(ref_before, 1), round(ref_after, 1)]}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "pipeline.json").write_text(json.dumps(
         {"meta": meta, "graph": graph, "nodes": node_rows, "process": process_rows}, indent=2) + "\n")
@@ -165,10 +160,10 @@ def main() -> None:
           "|---|---|---|---|---|",
           f"| graph: `sampex-att replay` (5 processes over DDS) | {graph['wall_s']:.1f} "
           f"({', '.join(map(str, graph['wall_s_runs']))}) | {graph['rtf']:.0f} | {graph['lost_max']} "
-          f"| < {TARGET_GRAPH_S:g} s, nothing lost |",
+          f"| {column('graph_day', 'graph_day_fast', 'graph_lost')} |",
           f"| batch: `sampex-att process` | {total:.1f} "
           f"({', '.join(map(str, total_row['seconds_runs']))}) "
-          f"| {span_s / total:.0f} | - | < {TARGET_PROCESS_S:g} s |", "",
+          f"| {span_s / total:.0f} | - | {column('process_day', 'process_day_fast')} |", "",
           "| node | input messages | process CPU s (median; runs) | CPU per input message (us) "
           "| own work per input message (us) | peak memory (MiB) |",
           "|---|---|---|---|---|---|"]

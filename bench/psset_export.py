@@ -6,7 +6,7 @@ hand-built spin-day GroundAttitude) is exported with
 the IRBEM calls (get_Lm, find_magequator, the two 100 km foot points, the conjugate
 mirror point), the ephemeris /
 dipole / local-field columns, the derived and attitude columns and the text
-writing.  Target (issue 11): under 10 s a day.
+writing.  Targets: bench/targets.py (psset_day, psset_day_fast).
 
 Medians of ``--runs`` runs per worker count (the machine is shared and noisy).
 
@@ -31,10 +31,13 @@ from scipy.spatial.transform import Rotation
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
 offset_day = importlib.import_module("offset_days").offset_day
 
+from targets import TARGETS  # noqa: E402
+
 from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted  # noqa: E402
 from sampex_att_ros.product.export import export_psset  # noqa: E402
 
-TARGET_S_PER_DAY = 10.0
+#: The targets of a day's export (bench/targets.py), one table column each.
+DAY_TARGETS = (TARGETS["psset_day"], TARGETS["psset_day_fast"])
 
 
 def main() -> None:
@@ -72,15 +75,17 @@ def main() -> None:
         runs.append((w, float(np.median(totals)), med, size))
     lines = [
         "| workers | total per day (s) | IRBEM columns (s) | ephemeris, dipole, local field (s) | "
-        "derived + attitude (s) | text writing (s) | < 10 s/day |",
-        "|---|---|---|---|---|---|---|",
+        "derived + attitude (s) | text writing (s) | "
+        + " | ".join(f"{t.text} ({t.source})" for t in DAY_TARGETS) + " |",
+        "|---|---|---|---|---|---|" + "---|" * len(DAY_TARGETS),
     ]
     scale = 24.0 / args.hours
     for w, total, sec, _ in runs:
         lines.append(
             f"| {w} | {total * scale:.2f} | {sec['field_line_irbem'] * scale:.2f} | "
             f"{sec['ephemeris_dipole_local_field'] * scale:.2f} | {sec['derived_attitude'] * scale:.2f} | "
-            f"{sec['write_text'] * scale:.2f} | {'yes' if total * scale < TARGET_S_PER_DAY else 'no'} |"
+            f"{sec['write_text'] * scale:.2f} | "
+            + " | ".join("yes" if t.met(total * scale) else "no" for t in DAY_TARGETS) + " |"
         )
     sec1 = runs[0][2]
     calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1 if k.startswith("irbem_"))
@@ -98,7 +103,6 @@ def main() -> None:
     payload = {
         "hours": args.hours,
         "records": n,
-        "target_s_per_day": TARGET_S_PER_DAY,
         "runs": [{"workers": w, "total_s": t, "parts_s": sec, "file_bytes": sz} for w, t, sec, sz in runs],
         "machine": platform.platform(),
     }

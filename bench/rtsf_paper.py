@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 from machine import reference_ns_per_iteration
+from targets import column
 
 from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
 from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
@@ -68,16 +69,26 @@ from sampex_att_ros.sim.scenarios import load_scenario
 OUT = Path(__file__).resolve().parent / "results"
 P_INF = RtsfConfig().p_inf_rps2
 ROWS: list[dict[str, Any]] = []
+#: The target column of each row of ROWS (bench/targets.py's text; the .md only).
+TARGET_COLUMN: list[str] = []
 #: Non-spin scenarios not used above for a paper figure (compared with TRIAD only).
 OTHER_NONSPIN = ("demo", "gaps", "morr_noram", "morr_ram", "noon_midnight", "pb705_wheel_sign",
                  "realtime_pb705")
 
 
-def row(fig: str, quantity: str, paper: str, ours: float | str, target: str = "", note: str = "") -> None:
+def row(fig: str, quantity: str, paper: str, ours: float | str, targets: tuple[str, ...] = (), note: str = "",
+        values: tuple[float, ...] = ()) -> None:
+    """One row of the table: ``ours`` a figure or a text (then ``values``, the figures the
+    text shows, for the targets); ``targets``: the keys of bench/targets.py this row is held
+    to (the table's target column; the JSON row carries no target)."""
     val = ours if isinstance(ours, str) else (f"{ours:.4g}" if math.isfinite(ours) else "n/a")
-    ROWS.append({"figure": fig, "quantity": quantity, "paper": paper, "ours": val, "target": target,
-                 "note": note, "value": None if isinstance(ours, str) or not math.isfinite(ours) else ours})
-    print(f"{fig:8s} | {quantity:58s} | {paper:22s} | {val:>10s} | {target}")
+    out: dict[str, Any] = {"figure": fig, "quantity": quantity, "paper": paper, "ours": val, "note": note,
+                           "value": None if isinstance(ours, str) or not math.isfinite(ours) else ours}
+    if values:
+        out["values"] = [float(v) for v in values]
+    ROWS.append(out)
+    TARGET_COLUMN.append(column(*targets))
+    print(f"{fig:8s} | {quantity:58s} | {paper:22s} | {val:>10s} | {TARGET_COLUMN[-1]}")
 
 
 def streams_of(day: Any, **over: Any) -> dict[str, Any]:
@@ -169,14 +180,14 @@ def triad_vs_rtsf(name: str, day: Any, r: Any) -> None:
     acs, both, e_triad, e_rtsf = paired_errors(day, r)
     row("TRIAD", f"{name}: median error outside coast, TRIAD (deg)", "-", med(e_triad[both]))
     row("TRIAD", f"{name}: median error outside coast, RTSF (deg)", "-", med(e_rtsf[both]),
-        "< TRIAD's")
+        ("rtsf_beats_triad",))
     ecl = np.asarray(acs.in_eclipse, dtype=bool)
     if ecl[both].any():
         row("TRIAD", f"{name}: sunlit / eclipse median error, TRIAD (deg)", "-",
-            f"{med(e_triad[both & ~ecl]):.3g} / {med(e_triad[both & ecl]):.3g}", "",
+            f"{med(e_triad[both & ~ecl]):.3g} / {med(e_triad[both & ecl]):.3g}", (),
             "TRIAD holds the last body sunline in eclipse (seed 000 s4)")
         row("TRIAD", f"{name}: sunlit / eclipse median error, RTSF (deg)", "-",
-            f"{med(e_rtsf[both & ~ecl]):.3g} / {med(e_rtsf[both & ecl]):.3g}", "",
+            f"{med(e_rtsf[both & ~ecl]):.3g} / {med(e_rtsf[both & ecl]):.3g}", (),
             "held sunline + TAM in eclipse (eclipse_sun_hold_deg; the paper: TAM only)")
 
 
@@ -209,7 +220,7 @@ def main() -> None:
         row("Fig 2", f"tau {tau:g} s, t_upd {tu:g} s: median attitude error / re-inits (deg / n)", "-",
             f"{med(e2[m]):.3g} / {int(c2['reinit_divergence'])}")
 
-    for init, paper, target in [("apriori", "~300 s", "< 150 s"), ("zero", "converges", "")]:
+    for init, paper, target in [("apriori", "~300 s", ("rtsf_apriori",)), ("zero", "converges", ())]:
         r2, c2, _ = run(s705, initialiser=init)
         e2, _ = errors_deg(sa, r2)
         row("Fig 4", f"{init} initial errors: time to converge below 2 deg (s)", paper,
@@ -222,7 +233,7 @@ def main() -> None:
     r2, c2, _ = run(streams_of(sa, wheel=flipped))
     e2, _ = errors_deg(sa, r2)
     row("Fig 5", "wrong wheel sign: time to converge below 2 deg (s)", "corrected by b",
-        converge_time(r2.t_s, e2, r2.t_s[0]), "", "wheel telemetry sign flipped")
+        converge_time(r2.t_s, e2, r2.t_s[0]), (), "wheel telemetry sign flipped")
     row("Fig 5", "wrong wheel sign: peak |b_y| (deg/s) / median error after 1-RPO (deg)", "large b_y",
         f"{np.degrees(np.max(np.abs(r2.b_rps[:, 1]))):.3g} / {med(e2[r2.t_s > acq_end + 600]):.3g}")
 
@@ -231,17 +242,17 @@ def main() -> None:
     e_nb, _ = errors_deg(sa, r_nb)
     e_full, _ = errors_deg(sa, r)
     row("Fig 8", "no b: median error (deg) [full filter beside]", "degrades",
-        f"{med(e_nb):.3g} [{med(e_full):.3g}]", "", f"re-inits {int(c_nb['reinit_divergence'])}")
+        f"{med(e_nb):.3g} [{med(e_full):.3g}]", (), f"re-inits {int(c_nb['reinit_divergence'])}")
 
     # Figure 10: TAM only from zero initial conditions
     r10, c10, _ = run(s705, mode="tam_only", initialiser="zero")
     e10, _ = errors_deg(sa, r10)
     t10 = converge_time(r10.t_s, e10, r10.t_s[0])
-    row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10, "",
+    row("Fig 10", "TAM only, zero IC: time to converge below 2 deg (s)", "~1000 s", t10, (),
         f"divergence re-inits (by the DA) {int(c10['reinit_divergence'])}")
     m = r10.t_s > r10.t_s[0] + 1000.0
     row("Fig 10", "TAM only, zero IC: median error after 1000 s (deg)", "1.5 (0.1 simulated)",
-        med(e10[m]), "< 1 deg")
+        med(e10[m]), ("rtsf_tam_only",))
     row("Fig 10", "TAM only, zero IC: median rate error after 1000 s (deg/s)", "0.01",
         med(rate_err_dps(sa, r10)[m]))
     triad_vs_rtsf("sun_acquisition", sa, r)
@@ -272,8 +283,8 @@ def main() -> None:
     dw = float(np.interp(r3.t_s[n3 - 1], ec.truth.t_s, ec.truth.wheel_speed_rps)) - w0
     implied = -np.degrees(RtsfConfig().wheel_inertia_kgm2 * dw / RtsfConfig().inertia_diag_kgm2[1])
     row("Fig 3", "constant wheel: extra sum of b_y vs the true w_y change from the wheel (deg/s)",
-        "~0.01 both, sign of eq 6", f"{extra:.3g} vs {implied:.3g}", "opposite signs (eq 8: w - b)",
-        "b_y sums minus the real-wheel run's")
+        "~0.01 both, sign of eq 6", f"{extra:.3g} vs {implied:.3g}", ("rtsf_wheel_sign",),
+        "b_y sums minus the real-wheel run's", values=(extra, implied))
 
     # Figure 11: DA solution counts over the eclipse, and accuracy of the chosen solution
     cfg = RtsfConfig()
@@ -307,7 +318,7 @@ def main() -> None:
 
     # Figure 12: TAM-only RTSF in eclipse from zero IC vs the DA
     tam_only = {**s_ec, "fss": None}
-    for init, paper, target in [("zero", "slow (~1000 s)", ""), ("da", "much faster (~400 s)", "< 300 s")]:
+    for init, paper, target in [("zero", "slow (~1000 s)", ()), ("da", "much faster (~400 s)", ("rtsf_da",))]:
         r12, c12, _ = run(tam_only, mode="tam_only", initialiser=init)
         e12, _ = errors_deg(ec, r12)
         row("Fig 12", f"TAM only in eclipse, {init}: time to converge below 2 deg (s from data start)", paper,
@@ -325,12 +336,13 @@ def main() -> None:
     q_t = truth_at(co.truth.t_s, co.truth.q_gei_body, free.t_s)
     pitch_triad = np.abs(np.degrees(axis_errors_rad(free.q_gei_body, q_t)[:, 1]))
     row("Fig 9", "co-alignment (sun-B < 5 deg): TRIAD peak |pitch error| (deg)", "~25",
-        float(np.nanmax(pitch_triad[near])) if near.any() else math.nan, "", "TRIAD with gating disabled")
+        float(np.nanmax(pitch_triad[near])) if near.any() else math.nan, (), "TRIAD with gating disabled")
     row("Fig 9", "co-alignment (sun-B < 5 deg): RTSF peak |pitch error| (deg)", "nearly flat",
-        peak_pitch_deg(co, r9, free.t_s[near]), "< 1 deg", "TAM calibration states (tam_calibration)")
+        peak_pitch_deg(co, r9, free.t_s[near]), ("rtsf_coalignment",),
+        "TAM calibration states (tam_calibration)")
     r9p, _, _ = run(streams_of(co), tam_calibration=False)
     row("Fig 9", "co-alignment (sun-B < 5 deg): peak |pitch error|, the paper's TAM model (deg)", "-",
-        peak_pitch_deg(co, r9p, free.t_s[near]), "",
+        peak_pitch_deg(co, r9p, free.t_s[near]), (),
         "tam_calibration false: the whole TAM error white in R (seed 002 section 4)")
     fold = np.minimum(ang, 180.0 - ang)
     wide = free.sun_measured & ~free.in_eclipse & (fold >= 5.0) & (fold < 15.0)
@@ -338,7 +350,7 @@ def main() -> None:
     row("Fig 9", "sun-B 5-15 deg: peak |pitch error|, TRIAD / RTSF (deg)", "-",
         f"{np.nanmax(pitch_triad[wide]):.3g} / {np.nanmax(np.abs(ax9[wide_r, 1])):.3g}"
         if wide.any() else "n/a",
-        "", "pitch from the TAM alone, its ~3 mG systematic error / sin(sun-B)")
+        (), "pitch from the TAM alone, its ~3 mG systematic error / sin(sun-B)")
     triad_vs_rtsf("coalignment", co, r9)
 
     # ------------------------------------------------------------ PASS53: nominal day
@@ -353,26 +365,26 @@ def main() -> None:
     nees = nees_of(ax53, r53)
     lo, hi = 0.2158, 9.348  # chi-square 3 dof, 2.5 % and 97.5 %
     row("NEES", "attitude NEES: fraction inside the 95 % bounds [0.216, 9.35]", "-",
-        float(np.mean((nees > lo) & (nees < hi))), "0.95")
-    row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)), "3")
+        float(np.mean((nees > lo) & (nees < hi))), ("rtsf_nees",))
+    row("NEES", "attitude NEES: mean (3 = consistent)", "-", float(np.mean(nees)))
     r53p, _, _ = run(s53, tam_calibration=False)
     nees_p = nees_of(errors_deg(orr, r53p)[1], r53p)
     row("NEES", "attitude NEES, the paper's TAM model: fraction inside / mean", "-",
-        f"{np.mean((nees_p > lo) & (nees_p < hi)):.3g} / {np.mean(nees_p):.3g}", "",
+        f"{np.mean((nees_p > lo) & (nees_p < hi)):.3g} / {np.mean(nees_p):.3g}", (),
         "tam_calibration false")
     inst = orr.scenario.sensors.tam
     for j, ax in enumerate("xyz"):
         mis_note = ("consider state: not estimated (filter module doc)" if ax == "y" else "")
         row("TAM cal", f"{ax}: bias (nT), scale factor (%), misalignment (deg): estimated", "-",
             f"{c53[f'tam_cal_bias_{ax}_nT']:.0f}, {c53[f'tam_cal_scale_{ax}_pct']:.2f}, "
-            f"{c53[f'tam_cal_misalignment_{ax}_deg']:.2f}", "", mis_note)
+            f"{c53[f'tam_cal_misalignment_{ax}_deg']:.2f}", (), mis_note)
         row("TAM cal", f"{ax}: bias (nT), scale factor (%), misalignment (deg): the instrument", "-",
             f"{inst.bias_T[j] * 1e9:.0f}, {inst.scale_factor_error[j] * 100:.2f}, "
-            f"{inst.misalignment_deg[j]:.2f}", "", "the simulator's TAM (truth; never read by the filter)")
+            f"{inst.misalignment_deg[j]:.2f}", (), "the simulator's TAM (truth; never read by the filter)")
     acs53, q_t53 = triad_of(orr)
     pitch_t53 = np.degrees(axis_errors_rad(acs53.q_gei_body, q_t53)[~acs53.coast, 1])
     row("Pitch", "orr_nominal: mean pitch error outside coast, TRIAD / RTSF (deg)", "-",
-        f"{np.nanmean(pitch_t53):.3g} / {np.nanmean(ax53[:, 1]):.3g}", "",
+        f"{np.nanmean(pitch_t53):.3g} / {np.nanmean(ax53[:, 1]):.3g}", (),
         f"the TAM's misalignment about the FSS boresight, {inst.misalignment_deg[1]:+.2f} deg, "
         "turns every estimate's pitch (opposite sign)")
     row("NIS", "FSS NIS per dof (mean; 1 = consistent)", "-",
@@ -380,7 +392,8 @@ def main() -> None:
     row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-",
         c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
     row("Speed", f"batch: seconds per simulated day (load {load:.1f} on 2 cores)", "real time", el / days,
-        "< 5 s", "median of 3 runs of the nominal day; the machine reference row below scales it")
+        ("rtsf_day", "rtsf_day_fast"),
+        "median of 3 runs of the nominal day; the machine reference row below scales it")
     n_in = sum(len(v) for v in s53.values())
     row("Speed", "core throughput, input samples per second (batch = node delivery)", "-", n_in / el)
     triad_vs_rtsf("orr_nominal", orr, r53)
@@ -399,7 +412,7 @@ def main() -> None:
     m53 = r53.t_s > r53.t_s[0] + 600.0
     corr0 = float(np.corrcoef(mu_53[m53], base[m53])[0, 1])
     row("Fig 6", "correlation |b| vs |dipole|: MTA scale error 1.3 [no error]", "in phase",
-        f"{corr:.3g} [{corr0:.3g}]", "> no error")
+        f"{corr:.3g} [{corr0:.3g}]", ("rtsf_mta_correlation",), values=(corr, corr0))
     active = mu_i > np.percentile(mu_i, 75)
     row("Fig 6", "mean |b| with the torquers most / least active (deg/h)", "~1 deg/h",
         f"{bmag[m6 & active].mean():.3g} / {bmag[m6 & ~active].mean():.3g}")
@@ -442,10 +455,10 @@ def main() -> None:
                 fr, _, near_i = coalignment_epochs(day)
                 peaks.append(peak_pitch_deg(day, r_i, fr.t_s[near_i]))
     row("TAM draws", f"orr_nominal 6 h, {n_inst} drawn TAMs: RTSF median below TRIAD's (count)", "-",
-        f"{wins} of {n_inst}", "", "median margin TRIAD - RTSF "
+        f"{wins} of {n_inst}", (), "median margin TRIAD - RTSF "
         f"{np.median(margins):.3g} deg (min {np.min(margins):.3g}); TamParams.with_drawn_calibration")
     row("TAM draws", f"coalignment 6 h, {n_inst} drawn TAMs: RTSF peak |pitch error| (deg), worst", "-",
-        float(np.nanmax(peaks)), "< 1 deg", f"each: {', '.join(f'{x:.2f}' for x in peaks)}")
+        float(np.nanmax(peaks)), ("rtsf_coalignment_drawn",), f"each: {', '.join(f'{x:.2f}' for x in peaks)}")
 
     # ------------------------------------------------------------ speed of the steps
     rng = np.random.default_rng(9)
@@ -475,11 +488,11 @@ def main() -> None:
         v, hm = tam_calibrated_model(q, b0, cal)
         joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True, consider=6 + TAM_CAL_BORESIGHT)
     us_upd = (time.perf_counter() - t0) / n * 1e6
-    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, "",
+    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, (),
         f"{n_state} states")
-    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd, "", f"{n_state} states")
+    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd, (), f"{n_state} states")
     row("Speed", "machine reference: ns per iteration of a plain Python float loop, before the "
-        "batch runs / at the end", "-", f"{ref_before:.0f} / {reference_ns_per_iteration():.0f}", "",
+        "batch runs / at the end", "-", f"{ref_before:.0f} / {reference_ns_per_iteration():.0f}", (),
         "bench/machine.py: the speed rows scale with it")
 
     OUT.mkdir(exist_ok=True)
@@ -489,7 +502,8 @@ def main() -> None:
              "Produced by `python bench/rtsf_paper.py`; definitions in its docstring.", "",
              "| figure | quantity | paper | ours | target | note |", "|---|---|---|---|---|---|"]
     cells = ("figure", "quantity", "paper", "ours", "target", "note")
-    lines += ["| " + " | ".join(str(r[c]).replace("|", "\\|") for c in cells) + " |" for r in ROWS]
+    lines += ["| " + " | ".join(str({**r, "target": t}[c]).replace("|", "\\|") for c in cells) + " |"
+              for r, t in zip(ROWS, TARGET_COLUMN, strict=True)]
     (OUT / "rtsf_paper.md").write_text("\n".join(lines) + "\n")
 
 
