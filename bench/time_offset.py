@@ -37,8 +37,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
 offset_day = importlib.import_module("offset_days").offset_day
 
+from targets import TARGETS  # noqa: E402
+
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy  # noqa: E402
 from sampex_att_ros.core.ground.time_offset import estimate_time_offset  # noqa: E402
+
+#: The target of a day's estimate (bench/targets.py): |estimate - injected day mean| below it.
+TARGET = TARGETS["time_offset"]
 
 MAKER_DAYS = (120, 200, 240, 260, 275, 290, 300, 310)
 SIM_DAYS = (250, 280, 300, 312)
@@ -123,7 +128,8 @@ def main() -> None:
         if err.size:
             summary.append(
                 f"{kind}: max |constant error| {np.nanmax(err):.2f} s over {err.size} days "
-                f"(requirement 1 s); {int(np.sum(err < 1.0))} of {err.size} within 1 s"
+                f"(target {TARGET.text}, {TARGET.source}); {sum(TARGET.met(float(e)) for e in err)} of "
+                f"{err.size} within it"
             )
     text = "\n".join(lines) + "\n\n" + "\n".join(summary)
     print(text)
