@@ -50,11 +50,8 @@ def _missed_rows_of_doc(text: str) -> list[tuple[str, str, str]]:
     """(bench, figure, measured) of every table row of docs/results.md marked miss."""
     rows, bench = [], ""
     for line in text.splitlines():
-        head = re.match(r"## (\S+) \(`bench/", line)
-        if head:
-            bench = head.group(1)
-        elif line.startswith("## "):
-            bench = "no bench"
+        if line.startswith("## "):
+            bench = line[3:] if " " not in line[3:] else "no bench"
         if line.startswith("| ") and "| **miss** |" in line:
             cells = [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", line)[1:-1]]
             measured = "not measured" if bench == "no bench" else cells[1]

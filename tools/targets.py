@@ -260,14 +260,20 @@ def document(rows: Sequence[Row], results: Path = RESULTS) -> str:
     ]
     benches = sorted(p.stem for p in results.glob("*.json"))
     order = list(dict.fromkeys([t.bench for t in TARGETS.values() if t.bench] + benches))
+    lines += ["", "| bench | target rows | pass | miss |", "|---|---|---|---|"]
+    for bench in [*order, None]:
+        mine = [r for r in rows if r.target.bench == bench]
+        if mine:
+            n = sum(r.status == PASS for r in mine)
+            name = f"[{bench}](#{bench})" if bench else "[no bench yet](#targets-no-bench-measures-yet)"
+            lines.append(f"| {name} | {len(mine)} | {n} | {len(mine) - n} |")
     for bench in order:
         mine = [r for r in rows if r.target.bench == bench]
-        lines += ["", f"## {bench} (`bench/{bench}.py`)", ""]
         about = _bench_line(bench)
+        lines += ["", f"## {bench}", "", f"`bench/{bench}.py`: " + (about or "")]
         table = results / f"{bench}.md"
-        lines.append((f"{about} " if about else "")
-                     + (f"Full tables: [bench/results/{bench}.md](../bench/results/{bench}.md)."
-                        if table.exists() else "No results yet."))
+        lines[-1] += (f" Full tables: [bench/results/{bench}.md](../bench/results/{bench}.md)."
+                      if table.exists() else " No results yet.")
         if not mine:
             lines += ["", "No target."]
             continue
