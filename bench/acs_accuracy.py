@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.acs.config import AcsConfig
+from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps

@@ -46,7 +46,8 @@ from typing import Any
 import numpy as np
 from machine import reference_ns_per_iteration
 
-from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.acs.config import AcsConfig
+from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
 from sampex_att_ros.core.rtsf.da import da_solutions
 from sampex_att_ros.core.rtsf.filter import RtsfFilter

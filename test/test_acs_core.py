@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs.processor import (
+from sampex_att_ros.core.acs.config import (
     REASON_BAD_INPUT,
     REASON_NO_EPHEMERIS,
     REASON_NO_SUN,
@@ -21,14 +21,11 @@ from sampex_att_ros.core.acs.processor import (
     REASON_SUN_B_SUNLIT,
     AcsConfig,
     AcsConfigError,
-    AcsOutput,
-    AcsProcessor,
-    acs_from_streams,
-    run_acs,
 )
-from sampex_att_ros.core.acs.stream import AcsStream, run_streams
-from sampex_att_ros.core.acs.triad import triad_q
+from sampex_att_ros.core.acs.processor import AcsOutput, AcsProcessor, run_acs
+from sampex_att_ros.core.acs.stream import AcsStream, acs_from_streams, run_streams
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
+from sampex_att_ros.core.kit.triad import triad_q
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 
-from sampex_att_ros.core.acs.processor import AcsConfig
+from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.io.streams import TOPIC_TYPES
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.io.timestamps import stamp_ns, stamp_to_t_s, t_s_to_stamp

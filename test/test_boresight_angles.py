@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.ground.pointing import boresight_angles
+from sampex_att_ros.core.ground.pointing import boresight_angles, boresight_angles_one
 
 R_EQ = np.array([[7.0e6, 0.0, 0.0]])  # on the equator, 0 deg longitude in GEI
 IDENT = np.array([[0.0, 0.0, 0.0, 1.0]])
@@ -55,3 +55,23 @@ def test_bad_rows_are_nan_not_errors() -> None:
     b = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
     pitch, zen, az = boresight_angles(q, r, b)
     assert np.isfinite(pitch[0]) and np.isnan(pitch[1]) and np.isnan(zen[1]) and np.isnan(az[1])
+
+
+def test_one_record_form_matches_the_stack_form() -> None:
+    """:func:`boresight_angles_one` (plain floats, the ground correction's per-sample path)."""
+    rng = np.random.default_rng(20)
+    n = 200
+    qs = Rotation.random(n, random_state=3).as_quat()
+    r = rng.normal(size=(n, 3)) * 7e6
+    b = rng.normal(size=(n, 3)) * 3e-5
+    bore: tuple[float, float, float] = (0.3, 0.1, 0.95)
+    want = np.stack(boresight_angles(qs, r, b, bore), axis=1)
+    norm = float(np.linalg.norm(bore))
+    for k in range(n):
+        q0, q1, q2, q3 = qs[k].tolist()
+        r0, r1, r2 = r[k].tolist()
+        b0, b1, b2 = b[k].tolist()
+        got = boresight_angles_one((q0, q1, q2, q3), (r0, r1, r2), (b0, b1, b2),
+                                   (bore[0] / norm, bore[1] / norm, bore[2] / norm))
+        assert np.allclose(got, want[k], atol=1e-10)
+    assert all(np.isnan(boresight_angles_one(None, (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0))))

@@ -11,15 +11,12 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body
+from sampex_att_ros.core.kit.quat import Quat, Vec3, rot_gei_to_body
 from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import ControlParams
 from sampex_att_ros.sim.dynamics import (
-    Quat,
-    Vec3,
     angular_momentum_gei,
     propagate,
-    quat_rotate,
-    quat_rotate_inverse,
     rotational_kinetic_energy,
     steady_spin_omega,
 )
@@ -42,17 +39,6 @@ W0 = np.radians([0.6, 0.3, -0.4])  # PB705-like rates, rad/s
 
 def _rel(l_gei: np.ndarray) -> float:
     return float(np.max(np.linalg.norm(l_gei - l_gei[0], axis=1)) / np.linalg.norm(l_gei[0]))
-
-
-def test_quat_rotate_matches_scipy() -> None:
-    rng = np.random.default_rng(3)
-    for _ in range(20):
-        q = Rotation.random(random_state=rng).as_quat()
-        v = rng.normal(size=3)
-        qt: Quat = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
-        vt: Vec3 = (float(v[0]), float(v[1]), float(v[2]))
-        np.testing.assert_allclose(quat_rotate(qt, vt), Rotation.from_quat(q).apply(v), atol=1e-14)
-        np.testing.assert_allclose(quat_rotate_inverse(qt, vt), rotate_gei_to_body(q, v)[0], atol=1e-14)
 
 
 def test_momentum_conserved_torque_free_constant_wheel() -> None:
@@ -125,7 +111,7 @@ def test_external_torque_path_sign() -> None:
     n_gei = np.array([2e-4, -1e-4, 3e-4])
 
     def torque(q: Quat, frac: float) -> Vec3:
-        v = quat_rotate_inverse(q, (float(n_gei[0]), float(n_gei[1]), float(n_gei[2])))
+        v = rot_gei_to_body(q, (float(n_gei[0]), float(n_gei[1]), float(n_gei[2])))
         return v
 
     q, w, h = propagate(Q0, W0, H_NOM, inertia_kgm2=INERTIA, dt_s=1.0, n_steps=1000, torque_fn=torque)

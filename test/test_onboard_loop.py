@@ -24,7 +24,6 @@ from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.engine import SimDay, simulate
-from sampex_att_ros.sim.onboard import body_rate_between, propagate_body_rate, triad_quat
 from sampex_att_ros.sim.pointing import (
     RAM_CONSTRAINT_DROPPED_T_S,
     PointingMode,
@@ -143,28 +142,6 @@ def test_ram_constraint_is_dropped_late_in_1996() -> None:
     assert ModeSegment(after.start_s, PointingMode.MORR_RAM).ram_constrained()
     assert not ModeSegment(before.start_s, PointingMode.MORR_NORAM).ram_constrained()
     assert not ModeSegment(before.start_s, PointingMode.ORR, ram_avoidance=False).ram_constrained()
-
-
-def _vec(rng: np.random.Generator, scale: float = 1.0) -> tuple[float, float, float]:
-    x, y, z = (scale * rng.normal(size=3)).tolist()
-    return (x, y, z)
-
-
-def test_scalar_triad_and_propagation_match_their_definitions() -> None:
-    from sampex_att_ros.core.acs.triad import triad_q
-
-    rng = np.random.default_rng(4)
-    for _ in range(20):
-        sb, bb, sr, br = (_vec(rng) for _ in range(4))
-        q = np.array(triad_quat(sb, bb, sr, br))
-        ref = triad_q(sun_body=sb, b_body=bb, sun_ref=sr, b_ref=br)[0]
-        assert abs(abs(float(np.dot(q, ref))) - 1.0) < 1e-12
-        w = _vec(rng, 1e-2)
-        q0 = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
-        w = (float(w[0]), float(w[1]), float(w[2]))
-        q1 = propagate_body_rate(q0, w, 5.0)
-        np.testing.assert_allclose(body_rate_between(q0, q1, 5.0), w, atol=1e-12)
-    assert triad_quat((0.0, 1.0, 0.0), (0.0, 2.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)) is None
 
 
 def test_spinning_continues_in_coast() -> None:

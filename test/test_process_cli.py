@@ -10,7 +10,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.core.acs.processor import AcsConfig, AcsConfigError, acs_from_streams
+from sampex_att_ros.core.acs.config import AcsConfig, AcsConfigError
+from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.streams import stream

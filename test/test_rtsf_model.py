@@ -12,12 +12,12 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.astro.frames import attitude_matrix, fss_angles
+from sampex_att_ros.core.astro.frames import fss_angles
+from sampex_att_ros.core.kit.quat import q_exp, q_mul
 from sampex_att_ros.core.rtsf.model import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
     apply_correction,
-    attitude_matrix_1,
     cross3,
     discrete_process_noise,
     error_dynamics_matrix,
@@ -29,8 +29,6 @@ from sampex_att_ros.core.rtsf.model import (
     propagate_augmented_covariance,
     propagate_dynamic,
     propagate_kinematic,
-    quat_from_rotvec,
-    quat_mul,
     tam_calibrated_model,
     tam_calibration_matrix,
     tam_model,
@@ -45,16 +43,15 @@ def _rand_q() -> np.ndarray:
     return np.asarray(Rotation.random(random_state=RNG).as_quat())
 
 
-def test_quaternion_helpers_match_scipy() -> None:
+def _rotated(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
+    """``q * exp(rotvec)`` (Hamilton) as an array."""
+    x, y, z, w = q.tolist()
+    v0, v1, v2 = rotvec.tolist()
+    return np.array(q_mul((x, y, z, w), q_exp((v0, v1, v2))))
+
+
+def test_cross3_matches_numpy() -> None:
     for _ in range(20):
-        p, q = _rand_q(), _rand_q()
-        ref = (Rotation.from_quat(p) * Rotation.from_quat(q)).as_quat()
-        got = quat_mul(p, q)
-        assert np.allclose(got, ref) or np.allclose(got, -ref)
-        assert np.allclose(attitude_matrix_1(p), attitude_matrix(p)[0], atol=1e-14)
-        v = RNG.normal(size=3)
-        assert np.allclose(Rotation.from_quat(quat_from_rotvec(v)).as_rotvec(),
-                           Rotation.from_rotvec(v).as_rotvec())
         a, b = RNG.normal(size=3), RNG.normal(size=3)
         assert np.allclose(cross3(a, b), np.cross(a, b))
 
@@ -94,7 +91,7 @@ def test_propagation_jacobian_against_finite_differences() -> None:
         eps = 1e-6
         x0 = np.zeros(6)
         x0[k] = eps
-        q_hat = quat_mul(q_true0, quat_from_rotvec(x0[:3]))
+        q_hat = _rotated(q_true0, x0[:3])
         q_true = q_true0.copy()
         n = 2000
         h = dt / n
@@ -114,8 +111,8 @@ def _fd_measurement(fun: Callable[[np.ndarray], np.ndarray], q: np.ndarray, eps:
     for k in range(3):
         d = np.zeros(3)
         d[k] = eps
-        plus = fun(quat_mul(q, quat_from_rotvec(d)))
-        minus = fun(quat_mul(q, quat_from_rotvec(-d)))
+        plus = fun(_rotated(q, d))
+        minus = fun(_rotated(q, -d))
         cols.append(-(plus - minus) / (2 * eps))
     return np.stack(cols, axis=1)
 
@@ -229,7 +226,7 @@ def test_correction_undoes_the_error_of_eqs_12_and_17() -> None:
     alpha is the axis error of core.scoring."""
     q_true = _rand_q()
     alpha = np.radians([1.0, -2.0, 0.5])
-    q_hat = quat_mul(q_true, quat_from_rotvec(alpha))
+    q_hat = _rotated(q_true, alpha)
     assert np.allclose(axis_errors_rad(q_hat, q_true)[0], alpha, atol=1e-12)
     b_true = np.array([1e-4, 2e-4, -3e-4])
     db = np.array([1e-5, -1e-5, 2e-5])

@@ -16,14 +16,14 @@ import pytest
 from ahrs.filters import QUEST, TRIAD, Davenport
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs.triad import (
+from sampex_att_ros.core.astro.frames import attitude_matrix, rotation_angle_rad
+from sampex_att_ros.core.kit.triad import (
     davenport_q,
     quest_q,
     sun_b_angle_rad,
     triad_matrix,
     triad_q,
 )
-from sampex_att_ros.core.astro.frames import attitude_matrix, rotation_angle_rad
 
 N_CASES = 1000
 

@@ -60,7 +60,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .dynamics import Vec3
+from ..core.kit.quat import Vec3
 from .errors import SimError
 
 __all__ = [

@@ -14,7 +14,8 @@ Equations (body = sampex_body, q = q_gei_body in ROS order (x, y, z, w)):
   reaction ``-tau_w`` on the body appears through ``w = I^-1 (L_b - h)``.
 
 The hot-loop functions take and return plain float tuples (measured faster than small numpy
-arrays for 3- and 4-vectors); the ``*_stack`` helpers are vectorised for tests and reports.
+arrays for 3- and 4-vectors), with the quaternion algebra of :mod:`sampex_att_ros.core.kit.quat`;
+the ``*_stack`` helpers are vectorised for tests and reports.
 """
 
 from __future__ import annotations
@@ -28,31 +29,25 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
+from ..core.kit.quat import Mat33, Quat, Vec3, rot_body_to_gei, rot_gei_to_body
 from .errors import SimError
 
 __all__ = [
-    "Quat",
-    "Vec3",
     "angular_momentum_gei",
     "inverse_inertia_tuple",
     "omega_from_momentum",
     "propagate",
-    "quat_rotate",
-    "quat_rotate_inverse",
     "rk4_step",
     "rotational_kinetic_energy",
     "steady_spin_omega",
 ]
 
-Vec3 = tuple[float, float, float]
-Quat = tuple[float, float, float, float]
-Mat9 = tuple[float, float, float, float, float, float, float, float, float]
 TorqueFn = Callable[[Quat, float], Vec3]
 """External body torque (N m) as a function of the stage attitude and the stage time
 fraction in [0, 1] within the step."""
 
 
-def inverse_inertia_tuple(inertia: ArrayLike) -> Mat9:
+def inverse_inertia_tuple(inertia: ArrayLike) -> Mat33:
     """Row-major inverse of a (3, 3) inertia tensor as 9 floats."""
     inv = np.linalg.inv(np.asarray(inertia, dtype=np.float64)).ravel()
     return (
@@ -62,29 +57,9 @@ def inverse_inertia_tuple(inertia: ArrayLike) -> Mat9:
     )  # fmt: skip
 
 
-def quat_rotate(q: Quat, v: Vec3) -> Vec3:
-    """``R(q) v`` (body -> GEI) for a unit quaternion (x, y, z, w)."""
-    x, y, z, w = q
-    vx, vy, vz = v
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    return (
-        vx + w * tx + (y * tz - z * ty),
-        vy + w * ty + (z * tx - x * tz),
-        vz + w * tz + (x * ty - y * tx),
-    )
-
-
-def quat_rotate_inverse(q: Quat, v: Vec3) -> Vec3:
-    """``R(q)^T v`` (GEI -> body, i.e. ``A v`` of the seeds) for a unit quaternion."""
-    x, y, z, w = q
-    return quat_rotate((-x, -y, -z, w), v)
-
-
-def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat9, torque: Vec3) -> tuple[Quat, Vec3, Vec3]:
+def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33, torque: Vec3) -> tuple[Quat, Vec3, Vec3]:
     """(dq/dt, dL_gei/dt, w_body) at one stage (eqs 1, 4, 5)."""
-    lbx, lby, lbz = quat_rotate_inverse(q, l_gei)
+    lbx, lby, lbz = rot_gei_to_body(q, l_gei)
     lby -= h
     wx = inv_i[0] * lbx + inv_i[1] * lby + inv_i[2] * lbz
     wy = inv_i[3] * lbx + inv_i[4] * lby + inv_i[5] * lbz
@@ -96,7 +71,7 @@ def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat9, torque: Vec3) -> tu
         0.5 * (w * wz + x * wy - y * wx),
         -0.5 * (x * wx + y * wy + z * wz),
     )
-    return dq, quat_rotate(q, torque), (wx, wy, wz)
+    return dq, rot_body_to_gei(q, torque), (wx, wy, wz)
 
 
 def rk4_step(
@@ -105,7 +80,7 @@ def rk4_step(
     h: float,
     dt: float,
     wheel_torque: float,
-    inv_i: Mat9,
+    inv_i: Mat33,
     torque_fn: TorqueFn | None,
 ) -> tuple[Quat, Vec3, float]:
     """One classical RK4 step of (q, L_gei, h); q is renormalised at the end.
@@ -152,7 +127,7 @@ def rk4_step(
     return q_new, l_new, h3
 
 
-def omega_from_momentum(q: Quat, l_gei: Vec3, h: float, inv_i: Mat9) -> Vec3:
+def omega_from_momentum(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33) -> Vec3:
     """Body rate ``w = I^-1 (R(q)^T L_gei - h y)`` (eq 5 inverted), rad/s."""
     return _derivative(q, l_gei, h, inv_i, (0.0, 0.0, 0.0))[2]
 

@@ -49,7 +49,9 @@ from typing import Any, TypeVar, cast
 
 import numpy as np
 
-from sampex_att_ros.core.acs.processor import AcsConfig, AcsOutput, acs_from_streams
+from sampex_att_ros.core.acs.config import AcsConfig
+from sampex_att_ros.core.acs.processor import AcsOutput
+from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.astro.eclipse import in_eclipse as eclipse_flag
 from sampex_att_ros.core.astro.ephemeris import geodetic_from_gei, propagate
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body

@@ -17,14 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sampex_att_ros.core.acs.processor import (
+from sampex_att_ros.core.acs.config import (
     REASON_BAD_INPUT,
     REASON_NO_EPHEMERIS,
     REASON_NO_SUN,
     REASON_SUN_B_ECLIPSE,
     REASON_SUN_B_SUNLIT,
-    AcsOutput,
 )
+from sampex_att_ros.core.acs.processor import AcsOutput
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.streams.truth import (

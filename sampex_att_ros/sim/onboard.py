@@ -20,12 +20,16 @@ truth loop of :mod:`.truth`:
    definition of the sensor models.  The TAM reading contains the field of the rods in
    force at the reading (the dipole commanded at the previous step) and is compensated
    with it (seed 000 App. B);
-2. the ACS solution as :class:`sampex_att_ros.core.acs.processor.AcsProcessor` makes it
-   (held sunline in eclipse, coast gating, TRIAD): written again here with plain floats
-   because it runs once per step (measured: one ``AcsProcessor.process`` call of one
-   sample costs ~570 us, 49 s a day; a whole :meth:`OnboardAcs.update` here ~19 us).
-   test/test_onboard_loop.py checks that the attitude the controller used equals the
-   core ACS output on the same readings;
+2. the ACS solution by the rules of :class:`sampex_att_ros.core.acs.processor.AcsProcessor`,
+   applied with its own functions: the held sunline's age limit
+   (:func:`~sampex_att_ros.core.acs.processor.sun_hold_limit_s`), the coast gate on the
+   modelled sun-B angle (:func:`~sampex_att_ros.core.acs.processor.coast_gated`, both
+   evaluated for the whole grid beforehand) and the TRIAD of the attitude kit
+   (:func:`sampex_att_ros.core.kit.triad.triad`, the kernel of the processor's
+   ``triad_q``), one sample per step: the processor itself takes chunks (one
+   ``AcsProcessor.process`` call of one sample costs ~570 us, 49 s a day; a whole
+   :meth:`OnboardAcs.update` here ~19 us).  test/test_onboard_loop.py checks that the
+   attitude the controller used equals the core ACS output on the same readings;
 3. the rate estimate (no gyros): a second-order tracking loop on the TRIAD solutions
    (ASSUMED: the flight rate estimator is not described in the seeds).  With the
    residual ``r`` = rotation vector from the tracker's propagated attitude to the TRIAD
@@ -56,19 +60,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.acs.config import AcsConfig
-from ..core.acs.triad import sun_b_angle_rad
+from ..core.acs.processor import coast_gated, sun_hold_limit_s
 from ..core.arrays import BoolArray, FloatArray, IntArray
+from ..core.kit.quat import (
+    Quat,
+    Vec3,
+    body_rate_between,
+    propagate_body_rate,
+    rot_body_to_gei,
+    rot_gei_to_body,
+    unit,
+)
+from ..core.kit.triad import sun_b_angle_rad, triad
 from ..core.streams.ps_interp import interpolate_ps
 from ..core.streams.records import PsSets
-from .dynamics import Quat, Vec3, inverse_inertia_tuple, quat_rotate, quat_rotate_inverse
+from .dynamics import inverse_inertia_tuple
 from .errors import SimError
 from .sensors import FssParams, SensorConfig, TamParams
 
 __all__ = ["OnboardAcs", "OnboardEstimatorParams", "OnboardInputs", "onboard_inputs"]
-
-#: |s x b| below this makes the TRIAD degenerate (as core.acs.triad).
-_MIN_SIN = 1e-8
-
 
 @dataclass(frozen=True)
 class OnboardEstimatorParams:
@@ -183,10 +193,7 @@ def onboard_inputs(
     nb = g_fss.standard_normal(m)
     nt = g_tam.standard_normal((m, 3))
     sun_m, b_m, ecl, valid = interpolate_ps(ps_all, t_onboard_s, max_gap_s=acs.ps_max_gap_s)
-    with np.errstate(invalid="ignore"):
-        angle = sun_b_angle_rad(sun_m, b_m)
-        lim = np.where(ecl, math.radians(acs.coast_eclipse_deg), math.radians(acs.coast_sunlit_deg))
-        gated = acs.gating_enabled & ((angle < lim) | (angle > math.pi - lim))
+    gated = coast_gated(sun_b_angle_rad(sun_m, b_m), ecl, acs)
 
     def grid(values: FloatArray, width: int) -> FloatArray:
         out = np.full((n_grid, width), np.nan)
@@ -219,99 +226,6 @@ def _quantize(x: float, step: float) -> float:
     return x if step <= 0.0 else round(x / step) * step
 
 
-def _quat_from_matrix(r: tuple[float, ...]) -> Quat:
-    """(x, y, z, w), w >= 0, of a row-major rotation matrix (body -> GEI)."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    tr = r00 + r11 + r22
-    if tr > 0.0:
-        s = 2.0 * math.sqrt(1.0 + tr)
-        q = ((r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s, 0.25 * s)
-    elif r00 > r11 and r00 > r22:
-        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
-        q = (0.25 * s, (r01 + r10) / s, (r02 + r20) / s, (r21 - r12) / s)
-    elif r11 > r22:
-        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
-        q = ((r01 + r10) / s, 0.25 * s, (r12 + r21) / s, (r02 - r20) / s)
-    else:
-        s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
-        q = ((r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s)
-    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    sign = 1.0 if q[3] >= 0.0 else -1.0
-    return (sign * q[0] / n, sign * q[1] / n, sign * q[2] / n, sign * q[3] / n)
-
-
-def _cross(a: Vec3, b: Vec3) -> Vec3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _unit(a: Vec3) -> tuple[Vec3, float]:
-    n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-    if n == 0.0:
-        return a, 0.0
-    return (a[0] / n, a[1] / n, a[2] / n), n
-
-
-def triad_quat(sun_body: Vec3, b_body: Vec3, sun_ref: Vec3, b_ref: Vec3) -> Quat | None:
-    """TRIAD (seed 000 section 2, sunline first) as ``q_gei_body``; None if degenerate.
-
-    Plain-float form of :func:`sampex_att_ros.core.acs.triad.triad_q`:
-    ``A = [t1 t2 t3][r1 r2 r3]^T``, ``R(q) = A^T = sum r_i t_i^T``.
-    """
-    t1, _ = _unit(sun_body)
-    t2, st = _unit(_cross(t1, _unit(b_body)[0]))
-    r1, _ = _unit(sun_ref)
-    r2, sr = _unit(_cross(r1, _unit(b_ref)[0]))
-    if not (st > _MIN_SIN and sr > _MIN_SIN):
-        return None
-    t3 = _cross(t1, t2)
-    r3 = _cross(r1, r2)
-    return _quat_from_matrix((
-        r1[0] * t1[0] + r2[0] * t2[0] + r3[0] * t3[0],
-        r1[0] * t1[1] + r2[0] * t2[1] + r3[0] * t3[1],
-        r1[0] * t1[2] + r2[0] * t2[2] + r3[0] * t3[2],
-        r1[1] * t1[0] + r2[1] * t2[0] + r3[1] * t3[0],
-        r1[1] * t1[1] + r2[1] * t2[1] + r3[1] * t3[1],
-        r1[1] * t1[2] + r2[1] * t2[2] + r3[1] * t3[2],
-        r1[2] * t1[0] + r2[2] * t2[0] + r3[2] * t3[0],
-        r1[2] * t1[1] + r2[2] * t2[1] + r3[2] * t3[1],
-        r1[2] * t1[2] + r2[2] * t2[2] + r3[2] * t3[2],
-    ))
-
-
-def _qmul(a: Quat, b: Quat) -> Quat:
-    """Hamilton product a (x) b, (x, y, z, w)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
-
-
-def propagate_body_rate(q: Quat, w: Vec3, dt: float) -> Quat:
-    """``q (x) exp(w dt / 2)``: eq 1 of seed 002 with a constant body rate ``w`` (rad/s)."""
-    th = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * dt
-    if th == 0.0:
-        return q
-    k = math.sin(0.5 * th) / th * dt
-    return _qmul(q, (k * w[0], k * w[1], k * w[2], math.cos(0.5 * th)))
-
-
-def body_rate_between(q0: Quat, q1: Quat, dt: float) -> Vec3:
-    """Constant body rate (rad/s) taking ``q0`` to ``q1`` in ``dt`` (inverse of
-    :func:`propagate_body_rate`, shortest rotation)."""
-    x, y, z, w = _qmul((-q0[0], -q0[1], -q0[2], q0[3]), q1)
-    if w < 0.0:
-        x, y, z, w = -x, -y, -z, -w
-    s = math.sqrt(x * x + y * y + z * z)
-    if s == 0.0:
-        return (0.0, 0.0, 0.0)
-    k = 2.0 * math.atan2(s, w) / (s * dt)
-    return (k * x, k * y, k * z)
-
-
 class OnboardAcs:
     """The simulated ACS's attitude knowledge, stepped by :func:`.truth.simulate_truth`.
 
@@ -324,8 +238,8 @@ class OnboardAcs:
     """
 
     __slots__ = (
-        "_ab", "_bm", "_cm", "_ecl", "_fss", "_gated", "_held", "_held_t", "_in", "_inertia",
-        "_inv_i", "_kq", "_kw", "_l_gei", "_nf", "_nt", "_qf", "_sample", "_sm", "_tam",
+        "_ab", "_bm", "_cm", "_ecl", "_fss", "_gated", "_held", "_held_t", "_hold_s", "_in",
+        "_inertia", "_inv_i", "_kq", "_kw", "_l_gei", "_nf", "_nt", "_qf", "_sample", "_sm", "_tam",
         "_track", "_valid",
         "b_body", "eclipse", "q", "solution", "sun_body", "sun_measured", "w",
     )  # fmt: skip
@@ -340,13 +254,14 @@ class OnboardAcs:
         self._valid: list[bool] = inputs.model_valid.tolist()
         self._ecl: list[bool] = inputs.ps_eclipse.tolist()
         self._gated: list[bool] = inputs.gated.tolist()
+        self._hold_s: list[float] = sun_hold_limit_s(inputs.ps_eclipse, inputs.acs).tolist()
         self._sm: list[list[float]] = inputs.sun_model_gei.tolist()
         self._bm: list[list[float]] = inputs.b_model_gei_T.tolist()
         self._nf: list[list[float]] = inputs.fss_noise.tolist()
         self._nt: list[list[float]] = inputs.tam_noise.tolist()
         self._inertia = tuple(float(v) for v in np.asarray(inertia_kgm2, dtype=np.float64).ravel())
         self._inv_i = inverse_inertia_tuple(inertia_kgm2)
-        self._l_gei: Vec3 = quat_rotate(q0, self._momentum_body(w0, h0_Nms))
+        self._l_gei: Vec3 = rot_body_to_gei(q0, self._momentum_body(w0, h0_Nms))
         tam = inputs.tam
         self._cm = tuple(float(v) for v in tam.calibration_matrix().ravel())
         self._ab = tuple(float(v) for v in tam.coupling().ravel())
@@ -361,7 +276,7 @@ class OnboardAcs:
         self._track = True  # the tracker follows the solutions (false after a coast)
         self.q: Quat = q0
         self.w: Vec3 = w0
-        self.sun_body: Vec3 = quat_rotate_inverse(q0, (0.0, 1.0, 0.0))
+        self.sun_body: Vec3 = rot_gei_to_body(q0, (0.0, 1.0, 0.0))
         self.b_body: Vec3 = (0.0, 0.0, 0.0)
         self.eclipse = False
         self.solution = False
@@ -378,7 +293,7 @@ class OnboardAcs:
 
     def _rate_from_momentum(self, q: Quat, h: float) -> Vec3:
         """``I^-1 (A L_gei - h y)`` (eq 5 inverted), rad/s."""
-        lx, ly, lz = quat_rotate_inverse(q, self._l_gei)
+        lx, ly, lz = rot_gei_to_body(q, self._l_gei)
         ly -= h
         v = self._inv_i
         return (
@@ -398,7 +313,7 @@ class OnboardAcs:
         if not (illumination >= p.illumination_threshold and s_true[1] > 0.0
                 and abs(alpha) <= fov and abs(beta) <= fov):
             return None
-        return _unit((math.tan(alpha), 1.0, math.tan(beta)))[0]
+        return unit((math.tan(alpha), 1.0, math.tan(beta)))
 
     def _read_tam(self, k: int, b_true: Vec3, dipole: Vec3) -> Vec3:
         c, a, p = self._cm, self._ab, self._tam
@@ -432,11 +347,10 @@ class OnboardAcs:
         GEI except for that torque, the rate ``I^-1 (A L - h y)``, so the wheel's own
         torque, which moves momentum between wheel and body, is accounted for.
         """
-        inp = self._in
         self.solution = False
         self.sun_measured = False
         if k > 0:
-            tx, ty, tz = quat_rotate(self._qf, torque_body_Nm)
+            tx, ty, tz = rot_body_to_gei(self._qf, torque_body_Nm)
             lg = self._l_gei
             self._l_gei = (lg[0] + tx * dt_s, lg[1] + ty * dt_s, lg[2] + tz * dt_s)
             w_old = self.w
@@ -445,25 +359,23 @@ class OnboardAcs:
             self.w = self._rate_from_momentum(self._qf, h_Nms)
         if not self._sample[k]:
             return
-        s_true = quat_rotate_inverse(q_true, sun_gei)
-        b_true = quat_rotate_inverse(q_true, b_gei_T)
+        s_true = rot_gei_to_body(q_true, sun_gei)
+        b_true = rot_gei_to_body(q_true, b_gei_T)
         sun = self._read_fss(k, s_true, illumination)
         self.b_body = self._read_tam(k, b_true, dipole_body_Am2)
         self.eclipse = self._ecl[k]
-        cfg = inp.acs
         if sun is not None:
             self._held, self._held_t = sun, t_s
             self.sun_measured = True
             sun_use: Vec3 | None = sun
         else:
-            limit = cfg.sun_hold_max_s if self.eclipse else cfg.sun_hold_sunlit_s
-            sun_use = self._held if t_s - self._held_t <= limit else None
+            sun_use = self._held if t_s - self._held_t <= self._hold_s[k] else None
         q_sol: Quat | None = None
         valid = self._valid[k]
         if valid and sun_use is not None and not self._gated[k]:
             sm = self._sm[k]
             bm = self._bm[k]
-            q_sol = triad_quat(sun_use, self.b_body, (sm[0], sm[1], sm[2]), (bm[0], bm[1], bm[2]))
+            q_sol = triad(sun_use, self.b_body, (sm[0], sm[1], sm[2]), (bm[0], bm[1], bm[2]))
         if q_sol is None:
             self._track = False
         else:
@@ -476,11 +388,11 @@ class OnboardAcs:
             else:
                 self._qf = q_sol
                 self._track = True
-            self._l_gei = quat_rotate(self._qf, self._momentum_body(self.w, h_Nms))
+            self._l_gei = rot_body_to_gei(self._qf, self._momentum_body(self.w, h_Nms))
             self.q = q_sol
             self.solution = True
         if sun is not None:
             self.sun_body = sun
         elif valid:
             sm = self._sm[k]
-            self.sun_body = quat_rotate_inverse(self.q, (sm[0], sm[1], sm[2]))
+            self.sun_body = rot_gei_to_body(self.q, (sm[0], sm[1], sm[2]))

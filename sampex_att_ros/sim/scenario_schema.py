@@ -226,7 +226,7 @@ def _fault_from(ctx: ScenarioReader, cls: Any, data: dict[str, Any], where: str)
 def read_acs(ctx: ScenarioReader, value: Any) -> dict[str, Any]:
     data = ctx.mapping(value, "acs")
     try:
-        from sampex_att_ros.core.acs.processor import AcsConfig
+        from sampex_att_ros.core.acs.config import AcsConfig
     except ImportError:  # pragma: no cover - core.acs.processor ships with the package
         return dict(data)
     defaults = AcsConfig()

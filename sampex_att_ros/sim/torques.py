@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
-from .dynamics import Quat, Vec3, quat_rotate_inverse
+from ..core.kit.quat import Quat, Vec3, rot_gei_to_body
 from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 
 __all__ = ["ExternalTorque", "gravity_gradient_torque", "magnetic_torque"]
@@ -81,7 +81,7 @@ class ExternalTorque:
                 b0[1] + frac * (b1[1] - b0[1]),
                 b0[2] + frac * (b1[2] - b0[2]),
             )
-            bx, by, bz = quat_rotate_inverse(q, bg)
+            bx, by, bz = rot_gei_to_body(q, bg)
             mx, my, mz = self._mu
             tx += my * bz - mz * by
             ty += mz * bx - mx * bz
@@ -93,7 +93,7 @@ class ExternalTorque:
                 r0[1] + frac * (r1[1] - r0[1]),
                 r0[2] + frac * (r1[2] - r0[2]),
             )
-            rx, ry, rz = quat_rotate_inverse(q, rg)
+            rx, ry, rz = rot_gei_to_body(q, rg)
             i = self._i
             ix = i[0] * rx + i[1] * ry + i[2] * rz
             iy = i[3] * rx + i[4] * ry + i[5] * rz

@@ -64,6 +64,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
+from ..core.kit.quat import Quat, Vec3, rot_body_to_gei, rot_gei_to_body
 from .control import (
     ControlParams,
     dump_torque_demand,
@@ -76,16 +77,7 @@ from .control import (
     wheel_rate_torque,
     wheel_speed_hold_torque,
 )
-from .dynamics import (
-    Quat,
-    Vec3,
-    angular_momentum_gei,
-    inverse_inertia_tuple,
-    omega_from_momentum,
-    quat_rotate,
-    quat_rotate_inverse,
-    rk4_step,
-)
+from .dynamics import angular_momentum_gei, inverse_inertia_tuple, omega_from_momentum, rk4_step
 from .errors import ScenarioError, SimError
 from .onboard import OnboardAcs, OnboardInputs
 from .pointing import (
@@ -465,12 +457,12 @@ def simulate_truth(
             out_sol[k] = ob.solution
         else:
             qc, wc = q, w
-            s_b = quat_rotate_inverse(q, s_l[k])
-            b_b = quat_rotate_inverse(q, b_l[k])
+            s_b = rot_gei_to_body(q, s_l[k])
+            b_b = rot_gei_to_body(q, b_l[k])
             eclipse = ill_l[k] < 1.0
         out_qe[k] = qc
         out_we[k] = wc
-        zx, zy, zz = quat_rotate(qc, (0.0, 0.0, 1.0))
+        zx, zy, zz = rot_body_to_gei(qc, (0.0, 0.0, 1.0))
         a1, a2 = e1_l[k], e2_l[k]
         phi_b = math.atan2(zx * a2[0] + zy * a2[1] + zz * a2[2], zx * a1[0] + zy * a1[1] + zz * a1[2])
         if seg_l[k] != seg_cur:

@@ -14,7 +14,7 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
    < 40 deg or > 140 deg in eclipse (seed 000 section 4; the PS eclipse flag
    decides; all parameters);
 3. otherwise solves TRIAD, sunline first, field second (seed 000 section 2;
-   :func:`sampex_att_ros.core.acs.triad.triad_q`);
+   :func:`sampex_att_ros.core.kit.triad.triad_q`);
 4. issues an AS set when the inertial attitude has changed by 1 deg since the
    last one (seed 000 section 3), or, in spin mode, "once every six seconds
    (sometimes a bit less)" (seed 000 section 6): at a sample where the next
@@ -25,8 +25,10 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
 :class:`AcsProcessor` is incremental: it keeps its state (held sunline, last
 solution, last AS set, spin state, latest stamp) across calls, so feeding a
 day in any chunking gives identical outputs.  :func:`run_acs` is one call on a
-fresh processor; the streaming pairing (:mod:`.acs_stream`) and the
-``acs_triad`` node use the same object.
+fresh processor; the streaming pairing (:mod:`.stream`, whose
+:func:`~.stream.acs_from_streams` is the batch path) and the ``acs_triad`` node use the
+same object.  :func:`sun_hold_limit_s` and :func:`coast_gated` are the rules of steps 1
+and 2 on their own; the simulator's onboard ACS applies them too.
 
 Bad input never raises: samples with a non-finite stamp, a duplicate or
 out-of-order stamp (not later than the latest accepted one), or an implausible
@@ -53,32 +55,22 @@ from sampex_att_ros.core.acs.config import (
     REASON_NONE,
     REASON_SUN_B_ECLIPSE,
     REASON_SUN_B_SUNLIT,
-    SPIN_MODES,
     SPIN_RATE_MARGIN_DEG,
     AcsConfig,
-    AcsConfigError,
 )
-from sampex_att_ros.core.acs.triad import sun_b_angle_rad, triad_q
 from sampex_att_ros.core.arrays import BoolArray, FloatArray
 from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.kit.triad import sun_b_angle_rad, triad_q
 from sampex_att_ros.core.streams.ps_interp import increasing_mask
-from sampex_att_ros.core.streams.records import AsSets, FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.core.streams.stamps import TIME_JUMP, StampFilter
 
 __all__ = [
-    "REASON_BAD_INPUT",
-    "REASON_NONE",
-    "REASON_NO_EPHEMERIS",
-    "REASON_NO_SUN",
-    "REASON_SUN_B_ECLIPSE",
-    "REASON_SUN_B_SUNLIT",
-    "SPIN_MODES",
-    "AcsConfig",
-    "AcsConfigError",
     "AcsOutput",
     "AcsProcessor",
-    "acs_from_streams",
+    "coast_gated",
     "run_acs",
+    "sun_hold_limit_s",
 ]
 
 #: Reasons that are coast mode proper (seed 000 section 4), as opposed to missing data.
@@ -147,6 +139,24 @@ class AcsOutput:
             else:
                 kwargs[f.name] = np.zeros(shapes.get(f.name, (0,)), dtype=dtypes.get(f.name, float))
         return cls(**kwargs)
+
+
+def sun_hold_limit_s(in_eclipse: ArrayLike, config: AcsConfig) -> FloatArray:
+    """How long (s) a measured body sunline may be used after it was measured (step 1):
+    ``sun_hold_max_s`` where the PS sets say eclipse, else ``sun_hold_sunlit_s``; (N,)."""
+    return np.asarray(np.where(in_eclipse, config.sun_hold_max_s, config.sun_hold_sunlit_s),
+                      dtype=np.float64)
+
+
+def coast_gated(sun_b_rad: ArrayLike, in_eclipse: ArrayLike, config: AcsConfig) -> BoolArray:
+    """Coast gate of step 2 (seed 000 section 4), (N,): the modelled sun-B angle ``sun_b_rad``
+    (N,) rad within ``coast_eclipse_deg`` (eclipse by the PS sets) or ``coast_sunlit_deg``
+    of co- or anti-alignment, when gating is enabled; false where the angle is NaN."""
+    angle = np.asarray(sun_b_rad, dtype=np.float64)
+    lim = np.where(in_eclipse, math.radians(config.coast_eclipse_deg),
+                   math.radians(config.coast_sunlit_deg))
+    with np.errstate(invalid="ignore"):
+        return np.asarray(config.gating_enabled & ((angle < lim) | (angle > math.pi - lim)))
 
 
 def _ok_vectors(v: FloatArray) -> BoolArray:
@@ -248,7 +258,7 @@ class AcsProcessor:
         if self._held_sun is not None:
             sun_use[~have] = self._held_sun
             sun_t[~have] = self._held_sun_t
-        hold_limit = np.where(ps_ecl, cfg.sun_hold_max_s, cfg.sun_hold_sunlit_s)
+        hold_limit = sun_hold_limit_s(ps_ecl, cfg)
         with np.errstate(invalid="ignore"):
             has_sun = measured | (np.isfinite(sun_t) & (t - sun_t <= hold_limit))
 
@@ -257,8 +267,7 @@ class AcsProcessor:
         vec_ok = _ok_vectors(sm) & _ok_vectors(bm)
         model_ok = mvalid & vec_ok
         angle = np.where(model_ok & keep, sun_b_angle_rad(sm, bm), np.nan)
-        lim = np.where(ps_ecl, math.radians(cfg.coast_eclipse_deg), math.radians(cfg.coast_sunlit_deg))
-        gated = cfg.gating_enabled & ((angle < lim) | (angle > math.pi - lim))
+        gated = coast_gated(angle, ps_ecl, cfg)
         field_ok = _ok_vectors(bb)
 
         reason = np.zeros(n, dtype=np.uint8)
@@ -477,14 +486,3 @@ def run_acs(
         model_valid=model_valid, time_jump=codes == TIME_JUMP,
     )
 
-
-def acs_from_streams(
-    fss: FssSamples, tam: TamSamples, ps: PsSets, config: AcsConfig | None = None
-) -> AcsOutput:
-    """THE batch path: pair each TAM sample with the latest FSS sample (not older
-    than ``fss_max_age_s``) and the PS model interpolated at its time, then run the
-    ACS.  Uses :class:`~sampex_att_ros.core.acs.stream.AcsStream`, as the node does.
-    """
-    from .stream import run_streams
-
-    return run_streams(fss, tam, ps, config)[0]

@@ -11,8 +11,8 @@ Each TAM sample is paired with
 
 and then run through :class:`~sampex_att_ros.core.acs.processor.AcsProcessor`.
 
-The same object serves the batch path (:func:`~sampex_att_ros.core.acs.processor.acs_from_streams`
-adds whole streams and flushes) and the ``acs_triad`` node (adds messages as
+The same object serves the batch path (:func:`acs_from_streams` adds whole streams and
+flushes) and the ``acs_triad`` node (adds messages as
 they arrive).  A TAM sample is processed as soon as the pairing can no longer
 change: when some PS set at or after its time and some FSS sample at or after
 its time have arrived.  :meth:`AcsStream.flush` processes the rest with what has
@@ -39,13 +39,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sampex_att_ros.core.acs.processor import AcsConfig, AcsOutput, AcsProcessor
+from sampex_att_ros.core.acs.config import AcsConfig
+from sampex_att_ros.core.acs.processor import AcsOutput, AcsProcessor
 from sampex_att_ros.core.streams.ps_interp import interpolate_model
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.core.streams.stamps import KEEP, TIME_JUMP
 from sampex_att_ros.core.streams.sync import Synchroniser
 
-__all__ = ["AcsStream", "run_streams"]
+__all__ = ["AcsStream", "acs_from_streams", "run_streams"]
 
 #: Stream columns held by the synchroniser (besides the stamps "t").
 _COLUMNS: dict[str, dict[str, tuple[int, ...]]] = {
@@ -246,3 +247,13 @@ def run_streams(
         parts.append(stream.add_fss(fss))
     parts += [stream.add_tam(tam), stream.flush()]
     return AcsOutput.concat(parts), stream.counters
+
+
+def acs_from_streams(
+    fss: FssSamples, tam: TamSamples, ps: PsSets, config: AcsConfig | None = None
+) -> AcsOutput:
+    """THE batch path: pair each TAM sample with the latest FSS sample (not older
+    than ``fss_max_age_s``) and the PS model interpolated at its time, then run the
+    ACS (:func:`run_streams` without the counters; one :class:`AcsStream`, as the node).
+    """
+    return run_streams(fss, tam, ps, config)[0]

@@ -72,11 +72,13 @@ import numpy as np
 from ..astro.sun import sun_direction_gei
 from ..astro.timescale import SECONDS_PER_DAY
 from ..errors import CoreError
+from ..kit.quat import Quat, angle, q_norm, q_slerp, unit
+from ..kit.quat import Vec3 as Vec
 from ..streams.merge import time_ordered
 from ..streams.records import AsSets, PsSets, RsSets, TamSamples
 from .config import GroundConfig
 from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
-from .qmath import Quat, Vec, angle, boresight_angles_one, q_norm, q_slerp, unit
+from .pointing import boresight_angles_one
 from .records import (
     FLAG_AS_RECENT,
     FLAG_FIELD_ONLY,

@@ -21,18 +21,19 @@ from __future__ import annotations
 
 import math
 
-from .qmath import Quat, Vec, angle, q_slerp, rot_gei_to_body, triad
+from ..kit.quat import Quat, Vec3, angle, q_slerp, rot_gei_to_body
+from ..kit.triad import triad
 from .records import FLAG_FIELD_ONLY, FLAG_GROUND_TRIAD, FLAG_INTERP_FIELD_OLD, FLAG_INTERP_SUN_B
 
 __all__ = ["ground_flag", "ground_solution", "interpolate_between", "recovered_sunline_body"]
 
 
-def recovered_sunline_body(q_as: Quat, sun_gei_at_as: Vec) -> Vec:
+def recovered_sunline_body(q_as: Quat, sun_gei_at_as: Vec3) -> Vec3:
     """Body sunline the ACS used for AS quaternion ``q_as``: ``A(q_as) s_gei(t_as)``."""
     return rot_gei_to_body(q_as, sun_gei_at_as)
 
 
-def ground_solution(sun_body: Vec, b_body_T: Vec, sun_gei: Vec, b_model_gei_T: Vec
+def ground_solution(sun_body: Vec3, b_body_T: Vec3, sun_gei: Vec3, b_model_gei_T: Vec3
                     ) -> tuple[Quat | None, float]:
     """(TRIAD ``q_gei_body`` or None, sun-B angle rad between the two body vectors).
 

@@ -18,13 +18,16 @@ in sampex_body (default +Z).  Rows with non-finite or zero inputs give NaN.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..arrays import FloatArray
 from ..astro.frames import as_vector_stack, normalize, rotate_body_to_gei
+from ..kit.quat import Quat, Vec3, angle, cross, dot, rot_body_to_gei, unit
 
-__all__ = ["BORESIGHT_BODY", "boresight_angles", "boresight_gei"]
+__all__ = ["BORESIGHT_BODY", "boresight_angles", "boresight_angles_one", "boresight_gei"]
 
 #: Default instrument boresight, sampex_body +Z (DESIGN section 3; a parameter where used).
 BORESIGHT_BODY = (0.0, 0.0, 1.0)
@@ -67,3 +70,30 @@ def boresight_angles(
         azimuth = np.mod(np.arctan2(np.einsum("ij,ij->i", bore, east),
                                     np.einsum("ij,ij->i", bore, north)), 2.0 * np.pi)
     return pitch, zenith, azimuth
+
+
+_NAN3 = (math.nan, math.nan, math.nan)
+
+
+def boresight_angles_one(q: Quat | None, r_gei: Vec3, b_gei: Vec3, bore_body: Vec3) -> Vec3:
+    """(pitch, zenith, azimuth) rad of one record in plain floats (the per-sample path of the
+    ground correction), the definitions of :func:`boresight_angles` (DESIGN section 3).
+
+    NaN where the attitude, the position or the field is missing or zero; azimuth NaN
+    at the poles.
+    """
+    if q is None:
+        return _NAN3
+    up = unit(r_gei)
+    b = unit(b_gei)
+    bore = rot_body_to_gei(q, bore_body)
+    if up is None:
+        return _NAN3
+    pitch = angle(b, (-bore[0], -bore[1], -bore[2])) if b is not None else math.nan
+    zenith = angle(bore, up)
+    east = unit((-up[1], up[0], 0.0))  # Z x up
+    if east is None:
+        return pitch, zenith, math.nan
+    north = cross(up, east)
+    az = math.atan2(dot(bore, east), dot(bore, north)) % (2.0 * math.pi)
+    return pitch, zenith, az

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .qmath import Quat, Vec, angle, dot, q_conj, q_exp, q_log, q_mul, q_slerp, rot_gei_to_body, unit
+from ..kit.quat import Quat, Vec3, angle, dot, q_conj, q_exp, q_log, q_mul, q_slerp, rot_gei_to_body, unit
 from .records import FLAG_SPIN_GAP, FLAG_SPIN_GAP_AXIS, FLAG_SPIN_LONG_GAP, FLAG_SPIN_UPDATE
 
 __all__ = [
@@ -43,7 +43,7 @@ __all__ = [
 TWO_PI = 2.0 * math.pi
 
 
-def sunline_off_axis_rad(q_gei_body: Quat, sun_gei: Vec, axis_body: Vec) -> float:
+def sunline_off_axis_rad(q_gei_body: Quat, sun_gei: Vec3, axis_body: Vec3) -> float:
     """Angle (rad) between the body sunline ``A(q) sun_gei`` and ``axis_body`` (unit)."""
     return angle(rot_gei_to_body(q_gei_body, sun_gei), axis_body)
 
@@ -132,14 +132,14 @@ class SpinGap:
     ``axis_off_rad`` the axis' angle from the nominal spin axis.
     """
 
-    axis_body: Vec
+    axis_body: Vec3
     rate_rps: float
     turns: int
     residual_rad: float
     axis_off_rad: float
 
 
-def spin_gap(q0: Quat, t0_s: float, q1: Quat, t1_s: float, *, spin_axis_body: Vec,
+def spin_gap(q0: Quat, t0_s: float, q1: Quat, t1_s: float, *, spin_axis_body: Vec3,
              spin_rate_rps: float) -> SpinGap:
     """Axis and tuned rate between ``q0`` at ``t0_s`` and ``q1`` at ``t1_s > t0_s``.
 
@@ -163,7 +163,7 @@ def spin_gap(q0: Quat, t0_s: float, q1: Quat, t1_s: float, *, spin_axis_body: Ve
     return SpinGap(axis, rate, int(turns), theta, angle(axis, u))
 
 
-def spin_propagate(q0: Quat, t0_s: float, t_s: float, axis_body: Vec, rate_rps: float) -> Quat:
+def spin_propagate(q0: Quat, t0_s: float, t_s: float, axis_body: Vec3, rate_rps: float) -> Quat:
     """``q0`` turned by ``rate (t - t0)`` about ``axis_body`` (body frame): ``q0 exp(.)``."""
     th = rate_rps * (t_s - t0_s)
     return q_mul(q0, q_exp((axis_body[0] * th, axis_body[1] * th, axis_body[2] * th)))
@@ -171,7 +171,7 @@ def spin_propagate(q0: Quat, t0_s: float, t_s: float, axis_body: Vec, rate_rps: 
 
 def spin_attitude(
     q0: Quat, t0_s: float, q1: Quat, t1_s: float, t_s: float, *, max_update_gap_s: float,
-    long_gap_s: float, axis_tol_rad: float, spin_axis_body: Vec, spin_rate_rps: float,
+    long_gap_s: float, axis_tol_rad: float, spin_axis_body: Vec3, spin_rate_rps: float,
 ) -> tuple[Quat, int]:
     """(attitude at ``t_s``, base flag) between bracketing quaternions ``t0 <= t <= t1``.
 

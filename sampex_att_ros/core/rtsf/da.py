@@ -21,7 +21,7 @@ carries the subscript R).  Let ``r(t)`` be the reference (GEI) field and
 3. The attitude for a given Phi.  ``A`` maps ``r -> b`` and ``dr/dt -> c(Phi) =
    db/dt + u(Phi)``; with ``|c| = |dr/dt|`` and ``c . b = dr/dt . r`` (both hold by
    construction) ``A(Phi)`` is the TRIAD of these two pairs
-   (:func:`sampex_att_ros.core.acs.triad.triad_matrix`).
+   (:func:`sampex_att_ros.core.kit.triad.triad_matrix`).
 
 4. Eq 24.  Differentiating ``c = A dr/dt`` once more,
    ``A d2r/dt2 = d2b/dt2 + dw/dt x b + 2 w x db/dt + w x (w x b)``, and Euler's
@@ -65,9 +65,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from sampex_att_ros.core.acs.triad import triad_matrix
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.astro.frames import q_from_attitude_matrix
+from sampex_att_ros.core.kit.triad import triad_matrix
 
 __all__ = ["DaSolution", "chain_solutions", "da_solutions", "fit_derivatives"]
 

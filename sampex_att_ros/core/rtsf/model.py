@@ -13,9 +13,9 @@ rotation vector of ``R(q_true)^-1 R(q_hat)`` (the body-axis errors of
 :func:`sampex_att_ros.core.scoring.axis_errors_rad`).  ``b_hat = b_true - Delta b``
 (eq 14), so ``omega_hat = omega_true + Delta b + eta_w`` (eq 15).
 
-Quaternion products are hand-written here (a measured hot loop: the filter calls
-these ~20,000 times a day; scipy's Rotation costs ~10 us per call).  Their
-agreement with scipy is tested.
+Quaternion products are the plain-float ones of :mod:`sampex_att_ros.core.kit.quat` (a
+measured hot loop: the filter calls these ~20,000 times a day; scipy's Rotation costs
+~10 us per call).
 """
 
 from __future__ import annotations
@@ -26,13 +26,13 @@ import numpy as np
 import numpy.typing as npt
 
 from sampex_att_ros.core.arrays import FloatArray
+from sampex_att_ros.core.kit.quat import propagate_body_rate, q_exp, q_mul, q_norm, rot_gei_to_body
 
 __all__ = [
     "MU_EARTH_M3PS2",
     "TAM_CAL_BORESIGHT",
     "TAM_CAL_STATES",
     "apply_correction",
-    "attitude_matrix_1",
     "cross3",
     "discrete_process_noise",
     "error_dynamics_matrix",
@@ -46,8 +46,6 @@ __all__ = [
     "propagate_augmented_covariance",
     "propagate_dynamic",
     "propagate_kinematic",
-    "quat_from_rotvec",
-    "quat_mul",
     "skew",
     "tam_calibrated_model",
     "tam_calibration_matrix",
@@ -80,44 +78,11 @@ def omega_matrix(w: FloatArray) -> FloatArray:
     return m
 
 
-def quat_mul(p: FloatArray, q: FloatArray) -> FloatArray:
-    """Hamilton product ``p * q`` of (x, y, z, w) quaternions: ``R(p q) = R(p) R(q)``."""
-    px, py, pz, pw = p
-    qx, qy, qz, qw = q
-    return np.array([
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-        pw * qw - px * qx - py * qy - pz * qz,
-    ])
-
-
-def quat_from_rotvec(v: FloatArray) -> FloatArray:
-    """Unit quaternion (x, y, z, w) of the rotation vector ``v`` (rad)."""
-    ang = math.sqrt(float(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
-    if ang < 1e-8:
-        return np.array([0.5 * v[0], 0.5 * v[1], 0.5 * v[2], 1.0 - ang * ang / 8.0])
-    s = math.sin(0.5 * ang) / ang
-    return np.array([s * v[0], s * v[1], s * v[2], math.cos(0.5 * ang)])
-
-
-def attitude_matrix_1(q: FloatArray) -> FloatArray:
-    """Seed attitude matrix ``A(q) = R(q)^T`` (3, 3) of one (x, y, z, w) quaternion."""
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)],
-        [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)],
-        [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)],
-    ])
-
-
 def _body_of(q: FloatArray, v_gei: FloatArray) -> tuple[float, float, float]:
     """``A(q) v`` (v_body of eq 20, ``A = R(q)^T``) as three floats (hot loop: no 3x3 array)."""
     x, y, z, w = q.tolist()
     v0, v1, v2 = v_gei.tolist()
-    return ((1 - 2 * (y * y + z * z)) * v0 + 2 * (x * y + w * z) * v1 + 2 * (x * z - w * y) * v2,
-            2 * (x * y - w * z) * v0 + (1 - 2 * (x * x + z * z)) * v1 + 2 * (y * z + w * x) * v2,
-            2 * (x * z + w * y) * v0 + 2 * (y * z - w * x) * v1 + (1 - 2 * (x * x + y * y)) * v2)
+    return rot_gei_to_body((x, y, z, w), (v0, v1, v2))
 
 
 def kinematics_rhs(q: FloatArray, omega_body_rps: FloatArray) -> FloatArray:
@@ -276,7 +241,9 @@ def _floats3(v: FloatArray) -> list[float]:
 
 def propagate_kinematic(q: FloatArray, omega_body_rps: FloatArray, dt_s: float) -> FloatArray:
     """Eq 1 for a constant rate, exactly: ``q(t+dt) = q * exp(omega dt)`` (Hamilton), normalised."""
-    out = quat_mul(q, quat_from_rotvec(omega_body_rps * dt_s))
+    x, y, z, w = q.tolist()
+    wx, wy, wz = omega_body_rps.tolist()
+    out = np.array(propagate_body_rate((x, y, z, w), (wx, wy, wz), float(dt_s)))
     return out / math.sqrt(float(out @ out))
 
 
@@ -555,7 +522,7 @@ def fss_tangent_model(
     two unit vectors normal to the measured sun (two independent components, as
     the two angles): ``y2 = E^T y``, ``H = E^T [-[V_B_hat x], 0]``.
     """
-    s = attitude_matrix_1(q) @ sun_gei
+    s = np.array(_body_of(q, sun_gei))
     m = sun_meas_body / math.sqrt(float(sun_meas_body @ sun_meas_body))
     ref = np.array([1.0, 0.0, 0.0]) if abs(m[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     e1 = cross3(m, ref)
@@ -676,19 +643,7 @@ def apply_correction(q: FloatArray, b: FloatArray, dx: FloatArray) -> tuple[Floa
     """
     px, py, pz, pw = q.tolist()
     d0, d1, d2, d3, d4, d5 = dx[:6].tolist()
-    v0, v1, v2 = -d0, -d1, -d2
-    ang = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)  # quat_from_rotvec, inlined (hot loop)
-    if ang < 1e-8:
-        qx, qy, qz, qw = 0.5 * v0, 0.5 * v1, 0.5 * v2, 1.0 - ang * ang / 8.0
-    else:
-        sc = math.sin(0.5 * ang) / ang
-        qx, qy, qz, qw = sc * v0, sc * v1, sc * v2, math.cos(0.5 * ang)
-    ox = pw * qx + px * qw + py * qz - pz * qy  # quat_mul(q, dq), inlined
-    oy = pw * qy - px * qz + py * qw + pz * qx
-    oz = pw * qz + px * qy - py * qx + pz * qw
-    ow = pw * qw - px * qx - py * qy - pz * qz
-    nq = math.sqrt(ox * ox + oy * oy + oz * oz + ow * ow)
-    if ow < 0.0:
-        nq = -nq
+    q_new = q_norm(q_mul((px, py, pz, pw), q_exp((-d0, -d1, -d2))))
     b0, b1, b2 = b.tolist()
-    return np.array([ox / nq, oy / nq, oz / nq, ow / nq]), np.array([b0 + d3, b1 + d4, b2 + d5])
+    return (np.array(q_new) if q_new is not None else np.full(4, np.nan),
+            np.array([b0 + d3, b1 + d4, b2 + d5]))

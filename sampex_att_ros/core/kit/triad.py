@@ -16,8 +16,10 @@ Wahba's problem with weights instead; for noise-free data they agree with TRIAD.
 They are here for comparison (seed 002 section 2: "no significant differences
 were noticed between QUEST and TRIAD").
 
-All functions take stacks: body and reference vectors of shape (N, 3) (or (3,)),
-any non-zero length (they are normalised here).  Rows that are degenerate
+:func:`triad_rotation` and :func:`triad` solve one sample in plain floats (compilable,
+:mod:`.quat`); the other functions take stacks: body and reference vectors of shape (N, 3)
+(or (3,)), any non-zero length (they are normalised here), and :func:`triad_matrix` and
+:func:`triad_q` are loops over :func:`triad_rotation`.  Rows that are degenerate
 (non-finite or zero vectors, sunline parallel or anti-parallel to the field)
 give NaN rows.  Outputs follow :mod:`sampex_att_ros.core.astro.frames`: attitude
 matrices ``A`` (N, 3, 3) map GEI to body; quaternions are ``q_gei_body`` in ROS
@@ -26,18 +28,23 @@ order (x, y, z, w) with w >= 0.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.astro.frames import as_vector_stack, attitude_matrix, q_from_attitude_matrix
+from sampex_att_ros.core.kit.quat import Mat33, Quat, Vec3, cross, dot, q_from_matrix, unit
 
 __all__ = [
     "davenport_q",
     "quest_q",
     "sun_b_angle_rad",
+    "triad",
     "triad_matrix",
     "triad_q",
+    "triad_rotation",
 ]
 
 
@@ -77,17 +84,54 @@ def sun_b_angle_rad(sun: ArrayLike, b: ArrayLike) -> FloatArray:
     return np.asarray(np.arctan2(sin, cos), dtype=np.float64)
 
 
-def _triad_frame(
-    first: FloatArray, second: FloatArray
-) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """Columns (N, 3, 3) [t1, t2, t3] of the triad, and a validity mask (N,)."""
-    t2 = np.cross(first, second)
-    sin = np.sqrt(np.einsum("ij,ij->i", t2, t2))
-    ok = np.isfinite(sin) & (sin > _MIN_SIN)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t2 = t2 / sin[:, None]
-    t3 = np.cross(first, t2)
-    return np.stack([first, t2, t3], axis=2), ok
+def triad_rotation(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> Mat33 | None:
+    """TRIAD for one sample: ``R(q) = A^T = [r1 r2 r3] [t1 t2 t3]^T`` (9 floats, row-major,
+    body -> GEI), sunline matched exactly, field second (seed 000 section 2).
+
+    ``t1 = s_b``, ``t2 = (s_b x b_b)/|s_b x b_b|``, ``t3 = t1 x t2`` of the unit body
+    vectors, likewise ``r1, r2, r3`` of the GEI ones.  None when degenerate (a zero or
+    non-finite vector, |s x b| <= 1e-8 in either frame).  Plain floats (compilable).
+    """
+    sb, bb, sr, br = unit(sun_body), unit(b_body), unit(sun_gei), unit(b_gei)
+    if sb is None or bb is None or sr is None or br is None:
+        return None
+    t2 = cross(sb, bb)
+    st = math.sqrt(dot(t2, t2))
+    r2 = cross(sr, br)
+    sg = math.sqrt(dot(r2, r2))
+    if not (st > _MIN_SIN and sg > _MIN_SIN):
+        return None
+    t2 = (t2[0] / st, t2[1] / st, t2[2] / st)
+    r2 = (r2[0] / sg, r2[1] / sg, r2[2] / sg)
+    t3 = cross(sb, t2)
+    r3 = cross(sr, r2)
+    return (
+        sr[0] * sb[0] + r2[0] * t2[0] + r3[0] * t3[0],
+        sr[0] * sb[1] + r2[0] * t2[1] + r3[0] * t3[1],
+        sr[0] * sb[2] + r2[0] * t2[2] + r3[0] * t3[2],
+        sr[1] * sb[0] + r2[1] * t2[0] + r3[1] * t3[0],
+        sr[1] * sb[1] + r2[1] * t2[1] + r3[1] * t3[1],
+        sr[1] * sb[2] + r2[1] * t2[2] + r3[1] * t3[2],
+        sr[2] * sb[0] + r2[2] * t2[0] + r3[2] * t3[0],
+        sr[2] * sb[1] + r2[2] * t2[1] + r3[2] * t3[1],
+        sr[2] * sb[2] + r2[2] * t2[2] + r3[2] * t3[2],
+    )
+
+
+def triad(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> Quat | None:
+    """TRIAD ``q_gei_body`` (x, y, z, w), w >= 0, of one sample (:func:`triad_rotation`);
+    None when degenerate.  Plain floats (compilable)."""
+    r = triad_rotation(sun_body, b_body, sun_gei, b_gei)
+    return None if r is None else q_from_matrix(r)
+
+
+def _rows(
+    sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
+) -> list[tuple[list[float], list[float], list[float], list[float]]]:
+    """The four stacks broadcast to (N, 3), as rows of Python floats."""
+    stacks = _broadcast(*(as_vector_stack(v, name=n) for v, n in (
+        (sun_body, "sun_body"), (b_body, "b_body"), (sun_ref, "sun_ref"), (b_ref, "b_ref"))))
+    return list(zip(*(s.tolist() for s in stacks), strict=True))
 
 
 def triad_matrix(
@@ -96,37 +140,33 @@ def triad_matrix(
     """TRIAD attitude matrices ``A`` (N, 3, 3), v_body = A v_gei (seed 000 section 2).
 
     ``sun_body``/``b_body``: measured sunline and field in sampex_body (N, 3);
-    ``sun_ref``/``b_ref``: modelled sunline and field in GEI (N, 3).  The sunline
-    is matched exactly; the field fixes the rotation about it.  Units of the
-    field do not matter.  Degenerate rows are NaN.
+    ``sun_ref``/``b_ref``: modelled sunline and field in GEI (N, 3), any length.  The
+    sunline is matched exactly; the field fixes the rotation about it
+    (:func:`triad_rotation` per row).  Degenerate rows are NaN.
     """
-    sb, bb, sr, br = _broadcast(
-        _unit_rows(sun_body, "sun_body"),
-        _unit_rows(b_body, "b_body"),
-        _unit_rows(sun_ref, "sun_ref"),
-        _unit_rows(b_ref, "b_ref"),
-    )
-    mb, ok_b = _triad_frame(sb, bb)
-    mr, ok_r = _triad_frame(sr, br)
-    a = np.einsum("nij,nkj->nik", mb, mr)
-    a[~(ok_b & ok_r)] = np.nan
-    return np.asarray(a, dtype=np.float64)
-
-
-def _q_or_nan(a: FloatArray) -> FloatArray:
-    """``q_gei_body`` (N, 4) of attitude matrices, NaN rows where ``a`` is NaN."""
-    q = np.full((a.shape[0], 4), np.nan)
-    ok = np.all(np.isfinite(a), axis=(1, 2))
-    if np.any(ok):
-        q[ok] = q_from_attitude_matrix(a[ok])
-    return q
+    rows = _rows(sun_body, b_body, sun_ref, b_ref)
+    out = np.full((len(rows), 9), np.nan)
+    for k, (sb, bb, sr, br) in enumerate(rows):
+        r = triad_rotation((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
+                           (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
+        if r is not None:
+            out[k] = r
+    return np.asarray(np.transpose(out.reshape(-1, 3, 3), (0, 2, 1)), dtype=np.float64)
 
 
 def triad_q(
     *, sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
 ) -> FloatArray:
-    """TRIAD as quaternions ``q_gei_body`` (N, 4), (x, y, z, w), w >= 0; NaN rows if degenerate."""
-    return _q_or_nan(triad_matrix(sun_body=sun_body, b_body=b_body, sun_ref=sun_ref, b_ref=b_ref))
+    """TRIAD as quaternions ``q_gei_body`` (N, 4), (x, y, z, w), w >= 0 (:func:`triad` per
+    row; arguments as :func:`triad_matrix`); NaN rows if degenerate."""
+    rows = _rows(sun_body, b_body, sun_ref, b_ref)
+    out = np.full((len(rows), 4), np.nan)
+    for k, (sb, bb, sr, br) in enumerate(rows):
+        q = triad((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
+                  (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
+        if q is not None:
+            out[k] = q
+    return out
 
 
 def _wahba_terms(
