@@ -4,7 +4,7 @@ Equations (body = sampex_body, q = q_gei_body in ROS order (x, y, z, w)):
 
 * eq 1-2: ``dq/dt = 1/2 Omega(w) q``.  The seed's quaternion parameterises A = R(q)^T with
   the same components as our q, and ``Omega(w) q`` equals the Hamilton product
-  ``q (x) (w, 0)``, which is what is coded here;
+  ``q (x) (w, 0)`` (:func:`sampex_att_ros.core.kit.quat.q_dot`);
 * eq 5: ``L = I w + h`` with ``h = (0, I_whl w_whl, 0)`` (seed 002 section 3);
 * eq 4: ``dL/dt = N - w x L`` in body axes.  Eq 4 is the body-frame form of
   ``d(L_gei)/dt = R(q) N``; this module integrates the inertial momentum ``L_gei`` and
@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
-from ..core.kit.quat import Mat33, Quat, Vec3, rot_body_to_gei, rot_gei_to_body
+from ..core.kit.quat import Mat33, Quat, Vec3, q_dot, rot_body_to_gei, rot_gei_to_body
 from .errors import SimError
 
 __all__ = [
@@ -64,14 +64,7 @@ def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33, torque: Vec3) -> t
     wx = inv_i[0] * lbx + inv_i[1] * lby + inv_i[2] * lbz
     wy = inv_i[3] * lbx + inv_i[4] * lby + inv_i[5] * lbz
     wz = inv_i[6] * lbx + inv_i[7] * lby + inv_i[8] * lbz
-    x, y, z, w = q
-    dq = (
-        0.5 * (w * wx + y * wz - z * wy),
-        0.5 * (w * wy + z * wx - x * wz),
-        0.5 * (w * wz + x * wy - y * wx),
-        -0.5 * (x * wx + y * wy + z * wz),
-    )
-    return dq, rot_body_to_gei(q, torque), (wx, wy, wz)
+    return q_dot(q, (wx, wy, wz)), rot_body_to_gei(q, torque), (wx, wy, wz)
 
 
 def rk4_step(

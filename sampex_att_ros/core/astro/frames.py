@@ -9,7 +9,8 @@ The fine sun sensor looks along body +Y (seed 002 section 2):
 ``alpha = atan2(s_x, s_y)``, ``beta = atan2(s_z, s_y)`` for the body sun unit
 vector ``s``.
 
-All functions accept a single item or a stack along the first axis.
+All functions accept a single item or a stack along the first axis (scipy's Rotation);
+the same conventions for one sample in plain floats are :mod:`sampex_att_ros.core.kit.quat`.
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ __all__ = [
     "matrix_from_q",
     "propagate_body_rate",
     "q_conj",
+    "q_dot",
     "q_exp",
     "q_from_matrix",
     "q_log",
@@ -94,6 +95,17 @@ def q_mul(p: Quat, q: Quat) -> Quat:
 def q_conj(q: Quat) -> Quat:
     """Conjugate ``(-x, -y, -z, w)``: the inverse of a unit quaternion."""
     return (-q[0], -q[1], -q[2], q[3])
+
+
+def q_dot(q: Quat, w: Vec3) -> Quat:
+    """``dq/dt = 1/2 Omega(w) q = 1/2 q * (w, 0)`` (seed 002 eqs 1-2) for the body rate ``w``
+    (rad/s): the seed's ``Omega(w) = [[-[w x], w], [-w^T, 0]]`` on (x, y, z, w)."""
+    x, y, z, s = q
+    wx, wy, wz = w
+    return (0.5 * (s * wx + y * wz - z * wy),
+            0.5 * (s * wy + z * wx - x * wz),
+            0.5 * (s * wz + x * wy - y * wx),
+            -0.5 * (x * wx + y * wy + z * wz))
 
 
 def rot_body_to_gei(q: Quat, v: Vec3) -> Vec3:

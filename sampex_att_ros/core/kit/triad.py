@@ -29,6 +29,7 @@ order (x, y, z, w) with w >= 0.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -125,13 +126,21 @@ def triad(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> Quat | No
     return None if r is None else q_from_matrix(r)
 
 
-def _rows(
-    sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
-) -> list[tuple[list[float], list[float], list[float], list[float]]]:
-    """The four stacks broadcast to (N, 3), as rows of Python floats."""
+def _per_row(
+    kernel: Callable[[Vec3, Vec3, Vec3, Vec3], tuple[float, ...] | None], width: int,
+    sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike,
+) -> FloatArray:
+    """``kernel`` on each row of the four stacks (broadcast to (N, 3)): (N, width), NaN rows
+    where it returns None."""
     stacks = _broadcast(*(as_vector_stack(v, name=n) for v, n in (
         (sun_body, "sun_body"), (b_body, "b_body"), (sun_ref, "sun_ref"), (b_ref, "b_ref"))))
-    return list(zip(*(s.tolist() for s in stacks), strict=True))
+    out = np.full((stacks[0].shape[0], width), np.nan)
+    for k, (sb, bb, sr, br) in enumerate(zip(*(s.tolist() for s in stacks), strict=True)):
+        res = kernel((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
+                     (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
+        if res is not None:
+            out[k] = res
+    return out
 
 
 def triad_matrix(
@@ -144,14 +153,8 @@ def triad_matrix(
     sunline is matched exactly; the field fixes the rotation about it
     (:func:`triad_rotation` per row).  Degenerate rows are NaN.
     """
-    rows = _rows(sun_body, b_body, sun_ref, b_ref)
-    out = np.full((len(rows), 9), np.nan)
-    for k, (sb, bb, sr, br) in enumerate(rows):
-        r = triad_rotation((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
-                           (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
-        if r is not None:
-            out[k] = r
-    return np.asarray(np.transpose(out.reshape(-1, 3, 3), (0, 2, 1)), dtype=np.float64)
+    r = _per_row(triad_rotation, 9, sun_body, b_body, sun_ref, b_ref)
+    return np.asarray(np.transpose(r.reshape(-1, 3, 3), (0, 2, 1)), dtype=np.float64)
 
 
 def triad_q(
@@ -159,14 +162,7 @@ def triad_q(
 ) -> FloatArray:
     """TRIAD as quaternions ``q_gei_body`` (N, 4), (x, y, z, w), w >= 0 (:func:`triad` per
     row; arguments as :func:`triad_matrix`); NaN rows if degenerate."""
-    rows = _rows(sun_body, b_body, sun_ref, b_ref)
-    out = np.full((len(rows), 4), np.nan)
-    for k, (sb, bb, sr, br) in enumerate(rows):
-        q = triad((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
-                  (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
-        if q is not None:
-            out[k] = q
-    return out
+    return _per_row(triad, 4, sun_body, b_body, sun_ref, b_ref)
 
 
 def _wahba_terms(

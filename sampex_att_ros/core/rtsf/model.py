@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sampex_att_ros.core.arrays import FloatArray
-from sampex_att_ros.core.kit.quat import propagate_body_rate, q_exp, q_mul, q_norm, rot_gei_to_body
+from sampex_att_ros.core.kit.quat import propagate_body_rate, q_dot, q_exp, q_mul, q_norm, rot_gei_to_body
 
 __all__ = [
     "MU_EARTH_M3PS2",
@@ -87,14 +87,9 @@ def _body_of(q: FloatArray, v_gei: FloatArray) -> tuple[float, float, float]:
 
 def kinematics_rhs(q: FloatArray, omega_body_rps: FloatArray) -> FloatArray:
     """``dq/dt = 1/2 Omega(omega) q`` (eqs 1-2), (4,)."""
-    wx, wy, wz = omega_body_rps
-    x, y, z, w = q
-    return 0.5 * np.array([
-        w * wx + y * wz - z * wy,
-        w * wy + z * wx - x * wz,
-        w * wz + x * wy - y * wx,
-        -(x * wx + y * wy + z * wz),
-    ])
+    x, y, z, w = q.tolist()
+    wx, wy, wz = omega_body_rps.tolist()
+    return np.array(q_dot((x, y, z, w), (wx, wy, wz)))
 
 
 def euler_rhs(l_body_Nms: FloatArray, omega_body_rps: FloatArray, torque_body_Nm: FloatArray) -> FloatArray:
