@@ -47,7 +47,8 @@ import numpy as np
 from machine import reference_ns_per_iteration
 from targets import column
 
-from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
+from sampex_att_ros.core.acs.config import AcsConfig
+from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
 from sampex_att_ros.core.rtsf.da import da_solutions
 from sampex_att_ros.core.rtsf.filter import RtsfFilter
