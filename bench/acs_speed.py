@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.acs.estimator import ACS_TRIAD
+from sampex_att_ros.core.acs.acs_triad import ACS_TRIAD
 from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
 from sampex_att_ros.core.acs.stream import AcsStream
-from sampex_att_ros.core.streams.estimator import Feed
+from sampex_att_ros.core.streams.feed import Feed
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 
 OUT = Path(__file__).resolve().parent / "results"

@@ -40,7 +40,7 @@ from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.pointing import boresight_angles
 from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
 from sampex_att_ros.core.streams.truth import KIND_MF_GAP, KIND_TELEMETRY_GAP
-from sampex_att_ros.io.spin_table import load_spin_table
+from sampex_att_ros.io.spin_table_file import load_spin_table
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import MODE_NAMES, load_scenario, scenario_names
 

@@ -213,9 +213,9 @@ def test_node_parameters_are_the_config_fields_plus_node_only_keys() -> None:
 
 def _batch(bag: Path, config: AcsConfig) -> tuple[Any, dict[str, float], list[tuple[str, Any]]]:
     """The ACS over the bag in batch: (AcsOutput, counters, [(topic, message)] as the node publishes)."""
-    from sampex_att_ros.core.acs.estimator import ACS_TRIAD
+    from sampex_att_ros.core.acs.acs_triad import ACS_TRIAD
     from sampex_att_ros.core.acs.stream import run_streams
-    from sampex_att_ros.core.streams.estimator import run_batch
+    from sampex_att_ros.core.streams.feed import run_batch
     from sampex_att_ros.io.streams import output_messages
     from sampex_att_ros.io.telemetry_bag import read_streams
 

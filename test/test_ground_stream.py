@@ -13,7 +13,7 @@ from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import INPUTS, GroundCorrection, run_ground
 from sampex_att_ros.core.ground.records import GroundAttitude
 from sampex_att_ros.core.streams.merge import take, time_ordered
-from sampex_att_ros.io.spin_table import load_spin_table
+from sampex_att_ros.io.spin_table_file import load_spin_table
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario
 

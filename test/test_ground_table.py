@@ -14,7 +14,7 @@ from ground_synth import Truth, as_sets, day_start, mf_sets, ps_sets, rs_sets
 from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import run_ground
-from sampex_att_ros.io.spin_table import load_spin_table
+from sampex_att_ros.io.spin_table_file import load_spin_table
 
 TABLE = load_spin_table()
 

@@ -222,10 +222,10 @@ def test_sample_by_sample_equals_batch_and_multi_sample_records() -> None:
 
 
 def test_feed_gives_a_plain_time_estimator_the_same_outputs_as_a_row_estimator() -> None:
-    """The Feed's two paths (core/streams/estimator.py): an estimator of "time" ordering without
+    """The Feed's two paths (core/streams/feed.py): an estimator of "time" ordering without
     process_row/take gets one-sample records; the RTSF (a RowEstimator) gets rows.  Same outputs."""
     from sampex_att_ros.core.rtsf.estimator import RTSF
-    from sampex_att_ros.core.streams.estimator import RowEstimator, run_batch
+    from sampex_att_ros.core.streams.feed import RowEstimator, run_batch
 
     class Plain:  # the RTSF behind the plain Estimator protocol only
         def __init__(self, config: RtsfConfig) -> None:

@@ -19,7 +19,7 @@ from sampex_att_ros.core.streams.truth import (
     KIND_EPHEMERIS_OFFSET,
     KIND_SPIN_TRANSITION,
 )
-from sampex_att_ros.io.spin_table import load_spin_table
+from sampex_att_ros.io.spin_table_file import load_spin_table
 from sampex_att_ros.io.telemetry_bag import (
     TelemetryStreams,
     read_bag_metadata,

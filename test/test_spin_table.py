@@ -7,8 +7,8 @@ import pytest
 
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 from sampex_att_ros.core.errors import CoreError
-from sampex_att_ros.core.ground.spin_table import parse_ydoy_time, spin_table_from_rows
-from sampex_att_ros.io.spin_table import load_spin_table
+from sampex_att_ros.core.ground.spin_rates import parse_ydoy_time, spin_table_from_rows
+from sampex_att_ros.io.spin_table_file import load_spin_table
 
 
 def _t(year: int, doy: int, sod: float) -> float:

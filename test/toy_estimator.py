@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from sampex_att_ros.core.config import Config, param
-from sampex_att_ros.core.streams.estimator import EstimatorSpec
+from sampex_att_ros.core.streams.feed import EstimatorSpec
 from sampex_att_ros.core.streams.records import AsSets, concat_records
 
 

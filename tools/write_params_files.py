@@ -26,7 +26,7 @@ from typing import Any
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from sampex_att_ros.core.streams.estimator import EstimatorSpec  # noqa: E402
+from sampex_att_ros.core.streams.feed import EstimatorSpec  # noqa: E402
 from sampex_att_ros.estimators import BUILTIN, load_estimator  # noqa: E402
 from sampex_att_ros.nodes.estimator import node_specs  # noqa: E402
 from sampex_att_ros.nodes.params import ParamSpec, non_empty  # noqa: E402

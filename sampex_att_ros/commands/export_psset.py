@@ -70,13 +70,14 @@ def run(args: argparse.Namespace) -> int:
     attitude = streams.get("ground_attitude")
     how = f"/ground/attitude of {args.source.name}"
     if attitude is None:
-        from ..ground_correction import GROUND_CORRECTION
+        from ..estimators import load_estimator
         from ..pipeline.process import configs_from_params_files, run_estimators
 
-        configs = configs_from_params_files([GROUND_CORRECTION], args.params)
-        outputs, _ = run_estimators(args.source, [GROUND_CORRECTION], configs)
-        attitude = outputs[GROUND_CORRECTION.name]["ground_attitude"]
-        how = f"ground correction (sampex_att_ros {GROUND_CORRECTION.name}) run on {args.source.name}"
+        ground = load_estimator("ground_correction")
+        configs = configs_from_params_files([ground], args.params)
+        outputs, _ = run_estimators(args.source, [ground], configs)
+        attitude = outputs[ground.name]["ground_attitude"]
+        how = f"ground correction (sampex_att_ros {ground.name}) run on {args.source.name}"
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     path, res = export_psset(

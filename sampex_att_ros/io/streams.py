@@ -26,7 +26,7 @@ from .errors import BagError
 from .timestamps import stamp_ns
 
 if TYPE_CHECKING:
-    from ..core.streams.estimator import EstimatorSpec
+    from ..core.streams.feed import EstimatorSpec
 
 __all__ = [
     "ESTIMATE",

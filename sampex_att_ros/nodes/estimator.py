@@ -11,7 +11,7 @@ The node holds no math.  It
 * subscribes to the estimator's input streams and publishes its outputs, topics and
   types from the stream table (:mod:`sampex_att_ros.io.streams`);
 * converts messages to records and feeds the same
-  :class:`~sampex_att_ros.core.streams.estimator.Feed` the batch path runs, so its
+  :class:`~sampex_att_ros.core.streams.feed.Feed` the batch path runs, so its
   output equals ``sampex-att process`` message for message.  Messages are converted
   and fed in small batches (``batch_size`` messages, or whatever arrived within
   ``batch_period_s`` of wall time): that amortises the per-call cost of the
@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.config import Config, ConfigError, ParamInfo
-from ..core.streams.estimator import EstimatorSpec, Feed
+from ..core.streams.feed import EstimatorSpec, Feed
 from ..errors import SampexAttError
 from ..estimators import load_estimator
 from ..io import convert as cv

@@ -1,8 +1,8 @@
 """Batch processing without ROS (``sampex-att process``): every estimator of the registry.
 
 :func:`process_bag` reads the input streams of the estimators from a bag or an MDF
-directory, runs each estimator with :func:`~sampex_att_ros.core.streams.estimator.run_batch`
-(the same :class:`~sampex_att_ros.core.streams.estimator.Feed` the estimator node
+directory, runs each estimator with :func:`~sampex_att_ros.core.streams.feed.run_batch`
+(the same :class:`~sampex_att_ros.core.streams.feed.Feed` the estimator node
 runs), and writes a new bag holding every input message (raw CDR, unchanged bag
 times) plus every output, each output message stamped and bag-timed with its record
 time.  Input topics that an estimator writes are not copied (they are replaced).
@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.config import Config
-from ..core.streams.estimator import EstimatorSpec, run_batch
+from ..core.streams.feed import EstimatorSpec, run_batch
 from ..estimators import load_all, load_estimator
 from ..io.bags import open_bag_writer
 from ..io.errors import BagError

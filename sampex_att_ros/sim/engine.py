@@ -73,7 +73,7 @@ from ..core.streams.truth import (
     SimEvent,
     TruthSamples,
 )
-from ..io.spin_table import load_spin_table
+from ..io.spin_table_file import load_spin_table
 from .assumed_truth import assumed_truth_record
 from .environment import build_environment, truth_field
 from .errors import SimError

@@ -5,7 +5,7 @@ ground-correction code, so they can score it.  Per PS set at time t (rules of se
 thresholds from its text):
 
 - the day's algorithm (section 7: "either spinning or non-spinning algorithms were used
-  on whole days' data") is Table A1's (core.ground.spin_table.SpinTable.spin_day);
+  on whole days' data") is Table A1's (core.ground.spin_rates.SpinTable.spin_day);
 - non-spin day: 0 when the onboard ACS was updating (not in coast) and no AS-only or
   telemetry gap covers t ("valid attitude data straight from the PS set"); otherwise the
   ground recomputes: 3 when the latest MF set is more than 5 s old, else 4 when the
@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
-from ..core.ground.spin_table import SpinTable
+from ..core.ground.spin_rates import SpinTable
 from ..core.streams.truth import KIND_FLAG_LABEL, SimEvent
 
 __all__ = [

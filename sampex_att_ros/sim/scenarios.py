@@ -308,7 +308,7 @@ def _spin_transition(
     ctx: ScenarioReader, value: Any, t0: float, duration_s: float
 ) -> tuple[list[dict[str, Any]], SpinTransitionSpec]:
     """Mode segments of a ``spin_transition`` section from the shipped Table A1."""
-    from ..io.spin_table import load_spin_table  # the table file is read by io
+    from ..io.spin_table_file import load_spin_table  # the table file is read by io
 
     where = "spin_transition"
     data = ctx.mapping(value, where)

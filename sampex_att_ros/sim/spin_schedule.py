@@ -3,7 +3,7 @@
 A scenario names a Table A1 row by the day of its first column (``"1996/239"``: the row
 whose spin-up started on 1996/239) and a transition (``spin_up`` or ``spin_down``); the
 pointing-mode segments come from that row of ``config/spin_table_a1.yaml``
-(:func:`sampex_att_ros.io.spin_table.load_spin_table`), never from re-typed numbers:
+(:func:`sampex_att_ros.io.spin_table_file.load_spin_table`), never from re-typed numbers:
 
 - spin_up: the non-spin mode until the spin-up start (column 1), SPIN_UP with
   ``ramp_s = full spin reached - spin-up start`` (columns 2 - 1), then SPIN;
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..core.ground.spin_table import SpinTable, SpinTransition
+from ..core.ground.spin_rates import SpinTable, SpinTransition
 from ..core.streams.truth import KIND_SPIN_TRANSITION, SimEvent
 from .errors import ScenarioError
 

@@ -1,10 +1,16 @@
 """The SAMPEX Data Center's ground correction, streaming (seed 000 sections 3-7, Appendix A).
 
-Inputs (the estimator shape of the project): ``"as_sets"`` (:class:`AsSets`, the
-recorded AS sets) or ``"acs_attitude"`` (the regenerated onboard ones), ``"tam"`` (:class:`TamSamples`,
-the MF sets), ``"ps"`` (:class:`PsSets`) and ``"rs"`` (:class:`RsSets`), each sample in
-nondecreasing stamp order across streams, equal stamps in the order of
-:data:`INPUTS`.  Output: ``"ground"`` :class:`GroundAttitude` rows in time order.
+An estimator core of the graph (``ground_correction``, declared by
+:data:`GROUND_CORRECTION`; a :class:`~sampex_att_ros.core.streams.feed.TimeEstimator`).
+Inputs: ``"as_sets"`` (:class:`AsSets`, the recorded AS sets, by default) or
+``"acs_attitude"`` (the regenerated onboard ones, with ``as_source: acs_attitude``),
+``"tam"`` (:class:`TamSamples`, the MF sets), ``"ps"`` (:class:`PsSets`) and ``"rs"``
+(:class:`RsSets`); the input stage hands their measurements stamp-checked, in
+nondecreasing time order across streams, equal stamps in the order of :data:`INPUTS`,
+through ``predict(t_s)`` and ``correct(measurement)``.  Output: ``"ground_attitude"``
+(/ground/attitude, CorrectedAttitude) :class:`GroundAttitude` rows in time order, one
+per PS set on non-spin days and per RS midpoint on spin days.  Table A1 (a
+:class:`SpinTable`) is shipped data: the registry loads and binds it (``needs``).
 
 Per UTC day one algorithm (seed 000 section 7: "either spinning or non-spinning
 algorithms were used on whole days' data"), chosen from Table A1 by
@@ -52,10 +58,10 @@ the next RS stamp or ``rs_period_s + rs_jitter_max_s`` (jitter), (d) the PS set 
 an RS midpoint or ``ps_max_gap_s``.  So the latency is at most ``max_wait_s`` (plus one
 sample) and buffers hold at most ``max_wait_s`` of records and of quaternions.
 
-Bad input never raises: non-finite stamps, duplicate or out-of-order stamps (within a
-stream, or earlier than a sample already received on another stream), non-finite or
-zero quaternions and fields are rejected and counted; PS sets with unusable vectors
-still give their record (no ground TRIAD: flag 3 in a gap; NaN angles).
+Bad input never raises: bad stamps never reach the core (the input stage drops and
+counts them); invalid quaternions and fields (the measurement's validity) are not used;
+PS sets with unusable vectors still give their record (no ground TRIAD: flag 3 in a gap;
+NaN angles).
 """
 
 from __future__ import annotations
@@ -63,7 +69,7 @@ from __future__ import annotations
 import bisect
 import math
 from collections import deque
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -72,7 +78,9 @@ import numpy as np
 from ..astro.sun import sun_direction_gei
 from ..astro.timescale import SECONDS_PER_DAY
 from ..errors import CoreError
-from ..streams.merge import time_ordered
+from ..streams.feed import EstimatorSpec
+from ..streams.measurement import Measurement
+from ..streams.ps_interp import PsTrack
 from ..streams.records import AsSets, PsSets, RsSets, TamSamples
 from .config import GroundConfig
 from .nonspin import ground_flag, ground_solution, interpolate_between, recovered_sunline_body
@@ -86,16 +94,17 @@ from .records import (
     GroundAttitude,
 )
 from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
-from .spin_table import SpinTable
+from .spin_rates import SpinTable
 
-__all__ = ["INPUTS", "OUTPUT", "GroundCorrection", "concat_ground", "run_ground"]
+__all__ = ["GROUND_CORRECTION", "INPUTS", "OUTPUT", "GroundCorrection", "build_ground_correction",
+           "concat_ground"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
 #: that uses them; RS last).  ``"acs_attitude"`` (the regenerated onboard AS sets, the
 #: same :class:`AsSets` record) is the AS input too, in place of the recorded sets.
 INPUTS = ("as_sets", "acs_attitude", "tam", "ps", "rs")
 #: Output stream name.
-OUTPUT = "ground"
+OUTPUT = "ground_attitude"
 
 _ANCHOR_FLAGS = (0, 1, 2)
 _NAN4 = (math.nan, math.nan, math.nan, math.nan)
@@ -103,21 +112,6 @@ _NAN4 = (math.nan, math.nan, math.nan, math.nan)
 
 def _vec(a: Any) -> Vec:
     return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def _finite(v: Vec) -> bool:
-    """All components finite and not all zero."""
-    return math.isfinite(v[0] + v[1] + v[2]) and (v[0] != 0.0 or v[1] != 0.0 or v[2] != 0.0)
-
-
-@dataclass
-class _Ps:
-    """A PS set kept for interpolation."""
-
-    t: float
-    r: Vec
-    b: Vec
-    sun: Vec
 
 
 @dataclass
@@ -158,9 +152,10 @@ class _Out:
 
 
 class GroundCorrection:
-    """Streaming ground correction; :meth:`process` one record at a time, :meth:`flush` at the end.
+    """The ground correction core: :meth:`predict`, :meth:`correct` one measurement at a time,
+    :meth:`take`, :meth:`flush` at the end (module doc).
 
-    ``spin_table``: Table A1 (:func:`sampex_att_ros.io.spin_table.load_spin_table`);
+    ``spin_table``: Table A1 (:func:`sampex_att_ros.io.spin_table_file.load_spin_table`);
     required when ``config.algorithm`` is ``"table"``; with a forced algorithm and no
     table, no +10 is added.
     """
@@ -189,12 +184,11 @@ class GroundCorrection:
         if spin_table is None:
             self._full_spans = [(-math.inf, math.inf)]   # no table: no +10
         self._counts: dict[str, float] = {}
-        self._last: dict[str, float] = {}
         self._now = -math.inf
         self._prev_now = -math.inf   # the stream time before the latest sample (latency)
         self._ready: list[_Out] = []  # output rows released, not yet taken
         # shared inputs
-        self._ps: deque[_Ps] = deque()
+        self._ps = PsTrack()
         self._mf: tuple[float, Vec] | None = None
         self._as: tuple[float, Quat, Vec] | None = None   # last kept AS: t, q, body sunline
         self._as_early: list[tuple[float, Quat]] = []       # AS sets before the first PS set
@@ -209,9 +203,7 @@ class GroundCorrection:
         self._sp: deque[_SpRec] = deque()
         self._sp_as_t: list[float] = []
         self._sp_as_q: list[Quat] = []
-        self._received_key = {name: f"received_{name}" for name in INPUTS}
-        self._stream = ""   # the stream of the sample being handled (counter names)
-        self._handlers: dict[str, Callable[[Any, int, float], None]] = {
+        self._handlers: dict[str, Callable[[Measurement], None]] = {
             "as_sets": self._on_as, "acs_attitude": self._on_as, "tam": self._on_tam,
             "ps": self._on_ps, "rs": self._on_rs}
         # outputs
@@ -231,30 +223,28 @@ class GroundCorrection:
         out.setdefault("latency_max_s", 0.0)
         return out
 
-    def process(self, stream: str, record: Any) -> dict[str, GroundAttitude]:
-        """Feed one record (usually one sample) of ``stream``; the output rows that became final."""
-        if stream not in INPUTS:
-            raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
-        for i in range(np.shape(record.t_s)[0]):
-            self._row(stream, record, i)
-        return self.take()
+    @property
+    def pending(self) -> int:
+        """Output records not yet released."""
+        return int(self.counters["pending_records"])
 
-    def process_row(self, stream: str, record: Any, k: int) -> None:
-        """Row ``k`` of ``record`` as :meth:`process` takes it, the outputs kept for :meth:`take`."""
-        if stream not in INPUTS:
-            raise CoreError(f"GroundCorrection stream: {stream!r} is not one of {', '.join(INPUTS)}")
-        self._row(stream, record, k)
+    def predict(self, t_s: float) -> None:
+        """Stream time has reached ``t_s`` (the bounds on waiting are judged on it)."""
+        if t_s > self._now:
+            self._prev_now, self._now = self._now, t_s
 
-    def _row(self, stream: str, record: Any, k: int) -> None:
-        self._stream = stream
-        t = float(record.t_s[k])
-        if self._accept(stream, t):
-            self._handlers[stream](record, k, t)
+    def correct(self, m: Measurement) -> None:
+        """Take measurement ``m`` (of one of :data:`INPUTS`); the output rows it makes final
+        are kept for :meth:`take`."""
+        handler = self._handlers.get(m.source)
+        if handler is None:
+            raise CoreError(f"GroundCorrection stream: {m.source!r} is not one of {', '.join(INPUTS)}")
+        handler(m)
         self._advance()
         self._release(final=False)
 
     def take(self) -> dict[str, GroundAttitude]:
-        """The output rows released since the last call (or process/flush), as one record."""
+        """The output rows released since the last call (or flush), as one record."""
         rows, self._ready = self._ready, []
         return {OUTPUT: self._records(rows)} if rows else {}
 
@@ -278,25 +268,6 @@ class GroundCorrection:
     # ------------------------------------------------------------------ input handling
     def _count(self, key: str, n: float = 1.0) -> None:
         self._counts[key] = self._counts.get(key, 0.0) + n
-
-    def _accept(self, stream: str, t: float) -> bool:
-        key = self._received_key[stream]
-        self._counts[key] = self._counts.get(key, 0.0) + 1.0
-        reason = None
-        last = self._last.get(stream, -math.inf)
-        if not math.isfinite(t):
-            reason = "nonfinite_stamp"
-        elif t == last:
-            reason = "duplicate"
-        elif t < last or t < self._now:
-            reason = "out_of_order"
-        if reason is not None:
-            self._count(f"rejected_{stream}_{reason}")
-            return False
-        self._last[stream] = t
-        if t > self._now:
-            self._prev_now, self._now = self._now, t
-        return True
 
     def _is_spin_day(self, t: float) -> bool:
         day = math.floor(t / SECONDS_PER_DAY)
@@ -327,16 +298,19 @@ class GroundCorrection:
     def _sun_at(self, t: float) -> Vec:
         """Modelled sunline at ``t``: the nearest held PS set (the sun moves ~1 deg a day),
         else the almanac (:func:`sun_direction_gei`, the same model)."""
-        if self._ps and abs(self._ps[-1].t - t) <= self.config.ps_max_gap_s:
-            return self._ps[-1].sun
+        if len(self._ps) and abs(self._ps.last_t_s - t) <= self.config.ps_max_gap_s:
+            return self._ps.latest_sun()
         return _vec(sun_direction_gei(np.array([t]))[0])
 
-    def _on_as(self, rec: AsSets, i: int, t: float) -> None:
-        q = q_norm(tuple(float(x) for x in rec.q_gei_body[i]))  # type: ignore[arg-type]
+    def _on_as(self, m: Measurement) -> None:
+        if not m.valid:
+            return   # counted by the input stage
+        t = m.t_s
+        q = q_norm(tuple(m.vector.tolist()))
         if q is None:
-            self._count(f"rejected_{self._stream}_bad_value")
+            self._count(f"{m.source}_not_normalisable")
             return
-        if not self._ps:
+        if not len(self._ps):
             # the scrub and the sunline need the modelled sun of the PS sets: quaternions
             # before the first PS set wait for it (at most ps_max_gap_s of stream time)
             self._as_early.append((t, q))
@@ -345,7 +319,7 @@ class GroundCorrection:
 
     def _release_early_as(self, *, force: bool) -> None:
         early = self._as_early
-        if early and (self._ps or force or self._now - early[0][0] > self.config.ps_max_gap_s):
+        if early and (len(self._ps) or force or self._now - early[0][0] > self.config.ps_max_gap_s):
             self._as_early = []
             for t, q in early:
                 self._use_as(t, q)
@@ -384,44 +358,19 @@ class GroundCorrection:
             if sp.flag is None:
                 self._resolve_sp(sp, final=False)
 
-    def _on_tam(self, rec: TamSamples, i: int, t: float) -> None:
-        b = _vec(rec.b_body_T[i])
-        if not _finite(b):
-            self._count("rejected_tam_bad_value")
-            return
-        self._mf = (t, b)
+    def _on_tam(self, m: Measurement) -> None:
+        if m.valid:
+            self._mf = (m.t_s, _vec(m.vector))
 
-    def _model_at(self, t: float) -> tuple[Vec, Vec] | None:
-        """(sun, field) of the held PS sets linearly interpolated to ``t`` (ps_interp rule)."""
-        ps = self._ps
-        for k in range(len(ps) - 1, -1, -1):
-            p = ps[k]
-            if p.t == t:
-                return p.sun, p.b
-            if p.t < t:
-                if k + 1 >= len(ps):
-                    return None
-                n = ps[k + 1]
-                if n.t - p.t > self.config.ps_max_gap_s:
-                    return None
-                f = (t - p.t) / (n.t - p.t)
-                sun = unit(tuple(a + f * (c - a) for a, c in zip(p.sun, n.sun, strict=True)))  # type: ignore[arg-type]
-                b = tuple(a + f * (c - a) for a, c in zip(p.b, n.b, strict=True))
-                return (sun if sun is not None else p.sun), (b[0], b[1], b[2])
-        return None
-
-    def _on_ps(self, rec: PsSets, i: int, t: float) -> None:
-        r, b, sun = _vec(rec.r_gei_m[i]), _vec(rec.b_model_gei_T[i]), _vec(rec.sun_gei[i])
-        good = _finite(r) and _finite(b) and _finite(sun)
+    def _on_ps(self, m: Measurement) -> None:
+        t, v = m.t_s, m.vector
+        r, b, sun = _vec(v[6:9]), _vec(v[3:6]), _vec(v[0:3])
+        good = m.valid
         if good:
-            su = unit(sun)
-            assert su is not None
-            self._ps.append(_Ps(t, r, b, su))
+            self._ps.append(t, v)
             keep = 2.0 * self.config.ps_max_gap_s + 2.0 * self.config.rs_period_s
-            while len(self._ps) > 2 and self._ps[0].t < t - keep:
-                self._ps.popleft()
-        else:
-            self._count("ps_bad_vector")
+            ts = self._ps.t_s
+            self._ps.drop_front(min(bisect.bisect_left(ts, t - keep), len(ts) - 2))
         self._release_early_as(force=False)
         # spin records waiting for the PS set after their midpoint
         for sp in self._sp:
@@ -436,7 +385,8 @@ class GroundCorrection:
         if self._mf is not None:
             mf_age = t - self._mf[0]
         if good and self._mf is not None and mf_age <= self.config.mf_max_age_s:
-            model = self._model_at(self._mf[0]) or ((unit(sun) or sun), b)
+            at = self._ps.at(self._mf[0], self.config.ps_max_gap_s)
+            model = (at[0], at[1]) if at is not None else ((unit(sun) or sun), b)
             sun_body = self._as[2] if self._as is not None else self._nominal_sun
             inputs = (sun_body, self._mf[1], model[0], model[1])
         as_t, as_q = (self._as[0], self._as[1]) if self._as is not None else (None, None)
@@ -447,8 +397,8 @@ class GroundCorrection:
             self._classify(ns, gap=False)
         self._ns.append(ns)
 
-    def _on_rs(self, rec: RsSets, i: int, t: float) -> None:
-        for raw, stamp, _ in self._rs.push(t, None):
+    def _on_rs(self, m: Measurement) -> None:
+        for raw, stamp, _ in self._rs.push(m.t_s, None):
             self._new_rs_record(raw, stamp)
 
     def _new_rs_record(self, raw: float, stamp: float) -> None:
@@ -493,16 +443,10 @@ class GroundCorrection:
 
     def _fill_sp_ps(self, sp: _SpRec) -> None:
         ps = self._ps
-        if ps and ps[-1].t >= sp.t:
-            idx = next(k for k in range(len(ps)) if ps[k].t >= sp.t)
-            hi = ps[idx]
-            if hi.t == sp.t:
-                sp.r, sp.b = hi.r, hi.b
-            elif idx > 0 and hi.t - ps[idx - 1].t <= self.config.ps_max_gap_s:
-                lo = ps[idx - 1]
-                f = (sp.t - lo.t) / (hi.t - lo.t)
-                sp.r = tuple(a + f * (c - a) for a, c in zip(lo.r, hi.r, strict=True))  # type: ignore[assignment]
-                sp.b = tuple(a + f * (c - a) for a, c in zip(lo.b, hi.b, strict=True))  # type: ignore[assignment]
+        if len(ps) and ps.last_t_s >= sp.t:
+            at = ps.at(sp.t, self.config.ps_max_gap_s)
+            if at is not None:
+                sp.r, sp.b = at[2], at[1]
             sp.ps_done = True
         elif self._now - sp.t > self.config.ps_max_gap_s:
             sp.ps_done = True   # any later PS set is too far: no position / field
@@ -696,26 +640,25 @@ def concat_ground(parts: list[GroundAttitude]) -> GroundAttitude:
         azimuth_rad=np.concatenate([p.azimuth_rad for p in parts]))
 
 
-def run_ground(
-    streams: Mapping[str, Any], config: GroundConfig | None = None,
-    spin_table: SpinTable | None = None,
-) -> tuple[dict[str, GroundAttitude], dict[str, float]]:
-    """Batch: deliver ``streams`` (names of :data:`INPUTS` -> records or None) sample by
-    sample in time order to one :class:`GroundCorrection`, then flush.
+def build_ground_correction(config: GroundConfig, spin_table: SpinTable | None = None) -> GroundCorrection:
+    """The ground correction of ``config``; Table A1 used only with ``algorithm: table`` (a
+    forced algorithm adds no +10)."""
+    return GroundCorrection(config, spin_table if config.algorithm == "table" else None)
 
-    Returns ``({"ground": GroundAttitude}, counters)``: the same calls as a node makes,
-    so the same output (:meth:`GroundCorrection.process_row` = ``process`` of one sample).
-    """
-    gc = GroundCorrection(config, spin_table)
-    for name, i in time_ordered(streams, INPUTS):
-        gc.process_row(name, streams[name], i)
-    parts = [gc.take().get(OUTPUT)]
-    for stream in INPUTS:   # non-finite stamps are skipped by time_ordered: count them here
-        rec = streams.get(stream)
-        if rec is not None:
-            bad = int(np.count_nonzero(~np.isfinite(np.asarray(rec.t_s, dtype=np.float64))))
-            if bad:
-                gc._count(f"received_{stream}", bad)
-                gc._count(f"rejected_{stream}_nonfinite_stamp", bad)
-    parts.append(gc.flush().get(OUTPUT))
-    return {OUTPUT: concat_ground([p for p in parts if p is not None])}, gc.counters
+
+GROUND_CORRECTION = EstimatorSpec(
+    name="ground_correction",
+    description="the SAMPEX Data Center's ground correction: a flagged quaternion with pitch, zenith "
+                "and azimuth of the boresight for every PS set (non-spin) or RS midpoint (spin), "
+                "seed 000 sections 3-7 and Appendix A",
+    inputs=INPUTS,
+    outputs=(OUTPUT,),
+    config=GroundConfig,
+    build=build_ground_correction,
+    concat=lambda name, parts: concat_ground(parts),
+    ordering="time",
+    records={"as_sets": AsSets, "acs_attitude": AsSets, "tam": TamSamples, "ps": PsSets, "rs": RsSets},
+    required=("ps",),
+    select_inputs=lambda config: (config.as_source, "tam", "ps", "rs"),
+    needs=("spin_table",),
+)

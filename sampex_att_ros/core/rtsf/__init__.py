@@ -4,13 +4,13 @@
 - :mod:`.model`: pure step functions (kinematics, Euler equation, transition
   matrix, process noise, FSS and TAM measurement models, the Kalman update).
 - :mod:`.da`: the TAM-only deterministic algorithm of seed 002 section 7.
-- :mod:`.filter`: :class:`RtsfFilter` (``process``/``flush``/``counters``) and
-  :func:`run_rtsf`, the batch path.
+- :mod:`.filter`: :class:`RtsfFilter`, the estimator core (``predict``/``correct``/
+  ``take``/``flush``/``counters``), and :data:`RTSF`, its spec.
 - :mod:`.records`: :class:`RtsfStates`, the output record.
 """
 
 from sampex_att_ros.core.rtsf.config import RtsfConfig
-from sampex_att_ros.core.rtsf.filter import RtsfFilter, run_rtsf
+from sampex_att_ros.core.rtsf.filter import RtsfFilter
 from sampex_att_ros.core.rtsf.records import RtsfStates
 
-__all__ = ["RtsfConfig", "RtsfFilter", "RtsfStates", "run_rtsf"]
+__all__ = ["RtsfConfig", "RtsfFilter", "RtsfStates"]

@@ -1,14 +1,19 @@
-"""The RTSF as a streaming estimator (seed 002 section 3) and its batch path.
+"""The RTSF (seed 002 section 3) as an estimator core of the graph (``rtsf``).
 
-:class:`RtsfFilter` receives samples of its input streams ``("ps", "wheel", "mta",
-"fss", "tam")`` in nondecreasing stamp order across streams (ties in that order:
-core.streams.merge.time_ordered) and returns the states that became final.
+:class:`RtsfFilter` is a :class:`~sampex_att_ros.core.streams.feed.TimeEstimator`: its
+input stage (:class:`~sampex_att_ros.core.streams.feed.Feed`) hands it the measurements
+of its input streams ``("ps", "wheel", "mta", "fss", "tam")`` stamp-checked, in
+nondecreasing time order across streams (ties in that order), through
+``predict(t_s)`` and ``correct(measurement)``; ``take()`` returns the states that
+became final as ``rtsf_odometry`` (/rtsf/odometry, nav_msgs/Odometry with covariances
+from P) and ``rtsf_state`` (/rtsf/state, sampex_att_msgs/RtsfState), one row of each
+per measurement epoch.  :data:`RTSF` declares it.
 
 Epochs.  The FSS and TAM samples of one stamp form a measurement epoch.  An epoch
 is processed once a PS set at or after its stamp has arrived (the onboard model
 field and sun are interpolated between the two bracketing PS sets,
-core.streams.ps_interp.interpolate_model; the spacecraft position, for the gravity
-gradient, by the same linear rule) and a later sample of any stream shows that no
+core.streams.ps_interp.PsTrack; the spacecraft position, for the gravity gradient, by
+the same linear rule) and a later sample of any stream shows that no
 more samples of that stamp can come; at :meth:`RtsfFilter.flush`, with what has
 arrived.  If no PS set comes, an epoch is released once the streams are
 ``ps_max_gap_s`` past it (then without a model: propagation only).  Wheel speed and
@@ -94,9 +99,9 @@ TRIAD its information is used twice, a small effect beside P0).  In mode
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -130,21 +135,21 @@ from sampex_att_ros.core.rtsf.records import (
     MODE_TAM_ONLY,
     RtsfStates,
 )
-from sampex_att_ros.core.streams.merge import time_ordered
+from sampex_att_ros.core.streams.feed import EstimatorSpec
+from sampex_att_ros.core.streams.measurement import Measurement
+from sampex_att_ros.core.streams.ps_interp import PsTrack
+from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, PsSets, TamSamples, WheelSamples
 
-__all__ = ["INPUTS", "OUTPUT", "RtsfFilter", "run_rtsf"]
+__all__ = ["INPUTS", "OUTPUTS", "RTSF", "RtsfFilter"]
 
 #: Input streams, in the tie order of equal stamps.
 INPUTS = ("ps", "wheel", "mta", "fss", "tam")
-#: Output stream name.
-OUTPUT = "rtsf"
+#: Output streams: both carry every state (the node publishes each as its message type).
+OUTPUTS = ("rtsf_odometry", "rtsf_state")
 
 _TRIAD_PAIR_MAX_S = 30.0
 #: The TAM calibration states, after (alpha, Delta b).
 _CAL_STATES = slice(6, None)
-#: Per input stream: its received, bad-stamp, duplicate and out-of-order counter names.
-_STAMP_COUNTERS = {name: (f"{name}_received", f"{name}_bad_stamp", f"{name}_duplicate",
-                          f"{name}_out_of_order") for name in INPUTS}
 
 
 @dataclass
@@ -174,9 +179,8 @@ class _Epoch:
 
 
 class RtsfFilter:
-    """Streaming RTSF: ``process(stream, record)``, ``flush()``, ``counters`` (module doc)."""
-
-    inputs = INPUTS
+    """The RTSF core: ``predict(t_s)``, ``correct(measurement)``, ``take()``, ``flush()``,
+    ``counters`` (module doc)."""
 
     def __init__(self, config: RtsfConfig | None = None) -> None:
         cfg = config if config is not None else RtsfConfig()
@@ -210,15 +214,11 @@ class RtsfFilter:
         # m_y, the misalignment about the FSS boresight, a consider state (module doc)
         self._consider = None if cfg.tam_estimate_boresight_misalignment else 6 + TAM_CAL_BORESIGHT
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
-        # input buffers
-        # PS sets as rows (t, sun_gei 3, b_model_gei_T 3, r_gei_m 3, in_eclipse) in [_ps_lo, _ps_hi)
-        self._ps = np.zeros((256, 11))
-        self._ps_lo = 0
-        self._ps_hi = 0
+        # the latest inputs an epoch reads (not a reordering buffer: the Feed delivers in order)
+        self._ps = PsTrack()
         self._wheel: deque[tuple[float, float]] = deque(maxlen=64)
         self._mta: deque[tuple[float, FloatArray]] = deque(maxlen=64)
         self._pending: deque[_Epoch] = deque()
-        self._last: dict[str, float] = {name: -math.inf for name in INPUTS}
         self._t_seen = -math.inf
         # filter state
         self._init_method = cfg.initialiser
@@ -244,20 +244,14 @@ class RtsfFilter:
         self._sun_bad_since = math.nan
         self._gated_since: dict[str, float] = {"fss": math.nan, "tam": math.nan}
         self._rows: list[tuple[Any, ...]] = []
-        names = ["epochs", "outputs", "late", "initialisations", "reinit_gap", "reinit_divergence",
-                 "fss_in_eclipse", "fss_no_model", "fss_tangent", "fss_bad_vector", "tam_no_model",
-                 "tam_bad_vector", "ps_bad_vector", "wheel_bad", "mta_bad", "updates_fss",
+        names = ["epochs", "outputs", "initialisations", "reinit_gap", "reinit_divergence",
+                 "fss_in_eclipse", "fss_no_model", "fss_tangent", "tam_no_model", "updates_fss",
                  "updates_tam", "updates_b", "gated_fss", "gated_tam", "wheel_missing",
                  "wheel_stale", "mta_stale", "no_model_propagation", "da_batches",
                  "da_spurious", "da_chain_rejected", "nis_fss_sum", "nis_tam_sum", "init_waiting",
                  "update_nonfinite", "reinit_nonfinite", "step_fault", "updates_sun_hold",
                  "gated_sun_hold", "q_scaled"]
         self._c: dict[str, float] = {n: 0.0 for n in names}
-        for name in INPUTS:
-            self._c[f"{name}_received"] = 0.0
-            self._c[f"{name}_duplicate"] = 0.0
-            self._c[f"{name}_out_of_order"] = 0.0
-            self._c[f"{name}_bad_stamp"] = 0.0
 
     # ------------------------------------------------------------------ API
     @property
@@ -287,31 +281,20 @@ class RtsfFilter:
             return None
         return self._e.copy(), np.sqrt(np.diag(self._p)[6:])
 
-    def process(self, stream: str, record: Any) -> dict[str, RtsfStates]:
-        """Add one record (usually one sample) of ``stream``; return the final states."""
-        if stream not in INPUTS:
-            self._c.setdefault(f"unknown_stream_{stream}", 0.0)
-            self._c[f"unknown_stream_{stream}"] += 1.0
-            return {}
-        t_all = np.atleast_1d(np.asarray(record.t_s, dtype=np.float64))
-        for k in range(t_all.shape[0]):
-            self._add_sample(stream, record, k, float(t_all[k]))
-        self._drain(final=False)
-        return self._take_rows()
+    def predict(self, t_s: float) -> None:
+        """Time has reached ``t_s``: epochs before it may be released at the next correct."""
+        if t_s > self._t_seen:
+            self._t_seen = t_s
 
-    def process_row(self, stream: str, record: Any, k: int) -> None:
-        """``process(stream, take(record, k))`` without building the one-sample input record
-        or the output record (the batch path): the states are kept for the next
-        :meth:`process`, :meth:`flush` or :meth:`take_states`."""
-        if stream not in INPUTS:
-            self._c.setdefault(f"unknown_stream_{stream}", 0.0)
-            self._c[f"unknown_stream_{stream}"] += 1.0
-            return
-        self._add_sample(stream, record, k, float(record.t_s[k]))
+    def correct(self, m: Measurement) -> None:
+        """Take measurement ``m`` (of one of :data:`INPUTS`); the epochs it makes final are
+        processed and their states kept for :meth:`take`.  Invalid measurements still
+        mark their stamp: an FSS sample without a sun is an epoch."""
+        self._add(m)
         self._drain(final=False)
 
-    def take_states(self) -> dict[str, RtsfStates]:
-        """The states made final since the last call (or process/flush), as one record."""
+    def take(self) -> dict[str, RtsfStates]:
+        """The states made final since the last call, under both output stream names."""
         return self._take_rows()
 
     def flush(self) -> dict[str, RtsfStates]:
@@ -320,27 +303,6 @@ class RtsfFilter:
         return self._take_rows()
 
     # ------------------------------------------------------------------ inputs
-    def _stamp_ok(self, stream: str, t: float) -> bool:
-        c = self._c
-        received, bad_stamp, duplicate, out_of_order = _STAMP_COUNTERS[stream]
-        c[received] += 1.0
-        if not math.isfinite(t):
-            c[bad_stamp] += 1.0
-            return False
-        last = self._last[stream]
-        if t == last:
-            c[duplicate] += 1.0
-            return False
-        if t < last:
-            c[out_of_order] += 1.0
-            return False
-        if self._initialised and t < self._t:
-            c["late"] += 1.0
-            return False
-        self._last[stream] = t
-        self._t_seen = max(self._t_seen, t)
-        return True
-
     def _epoch_at(self, t: float) -> _Epoch:
         if self._pending and self._pending[-1].t_s == t:
             return self._pending[-1]
@@ -348,56 +310,34 @@ class RtsfFilter:
         self._pending.append(ep)
         return ep
 
-    def _add_sample(self, stream: str, rec: Any, k: int, t: float) -> None:
-        if not self._stamp_ok(stream, t):
-            return
-        c = self._c
-        if stream == "ps":
-            sun = np.asarray(rec.sun_gei[k], dtype=np.float64)
-            b = np.asarray(rec.b_model_gei_T[k], dtype=np.float64)
-            r = np.asarray(rec.r_gei_m[k], dtype=np.float64)
-            if not (_good(sun) and _good(b) and _good(r)):
-                c["ps_bad_vector"] += 1.0
-                return
-            self._ps_append(t, sun, b, r, bool(rec.in_eclipse[k]))
-        elif stream == "wheel":
-            w = float(rec.speed_rps[k])
-            if not math.isfinite(w):
-                c["wheel_bad"] += 1.0
-                return
-            self._wheel.append((t, w))
-        elif stream == "mta":
-            m = np.asarray(rec.dipole_body_Am2[k], dtype=np.float64)
-            if not _all_finite(m):
-                c["mta_bad"] += 1.0
-                return
-            self._mta.append((t, m))
-        elif stream == "fss":
-            present = bool(rec.sun_present[k])
+    def _add(self, m: Measurement) -> None:
+        stream, t, v = m.source, m.t_s, m.vector
+        if stream == "fss":
             ep = self._epoch_at(t)
-            if not present:
+            if not m.valid:
                 return
-            sun = np.asarray(rec.sun_body[k], dtype=np.float64)
-            alpha, beta = float(rec.alpha_rad[k]), float(rec.beta_rad[k])
-            if not (_good(sun) and math.isfinite(alpha) and math.isfinite(beta)):
-                c["fss_bad_vector"] += 1.0
-                return
+            sun = v[2:5]
             ep.fss_present = True
-            ep.fss_angles_rad = np.array([alpha, beta])
+            ep.fss_angles_rad = v[0:2].copy()
             ep.fss_sun_body = sun / math.sqrt(float(sun @ sun))
-        else:  # tam
-            b = np.asarray(rec.b_body_T[k], dtype=np.float64)
+        elif stream == "tam":
             ep = self._epoch_at(t)
-            if not _good(b):
-                c["tam_bad_vector"] += 1.0
-                return
-            ep.tam_b_body_T = b
-            ep.tam_ok = True
+            if m.valid:
+                ep.tam_b_body_T = v.copy()
+                ep.tam_ok = True
+        elif not m.valid:
+            return
+        elif stream == "ps":
+            self._ps.append(t, v)
+        elif stream == "wheel":
+            self._wheel.append((t, float(v[0])))
+        elif stream == "mta":
+            self._mta.append((t, v.copy()))
 
     # ------------------------------------------------------------------ release
     def _drain(self, *, final: bool) -> None:
         cfg = self.config
-        ps_last = float(self._ps[self._ps_hi - 1, 0]) if self._ps_hi > self._ps_lo else -math.inf
+        ps_last = self._ps.last_t_s
         ready: list[_Epoch] = []
         while self._pending:
             ep = self._pending[0]
@@ -414,22 +354,13 @@ class RtsfFilter:
         self._prune_ps()
 
     def _attach_model(self, eps: list[_Epoch]) -> None:
-        """Model sun, field, position and eclipse (PS sets), wheel momentum and dipole of ``eps``.
-
-        The sun, field and eclipse follow core.streams.ps_interp.interpolate_model (the rule
-        of the batch ACS), evaluated here one epoch at a time in plain floats (the filter
-        releases epochs one by one; numpy on a single row costs more than the arithmetic).
-        """
+        """Model sun, field, position and eclipse (PS sets), wheel momentum and dipole of ``eps``."""
         cfg = self.config
-        n_ps = self._ps_hi - self._ps_lo
-        rows = self._ps[self._ps_lo:self._ps_hi]
-        his: list[int] = (np.searchsorted(rows[:, 0], [e.t_s for e in eps], side="left").tolist()
-                          if n_ps else [])
-        for j, ep in enumerate(eps):
-            if n_ps:
-                model = _ps_model_at(rows, his[j], ep.t_s, cfg.ps_max_gap_s)
-                if model is not None:
-                    ep.sun_gei, ep.b_gei_T, ep.r_gei_m, ep.in_eclipse = model
+        for ep in eps:
+            model = self._ps.at(ep.t_s, cfg.ps_max_gap_s)
+            if model is not None:
+                sun, b, r, ep.in_eclipse = model
+                ep.sun_gei, ep.b_gei_T, ep.r_gei_m = np.array(sun), np.array(b), np.array(r)
             ep.h_body_Nms = self._wheel_h(ep.t_s)
             ep.dipole_body_Am2 = self._dipole(ep.t_s)
             if ep.tam_ok and ep.tam_b_body_T is not None:
@@ -460,28 +391,13 @@ class RtsfFilter:
         self._c["mta_stale"] += 1.0
         return np.zeros(3)
 
-    def _ps_append(self, t: float, sun: FloatArray, b: FloatArray, r: FloatArray, ecl: bool) -> None:
-        if self._ps_hi == self._ps.shape[0]:
-            live = self._ps[self._ps_lo:self._ps_hi]
-            grown = np.zeros((max(256, 2 * live.shape[0] + 16), 11))
-            grown[:live.shape[0]] = live
-            self._ps, self._ps_lo, self._ps_hi = grown, 0, live.shape[0]
-        row = self._ps[self._ps_hi]
-        row[0] = t
-        row[1:4] = sun
-        row[4:7] = b
-        row[7:10] = r
-        row[10] = 1.0 if ecl else 0.0
-        self._ps_hi += 1
-
     def _prune_ps(self) -> None:
         """Forget PS sets that no pending or later epoch can bracket (keep >= 2 before them)."""
-        if self._ps_hi - self._ps_lo <= 32:
+        ps = self._ps
+        if len(ps) <= 32:
             return
         horizon = self._pending[0].t_s if self._pending else self._t_seen
-        t = self._ps[self._ps_lo:self._ps_hi, 0]
-        k = max(0, int(np.searchsorted(t, horizon, side="right")) - 2)
-        self._ps_lo += k
+        ps.drop_front(bisect.bisect_right(ps.t_s, horizon) - 2)
 
     # ------------------------------------------------------------------ epochs
     def _run_epoch(self, ep: _Epoch) -> None:
@@ -860,7 +776,7 @@ class RtsfFilter:
             covariance=np.array([r[4] for r in rows]), sun_angle_rad=np.array([r[5] for r in rows]),
             nis=np.array([r[6] for r in rows]), nis_dof=np.array([r[7] for r in rows], dtype=np.int64),
             mode=np.array([r[8] for r in rows], dtype=np.uint8))
-        return {OUTPUT: rec}
+        return {OUTPUTS[0]: rec, OUTPUTS[1]: rec}
 
 
 def _all_finite(*arrays: FloatArray) -> bool:
@@ -878,46 +794,6 @@ def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
     return math.isfinite(nis) and _all_finite(dx, p_new)
 
 
-def _ps_model_at(
-    rows: FloatArray, hi: int, t: float, max_gap_s: float
-) -> tuple[FloatArray, FloatArray, FloatArray, bool] | None:
-    """Sun (unit), field and position (gei) and eclipse at ``t`` from the PS rows
-    (t, sun 3, b 3, r 3, eclipse) bracketing it, ``hi`` = first row at or after ``t``;
-    None where core.streams.ps_interp.interpolate_model calls the time invalid.
-
-    Sun and field: linear between the bracketing sets (a stamp equal to a set takes it
-    exactly), the sun renormalised, invalid outside the sets or across a gap above
-    ``max_gap_s``; eclipse if either set says so.  Position (the gravity gradient only):
-    the same linear rule between rows ``max(hi - 1, 0)`` and ``min(hi, m - 1)``.
-    """
-    m = rows.shape[0]
-    if not math.isfinite(t):
-        return None
-    hi_c = min(hi, m - 1)
-    row_hi = rows[hi_c].tolist()
-    exact = hi < m and row_hi[0] == t
-    if exact:
-        lo = hi_c
-    elif 0 < hi < m:
-        lo = hi - 1
-    else:
-        return None
-    row_lo = rows[lo].tolist() if lo != hi_c else row_hi
-    span = row_hi[0] - row_lo[0]
-    if not span <= max_gap_s:
-        return None
-    w = 0.0 if exact else (t - row_lo[0]) / span
-    s0, s1, s2 = (row_lo[i] + w * (row_hi[i] - row_lo[i]) for i in (1, 2, 3))
-    sn = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-    b = np.array([row_lo[i] + w * (row_hi[i] - row_lo[i]) for i in (4, 5, 6)])
-    # position: between rows max(hi_c - 1, 0) and hi_c (weight 1 at an exact stamp)
-    r_lo = rows[hi_c - 1].tolist() if hi_c > 0 else row_hi
-    pt_lo, pt_hi = r_lo[0], row_hi[0]
-    wr = (t - pt_lo) / (pt_hi - pt_lo) if pt_hi > pt_lo else 0.0
-    r = np.array([r_lo[i] + wr * (row_hi[i] - r_lo[i]) for i in (7, 8, 9)])
-    return np.array([s0 / sn, s1 / sn, s2 / sn]), b, r, (row_lo[10] != 0.0) or (row_hi[10] != 0.0)
-
-
 def _angle_between(a: FloatArray, b: FloatArray) -> float:
     """Angle (rad) between two 3-vectors, ``atan2(|a x b|, a . b)`` (accurate at 0 and pi)."""
     a0, a1, a2 = a.tolist()
@@ -926,23 +802,17 @@ def _angle_between(a: FloatArray, b: FloatArray) -> float:
     return math.atan2(math.sqrt(c0 * c0 + c1 * c1 + c2 * c2), a0 * b0 + a1 * b1 + a2 * b2)
 
 
-def _good(v: FloatArray) -> bool:
-    """A finite, non-zero 3-vector."""
-    a, b, c = v.tolist()
-    return math.isfinite(a + b + c) and not (a == 0.0 and b == 0.0 and c == 0.0)
-
-
-def run_rtsf(
-    streams: Mapping[str, Any], config: RtsfConfig | None = None
-) -> tuple[dict[str, RtsfStates], dict[str, float]]:
-    """Batch path: every sample of ``streams`` through one :class:`RtsfFilter`, then flush.
-
-    ``streams`` maps the names of :data:`INPUTS` to records (None or missing:
-    no samples); delivery by core.streams.merge.time_ordered, one sample at a
-    time, exactly as the node.  Returns ``({"rtsf": RtsfStates}, counters)``.
-    """
-    filt = RtsfFilter(config)
-    for name, i in time_ordered(streams, INPUTS):
-        filt.process_row(name, streams[name], i)  # = filt.process(name, take(streams[name], i))
-    out = filt.flush()
-    return {OUTPUT: out.get(OUTPUT, RtsfStates.empty())}, filt.counters
+RTSF = EstimatorSpec(
+    name="rtsf",
+    description="the Real-Time Sequential Filter: a gyroless EKF of the attitude and the Markov rate "
+                "corrections with Euler-equation rate propagation (seed 002 section 3), FSS and TAM "
+                "updates, TAM-only deterministic initialisation (section 7)",
+    inputs=INPUTS,
+    outputs=OUTPUTS,
+    config=RtsfConfig,
+    build=RtsfFilter,
+    concat=lambda name, parts: RtsfStates.concat(parts),
+    ordering="time",
+    records={"ps": PsSets, "wheel": WheelSamples, "mta": MtaSamples, "fss": FssSamples, "tam": TamSamples},
+    required=("tam",),
+)

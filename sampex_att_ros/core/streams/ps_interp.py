@@ -13,9 +13,19 @@ pairing in :mod:`sampex_att_ros.core.acs.stream` applies message by message):
 a set with a non-finite or zero sun or field vector, or a non-finite stamp, is
 unusable; of the rest, a set whose stamp is not later than every earlier usable
 stamp (duplicate or out of order) is dropped.
+
+Two forms of the one rule: :func:`interpolate_model` over many times at once (numpy,
+the onboard ACS over a batch of TAM samples) and :class:`PsTrack`, the PS sets of a
+time-ordered estimator held as they arrive and evaluated one time at a time in plain
+floats (the RTSF's measurement epochs, the ground correction's MF times and RS
+midpoints), where numpy on one row costs more than the arithmetic.  A test keeps the
+two equal.
 """
 
 from __future__ import annotations
+
+import bisect
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +35,8 @@ from sampex_att_ros.core.streams.records import PsSets
 
 __all__ = [
     "DEFAULT_PS_MAX_GAP_S",
+    "PsModel",
+    "PsTrack",
     "increasing_mask",
     "interpolate_model",
     "interpolate_ps",
@@ -134,3 +146,76 @@ def interpolate_ps(
         ps.t_s[keep], ps.sun_gei[keep], ps.b_model_gei_T[keep], ps.in_eclipse[keep], t_s,
         max_gap_s=max_gap_s,
     )
+
+
+#: The PS-set model at one time: (sun_gei unit, b_model_gei_T T, r_gei_m m, in_eclipse).
+PsModel = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float], bool]
+
+
+class PsTrack:
+    """The usable PS sets of a time-ordered stream, held as they arrive (plain floats).
+
+    :meth:`append` takes a set (stamps strictly increasing, vectors finite and non-zero:
+    the input stage's rule); :meth:`at` gives the model at one time by the rule of
+    :func:`interpolate_model`, the position by the same linear rule; :meth:`drop_front`
+    forgets the oldest sets.  Rows are ``(t, sun x3, b x3, r x3, eclipse)``.
+    """
+
+    def __init__(self) -> None:
+        self.t_s: list[float] = []
+        self._rows: list[tuple[float, ...]] = []
+
+    def __len__(self) -> int:
+        return len(self.t_s)
+
+    @property
+    def last_t_s(self) -> float:
+        """Stamp of the latest set (-inf before the first)."""
+        return self.t_s[-1] if self.t_s else -math.inf
+
+    def latest_sun(self) -> tuple[float, float, float]:
+        """The unit sunline (gei) of the latest set (the track must not be empty)."""
+        r = self._rows[-1]
+        n = math.sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3])
+        return (r[1] / n, r[2] / n, r[3] / n)
+
+    def append(self, t_s: float, vector: FloatArray) -> None:
+        """Add a PS set: ``vector`` (10,) as the PS measurement layout (sun_gei, b_model_gei_T,
+        r_gei_m, in_eclipse; core.streams.measurement)."""
+        self.t_s.append(t_s)
+        self._rows.append((t_s, *vector.tolist()))
+
+    def drop_front(self, count: int) -> None:
+        """Forget the ``count`` oldest sets."""
+        if count > 0:
+            del self.t_s[:count]
+            del self._rows[:count]
+
+    def at(self, t_s: float, max_gap_s: float) -> PsModel | None:
+        """Sun (unit), field and position (gei) and eclipse at ``t_s``; None where
+        :func:`interpolate_model` calls the time invalid.
+
+        Linear between the bracketing sets (a stamp equal to a set takes it exactly), the
+        sun renormalised, invalid outside the sets or across a gap above ``max_gap_s``;
+        eclipse if either set says so.
+        """
+        ts = self.t_s
+        m = len(ts)
+        if m == 0 or not math.isfinite(t_s):
+            return None
+        hi = bisect.bisect_left(ts, t_s)  # first set at or after t_s
+        if hi < m and ts[hi] == t_s:
+            r = self._rows[hi]
+            n = math.sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3])
+            return ((r[1] / n, r[2] / n, r[3] / n), (r[4], r[5], r[6]), (r[7], r[8], r[9]), r[10] != 0.0)
+        if not 0 < hi < m:
+            return None
+        a, c = self._rows[hi - 1], self._rows[hi]
+        span = c[0] - a[0]
+        if not span <= max_gap_s:
+            return None
+        w = (t_s - a[0]) / span
+        v = [a[i] + w * (c[i] - a[i]) for i in range(1, 10)]
+        n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        return ((v[0] / n, v[1] / n, v[2] / n), (v[3], v[4], v[5]), (v[6], v[7], v[8]),
+                (a[10] != 0.0) or (c[10] != 0.0))

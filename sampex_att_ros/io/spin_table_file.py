@@ -7,7 +7,7 @@ from pathlib import Path
 import yaml  # type: ignore[import-untyped]
 
 from ..core.errors import CoreError
-from ..core.ground.spin_table import SpinTable, spin_table_from_rows
+from ..core.ground.spin_rates import SpinTable, spin_table_from_rows
 from ..resources import config_path
 
 __all__ = ["DEFAULT_SPIN_TABLE", "load_spin_table"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..streams.estimator import EstimatorSpec
+from ..streams.feed import EstimatorSpec
 from ..streams.records import AsSets, concat_records
 from .config import AcsConfig
 from .processor import AcsOutput
@@ -39,7 +39,7 @@ def acs_outputs(out: AcsOutput) -> dict[str, Any]:
 
 
 class AcsEstimator:
-    """:class:`AcsStream` behind the estimator interface (see core/streams/estimator.py)."""
+    """:class:`AcsStream` behind the estimator interface (see core/streams/feed.py)."""
 
     def __init__(self, config: AcsConfig) -> None:
         self.stream = AcsStream(config)

@@ -22,7 +22,7 @@ attitude quality flags" for the unmonitored period after 2007) but still defines
 days between its known columns.  Rows of the brief 1996 tests have no full-spin
 period: they mark a transition from the first to the fourth column and no spin day.
 
-Pure Python/numpy; the YAML file is read by :mod:`sampex_att_ros.io.spin_table`.
+Pure Python/numpy; the YAML file is read by :mod:`sampex_att_ros.io.spin_table_file`.
 """
 
 from __future__ import annotations

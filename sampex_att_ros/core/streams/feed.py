@@ -1,67 +1,72 @@
-"""The shape every estimator has: declared streams, time-ordered records in, a flush at the end.
+"""The input stage every estimator sits behind, and the shape of an estimator.
 
-After robot_localization's FilterBase (a filter core that knows nothing of ROS, fed
-neutral measurement records) and Basilisk's pure filter steps: an estimator is a
-plain object built from its configuration (one frozen :class:`~sampex_att_ros.core.config.Config`
-dataclass) that
+After robot_localization (a filter core that knows nothing of ROS, fed a time-ordered
+queue of neutral ``Measurement`` records; it predicts to each measurement's time and
+corrects with it) and Basilisk's pure filter steps.  An estimator is a plain object
+built from its configuration (one frozen :class:`~sampex_att_ros.core.config.Config`
+dataclass) and declared once by an :class:`EstimatorSpec`: its name (the node and
+executable), input and output stream names, configuration class, constructor and
+delivery ``ordering``:
 
-- takes records of its input streams (the record types of the stream table, one or
-  more samples each) through :meth:`Estimator.process`, and returns the output
-  records that became final, keyed by output stream name;
-- returns the rest at the end of the data from :meth:`Estimator.flush`;
-- counts what it received, rejected and produced in :attr:`Estimator.counters`
-  (the node's /diagnostics) and reports what it still holds in
-  :attr:`Estimator.pending`.
+- ``"time"`` (a :class:`TimeEstimator`: the RTSF, the ground correction).  The
+  :class:`Feed` is its whole input stage: a
+  :class:`~sampex_att_ros.core.streams.sync.Synchroniser` stamp-checks every input
+  stream once (non-finite, duplicate, out-of-order and unconfirmed-jump stamps dropped
+  and counted, ``<stream>_dropped_<reason>``), releases each time once every input has
+  reached it, and the released samples of all inputs go to the estimator in
+  nondecreasing time order (ties in the order of ``inputs``) as
+  :class:`~sampex_att_ros.core.streams.measurement.Measurement` records (vector by the
+  stream's layout, validity by its rule, bad vectors counted ``<stream>_bad_vector``).
+  For each: ``predict(m.t_s)`` (the estimator's time reaches ``t_s``: nothing earlier
+  will come), then ``correct(m)``; once per release ``take()`` returns the outputs made
+  final, already keyed by output stream name.  The estimator neither buffers its
+  inputs for ordering nor checks a stamp.
+- ``"stream"`` (a :class:`StreamEstimator`: the onboard ACS, vectorised over whole
+  batches of TAM samples): each stream's records go to ``process(stream, record)`` as
+  they come; the estimator pairs its streams itself (the ACS through its own
+  synchroniser, the one stamp check of its inputs) and any interleaving gives the same
+  outputs.
 
-:class:`EstimatorSpec` declares an estimator once: its name (the node and
-executable), its input and output stream names, its configuration class, how it is
-built, and its delivery ``ordering``:
-
-- ``"stream"``: each stream's records in stamp order; any interleaving across streams
-  gives the same outputs (the estimator synchronises itself, as the onboard ACS does
-  with :class:`~sampex_att_ros.core.streams.sync.Synchroniser`).  The batch path
-  hands it each whole stream at once.
-- ``"time"``: one sample at a time, in nondecreasing stamp order across all its
-  streams, ties in the order of ``inputs``, stamp-checked.  :class:`Feed` puts a
-  :class:`~sampex_att_ros.core.streams.sync.Synchroniser` in front of it.
-
-:func:`run_batch` is the batch path (whole streams into a :class:`Feed`); the node
-feeds the same :class:`Feed` message by message, so node and batch give the same
-outputs.  A ``"time"`` estimator that also implements :class:`RowEstimator` is handed
-rows of each released record instead of one-sample records (same outputs, less cost).
+Both end with ``flush()`` and report ``counters`` (the node's /diagnostics) and
+``pending``.  :func:`run_batch` is the batch path (whole streams into a :class:`Feed`);
+the estimator node feeds the same :class:`Feed` message batch by message batch, so node
+and batch give the same outputs (tested).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
 
+from ..arrays import FloatArray
 from ..config import Config
-from .merge import take
-from .records import record_columns, record_from_columns
+from .measurement import LAYOUTS, Layout, Measurement, measurement_columns
+from .records import record_columns
 from .sync import Synchroniser
 
-__all__ = ["ORDERINGS", "Estimator", "EstimatorSpec", "Feed", "RowEstimator", "concat_outputs", "run_batch"]
+__all__ = [
+    "ORDERINGS",
+    "EstimatorSpec",
+    "Feed",
+    "StreamEstimator",
+    "TimeEstimator",
+    "concat_outputs",
+    "run_batch",
+]
 
 ORDERINGS = ("stream", "time")
 
 
-class Estimator(Protocol):
-    """What every estimator offers (see the module doc)."""
-
-    def process(self, stream: str, record: Any) -> dict[str, Any]:
-        """Take ``record`` of input stream ``stream``; return the outputs now final."""
-        ...
-
+class _Counted(Protocol):
     def flush(self) -> dict[str, Any]:
-        """End of the data: return every remaining output."""
+        """End of the data: every remaining output, keyed by output stream name."""
         ...
 
     @property
     def counters(self) -> Mapping[str, float]:
-        """Counts for diagnostics (received, rejected by reason, produced, ...)."""
+        """Counts for diagnostics (rejected by reason, produced, ...)."""
         ...
 
     @property
@@ -70,23 +75,27 @@ class Estimator(Protocol):
         ...
 
 
-@runtime_checkable
-class RowEstimator(Estimator, Protocol):
-    """An estimator of ``"time"`` ordering that also takes samples as rows of a larger record.
+class StreamEstimator(_Counted, Protocol):
+    """An estimator of ``"stream"`` ordering (module doc)."""
 
-    ``process_row(stream, record, k)`` must do what ``process(stream, take(record, k))``
-    does, keeping the outputs; ``take()`` returns the outputs made final since the last
-    call.  The :class:`Feed` then hands it the released rows of each stream as one record
-    (one shape check per release instead of one per sample, one output record per release
-    instead of one per sample): the same outputs, at a fraction of the cost per sample.
-    """
+    def process(self, stream: str, record: Any) -> dict[str, Any]:
+        """Take ``record`` of input stream ``stream``; return the outputs now final."""
+        ...
 
-    def process_row(self, stream: str, record: Any, k: int) -> None:
-        """Take row ``k`` of ``record`` of input stream ``stream``; keep what becomes final."""
+
+class TimeEstimator(_Counted, Protocol):
+    """An estimator of ``"time"`` ordering: a core fed time-ordered measurements (module doc)."""
+
+    def predict(self, t_s: float) -> None:
+        """Time has reached ``t_s`` (s): no measurement earlier than it will come."""
+        ...
+
+    def correct(self, measurement: Measurement) -> None:
+        """Take one measurement (its time is the latest :meth:`predict` time)."""
         ...
 
     def take(self) -> dict[str, Any]:
-        """The outputs made final since the last call (keyed by output stream name)."""
+        """The outputs made final since the last call, keyed by output stream name."""
         ...
 
 
@@ -96,12 +105,15 @@ class EstimatorSpec:
 
     ``name`` is the node and executable name; ``inputs``/``outputs`` are stream names of
     the stream table (io/streams.py); ``config`` the configuration class; ``build``
-    makes the estimator from a config; ``ordering`` one of :data:`ORDERINGS`;
-    ``concat`` joins output records of one stream (``concat(name, [records])``);
-    ``records`` gives the record type of each input stream (for ``"time"`` ordering);
-    ``required`` names the inputs without which there is nothing to estimate;
-    ``select_inputs(config)``, when given, picks the inputs a configuration uses among
-    ``inputs`` (e.g. the recorded or the regenerated AS sets).
+    makes the estimator from a config (and the shipped data of ``needs``, as keyword
+    arguments); ``ordering`` one of :data:`ORDERINGS`; ``concat`` joins output records of
+    one stream (``concat(name, [records])``); ``records`` gives the record type of each
+    input stream (for ``"time"`` ordering: its measurement layout); ``required`` names
+    the inputs without which there is nothing to estimate; ``select_inputs(config)``,
+    when given, picks the inputs a configuration uses among ``inputs`` (e.g. the
+    recorded or the regenerated AS sets); ``needs`` names shipped data the build takes
+    beyond the config (e.g. ``"spin_table"``), which the registry
+    (sampex_att_ros/estimators.py) loads and binds: core reads no file.
     """
 
     name: str
@@ -109,12 +121,13 @@ class EstimatorSpec:
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
     config: type[Config]
-    build: Callable[[Any], Estimator]
+    build: Callable[..., Any]
     concat: Callable[[str, list[Any]], Any]
     ordering: str = "stream"
     records: Mapping[str, type] | None = None
     required: tuple[str, ...] = ()
     select_inputs: Callable[[Any], tuple[str, ...]] | None = None
+    needs: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         if self.ordering not in ORDERINGS:
@@ -137,12 +150,8 @@ def concat_outputs(spec: EstimatorSpec, parts: list[dict[str, Any]]) -> dict[str
 
 
 class Feed:
-    """What node and batch both put in front of an estimator.
+    """What node and batch both put in front of an estimator (the input stage, module doc).
 
-    ``"stream"`` estimators get each record as it comes.  ``"time"`` estimators get
-    theirs through a :class:`~sampex_att_ros.core.streams.sync.Synchroniser` over
-    their inputs (stamp checks per stream, release once every input has reached a
-    time), one sample at a time in time order, ties in the order of ``inputs``.
     ``max_time_jump_s`` comes from the config when it has one (without it no stamp is
     judged a jump: sparse streams such as the AS sets legitimately pause for minutes);
     ``live_max_wait_s``, when the config has it and it is above 0, lets a live graph
@@ -156,13 +165,15 @@ class Feed:
         self.spec = spec
         self.config = spec.config() if config is None else config
         self.estimator = spec.build(self.config)
-        #: the estimator takes rows (RowEstimator): checked once, not per release (per message)
-        self._rows = isinstance(self.estimator, RowEstimator)
         self.inputs = spec.inputs_for(self.config)
         self.sync: Synchroniser | None = None
+        self._layouts: dict[str, Layout] = {}
+        self._bad: dict[str, float] = {}
         if spec.ordering == "time":
             if spec.records is None:
                 raise ValueError(f"estimator {spec.name}: time ordering needs the input record types")
+            self._layouts = {n: LAYOUTS[spec.records[n]] for n in self.inputs}
+            self._bad = {f"{n}_bad_vector": 0.0 for n in self.inputs}
             self.sync = Synchroniser(
                 dict.fromkeys(self.inputs),
                 max_time_jump_s=float(getattr(self.config, "max_time_jump_s", math.inf)),
@@ -181,7 +192,7 @@ class Feed:
         return self._release() if release else []
 
     def flush(self) -> list[dict[str, Any]]:
-        """End of the data: release and process everything held, then flush the estimator."""
+        """End of the data: release and deliver everything held, then flush the estimator."""
         parts: list[dict[str, Any]] = []
         if self.sync is not None:
             self.sync.flush()
@@ -190,25 +201,28 @@ class Feed:
         return [*parts, last] if last else parts
 
     def _release(self) -> list[dict[str, Any]]:
-        assert self.sync is not None and self.spec.records is not None
+        assert self.sync is not None
         names, columns, pos, row = self.sync.pop_merged()
         if pos.size == 0:
             return []
-        records = [record_from_columns(self.spec.records[n], c) if c["t"].shape[0] else None
-                   for n, c in zip(names, columns, strict=True)]
+        per_stream: list[tuple[list[float], FloatArray, list[bool]] | None] = []
+        for n, c in zip(names, columns, strict=True):
+            if c["t"].shape[0] == 0:
+                per_stream.append(None)
+                continue
+            vector, valid, bad = measurement_columns(self._layouts[n], c)
+            self._bad[f"{n}_bad_vector"] += bad
+            per_stream.append((c["t"].tolist(), vector, valid.tolist()))
         est = self.estimator
-        if self._rows:
-            assert isinstance(est, RowEstimator)
-            for p, r in zip(pos.tolist(), row.tolist(), strict=True):
-                est.process_row(names[p], records[p], r)
-            out = est.take()
-            return [out] if out else []
-        parts: list[dict[str, Any]] = []
+        nan = math.nan
         for p, r in zip(pos.tolist(), row.tolist(), strict=True):
-            out = est.process(names[p], take(records[p], r))
-            if out:
-                parts.append(out)
-        return parts
+            got = per_stream[p]
+            assert got is not None
+            t = got[0][r]
+            est.predict(t)
+            est.correct(Measurement(t, got[1][r], nan, names[p], got[2][r]))
+        out = est.take()
+        return [out] if out else []
 
     @property
     def pending(self) -> int:
@@ -219,6 +233,7 @@ class Feed:
     @property
     def counters(self) -> dict[str, float]:
         out: dict[str, float] = {} if self.sync is None else dict(self.sync.counters)
+        out.update(self._bad)
         out.update(self.estimator.counters)
         return out
 
