@@ -25,9 +25,13 @@ from ground_synth import (
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.ground.config import GroundConfig
-from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.records import GroundAttitude
+from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.records import AsSets
+from sampex_att_ros.estimators import load_estimator
+
+#: the ground correction as the registry builds it (Table A1 bound)
+GROUND = load_estimator("ground_correction")
 
 T0 = day_start(1993, 50)          # no spin in 1993 (Table A1): a non-spin day
 CFG = GroundConfig(algorithm="non_spin")
@@ -35,8 +39,8 @@ TOL_DEG = 1e-6
 
 
 def _run(streams: dict[str, Any], cfg: GroundConfig = CFG) -> tuple[GroundAttitude, dict[str, float]]:
-    out, counters = run_ground(streams, cfg)
-    return out["ground"], counters
+    out, counters = run_batch(GROUND, streams, cfg)
+    return out["ground_attitude"], counters
 
 
 def _scenario() -> tuple[Truth, np.ndarray, dict[str, Any]]:
@@ -78,7 +82,7 @@ def test_flags_and_attitudes_of_section_5() -> None:
     m = expected != 0
     assert np.all(angle_deg(g.q_gei_body[m], truth.q(g.t_s[m])) < TOL_DEG)
     assert counters["flag_3"] == np.count_nonzero(expected == 3)
-    assert counters["received_ps"] == len(streams["ps"])
+    assert counters["ps_received"] == len(streams["ps"])
 
 
 def test_triad_uses_the_most_recent_mf_set() -> None:

@@ -15,9 +15,13 @@ from ground_synth import Truth, angle_deg, as_sets, day_start, mf_sets, ps_sets,
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.ground.config import GroundConfig
-from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.records import GroundAttitude
 from sampex_att_ros.core.ground.spin import RsStraightener, spin_gap, straighten_rs_stamp
+from sampex_att_ros.core.streams.feed import run_batch
+from sampex_att_ros.estimators import load_estimator
+
+#: the ground correction as the registry builds it (Table A1 bound)
+GROUND = load_estimator("ground_correction")
 
 T0 = day_start(1997, 100)   # full spin, Table A1 row 1996/239 - 1997/310
 CFG = GroundConfig(algorithm="spin")
@@ -32,8 +36,8 @@ def _streams(truth: Truth, t_as: np.ndarray, span_s: float = 2400.0) -> dict[str
 
 
 def _run(streams: dict[str, Any], cfg: GroundConfig = CFG) -> tuple[GroundAttitude, dict[str, float]]:
-    out, counters = run_ground(streams, cfg)
-    return out["ground"], counters
+    out, counters = run_batch(GROUND, streams, cfg)
+    return out["ground_attitude"], counters
 
 
 def test_rs_midpoint_interpolation_and_tuned_gap_fill() -> None:

@@ -13,8 +13,13 @@ from ground_synth import Truth, as_sets, day_start, mf_sets, ps_sets, rs_sets
 
 from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.ground.config import GroundConfig
-from sampex_att_ros.core.ground.correction import run_ground
+from sampex_att_ros.core.ground.correction import GroundCorrection
+from sampex_att_ros.core.streams.feed import run_batch
+from sampex_att_ros.estimators import load_estimator
 from sampex_att_ros.io.spin_table_file import load_spin_table
+
+#: the ground correction as the registry builds it (Table A1 bound)
+GROUND = load_estimator("ground_correction")
 
 TABLE = load_spin_table()
 
@@ -33,15 +38,15 @@ def test_spin_day_with_spin_up_adds_10_before_full_spin() -> None:
     """1996/239: spin-up 32343, full spin 34569 (Table A1 row 5): a spin day (full spin
     for 51831 s > half the day); spin-algorithm records before 34569 get +10."""
     streams = _day(1996, 239, 33000.0, 36000.0, 0.1053)
-    out, counters = run_ground(streams, spin_table=TABLE)
-    g = out["ground"]
+    out, counters = run_batch(GROUND, streams)
+    g = out["ground_attitude"]
     sod = g.t_s - day_start(1996, 239)
     assert np.allclose(sod, streams["rs"].t_s - day_start(1996, 239) + 3.0)   # RS midpoints
     assert counters["records_spin"] == len(g) and "records_non_spin" not in counters
     assert np.all(g.flag[sod < 34569.0] == 110) and np.all(g.flag[sod > 34569.0] == 100)
     assert not g.trusted[sod < 34569.0].any()
     # the morning, before the spin-up started, is the non-spinning part of a spin day: +10 too
-    early = run_ground(_day(1996, 239, 20000.0, 21000.0, 0.1053), spin_table=TABLE)[0]["ground"]
+    early = run_batch(GROUND, _day(1996, 239, 20000.0, 21000.0, 0.1053))[0]["ground_attitude"]
     assert np.all(early.flag >= 110)
 
 
@@ -49,7 +54,7 @@ def test_non_spin_day_adds_10_after_spin_up_start() -> None:
     """1997/321: spin-up 48364, full spin 52331 (34069 s of full spin: a non-spin day);
     non-spin records between the first and fourth columns get +10."""
     streams = _day(1997, 321, 47000.0, 50000.0, 0.0)
-    g = run_ground(streams, spin_table=TABLE)[0]["ground"]
+    g = run_batch(GROUND, streams)[0]["ground_attitude"]
     sod = g.t_s - day_start(1997, 321)
     assert np.allclose(sod, streams["ps"].t_s - day_start(1997, 321))        # PS times
     assert np.all(g.flag[sod < 48364.0] == 0) and np.all(g.flag[sod > 48364.0] == 10)
@@ -58,19 +63,19 @@ def test_non_spin_day_adds_10_after_spin_up_start() -> None:
 def test_spin_down_on_a_spin_day() -> None:
     """1997/352: spin-down 47285 to 60731; full spin 47285 s of the day: a spin day."""
     streams = _day(1997, 352, 46000.0, 49000.0, 0.1053)
-    g = run_ground(streams, spin_table=TABLE)[0]["ground"]
+    g = run_batch(GROUND, streams)[0]["ground_attitude"]
     sod = g.t_s - day_start(1997, 352)
     assert np.all(g.flag[sod < 47285.0] == 100) and np.all(g.flag[sod > 47285.0] == 110)
 
 
 def test_days_without_spin_and_the_indeterminate_row() -> None:
-    g = run_ground(_day(1993, 50, 0.0, 600.0, 0.0), spin_table=TABLE)[0]["ground"]
+    g = run_batch(GROUND, _day(1993, 50, 0.0, 600.0, 0.0))[0]["ground_attitude"]
     assert np.all(g.flag == 0)
     # 2010: inside the last, indeterminate row (spin 2007/269 to 2012/313): spin, never +10
-    g = run_ground(_day(2010, 100, 0.0, 600.0, 0.1053), spin_table=TABLE)[0]["ground"]
+    g = run_batch(GROUND, _day(2010, 100, 0.0, 600.0, 0.1053))[0]["ground_attitude"]
     assert np.all(g.flag == 100)
 
 
 def test_algorithm_table_needs_a_table() -> None:
     with pytest.raises(CoreError, match="spin_table: required"):
-        run_ground({}, GroundConfig())
+        GroundCorrection(GroundConfig())

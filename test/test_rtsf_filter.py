@@ -13,9 +13,12 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import fss_angles
-from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates, run_rtsf
+from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates
+from sampex_att_ros.core.rtsf.filter import INPUTS, RTSF
 from sampex_att_ros.core.rtsf.records import MODE_FSS_TAM, MODE_TAM_ONLY
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
+from sampex_att_ros.core.streams.feed import Feed, run_batch
+from sampex_att_ros.core.streams.measurement import Measurement
 from sampex_att_ros.core.streams.merge import take, time_ordered
 from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, PsSets, TamSamples, WheelSamples
 
@@ -116,8 +119,8 @@ def test_noiseless_case_converges_to_truth() -> None:
     streams, truth = synthetic(1800.0, noise=False)
     cfg = replace(EXACT, initialiser="apriori", init_attitude_error_deg=(5.0, -8.0, 4.0),
                   init_rate_error_dps=(0.02, -0.01, 0.02))
-    out, cnt = run_rtsf(streams, cfg)
-    r = out["rtsf"]
+    out, cnt = run_batch(RTSF, streams, cfg)
+    r = out["rtsf_state"]
     late = r.t_s - r.t_s[0] > 600.0
     assert np.max(_err_deg(r, truth)[late]) < 0.05
     assert np.median(_rate_err_dps(r, truth)[late]) < 3e-4
@@ -132,8 +135,8 @@ def test_covariance_stays_symmetric_positive_definite_over_a_day() -> None:
 
     day = simulate(load_scenario("orr_nominal"))
     streams = {"ps": day.ps, "wheel": day.wheel, "mta": day.mta, "fss": day.fss, "tam": day.tam}
-    out, cnt = run_rtsf(streams)
-    r = out["rtsf"]
+    out, cnt = run_batch(RTSF, streams)
+    r = out["rtsf_state"]
     assert len(r) > 17000 and np.all(np.isfinite(r.covariance))
     p = r.covariance
     assert np.max(np.abs(p - np.transpose(p, (0, 2, 1)))) == 0.0
@@ -148,8 +151,8 @@ def test_covariance_stays_symmetric_positive_definite_over_a_day() -> None:
 @pytest.mark.parametrize("initialiser", ["zero", "apriori", "triad", "da"])
 def test_each_initialiser_converges_below_the_requirement(initialiser: str) -> None:
     streams, truth = synthetic(3600.0, noise=True, seed=3)
-    out, cnt = run_rtsf(streams, RtsfConfig(initialiser=initialiser))
-    r = out["rtsf"]
+    out, cnt = run_batch(RTSF, streams, RtsfConfig(initialiser=initialiser))
+    r = out["rtsf_state"]
     assert cnt["initialisations"] >= 1
     late = r.t_s - T0 > 1800.0
     assert late.sum() > 100
@@ -168,8 +171,8 @@ def test_coarse_start_converges_within_the_target(initialiser: str) -> None:
     it must have acted, and only within grace_s."""
     streams, truth = synthetic(1800.0, noise=True, seed=5)
     cfg = RtsfConfig(initialiser=initialiser)
-    out, cnt = run_rtsf(streams, cfg)
-    r = out["rtsf"]
+    out, cnt = run_batch(RTSF, streams, cfg)
+    r = out["rtsf_state"]
     err = _err_deg(r, truth)
     after = r.t_s - r.t_s[0] >= 150.0
     assert after.sum() > 200 and np.all(err[after] < 2.0), float(np.max(err[after]))
@@ -180,8 +183,8 @@ def test_coarse_start_converges_within_the_target(initialiser: str) -> None:
 def test_each_mode(mode: str) -> None:
     streams, truth = synthetic(3600.0, noise=True, seed=4)
     cfg = RtsfConfig(mode=mode, initialiser="zero" if mode == "tam_only" else "triad")
-    out, cnt = run_rtsf(streams, cfg)
-    r = out["rtsf"]
+    out, cnt = run_batch(RTSF, streams, cfg)
+    r = out["rtsf_state"]
     modes = set(np.unique(r.mode).tolist())
     if mode == "tam_only":
         assert MODE_FSS_TAM not in modes and MODE_TAM_ONLY in modes and cnt["updates_fss"] == 0
@@ -192,9 +195,9 @@ def test_each_mode(mode: str) -> None:
         # Figure 8: without b the model errors (here the default model's wheel inertia, 3 % off
         # the truth: ~0.09 deg/s of pitch rate) are never corrected and the attitude degrades
         assert cnt["updates_b"] == 0 and np.all(r.b_rps == 0.0)
-        full, _ = run_rtsf(streams, RtsfConfig())
-        assert np.median(_err_deg(r, truth)[late]) > 2.0 * np.median(_err_deg(full["rtsf"], truth)[
-            full["rtsf"].t_s - T0 > 2400.0])
+        full, _ = run_batch(RTSF, streams, RtsfConfig())
+        assert np.median(_err_deg(r, truth)[late]) > 2.0 * np.median(_err_deg(full["rtsf_state"], truth)[
+            full["rtsf_state"].t_s - T0 > 2400.0])
         return
     assert cnt["updates_b"] > 0
     # every other mode meets the 2 deg requirement in this slowly varying case (Figure 7: kinematic)
@@ -203,63 +206,66 @@ def test_each_mode(mode: str) -> None:
 
 def test_t_upd_limits_b_updates() -> None:
     streams, _ = synthetic(600.0, noise=True, seed=5)
-    _, c5 = run_rtsf(streams, RtsfConfig(tau_s=25.0, t_upd_s=25.0))
-    _, c1 = run_rtsf(streams, RtsfConfig())
+    _, c5 = run_batch(RTSF, streams, RtsfConfig(tau_s=25.0, t_upd_s=25.0))
+    _, c1 = run_batch(RTSF, streams, RtsfConfig())
     assert c1["updates_b"] > 4 * c5["updates_b"] > 0
 
 
 def test_sample_by_sample_equals_batch_and_multi_sample_records() -> None:
+    """One-sample records through a Feed, in time order (as a node gets messages), give the
+    batch outputs."""
     streams, _ = synthetic(900.0, noise=True, seed=6)
-    batch, _ = run_rtsf(streams)
-    f = RtsfFilter(RtsfConfig())
+    batch, _ = run_batch(RTSF, streams)
+    feed = Feed(RTSF, RtsfConfig())
     parts = []
-    for name, i in time_ordered(streams, RtsfFilter.inputs):
-        parts.append(f.process(name, take(streams[name], i)).get("rtsf", RtsfStates.empty()))
-    parts.append(f.flush().get("rtsf", RtsfStates.empty()))
+    for name, i in time_ordered(streams, INPUTS):
+        parts += [p["rtsf_state"] for p in feed.add(name, take(streams[name], i))]
+    parts += [p["rtsf_state"] for p in feed.flush() if "rtsf_state" in p]
     node = RtsfStates.concat(parts)
     for field in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance", "nis", "mode"):
-        assert np.array_equal(getattr(node, field), getattr(batch["rtsf"], field), equal_nan=True)
+        assert np.array_equal(getattr(node, field), getattr(batch["rtsf_state"], field), equal_nan=True)
 
 
-def test_feed_gives_a_plain_time_estimator_the_same_outputs_as_a_row_estimator() -> None:
-    """The Feed's two paths (core/streams/feed.py): an estimator of "time" ordering without
-    process_row/take gets one-sample records; the RTSF (a RowEstimator) gets rows.  Same outputs."""
-    from sampex_att_ros.core.rtsf.estimator import RTSF
-    from sampex_att_ros.core.streams.feed import RowEstimator, run_batch
+def test_the_filter_is_handed_time_ordered_measurements_and_emits_under_its_stream_names() -> None:
+    """The input stage (core/streams/feed.py) hands the core a predict(t) before each
+    measurement, times nondecreasing across streams and increasing within one, vectors by
+    the stream's layout; the core's outputs are already keyed by the spec's output streams."""
+    seen: list[tuple[float, Measurement]] = []
 
-    class Plain:  # the RTSF behind the plain Estimator protocol only
-        def __init__(self, config: RtsfConfig) -> None:
-            self.inner = RTSF.build(config)
+    class Recording(RtsfFilter):
+        def predict(self, t_s: float) -> None:
+            seen.append((t_s, Measurement(t_s, np.zeros(0), math.nan, "", False)))
+            super().predict(t_s)
 
-        def process(self, stream: str, record: Any) -> dict[str, Any]:
-            return self.inner.process(stream, record)
+        def correct(self, m: Measurement) -> None:
+            assert seen and seen[-1][0] == m.t_s
+            seen.append((m.t_s, m))
+            super().correct(m)
 
-        def flush(self) -> dict[str, Any]:
-            return self.inner.flush()
-
-        @property
-        def counters(self) -> dict[str, float]:
-            return dict(self.inner.counters)
-
-        @property
-        def pending(self) -> int:
-            return int(self.inner.pending)
-
-    streams, _ = synthetic(900.0, noise=True, seed=7)
-    assert isinstance(RTSF.build(RtsfConfig()), RowEstimator)
-    assert not isinstance(Plain(RtsfConfig()), RowEstimator)
-    rows, c_rows = run_batch(RTSF, streams)
-    plain, c_plain = run_batch(replace(RTSF, build=Plain), streams)
-    assert len(rows["rtsf_state"]) > 150 and c_rows == c_plain
-    for field in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance", "nis", "mode"):
-        assert np.array_equal(getattr(rows["rtsf_state"], field), getattr(plain["rtsf_state"], field),
-                              equal_nan=True)
+    streams, _ = synthetic(300.0, noise=True, seed=7)
+    out, _ = run_batch(replace(RTSF, build=Recording), streams)
+    plain, _ = run_batch(RTSF, streams)
+    assert set(out) == set(RTSF.outputs) and out["rtsf_odometry"] is not None
+    assert np.array_equal(out["rtsf_state"].q_gei_body, plain["rtsf_state"].q_gei_body)
+    ms = [m for _, m in seen if m.source]
+    times = [m.t_s for m in ms]
+    assert times == sorted(times) and len(ms) == sum(len(streams[n]) for n in INPUTS)
+    for name in INPUTS:
+        mine = [m for m in ms if m.source == name]
+        assert all(np.diff([m.t_s for m in mine]) > 0.0)
+    tam = [m for m in ms if m.source == "tam"]
+    np.testing.assert_array_equal(np.array([m.vector for m in tam]), streams["tam"].b_body_T)
+    fss = next(m for m in ms if m.source == "fss" and m.valid)
+    k = int(np.flatnonzero(streams["fss"].t_s == fss.t_s)[0])
+    np.testing.assert_array_equal(fss.vector, [streams["fss"].alpha_rad[k], streams["fss"].beta_rad[k],
+                                               *streams["fss"].sun_body[k]])
+    assert math.isnan(fss.uncertainty)
 
 
 def _counts_after(streams: dict[str, Any], cfg: RtsfConfig | None = None
                   ) -> tuple[RtsfStates, dict[str, float]]:
-    out, cnt = run_rtsf(streams, cfg)
-    return out["rtsf"], cnt
+    out, cnt = run_batch(RTSF, streams, cfg)
+    return out["rtsf_state"], cnt
 
 
 def test_bad_samples_are_counted_never_raised() -> None:
@@ -283,27 +289,28 @@ def test_bad_samples_are_counted_never_raised() -> None:
     bad["mta"] = replace(streams["mta"], dipole_body_Am2=dip)
     bad["ps"] = replace(ps, b_model_gei_T=ps_b)
     r, c = _counts_after(bad)
-    assert c["tam_bad_vector"] == 2 and c["fss_bad_vector"] == 1 and c["wheel_bad"] == 1
-    assert c["mta_bad"] == 1 and c["ps_bad_vector"] == 1
+    assert c["tam_bad_vector"] == 2 and c["fss_bad_vector"] == 1 and c["wheel_bad_vector"] == 1
+    assert c["mta_bad_vector"] == 1 and c["ps_bad_vector"] == 1
     assert np.median(_err_deg(r, truth)[r.t_s - T0 > 600]) < 2.0
 
 
 def test_duplicate_and_out_of_order_stamps_are_dropped_and_counted() -> None:
     streams, _ = synthetic(600.0, noise=True, seed=9)
-    f = RtsfFilter()
-    order = list(time_ordered(streams, RtsfFilter.inputs))
+    f = Feed(RTSF)
+    order = list(time_ordered(streams, INPUTS))
     n = 0
     for k, (name, i) in enumerate(order):
-        f.process(name, take(streams[name], i))
+        f.add(name, take(streams[name], i))
         if name == "tam" and k > 200 and n < 3:
-            f.process(name, take(streams[name], i))  # duplicate
-            f.process(name, take(streams[name], i - 2))  # out of order
+            f.add(name, take(streams[name], i))  # duplicate
+            f.add(name, take(streams[name], i - 2))  # out of order
             n += 1
+    nan_t = TamSamples(t_s=np.array([np.nan]), b_body_T=np.ones((1, 3)))
+    assert f.add("tam", nan_t) == []
     f.flush()
     c = f.counters
-    assert c["tam_duplicate"] == 3 and c["tam_out_of_order"] == 3
-    nan_t = TamSamples(t_s=np.array([np.nan]), b_body_T=np.ones((1, 3)))
-    assert f.process("tam", nan_t) == {} and f.counters["tam_bad_stamp"] == 1
+    assert c["tam_dropped_duplicate"] == 3 and c["tam_dropped_out_of_order"] == 3
+    assert c["tam_dropped_bad_stamp"] == 1
 
 
 def test_hours_long_gap_reinitialises() -> None:
@@ -391,10 +398,11 @@ def test_tam_calibration_is_learnt_and_the_attitude_stays_consistent() -> None:
     m = np.diag(1.0 + scale) @ Rotation.from_rotvec(mis).as_matrix()
     streams = dict(streams, tam=replace(tam, b_body_T=tam.b_body_T @ m.T + bias))
     cfg = RtsfConfig()
-    filt = RtsfFilter(cfg)
-    for name, i in time_ordered(streams, RtsfFilter.inputs):
-        filt.process_row(name, streams[name], i)
-    r = filt.flush()["rtsf"]
+    feed = Feed(RTSF, cfg)
+    filt = feed.estimator
+    for name in INPUTS:
+        feed.add(name, streams[name], release=False)
+    r = RtsfStates.concat([p["rtsf_state"] for p in feed.flush()])
     cal = filt.tam_calibration
     assert cal is not None
     est, sig = cal
@@ -408,9 +416,9 @@ def test_tam_calibration_is_learnt_and_the_attitude_stays_consistent() -> None:
     late = r.t_s > T0 + 5800.0
     pitch = axis_errors_rad(r.q_gei_body, truth_at(t, q, r.t_s))[:, 1]
     assert np.all(np.abs(pitch[late]) < 3.0 * np.sqrt(r.covariance[late, 1, 1]))
-    plain, _ = run_rtsf(streams, replace(cfg, tam_calibration=False))
-    p_late = plain["rtsf"].t_s > T0 + 5800.0
-    assert np.median(_err_deg(r, truth)[late]) < np.median(_err_deg(plain["rtsf"], truth)[p_late])
+    plain, _ = run_batch(RTSF, streams, replace(cfg, tam_calibration=False))
+    p_late = plain["rtsf_state"].t_s > T0 + 5800.0
+    assert np.median(_err_deg(r, truth)[late]) < np.median(_err_deg(plain["rtsf_state"], truth)[p_late])
 
 
 def test_a_numerical_fault_in_the_calibration_is_not_carried_into_the_next_solution() -> None:
@@ -418,17 +426,17 @@ def test_a_numerical_fault_in_the_calibration_is_not_carried_into_the_next_solut
     fault poisons the state and P, the filter re-initialises (counted) and its outputs are
     finite again, the calibration back at its prior."""
     streams, _ = synthetic(3000.0, noise=True, seed=41)
-    filt = RtsfFilter(RtsfConfig())
-    order = list(time_ordered(streams, RtsfFilter.inputs))
-    half = len(order) // 2
-    for name, i in order[:half]:
-        filt.process_row(name, streams[name], i)
-    filt.take_states()
+    feed = Feed(RTSF, RtsfConfig())
+    filt = feed.estimator
+    t_half = T0 + 1500.0
+    for name in INPUTS:
+        feed.add(name, streams[name].select(streams[name].t_s < t_half), release=False)
+    feed.add("tam", streams["tam"].select(slice(0, 0)))  # release what the first half made final
     filt._p[:, :] = np.nan  # a numerical fault
     filt._e[:] = np.nan
-    for name, i in order[half:]:
-        filt.process_row(name, streams[name], i)
-    r = filt.flush()["rtsf"]
+    for name in INPUTS:
+        feed.add(name, streams[name].select(streams[name].t_s >= t_half), release=False)
+    r = RtsfStates.concat([p["rtsf_state"] for p in feed.flush()])
     assert filt.counters["reinit_nonfinite"] >= 1
     assert len(r) > 100 and np.isfinite(r.q_gei_body[-100:]).all() and np.isfinite(r.covariance[-100:]).all()
     cal = filt.tam_calibration
@@ -490,36 +498,6 @@ def test_divergence_is_detected_and_the_filter_reinitialised() -> None:
     r, c = _counts_after(streams, cfg)
     assert c["reinit_divergence"] >= 1 and c["initialisations"] >= 2
     assert np.median(_err_deg(r, truth)[r.t_s > T0 + 1200.0]) < 2.0
-
-
-def test_one_epoch_model_interpolation_is_the_batch_rule() -> None:
-    """The filter's per-epoch PS interpolation (plain floats) gives what
-    core.streams.ps_interp.interpolate_model gives for the sun, field and eclipse, at PS stamps,
-    between them, outside them and across a gap; the position follows the same linear rule."""
-    from sampex_att_ros.core.rtsf.filter import _ps_model_at
-    from sampex_att_ros.core.streams.ps_interp import interpolate_model
-
-    rng = np.random.default_rng(3)
-    pt = np.concatenate([np.arange(0.0, 60.0, 6.0), np.arange(200.0, 230.0, 6.0)])  # a 146 s gap
-    m = pt.shape[0]
-    rows = np.column_stack([pt, rng.normal(size=(m, 3)), rng.normal(size=(m, 3)) * 3e-5,
-                            rng.normal(size=(m, 3)) * 7e6, (rng.random(m) < 0.3).astype(float)])
-    t = np.concatenate([pt, rng.uniform(-10.0, 240.0, 200), [np.inf]])
-    sun, b, ecl, valid = interpolate_model(pt, rows[:, 1:4], rows[:, 4:7], rows[:, 10] != 0.0, t,
-                                           max_gap_s=60.0)
-    for j, tj in enumerate(t):
-        got = _ps_model_at(rows, int(np.searchsorted(pt, tj, side="left")), float(tj), 60.0)
-        assert (got is not None) == bool(valid[j]), tj
-        if got is None:
-            continue
-        np.testing.assert_allclose(got[0], sun[j], rtol=0, atol=1e-15)
-        np.testing.assert_allclose(got[1], b[j], rtol=0, atol=1e-20)
-        assert got[3] == bool(ecl[j])
-        hi = min(int(np.searchsorted(pt, tj)), m - 1)
-        lo = max(hi - 1, 0)
-        wgt = (tj - pt[lo]) / (pt[hi] - pt[lo]) if pt[hi] > pt[lo] else 0.0
-        np.testing.assert_allclose(got[2], rows[lo, 7:10] + wgt * (rows[hi, 7:10] - rows[lo, 7:10]),
-                                   rtol=1e-15, atol=1e-8)
 
 
 def test_dynamic_transverse_noise_keeps_the_wheel_axis_and_lowers_x_and_z() -> None:
