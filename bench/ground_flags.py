@@ -3,7 +3,7 @@
     python bench/ground_flags.py [--hours H] [--scenarios a,b,...]
 
 For each simulator scenario (its default seed): simulate, run the batch path
-(core.ground.correction.run_ground, the same process()/flush() a node calls) on the
+(core.streams.feed.run_batch, the same Feed a node runs) on the
 recorded AS, MF, PS and RS sets with Table A1, and compare with the truth:
 
 - confusion table: assigned Att_Flag against the condition the truth labels say held
@@ -36,11 +36,11 @@ from typing import Any
 import numpy as np
 
 from sampex_att_ros.core.ground.config import GroundConfig
-from sampex_att_ros.core.ground.correction import run_ground
 from sampex_att_ros.core.ground.pointing import boresight_angles
 from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
+from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.truth import KIND_MF_GAP, KIND_TELEMETRY_GAP
-from sampex_att_ros.io.spin_table_file import load_spin_table
+from sampex_att_ros.estimators import load_estimator
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import MODE_NAMES, load_scenario, scenario_names
 
@@ -113,13 +113,14 @@ def _true_pitch(day: Any, g: Any) -> np.ndarray:
     return np.asarray(boresight_angles(q_true, r, b_true)[0])
 
 
-def run_scenario(name: str, hours: float | None, table: Any) -> dict[str, Any]:
+def run_scenario(name: str, hours: float | None) -> dict[str, Any]:
     day = simulate(load_scenario(name), hours=hours)
     streams = {"as_sets": day.as_sets, "tam": day.tam, "ps": day.ps, "rs": day.rs}
     t0, c0 = time.perf_counter(), time.process_time()
-    out, counters = run_ground(streams, spin_table=table)
+    ground = load_estimator("ground_correction")
+    out, counters = run_batch(ground, streams)
     elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
-    g = out["ground"]
+    g = out["ground_attitude"]
     base = np.where(g.flag >= 100, g.flag - 100, g.flag) % 10 + np.where(g.flag >= 100, 100, 0)
     spin_record = g.flag >= 100
     q_true = truth_at(day.truth.t_s, day.truth.q_gei_body, g.t_s)
@@ -139,7 +140,7 @@ def run_scenario(name: str, hours: float | None, table: Any) -> dict[str, Any]:
         per_flag[str(int(f))] = {"records": int(m.sum()), "attitude_deg": _stats(err[m]),
                                  "pitch_deg": _stats(pitch_err[m]), "held_as_deg": _stats(err_held[m])}
     # the beyond-the-seed option: flag-0 attitude slerped between the bracketing AS sets
-    g2 = run_ground(streams, GroundConfig(flag0_attitude="slerp"), spin_table=table)[0]["ground"]
+    g2 = run_batch(ground, streams, GroundConfig(flag0_attitude="slerp"))[0]["ground_attitude"]
     m2 = g2.flag == 0
     slerp0 = _stats(np.degrees(attitude_error_rad(
         g2.q_gei_body[m2], truth_at(day.truth.t_s, day.truth.q_gei_body, g2.t_s[m2]))))
@@ -163,10 +164,9 @@ def main() -> None:
     ap.add_argument("--scenarios", default=None, help="comma-separated names (default: all)")
     args = ap.parse_args()
     names = args.scenarios.split(",") if args.scenarios else scenario_names()
-    table = load_spin_table()
     results = []
     for name in names:
-        r = run_scenario(name, args.hours, table)
+        r = run_scenario(name, args.hours)
         results.append(r)
         print(f"{name}: {r['records']} records, batch {r['batch_s']:.2f} s")
     # targets over all scenarios (records of the target flags, pooled)
@@ -222,7 +222,7 @@ def main() -> None:
                              f"{sl['p95']:.2f} | | {'yes' if ok_sl else 'NO'} |")
     speed = {r["scenario"]: {"wall_s": r["batch_s"], "cpu_s": r["batch_cpu_s"]}
              for r in results if r["hours"] >= 23.9}
-    lines += ["", "## Speed (full day, batch run_ground incl. time-ordered delivery; target < 2 s)", "",
+    lines += ["", "## Speed (full day, batch run_batch incl. the input stage; target < 2 s)", "",
               "CPU time of this process and wall time (the wall time includes waiting for a shared, "
               f"loaded machine: load average {os.getloadavg()[0]:.1f} at the end).", "",
               "| scenario | CPU s | wall s |", "|---|---|---|"]

@@ -47,9 +47,9 @@ import numpy as np
 from machine import reference_ns_per_iteration
 
 from sampex_att_ros.core.acs.processor import AcsConfig, acs_from_streams
-from sampex_att_ros.core.rtsf import RtsfConfig, run_rtsf
+from sampex_att_ros.core.rtsf import RtsfConfig
 from sampex_att_ros.core.rtsf.da import da_solutions
-from sampex_att_ros.core.rtsf.filter import RtsfFilter
+from sampex_att_ros.core.rtsf.filter import RTSF, RtsfFilter
 from sampex_att_ros.core.rtsf.model import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
@@ -61,6 +61,7 @@ from sampex_att_ros.core.rtsf.model import (
     transition_matrix,
 )
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
+from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.records import MtaSamples, WheelSamples
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario
@@ -88,8 +89,8 @@ def streams_of(day: Any, **over: Any) -> dict[str, Any]:
 
 def run(streams: dict[str, Any], **cfg: Any) -> tuple[Any, dict[str, float], float]:
     t0 = time.perf_counter()
-    out, cnt = run_rtsf(streams, RtsfConfig(**cfg))
-    return out["rtsf"], cnt, time.perf_counter() - t0
+    out, cnt = run_batch(RTSF, streams, RtsfConfig(**cfg))
+    return out["rtsf_state"], cnt, time.perf_counter() - t0
 
 
 def errors_deg(day: Any, r: Any) -> tuple[np.ndarray, np.ndarray]:

@@ -37,15 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sampex_att_ros.core.arrays import BoolArray, FloatArray
-from sampex_att_ros.core.streams.records import (
-    AsSets,
-    FssSamples,
-    MtaSamples,
-    PsSets,
-    RsSets,
-    TamSamples,
-    WheelSamples,
-)
+from sampex_att_ros.core.streams import records as rec
 
 __all__ = ["LAYOUTS", "Layout", "Measurement", "measurement_columns"]
 
@@ -84,14 +76,15 @@ class Layout:
 
 #: The measurement layout of every input record type (module doc).
 LAYOUTS: Mapping[type, Layout] = {
-    FssSamples: Layout(("alpha_rad", "beta_rad", "sun_body"), present="sun_present", nonzero=("sun_body",)),
-    TamSamples: Layout(("b_body_T",), nonzero=("b_body_T",)),
-    WheelSamples: Layout(("speed_rps",)),
-    MtaSamples: Layout(("dipole_body_Am2",)),
-    PsSets: Layout(("sun_gei", "b_model_gei_T", "r_gei_m", "in_eclipse"),
-                   nonzero=("sun_gei", "b_model_gei_T", "r_gei_m")),
-    AsSets: Layout(("q_gei_body",), nonzero=("q_gei_body",)),
-    RsSets: Layout(()),
+    rec.FssSamples: Layout(("alpha_rad", "beta_rad", "sun_body"), present="sun_present",
+                           nonzero=("sun_body",)),
+    rec.TamSamples: Layout(("b_body_T",), nonzero=("b_body_T",)),
+    rec.WheelSamples: Layout(("speed_rps",)),
+    rec.MtaSamples: Layout(("dipole_body_Am2",)),
+    rec.PsSets: Layout(("sun_gei", "b_model_gei_T", "r_gei_m", "in_eclipse"),
+                       nonzero=("sun_gei", "b_model_gei_T", "r_gei_m")),
+    rec.AsSets: Layout(("q_gei_body",), nonzero=("q_gei_body",)),
+    rec.RsSets: Layout(()),
 }
 
 
