@@ -1,10 +1,11 @@
 # Parameters of the acs_triad node: the onboard ACS: TRIAD from the FSS sunline and the TAM field
 # against the modelled sun and field, coast gating and AS-set emission (seed 000 sections 2-4).
-# Generated from sampex_att_ros.core.acs.config.AcsConfig by tools/write_params_files.py
+# Generated from sampex_att_ros.core.acs.config.AcsConfig and
+# sampex_att_ros.params.node_configs.EstimatorNodeConfig (node-only) by tools/write_params_files.py
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+# Keyed /**/acs_triad: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
 /**/acs_triad:
   ros__parameters:
     coast_sunlit_deg: 5.0           # coast if the modelled sun-B angle is below this or above 180
@@ -47,13 +48,16 @@
                                     #   ps_max_gap_s) [s]; a finite number >= 0
     # node-only (nodes/estimator.py)
     use_sim_time: true              # the player publishes /clock
-    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers
-    consumer_name: acs_triad        # name in the player's flow control (ReplayAck.consumer)
-    batch_size: 64                  # feed the estimator once this many messages have arrived
+    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers;
+                                    #   an integer >= 1
+    consumer_name: acs_triad        # name in the player's flow control (ReplayAck.consumer); the
+                                    #   node's name unless given
+    batch_size: 64                  # feed the estimator once this many messages have arrived; an
+                                    #   integer >= 1
     batch_period_s: 0.02            # or once the oldest unfed message has waited this long (wall
-                                    #   clock, s)
+                                    #   clock) [s]; a finite number > 0
     ready_timeout_s: 5.0            # before saying hello to the player, wait at most this long for
-                                    #   a subscriber on every output (s)
+                                    #   a subscriber on every output [s]; a finite number >= 0
     exit_on_finished: false         # end the node (exit 0) once the replay is FINISHED or ABORTED
                                     #   and the output flushed (true in the launch file and in sampex-
                                     #   att replay)

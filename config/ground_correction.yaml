@@ -1,11 +1,12 @@
 # Parameters of the ground_correction node: the SAMPEX Data Center's ground correction: a flagged
 # quaternion with pitch, zenith and azimuth of the boresight for every PS set (non-spin) or RS
 # midpoint (spin), seed 000 sections 3-7 and Appendix A.
-# Generated from sampex_att_ros.core.ground.config.GroundConfig by tools/write_params_files.py
+# Generated from sampex_att_ros.core.ground.config.GroundConfig and
+# sampex_att_ros.params.node_configs.EstimatorNodeConfig (node-only) by tools/write_params_files.py
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+# Keyed /**/ground_correction: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
 /**/ground_correction:
   ros__parameters:
     algorithm: table                # algorithm per UTC day: 'table' = spin or non-spin from Table
@@ -76,13 +77,16 @@
                                     #   rule (bounds memory and latency) [s]; a finite number > 0
     # node-only (nodes/estimator.py)
     use_sim_time: true              # the player publishes /clock
-    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers
-    consumer_name: ground_correction  # name in the player's flow control (ReplayAck.consumer)
-    batch_size: 64                  # feed the estimator once this many messages have arrived
+    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers;
+                                    #   an integer >= 1
+    consumer_name: ground_correction  # name in the player's flow control (ReplayAck.consumer); the
+                                    #   node's name unless given
+    batch_size: 64                  # feed the estimator once this many messages have arrived; an
+                                    #   integer >= 1
     batch_period_s: 0.02            # or once the oldest unfed message has waited this long (wall
-                                    #   clock, s)
+                                    #   clock) [s]; a finite number > 0
     ready_timeout_s: 5.0            # before saying hello to the player, wait at most this long for
-                                    #   a subscriber on every output (s)
+                                    #   a subscriber on every output [s]; a finite number >= 0
     exit_on_finished: false         # end the node (exit 0) once the replay is FINISHED or ABORTED
                                     #   and the output flushed (true in the launch file and in sampex-
                                     #   att replay)

@@ -1,11 +1,12 @@
 # Parameters of the rtsf node: the Real-Time Sequential Filter: a gyroless EKF of the attitude and
 # the Markov rate corrections with Euler-equation rate propagation (seed 002 section 3), FSS and
 # TAM updates, TAM-only deterministic initialisation (section 7).
-# Generated from sampex_att_ros.core.rtsf.config.RtsfConfig by tools/write_params_files.py
+# Generated from sampex_att_ros.core.rtsf.config.RtsfConfig and
+# sampex_att_ros.params.node_configs.EstimatorNodeConfig (node-only) by tools/write_params_files.py
 # (every parameter is declared once, there).  Degrees only in *_deg, else SI.
 # `sampex-att process --params FILE` reads this file too, as the node does: a `/**` section
 # applies, this node's section wins; ROS-standard and node-only keys are skipped.
-# Keyed /**/<node>: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
+# Keyed /**/rtsf: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
 /**/rtsf:
   ros__parameters:
     mode: full                      # full; no_b: b not estimated (Figure 8); kinematic: no Euler
@@ -131,25 +132,28 @@
     da_stride_s: 25.0               # spacing of successive DA batches [s]; a finite number > 0
     da_poly_degree: 4               # degree of the polynomial fitted to each field component over a
                                     #   batch (a 100 s batch spans most of the ~120 s nutation period:
-                                    #   lower degrees bias the second derivatives); a finite number >=
-                                    #   2 and <= 6
+                                    #   lower degrees bias the second derivatives); an integer >= 2
+                                    #   and <= 6
     da_windows: 4                   # batches whose solutions are chained by the constancy of L in
-                                    #   GEI before accepting; a finite number >= 2 and <= 50
+                                    #   GEI before accepting; an integer >= 2 and <= 50
     da_l_tolerance: 0.1             # largest change of L_gei between chained batches, fraction of
                                     #   |L| (after torques); a finite number > 0
     da_max_rate_rps: 0.05           # DA solutions with a larger |omega| are discarded [rad/s]; a
                                     #   finite number > 0
-    da_phi_grid: 720                # points of the Phi scan for the roots of the resultant; a
-                                    #   finite number >= 36 and <= 100000
+    da_phi_grid: 720                # points of the Phi scan for the roots of the resultant; an
+                                    #   integer >= 36 and <= 100000
     # node-only (nodes/estimator.py)
     use_sim_time: true              # the player publishes /clock
-    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers
-    consumer_name: rtsf             # name in the player's flow control (ReplayAck.consumer)
-    batch_size: 64                  # feed the estimator once this many messages have arrived
+    qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers;
+                                    #   an integer >= 1
+    consumer_name: rtsf             # name in the player's flow control (ReplayAck.consumer); the
+                                    #   node's name unless given
+    batch_size: 64                  # feed the estimator once this many messages have arrived; an
+                                    #   integer >= 1
     batch_period_s: 0.02            # or once the oldest unfed message has waited this long (wall
-                                    #   clock, s)
+                                    #   clock) [s]; a finite number > 0
     ready_timeout_s: 5.0            # before saying hello to the player, wait at most this long for
-                                    #   a subscriber on every output (s)
+                                    #   a subscriber on every output [s]; a finite number >= 0
     exit_on_finished: false         # end the node (exit 0) once the replay is FINISHED or ABORTED
                                     #   and the output flushed (true in the launch file and in sampex-
                                     #   att replay)

@@ -1,6 +1,6 @@
 """The whole graph: player -> every registered estimator -> recorder.
 
-    ros2 launch sampex_att_ros graph.launch.py bag:=BAG output:=DIR [rate:=1.0] [namespace:=sat1]
+    ros2 launch sampex_att_ros graph.launch.py bag:=BAG output:=DIR [rate:=R] [namespace:=sat1]
 
 ``output`` is a new directory laid out as ``sampex-att replay`` leaves it: DIR/bag (the
 recording) and DIR/counts.yaml (published vs recorded per topic), so ``sampex-att report
@@ -28,6 +28,7 @@ from launch_ros.actions import Node
 
 from launch import LaunchDescription
 from sampex_att_ros.estimators import BUILTIN, estimator_names
+from sampex_att_ros.params.node_configs import PlayerConfig
 
 PACKAGE = "sampex_att_ros"
 
@@ -82,8 +83,8 @@ def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("bag", description="bag or MDF directory to replay"),
         DeclareLaunchArgument("output", description="output directory: gets DIR/bag and DIR/counts.yaml"),
-        DeclareLaunchArgument("rate", default_value="1.0",
-                              description="replay rate (0 = as fast as possible)"),
+        DeclareLaunchArgument("rate", default_value=repr(PlayerConfig.spec("rate").default),
+                              description="the player's rate: " + PlayerConfig.spec("rate").description),
         DeclareLaunchArgument("namespace", default_value="", description="namespace of the whole graph"),
         OpaqueFunction(function=_graph),
     ])

@@ -537,14 +537,11 @@ def test_shape_errors_name_the_field() -> None:
 
 
 def test_node_parameter_checks_are_the_config_ranges() -> None:
-    from sampex_att_ros.nodes.estimator import config_param_specs
-
-    specs = {s.name: s for s in config_param_specs(AcsConfig)}
+    """The node checks a value with its field's ParamInfo (nodes/params.py): the config's ranges."""
     for f in dataclasses.fields(AcsConfig):
-        spec = specs[f.name]
+        info = AcsConfig.spec(f.name)
         if f.type == "float":
-            assert spec.check is not None, f.name
-            assert spec.check(math.inf) is not None and spec.check(math.nan) is not None, f.name
-            assert spec.check(getattr(AcsConfig(), f.name)) is None, f.name
-    check = specs["as_threshold_deg"].check
-    assert check is not None and check(720.0) is not None and check(180.0) is None
+            assert info.problem(math.inf) is not None and info.problem(math.nan) is not None, f.name
+            assert info.problem(getattr(AcsConfig(), f.name)) is None, f.name
+    info = AcsConfig.spec("as_threshold_deg")
+    assert info.problem(720.0) is not None and info.problem(180.0) is None

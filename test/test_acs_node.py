@@ -20,7 +20,8 @@ from sampex_att_ros.core.acs.processor import AcsConfig
 from sampex_att_ros.io.streams import TOPIC_TYPES
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.io.timestamps import stamp_ns, stamp_to_t_s, t_s_to_stamp
-from sampex_att_ros.params_file import ESTIMATOR_NODE_PARAMS, config_from_params_file
+from sampex_att_ros.params.files import config_from_params_file
+from sampex_att_ros.params.node_configs import EstimatorNodeConfig
 
 pytestmark = pytest.mark.ros
 
@@ -203,12 +204,13 @@ def _wait_matched(lst: _Listener, timeout: float = 30.0) -> None:
 
 
 def test_node_parameters_are_the_config_fields_plus_node_only_keys() -> None:
-    from sampex_att_ros.nodes.estimator import config_param_specs, node_specs
+    from sampex_att_ros.nodes.estimator import node_defaults
+    from sampex_att_ros.nodes.params import parameter_infos
 
-    specs = (*config_param_specs(AcsConfig), *node_specs("acs_triad"))
-    names = [spec.name for spec in specs]
-    assert names == [*AcsConfig.names(), *ESTIMATOR_NODE_PARAMS]
-    assert "rad/s" in next(spec.description for spec in specs if spec.name == "spin_rate_threshold_rps")
+    infos = parameter_infos((AcsConfig, EstimatorNodeConfig), node_defaults("acs_triad"))
+    assert [info.name for info in infos] == [*AcsConfig.names(), *EstimatorNodeConfig.names()]
+    assert next(info.unit for info in infos if info.name == "spin_rate_threshold_rps") == "rad/s"
+    assert next(info.default for info in infos if info.name == "consumer_name") == "acs_triad"
 
 
 def _batch(bag: Path, config: AcsConfig) -> tuple[Any, dict[str, float], list[tuple[str, Any]]]:

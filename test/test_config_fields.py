@@ -49,6 +49,6 @@ def test_bad_values_name_the_field(kwargs: dict[str, object], message: str) -> N
 def test_from_mapping_names_unknown_keys_and_source() -> None:
     with pytest.raises(ConfigError, match=r"file x: unknown parameter\(s\) tua_s"):
         _Demo.from_mapping({"tua_s": 1.0}, source="file x")
-    with pytest.raises(ConfigError, match=r"file x: _Demo.count: expected a finite number >= 1"):
+    with pytest.raises(ConfigError, match=r"file x: _Demo.count: expected an integer >= 1"):
         _Demo.from_mapping({"count": 0}, source="file x")
     assert _Demo.from_mapping({"count": 7}).count == 7

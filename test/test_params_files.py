@@ -1,6 +1,6 @@
-"""The shipped config/<node>.yaml of every estimator and of the player is generated from their
-parameter specs (each parameter stated once), and the shipped file gives the defaults (the
-player's: all but wait_for, which names the graph's consumers)."""
+"""The shipped config/<node>.yaml of every estimator, the player and the recorder is generated
+from their configurations (each parameter stated once), and the shipped file gives the defaults
+(the player's: all but wait_for, which names the graph's consumers)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,16 @@ import sys
 
 from ros_helpers import REPO
 
+from sampex_att_ros.core.config import Config
 from sampex_att_ros.estimators import BUILTIN, load_estimator
-from sampex_att_ros.params_file import config_from_params_file, load_params_file
+from sampex_att_ros.params.files import config_from_params_file, load_params_file
+from sampex_att_ros.params.node_configs import EstimatorNodeConfig, PlayerConfig, RecorderConfig
+
+
+def _defaults(config: type[Config]) -> dict[str, object]:
+    """Every field's declared default as a params file gives it (lists), required ones left out."""
+    return {i.name: list(i.default) if isinstance(i.default, tuple) else i.default
+            for i in config.specs() if not i.required or i.default}
 
 
 def test_shipped_params_files_are_generated_from_the_configs() -> None:
@@ -26,13 +34,24 @@ def test_shipped_params_files_give_the_defaults() -> None:
         assert config_from_params_file(spec.config, path, node=name) == spec.config()
 
 
-def test_shipped_player_params_file_gives_the_defaults_and_the_graph_consumers() -> None:
-    from sampex_att_ros.nodes.player import SPECS
+def test_shipped_estimator_params_files_give_the_node_defaults() -> None:
+    for name in BUILTIN:
+        values = load_params_file(REPO / "config" / f"{name}.yaml")[f"/**/{name}"]["ros__parameters"]
+        node_only = {n: values[n] for n in EstimatorNodeConfig.names()}
+        assert node_only == {**_defaults(EstimatorNodeConfig), "consumer_name": name}
 
+
+def test_shipped_player_params_file_gives_the_defaults_and_the_graph_consumers() -> None:
     values = load_params_file(REPO / "config" / "player.yaml")["/**/player"]["ros__parameters"]
     assert values.pop("wait_for") == ["recorder", *BUILTIN]
-    assert values == {s.name: s.default for s in SPECS if s.name not in ("bag", "wait_for")}
-    assert next(s.default for s in SPECS if s.name == "wait_for") == []  # the code default waits for none
+    assert values == {k: v for k, v in _defaults(PlayerConfig).items() if k != "wait_for"}
+    assert PlayerConfig.spec("wait_for").default == ()  # the code default waits for none
+
+
+def test_shipped_recorder_params_file_gives_the_defaults() -> None:
+    values = load_params_file(REPO / "config" / "recorder.yaml")["/**/recorder"]["ros__parameters"]
+    assert values == _defaults(RecorderConfig)
+    assert "output" not in values  # required: given by whoever starts the recorder
 
 
 def test_launch_tuple_tag_is_read_as_a_list(tmp_path) -> None:  # type: ignore[no-untyped-def]

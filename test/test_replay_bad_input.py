@@ -252,13 +252,22 @@ def test_signal_mid_replay_leaves_readable_bag(tmp_path: Path, storage: str, sig
 
 
 RUNTIME_SET = """
+from dataclasses import dataclass
+
 import rclpy
 from rclpy.parameter import Parameter
-from sampex_att_ros.nodes.common import ParamSpec, ProjectNode, at_least
+from sampex_att_ros.core.config import Config, param
+from sampex_att_ros.nodes.common import ProjectNode
+
+
+@dataclass(frozen=True)
+class CheckerConfig(Config):
+    rate: float = param(1.0, lo=0.0, settable=True, description="speed")
+    topics: tuple[str, ...] = param((), settable=True, description="topics")
+
 
 rclpy.init()
-node = ProjectNode("checker", [ParamSpec("rate", 1.0, "speed", check=at_least(0.0)),
-                               ParamSpec("topics", [], "topics")])
+node = ProjectNode("checker", (CheckerConfig,))
 bad = node.set_parameters([Parameter("rate", Parameter.Type.DOUBLE, -2.0)])[0]
 good = node.set_parameters([Parameter("rate", Parameter.Type.INTEGER, 3)])[0]
 lst = node.set_parameters([Parameter("topics", Parameter.Type.STRING_ARRAY, ["/a"])])[0]
@@ -283,7 +292,7 @@ def test_runtime_parameter_set_is_validated() -> None:
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = dict(line.split(" ", 1) for line in proc.stdout.splitlines())
-    assert lines["BAD"].startswith("False parameter rate: must be >= 0.0")
+    assert lines["BAD"].startswith("False parameter rate: expected a finite number >= 0")
     assert lines["GOOD"] == "True 3.0 ['/a'] True"
     assert lines["DESC"] == "speed"
 

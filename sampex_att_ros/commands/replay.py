@@ -36,10 +36,10 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from ..io.bags import STORAGES
 from ..io.errors import BagError
 from ..io.sources import open_source
 from ..io.streams import TOPIC_TYPES, stream, stream_of_topic
+from ..params.node_configs import PlayerConfig, RecorderConfig
 from ..pipeline.process import check_inputs
 from ..resources import config_path
 from .node_process import NodeProcess, estimator_process
@@ -66,8 +66,11 @@ def add_parser(sub: Any) -> None:
              f"({', '.join(estimator_names())}), recorder)",
     )
     p.add_argument("--rate", type=float, default=0.0, help="player rate (0 = as fast as possible, default)")
-    p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="storage of the recorded bag")
-    p.add_argument("--window", type=int, default=2000, help="player flow-control window (messages)")
+    p.add_argument("--storage", choices=RecorderConfig.spec("storage").choices, default=None,
+                   help=f"storage of the recorded bag (default {RecorderConfig.spec('storage').default})")
+    p.add_argument("--window", type=int, default=None,
+                   help="player flow-control window, messages "
+                        f"(default {PlayerConfig.spec('window').default})")
     p.add_argument("--timeout", type=float, default=0.0, help="give up after this many seconds (0 = never)")
     p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[],
                    help="more ROS params files, given to every node after its own config/<node>.yaml "
@@ -179,7 +182,8 @@ def run(args: argparse.Namespace) -> int:
     plan: list[NodeProcess] = []
     if "recorder" in names:
         plan.append(NodeProcess("recorder", [
-            *params_files("recorder"), "-p", f"output:={bag_partial}", "-p", f"storage:={args.storage}",
+            *params_files("recorder"), "-p", f"output:={bag_partial}",
+            *(["-p", f"storage:={args.storage}"] if args.storage is not None else []),
             "-p", f"topics:={_ros_list(record)}", "-p", "use_sim_time:=true",
             # Telemetry stamps are sample times: keep them as bag times.
             "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}", *ns_args,
@@ -189,7 +193,7 @@ def run(args: argparse.Namespace) -> int:
                                                "-p", "exit_on_finished:=true", *ns_args],
                                       env=env, log_path=logs / f"{e.name}.log"))
     player_args = [*params_files("player"), "-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
-                   "-p", f"window:={args.window}"]
+                   *(["-p", f"window:={args.window}"] if args.window is not None else [])]
     # exactly the consumers of this run (a --nodes subset waits for none that is absent)
     player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
     if not wait_for:  # the player alone: nobody to wait for at rate 0 either

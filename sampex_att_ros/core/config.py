@@ -1,6 +1,7 @@
-"""Estimator configurations: one frozen dataclass each, every field a described parameter.
+"""Configurations: one frozen dataclass per estimator and per node, every field a described parameter.
 
-A configuration field is declared once, with :func:`param`::
+Every parameter of the project (an estimator's, and a node's: the player's, the recorder's,
+the estimator node's) is a field of one such class, declared once, with :func:`param`::
 
     @dataclass(frozen=True)
     class MyConfig(Config):
@@ -13,24 +14,33 @@ and everything else is derived from it: the type and range checks on constructio
 (unknown keys named), :meth:`Config.specs` (what a node declares as ROS parameters,
 with description and constraints, and what the documented config/*.yaml is written
 from).  Field types: ``float`` (ints accepted and converted), ``int``, ``bool``,
-``str`` and ``tuple[float, ...]`` (fixed-length vectors such as an inertia diagonal;
-lists accepted).  Range rules apply to numbers and to each element of a vector.
+``str``, ``tuple[float, ...]`` (fixed-length vectors such as an inertia diagonal;
+lists accepted) and ``tuple[str, ...]`` (lists of names, any length).  Range rules apply
+to numbers and to each element of a vector.  Beyond range and choices a field may be
+``required`` (an empty value is refused: with an empty default it must be given) or carry
+a ``check`` (``value -> None | what is expected``) for a rule of its own; cross-field rules
+go in :meth:`Config.validate`.  ``settable`` marks a node parameter that may be set while
+the node runs (every other one is read-only).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, ClassVar, TypeVar
 
 from .errors import CoreError
 
-__all__ = ["Config", "ConfigError", "ParamInfo", "param"]
+__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "param"]
 
 C = TypeVar("C", bound="Config")
 
-_KINDS = ("float", "int", "bool", "str", "vector")
+_KINDS = ("float", "int", "bool", "str", "vector", "strings")
+
+#: A field's own rule: None when the value (already of the field's kind) is acceptable,
+#: else what is expected (``"absolute topic names"``).
+Check = Callable[[Any], "str | None"]
 
 
 class ConfigError(CoreError):
@@ -39,7 +49,8 @@ class ConfigError(CoreError):
 
 @dataclass(frozen=True)
 class ParamInfo:
-    """What one configuration field is: kind, default, unit, range, choices, description."""
+    """What one configuration field is: kind, default, unit, range, choices, description,
+    whether it is required or settable while a node runs, and its own check."""
 
     name: str
     kind: str
@@ -52,30 +63,55 @@ class ParamInfo:
     hi_open: bool = False
     choices: tuple[str, ...] = ()
     length: int | None = None
+    required: bool = False
+    settable: bool = False
+    check: Check | None = None
 
     def problem(self, value: Any) -> str | None:
         """None if ``value`` (already of the right kind) is acceptable, else what is expected."""
+        if self.required and (value == "" or value == ()):
+            return "a value (required)"
         if self.kind == "str" and self.choices and value not in self.choices:
             return f"one of {', '.join(self.choices)}"
         if self.kind == "vector" and self.length is not None and len(value) != self.length:
             return f"{self.length} numbers"
-        if self.kind not in ("float", "int", "vector"):
-            return None
-        items = list(value) if self.kind == "vector" else [value]
-        for v in items:
-            below = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
-            above = self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi)
-            if not math.isfinite(v) or below or above:
-                return self.constraints()
-        return None
+        if self.kind in ("float", "int", "vector"):
+            items = list(value) if self.kind == "vector" else [value]
+            for v in items:
+                below = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
+                above = self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi)
+                if not math.isfinite(v) or below or above:
+                    return self.constraints()
+        return self.check(value) if self.check is not None else None
+
+    def parse(self, value: Any) -> Any:
+        """``value`` as the field's kind (ints as floats, lists as tuples), checked.
+
+        Raises :class:`ConfigError` saying what is expected and what came
+        (``expected a finite number >= 0, got -1.0``); the caller names the field.
+        """
+        converted = _convert(self, value)
+        if converted is None:
+            expected = {"float": "a number", "int": "an integer", "bool": "bool", "str": "str",
+                        "vector": f"a list of {self.length} numbers",
+                        "strings": "a list of strings"}[self.kind]
+            hint = (" (YAML reads unquoted on/off/yes/no as booleans"
+                    + (f"; use {_words(self.choices)}" if self.choices else "") + ")"
+                    if self.kind == "str" and isinstance(value, bool) else "")
+            raise ConfigError(f"expected {expected}, got {value!r} ({type(value).__name__}){hint}")
+        problem = self.problem(converted)
+        if problem is not None:
+            raise ConfigError(f"expected {problem}, got {value!r}")
+        return converted
 
     def constraints(self) -> str:
         """Human-readable range (``a finite number > 0 and <= 180``), or the choices."""
         if self.choices:
             return f"one of {', '.join(self.choices)}"
         if self.kind not in ("float", "int", "vector"):
-            return ""
-        parts = ["finite numbers" if self.kind == "vector" else "a finite number"]
+            return "required" if self.required else ""
+        parts = ["finite numbers" if self.kind == "vector" else "an integer" if self.kind == "int"
+                 else "a finite number"]
         if self.lo is not None:
             parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
         if self.hi is not None:
@@ -94,10 +130,14 @@ def param(
     lo_open: bool = False,
     hi_open: bool = False,
     choices: tuple[str, ...] = (),
+    required: bool = False,
+    settable: bool = False,
+    check: Check | None = None,
 ) -> Any:
     """A dataclass field with its parameter metadata (see the module doc)."""
     meta = {"param": {"description": description, "unit": unit, "lo": lo, "hi": hi,
-                      "lo_open": lo_open, "hi_open": hi_open, "choices": tuple(choices)}}
+                      "lo_open": lo_open, "hi_open": hi_open, "choices": tuple(choices),
+                      "required": required, "settable": settable, "check": check}}
     return field(default=default, metadata=meta)
 
 
@@ -105,10 +145,12 @@ def _kind(type_text: str) -> str:
     t = type_text.replace(" ", "")
     if t.startswith("tuple[float"):
         return "vector"
+    if t.startswith("tuple[str"):
+        return "strings"
     if t in _KINDS:
         return t
     raise TypeError(f"configuration field type {type_text!r} is not one of float, int, bool, str, "
-                    "tuple[float, ...]")
+                    "tuple[float, ...], tuple[str, ...]")
 
 
 class Config:
@@ -148,20 +190,10 @@ class Config:
     def __post_init__(self) -> None:
         name = type(self).__name__
         for spec in self.specs():
-            value = getattr(self, spec.name)
-            converted = _convert(spec, value)
-            if converted is None:
-                expected = {"float": "a number", "int": "an integer", "bool": "bool", "str": "str",
-                            "vector": f"a list of {spec.length} numbers"}[spec.kind]
-                hint = (" (YAML reads unquoted on/off/yes/no as booleans"
-                        + (f"; use {_words(spec.choices)}" if spec.choices else "") + ")"
-                        if spec.kind == "str" and isinstance(value, bool) else "")
-                raise self.error(f"{name}.{spec.name}: expected {expected}, got {value!r} "
-                                 f"({type(value).__name__}){hint}")
-            object.__setattr__(self, spec.name, converted)
-            problem = spec.problem(converted)
-            if problem is not None:
-                raise self.error(f"{name}.{spec.name}: expected {problem}, got {value!r}")
+            try:
+                object.__setattr__(self, spec.name, spec.parse(getattr(self, spec.name)))
+            except ConfigError as exc:
+                raise self.error(f"{name}.{spec.name}: {exc}") from None
         self.validate()
 
     def validate(self) -> None:
@@ -219,7 +251,10 @@ def _convert(spec: ParamInfo, value: Any) -> Any:
         return value if isinstance(value, int) else None
     if spec.kind == "str":
         return value if isinstance(value, str) else None
-    if isinstance(value, (list, tuple)) and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+    if not isinstance(value, (list, tuple)):
+        return None
+    if spec.kind == "strings":
+        return tuple(value) if all(isinstance(v, str) for v in value) else None
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
         return tuple(float(v) for v in value)
     return None

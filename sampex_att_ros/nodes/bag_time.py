@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ["BAG_TIMES", "STAMP_FIRST_TYPES", "BagClock", "PlayClock", "clock_cdr", "leading_stamp_ns"]
+from ..params.node_configs import BAG_TIMES
 
-#: Values of the recorder's ``bag_time`` parameter.
-BAG_TIMES = ("receipt", "header")
+__all__ = ["STAMP_FIRST_TYPES", "BagClock", "PlayClock", "clock_cdr", "leading_stamp_ns"]
+
 #: First field types whose stamp gives the bag time with ``bag_time:=header``.
 STAMP_FIRST_TYPES = frozenset({"std_msgs/msg/Header", "builtin_interfaces/msg/Time"})
 

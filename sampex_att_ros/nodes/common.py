@@ -1,24 +1,27 @@
 """Shared pieces of the project's nodes: the node base, main(), message types, re-exports.
 
-A node of this package is a :class:`ProjectNode` built by :func:`run_node`::
+A node of this package is a :class:`ProjectNode` built by :func:`run_node`; its parameters
+are the fields of configuration dataclasses (:mod:`sampex_att_ros.params.node_configs`)::
 
-    SPECS = (
-        ParamSpec("rate", 1.0, "playback speed factor; 0 = as fast as possible", check=at_least(0.0)),
-        ParamSpec("topics", [], "topics to publish (empty = all)"),
-    )
+    @dataclass(frozen=True)
+    class MyConfig(Config):
+        rate: float = param(1.0, "playback speed factor; 0 = as fast as possible", lo=0.0,
+                            settable=True)
+        topics: tuple[str, ...] = param((), "topics to publish (empty = all)")
 
     class MyNode(ProjectNode):
         def __init__(self) -> None:
-            super().__init__("my_node", SPECS)
+            super().__init__("my_node", (MyConfig,))
             self.params["rate"]            # validated value (kept up to date on set)
+            self.configs[MyConfig]         # the configuration built at start
             self.faults.guard(callback)    # runtime faults are counted, never crash the node
             self.diagnostics = Diagnostics(self, self.collect)   # /diagnostics at 1 Hz
 
     def main(args=None) -> int:
         return run_node(MyNode, prog="my_node", args=args)
 
-* Every parameter is declared up front with a ``ParameterDescriptor`` description
-  (:mod:`.params`). Values are checked at start (a bad one raises
+* Every field is declared up front as a ROS parameter with a ``ParameterDescriptor``
+  description and constraints (:mod:`.params`). Values are checked at start (a bad one raises
   :class:`ParameterError`, which :func:`run_node` turns into a one-line message
   naming the parameter and exit code 2) and on every later set (the on-set
   callback returns ``SetParametersResult(successful=False, reason=...)``). A start
@@ -48,7 +51,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from types import FrameType
 from typing import Any
 
@@ -59,21 +62,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from ..core.config import Config
 from ..errors import SampexAttError
-from ..params_file import ParamsFileError, load_params_file, wildcard_names
+from ..params.files import ParamsFileError, load_params_file, wildcard_names
 from .diag import DIAGNOSTICS_TOPIC, Diagnostics, DiagReport, FaultCounter
 from .errors import NodeStartError, ParameterError
 from .flow import ACK_TOPIC, STATUS_TOPIC, AckReporter, FlowLedger
-from .params import (
-    ParamSpec,
-    at_least,
-    declare_parameters,
-    greater_than,
-    non_empty,
-    one_of,
-    reject_unknown_overrides,
-    topic_list,
-)
+from .params import build_config, declare_parameters, parameter_infos, reject_unknown_overrides
 from .qos import (
     ack_qos,
     data_qos,
@@ -97,26 +92,18 @@ __all__ = [
     "FaultCounter",
     "FlowLedger",
     "NodeStartError",
-    "ParamSpec",
     "ParameterError",
     "ProjectNode",
     "ack_qos",
-    "at_least",
     "check_params_files",
     "data_qos",
-    "declare_parameters",
     "graph_name",
-    "greater_than",
     "latched_qos",
     "lean_publisher_events",
     "lean_subscription_events",
     "message_class",
-    "non_empty",
-    "one_of",
     "output_qos",
-    "reject_unknown_overrides",
     "run_node",
-    "topic_list",
     "usage",
     "wall_timer",
     "wildcard_parameter_names",
@@ -158,14 +145,20 @@ class ProjectNode(Node):
     #: node, so a name this node does not declare is only warned about.
     shared_parameter_names: frozenset[str] = frozenset()
 
-    def __init__(self, name: str, specs: Sequence[ParamSpec], **kwargs: Any) -> None:
+    def __init__(self, name: str, configs: Sequence[type[Config]], *,
+                 defaults: Mapping[str, Any] | None = None, **kwargs: Any) -> None:
+        """Declare the fields of ``configs`` as the node's parameters (``defaults``: this node's
+        own defaults in place of declared ones) and build each configuration from them."""
         super().__init__(name, **kwargs)
         self.done = False
         self.exit_code = 0
         self.faults = FaultCounter(self)
         try:
-            self.params = declare_parameters(self, specs)
-            reject_unknown_overrides(self, specs, shared=self.shared_parameter_names)
+            #: parameter name -> value, checked, kept up to date when a settable one is set
+            self.params = declare_parameters(self, configs, defaults=defaults)
+            reject_unknown_overrides(self, list(self.params), shared=self.shared_parameter_names)
+            #: each configuration as built at start (its cross-field rules checked)
+            self.configs: dict[type[Config], Config] = {c: build_config(c, self.params) for c in configs}
         except BaseException:
             self.destroy_node()
             raise
@@ -211,7 +204,7 @@ def wildcard_parameter_names(argv: Sequence[str]) -> frozenset[str]:
 def check_params_files(argv: Sequence[str]) -> None:
     """Raise :class:`ParameterError` naming a ``--params-file`` that is missing or not YAML.
 
-    Files are read as rcl reads them (:mod:`sampex_att_ros.params_file`: the tuple tag
+    Files are read as rcl reads them (:mod:`sampex_att_ros.params.files`: the tuple tag
     that launch writes for list arguments is a plain list).
     """
     for name in _params_files(argv):
@@ -227,14 +220,18 @@ def _rcl_message(exc: BaseException) -> str:
     return re.sub(r",? at /[^ ,]+:\d+", "", text).strip()
 
 
-def usage(prog: str, summary: str, specs: Sequence[ParamSpec]) -> str:
+def usage(prog: str, summary: str, configs: Sequence[type[Config]],
+          defaults: Mapping[str, Any] | None = None) -> str:
     """What ``<node> --help`` prints: how to run it and every parameter with its default."""
     lines = [f"usage: {prog} [--help] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] "
              "[-r FROM:=TO ...]]", "", summary.strip(), "", "parameters (NAME  default  description):"]
-    for spec in specs:
-        default = spec.default if not isinstance(spec.default, str) else repr(spec.default)
-        ro = "" if spec.read_only else " (may be set while running)"
-        lines.append(f"  {spec.name}  {default}  {spec.description}{ro}")
+    for info in parameter_infos(configs, defaults):
+        value = info.default
+        default = repr(value) if isinstance(value, str) else list(value) if isinstance(value, tuple) \
+            else value
+        unit = f" [{info.unit}]" if info.unit else ""
+        rw = " (may be set while running)" if info.settable else ""
+        lines.append(f"  {info.name}  {default}  {info.description}{unit}{rw}")
     lines += ["", f"example: ros2 run sampex_att_ros {prog} --ros-args --params-file config/{prog}.yaml"]
     return "\n".join(lines)
 

@@ -6,8 +6,10 @@
 The node holds no math.  It
 
 * declares one ROS parameter per field of the estimator's configuration (name,
-  default, description with the unit, range check; read-only) plus the node-only
-  parameters of :data:`NODE_SPECS`, and builds the configuration from them;
+  default, description with the unit, range check; read-only) plus the node's own
+  parameters (:class:`~sampex_att_ros.params.node_configs.EstimatorNodeConfig`,
+  ``consumer_name`` defaulting to the estimator's name), and builds the configuration
+  from them (:mod:`sampex_att_ros.nodes.params`);
 * subscribes to the estimator's input streams and publishes its outputs, topics and
   types from the stream table (:mod:`sampex_att_ros.io.streams`);
 * converts messages to records and feeds the same
@@ -34,27 +36,22 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..core.config import Config, ConfigError, ParamInfo
 from ..core.streams.estimator import EstimatorSpec, Feed
 from ..errors import SampexAttError
 from ..estimators import load_estimator
 from ..io import convert as cv
 from ..io.streams import output_messages, stream
+from ..params.node_configs import EstimatorNodeConfig
 from .common import (
     AckReporter,
     Diagnostics,
     DiagReport,
-    ParameterError,
-    ParamSpec,
     ProjectNode,
-    at_least,
     data_qos,
     graph_name,
-    greater_than,
     lean_publisher_events,
     lean_subscription_events,
     message_class,
-    non_empty,
     output_qos,
     run_node,
     usage,
@@ -66,66 +63,23 @@ WORK_CPU_LOG_PREFIX = "work cpu time: "
 #: Start of the line it logs at exit with the input messages DDS reported lost (bench/pipeline.py).
 LOST_LOG_PREFIX = "input messages lost: "
 
-__all__ = ["LOST_LOG_PREFIX", "NODE_SPECS", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "config_param_specs",
-           "main", "run_estimator"]
+__all__ = ["LOST_LOG_PREFIX", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "main", "node_defaults",
+           "run_estimator"]
 
 
-def _check(info: ParamInfo) -> Callable[[object], str | None]:
-    def check(value: object) -> str | None:
-        v = tuple(value) if info.kind == "vector" and isinstance(value, list) else value
-        problem = info.problem(v)
-        return None if problem is None else f"must be {problem}"
-    return check
-
-
-def config_param_specs(config: type[Config]) -> tuple[ParamSpec, ...]:
-    """One read-only ROS parameter per configuration field (description carries the unit)."""
-    out = []
-    for info in config.specs():
-        default: Any = list(info.default) if info.kind == "vector" else info.default
-        unit = f" [{info.unit}]" if info.unit else ""
-        out.append(ParamSpec(info.name, default, info.description + unit, check=_check(info),
-                             read_only=True, constraints=info.constraints()))
-    return tuple(out)
-
-
-def node_specs(name: str) -> tuple[ParamSpec, ...]:
-    """The node-only parameters (names in :data:`sampex_att_ros.params_file.ESTIMATOR_NODE_PARAMS`)."""
-    return (
-        ParamSpec("qos_depth", 10000, "KEEP_LAST depth of the RELIABLE subscriptions and publishers",
-                  check=at_least(1), read_only=True),
-        ParamSpec("consumer_name", name, "name in the player's flow control (ReplayAck.consumer)",
-                  check=non_empty, read_only=True),
-        ParamSpec("batch_size", 64, "feed the estimator once this many messages have arrived",
-                  check=at_least(1), read_only=True),
-        ParamSpec("batch_period_s", 0.02,
-                  "or once the oldest unfed message has waited this long (wall clock, s)",
-                  check=greater_than(0.0), read_only=True),
-        ParamSpec("ready_timeout_s", 5.0,
-                  "before saying hello to the player, wait at most this long for a subscriber on every "
-                  "output (s)", check=at_least(0.0), read_only=True),
-        ParamSpec("exit_on_finished", False,
-                  "end the node (exit 0) once the replay is FINISHED or ABORTED and the output flushed "
-                  "(true in the launch file and in sampex-att replay)"),
-    )
-
-
-#: The node-only parameters of an estimator node named ``acs_triad`` (documentation).
-NODE_SPECS = node_specs("acs_triad")
+def node_defaults(name: str) -> dict[str, str]:
+    """The node's own defaults in place of declared ones: its ``consumer_name`` is its name."""
+    return {"consumer_name": name}
 
 
 class EstimatorNode(ProjectNode):
     """Messages in, records through a :class:`Feed`, messages out (see the module doc)."""
 
     def __init__(self, spec: EstimatorSpec) -> None:
-        super().__init__(spec.name, (*config_param_specs(spec.config), *node_specs(spec.name)))
+        super().__init__(spec.name, (spec.config, EstimatorNodeConfig), defaults=node_defaults(spec.name))
         self.spec = spec
         p = self.params
-        values = {n: (tuple(p[n]) if isinstance(p[n], list) else p[n]) for n in spec.config.names()}
-        try:
-            self.config = spec.config.from_mapping(values, source=f"{spec.name} parameters")
-        except ConfigError as exc:
-            raise ParameterError(str(exc)) from None
+        self.config = self.configs[spec.config]
         self.feed = Feed(spec, self.config)
         depth = int(p["qos_depth"])
         self._types = cv.rclpy_types
@@ -344,7 +298,7 @@ def run_estimator(name: str, args: Sequence[str] | None = None) -> int:
         return 2
     return run_node(lambda: EstimatorNode(spec), prog=name, args=args,
                     help_text=lambda: usage(name, f"The {name} node: {spec.description}.",
-                                            (*config_param_specs(spec.config), *node_specs(name))))
+                                            (spec.config, EstimatorNodeConfig), node_defaults(name)))
 
 
 def program_main() -> int:

@@ -1,184 +1,167 @@
-"""Node parameters: declared up front with descriptions, checked at start and on every set.
+"""Node parameters from configuration dataclasses: declared up front, checked at start and on every set.
 
-A :class:`ParamSpec` gives name, default (which fixes the type), description and an
-optional check (``value -> None | reason``). :func:`declare_parameters` declares the
-specs on a node; :func:`reject_unknown_overrides` refuses start values (``-p`` or a
-params file) for names the node does not declare, so a misspelled parameter
-(``rat: 0.0``) is an error rather than silently ignored.
+Every parameter of a node is a field of a :class:`~sampex_att_ros.core.config.Config`
+(an estimator's configuration in core, or a node's own in
+:mod:`sampex_att_ros.params.node_configs`).  :func:`declare_parameters` declares the
+fields of the node's configurations as ROS parameters (type from the field's kind,
+description with the unit, range or choices as ``additional_constraints``, read-only
+unless the field is ``settable``), checks each start value and each later set with the
+field's own :meth:`~sampex_att_ros.core.config.ParamInfo.parse`, and :func:`build_config`
+builds a configuration from the values (its cross-field rules).  :func:`reject_unknown_overrides`
+refuses start values (``-p`` or a params file) for names the node does not declare, so a
+misspelled parameter (``rat: 0.0``) is an error rather than silently ignored.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from typing import Any, TypeVar
 
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..params_names import ROS_STANDARD_PARAMETERS, is_ros_standard
+from ..core.config import Config, ConfigError, ParamInfo
+from ..params.files import is_ros_standard
 from .errors import ParameterError
 
 __all__ = [
-    "ROS_STANDARD_PARAMETERS",
-    "Check",
-    "ParamSpec",
-    "at_least",
+    "build_config",
     "declare_parameters",
-    "greater_than",
-    "non_empty",
-    "one_of",
+    "parameter_infos",
     "reject_unknown_overrides",
-    "topic_list",
 ]
 
-Check = Callable[[Any], "str | None"]
-
-
-
-@dataclass(frozen=True)
-class ParamSpec:
-    """One node parameter: name, default (fixes the type), description, optional check.
-
-    ``check(value)`` returns None when the value is acceptable, else the reason.
-    Float parameters also accept integers (``rate:=1``). ``read_only`` parameters
-    can only be given at start.
-    """
-
-    name: str
-    default: bool | int | float | str | list[str] | list[float]
-    description: str
-    check: Check | None = None
-    read_only: bool = False
-    constraints: str = ""
-
-    @property
-    def kind(self) -> str:
-        d = self.default
-        if isinstance(d, bool):
-            return "bool"
-        if isinstance(d, int):
-            return "int"
-        if isinstance(d, float):
-            return "float"
-        if isinstance(d, str):
-            return "str"
-        if d and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in d):
-            return "float_list"
-        return "str_list"
-
+C = TypeVar("C", bound=Config)
 
 _TYPES = {
     "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
     "int": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
     "float": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
     "str": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
-    "str_list": (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
-    "float_list": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+    "strings": (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
+    "vector": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
 }
 
 
-def _coerce(spec: ParamSpec, value: Any) -> tuple[Any, str | None]:
-    kind = spec.kind
-    if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    ok = {
-        "bool": lambda v: isinstance(v, bool),
-        "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
-        "float": lambda v: isinstance(v, float),
-        "str": lambda v: isinstance(v, str),
-        "str_list": lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v),
-        "float_list": lambda v: isinstance(v, (list, tuple)) and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v),
-    }[kind](value)
-    if not ok:
-        return value, f"expected a {kind.replace('_', ' ')}, got {value!r}"
-    if kind == "str_list":
-        value = list(value)
-    if kind == "float_list":
-        value = [float(x) for x in value]
-    if spec.check is not None:
-        reason = spec.check(value)
-        if reason:
-            return value, f"{reason} (got {value!r})"
-    return value, None
+def parameter_infos(configs: Sequence[type[Config]],
+                    defaults: Mapping[str, Any] | None = None) -> tuple[ParamInfo, ...]:
+    """Every field of ``configs`` in order, with the node's own ``defaults`` (name -> value)
+    in place of the declared ones (TypeError when two configurations share a name)."""
+    out: list[ParamInfo] = []
+    seen: set[str] = set()
+    for cls in configs:
+        for info in cls.specs():
+            if info.name in seen:
+                raise TypeError(f"parameter {info.name}: declared by two configurations of one node")
+            seen.add(info.name)
+            if defaults and info.name in defaults:
+                info = replace(info, default=defaults[info.name])
+            out.append(info)
+    return tuple(out)
 
 
-def declare_parameters(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
-    """Declare and check ``specs`` on ``node``; returns the live dict of values.
+def _ros_value(value: Any) -> Any:
+    """A parsed value as rclpy holds it (tuples as lists)."""
+    return list(value) if isinstance(value, tuple) else value
 
-    Raises :class:`ParameterError` naming the parameter when a start value is bad.
-    Later sets go through the same checks (on-set callback) and update the dict.
+
+def _parse(info: ParamInfo, value: Any) -> Any:
+    try:
+        return _ros_value(info.parse(value))
+    except ConfigError as exc:
+        raise ParameterError(f"parameter {info.name}: {exc}") from None
+
+
+def _descriptor(info: ParamInfo) -> ParameterDescriptor:
+    unit = f" [{info.unit}]" if info.unit else ""
+    desc = ParameterDescriptor(name=info.name, description=info.description + unit,
+                               read_only=not info.settable, additional_constraints=info.constraints())
+    if info.kind == "float":
+        desc.dynamic_typing = True  # accept rate:=1 as well as rate:=1.0
+    else:
+        desc.type = _TYPES[info.kind][0]
+    return desc
+
+
+def declare_parameters(node: Node, configs: Sequence[type[Config]], *,
+                       defaults: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Declare every field of ``configs`` on ``node`` and check it; returns the live dict of values.
+
+    ``defaults`` replaces declared defaults for this node (the estimator node's
+    ``consumer_name`` is its own name).  Values are as rclpy holds them (lists for list
+    fields).  Raises :class:`ParameterError` naming the parameter when a start value is bad;
+    later sets of ``settable`` fields go through the same check (on-set callback) and update
+    the dict.
     """
+    infos = parameter_infos(configs, defaults)
     values: dict[str, Any] = {}
-    by_name = {s.name: s for s in specs}
-    for spec in specs:
-        ros_type, py_type = _TYPES[spec.kind]
-        desc = ParameterDescriptor(
-            name=spec.name,
-            description=spec.description,
-            read_only=spec.read_only,
-            additional_constraints=spec.constraints,
-        )
-        if spec.kind == "float":
-            desc.dynamic_typing = True  # accept rate:=1 as well as rate:=1.0
-        else:
-            desc.type = ros_type
+    by_name = {i.name: i for i in infos}
+    for info in infos:
+        desc = _descriptor(info)
         try:
-            if spec.kind == "str_list":
-                param = node.declare_parameter(spec.name, py_type, desc)
+            if info.kind == "strings":
+                py_type = _TYPES["strings"][1]
+                param = node.declare_parameter(info.name, py_type, desc)
                 if param.type_ == Parameter.Type.NOT_SET:
                     # rclpy types an empty list value as a byte array, and a parameter declared
                     # with a type only is "not set": one such parameter empties the whole answer of
-                    # `ros2 param get/dump`.  Give it its (empty) string-array default directly.
-                    default = list(spec.default) if isinstance(spec.default, list) else []
-                    node._parameters[spec.name] = Parameter(spec.name, py_type, default)
+                    # `ros2 param get/dump`.  Give it its string-array default directly.
+                    default = list(info.default)
+                    node._parameters[info.name] = Parameter(info.name, py_type, default)
                     value = default
                 else:
                     value = param.value
             else:
-                value = node.declare_parameter(spec.name, spec.default, desc).value
+                value = node.declare_parameter(info.name, _ros_value(info.default), desc).value
         except Exception as exc:  # InvalidParameterTypeException and friends
-            raise ParameterError(f"parameter {spec.name}: {exc}") from None
-        value, reason = _coerce(spec, value)
-        if reason:
-            raise ParameterError(f"parameter {spec.name}: {reason}")
-        values[spec.name] = value
+            raise ParameterError(f"parameter {info.name}: {exc}") from None
+        values[info.name] = _parse(info, value)
 
     def on_set(params: list[Parameter]) -> SetParametersResult:
         for p in params:
-            spec = by_name.get(p.name)
-            if spec is None:
+            info = by_name.get(p.name)
+            if info is None:
                 continue
-            _, reason = _coerce(spec, p.value)
-            if reason:
-                return SetParametersResult(successful=False, reason=f"parameter {p.name}: {reason}")
+            try:
+                _parse(info, p.value)
+            except ParameterError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
 
     def post_set(params: list[Parameter]) -> None:
         for p in params:
-            spec = by_name.get(p.name)
-            if spec is not None:
-                values[p.name] = _coerce(spec, p.value)[0]
+            info = by_name.get(p.name)
+            if info is not None:
+                values[p.name] = _parse(info, p.value)
 
     node.add_on_set_parameters_callback(on_set)
     node.add_post_set_parameters_callback(post_set)
     return values
 
 
+def build_config(config: type[C], values: Mapping[str, Any]) -> C:
+    """``config`` from the node's parameter ``values`` (its fields taken from them); a broken
+    cross-field rule is a :class:`ParameterError` naming the parameter."""
+    try:
+        return config.from_mapping({n: values[n] for n in config.names()})
+    except ConfigError as exc:
+        raise ParameterError(f"parameter {str(exc).removeprefix(config.__name__ + '.')}") from None
+
+
 def reject_unknown_overrides(
-    node: Node, specs: Sequence[ParamSpec], *, shared: frozenset[str] = frozenset()
+    node: Node, names: Sequence[str], *, shared: frozenset[str] = frozenset()
 ) -> None:
     """Raise :class:`ParameterError` naming every start value given for an undeclared name.
 
     Start values come from ``-p name:=value`` and params files (entries for this node
-    and for ``/**``). ROS-standard names (:data:`ROS_STANDARD_PARAMETERS`,
-    ``qos_overrides.*``) and every parameter declared on the node are accepted; names in
+    and for ``/**``).  ROS-standard names (``use_sim_time``, ``qos_overrides.*``) and every
+    parameter declared on the node (``names`` and any other) are accepted; names in
     ``shared`` (set in a ``/**`` section, meant for all nodes) are only warned about.
     """
     overrides = getattr(node, "_parameter_overrides", {}) or {}
-    known = {s.name for s in specs}
+    known = set(names)
     unknown = sorted(
         name
         for name in overrides
@@ -191,30 +174,7 @@ def reject_unknown_overrides(
         )
     unknown = [n for n in unknown if n not in shared]
     if unknown:
-        declared = ", ".join(s.name for s in specs)
         raise ParameterError(
             f"parameter {', '.join(unknown)}: not a parameter of node {node.get_name()} "
-            f"(misspelled? it has: {declared})"
+            f"(misspelled? it has: {', '.join(names)})"
         )
-
-
-def at_least(lo: float) -> Check:
-    return lambda v: None if v >= lo else f"must be >= {lo}"
-
-
-def greater_than(lo: float) -> Check:
-    return lambda v: None if v > lo else f"must be > {lo}"
-
-
-def one_of(*choices: str) -> Check:
-    return lambda v: None if v in choices else f"must be one of {', '.join(choices)}"
-
-
-def non_empty(v: Any) -> str | None:
-    return None if v else "must not be empty"
-
-
-def topic_list(v: Sequence[str]) -> str | None:
-    """Check for a list of absolute topic names."""
-    bad = [t for t in v if not t.startswith("/") or " " in t]
-    return f"topic names must be absolute (start with '/'): {', '.join(bad)}" if bad else None

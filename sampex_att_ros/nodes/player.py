@@ -58,6 +58,7 @@ from std_srvs.srv import Trigger
 
 from ..io.errors import BagError
 from ..io.sources import Source, open_source
+from ..params.node_configs import PlayerConfig
 from .bag_time import PlayClock, clock_cdr
 from .common import (
     ACK_TOPIC,
@@ -66,75 +67,18 @@ from .common import (
     DiagReport,
     FlowLedger,
     NodeStartError,
-    ParameterError,
-    ParamSpec,
     ProjectNode,
     ack_qos,
-    at_least,
     data_qos,
     graph_name,
     latched_qos,
     message_class,
-    non_empty,
     run_node,
-    topic_list,
     usage,
     wall_timer,
 )
 
-__all__ = ["CONTROL_SERVICES", "SPECS", "PlayerNode", "main"]
-
-SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec("bag", "", "what to replay: a rosbag2 directory, a .mcap/.db3 file, or a directory of "
-              "MDF set tables", check=non_empty, read_only=True),
-    ParamSpec("rate", 1.0, "speed over bag time: 1.0 = real time, 0 = as fast as flow control allows",
-              check=at_least(0.0)),
-    ParamSpec("start_offset_s", 0.0, "bag time skipped after the first message, s",
-              check=at_least(0.0), read_only=True),
-    ParamSpec("duration_s", 0.0, "bag time replayed from the start point, s (0 = to the end)",
-              check=at_least(0.0), read_only=True),
-    ParamSpec("topics", [], "topics to replay (empty = every topic of the bag)", check=topic_list,
-              read_only=True),
-    ParamSpec("exclude_topics", [], "topics not to replay", check=topic_list, read_only=True),
-    ParamSpec("qos_depth", 10000, "KEEP_LAST depth of the RELIABLE data publishers (must exceed window)",
-              check=at_least(1), read_only=True),
-    ParamSpec("wait_for", [], "consumer names (ReplayAck.consumer) to wait for before starting and to "
-              "flow-control against at any rate (at rate 0 every consumer that has said hello is "
-              "flow-controlled too); the shipped config/player.yaml names the graph's consumers",
-              read_only=True),
-    ParamSpec("window", 2000, "per topic and flow-controlled consumer: most messages published and not yet "
-              "acknowledged (each such consumer's queue depth must exceed it)", check=at_least(1),
-              read_only=True),
-    ParamSpec("min_subscribers", 0, "before starting, wait until every data publisher has this many "
-              "subscriptions", check=at_least(0), read_only=True),
-    ParamSpec("min_consumers", 1, "at rate 0: before starting, wait until at least this many consumers "
-              "have said hello on /replay/ack (0 = start without any)", check=at_least(0), read_only=True),
-    ParamSpec("discovery_wait_s", 2.0, "at rate 0 with wait_for empty: before starting, wait at least this "
-              "long for consumers already running to be discovered; at rate 0 the player also waits until "
-              "every publisher on /replay/ack has said hello (bounded by startup_timeout_s); name the "
-              "consumers in wait_for to make the start certain",
-              check=at_least(0.0), read_only=True),
-    ParamSpec("startup_timeout_s", 30.0, "give up (exit 1, nothing published) when waited consumers or "
-              "subscribers are missing after this long; 0 = wait forever", check=at_least(0.0),
-              read_only=True),
-    ParamSpec("stall_timeout_s", 30.0, "give up (exit 1) when the player waits for acknowledgements and no "
-              "acknowledged count has increased for this long, s; 0 = never", check=at_least(0.0),
-              read_only=True),
-    ParamSpec("consumer_timeout_s", 10.0, "a flow-controlled consumer silent this long (no ack; consumers "
-              "heartbeat every 0.5 s) has left: reported at once, and a wait for it ends the replay "
-              "(exit 1); 0 = never", check=at_least(0.0), read_only=True),
-    ParamSpec("finish_timeout_s", 10.0, "after FINISHED, wait this long at most for flow-controlled "
-              "consumers to report finished", check=at_least(0.0), read_only=True),
-    ParamSpec("linger_s", 1.0, "after FINISHED, keep the latched status up this long when no consumer is "
-              "flow-controlled", check=at_least(0.0), read_only=True),
-    ParamSpec("delay_s", 0.0, "once the consumers are ready, wait this long (wall clock, s) before the "
-              "first message (rosbag2 play's --delay)", check=at_least(0.0), read_only=True),
-    ParamSpec("start_paused", False, "start paused (rosbag2 play's --start-paused): ready, but nothing is "
-              "published until ~/resume or ~/toggle_paused (std_srvs/srv/Trigger) is called",
-              read_only=True),
-    ParamSpec("publish_clock", True, "publish /clock (rosgraph_msgs/Clock) with bag time", read_only=True),
-    ParamSpec("exit_on_finished", True, "end the node (exit code 0) after FINISHED"),
-)
+__all__ = ["CONTROL_SERVICES", "PlayerNode", "main"]
 
 #: The pause services (``~/<name>``, std_srvs/srv/Trigger), as rosbag2 play names them.
 CONTROL_SERVICES = ("pause", "resume", "toggle_paused")
@@ -147,13 +91,8 @@ class PlayerNode(ProjectNode):
     """Reads the bag and publishes it (worker thread); acks and timers run in the executor."""
 
     def __init__(self) -> None:
-        super().__init__("player", SPECS)
+        super().__init__("player", (PlayerConfig,))
         p = self.params
-        if p["window"] >= p["qos_depth"]:
-            raise ParameterError(
-                f"parameter window: must be < qos_depth ({p['qos_depth']}) so no message is overwritten "
-                f"(got {p['window']})"
-            )
         bag = open_source(p["bag"])
         self._bag: Source | None = bag
         try:
@@ -683,7 +622,7 @@ class PlayerNode(ProjectNode):
 
 def main(args: Sequence[str] | None = None) -> int:
     return run_node(PlayerNode, prog="player", args=args,
-                    help_text=lambda: usage("player", (__doc__ or "").split("\n\n")[0], SPECS))
+                    help_text=lambda: usage("player", (__doc__ or "").split("\n\n")[0], (PlayerConfig,)))
 
 
 if __name__ == "__main__":

@@ -39,121 +39,27 @@ from typing import Any
 import yaml  # type: ignore[import-untyped]
 from sampex_att_msgs.msg import ReplayAck
 
-from ..io.bags import STORAGES, BagWriter, open_bag_writer
+from ..io.bags import BagWriter, open_bag_writer
 from ..io.typestore import project_typestore
-from .bag_time import BAG_TIMES, BagClock, leading_stamp_ns
+from ..params.node_configs import RecorderConfig
+from .bag_time import BagClock, leading_stamp_ns
 from .common import (
     ACK_TOPIC,
     AckReporter,
     Diagnostics,
     DiagReport,
     NodeStartError,
-    ParamSpec,
     ProjectNode,
     ack_qos,
-    at_least,
     data_qos,
-    greater_than,
     lean_subscription_events,
     message_class,
-    non_empty,
-    one_of,
     run_node,
-    topic_list,
     usage,
     wall_timer,
 )
 
-__all__ = ["DEFAULT_EXCLUDE", "SPECS", "RecorderNode", "leading_stamp_ns", "main"]
-
-#: Graph plumbing that is not recorded unless listed in ``topics``.
-DEFAULT_EXCLUDE = ["/rosout", "/parameter_events", "/diagnostics", "/replay/ack", "/replay/status", "/clock"]
-
-SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec(
-        "output",
-        "",
-        "bag to create (a new path; an existing one is refused)",
-        check=non_empty,
-        read_only=True,
-    ),
-    ParamSpec(
-        "storage", "mcap", "storage of the bag: mcap or sqlite3", check=one_of(*STORAGES), read_only=True
-    ),
-    ParamSpec(
-        "topics",
-        [],
-        "topics to record (empty = every known-type topic of the graph)",
-        check=topic_list,
-        read_only=True,
-    ),
-    ParamSpec(
-        "exclude_topics",
-        list(DEFAULT_EXCLUDE),
-        "topics never recorded unless listed in topics",
-        check=topic_list,
-        read_only=True,
-    ),
-    ParamSpec(
-        "qos_depth",
-        10000,
-        "KEEP_LAST depth of the RELIABLE subscriptions (must exceed the player's window)",
-        check=at_least(1),
-        read_only=True,
-    ),
-    ParamSpec(
-        "consumer_name",
-        "recorder",
-        "name in /replay/ack (the player's wait_for lists it)",
-        check=non_empty,
-        read_only=True,
-    ),
-    ParamSpec(
-        "ack_every",
-        256,
-        "send an ack after this many messages (and every 50 ms)",
-        check=at_least(1),
-        read_only=True,
-    ),
-    ParamSpec(
-        "discovery_period_s",
-        0.2,
-        "period of the graph scan for new topics, s",
-        check=at_least(0.01),
-        read_only=True,
-    ),
-    ParamSpec(
-        "ready_timeout_s",
-        5.0,
-        "with topics given: say hello after this long even if some listed topic has not appeared, s",
-        check=at_least(0.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        "counts_file",
-        "",
-        "when closing, write published and recorded counts per topic to this YAML file (empty: none)",
-        read_only=True,
-    ),
-    ParamSpec("exit_on_finished", True, "end the node (exit 0) when the replay is FINISHED and complete "
-              "(every producer's outputs arrived) or ABORTED"),
-    ParamSpec(
-        "bag_time",
-        "receipt",
-        "bag time of a message: 'receipt' (node clock at arrival, as rosbag2) or 'header' (its "
-        "header stamp where it has one); per-topic order is kept either way",
-        check=one_of(*BAG_TIMES),
-        read_only=True,
-    ),
-    ParamSpec(
-        "incomplete_timeout_s",
-        5.0,
-        "after FINISHED with messages still missing, give up after this long with no message: "
-        "log each topic's shortfall, close the bag, exit 1, s",
-        check=greater_than(0.0),
-        read_only=True,
-    ),
-)
+__all__ = ["RecorderNode", "leading_stamp_ns", "main"]
 
 #: After a stop signal, the longest the recorder keeps recording the producers' last outputs, s
 #: (under launch's 5 s from SIGINT to SIGTERM).
@@ -164,7 +70,7 @@ class RecorderNode(ProjectNode):
     """Subscribes (raw) to the selected topics and writes them to a new bag."""
 
     def __init__(self) -> None:
-        super().__init__("recorder", SPECS)
+        super().__init__("recorder", (RecorderConfig,))
         p = self.params
         self._store = project_typestore()
         self._writer: BagWriter | None = open_bag_writer(p["output"], storage=p["storage"])
@@ -527,7 +433,7 @@ class RecorderNode(ProjectNode):
 
 def main(args: Sequence[str] | None = None) -> int:
     return run_node(RecorderNode, prog="recorder", args=args,
-                    help_text=lambda: usage("recorder", (__doc__ or "").split("\n\n")[0], SPECS))
+                    help_text=lambda: usage("recorder", (__doc__ or "").split("\n\n")[0], (RecorderConfig,)))
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from ..io.errors import BagError
 from ..io.streams import output_messages, stream, stream_of_topic
 from ..io.telemetry_bag import SourceCopy, read_streams
 from ..io.typestore import project_typestore
-from ..params_file import config_from_params_file, has_node_section
+from ..params.files import config_from_params_file, has_node_section
 
 __all__ = ["ProcessResult", "configs_from_params_files", "process_bag", "run_estimators"]
 

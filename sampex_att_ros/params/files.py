@@ -6,10 +6,11 @@ keys are flattened with '.' (``qos_overrides./t.depth``).  Tags that launch writ
 into its temporary params files (``!!python/tuple`` for list arguments) are read as
 plain sequences, as rcl does.  Errors are one line naming the file (and the line).
 
-:data:`ESTIMATOR_NODE_PARAMS` are the parameters of an estimator node that are not
-its estimator's configuration (QoS, flow control, lifecycle); the batch path skips
-them, with the ROS-standard ones (:mod:`sampex_att_ros.params_names`), when it reads a
-node's file.
+The ROS-standard parameters (:func:`is_ros_standard`: ``use_sim_time``, ``qos_overrides.*``)
+are named here without importing rclpy: the nodes accept start values for them, and the
+batch path (``sampex-att process --params``) skips them, with the estimator node's own
+parameters (:class:`~sampex_att_ros.params.node_configs.EstimatorNodeConfig`), when it
+reads a node's file.
 """
 
 from __future__ import annotations
@@ -19,23 +20,31 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from .core.config import Config
-from .errors import SampexAttError
-from .params_names import is_ros_standard
+from ..core.config import Config
+from ..errors import SampexAttError
+from .node_configs import EstimatorNodeConfig
 
 __all__ = [
-    "ESTIMATOR_NODE_PARAMS",
+    "ROS_STANDARD_PARAMETERS",
+    "ROS_STANDARD_PREFIXES",
     "ParamsFileError",
     "config_from_params_file",
     "has_node_section",
+    "is_ros_standard",
     "load_params_file",
     "node_parameters",
     "wildcard_names",
 ]
 
-#: Node-only parameters of an estimator node (declared by nodes/estimator.py).
-ESTIMATOR_NODE_PARAMS = ("qos_depth", "consumer_name", "batch_size", "batch_period_s",
-                         "ready_timeout_s", "exit_on_finished")
+#: Parameters every rclpy node understands; start values for them are always accepted.
+ROS_STANDARD_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+#: Prefixes of ROS-standard parameter families (declared lazily by rclpy).
+ROS_STANDARD_PREFIXES = ("qos_overrides.",)
+
+
+def is_ros_standard(name: str) -> bool:
+    """Whether ``name`` (dotted, as rcl flattens nested params-file keys) is ROS-standard."""
+    return name in ROS_STANDARD_PARAMETERS or name.startswith(ROS_STANDARD_PREFIXES)
 
 
 class ParamsFileError(SampexAttError, ValueError):
@@ -131,12 +140,14 @@ def wildcard_names(path: Path | str) -> set[str]:
 def config_from_params_file(config: type[Config], path: Path | str, *, node: str) -> Config:
     """The ``config`` of node ``node`` from its params file, read as the node reads it.
 
-    ROS-standard parameters and :data:`ESTIMATOR_NODE_PARAMS` are skipped; any other
+    ROS-standard parameters and the estimator node's own (:class:`EstimatorNodeConfig`)
+    are skipped; any other
     key of a section naming the node must be a field of ``config`` (type- and
     range-checked); a ``/**`` key that is not one is meant for other nodes and ignored.
     """
     merged, own = node_parameters(path, node)
     names = set(config.names())
+    node_only = set(EstimatorNodeConfig.names())
     values = {k: v for k, v in merged.items()
-              if not is_ros_standard(k) and k not in ESTIMATOR_NODE_PARAMS and (k in names or k in own)}
+              if not is_ros_standard(k) and k not in node_only and (k in names or k in own)}
     return config.from_mapping(values, source=f"params file {path} ({node})")
