@@ -19,6 +19,7 @@ from types import TracebackType
 from typing import Any
 
 from sampex_att_ros.commands.node_process import NodeProcess as _NodeProcess
+from sampex_att_ros.estimators import estimator_names
 
 __all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]
 
@@ -62,7 +63,8 @@ def ros_env(domain_id: int | None = None) -> dict[str, str]:
 
 
 class NodeProcess(_NodeProcess):
-    """The package's node launcher, run from the repository, with a readiness poll for tests."""
+    """The package's node launcher, run from the repository, with a readiness poll for tests
+    (a registered estimator's name runs the generic estimator node on it)."""
 
     def __init__(
         self,
@@ -72,7 +74,10 @@ class NodeProcess(_NodeProcess):
         env: dict[str, str],
         log_path: Path | None = None,
     ) -> None:
-        super().__init__(node, ros_args, env=env, log_path=log_path, cwd=REPO)
+        estimator = node in estimator_names()
+        super().__init__(node, ros_args, env=env, log_path=log_path, cwd=REPO,
+                         module="sampex_att_ros.nodes.estimator" if estimator else None,
+                         args=[node] if estimator else ())
 
     def stop(self, timeout: float = 20.0) -> int | None:
         return super().stop(timeout)

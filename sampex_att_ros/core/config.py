@@ -176,7 +176,7 @@ class Config:
             if f.default is MISSING:
                 raise TypeError(f"{cls.__name__}.{f.name}: a configuration field needs a default")
             default: Any = f.default
-            kind = _kind(str(f.type))
+            kind = _kind(f.type.__name__ if isinstance(f.type, type) else str(f.type))
             out.append(ParamInfo(name=f.name, kind=kind, default=default,
                                  length=len(default) if kind == "vector" else None, **meta))
         Config._specs_cache[cls] = tuple(out)
