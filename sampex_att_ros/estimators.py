@@ -1,43 +1,182 @@
-"""The registry of estimators: every estimator of the graph, named once.
+"""The registry of estimators: every estimator of the graph and its output streams, named once.
 
 :data:`BUILTIN` maps each estimator's name (its node and executable) to the
-``module:attribute`` of its :class:`~sampex_att_ros.core.streams.estimator.EstimatorSpec`.
-``sampex-att process``, ``replay``, ``report``, the generic estimator node, setup.py's
-entry points and the install-layout test all read it.  More estimators can be added
-without editing the package through the environment variable :data:`ENV_VAR`
-(``name=module:attribute`` entries separated by commas), which every process of a
-graph inherits.  A module or attribute that cannot be loaded is an error naming it,
-never skipped.
+``module:attribute`` of its :class:`Registration`: the ``module:attribute`` of its core
+:class:`~sampex_att_ros.core.streams.estimator.EstimatorSpec` (ROS-free, in ``core``), the
+:class:`OutputStream` of each of its outputs (topic, message type, record type, the two
+converters as ``module:function``, description) and what the report draws of them
+(:class:`ReportNeeds`).  The estimator rows of the stream table (:mod:`sampex_att_ros.io.streams`),
+``sampex-att process``, ``replay`` and ``report``, the generic estimator node, the launch
+file, setup.py's entry points and the install-layout test all read it.
 
-This module imports nothing heavy: setup.py reads :data:`BUILTIN` from it.
+More estimators join without editing the package through the environment variable
+:data:`ENV_VAR` (``name=module:attribute`` entries of a :class:`Registration`, separated by
+commas), which every process of a graph inherits.  A module or attribute that cannot be
+loaded is an error naming it, never skipped.
+
+This module imports nothing heavy (only this package's error class): the launch file reads
+it, and setup.py reads :data:`BUILTIN` from its source.
 """
 
 from __future__ import annotations
 
 import importlib
 import os
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from .errors import SampexAttError
 
 if TYPE_CHECKING:
     from .core.streams.estimator import EstimatorSpec
 
-__all__ = ["BUILTIN", "ENV_VAR", "EstimatorLoadError", "estimator_names", "load_all", "load_estimator"]
+__all__ = [
+    "BUILTIN",
+    "ENV_VAR",
+    "EstimatorLoadError",
+    "OutputStream",
+    "Registration",
+    "ReportNeeds",
+    "estimator_names",
+    "load_all",
+    "load_estimator",
+    "load_registration",
+    "registrations",
+    "resolve",
+]
 
-#: Built-in estimators, in graph start order: name -> "module:attribute" of its spec.
+#: Built-in estimators, in graph start order: name -> "module:attribute" of its Registration.
 BUILTIN: dict[str, str] = {
-    "acs_triad": "sampex_att_ros.core.acs.estimator:ACS_TRIAD",
-    "rtsf": "sampex_att_ros.core.rtsf.estimator:RTSF",
-    "ground_correction": "sampex_att_ros.ground_correction:GROUND_CORRECTION",
+    "acs_triad": "sampex_att_ros.estimators:ACS_TRIAD",
+    "rtsf": "sampex_att_ros.estimators:RTSF",
+    "ground_correction": "sampex_att_ros.estimators:GROUND_CORRECTION",
 }
 
-#: Extra estimators: "name=module:attribute[,name=module:attribute...]".
+#: Extra estimators: "name=module:attribute[,name=module:attribute...]" of Registrations.
 ENV_VAR = "SAMPEX_ATT_ESTIMATORS"
 
 
 class EstimatorLoadError(SampexAttError, ValueError):
     """An estimator of the registry cannot be loaded; the message names it and its module."""
+
+
+@dataclass(frozen=True)
+class OutputStream:
+    """One output stream of an estimator: a row of the stream table.
+
+    ``name`` (the key of the estimator's output dict), ``topic`` (absolute), ``msgtype``
+    (``pkg/msg/Name``, known to rclpy and to the project type store), ``record``
+    (``module:Class`` of its record: arrays with first axis = samples, ``t_s`` UTC s),
+    ``encode`` / ``decode`` (``module:function`` of ``encode(record, builder) -> [messages]``
+    and ``decode(messages) -> record``, as in :mod:`sampex_att_ros.io.convert`).
+    """
+
+    name: str
+    topic: str
+    msgtype: str
+    record: str
+    encode: str
+    decode: str
+    description: str
+
+
+@dataclass(frozen=True)
+class ReportNeeds:
+    """What ``sampex-att report`` draws of an estimator's outputs (every field optional).
+
+    Fields of an output are named ``"stream.field"`` (e.g. ``"acs_status.coast"``).
+
+    - ``label``: the estimator's name in figures (default: its registry name);
+    - ``attitude``: the output whose ``q_gei_body`` (N, 4) is scored against truth;
+    - ``coast``: a boolean field; attitude samples while it is set (its latest sample at
+      or before the attitude stamp) are not scored, its fraction is reported and shaded;
+    - ``reason``, ``reasons``: an integer field counted per value while ``coast`` is set,
+      with a label per value;
+    - ``flags``: an integer field of the ``attitude`` output scored per value
+      (``trusted``: a boolean field of the same output shown per value);
+    - ``pitch``: a field (rad) of the ``attitude`` output scored against the true pitch of
+      the boresight (the PS sets' position and model field with the true attitude);
+    - ``plots``: fields drawn against time in the estimator's figure (``*_rad`` in deg,
+      ``*_rps`` in deg/h; (N, 3) fields per axis).
+
+    Without any, the report lists the estimator's outputs with their message counts.
+    """
+
+    label: str = ""
+    attitude: str = ""
+    coast: str = ""
+    reason: str = ""
+    reasons: tuple[tuple[int, str], ...] = ()
+    flags: str = ""
+    trusted: str = ""
+    pitch: str = ""
+    plots: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Registration:
+    """A registry entry: ``spec`` (``module:attribute`` of the core EstimatorSpec, whose
+    ``outputs`` are the names of ``outputs``), the output streams, and :class:`ReportNeeds`."""
+
+    spec: str
+    outputs: tuple[OutputStream, ...]
+    report: ReportNeeds = ReportNeeds()
+
+    def output(self, name: str) -> OutputStream:
+        """The output stream ``name`` (KeyError naming the declared ones)."""
+        for o in self.outputs:
+            if o.name == name:
+                return o
+        raise KeyError(f"output {name!r}: not declared (declared: {', '.join(o.name for o in self.outputs)})")
+
+
+_CV = "sampex_att_ros.io.convert:"
+
+ACS_TRIAD = Registration(
+    spec="sampex_att_ros.core.acs.estimator:ACS_TRIAD",
+    outputs=(
+        OutputStream("acs_attitude", "/acs/attitude", "geometry_msgs/msg/QuaternionStamped",
+                     "sampex_att_ros.core.streams.records:AsSets",
+                     _CV + "as_sets_to_messages", _CV + "as_sets_from_messages", "regenerated AS sets"),
+        OutputStream("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus",
+                     "sampex_att_ros.core.acs.records:AcsStatusSamples",
+                     _CV + "acs_status_to_messages", _CV + "acs_status_from_messages", "onboard-ACS status"),
+    ),
+    report=ReportNeeds(
+        label="TRIAD", attitude="acs_attitude", coast="acs_status.coast", reason="acs_status.reason",
+        reasons=((1, "sun-B sunlit"), (2, "sun-B eclipse"), (3, "no sun"), (4, "bad input"),
+                 (5, "no ephemeris")),
+        plots=("acs_status.sun_b_angle_rad",)),
+)
+
+RTSF = Registration(
+    spec="sampex_att_ros.core.rtsf.estimator:RTSF",
+    outputs=(
+        # the estimator emits RtsfStates on both; the decoders give the two views of them
+        OutputStream("rtsf_odometry", "/rtsf/odometry", "nav_msgs/msg/Odometry",
+                     "sampex_att_ros.core.rtsf.records:RtsfOdometry",
+                     _CV + "rtsf_odometry_to_messages", _CV + "rtsf_odometry_from_messages",
+                     "RTSF attitude and rate with covariances from P"),
+        OutputStream("rtsf_state", "/rtsf/state", "sampex_att_msgs/msg/RtsfState",
+                     "sampex_att_ros.core.rtsf.records:RtsfStateSamples",
+                     _CV + "rtsf_state_to_messages", _CV + "rtsf_state_from_messages",
+                     "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
+    ),
+    report=ReportNeeds(label="RTSF", attitude="rtsf_odometry", plots=("rtsf_state.b_rps",)),
+)
+
+GROUND_CORRECTION = Registration(
+    spec="sampex_att_ros.ground_correction:GROUND_CORRECTION",
+    outputs=(
+        OutputStream("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude",
+                     "sampex_att_ros.core.ground.records:GroundAttitude",
+                     _CV + "ground_to_messages", _CV + "ground_from_messages",
+                     "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),
+    ),
+    report=ReportNeeds(label="ground", attitude="ground_attitude", flags="ground_attitude.flag",
+                       trusted="ground_attitude.trusted", pitch="ground_attitude.pitch_rad",
+                       plots=("ground_attitude.flag",)),
+)
 
 
 def _entries() -> dict[str, str]:
@@ -51,28 +190,56 @@ def _entries() -> dict[str, str]:
     return out
 
 
+def resolve(target: str, *, what: str) -> Any:
+    """The object named ``module:attribute``; EstimatorLoadError starting with ``what``."""
+    module_name, sep, attr = target.partition(":")
+    if not sep or not module_name or not attr:
+        raise EstimatorLoadError(f"{what}: {target!r} is not module:attribute")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise EstimatorLoadError(f"{what}: cannot import module {module_name}: {exc}") from None
+    obj = getattr(module, attr, None)
+    if obj is None:
+        raise EstimatorLoadError(f"{what}: module {module_name} has no {attr}")
+    return obj
+
+
 def estimator_names() -> list[str]:
     """Every registered estimator name (built-in first, then those of :data:`ENV_VAR`)."""
     return list(_entries())
 
 
-def load_estimator(name: str) -> EstimatorSpec:
-    """The spec of estimator ``name``; EstimatorLoadError naming it, its module or attribute."""
-    from .core.streams.estimator import EstimatorSpec
-
+def load_registration(name: str) -> Registration:
+    """The registry entry of estimator ``name``; EstimatorLoadError naming it, its module or attribute."""
     entries = _entries()
     if name not in entries:
         raise EstimatorLoadError(f"estimator {name!r}: not registered (known: {', '.join(entries)})")
-    module_name, _, attr = entries[name].partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise EstimatorLoadError(f"estimator {name}: cannot import module {module_name}: {exc}") from None
-    spec = getattr(module, attr, None)
+    reg = resolve(entries[name], what=f"estimator {name}")
+    if not isinstance(reg, Registration):
+        raise EstimatorLoadError(f"estimator {name}: {entries[name]} is not a Registration")
+    return reg
+
+
+def registrations() -> dict[str, Registration]:
+    """Every registry entry by estimator name, in :func:`estimator_names` order."""
+    return {n: load_registration(n) for n in estimator_names()}
+
+
+def load_estimator(name: str) -> EstimatorSpec:
+    """The core spec of estimator ``name`` (named ``name``, its outputs those of its entry)."""
+    from .core.streams.estimator import EstimatorSpec  # the registry itself stays light to import
+
+    reg = load_registration(name)
+    spec = resolve(reg.spec, what=f"estimator {name}")
     if not isinstance(spec, EstimatorSpec):
-        raise EstimatorLoadError(f"estimator {name}: {module_name}.{attr} is not an EstimatorSpec")
+        raise EstimatorLoadError(f"estimator {name}: {reg.spec} is not an EstimatorSpec")
     if spec.name != name:
-        raise EstimatorLoadError(f"estimator {name}: {module_name}.{attr} is named {spec.name!r}")
+        raise EstimatorLoadError(f"estimator {name}: {reg.spec} is named {spec.name!r}")
+    declared = tuple(o.name for o in reg.outputs)
+    if spec.outputs != declared:
+        raise EstimatorLoadError(f"estimator {name}: {reg.spec} outputs {', '.join(spec.outputs)} but its "
+                                 f"registration declares {', '.join(declared)}")
     return spec
 
 

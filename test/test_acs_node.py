@@ -17,7 +17,7 @@ import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 
 from sampex_att_ros.core.acs.processor import AcsConfig
-from sampex_att_ros.io.streams import TOPIC_TYPES
+from sampex_att_ros.io.streams import topic_types
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.io.timestamps import stamp_ns, stamp_to_t_s, t_s_to_stamp
 from sampex_att_ros.params_file import ESTIMATOR_NODE_PARAMS, config_from_params_file
@@ -85,7 +85,7 @@ def _bad_input_bag(bag_dir: Path) -> Path:
     with open_bag_writer(path, storage="mcap") as bag:
         for name, stream in streams.present().items():
             if stream is not None:
-                bag.add_topic(STREAM_TOPICS[name], TOPIC_TYPES[STREAM_TOPICS[name]])
+                bag.add_topic(STREAM_TOPICS[name], topic_types()[STREAM_TOPICS[name]])
         for topic, msgtype, t_ns, data in iter_stream_messages(streams):
             k = index.get(topic, 0)
             index[topic] = k + 1

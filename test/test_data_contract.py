@@ -11,18 +11,18 @@ import numpy as np
 from ros_helpers import REPO
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.io.streams import STREAMS, TOPIC_TYPES, stream
+from sampex_att_ros.io.streams import stream, streams, topic_types
 from sampex_att_ros.io.telemetry_bag import read_streams
 
 BAG = REPO / "bags" / "default.mcap"
 
 
 def test_one_row_per_stream_and_topic() -> None:
-    names = [s.name for s in STREAMS]
-    topics = [s.topic for s in STREAMS]
+    names = [s.name for s in streams()]
+    topics = [s.topic for s in streams()]
     assert len(set(names)) == len(names) and len(set(topics)) == len(topics)
-    assert {s.topic: s.msgtype for s in STREAMS} == TOPIC_TYPES
-    for s in STREAMS:
+    assert {s.topic: s.msgtype for s in streams()} == topic_types()
+    for s in streams():
         assert s.topic.startswith("/") and s.role in ("telemetry", "truth", "estimate")
         assert stream(s.name) is s
 

@@ -17,7 +17,7 @@ from ros_helpers import REPO, ros_env
 
 from sampex_att_ros.estimators import estimator_names
 from sampex_att_ros.io.sources import open_source
-from sampex_att_ros.io.streams import STREAMS
+from sampex_att_ros.io.streams import streams
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -71,7 +71,7 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     assert sorted(graph) == sorted(batch)
-    outputs = [s.topic for s in STREAMS if s.role == "estimate"]
+    outputs = [s.topic for s in streams() if s.role == "estimate"]
     assert all(len(batch[t]) > 100 for t in outputs if t in batch)
     assert "/acs/attitude" in batch and "/ground/attitude" in batch
     for topic in batch:

@@ -23,7 +23,7 @@ from sampex_att_ros.core.acs.records import AcsStatusSamples
 from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.core.streams.truth import TruthSamples
 from sampex_att_ros.io.bags import open_bag_writer
-from sampex_att_ros.io.streams import TOPIC_TYPES, stream
+from sampex_att_ros.io.streams import stream, topic_types
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
 from sampex_att_ros.io.timestamps import stamp_ns
 from sampex_att_ros.pipeline.process import process_bag
@@ -150,7 +150,7 @@ def _constructed_bag(path: Path) -> dict[str, Any]:
     msgs += [("/acs/status", m) for m in stream("acs_status").to_messages(status)]
     with open_bag_writer(path) as bag:
         for topic in ("/truth/state", "/acs/attitude", "/acs/status"):
-            bag.add_topic(topic, TOPIC_TYPES[topic])
+            bag.add_topic(topic, topic_types()[topic])
         for topic, m in sorted(msgs, key=lambda tm: stamp_ns(tm[1].header.stamp)):
             bag.write(topic, stamp_ns(m.header.stamp), m)
     return {"pitch_deg": np.abs(np.degrees(pitch[~coast_as])), "n": n - 1, "n_coast": int(coast_as.sum())}

@@ -39,7 +39,7 @@ import yaml  # type: ignore[import-untyped]
 from ..io.bags import STORAGES
 from ..io.errors import BagError
 from ..io.sources import open_source
-from ..io.streams import TOPIC_TYPES, stream, stream_of_topic
+from ..io.streams import stream, stream_of_topic, topic_types
 from ..pipeline.process import check_inputs
 from ..resources import config_path
 from .node_process import NodeProcess, estimator_process
@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
     estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
     # the batch rule: an estimator with nothing to read is an error before anything starts
     check_inputs(args.bag, {stream_of_topic(t).name for t, info in in_summary.items()
-                            if info.count and t in TOPIC_TYPES}, estimators)
+                            if info.count and t in topic_types()}, estimators)
     out: Path = args.out
     bag_out = out / "bag"
     if bag_out.exists():

@@ -1,9 +1,11 @@
-"""Record <-> message converters, one pair per stream of :data:`sampex_att_ros.io.streams.STREAMS`.
+"""Record <-> message converters: one pair per telemetry and truth stream and per output of the
+built-in estimators.
 
 The stream table (:mod:`sampex_att_ros.io.streams`) names each stream once: topic,
-message type, record type and the two functions of this module.  Call them through
-it: ``stream("fss").to_messages(record, types=...)`` and
-``stream("fss").from_messages(msgs)``.
+message type, record type and its two functions (those of an estimator output as
+``module:function`` in its registration, :mod:`sampex_att_ros.estimators`, so an estimator
+outside the package brings its own).  Call them through it:
+``stream("fss").to_messages(record, types=...)`` and ``stream("fss").from_messages(msgs)``.
 
 ``*_to_messages(record, b)`` builds one message per sample with the
 :class:`MessageBuilder` ``b``, which carries the stream's message class

@@ -1,26 +1,30 @@
 """The stream table: every stream of the project named once.
 
 One :class:`StreamSpec` per stream: its name (the key used by records, estimators and
-bag readers), topic, message type, record type and the two converters of
-:mod:`sampex_att_ros.io.convert`.  Bag writing and reading, the player, ``process``,
-``report``, ``replay`` and the nodes' subscriptions and publishers all read it.
+bag readers), topic, message type, record type and its two converters.  Bag writing and
+reading, the player, ``process``, ``report``, ``replay`` and the nodes' subscriptions and
+publishers all read it (:func:`stream`, :func:`stream_of_topic`, :func:`streams`).
 
 Roles: ``telemetry`` (what the spacecraft sent and the ground computed: the player's
-inputs), ``truth`` (simulated days only), ``estimate`` (estimator outputs).  A new
-stream is one row here plus its converters and record type.
+inputs), ``truth`` (simulated days only), both rows of :data:`INPUT_STREAMS` here with their
+converters in :mod:`sampex_att_ros.io.convert`; and ``estimate``: the outputs of the
+estimators, each row derived from the :class:`~sampex_att_ros.estimators.OutputStream` its
+registry entry declares (:mod:`sampex_att_ros.estimators`; those joined through its
+environment variable included), so an estimator's topics and message types are stated
+once, in its registration.
 """
 
 from __future__ import annotations
 
+import functools
+import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..core.acs.records import AcsStatusSamples
-from ..core.ground.records import GroundAttitude
-from ..core.rtsf.records import RtsfOdometry, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
+from ..estimators import ENV_VAR, EstimatorLoadError, Registration, registrations, resolve
 from . import convert as cv
 from .errors import BagError
 from .timestamps import stamp_ns
@@ -30,14 +34,15 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ESTIMATE",
-    "STREAMS",
+    "INPUT_STREAMS",
     "TELEMETRY",
-    "TOPIC_TYPES",
     "TRUTH",
     "StreamSpec",
     "output_messages",
     "stream",
     "stream_of_topic",
+    "streams",
+    "topic_types",
 ]
 
 TELEMETRY = "telemetry"
@@ -68,7 +73,8 @@ class StreamSpec:
         return self.decode(msgs)
 
 
-STREAMS: tuple[StreamSpec, ...] = (
+#: The telemetry and truth streams: every stream that is not an estimator's output.
+INPUT_STREAMS: tuple[StreamSpec, ...] = (
     StreamSpec("fss", "/sampex/fss", "sampex_att_msgs/msg/SunSensor", FssSamples,
                cv.fss_to_messages, cv.fss_from_messages, TELEMETRY, "fine sun sensor, 5 s playback"),
     StreamSpec("tam", "/sampex/tam", "sensor_msgs/msg/MagneticField", TamSamples,
@@ -90,44 +96,76 @@ STREAMS: tuple[StreamSpec, ...] = (
     StreamSpec("rs_truth", "/truth/rs_set", "sampex_att_msgs/msg/TruthRsSet", RsTruth,
                cv.rs_truth_to_messages, cv.rs_truth_from_messages, TRUTH,
                "simulator truth of each RS set: accumulation start, clock jitter"),
-    StreamSpec("acs_attitude", "/acs/attitude", "geometry_msgs/msg/QuaternionStamped", AsSets,
-               cv.as_sets_to_messages, cv.as_sets_from_messages, ESTIMATE, "regenerated AS sets"),
-    StreamSpec("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus", AcsStatusSamples,
-               cv.acs_status_to_messages, cv.acs_status_from_messages, ESTIMATE, "onboard-ACS status"),
-    StreamSpec("rtsf_odometry", "/rtsf/odometry", "nav_msgs/msg/Odometry", RtsfOdometry,
-               cv.rtsf_odometry_to_messages, cv.rtsf_odometry_from_messages, ESTIMATE,
-               "RTSF attitude and rate with covariances from P"),
-    StreamSpec("rtsf_state", "/rtsf/state", "sampex_att_msgs/msg/RtsfState", RtsfStateSamples,
-               cv.rtsf_state_to_messages, cv.rtsf_state_from_messages, ESTIMATE,
-               "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
-    StreamSpec("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude", GroundAttitude,
-               cv.ground_to_messages, cv.ground_from_messages, ESTIMATE,
-               "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),
 )
 
-_BY_NAME = {s.name: s for s in STREAMS}
-_BY_TOPIC = {s.topic: s for s in STREAMS}
 
-#: Topic -> message type of every stream.
-TOPIC_TYPES: dict[str, str] = {s.topic: s.msgtype for s in STREAMS}
+
+def _estimator_rows(registry: Mapping[str, Registration]) -> tuple[StreamSpec, ...]:
+    """The output streams every registry entry declares, converters and records resolved."""
+    rows = []
+    for name, reg in registry.items():
+        for o in reg.outputs:
+            what = f"estimator {name}: output {o.name}"
+            rows.append(StreamSpec(o.name, o.topic, o.msgtype, resolve(o.record, what=what),
+                                   resolve(o.encode, what=what), resolve(o.decode, what=what),
+                                   ESTIMATE, o.description))
+    return tuple(rows)
+
+
+@dataclass(frozen=True)
+class _Table:
+    streams: tuple[StreamSpec, ...]
+    by_name: dict[str, StreamSpec]
+    by_topic: dict[str, StreamSpec]
+
+
+@functools.cache
+def _table(extra: str) -> _Table:
+    """The stream table for the registry with :data:`ENV_VAR` = ``extra`` (built once per value)."""
+    rows = (*INPUT_STREAMS, *_estimator_rows(registrations()))
+    by_name: dict[str, StreamSpec] = {}
+    by_topic: dict[str, StreamSpec] = {}
+    for s in rows:
+        if s.name in by_name or s.topic in by_topic:
+            other = by_name.get(s.name) or by_topic[s.topic]
+            raise EstimatorLoadError(f"stream {s.name} ({s.topic}): its name or topic is taken by stream "
+                                     f"{other.name} ({other.topic})")
+        by_name[s.name], by_topic[s.topic] = s, s
+    return _Table(rows, by_name, by_topic)
+
+
+def _current() -> _Table:
+    return _table(os.environ.get(ENV_VAR, ""))
+
+
+def streams() -> tuple[StreamSpec, ...]:
+    """Every stream: :data:`INPUT_STREAMS`, then each registered estimator's outputs in registry order."""
+    return _current().streams
+
+
+def topic_types() -> dict[str, str]:
+    """Topic -> message type of every stream."""
+    return {s.topic: s.msgtype for s in _current().streams}
 
 
 def stream(name: str) -> StreamSpec:
     """The stream called ``name`` (KeyError naming the known ones)."""
+    by_name = _current().by_name
     try:
-        return _BY_NAME[name]
+        return by_name[name]
     except KeyError:
-        raise KeyError(f"stream {name!r}: not in the stream table (known: {', '.join(_BY_NAME)})") from None
+        raise KeyError(f"stream {name!r}: not in the stream table (known: {', '.join(by_name)})") from None
 
 
 def stream_of_topic(topic: str, *, source: object = None) -> StreamSpec:
     """The stream on ``topic``; BagError naming ``source`` (a file) and the topic otherwise."""
+    by_topic = _current().by_topic
     try:
-        return _BY_TOPIC[topic]
+        return by_topic[topic]
     except KeyError:
         where = f"bag {source}: " if source is not None else ""
         raise BagError(f"{where}topic {topic}: not a stream of this project "
-                       f"(known: {', '.join(_BY_TOPIC)})") from None
+                       f"(known: {', '.join(by_topic)})") from None
 
 
 def output_messages(
