@@ -78,12 +78,12 @@ def test_counts_and_coast_fraction_match_the_batch_run(simulated: dict[str, Any]
         assert re.search(rf"^\s+{re.escape(topic)}\s+{n}$", out, re.M), topic
     coast = float(np.mean(res.outputs["acs_triad"]["acs_status"].coast))
     assert 0.05 < coast < 0.95  # the scenario coasts: the fraction is a real check
-    m = re.search(r"acs: (\d+) status samples, coast ([\d.]+)%", out)
+    m = re.search(r"acs_triad: (\d+) /acs/status samples, coast ([\d.]+)%", out)
     assert m is not None, out
     assert int(m.group(1)) == len(res.outputs["acs_triad"]["acs_status"])
     assert float(m.group(2)) == pytest.approx(100 * coast, abs=0.05)
     summary = json.loads((simulated["dir"] / "report" / "summary.json").read_text())
-    assert summary["acs_status"]["coast_fraction"] == pytest.approx(coast, abs=1e-12)
+    assert summary["estimators"]["acs_triad"]["coast"]["coast_fraction"] == pytest.approx(coast, abs=1e-12)
     assert summary["topics"]["/acs/attitude"]["count"] == len(res.outputs["acs_triad"]["acs_attitude"])
 
 
@@ -112,12 +112,13 @@ def test_error_figures_match_an_independent_computation(simulated: dict[str, Any
 
 def test_report_files(simulated: dict[str, Any]) -> None:
     rep = simulated["dir"] / "report"
-    assert (rep / "acs_error.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for name in ("acs_triad", "rtsf", "ground_correction"):
+        assert (rep / f"{name}_error.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     md = (rep / "summary.md").read_text()
     assert "| /acs/attitude |" in md and "/truth/state" in md
     page = (rep / "report.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and page.count("data:image/png;base64,") >= 3
-    assert "Accuracy per estimator" in page and "Ground correction per Att_Flag" in page
+    assert "Accuracy per estimator" in page and "ground (ground_correction) per flag" in page
     code, out, _ = run_cli("report", str(simulated["dir"]), "--json")
     assert code == 0 and json.loads(out)["truth"] is True
 
@@ -168,7 +169,8 @@ def test_constructed_errors_and_coast_exclusion(tmp_path: Path) -> None:
     assert a["total"]["max_deg"] == pytest.approx(want.max(), abs=1e-9)
     assert a["pitch"]["p95_deg"] == pytest.approx(np.percentile(want, 95), abs=1e-9)
     assert a["roll"]["max_deg"] < 1e-6 and a["yaw"]["max_deg"] < 1e-6
-    assert s["acs_status"]["coast_fraction"] == pytest.approx(built["n_coast"] / built["n"])
+    coast = s["estimators"]["acs_triad"]["coast"]
+    assert coast["coast_fraction"] == pytest.approx(built["n_coast"] / built["n"])
     assert "/sampex/as_set" not in s["attitude"]
 
 
@@ -182,7 +184,7 @@ def test_bag_without_truth(tmp_path: Path, simulated: dict[str, Any]) -> None:
     assert re.search(rf"^\s+/sampex/tam\s+{len(day.tam)}$", out, re.M)
     rep = tmp_path / "run" / "report"
     assert json.loads((rep / "summary.json").read_text())["truth"] is False
-    assert not (rep / "acs_error.png").exists()
+    assert not list(rep.glob("*_error.png"))
 
 
 def test_missing_dir_or_bag_exits_2_naming_the_path(tmp_path: Path) -> None:
@@ -194,9 +196,10 @@ def test_missing_dir_or_bag_exits_2_naming_the_path(tmp_path: Path) -> None:
 
 def test_ground_rows_by_flag(simulated: dict[str, Any]) -> None:
     ground = simulated["res"].outputs["ground_correction"]["ground_attitude"]
-    flags = json.loads((simulated["dir"] / "report" / "summary.json").read_text())["ground_flags"]
+    summary = json.loads((simulated["dir"] / "report" / "summary.json").read_text())
+    flags = summary["estimators"]["ground_correction"]["flags"]
     assert sum(f["records"] for f in flags.values()) == len(ground)
     for flag, f in flags.items():
         assert f["records"] == int(np.count_nonzero(ground.flag == int(flag)))
         assert f["trusted"] == (int(flag) in (0, 1, 100, 101))
-    assert "/ground/attitude by Att_Flag" in simulated["stdout"]
+    assert "ground_correction (ground) by flag" in simulated["stdout"]

@@ -1,17 +1,20 @@
 """``sampex-att report DIR [--json]``: what a replay recorded, scored against truth.
 
-Reads the bag DIR/bag (as ``sampex-att replay BAG --out DIR`` leaves it) and
-prints the messages per topic, the ACS coast fraction (/acs/status) and, when
-the bag holds truth (/truth/state, simulated days), the attitude error of the
-regenerated AS sets (/acs/attitude) and of the recorded ones (/sampex/as_set),
-each scored at its own stamp against Slerp-interpolated truth: median, 95th
-percentile and maximum of the total error and of the pitch error (the rotation
-about the body +Y sunline axis, see :mod:`sampex_att_ros.core.scoring`).
-Regenerated sets are scored outside coast (the /acs/status sample in force at
-the stamp); recorded sets all (the onboard ACS issues none in coast, and their
-defects, e.g. bad quaternions, are what the comparison shows).  Writes
-DIR/report/summary.json, DIR/report/summary.md and, with truth,
-DIR/report/acs_error.png (error vs time, coast periods shaded).
+Reads the bag DIR/bag (as ``sampex-att replay BAG --out DIR`` leaves it) and prints the
+messages per topic and a section per registered estimator (:mod:`sampex_att_ros.estimators`),
+drawn from what its registration declares (:class:`~sampex_att_ros.estimators.ReportNeeds`):
+its outputs with their message counts; the fraction of a declared coast flag (the onboard
+ACS's /acs/status) and its reasons; and, when the bag holds truth (/truth/state, simulated
+days), the attitude error of its declared attitude output, and of the recorded AS sets
+(/sampex/as_set), each scored at its own stamp against Slerp-interpolated truth: median,
+95th percentile and maximum of the total error and of the pitch error (the rotation about
+the body +Y sunline axis, see :mod:`sampex_att_ros.core.scoring`).  An estimate with a coast
+flag is scored outside coast (the flag's sample in force at the stamp); the recorded sets all
+(the onboard ACS issues none in coast, and their defects, e.g. bad quaternions, are what the
+comparison shows).  A declared flag field (the ground correction's Att_Flag) gets the error
+and the boresight-pitch error per flag value.  Writes DIR/report/summary.json,
+DIR/report/summary.md, DIR/report/report.html and, with truth, DIR/report/<estimator>_error.png
+per estimator with an attitude output (error vs time, coast periods shaded).
 """
 
 from __future__ import annotations
@@ -19,13 +22,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml  # type: ignore[import-untyped]
 
+from ..core.scoring import AttitudeScore, coast_fraction
 from ..errors import SampexAttError
+from ..estimators import Registration
+from ..io.streams import stream
+from .report_data import ReportData, field, fmt, read_report_data, score, score_recorded, true_pitch_rad, utc
+from .report_html import write_html
 
 __all__ = [
     "REPORT_FILES",
@@ -37,19 +45,17 @@ __all__ = [
     "write_report",
 ]
 
-#: Files written into DIR/report/.
-REPORT_FILES = ("summary.json", "summary.md", "report.html", "acs_error.png")
-
-_SCORED_TOPICS = ("/acs/attitude", "/rtsf/odometry", "/sampex/as_set")
-_REASONS = {1: "sun-B sunlit", 2: "sun-B eclipse", 3: "no sun", 4: "bad input", 5: "no ephemeris"}
+#: Files always written into DIR/report/ (plus <estimator>_error.png with truth).
+REPORT_FILES = ("summary.json", "summary.md", "report.html")
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     p: argparse.ArgumentParser = sub.add_parser(
         "report",
         help="summarise a replay directory (counts, coast, attitude error vs truth)",
-        description="Summarise DIR/bag (as sampex-att replay leaves it): messages per topic, ACS coast "
-        "fraction and, with truth, the AS-set attitude error; writes DIR/report/.",
+        description="Summarise DIR/bag (as sampex-att replay leaves it): messages per topic, a section per "
+        "registered estimator (its outputs, coast fraction and, with truth, attitude error); "
+        "writes DIR/report/.",
     )
     p.add_argument("dir", metavar="DIR", type=Path, help="replay output directory (holds bag/)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON instead of text")
@@ -57,132 +63,58 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _utc(t_s: float) -> str:
-    return datetime.fromtimestamp(t_s, tz=UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")[:-4] + "Z"
+def _counts(data: ReportData, reg: Registration) -> dict[str, int]:
+    return {o.topic: data.topics[o.topic].count for o in reg.outputs if o.topic in data.topics}
 
 
-def _read(bag_path: Path) -> dict[str, Any]:
-    """Topic table and the streams the report needs (absent ones None)."""
-    from ..io.sources import open_source
-    from ..io.telemetry_bag import read_streams
-
-    with open_source(bag_path) as src:
-        topics = src.topics
-        span = (src.start_ns, src.end_ns) if src.message_count else None
-    streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
-                                      "ps", "rtsf_odometry", "rtsf_state"])
-    return {
-        "topics": topics,
-        "span_ns": span,
-        "truth": streams.get("truth"),
-        "/sampex/as_set": streams.get("as_sets"),
-        "/acs/attitude": streams.get("acs_attitude"),
-        "/rtsf/odometry": streams.get("rtsf_odometry"),
-        "rtsf_state": streams.get("rtsf_state"),
-        "status": streams.get("acs_status"),
-        "ground": streams.get("ground_attitude"),
-        "ps": streams.get("ps"),
-    }
-
-
-def _coast_at(status: Any, t_s: np.ndarray) -> np.ndarray:
-    """Coast flag of the latest /acs/status sample at or before each time (False before the first)."""
-    if status is None or len(status) == 0:
-        return np.zeros(t_s.shape, dtype=bool)
-    order = np.argsort(status.t_s, kind="stable")
-    i = np.searchsorted(status.t_s[order], t_s, side="right") - 1
-    return np.where(i >= 0, status.coast[order][np.maximum(i, 0)], False)
-
-
-def build_summary(bag_path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
-    """(summary dict for JSON, data for the plot) of the bag at ``bag_path``."""
-    from ..core.scoring import coast_fraction, score_attitude
-
-    data = _read(bag_path)
-    summary: dict[str, Any] = {
-        "bag": str(bag_path),
-        "topics": {t: {"type": i.msgtype, "count": i.count} for t, i in data["topics"].items()},
-    }
-    # span of the header stamps of the streams read (the recorder's bag times may differ)
-    stamps = [x.t_s for k in ("truth", "status", *_SCORED_TOPICS) if (x := data[k]) is not None and len(x)]
-    if stamps:
-        t0, t1 = min(float(t.min()) for t in stamps), max(float(t.max()) for t in stamps)
-    elif data["span_ns"] is not None:
-        t0, t1 = (ns / 1e9 for ns in data["span_ns"])
-    if stamps or data["span_ns"] is not None:
-        summary.update(start_utc=_utc(t0), end_utc=_utc(t1), span_s=t1 - t0)
-    status = data["status"]
-    if status is not None:
-        reasons = {_REASONS.get(int(r), str(int(r))):
-                   int(np.count_nonzero(status.coast & (status.reason == r)))
-                   for r in np.unique(status.reason[status.coast])}
-        cf = coast_fraction(status.coast)
-        summary["acs_status"] = {"samples": len(status), "coast_fraction": None if math.isnan(cf) else cf,
-                                 "coast_by_reason": reasons}
-    truth = data["truth"]
-    summary["truth"] = truth is not None and len(truth) > 0
-    scores: dict[str, Any] = {}
-    if summary["truth"]:
-        summary["attitude"] = {}
-        for topic in _SCORED_TOPICS:
-            sets = data[topic]
-            if sets is None:
-                continue
-            # the recorded AS sets were issued by the onboard ACS, never in its coast:
-            # only the regenerated ones are checked against the recorded /acs/status
-            coast = _coast_at(status, sets.t_s) if topic == "/acs/attitude" else np.zeros(len(sets), bool)
-            s = score_attitude(sets.t_s, sets.q_gei_body, truth.t_s, truth.q_gei_body, include=~coast)
-            scores[topic] = s
-            summary["attitude"][topic] = {
-                "messages": len(sets),
-                "with_truth": int(np.count_nonzero(np.isfinite(s.total_rad))),
-                "in_coast": int(np.count_nonzero(coast)),
-                "scored": int(np.count_nonzero(s.included)),
-                **{k: getattr(s, k).as_dict() for k in ("total", "roll", "pitch", "yaw")},
-            }
-        ground = data["ground"]
-        if ground is not None and len(ground):
-            summary["ground_flags"] = _ground_by_flag(ground, truth, data["ps"])
-    return summary, {"status": status, "scores": scores, "data": data}
-
-
-def true_pitch_rad(ground: Any, truth: Any, ps: Any) -> np.ndarray | None:
-    """(N,) the true pitch at the ground records: the true attitude with the PS sets' position
-    and model field interpolated to the record times (the product's own geometry,
-    :func:`~sampex_att_ros.core.ground.pointing.boresight_angles`); None without PS sets."""
-    from ..core.ground.pointing import boresight_angles
-    from ..core.scoring import truth_at
-
-    if ps is None or len(ps) < 2:
+def _coast(data: ReportData, reg: Registration) -> dict[str, Any] | None:
+    """Samples, fraction and reasons of the declared coast flag; None without it."""
+    needs = reg.report
+    got = field(data, needs.coast)
+    if got is None:
         return None
-    r = np.stack([np.interp(ground.t_s, ps.t_s, ps.r_gei_m[:, k]) for k in range(3)], axis=1)
-    b = np.stack([np.interp(ground.t_s, ps.t_s, ps.b_model_gei_T[:, k]) for k in range(3)], axis=1)
-    return boresight_angles(truth_at(truth.t_s, truth.q_gei_body, ground.t_s), r, b)[0]
+    record, coast = got
+    coast = coast.astype(bool)
+    reason = field(data, needs.reason)
+    labels = dict(needs.reasons)
+    by_reason = {} if reason is None else {
+        labels.get(int(r), str(int(r))): int(np.count_nonzero(coast & (reason[1] == r)))
+        for r in np.unique(reason[1][coast])}
+    cf = coast_fraction(coast)
+    return {"topic": reg.output(needs.coast.partition(".")[0]).topic, "samples": len(record),
+            "coast_fraction": None if math.isnan(cf) else cf, "coast_by_reason": by_reason}
 
 
-def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
-    """Per Att_Flag: records, attitude error vs truth and |pitch error| (deg) of /ground/attitude.
+def _attitude_row(s: AttitudeScore, coast: np.ndarray) -> dict[str, Any]:
+    return {
+        "messages": len(s.t_s),
+        "with_truth": int(np.count_nonzero(np.isfinite(s.total_rad))),
+        "in_coast": int(np.count_nonzero(coast)),
+        "scored": int(np.count_nonzero(s.included)),
+        **{k: getattr(s, k).as_dict() for k in ("total", "roll", "pitch", "yaw")},
+    }
 
-    The truth pitch uses the same geometry (:func:`~sampex_att_ros.core.ground.pointing.boresight_angles`,
-    boresight +Z) with the true attitude and the PS sets' position and model field
-    interpolated to the record time.
-    """
-    from ..core.scoring import score_attitude
 
+def _by_flag(data: ReportData, reg: Registration, s: AttitudeScore) -> dict[str, Any]:
+    """Per value of the declared flag of the attitude output: records, trusted (when declared),
+    attitude error vs truth and |pitch error| (deg, when a pitch field is declared)."""
+    needs = reg.report
+    att = data.outputs[needs.attitude]
+    flags = np.asarray(getattr(att, needs.flags.partition(".")[2]))
+    trusted = field(data, needs.trusted)
+    pitch = field(data, needs.pitch)
+    pitch_true = None if pitch is None else true_pitch_rad(att.t_s, data.truth, data.ps)
+    pitch_err = (np.full(len(att), np.nan) if pitch is None or pitch_true is None
+                 else np.abs(pitch[1] - pitch_true))
     out: dict[str, Any] = {}
-    good = np.all(np.isfinite(ground.q_gei_body), axis=1)
-    q = np.where(good[:, None], ground.q_gei_body, np.array([0.0, 0.0, 0.0, 1.0]))
-    s = score_attitude(ground.t_s, q, truth.t_s, truth.q_gei_body, include=good)
-    pitch_true = true_pitch_rad(ground, truth, ps)
-    pitch_err = np.full(len(ground), np.nan) if pitch_true is None else np.abs(ground.pitch_rad - pitch_true)
-    for flag in np.unique(ground.flag):
-        sel = ground.flag == flag
+    for flag in np.unique(flags):
+        sel = flags == flag
         tot = np.degrees(s.total_rad[sel & s.included])
         pe = np.degrees(pitch_err[sel])
         pe = pe[np.isfinite(pe)]
         out[str(int(flag))] = {
             "records": int(np.count_nonzero(sel)),
-            "trusted": bool(ground.trusted[sel][0]),
+            "trusted": None if trusted is None else bool(trusted[1][sel][0]),
             "scored": int(tot.size),
             "median_deg": float(np.median(tot)) if tot.size else None,
             "p95_deg": float(np.percentile(tot, 95)) if tot.size else None,
@@ -193,8 +125,48 @@ def _ground_by_flag(ground: Any, truth: Any, ps: Any) -> dict[str, Any]:
     return out
 
 
-def _fmt(v: float | None, spec: str = ".3f") -> str:
-    return "-" if v is None else format(v, spec)
+def build_summary(data: ReportData) -> dict[str, Any]:
+    """The summary (JSON) of ``data``: topics, span, and per registered estimator its outputs'
+    counts, its coast flag's fraction and, with truth, its attitude and flag scores."""
+    summary: dict[str, Any] = {
+        "bag": str(data.bag),
+        "topics": {t: {"type": i.msgtype, "count": i.count} for t, i in data.topics.items()},
+    }
+    # span of the header stamps of the streams read (the recorder's bag times may differ)
+    stamps = [x.t_s for x in (data.truth, data.as_sets, *data.outputs.values()) if x is not None and len(x)]
+    if stamps:
+        t0, t1 = min(float(t.min()) for t in stamps), max(float(t.max()) for t in stamps)
+    elif data.span_ns is not None:
+        t0, t1 = (ns / 1e9 for ns in data.span_ns)
+    if stamps or data.span_ns is not None:
+        summary.update(start_utc=utc(t0), end_utc=utc(t1), span_s=t1 - t0)
+    summary["truth"] = data.has_truth
+    summary["estimators"] = {}
+    attitude: dict[str, Any] = {}
+    for name, reg in data.estimators.items():
+        part: dict[str, Any] = {"label": reg.report.label or name, "outputs": _counts(data, reg)}
+        coast = _coast(data, reg)
+        if coast is not None:
+            part["coast"] = coast
+        scored = score(data, name)
+        if scored is not None:
+            attitude[reg.output(reg.report.attitude).topic] = _attitude_row(*scored)
+            if reg.report.flags:
+                part["flags"] = _by_flag(data, reg, scored[0])
+        summary["estimators"][name] = part
+    recorded = score_recorded(data)
+    if recorded is not None:
+        attitude[stream("as_sets").topic] = _attitude_row(recorded, np.zeros(len(recorded.t_s), bool))
+    if data.has_truth:
+        summary["attitude"] = attitude
+    return summary
+
+
+def _coast_line(name: str, c: dict[str, Any]) -> str:
+    why = ", ".join(f"{k} {n}" for k, n in c["coast_by_reason"].items())
+    cf = c["coast_fraction"]
+    pct = fmt(None if cf is None else 100 * cf, ".1f")
+    return f"{name}: {c['samples']} {c['topic']} samples, coast {pct}%" + (f" ({why})" if why else "")
 
 
 def render_text(summary: dict[str, Any]) -> str:
@@ -205,42 +177,45 @@ def render_text(summary: dict[str, Any]) -> str:
     width = max([len(t) for t in summary["topics"]] + [5])
     lines.append(f"  {'topic':<{width}}  {'messages':>8}")
     lines += [f"  {t:<{width}}  {i['count']:>8}" for t, i in summary["topics"].items()]
-    st = summary.get("acs_status")
-    if st is None:
-        lines.append("acs: no /acs/status in the bag")
-    else:
-        why = ", ".join(f"{k} {n}" for k, n in st["coast_by_reason"].items())
-        cf = st["coast_fraction"]
-        pct = _fmt(None if cf is None else 100 * cf, ".1f")
-        lines.append(f"acs: {st['samples']} status samples, coast {pct}%" + (f" ({why})" if why else ""))
+    for name, e in summary["estimators"].items():
+        outs = ", ".join(f"{t} {n}" for t, n in e["outputs"].items())
+        lines.append(f"{name}: " + (f"{outs} messages" if outs else "no output in the bag"))
+        if "coast" in e:
+            lines.append(_coast_line(name, e["coast"]))
     if not summary["truth"]:
         lines.append("no truth in the bag (/truth/state absent): attitude not scored")
         return "\n".join(lines)
     att = summary.get("attitude", {})
     if not att:
-        lines.append("truth present but no /acs/attitude or /sampex/as_set to score")
+        lines.append("truth present but no attitude estimate or /sampex/as_set to score")
         return "\n".join(lines)
-    lines.append("attitude error vs truth, deg, /acs/attitude outside coast"
+    lines.append("attitude error vs truth, deg, estimates with a coast flag outside coast"
                  " (pitch = about body +Y, the sunline):")
-    lines.append(f"  {'source':<15} {'sets':>6} {'scored':>6}  {'total: median':>13} {'p95':>7} {'max':>7}"
+    lines.append(f"  {'source':<16} {'sets':>6} {'scored':>6}  {'total: median':>13} {'p95':>7} {'max':>7}"
                  f"  {'pitch: median':>13} {'p95':>7} {'max':>7}")
     for topic, a in att.items():
         tot, pit = a["total"], a["pitch"]
         lines.append(
-            f"  {topic:<15} {a['messages']:>6} {a['scored']:>6}  {_fmt(tot['median_deg']):>13} "
-            f"{_fmt(tot['p95_deg']):>7} {_fmt(tot['max_deg']):>7}  {_fmt(pit['median_deg']):>13} "
-            f"{_fmt(pit['p95_deg']):>7} {_fmt(pit['max_deg']):>7}"
+            f"  {topic:<16} {a['messages']:>6} {a['scored']:>6}  {fmt(tot['median_deg']):>13} "
+            f"{fmt(tot['p95_deg']):>7} {fmt(tot['max_deg']):>7}  {fmt(pit['median_deg']):>13} "
+            f"{fmt(pit['p95_deg']):>7} {fmt(pit['max_deg']):>7}"
         )
-    flags = summary.get("ground_flags")
-    if flags:
-        lines.append("/ground/attitude by Att_Flag vs truth, deg (pitch: of particles down the boresight):")
+    for name, e in summary["estimators"].items():
+        flags = e.get("flags")
+        if not flags:
+            continue
+        lines.append(f"{name} ({e['label']}) by flag vs truth, deg (pitch: of particles down the boresight):")
         lines.append(f"  {'flag':>4} {'trusted':>7} {'records':>7}  {'median':>7} {'p95':>7} {'max':>7}"
                      f"  {'pitch median':>12} {'p95':>7}")
         for flag, f in flags.items():
-            lines.append(f"  {flag:>4} {'yes' if f['trusted'] else 'no':>7} {f['records']:>7}  "
-                         f"{_fmt(f['median_deg']):>7} {_fmt(f['p95_deg']):>7} {_fmt(f['max_deg']):>7}  "
-                         f"{_fmt(f['pitch_median_deg']):>12} {_fmt(f['pitch_p95_deg']):>7}")
+            lines.append(f"  {flag:>4} {_yes(f['trusted']):>7} {f['records']:>7}  "
+                         f"{fmt(f['median_deg']):>7} {fmt(f['p95_deg']):>7} {fmt(f['max_deg']):>7}  "
+                         f"{fmt(f['pitch_median_deg']):>12} {fmt(f['pitch_p95_deg']):>7}")
     return "\n".join(lines)
+
+
+def _yes(v: bool | None) -> str:
+    return "-" if v is None else ("yes" if v else "no")
 
 
 def render_markdown(summary: dict[str, Any]) -> str:
@@ -250,52 +225,59 @@ def render_markdown(summary: dict[str, Any]) -> str:
         out += [f"{summary['start_utc']} to {summary['end_utc']} ({summary['span_s'] / 3600.0:.2f} h)", ""]
     out += ["| topic | type | messages |", "|---|---|---:|"]
     out += [f"| {t} | {i['type']} | {i['count']} |" for t, i in summary["topics"].items()]
-    st = summary.get("acs_status")
-    if st is not None:
-        cf = st["coast_fraction"]
-        out += ["", f"ACS: {st['samples']} status samples, coast "
-                f"{_fmt(None if cf is None else 100 * cf, '.1f')}%."]
+    out += ["", "| estimator | outputs (messages) | coast |", "|---|---|---|"]
+    for name, e in summary["estimators"].items():
+        c = e.get("coast")
+        cf = None if c is None else c["coast_fraction"]
+        coast = "-" if c is None else f"{fmt(None if cf is None else 100 * cf, '.1f')}% of {c['samples']}"
+        outs = ", ".join(f"{t} {n}" for t, n in e["outputs"].items()) or "none"
+        out.append(f"| {name} ({e['label']}) | {outs} | {coast} |")
     out.append("")
     if not summary["truth"]:
         out.append("No truth in the bag: attitude not scored.")
     elif summary.get("attitude"):
-        out += ["Attitude error vs truth (deg) of the AS sets, /acs/attitude outside coast; "
+        out += ["Attitude error vs truth (deg), estimates with a coast flag outside coast; "
                 "pitch = rotation about body +Y (the sunline).", "",
                 "| source | sets | scored | median | p95 | max | rms "
                 "| pitch median | pitch p95 | pitch max |",
                 "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for topic, a in summary["attitude"].items():
             tot, pit = a["total"], a["pitch"]
-            out.append(f"| {topic} | {a['messages']} | {a['scored']} | {_fmt(tot['median_deg'])} | "
-                       f"{_fmt(tot['p95_deg'])} | {_fmt(tot['max_deg'])} | {_fmt(tot['rms_deg'])} | "
-                       f"{_fmt(pit['median_deg'])} | {_fmt(pit['p95_deg'])} | {_fmt(pit['max_deg'])} |")
-    flags = summary.get("ground_flags")
-    if flags:
-        out += ["", "Ground correction (/ground/attitude) by Att_Flag, error vs truth (deg).", "",
+            out.append(f"| {topic} | {a['messages']} | {a['scored']} | {fmt(tot['median_deg'])} | "
+                       f"{fmt(tot['p95_deg'])} | {fmt(tot['max_deg'])} | {fmt(tot['rms_deg'])} | "
+                       f"{fmt(pit['median_deg'])} | {fmt(pit['p95_deg'])} | {fmt(pit['max_deg'])} |")
+    for name, e in summary["estimators"].items():
+        flags = e.get("flags")
+        if not flags:
+            continue
+        out += ["", f"{name} ({e['label']}) by flag, error vs truth (deg).", "",
                 "| flag | trusted | records | median | p95 | max | pitch median | pitch p95 |",
                 "|---:|---|---:|---:|---:|---:|---:|---:|"]
-        out += [f"| {flag} | {'yes' if f['trusted'] else 'no'} | {f['records']} | {_fmt(f['median_deg'])} | "
-                f"{_fmt(f['p95_deg'])} | {_fmt(f['max_deg'])} | {_fmt(f['pitch_median_deg'])} | "
-                f"{_fmt(f['pitch_p95_deg'])} |" for flag, f in flags.items()]
+        out += [f"| {flag} | {_yes(f['trusted'])} | {f['records']} | {fmt(f['median_deg'])} | "
+                f"{fmt(f['p95_deg'])} | {fmt(f['max_deg'])} | {fmt(f['pitch_median_deg'])} | "
+                f"{fmt(f['pitch_p95_deg'])} |" for flag, f in flags.items()]
     return "\n".join(out) + "\n"
 
 
-def _plot(path: Path, plot: dict[str, Any]) -> bool:
-    """Error of /acs/attitude vs time, coast shaded; False (nothing written) without scores."""
-    s = plot["scores"].get("/acs/attitude")
-    if s is None or not np.any(np.isfinite(s.total_rad)):
+def _plot(path: Path, data: ReportData, name: str) -> bool:
+    """Error of estimator ``name``'s attitude vs time, its coast shaded; False (nothing written)
+    without scores."""
+    scored = score(data, name)
+    if scored is None or not np.any(np.isfinite(scored[0].total_rad)):
         return False
-    import matplotlib
+    import matplotlib  # the plotting library only when a figure is drawn (costly to import)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    status = plot["status"]
-    t0 = float(s.t_s[0]) if status is None or len(status) == 0 else min(float(s.t_s[0]), float(status.t_s[0]))
+    s = scored[0]
+    reg = data.estimators[name]
+    flag = field(data, reg.report.coast)
+    t0 = float(s.t_s[0]) if flag is None else min(float(s.t_s[0]), float(flag[0].t_s[0]))
     fig, ax = plt.subplots(figsize=(10, 4))
     try:
-        if status is not None and np.any(status.coast):
-            ax.fill_between((status.t_s - t0) / 3600.0, 0, 1, where=status.coast, step="post",
+        if flag is not None and np.any(flag[1]):
+            ax.fill_between((flag[0].t_s - t0) / 3600.0, 0, 1, where=flag[1].astype(bool), step="post",
                             transform=ax.get_xaxis_transform(), color="tab:orange", alpha=0.25, label="coast")
         th = (s.t_s - t0) / 3600.0
         tiny = 1e-4  # deg: floor for the log axis
@@ -303,9 +285,9 @@ def _plot(path: Path, plot: dict[str, Any]) -> bool:
         pitch_deg = np.degrees(np.abs(s.axes_rad[:, 1]))
         ax.plot(th, np.maximum(pitch_deg, tiny), ".", ms=4, label="|pitch| (about +Y)")
         ax.set_yscale("log")
-        ax.set_xlabel(f"hours since {_utc(t0)}")
+        ax.set_xlabel(f"hours since {utc(t0)}")
         ax.set_ylabel("error vs truth (deg)")
-        ax.set_title("/acs/attitude error vs truth")
+        ax.set_title(f"{reg.output(reg.report.attitude).topic} error vs truth")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="best")
         fig.tight_layout()
@@ -325,26 +307,22 @@ def write_report(out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
         raise SampexAttError(
             f"report directory {out_dir}: no bag at {bag_path} (run sampex-att replay first)"
         )
-    summary, plot = build_summary(bag_path)
+    data = read_report_data(bag_path)
+    summary = build_summary(data)
     report_dir = out_dir / "report"
     report_dir.mkdir(exist_ok=True)
-    files = [report_dir / "summary.json", report_dir / "summary.md", report_dir / "report.html"]
+    files = [report_dir / f for f in REPORT_FILES]
     files[0].write_text(json.dumps(summary, indent=2) + "\n")
     files[1].write_text(render_markdown(summary))
-    from .report_html import write_html
-
     counts_file = out_dir / "counts.yaml"
-    counts = None
-    if counts_file.exists():
-        import yaml  # type: ignore[import-untyped]
-
-        counts = (yaml.safe_load(counts_file.read_text()) or {}).get("topics")
-    write_html(files[2], summary, plot["data"], counts)
-    png = report_dir / "acs_error.png"
-    if _plot(png, plot):
-        files.append(png)
-    elif png.exists():
-        png.unlink()  # a stale plot of an earlier report
+    counts = (yaml.safe_load(counts_file.read_text()) or {}).get("topics") if counts_file.exists() else None
+    write_html(files[2], summary, data, counts)
+    for stale in report_dir.glob("*_error.png"):
+        stale.unlink()  # plots of an earlier report
+    for name in data.estimators:
+        png = report_dir / f"{name}_error.png"
+        if _plot(png, data, name):
+            files.append(png)
     return summary, files
 
 
