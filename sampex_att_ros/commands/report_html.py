@@ -131,8 +131,9 @@ def _figures(data: ReportData) -> list[tuple[str, str]]:
                 for ax, (ref, (record, values)) in zip(axes[s_n is not None:], plots, strict=True):
                     _draw_field(ax, t0, ref, record, values)
                 coast = field(data, reg.report.coast)
-                for ax in axes if coast is not None else ():
-                    _shade(ax, t0, coast[0].t_s, coast[1].astype(bool), "tab:orange", "coast")
+                if coast is not None:
+                    for ax in axes:
+                        _shade(ax, t0, coast[0].t_s, coast[1].astype(bool), "tab:orange", "coast")
                 axes[-1].set_xlabel("hours")
                 fig.tight_layout()
                 what = ["error vs truth"] if s_n is not None else []
