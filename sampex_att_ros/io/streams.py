@@ -148,8 +148,16 @@ def topic_types() -> dict[str, str]:
     return {s.topic: s.msgtype for s in _current().streams}
 
 
+_INPUT_BY_NAME = {s.name: s for s in INPUT_STREAMS}
+_INPUT_BY_TOPIC = {s.topic: s for s in INPUT_STREAMS}
+
+
 def stream(name: str) -> StreamSpec:
-    """The stream called ``name`` (KeyError naming the known ones)."""
+    """The stream called ``name`` (KeyError naming the known ones).  An input stream is found
+    without loading the registry."""
+    found = _INPUT_BY_NAME.get(name)
+    if found is not None:
+        return found
     by_name = _current().by_name
     try:
         return by_name[name]
@@ -159,6 +167,9 @@ def stream(name: str) -> StreamSpec:
 
 def stream_of_topic(topic: str, *, source: object = None) -> StreamSpec:
     """The stream on ``topic``; BagError naming ``source`` (a file) and the topic otherwise."""
+    found = _INPUT_BY_TOPIC.get(topic)
+    if found is not None:
+        return found
     by_topic = _current().by_topic
     try:
         return by_topic[topic]
