@@ -27,6 +27,14 @@ def test_one_row_per_stream_and_topic() -> None:
         assert stream(s.name) is s
 
 
+def test_the_architecture_page_lists_the_stream_table() -> None:
+    """docs/ARCHITECTURE.md's stream table is :func:`streams` (estimator rows from the registry)."""
+    text = (REPO / "docs" / "ARCHITECTURE.md").read_text()
+    table = text[text.index("| stream | topic | message type | record |"):].split("\n\n")[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:]]
+    assert rows == [[s.name, s.topic, s.msgtype, s.record.__name__] for s in streams()]
+
+
 def test_reading_truth_does_not_load_the_simulator() -> None:
     code = ("import sys; from sampex_att_ros.io.telemetry_bag import read_streams; "
             f"s = read_streams({str(BAG)!r}, ['truth', 'events', 'rs_truth']); "
