@@ -122,6 +122,31 @@ class Registration:
     outputs: tuple[OutputStream, ...]
     report: ReportNeeds = ReportNeeds()
 
+    def __post_init__(self) -> None:
+        names = [o.name for o in self.outputs]
+        needs = self.report
+        for ref in (needs.coast, needs.reason, needs.flags, needs.trusted, needs.pitch, *needs.plots):
+            if ref and ref.partition(".")[0] not in names:
+                raise EstimatorLoadError(f"registration of {self.spec}: report field {ref!r} is not "
+                                         f"'output.field' of a declared output ({', '.join(names)})")
+        if needs.attitude and needs.attitude not in names:
+            raise EstimatorLoadError(f"registration of {self.spec}: attitude output {needs.attitude!r} "
+                                     f"is not declared ({', '.join(names)})")
+        for ref in (needs.flags, needs.trusted, needs.pitch):
+            if ref and ref.partition(".")[0] != needs.attitude:
+                raise EstimatorLoadError(f"registration of {self.spec}: report field {ref!r} is not a "
+                                         "field of its attitude output")
+
+    def report_fields(self) -> dict[str, tuple[str, ...]]:
+        """Output name -> the fields of it the report reads (``"stream.field"`` references)."""
+        needs = self.report
+        out: dict[str, tuple[str, ...]] = {}
+        for ref in (needs.coast, needs.reason, needs.flags, needs.trusted, needs.pitch, *needs.plots):
+            if ref:
+                name, _, attr = ref.partition(".")
+                out[name] = (*out.get(name, ()), attr)
+        return out
+
     def output(self, name: str) -> OutputStream:
         """The output stream ``name`` (KeyError naming the declared ones)."""
         for o in self.outputs:

@@ -20,11 +20,11 @@ from typing import Any
 import numpy as np
 import pytest
 from ros_helpers import REPO, ros_env
-from toy_estimator import MSGTYPE, TOPIC
+from toy_estimator import MSGTYPE, TOPIC, TOY
 
 from sampex_att_ros.cli import main
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
-from sampex_att_ros.estimators import BUILTIN, ENV_VAR
+from sampex_att_ros.estimators import BUILTIN, ENV_VAR, EstimatorLoadError, Registration, ReportNeeds
 from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_streams, write_telemetry_bag
 
@@ -146,6 +146,13 @@ def test_the_launch_file_starts_the_toy_as_the_generic_estimator_node(
     assert list(by_name) == ["recorder", *BUILTIN, "toy", "player"]
     assert (by_name["toy"]["executable"], by_name["toy"]["arguments"]) == ("estimator", ["toy"])
     assert "toy" in by_name["player"]["parameters"][-1]["wait_for"]
+
+
+def test_a_registration_names_only_fields_of_its_outputs() -> None:
+    with pytest.raises(EstimatorLoadError, match=r"'toy_state\.u_body' is not 'output\.field'"):
+        Registration(spec=TOY.spec, outputs=TOY.outputs, report=ReportNeeds(plots=("toy_state.u_body",)))
+    with pytest.raises(EstimatorLoadError, match="attitude output 'toy_state' is not declared"):
+        Registration(spec=TOY.spec, outputs=TOY.outputs, report=ReportNeeds(attitude="toy_state"))
 
 
 def test_unregistered_or_broken_estimators_are_errors(bag: Path, tmp_path: Path) -> None:

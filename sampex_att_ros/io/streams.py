@@ -16,6 +16,7 @@ once, in its registration.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -104,11 +105,17 @@ def _estimator_rows(registry: Mapping[str, Registration]) -> tuple[StreamSpec, .
     """The output streams every registry entry declares, converters and records resolved."""
     rows = []
     for name, reg in registry.items():
+        wanted = reg.report_fields()
         for o in reg.outputs:
             what = f"estimator {name}: output {o.name}"
-            rows.append(StreamSpec(o.name, o.topic, o.msgtype, resolve(o.record, what=what),
-                                   resolve(o.encode, what=what), resolve(o.decode, what=what),
-                                   ESTIMATE, o.description))
+            record = resolve(o.record, what=what)
+            have = {f.name for f in dataclasses.fields(record)} if dataclasses.is_dataclass(record) else set()
+            missing = [a for a in wanted.get(o.name, ()) if a not in have]
+            if missing:
+                raise EstimatorLoadError(f"{what}: its record {o.record} has no field {', '.join(missing)} "
+                                         "(named in the registration's report needs)")
+            rows.append(StreamSpec(o.name, o.topic, o.msgtype, record, resolve(o.encode, what=what),
+                                   resolve(o.decode, what=what), ESTIMATE, o.description))
     return tuple(rows)
 
 
