@@ -11,20 +11,28 @@ import numpy as np
 from ros_helpers import REPO
 
 from sampex_att_ros.cli import main
-from sampex_att_ros.io.streams import STREAMS, TOPIC_TYPES, stream
+from sampex_att_ros.io.streams import stream, streams, topic_types
 from sampex_att_ros.io.telemetry_bag import read_streams
 
 BAG = REPO / "bags" / "default.mcap"
 
 
 def test_one_row_per_stream_and_topic() -> None:
-    names = [s.name for s in STREAMS]
-    topics = [s.topic for s in STREAMS]
+    names = [s.name for s in streams()]
+    topics = [s.topic for s in streams()]
     assert len(set(names)) == len(names) and len(set(topics)) == len(topics)
-    assert {s.topic: s.msgtype for s in STREAMS} == TOPIC_TYPES
-    for s in STREAMS:
+    assert {s.topic: s.msgtype for s in streams()} == topic_types()
+    for s in streams():
         assert s.topic.startswith("/") and s.role in ("telemetry", "truth", "estimate")
         assert stream(s.name) is s
+
+
+def test_the_architecture_page_lists_the_stream_table() -> None:
+    """docs/ARCHITECTURE.md's stream table is :func:`streams` (estimator rows from the registry)."""
+    text = (REPO / "docs" / "ARCHITECTURE.md").read_text()
+    table = text[text.index("| stream | topic | message type | record |"):].split("\n\n")[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:]]
+    assert rows == [[s.name, s.topic, s.msgtype, s.record.__name__] for s in streams()]
 
 
 def test_reading_truth_does_not_load_the_simulator() -> None:
