@@ -102,7 +102,8 @@ def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
 def process_once(bag: Path, work: Path) -> dict[str, float]:
     seconds: dict[str, float] = {}
     t0 = time.perf_counter()
-    process_bag(bag, work / f"process-{time.monotonic_ns()}", seconds=seconds)
+    with open_source(bag) as src:
+        process_bag(src, work / f"process-{time.monotonic_ns()}", seconds=seconds)
     seconds["total"] = time.perf_counter() - t0
     return seconds
 

@@ -91,7 +91,7 @@ def main() -> None:
         rows.append(_row("maker", doy, streams, t_day0, a, r))
         print(rows[-1]["kind"], doy, f"{rows[-1]['error_s']:+.2f}", flush=True)
     if args.sim_days:
-        from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+        from sampex_att_ros.io.telemetry_streams import TelemetryStreams
         from sampex_att_ros.sim.engine import simulate
         from sampex_att_ros.sim.faults import EphemerisOffset
         from sampex_att_ros.sim.scenarios import load_scenario

@@ -24,7 +24,7 @@ from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 from sampex_att_ros.core.streams.records import MtaSamples, PsSets, TamSamples
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 
 
 def reentry_year_tle(t0: float) -> Tle:

@@ -18,7 +18,8 @@ from ros_helpers import REPO, NodeProcess, ros_env
 
 from sampex_att_ros.core.acs.processor import AcsConfig
 from sampex_att_ros.io.streams import TOPIC_TYPES
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 from sampex_att_ros.io.timestamps import stamp_ns, stamp_to_t_s, t_s_to_stamp
 from sampex_att_ros.params_file import ESTIMATOR_NODE_PARAMS, config_from_params_file
 
@@ -71,7 +72,7 @@ def _bad_input_bag(bag_dir: Path) -> Path:
     """The `eclipse` streams with NaN vectors, duplicate, out-of-order and time-jumped stamps
     on FSS, TAM and PS (see _INJECT)."""
     from sampex_att_ros.io.bags import open_bag_writer
-    from sampex_att_ros.io.telemetry_bag import STREAM_TOPICS, iter_stream_messages
+    from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS, iter_stream_messages
     from sampex_att_ros.io.typestore import project_typestore
 
     path = bag_dir / "bad_input"
@@ -216,10 +217,12 @@ def _batch(bag: Path, config: AcsConfig) -> tuple[Any, dict[str, float], list[tu
     from sampex_att_ros.core.acs.estimator import ACS_TRIAD
     from sampex_att_ros.core.acs.stream import run_streams
     from sampex_att_ros.core.streams.estimator import run_batch
+    from sampex_att_ros.io.sources import open_source
     from sampex_att_ros.io.streams import output_messages
     from sampex_att_ros.io.telemetry_bag import read_streams
 
-    streams = read_streams(bag, ACS_TRIAD.inputs)
+    with open_source(bag) as src:
+        streams = read_streams(src, ACS_TRIAD.inputs)
     out, _ = run_streams(streams.get("fss"), streams["tam"], streams.get("ps"), config)
     outputs, counters = run_batch(ACS_TRIAD, streams, config)
     return out, counters, [(t, m) for t, _, _, m in output_messages(ACS_TRIAD, outputs)]

@@ -11,6 +11,7 @@ import numpy as np
 from ros_helpers import REPO
 
 from sampex_att_ros.cli import main
+from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import STREAMS, TOPIC_TYPES, stream
 from sampex_att_ros.io.telemetry_bag import read_streams
 
@@ -28,8 +29,9 @@ def test_one_row_per_stream_and_topic() -> None:
 
 
 def test_reading_truth_does_not_load_the_simulator() -> None:
-    code = ("import sys; from sampex_att_ros.io.telemetry_bag import read_streams; "
-            f"s = read_streams({str(BAG)!r}, ['truth', 'events', 'rs_truth']); "
+    code = ("import sys; from sampex_att_ros.io.sources import open_source; "
+            "from sampex_att_ros.io.telemetry_bag import read_streams; "
+            f"s = read_streams(open_source({str(BAG)!r}), ['truth', 'events', 'rs_truth']); "
             "assert len(s['truth']) > 0 and s['events']; "
             "loaded = [m for m in sys.modules if m.startswith('sampex_att_ros.sim')]; "
             "assert not loaded, loaded")
@@ -44,8 +46,9 @@ def test_process_takes_an_mdf_directory(tmp_path: Path) -> None:
                  "--mdf", str(mdf)]) == 0
     assert main(["process", str(mdf), "--out", str(tmp_path / "from_mdf")]) == 0
     assert main(["process", str(tmp_path / "bag"), "--out", str(tmp_path / "from_bag")]) == 0
-    a = read_streams(tmp_path / "from_mdf", ["acs_attitude", "ground_attitude", "rtsf_state"])
-    b = read_streams(tmp_path / "from_bag", ["acs_attitude", "ground_attitude", "rtsf_state"])
+    with open_source(tmp_path / "from_mdf") as src_a, open_source(tmp_path / "from_bag") as src_b:
+        a = read_streams(src_a, ["acs_attitude", "ground_attitude", "rtsf_state"])
+        b = read_streams(src_b, ["acs_attitude", "ground_attitude", "rtsf_state"])
     assert len(a["acs_attitude"]) > 10 and len(a["ground_attitude"]) > 100 and len(a["rtsf_state"]) > 100
     # the MDF tables round values to their printed digits: the same records, close values
     for name in a:

@@ -15,7 +15,8 @@ from ros_helpers import REPO, ros_env
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
 from sampex_att_ros.estimators import ENV_VAR
 from sampex_att_ros.io.sources import open_source
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 
 HERE = Path(__file__).resolve().parent
 T0 = 710_553_600.0

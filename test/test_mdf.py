@@ -10,7 +10,8 @@ from test_telemetry_bag import RECORD_FIELDS, assert_same_record, synthetic_stre
 
 from sampex_att_ros.io.errors import MdfError
 from sampex_att_ros.io.mdf import iter_mdf_messages, read_mdf, read_mdf_table, write_mdf
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, iter_stream_messages, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams, iter_stream_messages
 from sampex_att_ros.io.typestore import project_typestore
 
 

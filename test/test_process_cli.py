@@ -14,7 +14,8 @@ from sampex_att_ros.core.acs.processor import AcsConfig, AcsConfigError, acs_fro
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.streams import stream
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_telemetry_bag, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 from sampex_att_ros.params_file import ParamsFileError, config_from_params_file
 
 T0 = 710_553_600.0

@@ -23,8 +23,10 @@ from sampex_att_ros.core.acs.records import AcsStatusSamples
 from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.core.streams.truth import TruthSamples
 from sampex_att_ros.io.bags import open_bag_writer
+from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import TOPIC_TYPES, stream
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 from sampex_att_ros.io.timestamps import stamp_ns
 from sampex_att_ros.pipeline.process import process_bag
 from sampex_att_ros.sim.engine import simulate
@@ -66,7 +68,8 @@ def simulated(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     tmp = tmp_path_factory.mktemp("report")
     day = simulate(load_scenario(SCENARIO), hours=HOURS)
     write_telemetry_bag(tmp / "in", TelemetryStreams.from_sim_day(day))
-    res = process_bag(tmp / "in", tmp / "run" / "bag")
+    with open_source(tmp / "in") as src:
+        res = process_bag(src, tmp / "run" / "bag")
     code, out, err = run_cli("report", str(tmp / "run"))
     assert code == 0, err
     return {"dir": tmp / "run", "day": day, "res": res, "stdout": out}
@@ -175,7 +178,8 @@ def test_constructed_errors_and_coast_exclusion(tmp_path: Path) -> None:
 def test_bag_without_truth(tmp_path: Path, simulated: dict[str, Any]) -> None:
     day = simulated["day"]
     write_telemetry_bag(tmp_path / "in", TelemetryStreams(fss=day.fss, tam=day.tam, ps=day.ps))
-    process_bag(tmp_path / "in", tmp_path / "run" / "bag")
+    with open_source(tmp_path / "in") as src:
+        process_bag(src, tmp_path / "run" / "bag")
     code, out, err = run_cli("report", str(tmp_path / "run"))
     assert code == 0, err
     assert "no truth in the bag" in out

@@ -20,12 +20,8 @@ from sampex_att_ros.core.streams.truth import (
     KIND_SPIN_TRANSITION,
 )
 from sampex_att_ros.io.spin_table import load_spin_table
-from sampex_att_ros.io.telemetry_bag import (
-    TelemetryStreams,
-    read_bag_metadata,
-    read_telemetry_bag,
-    write_telemetry_bag,
-)
+from sampex_att_ros.io.telemetry_bag import read_bag_metadata, read_telemetry_bag, write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 from sampex_att_ros.sim.assumed_truth import ASSUMED_TRUTH_KEY
 from sampex_att_ros.sim.engine import SimDay, simulate
 from sampex_att_ros.sim.faults import EphemerisOffset, ephemeris_offset_s

@@ -13,7 +13,8 @@ from test_telemetry_bag import RECORD_FIELDS, assert_same_record
 
 from sampex_att_ros.cli import main
 from sampex_att_ros.io.mdf import read_mdf
-from sampex_att_ros.io.telemetry_bag import STREAM_TOPICS, read_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import read_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS
 from sampex_att_ros.sim.scenarios import scenario_names
 
 SCENARIO = "orr_nominal"
@@ -136,13 +137,13 @@ def test_bad_mdf_directory_refused_before_anything_is_written(tmp_path: Path) ->
 def test_failed_mdf_write_removes_the_bag_and_the_new_directory(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import sampex_att_ros.io.mdf as mdf_module
+    import sampex_att_ros.pipeline.simulate as simulate_module
     from sampex_att_ros.io.errors import MdfError
 
     def broken(directory: Path, streams: object) -> list[Path]:
         raise MdfError(f"MDF directory {directory}: disk full")
 
-    monkeypatch.setattr(mdf_module, "write_mdf", broken)
+    monkeypatch.setattr(simulate_module, "write_mdf", broken)
     bag, mdf = tmp_path / "bag", tmp_path / "new" / "mdf"
     code, _, err = run_cli(
         "simulate", "--scenario", SCENARIO, "--out", str(bag), "--hours", "0.05", "--mdf", str(mdf)

@@ -23,12 +23,8 @@ from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.errors import BagError
 from sampex_att_ros.io.streams import stream
-from sampex_att_ros.io.telemetry_bag import (
-    STREAM_TOPICS,
-    TelemetryStreams,
-    read_telemetry_bag,
-    write_telemetry_bag,
-)
+from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS, TelemetryStreams
 from sampex_att_ros.io.timestamps import ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
 
 T0 = 711_158_400.0  # 1992-07-15 (day 197) 00:00:00 UTC

@@ -154,7 +154,7 @@ def test_reentry_scenario_offset_recovered_by_the_simulator_convention() -> None
     """The full simulator's re-entry day (spin, rods, sensor errors; its ephemeris lags by
     20 s + 10 s/day tau + 20 s/day^2 tau^2): the applied offset(t) within 1 s of the
     injected one, in the same sign convention (the truth comes from the scenario file)."""
-    from sampex_att_ros.io.telemetry_bag import TelemetryStreams
+    from sampex_att_ros.io.telemetry_streams import TelemetryStreams
     from sampex_att_ros.sim.engine import simulate
     from sampex_att_ros.sim.faults import EphemerisOffset, ephemeris_offset_s
     from sampex_att_ros.sim.scenarios import load_scenario

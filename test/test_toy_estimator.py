@@ -14,7 +14,9 @@ from ros_helpers import REPO, ros_env
 
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
 from sampex_att_ros.estimators import ENV_VAR
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_streams, write_telemetry_bag
+from sampex_att_ros.io.sources import open_source
+from sampex_att_ros.io.telemetry_bag import read_streams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 
 HERE = Path(__file__).resolve().parent
 T0 = 710_553_600.0
@@ -48,7 +50,8 @@ def test_process_runs_the_toy(bag: Path, tmp_path: Path) -> None:
     proc = _cli(_env(), "process", str(bag), "--out", str(tmp_path / "p"), "--estimators", "toy",
                 "--set", "toy.negate=true")
     assert proc.returncode == 0, proc.stderr
-    got = read_streams(tmp_path / "p", ["acs_attitude", "as_sets"])
+    with open_source(tmp_path / "p") as src:
+        got = read_streams(src, ["acs_attitude", "as_sets"])
     np.testing.assert_array_equal(got["acs_attitude"].t_s, got["as_sets"].t_s)
     np.testing.assert_array_equal(got["acs_attitude"].q_gei_body, -got["as_sets"].q_gei_body)
 
@@ -70,7 +73,8 @@ def test_replay_starts_the_toy_as_a_node(bag: Path, tmp_path: Path) -> None:
     proc = _cli(_env(), "replay", str(bag), "--out", str(out), "--nodes", "player,toy,recorder")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "/acs/attitude" in proc.stdout and "toy" in proc.stdout
-    got = read_streams(out / "bag", ["acs_attitude", "as_sets"])
+    with open_source(out / "bag") as src:
+        got = read_streams(src, ["acs_attitude", "as_sets"])
     np.testing.assert_array_equal(got["acs_attitude"].t_s, got["as_sets"].t_s)
     np.testing.assert_array_equal(got["acs_attitude"].q_gei_body, got["as_sets"].q_gei_body)
     assert "Traceback" not in (out / "logs" / "toy.log").read_text()

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["add_parser", "run"]
+if TYPE_CHECKING:
+    from ..pipeline.export_psset import PsSetExport
+
+__all__ = ["DEFAULT_WORKERS", "add_parser", "print_export", "run"]
 
 
 #: IRBEM traces dominate the export (bench/psset_export.py): one process per CPU, at most 4.
@@ -59,40 +61,21 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.psset import PsSetError
-    from ..io.telemetry_bag import read_streams
-    from ..product.export import export_psset
+    from ..io.sources import open_source
+    from ..pipeline.export_psset import export_source
 
-    streams = read_streams(args.source, ["ps", "ground_attitude"])
-    ps = streams.get("ps")
-    if ps is None or len(ps) == 0:
-        raise PsSetError(f"{args.source}: no PS sets (/sampex/ephemeris): nothing to export")
-    attitude = streams.get("ground_attitude")
-    how = f"/ground/attitude of {args.source.name}"
-    if attitude is None:
-        from ..ground_correction import GROUND_CORRECTION
-        from ..pipeline.process import configs_from_params_files, run_estimators
-
-        configs = configs_from_params_files([GROUND_CORRECTION], args.params)
-        outputs, _ = run_estimators(args.source, [GROUND_CORRECTION], configs)
-        attitude = outputs[GROUND_CORRECTION.name]["ground_attitude"]
-        how = f"ground correction (sampex_att_ros {GROUND_CORRECTION.name}) run on {args.source.name}"
-    args.out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    path, res = export_psset(
-        args.out,
-        ps,
-        attitude,
-        first_orbit=args.first_orbit,
-        source=args.source.name,
-        attitude_source=how,
-        overwrite=args.overwrite,
-        workers=args.workers,
-    )
-    parts = ", ".join(f"{k} {v:.2f} s" for k, v in res.seconds.items())
-    print(f"wrote {path} ({len(ps)} records) in {time.perf_counter() - t0:.2f} s ({parts})")
-    if len(attitude):
-        print(f"attitude columns: {how} ({len(attitude)} records)")
-    else:
-        print(f"attitude columns: fill (the {how} gave no record)")
+    with open_source(args.source) as src:
+        res = export_source(src, args.out, first_orbit=args.first_orbit, workers=args.workers,
+                            params=args.params, overwrite=args.overwrite)
+    print_export(res)
     return 0
+
+
+def print_export(res: PsSetExport) -> None:
+    """The lines ``export-psset`` prints of an export (``replay`` prints them too)."""
+    parts = ", ".join(f"{k} {v:.2f} s" for k, v in res.seconds.items())
+    print(f"wrote {res.path} ({res.records} records) in {res.elapsed_s:.2f} s ({parts})")
+    if res.attitude_records:
+        print(f"attitude columns: {res.attitude_source} ({res.attitude_records} records)")
+    else:
+        print(f"attitude columns: fill (the {res.attitude_source} gave no record)")

@@ -58,7 +58,8 @@ def parse_sets(items: list[str]) -> dict[str, dict[str, Any]]:
 
 def run(args: argparse.Namespace) -> int:
     from ..estimators import load_all, load_estimator
-    from ..pipeline.process import configs_from_params_files, process_bag
+    from ..io.sources import open_source
+    from ..pipeline.process import configs_from_params_files, process_bag, refuse_existing
 
     names = None if args.estimators is None else [n.strip() for n in args.estimators.split(",") if n.strip()]
     specs = load_all() if names is None else [load_estimator(n) for n in names]
@@ -70,9 +71,11 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--set {node}.*: no estimator {node} (running: {running})")
         base = configs.get(node, spec.config())
         configs[node] = spec.config.from_mapping({**base.as_mapping(), **values}, source=f"--set {node}")
+    refuse_existing(args.out)
     t0 = time.perf_counter()
-    res = process_bag(args.bag, args.out, configs=configs, estimators=[s.name for s in specs],
-                      storage=args.storage)
+    with open_source(args.bag) as src:
+        res = process_bag(src, args.out, configs=configs, estimators=[s.name for s in specs],
+                          storage=args.storage)
     elapsed = time.perf_counter() - t0
     for topic, n in sorted(res.counts.items()):
         print(f"{topic:24s} {n}")

@@ -25,27 +25,21 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
-import shutil
 import signal
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
-
-import yaml  # type: ignore[import-untyped]
+from typing import TYPE_CHECKING, Any
 
 from ..io.bags import STORAGES
-from ..io.errors import BagError
-from ..io.sources import open_source
-from ..io.streams import TOPIC_TYPES, stream, stream_of_topic
-from ..pipeline.process import check_inputs
-from ..resources import config_path
-from .node_process import NodeProcess, estimator_process
+from ..io.sources import Source, open_source
+from ..io.streams import stream
 from .progress import PROGRESS_CHOICES, ProgressMonitor, ReplayProgress, progress_wanted
 
-__all__ = ["add_parser", "compare_counts", "run"]
+if TYPE_CHECKING:
+    from ..pipeline.replay import ReplayOutcome, ReplayPlan
+
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> None:
@@ -84,14 +78,6 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-def _isolated_env() -> dict[str, str]:
-    env = dict(os.environ)
-    env.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
-
-
 def _select(nodes: str | None) -> list[str]:
     from ..estimators import estimator_names, load_estimator
 
@@ -112,154 +98,87 @@ def _select(nodes: str | None) -> list[str]:
     return names
 
 
-def _ros_list(items: list[str]) -> str:
-    return "[" + ",".join(items) + "]"
-
-
-def compare_counts(counts_file: Path) -> tuple[list[tuple[str, Any, int, str]], list[str]]:
-    """(rows (topic, published, recorded, publisher), problems) of the recorder's counts file."""
-    doc = yaml.safe_load(counts_file.read_text()) or {}
-    rows, problems = [], []
-    for topic, c in (doc.get("topics") or {}).items():
-        pub, rec, who = c.get("published"), int(c.get("recorded", 0)), c.get("publisher") or "-"
-        rows.append((topic, pub, rec, who))
-        if pub is not None and int(pub) != rec:
-            problems.append(f"{topic} ({rec} of {pub} from {who})")
-    for name, p in (doc.get("producers") or {}).items():
-        if not p.get("finished"):
-            problems.append(f"{name} did not finish")
-    return rows, problems
-
-
 def run(args: argparse.Namespace) -> int:
     from ..estimators import load_estimator
+    from ..pipeline.replay import GraphRun, keep_recording, plan_replay, replay_outcome
 
     names = _select(args.nodes)
-    with open_source(args.bag) as src:  # fails early on a missing or corrupt source
-        in_summary, start_ns, end_ns = src.topics, src.start_ns, src.end_ns
-    in_topics = sorted(in_summary)
     estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
-    # the batch rule: an estimator with nothing to read is an error before anything starts
-    check_inputs(args.bag, {stream_of_topic(t).name for t, info in in_summary.items()
-                            if info.count and t in TOPIC_TYPES}, estimators)
-    out: Path = args.out
-    bag_out = out / "bag"
-    if bag_out.exists():
-        raise BagError(f"bag {bag_out}: already exists, not overwriting")
-    logs = out / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
-    (out / "counts.yaml").unlink(missing_ok=True)
-    # recorded under .partial names, renamed only when the replay is complete
-    bag_partial, counts_file = out / "bag.partial", out / "counts.partial.yaml"
-    if bag_partial.exists():
-        shutil.rmtree(bag_partial)
-    counts_file.unlink(missing_ok=True)
-    env = _isolated_env()
     ns = args.namespace.strip("/")
+    with open_source(args.bag) as src:  # fails early on a missing or corrupt source
+        plan = plan_replay(src, args.out, names, estimators, rate=args.rate, storage=args.storage,
+                           window=args.window, params=args.params, namespace=ns)
+    # checked after the plan, as before it was laid out by the library: an input problem is told first
     if ns and not all(part.isidentifier() for part in ns.split("/")):
         raise ValueError(f"--namespace {args.namespace!r}: not a ROS namespace")
-    # every node in the namespace, /clock (which use_sim_time reads by its absolute name) with it
-    ns_args = ["-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock"] if ns else []
-    wait_for = [e.name for e in estimators]
-    if "recorder" in names:
-        wait_for.append("recorder")
-    record = sorted(set(in_topics) | {stream(o).topic for e in estimators for o in e.outputs})
-
     for f in args.params:
         if not Path(f).is_file():
             raise ValueError(f"--params {f}: no such file")
 
-    def params_files(node: str) -> list[str]:
-        """``--params-file`` of the node's shipped config/<node>.yaml, then the user's, as a launch
-        file gives them; the command's own ``-p`` settings come after and win."""
-        own = config_path(f"{node}.yaml")
-        files = ([own] if own.exists() else []) + [Path(f).resolve() for f in args.params]
-        return [a for f in files for a in ("--params-file", str(f))]
-
-    plan: list[NodeProcess] = []
-    if "recorder" in names:
-        plan.append(NodeProcess("recorder", [
-            *params_files("recorder"), "-p", f"output:={bag_partial}", "-p", f"storage:={args.storage}",
-            "-p", f"topics:={_ros_list(record)}", "-p", "use_sim_time:=true",
-            # Telemetry stamps are sample times: keep them as bag times.
-            "-p", "bag_time:=header", "-p", f"counts_file:={counts_file}", *ns_args,
-        ], env=env, log_path=logs / "recorder.log"))
-    for e in estimators:
-        plan.append(estimator_process(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
-                                               "-p", "exit_on_finished:=true", *ns_args],
-                                      env=env, log_path=logs / f"{e.name}.log"))
-    player_args = [*params_files("player"), "-p", f"bag:={args.bag}", "-p", f"rate:={float(args.rate)}",
-                   "-p", f"window:={args.window}"]
-    # exactly the consumers of this run (a --nodes subset waits for none that is absent)
-    player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
-    if not wait_for:  # the player alone: nobody to wait for at rate 0 either
-        player_args += ["-p", "min_consumers:=0", "-p", "discovery_wait_s:=0.0"]
-    player_args += ns_args
-    plan.append(NodeProcess("player", player_args, env=env, log_path=logs / "player.log"))
-
-    where = f"ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}" + (f", namespace /{ns}" if ns else "")
-    print(f"replay: {args.bag} -> {bag_out} ({where}; nodes {', '.join(names)})", flush=True)
-    children: list[NodeProcess] = []
-    t0 = time.monotonic()
+    where = f"ROS_DOMAIN_ID={plan.env['ROS_DOMAIN_ID']}" + (f", namespace /{ns}" if ns else "")
+    print(f"replay: {args.bag} -> {plan.bag_out} ({where}; nodes {', '.join(names)})", flush=True)
+    graph = GraphRun(plan)
 
     def on_term(signum: int, frame: object) -> None:  # SIGTERM stops the nodes as Ctrl-C does
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, on_term)
-    monitor = (ProgressMonitor(ReplayProgress(start_ns, end_ns), env=env, namespace=ns)
+    monitor = (ProgressMonitor(ReplayProgress(plan.start_ns, plan.end_ns), env=plan.env, namespace=ns)
                if progress_wanted(args.progress) else contextlib.nullcontext())
     try:
         with monitor:
-            for child in plan:
-                child.start()
-                children.append(child)
-            failed = _supervise(children, timeout=args.timeout, t0=t0)
+            failed = graph.run(timeout_s=args.timeout)
     except KeyboardInterrupt:
         print("replay: interrupted; stopping the nodes", file=sys.stderr, flush=True)
-        for c in reversed(children):
-            c.stop()
-        _keep_partial(bag_partial, counts_file)
+        graph.stop(reverse=True)
+        _keep_partial(plan.bag_partial, plan.counts_file)
         return 130
     finally:
-        for c in children:
-            c.stop()
-    code = _outcome(failed, names, counts_file, record, in_summary, time.monotonic() - t0)
-    if code == 0 and "recorder" in names:
-        bag_partial.rename(bag_out)
-        counts_file.rename(out / "counts.yaml")
-        code = _products(args, out)
+        graph.stop()
+    outcome = replay_outcome(plan, failed)
+    _print_outcome(plan, outcome, graph.elapsed_s)
+    code = outcome.code
+    if code == 0 and plan.records:
+        bag = keep_recording(plan)
+        with open_source(bag) as recording:
+            code = _products(args, recording, plan.out)
     elif code:
-        _keep_partial(bag_partial, counts_file)
+        _keep_partial(plan.bag_partial, plan.counts_file)
     return code
 
 
-def _products(args: argparse.Namespace, out: Path) -> int:
+def _products(args: argparse.Namespace, recording: Source, out: Path) -> int:
     """After a complete replay: the PS-set export of the recording (DIR/psset/, from the
     recorded /ground/attitude, as ``export-psset DIR/bag``) and the report (DIR/report/, as
     ``report DIR``), unless switched off or the recording lacks their inputs.  Exit code: 1
     and one line naming the step when one fails (the recording itself is complete)."""
-    from . import export_psset, report
+    from ..pipeline.export_psset import export_source
+    from .export_psset import DEFAULT_WORKERS, print_export
+    from .report import render_text, write_report
 
-    bag = out / "bag"
-    with open_source(bag) as src:
-        have = {t for t, info in src.topics.items() if info.count}
+    have = {t for t, info in recording.topics.items() if info.count}
     steps: list[tuple[str, Callable[[], object]]] = []
     needed = {stream("ps").topic, stream("ground_attitude").topic}
     if not args.no_psset and needed <= have:
-        steps.append(("PS-set export", lambda: export_psset.run(argparse.Namespace(
-            source=bag, out=out / "psset", first_orbit=None, workers=export_psset.DEFAULT_WORKERS,
-            params=list(args.params), overwrite=True))))
+        steps.append(("PS-set export", lambda: print_export(export_source(
+            recording, out / "psset", workers=DEFAULT_WORKERS, params=args.params, overwrite=True))))
     elif not args.no_psset:
         print(f"replay: no PS-set export: the recording has no {' and '.join(sorted(needed - have))}",
               flush=True)
+
+    def report() -> None:
+        summary, files = write_report(out)
+        print(render_text(summary))
+        print("wrote " + ", ".join(str(f) for f in files))
+
     if not args.no_report:
-        steps.append(("report", lambda: report.run(argparse.Namespace(dir=out, json=False))))
+        steps.append(("report", report))
     for what, step in steps:
         print(f"replay: {what} of the recording:", flush=True)
         try:
             step()
         except Exception as exc:  # say which step, keep the (complete) recording
-            print(f"replay: error: {what} of {bag} failed ({exc.__class__.__name__}: {exc}); the "
+            print(f"replay: error: {what} of {recording.path} failed ({exc.__class__.__name__}: {exc}); the "
                   "recording itself is complete", file=sys.stderr)
             return 1
     return 0
@@ -272,49 +191,26 @@ def _keep_partial(bag_partial: Path, counts_file: Path) -> None:
               + (f" (counts in {counts_file})" if counts_file.exists() else ""), file=sys.stderr)
 
 
-def _outcome(failed: list[tuple[NodeProcess, int]], names: list[str], counts_file: Path, record: list[str],
-             in_summary: dict[str, Any], elapsed: float) -> int:
-    """Print the result of a replay; its exit code (0: every node ended well, nothing lost)."""
-    if failed:
-        for c, code in failed:
+def _print_outcome(plan: ReplayPlan, outcome: ReplayOutcome, elapsed_s: float) -> None:
+    """Say how the replay of ``plan`` ended."""
+    if outcome.failed:
+        for c, code in outcome.failed:
             print(f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
                   f"{c.tail()}", file=sys.stderr)
-        return 1
-    if "recorder" not in names:
-        print(f"replay: done in {elapsed:.1f} s (nothing recorded)")
-        return 0
-    if not counts_file.exists():
-        print(f"replay: error: the recorder left no counts file {counts_file}", file=sys.stderr)
-        return 1
-    rows, problems = compare_counts(counts_file)
+        return
+    if not outcome.recorded:
+        print(f"replay: done in {elapsed_s:.1f} s (nothing recorded)")
+        return
+    if outcome.counts_missing:
+        print(f"replay: error: the recorder left no counts file {plan.counts_file}", file=sys.stderr)
+        return
+    rows = outcome.rows
     total = sum(r[2] for r in rows)
-    print(f"replay: {total} messages recorded in {elapsed:.1f} s")
+    print(f"replay: {total} messages recorded in {elapsed_s:.1f} s")
     width = max((len(r[0]) for r in rows), default=5)
     print(f"  {'topic':<{width}}  {'published':>9}  {'recorded':>8}  publisher")
     for topic, pub, rec, who in rows:
         print(f"  {topic:<{width}}  {'-' if pub is None else pub:>9}  {rec:>8}  {who}")
-    recorded = {r[0] for r in rows}
-    missing = [t for t in record if t not in recorded and (t in in_summary and in_summary[t].count)]
-    problems += [f"{t} (not recorded)" for t in missing]
-    if problems:
-        print(f"replay: error: published and recorded counts differ: {', '.join(problems)}", file=sys.stderr)
-        return 1
-    return 0
-
-
-def _supervise(children: list[NodeProcess], *, timeout: float, t0: float) -> list[tuple[NodeProcess, int]]:
-    """Wait until player and recorder end; returns the children that failed."""
-    by_name = {c.node: c for c in children}
-    ends = [by_name[n] for n in ("player", "recorder") if n in by_name]
-    while True:
-        failed = [(c, code) for c in children if (code := c.poll()) is not None and code != 0]
-        if failed:
-            return failed
-        if all(c.poll() is not None for c in ends):
-            return []
-        if timeout > 0 and time.monotonic() - t0 > timeout:
-            running = [c for c in children if c.poll() is None]
-            for c in running:
-                c.stop()
-            return [(c, -1) for c in running]
-        time.sleep(0.1)
+    if outcome.problems:
+        print(f"replay: error: published and recorded counts differ: {', '.join(outcome.problems)}",
+              file=sys.stderr)

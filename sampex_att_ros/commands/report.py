@@ -69,8 +69,8 @@ def _read(bag_path: Path) -> dict[str, Any]:
     with open_source(bag_path) as src:
         topics = src.topics
         span = (src.start_ns, src.end_ns) if src.message_count else None
-    streams = read_streams(bag_path, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
-                                      "ps", "rtsf_odometry", "rtsf_state"])
+        streams = read_streams(src, ["truth", "as_sets", "acs_attitude", "acs_status", "ground_attitude",
+                                     "ps", "rtsf_odometry", "rtsf_state"])
     return {
         "topics": topics,
         "span_ns": span,

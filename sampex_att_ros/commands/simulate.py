@@ -4,7 +4,7 @@
                         [--mdf DIR] [--storage mcap|sqlite3]
     sampex-att simulate --list
 
-Runs :func:`sampex_att_ros.sim.engine.simulate`, writes every stream of the
+Runs :func:`sampex_att_ros.pipeline.simulate.simulate_to_bag`: writes every stream of the
 contract (FSS, TAM, wheel, MTA, PS, RS, AS sets, /truth/state, /truth/event) to
 BAG and, with ``--mdf``, the MDF-style set tables to DIR, then prints counts per
 topic, the coast fraction and the elapsed time.  An existing BAG, or an MDF
@@ -17,15 +17,12 @@ created are removed again.
 from __future__ import annotations
 
 import argparse
-import shutil
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..io.bags import STORAGES
-from ..io.errors import BagError, MdfError
 
 __all__ = ["add_parser", "run"]
 
@@ -67,36 +64,6 @@ def _coast_fraction(day: Any) -> float:
     return float(coast.mean()) if coast.size else float("nan")
 
 
-def _prepare_mdf_dir(mdf: Path) -> Path | None:
-    """Check (and create) the MDF directory before anything runs.
-
-    Returns the topmost directory created here (to remove on failure), or None.
-    """
-    if mdf.is_symlink() and not mdf.exists():
-        raise MdfError(f"MDF directory {mdf}: is a dangling symbolic link")
-    if mdf.exists():
-        if not mdf.is_dir():
-            raise MdfError(f"MDF directory {mdf}: exists and is not a directory")
-        if any(mdf.iterdir()):
-            raise MdfError(f"MDF directory {mdf}: already exists and is not empty, not overwriting")
-        return None
-    top = mdf
-    while not top.parent.exists() and top.parent != top:
-        top = top.parent
-    try:
-        mdf.mkdir(parents=True)
-    except OSError as exc:
-        raise MdfError(f"MDF directory {mdf}: cannot create it: {exc.strerror or exc}") from exc
-    return top
-
-
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    elif path.exists() or path.is_symlink():
-        path.unlink(missing_ok=True)
-
-
 def run(args: argparse.Namespace) -> int:
     if args.list:
         from ..sim.scenarios import load_scenario
@@ -108,45 +75,18 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--scenario and --out are required (or --list)")
     if args.hours is not None and not args.hours > 0.0:
         raise ValueError(f"--hours: expected > 0, got {args.hours}")
-    out: Path = args.out
-    if out.exists() or out.is_symlink():
-        raise BagError(f"bag {out}: already exists, not overwriting")
+    from ..pipeline.simulate import simulate_to_bag
 
-    from ..io.mdf import write_mdf
-    from ..io.telemetry_bag import TelemetryStreams, write_telemetry_bag
-    from ..sim.engine import simulate
-    from ..sim.scenarios import load_scenario
-
-    scenario = load_scenario(args.scenario)
-    mdf: Path | None = args.mdf
-    mdf_created = _prepare_mdf_dir(mdf) if mdf is not None else None
-    try:
-        t0 = time.perf_counter()
-        day = simulate(scenario, seed=args.seed, hours=args.hours)
-        t_sim = time.perf_counter() - t0
-        streams = TelemetryStreams.from_sim_day(day)
-        tam_noise = getattr(getattr(scenario.sensors, "tam", None), "noise_T", None)
-        counts = write_telemetry_bag(out, streams, storage=args.storage, tam_noise_T=tam_noise)
-        mdf_files: list[Path] = []
-        if mdf is not None:
-            try:
-                mdf_files = write_mdf(mdf, streams)
-            except OSError as exc:
-                raise MdfError(f"MDF directory {mdf}: cannot write the tables: {exc}") from exc
-        elapsed = time.perf_counter() - t0
-    except BaseException:
-        _remove(out)
-        if mdf_created is not None:
-            _remove(mdf_created)
-        raise
-
+    res = simulate_to_bag(args.scenario, args.out, seed=args.seed, hours=args.hours, mdf=args.mdf,
+                          storage=args.storage)
+    day = res.day
     span_h = (day.t_end_s - day.t_start_s) / 3600.0
-    print(f"scenario {scenario.name} seed {day.seed}: {span_h:.3f} h from t = {day.t_start_s:.3f} s UTC")
-    print(f"bag {out} ({args.storage}):")
-    for topic, n in counts.items():
+    print(f"scenario {res.scenario.name} seed {day.seed}: {span_h:.3f} h from t = {day.t_start_s:.3f} s UTC")
+    print(f"bag {args.out} ({args.storage}):")
+    for topic, n in res.counts.items():
         print(f"  {topic:20s} {n:8d}")
     if args.mdf is not None:
-        print(f"MDF tables: {len(mdf_files)} files in {args.mdf}")
+        print(f"MDF tables: {len(res.mdf_files)} files in {args.mdf}")
     print(f"events: {len(day.events)}; coast fraction: {_coast_fraction(day):.3f}")
-    print(f"elapsed: {elapsed:.2f} s (simulation {t_sim:.2f} s)")
+    print(f"elapsed: {res.elapsed_s:.2f} s (simulation {res.simulation_s:.2f} s)")
     return 0

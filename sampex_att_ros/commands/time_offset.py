@@ -87,8 +87,9 @@ def plot_result(res: Any, path: Path, title: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError, estimate_time_offset, rederive_ps
-    from ..io.telemetry_bag import STREAM_TOPICS, read_telemetry_bag, write_telemetry_bag
+    from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError
+    from ..io.sources import open_source
+    from ..pipeline.time_offset import apply_time_offset, source_time_offset
 
     if args.apply and args.out is None:
         raise TimeOffsetError("--apply needs --out BAG2")
@@ -99,12 +100,8 @@ def run(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, max_sigma_s=args.max_sigma)
     if not args.bag.exists():
         raise TimeOffsetError(f"{args.bag}: no such bag or MDF directory")
-    names = ["tam", "ps", "mta"] if not args.apply else list(_ALL)
-    streams = read_telemetry_bag(args.bag, topics=[STREAM_TOPICS[n] for n in names])
-    try:
-        res = estimate_time_offset(streams.tam, streams.ps, cfg, mta=streams.mta)
-    except TimeOffsetError as exc:
-        raise TimeOffsetError(f"{args.bag}: {exc}") from exc
+    with open_source(args.bag) as src:
+        streams, res = source_time_offset(src, cfg, for_apply=args.apply)
     print(
         f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
         f"field model {cfg.field_model}, calibration regressors: "
@@ -126,11 +123,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"  window {k}: {w.n_samples} samples, {txt}")
     print(res.drift_statement)
     if args.apply:
-        assert streams.ps is not None
-        ps2 = rederive_ps(streams.ps, res.offset_at(streams.ps.t_s))
-        counts = write_telemetry_bag(args.out, dataclasses.replace(streams, ps=ps2))
+        counts = apply_time_offset(streams, res, args.out)
         print(f"wrote {args.out} ({sum(counts.values())} messages, ephemeris re-derived at t + offset(t))")
     return 0
-
-
-_ALL = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "events")

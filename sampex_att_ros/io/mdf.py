@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from .errors import MdfError
-from .telemetry_bag import TelemetryStreams, iter_stream_messages
+from .telemetry_streams import TelemetryStreams, iter_stream_messages
 
 __all__ = [
     "MDF_FILE_RE",

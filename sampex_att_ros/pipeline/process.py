@@ -1,7 +1,8 @@
 """Batch processing without ROS (``sampex-att process``): every estimator of the registry.
 
-:func:`process_bag` reads the input streams of the estimators from a bag or an MDF
-directory, runs each estimator with :func:`~sampex_att_ros.core.streams.estimator.run_batch`
+:func:`process_bag` reads the input streams of the estimators from an opened source
+(a bag or an MDF directory, :func:`~sampex_att_ros.io.sources.open_source`), runs
+each estimator with :func:`~sampex_att_ros.core.streams.estimator.run_batch`
 (the same :class:`~sampex_att_ros.core.streams.estimator.Feed` the estimator node
 runs), and writes a new bag holding every input message (raw CDR, unchanged bag
 times) plus every output, each output message stamped and bag-timed with its record
@@ -23,12 +24,14 @@ from ..core.streams.estimator import EstimatorSpec, run_batch
 from ..estimators import load_all, load_estimator
 from ..io.bags import open_bag_writer
 from ..io.errors import BagError
+from ..io.sources import Source
 from ..io.streams import output_messages, stream, stream_of_topic
 from ..io.telemetry_bag import SourceCopy, read_streams
 from ..io.typestore import project_typestore
 from ..params_file import config_from_params_file, has_node_section
 
-__all__ = ["ProcessResult", "configs_from_params_files", "process_bag", "run_estimators"]
+__all__ = ["ProcessResult", "check_inputs", "configs_from_params_files", "process_bag", "refuse_existing",
+           "run_estimators"]
 
 
 @dataclass(frozen=True)
@@ -57,10 +60,10 @@ def configs_from_params_files(
 
 
 def run_estimators(
-    path: Path | str, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None,
+    source: Source, specs: Sequence[EstimatorSpec], configs: Mapping[str, Config] | None = None,
     *, seconds: dict[str, float] | None = None, copy: SourceCopy | None = None,
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, float]]]:
-    """Every estimator of ``specs`` over the source at ``path``: (outputs, counters) by estimator.
+    """Every estimator of ``specs`` over the opened ``source``: (outputs, counters) by estimator.
 
     Estimators run in order; one that reads another's output (the ground correction fed
     the regenerated AS sets) gets what the earlier one produced, as in the graph.
@@ -72,10 +75,10 @@ def run_estimators(
     configs = dict(configs or {})
     produced = {n for s in specs for n in s.outputs}
     names = sorted({n for s in specs for n in s.inputs} - produced)
-    streams = read_streams(path, names, copy=copy)
+    streams = read_streams(source, names, copy=copy)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
-    check_inputs(path, set(streams), specs, configs)
+    check_inputs(source.path, set(streams), specs, configs)
     times = {"read": time.perf_counter() - t0}
     for spec in specs:
         config = configs.get(spec.name, spec.config())
@@ -106,8 +109,16 @@ def check_inputs(
         have.update(spec.outputs)
 
 
+def refuse_existing(out_path: Path | str) -> None:
+    """BagError when the bag to write, ``out_path``, exists (a caller checks before it opens its
+    source, so a wrong output is refused before a long read)."""
+    out_path = Path(out_path)
+    if out_path.exists() or out_path.is_symlink():
+        raise BagError(f"bag {out_path}: already exists, not overwriting")
+
+
 def process_bag(
-    in_path: Path | str,
+    source: Source,
     out_path: Path | str,
     *,
     configs: Mapping[str, Config] | None = None,
@@ -115,16 +126,15 @@ def process_bag(
     storage: str = "mcap",
     seconds: dict[str, float] | None = None,
 ) -> ProcessResult:
-    """Read ``in_path`` (bag or MDF directory), run the estimators, write ``out_path`` (refused
-    if it exists; nothing is left behind when a step fails).  ``seconds``: as
+    """Read the opened ``source`` (bag or MDF directory), run the estimators, write ``out_path``
+    (refused if it exists; nothing is left behind when a step fails).  ``seconds``: as
     :func:`run_estimators`, plus ``"write"`` (serialising and writing the bag)."""
-    in_path, out_path = Path(in_path), Path(out_path)
-    if out_path.exists() or out_path.is_symlink():
-        raise BagError(f"bag {out_path}: already exists, not overwriting")
+    out_path = Path(out_path)
+    refuse_existing(out_path)
     specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
     times: dict[str, float] = {}
-    source = SourceCopy()
-    outputs, counters = run_estimators(in_path, specs, configs, seconds=times, copy=source)
+    copy = SourceCopy()
+    outputs, counters = run_estimators(source, specs, configs, seconds=times, copy=copy)
     t0 = time.perf_counter()
     store = project_typestore()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
@@ -137,7 +147,7 @@ def process_bag(
     if partial.exists():
         shutil.rmtree(partial)
     try:
-        counts = _write(partial, storage, source, produced_topics, produced)
+        counts = _write(partial, storage, copy, produced_topics, produced)
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
         raise

@@ -1,0 +1,288 @@
+"""The node graph over a source, supervised and recorded (``sampex-att replay``).
+
+:func:`plan_replay` checks an opened source against every estimator's inputs (the batch
+rule, :func:`~sampex_att_ros.pipeline.process.check_inputs`) and lays out the run: the
+player, the estimators of the registry and the recorder as node processes
+(:class:`~sampex_att_ros.pipeline.node_process.NodeProcess`), each with its shipped
+``config/<node>.yaml`` and the extra params files as ``ros2 launch`` gives them, then
+the run's own settings; the recorder writes ``DIR/bag.partial`` and
+``DIR/counts.partial.yaml``.  :class:`GraphRun` starts and supervises the processes,
+:func:`replay_outcome` compares what was published with what was recorded, and
+:func:`keep_recording` renames a complete recording to ``DIR/bag`` and
+``DIR/counts.yaml``.  Nothing here prints: the command says what happened.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml  # type: ignore[import-untyped]
+
+from ..core.streams.estimator import EstimatorSpec
+from ..io.bags import TopicInfo
+from ..io.errors import BagError
+from ..io.sources import Source
+from ..io.streams import TOPIC_TYPES, stream, stream_of_topic
+from ..resources import config_path
+from .node_process import NodeProcess, estimator_process
+from .process import check_inputs
+
+__all__ = [
+    "GraphRun",
+    "ReplayOutcome",
+    "ReplayPlan",
+    "compare_counts",
+    "isolated_env",
+    "keep_recording",
+    "plan_replay",
+    "replay_outcome",
+]
+
+#: The nodes of a graph that are not estimators.
+PLAYER, RECORDER = "player", "recorder"
+
+
+def isolated_env() -> dict[str, str]:
+    """The environment of the graph's processes: a ROS_DOMAIN_ID of its own unless the user set
+    one, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set, unbuffered Python output."""
+    env = dict(os.environ)
+    env.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def _ros_list(items: Sequence[str]) -> str:
+    return "[" + ",".join(items) + "]"
+
+
+@dataclass(frozen=True)
+class ReplayPlan:
+    """One replay laid out: the source (path, topic table, bag-time span in ns), the output
+    directory and its recording paths, the nodes (in start order: recorder, estimators,
+    player), the topics recorded, the environment and namespace of the graph."""
+
+    source_path: Path
+    in_topics: dict[str, TopicInfo]
+    start_ns: int
+    end_ns: int
+    out: Path
+    names: list[str]
+    record: list[str]
+    env: dict[str, str]
+    namespace: str
+    processes: list[NodeProcess] = field(default_factory=list)
+
+    @property
+    def bag_out(self) -> Path:
+        """The complete recording (only after :func:`keep_recording`)."""
+        return self.out / "bag"
+
+    @property
+    def bag_partial(self) -> Path:
+        """What the recorder writes."""
+        return self.out / "bag.partial"
+
+    @property
+    def counts_file(self) -> Path:
+        """The recorder's published/recorded counts of this run."""
+        return self.out / "counts.partial.yaml"
+
+    @property
+    def records(self) -> bool:
+        return RECORDER in self.names
+
+
+def plan_replay(
+    source: Source,
+    out: Path,
+    names: Sequence[str],
+    estimators: Sequence[EstimatorSpec],
+    *,
+    rate: float = 0.0,
+    storage: str = "mcap",
+    window: int = 2000,
+    params: Sequence[Path] = (),
+    namespace: str = "",
+    env: dict[str, str] | None = None,
+) -> ReplayPlan:
+    """Lay out the replay of the opened ``source`` into directory ``out``.
+
+    ``names``: the nodes to run (the player, estimators, the recorder); ``estimators``:
+    the specs of the estimator nodes among them, in start order.  ``rate``: the player's
+    rate (0 = as fast as possible); ``storage``: of the recording; ``window``: the player's
+    flow-control window (messages); ``params``: more params files for every node;
+    ``namespace``: of the whole graph (without leading slash; its topics and /clock move
+    with it); ``env``: of the processes (default :func:`isolated_env`).
+
+    BagError when an estimator would have nothing to read in the source or ``out``/bag
+    exists.  Creates ``out``/logs and clears what an earlier, incomplete run left.
+    """
+    in_summary = source.topics
+    # the batch rule: an estimator with nothing to read is an error before anything starts
+    check_inputs(source.path, {stream_of_topic(t).name for t, info in in_summary.items()
+                               if info.count and t in TOPIC_TYPES}, estimators)
+    bag_out = out / "bag"
+    if bag_out.exists():
+        raise BagError(f"bag {bag_out}: already exists, not overwriting")
+    logs = out / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    (out / "counts.yaml").unlink(missing_ok=True)
+    env = isolated_env() if env is None else env
+    ns = namespace.strip("/")
+    plan = ReplayPlan(
+        source_path=source.path, in_topics=in_summary, start_ns=source.start_ns, end_ns=source.end_ns,
+        out=out, names=list(names), env=env, namespace=ns,
+        record=sorted(set(in_summary) | {stream(o).topic for e in estimators for o in e.outputs}),
+    )
+    # recorded under .partial names, renamed only when the replay is complete
+    if plan.bag_partial.exists():
+        shutil.rmtree(plan.bag_partial)
+    plan.counts_file.unlink(missing_ok=True)
+    # every node in the namespace, /clock (which use_sim_time reads by its absolute name) with it
+    ns_args = ["-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock"] if ns else []
+    wait_for = [e.name for e in estimators]
+    if plan.records:
+        wait_for.append(RECORDER)
+
+    def params_files(node: str) -> list[str]:
+        """``--params-file`` of the node's shipped config/<node>.yaml, then the extra ones, as a
+        launch file gives them; the run's own ``-p`` settings come after and win."""
+        own = config_path(f"{node}.yaml")
+        files = ([own] if own.exists() else []) + [Path(f).resolve() for f in params]
+        return [a for f in files for a in ("--params-file", str(f))]
+
+    procs = plan.processes
+    if plan.records:
+        procs.append(NodeProcess(RECORDER, [
+            *params_files(RECORDER), "-p", f"output:={plan.bag_partial}", "-p", f"storage:={storage}",
+            "-p", f"topics:={_ros_list(plan.record)}", "-p", "use_sim_time:=true",
+            # Telemetry stamps are sample times: keep them as bag times.
+            "-p", "bag_time:=header", "-p", f"counts_file:={plan.counts_file}", *ns_args,
+        ], env=env, log_path=logs / f"{RECORDER}.log"))
+    for e in estimators:
+        procs.append(estimator_process(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
+                                                "-p", "exit_on_finished:=true", *ns_args],
+                                       env=env, log_path=logs / f"{e.name}.log"))
+    player_args = [*params_files(PLAYER), "-p", f"bag:={source.path}", "-p", f"rate:={float(rate)}",
+                   "-p", f"window:={window}"]
+    # exactly the consumers of this run (a subset of the nodes waits for none that is absent)
+    player_args += ["-p", f"wait_for:={_ros_list(wait_for)}"]
+    if not wait_for:  # the player alone: nobody to wait for at rate 0 either
+        player_args += ["-p", "min_consumers:=0", "-p", "discovery_wait_s:=0.0"]
+    player_args += ns_args
+    procs.append(NodeProcess(PLAYER, player_args, env=env, log_path=logs / f"{PLAYER}.log"))
+    return plan
+
+
+class GraphRun:
+    """The processes of a :class:`ReplayPlan`, started and supervised.
+
+    ``t0_s`` (monotonic) is taken when the run is made; :attr:`started` are the processes
+    started so far (what :meth:`stop` stops).
+    """
+
+    def __init__(self, plan: ReplayPlan) -> None:
+        self.plan = plan
+        self.started: list[NodeProcess] = []
+        self.t0_s = time.monotonic()
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.monotonic() - self.t0_s
+
+    def run(self, *, timeout_s: float = 0.0) -> list[tuple[NodeProcess, int]]:
+        """Start every process, wait until the player and the recorder end; the processes that
+        failed, with their exit codes (-1: still running at ``timeout_s``, 0 = never, and
+        stopped)."""
+        for child in self.plan.processes:
+            child.start()
+            self.started.append(child)
+        return _supervise(self.started, timeout_s=timeout_s, t0_s=self.t0_s)
+
+    def stop(self, *, reverse: bool = False) -> None:
+        """Stop every started process (SIGINT to its group), in start order or ``reverse``."""
+        for c in reversed(self.started) if reverse else list(self.started):
+            c.stop()
+
+
+def _supervise(
+    children: list[NodeProcess], *, timeout_s: float, t0_s: float
+) -> list[tuple[NodeProcess, int]]:
+    """Wait until player and recorder end; returns the children that failed."""
+    by_name = {c.node: c for c in children}
+    ends = [by_name[n] for n in (PLAYER, RECORDER) if n in by_name]
+    while True:
+        failed = [(c, code) for c in children if (code := c.poll()) is not None and code != 0]
+        if failed:
+            return failed
+        if all(c.poll() is not None for c in ends):
+            return []
+        if timeout_s > 0 and time.monotonic() - t0_s > timeout_s:
+            running = [c for c in children if c.poll() is None]
+            for c in running:
+                c.stop()
+            return [(c, -1) for c in running]
+        time.sleep(0.1)
+
+
+def compare_counts(counts_file: Path) -> tuple[list[tuple[str, Any, int, str]], list[str]]:
+    """(rows (topic, published, recorded, publisher), problems) of the recorder's counts file."""
+    doc = yaml.safe_load(counts_file.read_text()) or {}
+    rows, problems = [], []
+    for topic, c in (doc.get("topics") or {}).items():
+        pub, rec, who = c.get("published"), int(c.get("recorded", 0)), c.get("publisher") or "-"
+        rows.append((topic, pub, rec, who))
+        if pub is not None and int(pub) != rec:
+            problems.append(f"{topic} ({rec} of {pub} from {who})")
+    for name, p in (doc.get("producers") or {}).items():
+        if not p.get("finished"):
+            problems.append(f"{name} did not finish")
+    return rows, problems
+
+
+@dataclass(frozen=True)
+class ReplayOutcome:
+    """How a replay ended: the failed processes (with exit codes), whether it recorded, whether
+    the recorder left its counts file, the counts rows (topic, published, recorded,
+    publisher) and the problems (topics whose counts differ or were not recorded,
+    producers that did not finish)."""
+
+    failed: list[tuple[NodeProcess, int]]
+    recorded: bool
+    counts_missing: bool = False
+    rows: list[tuple[str, Any, int, str]] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def code(self) -> int:
+        """0: every node ended well and nothing was lost; else 1."""
+        return 1 if self.failed or self.counts_missing or self.problems else 0
+
+
+def replay_outcome(plan: ReplayPlan, failed: list[tuple[NodeProcess, int]]) -> ReplayOutcome:
+    """The :class:`ReplayOutcome` of a run of ``plan`` whose failed processes are ``failed``."""
+    if failed or not plan.records:
+        return ReplayOutcome(failed=failed, recorded=plan.records)
+    if not plan.counts_file.exists():
+        return ReplayOutcome(failed=[], recorded=True, counts_missing=True)
+    rows, problems = compare_counts(plan.counts_file)
+    recorded = {r[0] for r in rows}
+    missing = [t for t in plan.record
+               if t not in recorded and (t in plan.in_topics and plan.in_topics[t].count)]
+    problems += [f"{t} (not recorded)" for t in missing]
+    return ReplayOutcome(failed=[], recorded=True, rows=rows, problems=problems)
+
+
+def keep_recording(plan: ReplayPlan) -> Path:
+    """Rename a complete recording to ``DIR/bag`` (and its counts to ``DIR/counts.yaml``); the
+    bag's path."""
+    plan.bag_partial.rename(plan.bag_out)
+    plan.counts_file.rename(plan.out / "counts.yaml")
+    return plan.bag_out

@@ -1,0 +1,59 @@
+"""The seed 000 Appendix B ephemeris time offset of a source (``sampex-att time-offset``).
+
+:func:`source_time_offset` reads the TAM, PS and MTA sets of an opened source and
+estimates the in-track offset (:func:`~sampex_att_ros.core.ground.time_offset.estimate_time_offset`);
+:func:`apply_time_offset` writes a bag with the source's telemetry and the PS ephemeris
+re-derived at ``t + offset(t)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from ..core.ground.time_offset import (
+    TimeOffsetConfig,
+    TimeOffsetError,
+    TimeOffsetResult,
+    estimate_time_offset,
+    rederive_ps,
+)
+from ..io.sources import Source
+from ..io.telemetry_bag import read_telemetry, write_telemetry_bag
+from ..io.telemetry_streams import STREAM_TOPICS, TelemetryStreams
+
+__all__ = ["APPLY_STREAMS", "ESTIMATE_STREAMS", "apply_time_offset", "source_time_offset"]
+
+#: The streams the estimate reads.
+ESTIMATE_STREAMS = ("tam", "ps", "mta")
+#: The streams a corrected bag carries (every telemetry stream and the truth).
+APPLY_STREAMS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "events")
+
+
+def source_time_offset(
+    source: Source, config: TimeOffsetConfig, *, for_apply: bool = False
+) -> tuple[TelemetryStreams, TimeOffsetResult]:
+    """(streams read, offset estimate) of the opened ``source``.
+
+    ``for_apply``: read every stream of :data:`APPLY_STREAMS` (for :func:`apply_time_offset`)
+    rather than :data:`ESTIMATE_STREAMS` only.  TimeOffsetError naming the source when the
+    estimate cannot run (an undetermined offset is a result, ``valid`` False).
+    """
+    names = APPLY_STREAMS if for_apply else ESTIMATE_STREAMS
+    streams = read_telemetry(source, topics=[STREAM_TOPICS[n] for n in names])
+    try:
+        res = estimate_time_offset(streams.tam, streams.ps, config, mta=streams.mta)
+    except TimeOffsetError as exc:
+        raise TimeOffsetError(f"{source.path}: {exc}") from exc
+    return streams, res
+
+
+def apply_time_offset(
+    streams: TelemetryStreams, res: TimeOffsetResult, out_path: Path | str
+) -> dict[str, int]:
+    """Write ``streams`` to a new bag ``out_path`` with the PS sets re-derived at ``t + offset(t)``
+    (geodetic position, onboard-model field and eclipse recomputed); message count per topic."""
+    if streams.ps is None:
+        raise TimeOffsetError("no PS sets to re-derive")
+    ps2 = rederive_ps(streams.ps, res.offset_at(streams.ps.t_s))
+    return write_telemetry_bag(out_path, dataclasses.replace(streams, ps=ps2))
