@@ -1,7 +1,7 @@
 """A node process of this package, in its own session, stopped by SIGINT to its group.
 
 ``python -m sampex_att_ros.nodes.<name> --ros-args ...`` with stdout and stderr
-merged into a log file. Used by ``sampex-att replay`` and by the tests (DESIGN
+merged into a log file. Used by :mod:`sampex_att_ros.pipeline.replay` and by the tests (DESIGN
 section 9: start node processes with their own session and stop them with SIGINT
 to the process group).
 """
