@@ -25,8 +25,10 @@ from toy_estimator import MSGTYPE, TOPIC, TOY
 from sampex_att_ros.cli import main
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
 from sampex_att_ros.estimators import BUILTIN, ENV_VAR, EstimatorLoadError, Registration, ReportNeeds
+from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import stream
-from sampex_att_ros.io.telemetry_bag import TelemetryStreams, read_streams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_bag import read_streams, write_telemetry_bag
+from sampex_att_ros.io.telemetry_streams import TelemetryStreams
 
 HERE = Path(__file__).resolve().parent
 T0 = 710_553_600.0
@@ -71,8 +73,13 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+def _read(path: Path, name: str) -> Any:
+    with open_source(path) as src:
+        return read_streams(src, [name])[name]
+
+
 def _expected(bag: Path, sign: float) -> tuple[np.ndarray, np.ndarray]:
-    tam = read_streams(bag, ["tam"])["tam"]
+    tam = _read(bag, "tam")
     return tam.t_s, sign * tam.b_body_T / np.linalg.norm(tam.b_body_T, axis=1, keepdims=True)
 
 
@@ -86,7 +93,7 @@ def test_process_runs_the_toy(registered: None, bag: Path, tmp_path: Path) -> No
     code, _, err = _run_cli("process", str(bag), "--out", str(out), "--estimators", "toy",
                             "--set", "toy.negate=true")
     assert code == 0, err
-    got = read_streams(out, ["toy_field"])["toy_field"]
+    got = _read(out, "toy_field")
     t, u = _expected(bag, -1.0)
     np.testing.assert_array_equal(got.t_s, t)
     np.testing.assert_allclose(got.u_body, u, rtol=0, atol=1e-15)
@@ -175,7 +182,7 @@ def test_replay_runs_the_toy_as_a_node_over_dds(registered: None, bag: Path, tmp
     proc = _cli(_env(), "replay", str(bag), "--out", str(out), "--nodes", "player,toy,recorder")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert TOPIC in proc.stdout
-    got = read_streams(out / "bag", ["toy_field"])["toy_field"]
+    got = _read(out / "bag", "toy_field")
     t, u = _expected(bag, 1.0)
     np.testing.assert_array_equal(got.t_s, t)
     np.testing.assert_allclose(got.u_body, u, rtol=0, atol=1e-15)

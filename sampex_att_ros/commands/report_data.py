@@ -64,7 +64,7 @@ def read_report_data(bag_path: Path) -> ReportData:
     with open_source(bag_path) as src:
         topics = dict(src.topics)
         span = (src.start_ns, src.end_ns) if src.message_count else None
-    got = read_streams(bag_path, ["truth", "ps", "as_sets", *outputs])
+        got = read_streams(src, ["truth", "ps", "as_sets", *outputs])
     return ReportData(bag=bag_path, topics=topics, span_ns=span, truth=got.get("truth"), ps=got.get("ps"),
                       as_sets=got.get("as_sets"), outputs={n: got[n] for n in outputs if n in got},
                       estimators=estimators)
