@@ -24,7 +24,7 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from ..core.streams.estimator import EstimatorSpec
+from ..core.streams.feed import EstimatorSpec
 from ..io.bags import TopicInfo
 from ..io.errors import BagError
 from ..io.sources import Source
@@ -117,7 +117,8 @@ def plan_replay(
     ``names``: the nodes to run (the player, estimators, the recorder); ``estimators``:
     the specs of the estimator nodes among them, in start order.  ``rate``: the player's
     rate (0 = as fast as possible); ``storage``: of the recording; ``window``: the player's
-    flow-control window (messages) (None: the nodes' declared defaults); ``params``: more params files for every node;
+    flow-control window (messages) (None: the nodes' declared defaults); ``params``:
+    more params files for every node;
     ``namespace``: of the whole graph (without leading slash; its topics and /clock move
     with it); ``env``: of the processes (default :func:`isolated_env`).
 
