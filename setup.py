@@ -12,12 +12,12 @@ HERE = Path(__file__).resolve().parent
 
 
 def _registered_estimators() -> list[str]:
-    """The names of sampex_att_ros.estimators.BUILTIN (read without importing the package)."""
-    tree = ast.parse((HERE / PACKAGE / "estimators.py").read_text())
+    """The names of sampex_att_ros.io.registry.BUILTIN (read without importing the package)."""
+    tree = ast.parse((HERE / PACKAGE / "io" / "registry.py").read_text())
     for node in tree.body:
         if isinstance(node, ast.AnnAssign) and getattr(node.target, "id", None) == "BUILTIN":
             return list(ast.literal_eval(node.value))
-    raise RuntimeError("sampex_att_ros/estimators.py defines no BUILTIN registry")
+    raise RuntimeError("sampex_att_ros/io/registry.py defines no BUILTIN registry")
 
 
 def _launchers(nodes: list[str]) -> list[str]:
@@ -71,6 +71,6 @@ setup(
         + [f"{name} = {PACKAGE}.nodes.estimator:program_main" for name in _registered_estimators()]
         # `estimator NAME`: an estimator joined through the registry's environment variable
         + [f"estimator = {PACKAGE}.nodes.estimator:main"]
-        + ["sampex-att = sampex_att_ros.cli:main"],
+        + ["sampex-att = sampex_att_ros.commands.cli:main"],
     },
 )

@@ -41,7 +41,7 @@ from sampex_att_ros.core.ground.pointing import boresight_angles
 from sampex_att_ros.core.scoring import attitude_error_rad, truth_at
 from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.truth import KIND_MF_GAP, KIND_TELEMETRY_GAP
-from sampex_att_ros.estimators import load_estimator
+from sampex_att_ros.io.registry import load_estimator
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import MODE_NAMES, load_scenario, scenario_names
 

@@ -44,7 +44,7 @@ sys.path[:0] = [str(REPO)]
 from machine import reference_ns_per_iteration  # noqa: E402
 from targets import column  # noqa: E402
 
-from sampex_att_ros.estimators import load_all  # noqa: E402
+from sampex_att_ros.io.registry import load_all  # noqa: E402
 from sampex_att_ros.io.sources import open_source  # noqa: E402
 from sampex_att_ros.io.streams import stream  # noqa: E402
 from sampex_att_ros.nodes.common import CPU_LOG_PREFIX, PEAK_MEMORY_LOG_PREFIX  # noqa: E402
@@ -66,7 +66,7 @@ def graph_once(bag: Path, work: Path, span_s: float) -> dict[str, Any]:
                ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     out = work / f"replay-{time.monotonic_ns()}"
     t0 = time.monotonic()
-    proc = subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "replay", str(bag), "--out", str(out),
+    proc = subprocess.run([sys.executable, "-m", "sampex_att_ros", "replay", str(bag), "--out", str(out),
                            "--progress", "off", "--no-psset", "--no-report"],
                           env=env, cwd=str(REPO), capture_output=True, text=True,
                           check=False)
@@ -118,7 +118,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="pipeline-") as tmp:
         work = Path(tmp)
         bag = work / "in"
-        subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", "simulate", "--scenario", args.scenario,
+        subprocess.run([sys.executable, "-m", "sampex_att_ros", "simulate", "--scenario", args.scenario,
                         "--hours", str(args.hours), "--out", str(bag)], cwd=str(REPO), check=True,
                        capture_output=True)
         with open_source(bag) as src:

@@ -26,7 +26,7 @@ from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.engine import simulate
-from sampex_att_ros.sim.pointing import (
+from sampex_att_ros.sim.pointing_laws import (
     PointingMode,
     attitude_from_phase,
     boresight_angle_to_rad,

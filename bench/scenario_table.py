@@ -32,7 +32,7 @@ from sampex_att_ros.core.streams.truth import (
     KIND_SPIN_TRANSITION,
 )
 from sampex_att_ros.sim.engine import simulate
-from sampex_att_ros.sim.pointing import body_axis_gei
+from sampex_att_ros.sim.pointing_laws import body_axis_gei
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_names
 
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -25,14 +25,14 @@ import numpy as np
 
 from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import ControlParams
-from sampex_att_ros.sim.pointing import (
+from sampex_att_ros.sim.pointing_laws import (
     SPIN_RATE_RPS,
     PointingMode,
     boresight_angle_to_rad,
     sun_angle_rad,
 )
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
-from sampex_att_ros.sim.truth import ModeSegment, simulate_truth
+from sampex_att_ros.sim.true_motion import ModeSegment, simulate_truth
 
 RESULTS = Path(__file__).resolve().parent / "results"
 H = 3600.0

@@ -6,7 +6,7 @@
 recording) and DIR/counts.yaml (published vs recorded per topic), so ``sampex-att report
 DIR`` and ``sampex-att export-psset DIR/bag`` take it as they are. Every node reads its
 params file from the package's share/config (the files of config/*.yaml); the estimators
-(every one of the registry ``sampex_att_ros.estimators``, those joined through its
+(every one of the registry ``sampex_att_ros.io.registry``, those joined through its
 environment variable included) and the recorder run with ``exit_on_finished``, so the launch
 ends when the replay ends (FINISHED, or ABORTED on Ctrl-C). A node that exits with an error
 ends the whole launch at once, the reason naming the node. ``namespace`` moves the whole
@@ -27,7 +27,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from sampex_att_ros.estimators import BUILTIN, estimator_names
+from sampex_att_ros.io.registry import BUILTIN, estimator_names
 from sampex_att_ros.params.node_configs import PlayerConfig
 
 PACKAGE = "sampex_att_ros"

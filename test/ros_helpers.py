@@ -18,7 +18,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from sampex_att_ros.estimators import estimator_names
+from sampex_att_ros.io.registry import estimator_names
 from sampex_att_ros.pipeline.node_process import NodeProcess as _NodeProcess
 
 __all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]

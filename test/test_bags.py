@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader
 
+from sampex_att_ros.core.errors import BagError, MessageDefinitionError
 from sampex_att_ros.io.bags import bag_summary, open_bag_reader, open_bag_writer
-from sampex_att_ros.io.errors import BagError, MessageDefinitionError
 from sampex_att_ros.io.typestore import project_typestore
 
 STORAGES = ["mcap", "sqlite3"]

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from sampex_att_ros.core.config import Config, ConfigError, param
+from sampex_att_ros.core.config_fields import Config, ConfigError, param
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from ros_helpers import REPO
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import stream, streams, topic_types
 from sampex_att_ros.io.telemetry_bag import read_streams

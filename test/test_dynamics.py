@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body
+from sampex_att_ros.core.errors import ScenarioError, SimError
 from sampex_att_ros.core.kit.quat import Quat, Vec3, rot_gei_to_body
 from sampex_att_ros.sim.analytic_env import analytic_environment
 from sampex_att_ros.sim.control import ControlParams
@@ -20,10 +21,9 @@ from sampex_att_ros.sim.dynamics import (
     rotational_kinetic_energy,
     steady_spin_omega,
 )
-from sampex_att_ros.sim.errors import ScenarioError, SimError
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT, SpacecraftParams
 from sampex_att_ros.sim.torques import ExternalTorque, gravity_gradient_torque, magnetic_torque
-from sampex_att_ros.sim.truth import (
+from sampex_att_ros.sim.true_motion import (
     Environment,
     ModeSegment,
     PointingMode,

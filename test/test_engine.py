@@ -11,6 +11,7 @@ from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel, igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei
+from sampex_att_ros.core.errors import SimError
 from sampex_att_ros.core.streams.truth import (
     KIND_COAST,
     KIND_ECLIPSE,
@@ -26,7 +27,6 @@ from sampex_att_ros.sim.engine import (
     simulate,
     truth_field,
 )
-from sampex_att_ros.sim.errors import SimError
 from sampex_att_ros.sim.faults import EphemerisOffset, MfGap, TelemetryGap
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.sensors import FssParams, SensorConfig

@@ -15,7 +15,7 @@ import pytest
 import yaml
 from ros_helpers import REPO, ros_env
 
-from sampex_att_ros.estimators import estimator_names
+from sampex_att_ros.io.registry import estimator_names
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import streams
 
@@ -25,7 +25,7 @@ BAG = REPO / "bags" / "default.mcap"
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", *args], env=ros_env(), cwd=str(REPO),
+    return subprocess.run([sys.executable, "-m", "sampex_att_ros", *args], env=ros_env(), cwd=str(REPO),
                           capture_output=True, text=True, timeout=600, check=False)
 
 

@@ -28,7 +28,7 @@ from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.records import GroundAttitude
 from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.records import AsSets
-from sampex_att_ros.estimators import load_estimator
+from sampex_att_ros.io.registry import load_estimator
 
 #: the ground correction as the registry builds it (Table A1 bound)
 GROUND = load_estimator("ground_correction")

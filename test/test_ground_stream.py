@@ -15,7 +15,7 @@ from sampex_att_ros.core.ground.records import GroundAttitude
 from sampex_att_ros.core.streams.feed import Feed, run_batch
 from sampex_att_ros.core.streams.measurement import Measurement
 from sampex_att_ros.core.streams.merge import take, time_ordered
-from sampex_att_ros.estimators import load_estimator
+from sampex_att_ros.io.registry import load_estimator
 from sampex_att_ros.io.spin_table_file import load_spin_table
 from sampex_att_ros.sim.engine import simulate
 from sampex_att_ros.sim.scenarios import load_scenario

@@ -15,7 +15,7 @@ from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.ground.config import GroundConfig
 from sampex_att_ros.core.ground.correction import GroundCorrection
 from sampex_att_ros.core.streams.feed import run_batch
-from sampex_att_ros.estimators import load_estimator
+from sampex_att_ros.io.registry import load_estimator
 from sampex_att_ros.io.spin_table_file import load_spin_table
 
 #: the ground correction as the registry builds it (Table A1 bound)

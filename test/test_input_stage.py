@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from sampex_att_ros.core.config import Config
+from sampex_att_ros.core.config_fields import Config
 from sampex_att_ros.core.streams.feed import EstimatorSpec, Feed, run_batch
 from sampex_att_ros.core.streams.measurement import LAYOUTS, Measurement, measurement_columns
 from sampex_att_ros.core.streams.ps_interp import PsTrack, interpolate_model

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from ros_helpers import ros_env
 
-from sampex_att_ros.estimators import BUILTIN
+from sampex_att_ros.io.registry import BUILTIN
 
 PREFIX = Path(sys.prefix)
 # every registered estimator is a node; `estimator NAME` is the generic one
@@ -41,7 +41,7 @@ def test_ros2_run_launchers_exist(node: str) -> None:
 
 @pytest.mark.parametrize("node", BUILTIN)
 def test_every_registered_estimator_script_runs_the_generic_node(node: str) -> None:
-    from sampex_att_ros.estimators import load_estimator
+    from sampex_att_ros.io.registry import load_estimator
 
     assert load_estimator(node).name == node
     script = _require(PREFIX / "bin" / node).read_text()

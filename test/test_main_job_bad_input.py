@@ -13,7 +13,7 @@ import pytest
 from ros_helpers import REPO, ros_env
 
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
-from sampex_att_ros.estimators import ENV_VAR
+from sampex_att_ros.io.registry import ENV_VAR
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import TelemetryStreams
@@ -24,7 +24,7 @@ T0 = 710_553_600.0
 
 def _cli(*args: str, env: dict[str, str] | None = None,
          timeout: float = 240) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", *args], env=env or ros_env(),
+    return subprocess.run([sys.executable, "-m", "sampex_att_ros", *args], env=env or ros_env(),
                           cwd=str(REPO), capture_output=True, text=True, timeout=timeout, check=False)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from test_telemetry_bag import RECORD_FIELDS, assert_same_record, synthetic_streams
 
-from sampex_att_ros.io.errors import MdfError
+from sampex_att_ros.core.errors import MdfError
 from sampex_att_ros.io.mdf import iter_mdf_messages, read_mdf, read_mdf_table, write_mdf
 from sampex_att_ros.io.telemetry_bag import write_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import TelemetryStreams, iter_stream_messages

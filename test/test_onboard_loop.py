@@ -24,7 +24,7 @@ from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.engine import SimDay, simulate
-from sampex_att_ros.sim.pointing import (
+from sampex_att_ros.sim.pointing_laws import (
     RAM_CONSTRAINT_DROPPED_T_S,
     PointingMode,
     attitude_from_phase,
@@ -33,7 +33,7 @@ from sampex_att_ros.sim.pointing import (
 )
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.sensors import FssParams
-from sampex_att_ros.sim.truth import ModeSegment, TruthTrajectory
+from sampex_att_ros.sim.true_motion import ModeSegment, TruthTrajectory
 
 KNOWLEDGE_REQUIREMENT_DEG = 2.0  # seed 002 section 2
 FSS_QUANTUM_DEG = FssParams().quantum_deg  # 0.5 deg, seed 002 section 4
@@ -128,7 +128,7 @@ def test_orr_1992_obeys_the_ram_constraint(noon_day: SimDay) -> None:
     ram_true = np.degrees(boresight_angle_to_rad(tr.q_gei_body, v))
     assert np.min(ram_true[tr.acs_solution]) >= 90.0 - KNOWLEDGE_REQUIREMENT_DEG
     # ... where the unconstrained zenith-referenced ORR would come within 90 deg of ram
-    from sampex_att_ros.sim.pointing import orr_phase
+    from sampex_att_ros.sim.pointing_laws import orr_phase
 
     r, _ = propagate(noon_day.scenario.orbit_tle(), tr.t_s)
     free = attitude_from_phase(sun, orr_phase(r, v, sun))
@@ -148,7 +148,7 @@ def test_spinning_continues_in_coast() -> None:
     """Seed 000 section 4: in coast "maneuvers under way ... continued to be carried out,
     including spinning": the ACS propagates its attitude at the spin rate and keeps the
     spin going (both at full spin by the simulator's 1 % definition, truth_modes)."""
-    from sampex_att_ros.sim.pointing import SPIN_RATE_RPS
+    from sampex_att_ros.sim.pointing_laws import SPIN_RATE_RPS
     from sampex_att_ros.sim.truth_modes import TRANSITION_TOLERANCE
 
     day = simulate(load_scenario("spin"), hours=1.5)

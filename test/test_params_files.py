@@ -9,8 +9,8 @@ import sys
 
 from ros_helpers import REPO
 
-from sampex_att_ros.core.config import Config
-from sampex_att_ros.estimators import BUILTIN, load_estimator
+from sampex_att_ros.core.config_fields import Config
+from sampex_att_ros.io.registry import BUILTIN, load_estimator
 from sampex_att_ros.params.files import config_from_params_file, load_params_file
 from sampex_att_ros.params.node_configs import EstimatorNodeConfig, PlayerConfig, RecorderConfig
 

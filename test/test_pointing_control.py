@@ -20,7 +20,7 @@ from sampex_att_ros.sim.control import (
     rod_dipole_prioritised,
 )
 from sampex_att_ros.sim.dynamics import angular_momentum_gei
-from sampex_att_ros.sim.pointing import (
+from sampex_att_ros.sim.pointing_laws import (
     LOW_FIELD_T,
     SPIN_RATE_RPS,
     PhaseSlewLimiter,
@@ -40,7 +40,7 @@ from sampex_att_ros.sim.pointing import (
 )
 from sampex_att_ros.sim.sensors import FssParams
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT
-from sampex_att_ros.sim.truth import (
+from sampex_att_ros.sim.true_motion import (
     Environment,
     ModeSegment,
     PointingMode,
@@ -464,7 +464,7 @@ def test_wheel_torque_limits() -> None:
 
 
 def test_control_params_validation() -> None:
-    from sampex_att_ros.sim.errors import SimError
+    from sampex_att_ros.core.errors import SimError
 
     with pytest.raises(SimError, match="pitch_bandwidth_rps"):
         ControlParams(pitch_bandwidth_rps=-1.0)

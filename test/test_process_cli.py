@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.core.acs.config import AcsConfig, AcsConfigError
 from sampex_att_ros.core.acs.stream import acs_from_streams
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples

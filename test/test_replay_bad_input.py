@@ -256,7 +256,7 @@ from dataclasses import dataclass
 
 import rclpy
 from rclpy.parameter import Parameter
-from sampex_att_ros.core.config import Config, param
+from sampex_att_ros.core.config_fields import Config, param
 from sampex_att_ros.nodes.common import ProjectNode
 
 

@@ -17,8 +17,8 @@ from replay_bags import make_replay_bag
 from ros_helpers import REPO, GraphClient, NodeProcess, ros_env
 from test_replay_roundtrip import _load
 
-from sampex_att_ros.estimators import BUILTIN
 from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
+from sampex_att_ros.io.registry import BUILTIN
 from sampex_att_ros.io.typestore import project_typestore
 
 pytestmark = pytest.mark.ros

@@ -8,8 +8,8 @@ import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
 from test_telemetry_bag import synthetic_streams
 
+from sampex_att_ros.core.errors import BagError
 from sampex_att_ros.io.bags import open_bag_reader
-from sampex_att_ros.io.errors import BagError
 from sampex_att_ros.io.mdf import iter_mdf_messages, write_mdf
 from sampex_att_ros.io.sources import MdfSource, is_mdf_directory, open_source
 from sampex_att_ros.io.typestore import project_typestore

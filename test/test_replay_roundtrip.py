@@ -130,7 +130,7 @@ def test_replay_command_records_every_input_message(tmp_path: Path) -> None:
         [
             sys.executable,
             "-m",
-            "sampex_att_ros.cli",
+            "sampex_att_ros.commands.cli",
             "replay",
             str(src),
             "--out",
@@ -155,7 +155,7 @@ def test_replay_command_records_every_input_message(tmp_path: Path) -> None:
     assert (out / "logs" / "player.log").exists()
     # A second run refuses to overwrite DIR/bag before starting anything.
     again = subprocess.run(
-        [sys.executable, "-m", "sampex_att_ros.cli", "replay", str(src), "--out", str(out)],
+        [sys.executable, "-m", "sampex_att_ros", "replay", str(src), "--out", str(out)],
         env=ros_env(),
         cwd=str(REPO),
         capture_output=True,

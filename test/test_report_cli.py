@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.core.acs.records import AcsStatusSamples
 from sampex_att_ros.core.streams.records import AsSets
 from sampex_att_ros.core.streams.truth import TruthSamples

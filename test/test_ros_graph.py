@@ -23,7 +23,7 @@ BAG = REPO / "bags" / "default.mcap"
 
 
 def _replay(out: Path, env: dict[str, str], *extra: str) -> subprocess.Popen[str]:
-    cmd = [sys.executable, "-m", "sampex_att_ros.cli", "replay", str(BAG), "--out", str(out),
+    cmd = [sys.executable, "-m", "sampex_att_ros", "replay", str(BAG), "--out", str(out),
            "--nodes", "player,acs_triad,ground_correction,recorder", *extra]
     return subprocess.Popen(cmd, env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
@@ -124,7 +124,7 @@ def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_pat
 
 
 def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
-    from sampex_att_ros.cli import main as cli
+    from sampex_att_ros.commands.cli import main as cli
 
     bag = tmp_path / "day"
     assert cli(["simulate", "--scenario", "orr_nominal", "--hours", "8", "--out", str(bag)]) == 0
@@ -149,7 +149,7 @@ def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
 def test_shipped_params_files_apply_under_a_namespace(tmp_path: Path) -> None:
     """config/*.yaml are keyed /**/<node>: a node moved into a namespace still takes its file
     (the player's wait_for, which differs from the code default, shows it)."""
-    from sampex_att_ros.estimators import BUILTIN
+    from sampex_att_ros.io.registry import BUILTIN
 
     env = ros_env()
     play = NodeProcess("player", ["-r", "__ns:=/satx", "--params-file", str(REPO / "config" / "player.yaml"),

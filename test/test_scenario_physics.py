@@ -19,7 +19,7 @@ from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.sim.control import spin_wheel_reference
 from sampex_att_ros.sim.dynamics import angular_momentum_gei, steady_spin_omega
 from sampex_att_ros.sim.engine import SimDay, simulate
-from sampex_att_ros.sim.pointing import (
+from sampex_att_ros.sim.pointing_laws import (
     SPIN_RATE_RPS,
     PointingMode,
     attitude_from_phase,

@@ -9,7 +9,7 @@ import yaml
 
 from sampex_att_ros.core.astro.ephemeris import synthetic_sampex_tle
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel
-from sampex_att_ros.sim.errors import ScenarioError
+from sampex_att_ros.core.errors import ScenarioError
 from sampex_att_ros.sim.faults import EphemerisOffset, MfGap, TelemetryGap
 from sampex_att_ros.sim.scenarios import load_scenario, scenario_dir, scenario_names
 

@@ -288,7 +288,7 @@ def test_ps_phase_is_the_first_rs_stamp_modulo_6() -> None:
 def test_unknown_table_a1_row_is_refused_with_the_rows() -> None:
     import yaml  # type: ignore[import-untyped]
 
-    from sampex_att_ros.sim.errors import ScenarioError
+    from sampex_att_ros.core.errors import ScenarioError
     from sampex_att_ros.sim.scenarios import parse_scenario, scenario_dir
 
     data = yaml.safe_load((scenario_dir() / "spin_up.yaml").read_text())

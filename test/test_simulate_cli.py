@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from test_telemetry_bag import RECORD_FIELDS, assert_same_record
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.io.mdf import read_mdf
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS
@@ -138,7 +138,7 @@ def test_failed_mdf_write_removes_the_bag_and_the_new_directory(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import sampex_att_ros.pipeline.simulate as simulate_module
-    from sampex_att_ros.io.errors import MdfError
+    from sampex_att_ros.core.errors import MdfError
 
     def broken(directory: Path, streams: object) -> list[Path]:
         raise MdfError(f"MDF directory {directory}: disk full")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sampex_att_ros.core.acs.records import AcsStatusSamples
+from sampex_att_ros.core.errors import BagError
 from sampex_att_ros.core.streams.records import (
     AsSets,
     FssSamples,
@@ -21,7 +22,6 @@ from sampex_att_ros.core.streams.records import (
 )
 from sampex_att_ros.io import convert as cv
 from sampex_att_ros.io.bags import open_bag_reader
-from sampex_att_ros.io.errors import BagError
 from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS, TelemetryStreams

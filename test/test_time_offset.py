@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from offset_days import offset_day, reentry_year_tle
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.ground.time_offset import (
     TimeOffsetError,

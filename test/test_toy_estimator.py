@@ -22,9 +22,9 @@ import pytest
 from ros_helpers import REPO, ros_env
 from toy_estimator import MSGTYPE, TOPIC, TOY
 
-from sampex_att_ros.cli import main
+from sampex_att_ros.commands.cli import main
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
-from sampex_att_ros.estimators import BUILTIN, ENV_VAR, EstimatorLoadError, Registration, ReportNeeds
+from sampex_att_ros.io.registry import BUILTIN, ENV_VAR, EstimatorLoadError, Registration, ReportNeeds
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import read_streams, write_telemetry_bag
@@ -44,7 +44,7 @@ def _env() -> dict[str, str]:
 
 
 def _cli(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "sampex_att_ros.cli", *args], env=env, cwd=str(REPO),
+    return subprocess.run([sys.executable, "-m", "sampex_att_ros", *args], env=env, cwd=str(REPO),
                           capture_output=True, text=True, timeout=240, check=False)
 
 

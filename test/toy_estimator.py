@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from sampex_att_ros.core.arrays import FloatArray
-from sampex_att_ros.core.config import Config, param
+from sampex_att_ros.core.config_fields import Config, param
 from sampex_att_ros.core.streams.feed import EstimatorSpec
-from sampex_att_ros.estimators import OutputStream, Registration, ReportNeeds
 from sampex_att_ros.io.convert import BODY_FRAME, MessageBuilder
+from sampex_att_ros.io.registry import OutputStream, Registration, ReportNeeds
 from sampex_att_ros.io.timestamps import ns_to_t_s, stamp_ns, t_s_to_ns
 
 TOPIC = "/toy/field_direction"

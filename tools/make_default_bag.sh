@@ -10,7 +10,7 @@ HOURS=${HOURS:-2}
 OUT=bags/default.mcap
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-.venv/bin/python -m sampex_att_ros.cli simulate --scenario "$SCENARIO" --hours "$HOURS" --out "$tmp/default"
+.venv/bin/python -m sampex_att_ros simulate --scenario "$SCENARIO" --hours "$HOURS" --out "$tmp/default"
 mkdir -p bags
 mv -f "$tmp/default/default.mcap" "$OUT"
 echo "[make_default_bag] wrote $OUT ($(du -h "$OUT" | cut -f1)) from scenario $SCENARIO, $HOURS h"

@@ -33,9 +33,9 @@ import yaml  # type: ignore[import-untyped]
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from sampex_att_ros.core.config import Config  # noqa: E402
+from sampex_att_ros.core.config_fields import Config  # noqa: E402
 from sampex_att_ros.core.streams.feed import EstimatorSpec  # noqa: E402
-from sampex_att_ros.estimators import BUILTIN, load_estimator  # noqa: E402
+from sampex_att_ros.io.registry import BUILTIN, load_estimator  # noqa: E402
 from sampex_att_ros.params.node_configs import (  # noqa: E402
     EstimatorNodeConfig,
     PlayerConfig,

@@ -57,7 +57,7 @@ def parse_sets(items: list[str]) -> dict[str, dict[str, Any]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..estimators import load_all, load_estimator
+    from ..io.registry import load_all, load_estimator
     from ..io.sources import open_source
     from ..pipeline.process import configs_from_params_files, process_bag, refuse_existing
 

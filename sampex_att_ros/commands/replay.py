@@ -1,6 +1,6 @@
 """``sampex-att replay SOURCE --out DIR``: the node graph over a bag or MDF directory, recorded.
 
-Starts the player, every estimator of the registry (:mod:`sampex_att_ros.estimators`;
+Starts the player, every estimator of the registry (:mod:`sampex_att_ros.io.registry`;
 ``--nodes`` selects) and the recorder as separate processes, each in its own session,
 with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one, and
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
@@ -43,7 +43,7 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> None:
-    from ..estimators import estimator_names
+    from ..io.registry import estimator_names
 
     p = sub.add_parser(
         "replay",
@@ -82,7 +82,7 @@ def add_parser(sub: Any) -> None:
 
 
 def _select(nodes: str | None) -> list[str]:
-    from ..estimators import estimator_names, load_estimator
+    from ..io.registry import estimator_names, load_estimator
 
     registered = estimator_names()
     if nodes is None:
@@ -102,7 +102,7 @@ def _select(nodes: str | None) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..estimators import load_estimator
+    from ..io.registry import load_estimator
     from ..pipeline.replay import GraphRun, keep_recording, plan_replay, replay_outcome
 
     names = _select(args.nodes)

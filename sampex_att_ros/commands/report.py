@@ -1,8 +1,8 @@
 """``sampex-att report DIR [--json]``: what a replay recorded, scored against truth.
 
 Reads the bag DIR/bag (as ``sampex-att replay BAG --out DIR`` leaves it) and prints the
-messages per topic and a section per registered estimator (:mod:`sampex_att_ros.estimators`),
-drawn from what its registration declares (:class:`~sampex_att_ros.estimators.ReportNeeds`):
+messages per topic and a section per registered estimator (:mod:`sampex_att_ros.io.registry`),
+drawn from what its registration declares (:class:`~sampex_att_ros.io.registry.ReportNeeds`):
 its outputs with their message counts; the fraction of a declared coast flag (the onboard
 ACS's /acs/status) and its reasons; and, when the bag holds truth (/truth/state, simulated
 days), the attitude error of its declared attitude output, and of the recorded AS sets
@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 import yaml  # type: ignore[import-untyped]
 
+from ..core.errors import SampexAttError
 from ..core.scoring import AttitudeScore, coast_fraction
-from ..errors import SampexAttError
-from ..estimators import Registration
+from ..io.registry import Registration
 from ..io.streams import stream
 from .report_data import ReportData, field, fmt, read_report_data, score, score_recorded, true_pitch_rad, utc
 from .report_html import write_html

@@ -1,10 +1,10 @@
 """What ``sampex-att report`` reads of a bag, and the scores both its pages show.
 
 :func:`read_report_data` reads the truth, the PS sets, the recorded AS sets and every output
-of every registered estimator (:mod:`sampex_att_ros.estimators`) from a bag; the report's
+of every registered estimator (:mod:`sampex_att_ros.io.registry`) from a bag; the report's
 text (:mod:`.report`) and its HTML page (:mod:`.report_html`) draw from that
 :class:`ReportData`, each estimator's section from what its registration declares
-(:class:`~sampex_att_ros.estimators.ReportNeeds`).  Fields of an output are named
+(:class:`~sampex_att_ros.io.registry.ReportNeeds`).  Fields of an output are named
 ``"stream.field"`` there.  Times ``t_s`` are UTC seconds; quaternions ``q_gei_body`` (N, 4)
 ROS order (x, y, z, w), sampex_body in gei.
 """
@@ -20,7 +20,7 @@ import numpy as np
 
 from ..core.ground.pointing import boresight_angles
 from ..core.scoring import AttitudeScore, score_attitude, truth_at
-from ..estimators import Registration, registrations
+from ..io.registry import Registration, registrations
 from ..io.sources import open_source
 from ..io.telemetry_bag import read_streams
 

@@ -1,7 +1,7 @@
 """The HTML page of ``sampex-att report``: one self-contained file, figures as embedded PNG.
 
 Every section is drawn from what each registered estimator declares
-(:class:`~sampex_att_ros.estimators.ReportNeeds`), only when its streams are in the bag:
+(:class:`~sampex_att_ros.io.registry.ReportNeeds`), only when its streams are in the bag:
 
 1. attitude error against time of every estimator with an attitude output, coast (each
    declared coast flag; without one, the truth's onboard coast) and eclipse shaded;

@@ -1,16 +1,36 @@
-"""Exceptions of ``sampex_att_ros.core``: all derive from :class:`SampexAttError`."""
+"""The project's exceptions, in one place: every error raised on bad input derives from
+:class:`SampexAttError`, and its message names the file, topic, field or parameter at fault.
+
+The classes are grouped by where the input comes from (a core algorithm's arguments, files
+and messages, node parameters, the simulator's scenarios); each layer raises its own
+group and catches the root.  This module imports nothing, so every layer may use it.
+"""
 
 from __future__ import annotations
 
-from sampex_att_ros.errors import SampexAttError
-
 __all__ = [
+    "BagError",
     "CoreError",
     "EphemerisError",
     "FieldModelError",
+    "IoError",
+    "MdfError",
+    "MessageDefinitionError",
+    "NodeStartError",
+    "ParameterError",
+    "SampexAttError",
+    "ScenarioError",
+    "SimError",
     "TimeError",
     "TleError",
 ]
+
+
+class SampexAttError(Exception):
+    """Bad input or configuration; the message names the file, topic, field or parameter."""
+
+
+# -- core: the arguments of an algorithm ------------------------------------------------
 
 
 class CoreError(SampexAttError, ValueError):
@@ -31,3 +51,44 @@ class EphemerisError(CoreError):
 
 class FieldModelError(CoreError):
     """A magnetic field model cannot be evaluated (e.g. date outside its coefficients)."""
+
+
+# -- io: files and messages --------------------------------------------------------------
+
+
+class IoError(SampexAttError):
+    """Bad file or message input (base of the io errors); the message names the file or topic."""
+
+
+class MessageDefinitionError(IoError):
+    """A message type has no definition, or its definition does not parse."""
+
+
+class BagError(IoError):
+    """A bag is missing, unreadable, truncated, or would be overwritten."""
+
+
+class MdfError(IoError):
+    """An MDF-style set table is missing, malformed, or would be overwritten."""
+
+
+# -- nodes: parameters and start-up -----------------------------------------------------
+
+
+class ParameterError(SampexAttError):
+    """A node parameter has a bad value; the message names the parameter."""
+
+
+class NodeStartError(SampexAttError):
+    """A node cannot start (missing input, unknown type, ...); the message names what."""
+
+
+# -- sim: the simulator's inputs ---------------------------------------------------------
+
+
+class SimError(SampexAttError):
+    """Bad simulator input: an environment array, a parameter or an initial state."""
+
+
+class ScenarioError(SimError):
+    """A scenario or its mode schedule is inconsistent (unknown mode, unsorted segments...)."""

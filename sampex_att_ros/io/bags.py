@@ -20,8 +20,8 @@ Writing::
         bag.write("/sampex/tam", t_ns, cdr_bytes_or_message_object)
 
 Every failure (missing, corrupt or truncated bag, a path that would be
-overwritten, an unknown type) raises :class:`~sampex_att_ros.io.errors.BagError`
-or :class:`~sampex_att_ros.io.errors.MessageDefinitionError` naming the path,
+overwritten, an unknown type) raises :class:`~sampex_att_ros.core.errors.BagError`
+or :class:`~sampex_att_ros.core.errors.MessageDefinitionError` naming the path,
 topic or type and the cause. A writer always closes a readable bag, also when
 the ``with`` block ends with an exception.
 """
@@ -38,7 +38,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from .errors import BagError, MessageDefinitionError
+from ..core.errors import BagError, MessageDefinitionError
 from .typestore import CUSTOM_PACKAGE, project_typestore
 
 __all__ = [

@@ -3,7 +3,7 @@ built-in estimators.
 
 The stream table (:mod:`sampex_att_ros.io.streams`) names each stream once: topic,
 message type, record type and its two functions (those of an estimator output as
-``module:function`` in its registration, :mod:`sampex_att_ros.estimators`, so an estimator
+``module:function`` in its registration, :mod:`sampex_att_ros.io.registry`, so an estimator
 outside the package brings its own).  Call them through it:
 ``stream("fss").to_messages(record, types=...)`` and ``stream("fss").from_messages(msgs)``.
 

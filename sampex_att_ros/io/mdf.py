@@ -46,8 +46,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.astro.timescale import SECONDS_PER_DAY
+from ..core.errors import MdfError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
-from .errors import MdfError
 from .telemetry_streams import TelemetryStreams, iter_stream_messages
 
 __all__ = [

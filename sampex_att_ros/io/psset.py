@@ -30,7 +30,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from ..core.astro.timescale import ydoy_from_utc
-from .errors import IoError
+from ..core.errors import IoError
 
 __all__ = [
     "BEGIN_DATA",

@@ -20,8 +20,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Protocol
 
+from ..core.errors import BagError
 from .bags import BagMessage, TopicInfo, open_bag_reader
-from .errors import BagError
 from .mdf import MDF_FILE_RE, iter_mdf_messages, read_mdf_metadata
 from .typestore import project_typestore
 

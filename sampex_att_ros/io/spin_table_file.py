@@ -8,7 +8,7 @@ import yaml  # type: ignore[import-untyped]
 
 from ..core.errors import CoreError
 from ..core.ground.spin_rates import SpinTable, spin_table_from_rows
-from ..resources import config_path
+from .resources import config_path
 
 __all__ = ["DEFAULT_SPIN_TABLE", "load_spin_table"]
 

@@ -8,8 +8,8 @@ publishers all read it (:func:`stream`, :func:`stream_of_topic`, :func:`streams`
 Roles: ``telemetry`` (what the spacecraft sent and the ground computed: the player's
 inputs), ``truth`` (simulated days only), both rows of :data:`INPUT_STREAMS` here with their
 converters in :mod:`sampex_att_ros.io.convert`; and ``estimate``: the outputs of the
-estimators, each row derived from the :class:`~sampex_att_ros.estimators.OutputStream` its
-registry entry declares (:mod:`sampex_att_ros.estimators`; those joined through its
+estimators, each row derived from the :class:`~sampex_att_ros.io.registry.OutputStream` its
+registry entry declares (:mod:`sampex_att_ros.io.registry`; those joined through its
 environment variable included), so an estimator's topics and message types are stated
 once, in its registration.
 """
@@ -23,11 +23,11 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from ..core.errors import BagError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
-from ..estimators import ENV_VAR, EstimatorLoadError, Registration, registrations, resolve
 from . import convert as cv
-from .errors import BagError
+from .registry import ENV_VAR, EstimatorLoadError, Registration, registrations, resolve
 from .timestamps import stamp_ns
 
 if TYPE_CHECKING:

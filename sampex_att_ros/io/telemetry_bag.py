@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..core.errors import BagError
 from .bags import open_bag_writer
-from .errors import BagError
 from .sources import Source, open_source
 from .streams import stream
 from .telemetry_streams import STREAM_TOPICS, TelemetryStreams, iter_stream_messages

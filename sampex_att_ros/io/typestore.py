@@ -16,7 +16,7 @@ from typing import Any
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from .errors import MessageDefinitionError
+from ..core.errors import MessageDefinitionError
 
 __all__ = ["CUSTOM_PACKAGE", "custom_msg_dir", "custom_type_names", "project_typestore"]
 

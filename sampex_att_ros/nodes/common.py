@@ -62,11 +62,10 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from ..core.config import Config
-from ..errors import SampexAttError
+from ..core.config_fields import Config
+from ..core.errors import NodeStartError, ParameterError, SampexAttError
 from ..params.files import ParamsFileError, load_params_file, wildcard_names
 from .diag import DIAGNOSTICS_TOPIC, Diagnostics, DiagReport, FaultCounter
-from .errors import NodeStartError, ParameterError
 from .flow import ACK_TOPIC, STATUS_TOPIC, AckReporter, FlowLedger
 from .params import build_config, declare_parameters, parameter_infos, reject_unknown_overrides
 from .qos import (
@@ -278,7 +277,7 @@ def run_node(
     """Init rclpy, build the node, spin until it is done or SIGINT/SIGTERM, close; exit code.
 
     ``-h``/``--help`` (before ``--ros-args``) prints ``help_text()`` and returns 0.
-    Start failures (:class:`~sampex_att_ros.errors.SampexAttError`: bad parameter or
+    Start failures (:class:`~sampex_att_ros.core.errors.SampexAttError`: bad parameter or
     params file, missing bag, unknown type; or rcl refusing the arguments) print one
     line ``<node>: error: ...`` and return 2.
     """

@@ -36,10 +36,10 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..core.errors import SampexAttError
 from ..core.streams.feed import EstimatorSpec, Feed
-from ..errors import SampexAttError
-from ..estimators import load_estimator
 from ..io import convert as cv
+from ..io.registry import load_estimator
 from ..io.streams import output_messages, stream
 from ..params.node_configs import EstimatorNodeConfig
 from .common import (

@@ -1,12 +1,12 @@
 """Node parameters from configuration dataclasses: declared up front, checked at start and on every set.
 
-Every parameter of a node is a field of a :class:`~sampex_att_ros.core.config.Config`
+Every parameter of a node is a field of a :class:`~sampex_att_ros.core.config_fields.Config`
 (an estimator's configuration in core, or a node's own in
 :mod:`sampex_att_ros.params.node_configs`).  :func:`declare_parameters` declares the
 fields of the node's configurations as ROS parameters (type from the field's kind,
 description with the unit, range or choices as ``additional_constraints``, read-only
 unless the field is ``settable``), checks each start value and each later set with the
-field's own :meth:`~sampex_att_ros.core.config.ParamInfo.parse`, and :func:`build_config`
+field's own :meth:`~sampex_att_ros.core.config_fields.ParamInfo.parse`, and :func:`build_config`
 builds a configuration from the values (its cross-field rules).  :func:`reject_unknown_overrides`
 refuses start values (``-p`` or a params file) for names the node does not declare, so a
 misspelled parameter (``rat: 0.0``) is an error rather than silently ignored.
@@ -22,9 +22,9 @@ from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..core.config import Config, ConfigError, ParamInfo
+from ..core.config_fields import Config, ConfigError, ParamInfo
+from ..core.errors import ParameterError
 from ..params.files import is_ros_standard
-from .errors import ParameterError
 
 __all__ = [
     "build_config",

@@ -56,7 +56,7 @@ from rosgraph_msgs.msg import Clock
 from sampex_att_msgs.msg import ReplayAck, ReplayStatus
 from std_srvs.srv import Trigger
 
-from ..io.errors import BagError
+from ..core.errors import BagError
 from ..io.sources import Source, open_source
 from ..params.node_configs import PlayerConfig
 from .bag_time import PlayClock, clock_cdr

@@ -20,8 +20,8 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from ..core.config import Config
-from ..errors import SampexAttError
+from ..core.config_fields import Config
+from ..core.errors import SampexAttError
 from .node_configs import EstimatorNodeConfig
 
 __all__ = [

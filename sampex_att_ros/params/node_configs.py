@@ -2,8 +2,8 @@
 
 :class:`PlayerConfig`, :class:`RecorderConfig` and :class:`EstimatorNodeConfig` (the
 parameters of the generic estimator node beside its estimator's configuration) are
-:class:`~sampex_att_ros.core.config.Config` dataclasses whose fields are declared with
-:func:`~sampex_att_ros.core.config.param`: name, default, unit, range or choices,
+:class:`~sampex_att_ros.core.config_fields.Config` dataclasses whose fields are declared with
+:func:`~sampex_att_ros.core.config_fields.param`: name, default, unit, range or choices,
 description, and whether a node may have it set while it runs (``settable``).  From them
 are derived the nodes' ROS parameter declarations and checks
 (:mod:`sampex_att_ros.nodes.params`), their ``--help``, the shipped ``config/<node>.yaml``
@@ -13,7 +13,7 @@ these without starting ROS.
 
 A node builds its configuration once at start (cross-field rules in ``validate``); a
 ``settable`` parameter set later is checked field by field (:meth:`ParamInfo.parse
-<sampex_att_ros.core.config.ParamInfo.parse>`).
+<sampex_att_ros.core.config_fields.ParamInfo.parse>`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..core.config import Config, ConfigError, param
+from ..core.config_fields import Config, ConfigError, param
 from ..io.bags import STORAGES
 
 __all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "topic_list"]

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..estimators import load_estimator
 from ..io.psset import PsSetError
+from ..io.registry import load_estimator
 from ..io.sources import Source
 from ..io.telemetry_bag import read_streams
 from ..product.export import export_psset

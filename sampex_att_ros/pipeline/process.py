@@ -19,11 +19,11 @@ from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
-from ..core.config import Config
+from ..core.config_fields import Config
+from ..core.errors import BagError
 from ..core.streams.feed import EstimatorSpec, run_batch
-from ..estimators import load_all, load_estimator
 from ..io.bags import open_bag_writer
-from ..io.errors import BagError
+from ..io.registry import load_all, load_estimator
 from ..io.sources import Source
 from ..io.streams import output_messages, stream, stream_of_topic
 from ..io.telemetry_bag import SourceCopy, read_streams

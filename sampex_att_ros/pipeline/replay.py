@@ -24,12 +24,12 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
+from ..core.errors import BagError
 from ..core.streams.feed import EstimatorSpec
 from ..io.bags import TopicInfo
-from ..io.errors import BagError
+from ..io.resources import config_path
 from ..io.sources import Source
 from ..io.streams import stream, stream_of_topic, topic_types
-from ..resources import config_path
 from .node_process import NodeProcess, estimator_process
 from .process import check_inputs
 

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..io.errors import BagError, MdfError
+from ..core.errors import BagError, MdfError
 from ..io.mdf import write_mdf
 from ..io.telemetry_bag import write_telemetry_bag
 from ..io.telemetry_streams import TelemetryStreams

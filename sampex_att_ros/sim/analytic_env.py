@@ -1,4 +1,4 @@
-"""A simple analytic :class:`~sampex_att_ros.sim.truth.Environment` for tests and benchmarks.
+"""A simple analytic :class:`~sampex_att_ros.sim.true_motion.Environment` for tests and benchmarks.
 
 Not SAMPEX's orbit: a circular orbit, a fixed sun and a tilted, Earth-turning centred
 dipole, so that the truth laws can be exercised without the ephemeris and IGRF.
@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .spacecraft import MU_EARTH_M3PS2
-from .truth import Environment
+from .true_motion import Environment
 
 __all__ = ["analytic_environment"]
 

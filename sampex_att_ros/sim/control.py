@@ -60,8 +60,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..core.errors import SimError
 from ..core.kit.quat import Vec3
-from .errors import SimError
 
 __all__ = [
     "ControlParams",

@@ -29,8 +29,8 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
+from ..core.errors import SimError
 from ..core.kit.quat import Mat33, Quat, Vec3, q_dot, rot_body_to_gei, rot_gei_to_body
-from .errors import SimError
 
 __all__ = [
     "angular_momentum_gei",

@@ -69,6 +69,7 @@ from sampex_att_ros.core.streams.records import (
 
 from ..core.arrays import BoolArray, FloatArray, IntArray
 from ..core.astro.timescale import SECONDS_PER_DAY
+from ..core.errors import SimError
 from ..core.streams.truth import (
     KIND_BAD_QUATERNION,
     RsTruth,
@@ -78,7 +79,6 @@ from ..core.streams.truth import (
 from ..io.spin_table_file import load_spin_table
 from .assumed_truth import assumed_truth_record
 from .environment import build_environment, truth_field
-from .errors import SimError
 from .events import (
     as_early_events,
     bad_quaternion_events,
@@ -100,7 +100,7 @@ from .faults import (
 from .flag_labels import flag_label_events, table1_flag_labels
 from .mdf_attitude import RS_MIDPOINT_S, ps_mdf_attitude, rs_mdf_attitude
 from .onboard import onboard_inputs
-from .pointing import PointingMode
+from .pointing_laws import PointingMode
 from .scenarios import Scenario
 from .sensors import SensorConfig, compensate_rods, sample_fss, sample_mta, sample_tam, sample_wheel
 from .spin_schedule import spin_transition_events
@@ -114,7 +114,7 @@ from .telemetry import (
     rs_counts,
     rs_schedule,
 )
-from .truth import ModeSegment, TruthTrajectory, simulate_truth
+from .true_motion import ModeSegment, TruthTrajectory, simulate_truth
 
 __all__ = [
     "PS_MARGIN_S",

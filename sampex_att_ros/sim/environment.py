@@ -22,7 +22,7 @@ from sampex_att_ros.core.astro.geomag import igrf_gei
 from sampex_att_ros.core.astro.sun import sun_direction_gei, sun_distance_m
 
 from ..core.arrays import FloatArray
-from .truth import Environment
+from .true_motion import Environment
 
 if TYPE_CHECKING:
     from .scenarios import Scenario

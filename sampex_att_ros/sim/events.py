@@ -51,7 +51,7 @@ from .faults import (
     ephemeris_offset_s,
 )
 from .scenarios import MODE_NAMES
-from .truth import Environment, TruthTrajectory
+from .true_motion import Environment, TruthTrajectory
 
 __all__ = [
     "FaultIntervals",

@@ -11,7 +11,7 @@ the true attitude drifts away from what the ACS believes, and outside coast it w
 by the TRIAD error (FSS 0.5 deg digitisation, TAM errors, seed 002 section 4).
 
 Per onboard sample (the 1 s grid on which :mod:`.engine` draws the sensors), in the
-truth loop of :mod:`.truth`:
+truth loop of :mod:`.true_motion`:
 
 1. the FSS and TAM readings of the true attitude, from noise drawn beforehand with
    generators that are copies of the ones :func:`.engine.sample_attitude_sensors` then
@@ -48,7 +48,7 @@ truth loop of :mod:`.truth`:
 
 Eclipse (the ACS's own flag, from the PS-set model as the ACS gating uses it) switches
 the torque rods off: "during eclipses when there is no magnetic control" (seed 002
-section 7); :mod:`.truth` applies it.
+section 7); :mod:`.true_motion` applies it.
 """
 
 from __future__ import annotations
@@ -62,6 +62,7 @@ import numpy as np
 from ..core.acs.config import AcsConfig
 from ..core.acs.processor import coast_gated, sun_hold_limit_s
 from ..core.arrays import BoolArray, FloatArray, IntArray
+from ..core.errors import SimError
 from ..core.kit.quat import (
     Quat,
     Vec3,
@@ -75,7 +76,6 @@ from ..core.kit.triad import sun_b_angle_rad, triad
 from ..core.streams.ps_interp import interpolate_ps
 from ..core.streams.records import PsSets
 from .dynamics import inverse_inertia_tuple
-from .errors import SimError
 from .sensors import FssParams, SensorConfig, TamParams
 
 __all__ = ["OnboardAcs", "OnboardEstimatorParams", "OnboardInputs", "onboard_inputs"]
@@ -227,7 +227,7 @@ def _quantize(x: float, step: float) -> float:
 
 
 class OnboardAcs:
-    """The simulated ACS's attitude knowledge, stepped by :func:`.truth.simulate_truth`.
+    """The simulated ACS's attitude knowledge, stepped by :func:`.true_motion.simulate_truth`.
 
     ``inertia_kgm2`` is the spacecraft's inertia; the ACS propagates with its own model of
     it (:meth:`OnboardEstimatorParams.model_inertia`).  After :meth:`update` the

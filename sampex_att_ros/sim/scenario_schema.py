@@ -18,7 +18,7 @@ import numpy as np
 
 from sampex_att_ros.core.errors import CoreError
 
-from .errors import ScenarioError, SimError
+from ..core.errors import ScenarioError, SimError
 from .faults import AsGap, BadQuaternions, EphemerisOffset, Fault, MfGap, TelemetryGap
 from .sensors import FssParams, MtaParams, SensorConfig, TamParams, WheelParams
 from .telemetry import RsCountModel, TelemetryParams

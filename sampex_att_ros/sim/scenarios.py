@@ -54,9 +54,10 @@ from sampex_att_ros.core.astro.geomag import OnboardFieldModel
 from sampex_att_ros.core.astro.timescale import SECONDS_PER_DAY, decimal_year, utc_from_ydoy
 from sampex_att_ros.core.errors import CoreError, TleError
 
-from ..resources import config_path
+from ..core.errors import ScenarioError
+from ..io.resources import config_path
+from ..io.spin_table_file import load_spin_table
 from .control import ControlParams
-from .errors import ScenarioError
 from .faults import Fault
 from .scenario_schema import ScenarioReader, read_acs, read_faults, read_sensors, read_telemetry
 from .sensors import SensorConfig
@@ -308,8 +309,6 @@ def _spin_transition(
     ctx: ScenarioReader, value: Any, t0: float, duration_s: float
 ) -> tuple[list[dict[str, Any]], SpinTransitionSpec]:
     """Mode segments of a ``spin_transition`` section from the shipped Table A1."""
-    from ..io.spin_table_file import load_spin_table  # the table file is read by io
-
     where = "spin_transition"
     data = ctx.mapping(value, where)
     keys = {"table_a1_row", "transition", "non_spin_mode", "spin_rate_rps"}

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import SimError
+from ..core.errors import SimError
 
 __all__ = ["DEFAULT_SPACECRAFT", "MU_EARTH_M3PS2", "SpacecraftParams"]
 

@@ -21,9 +21,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..core.errors import ScenarioError
 from ..core.ground.spin_rates import SpinTable, SpinTransition
 from ..core.streams.truth import KIND_SPIN_TRANSITION, SimEvent
-from .errors import ScenarioError
 
 __all__ = ["SpinTransitionSpec", "find_row", "spin_transition_events", "table_a1_segments"]
 

@@ -19,9 +19,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
+from ..core.errors import ScenarioError
 from .dynamics import steady_spin_omega
-from .errors import ScenarioError
-from .pointing import VIABLE_RATE_FRACTION, PointingMode, apply_ram_avoidance, ram_viable_arcs
+from .pointing_laws import VIABLE_RATE_FRACTION, PointingMode, apply_ram_avoidance, ram_viable_arcs
 
 __all__ = [
     "NON_SPIN_MODES",
@@ -129,9 +129,9 @@ def ram_arcs_by_segment(
     max_step_rad: float,
     margin_rad: float,
 ) -> tuple[FloatArray, FloatArray]:
-    """Look-ahead arcs ``(lo, hi)`` (N,) of :func:`.pointing.ram_viable_arcs` computed
+    """Look-ahead arcs ``(lo, hi)`` (N,) of :func:`.pointing_laws.ram_viable_arcs` computed
     separately over each segment with the ram constraint (``seg_ram[i]`` for segment i;
-    ``seg_of``: segment index per sample), at :data:`.pointing.VIABLE_RATE_FRACTION` of the
+    ``seg_of``: segment index per sample), at :data:`.pointing_laws.VIABLE_RATE_FRACTION` of the
     per-step limit; zeros elsewhere."""
     lo = np.zeros(phi_ram.shape[0])
     hi = np.zeros(phi_ram.shape[0])

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from sampex_att_ros.core.config import Config, ConfigError, param
+from sampex_att_ros.core.config_fields import Config, ConfigError, param
 from sampex_att_ros.core.streams.ps_interp import DEFAULT_PS_MAX_GAP_S
 from sampex_att_ros.core.streams.stamps import DEFAULT_MAX_TIME_JUMP_S
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..config import Config, ConfigError, param
+from ..config_fields import Config, ConfigError, param
 
 __all__ = ["ALGORITHMS", "GroundConfig"]
 

@@ -72,7 +72,7 @@ from ..astro.eclipse import in_eclipse
 from ..astro.ephemeris import geodetic_from_gei
 from ..astro.geomag import OnboardFieldModel, igrf_gei
 from ..astro.sun import sun_distance_m
-from ..config import Config, param
+from ..config_fields import Config, param
 from ..errors import CoreError
 from ..streams.records import MtaSamples, PsSets, TamSamples
 

@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sampex_att_ros.core.config import Config, ConfigError, param
+from sampex_att_ros.core.config_fields import Config, ConfigError, param
 
 __all__ = ["INITIALISERS", "MODES", "REINIT_CHOICES", "RtsfConfig"]
 

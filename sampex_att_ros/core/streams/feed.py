@@ -3,7 +3,7 @@
 After robot_localization (a filter core that knows nothing of ROS, fed a time-ordered
 queue of neutral ``Measurement`` records; it predicts to each measurement's time and
 corrects with it) and Basilisk's pure filter steps.  An estimator is a plain object
-built from its configuration (one frozen :class:`~sampex_att_ros.core.config.Config`
+built from its configuration (one frozen :class:`~sampex_att_ros.core.config_fields.Config`
 dataclass) and declared once by an :class:`EstimatorSpec`: its name (the node and
 executable), input and output stream names, configuration class, constructor and
 delivery ``ordering``:
@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from ..arrays import FloatArray
-from ..config import Config
+from ..config_fields import Config
 from .measurement import LAYOUTS, Layout, Measurement, measurement_columns
 from .records import record_columns
 from .sync import Synchroniser
@@ -113,7 +113,7 @@ class EstimatorSpec:
     when given, picks the inputs a configuration uses among ``inputs`` (e.g. the
     recorded or the regenerated AS sets); ``needs`` names shipped data the build takes
     beyond the config (e.g. ``"spin_table"``), which the registry
-    (sampex_att_ros/estimators.py) loads and binds: core reads no file.
+    (sampex_att_ros/io/registry.py) loads and binds: core reads no file.
     """
 
     name: str

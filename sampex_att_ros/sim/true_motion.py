@@ -15,9 +15,9 @@ Per step k (state at t_k, commands held on [t_k, t_k+1)):
    attitude and rate the control laws use; the body sunline is the FSS's, the body field
    the compensated TAM's.  Without ``onboard`` the laws use the truth (perfect knowledge:
    the tests of the laws themselves);
-2. target about +Y (:mod:`.pointing`): the slew- and acceleration-limited ORR / MORR phase
-   at t_k+1 (:class:`.pointing.PhaseSlewLimiter`, starting from the ACS's phase and rate at
-   the segment start), through the look-ahead arcs of :func:`.pointing.ram_viable_arcs`
+2. target about +Y (:mod:`.pointing_laws`): the slew- and acceleration-limited ORR / MORR phase
+   at t_k+1 (:class:`.pointing_laws.PhaseSlewLimiter`, starting from the ACS's phase and rate at
+   the segment start), through the look-ahead arcs of :func:`.pointing_laws.ram_viable_arcs`
    where the ram constraint applies (:meth:`ModeSegment.ram_constrained`: MORR_RAM, and
    ORR before late 1996, seed 000 section 1), followed by the wheel with rate and
    acceleration feed-forward, or the spin-rate profile (1 rpm, linear ramps over
@@ -64,6 +64,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
+from ..core.errors import ScenarioError, SimError
 from ..core.kit.quat import Quat, Vec3, rot_body_to_gei, rot_gei_to_body
 from .control import (
     ControlParams,
@@ -78,9 +79,8 @@ from .control import (
     wheel_speed_hold_torque,
 )
 from .dynamics import angular_momentum_gei, inverse_inertia_tuple, omega_from_momentum, rk4_step
-from .errors import ScenarioError, SimError
 from .onboard import OnboardAcs, OnboardInputs
-from .pointing import (
+from .pointing_laws import (
     SPIN_RATE_RPS,
     PhaseSlewLimiter,
     PointingMode,
@@ -197,7 +197,7 @@ class ModeSegment:
     def ram_constrained(self) -> bool:
         """The ram constraint applies: as set, else MORR_RAM always, MORR_NORAM never, ORR
         and SUN_ACQUISITION (which hands over to ORR) while the constraint programmed
-        before launch was in force (:func:`.pointing.ram_constraint_in_force`)."""
+        before launch was in force (:func:`.pointing_laws.ram_constraint_in_force`)."""
         if self.ram_avoidance is not None:
             return bool(self.ram_avoidance)
         if self.mode == PointingMode.MORR_RAM:

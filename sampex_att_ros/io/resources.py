@@ -18,7 +18,7 @@ def config_path(*parts: str) -> Path:
     returned, so an error about it names the file that was expected.
     """
     here = Path(__file__).resolve()
-    candidates = [here.parents[1] / "config" / Path(*parts)]
+    candidates = [here.parents[2] / "config" / Path(*parts)]
     candidates += [p / "share" / "sampex_att_ros" / "config" / Path(*parts) for p in here.parents]
     for c in candidates:
         if c.exists():

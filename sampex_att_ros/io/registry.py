@@ -29,10 +29,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
-from .errors import SampexAttError
+from ..core.errors import SampexAttError
 
 if TYPE_CHECKING:
-    from .core.streams.feed import EstimatorSpec
+    from ..core.streams.feed import EstimatorSpec
 
 __all__ = [
     "BUILTIN",
@@ -52,9 +52,9 @@ __all__ = [
 
 #: Built-in estimators, in graph start order: name -> "module:attribute" of its Registration.
 BUILTIN: dict[str, str] = {
-    "acs_triad": "sampex_att_ros.estimators:ACS_TRIAD",
-    "rtsf": "sampex_att_ros.estimators:RTSF",
-    "ground_correction": "sampex_att_ros.estimators:GROUND_CORRECTION",
+    "acs_triad": "sampex_att_ros.io.registry:ACS_TRIAD",
+    "rtsf": "sampex_att_ros.io.registry:RTSF",
+    "ground_correction": "sampex_att_ros.io.registry:GROUND_CORRECTION",
 }
 
 #: Shipped data a spec's build takes (``EstimatorSpec.needs``): name -> "module:attribute"
@@ -264,7 +264,7 @@ def registrations() -> dict[str, Registration]:
 
 def load_estimator(name: str) -> EstimatorSpec:
     """The core spec of estimator ``name`` (named ``name``, its outputs those of its entry)."""
-    from .core.streams.feed import EstimatorSpec  # the registry itself stays light to import
+    from ..core.streams.feed import EstimatorSpec  # the registry itself stays light to import
 
     reg = load_registration(name)
     spec = resolve(reg.spec, what=f"estimator {name}")

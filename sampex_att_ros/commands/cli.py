@@ -12,7 +12,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from .errors import SampexAttError
+from ..core.errors import SampexAttError
 
 __all__ = ["main"]
 

@@ -66,7 +66,7 @@ from scipy.spatial.transform import Rotation
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack, normalize, q_from_attitude_matrix
-from .errors import SimError
+from ..core.errors import SimError
 
 __all__ = [
     "LOW_FIELD_T",
