@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -160,7 +161,7 @@ def test_nan_in_any_field_is_counted(stream: str, field: str, spin: bool) -> Non
     rec = s[stream]
     arr = getattr(rec, field).copy()
     arr[5:8] = np.nan
-    s[stream] = type(rec)(**{**{f: getattr(rec, f) for f in rec.__dataclass_fields__}, field: arr})
+    s[stream] = type(rec)(**{**{f.name: getattr(rec, f.name) for f in fields(rec)}, field: arr})
     g, counters = run_batch(GROUND, s)
     if field == "t_s":   # dropped by the input stage's stamp check
         assert counters[f"{stream}_dropped_bad_stamp"] == 3

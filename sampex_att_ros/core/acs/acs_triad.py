@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..streams.feed import EstimatorSpec
-from ..streams.records import AsSets, concat_records
+from ..streams.records import AsSets
 from .config import AcsConfig
 from .processor import AcsOutput
 from .records import AcsStatusSamples
@@ -65,8 +65,8 @@ class AcsEstimator:
 
 def _concat(name: str, parts: list[Any]) -> Any:
     if name == "acs_attitude":
-        return concat_records(AsSets, parts or [AcsOutput.empty().as_sets()])
-    return concat_records(AcsStatusSamples, parts or [acs_status_samples(AcsOutput.empty())])
+        return AsSets.concat(parts)
+    return AcsStatusSamples.concat(parts)
 
 
 ACS_TRIAD = EstimatorSpec(

@@ -42,8 +42,8 @@ counted in :attr:`AcsProcessor.counters`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
-from typing import Any
+from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,7 +62,7 @@ from sampex_att_ros.core.arrays import BoolArray, FloatArray
 from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.kit.triad import sun_b_angle_rad, triad_q
 from sampex_att_ros.core.streams.ps_interp import increasing_mask
-from sampex_att_ros.core.streams.records import AsSets
+from sampex_att_ros.core.streams.records import AsSets, Shapes, _Stream
 from sampex_att_ros.core.streams.stamps import TIME_JUMP, StampFilter
 
 __all__ = [
@@ -78,7 +78,7 @@ SUN_B_REASONS = (REASON_SUN_B_SUNLIT, REASON_SUN_B_ECLIPSE)
 
 
 @dataclass(frozen=True)
-class AcsOutput:
+class AcsOutput(_Stream):
     """ACS result per TAM sample (N rows, aligned with the input).
 
     ``q_gei_body`` (N, 4) (x, y, z, w), NaN rows where there is no solution;
@@ -102,16 +102,7 @@ class AcsOutput:
     dropped: BoolArray
     sun_measured: BoolArray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
-    def __post_init__(self) -> None:
-        n = int(self.t_s.shape[0])
-        if self.sun_measured.shape != (n,):
-            if self.sun_measured.size:
-                raise CoreError(
-                    f"AcsOutput.sun_measured: expected shape ({n},), got {self.sun_measured.shape}")
-            object.__setattr__(self, "sun_measured", np.zeros(n, dtype=bool))
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,)}
 
     @property
     def coast_sun_b(self) -> BoolArray:
@@ -121,24 +112,6 @@ class AcsOutput:
     def as_sets(self) -> AsSets:
         """The emitted quaternions as AS sets."""
         return AsSets(t_s=self.t_s[self.emit].copy(), q_gei_body=self.q_gei_body[self.emit].copy())
-
-    @classmethod
-    def empty(cls) -> AcsOutput:
-        return cls.concat([])
-
-    @classmethod
-    def concat(cls, parts: list[AcsOutput]) -> AcsOutput:
-        """Rows of several outputs, in order."""
-        shapes = {"q_gei_body": (0, 4)}
-        kwargs: dict[str, Any] = {}
-        dtypes = {"reason": np.uint8, "coast": bool, "in_eclipse": bool, "emit": bool,
-                  "spin": bool, "dropped": bool, "sun_measured": bool}
-        for f in fields(cls):
-            if parts:
-                kwargs[f.name] = np.concatenate([getattr(p, f.name) for p in parts])
-            else:
-                kwargs[f.name] = np.zeros(shapes.get(f.name, (0,)), dtype=dtypes.get(f.name, float))
-        return cls(**kwargs)
 
 
 def sun_hold_limit_s(in_eclipse: ArrayLike, config: AcsConfig) -> FloatArray:

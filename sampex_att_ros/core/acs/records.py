@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..arrays import BoolArray, FloatArray
-from ..streams.records import _check, _Stream
+from ..streams.records import _Stream
 
 __all__ = ["AcsStatusSamples"]
 
@@ -25,6 +25,3 @@ class AcsStatusSamples(_Stream):
     sun_b_angle_rad: FloatArray
     in_eclipse: BoolArray
     sun_measured: BoolArray
-
-    def __post_init__(self) -> None:
-        _check(self)

@@ -98,8 +98,7 @@ from .records import (
 from .spin import RsStraightener, spin_attitude, spin_propagate, sunline_off_axis_rad
 from .spin_rates import SpinTable
 
-__all__ = ["GROUND_CORRECTION", "INPUTS", "OUTPUT", "GroundCorrection", "build_ground_correction",
-           "concat_ground"]
+__all__ = ["GROUND_CORRECTION", "INPUTS", "OUTPUT", "GroundCorrection", "build_ground_correction"]
 
 #: Input streams, in the order that ranks equal stamps (AS and MF before the PS set
 #: that uses them; RS last).  ``"acs_attitude"`` (the regenerated onboard AS sets, the
@@ -625,23 +624,6 @@ def _unchecked(cls: type, values: dict[str, Any]) -> Any:
     return out
 
 
-def concat_ground(parts: list[GroundAttitude]) -> GroundAttitude:
-    """The rows of several ground records, in order (an empty record for none)."""
-    if not parts:
-        e = np.empty(0)
-        return GroundAttitude(t_s=e, q_gei_body=np.empty((0, 4)), flag=np.empty(0, dtype=np.int64),
-                              trusted=np.empty(0, dtype=bool), pitch_rad=e, zenith_rad=e,
-                              azimuth_rad=e)
-    return GroundAttitude(
-        t_s=np.concatenate([p.t_s for p in parts]),
-        q_gei_body=np.concatenate([p.q_gei_body for p in parts]),
-        flag=np.concatenate([p.flag for p in parts]),
-        trusted=np.concatenate([p.trusted for p in parts]),
-        pitch_rad=np.concatenate([p.pitch_rad for p in parts]),
-        zenith_rad=np.concatenate([p.zenith_rad for p in parts]),
-        azimuth_rad=np.concatenate([p.azimuth_rad for p in parts]))
-
-
 def build_ground_correction(config: GroundConfig, spin_table: SpinTable | None = None) -> GroundCorrection:
     """The ground correction of ``config``; Table A1 used only with ``algorithm: table`` (a
     forced algorithm adds no +10)."""
@@ -657,7 +639,7 @@ GROUND_CORRECTION = EstimatorSpec(
     outputs=(OUTPUT,),
     config=GroundConfig,
     build=build_ground_correction,
-    concat=lambda name, parts: concat_ground(parts),
+    concat=lambda name, parts: GroundAttitude.concat(parts),
     ordering="time",
     records={"as_sets": AsSets, "acs_attitude": AsSets, "tam": TamSamples, "ps": PsSets, "rs": RsSets},
     required=("ps",),

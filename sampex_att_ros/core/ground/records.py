@@ -10,11 +10,12 @@ they are not trusted.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..arrays import BoolArray, FloatArray, IntArray
-from ..streams.records import _check, _Stream
+from ..streams.records import Shapes, _Stream
 
 __all__ = [
     "FLAG_AS_RECENT",
@@ -69,5 +70,4 @@ class GroundAttitude(_Stream):
     zenith_rad: FloatArray
     azimuth_rad: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"q_gei_body": (4,)})
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,)}

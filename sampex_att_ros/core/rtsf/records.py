@@ -17,14 +17,14 @@ Rows follow ``sampex_att_msgs/RtsfState`` and the /rtsf/odometry message:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from sampex_att_ros.core.arrays import FloatArray, IntArray
-from sampex_att_ros.core.streams.records import _check, _Stream
+from sampex_att_ros.core.streams.records import Shapes, _Stream
 
 __all__ = [
     "MODE_FSS_TAM",
@@ -57,27 +57,8 @@ class RtsfStates(_Stream):
     nis_dof: IntArray
     mode: NDArray[np.uint8]
 
-    def __post_init__(self) -> None:
-        _check(self, {"q_gei_body": (4,), "omega_body_rps": (3,), "b_rps": (3,),
-                      "covariance": (6, 6)})
-
-    @classmethod
-    def empty(cls) -> RtsfStates:
-        """A record with no rows."""
-        return cls(t_s=np.zeros(0), q_gei_body=np.zeros((0, 4)), omega_body_rps=np.zeros((0, 3)),
-                   b_rps=np.zeros((0, 3)), covariance=np.zeros((0, 6, 6)), sun_angle_rad=np.zeros(0),
-                   nis=np.zeros(0), nis_dof=np.zeros(0, dtype=np.int64),
-                   mode=np.zeros(0, dtype=np.uint8))
-
-    @classmethod
-    def concat(cls, parts: Sequence[RtsfStates]) -> RtsfStates:
-        """Rows of ``parts`` in order."""
-        parts = [p for p in parts if len(p)]
-        if not parts:
-            return cls.empty()
-        return cls(**{name: np.concatenate([getattr(p, name) for p in parts])
-                      for name in ("t_s", "q_gei_body", "omega_body_rps", "b_rps", "covariance",
-                                   "sun_angle_rad", "nis", "nis_dof", "mode")})
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,), "omega_body_rps": (3,), "b_rps": (3,),
+                                   "covariance": (6, 6)}
 
 
 @dataclass(frozen=True)
@@ -93,9 +74,8 @@ class RtsfOdometry(_Stream):
     attitude_cov_gei_rad2: FloatArray
     rate_cov_body_rps2: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"q_gei_body": (4,), "omega_body_rps": (3,), "attitude_cov_gei_rad2": (3, 3),
-                      "rate_cov_body_rps2": (3, 3)})
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,), "omega_body_rps": (3,),
+                                   "attitude_cov_gei_rad2": (3, 3), "rate_cov_body_rps2": (3, 3)}
 
 
 @dataclass(frozen=True)
@@ -111,5 +91,4 @@ class RtsfStateSamples(_Stream):
     nis: FloatArray
     mode: NDArray[np.uint8]
 
-    def __post_init__(self) -> None:
-        _check(self, {"omega_body_rps": (3,), "b_rps": (3,), "covariance_diagonal": (6,)})
+    trailing: ClassVar[Shapes] = {"omega_body_rps": (3,), "b_rps": (3,), "covariance_diagonal": (6,)}

@@ -17,9 +17,9 @@ Streams (DESIGN section 4, seed 000 section 3):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
-from typing import TypeVar
+from collections.abc import Sequence
+from dataclasses import MISSING, dataclass, field, fields
+from typing import ClassVar, Self
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,36 +32,45 @@ __all__ = [
     "MtaSamples",
     "PsSets",
     "RsSets",
+    "Shapes",
     "TamSamples",
     "WheelSamples",
-    "concat_records",
     "record_columns",
-    "record_from_columns",
 ]
 
+#: dtype of a record field by its annotation (empty records, optional fields).
+_DTYPES: dict[str, type[np.generic]] = {
+    "FloatArray": np.float64, "IntArray": np.int64, "BoolArray": np.bool_, "NDArray[np.uint8]": np.uint8,
+}
+
+#: field name -> trailing shape of its (N, ...) array
+Shapes = dict[str, tuple[int, ...]]
+
+_FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
 
 
-R = TypeVar("R")
-
-_FIELDS: dict[type, tuple[str, ...]] = {}
+def _fields_of(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The dataclass field names of ``cls`` and those of its optional fields (the ones with a
+    default), looked up once per class (records are built per sample in the graph:
+    ``dataclasses.fields`` each time costs more than the check)."""
+    got = _FIELDS.get(cls)
+    if got is None:
+        fs = fields(cls)
+        got = _FIELDS[cls] = (tuple(f.name for f in fs),
+                              tuple(f.name for f in fs if f.default_factory is not MISSING))
+    return got
 
 
 def _field_names(cls: type) -> tuple[str, ...]:
-    """The dataclass field names of ``cls``, looked up once per class (records are built
-    per sample in the graph: ``dataclasses.fields`` each time costs more than the check)."""
-    names = _FIELDS.get(cls)
-    if names is None:
-        names = _FIELDS[cls] = tuple(f.name for f in fields(cls))
-    return names
+    return _fields_of(cls)[0]
 
 
-def _check(record: object, trailing: dict[str, tuple[int, ...]] | None = None) -> None:
+def _check(record: object, trailing: Shapes) -> None:
     """Validate that every array field has first axis N = len(t_s) and its trailing shape."""
     t = record.t_s  # type: ignore[attr-defined]
     if not isinstance(t, np.ndarray) or t.ndim != 1:
         raise ValueError(f"{type(record).__name__}.t_s: expected shape (N,), got {np.shape(t)}")
     n = t.shape[0]
-    trailing = trailing or {}
     for name in _field_names(type(record)):
         value = getattr(record, name)
         if not isinstance(value, np.ndarray):
@@ -77,20 +86,32 @@ def _nan(*shape: int) -> FloatArray:
     return np.full(shape, np.nan, dtype=np.float64)
 
 
-def _fill_optional(record: object, defaults: dict[str, tuple[tuple[int, ...], object]]) -> None:
-    """Replace optional fields left at their empty default by (N, ...) arrays of a fill value."""
+def _fill_optional(record: object) -> None:
+    """Replace optional fields (those with a default) left empty by (N, ...) arrays of NaN
+    (False for bool fields), ``...`` the trailing shape of the empty default."""
     n = record.t_s.shape[0]  # type: ignore[attr-defined]
-    for name, (trailing, fill) in defaults.items():
+    for name in _fields_of(type(record))[1]:
         value = getattr(record, name)
         if isinstance(value, np.ndarray) and value.shape[0] == 0 and n > 0:
-            dtype = np.bool_ if isinstance(fill, bool) else np.float64
-            object.__setattr__(record, name, np.full((n, *trailing), fill, dtype=dtype))
+            fill = False if value.dtype == np.bool_ else np.nan
+            object.__setattr__(record, name, np.full((n, *value.shape[1:]), fill, dtype=value.dtype))
 
 
 class _Stream:
-    """Common behaviour: length, time-window selection."""
+    """Common behaviour of the records: shape checks, length, selection, empty record, concatenation.
+
+    A subclass is a frozen dataclass of (N, ...) arrays, ``t_s`` first; :attr:`trailing`
+    names the shape beyond N of each field that is not (N,).  A field with a default
+    (an empty array) is optional: left empty it is filled with NaN (False for bools).
+    """
 
     t_s: FloatArray
+    #: field name -> trailing shape of its (N, ...) array (fields not named: (N,))
+    trailing: ClassVar[Shapes] = {}
+
+    def __post_init__(self) -> None:
+        _fill_optional(self)
+        _check(self, self.trailing)
 
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
@@ -103,6 +124,26 @@ class _Stream:
             kwargs[name] = value[mask] if isinstance(value, np.ndarray) else value
         return type(self)(**kwargs)
 
+    @classmethod
+    def empty(cls) -> Self:
+        """A record with no rows (dtypes from the field annotations)."""
+        fs = fields(cls)  # type: ignore[arg-type]
+        return cls(**{f.name: np.zeros((0, *cls.trailing.get(f.name, ())), dtype=_DTYPES[str(f.type)])
+                      for f in fs})
+
+    @classmethod
+    def concat(cls, parts: Sequence[Self]) -> Self:
+        """The rows of ``parts`` in order (an empty record for none)."""
+        if not parts:
+            return cls.empty()
+        if len(parts) == 1:
+            return parts[0]
+        kwargs = {}
+        for name in _field_names(cls):
+            values = [getattr(p, name) for p in parts]
+            kwargs[name] = np.concatenate(values) if isinstance(values[0], np.ndarray) else values[0]
+        return cls(**kwargs)
+
 
 @dataclass(frozen=True)
 class FssSamples(_Stream):
@@ -114,8 +155,7 @@ class FssSamples(_Stream):
     beta_rad: FloatArray
     sun_body: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"sun_body": (3,)})
+    trailing: ClassVar[Shapes] = {"sun_body": (3,)}
 
 
 @dataclass(frozen=True)
@@ -125,8 +165,7 @@ class TamSamples(_Stream):
     t_s: FloatArray
     b_body_T: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"b_body_T": (3,)})
+    trailing: ClassVar[Shapes] = {"b_body_T": (3,)}
 
 
 @dataclass(frozen=True)
@@ -136,9 +175,6 @@ class WheelSamples(_Stream):
     t_s: FloatArray
     speed_rps: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self)
-
 
 @dataclass(frozen=True)
 class MtaSamples(_Stream):
@@ -147,8 +183,7 @@ class MtaSamples(_Stream):
     t_s: FloatArray
     dipole_body_Am2: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"dipole_body_Am2": (3,)})
+    trailing: ClassVar[Shapes] = {"dipole_body_Am2": (3,)}
 
 
 @dataclass(frozen=True)
@@ -179,27 +214,8 @@ class PsSets(_Stream):
     mdf_azimuth_rad: FloatArray = field(default_factory=lambda: _nan(0))
     mdf_quaternion_age_s: FloatArray = field(default_factory=lambda: _nan(0))
 
-    def __post_init__(self) -> None:
-        _fill_optional(
-            self,
-            {
-                "q_mdf_gei_body": ((4,), np.nan),
-                "mdf_pitch_rad": ((), np.nan),
-                "mdf_zenith_rad": ((), np.nan),
-                "mdf_azimuth_rad": ((), np.nan),
-                "mdf_quaternion_age_s": ((), np.nan),
-            },
-        )
-        _check(
-            self,
-            {
-                "r_gei_m": (3,),
-                "v_gei_mps": (3,),
-                "b_model_gei_T": (3,),
-                "sun_gei": (3,),
-                "q_mdf_gei_body": (4,),
-            },
-        )
+    trailing: ClassVar[Shapes] = {"r_gei_m": (3,), "v_gei_mps": (3,), "b_model_gei_T": (3,), "sun_gei": (3,),
+                                   "q_mdf_gei_body": (4,)}
 
 
 @dataclass(frozen=True)
@@ -225,16 +241,7 @@ class RsSets(_Stream):
     def __post_init__(self) -> None:
         if self.counts.ndim != 2:
             raise ValueError(f"RsSets.counts: expected shape (N, channels), got {self.counts.shape}")
-        _fill_optional(
-            self,
-            {
-                "q_mdf_gei_body": ((4,), np.nan),
-                "mdf_pitch_rad": ((), np.nan),
-                "mdf_zenith_rad": ((), np.nan),
-                "mdf_azimuth_rad": ((), np.nan),
-                "mdf_coast": ((), False),
-            },
-        )
+        _fill_optional(self)
         _check(self, {"counts": (self.counts.shape[1],), "q_mdf_gei_body": (4,)})
 
 
@@ -245,8 +252,7 @@ class AsSets(_Stream):
     t_s: FloatArray
     q_gei_body: FloatArray
 
-    def __post_init__(self) -> None:
-        _check(self, {"q_gei_body": (4,)})
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,)}
 
 
 def record_columns(record: object) -> dict[str, NDArray[np.generic]]:
@@ -257,27 +263,3 @@ def record_columns(record: object) -> dict[str, NDArray[np.generic]]:
         if isinstance(value, np.ndarray):
             out["t" if name == "t_s" else name] = value
     return out
-
-
-def record_from_columns(cls: type[R], cols: Mapping[str, NDArray[np.generic]]) -> R:
-    """Inverse of :func:`record_columns` (extra columns, e.g. a stamp code, are ignored)."""
-    kwargs = {n: cols["t" if n == "t_s" else n] for n in _field_names(cls)
-              if ("t" if n == "t_s" else n) in cols}
-    return cls(**kwargs)
-
-
-def concat_records(cls: type[R], parts: list[R]) -> R:
-    """The rows of several records of type ``cls`` (at least one part: their template), in order.
-
-    With no parts, an empty record needs a template: pass ``[empty_record]``; the
-    estimators' ``concat`` do (an output stream always has one record per call).
-    """
-    if not parts:
-        raise ValueError(f"concat_records({cls.__name__}): no parts (pass an empty record as template)")
-    if len(parts) == 1:
-        return parts[0]
-    kwargs = {}
-    for f in fields(cls):  # type: ignore[arg-type]
-        values = [getattr(p, f.name) for p in parts]
-        kwargs[f.name] = np.concatenate(values) if isinstance(values[0], np.ndarray) else values[0]
-    return cls(**kwargs)
