@@ -468,19 +468,6 @@ def test_non_finite_and_out_of_range_values_name_the_field(name: str, value: flo
         AcsConfig(**{name: value})  # type: ignore[arg-type]
 
 
-def test_every_float_field_has_a_range_and_the_node_checks_agree() -> None:
-    from sampex_att_ros.core.acs.config import field_problem
-
-    floats = [f.name for f in dataclasses.fields(AcsConfig) if f.type == "float"]
-    for name in floats:
-        assert field_problem(name, math.inf) is not None, name
-        assert field_problem(name, math.nan) is not None, name
-        assert field_problem(name, getattr(AcsConfig(), name)) is None, name
-    assert field_problem("as_threshold_deg", 180.0) is None
-    assert field_problem("as_threshold_deg", 180.5) is not None
-    assert field_problem("spin_mode", "auto") is None and field_problem("spin_mode", "on") is not None
-
-
 @pytest.mark.parametrize(
     ("name", "value", "expected"),
     [

@@ -15,7 +15,6 @@ from sampex_att_ros.core.astro.timescale import (
     julian_date,
     utc_from_ydoy,
     ydoy_from_utc,
-    year_start,
 )
 from sampex_att_ros.core.errors import TimeError
 
@@ -79,12 +78,11 @@ def test_julian_date_j2000_and_unix_epoch() -> None:
     np.testing.assert_allclose(julian_date([0.0, _posix(2000, 1, 1, 12)]), [2440587.5, 2451545.0])
 
 
-def test_decimal_year_and_day_year_start() -> None:
+def test_decimal_year_and_day_start() -> None:
     t = utc_from_ydoy([1992, 1993, 1992], [184, 1, 1], [0.0, 0.0, 43200.0])
     # 183 of the 366 days of 1992 elapsed at the start of day 184: exactly mid-year.
     np.testing.assert_allclose(decimal_year(t), [1992.5, 1993.0, 1992.0 + 0.5 / 366.0], rtol=0, atol=1e-12)
     np.testing.assert_array_equal(day_start(t + 123.0), t - np.array([0.0, 0.0, 43200.0]))
-    np.testing.assert_array_equal(year_start(t), [_posix(1992, 1, 1), _posix(1993, 1, 1), _posix(1992, 1, 1)])
 
 
 def test_gmst_vallado_example_3_5() -> None:

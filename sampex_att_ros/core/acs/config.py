@@ -10,7 +10,7 @@ expected and the actual value.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from sampex_att_ros.core.config_fields import Config, ConfigError, param
 from sampex_att_ros.core.streams.ps_interp import DEFAULT_PS_MAX_GAP_S
@@ -27,7 +27,6 @@ __all__ = [
     "SPIN_RATE_MARGIN_DEG",
     "AcsConfig",
     "AcsConfigError",
-    "field_problem",
 ]
 
 
@@ -132,20 +131,3 @@ class AcsConfig(Config):
                 f"AcsConfig.max_wait_s: expected 0 or >= ps_max_gap_s ({self.ps_max_gap_s:g} s) so that a "
                 f"bracketing PS set always arrives in time, got {self.max_wait_s!r}"
             )
-
-
-def field_problem(name: str, value: Any) -> str | None:
-    """None if ``value`` is acceptable for :class:`AcsConfig` field ``name``, else what is expected.
-
-    Numbers must be finite and within the field's range (e.g. ``as_threshold_deg`` in
-    (0, 180]); ``spin_mode`` one of :data:`SPIN_MODES`.  Types are checked by
-    :class:`AcsConfig` itself; values of another type give None here.
-    """
-    spec = AcsConfig.spec(name)
-    if isinstance(value, bool) and spec.kind != "bool":
-        return None
-    if spec.kind in ("float", "int") and not isinstance(value, (int, float)):
-        return None
-    if spec.kind == "str" and not isinstance(value, str):
-        return None
-    return spec.problem(value)

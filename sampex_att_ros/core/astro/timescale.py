@@ -31,7 +31,6 @@ __all__ = [
     "julian_date",
     "utc_from_ydoy",
     "ydoy_from_utc",
-    "year_start",
 ]
 
 
@@ -110,13 +109,6 @@ def day_start(t_s: ArrayLike) -> FloatArray:
     """``t_s`` of 00:00 UTC of the day containing each ``t_s`` (N,)."""
     t = as_time_stack(t_s)
     out: FloatArray = np.floor(t / SECONDS_PER_DAY) * SECONDS_PER_DAY
-    return out
-
-
-def year_start(t_s: ArrayLike) -> FloatArray:
-    """``t_s`` of January 1, 00:00 UTC of the year containing each ``t_s`` (N,)."""
-    year, _, _ = ydoy_from_utc(t_s)
-    out: FloatArray = _days_from_civil_year(year).astype(np.float64) * SECONDS_PER_DAY
     return out
 
 

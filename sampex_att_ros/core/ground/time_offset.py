@@ -86,7 +86,6 @@ __all__ = [
     "field_model",
     "parabola_minimum",
     "rederive_ps",
-    "shift_ps_positions",
 ]
 
 #: A field model: (r_gei_m (N, 3), t_s (N,)) -> B (N, 3) T, GEI.
@@ -296,19 +295,6 @@ def _ps_track(ps: PsSets) -> tuple[FloatArray, CubicHermiteSpline]:
     if t.size < 4:
         raise TimeOffsetError(f"PS sets: {t.size} usable ephemeris records, need at least 4")
     return t, CubicHermiteSpline(t, r, v, axis=0)
-
-
-def shift_ps_positions(ps: PsSets, t_s: FloatArray, dt_s: float | FloatArray) -> FloatArray:
-    """PS-set position (M, 3) m GEI interpolated at ``t_s + dt_s`` (cubic Hermite on r, v): the
-    true position at ``t_s`` for an ephemeris lagging by ``dt_s``.
-
-    Times outside the PS coverage give NaN (no extrapolation).
-    """
-    t_ps, spl = _ps_track(ps)
-    tau = np.asarray(t_s, dtype=np.float64) + dt_s
-    out = np.asarray(spl(tau), dtype=np.float64)
-    out[(tau < t_ps[0]) | (tau > t_ps[-1])] = np.nan
-    return out
 
 
 def _integrated_autocorr(res: FloatArray) -> float:

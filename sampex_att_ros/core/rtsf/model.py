@@ -36,7 +36,6 @@ __all__ = [
     "cross3",
     "discrete_process_noise",
     "error_dynamics_matrix",
-    "euler_rhs",
     "fss_angles_model",
     "fss_tangent_model",
     "gravity_gradient_torque",
@@ -90,11 +89,6 @@ def kinematics_rhs(q: FloatArray, omega_body_rps: FloatArray) -> FloatArray:
     x, y, z, w = q.tolist()
     wx, wy, wz = omega_body_rps.tolist()
     return np.array(q_dot((x, y, z, w), (wx, wy, wz)))
-
-
-def euler_rhs(l_body_Nms: FloatArray, omega_body_rps: FloatArray, torque_body_Nm: FloatArray) -> FloatArray:
-    """``dL/dt = N_tot - omega x L`` (eq 4), body frame, N m."""
-    return torque_body_Nm - cross3(omega_body_rps, l_body_Nms)
 
 
 def gravity_gradient_torque(r_body_m: FloatArray, inertia_kgm2: FloatArray) -> FloatArray:
