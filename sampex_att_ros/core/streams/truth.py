@@ -9,8 +9,10 @@ period or an eclipse; ``kind`` is a sampex_att_msgs/TruthEvent KIND_* number).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar, cast
 
 from ..arrays import BoolArray, FloatArray, IntArray
+from .records import Shapes, _Stream
 
 __all__ = [
     "KIND_AS_EARLY",
@@ -63,7 +65,7 @@ class SimEvent:
 
 
 @dataclass(frozen=True)
-class RsTruth:
+class RsTruth(_Stream):
     """Truth of every RS set (/truth/rs_set, seed 000 section 3), first axis N.
 
     t_s: the set's spacecraft-clock stamp (as in RsSets); sequence: its sequence
@@ -76,28 +78,13 @@ class RsTruth:
     accumulation_start_s: FloatArray
     jitter_s: IntArray
 
-    def __post_init__(self) -> None:
-        n = self.t_s.shape[0]
-        for name in ("sequence", "accumulation_start_s", "jitter_s"):
-            got = getattr(self, name).shape
-            if got != (n,):
-                raise ValueError(f"RsTruth.{name}: expected shape ({n},), got {got}")
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
-
     def select(self, mask: BoolArray) -> RsTruth:
         """The sets where ``mask`` (N,) is true."""
-        return RsTruth(
-            t_s=self.t_s[mask],
-            sequence=self.sequence[mask],
-            accumulation_start_s=self.accumulation_start_s[mask],
-            jitter_s=self.jitter_s[mask],
-        )
+        return cast(RsTruth, super().select(mask))
 
 
 @dataclass(frozen=True)
-class TruthSamples:
+class TruthSamples(_Stream):
     """Truth at the 5 s cadence (/truth/state); all arrays have first axis N.
 
     q_gei_body (N, 4) xyzw; omega_body_rps (N, 3) body rate w.r.t. GEI; wheel_speed_rps
@@ -120,23 +107,4 @@ class TruthSamples:
     sun_b_angle_rad: FloatArray
     b_true_gei_T: FloatArray
 
-    def __post_init__(self) -> None:
-        n = self.t_s.shape[0]
-        shapes = {
-            "q_gei_body": (n, 4),
-            "omega_body_rps": (n, 3),
-            "wheel_speed_rps": (n,),
-            "mode": (n,),
-            "in_eclipse": (n,),
-            "illumination": (n,),
-            "acs_coast": (n,),
-            "sun_b_angle_rad": (n,),
-            "b_true_gei_T": (n, 3),
-        }
-        for name, want in shapes.items():
-            got = getattr(self, name).shape
-            if got != want:
-                raise ValueError(f"TruthSamples.{name}: expected shape {want}, got {got}")
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
+    trailing: ClassVar[Shapes] = {"q_gei_body": (4,), "omega_body_rps": (3,), "b_true_gei_T": (3,)}
