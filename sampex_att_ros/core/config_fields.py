@@ -1,7 +1,8 @@
 """Configurations: one frozen dataclass per estimator and per node, every field a described parameter.
 
 Every parameter of the project (an estimator's, and a node's: the player's, the recorder's,
-the estimator node's) is a field of one such class, declared once, with :func:`param`::
+the estimator node's) is a field of one such class, declared once, with :func:`param`
+(:func:`duration_s` for a time in seconds)::
 
     @dataclass(frozen=True)
     class MyConfig(Config):
@@ -32,7 +33,7 @@ from typing import Any, ClassVar, TypeVar
 
 from .errors import CoreError
 
-__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "param"]
+__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "duration_s", "param"]
 
 C = TypeVar("C", bound="Config")
 
@@ -139,6 +140,11 @@ def param(
                       "lo_open": lo_open, "hi_open": hi_open, "choices": tuple(choices),
                       "required": required, "settable": settable, "check": check}}
     return field(default=default, metadata=meta)
+
+
+def duration_s(default: float, *, description: str, zero: bool = False, settable: bool = False) -> Any:
+    """A duration field: :func:`param` in seconds, > 0 (>= 0 with ``zero``: 0 s allowed)."""
+    return param(default, unit="s", lo=0.0, lo_open=not zero, description=description, settable=settable)
 
 
 def _kind(type_text: str) -> str:

@@ -67,6 +67,17 @@ def _times(t_s: ArrayLike, *, name: str) -> FloatArray:
     return t
 
 
+def _quaternions(q: ArrayLike, t: FloatArray, *, name: str, times: str) -> FloatArray:
+    """``q`` as an (N, 4) stack with one row per time of ``t`` (N,), named ``times`` in messages."""
+    try:
+        out = as_vector_stack(q, name=name, width=4)
+    except ValueError as exc:
+        raise ScoringError(str(exc)) from None
+    if out.shape[0] != t.shape[0]:
+        raise ScoringError(f"{name}: expected {t.shape[0]} rows ({times}), got {out.shape[0]}")
+    return out
+
+
 def _pair(q_est: ArrayLike, q_truth: ArrayLike) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Both stacks as (N, 4) (one side may be a single row) and the rows where both are finite."""
     try:
@@ -93,12 +104,7 @@ def truth_at(truth_t_s: ArrayLike, truth_q_gei_body: ArrayLike, t_s: ArrayLike) 
     exact time is covered.
     """
     tt = _times(truth_t_s, name="truth_t_s")
-    try:
-        qt = as_vector_stack(truth_q_gei_body, name="truth_q_gei_body", width=4)
-    except ValueError as exc:
-        raise ScoringError(str(exc)) from None
-    if qt.shape[0] != tt.shape[0]:
-        raise ScoringError(f"truth_q_gei_body: expected {tt.shape[0]} rows (truth_t_s), got {qt.shape[0]}")
+    qt = _quaternions(truth_q_gei_body, tt, name="truth_q_gei_body", times="truth_t_s")
     if not (np.all(np.isfinite(tt)) and np.all(np.isfinite(qt))):
         raise ScoringError("truth_t_s, truth_q_gei_body: expected finite values")
     if tt.size > 1 and not np.all(np.diff(tt) > 0.0):
@@ -225,12 +231,7 @@ def score_attitude(
     bool limits the statistics (e.g. ``~coast``); None = every sample.
     """
     t = _times(t_s, name="t_s")
-    try:
-        q = as_vector_stack(q_gei_body, name="q_gei_body", width=4)
-    except ValueError as exc:
-        raise ScoringError(str(exc)) from None
-    if q.shape[0] != t.shape[0]:
-        raise ScoringError(f"q_gei_body: expected {t.shape[0]} rows (t_s), got {q.shape[0]}")
+    q = _quaternions(q_gei_body, t, name="q_gei_body", times="t_s")
     q_truth = truth_at(truth_t_s, truth_q_gei_body, t)
     total = attitude_error_rad(q, q_truth)
     axes = axis_errors_rad(q, q_truth)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..config_fields import Config, ConfigError, param
+from ..config_fields import Config, ConfigError, duration_s, param
 
 __all__ = ["ALGORITHMS", "GroundConfig"]
 
@@ -31,24 +31,21 @@ class GroundConfig(Config):
         description="AS sets to correct: 'as_sets' = the recorded ones (/sampex/as_set, what the Data "
         "Center had), 'acs_attitude' = those the acs_triad node regenerates (/acs/attitude)")
     # --- non-spin days (seed 000 section 5)
-    as_gap_s: float = param(
-        60.0, unit="s", lo=0.0, lo_open=True,
-        description="non-spin: spacing of successive AS sets above which the PS sets between "
-        "them are in coast or a gap (ASSUMED: AS sets come at each 1 deg of attitude change, "
-        "every ~16 s at the 0.06 deg/s orbit rate, seed 000 section 3)")
+    as_gap_s: float = duration_s(
+        60.0, description="non-spin: spacing of successive AS sets above which the PS sets between them are "
+        "in coast or a gap (ASSUMED: AS sets come at each 1 deg of attitude change, every ~16 s at the 0.06 "
+        "deg/s orbit rate, seed 000 section 3)")
     flag0_attitude: str = param(
         "held", choices=("held", "slerp"),
         description="non-spin flag 0 attitude: 'held' = the most recent AS quaternion, as the "
         "PS sets carry it (seed 000 sections 3 and 5, 'direct from PS set'); 'slerp' = between "
         "the AS sets bracketing the PS time (beyond the seed: removes the up-to-1-deg lag of "
         "the 1-deg AS rule)")
-    mf_max_age_s: float = param(
-        5.0, unit="s", lo=0.0,
-        description="non-spin: the MF set used for the ground TRIAD is at most this old, else "
-        "flag 3 (seed 000 section 5)")
-    sunline_max_age_s: float = param(
-        1800.0, unit="s", lo=0.0,
-        description="non-spin: AS set (recovered sunline) older than this gives flag 2 "
+    mf_max_age_s: float = duration_s(
+        5.0, zero=True, description="non-spin: the MF set used for the ground TRIAD is at most this old, "
+        "else flag 3 (seed 000 section 5)")
+    sunline_max_age_s: float = duration_s(
+        1800.0, zero=True, description="non-spin: AS set (recovered sunline) older than this gives flag 2 "
         "(seed 000 section 5)")
     min_sun_b_deg: float = param(
         10.0, unit="deg", lo=0.0, hi=90.0,
@@ -70,14 +67,12 @@ class GroundConfig(Config):
         "and off the previous AS set's sunline by scrub_off_axis_deg (seed 000 describes it "
         "for the spin redo)")
     # --- spin days (seed 000 sections 3 and 6)
-    spin_max_update_gap_s: float = param(
-        6.0, unit="s", lo=0.0, lo_open=True,
-        description="spin: bracketing quaternions at most this far apart are interpolated, "
-        "flag 100; farther: the gap fill, flag 101 (seed 000 section 6)")
-    spin_long_gap_s: float = param(
-        1100.0, unit="s", lo=0.0, lo_open=True,
-        description="spin: bracketing quaternions more than this apart: flag 103 (seed 000 "
-        "section 6)")
+    spin_max_update_gap_s: float = duration_s(
+        6.0, description="spin: bracketing quaternions at most this far apart are interpolated, flag 100; "
+        "farther: the gap fill, flag 101 (seed 000 section 6)")
+    spin_long_gap_s: float = duration_s(
+        1100.0, description="spin: bracketing quaternions more than this apart: flag 103 (seed 000 section "
+        "6)")
     spin_axis_tol_deg: float = param(
         2.5, unit="deg", lo=0.0, hi=90.0,
         description="spin: gap rotation axis more than this off the spin axis: flag 102 "
@@ -90,40 +85,31 @@ class GroundConfig(Config):
         (0.0, 1.0, 0.0), lo=-1.0, hi=1.0,
         description="spin: nominal spin axis (sign = spin sense), sampex_body +Y, the solar "
         "panel normal (seed 000 section 6)")
-    rs_period_s: float = param(
-        6.0, unit="s", lo=0.0, lo_open=True,
-        description="RS set accumulation period and cadence (seed 000 section 3)")
-    rs_midpoint_offset_s: float = param(
-        3.0, unit="s", lo=0.0,
-        description="spin: record time = RS stamp + this, the accumulation midpoint (seed 000 "
-        "section 3)")
-    rs_tick_s: float = param(
-        1.0, unit="s", lo=0.0, lo_open=True,
-        description="RS stamp resolution; jitter moves a stamp by whole ticks (seed 000 "
-        "section 3: spacings 6, 6, 5, 7, 6 s)")
-    rs_jitter_max_s: float = param(
-        2.5, unit="s", lo=0.0, lo_open=True,
-        description="RS spacings off the period by more than this are gaps, never jitter "
-        "(ASSUMED)")
+    rs_period_s: float = duration_s(
+        6.0, description="RS set accumulation period and cadence (seed 000 section 3)")
+    rs_midpoint_offset_s: float = duration_s(
+        3.0, zero=True, description="spin: record time = RS stamp + this, the accumulation midpoint (seed "
+        "000 section 3)")
+    rs_tick_s: float = duration_s(
+        1.0, description="RS stamp resolution; jitter moves a stamp by whole ticks (seed 000 section 3: "
+        "spacings 6, 6, 5, 7, 6 s)")
+    rs_jitter_max_s: float = duration_s(
+        2.5, description="RS spacings off the period by more than this are gaps, never jitter (ASSUMED)")
     # --- outputs and bounds
     boresight_body: tuple[float, ...] = param(
         (0.0, 0.0, 1.0), lo=-1.0, hi=1.0,
         description="instrument boresight in sampex_body for pitch, zenith, azimuth "
         "(DESIGN section 3: +Z)")
-    ps_max_gap_s: float = param(
-        60.0, unit="s", lo=0.0, lo_open=True,
-        description="spin: longest PS spacing interpolated to an RS midpoint for position and "
-        "field")
-    max_wait_s: float = param(
-        7200.0, unit="s", lo=0.0, lo_open=True,
-        description="longest look-ahead: a record still waiting for its right-hand anchor "
-        "this long after its time is emitted with the one-sided rule (bounds memory and "
-        "latency)")
+    ps_max_gap_s: float = duration_s(
+        60.0, description="spin: longest PS spacing interpolated to an RS midpoint for position and field")
+    max_wait_s: float = duration_s(
+        7200.0, description="longest look-ahead: a record still waiting for its right-hand anchor this long "
+        "after its time is emitted with the one-sided rule (bounds memory and latency)")
 
     def validate(self) -> None:
         for name in ("nominal_sun_body", "spin_axis_body", "boresight_body"):
             v = getattr(self, name)
-            if len(v) != 3 or math.sqrt(sum(x * x for x in v)) < 1e-6:
+            if math.sqrt(sum(x * x for x in v)) < 1e-6:
                 raise ConfigError(f"GroundConfig.{name}: expected a non-zero 3-vector, got {v!r}")
         if self.spin_long_gap_s < self.spin_max_update_gap_s:
             raise ConfigError("GroundConfig.spin_long_gap_s: expected >= spin_max_update_gap_s, "
