@@ -16,7 +16,7 @@ from sampex_att_ros.core.astro.ephemeris import (
     propagate,
     synthetic_sampex_tle,
 )
-from sampex_att_ros.core.astro.geomag import OnboardFieldModel, field_error_nT, igrf_epochs_t_s, igrf_gei
+from sampex_att_ros.core.astro.geomag import OnboardFieldModel, field_error_nT, igrf_gei
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
 from sampex_att_ros.core.errors import FieldModelError
 
@@ -111,10 +111,7 @@ def test_igrf_rejects_dates_outside_coefficients() -> None:
         igrf_gei(r, dt.datetime(2031, 1, 1, tzinfo=UTC).timestamp())
     with pytest.raises(FieldModelError, match="1899"):
         igrf_gei(r, dt.datetime(1899, 6, 1, tzinfo=UTC).timestamp())
-    epochs = igrf_epochs_t_s()
-    assert epochs[0] == dt.datetime(1900, 1, 1, tzinfo=UTC).timestamp()
-    assert epochs[-1] == dt.datetime(2030, 1, 1, tzinfo=UTC).timestamp()
-    igrf_gei(r, epochs[-1])  # the end point itself is inside
+    igrf_gei(r, dt.datetime(2030, 1, 1, tzinfo=UTC).timestamp())  # the end point itself is inside
 
 
 # ----------------------------------------------------------- onboard model
@@ -185,7 +182,6 @@ def test_onboard_secular_variation_is_the_1985_1990_rate() -> None:
     assert g90[0] == -29775.0
     assert g85[0] == pytest.approx(-29873.0)
     assert g95[0] == pytest.approx(-29775.0 + 98.0)
-    assert "DGRF1985" in m.sv_source
 
 
 def test_onboard_rejects_bad_dates_and_parameters() -> None:

@@ -9,6 +9,7 @@ synchronises the three streams itself, so any interleaving gives the same output
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
 from ..streams.feed import EstimatorSpec
@@ -22,13 +23,10 @@ __all__ = ["ACS_TRIAD", "AcsEstimator", "acs_outputs", "acs_status_samples"]
 
 
 def acs_status_samples(out: AcsOutput) -> AcsStatusSamples:
-    """The /acs/status rows of an ACS output (rows of dropped TAM samples skipped)."""
+    """The /acs/status rows of an ACS output (its fields of those names; rows of dropped TAM samples
+    skipped)."""
     live = ~out.dropped
-    return AcsStatusSamples(
-        t_s=out.t_s[live], coast=out.coast[live], reason=out.reason[live],
-        sun_b_angle_rad=out.sun_b_angle_rad[live], in_eclipse=out.in_eclipse[live],
-        sun_measured=out.sun_measured[live],
-    )
+    return AcsStatusSamples(**{f.name: getattr(out, f.name)[live] for f in fields(AcsStatusSamples)})
 
 
 def acs_outputs(out: AcsOutput) -> dict[str, Any]:

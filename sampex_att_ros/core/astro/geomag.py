@@ -43,7 +43,6 @@ __all__ = [
     "IGRF_REFERENCE_RADIUS_M",
     "OnboardFieldModel",
     "field_error_nT",
-    "igrf_epochs_t_s",
     "igrf_gei",
 ]
 
@@ -88,11 +87,6 @@ def _coefficients() -> _Coefficients:
 def _unit_per_second(index: object) -> float:
     unit = str(getattr(index, "dtype", "datetime64[ns]"))
     return {"datetime64[ns]": 1e9, "datetime64[us]": 1e6, "datetime64[ms]": 1e3, "datetime64[s]": 1.0}[unit]
-
-
-def igrf_epochs_t_s() -> FloatArray:
-    """Epochs (E,) of the IGRF coefficient file, s UTC since 1970 (1900-01-01 .. 2030-01-01)."""
-    return _coefficients().epochs_t_s.copy()
 
 
 def _check_dates(t: FloatArray, lo: float, hi: float, what: str) -> None:
@@ -210,12 +204,6 @@ class OnboardFieldModel:
         lo, hi = self.valid_years
         if not lo < hi:
             raise FieldModelError(f"valid_years: expected (lo, hi) with lo < hi, got {self.valid_years}")
-
-    @property
-    def sv_source(self) -> str:
-        """Where the secular variation comes from (for reports and scenario files)."""
-        e = int(self.epoch_year)
-        return f"(IGRF{e} - DGRF{e - 5}) / 5 nT/yr, linear from {e}.0, degree {self.degree}"
 
     def coefficients(self, year: float) -> tuple[FloatArray, FloatArray]:
         """(g, h) nT (K,) at decimal ``year`` in ppigrf's (n, m) column order, truncated."""

@@ -72,7 +72,7 @@ from ..astro.eclipse import in_eclipse
 from ..astro.ephemeris import geodetic_from_gei
 from ..astro.geomag import OnboardFieldModel, igrf_gei
 from ..astro.sun import sun_distance_m
-from ..config_fields import Config, param
+from ..config_fields import Config, duration_s, param
 from ..errors import CoreError
 from ..streams.records import MtaSamples, PsSets, TamSamples
 
@@ -129,12 +129,8 @@ class TimeOffsetConfig(Config):
     )
     min_samples: int = param(500, lo=10, description="fewest usable TAM samples (whole day)")
     min_window_samples: int = param(200, lo=10, description="fewest usable TAM samples per drift window")
-    max_sigma_s: float = param(
-        5.0,
-        unit="s",
-        lo=0.0,
-        lo_open=True,
-        description="largest bootstrap 1-sigma accepted as a determined offset",
+    max_sigma_s: float = duration_s(
+        5.0, description="largest bootstrap 1-sigma accepted as a determined offset"
     )
     min_contrast: float = param(
         0.2, lo=0.0, description="least (RMS at the search edges - RMS min) / RMS min"

@@ -636,22 +636,13 @@ class RtsfFilter:
                 else:
                     c["fss_tangent"] += 1.0
                     y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
-                h = self._augment(h)
-                dx, p_new, nis = self._kalman(y, h, self._r_fss, update_b, after_grace)
-                tried["fss"] = False
-                if not _finite_update(dx, p_new, nis):
-                    c["update_nonfinite"] += 1.0
-                elif after_grace and nis > self._gate[2]:
-                    c["gated_fss"] += 1.0
-                else:
-                    self._correct(dx)
-                    self._p = p_new
-                    c["updates_fss"] += 1.0
-                    c["nis_fss_sum"] += nis
+                nis = self._update("fss", y, self._augment(h), self._r_fss, self._gate[2], update_b,
+                                   after_grace)
+                tried["fss"] = nis is not None
+                if nis is not None:
                     nis_sum += nis
                     dof += 2
                     accepted += 1
-                    tried["fss"] = True
                     fss_used = True
                     b_updated = b_updated or update_b
                     self._sun_hold = ep.fss_sun_body
@@ -675,22 +666,13 @@ class RtsfFilter:
                     v, h = tam_calibrated_model(self._q, ep.b_gei_T, self._e)
                 else:
                     v, h = tam_model(self._q, ep.b_gei_T)
-                y = ep.tam_b_body_T - v
-                dx, p_new, nis = self._kalman(y, h, self._r_tam, update_b, after_grace)
-                tried["tam"] = False
-                if not _finite_update(dx, p_new, nis):
-                    c["update_nonfinite"] += 1.0
-                elif after_grace and nis > self._gate[3]:
-                    c["gated_tam"] += 1.0
-                else:
-                    self._correct(dx)
-                    self._p = p_new
-                    c["updates_tam"] += 1.0
-                    c["nis_tam_sum"] += nis
+                nis = self._update("tam", ep.tam_b_body_T - v, h, self._r_tam, self._gate[3], update_b,
+                                   after_grace)
+                tried["tam"] = nis is not None
+                if nis is not None:
                     nis_sum += nis
                     dof += 3
                     accepted += 1
-                    tried["tam"] = True
                     b_updated = b_updated or update_b
         if b_updated:
             self._t_b_upd = ep.t_s
@@ -704,6 +686,25 @@ class RtsfFilter:
         c["outputs"] += 1.0
         if after_grace and self._diverged(ep.t_s, sun_angle, tried):
             self._reinitialise(ep, "reinit_divergence")
+
+    def _update(self, sensor: str, y: FloatArray, h: FloatArray, r: FloatArray, gate: float,
+                update_b: bool, after_grace: bool) -> float | None:
+        """The ``sensor`` ("fss", "tam") update of innovation ``y`` with :meth:`_kalman`, applied
+        unless non-finite or (after the grace time) its NIS is above ``gate``: its NIS, or None
+        when not applied (each outcome counted)."""
+        c = self._c
+        dx, p_new, nis = self._kalman(y, h, r, update_b, after_grace)
+        if not _finite_update(dx, p_new, nis):
+            c["update_nonfinite"] += 1.0
+            return None
+        if after_grace and nis > gate:
+            c[f"gated_{sensor}"] += 1.0
+            return None
+        self._correct(dx)
+        self._p = p_new
+        c[f"updates_{sensor}"] += 1.0
+        c[f"nis_{sensor}_sum"] += nis
+        return nis
 
     def _kalman(self, y: FloatArray, h: FloatArray, r: FloatArray, update_b: bool, after_grace: bool,
                 learn: bool = True) -> tuple[FloatArray, FloatArray, float]:
