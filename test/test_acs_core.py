@@ -7,6 +7,7 @@ import dataclasses
 import itertools
 import math
 import re
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,14 +23,25 @@ from sampex_att_ros.core.acs.config import (
     AcsConfig,
     AcsConfigError,
 )
-from sampex_att_ros.core.acs.processor import AcsOutput, AcsProcessor, run_acs
+from sampex_att_ros.core.acs.processor import AcsOutput, AcsProcessor
 from sampex_att_ros.core.acs.stream import AcsStream, acs_from_streams, run_streams
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
 from sampex_att_ros.core.kit.triad import triad_q
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
+from sampex_att_ros.core.streams.stamps import TIME_JUMP, StampFilter
 
 T0 = 710_553_600.0  # 1992-07-08
+
+
+def run_acs(*, config: AcsConfig | None = None, **arrays: Any) -> AcsOutput:
+    """The onboard ACS in one call: :meth:`AcsProcessor.process` of a fresh processor over
+    aligned per-sample arrays, the stamps checked with the time-jump rule of
+    core.streams.stamps (``config.max_time_jump_s``) as the streaming path does."""
+    proc = AcsProcessor(config)
+    t = np.atleast_1d(np.asarray(arrays.pop("t_s"), dtype=np.float64))
+    codes = StampFilter(max_jump_s=proc.config.max_time_jump_s).classify(t, final=True)
+    return proc.process(t_s=t, time_jump=codes == TIME_JUMP, **arrays)
 
 
 def _truth(t: np.ndarray, rate_rps: float) -> Rotation:

@@ -12,10 +12,10 @@ import itertools
 
 import numpy as np
 import pytest
-from test_acs_core import T0, _streams
+from test_acs_core import T0, _streams, run_acs
 
 from sampex_att_ros.core.acs.config import REASON_BAD_INPUT, REASON_NO_SUN, REASON_NONE, AcsConfig
-from sampex_att_ros.core.acs.processor import AcsOutput, run_acs
+from sampex_att_ros.core.acs.processor import AcsOutput
 from sampex_att_ros.core.acs.stream import AcsStream, acs_from_streams, run_streams
 from sampex_att_ros.core.streams.ps_interp import increasing_mask
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples

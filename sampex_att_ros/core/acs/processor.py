@@ -24,8 +24,7 @@ Per magnetometer (TAM) sample the SAMPEX ACS (seed 000 sections 2-4, 6):
 
 :class:`AcsProcessor` is incremental: it keeps its state (held sunline, last
 solution, last AS set, spin state, latest stamp) across calls, so feeding a
-day in any chunking gives identical outputs.  :func:`run_acs` is one call on a
-fresh processor; the streaming pairing (:mod:`.stream`, whose
+day in any chunking gives identical outputs.  The streaming pairing (:mod:`.stream`, whose
 :func:`~.stream.acs_from_streams` is the batch path) and the ``acs_triad`` node use the
 same object.  :func:`sun_hold_limit_s` and :func:`coast_gated` are the rules of steps 1
 and 2 on their own; the simulator's onboard ACS applies them too.
@@ -63,13 +62,11 @@ from sampex_att_ros.core.errors import CoreError
 from sampex_att_ros.core.kit.triad import sun_b_angle_rad, triad_q
 from sampex_att_ros.core.streams.ps_interp import increasing_mask
 from sampex_att_ros.core.streams.records import AsSets, Shapes, _Stream
-from sampex_att_ros.core.streams.stamps import TIME_JUMP, StampFilter
 
 __all__ = [
     "AcsOutput",
     "AcsProcessor",
     "coast_gated",
-    "run_acs",
     "sun_hold_limit_s",
 ]
 
@@ -188,8 +185,13 @@ class AcsProcessor:
         ephemeris_started: ArrayLike | None = None,
         time_jump: ArrayLike | None = None,
     ) -> AcsOutput:
-        """ACS outputs for a chunk of N samples (arrays aligned per sample; see :func:`run_acs`).
+        """ACS outputs for a chunk of N samples (arrays aligned per sample, arrival order).
 
+        ``t_s`` (N,) s UTC; ``sun_body`` (N, 3) FSS body sunline (any value where
+        ``sun_present`` (N,) is false); ``b_body_T`` (N, 3) TAM field, T, body;
+        ``sun_model_gei`` (N, 3) modelled sunline; ``b_model_gei_T`` (N, 3) modelled
+        field, T, gei; ``in_eclipse`` (N,) from the PS sets; ``model_valid`` (N,)
+        optional (false: no ephemeris at this time).  Seed 000 sections 2-4 and 6.
         ``ephemeris_started`` (N,): a PS set at or before the sample exists (an
         invalid model before that counts as ``waiting_for_ephemeris``; None: a
         valid model was seen before).  ``time_jump`` (N,): the stamp failed the
@@ -426,36 +428,3 @@ def _flags(v: ArrayLike, n: int, name: str) -> BoolArray:
     if arr.shape != (n,):
         raise CoreError(f"{name}: expected shape ({n},), got {arr.shape}")
     return arr
-
-
-def run_acs(
-    *,
-    t_s: ArrayLike,
-    sun_body: ArrayLike,
-    sun_present: ArrayLike,
-    b_body_T: ArrayLike,
-    sun_model_gei: ArrayLike,
-    b_model_gei_T: ArrayLike,
-    in_eclipse: ArrayLike,
-    model_valid: ArrayLike | None = None,
-    config: AcsConfig | None = None,
-) -> AcsOutput:
-    """The onboard ACS over aligned per-sample arrays (N samples, arrival order).
-
-    ``t_s`` (N,) s UTC; ``sun_body`` (N, 3) FSS body sunline (any value where
-    ``sun_present`` (N,) is false); ``b_body_T`` (N, 3) TAM field, T, body;
-    ``sun_model_gei`` (N, 3) modelled sunline; ``b_model_gei_T`` (N, 3) modelled
-    field, T, gei; ``in_eclipse`` (N,) from the PS sets; ``model_valid`` (N,)
-    optional (false: no ephemeris at this time).  The stamps are checked with
-    the time-jump rule of :mod:`.stamps` (``config.max_time_jump_s``) as the
-    streaming path does.  Seed 000 sections 2-4 and 6.
-    """
-    proc = AcsProcessor(config)
-    t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
-    codes = StampFilter(max_jump_s=proc.config.max_time_jump_s).classify(t, final=True)
-    return proc.process(
-        t_s=t, sun_body=sun_body, sun_present=sun_present, b_body_T=b_body_T,
-        sun_model_gei=sun_model_gei, b_model_gei_T=b_model_gei_T, in_eclipse=in_eclipse,
-        model_valid=model_valid, time_jump=codes == TIME_JUMP,
-    )
-
