@@ -89,10 +89,26 @@ def _unit_per_second(index: object) -> float:
     return {"datetime64[ns]": 1e9, "datetime64[us]": 1e6, "datetime64[ms]": 1e3, "datetime64[s]": 1.0}[unit]
 
 
+def _positions_times(r_gei_m: ArrayLike, t_s: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """GEI positions (N, 3) m and times (N,) s UTC, a single time broadcast to every position."""
+    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    t = as_time_stack(t_s)
+    if t.size == 1 and r.shape[0] > 1:
+        t = np.full(r.shape[0], t[0])
+    if r.shape[0] != t.size:
+        raise FieldModelError(f"r_gei_m: {r.shape[0]} positions but {t.size} times in t_s")
+    return r, t
+
+
+def _first(bad: NDArray[np.bool_]) -> int | None:
+    """Index of the first true row of ``bad`` (N,), None if there is none."""
+    hits = np.flatnonzero(bad)
+    return int(hits[0]) if hits.size else None
+
+
 def _check_dates(t: FloatArray, lo: float, hi: float, what: str) -> None:
-    bad = (t < lo) | (t > hi)
-    if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
+    i = _first((t < lo) | (t > hi))
+    if i is not None:
         raise FieldModelError(
             f"t_s: {what} covers {format_tle_epoch_iso(lo)} .. {format_tle_epoch_iso(hi)}, "
             f"got {format_tle_epoch_iso(float(t[i]))} (t_s={t[i]:.3f}, index {i})"
@@ -102,8 +118,8 @@ def _check_dates(t: FloatArray, lo: float, hi: float, what: str) -> None:
 def _spherical(r_geo: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Radius (m), geocentric colatitude and east longitude (rad) of GEO points."""
     rad = np.linalg.norm(r_geo, axis=1)
-    if np.any(rad < 1000e3):
-        i = int(np.flatnonzero(rad < 1000e3)[0])
+    i = _first(rad < 1000e3)
+    if i is not None:
         raise FieldModelError(f"r_gei_m: row {i} has radius {rad[i]:.0f} m (not a position in m?)")
     colat = np.arccos(np.clip(r_geo[:, 2] / rad, -1.0, 1.0))
     lon = np.arctan2(r_geo[:, 1], r_geo[:, 0])
@@ -138,12 +154,7 @@ def igrf_gei(r_gei_m: ArrayLike, t_s: ArrayLike, *, max_degree: int = 13) -> Flo
     ``r_gei_m`` (N, 3) m and ``t_s`` (N,) (a single time or position broadcasts).
     Raises :class:`FieldModelError` naming the first date outside 1900-2030.
     """
-    r = as_vector_stack(r_gei_m, name="r_gei_m")
-    t = as_time_stack(t_s)
-    if t.size == 1 and r.shape[0] > 1:
-        t = np.full(r.shape[0], t[0])
-    if r.shape[0] != t.size:
-        raise FieldModelError(f"r_gei_m: {r.shape[0]} positions but {t.size} times in t_s")
+    r, t = _positions_times(r_gei_m, t_s)
     if not 1 <= max_degree <= 13:
         raise FieldModelError(f"max_degree: expected 1..13, got {max_degree}")
     co = _coefficients()
@@ -226,17 +237,11 @@ class OnboardFieldModel:
 
         Raises :class:`FieldModelError` naming the first date outside ``valid_years``.
         """
-        r = as_vector_stack(r_gei_m, name="r_gei_m")
-        t = as_time_stack(t_s)
-        if t.size == 1 and r.shape[0] > 1:
-            t = np.full(r.shape[0], t[0])
-        if r.shape[0] != t.size:
-            raise FieldModelError(f"r_gei_m: {r.shape[0]} positions but {t.size} times in t_s")
+        r, t = _positions_times(r_gei_m, t_s)
         year = decimal_year(t)
         lo, hi = self.valid_years
-        bad = (year < lo) | (year > hi)
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
+        i = _first((year < lo) | (year > hi))
+        if i is not None:
             raise FieldModelError(
                 f"t_s: onboard field model valid for {lo}..{hi}, got "
                 f"{format_tle_epoch_iso(float(t[i]))} (year {year[i]:.4f}, index {i})"
