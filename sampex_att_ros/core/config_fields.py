@@ -33,7 +33,7 @@ from typing import Any, ClassVar, TypeVar
 
 from .errors import CoreError
 
-__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "duration_s", "param"]
+__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "direction", "duration_s", "param"]
 
 C = TypeVar("C", bound="Config")
 
@@ -145,6 +145,16 @@ def param(
 def duration_s(default: float, *, description: str, zero: bool = False, settable: bool = False) -> Any:
     """A duration field: :func:`param` in seconds, > 0 (>= 0 with ``zero``: 0 s allowed)."""
     return param(default, unit="s", lo=0.0, lo_open=not zero, description=description, settable=settable)
+
+
+def direction(default: tuple[float, ...], *, description: str) -> Any:
+    """A direction field: :func:`param` of a vector with entries in [-1, 1], refused when (near)
+    zero (norm below 1e-6; the user normalises it)."""
+    return param(default, lo=-1.0, hi=1.0, description=description, check=_nonzero_vector)
+
+
+def _nonzero_vector(v: tuple[float, ...]) -> str | None:
+    return "a non-zero 3-vector" if math.sqrt(sum(x * x for x in v)) < 1e-6 else None
 
 
 def _kind(type_text: str) -> str:

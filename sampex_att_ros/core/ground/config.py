@@ -6,10 +6,9 @@ default; values the seed does not give are marked ASSUMED in their description.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from ..config_fields import Config, ConfigError, duration_s, param
+from ..config_fields import Config, ConfigError, direction, duration_s, param
 
 __all__ = ["ALGORITHMS", "GroundConfig"]
 
@@ -51,11 +50,10 @@ class GroundConfig(Config):
         10.0, unit="deg", lo=0.0, hi=90.0,
         description="non-spin: ground TRIAD with a sun-B angle below this (or above 180 minus "
         "it) is not trusted: interpolated, flag 4 (seed 000 section 5)")
-    nominal_sun_body: tuple[float, ...] = param(
-        (0.0, 1.0, 0.0), lo=-1.0, hi=1.0,
-        description="non-spin: body sunline assumed when no AS quaternion precedes a PS set "
-        "(the solar-panel normal +Y every attitude program keeps on the sun, seed 000 "
-        "section 1); such records get flag 2 (sunline not from a recent AS set)")
+    nominal_sun_body: tuple[float, ...] = direction(
+        (0.0, 1.0, 0.0), description="non-spin: body sunline assumed when no AS quaternion precedes a "
+        "PS set (the solar-panel normal +Y every attitude program keeps on the sun, seed 000 section 1); "
+        "such records get flag 2 (sunline not from a recent AS set)")
     scrub_off_axis_deg: float = param(
         10.0, unit="deg", lo=0.0, lo_open=True, hi=180.0,
         description="AS quaternions whose body sunline is more than this off +Y are bad and "
@@ -81,10 +79,9 @@ class GroundConfig(Config):
         0.1053, unit="rad/s", lo=0.0, lo_open=True,
         description="spin: nominal spin rate about spin_axis_body, which sets the whole turns "
         "of a gap (seed 000 section 6)")
-    spin_axis_body: tuple[float, ...] = param(
-        (0.0, 1.0, 0.0), lo=-1.0, hi=1.0,
-        description="spin: nominal spin axis (sign = spin sense), sampex_body +Y, the solar "
-        "panel normal (seed 000 section 6)")
+    spin_axis_body: tuple[float, ...] = direction(
+        (0.0, 1.0, 0.0), description="spin: nominal spin axis (sign = spin sense), sampex_body +Y, the "
+        "solar panel normal (seed 000 section 6)")
     rs_period_s: float = duration_s(
         6.0, description="RS set accumulation period and cadence (seed 000 section 3)")
     rs_midpoint_offset_s: float = duration_s(
@@ -96,9 +93,8 @@ class GroundConfig(Config):
     rs_jitter_max_s: float = duration_s(
         2.5, description="RS spacings off the period by more than this are gaps, never jitter (ASSUMED)")
     # --- outputs and bounds
-    boresight_body: tuple[float, ...] = param(
-        (0.0, 0.0, 1.0), lo=-1.0, hi=1.0,
-        description="instrument boresight in sampex_body for pitch, zenith, azimuth "
+    boresight_body: tuple[float, ...] = direction(
+        (0.0, 0.0, 1.0), description="instrument boresight in sampex_body for pitch, zenith, azimuth "
         "(DESIGN section 3: +Z)")
     ps_max_gap_s: float = duration_s(
         60.0, description="spin: longest PS spacing interpolated to an RS midpoint for position and field")
@@ -107,10 +103,6 @@ class GroundConfig(Config):
         "after its time is emitted with the one-sided rule (bounds memory and latency)")
 
     def validate(self) -> None:
-        for name in ("nominal_sun_body", "spin_axis_body", "boresight_body"):
-            v = getattr(self, name)
-            if math.sqrt(sum(x * x for x in v)) < 1e-6:
-                raise ConfigError(f"GroundConfig.{name}: expected a non-zero 3-vector, got {v!r}")
         if self.spin_long_gap_s < self.spin_max_update_gap_s:
             raise ConfigError("GroundConfig.spin_long_gap_s: expected >= spin_max_update_gap_s, "
                               f"got {self.spin_long_gap_s} < {self.spin_max_update_gap_s}")

@@ -617,7 +617,7 @@ class RtsfFilter:
         after_grace = ep.t_s - self._t_init >= cfg.grace_s
         update_b = cfg.mode != "no_b" and ep.t_s - self._t_b_upd >= cfg.t_upd_s - 1e-6
         b_updated = False
-        nis_sum, dof, accepted = 0.0, 0, 0
+        applied: list[tuple[float, int]] = []  # (NIS, dof) of each update applied at this epoch
         tried: dict[str, bool] = {}  # sensor -> accepted
         fss_used = False
         sun_angle = math.nan
@@ -640,9 +640,7 @@ class RtsfFilter:
                                    after_grace)
                 tried["fss"] = nis is not None
                 if nis is not None:
-                    nis_sum += nis
-                    dof += 2
-                    accepted += 1
+                    applied.append((nis, 2))
                     fss_used = True
                     b_updated = b_updated or update_b
                     self._sun_hold = ep.fss_sun_body
@@ -670,17 +668,16 @@ class RtsfFilter:
                                    after_grace)
                 tried["tam"] = nis is not None
                 if nis is not None:
-                    nis_sum += nis
-                    dof += 3
-                    accepted += 1
+                    applied.append((nis, 3))
                     b_updated = b_updated or update_b
         if b_updated:
             self._t_b_upd = ep.t_s
             c["updates_b"] += 1.0
             self._w_plus = self._w_plus - self._b  # eq 8
         self._prev_epoch = ep
+        nis_sum, dof = sum((n for n, _ in applied), 0.0), sum(d for _, d in applied)
         self._adapt_q(nis_sum, dof, after_grace)
-        mode = MODE_FSS_TAM if fss_used else (MODE_TAM_ONLY if accepted else MODE_PROPAGATING)
+        mode = MODE_FSS_TAM if fss_used else (MODE_TAM_ONLY if applied else MODE_PROPAGATING)
         self._rows.append((ep.t_s, self._q.copy(), self._w_plus.copy(), self._b.copy(),
                            self._p[:6, :6].copy(), sun_angle, nis_sum if dof else math.nan, dof, mode))
         c["outputs"] += 1.0
