@@ -10,7 +10,7 @@ import pytest
 from rosbags.rosbag2 import Reader
 
 from sampex_att_ros.core.errors import BagError, MessageDefinitionError
-from sampex_att_ros.io.bags import bag_summary, open_bag_reader, open_bag_writer
+from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
 from sampex_att_ros.io.typestore import project_typestore
 
 STORAGES = ["mcap", "sqlite3"]
@@ -58,7 +58,8 @@ def _write_sample(path: Path, storage: str, n: int = 50) -> None:
 def test_round_trip_values_order_and_summary(tmp_path: Path, storage: str) -> None:
     path = tmp_path / "b"
     _write_sample(path, storage)
-    summary = bag_summary(path)
+    with open_bag_reader(path) as bag:
+        summary = bag.topics
     assert {t: (i.msgtype, i.count) for t, i in summary.items()} == {
         "/mta": ("geometry_msgs/msg/Vector3Stamped", 50),
         "/rs": ("sampex_att_msgs/msg/RateSet", 50),

@@ -32,7 +32,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Self
 
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -47,7 +47,6 @@ __all__ = [
     "BagReader",
     "BagWriter",
     "TopicInfo",
-    "bag_summary",
     "open_bag_reader",
     "open_bag_writer",
 ]
@@ -80,7 +79,40 @@ def _cause(exc: BaseException) -> str:
     return text.rstrip(".")
 
 
-class BagReader:
+class Closable:
+    """A context manager whose ``with`` block ends with :meth:`close`, also on an exception
+    (a writer's bag stays readable)."""
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+
+class _BagFile(Closable):
+    """What a bag reader and writer share: the path and closing the rosbags handle once."""
+
+    path: Path
+    _closed: bool
+
+    def _close_once(self, handle: Reader | Writer) -> None:
+        """Close ``handle`` on the first call (later calls do nothing); BagError on failure."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            handle.close()
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot close: {_cause(exc)}") from exc
+
+
+class BagReader(_BagFile):
     """An open bag; use :func:`open_bag_reader` (a context manager)."""
 
     def __init__(self, path: Path | str, *, typestore: Typestore | None = None) -> None:
@@ -240,23 +272,11 @@ class BagReader:
             ) from exc
 
     def close(self) -> None:
-        if not self._closed:
-            self._closed = True
-            try:
-                self._reader.close()
-            except Exception as exc:
-                raise BagError(f"bag {self.path}: cannot close: {_cause(exc)}") from exc
-
-    def __enter__(self) -> BagReader:
-        return self
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        self.close()
+        """Close the bag; safe to call twice."""
+        self._close_once(self._reader)
 
 
-class BagWriter:
+class BagWriter(_BagFile):
     """A new bag being written; use :func:`open_bag_writer` (a context manager)."""
 
     def __init__(
@@ -285,9 +305,6 @@ class BagWriter:
     def topics(self) -> dict[str, TopicInfo]:
         """Topics added so far with the number of messages written."""
         return {t: TopicInfo(t, self._types[t], self._counts[t]) for t in sorted(self._conns)}
-
-    def has_topic(self, topic: str) -> bool:
-        return topic in self._conns
 
     def add_topic(
         self, topic: str, msgtype: str, *, msgdef: str | None = None, rihs01: str | None = None
@@ -346,22 +363,7 @@ class BagWriter:
 
     def close(self) -> None:
         """Finish the bag (index and metadata.yaml); safe to call twice."""
-        if self._closed:
-            return
-        self._closed = True
-        try:
-            self._writer.close()
-        except Exception as exc:
-            raise BagError(f"bag {self.path}: cannot close: {_cause(exc)}") from exc
-
-    def __enter__(self) -> BagWriter:
-        return self
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        # Close normally (not abort) even on an exception: what was written stays readable.
-        self.close()
+        self._close_once(self._writer)
 
 
 def open_bag_reader(path: Path | str, *, typestore: Typestore | None = None) -> BagReader:
@@ -374,9 +376,3 @@ def open_bag_writer(
 ) -> BagWriter:
     """Create a new bag directory at ``path`` (refuses an existing path)."""
     return BagWriter(path, storage=storage, typestore=typestore)
-
-
-def bag_summary(path: Path | str) -> dict[str, TopicInfo]:
-    """Topics, types and counts of the bag at ``path``."""
-    with open_bag_reader(path) as bag:
-        return bag.topics

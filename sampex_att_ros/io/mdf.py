@@ -52,7 +52,6 @@ from .telemetry_streams import TelemetryStreams, iter_stream_messages
 
 __all__ = [
     "MDF_FILE_RE",
-    "MDF_SETS",
     "METADATA_FILE",
     "iter_mdf_messages",
     "mdf_file_name",
@@ -184,9 +183,6 @@ _TABLES: dict[str, _Table] = {
 }
 
 #: Set name -> TelemetryStreams field of the tables this module writes.
-MDF_SETS: dict[str, str] = {name: t.key for name, t in _TABLES.items()}
-
-
 def _rs_count_cols(width: int) -> tuple[_Col, ...]:
     return tuple(_Col(f"Count_{k}", "counts", f"counts of rate channel {k} in 6 s") for k in range(width))
 

@@ -21,7 +21,7 @@ from types import TracebackType
 from typing import Any, Protocol
 
 from ..core.errors import BagError
-from .bags import BagMessage, TopicInfo, open_bag_reader
+from .bags import BagMessage, Closable, TopicInfo, open_bag_reader
 from .mdf import MDF_FILE_RE, iter_mdf_messages, read_mdf_metadata
 from .typestore import project_typestore
 
@@ -71,7 +71,7 @@ def is_mdf_directory(path: Path | str) -> bool:
     return any(MDF_FILE_RE.match(child.name) for child in p.iterdir())
 
 
-class MdfSource:
+class MdfSource(Closable):
     """An MDF directory read once into memory and served in time order like a bag."""
 
     def __init__(self, path: Path | str) -> None:
@@ -129,14 +129,6 @@ class MdfSource:
     def close(self) -> None:
         self._messages = []
         self._times = []
-
-    def __enter__(self) -> MdfSource:
-        return self
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        self.close()
 
 
 def open_source(path: Path | str) -> Source:

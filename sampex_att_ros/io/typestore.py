@@ -18,7 +18,7 @@ from rosbags.typesys.store import Typestore
 
 from ..core.errors import MessageDefinitionError
 
-__all__ = ["CUSTOM_PACKAGE", "custom_msg_dir", "custom_type_names", "project_typestore"]
+__all__ = ["CUSTOM_PACKAGE", "custom_msg_dir", "project_typestore"]
 
 CUSTOM_PACKAGE = "sampex_att_msgs"
 
@@ -55,8 +55,3 @@ def project_typestore() -> Typestore:
             raise MessageDefinitionError(f"{path}: cannot parse message definition: {exc}") from exc
     store.register(types)
     return store
-
-
-def custom_type_names() -> list[str]:
-    """Full names (``sampex_att_msgs/msg/X``) of the custom types."""
-    return sorted(f"{CUSTOM_PACKAGE}/msg/{p.stem}" for p in custom_msg_dir().glob("*.msg"))

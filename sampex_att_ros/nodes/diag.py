@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -11,7 +12,7 @@ from rclpy.node import Node
 
 from .qos import wall_timer
 
-__all__ = ["DIAGNOSTICS_TOPIC", "DiagReport", "Diagnostics", "FaultCounter"]
+__all__ = ["DIAGNOSTICS_TOPIC", "DiagReport", "Diagnostics", "FaultCounter", "MessageRate"]
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
 
@@ -40,6 +41,22 @@ class FaultCounter:
                 return None
 
         return wrapped
+
+
+class MessageRate:
+    """Messages per second over wall clock between two :meth:`update` calls (a diagnostics period)."""
+
+    def __init__(self) -> None:
+        self._mark = (time.monotonic(), 0)
+        self.per_s = 0.0
+
+    def update(self, total: int, now: float) -> float:
+        """The rate since the last call, given the ``total`` count at monotonic time ``now`` (s)."""
+        t0, n0 = self._mark
+        if now > t0:
+            self.per_s = (total - n0) / (now - t0)
+        self._mark = (now, total)
+        return self.per_s
 
 
 @dataclass(frozen=True)

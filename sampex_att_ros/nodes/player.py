@@ -77,6 +77,7 @@ from .common import (
     usage,
     wall_timer,
 )
+from .diag import MessageRate
 
 __all__ = ["CONTROL_SERVICES", "PlayerNode", "main"]
 
@@ -162,8 +163,7 @@ class PlayerNode(ProjectNode):
         self.window_waits = 0
         self._t_created = time.monotonic()
         self._t_end: float | None = None
-        self._rate_mark = (time.monotonic(), 0)
-        self._rate = 0.0
+        self._rate = MessageRate()
         self._last_wait_log = 0.0
         self._silent_ok = False
         # pause state (under self._cv): the worker holds before its next message while paused
@@ -579,10 +579,7 @@ class PlayerNode(ProjectNode):
     def _diag(self) -> DiagReport:
         now = time.monotonic()
         total = sum(self.published.values())
-        t0, n0 = self._rate_mark
-        if now > t0:
-            self._rate = (total - n0) / (now - t0)
-        self._rate_mark = (now, total)
+        rate = self._rate.update(total, now)
         level = Diagnostics.ERROR if self.state == "failed" or self.faults.count else Diagnostics.OK
         with self._cv:
             controlled = self.flow.controlled()
@@ -593,7 +590,7 @@ class PlayerNode(ProjectNode):
             "paused": paused,
             "published": total,
             "expected": sum(self.expected.values()),
-            "rate_msgs_per_s": round(self._rate, 1),
+            "rate_msgs_per_s": round(rate, 1),
             "window_waits": self.window_waits,
             "flow_controlled": ",".join(controlled),
             "s_since_ack_progress": round(quiet, 1),

@@ -58,6 +58,7 @@ from .common import (
     usage,
     wall_timer,
 )
+from .diag import MessageRate
 
 __all__ = ["RecorderNode", "leading_stamp_ns", "main"]
 
@@ -88,8 +89,7 @@ class RecorderNode(ProjectNode):
         self._exit_after_close = 0
         self._aborted = False
         self._stopping = False  # a stop signal came: drain, then close (stop_requested)
-        self._rate_mark = (time.monotonic(), 0)
-        self._rate = 0.0
+        self._rate = MessageRate()
         #: producers seen on /replay/ack: consumer -> (finished, {topic: published})
         self.producers: dict[str, tuple[bool, dict[str, int]]] = {}
         self._producer_seen: dict[str, float] = {}  # when each producer last acked (monotonic)
@@ -388,13 +388,10 @@ class RecorderNode(ProjectNode):
     def _diag(self) -> DiagReport:
         now = time.monotonic()
         total = sum(self.counts.values())
-        t0, n0 = self._rate_mark
-        if now > t0:
-            self._rate = (total - n0) / (now - t0)
-        self._rate_mark = (now, total)
+        rate = self._rate.update(total, now)
         values: dict[str, object] = {
             "recorded": total,
-            "rate_msgs_per_s": round(self._rate, 1),
+            "rate_msgs_per_s": round(rate, 1),
             "topics": len(self._subs),
             "skipped_topics": len(self._skipped),
             "bag_time": self._times.mode,

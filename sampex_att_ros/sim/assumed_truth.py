@@ -17,14 +17,13 @@ noise), wheel_noise_rps, tam_noise_T, fss_quantum_rad, playback_period_s.
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
 
 from .scenarios import Scenario
 
-__all__ = ["ASSUMED_TRUTH_KEY", "assumed_truth_json", "assumed_truth_record"]
+__all__ = ["ASSUMED_TRUTH_KEY", "assumed_truth_record"]
 
 ASSUMED_TRUTH_KEY = "sampex_att_ros.assumed_truth"
 """rosbag2 metadata custom_data key of the JSON record."""
@@ -54,8 +53,3 @@ def assumed_truth_record(scenario: Scenario) -> dict[str, Any]:
         "fss_quantum_rad": float(np.deg2rad(sens.fss.quantum_deg)),
         "playback_period_s": float(scenario.telemetry.playback_period_s),
     }
-
-
-def assumed_truth_json(scenario: Scenario) -> str:
-    """:func:`assumed_truth_record` as a JSON string (the bag metadata value)."""
-    return json.dumps(assumed_truth_record(scenario), sort_keys=True)

@@ -66,7 +66,6 @@ from .spin_schedule import SpinTransitionSpec, table_a1_segments
 from .telemetry import TelemetryParams
 
 __all__ = [
-    "FIELD_MODEL_YEARS",
     "MAX_TLE_AGE_DAYS",
     "MODE_NAMES",
     "ModeSpec",
@@ -87,12 +86,6 @@ MODE_NAMES = (
     "spin_down",
 )
 """Pointing-law names, in PointingMode order (= sampex_att_msgs/TruthState MODE_*)."""
-
-FIELD_MODEL_YEARS = OnboardFieldModel().valid_years
-"""Decimal years a scenario may span with the default onboard model (IGRF-1990 with its
-secular variation, seed 000 section 2; core.astro.geomag.OnboardFieldModel.valid_years),
-inside the truth model's IGRF range (ppigrf, 1900-2030).  A ``field_model`` section
-brings its own ``valid_years``."""
 
 MAX_TLE_AGE_DAYS = 30.0
 """Default ``orbit.max_tle_age_days``: largest |TLE epoch - scenario start| accepted."""
