@@ -67,6 +67,19 @@ def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33, torque: Vec3) -> t
     return q_dot(q, (wx, wy, wz)), rot_body_to_gei(q, torque), (wx, wy, wz)
 
 
+def _stage(
+    q: Quat, l_gei: Vec3, step: float, dq: Quat, dl: Vec3, h: float, frac: float, inv_i: Mat33,
+    torque_fn: TorqueFn | None,
+) -> tuple[Quat, Vec3]:
+    """(dq/dt, dL_gei/dt) of an RK4 stage at ``(q + step dq, L_gei + step dL)``: stage time
+    fraction ``frac`` of the step, wheel momentum ``h`` (N m s)."""
+    qs = (q[0] + step * dq[0], q[1] + step * dq[1], q[2] + step * dq[2], q[3] + step * dq[3])
+    ls = (l_gei[0] + step * dl[0], l_gei[1] + step * dl[1], l_gei[2] + step * dl[2])
+    n = torque_fn(qs, frac) if torque_fn is not None else (0.0, 0.0, 0.0)
+    dqs, dls, _ = _derivative(qs, ls, h, inv_i, n)
+    return dqs, dls
+
+
 def rk4_step(
     q: Quat,
     l_gei: Vec3,
@@ -82,28 +95,15 @@ def rk4_step(
     are held over the step except for their dependence on the stage attitude.
     Returns the new (q, L_gei, h).
     """
-    zero: Vec3 = (0.0, 0.0, 0.0)
     hdt = 0.5 * dt
     h2 = h + hdt * wheel_torque
     h3 = h + dt * wheel_torque
 
-    n1 = torque_fn(q, 0.0) if torque_fn is not None else zero
+    n1 = torque_fn(q, 0.0) if torque_fn is not None else (0.0, 0.0, 0.0)
     dq1, dl1, _ = _derivative(q, l_gei, h, inv_i, n1)
-    qa = (q[0] + hdt * dq1[0], q[1] + hdt * dq1[1], q[2] + hdt * dq1[2], q[3] + hdt * dq1[3])
-    la = (l_gei[0] + hdt * dl1[0], l_gei[1] + hdt * dl1[1], l_gei[2] + hdt * dl1[2])
-
-    n2 = torque_fn(qa, 0.5) if torque_fn is not None else zero
-    dq2, dl2, _ = _derivative(qa, la, h2, inv_i, n2)
-    qb = (q[0] + hdt * dq2[0], q[1] + hdt * dq2[1], q[2] + hdt * dq2[2], q[3] + hdt * dq2[3])
-    lb = (l_gei[0] + hdt * dl2[0], l_gei[1] + hdt * dl2[1], l_gei[2] + hdt * dl2[2])
-
-    n3 = torque_fn(qb, 0.5) if torque_fn is not None else zero
-    dq3, dl3, _ = _derivative(qb, lb, h2, inv_i, n3)
-    qc = (q[0] + dt * dq3[0], q[1] + dt * dq3[1], q[2] + dt * dq3[2], q[3] + dt * dq3[3])
-    lc = (l_gei[0] + dt * dl3[0], l_gei[1] + dt * dl3[1], l_gei[2] + dt * dl3[2])
-
-    n4 = torque_fn(qc, 1.0) if torque_fn is not None else zero
-    dq4, dl4, _ = _derivative(qc, lc, h3, inv_i, n4)
+    dq2, dl2 = _stage(q, l_gei, hdt, dq1, dl1, h2, 0.5, inv_i, torque_fn)
+    dq3, dl3 = _stage(q, l_gei, hdt, dq2, dl2, h2, 0.5, inv_i, torque_fn)
+    dq4, dl4 = _stage(q, l_gei, dt, dq3, dl3, h3, 1.0, inv_i, torque_fn)
 
     s = dt / 6.0
     nx = q[0] + s * (dq1[0] + 2.0 * (dq2[0] + dq3[0]) + dq4[0])

@@ -45,6 +45,7 @@ from .faults import (
     BadQuaternions,
     EphemerisOffset,
     Fault,
+    Gap,
     MfGap,
     TelemetryGap,
     ephemeris_offset_model,
@@ -133,7 +134,7 @@ def fault_intervals(
     mf: list[tuple[float, float]] = []
     runs = coast_runs or []
     for f in faults:
-        if isinstance(f, (TelemetryGap, AsGap, MfGap)):
+        if isinstance(f, Gap):
             base = t0
             if isinstance(f, MfGap) and f.in_coast >= 0:
                 if f.in_coast >= len(runs):
@@ -170,16 +171,13 @@ def fault_intervals(
 
 def as_early_events(times_s: FloatArray, advance_s: float) -> list[SimEvent]:
     """One KIND_AS_EARLY event per spin-mode AS set issued early (value = advance, s)."""
-    return [
-        SimEvent(
-            KIND_AS_EARLY,
-            float(t),
-            float(t),
-            float(advance_s),
-            f"spin-mode AS set {advance_s:g} s early (seed 000 section 6)",
-        )
-        for t in times_s
-    ]
+    return _instant_events(KIND_AS_EARLY, times_s, float(advance_s),
+                           f"spin-mode AS set {advance_s:g} s early (seed 000 section 6)")
+
+
+def _instant_events(kind: int, times_s: FloatArray, value: float, text: str) -> list[SimEvent]:
+    """One ``kind`` event of no duration at each of ``times_s`` (UTC s), with ``value`` and ``text``."""
+    return [SimEvent(kind, float(t), float(t), value, text) for t in times_s]
 
 
 def coast_runs(acs: AcsOutput, period_s: float) -> list[tuple[float, float]]:
@@ -193,16 +191,8 @@ def coast_runs(acs: AcsOutput, period_s: float) -> list[tuple[float, float]]:
 
 def bad_quaternion_events(fault: BadQuaternions, times_s: FloatArray) -> list[SimEvent]:
     """One KIND_BAD_QUATERNION event per injected bad AS quaternion (value = off-axis, rad)."""
-    return [
-        SimEvent(
-            KIND_BAD_QUATERNION,
-            float(tb),
-            float(tb),
-            float(np.deg2rad(fault.off_axis_deg)),
-            f"bad AS quaternion, sunline {fault.off_axis_deg:g} deg off body +Y",
-        )
-        for tb in times_s
-    ]
+    return _instant_events(KIND_BAD_QUATERNION, times_s, float(np.deg2rad(fault.off_axis_deg)),
+                           f"bad AS quaternion, sunline {fault.off_axis_deg:g} deg off body +Y")
 
 
 def mode_events(truth: TruthTrajectory, t_grid: FloatArray) -> list[SimEvent]:

@@ -47,6 +47,7 @@ __all__ = [
     "BadQuaternions",
     "EphemerisOffset",
     "Fault",
+    "Gap",
     "MfGap",
     "TelemetryGap",
     "advance_spin_as_sets",
@@ -64,41 +65,39 @@ def _positive(name: str, value: float) -> None:
 
 
 @dataclass(frozen=True)
-class TelemetryGap:
+class Gap:
+    """A gap in [start_s, start_s + duration_s) (s, offsets from the scenario start); its
+    subclass names what is missing."""
+
+    start_s: float
+    duration_s: float
+
+    def __post_init__(self) -> None:
+        _positive(f"{type(self).__name__}.duration_s", self.duration_s)
+
+
+@dataclass(frozen=True)
+class TelemetryGap(Gap):
     """No telemetry at all in [start_s, start_s + duration_s) (offsets from scenario start)."""
 
-    start_s: float
-    duration_s: float
-
-    def __post_init__(self) -> None:
-        _positive("TelemetryGap.duration_s", self.duration_s)
-
 
 @dataclass(frozen=True)
-class AsGap:
+class AsGap(Gap):
     """No AS sets in [start_s, start_s + duration_s); the other streams are kept."""
 
-    start_s: float
-    duration_s: float
-
-    def __post_init__(self) -> None:
-        _positive("AsGap.duration_s", self.duration_s)
-
 
 @dataclass(frozen=True)
-class MfGap:
+class MfGap(Gap):
     """No TAM (MF set) samples in [start_s, start_s + duration_s).
 
     in_coast: -1 = ``start_s`` is an offset from the scenario start; k >= 0 = an offset
     from the start of the k-th onboard coast period of the span (no gap if it has fewer).
     """
 
-    start_s: float
-    duration_s: float
     in_coast: int = -1
 
     def __post_init__(self) -> None:
-        _positive("MfGap.duration_s", self.duration_s)
+        super().__post_init__()
         if self.in_coast < -1:
             raise ValueError(f"MfGap.in_coast: expected -1 or a coast index >= 0, got {self.in_coast}")
 

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
-from ..core.kit.quat import Quat, Vec3, rot_gei_to_body
+from ..core.kit.quat import Quat, Vec3, cross, rot_gei_to_body
 from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 
 __all__ = ["ExternalTorque", "gravity_gradient_torque", "magnetic_torque"]
@@ -37,6 +37,15 @@ def gravity_gradient_torque(r_body_m: ArrayLike, inertia: ArrayLike) -> FloatArr
     i = np.asarray(inertia, dtype=np.float64)
     rn = np.linalg.norm(r, axis=1, keepdims=True)
     return np.asarray(3.0 * MU_EARTH_M3PS2 / rn**5 * np.cross(r, r @ i.T), dtype=np.float64)
+
+
+def _body_at(q: Quat, v0_gei: Vec3, v1_gei: Vec3, frac: float) -> Vec3:
+    """``v0 + frac (v1 - v0)`` (GEI, linear inside the step) rotated into the body by ``q``."""
+    return rot_gei_to_body(q, (
+        v0_gei[0] + frac * (v1_gei[0] - v0_gei[0]),
+        v0_gei[1] + frac * (v1_gei[1] - v0_gei[1]),
+        v0_gei[2] + frac * (v1_gei[2] - v0_gei[2]),
+    ))
 
 
 class ExternalTorque:
@@ -75,32 +84,19 @@ class ExternalTorque:
     def __call__(self, q: Quat, frac: float) -> Vec3:
         tx, ty, tz = self._noise
         if self._mag:
-            b0, b1 = self._b0, self._b1
-            bg = (
-                b0[0] + frac * (b1[0] - b0[0]),
-                b0[1] + frac * (b1[1] - b0[1]),
-                b0[2] + frac * (b1[2] - b0[2]),
-            )
-            bx, by, bz = rot_gei_to_body(q, bg)
-            mx, my, mz = self._mu
-            tx += my * bz - mz * by
-            ty += mz * bx - mx * bz
-            tz += mx * by - my * bx
+            mx, my, mz = cross(self._mu, _body_at(q, self._b0, self._b1, frac))
+            tx, ty, tz = tx + mx, ty + my, tz + mz
         if self._gg:
-            r0, r1 = self._r0, self._r1
-            rg = (
-                r0[0] + frac * (r1[0] - r0[0]),
-                r0[1] + frac * (r1[1] - r0[1]),
-                r0[2] + frac * (r1[2] - r0[2]),
-            )
-            rx, ry, rz = rot_gei_to_body(q, rg)
+            r = _body_at(q, self._r0, self._r1, frac)
+            rx, ry, rz = r
             i = self._i
-            ix = i[0] * rx + i[1] * ry + i[2] * rz
-            iy = i[3] * rx + i[4] * ry + i[5] * rz
-            iz = i[6] * rx + i[7] * ry + i[8] * rz
+            ir = (
+                i[0] * rx + i[1] * ry + i[2] * rz,
+                i[3] * rx + i[4] * ry + i[5] * rz,
+                i[6] * rx + i[7] * ry + i[8] * rz,
+            )
             r2 = rx * rx + ry * ry + rz * rz
             k = 3.0 * MU_EARTH_M3PS2 / (r2 * r2 * r2**0.5)
-            tx += k * (ry * iz - rz * iy)
-            ty += k * (rz * ix - rx * iz)
-            tz += k * (rx * iy - ry * ix)
+            gx, gy, gz = cross(r, ir)
+            tx, ty, tz = tx + k * gx, ty + k * gy, tz + k * gz
         return (tx, ty, tz)
