@@ -49,6 +49,7 @@ from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.errors import MdfError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from .telemetry_streams import TelemetryStreams, iter_stream_messages
+from .text_table import BEGIN_DATA, read_table_lines
 
 __all__ = [
     "MDF_FILE_RE",
@@ -223,7 +224,7 @@ def _header(name: str, cols: list[_Col], day_start_s: float, rows: int) -> str:
     ]
     lines += [f"  {i:3d}  {c.name:<14s} {c.unit:<7s} {c.doc}" for i, c in enumerate(cols)]
     lines.append("COLUMNS " + " ".join(c.name for c in cols))
-    lines.append("BEGIN DATA")
+    lines.append(BEGIN_DATA)
     return "\n".join(lines)
 
 
@@ -288,15 +289,7 @@ def write_mdf(directory: Path | str, streams: TelemetryStreams) -> list[Path]:
 def read_mdf_table(path: Path | str) -> dict[str, NDArray[np.float64]]:
     """Column name -> float64 values (N,) of one table file, with ``t_s`` added."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="ascii")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MdfError(f"MDF table {path}: cannot read: {exc}") from exc
-    lines = text.splitlines()
-    try:
-        begin = lines.index("BEGIN DATA")
-    except ValueError:
-        raise MdfError(f"MDF table {path}: no 'BEGIN DATA' line") from None
+    lines, begin = read_table_lines(path, "MDF table", MdfError)
     names = next((ln.split()[1:] for ln in lines[:begin] if ln.startswith("COLUMNS ")), None)
     if not names or names[:3] != [c.name for c in _TIME_COLS]:
         raise MdfError(f"MDF table {path}: header lacks 'COLUMNS Year Day_of_year Sec_of_day ...'")

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from ..core.astro.timescale import ydoy_from_utc
 from ..core.errors import IoError
+from .text_table import BEGIN_DATA, read_table_lines
 
 __all__ = [
     "BEGIN_DATA",
@@ -46,7 +47,6 @@ __all__ = [
     "write",
 ]
 
-BEGIN_DATA = "BEGIN DATA"
 #: Fill value of real-valued columns (IRBEM's own fill value, familiar to PS-set users).
 FILL_FLOAT = -1.0e31
 #: Fill value of integer columns (flags, orbit number).
@@ -251,15 +251,7 @@ def read(path: Path | str, *, keep_fill: bool = False) -> pd.DataFrame:
     or a row does not have 72 fields.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="ascii")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PsSetError(f"PS-set file {p}: cannot read: {exc}") from exc
-    lines = text.splitlines()
-    try:
-        start = lines.index(BEGIN_DATA)
-    except ValueError:
-        raise PsSetError(f"PS-set file {p}: no line '{BEGIN_DATA}'") from None
+    lines, start = read_table_lines(p, "PS-set file", PsSetError)
     body = lines[start + 1 :]
     for k, line in enumerate(body):
         if len(line.split()) != N_COLUMNS:

@@ -42,7 +42,7 @@ morr_noram, spin, spin_up, spin_down).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -150,17 +150,7 @@ class Scenario:
         """The scenario TLE, or the SYNTHETIC SAMPEX TLE with epoch at the start."""
         if self.tle is not None:
             return self.tle
-        o = self.orbit
-        return synthetic_sampex_tle(
-            self.start_t_s,
-            raan_deg=o.raan_deg,
-            argp_deg=o.argp_deg,
-            mean_anomaly_deg=o.mean_anomaly_deg,
-            bstar_per_earth_radius=o.bstar_per_earth_radius,
-            inclination_deg=o.inclination_deg,
-            eccentricity=o.eccentricity,
-            mean_motion_rev_per_day=o.mean_motion_rev_per_day,
-        )
+        return synthetic_sampex_tle(self.start_t_s, **asdict(self.orbit))
 
 
 # ---------------------------------------------------------------------------
