@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
+from ..core.astro.frames import attitude_matrix
 from ..core.ground.records import GroundAttitude
 from ..core.rtsf.records import RtsfOdometry, RtsfStates, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
@@ -213,29 +214,27 @@ def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
     cls = b.cls
     point = b.types("geometry_msgs/msg/Point")
     ns = t_s_to_ns(ps.t_s)
-    out = []
-    for i in range(len(ps)):
-        r = ps.r_gei_m[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                sequence=int(ps.sequence[i]),
-                position=point(x=float(r[0]), y=float(r[1]), z=float(r[2])),
-                velocity=b.vec(ps.v_gei_mps[i]),
-                latitude=float(ps.lat_rad[i]),
-                longitude=float(ps.lon_rad[i]),
-                altitude=float(ps.alt_m[i]),
-                b_model=b.vec(ps.b_model_gei_T[i]),
-                sun=b.vec(ps.sun_gei[i]),
-                in_eclipse=bool(ps.in_eclipse[i]),
-                mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
-                mdf_pitch=float(ps.mdf_pitch_rad[i]),
-                mdf_zenith=float(ps.mdf_zenith_rad[i]),
-                mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
-                mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
-            )
+    r = ps.r_gei_m
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            sequence=int(ps.sequence[i]),
+            position=point(x=float(r[i, 0]), y=float(r[i, 1]), z=float(r[i, 2])),
+            velocity=b.vec(ps.v_gei_mps[i]),
+            latitude=float(ps.lat_rad[i]),
+            longitude=float(ps.lon_rad[i]),
+            altitude=float(ps.alt_m[i]),
+            b_model=b.vec(ps.b_model_gei_T[i]),
+            sun=b.vec(ps.sun_gei[i]),
+            in_eclipse=bool(ps.in_eclipse[i]),
+            mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
+            mdf_pitch=float(ps.mdf_pitch_rad[i]),
+            mdf_zenith=float(ps.mdf_zenith_rad[i]),
+            mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
+            mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
         )
-    return out
+        for i in range(len(ps))
+    ]
 
 
 def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
@@ -276,16 +275,8 @@ def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
     """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
     cls = b.cls
     ns = t_s_to_ns(as_sets.t_s)
-    out = []
-    for i in range(len(as_sets)):
-        q = as_sets.q_gei_body[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                quaternion=b.quat(q),
-            )
-        )
-    return out
+    return [cls(header=b.header(ns[i], GEI_FRAME), quaternion=b.quat(as_sets.q_gei_body[i]))
+            for i in range(len(as_sets))]
 
 
 def as_sets_from_messages(msgs: Sequence[Any]) -> AsSets:
@@ -362,29 +353,25 @@ def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
     """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
     cls = b.cls
     ns = t_s_to_ns(truth.t_s)
-    out = []
-    for i in range(ns.shape[0]):
-        q = truth.q_gei_body[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                orientation=b.quat(q),
-                angular_velocity=b.vec(truth.omega_body_rps[i]),
-                wheel_speed=float(truth.wheel_speed_rps[i]),
-                mode=int(truth.mode[i]),
-                in_eclipse=bool(truth.in_eclipse[i]),
-                illumination=float(truth.illumination[i]),
-                acs_coast=bool(truth.acs_coast[i]),
-                sun_b_angle=float(truth.sun_b_angle_rad[i]),
-                b_true=b.vec(truth.b_true_gei_T[i]),
-            )
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            orientation=b.quat(truth.q_gei_body[i]),
+            angular_velocity=b.vec(truth.omega_body_rps[i]),
+            wheel_speed=float(truth.wheel_speed_rps[i]),
+            mode=int(truth.mode[i]),
+            in_eclipse=bool(truth.in_eclipse[i]),
+            illumination=float(truth.illumination[i]),
+            acs_coast=bool(truth.acs_coast[i]),
+            sun_b_angle=float(truth.sun_b_angle_rad[i]),
+            b_true=b.vec(truth.b_true_gei_T[i]),
         )
-    return out
+        for i in range(ns.shape[0])
+    ]
 
 
 def truth_from_messages(msgs: Sequence[Any]) -> TruthSamples:
     """A sim ``TruthSamples`` of TruthState messages."""
-
     return TruthSamples(
         t_s=_stamps(msgs),
         q_gei_body=_quat([m.orientation for m in msgs]),
@@ -472,16 +459,10 @@ def ground_to_messages(att: GroundAttitude, b: MessageBuilder) -> list[Any]:
     """CorrectedAttitude messages (frame gei) of ground-corrected records."""
     cls = b.cls
     ns = t_s_to_ns(att.t_s)
-    out = []
-    for i in range(len(att)):
-        q = att.q_gei_body[i]
-        out.append(cls(
-            header=b.header(ns[i], GEI_FRAME),
-            orientation=b.quat(q),
-            flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
-            zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]),
-        ))
-    return out
+    return [cls(header=b.header(ns[i], GEI_FRAME), orientation=b.quat(att.q_gei_body[i]),
+                flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
+                zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]))
+            for i in range(len(att))]
 
 
 def ground_from_messages(msgs: Sequence[Any]) -> GroundAttitude:
@@ -536,8 +517,6 @@ def rtsf_odometry_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any
 
 def _attitude_cov_gei(q_gei_body: FloatArray, p_body: FloatArray) -> FloatArray:
     """(N, 3, 3) R(q) P R(q)^T: body attitude-error covariance as rotations about gei axes."""
-    from ..core.astro.frames import attitude_matrix
-
     out = np.full(p_body.shape, np.nan)
     good = np.all(np.isfinite(q_gei_body), axis=1) & (np.linalg.norm(q_gei_body, axis=1) > 0.0)
     if np.any(good):

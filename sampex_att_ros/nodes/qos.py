@@ -23,14 +23,15 @@ __all__ = [
 ]
 
 
+def _reliable(history: HistoryPolicy, depth: int, durability: DurabilityPolicy) -> QoSProfile:
+    """Every profile of the graph is RELIABLE."""
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=history, depth=int(depth),
+                      durability=durability)
+
+
 def data_qos(depth: int) -> QoSProfile:
     """Replay data: RELIABLE, KEEP_LAST ``depth``, VOLATILE (depth > flow-control window)."""
-    return QoSProfile(
-        reliability=ReliabilityPolicy.RELIABLE,
-        history=HistoryPolicy.KEEP_LAST,
-        depth=int(depth),
-        durability=DurabilityPolicy.VOLATILE,
-    )
+    return _reliable(HistoryPolicy.KEEP_LAST, depth, DurabilityPolicy.VOLATILE)
 
 
 def output_qos(depth: int) -> QoSProfile:
@@ -41,22 +42,12 @@ def output_qos(depth: int) -> QoSProfile:
     at the reader); the waiting estimator stops acknowledging its inputs, so the player
     waits too: the recorder paces the whole graph and no output is lost.
     """
-    return QoSProfile(
-        reliability=ReliabilityPolicy.RELIABLE,
-        history=HistoryPolicy.KEEP_ALL,
-        depth=int(depth),
-        durability=DurabilityPolicy.VOLATILE,
-    )
+    return _reliable(HistoryPolicy.KEEP_ALL, depth, DurabilityPolicy.VOLATILE)
 
 
 def latched_qos(depth: int = 1) -> QoSProfile:
     """Latched-like: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST ``depth`` (late joiners get the last)."""
-    return QoSProfile(
-        reliability=ReliabilityPolicy.RELIABLE,
-        history=HistoryPolicy.KEEP_LAST,
-        depth=int(depth),
-        durability=DurabilityPolicy.TRANSIENT_LOCAL,
-    )
+    return _reliable(HistoryPolicy.KEEP_LAST, depth, DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def ack_qos() -> QoSProfile:

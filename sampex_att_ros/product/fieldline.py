@@ -279,9 +279,7 @@ def _conjugate_mirror(
     return np.where(good, best_b, np.nan), np.where(good[:, None], best_g, np.nan)
 
 
-def _chunk_columns(
-    t: FloatArray, r: FloatArray, mirror: bool = True
-) -> tuple[dict[str, FloatArray], dict[str, float]]:
+def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
     """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points."""
     import spacepy.irbempy as ib
 
@@ -319,24 +317,18 @@ def _chunk_columns(
         foot_r_km[pre] = np.linalg.norm(_geo_re_of_gdz(np.nan_to_num(gdz)), axis=1) * IRBEM_RE_KM
         foot_r_km[pre][~np.isfinite(b)] = np.nan
     c3 = time.perf_counter()
-    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2}
-    n = t.shape[0]
-    cols["mirror_b_nT"] = np.full(n, np.nan)
-    cols["mirror_alt_km"] = np.full(n, np.nan)
-    cols["mirror_lat_deg"] = np.full(n, np.nan)
-    cols["mirror_lon_deg"] = np.full(n, np.nan)
-    if mirror:
-        c4 = time.perf_counter()
-        sc_r_km = np.linalg.norm(sc_m, axis=1) / 1000.0
-        mb, mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
-        cols["mirror_b_nT"], cols["mirror_alt_km"], cols["mirror_lat_deg"] = mb, mg[:, 0], mg[:, 1]
-        cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
-        secs["conjugate_mirror"] = time.perf_counter() - c4
+    sc_r_km = np.linalg.norm(sc_m, axis=1) / 1000.0
+    mb, mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
+    cols["mirror_b_nT"], cols["mirror_alt_km"], cols["mirror_lat_deg"] = mb, mg[:, 0], mg[:, 1]
+    cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
+    c4 = time.perf_counter()
+    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2,
+            "conjugate_mirror": c4 - c3}
     return cols, secs
 
 
 def field_line_columns(
-    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1, mirror: bool = True
+    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1
 ) -> FieldLineColumns:
     """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
 
@@ -356,9 +348,7 @@ def field_line_columns(
     n = t.shape[0]
     names = [f.name for f in FieldLineColumns.__dataclass_fields__.values() if f.name != "seconds"]
     cols = {k: np.full(n, np.nan) for k in names}
-    secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0}
-    if mirror:
-        secs["conjugate_mirror"] = 0.0
+    secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0, "conjugate_mirror": 0.0}
     good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
     # equal parts of at most ``chunk`` points, a multiple of ``workers`` of them so every
     # process gets the same share (the wall time is the busiest worker's)
@@ -367,7 +357,7 @@ def field_line_columns(
         n_parts = workers * -(-max(n_parts, 2 * workers) // workers)
     parts = [p for p in np.array_split(good, max(n_parts, 1)) if p.size]
     if workers == 1 or len(parts) < 2:
-        results = [_chunk_columns(t[idx], r[idx], mirror) for idx in parts]
+        results = [_chunk_columns(t[idx], r[idx]) for idx in parts]
     else:
         from concurrent.futures import ProcessPoolExecutor
 
@@ -375,14 +365,7 @@ def field_line_columns(
         # writes SpacePy's configuration file, which concurrent first imports would race on
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(
-                pool.map(
-                    _chunk_columns,
-                    [t[idx] for idx in parts],
-                    [r[idx] for idx in parts],
-                    [mirror] * len(parts),
-                )
-            )
+            results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts]))
     for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
         for k, v in part_cols.items():
             cols[k][idx] = v
