@@ -18,7 +18,6 @@ from sampex_att_ros.sim.control import ControlParams
 from sampex_att_ros.sim.dynamics import (
     angular_momentum_gei,
     propagate,
-    rotational_kinetic_energy,
     steady_spin_omega,
 )
 from sampex_att_ros.sim.spacecraft import DEFAULT_SPACECRAFT, SpacecraftParams
@@ -67,7 +66,7 @@ def test_momentum_conserved_with_internal_wheel_torque() -> None:
 
 def test_kinetic_energy_conserved_torque_free() -> None:
     _, w, _ = propagate(Q0, W0, H_NOM, inertia_kgm2=INERTIA, dt_s=0.25, n_steps=int(ORBIT_S / 0.25))
-    e = rotational_kinetic_energy(w, INERTIA)
+    e = 0.5 * np.einsum("ni,ij,nj->n", w, INERTIA, w)  # 1/2 w^T I w of the rigid part (w . (w x L) = 0)
     assert np.max(np.abs(e - e[0])) / e[0] < 1e-8
 
 

@@ -7,6 +7,7 @@ from datetime import UTC, datetime
 
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike
 
 from sampex_att_ros.core.astro.ephemeris import propagate, synthetic_sampex_tle
 from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
@@ -23,6 +24,7 @@ from sampex_att_ros.sim.dynamics import angular_momentum_gei
 from sampex_att_ros.sim.pointing_laws import (
     LOW_FIELD_T,
     SPIN_RATE_RPS,
+    VIABLE_RATE_FRACTION,
     PhaseSlewLimiter,
     apply_ram_avoidance,
     attitude_from_phase,
@@ -35,7 +37,6 @@ from sampex_att_ros.sim.pointing_laws import (
     ram_phase,
     ram_viable_arcs,
     sun_angle_rad,
-    target_phase_sequence,
     wrap_pi,
 )
 from sampex_att_ros.sim.sensors import FssParams
@@ -51,6 +52,41 @@ from sampex_att_ros.sim.true_motion import (
 
 ORBIT_S = 2.0 * math.pi * math.sqrt((6371e3 + 600e3) ** 3 / 3.986004418e14)
 SUN_OBLIQUE = (0.6, -0.8, 0.1)  # neither dawn-dusk nor noon-midnight for the test orbit
+
+
+def target_phase_sequence(
+    phi_preferred_rad: ArrayLike,
+    *,
+    dt_s: float,
+    max_rate_rps: float,
+    phi0_rad: float,
+    phi_ram_rad: ArrayLike | None = None,
+    margin_rad: float = 0.0,
+    max_accel_rps2: float = math.inf,
+    rate0_rps: float = 0.0,
+) -> np.ndarray:
+    """Slew-limited (and, with ``phi_ram_rad``, ram-admissible) target phase sequence (N,).
+
+    Sample k is one :class:`PhaseSlewLimiter` step from sample k-1 (from ``phi0_rad``
+    moving at ``rate0_rps`` for k = 0), with ram avoidance on the look-ahead arcs of
+    :func:`ram_viable_arcs` (computed at :data:`VIABLE_RATE_FRACTION` of the rate limit
+    when the acceleration is limited).  The result is continuous (unwrapped).
+    """
+    pref = np.asarray(phi_preferred_rad, dtype=np.float64).tolist()
+    step = max_rate_rps * dt_s
+    lim = PhaseSlewLimiter(max_step=step, max_step_change=max_accel_rps2 * dt_s**2, margin_rad=margin_rad)
+    lim.reset(float(phi0_rad), rate0_rps * dt_s)
+    out = np.empty(len(pref))
+    if phi_ram_rad is None:
+        for k, p in enumerate(pref):
+            out[k] = lim.step(p)
+        return out
+    ram_arr = np.asarray(phi_ram_rad, dtype=np.float64)
+    frac = 1.0 if math.isinf(max_accel_rps2) else VIABLE_RATE_FRACTION
+    lo, hi = ram_viable_arcs(ram_arr, max_step_rad=frac * step, margin_rad=margin_rad)
+    for k, (p, r, a, b) in enumerate(zip(pref, ram_arr.tolist(), lo.tolist(), hi.tolist(), strict=True)):
+        out[k] = lim.step(p, r, (a, b))
+    return out
 
 
 def _run(env: Environment, modes: list[ModeSegment], seed: int = 1) -> TruthTrajectory:

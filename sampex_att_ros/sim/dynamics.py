@@ -38,7 +38,6 @@ __all__ = [
     "omega_from_momentum",
     "propagate",
     "rk4_step",
-    "rotational_kinetic_energy",
     "steady_spin_omega",
 ]
 
@@ -176,13 +175,6 @@ def angular_momentum_gei(
     lb = w @ np.asarray(inertia, dtype=np.float64).T
     lb[:, 1] += h
     return np.asarray(Rotation.from_quat(q).apply(lb), dtype=np.float64)
-
-
-def rotational_kinetic_energy(omega_body_rps: ArrayLike, inertia: ArrayLike) -> FloatArray:
-    """``1/2 w^T I w`` (J) of the rigid part, (N,).  Constant for torque-free motion with a
-    constant-speed wheel (``w . (w x L) = 0`` in eq 4)."""
-    w = as_vector_stack(omega_body_rps, name="omega_body_rps")
-    return np.asarray(0.5 * np.einsum("ni,ij,nj->n", w, np.asarray(inertia, dtype=np.float64), w))
 
 
 def steady_spin_omega(inertia: ArrayLike, wheel_momentum_Nms: float, omega_y_rps: float) -> FloatArray:

@@ -89,7 +89,6 @@ __all__ = [
     "ram_viable_arcs",
     "sun_angle_rad",
     "sun_plane_basis",
-    "target_phase_sequence",
     "wrap_pi",
 ]
 
@@ -395,37 +394,3 @@ class PhaseSlewLimiter:
         self.phi += s
         return self.phi
 
-
-def target_phase_sequence(
-    phi_preferred_rad: ArrayLike,
-    *,
-    dt_s: float,
-    max_rate_rps: float,
-    phi0_rad: float,
-    phi_ram_rad: ArrayLike | None = None,
-    margin_rad: float = 0.0,
-    max_accel_rps2: float = math.inf,
-    rate0_rps: float = 0.0,
-) -> FloatArray:
-    """Slew-limited (and, with ``phi_ram_rad``, ram-admissible) target phase sequence (N,).
-
-    Sample k is one :class:`PhaseSlewLimiter` step from sample k-1 (from ``phi0_rad``
-    moving at ``rate0_rps`` for k = 0), with ram avoidance on the look-ahead arcs of
-    :func:`ram_viable_arcs` (computed at :data:`VIABLE_RATE_FRACTION` of the rate limit
-    when the acceleration is limited).  The result is continuous (unwrapped).
-    """
-    pref = np.asarray(phi_preferred_rad, dtype=np.float64).tolist()
-    step = max_rate_rps * dt_s
-    lim = PhaseSlewLimiter(max_step=step, max_step_change=max_accel_rps2 * dt_s**2, margin_rad=margin_rad)
-    lim.reset(float(phi0_rad), rate0_rps * dt_s)
-    out = np.empty(len(pref))
-    if phi_ram_rad is None:
-        for k, p in enumerate(pref):
-            out[k] = lim.step(p)
-        return out
-    ram_arr = np.asarray(phi_ram_rad, dtype=np.float64)
-    frac = 1.0 if math.isinf(max_accel_rps2) else VIABLE_RATE_FRACTION
-    lo, hi = ram_viable_arcs(ram_arr, max_step_rad=frac * step, margin_rad=margin_rad)
-    for k, (p, r, a, b) in enumerate(zip(pref, ram_arr.tolist(), lo.tolist(), hi.tolist(), strict=True)):
-        out[k] = lim.step(p, r, (a, b))
-    return out
