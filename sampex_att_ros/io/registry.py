@@ -123,6 +123,11 @@ class ReportNeeds:
     pitch: str = ""
     plots: tuple[str, ...] = ()
 
+    def field_refs(self) -> tuple[str, ...]:
+        """Every ``"stream.field"`` reference given (coast, reason, flags, trusted, pitch, plots)."""
+        refs = (self.coast, self.reason, self.flags, self.trusted, self.pitch, *self.plots)
+        return tuple(r for r in refs if r)
+
 
 @dataclass(frozen=True)
 class Registration:
@@ -136,8 +141,8 @@ class Registration:
     def __post_init__(self) -> None:
         names = [o.name for o in self.outputs]
         needs = self.report
-        for ref in (needs.coast, needs.reason, needs.flags, needs.trusted, needs.pitch, *needs.plots):
-            if ref and ref.partition(".")[0] not in names:
+        for ref in needs.field_refs():
+            if ref.partition(".")[0] not in names:
                 raise EstimatorLoadError(f"registration of {self.spec}: report field {ref!r} is not "
                                          f"'output.field' of a declared output ({', '.join(names)})")
         if needs.attitude and needs.attitude not in names:
@@ -150,12 +155,10 @@ class Registration:
 
     def report_fields(self) -> dict[str, tuple[str, ...]]:
         """Output name -> the fields of it the report reads (``"stream.field"`` references)."""
-        needs = self.report
         out: dict[str, tuple[str, ...]] = {}
-        for ref in (needs.coast, needs.reason, needs.flags, needs.trusted, needs.pitch, *needs.plots):
-            if ref:
-                name, _, attr = ref.partition(".")
-                out[name] = (*out.get(name, ()), attr)
+        for ref in self.report.field_refs():
+            name, _, attr = ref.partition(".")
+            out[name] = (*out.get(name, ()), attr)
         return out
 
     def output(self, name: str) -> OutputStream:
@@ -166,17 +169,21 @@ class Registration:
         raise KeyError(f"output {name!r}: not declared (declared: {', '.join(o.name for o in self.outputs)})")
 
 
-_CV = "sampex_att_ros.io.convert:"
+def _converters(stem: str) -> tuple[str, str]:
+    """The ``module:function`` pair ``<stem>_to_messages`` / ``<stem>_from_messages`` of
+    :mod:`sampex_att_ros.io.convert` (encode, decode of a built-in output)."""
+    return f"sampex_att_ros.io.convert:{stem}_to_messages", f"sampex_att_ros.io.convert:{stem}_from_messages"
+
 
 ACS_TRIAD = Registration(
     spec="sampex_att_ros.core.acs.acs_triad:ACS_TRIAD",
     outputs=(
         OutputStream("acs_attitude", "/acs/attitude", "geometry_msgs/msg/QuaternionStamped",
                      "sampex_att_ros.core.streams.records:AsSets",
-                     _CV + "as_sets_to_messages", _CV + "as_sets_from_messages", "regenerated AS sets"),
+                     *_converters("as_sets"), "regenerated AS sets"),
         OutputStream("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus",
                      "sampex_att_ros.core.acs.records:AcsStatusSamples",
-                     _CV + "acs_status_to_messages", _CV + "acs_status_from_messages", "onboard-ACS status"),
+                     *_converters("acs_status"), "onboard-ACS status"),
     ),
     report=ReportNeeds(
         label="TRIAD", attitude="acs_attitude", coast="acs_status.coast", reason="acs_status.reason",
@@ -191,12 +198,10 @@ RTSF = Registration(
         # the estimator emits RtsfStates on both; the decoders give the two views of them
         OutputStream("rtsf_odometry", "/rtsf/odometry", "nav_msgs/msg/Odometry",
                      "sampex_att_ros.core.rtsf.records:RtsfOdometry",
-                     _CV + "rtsf_odometry_to_messages", _CV + "rtsf_odometry_from_messages",
-                     "RTSF attitude and rate with covariances from P"),
+                     *_converters("rtsf_odometry"), "RTSF attitude and rate with covariances from P"),
         OutputStream("rtsf_state", "/rtsf/state", "sampex_att_msgs/msg/RtsfState",
                      "sampex_att_ros.core.rtsf.records:RtsfStateSamples",
-                     _CV + "rtsf_state_to_messages", _CV + "rtsf_state_from_messages",
-                     "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
+                     *_converters("rtsf_state"), "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
     ),
     report=ReportNeeds(label="RTSF", attitude="rtsf_odometry", plots=("rtsf_state.b_rps",)),
 )
@@ -206,7 +211,7 @@ GROUND_CORRECTION = Registration(
     outputs=(
         OutputStream("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude",
                      "sampex_att_ros.core.ground.records:GroundAttitude",
-                     _CV + "ground_to_messages", _CV + "ground_from_messages",
+                     *_converters("ground"),
                      "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),
     ),
     report=ReportNeeds(label="ground", attitude="ground_attitude", flags="ground_attitude.flag",
