@@ -20,7 +20,7 @@ from ..core.astro.frames import as_vector_stack
 from ..core.kit.quat import Quat, Vec3, cross, rot_gei_to_body
 from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 
-__all__ = ["ExternalTorque", "gravity_gradient_torque", "magnetic_torque"]
+__all__ = ["ExternalTorque", "gravity_gradient_torque", "lerp3", "magnetic_torque"]
 
 
 
@@ -39,13 +39,9 @@ def gravity_gradient_torque(r_body_m: ArrayLike, inertia: ArrayLike) -> FloatArr
     return np.asarray(3.0 * MU_EARTH_M3PS2 / rn**5 * np.cross(r, r @ i.T), dtype=np.float64)
 
 
-def _body_at(q: Quat, v0_gei: Vec3, v1_gei: Vec3, frac: float) -> Vec3:
-    """``v0 + frac (v1 - v0)`` (GEI, linear inside the step) rotated into the body by ``q``."""
-    return rot_gei_to_body(q, (
-        v0_gei[0] + frac * (v1_gei[0] - v0_gei[0]),
-        v0_gei[1] + frac * (v1_gei[1] - v0_gei[1]),
-        v0_gei[2] + frac * (v1_gei[2] - v0_gei[2]),
-    ))
+def lerp3(a: Vec3, b: Vec3, f: float) -> Vec3:
+    """``a + f (b - a)``: the environment linear inside a step (``f`` its time fraction)."""
+    return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]))
 
 
 class ExternalTorque:
@@ -84,10 +80,10 @@ class ExternalTorque:
     def __call__(self, q: Quat, frac: float) -> Vec3:
         tx, ty, tz = self._noise
         if self._mag:
-            mx, my, mz = cross(self._mu, _body_at(q, self._b0, self._b1, frac))
+            mx, my, mz = cross(self._mu, rot_gei_to_body(q, lerp3(self._b0, self._b1, frac)))
             tx, ty, tz = tx + mx, ty + my, tz + mz
         if self._gg:
-            r = _body_at(q, self._r0, self._r1, frac)
+            r = rot_gei_to_body(q, lerp3(self._r0, self._r1, frac))
             rx, ry, rz = r
             i = self._i
             ir = (

@@ -65,7 +65,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..core.arrays import FloatArray
 from ..core.astro.frames import as_vector_stack
 from ..core.errors import ScenarioError, SimError
-from ..core.kit.quat import Quat, Vec3, rot_body_to_gei, rot_gei_to_body
+from ..core.kit.quat import Quat, Vec3, cross, rot_body_to_gei, rot_gei_to_body
 from .control import (
     ControlParams,
     dump_torque_demand,
@@ -92,7 +92,7 @@ from .pointing_laws import (
     sun_plane_basis,
 )
 from .spacecraft import SpacecraftParams
-from .torques import ExternalTorque
+from .torques import ExternalTorque, lerp3
 from .truth_modes import (
     RAMP_MODES,
     SPIN_MODES,
@@ -235,8 +235,6 @@ class TruthTrajectory:
         on the wheel held over [t_k, t_k+1).  dipole_body_Am2: (N, 3) commanded
         (saturated) rod dipole, held likewise.  mode: (N,) PointingMode values of the
         achieved state (a scheduled SPIN is SPIN_UP until at full spin, see above).
-        torque_ext_body_Nm: (N, 3) external torque at t_k (magnetic + gravity gradient +
-        noise).
         q_est_gei_body: (N, 4) the attitude the control laws used at t_k: the onboard
         ACS estimate (:mod:`.onboard`), or the truth when run with perfect knowledge.
         omega_est_body_rps: (N, 3) the body rate the control laws used, rad/s.
@@ -255,7 +253,6 @@ class TruthTrajectory:
     wheel_torque_Nm: FloatArray
     dipole_body_Am2: FloatArray
     mode: NDArray[np.int64]
-    torque_ext_body_Nm: FloatArray
     q_est_gei_body: FloatArray
     omega_est_body_rps: FloatArray
     acs_solution: NDArray[np.bool_]
@@ -400,7 +397,6 @@ def simulate_truth(
     out_speed = np.empty(n)
     out_tw = np.empty(n)
     out_mu = np.empty((n, 3))
-    out_text = np.empty((n, 3))
     out_mode = np.empty(n, dtype=np.int64)
     out_qe = np.empty((n, 4))
     out_we = np.empty((n, 3))
@@ -557,15 +553,12 @@ def simulate_truth(
             )
         else:
             mu = zero
-        rod_torque = (
-            mu[1] * b_b[2] - mu[2] * b_b[1], mu[2] * b_b[0] - mu[0] * b_b[2], mu[0] * b_b[1] - mu[1] * b_b[0]
-        )
+        rod_torque = cross(mu, b_b)
         out_tw[k] = tau
         out_mu[k] = mu
 
         k1 = k + 1 if k + 1 < n else k
         torque.set_step(r_l[k], r_l[k1], b_l[k], b_l[k1], mu, nz_l[k])
-        out_text[k] = torque(q, 0.0)
         if k + 1 < n:
             if n_sub == 1:
                 q, lg, h = rk4_step(q, lg, h, dt, tau, inv_i, torque)
@@ -574,10 +567,10 @@ def simulate_truth(
                 for j in range(n_sub):
                     f0, f1 = j / n_sub, (j + 1) / n_sub
                     torque.set_step(
-                        _lerp(r0, r1, f0),
-                        _lerp(r0, r1, f1),
-                        _lerp(bb0, bb1, f0),
-                        _lerp(bb0, bb1, f1),
+                        lerp3(r0, r1, f0),
+                        lerp3(r0, r1, f1),
+                        lerp3(bb0, bb1, f0),
+                        lerp3(bb0, bb1, f1),
                         mu,
                         nz_l[k],
                     )
@@ -591,14 +584,9 @@ def simulate_truth(
         wheel_torque_Nm=out_tw,
         dipole_body_Am2=out_mu,
         mode=out_mode,
-        torque_ext_body_Nm=out_text,
         q_est_gei_body=out_qe,
         omega_est_body_rps=out_we,
         acs_solution=out_sol,
         phase_cmd_rad=out_phi,
         ram_constrained=out_ram,
     )
-
-
-def _lerp(a: Vec3, b: Vec3, f: float) -> Vec3:
-    return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]))
