@@ -101,6 +101,11 @@ def _require(cond: bool, name: str, expected: str, value: object) -> None:
         raise ValueError(f"{name}: expected {expected}, got {value!r}")
 
 
+def _check(params: object, name: str, cond: bool, expected: str) -> None:
+    """:func:`_require` for the field ``name`` of a parameter record (``Class.name: expected ...``)."""
+    _require(cond, f"{type(params).__name__}.{name}", expected, getattr(params, name))
+
+
 @dataclass(frozen=True)
 class FssParams:
     """Fine sun sensor (boresight body +Y).
@@ -117,17 +122,10 @@ class FssParams:
     illumination_threshold: float = 0.5
 
     def __post_init__(self) -> None:
-        _require(self.noise_deg >= 0.0, "FssParams.noise_deg", ">= 0", self.noise_deg)
-        _require(self.quantum_deg >= 0.0, "FssParams.quantum_deg", ">= 0", self.quantum_deg)
-        _require(
-            0.0 < self.fov_half_deg < 90.0, "FssParams.fov_half_deg", "in (0, 90)", self.fov_half_deg
-        )
-        _require(
-            0.0 <= self.illumination_threshold <= 1.0,
-            "FssParams.illumination_threshold",
-            "in [0, 1]",
-            self.illumination_threshold,
-        )
+        _check(self, "noise_deg", self.noise_deg >= 0.0, ">= 0")
+        _check(self, "quantum_deg", self.quantum_deg >= 0.0, ">= 0")
+        _check(self, "fov_half_deg", 0.0 < self.fov_half_deg < 90.0, "in (0, 90)")
+        _check(self, "illumination_threshold", 0.0 <= self.illumination_threshold <= 1.0, "in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -163,49 +161,22 @@ class TamParams:
     misalignment_deg: tuple[float, float, float] = (0.30, -0.40, 0.25)
 
     def __post_init__(self) -> None:
-        _require(self.noise_T >= 0.0, "TamParams.noise_T", ">= 0", self.noise_T)
-        _require(self.quantum_T >= 0.0, "TamParams.quantum_T", ">= 0", self.quantum_T)
+        _check(self, "noise_T", self.noise_T >= 0.0, ">= 0")
+        _check(self, "quantum_T", self.quantum_T >= 0.0, ">= 0")
         if self.rod_coupling_matrix is not None:
             m = np.asarray(self.rod_coupling_matrix, dtype=np.float64)
             _require(m.shape == (3, 3), "TamParams.rod_coupling_matrix", "a 3x3 matrix", m.shape)
-        _require(
-            self.rod_coupling_T_per_Am2 >= 0.0,
-            "TamParams.rod_coupling_T_per_Am2",
-            ">= 0",
-            self.rod_coupling_T_per_Am2,
-        )
-        _require(
-            0.0 <= self.rod_compensation_residual <= 1.0,
-            "TamParams.rod_compensation_residual",
-            "in [0, 1]",
-            self.rod_compensation_residual,
-        )
+        _check(self, "rod_coupling_T_per_Am2", self.rod_coupling_T_per_Am2 >= 0.0, ">= 0")
+        _check(self, "rod_compensation_residual", 0.0 <= self.rod_compensation_residual <= 1.0, "in [0, 1]")
         for name in ("bias_T", "scale_factor_error", "misalignment_deg", "rod_tam_direction"):
             v = getattr(self, name)
-            _require(
-                len(v) == 3 and bool(np.all(np.isfinite(np.asarray(v, dtype=np.float64)))),
-                f"TamParams.{name}",
-                "3 finite values",
-                v,
-            )
-        _require(
-            min(self.scale_factor_error) > -1.0,
-            "TamParams.scale_factor_error",
-            "each > -1",
-            self.scale_factor_error,
-        )
-        _require(
-            float(np.linalg.norm(self.misalignment_deg)) < 10.0,
-            "TamParams.misalignment_deg",
-            "a small rotation (norm < 10 deg)",
-            self.misalignment_deg,
-        )
-        _require(
-            float(np.linalg.norm(self.rod_tam_direction)) > 0.0,
-            "TamParams.rod_tam_direction",
-            "a non-zero vector",
-            self.rod_tam_direction,
-        )
+            _check(self, name, len(v) == 3 and bool(np.all(np.isfinite(np.asarray(v, dtype=np.float64)))),
+                   "3 finite values")
+        _check(self, "scale_factor_error", min(self.scale_factor_error) > -1.0, "each > -1")
+        _check(self, "misalignment_deg", float(np.linalg.norm(self.misalignment_deg)) < 10.0,
+               "a small rotation (norm < 10 deg)")
+        _check(self, "rod_tam_direction", float(np.linalg.norm(self.rod_tam_direction)) > 0.0,
+               "a non-zero vector")
 
     def coupling(self) -> FloatArray:
         """The 3x3 dipole -> field contamination map ``C_rod`` (T per A m^2, body).
@@ -287,10 +258,10 @@ class WheelParams:
     hold_first: bool = False
 
     def __post_init__(self) -> None:
-        _require(self.noise_rps >= 0.0, "WheelParams.noise_rps", ">= 0", self.noise_rps)
-        _require(self.quantum_rps >= 0.0, "WheelParams.quantum_rps", ">= 0", self.quantum_rps)
-        _require(self.scale > 0.0, "WheelParams.scale", "> 0", self.scale)
-        _require(self.sign in (-1.0, 1.0), "WheelParams.sign", "+1 or -1", self.sign)
+        _check(self, "noise_rps", self.noise_rps >= 0.0, ">= 0")
+        _check(self, "quantum_rps", self.quantum_rps >= 0.0, ">= 0")
+        _check(self, "scale", self.scale > 0.0, "> 0")
+        _check(self, "sign", self.sign in (-1.0, 1.0), "+1 or -1")
 
 
 @dataclass(frozen=True)
@@ -307,12 +278,12 @@ class MtaParams:
     misalignment_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        _require(self.quantum_Am2 >= 0.0, "MtaParams.quantum_Am2", ">= 0", self.quantum_Am2)
-        _require(len(self.scale_factor_error) == 3 and min(self.scale_factor_error) > -1.0,
-                 "MtaParams.scale_factor_error", "3 values, each > -1", self.scale_factor_error)
-        _require(len(self.misalignment_deg) == 3
-                 and float(np.linalg.norm(self.misalignment_deg)) < 10.0,
-                 "MtaParams.misalignment_deg", "3 values, norm < 10 deg", self.misalignment_deg)
+        _check(self, "quantum_Am2", self.quantum_Am2 >= 0.0, ">= 0")
+        sfe = self.scale_factor_error
+        _check(self, "scale_factor_error", len(sfe) == 3 and min(sfe) > -1.0, "3 values, each > -1")
+        _check(self, "misalignment_deg",
+               len(self.misalignment_deg) == 3 and float(np.linalg.norm(self.misalignment_deg)) < 10.0,
+               "3 values, norm < 10 deg")
 
     def dipole_matrix(self) -> FloatArray:
         """``M`` (3, 3): produced dipole = M commanded dipole (I for a calibrated MTA)."""
