@@ -16,7 +16,6 @@ from sampex_att_ros.core.streams.truth import KIND_BAD_QUATERNION
 from sampex_att_ros.sim.engine import SimDay, simulate
 from sampex_att_ros.sim.scenarios import load_scenario
 from sampex_att_ros.sim.telemetry import (
-    PS_PER_DAY,
     correct_rs_jitter,
     ps_schedule,
     rs_clock_stamps,
@@ -39,7 +38,7 @@ def noon_day() -> SimDay:
 @pytest.mark.parametrize("phase", [0.0, 2.7, 5.0])
 def test_ps_full_day_count_and_phase(phase: float) -> None:
     t = ps_schedule(DAY0, DAY0 + 86400.0, phase_s=phase)
-    assert t.shape[0] == PS_PER_DAY == 14400
+    assert t.shape[0] == 14400  # PS sets in a full UTC day (seed 000 section 3)
     assert 0.0 <= t[0] - DAY0 <= 5.0
     assert np.all(np.diff(t) == 6.0)
     # two days: 14,400 each, the second day again starting at the same phase
@@ -134,7 +133,7 @@ def test_full_simulated_day_has_14400_ps_sets(name: str) -> None:
     assert sc.start_t_s % 86400.0 == 0.0 and sc.duration_s == 86400.0
     day = simulate(sc)
     ps = day.ps
-    assert len(ps) == PS_PER_DAY == 14400
+    assert len(ps) == 14400
     assert 0.0 <= ps.t_s[0] - sc.start_t_s <= 5.0
     assert np.all(np.diff(ps.t_s) == 6.0) and ps.t_s[-1] < sc.start_t_s + 86400.0
     assert np.array_equal(ps.sequence, np.arange(14400))

@@ -100,7 +100,6 @@ INPUT_STREAMS: tuple[StreamSpec, ...] = (
 )
 
 
-
 def _estimator_rows(registry: Mapping[str, Registration]) -> tuple[StreamSpec, ...]:
     """The output streams every registry entry declares, converters and records resolved."""
     rows = []

@@ -58,7 +58,6 @@ __all__ = [
 ]
 
 
-
 def _positive(name: str, value: float) -> None:
     if not value > 0.0:
         raise ValueError(f"{name}: expected > 0, got {value}")

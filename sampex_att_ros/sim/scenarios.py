@@ -141,11 +141,6 @@ class Scenario:
     field_model: OnboardFieldModel = field(default_factory=OnboardFieldModel)
     source: str = ""
 
-    @property
-    def start(self) -> float:
-        """Start time, s UTC since 1970 (alias of ``start_t_s``)."""
-        return self.start_t_s
-
     def orbit_tle(self) -> Tle:
         """The scenario TLE, or the SYNTHETIC SAMPEX TLE with epoch at the start."""
         if self.tle is not None:

@@ -95,7 +95,6 @@ __all__ = [
 ]
 
 
-
 def _require(cond: bool, name: str, expected: str, value: object) -> None:
     if not cond:
         raise ValueError(f"{name}: expected {expected}, got {value!r}")

@@ -42,7 +42,6 @@ from ..core.astro.timescale import SECONDS_PER_DAY
 from ..core.ground.spin import straighten_rs_stamp
 
 __all__ = [
-    "PS_PER_DAY",
     "RsCountModel",
     "TelemetryParams",
     "correct_rs_jitter",
@@ -55,10 +54,6 @@ __all__ = [
     "rs_counts",
     "rs_schedule",
 ]
-
-
-PS_PER_DAY = 14400
-"""PS sets in a full UTC day (seed 000 section 3)."""
 
 
 @dataclass(frozen=True)
@@ -77,10 +72,6 @@ class RsCountModel:
             )
         if self.b_ref_T <= 0.0:
             raise ValueError(f"RsCountModel.b_ref_T: expected > 0, got {self.b_ref_T}")
-
-    @property
-    def channels(self) -> int:
-        return len(self.background_cps)
 
     def rate_cps(self, b_mag_T: FloatArray) -> FloatArray:
         """Rates (N, C) counts/s at field magnitudes (N,) tesla."""

@@ -23,7 +23,6 @@ from .spacecraft import MU_EARTH_M3PS2, SpacecraftParams
 __all__ = ["ExternalTorque", "gravity_gradient_torque", "lerp3", "magnetic_torque"]
 
 
-
 def magnetic_torque(dipole_body_Am2: ArrayLike, b_body_T: ArrayLike) -> FloatArray:
     """``mu x B`` (N m), body frame, for stacks (N, 3) A m^2 and (N, 3) T."""
     mu = as_vector_stack(dipole_body_Am2, name="dipole_body_Am2")
