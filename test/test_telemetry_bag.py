@@ -26,6 +26,7 @@ from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import STREAM_TOPICS, TelemetryStreams
 from sampex_att_ros.io.timestamps import ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns, t_s_to_stamp
+from sampex_att_ros.nodes.common import message_class
 
 T0 = 711_158_400.0  # 1992-07-15 (day 197) 00:00:00 UTC
 RECORD_FIELDS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets")
@@ -256,12 +257,12 @@ def test_converters_build_and_read_rclpy_messages() -> None:
     for name in ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets"):
         record = getattr(streams, name)
         frm = stream(name).from_messages
-        msgs = stream(name).to_messages(record, types=cv.rclpy_types)
+        msgs = stream(name).to_messages(record, types=message_class)
         assert ".msg._" in type(msgs[0]).__module__  # a generated rclpy class, not a rosbags one
         assert_same_record(record, frm(msgs), name)
-    msgs = stream("truth").to_messages(truth, types=cv.rclpy_types)
+    msgs = stream("truth").to_messages(truth, types=message_class)
     assert_same_record(truth, stream("truth").from_messages(msgs), "truth")
-    back = stream("events").from_messages(stream("events").to_messages(events, types=cv.rclpy_types))
+    back = stream("events").from_messages(stream("events").to_messages(events, types=message_class))
     assert [e.detail for e in back] == [e.detail for e in events]
 
 
@@ -277,7 +278,7 @@ def test_acs_status_converter_round_trip() -> None:
         sun_measured=rng.uniform(size=n) > 0.5,
     )
     spec = stream("acs_status")
-    for types in (None, cv.rclpy_types):
+    for types in (None, message_class):
         assert_same_record(
             status, spec.from_messages(spec.to_messages(status, types=types)), "acs"
         )

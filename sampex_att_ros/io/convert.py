@@ -10,7 +10,7 @@ outside the package brings its own).  Call them through it:
 ``*_to_messages(record, b)`` builds one message per sample with the
 :class:`MessageBuilder` ``b``, which carries the stream's message class
 (``b.cls``) and the class resolver: :func:`rosbags_types` (the default; the
-project type store) or :func:`rclpy_types` (the generated rclpy classes).  Both
+project type store) or the nodes' ``message_class`` (the generated rclpy classes).  Both
 kinds of class are built with keyword arguments of the same names, with plain
 Python scalars and numpy arrays for sequences, so one code path serves bags and
 nodes.  ``*_from_messages(messages)`` only reads attributes, so it accepts
@@ -27,7 +27,6 @@ in the message (integers up to 2**24 are exact).  Time stamps:
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -50,7 +49,6 @@ __all__ = [
     "WHEEL_JOINT",
     "MessageBuilder",
     "TypeResolver",
-    "rclpy_types",
     "rosbags_types",
 ]
 
@@ -68,12 +66,6 @@ def rosbags_types(name: str) -> Any:
         return project_typestore().types[name]
     except KeyError:
         raise KeyError(f"message type {name}: not in the project type store") from None
-
-
-def rclpy_types(name: str) -> Any:
-    """The generated rclpy class of ``name`` (``pkg/msg/Name``); imports ``pkg.msg``."""
-    pkg, kind, cls = name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), cls)
 
 
 def _stamps(msgs: Sequence[Any]) -> FloatArray:

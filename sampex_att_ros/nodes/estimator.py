@@ -38,7 +38,6 @@ from typing import Any
 
 from ..core.errors import SampexAttError
 from ..core.streams.feed import EstimatorSpec, Feed
-from ..io import convert as cv
 from ..io.registry import load_estimator
 from ..io.streams import output_messages, stream
 from ..params.node_configs import EstimatorNodeConfig
@@ -82,7 +81,6 @@ class EstimatorNode(ProjectNode):
         self.config = self.configs[spec.config]
         self.feed = Feed(spec, self.config)
         depth = int(p["qos_depth"])
-        self._types = cv.rclpy_types
         self._inputs = {n: stream(n) for n in self.feed.inputs}
         self._inbox: dict[str, list[Any]] = {n: [] for n in self.feed.inputs}
         self._inbox_since: float | None = None
@@ -246,7 +244,7 @@ class EstimatorNode(ProjectNode):
 
     # -- outputs -------------------------------------------------------------------------------
     def _publish(self, outputs: dict[str, Any]) -> None:
-        for topic, _, _, msg in output_messages(self.spec, outputs, types=self._types):
+        for topic, _, _, msg in output_messages(self.spec, outputs, types=message_class):
             self._pubs[topic].publish(msg)
             self.published[topic] += 1
 
