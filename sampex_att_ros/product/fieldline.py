@@ -100,16 +100,13 @@ MIRROR_MARGIN_KM = 100.0
 class FieldLineColumns:
     """IRBEM results per point, each (N,), NaN where IRBEM gave no value.
 
-    ``l_shell`` |Lm| (dimensionless), ``lm_signed`` Lm as IRBEM gives it (negative:
-    closed line reaching the atmosphere), ``b_local_nT``, ``mlt_h`` (hours),
+    ``l_shell`` |Lm| (dimensionless), ``b_local_nT``, ``mlt_h`` (hours),
     ``eq_b_nT``, ``eq_alt_km``, ``eq_lon_deg`` (east, 0-360), ``eq_lat_deg`` (geodetic),
     ``north_*`` / ``south_*`` the same at the 100 km foot points; ``mirror_*`` the
-    conjugate mirror point (``mirror_b_nT`` the |B| IRBEM found there); ``seconds``
-    wall time per IRBEM call name.
+    conjugate mirror point; ``seconds`` wall time per IRBEM call name.
     """
 
     l_shell: FloatArray
-    lm_signed: FloatArray
     b_local_nT: FloatArray
     mlt_h: FloatArray
     eq_b_nT: FloatArray
@@ -127,7 +124,6 @@ class FieldLineColumns:
     mirror_alt_km: FloatArray
     mirror_lon_deg: FloatArray
     mirror_lat_deg: FloatArray
-    mirror_b_nT: FloatArray
     seconds: dict[str, float] = field(default_factory=dict)
 
 
@@ -228,8 +224,8 @@ def _foot_points_at(
 def _conjugate_mirror(
     ticks: object, eq_re: FloatArray, sc_r_km: FloatArray, cols: dict[str, FloatArray],
     other_north: np.ndarray, foot_r_km: dict[str, FloatArray],
-) -> tuple[FloatArray, FloatArray]:
-    """(|B| nT (K,), GDZ (K, 3)) of the conjugate mirror point (module doc); NaN = fill.
+) -> FloatArray:
+    """GDZ (K, 3) of the conjugate mirror point (module doc); NaN = fill.
 
     ``eq_re`` (K, 3) GEO Re: the field lines' magnetic-equator points; ``sc_r_km`` the
     spacecraft's geocentric distance; ``other_north`` True where the other half of the
@@ -276,7 +272,7 @@ def _conjugate_mirror(
         h = np.where(np.isfinite(h_next), np.clip(h_next, _FOOT_ALT_KM, top_k), np.nan)
     with np.errstate(invalid="ignore"):
         good = ok & (np.abs(best_b / bl - 1.0) <= MIRROR_TOL)
-    return np.where(good, best_b, np.nan), np.where(good[:, None], best_g, np.nan)
+    return np.where(good[:, None], best_g, np.nan)
 
 
 def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
@@ -290,9 +286,7 @@ def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray],
     eq = ib.find_magequator(ticks, loci, extMag="0")
     c2 = time.perf_counter()
     cols: dict[str, FloatArray] = {}
-    lm_s = _nan_fill(lm["Lm"])
-    cols["lm_signed"] = lm_s
-    cols["l_shell"] = np.abs(lm_s)
+    cols["l_shell"] = np.abs(_nan_fill(lm["Lm"]))
     cols["b_local_nT"] = _nan_fill(lm["Blocal"])
     cols["mlt_h"] = _nan_fill(lm["MLT"])
     cols["eq_b_nT"] = _nan_fill(eq["Bmin"])
@@ -318,8 +312,8 @@ def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray],
         foot_r_km[pre][~np.isfinite(b)] = np.nan
     c3 = time.perf_counter()
     sc_r_km = np.linalg.norm(sc_m, axis=1) / 1000.0
-    mb, mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
-    cols["mirror_b_nT"], cols["mirror_alt_km"], cols["mirror_lat_deg"] = mb, mg[:, 0], mg[:, 1]
+    mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
+    cols["mirror_alt_km"], cols["mirror_lat_deg"] = mg[:, 0], mg[:, 1]
     cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
     c4 = time.perf_counter()
     secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2,
