@@ -10,7 +10,7 @@ outside the package brings its own).  Call them through it:
 ``*_to_messages(record, b)`` builds one message per sample with the
 :class:`MessageBuilder` ``b``, which carries the stream's message class
 (``b.cls``) and the class resolver: :func:`rosbags_types` (the default; the
-project type store) or :func:`rclpy_types` (the generated rclpy classes).  Both
+project type store) or the nodes' ``message_class`` (the generated rclpy classes).  Both
 kinds of class are built with keyword arguments of the same names, with plain
 Python scalars and numpy arrays for sequences, so one code path serves bags and
 nodes.  ``*_from_messages(messages)`` only reads attributes, so it accepts
@@ -27,7 +27,6 @@ in the message (integers up to 2**24 are exact).  Time stamps:
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -36,6 +35,7 @@ from numpy.typing import NDArray
 
 from ..core.acs.records import AcsStatusSamples
 from ..core.arrays import FloatArray
+from ..core.astro.frames import attitude_matrix
 from ..core.ground.records import GroundAttitude
 from ..core.rtsf.records import RtsfOdometry, RtsfStates, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
@@ -49,7 +49,6 @@ __all__ = [
     "WHEEL_JOINT",
     "MessageBuilder",
     "TypeResolver",
-    "rclpy_types",
     "rosbags_types",
 ]
 
@@ -67,12 +66,6 @@ def rosbags_types(name: str) -> Any:
         return project_typestore().types[name]
     except KeyError:
         raise KeyError(f"message type {name}: not in the project type store") from None
-
-
-def rclpy_types(name: str) -> Any:
-    """The generated rclpy class of ``name`` (``pkg/msg/Name``); imports ``pkg.msg``."""
-    pkg, kind, cls = name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), cls)
 
 
 def _stamps(msgs: Sequence[Any]) -> FloatArray:
@@ -213,29 +206,27 @@ def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
     cls = b.cls
     point = b.types("geometry_msgs/msg/Point")
     ns = t_s_to_ns(ps.t_s)
-    out = []
-    for i in range(len(ps)):
-        r = ps.r_gei_m[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                sequence=int(ps.sequence[i]),
-                position=point(x=float(r[0]), y=float(r[1]), z=float(r[2])),
-                velocity=b.vec(ps.v_gei_mps[i]),
-                latitude=float(ps.lat_rad[i]),
-                longitude=float(ps.lon_rad[i]),
-                altitude=float(ps.alt_m[i]),
-                b_model=b.vec(ps.b_model_gei_T[i]),
-                sun=b.vec(ps.sun_gei[i]),
-                in_eclipse=bool(ps.in_eclipse[i]),
-                mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
-                mdf_pitch=float(ps.mdf_pitch_rad[i]),
-                mdf_zenith=float(ps.mdf_zenith_rad[i]),
-                mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
-                mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
-            )
+    r = ps.r_gei_m
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            sequence=int(ps.sequence[i]),
+            position=point(x=float(r[i, 0]), y=float(r[i, 1]), z=float(r[i, 2])),
+            velocity=b.vec(ps.v_gei_mps[i]),
+            latitude=float(ps.lat_rad[i]),
+            longitude=float(ps.lon_rad[i]),
+            altitude=float(ps.alt_m[i]),
+            b_model=b.vec(ps.b_model_gei_T[i]),
+            sun=b.vec(ps.sun_gei[i]),
+            in_eclipse=bool(ps.in_eclipse[i]),
+            mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
+            mdf_pitch=float(ps.mdf_pitch_rad[i]),
+            mdf_zenith=float(ps.mdf_zenith_rad[i]),
+            mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
+            mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
         )
-    return out
+        for i in range(len(ps))
+    ]
 
 
 def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
@@ -276,16 +267,8 @@ def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
     """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
     cls = b.cls
     ns = t_s_to_ns(as_sets.t_s)
-    out = []
-    for i in range(len(as_sets)):
-        q = as_sets.q_gei_body[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                quaternion=b.quat(q),
-            )
-        )
-    return out
+    return [cls(header=b.header(ns[i], GEI_FRAME), quaternion=b.quat(as_sets.q_gei_body[i]))
+            for i in range(len(as_sets))]
 
 
 def as_sets_from_messages(msgs: Sequence[Any]) -> AsSets:
@@ -362,29 +345,25 @@ def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
     """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
     cls = b.cls
     ns = t_s_to_ns(truth.t_s)
-    out = []
-    for i in range(ns.shape[0]):
-        q = truth.q_gei_body[i]
-        out.append(
-            cls(
-                header=b.header(ns[i], GEI_FRAME),
-                orientation=b.quat(q),
-                angular_velocity=b.vec(truth.omega_body_rps[i]),
-                wheel_speed=float(truth.wheel_speed_rps[i]),
-                mode=int(truth.mode[i]),
-                in_eclipse=bool(truth.in_eclipse[i]),
-                illumination=float(truth.illumination[i]),
-                acs_coast=bool(truth.acs_coast[i]),
-                sun_b_angle=float(truth.sun_b_angle_rad[i]),
-                b_true=b.vec(truth.b_true_gei_T[i]),
-            )
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            orientation=b.quat(truth.q_gei_body[i]),
+            angular_velocity=b.vec(truth.omega_body_rps[i]),
+            wheel_speed=float(truth.wheel_speed_rps[i]),
+            mode=int(truth.mode[i]),
+            in_eclipse=bool(truth.in_eclipse[i]),
+            illumination=float(truth.illumination[i]),
+            acs_coast=bool(truth.acs_coast[i]),
+            sun_b_angle=float(truth.sun_b_angle_rad[i]),
+            b_true=b.vec(truth.b_true_gei_T[i]),
         )
-    return out
+        for i in range(ns.shape[0])
+    ]
 
 
 def truth_from_messages(msgs: Sequence[Any]) -> TruthSamples:
     """A sim ``TruthSamples`` of TruthState messages."""
-
     return TruthSamples(
         t_s=_stamps(msgs),
         q_gei_body=_quat([m.orientation for m in msgs]),
@@ -472,16 +451,10 @@ def ground_to_messages(att: GroundAttitude, b: MessageBuilder) -> list[Any]:
     """CorrectedAttitude messages (frame gei) of ground-corrected records."""
     cls = b.cls
     ns = t_s_to_ns(att.t_s)
-    out = []
-    for i in range(len(att)):
-        q = att.q_gei_body[i]
-        out.append(cls(
-            header=b.header(ns[i], GEI_FRAME),
-            orientation=b.quat(q),
-            flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
-            zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]),
-        ))
-    return out
+    return [cls(header=b.header(ns[i], GEI_FRAME), orientation=b.quat(att.q_gei_body[i]),
+                flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
+                zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]))
+            for i in range(len(att))]
 
 
 def ground_from_messages(msgs: Sequence[Any]) -> GroundAttitude:
@@ -536,8 +509,6 @@ def rtsf_odometry_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any
 
 def _attitude_cov_gei(q_gei_body: FloatArray, p_body: FloatArray) -> FloatArray:
     """(N, 3, 3) R(q) P R(q)^T: body attitude-error covariance as rotations about gei axes."""
-    from ..core.astro.frames import attitude_matrix
-
     out = np.full(p_body.shape, np.nan)
     good = np.all(np.isfinite(q_gei_body), axis=1) & (np.linalg.norm(q_gei_body, axis=1) > 0.0)
     if np.any(good):

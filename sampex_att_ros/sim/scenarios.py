@@ -42,7 +42,7 @@ morr_noram, spin, spin_up, spin_down).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +66,6 @@ from .spin_schedule import SpinTransitionSpec, table_a1_segments
 from .telemetry import TelemetryParams
 
 __all__ = [
-    "FIELD_MODEL_YEARS",
     "MAX_TLE_AGE_DAYS",
     "MODE_NAMES",
     "ModeSpec",
@@ -87,12 +86,6 @@ MODE_NAMES = (
     "spin_down",
 )
 """Pointing-law names, in PointingMode order (= sampex_att_msgs/TruthState MODE_*)."""
-
-FIELD_MODEL_YEARS = OnboardFieldModel().valid_years
-"""Decimal years a scenario may span with the default onboard model (IGRF-1990 with its
-secular variation, seed 000 section 2; core.astro.geomag.OnboardFieldModel.valid_years),
-inside the truth model's IGRF range (ppigrf, 1900-2030).  A ``field_model`` section
-brings its own ``valid_years``."""
 
 MAX_TLE_AGE_DAYS = 30.0
 """Default ``orbit.max_tle_age_days``: largest |TLE epoch - scenario start| accepted."""
@@ -148,26 +141,11 @@ class Scenario:
     field_model: OnboardFieldModel = field(default_factory=OnboardFieldModel)
     source: str = ""
 
-    @property
-    def start(self) -> float:
-        """Start time, s UTC since 1970 (alias of ``start_t_s``)."""
-        return self.start_t_s
-
     def orbit_tle(self) -> Tle:
         """The scenario TLE, or the SYNTHETIC SAMPEX TLE with epoch at the start."""
         if self.tle is not None:
             return self.tle
-        o = self.orbit
-        return synthetic_sampex_tle(
-            self.start_t_s,
-            raan_deg=o.raan_deg,
-            argp_deg=o.argp_deg,
-            mean_anomaly_deg=o.mean_anomaly_deg,
-            bstar_per_earth_radius=o.bstar_per_earth_radius,
-            inclination_deg=o.inclination_deg,
-            eccentricity=o.eccentricity,
-            mean_motion_rev_per_day=o.mean_motion_rev_per_day,
-        )
+        return synthetic_sampex_tle(self.start_t_s, **asdict(self.orbit))
 
 
 # ---------------------------------------------------------------------------
