@@ -21,11 +21,11 @@ from sampex_att_ros.core.acs.config import (
     REASON_SUN_B_ECLIPSE,
     REASON_SUN_B_SUNLIT,
     AcsConfig,
-    AcsConfigError,
 )
 from sampex_att_ros.core.acs.processor import AcsOutput, AcsProcessor
 from sampex_att_ros.core.acs.stream import AcsStream, acs_from_streams, run_streams
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
+from sampex_att_ros.core.errors import AcsConfigError
 from sampex_att_ros.core.kit.triad import triad_q
 from sampex_att_ros.core.streams.ps_interp import interpolate_ps
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import pytest
 
-from sampex_att_ros.core.config_fields import Config, ConfigError, param
+from sampex_att_ros.core.config_fields import Config, param
+from sampex_att_ros.core.errors import ConfigError
 
 
 @dataclass(frozen=True)

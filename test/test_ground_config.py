@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sampex_att_ros.core.config_fields import ConfigError
+from sampex_att_ros.core.errors import ConfigError
 from sampex_att_ros.core.ground.config import GroundConfig
 
 

@@ -10,14 +10,15 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.commands.cli import main
-from sampex_att_ros.core.acs.config import AcsConfig, AcsConfigError
+from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.core.acs.stream import acs_from_streams
+from sampex_att_ros.core.errors import AcsConfigError, ParamsFileError
 from sampex_att_ros.core.streams.records import FssSamples, PsSets, TamSamples
 from sampex_att_ros.io.bags import open_bag_reader
 from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
 from sampex_att_ros.io.telemetry_streams import TelemetryStreams
-from sampex_att_ros.params.files import ParamsFileError, config_from_params_file
+from sampex_att_ros.params.files import config_from_params_file
 
 T0 = 710_553_600.0
 

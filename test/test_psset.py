@@ -12,6 +12,7 @@ from sampex_att_ros.core.astro.ephemeris import gei_to_geo, geodetic_from_gei, p
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
+from sampex_att_ros.core.errors import PsSetError
 from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted
 from sampex_att_ros.core.streams.records import PsSets
 from sampex_att_ros.io import psset
@@ -217,17 +218,17 @@ def test_no_attitude_gives_fill_and_says_so(tmp_path: Path) -> None:
     df = psset.read(path, keep_fill=True)
     assert (df["Att_Flag"] == psset.FILL_INT).all() and (df["A11"] == psset.FILL_FLOAT).all()
     assert any("FILL: no ground-corrected attitude" in h for h in df.attrs["header"])
-    with pytest.raises(psset.PsSetError, match="already exists"):
+    with pytest.raises(PsSetError, match="already exists"):
         export_psset(tmp_path, ps, None)
 
 
 def test_reader_names_a_bad_row(tmp_path: Path) -> None:
     p = tmp_path / "PSSet_6sec_2000001_2000001.txt"
     p.write_text("# x\nBEGIN DATA\n" + " ".join(["1"] * 72) + "\n" + " ".join(["1"] * 71) + "\n")
-    with pytest.raises(psset.PsSetError, match=r"data row 2 .* 71 fields"):
+    with pytest.raises(PsSetError, match=r"data row 2 .* 71 fields"):
         psset.read(p)
     p.write_text("no header\n")
-    with pytest.raises(psset.PsSetError, match="BEGIN DATA"):
+    with pytest.raises(PsSetError, match="BEGIN DATA"):
         psset.read(p)
 
 

@@ -460,7 +460,7 @@ def test_model_constants_differ_from_the_simulators_truth() -> None:
 
 
 def test_config_rejects_bad_values_naming_the_field() -> None:
-    from sampex_att_ros.core.config_fields import ConfigError
+    from sampex_att_ros.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match=r"RtsfConfig\.tau_s"):
         RtsfConfig(tau_s=0.0)

@@ -9,10 +9,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import rotate_body_to_gei
+from sampex_att_ros.core.errors import ScoringError
 from sampex_att_ros.core.scoring import (
     AXIS_NAMES,
     ErrorStats,
-    ScoringError,
     attitude_error_rad,
     axis_errors_rad,
     coast_fraction,

@@ -10,12 +10,8 @@ from offset_days import offset_day, reentry_year_tle
 
 from sampex_att_ros.commands.cli import main
 from sampex_att_ros.core.astro.ephemeris import propagate
-from sampex_att_ros.core.ground.time_offset import (
-    TimeOffsetError,
-    estimate_time_offset,
-    parabola_minimum,
-    rederive_ps,
-)
+from sampex_att_ros.core.errors import TimeOffsetError
+from sampex_att_ros.core.ground.time_offset import estimate_time_offset, parabola_minimum, rederive_ps
 from sampex_att_ros.core.streams.records import TamSamples
 from sampex_att_ros.io.mdf import write_mdf
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag

@@ -23,8 +23,9 @@ from ros_helpers import REPO, ros_env
 from toy_estimator import MSGTYPE, TOPIC, TOY
 
 from sampex_att_ros.commands.cli import main
+from sampex_att_ros.core.errors import EstimatorLoadError
 from sampex_att_ros.core.streams.records import AsSets, TamSamples
-from sampex_att_ros.io.registry import BUILTIN, ENV_VAR, EstimatorLoadError, Registration, ReportNeeds
+from sampex_att_ros.io.registry import BUILTIN, ENV_VAR, Registration, ReportNeeds
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import stream
 from sampex_att_ros.io.telemetry_bag import read_streams, write_telemetry_bag

@@ -87,7 +87,8 @@ def plot_result(res: Any, path: Path, title: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError
+    from ..core.errors import TimeOffsetError
+    from ..core.ground.time_offset import TimeOffsetConfig
     from ..io.sources import open_source
     from ..pipeline.time_offset import apply_time_offset, source_time_offset
 

@@ -31,9 +31,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, ClassVar, TypeVar
 
-from .errors import CoreError
+from .errors import ConfigError
 
-__all__ = ["Check", "Config", "ConfigError", "ParamInfo", "direction", "duration_s", "param"]
+__all__ = ["Check", "Config", "ParamInfo", "direction", "duration_s", "param"]
 
 C = TypeVar("C", bound="Config")
 
@@ -42,10 +42,6 @@ _KINDS = ("float", "int", "bool", "str", "vector", "strings")
 #: A field's own rule: None when the value (already of the field's kind) is acceptable,
 #: else what is expected (``"absolute topic names"``).
 Check = Callable[[Any], "str | None"]
-
-
-class ConfigError(CoreError):
-    """A configuration value has the wrong type or is out of range; the message names it."""
 
 
 @dataclass(frozen=True)

@@ -9,19 +9,26 @@ group and catches the root.  This module imports nothing, so every layer may use
 from __future__ import annotations
 
 __all__ = [
+    "AcsConfigError",
     "BagError",
+    "ConfigError",
     "CoreError",
     "EphemerisError",
+    "EstimatorLoadError",
     "FieldModelError",
     "IoError",
     "MdfError",
     "MessageDefinitionError",
     "NodeStartError",
     "ParameterError",
+    "ParamsFileError",
+    "PsSetError",
     "SampexAttError",
     "ScenarioError",
+    "ScoringError",
     "SimError",
     "TimeError",
+    "TimeOffsetError",
     "TleError",
 ]
 
@@ -30,7 +37,7 @@ class SampexAttError(Exception):
     """Bad input or configuration; the message names the file, topic, field or parameter."""
 
 
-# -- core: the arguments of an algorithm ------------------------------------------------
+# -- core: the arguments of an algorithm and configurations -----------------------------
 
 
 class CoreError(SampexAttError, ValueError):
@@ -53,7 +60,23 @@ class FieldModelError(CoreError):
     """A magnetic field model cannot be evaluated (e.g. date outside its coefficients)."""
 
 
-# -- io: files and messages --------------------------------------------------------------
+class ConfigError(CoreError):
+    """A configuration value has the wrong type or is out of range; the message names it."""
+
+
+class AcsConfigError(ConfigError):
+    """An ACS parameter has the wrong type or is out of range; the message names it."""
+
+
+class ScoringError(CoreError):
+    """Bad input to a scoring function; the message names the parameter."""
+
+
+class TimeOffsetError(CoreError):
+    """The input cannot give a time offset (no TAM, too few samples, no PS overlap)."""
+
+
+# -- io: files, messages and the registry ---------------------------------------------
 
 
 class IoError(SampexAttError):
@@ -72,7 +95,19 @@ class MdfError(IoError):
     """An MDF-style set table is missing, malformed, or would be overwritten."""
 
 
-# -- nodes: parameters and start-up -----------------------------------------------------
+class PsSetError(IoError):
+    """A PS-set file is malformed or would be overwritten; the message names the file."""
+
+
+class EstimatorLoadError(SampexAttError, ValueError):
+    """An estimator of the registry cannot be loaded; the message names it and its module."""
+
+
+# -- params and nodes: parameters, params files and start-up ---------------------------
+
+
+class ParamsFileError(SampexAttError, ValueError):
+    """A params file is missing, unreadable, not YAML, or lacks the node's section."""
 
 
 class ParameterError(SampexAttError):

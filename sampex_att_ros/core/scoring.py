@@ -37,13 +37,12 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.astro.frames import as_vector_stack, rotation_angle_rad
-from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.errors import ScoringError
 
 __all__ = [
     "AXIS_NAMES",
     "AttitudeScore",
     "ErrorStats",
-    "ScoringError",
     "attitude_error_rad",
     "axis_errors_rad",
     "coast_fraction",
@@ -54,10 +53,6 @@ __all__ = [
 
 #: Column names of :func:`axis_errors_rad` (rotations about body X, Y, Z).
 AXIS_NAMES = ("roll", "pitch", "yaw")
-
-
-class ScoringError(CoreError):
-    """Bad input to a scoring function; the message names the parameter."""
 
 
 def _times(t_s: ArrayLike, *, name: str) -> FloatArray:

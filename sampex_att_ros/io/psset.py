@@ -30,7 +30,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from ..core.astro.timescale import ydoy_from_utc
-from ..core.errors import IoError
+from ..core.errors import PsSetError
 from .text_table import BEGIN_DATA, read_table_lines
 
 __all__ = [
@@ -41,7 +41,6 @@ __all__ = [
     "FILL_INT",
     "N_COLUMNS",
     "ColumnDoc",
-    "PsSetError",
     "file_name",
     "read",
     "write",
@@ -52,10 +51,6 @@ FILL_FLOAT = -1.0e31
 #: Fill value of integer columns (flags, orbit number).
 FILL_INT = -1
 _FILL_FLOAT_TEXT = "-1e+31"
-
-
-class PsSetError(IoError):
-    """A PS-set file is malformed or would be overwritten; the message names the file."""
 
 
 @dataclass(frozen=True)

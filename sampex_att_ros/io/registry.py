@@ -29,7 +29,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
-from ..core.errors import SampexAttError
+from ..core.errors import EstimatorLoadError
 
 if TYPE_CHECKING:
     from ..core.streams.feed import EstimatorSpec
@@ -38,7 +38,6 @@ __all__ = [
     "BUILTIN",
     "DATA",
     "ENV_VAR",
-    "EstimatorLoadError",
     "OutputStream",
     "Registration",
     "ReportNeeds",
@@ -65,10 +64,6 @@ DATA: dict[str, str] = {
 
 #: Extra estimators: "name=module:attribute[,name=module:attribute...]" of Registrations.
 ENV_VAR = "SAMPEX_ATT_ESTIMATORS"
-
-
-class EstimatorLoadError(SampexAttError, ValueError):
-    """An estimator of the registry cannot be loaded; the message names it and its module."""
 
 
 @dataclass(frozen=True)

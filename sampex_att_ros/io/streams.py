@@ -23,11 +23,11 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..core.errors import BagError
+from ..core.errors import BagError, EstimatorLoadError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from . import convert as cv
-from .registry import ENV_VAR, EstimatorLoadError, Registration, registrations, resolve
+from .registry import ENV_VAR, Registration, registrations, resolve
 from .timestamps import stamp_ns
 
 if TYPE_CHECKING:

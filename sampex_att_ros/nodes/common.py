@@ -63,8 +63,8 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.config_fields import Config
-from ..core.errors import NodeStartError, ParameterError, SampexAttError
-from ..params.files import ParamsFileError, load_params_file, wildcard_names
+from ..core.errors import NodeStartError, ParameterError, ParamsFileError, SampexAttError
+from ..params.files import load_params_file, wildcard_names
 from .diag import DIAGNOSTICS_TOPIC, Diagnostics, DiagReport, FaultCounter
 from .flow import ACK_TOPIC, STATUS_TOPIC, AckReporter, FlowLedger
 from .params import build_config, declare_parameters, parameter_infos, reject_unknown_overrides

@@ -22,8 +22,8 @@ from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..core.config_fields import Config, ConfigError, ParamInfo
-from ..core.errors import ParameterError
+from ..core.config_fields import Config, ParamInfo
+from ..core.errors import ConfigError, ParameterError
 from ..params.files import is_ros_standard
 
 __all__ = [

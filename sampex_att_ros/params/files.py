@@ -21,13 +21,12 @@ from typing import Any
 import yaml  # type: ignore[import-untyped]
 
 from ..core.config_fields import Config
-from ..core.errors import SampexAttError
+from ..core.errors import ParamsFileError
 from .node_configs import EstimatorNodeConfig
 
 __all__ = [
     "ROS_STANDARD_PARAMETERS",
     "ROS_STANDARD_PREFIXES",
-    "ParamsFileError",
     "config_from_params_file",
     "has_node_section",
     "is_ros_standard",
@@ -45,10 +44,6 @@ ROS_STANDARD_PREFIXES = ("qos_overrides.",)
 def is_ros_standard(name: str) -> bool:
     """Whether ``name`` (dotted, as rcl flattens nested params-file keys) is ROS-standard."""
     return name in ROS_STANDARD_PARAMETERS or name.startswith(ROS_STANDARD_PREFIXES)
-
-
-class ParamsFileError(SampexAttError, ValueError):
-    """A params file is missing, unreadable, not YAML, or lacks the node's section."""
 
 
 class _Loader(yaml.SafeLoader):  # type: ignore[misc]

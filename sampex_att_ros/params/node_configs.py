@@ -21,7 +21,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..core.config_fields import Config, ConfigError, param
+from ..core.config_fields import Config, param
+from ..core.errors import ConfigError
 from ..io.bags import STORAGES
 
 __all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "topic_list"]

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..io.psset import PsSetError
+from ..core.errors import PsSetError
 from ..io.registry import load_estimator
 from ..io.sources import Source
 from ..io.telemetry_bag import read_streams

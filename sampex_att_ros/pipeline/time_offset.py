@@ -11,13 +11,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from ..core.ground.time_offset import (
-    TimeOffsetConfig,
-    TimeOffsetError,
-    TimeOffsetResult,
-    estimate_time_offset,
-    rederive_ps,
-)
+from ..core.errors import TimeOffsetError
+from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetResult, estimate_time_offset, rederive_ps
 from ..io.sources import Source
 from ..io.telemetry_bag import read_telemetry, write_telemetry_bag
 from ..io.telemetry_streams import STREAM_TOPICS, TelemetryStreams

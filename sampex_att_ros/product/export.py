@@ -37,6 +37,7 @@ from ..core.arrays import FloatArray
 from ..core.astro.ephemeris import gei_to_geo
 from ..core.astro.frames import attitude_matrix
 from ..core.astro.timescale import day_start, ydoy_from_utc
+from ..core.errors import PsSetError
 from ..core.ground.records import GroundAttitude
 from ..core.streams.records import PsSets
 from ..io import psset
@@ -292,7 +293,7 @@ def export_psset(
 ) -> tuple[Path, ExportResult]:
     """Write the PS-set file of ``ps`` (one span) into ``out_dir``; returns its path and the columns."""
     if len(ps) == 0:
-        raise psset.PsSetError(f"PS-set export {source or ''}: no PS sets in the input")
+        raise PsSetError(f"PS-set export {source or ''}: no PS sets in the input")
     res = psset_columns(
         ps, attitude, first_orbit=first_orbit, source=source, attitude_source=attitude_source, workers=workers
     )

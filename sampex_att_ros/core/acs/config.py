@@ -12,7 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from sampex_att_ros.core.config_fields import Config, ConfigError, duration_s, param
+from sampex_att_ros.core.config_fields import Config, duration_s, param
+from sampex_att_ros.core.errors import AcsConfigError, ConfigError
 from sampex_att_ros.core.streams.ps_interp import DEFAULT_PS_MAX_GAP_S
 from sampex_att_ros.core.streams.stamps import DEFAULT_MAX_TIME_JUMP_S
 
@@ -26,7 +27,6 @@ __all__ = [
     "SPIN_MODES",
     "SPIN_RATE_MARGIN_DEG",
     "AcsConfig",
-    "AcsConfigError",
 ]
 
 
@@ -46,10 +46,6 @@ SPIN_MODES = ("auto", "spin", "nonspin")
 #: within this of the sunlit coast gate (below coast_sunlit_deg + it or above 180 minus
 #: that): near co-alignment TRIAD noise grows like 1/sin(sun-B) and would fake a rate.
 SPIN_RATE_MARGIN_DEG = 10.0
-
-
-class AcsConfigError(ConfigError):
-    """An ACS parameter has the wrong type or is out of range; the message names it."""
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config_fields import Config, ConfigError, direction, duration_s, param
+from ..config_fields import Config, direction, duration_s, param
+from ..errors import ConfigError
 
 __all__ = ["ALGORITHMS", "GroundConfig"]
 

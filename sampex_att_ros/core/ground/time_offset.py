@@ -73,14 +73,13 @@ from ..astro.ephemeris import geodetic_from_gei
 from ..astro.geomag import OnboardFieldModel, igrf_gei
 from ..astro.sun import sun_distance_m
 from ..config_fields import Config, duration_s, param
-from ..errors import CoreError
+from ..errors import TimeOffsetError
 from ..streams.records import MtaSamples, PsSets, TamSamples
 
 __all__ = [
     "FieldModel",
     "OffsetCurve",
     "TimeOffsetConfig",
-    "TimeOffsetError",
     "TimeOffsetResult",
     "estimate_time_offset",
     "field_model",
@@ -106,10 +105,6 @@ def field_model(name: str) -> FieldModel:
     if name == "onboard":
         return OnboardFieldModel().field_gei
     raise TimeOffsetError(f"field_model: expected igrf10, igrf or onboard, got {name!r}")
-
-
-class TimeOffsetError(CoreError):
-    """The input cannot give a time offset (no TAM, too few samples, no PS overlap)."""
 
 
 @dataclass(frozen=True)

@@ -53,7 +53,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sampex_att_ros.core.config_fields import Config, ConfigError, duration_s, param
+from sampex_att_ros.core.config_fields import Config, duration_s, param
+from sampex_att_ros.core.errors import ConfigError
 
 __all__ = ["INITIALISERS", "MODES", "REINIT_CHOICES", "RtsfConfig"]
 

@@ -110,7 +110,7 @@ from scipy.spatial.transform import Rotation
 from scipy.stats import chi2
 
 from sampex_att_ros.core.arrays import FloatArray
-from sampex_att_ros.core.config_fields import ConfigError
+from sampex_att_ros.core.errors import ConfigError
 from sampex_att_ros.core.kit.triad import triad_q
 from sampex_att_ros.core.rtsf.config import RtsfConfig
 from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
