@@ -1,8 +1,9 @@
 """The ``sampex-att`` command.
 
 Each subcommand lives in ``sampex_att_ros.commands.<name>`` and exposes
-``add_parser(subparsers)`` and ``run(args) -> int``.  Errors that the project
-raises on bad input end the command with a one-line message and exit code 2.
+``add_parser(subparsers)`` (declared with :func:`add_command` and the shared arguments
+below) and ``run(args) -> int``.  Errors that the project raises on bad input end the
+command with a one-line message and exit code 2.
 """
 
 from __future__ import annotations
@@ -10,13 +11,47 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
 
 from ..core.errors import SampexAttError
+from ..io.bags import STORAGES
 
-__all__ = ["main"]
+__all__ = ["add_command", "add_params", "add_source", "add_storage", "comma_list", "main"]
 
 SUBCOMMANDS = ("simulate", "process", "replay", "report", "export_psset", "time_offset")
+
+
+def add_command(sub: Any, name: str, doc: str | None, help: str,
+                run: Callable[[argparse.Namespace], int]) -> argparse.ArgumentParser:
+    """The subcommand ``name`` running ``run``, described by the first paragraph of ``doc``
+    (its module's docstring)."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        name, help=help, description=doc.split("\n\n")[0] if doc else None
+    )
+    p.set_defaults(run=run)
+    return p
+
+
+def add_source(p: argparse.ArgumentParser, help: str, metavar: str = "SOURCE") -> None:
+    """The input bag or MDF directory, ``args.source``."""
+    p.add_argument("source", metavar=metavar, type=Path, help=help)
+
+
+def add_params(p: argparse.ArgumentParser, help: str) -> None:
+    """``--params FILE`` (repeatable): ROS params files, ``args.params``."""
+    p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[], help=help)
+
+
+def add_storage(p: argparse.ArgumentParser) -> None:
+    """``--storage`` of the bag written."""
+    p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="bag storage (default mcap)")
+
+
+def comma_list(text: str) -> list[str]:
+    """``"a, b,,c"`` -> ``["a", "b", "c"]`` (an argparse ``type``)."""
+    return [n.strip() for n in text.split(",") if n.strip()]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -4,14 +4,9 @@
                         [--mdf DIR] [--storage mcap|sqlite3]
     sampex-att simulate --list
 
-Runs :func:`sampex_att_ros.pipeline.simulate.simulate_to_bag`: writes every stream of the
-contract (FSS, TAM, wheel, MTA, PS, RS, AS sets, /truth/state, /truth/event) to
-BAG and, with ``--mdf``, the MDF-style set tables to DIR, then prints counts per
-topic, the coast fraction and the elapsed time.  An existing BAG, or an MDF
-directory that is not a directory, is not empty or cannot be created, is
-refused before anything runs (errors start with "bag ..." / "MDF directory
-..."); if writing fails half way, the bag and the MDF directory this command
-created are removed again.
+Runs :func:`sampex_att_ros.pipeline.simulate.simulate_to_bag` (every stream of the contract
+to BAG and, with ``--mdf``, the MDF-style set tables to DIR; an existing output is refused
+before anything runs), then prints counts per topic, the coast fraction and the elapsed time.
 """
 
 from __future__ import annotations
@@ -20,9 +15,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from ..io.bags import STORAGES
+from ..core.scoring import coast_fraction
+from .cli import add_command, add_storage
 
 __all__ = ["add_parser", "run"]
 
@@ -36,32 +30,18 @@ def _known_scenarios() -> list[str]:
         return []
 
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+def add_parser(sub: Any) -> None:
     names = ", ".join(_known_scenarios()) or "none found"
-    p: argparse.ArgumentParser = sub.add_parser(
-        "simulate",
-        help="simulate a telemetry span with truth and write it to a bag",
-        description="Simulate a scenario (with truth) and write every telemetry stream to a bag, "
-        "optionally also as MDF-style set tables.",
-    )
+    p = add_command(sub, "simulate", __doc__, run=run,
+                    help="simulate a telemetry span with truth and write it to a bag")
     p.add_argument("--scenario", metavar="NAME", help=f"scenario name or YAML file (known: {names})")
     p.add_argument("--out", metavar="BAG", type=Path, help="bag to create (must not exist)")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
     p.add_argument("--hours", type=float, default=None, help="simulate only the first H hours")
-    p.add_argument(
-        "--mdf", metavar="DIR", type=Path, default=None, help="also write MDF-style set tables to DIR"
-    )
-    p.add_argument("--storage", choices=sorted(STORAGES), default="mcap", help="bag storage (default mcap)")
+    p.add_argument("--mdf", metavar="DIR", type=Path, default=None,
+                   help="also write MDF-style set tables to DIR")
+    add_storage(p)
     p.add_argument("--list", action="store_true", help="list the known scenarios and exit")
-    p.set_defaults(run=run)
-    return p
-
-
-def _coast_fraction(day: Any) -> float:
-    coast = np.asarray(day.acs.coast, dtype=bool) if getattr(day, "acs", None) is not None else None
-    if coast is None or coast.size == 0:
-        coast = np.asarray(day.truth.acs_coast, dtype=bool)
-    return float(coast.mean()) if coast.size else float("nan")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,8 +53,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not args.scenario or args.out is None:
         raise ValueError("--scenario and --out are required (or --list)")
-    if args.hours is not None and not args.hours > 0.0:
-        raise ValueError(f"--hours: expected > 0, got {args.hours}")
     from ..pipeline.simulate import simulate_to_bag
 
     res = simulate_to_bag(args.scenario, args.out, seed=args.seed, hours=args.hours, mdf=args.mdf,
@@ -87,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {topic:20s} {n:8d}")
     if args.mdf is not None:
         print(f"MDF tables: {len(res.mdf_files)} files in {args.mdf}")
-    print(f"events: {len(day.events)}; coast fraction: {_coast_fraction(day):.3f}")
+    coast = day.acs.coast if len(day.acs.coast) else day.truth.acs_coast  # the onboard ACS's, else truth's
+    print(f"events: {len(day.events)}; coast fraction: {coast_fraction(coast):.3f}")
     print(f"elapsed: {res.elapsed_s:.2f} s (simulation {res.simulation_s:.2f} s)")
     return 0

@@ -21,36 +21,22 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from .cli import add_command, add_source
+
 __all__ = ["add_parser", "plot_result", "run"]
 
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
-    p: argparse.ArgumentParser = sub.add_parser(
-        "time-offset",
-        help="estimate the in-track ephemeris time offset from |B| (seed 000 Appendix B)",
-        description=__doc__.split("\n\n")[0] if __doc__ else None,
-    )
-    p.add_argument(
-        "bag", metavar="BAG", type=Path, help="telemetry bag (or MDF directory) with TAM and PS sets"
-    )
+def add_parser(sub: Any) -> None:
+    p = add_command(sub, "time-offset", __doc__, run=run,
+                    help="estimate the in-track ephemeris time offset from |B| (seed 000 Appendix B)")
+    add_source(p, "telemetry bag (or MDF directory) with TAM and PS sets", metavar="BAG")
     p.add_argument("--plot", metavar="PNG", type=Path, default=None, help="write the RMS-curve / |B| figure")
-    p.add_argument(
-        "--field-model",
-        choices=("igrf10", "igrf", "onboard"),
-        default="igrf10",
-        help="|B| model (default igrf10: IGRF of date to degree 10)",
-    )
-    p.add_argument(
-        "--max-sigma",
-        metavar="S",
-        type=float,
-        default=None,
-        help="largest accepted bootstrap 1-sigma, s (default 5)",
-    )
+    p.add_argument("--field-model", choices=("igrf10", "igrf", "onboard"), default="igrf10",
+                   help="|B| model (default igrf10: IGRF of date to degree 10)")
+    p.add_argument("--max-sigma", metavar="S", type=float, default=None,
+                   help="largest accepted bootstrap 1-sigma, s (default 5)")
     p.add_argument("--apply", action="store_true", help="write BAG2 with the re-derived ephemeris")
     p.add_argument("--out", metavar="BAG2", type=Path, default=None, help="bag to create with --apply")
-    p.set_defaults(run=run)
-    return p
 
 
 def plot_result(res: Any, path: Path, title: str) -> None:
@@ -89,27 +75,26 @@ def plot_result(res: Any, path: Path, title: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError
     from ..io.sources import open_source
+    from ..pipeline.process import refuse_existing
     from ..pipeline.time_offset import apply_time_offset, source_time_offset
 
     if args.apply and args.out is None:
         raise TimeOffsetError("--apply needs --out BAG2")
-    if args.out is not None and args.out.exists():
-        raise TimeOffsetError(f"{args.out}: already exists, not overwriting")
+    if args.out is not None:
+        refuse_existing(args.out)
     cfg = TimeOffsetConfig(field_model=args.field_model)
     if args.max_sigma is not None:
         cfg = dataclasses.replace(cfg, max_sigma_s=args.max_sigma)
-    if not args.bag.exists():
-        raise TimeOffsetError(f"{args.bag}: no such bag or MDF directory")
-    with open_source(args.bag) as src:
+    with open_source(args.source) as src:
         streams, res = source_time_offset(src, cfg, for_apply=args.apply)
     print(
-        f"{args.bag.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
+        f"{args.source.name}: {res.n_samples} TAM samples used ({res.n_clipped} clipped), "
         f"field model {cfg.field_model}, calibration regressors: "
         f"{'bias + rod coupling (MTA)' if streams.mta is not None else 'bias'}"
     )
     print(f"RMS |B meas| - |B model|: {res.rms_zero_nT:.1f} nT at offset 0")
     if args.plot is not None:
-        plot_result(res, args.plot, f"{args.bag.name}: Appendix B time offset")
+        plot_result(res, args.plot, f"{args.source.name}: Appendix B time offset")
         print(f"wrote {args.plot}")
     if not res.valid:
         print(f"time offset NOT determined: {res.reason}")

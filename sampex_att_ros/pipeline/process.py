@@ -23,7 +23,7 @@ from ..core.config_fields import Config
 from ..core.errors import BagError
 from ..core.streams.feed import EstimatorSpec, run_batch
 from ..io.bags import open_bag_writer
-from ..io.registry import load_all, load_estimator
+from ..io.registry import load_all
 from ..io.sources import Source
 from ..io.streams import output_messages, stream, stream_of_topic
 from ..io.telemetry_bag import SourceCopy, read_streams
@@ -72,22 +72,20 @@ def run_estimators(
     message of the source (:class:`~sampex_att_ros.io.telemetry_bag.SourceCopy`).
     """
     t0 = time.perf_counter()
+    times = {} if seconds is None else seconds
     configs = dict(configs or {})
     produced = {n for s in specs for n in s.outputs}
-    names = sorted({n for s in specs for n in s.inputs} - produced)
-    streams = read_streams(source, names, copy=copy)
+    streams = read_streams(source, sorted({n for s in specs for n in s.inputs} - produced), copy=copy)
     outputs: dict[str, dict[str, Any]] = {}
     counters: dict[str, dict[str, float]] = {}
     check_inputs(source.path, set(streams), specs, configs)
-    times = {"read": time.perf_counter() - t0}
+    times["read"] = time.perf_counter() - t0
     for spec in specs:
-        config = configs.get(spec.name, spec.config())
         t0 = time.perf_counter()
+        config = configs.get(spec.name, spec.config())
         outputs[spec.name], counters[spec.name] = run_batch(spec, streams, config)
         times[spec.name] = time.perf_counter() - t0
         streams.update(outputs[spec.name])
-    if seconds is not None:
-        seconds.update(times)
     return outputs, counters
 
 
@@ -122,17 +120,18 @@ def process_bag(
     out_path: Path | str,
     *,
     configs: Mapping[str, Config] | None = None,
-    estimators: Sequence[str] | None = None,
+    estimators: Sequence[EstimatorSpec] | None = None,
     storage: str = "mcap",
     seconds: dict[str, float] | None = None,
 ) -> ProcessResult:
-    """Read the opened ``source`` (bag or MDF directory), run the estimators, write ``out_path``
-    (refused if it exists; nothing is left behind when a step fails).  ``seconds``: as
-    :func:`run_estimators`, plus ``"write"`` (serialising and writing the bag)."""
+    """Read the opened ``source`` (bag or MDF directory), run the ``estimators`` (default: every
+    registered one), write ``out_path`` (refused if it exists; nothing is left behind when a
+    step fails).  ``seconds``: as :func:`run_estimators`, plus ``"write"`` (serialising and
+    writing the bag)."""
     out_path = Path(out_path)
     refuse_existing(out_path)
-    specs = load_all() if estimators is None else [load_estimator(n) for n in estimators]
-    times: dict[str, float] = {}
+    specs = load_all() if estimators is None else list(estimators)
+    times: dict[str, float] = {} if seconds is None else seconds
     copy = SourceCopy()
     outputs, counters = run_estimators(source, specs, configs, seconds=times, copy=copy)
     t0 = time.perf_counter()
@@ -153,8 +152,6 @@ def process_bag(
         raise
     partial.rename(out_path)
     times["write"] = time.perf_counter() - t0
-    if seconds is not None:
-        seconds.update(times)
     return ProcessResult(counts=counts, outputs=outputs, counters=counters)
 
 

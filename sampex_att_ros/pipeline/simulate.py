@@ -15,12 +15,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..core.errors import BagError, MdfError
+from ..core.errors import MdfError
 from ..io.mdf import write_mdf
 from ..io.telemetry_bag import write_telemetry_bag
 from ..io.telemetry_streams import TelemetryStreams
 from ..sim.engine import SimDay, simulate
 from ..sim.scenarios import Scenario, load_scenario
+from .process import refuse_existing
 
 __all__ = ["SimulatedSpan", "simulate_to_bag"]
 
@@ -83,8 +84,7 @@ def simulate_to_bag(
 
     ``seed`` None: the scenario's; ``hours`` None: the whole scenario, else its first hours.
     """
-    if out.exists() or out.is_symlink():
-        raise BagError(f"bag {out}: already exists, not overwriting")
+    refuse_existing(out)
     scenario = load_scenario(scenario_name)
     mdf_created = _prepare_mdf_dir(mdf) if mdf is not None else None
     try:
