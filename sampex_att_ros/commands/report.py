@@ -32,13 +32,28 @@ from ..core.errors import SampexAttError
 from ..core.scoring import AttitudeScore, coast_fraction
 from ..io.registry import Registration
 from ..io.streams import stream
-from .report_data import ReportData, field, fmt, read_report_data, score, score_recorded, true_pitch_rad, utc
-from .report_html import write_html
+from .cli import add_command
+from .report_data import (
+    FLAG_COLUMNS,
+    ReportData,
+    coast_cell,
+    coast_pct,
+    field,
+    flag_row,
+    fmt,
+    read_report_data,
+    score,
+    score_recorded,
+    true_pitch_rad,
+    utc,
+)
+from .report_html import shade, write_html
 
 __all__ = [
     "REPORT_FILES",
     "add_parser",
     "build_summary",
+    "print_report",
     "render_markdown",
     "render_text",
     "run",
@@ -49,18 +64,11 @@ __all__ = [
 REPORT_FILES = ("summary.json", "summary.md", "report.html")
 
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
-    p: argparse.ArgumentParser = sub.add_parser(
-        "report",
-        help="summarise a replay directory (counts, coast, attitude error vs truth)",
-        description="Summarise DIR/bag (as sampex-att replay leaves it): messages per topic, a section per "
-        "registered estimator (its outputs, coast fraction and, with truth, attitude error); "
-        "writes DIR/report/.",
-    )
+def add_parser(sub: Any) -> None:
+    p = add_command(sub, "report", __doc__, run=run,
+                    help="summarise a replay directory (counts, coast, attitude error vs truth)")
     p.add_argument("dir", metavar="DIR", type=Path, help="replay output directory (holds bag/)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON instead of text")
-    p.set_defaults(run=run)
-    return p
 
 
 def _counts(data: ReportData, reg: Registration) -> dict[str, int]:
@@ -162,13 +170,6 @@ def build_summary(data: ReportData) -> dict[str, Any]:
     return summary
 
 
-def _coast_line(name: str, c: dict[str, Any]) -> str:
-    why = ", ".join(f"{k} {n}" for k, n in c["coast_by_reason"].items())
-    cf = c["coast_fraction"]
-    pct = fmt(None if cf is None else 100 * cf, ".1f")
-    return f"{name}: {c['samples']} {c['topic']} samples, coast {pct}%" + (f" ({why})" if why else "")
-
-
 def render_text(summary: dict[str, Any]) -> str:
     """The human-readable report printed by the command."""
     lines = [f"report of {summary['bag']}"]
@@ -180,8 +181,10 @@ def render_text(summary: dict[str, Any]) -> str:
     for name, e in summary["estimators"].items():
         outs = ", ".join(f"{t} {n}" for t, n in e["outputs"].items())
         lines.append(f"{name}: " + (f"{outs} messages" if outs else "no output in the bag"))
-        if "coast" in e:
-            lines.append(_coast_line(name, e["coast"]))
+        if (c := e.get("coast")) is not None:
+            why = ", ".join(f"{k} {n}" for k, n in c["coast_by_reason"].items())
+            lines.append(f"{name}: {c['samples']} {c['topic']} samples, coast {coast_pct(c)}%"
+                         + (f" ({why})" if why else ""))
     if not summary["truth"]:
         lines.append("no truth in the bag (/truth/state absent): attitude not scored")
         return "\n".join(lines)
@@ -205,17 +208,13 @@ def render_text(summary: dict[str, Any]) -> str:
         if not flags:
             continue
         lines.append(f"{name} ({e['label']}) by flag vs truth, deg (pitch: of particles down the boresight):")
-        lines.append(f"  {'flag':>4} {'trusted':>7} {'records':>7}  {'median':>7} {'p95':>7} {'max':>7}"
-                     f"  {'pitch median':>12} {'p95':>7}")
-        for flag, f in flags.items():
-            lines.append(f"  {flag:>4} {_yes(f['trusted']):>7} {f['records']:>7}  "
-                         f"{fmt(f['median_deg']):>7} {fmt(f['p95_deg']):>7} {fmt(f['max_deg']):>7}  "
-                         f"{fmt(f['pitch_median_deg']):>12} {fmt(f['pitch_p95_deg']):>7}")
+        lines.append(_FLAG_LINE.format(*FLAG_COLUMNS[:-1], "p95"))
+        lines += [_FLAG_LINE.format(*flag_row(flag, f)) for flag, f in flags.items()]
     return "\n".join(lines)
 
 
-def _yes(v: bool | None) -> str:
-    return "-" if v is None else ("yes" if v else "no")
+#: A line of a per-flag table of :func:`render_text`.
+_FLAG_LINE = "  {:>4} {:>7} {:>7}  {:>7} {:>7} {:>7}  {:>12} {:>7}"
 
 
 def render_markdown(summary: dict[str, Any]) -> str:
@@ -227,11 +226,8 @@ def render_markdown(summary: dict[str, Any]) -> str:
     out += [f"| {t} | {i['type']} | {i['count']} |" for t, i in summary["topics"].items()]
     out += ["", "| estimator | outputs (messages) | coast |", "|---|---|---|"]
     for name, e in summary["estimators"].items():
-        c = e.get("coast")
-        cf = None if c is None else c["coast_fraction"]
-        coast = "-" if c is None else f"{fmt(None if cf is None else 100 * cf, '.1f')}% of {c['samples']}"
         outs = ", ".join(f"{t} {n}" for t, n in e["outputs"].items()) or "none"
-        out.append(f"| {name} ({e['label']}) | {outs} | {coast} |")
+        out.append(f"| {name} ({e['label']}) | {outs} | {coast_cell(e.get('coast'))} |")
     out.append("")
     if not summary["truth"]:
         out.append("No truth in the bag: attitude not scored.")
@@ -251,11 +247,8 @@ def render_markdown(summary: dict[str, Any]) -> str:
         if not flags:
             continue
         out += ["", f"{name} ({e['label']}) by flag, error vs truth (deg).", "",
-                "| flag | trusted | records | median | p95 | max | pitch median | pitch p95 |",
-                "|---:|---|---:|---:|---:|---:|---:|---:|"]
-        out += [f"| {flag} | {_yes(f['trusted'])} | {f['records']} | {fmt(f['median_deg'])} | "
-                f"{fmt(f['p95_deg'])} | {fmt(f['max_deg'])} | {fmt(f['pitch_median_deg'])} | "
-                f"{fmt(f['pitch_p95_deg'])} |" for flag, f in flags.items()]
+                "| " + " | ".join(FLAG_COLUMNS) + " |", "|---:|---|---:|---:|---:|---:|---:|---:|"]
+        out += ["| " + " | ".join(flag_row(flag, f)) + " |" for flag, f in flags.items()]
     return "\n".join(out) + "\n"
 
 
@@ -276,9 +269,8 @@ def _plot(path: Path, data: ReportData, name: str) -> bool:
     t0 = float(s.t_s[0]) if flag is None else min(float(s.t_s[0]), float(flag[0].t_s[0]))
     fig, ax = plt.subplots(figsize=(10, 4))
     try:
-        if flag is not None and np.any(flag[1]):
-            ax.fill_between((flag[0].t_s - t0) / 3600.0, 0, 1, where=flag[1].astype(bool), step="post",
-                            transform=ax.get_xaxis_transform(), color="tab:orange", alpha=0.25, label="coast")
+        if flag is not None:
+            shade(ax, t0, flag[0].t_s, flag[1].astype(bool), "tab:orange", "coast", alpha=0.25)
         th = (s.t_s - t0) / 3600.0
         tiny = 1e-4  # deg: floor for the log axis
         ax.plot(th, np.maximum(np.degrees(s.total_rad), tiny), ".", ms=4, label="total")
@@ -326,11 +318,16 @@ def write_report(out_dir: Path) -> tuple[dict[str, Any], list[Path]]:
     return summary, files
 
 
+def print_report(summary: dict[str, Any], files: list[Path]) -> None:
+    """What ``report`` prints of a report written (``replay`` prints it too)."""
+    print(render_text(summary))
+    print("wrote " + ", ".join(str(f) for f in files))
+
+
 def run(args: argparse.Namespace) -> int:
     summary, files = write_report(args.dir)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(render_text(summary))
-        print("wrote " + ", ".join(str(f) for f in files))
+        print_report(summary, files)
     return 0

@@ -25,9 +25,13 @@ from ..io.sources import open_source
 from ..io.telemetry_bag import read_streams
 
 __all__ = [
+    "FLAG_COLUMNS",
     "ReportData",
     "coast_at",
+    "coast_cell",
+    "coast_pct",
     "field",
+    "flag_row",
     "fmt",
     "read_report_data",
     "score",
@@ -78,6 +82,28 @@ def utc(t_s: float) -> str:
 def fmt(v: float | None, spec: str = ".3f") -> str:
     """``v`` formatted, ``-`` for None."""
     return "-" if v is None else format(v, spec)
+
+
+def coast_pct(coast: dict[str, Any]) -> str:
+    """The coast percentage of a summary's coast entry (``-`` when it has no samples)."""
+    cf = coast["coast_fraction"]
+    return fmt(None if cf is None else 100 * cf, ".1f")
+
+
+def coast_cell(coast: dict[str, Any] | None) -> str:
+    """``"12.3% of N"`` of a summary's coast entry; ``-`` without one."""
+    return "-" if coast is None else f"{coast_pct(coast)}% of {coast['samples']}"
+
+
+#: The columns of a per-flag table (:func:`flag_row`).
+FLAG_COLUMNS = ("flag", "trusted", "records", "median", "p95", "max", "pitch median", "pitch p95")
+
+
+def flag_row(flag: str, f: dict[str, Any]) -> list[str]:
+    """The :data:`FLAG_COLUMNS` of one flag value of a summary (errors in deg, ``-`` for none)."""
+    trusted = "-" if f["trusted"] is None else ("yes" if f["trusted"] else "no")
+    errors = ("median_deg", "p95_deg", "max_deg", "pitch_median_deg", "pitch_p95_deg")
+    return [flag, trusted, str(f["records"]), *(fmt(f[k]) for k in errors)]
 
 
 def field(data: ReportData, ref: str) -> tuple[Any, np.ndarray] | None:

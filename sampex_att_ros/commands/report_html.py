@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
-from .report_data import ReportData, field, score, true_pitch_rad
+from .report_data import FLAG_COLUMNS, ReportData, coast_cell, field, flag_row, fmt, score, true_pitch_rad
 
-__all__ = ["write_html"]
+__all__ = ["shade", "write_html"]
 
 _STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}
@@ -40,10 +40,12 @@ def _png(fig: Any) -> str:
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def _shade(ax: Any, t0: float, t: np.ndarray, mask: np.ndarray, color: str, label: str) -> None:
+def shade(ax: Any, t0: float, t: np.ndarray, mask: np.ndarray, color: str, label: str,
+          alpha: float = 0.2) -> None:
+    """Shade the spans where ``mask`` (at times ``t``, s) is set, on an axis of hours from ``t0``."""
     if mask.any():
         ax.fill_between((t - t0) / 3600.0, 0, 1, where=mask, step="post", transform=ax.get_xaxis_transform(),
-                        color=color, alpha=0.2, label=label)
+                        color=color, alpha=alpha, label=label)
 
 
 def _display(name: str, values: np.ndarray) -> tuple[np.ndarray, str]:
@@ -96,10 +98,10 @@ def _figures(data: ReportData) -> list[tuple[str, str]]:
         fig, ax = plt.subplots(figsize=(11, 4))
         try:
             for label, (record, flag) in coasts:
-                _shade(ax, t0, record.t_s, flag.astype(bool), "tab:orange", f"{label} coast")
+                shade(ax, t0, record.t_s, flag.astype(bool), "tab:orange", f"{label} coast")
             if not coasts:
-                _shade(ax, t0, truth.t_s, np.asarray(truth.acs_coast, bool), "tab:orange", "onboard coast")
-            _shade(ax, t0, truth.t_s, np.asarray(truth.in_eclipse, bool), "tab:gray", "eclipse")
+                shade(ax, t0, truth.t_s, np.asarray(truth.acs_coast, bool), "tab:orange", "onboard coast")
+            shade(ax, t0, truth.t_s, np.asarray(truth.in_eclipse, bool), "tab:gray", "eclipse")
             for n, s in scores.items():
                 reg = data.estimators[n]
                 ax.plot((s.t_s - t0) / 3600.0, np.maximum(np.degrees(s.total_rad), tiny), ".", ms=2,
@@ -133,7 +135,7 @@ def _figures(data: ReportData) -> list[tuple[str, str]]:
                 coast = field(data, reg.report.coast)
                 if coast is not None:
                     for ax in axes:
-                        _shade(ax, t0, coast[0].t_s, coast[1].astype(bool), "tab:orange", "coast")
+                        shade(ax, t0, coast[0].t_s, coast[1].astype(bool), "tab:orange", "coast")
                 axes[-1].set_xlabel("hours")
                 fig.tight_layout()
                 what = ["error vs truth"] if s_n is not None else []
@@ -165,14 +167,6 @@ def _table(head: list[str], rows: list[list[Any]]) -> str:
     return f"<table><tr>{h}</tr>{body}</table>"
 
 
-def _f(v: Any) -> str:
-    return "-" if v is None else f"{v:.3f}"
-
-
-def _yes(v: bool | None) -> str:
-    return "-" if v is None else ("yes" if v else "no")
-
-
 def write_html(path: Path, summary: dict[str, Any], data: ReportData, counts: dict[str, Any] | None) -> None:
     """Write the report page of ``summary`` (and the streams ``data``) to ``path``."""
     span = (f": {summary['start_utc']} to {summary['end_utc']} ({summary['span_s'] / 3600:.2f} h)"
@@ -183,31 +177,23 @@ def write_html(path: Path, summary: dict[str, Any], data: ReportData, counts: di
         f"<p>{html.escape(summary['bag'])}{span}</p>",
         "<h2>Estimators</h2>",
     ]
-    rows = []
-    for name, e in summary["estimators"].items():
-        c = e.get("coast")
-        cf = None if c is None else c["coast_fraction"]
-        rows.append([name, e["label"], ", ".join(f"{t} {n}" for t, n in e["outputs"].items()) or "none",
-                     "-" if c is None else f"{'-' if cf is None else f'{100 * cf:.1f}'}% of {c['samples']}"])
+    rows = [[name, e["label"], ", ".join(f"{t} {n}" for t, n in e["outputs"].items()) or "none",
+             coast_cell(e.get("coast"))] for name, e in summary["estimators"].items()]
     parts.append(_table(["estimator", "label", "outputs (messages)", "coast"], rows))
     att = summary.get("attitude") or {}
     if att:
         parts.append("<h2>Accuracy per estimator (deg, against truth)</h2>")
         parts.append(_table(
             ["source", "messages", "scored", "median", "p95", "max", "pitch median", "pitch p95"],
-            [[t, a["messages"], a["scored"], _f(a["total"]["median_deg"]), _f(a["total"]["p95_deg"]),
-              _f(a["total"]["max_deg"]), _f(a["pitch"]["median_deg"]), _f(a["pitch"]["p95_deg"])]
+            [[t, a["messages"], a["scored"], fmt(a["total"]["median_deg"]), fmt(a["total"]["p95_deg"]),
+              fmt(a["total"]["max_deg"]), fmt(a["pitch"]["median_deg"]), fmt(a["pitch"]["p95_deg"])]
              for t, a in att.items()]))
     for name, e in summary["estimators"].items():
         flags = e.get("flags") or {}
         if flags:
             title = f"{e['label']} ({name}) per flag (deg, against truth)"
             parts.append(f"<h2>{html.escape(title)}</h2>")
-            parts.append(_table(
-                ["flag", "trusted", "records", "median", "p95", "max", "pitch median", "pitch p95"],
-                [[k, _yes(f["trusted"]), f["records"], _f(f["median_deg"]), _f(f["p95_deg"]),
-                  _f(f["max_deg"]), _f(f["pitch_median_deg"]), _f(f["pitch_p95_deg"])]
-                 for k, f in flags.items()]))
+            parts.append(_table(list(FLAG_COLUMNS), [flag_row(k, f) for k, f in flags.items()]))
     for title, png in _figures(data):
         parts.append(
             f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' src='data:image/png;base64,{png}'>"
