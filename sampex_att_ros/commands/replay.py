@@ -1,24 +1,17 @@
 """``sampex-att replay SOURCE --out DIR``: the node graph over a bag or MDF directory, recorded.
 
-Starts the player, every estimator of the registry (:mod:`sampex_att_ros.io.registry`;
-``--nodes`` selects) and the recorder as separate processes, each in its own session,
-with an isolated DDS set-up: a ROS_DOMAIN_ID of its own unless the user set one, and
-ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set.  The player flow-controls against
-the recorder and every estimator (their acks), so a replay at ``--rate 0`` loses
-nothing; its ``wait_for`` names exactly the nodes started (a ``--nodes`` subset waits for
-no absent node; the player alone waits for none).  The recorder waits for every
-estimator's published totals.  Node logs go to
-DIR/logs/<node>.log.  Every node gets its shipped ``config/<node>.yaml`` (and the
-``--params`` files) as ``ros2 launch`` gives them, then the command's own settings.
-The recorder writes DIR/bag.partial; the command ends when it has closed it, prints
-published against recorded messages for every topic (inputs and outputs), and only
-when every node ended well and nothing was lost renames it DIR/bag (with
-DIR/counts.yaml).  Otherwise it exits 1 naming the failed node (with its last output)
-or the topics that differ, and the incomplete recording stays DIR/bag.partial.  An
-estimator with nothing to read in SOURCE is refused before anything starts.  Ctrl-C
-stops every node cleanly (exit 130, the recording kept as DIR/bag.partial).  A
-progress display (``--progress``) shows bag time replayed, messages per second and
-each node's backlog.
+Lays the run out and supervises it with :mod:`sampex_att_ros.pipeline.replay` (the player,
+every estimator of the registry, ``--nodes`` selects, and the recorder, each a process in
+its own session on an isolated DDS set-up, logs in DIR/logs/<node>.log; an estimator with
+nothing to read in SOURCE is refused before anything starts).  The player flow-controls
+against the recorder and every estimator, so a replay at ``--rate 0`` loses nothing.
+Prints published against recorded messages for every topic; only when every node ended
+well and nothing was lost is DIR/bag.partial renamed DIR/bag (with DIR/counts.yaml) and
+the PS-set export and the report written.  Otherwise it exits 1 naming the failed node
+(with its last output) or the topics that differ, and the incomplete recording stays
+DIR/bag.partial.  Ctrl-C stops every node cleanly (exit 130, the recording kept as
+DIR/bag.partial).  ``--progress`` shows bag time replayed, messages per second and each
+node's backlog.
 """
 
 from __future__ import annotations
@@ -34,9 +27,11 @@ from typing import TYPE_CHECKING, Any
 from ..io.sources import Source, open_source
 from ..io.streams import stream
 from ..params.node_configs import PlayerConfig, RecorderConfig
+from .cli import add_command, add_params, add_source, comma_list
 from .progress import PROGRESS_CHOICES, ProgressMonitor, ReplayProgress, progress_wanted
 
 if TYPE_CHECKING:
+    from ..core.streams.feed import EstimatorSpec
     from ..pipeline.replay import ReplayOutcome, ReplayPlan
 
 __all__ = ["add_parser", "run"]
@@ -45,20 +40,13 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub: Any) -> None:
     from ..io.registry import estimator_names
 
-    p = sub.add_parser(
-        "replay",
-        help="run the node graph over a bag or MDF directory and record it",
-        description=__doc__.split("\n\n")[0] if __doc__ else None,
-    )
-    p.add_argument("bag", metavar="SOURCE", type=Path, help="input bag (rosbag2 directory, .mcap or .db3) "
-                   "or MDF set-table directory")
+    p = add_command(sub, "replay", __doc__, run=run,
+                    help="run the node graph over a bag or MDF directory and record it")
+    add_source(p, "input bag (rosbag2 directory, .mcap or .db3) or MDF set-table directory")
     p.add_argument("--out", type=Path, required=True, help="output directory (gets bag/, counts.yaml, logs/)")
-    p.add_argument(
-        "--nodes",
-        default=None,
-        help="comma-separated nodes to run (default: player, every registered estimator "
-             f"({', '.join(estimator_names())}), recorder)",
-    )
+    p.add_argument("--nodes", type=comma_list, default=None,
+                   help="comma-separated nodes to run (default: player, every registered estimator "
+                        f"({', '.join(estimator_names())}), recorder)")
     p.add_argument("--rate", type=float, default=0.0, help="player rate (0 = as fast as possible, default)")
     p.add_argument("--storage", choices=RecorderConfig.spec("storage").choices, default=None,
                    help=f"storage of the recorded bag (default {RecorderConfig.spec('storage').default})")
@@ -66,9 +54,8 @@ def add_parser(sub: Any) -> None:
                    help="player flow-control window, messages "
                         f"(default {PlayerConfig.spec('window').default})")
     p.add_argument("--timeout", type=float, default=0.0, help="give up after this many seconds (0 = never)")
-    p.add_argument("--params", metavar="FILE", type=Path, action="append", default=[],
-                   help="more ROS params files, given to every node after its own config/<node>.yaml "
-                        "(a node takes its own section and /**; repeatable)")
+    add_params(p, "more ROS params files, given to every node after its own config/<node>.yaml "
+                  "(a node takes its own section and /**; repeatable)")
     p.add_argument("--no-psset", action="store_true",
                    help="do not write the PS-set export DIR/psset/ (written by default when the recording "
                         "has PS sets and the ground correction's output)")
@@ -78,48 +65,34 @@ def add_parser(sub: Any) -> None:
                         "backlog): auto = when stderr is a terminal (default), on, off")
     p.add_argument("--namespace", default="", help="run the whole graph under this namespace (its topics "
                    "and /clock move with it; the recorded bag keeps the topics' own names)")
-    p.set_defaults(run=run)
 
 
-def _select(nodes: str | None) -> list[str]:
+def _select(nodes: list[str] | None) -> tuple[list[str], list[EstimatorSpec]]:
+    """The nodes to run and the specs of the estimators among them (a missing or broken estimator
+    module is an error here, not later)."""
     from ..io.registry import estimator_names, load_estimator
 
     registered = estimator_names()
-    if nodes is None:
-        names = ["player", *registered, "recorder"]
-    else:
-        names = [n.strip() for n in nodes.split(",") if n.strip()]
-        known = {"player", "recorder", *registered}
-        bad = [n for n in names if n not in known]
-        if bad:
-            raise ValueError(f"--nodes: unknown node {', '.join(bad)} (known: {', '.join(sorted(known))})")
-        if "player" not in names:
-            raise ValueError("--nodes: the player is needed")
-    for n in names:
-        if n in registered:
-            load_estimator(n)  # a missing or broken estimator module is an error here, not later
-    return names
+    names = ["player", *registered, "recorder"] if nodes is None else nodes
+    known = {"player", "recorder", *registered}
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise ValueError(f"--nodes: unknown node {', '.join(bad)} (known: {', '.join(sorted(known))})")
+    if "player" not in names:
+        raise ValueError("--nodes: the player is needed")
+    return names, [load_estimator(n) for n in names if n in registered]
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.registry import load_estimator
     from ..pipeline.replay import GraphRun, keep_recording, plan_replay, replay_outcome
 
-    names = _select(args.nodes)
-    estimators = [load_estimator(n) for n in names if n not in ("player", "recorder")]
-    ns = args.namespace.strip("/")
-    with open_source(args.bag) as src:  # fails early on a missing or corrupt source
+    names, estimators = _select(args.nodes)
+    with open_source(args.source) as src:  # fails early on a missing or corrupt source
         plan = plan_replay(src, args.out, names, estimators, rate=args.rate, storage=args.storage,
-                           window=args.window, params=args.params, namespace=ns)
-    # checked after the plan, as before it was laid out by the library: an input problem is told first
-    if ns and not all(part.isidentifier() for part in ns.split("/")):
-        raise ValueError(f"--namespace {args.namespace!r}: not a ROS namespace")
-    for f in args.params:
-        if not Path(f).is_file():
-            raise ValueError(f"--params {f}: no such file")
-
+                           window=args.window, params=args.params, namespace=args.namespace)
+    ns = plan.namespace
     where = f"ROS_DOMAIN_ID={plan.env['ROS_DOMAIN_ID']}" + (f", namespace /{ns}" if ns else "")
-    print(f"replay: {args.bag} -> {plan.bag_out} ({where}; nodes {', '.join(names)})", flush=True)
+    print(f"replay: {args.source} -> {plan.bag_out} ({where}; nodes {', '.join(names)})", flush=True)
     graph = GraphRun(plan)
 
     def on_term(signum: int, frame: object) -> None:  # SIGTERM stops the nodes as Ctrl-C does
@@ -134,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("replay: interrupted; stopping the nodes", file=sys.stderr, flush=True)
         graph.stop(reverse=True)
-        _keep_partial(plan.bag_partial, plan.counts_file)
+        _keep_partial(plan)
         return 130
     finally:
         graph.stop()
@@ -146,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         with open_source(bag) as recording:
             code = _products(args, recording, plan.out)
     elif code:
-        _keep_partial(plan.bag_partial, plan.counts_file)
+        _keep_partial(plan)
     return code
 
 
@@ -157,7 +130,7 @@ def _products(args: argparse.Namespace, recording: Source, out: Path) -> int:
     and one line naming the step when one fails (the recording itself is complete)."""
     from ..pipeline.export_psset import export_source
     from .export_psset import DEFAULT_WORKERS, print_export
-    from .report import render_text, write_report
+    from .report import print_report, write_report
 
     have = {t for t, info in recording.topics.items() if info.count}
     steps: list[tuple[str, Callable[[], object]]] = []
@@ -168,14 +141,8 @@ def _products(args: argparse.Namespace, recording: Source, out: Path) -> int:
     elif not args.no_psset:
         print(f"replay: no PS-set export: the recording has no {' and '.join(sorted(needed - have))}",
               flush=True)
-
-    def report() -> None:
-        summary, files = write_report(out)
-        print(render_text(summary))
-        print("wrote " + ", ".join(str(f) for f in files))
-
     if not args.no_report:
-        steps.append(("report", report))
+        steps.append(("report", lambda: print_report(*write_report(out))))
     for what, step in steps:
         print(f"replay: {what} of the recording:", flush=True)
         try:
@@ -187,11 +154,11 @@ def _products(args: argparse.Namespace, recording: Source, out: Path) -> int:
     return 0
 
 
-def _keep_partial(bag_partial: Path, counts_file: Path) -> None:
+def _keep_partial(plan: ReplayPlan) -> None:
     """Say where an incomplete recording is (never under the complete names)."""
-    if bag_partial.exists():
-        print(f"replay: the incomplete recording is kept as {bag_partial}"
-              + (f" (counts in {counts_file})" if counts_file.exists() else ""), file=sys.stderr)
+    if plan.bag_partial.exists():
+        print(f"replay: the incomplete recording is kept as {plan.bag_partial}"
+              + (f" (counts in {plan.counts_file})" if plan.counts_file.exists() else ""), file=sys.stderr)
 
 
 def _print_outcome(plan: ReplayPlan, outcome: ReplayOutcome, elapsed_s: float) -> None:
@@ -201,7 +168,7 @@ def _print_outcome(plan: ReplayPlan, outcome: ReplayOutcome, elapsed_s: float) -
             print(f"replay: error: node {c.node} exited with code {code}; its last output ({c.log_path}):\n"
                   f"{c.tail()}", file=sys.stderr)
         return
-    if not outcome.recorded:
+    if not plan.records:
         print(f"replay: done in {elapsed_s:.1f} s (nothing recorded)")
         return
     if outcome.counts_missing:

@@ -19,7 +19,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO
 
-__all__ = ["NodeProcess", "estimator_process"]
+__all__ = ["NodeProcess"]
 
 
 class NodeProcess:
@@ -27,8 +27,7 @@ class NodeProcess:
 
     ``module`` (default ``sampex_att_ros.nodes.<node>``) and ``args`` (before
     ``--ros-args``) select what runs: an estimator of the registry is
-    ``NodeProcess(name, ..., module="sampex_att_ros.nodes.estimator", args=[name])``
-    (:func:`estimator_process`).
+    ``NodeProcess(name, ..., module="sampex_att_ros.nodes.estimator", args=[name])``.
 
     Leaving the block (or :meth:`stop`) sends SIGINT to the process group, waits, and
     SIGKILLs after ``timeout``; :attr:`output` is what the node printed.
@@ -114,10 +113,3 @@ class NodeProcess:
         """The last ``n`` lines of the output, indented."""
         return "\n".join("    " + line for line in self.output.splitlines()[-n:])
 
-
-def estimator_process(
-    name: str, ros_args: Sequence[str] = (), *, env: dict[str, str], log_path: Path | None = None
-) -> NodeProcess:
-    """The generic estimator node running registered estimator ``name``."""
-    return NodeProcess(name, ros_args, env=env, log_path=log_path,
-                       module="sampex_att_ros.nodes.estimator", args=[name])

@@ -3,9 +3,9 @@
 :func:`plan_replay` checks an opened source against every estimator's inputs (the batch
 rule, :func:`~sampex_att_ros.pipeline.process.check_inputs`) and lays out the run: the
 player, the estimators of the registry and the recorder as node processes
-(:class:`~sampex_att_ros.pipeline.node_process.NodeProcess`), each with its shipped
-``config/<node>.yaml`` and the extra params files as ``ros2 launch`` gives them, then
-the run's own settings; the recorder writes ``DIR/bag.partial`` and
+(:class:`~sampex_att_ros.pipeline.node_process.NodeProcess`) in an isolated environment,
+each with its shipped ``config/<node>.yaml`` and the extra params files as ``ros2 launch``
+gives them, then the run's own settings; the recorder writes ``DIR/bag.partial`` and
 ``DIR/counts.partial.yaml``.  :class:`GraphRun` starts and supervises the processes,
 :func:`replay_outcome` compares what was published with what was recorded, and
 :func:`keep_recording` renames a complete recording to ``DIR/bag`` and
@@ -24,21 +24,18 @@ from typing import Any
 
 import yaml  # type: ignore[import-untyped]
 
-from ..core.errors import BagError
 from ..core.streams.feed import EstimatorSpec
 from ..io.bags import TopicInfo
 from ..io.resources import config_path
 from ..io.sources import Source
 from ..io.streams import stream, stream_of_topic, topic_types
-from .node_process import NodeProcess, estimator_process
-from .process import check_inputs
+from .node_process import NodeProcess
+from .process import check_inputs, refuse_existing
 
 __all__ = [
     "GraphRun",
     "ReplayOutcome",
     "ReplayPlan",
-    "compare_counts",
-    "isolated_env",
     "keep_recording",
     "plan_replay",
     "replay_outcome",
@@ -48,27 +45,16 @@ __all__ = [
 PLAYER, RECORDER = "player", "recorder"
 
 
-def isolated_env() -> dict[str, str]:
-    """The environment of the graph's processes: a ROS_DOMAIN_ID of its own unless the user set
-    one, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set, unbuffered Python output."""
-    env = dict(os.environ)
-    env.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
-
-
 def _ros_list(items: Sequence[str]) -> str:
     return "[" + ",".join(items) + "]"
 
 
 @dataclass(frozen=True)
 class ReplayPlan:
-    """One replay laid out: the source (path, topic table, bag-time span in ns), the output
+    """One replay laid out: the source (topic table, bag-time span in ns), the output
     directory and its recording paths, the nodes (in start order: recorder, estimators,
     player), the topics recorded, the environment and namespace of the graph."""
 
-    source_path: Path
     in_topics: dict[str, TopicInfo]
     start_ns: int
     end_ns: int
@@ -110,7 +96,6 @@ def plan_replay(
     window: int | None = None,
     params: Sequence[Path] = (),
     namespace: str = "",
-    env: dict[str, str] | None = None,
 ) -> ReplayPlan:
     """Lay out the replay of the opened ``source`` into directory ``out``.
 
@@ -119,26 +104,33 @@ def plan_replay(
     rate (0 = as fast as possible); ``storage``: of the recording; ``window``: the player's
     flow-control window (messages) (None: the nodes' declared defaults); ``params``:
     more params files for every node;
-    ``namespace``: of the whole graph (without leading slash; its topics and /clock move
-    with it); ``env``: of the processes (default :func:`isolated_env`).
+    ``namespace``: of the whole graph (leading and trailing slashes ignored; its topics and
+    /clock move with it).  The processes get a ROS_DOMAIN_ID of their own unless the user
+    set one, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set, unbuffered Python output.
 
     BagError when an estimator would have nothing to read in the source or ``out``/bag
-    exists.  Creates ``out``/logs and clears what an earlier, incomplete run left.
+    exists; ValueError for a namespace that is not one or a missing params file.  Creates
+    ``out``/logs and clears what an earlier, incomplete run left.
     """
     in_summary = source.topics
     # the batch rule: an estimator with nothing to read is an error before anything starts
     check_inputs(source.path, {stream_of_topic(t).name for t, info in in_summary.items()
                                if info.count and t in topic_types()}, estimators)
-    bag_out = out / "bag"
-    if bag_out.exists():
-        raise BagError(f"bag {bag_out}: already exists, not overwriting")
+    ns = namespace.strip("/")
+    if ns and not all(part.isidentifier() for part in ns.split("/")):
+        raise ValueError(f"--namespace {namespace!r}: not a ROS namespace")
+    for f in params:
+        if not Path(f).is_file():
+            raise ValueError(f"--params {f}: no such file")
+    refuse_existing(out / "bag")
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     (out / "counts.yaml").unlink(missing_ok=True)
-    env = isolated_env() if env is None else env
-    ns = namespace.strip("/")
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     plan = ReplayPlan(
-        source_path=source.path, in_topics=in_summary, start_ns=source.start_ns, end_ns=source.end_ns,
+        in_topics=in_summary, start_ns=source.start_ns, end_ns=source.end_ns,
         out=out, names=list(names), env=env, namespace=ns,
         record=sorted(set(in_summary) | {stream(o).topic for e in estimators for o in e.outputs}),
     )
@@ -168,10 +160,11 @@ def plan_replay(
             # Telemetry stamps are sample times: keep them as bag times.
             "-p", "bag_time:=header", "-p", f"counts_file:={plan.counts_file}", *ns_args,
         ], env=env, log_path=logs / f"{RECORDER}.log"))
-    for e in estimators:
-        procs.append(estimator_process(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
-                                                "-p", "exit_on_finished:=true", *ns_args],
-                                       env=env, log_path=logs / f"{e.name}.log"))
+    for e in estimators:  # the generic estimator node running registered estimator e
+        procs.append(NodeProcess(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
+                                          "-p", "exit_on_finished:=true", *ns_args],
+                                 env=env, log_path=logs / f"{e.name}.log",
+                                 module="sampex_att_ros.nodes.estimator", args=[e.name]))
     player_args = [*params_files(PLAYER), "-p", f"bag:={source.path}", "-p", f"rate:={float(rate)}",
                    *(["-p", f"window:={window}"] if window is not None else [])]
     # exactly the consumers of this run (a subset of the nodes waits for none that is absent)
@@ -206,7 +199,21 @@ class GraphRun:
         for child in self.plan.processes:
             child.start()
             self.started.append(child)
-        return _supervise(self.started, timeout_s=timeout_s, t0_s=self.t0_s)
+        children = self.started
+        by_name = {c.node: c for c in children}
+        ends = [by_name[n] for n in (PLAYER, RECORDER) if n in by_name]
+        while True:
+            failed = [(c, code) for c in children if (code := c.poll()) is not None and code != 0]
+            if failed:
+                return failed
+            if all(c.poll() is not None for c in ends):
+                return []
+            if timeout_s > 0 and self.elapsed_s > timeout_s:
+                running = [c for c in children if c.poll() is None]
+                for c in running:
+                    c.stop()
+                return [(c, -1) for c in running]
+            time.sleep(0.1)
 
     def stop(self, *, reverse: bool = False) -> None:
         """Stop every started process (SIGINT to its group), in start order or ``reverse``."""
@@ -214,50 +221,14 @@ class GraphRun:
             c.stop()
 
 
-def _supervise(
-    children: list[NodeProcess], *, timeout_s: float, t0_s: float
-) -> list[tuple[NodeProcess, int]]:
-    """Wait until player and recorder end; returns the children that failed."""
-    by_name = {c.node: c for c in children}
-    ends = [by_name[n] for n in (PLAYER, RECORDER) if n in by_name]
-    while True:
-        failed = [(c, code) for c in children if (code := c.poll()) is not None and code != 0]
-        if failed:
-            return failed
-        if all(c.poll() is not None for c in ends):
-            return []
-        if timeout_s > 0 and time.monotonic() - t0_s > timeout_s:
-            running = [c for c in children if c.poll() is None]
-            for c in running:
-                c.stop()
-            return [(c, -1) for c in running]
-        time.sleep(0.1)
-
-
-def compare_counts(counts_file: Path) -> tuple[list[tuple[str, Any, int, str]], list[str]]:
-    """(rows (topic, published, recorded, publisher), problems) of the recorder's counts file."""
-    doc = yaml.safe_load(counts_file.read_text()) or {}
-    rows, problems = [], []
-    for topic, c in (doc.get("topics") or {}).items():
-        pub, rec, who = c.get("published"), int(c.get("recorded", 0)), c.get("publisher") or "-"
-        rows.append((topic, pub, rec, who))
-        if pub is not None and int(pub) != rec:
-            problems.append(f"{topic} ({rec} of {pub} from {who})")
-    for name, p in (doc.get("producers") or {}).items():
-        if not p.get("finished"):
-            problems.append(f"{name} did not finish")
-    return rows, problems
-
-
 @dataclass(frozen=True)
 class ReplayOutcome:
-    """How a replay ended: the failed processes (with exit codes), whether it recorded, whether
-    the recorder left its counts file, the counts rows (topic, published, recorded,
-    publisher) and the problems (topics whose counts differ or were not recorded,
-    producers that did not finish)."""
+    """How a replay ended: the failed processes (with exit codes), whether the recorder left
+    its counts file, the counts rows (topic, published, recorded, publisher) and the
+    problems (topics whose counts differ or were not recorded, producers that did not
+    finish)."""
 
     failed: list[tuple[NodeProcess, int]]
-    recorded: bool
     counts_missing: bool = False
     rows: list[tuple[str, Any, int, str]] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
@@ -271,15 +242,22 @@ class ReplayOutcome:
 def replay_outcome(plan: ReplayPlan, failed: list[tuple[NodeProcess, int]]) -> ReplayOutcome:
     """The :class:`ReplayOutcome` of a run of ``plan`` whose failed processes are ``failed``."""
     if failed or not plan.records:
-        return ReplayOutcome(failed=failed, recorded=plan.records)
+        return ReplayOutcome(failed=failed)
     if not plan.counts_file.exists():
-        return ReplayOutcome(failed=[], recorded=True, counts_missing=True)
-    rows, problems = compare_counts(plan.counts_file)
+        return ReplayOutcome(failed=[], counts_missing=True)
+    doc = yaml.safe_load(plan.counts_file.read_text()) or {}
+    rows, problems = [], []
+    for topic, c in (doc.get("topics") or {}).items():
+        pub, rec, who = c.get("published"), int(c.get("recorded", 0)), c.get("publisher") or "-"
+        rows.append((topic, pub, rec, who))
+        if pub is not None and int(pub) != rec:
+            problems.append(f"{topic} ({rec} of {pub} from {who})")
+    problems += [f"{name} did not finish" for name, p in (doc.get("producers") or {}).items()
+                 if not p.get("finished")]
     recorded = {r[0] for r in rows}
-    missing = [t for t in plan.record
-               if t not in recorded and (t in plan.in_topics and plan.in_topics[t].count)]
-    problems += [f"{t} (not recorded)" for t in missing]
-    return ReplayOutcome(failed=[], recorded=True, rows=rows, problems=problems)
+    problems += [f"{t} (not recorded)" for t in plan.record
+                 if t not in recorded and (t in plan.in_topics and plan.in_topics[t].count)]
+    return ReplayOutcome(failed=[], rows=rows, problems=problems)
 
 
 def keep_recording(plan: ReplayPlan) -> Path:
