@@ -1,16 +1,7 @@
 """The progress display of ``sampex-att replay``: simulated time, message rate, backlogs.
 
-:class:`ReplayProgress` is the accounting, free of ROS: it takes the player's
-/replay/status (bag time of the last message published, per-topic counts) and every
-consumer's /replay/ack (per-topic counts handled) and gives the simulated time
-replayed, the message rate and, per node, its backlog = messages published on the
-topics it subscribes to and not yet acknowledged by it.
-
-:class:`ProgressMonitor` is the thin ROS side: a listener (it never acks, so the
-player's flow control does not see it) in its own rclpy context and thread, on the
-graph's domain and namespace, drawing a tqdm bar on stderr.  It runs only when
-asked (``--progress on``) or when stderr is a terminal (``auto``); it reads the
-replay, it never steers it.
+:class:`ReplayProgress` is the accounting, free of ROS; :class:`ProgressMonitor` the thin
+ROS side, a listener that reads the replay and never steers it.
 """
 
 from __future__ import annotations
@@ -30,9 +21,8 @@ PROGRESS_CHOICES = ("auto", "on", "off")
 
 
 def progress_wanted(choice: str, stream: Any = None) -> bool:
-    """Whether to show the display for ``--progress choice`` (``auto``: stderr is a terminal)."""
-    if choice not in PROGRESS_CHOICES:
-        raise ValueError(f"--progress {choice!r}: not one of {', '.join(PROGRESS_CHOICES)}")
+    """Whether to show the display for ``--progress choice`` (one of :data:`PROGRESS_CHOICES`;
+    ``auto``: stderr is a terminal)."""
     if choice == "auto":
         s = sys.stderr if stream is None else stream
         return bool(getattr(s, "isatty", lambda: False)())
@@ -41,7 +31,10 @@ def progress_wanted(choice: str, stream: Any = None) -> bool:
 
 @dataclass
 class ReplayProgress:
-    """Replay accounting from /replay/status and /replay/ack.
+    """Replay accounting from the player's /replay/status (bag time of the last message
+    published, per-topic counts) and every consumer's /replay/ack (per-topic counts handled):
+    the simulated time replayed, the message rate and, per node, its backlog = messages
+    published on the topics it subscribes to and not yet acknowledged by it.
 
     ``start_ns``/``end_ns``: bag time of the source's first and last message (ns since
     1970).  Wall times are seconds of any monotonic clock.
@@ -52,7 +45,6 @@ class ReplayProgress:
     published: dict[str, int] = field(default_factory=dict)
     acked: dict[str, dict[str, int]] = field(default_factory=dict)
     stamp_ns: int | None = None
-    state: int = 0
     _rate_ref: tuple[float, int] | None = None
     msgs_per_s: float = 0.0
 
@@ -68,12 +60,11 @@ class ReplayProgress:
             return 0.0
         return min(self.span_s, max(0.0, (self.stamp_ns - self.start_ns) * 1e-9))
 
-    def on_status(self, stamp_ns: int, counts: Mapping[str, int], state: int, wall_s: float) -> None:
+    def on_status(self, stamp_ns: int, counts: Mapping[str, int], wall_s: float) -> None:
         """A /replay/status: the bag time reached and the per-topic counts published."""
         self.published = dict(counts)
         if stamp_ns > 0:
             self.stamp_ns = stamp_ns
-        self.state = state
         total = sum(self.published.values())
         if self._rate_ref is None:
             self._rate_ref = (wall_s, total)
@@ -99,7 +90,9 @@ class ReplayProgress:
 
 
 class ProgressMonitor:
-    """Listens to the graph's replay protocol in a thread and draws a tqdm bar on stderr.
+    """Listens to the graph's replay protocol in a thread and draws a tqdm bar on stderr: its own
+    rclpy context on the graph's domain and namespace, and it never acks (the player's flow
+    control does not see it).
 
     ``env``: the graph's environment (ROS_DOMAIN_ID, discovery range, RMW), applied to
     this process before rclpy starts; ``namespace``: the graph's namespace ("" = none).
@@ -149,7 +142,7 @@ class ProgressMonitor:
 
         def on_status(msg: Any) -> None:
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            p.on_status(stamp_ns, counts(msg), int(msg.state), time.monotonic())
+            p.on_status(stamp_ns, counts(msg), time.monotonic())
 
         def on_ack(msg: Any) -> None:
             p.on_ack(str(msg.consumer), counts(msg))

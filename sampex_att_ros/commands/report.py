@@ -1,18 +1,14 @@
 """``sampex-att report DIR [--json]``: what a replay recorded, scored against truth.
 
 Reads the bag DIR/bag (as ``sampex-att replay BAG --out DIR`` leaves it) and prints the
-messages per topic and a section per registered estimator (:mod:`sampex_att_ros.io.registry`),
-drawn from what its registration declares (:class:`~sampex_att_ros.io.registry.ReportNeeds`):
-its outputs with their message counts; the fraction of a declared coast flag (the onboard
-ACS's /acs/status) and its reasons; and, when the bag holds truth (/truth/state, simulated
-days), the attitude error of its declared attitude output, and of the recorded AS sets
-(/sampex/as_set), each scored at its own stamp against Slerp-interpolated truth: median,
-95th percentile and maximum of the total error and of the pitch error (the rotation about
-the body +Y sunline axis, see :mod:`sampex_att_ros.core.scoring`).  An estimate with a coast
-flag is scored outside coast (the flag's sample in force at the stamp); the recorded sets all
-(the onboard ACS issues none in coast, and their defects, e.g. bad quaternions, are what the
-comparison shows).  A declared flag field (the ground correction's Att_Flag) gets the error
-and the boresight-pitch error per flag value.  Writes DIR/report/summary.json,
+messages per topic and a section per registered estimator, drawn from what its registration
+declares (:mod:`.report_data`): its outputs with their message counts; the fraction of a
+declared coast flag and its reasons; and, when the bag holds truth (/truth/state, simulated
+days), the attitude error of its declared attitude output and of the recorded AS sets
+(:func:`.report_data.score`): median, 95th percentile and maximum of the total error and of
+the pitch error (the rotation about the body +Y sunline axis, see
+:mod:`sampex_att_ros.core.scoring`), and per value of a declared flag field (the ground
+correction's Att_Flag) the error and the boresight-pitch error.  Writes DIR/report/summary.json,
 DIR/report/summary.md, DIR/report/report.html and, with truth, DIR/report/<estimator>_error.png
 per estimator with an attitude output (error vs time, coast periods shaded).
 """

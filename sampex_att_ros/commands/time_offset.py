@@ -9,7 +9,7 @@ uncertainties, the drift statement and per-window offsets
 (:mod:`sampex_att_ros.core.ground.time_offset`).  ``--plot`` draws the RMS curve
 and measured vs modelled |B| (seed Figures B1-B3).  ``--apply`` writes BAG2 with
 the telemetry of BAG and the PS ephemeris re-derived at ``t + offset(t)``
-(geodetic position, onboard-model field and eclipse recomputed); the corrected
+(:func:`sampex_att_ros.pipeline.time_offset.apply_time_offset`); the corrected
 attitude follows by processing BAG2.  An undetermined offset ends with a message
 and exit code 1; nothing is applied.
 """

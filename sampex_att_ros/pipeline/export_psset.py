@@ -1,11 +1,4 @@
-"""The Data Center PS-set text file of a source (``sampex-att export-psset``, ``replay``).
-
-:func:`export_source` writes ``DIR/PSSet_6sec_<YYYYDDD>_<YYYYDDD>.txt`` of an opened
-source (:mod:`sampex_att_ros.product.export`): ephemeris, field-line and dipole columns
-from its PS sets, the attitude columns from the ground correction: the source's own
-/ground/attitude when it has one (a ``replay`` or ``process`` output), else the
-registry's ``ground_correction`` run on the source here, configured by the params files.
-"""
+"""The Data Center PS-set text file of a source (``sampex-att export-psset``, ``replay``)."""
 
 from __future__ import annotations
 
@@ -49,7 +42,11 @@ def export_source(
     params: Sequence[Path | str] = (),
     overwrite: bool = False,
 ) -> PsSetExport:
-    """Write the PS-set file of the opened ``source`` into ``out_dir`` (created if missing).
+    """Write ``out_dir/PSSet_6sec_<YYYYDDD>_<YYYYDDD>.txt`` (created if missing) of the opened
+    ``source`` (:mod:`sampex_att_ros.product.export`): ephemeris, field-line and dipole
+    columns from its PS sets, the attitude columns from the source's own /ground/attitude
+    when it has one (a ``replay`` or ``process`` output), else from the registry's
+    ``ground_correction`` run on the source here.
 
     ``first_orbit``: orbit number of the first record (None: fill); ``workers``: processes
     for the IRBEM columns (the output does not depend on it); ``params``: params files of

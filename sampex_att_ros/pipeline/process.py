@@ -31,7 +31,7 @@ from ..io.typestore import project_typestore
 from ..params.files import config_from_params_file, has_node_section
 
 __all__ = ["ProcessResult", "check_inputs", "configs_from_params_files", "process_bag", "refuse_existing",
-           "run_estimators"]
+           "remove_path", "run_estimators"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +115,14 @@ def refuse_existing(out_path: Path | str) -> None:
         raise BagError(f"bag {out_path}: already exists, not overwriting")
 
 
+def remove_path(path: Path) -> None:
+    """Remove ``path`` (a directory tree, a file or a link) if it is there."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    elif path.exists() or path.is_symlink():
+        path.unlink(missing_ok=True)
+
+
 def process_bag(
     source: Source,
     out_path: Path | str,
@@ -143,12 +151,11 @@ def process_bag(
             m for s in specs for m in output_messages(s, outputs[s.name]))
     )
     partial = out_path.with_name(out_path.name + ".partial")
-    if partial.exists():
-        shutil.rmtree(partial)
+    remove_path(partial)
     try:
         counts = _write(partial, storage, copy, produced_topics, produced)
     except BaseException:
-        shutil.rmtree(partial, ignore_errors=True)
+        remove_path(partial)
         raise
     partial.rename(out_path)
     times["write"] = time.perf_counter() - t0

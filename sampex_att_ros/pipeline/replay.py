@@ -1,21 +1,15 @@
 """The node graph over a source, supervised and recorded (``sampex-att replay``).
 
-:func:`plan_replay` checks an opened source against every estimator's inputs (the batch
-rule, :func:`~sampex_att_ros.pipeline.process.check_inputs`) and lays out the run: the
-player, the estimators of the registry and the recorder as node processes
-(:class:`~sampex_att_ros.pipeline.node_process.NodeProcess`) in an isolated environment,
-each with its shipped ``config/<node>.yaml`` and the extra params files as ``ros2 launch``
-gives them, then the run's own settings; the recorder writes ``DIR/bag.partial`` and
-``DIR/counts.partial.yaml``.  :class:`GraphRun` starts and supervises the processes,
-:func:`replay_outcome` compares what was published with what was recorded, and
-:func:`keep_recording` renames a complete recording to ``DIR/bag`` and
-``DIR/counts.yaml``.  Nothing here prints: the command says what happened.
+:func:`plan_replay` lays the run out as node processes
+(:class:`~sampex_att_ros.pipeline.node_process.NodeProcess`), :class:`GraphRun` starts and
+supervises them, :func:`replay_outcome` compares what was published with what was recorded
+and :func:`keep_recording` keeps a complete recording.  Nothing here prints: the command
+says what happened.
 """
 
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -30,7 +24,7 @@ from ..io.resources import config_path
 from ..io.sources import Source
 from ..io.streams import stream, stream_of_topic, topic_types
 from .node_process import NodeProcess
-from .process import check_inputs, refuse_existing
+from .process import check_inputs, refuse_existing, remove_path
 
 __all__ = [
     "GraphRun",
@@ -97,23 +91,24 @@ def plan_replay(
     params: Sequence[Path] = (),
     namespace: str = "",
 ) -> ReplayPlan:
-    """Lay out the replay of the opened ``source`` into directory ``out``.
+    """Lay out the replay of the opened ``source`` into directory ``out``: the player, the
+    estimators and the recorder as node processes, each with its shipped ``config/<node>.yaml``
+    and the ``params`` files as ``ros2 launch`` gives them, then the run's own settings.
 
     ``names``: the nodes to run (the player, estimators, the recorder); ``estimators``:
     the specs of the estimator nodes among them, in start order.  ``rate``: the player's
     rate (0 = as fast as possible); ``storage``: of the recording; ``window``: the player's
-    flow-control window (messages) (None: the nodes' declared defaults); ``params``:
-    more params files for every node;
-    ``namespace``: of the whole graph (leading and trailing slashes ignored; its topics and
-    /clock move with it).  The processes get a ROS_DOMAIN_ID of their own unless the user
-    set one, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set, unbuffered Python output.
+    flow-control window (messages) (None: the nodes' declared defaults); ``namespace``: of
+    the whole graph (leading and trailing slashes ignored; its topics and /clock move with
+    it).  The processes get a ROS_DOMAIN_ID of their own unless the user set one,
+    ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set, unbuffered Python output.
 
-    BagError when an estimator would have nothing to read in the source or ``out``/bag
-    exists; ValueError for a namespace that is not one or a missing params file.  Creates
-    ``out``/logs and clears what an earlier, incomplete run left.
+    BagError when an estimator would have nothing to read in the source (the batch rule,
+    :func:`~sampex_att_ros.pipeline.process.check_inputs`) or ``out``/bag exists; ValueError
+    for a namespace that is not one or a missing params file.  Creates ``out``/logs and
+    clears what an earlier, incomplete run left; the recorder writes ``out``/bag.partial.
     """
     in_summary = source.topics
-    # the batch rule: an estimator with nothing to read is an error before anything starts
     check_inputs(source.path, {stream_of_topic(t).name for t, info in in_summary.items()
                                if info.count and t in topic_types()}, estimators)
     ns = namespace.strip("/")
@@ -135,8 +130,7 @@ def plan_replay(
         record=sorted(set(in_summary) | {stream(o).topic for e in estimators for o in e.outputs}),
     )
     # recorded under .partial names, renamed only when the replay is complete
-    if plan.bag_partial.exists():
-        shutil.rmtree(plan.bag_partial)
+    remove_path(plan.bag_partial)
     plan.counts_file.unlink(missing_ok=True)
     # every node in the namespace, /clock (which use_sim_time reads by its absolute name) with it
     ns_args = ["-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock"] if ns else []
@@ -144,9 +138,7 @@ def plan_replay(
     if plan.records:
         wait_for.append(RECORDER)
 
-    def params_files(node: str) -> list[str]:
-        """``--params-file`` of the node's shipped config/<node>.yaml, then the extra ones, as a
-        launch file gives them; the run's own ``-p`` settings come after and win."""
+    def params_files(node: str) -> list[str]:  # the run's own ``-p`` settings come after and win
         own = config_path(f"{node}.yaml")
         files = ([own] if own.exists() else []) + [Path(f).resolve() for f in params]
         return [a for f in files for a in ("--params-file", str(f))]

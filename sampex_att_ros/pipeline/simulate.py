@@ -1,16 +1,7 @@
-"""A simulated telemetry span written to a bag and MDF tables (``sampex-att simulate``).
-
-:func:`simulate_to_bag` runs :func:`sampex_att_ros.sim.engine.simulate` on a named
-scenario and writes every stream of the contract to a new bag and, when asked, the
-MDF-style set tables to a directory.  An existing bag, or an MDF directory that is not
-a directory, is not empty or cannot be created, is refused before anything runs
-(errors start with "bag ..." / "MDF directory ..."); if writing fails half way, the
-bag and the MDF directory created here are removed again.
-"""
+"""A simulated telemetry span written to a bag and MDF tables (``sampex-att simulate``)."""
 
 from __future__ import annotations
 
-import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +12,7 @@ from ..io.telemetry_bag import write_telemetry_bag
 from ..io.telemetry_streams import TelemetryStreams
 from ..sim.engine import SimDay, simulate
 from ..sim.scenarios import Scenario, load_scenario
-from .process import refuse_existing
+from .process import refuse_existing, remove_path
 
 __all__ = ["SimulatedSpan", "simulate_to_bag"]
 
@@ -63,13 +54,6 @@ def _prepare_mdf_dir(mdf: Path) -> Path | None:
     return top
 
 
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    elif path.exists() or path.is_symlink():
-        path.unlink(missing_ok=True)
-
-
 def simulate_to_bag(
     scenario_name: str | Path,
     out: Path,
@@ -79,10 +63,14 @@ def simulate_to_bag(
     mdf: Path | None = None,
     storage: str = "mcap",
 ) -> SimulatedSpan:
-    """Simulate the scenario ``scenario_name`` (name or YAML file) and write the bag ``out``
-    (``storage`` mcap or sqlite3) and, with ``mdf``, the MDF tables there.
+    """Simulate the scenario ``scenario_name`` (name or YAML file,
+    :func:`sampex_att_ros.sim.engine.simulate`) and write every stream of the contract to the
+    bag ``out`` (``storage`` mcap or sqlite3) and, with ``mdf``, the MDF-style set tables there.
 
     ``seed`` None: the scenario's; ``hours`` None: the whole scenario, else its first hours.
+    An existing bag, or an MDF directory that is not a directory, is not empty or cannot be
+    created, is refused before anything runs (errors start with "bag ..." / "MDF directory
+    ..."); if writing fails half way, the bag and the MDF directory created here are removed.
     """
     refuse_existing(out)
     scenario = load_scenario(scenario_name)
@@ -102,9 +90,9 @@ def simulate_to_bag(
                 raise MdfError(f"MDF directory {mdf}: cannot write the tables: {exc}") from exc
         elapsed = time.perf_counter() - t0
     except BaseException:
-        _remove(out)
+        remove_path(out)
         if mdf_created is not None:
-            _remove(mdf_created)
+            remove_path(mdf_created)
         raise
     return SimulatedSpan(scenario=scenario, day=day, counts=counts, mdf_files=mdf_files,
                          elapsed_s=elapsed, simulation_s=t_sim)

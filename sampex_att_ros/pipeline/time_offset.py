@@ -1,10 +1,4 @@
-"""The seed 000 Appendix B ephemeris time offset of a source (``sampex-att time-offset``).
-
-:func:`source_time_offset` reads the TAM, PS and MTA sets of an opened source and
-estimates the in-track offset (:func:`~sampex_att_ros.core.ground.time_offset.estimate_time_offset`);
-:func:`apply_time_offset` writes a bag with the source's telemetry and the PS ephemeris
-re-derived at ``t + offset(t)``.
-"""
+"""The seed 000 Appendix B ephemeris time offset of a source (``sampex-att time-offset``)."""
 
 from __future__ import annotations
 
@@ -33,7 +27,8 @@ APPLY_STREAMS = ("fss", "tam", "wheel", "mta", "ps", "rs", "as_sets", "truth", "
 def source_time_offset(
     source: Source, config: TimeOffsetConfig, *, for_apply: bool = False
 ) -> tuple[TelemetryStreams, TimeOffsetResult]:
-    """(streams read, offset estimate) of the opened ``source``.
+    """(streams read, in-track offset estimate
+    (:func:`~sampex_att_ros.core.ground.time_offset.estimate_time_offset`)) of the opened ``source``.
 
     ``for_apply``: read every stream of :data:`APPLY_STREAMS` (for :func:`apply_time_offset`)
     rather than :data:`ESTIMATE_STREAMS` only.  TimeOffsetError naming the source when the
