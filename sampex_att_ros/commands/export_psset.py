@@ -12,12 +12,11 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from ..io.sources import open_source
+from ..pipeline.export_psset import PsSetExport, export_source
 from .cli import add_command, add_params, add_source
-
-if TYPE_CHECKING:
-    from ..pipeline.export_psset import PsSetExport
 
 __all__ = ["DEFAULT_WORKERS", "add_parser", "print_export", "run"]
 
@@ -41,9 +40,6 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.sources import open_source
-    from ..pipeline.export_psset import export_source
-
     with open_source(args.source) as src:
         res = export_source(src, args.out, first_orbit=args.first_orbit, workers=args.workers,
                             params=args.params, overwrite=args.overwrite)

@@ -22,6 +22,9 @@ import yaml  # type: ignore[import-untyped]
 
 from ..core.config_fields import Config
 from ..core.streams.feed import EstimatorSpec
+from ..io.registry import load_all, load_estimator
+from ..io.sources import open_source
+from ..pipeline.process import configs_from_params_files, process_bag, refuse_existing
 from .cli import add_command, add_params, add_source, add_storage, comma_list
 
 __all__ = ["add_parser", "run"]
@@ -58,10 +61,6 @@ def _apply_sets(items: list[str], specs: Sequence[EstimatorSpec], configs: dict[
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.registry import load_all, load_estimator
-    from ..io.sources import open_source
-    from ..pipeline.process import configs_from_params_files, process_bag, refuse_existing
-
     specs = load_all() if args.estimators is None else [load_estimator(n) for n in args.estimators]
     configs = configs_from_params_files(specs, args.params)
     _apply_sets(args.set, specs, configs)

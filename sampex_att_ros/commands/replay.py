@@ -22,24 +22,24 @@ import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from ..core.streams.feed import EstimatorSpec
+from ..io.registry import estimator_names, load_estimator
 from ..io.sources import Source, open_source
 from ..io.streams import stream
 from ..params.node_configs import PlayerConfig, RecorderConfig
+from ..pipeline.export_psset import export_source
+from ..pipeline.replay import GraphRun, ReplayOutcome, ReplayPlan, keep_recording, plan_replay, replay_outcome
 from .cli import add_command, add_params, add_source, comma_list
+from .export_psset import DEFAULT_WORKERS, print_export
 from .progress import PROGRESS_CHOICES, ProgressMonitor, ReplayProgress, progress_wanted
-
-if TYPE_CHECKING:
-    from ..core.streams.feed import EstimatorSpec
-    from ..pipeline.replay import ReplayOutcome, ReplayPlan
+from .report import print_report, write_report
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> None:
-    from ..io.registry import estimator_names
-
     p = add_command(sub, "replay", __doc__, run=run,
                     help="run the node graph over a bag or MDF directory and record it")
     add_source(p, "input bag (rosbag2 directory, .mcap or .db3) or MDF set-table directory")
@@ -70,8 +70,6 @@ def add_parser(sub: Any) -> None:
 def _select(nodes: list[str] | None) -> tuple[list[str], list[EstimatorSpec]]:
     """The nodes to run and the specs of the estimators among them (a missing or broken estimator
     module is an error here, not later)."""
-    from ..io.registry import estimator_names, load_estimator
-
     registered = estimator_names()
     names = ["player", *registered, "recorder"] if nodes is None else nodes
     known = {"player", "recorder", *registered}
@@ -84,8 +82,6 @@ def _select(nodes: list[str] | None) -> tuple[list[str], list[EstimatorSpec]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..pipeline.replay import GraphRun, keep_recording, plan_replay, replay_outcome
-
     names, estimators = _select(args.nodes)
     with open_source(args.source) as src:  # fails early on a missing or corrupt source
         plan = plan_replay(src, args.out, names, estimators, rate=args.rate, storage=args.storage,
@@ -128,10 +124,6 @@ def _products(args: argparse.Namespace, recording: Source, out: Path) -> int:
     recorded /ground/attitude, as ``export-psset DIR/bag``) and the report (DIR/report/, as
     ``report DIR``), unless switched off or the recording lacks their inputs.  Exit code: 1
     and one line naming the step when one fails (the recording itself is complete)."""
-    from ..pipeline.export_psset import export_source
-    from .export_psset import DEFAULT_WORKERS, print_export
-    from .report import print_report, write_report
-
     have = {t for t, info in recording.topics.items() if info.count}
     steps: list[tuple[str, Callable[[], object]]] = []
     needed = {stream("ps").topic, stream("ground_attitude").topic}

@@ -25,7 +25,7 @@ import numpy as np
 import yaml  # type: ignore[import-untyped]
 
 from ..core.errors import SampexAttError
-from ..core.scoring import AttitudeScore, coast_fraction
+from ..core.scoring import AttitudeScore, ErrorStats, coast_fraction
 from ..io.registry import Registration
 from ..io.streams import stream
 from .cli import add_command
@@ -45,16 +45,8 @@ from .report_data import (
 )
 from .report_html import shade, write_html
 
-__all__ = [
-    "REPORT_FILES",
-    "add_parser",
-    "build_summary",
-    "print_report",
-    "render_markdown",
-    "render_text",
-    "run",
-    "write_report",
-]
+__all__ = ["REPORT_FILES", "add_parser", "build_summary", "print_report", "render_markdown", "render_text",
+           "run", "write_report"]
 
 #: Files always written into DIR/report/ (plus <estimator>_error.png with truth).
 REPORT_FILES = ("summary.json", "summary.md", "report.html")
@@ -113,18 +105,15 @@ def _by_flag(data: ReportData, reg: Registration, s: AttitudeScore) -> dict[str,
     out: dict[str, Any] = {}
     for flag in np.unique(flags):
         sel = flags == flag
-        tot = np.degrees(s.total_rad[sel & s.included])
-        pe = np.degrees(pitch_err[sel])
-        pe = pe[np.isfinite(pe)]
+        tot = ErrorStats.from_errors(s.total_rad[sel & s.included]).as_dict()
+        pe = ErrorStats.from_errors(pitch_err[sel]).as_dict()
         out[str(int(flag))] = {
             "records": int(np.count_nonzero(sel)),
             "trusted": None if trusted is None else bool(trusted[1][sel][0]),
-            "scored": int(tot.size),
-            "median_deg": float(np.median(tot)) if tot.size else None,
-            "p95_deg": float(np.percentile(tot, 95)) if tot.size else None,
-            "max_deg": float(tot.max()) if tot.size else None,
-            "pitch_median_deg": float(np.median(pe)) if pe.size else None,
-            "pitch_p95_deg": float(np.percentile(pe, 95)) if pe.size else None,
+            "scored": tot["n"],
+            **{k: tot[k] for k in ("median_deg", "p95_deg", "max_deg")},
+            "pitch_median_deg": pe["median_deg"],
+            "pitch_p95_deg": pe["p95_deg"],
         }
     return out
 

@@ -24,21 +24,8 @@ from ..io.registry import Registration, registrations
 from ..io.sources import open_source
 from ..io.telemetry_bag import read_streams
 
-__all__ = [
-    "FLAG_COLUMNS",
-    "ReportData",
-    "coast_at",
-    "coast_cell",
-    "coast_pct",
-    "field",
-    "flag_row",
-    "fmt",
-    "read_report_data",
-    "score",
-    "score_recorded",
-    "true_pitch_rad",
-    "utc",
-]
+__all__ = ["FLAG_COLUMNS", "ReportData", "coast_at", "coast_cell", "coast_pct", "field", "flag_row", "fmt",
+           "read_report_data", "score", "score_recorded", "true_pitch_rad", "utc"]
 
 
 @dataclass(frozen=True)

@@ -16,14 +16,13 @@ from pathlib import Path
 from typing import Any
 
 from ..core.scoring import coast_fraction
+from ..sim.scenarios import load_scenario, scenario_names
 from .cli import add_command, add_storage
 
 __all__ = ["add_parser", "run"]
 
 
 def _known_scenarios() -> list[str]:
-    from ..sim.scenarios import scenario_names
-
     try:
         return scenario_names()
     except Exception:  # the help text must not fail
@@ -46,8 +45,6 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.list:
-        from ..sim.scenarios import load_scenario
-
         for name in _known_scenarios():
             print(f"{name:24s} {load_scenario(name).description}")
         return 0

@@ -21,6 +21,10 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError
+from ..io.sources import open_source
+from ..pipeline.process import refuse_existing
+from ..pipeline.time_offset import apply_time_offset, source_time_offset
 from .cli import add_command, add_source
 
 __all__ = ["add_parser", "plot_result", "run"]
@@ -73,11 +77,6 @@ def plot_result(res: Any, path: Path, title: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..core.ground.time_offset import TimeOffsetConfig, TimeOffsetError
-    from ..io.sources import open_source
-    from ..pipeline.process import refuse_existing
-    from ..pipeline.time_offset import apply_time_offset, source_time_offset
-
     if args.apply and args.out is None:
         raise TimeOffsetError("--apply needs --out BAG2")
     if args.out is not None:

@@ -26,14 +26,7 @@ from ..io.streams import stream, stream_of_topic, topic_types
 from .node_process import NodeProcess
 from .process import check_inputs, refuse_existing, remove_path
 
-__all__ = [
-    "GraphRun",
-    "ReplayOutcome",
-    "ReplayPlan",
-    "keep_recording",
-    "plan_replay",
-    "replay_outcome",
-]
+__all__ = ["GraphRun", "ReplayOutcome", "ReplayPlan", "keep_recording", "plan_replay", "replay_outcome"]
 
 #: The nodes of a graph that are not estimators.
 PLAYER, RECORDER = "player", "recorder"
