@@ -2,7 +2,7 @@
 
 Every parameter of the project (an estimator's, and a node's: the player's, the recorder's,
 the estimator node's) is a field of one such class, declared once, with :func:`param`
-(:func:`duration_s` for a time in seconds)::
+(:func:`duration` for a time in seconds)::
 
     @dataclass(frozen=True)
     class MyConfig(Config):
@@ -33,7 +33,7 @@ from typing import Any, ClassVar, TypeVar
 
 from .errors import ConfigError
 
-__all__ = ["Check", "Config", "ParamInfo", "direction", "duration_s", "param"]
+__all__ = ["Check", "Config", "ParamInfo", "direction", "duration", "param"]
 
 C = TypeVar("C", bound="Config")
 
@@ -138,7 +138,7 @@ def param(
     return field(default=default, metadata=meta)
 
 
-def duration_s(default: float, *, description: str, zero: bool = False, settable: bool = False) -> Any:
+def duration(default: float, *, description: str, zero: bool = False, settable: bool = False) -> Any:
     """A duration field: :func:`param` in seconds, > 0 (>= 0 with ``zero``: 0 s allowed)."""
     return param(default, unit="s", lo=0.0, lo_open=not zero, description=description, settable=settable)
 

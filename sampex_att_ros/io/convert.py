@@ -219,10 +219,7 @@ def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
             b_model=b.vec(ps.b_model_gei_T[i]),
             sun=b.vec(ps.sun_gei[i]),
             in_eclipse=bool(ps.in_eclipse[i]),
-            mdf_orientation=b.quat(ps.q_mdf_gei_body[i]),
-            mdf_pitch=float(ps.mdf_pitch_rad[i]),
-            mdf_zenith=float(ps.mdf_zenith_rad[i]),
-            mdf_azimuth=float(ps.mdf_azimuth_rad[i]),
+            **_mdf_message_fields(b, ps, i),
             mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
         )
         for i in range(len(ps))
@@ -244,6 +241,12 @@ def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
         in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
         **_mdf_fields(msgs, "mdf_quaternion_age", "mdf_quaternion_age_s"),
     )
+
+
+def _mdf_message_fields(b: MessageBuilder, sets: PsSets | RsSets, i: int) -> dict[str, Any]:
+    """The MDF attitude fields of Ephemeris / RateSet message ``i`` of PS or RS sets."""
+    return {"mdf_orientation": b.quat(sets.q_mdf_gei_body[i]), "mdf_pitch": float(sets.mdf_pitch_rad[i]),
+            "mdf_zenith": float(sets.mdf_zenith_rad[i]), "mdf_azimuth": float(sets.mdf_azimuth_rad[i])}
 
 
 def _mdf_fields(msgs: Sequence[Any], extra: str, extra_field: str) -> dict[str, Any]:
@@ -287,10 +290,7 @@ def rs_to_messages(rs: RsSets, b: MessageBuilder) -> list[Any]:
             header=b.header(ns[i], BODY_FRAME),
             sequence=int(rs.sequence[i]),
             counts=counts[i].copy(),
-            mdf_orientation=b.quat(rs.q_mdf_gei_body[i]),
-            mdf_pitch=float(rs.mdf_pitch_rad[i]),
-            mdf_zenith=float(rs.mdf_zenith_rad[i]),
-            mdf_azimuth=float(rs.mdf_azimuth_rad[i]),
+            **_mdf_message_fields(b, rs, i),
             mdf_coast=bool(rs.mdf_coast[i]),
         )
         for i in range(len(rs))

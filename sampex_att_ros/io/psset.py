@@ -113,13 +113,8 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("Magnetic_Lat", "deg", "mag (centred dipole)", "%.4f", "centred-dipole magnetic latitude"),
     _c("Loss_Cone_1", "deg", "-", "%.4f", "asin(sqrt(B_Mag / North100km_B_Mag))"),
     _c("Loss_Cone_2", "deg", "-", "%.4f", "asin(sqrt(B_Mag / South100km_B_Mag))"),
-    _c(
-        "Dipole_Moment_X",
-        "A m^2",
-        "geo",
-        "%.6e",
-        "IGRF-of-date dipole moment (4 pi a^3 / mu0)(g11, h11, g10)",
-    ),
+    _c("Dipole_Moment_X", "A m^2", "geo", "%.6e",
+       "IGRF-of-date dipole moment (4 pi a^3 / mu0)(g11, h11, g10)"),
     _c("Dipole_Moment_Y", "A m^2", "geo", "%.6e", "IGRF-of-date dipole moment"),
     _c("Dipole_Moment_Z", "A m^2", "geo", "%.6e", "IGRF-of-date dipole moment"),
     _c("Dipole_Disp_X", "km", "geo", "%.4f", "eccentric-dipole centre offset (Fraser-Smith 1987)"),
@@ -141,9 +136,8 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("South100km_Long", "deg", "geo geodetic", "%.4f", "southern foot point, 0-360"),
     _c("South100km_Lat", "deg", "geo geodetic", "%.4f", "southern foot point"),
     _c("Vertical_Cutoff", "GV", "-", "%.4f", "Stormer vertical cutoff rigidity C / L^2"),
-    _c(
-        "SAA_Flag", "-", "-", "%d", "1 inside the South Atlantic Anomaly (definition in header)", integer=True
-    ),
+    _c("SAA_Flag", "-", "-", "%d", "1 inside the South Atlantic Anomaly (definition in header)",
+       integer=True),
     _c("A11", "-", "body<-gei", "%.7f", _DCM),
     _c("A21", "-", "body<-gei", "%.7f", _DCM),
     _c("A31", "-", "body<-gei", "%.7f", _DCM),

@@ -74,28 +74,33 @@ class StreamSpec:
         return self.decode(msgs)
 
 
+def _input_row(name: str, topic: str, msgtype: str, record: type, role: str, description: str) -> StreamSpec:
+    """A row whose converters are io.convert's ``<name>_to_messages`` and ``<name>_from_messages``."""
+    return StreamSpec(name, topic, msgtype, record, getattr(cv, f"{name}_to_messages"),
+                      getattr(cv, f"{name}_from_messages"), role, description)
+
+
 #: The telemetry and truth streams: every stream that is not an estimator's output.
 INPUT_STREAMS: tuple[StreamSpec, ...] = (
-    StreamSpec("fss", "/sampex/fss", "sampex_att_msgs/msg/SunSensor", FssSamples,
-               cv.fss_to_messages, cv.fss_from_messages, TELEMETRY, "fine sun sensor, 5 s playback"),
-    StreamSpec("tam", "/sampex/tam", "sensor_msgs/msg/MagneticField", TamSamples,
-               cv.tam_to_messages, cv.tam_from_messages, TELEMETRY, "magnetometer (MF sets), T, body"),
-    StreamSpec("wheel", "/sampex/wheel", "sensor_msgs/msg/JointState", WheelSamples,
-               cv.wheel_to_messages, cv.wheel_from_messages, TELEMETRY, "momentum-wheel speed, rad/s"),
-    StreamSpec("mta", "/sampex/mta", "geometry_msgs/msg/Vector3Stamped", MtaSamples,
-               cv.mta_to_messages, cv.mta_from_messages, TELEMETRY, "torquer dipole, A m^2, body"),
-    StreamSpec("ps", "/sampex/ephemeris", "sampex_att_msgs/msg/Ephemeris", PsSets,
-               cv.ps_to_messages, cv.ps_from_messages, TELEMETRY, "PS sets: ephemeris and model, 6 s"),
-    StreamSpec("rs", "/sampex/rs_set", "sampex_att_msgs/msg/RateSet", RsSets,
-               cv.rs_to_messages, cv.rs_from_messages, TELEMETRY, "RS sets, spacecraft-clock stamps"),
-    StreamSpec("as_sets", "/sampex/as_set", "geometry_msgs/msg/QuaternionStamped", AsSets,
-               cv.as_sets_to_messages, cv.as_sets_from_messages, TELEMETRY, "recorded AS sets"),
-    StreamSpec("truth", "/truth/state", "sampex_att_msgs/msg/TruthState", TruthSamples,
-               cv.truth_to_messages, cv.truth_from_messages, TRUTH, "simulator truth, 5 s"),
-    StreamSpec("events", "/truth/event", "sampex_att_msgs/msg/TruthEvent", SimEvent,
-               cv.events_to_messages, cv.events_from_messages, TRUTH, "simulator events"),
-    StreamSpec("rs_truth", "/truth/rs_set", "sampex_att_msgs/msg/TruthRsSet", RsTruth,
-               cv.rs_truth_to_messages, cv.rs_truth_from_messages, TRUTH,
+    _input_row("fss", "/sampex/fss", "sampex_att_msgs/msg/SunSensor", FssSamples, TELEMETRY,
+               "fine sun sensor, 5 s playback"),
+    _input_row("tam", "/sampex/tam", "sensor_msgs/msg/MagneticField", TamSamples, TELEMETRY,
+               "magnetometer (MF sets), T, body"),
+    _input_row("wheel", "/sampex/wheel", "sensor_msgs/msg/JointState", WheelSamples, TELEMETRY,
+               "momentum-wheel speed, rad/s"),
+    _input_row("mta", "/sampex/mta", "geometry_msgs/msg/Vector3Stamped", MtaSamples, TELEMETRY,
+               "torquer dipole, A m^2, body"),
+    _input_row("ps", "/sampex/ephemeris", "sampex_att_msgs/msg/Ephemeris", PsSets, TELEMETRY,
+               "PS sets: ephemeris and model, 6 s"),
+    _input_row("rs", "/sampex/rs_set", "sampex_att_msgs/msg/RateSet", RsSets, TELEMETRY,
+               "RS sets, spacecraft-clock stamps"),
+    _input_row("as_sets", "/sampex/as_set", "geometry_msgs/msg/QuaternionStamped", AsSets, TELEMETRY,
+               "recorded AS sets"),
+    _input_row("truth", "/truth/state", "sampex_att_msgs/msg/TruthState", TruthSamples, TRUTH,
+               "simulator truth, 5 s"),
+    _input_row("events", "/truth/event", "sampex_att_msgs/msg/TruthEvent", SimEvent, TRUTH,
+               "simulator events"),
+    _input_row("rs_truth", "/truth/rs_set", "sampex_att_msgs/msg/TruthRsSet", RsTruth, TRUTH,
                "simulator truth of each RS set: accumulation start, clock jitter"),
 )
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from sampex_att_ros.core.config_fields import Config, duration_s, param
+from sampex_att_ros.core.config_fields import Config, duration, param
 from sampex_att_ros.core.errors import AcsConfigError, ConfigError
 from sampex_att_ros.core.streams.ps_interp import DEFAULT_PS_MAX_GAP_S
 from sampex_att_ros.core.streams.stamps import DEFAULT_MAX_TIME_JUMP_S
@@ -94,23 +94,23 @@ class AcsConfig(Config):
         0.5, lo=0.0, lo_open=True, hi=1.0,
         description="auto spin detection, hysteresis: leave spin mode when the rate falls below this "
                     "fraction of spin_rate_threshold_rps")
-    spin_detect_max_gap_s: float = duration_s(
+    spin_detect_max_gap_s: float = duration(
         30.0, description="successive solutions further apart give no rate")
-    spin_interval_s: float = duration_s(6.0, description="AS cadence in spin mode (seed 000 section 6)")
-    fss_max_age_s: float = duration_s(
+    spin_interval_s: float = duration(6.0, description="AS cadence in spin mode (seed 000 section 6)")
+    fss_max_age_s: float = duration(
         6.0, description="an FSS sample older than this at a TAM time is no measurement")
-    ps_max_gap_s: float = duration_s(
+    ps_max_gap_s: float = duration(
         DEFAULT_PS_MAX_GAP_S, description="longest PS-set spacing interpolated across")
-    sun_hold_max_s: float = duration_s(
+    sun_hold_max_s: float = duration(
         3600.0, description="in eclipse (PS flag) the last measured body sunline is used at most this long "
         "(seed 000 sections 2 and 4)")
-    sun_hold_sunlit_s: float = duration_s(
+    sun_hold_sunlit_s: float = duration(
         0.0, zero=True, description="in sunlight without a sun measurement the last one is used at most "
         "this long (0: coast, reason NO_SUN)")
-    max_time_jump_s: float = duration_s(
+    max_time_jump_s: float = duration(
         DEFAULT_MAX_TIME_JUMP_S, description="a stamp more than this ahead of its stream is dropped unless "
         "the next one confirms it")
-    max_wait_s: float = duration_s(
+    max_wait_s: float = duration(
         0.0, zero=True, description="live graphs: a TAM sample waits for FSS/PS data at most until the TAM "
         "stream is this far past it (stamp time; 0 = wait for the data or the end of the replay, the batch "
         "rule; else >= ps_max_gap_s)")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config_fields import Config, direction, duration_s, param
+from ..config_fields import Config, direction, duration, param
 from ..errors import ConfigError
 
 __all__ = ["ALGORITHMS", "GroundConfig"]
@@ -31,7 +31,7 @@ class GroundConfig(Config):
         description="AS sets to correct: 'as_sets' = the recorded ones (/sampex/as_set, what the Data "
         "Center had), 'acs_attitude' = those the acs_triad node regenerates (/acs/attitude)")
     # --- non-spin days (seed 000 section 5)
-    as_gap_s: float = duration_s(
+    as_gap_s: float = duration(
         60.0, description="non-spin: spacing of successive AS sets above which the PS sets between them are "
         "in coast or a gap (ASSUMED: AS sets come at each 1 deg of attitude change, every ~16 s at the 0.06 "
         "deg/s orbit rate, seed 000 section 3)")
@@ -41,10 +41,10 @@ class GroundConfig(Config):
         "PS sets carry it (seed 000 sections 3 and 5, 'direct from PS set'); 'slerp' = between "
         "the AS sets bracketing the PS time (beyond the seed: removes the up-to-1-deg lag of "
         "the 1-deg AS rule)")
-    mf_max_age_s: float = duration_s(
+    mf_max_age_s: float = duration(
         5.0, zero=True, description="non-spin: the MF set used for the ground TRIAD is at most this old, "
         "else flag 3 (seed 000 section 5)")
-    sunline_max_age_s: float = duration_s(
+    sunline_max_age_s: float = duration(
         1800.0, zero=True, description="non-spin: AS set (recovered sunline) older than this gives flag 2 "
         "(seed 000 section 5)")
     min_sun_b_deg: float = param(
@@ -66,10 +66,10 @@ class GroundConfig(Config):
         "and off the previous AS set's sunline by scrub_off_axis_deg (seed 000 describes it "
         "for the spin redo)")
     # --- spin days (seed 000 sections 3 and 6)
-    spin_max_update_gap_s: float = duration_s(
+    spin_max_update_gap_s: float = duration(
         6.0, description="spin: bracketing quaternions at most this far apart are interpolated, flag 100; "
         "farther: the gap fill, flag 101 (seed 000 section 6)")
-    spin_long_gap_s: float = duration_s(
+    spin_long_gap_s: float = duration(
         1100.0, description="spin: bracketing quaternions more than this apart: flag 103 (seed 000 section "
         "6)")
     spin_axis_tol_deg: float = param(
@@ -83,23 +83,23 @@ class GroundConfig(Config):
     spin_axis_body: tuple[float, ...] = direction(
         (0.0, 1.0, 0.0), description="spin: nominal spin axis (sign = spin sense), sampex_body +Y, the "
         "solar panel normal (seed 000 section 6)")
-    rs_period_s: float = duration_s(
+    rs_period_s: float = duration(
         6.0, description="RS set accumulation period and cadence (seed 000 section 3)")
-    rs_midpoint_offset_s: float = duration_s(
+    rs_midpoint_offset_s: float = duration(
         3.0, zero=True, description="spin: record time = RS stamp + this, the accumulation midpoint (seed "
         "000 section 3)")
-    rs_tick_s: float = duration_s(
+    rs_tick_s: float = duration(
         1.0, description="RS stamp resolution; jitter moves a stamp by whole ticks (seed 000 section 3: "
         "spacings 6, 6, 5, 7, 6 s)")
-    rs_jitter_max_s: float = duration_s(
+    rs_jitter_max_s: float = duration(
         2.5, description="RS spacings off the period by more than this are gaps, never jitter (ASSUMED)")
     # --- outputs and bounds
     boresight_body: tuple[float, ...] = direction(
         (0.0, 0.0, 1.0), description="instrument boresight in sampex_body for pitch, zenith, azimuth "
         "(DESIGN section 3: +Z)")
-    ps_max_gap_s: float = duration_s(
+    ps_max_gap_s: float = duration(
         60.0, description="spin: longest PS spacing interpolated to an RS midpoint for position and field")
-    max_wait_s: float = duration_s(
+    max_wait_s: float = duration(
         7200.0, description="longest look-ahead: a record still waiting for its right-hand anchor this long "
         "after its time is emitted with the one-sided rule (bounds memory and latency)")
 

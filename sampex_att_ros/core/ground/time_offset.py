@@ -72,7 +72,7 @@ from ..astro.eclipse import in_eclipse
 from ..astro.ephemeris import geodetic_from_gei
 from ..astro.geomag import OnboardFieldModel, igrf_gei
 from ..astro.sun import sun_distance_m
-from ..config_fields import Config, duration_s, param
+from ..config_fields import Config, duration, param
 from ..errors import TimeOffsetError
 from ..streams.records import MtaSamples, PsSets, TamSamples
 
@@ -124,7 +124,7 @@ class TimeOffsetConfig(Config):
     )
     min_samples: int = param(500, lo=10, description="fewest usable TAM samples (whole day)")
     min_window_samples: int = param(200, lo=10, description="fewest usable TAM samples per drift window")
-    max_sigma_s: float = duration_s(
+    max_sigma_s: float = duration(
         5.0, description="largest bootstrap 1-sigma accepted as a determined offset"
     )
     min_contrast: float = param(

@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sampex_att_ros.core.config_fields import Config, duration_s, param
+from sampex_att_ros.core.config_fields import Config, duration, param
 from sampex_att_ros.core.errors import ConfigError
 
 __all__ = ["INITIALISERS", "MODES", "REINIT_CHOICES", "RtsfConfig"]
@@ -97,11 +97,11 @@ class RtsfConfig(Config):
         "u, body direction from the rods to the TAM (normalised)"))
     gravity_gradient: bool = param(True, description="model the gravity-gradient torque (eq 4)")
     # --- tuning (section 4)
-    tau_s: float = duration_s(5.0, description="Markov time constant of b (eq 10); the telemetry period")
-    t_upd_s: float = duration_s(
+    tau_s: float = duration(5.0, description="Markov time constant of b (eq 10); the telemetry period")
+    t_upd_s: float = duration(
         5.0, zero=True, description="b is updated (eq 17) only when this long has passed since its last "
         "update")
-    telemetry_period_s: float = duration_s(
+    telemetry_period_s: float = duration(
         5.0, description="Delta t of section 4 in Q_11..33 = q_rate_var x Delta t")
     q_rate_var_rps2: float = param(3e-8, unit="rad^2/s^2", lo=0.0, description=(
         "rate-noise variance: P_22 grows by it x Delta t^2 between measurements (section 4)"))
@@ -114,7 +114,7 @@ class RtsfConfig(Config):
         "propagation leaves: the wheel noise acts about +Y only (its axis), so x and z get "
         "torque_uncertainty_Nm and the inertia_uncertainty of the gyroscopic term, per "
         "telemetry period (module doc)"))
-    transverse_after_s: float = duration_s(
+    transverse_after_s: float = duration(
         300.0, zero=True, description="transverse_noise dynamic: the paper's values for this long after an "
         "initialisation (seed 002 Figure 4: converged in ~300 s from large a priori errors)")
     torque_uncertainty_Nm: float = param(1e-6, unit="N m", lo=0.0, description=(
@@ -168,28 +168,28 @@ class RtsfConfig(Config):
         "(filter module doc)"))
     adaptive_q_max: float = param(100.0, lo=1.0, hi=1e6, description=(
         "largest scale of Q (1 = the paper's Q throughout); 100: rate sigma x 10"))
-    grace_s: float = duration_s(
+    grace_s: float = duration(
         1200.0, zero=True, description="after a (re)initialisation no gating and no divergence test for "
         "this long")
     divergence_sun_angle_deg: float = param(20.0, unit="deg", lo=0.0, lo_open=True, hi=180.0,
                                             description="sun angle above this counts toward divergence")
-    divergence_time_s: float = duration_s(
+    divergence_time_s: float = duration(
         300.0, description="sun angle out of bounds, or every update gated, this long: divergence, "
         "re-initialise")
     fss_min_boresight_cos: float = param(0.2, lo=0.0, hi=1.0, description=(
         "angles update only if the predicted sun has s_y above this; else the tangent-plane form"))
-    wheel_max_age_s: float = duration_s(
+    wheel_max_age_s: float = duration(
         30.0, description="an older wheel sample is stale: the last wheel momentum is held (counted)")
-    mta_max_age_s: float = duration_s(30.0, description="an older MTA sample is stale: zero dipole (counted)")
-    ps_max_gap_s: float = duration_s(
+    mta_max_age_s: float = duration(30.0, description="an older MTA sample is stale: zero dipole (counted)")
+    ps_max_gap_s: float = duration(
         60.0, description="longest PS-set spacing interpolated across (core.streams.ps_interp)")
-    max_gap_s: float = duration_s(
+    max_gap_s: float = duration(
         600.0, description="a longer gap between epochs is not propagated: re-initialise (counted)")
-    max_step_s: float = duration_s(5.0, description="longest Runge-Kutta step of the propagation (eqs 1, 4)")
+    max_step_s: float = duration(5.0, description="longest Runge-Kutta step of the propagation (eqs 1, 4)")
     # --- deterministic algorithm (section 7)
     da_window_s: float = param(100.0, unit="s", lo=10.0, description=(
         "length of the TAM batch the derivatives are fitted on (section 7: 100 s)"))
-    da_stride_s: float = duration_s(25.0, description="spacing of successive DA batches")
+    da_stride_s: float = duration(25.0, description="spacing of successive DA batches")
     da_poly_degree: int = param(4, lo=2, hi=6, description=(
         "degree of the polynomial fitted to each field component over a batch (a 100 s batch "
         "spans most of the ~120 s nutation period: lower degrees bias the second derivatives)"))
