@@ -30,7 +30,15 @@ from ..io.sources import Source, open_source
 from ..io.streams import stream
 from ..params.node_configs import PlayerConfig, RecorderConfig
 from ..pipeline.export_psset import export_source
-from ..pipeline.replay import GraphRun, ReplayOutcome, ReplayPlan, keep_recording, plan_replay, replay_outcome
+from ..pipeline.replay import (
+    REPLAY_RATE,
+    GraphRun,
+    ReplayOutcome,
+    ReplayPlan,
+    keep_recording,
+    plan_replay,
+    replay_outcome,
+)
 from .cli import add_command, add_params, add_source, comma_list
 from .export_psset import DEFAULT_WORKERS, print_export
 from .progress import PROGRESS_CHOICES, ProgressMonitor, ReplayProgress, progress_wanted
@@ -47,7 +55,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--nodes", type=comma_list, default=None,
                    help="comma-separated nodes to run (default: player, every registered estimator "
                         f"({', '.join(estimator_names())}), recorder)")
-    p.add_argument("--rate", type=float, default=0.0, help="player rate (0 = as fast as possible, default)")
+    p.add_argument("--rate", type=float, default=REPLAY_RATE,
+                   help=f"player rate (0 = as fast as possible; default {REPLAY_RATE})")
     p.add_argument("--storage", choices=RecorderConfig.spec("storage").choices, default=None,
                    help=f"storage of the recorded bag (default {RecorderConfig.spec('storage').default})")
     p.add_argument("--window", type=int, default=None,

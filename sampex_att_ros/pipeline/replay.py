@@ -26,10 +26,15 @@ from ..io.streams import stream, stream_of_topic, topic_types
 from .node_process import NodeProcess
 from .process import check_inputs, refuse_existing, remove_path
 
-__all__ = ["GraphRun", "ReplayOutcome", "ReplayPlan", "keep_recording", "plan_replay", "replay_outcome"]
+__all__ = ["REPLAY_RATE", "GraphRun", "ReplayOutcome", "ReplayPlan", "keep_recording", "plan_replay",
+           "replay_outcome"]
 
 #: The nodes of a graph that are not estimators.
 PLAYER, RECORDER = "player", "recorder"
+
+#: The player's rate in a replay: as fast as flow control allows (the player node's own
+#: default, for a graph started by hand or by the launch file, is real time).
+REPLAY_RATE = 0.0
 
 
 def _ros_list(items: Sequence[str]) -> str:
@@ -78,7 +83,7 @@ def plan_replay(
     names: Sequence[str],
     estimators: Sequence[EstimatorSpec],
     *,
-    rate: float = 0.0,
+    rate: float = REPLAY_RATE,
     storage: str | None = None,
     window: int | None = None,
     params: Sequence[Path] = (),
