@@ -16,7 +16,7 @@ from sampex_att_ros.core.errors import PsSetError
 from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted
 from sampex_att_ros.core.streams.records import PsSets
 from sampex_att_ros.io import psset
-from sampex_att_ros.product.export import export_psset
+from sampex_att_ros.product.export import export_psset, psset_columns
 
 N_PS = 14400  # one day of PS sets (seed 000 section 3)
 
@@ -139,7 +139,8 @@ def test_field_line_columns_match_spacepy_called_directly(
     ok = np.isfinite(lval)
     assert ok.sum() >= 3
     np.testing.assert_allclose(df["L_Shell"].to_numpy()[pick][ok], lval[ok], rtol=1e-5)
-    np.testing.assert_allclose(df["B_Mag"].to_numpy()[pick], np.asarray(lm["Blocal"]), atol=0.01)
+    b_mag_nT = df["B_Mag"].to_numpy()[pick] / psset.GAUSS_PER_NT
+    np.testing.assert_allclose(b_mag_nT, np.asarray(lm["Blocal"]), atol=0.01)
     np.testing.assert_allclose(df["MLT"].to_numpy()[pick], np.asarray(lm["MLT"]), atol=1e-4)
 
 
@@ -170,7 +171,7 @@ def test_foot_points_match_find_footpoint_from_the_spacecraft(
         np.testing.assert_allclose(df[f"{pre}_Lat"].to_numpy()[pick][closed], gdz[:, 1], atol=0.02)
         lon_diff = (df[f"{pre}_Long"].to_numpy()[pick][closed] - gdz[:, 2] + 180.0) % 360.0 - 180.0
         assert np.all(np.abs(lon_diff * np.cos(np.radians(gdz[:, 1]))) < 0.02)
-        np.testing.assert_allclose(df[f"{pre}_B_Mag"].to_numpy()[pick][closed],
+        np.testing.assert_allclose(df[f"{pre}_B_Mag"].to_numpy()[pick][closed] / psset.GAUSS_PER_NT,
                                    np.asarray(ref["Bfoot"]).reshape(-1)[closed], rtol=1e-3)
 
 
@@ -192,23 +193,65 @@ def test_conjugate_mirror_point_has_the_local_field(
     iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
     ticks = spt.Ticktock(iso, "ISO")
     b = ib.get_Bfield(ticks, spc.Coords(gdz, "GDZ", "sph", ticks=ticks, use_irbem=True), extMag="0")
-    np.testing.assert_allclose(np.asarray(b["Blocal"]), df["B_Mag"].to_numpy()[pick], rtol=MIRROR_TOL + 1e-4)
+    np.testing.assert_allclose(np.asarray(b["Blocal"]), df["B_Mag"].to_numpy()[pick] / psset.GAUSS_PER_NT,
+                               rtol=MIRROR_TOL + 1e-4)
     # the other half of the line: opposite side of the field line's equator from the spacecraft
     sc_side = np.sign(np.degrees(ps.lat_rad[pick]) - df["Equator_Lat"].to_numpy()[pick])
     assert np.all(np.sign(gdz[:, 1] - df["Equator_Lat"].to_numpy()[pick]) == -sc_side)
 
 
-def test_header_documents_every_column_and_reader_roundtrip(
+def test_header_names_every_column_the_sidecar_documents_it_and_reader_roundtrip(
     written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
 ) -> None:
     path, ps, _, _ = written
     df = psset.read(path)
     assert list(df.columns) == list(psset.COLUMN_NAMES) and len(df) == len(ps)
-    header = "\n".join(df.attrs["header"])
+    header = " ".join(df.attrs["header"]).split()
+    assert all(name in header for name in psset.COLUMN_NAMES)
+    assert {"sampex_att_ros", "test-day;"} <= set(header) and "IGRF" in " ".join(header)
+    sidecar = (path.parent / psset.SIDECAR_NAME).read_text().splitlines()
     for k, name in enumerate(psset.COLUMN_NAMES):
-        assert f"# {k:2d} {name} [" in header
-    assert "sampex_att_ros" in header and "test-day" in header and "IGRF" in header
+        assert sum(line.startswith(f"{k:2d} {name} [") for line in sidecar) == 1
     assert (df["Invariant_Lat"].dropna() >= 0).all()
+
+
+def test_layout_is_what_analysts_scripts_read(
+    written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
+) -> None:
+    """SAMPEX_FACTS.md: exactly 60 header lines (BEGIN DATA on line 60, records from line 61),
+    fields one space apart, field magnitudes in Gauss (0.15-0.55 at SAMPEX altitude); read
+    three ways scripts read the Data Center's files."""
+    import pandas as pd
+
+    path, ps, _, _ = written
+    lines = path.read_text().splitlines()
+    assert lines[59] == "BEGIN DATA" and "BEGIN DATA" not in lines[:59]
+    assert all(line.startswith("#") for line in lines[:59])
+    records = lines[60:]
+    assert len(records) == len(ps)
+    assert not any("  " in r or "\t" in r or r != r.strip() for r in records)
+    # 1. search for BEGIN DATA, split on whitespace
+    start = next(i for i, line in enumerate(lines) if line.strip() == "BEGIN DATA")
+    rows = np.array([r.split() for r in lines[start + 1:]], dtype=np.float64)
+    assert rows.shape == (len(ps), psset.N_COLUMNS)
+    b_mag = rows[:, 21]
+    assert np.all((b_mag > 0.15) & (b_mag < 0.55)), (b_mag.min(), b_mag.max())
+    # 2. pandas, skiprows=60, sep=' ', no header
+    df = pd.read_csv(path, sep=" ", skiprows=60, header=None)
+    assert df.shape == (len(ps), psset.N_COLUMNS)
+    np.testing.assert_array_equal(df.to_numpy(dtype=np.float64), rows)
+    # 3. pandas, header=60: line 61 becomes the column names, the rest the records
+    df = pd.read_csv(path, sep=" ", header=60)
+    assert df.shape == (len(ps) - 1, psset.N_COLUMNS)
+    np.testing.assert_array_equal(df.to_numpy(dtype=np.float64), rows[1:])
+
+
+def test_a_header_that_does_not_fit_is_refused(tmp_path: Path) -> None:
+    ps = _ps(n=3)
+    res = psset_columns(ps, None)
+    with pytest.raises(PsSetError, match="more than 60"):
+        psset.write(tmp_path, res.columns, header_lines=["x"] * 60, time_s=ps.t_s)
+    assert not list(tmp_path.iterdir())
 
 
 def test_no_attitude_gives_fill_and_says_so(tmp_path: Path) -> None:

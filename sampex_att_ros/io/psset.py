@@ -1,13 +1,16 @@
 """The SAMPEX Data Center PS-set text file: ``PSSet_6sec_<YYYYDDD>_<YYYYDDD>.txt``.
 
-Layout (DESIGN section 8, seed 000 section 3): a header of ``#`` lines that
-documents the file (software version, input, field models) and every column
-(index, name, unit, frame, fill value, how it was computed), ending with a line
-``BEGIN DATA``; then one row per 6-second PS record of exactly
-:data:`N_COLUMNS` = 72 whitespace-separated fields in the order of
-:data:`COLUMN_NAMES`.  A value that could not be computed is written as the
-column's fill value (:data:`FILL_FLOAT` for real columns, :data:`FILL_INT` for
-integer columns), never as an invented number.
+Layout (DESIGN section 8, seed 000 section 3), as analysts' scripts read the Data
+Center's files (SAMPEX_FACTS.md): exactly :data:`HEADER_LINES` = 60 header lines, the
+``#`` lines documenting the file (software version, input, field models, the column
+names) padded with ``#`` lines so that line 60 is ``BEGIN DATA``; then, from line 61, one
+row per 6-second PS record of exactly :data:`N_COLUMNS` = 72 fields separated by one
+space, in the order of :data:`COLUMN_NAMES`.  Field magnitudes (B_Mag and the other
+``*_B_Mag`` columns) are in Gauss, as the Data Center writes them.  The documentation of
+every column (index, name, unit, frame, fill value, how it was computed) is the sidecar
+:data:`SIDECAR_NAME` written beside the files, not more header lines.  A value that could
+not be computed is written as the column's fill value (:data:`FILL_FLOAT` for real
+columns, :data:`FILL_INT` for integer columns), never as an invented number.
 
 Time columns are written as the Data Center writes them: Year (4 digits),
 Day-of-year (1-366), seconds of the UTC day with millisecond resolution.
@@ -39,7 +42,10 @@ __all__ = [
     "COLUMN_NAMES",
     "FILL_FLOAT",
     "FILL_INT",
+    "GAUSS_PER_NT",
+    "HEADER_LINES",
     "N_COLUMNS",
+    "SIDECAR_NAME",
     "ColumnDoc",
     "file_name",
     "read",
@@ -51,6 +57,12 @@ FILL_FLOAT = -1.0e31
 #: Fill value of integer columns (flags, orbit number).
 FILL_INT = -1
 _FILL_FLOAT_TEXT = "-1e+31"
+#: Header lines of a file, ``BEGIN DATA`` the last: records start on line HEADER_LINES + 1.
+HEADER_LINES = 60
+#: The column documentation beside the files (one per output directory).
+SIDECAR_NAME = "PSSet_README.txt"
+#: Field magnitudes are written in Gauss (1 G = 1e5 nT).
+GAUSS_PER_NT = 1.0e-5
 
 
 @dataclass(frozen=True)
@@ -98,7 +110,7 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("ECD_Lat", "deg", "ecd", "%.4f", "eccentric-dipole latitude"),
     _c("ECD_MLT", "h", "ecd", "%.4f", "eccentric-dipole magnetic local time"),
     _c("L_Shell", "-", "-", "%.5f", "McIlwain L, |Lm| of IRBEM get_Lm (90 deg)"),
-    _c("B_Mag", "nT", "-", "%.2f", "|B| at the spacecraft, IRBEM Blocal"),
+    _c("B_Mag", "G", "-", "%.7f", "|B| at the spacecraft, IRBEM Blocal"),
     _c("MLT", "h", "-", "%.4f", "magnetic local time, IRBEM get_Lm"),
     _c("Invariant_Lat", "deg", "-", "%.4f", "arccos(sqrt(1/L))"),
     _c("B_X", "nT", "gei", "%.2f", "PS-set model field"),
@@ -123,15 +135,15 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("Mirror_Alt", "km", "geo geodetic", "%.4f", "conjugate mirror point"),
     _c("Mirror_Long", "deg", "geo geodetic", "%.4f", "conjugate mirror point"),
     _c("Mirror_Lat", "deg", "geo geodetic", "%.4f", "conjugate mirror point"),
-    _c("Equator_B_Mag", "nT", "-", "%.4f", "minimum |B| on the field line, IRBEM find_magequator"),
+    _c("Equator_B_Mag", "G", "-", "%.9f", "minimum |B| on the field line, IRBEM find_magequator"),
     _c("Equator_Alt", "km", "geo geodetic", "%.4f", "location of that minimum"),
     _c("Equator_Long", "deg", "geo geodetic", "%.4f", "location of that minimum, 0-360"),
     _c("Equator_Lat", "deg", "geo geodetic", "%.4f", "location of that minimum"),
-    _c("North100km_B_Mag", "nT", "-", "%.2f", "|B| at the northern 100 km foot, IRBEM find_foot_point1"),
+    _c("North100km_B_Mag", "G", "-", "%.7f", "|B| at the northern 100 km foot, IRBEM find_foot_point1"),
     _c("North100km_Alt", "km", "geo geodetic", "%.4f", "northern foot point"),
     _c("North100km_Long", "deg", "geo geodetic", "%.4f", "northern foot point, 0-360"),
     _c("North100km_Lat", "deg", "geo geodetic", "%.4f", "northern foot point"),
-    _c("South100km_B_Mag", "nT", "-", "%.2f", "|B| at the southern 100 km foot, IRBEM find_foot_point1"),
+    _c("South100km_B_Mag", "G", "-", "%.7f", "|B| at the southern 100 km foot, IRBEM find_foot_point1"),
     _c("South100km_Alt", "km", "geo geodetic", "%.4f", "southern foot point"),
     _c("South100km_Long", "deg", "geo geodetic", "%.4f", "southern foot point, 0-360"),
     _c("South100km_Lat", "deg", "geo geodetic", "%.4f", "southern foot point"),
@@ -190,10 +202,12 @@ def write(
 
     ``columns`` maps every name of :data:`COLUMN_NAMES` to an (N,) array (NaN =
     fill; a missing name or a wrong length raises :class:`PsSetError` naming it).
-    ``header_lines`` (file-level documentation) are written first, then one line per
-    column from ``docs`` (same names and order as :data:`COLUMNS`), then ``BEGIN
-    DATA``.  The file is named from ``time_s`` (N,) UTC s (default: the PS-set time
-    from Year, Day-of-year and Sec_of_day_psset), first and last record.
+    ``header_lines`` (file-level documentation) are written first, then the column
+    names, padded to :data:`HEADER_LINES` with ``BEGIN DATA`` the last (PsSetError when
+    they do not fit); ``docs`` (same names and order as :data:`COLUMNS`) go to the
+    sidecar :data:`SIDECAR_NAME` in ``path_dir``, one line per column.  The file is named
+    from ``time_s`` (N,) UTC s (default: the PS-set time from Year, Day-of-year and
+    Sec_of_day_psset), first and last record.
     """
     out_dir = Path(path_dir)
     if [d.name for d in docs] != list(COLUMN_NAMES):
@@ -222,14 +236,49 @@ def write(
     text_cols = [_format_column(d, columns[d.name]) for d in docs]
     rows = [" ".join(r) for r in zip(*text_cols, strict=True)]
     lines = [f"# {line}" if line else "#" for line in header_lines]
-    lines.append(
-        f"# Columns ({N_COLUMNS}); fill values: real columns {_FILL_FLOAT_TEXT}, integer columns {FILL_INT}"
-    )
-    for i, d in enumerate(docs):
-        lines.append(f"# {i:2d} {d.name} [{d.unit}] frame={d.frame} fill={d.fill_text}: {d.how}")
-    lines.append(BEGIN_DATA)
+    lines.append(f"# Columns ({N_COLUMNS}, one space apart; fill values: real columns {_FILL_FLOAT_TEXT}, "
+                 f"integer columns {FILL_INT}; units, frames and how each is computed: {SIDECAR_NAME}):")
+    lines += _wrapped("# ", [d.name for d in docs], width=100)
+    if len(lines) > HEADER_LINES - 1:
+        raise PsSetError(f"PS-set file {path}: the header needs {len(lines) + 1} lines, more than "
+                         f"{HEADER_LINES}")
+    lines += ["#"] * (HEADER_LINES - 1 - len(lines)) + [BEGIN_DATA]
+    (out_dir / SIDECAR_NAME).write_text(_sidecar_text(docs), encoding="ascii")
     path.write_text("\n".join(lines + rows) + "\n", encoding="ascii")
     return path
+
+
+def _wrapped(prefix: str, words: Sequence[str], *, width: int) -> list[str]:
+    """``words`` joined by spaces into lines of at most ``width`` characters, each after ``prefix``."""
+    out: list[str] = []
+    line = ""
+    for w in words:
+        if line and len(prefix) + len(line) + 1 + len(w) > width:
+            out.append(prefix + line)
+            line = w
+        else:
+            line = f"{line} {w}" if line else w
+    return [*out, prefix + line] if line else out
+
+
+def _sidecar_text(docs: Sequence[ColumnDoc]) -> str:
+    """The column documentation of the PS-set files of a directory (:data:`SIDECAR_NAME`)."""
+    lines = [
+        "SAMPEX PS-set files (PSSet_6sec_<first YYYYDDD>_<last YYYYDDD>.txt) of this directory",
+        "",
+        f"Layout: {HEADER_LINES} header lines ('#' lines: the file's software, input and models;",
+        f"line {HEADER_LINES} is '{BEGIN_DATA}'), then one 6-second record per line from line "
+        f"{HEADER_LINES + 1},",
+        f"{N_COLUMNS} fields separated by one space.  Fill values: real columns {_FILL_FLOAT_TEXT}, "
+        f"integer columns {FILL_INT}.",
+        "Readers: split each line after BEGIN DATA on whitespace; pandas.read_csv(f, sep=' ', "
+        f"skiprows={HEADER_LINES}, header=None).",
+        "",
+        "Columns: index name [unit] frame=... fill=...: how computed",
+    ]
+    lines += [f"{i:2d} {d.name} [{d.unit}] frame={d.frame} fill={d.fill_text}: {d.how}"
+              for i, d in enumerate(docs)]
+    return "\n".join(lines) + "\n"
 
 
 def read(path: Path | str, *, keep_fill: bool = False) -> pd.DataFrame:

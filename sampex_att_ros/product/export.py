@@ -143,7 +143,7 @@ def psset_columns(
     secs["field_line_irbem"] = time.perf_counter() - c1
     c2 = time.perf_counter()
     cols["L_Shell"] = fl.l_shell
-    cols["B_Mag"] = fl.b_local_nT
+    cols["B_Mag"] = fl.b_local_nT * psset.GAUSS_PER_NT
     cols["MLT"] = fl.mlt_h
     with np.errstate(invalid="ignore"):
         cols["Invariant_Lat"] = np.where(
@@ -152,14 +152,14 @@ def psset_columns(
         for key, pre in (("Loss_Cone_1", "north"), ("Loss_Cone_2", "south")):
             ratio = fl.b_local_nT / getattr(fl, f"{pre}_b_nT")
             cols[key] = np.where(ratio <= 1.0, np.degrees(np.arcsin(np.sqrt(ratio))), np.nan)
-    cols["Equator_B_Mag"] = fl.eq_b_nT
+    cols["Equator_B_Mag"] = fl.eq_b_nT * psset.GAUSS_PER_NT
     cols["Equator_Alt"], cols["Equator_Long"], cols["Equator_Lat"] = (
         fl.eq_alt_km,
         fl.eq_lon_deg,
         fl.eq_lat_deg,
     )
     for pre, name in (("north", "North100km"), ("south", "South100km")):
-        cols[f"{name}_B_Mag"] = getattr(fl, f"{pre}_b_nT")
+        cols[f"{name}_B_Mag"] = getattr(fl, f"{pre}_b_nT") * psset.GAUSS_PER_NT
         cols[f"{name}_Alt"] = getattr(fl, f"{pre}_alt_km")
         cols[f"{name}_Long"] = getattr(fl, f"{pre}_lon_deg")
         cols[f"{name}_Lat"] = getattr(fl, f"{pre}_lat_deg")
