@@ -128,6 +128,21 @@ class GraphClient:
             raise AssertionError(f"{what}: no answer within {timeout} s")
         return future.result()
 
+    def _query(self, request: Any, what: str, timeout: float, attempt_s: float = 5.0) -> Any:
+        """The answer to a read-only request (``request()`` sends it, returns its future), sent
+        again every ``attempt_s`` until ``timeout``: a service whose response writer has not yet
+        matched the new client drops the response ("failed to send response (timeout)", a
+        discovery race of Fast DDS services), and a list or get can simply be asked again."""
+        deadline = time.monotonic() + timeout
+        while True:
+            left = deadline - time.monotonic()
+            future = request()
+            self.executor.spin_until_future_complete(future, timeout_sec=min(attempt_s, max(left, 0.0)))
+            if future.done():
+                return future.result()
+            if time.monotonic() >= deadline:
+                raise AssertionError(f"{what}: no answer within {timeout} s")
+
     def trigger(self, service: str, timeout: float = 30.0) -> tuple[bool, str]:
         """Call std_srvs/srv/Trigger ``service``; (success, message)."""
         from std_srvs.srv import Trigger
@@ -162,7 +177,7 @@ class GraphClient:
         client = AsyncParameterClient(self.node, node)
         if not client.wait_for_services(timeout_sec=timeout):
             raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
-        answer = self._result(client.get_parameters(names), f"get {node} {names}", timeout)
+        answer = self._query(lambda: client.get_parameters(names), f"get {node} {names}", timeout)
         return {n: parameter_value_to_python(v) for n, v in zip(names, answer.values, strict=True)}
 
     def list_parameters(self, node: str, timeout: float = 30.0) -> list[str]:
@@ -172,5 +187,5 @@ class GraphClient:
         client = AsyncParameterClient(self.node, node)
         if not client.wait_for_services(timeout_sec=timeout):
             raise AssertionError(f"node {node}: parameter services not available within {timeout} s")
-        answer = self._result(client.list_parameters(), f"list {node}", timeout)
+        answer = self._query(client.list_parameters, f"list {node}", timeout)
         return sorted(answer.result.names)
