@@ -41,6 +41,7 @@ __all__ = [
     "OutputStream",
     "Registration",
     "ReportNeeds",
+    "convert_functions",
     "estimator_names",
     "load_all",
     "load_estimator",
@@ -164,9 +165,10 @@ class Registration:
         raise KeyError(f"output {name!r}: not declared (declared: {', '.join(o.name for o in self.outputs)})")
 
 
-def _converters(stem: str) -> tuple[str, str]:
+def convert_functions(stem: str) -> tuple[str, str]:
     """The ``module:function`` pair ``<stem>_to_messages`` / ``<stem>_from_messages`` of
-    :mod:`sampex_att_ros.io.convert` (encode, decode of a built-in output)."""
+    :mod:`sampex_att_ros.io.convert` (encode, decode of a built-in stream: the built-in
+    outputs here, the input streams' rows in :mod:`sampex_att_ros.io.streams`)."""
     return f"sampex_att_ros.io.convert:{stem}_to_messages", f"sampex_att_ros.io.convert:{stem}_from_messages"
 
 
@@ -175,10 +177,10 @@ ACS_TRIAD = Registration(
     outputs=(
         OutputStream("acs_attitude", "/acs/attitude", "geometry_msgs/msg/QuaternionStamped",
                      "sampex_att_ros.core.streams.records:AsSets",
-                     *_converters("as_sets"), "regenerated AS sets"),
+                     *convert_functions("as_sets"), "regenerated AS sets"),
         OutputStream("acs_status", "/acs/status", "sampex_att_msgs/msg/AcsStatus",
                      "sampex_att_ros.core.acs.records:AcsStatusSamples",
-                     *_converters("acs_status"), "onboard-ACS status"),
+                     *convert_functions("acs_status"), "onboard-ACS status"),
     ),
     report=ReportNeeds(
         label="TRIAD", attitude="acs_attitude", coast="acs_status.coast", reason="acs_status.reason",
@@ -193,10 +195,11 @@ RTSF = Registration(
         # the estimator emits RtsfStates on both; the decoders give the two views of them
         OutputStream("rtsf_odometry", "/rtsf/odometry", "nav_msgs/msg/Odometry",
                      "sampex_att_ros.core.rtsf.records:RtsfOdometry",
-                     *_converters("rtsf_odometry"), "RTSF attitude and rate with covariances from P"),
+                     *convert_functions("rtsf_odometry"), "RTSF attitude and rate with covariances from P"),
         OutputStream("rtsf_state", "/rtsf/state", "sampex_att_msgs/msg/RtsfState",
                      "sampex_att_ros.core.rtsf.records:RtsfStateSamples",
-                     *_converters("rtsf_state"), "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
+                     *convert_functions("rtsf_state"),
+                     "RTSF rate corrections, P diagonal, sun angle, NIS, mode"),
     ),
     report=ReportNeeds(label="RTSF", attitude="rtsf_odometry", plots=("rtsf_state.b_rps",)),
 )
@@ -206,7 +209,7 @@ GROUND_CORRECTION = Registration(
     outputs=(
         OutputStream("ground_attitude", "/ground/attitude", "sampex_att_msgs/msg/CorrectedAttitude",
                      "sampex_att_ros.core.ground.records:GroundAttitude",
-                     *_converters("ground"),
+                     *convert_functions("ground"),
                      "Data Center ground correction: flagged attitude, pitch, zenith, azimuth"),
     ),
     report=ReportNeeds(label="ground", attitude="ground_attitude", flags="ground_attitude.flag",

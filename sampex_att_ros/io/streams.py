@@ -27,7 +27,7 @@ from ..core.errors import BagError, EstimatorLoadError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from . import convert as cv
-from .registry import ENV_VAR, Registration, registrations, resolve
+from .registry import ENV_VAR, Registration, convert_functions, registrations, resolve
 from .timestamps import stamp_ns
 
 if TYPE_CHECKING:
@@ -75,9 +75,10 @@ class StreamSpec:
 
 
 def _input_row(name: str, topic: str, msgtype: str, record: type, role: str, description: str) -> StreamSpec:
-    """A row whose converters are io.convert's ``<name>_to_messages`` and ``<name>_from_messages``."""
-    return StreamSpec(name, topic, msgtype, record, getattr(cv, f"{name}_to_messages"),
-                      getattr(cv, f"{name}_from_messages"), role, description)
+    """A row whose converters are io.convert's ``<name>_to_messages`` and ``<name>_from_messages``
+    (:func:`~sampex_att_ros.io.registry.convert_functions`)."""
+    encode, decode = (resolve(f, what=f"stream {name}") for f in convert_functions(name))
+    return StreamSpec(name, topic, msgtype, record, encode, decode, role, description)
 
 
 #: The telemetry and truth streams: every stream that is not an estimator's output.
