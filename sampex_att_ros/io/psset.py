@@ -24,6 +24,7 @@ a pandas DataFrame (fill values -> NaN unless ``keep_fill``) with the header as
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -233,32 +234,20 @@ def write(
         raise PsSetError(f"PS-set file {path}: already exists, not overwriting")
     if not out_dir.is_dir():
         raise PsSetError(f"PS-set output directory {out_dir}: does not exist")
-    text_cols = [_format_column(d, columns[d.name]) for d in docs]
-    rows = [" ".join(r) for r in zip(*text_cols, strict=True)]
     lines = [f"# {line}" if line else "#" for line in header_lines]
     lines.append(f"# Columns ({N_COLUMNS}, one space apart; fill values: real columns {_FILL_FLOAT_TEXT}, "
                  f"integer columns {FILL_INT}; units, frames and how each is computed: {SIDECAR_NAME}):")
-    lines += _wrapped("# ", [d.name for d in docs], width=100)
+    lines += textwrap.wrap(" ".join(d.name for d in docs), width=100, initial_indent="# ",
+                           subsequent_indent="# ", break_long_words=False, break_on_hyphens=False)
     if len(lines) > HEADER_LINES - 1:
         raise PsSetError(f"PS-set file {path}: the header needs {len(lines) + 1} lines, more than "
                          f"{HEADER_LINES}")
     lines += ["#"] * (HEADER_LINES - 1 - len(lines)) + [BEGIN_DATA]
+    text_cols = [_format_column(d, columns[d.name]) for d in docs]
+    rows = [" ".join(r) for r in zip(*text_cols, strict=True)]
     (out_dir / SIDECAR_NAME).write_text(_sidecar_text(docs), encoding="ascii")
     path.write_text("\n".join(lines + rows) + "\n", encoding="ascii")
     return path
-
-
-def _wrapped(prefix: str, words: Sequence[str], *, width: int) -> list[str]:
-    """``words`` joined by spaces into lines of at most ``width`` characters, each after ``prefix``."""
-    out: list[str] = []
-    line = ""
-    for w in words:
-        if line and len(prefix) + len(line) + 1 + len(w) > width:
-            out.append(prefix + line)
-            line = w
-        else:
-            line = f"{line} {w}" if line else w
-    return [*out, prefix + line] if line else out
 
 
 def _sidecar_text(docs: Sequence[ColumnDoc]) -> str:
