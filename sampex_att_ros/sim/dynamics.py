@@ -58,12 +58,8 @@ def inverse_inertia_tuple(inertia: ArrayLike) -> Mat33:
 
 def _derivative(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33, torque: Vec3) -> tuple[Quat, Vec3, Vec3]:
     """(dq/dt, dL_gei/dt, w_body) at one stage (eqs 1, 4, 5)."""
-    lbx, lby, lbz = rot_gei_to_body(q, l_gei)
-    lby -= h
-    wx = inv_i[0] * lbx + inv_i[1] * lby + inv_i[2] * lbz
-    wy = inv_i[3] * lbx + inv_i[4] * lby + inv_i[5] * lbz
-    wz = inv_i[6] * lbx + inv_i[7] * lby + inv_i[8] * lbz
-    return q_dot(q, (wx, wy, wz)), rot_body_to_gei(q, torque), (wx, wy, wz)
+    w = omega_from_momentum(q, l_gei, h, inv_i)
+    return q_dot(q, w), rot_body_to_gei(q, torque), w
 
 
 def _stage(
@@ -120,8 +116,14 @@ def rk4_step(
 
 
 def omega_from_momentum(q: Quat, l_gei: Vec3, h: float, inv_i: Mat33) -> Vec3:
-    """Body rate ``w = I^-1 (R(q)^T L_gei - h y)`` (eq 5 inverted), rad/s."""
-    return _derivative(q, l_gei, h, inv_i, (0.0, 0.0, 0.0))[2]
+    """Body rate ``w = I^-1 (R(q)^T L_gei - h y)`` (eq 5 inverted), rad/s; ``inv_i`` row-major."""
+    lbx, lby, lbz = rot_gei_to_body(q, l_gei)
+    lby -= h
+    return (
+        inv_i[0] * lbx + inv_i[1] * lby + inv_i[2] * lbz,
+        inv_i[3] * lbx + inv_i[4] * lby + inv_i[5] * lbz,
+        inv_i[6] * lbx + inv_i[7] * lby + inv_i[8] * lbz,
+    )
 
 
 def propagate(

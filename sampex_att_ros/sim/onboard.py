@@ -75,7 +75,7 @@ from ..core.kit.quat import (
 from ..core.kit.triad import sun_b_angle_rad, triad
 from ..core.streams.ps_interp import interpolate_ps
 from ..core.streams.records import PsSets
-from .dynamics import inverse_inertia_tuple
+from .dynamics import inverse_inertia_tuple, omega_from_momentum
 from .sensors import FssParams, SensorConfig, TamParams
 
 __all__ = ["OnboardAcs", "OnboardEstimatorParams", "OnboardInputs", "onboard_inputs"]
@@ -291,17 +291,6 @@ class OnboardAcs:
             i[6] * w[0] + i[7] * w[1] + i[8] * w[2],
         )
 
-    def _rate_from_momentum(self, q: Quat, h: float) -> Vec3:
-        """``I^-1 (A L_gei - h y)`` (eq 5 inverted), rad/s."""
-        lx, ly, lz = rot_gei_to_body(q, self._l_gei)
-        ly -= h
-        v = self._inv_i
-        return (
-            v[0] * lx + v[1] * ly + v[2] * lz,
-            v[3] * lx + v[4] * ly + v[5] * lz,
-            v[6] * lx + v[7] * ly + v[8] * lz,
-        )
-
     def _read_fss(self, k: int, s_true: Vec3, illumination: float) -> Vec3 | None:
         p = self._fss
         sigma = math.radians(p.noise_deg)
@@ -356,7 +345,7 @@ class OnboardAcs:
             w_old = self.w
             self._qf = propagate_body_rate(self._qf, w_old, dt_s)
             self.q = propagate_body_rate(self.q, w_old, dt_s)
-            self.w = self._rate_from_momentum(self._qf, h_Nms)
+            self.w = omega_from_momentum(self._qf, self._l_gei, h_Nms, self._inv_i)
         if not self._sample[k]:
             return
         s_true = rot_gei_to_body(q_true, sun_gei)
