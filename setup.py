@@ -37,7 +37,8 @@ def _launchers(nodes: list[str]) -> list[str]:
     return paths
 
 
-NODES = ["player", "recorder", *_registered_estimators(), "estimator"]
+ESTIMATORS = _registered_estimators()
+NODES = ["player", "recorder", *ESTIMATORS, "estimator"]
 
 data_files = [
     ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
@@ -68,7 +69,7 @@ setup(
         # the player and recorder have a module each; every estimator runs the one generic
         # estimator node, which reads the estimator's name from the program's name
         "console_scripts": [f"{node} = {PACKAGE}.nodes.{node}:main" for node in ("player", "recorder")]
-        + [f"{name} = {PACKAGE}.nodes.estimator:program_main" for name in _registered_estimators()]
+        + [f"{name} = {PACKAGE}.nodes.estimator:program_main" for name in ESTIMATORS]
         # `estimator NAME`: an estimator joined through the registry's environment variable
         + [f"estimator = {PACKAGE}.nodes.estimator:main"]
         + ["sampex-att = sampex_att_ros.commands.cli:main"],

@@ -205,10 +205,10 @@ def _wait_matched(lst: _Listener, timeout: float = 30.0) -> None:
 
 
 def test_node_parameters_are_the_config_fields_plus_node_only_keys() -> None:
-    from sampex_att_ros.nodes.estimator import node_defaults
     from sampex_att_ros.nodes.params import parameter_infos
+    from sampex_att_ros.params.node_configs import estimator_node_defaults
 
-    infos = parameter_infos((AcsConfig, EstimatorNodeConfig), node_defaults("acs_triad"))
+    infos = parameter_infos((AcsConfig, EstimatorNodeConfig), estimator_node_defaults("acs_triad"))
     assert [info.name for info in infos] == [*AcsConfig.names(), *EstimatorNodeConfig.names()]
     assert next(info.unit for info in infos if info.name == "spin_rate_threshold_rps") == "rad/s"
     assert next(info.default for info in infos if info.name == "consumer_name") == "acs_triad"

@@ -40,6 +40,7 @@ from sampex_att_ros.params.node_configs import (  # noqa: E402
     EstimatorNodeConfig,
     PlayerConfig,
     RecorderConfig,
+    estimator_node_defaults,
 )
 
 __all__ = ["PLAYER_FILE_VALUES", "estimator_file_text", "graph_consumers", "node_file_text"]
@@ -48,7 +49,8 @@ __all__ = ["PLAYER_FILE_VALUES", "estimator_file_text", "graph_consumers", "node
 def graph_consumers() -> list[str]:
     """The consumer names of the graph's nodes: the recorder, then every built-in estimator
     (an estimator node's ``consumer_name`` is its name)."""
-    return [RecorderConfig.spec("consumer_name").default, *BUILTIN]
+    return [RecorderConfig.spec("consumer_name").default,
+            *(estimator_node_defaults(n)["consumer_name"] for n in BUILTIN)]
 
 
 #: Player parameters whose value in config/player.yaml is not the code default.
@@ -124,7 +126,7 @@ def estimator_file_text(spec: EstimatorSpec) -> str:
     text = node_file_text(spec.name, header, (spec.config,))
     lines = ["    # node-only (nodes/estimator.py)",
              *_entry("use_sim_time", True, "the player publishes /clock"),
-             *_entries(EstimatorNodeConfig, {"consumer_name": spec.name})]
+             *_entries(EstimatorNodeConfig, estimator_node_defaults(spec.name))]
     return text + "\n".join(lines) + "\n"
 
 

@@ -40,7 +40,7 @@ from ..core.errors import SampexAttError
 from ..core.streams.feed import EstimatorSpec, Feed
 from ..io.registry import load_estimator
 from ..io.streams import output_messages, stream
-from ..params.node_configs import EstimatorNodeConfig
+from ..params.node_configs import EstimatorNodeConfig, estimator_node_defaults
 from .common import (
     AckReporter,
     Diagnostics,
@@ -62,20 +62,15 @@ WORK_CPU_LOG_PREFIX = "work cpu time: "
 #: Start of the line it logs at exit with the input messages DDS reported lost (bench/pipeline.py).
 LOST_LOG_PREFIX = "input messages lost: "
 
-__all__ = ["LOST_LOG_PREFIX", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "main", "node_defaults",
-           "run_estimator"]
-
-
-def node_defaults(name: str) -> dict[str, str]:
-    """The node's own defaults in place of declared ones: its ``consumer_name`` is its name."""
-    return {"consumer_name": name}
+__all__ = ["LOST_LOG_PREFIX", "WORK_CPU_LOG_PREFIX", "EstimatorNode", "main", "run_estimator"]
 
 
 class EstimatorNode(ProjectNode):
     """Messages in, records through a :class:`Feed`, messages out (see the module doc)."""
 
     def __init__(self, spec: EstimatorSpec) -> None:
-        super().__init__(spec.name, (spec.config, EstimatorNodeConfig), defaults=node_defaults(spec.name))
+        super().__init__(spec.name, (spec.config, EstimatorNodeConfig),
+                         defaults=estimator_node_defaults(spec.name))
         self.spec = spec
         p = self.params
         self.config = self.configs[spec.config]
@@ -296,7 +291,8 @@ def run_estimator(name: str, args: Sequence[str] | None = None) -> int:
         return 2
     return run_node(lambda: EstimatorNode(spec), prog=name, args=args,
                     help_text=lambda: usage(name, f"The {name} node: {spec.description}.",
-                                            (spec.config, EstimatorNodeConfig), node_defaults(name)))
+                                            (spec.config, EstimatorNodeConfig),
+                                            estimator_node_defaults(name)))
 
 
 def program_main() -> int:

@@ -25,7 +25,8 @@ from ..core.config_fields import Config, param
 from ..core.errors import ConfigError
 from ..io.bags import STORAGES
 
-__all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "topic_list"]
+__all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "estimator_node_defaults",
+           "topic_list"]
 
 #: How the recorder stamps a message in the bag (:mod:`sampex_att_ros.nodes.bag_time`).
 BAG_TIMES = ("receipt", "header")
@@ -167,3 +168,9 @@ class EstimatorNodeConfig(Config):
     exit_on_finished: bool = param(
         False, settable=True, description="end the node (exit 0) once the replay is FINISHED or ABORTED "
         "and the output flushed (true in the launch file and in sampex-att replay)")
+
+
+def estimator_node_defaults(name: str) -> dict[str, str]:
+    """The estimator node ``name``'s own defaults in place of declared ones: its
+    ``consumer_name`` is its name."""
+    return {"consumer_name": name}

@@ -107,8 +107,9 @@ def plan_replay(
     clears what an earlier, incomplete run left; the recorder writes ``out``/bag.partial.
     """
     in_summary = source.topics
+    known = topic_types()
     check_inputs(source.path, {stream_of_topic(t).name for t, info in in_summary.items()
-                               if info.count and t in topic_types()}, estimators)
+                               if info.count and t in known}, estimators)
     ns = namespace.strip("/")
     if ns and not all(part.isidentifier() for part in ns.split("/")):
         raise ValueError(f"--namespace {namespace!r}: not a ROS namespace")
