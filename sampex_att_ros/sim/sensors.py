@@ -79,6 +79,7 @@ from sampex_att_ros.core.astro.frames import as_vector_stack, fss_angles, fss_un
 from sampex_att_ros.core.streams.records import FssSamples, MtaSamples, TamSamples, WheelSamples
 
 from ..core.arrays import BoolArray, FloatArray
+from ..core.kit.quat import vec3
 
 __all__ = [
     "FssParams",
@@ -229,14 +230,12 @@ class TamParams:
         mis = misalignment_sigma_deg * rng.standard_normal(3)
         return replace(
             self,
-            bias_T=_triple(bias),
-            scale_factor_error=_triple(scale),
-            misalignment_deg=_triple(mis),
+            bias_T=vec3(bias),
+            scale_factor_error=vec3(scale),
+            misalignment_deg=vec3(mis),
         )
 
 
-def _triple(v: FloatArray) -> tuple[float, float, float]:
-    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ import numpy as np
 from ..astro.sun import sun_direction_gei
 from ..astro.timescale import SECONDS_PER_DAY
 from ..errors import CoreError
-from ..kit.quat import Quat, angle, q_norm, q_slerp, unit
+from ..kit.quat import Quat, angle, q_norm, q_slerp, unit, vec3
 from ..kit.quat import Vec3 as Vec
 from ..streams.feed import EstimatorSpec
 from ..streams.measurement import Measurement
@@ -109,10 +109,6 @@ OUTPUT = "ground_attitude"
 
 _ANCHOR_FLAGS = (0, 1, 2)
 _NAN4 = (math.nan, math.nan, math.nan, math.nan)
-
-
-def _vec(a: Any) -> Vec:
-    return (float(a[0]), float(a[1]), float(a[2]))
 
 
 @dataclass
@@ -170,9 +166,9 @@ class GroundCorrection:
         self._min_sun_b = math.radians(c.min_sun_b_deg)
         self._scrub = math.radians(c.scrub_off_axis_deg)
         self._axis_tol = math.radians(c.spin_axis_tol_deg)
-        u = unit(_vec(c.spin_axis_body))
-        s = unit(_vec(c.nominal_sun_body))
-        bo = unit(_vec(c.boresight_body))
+        u = unit(vec3(c.spin_axis_body))
+        s = unit(vec3(c.nominal_sun_body))
+        bo = unit(vec3(c.boresight_body))
         assert u is not None and s is not None and bo is not None  # validated by the config
         self._spin_axis, self._nominal_sun, self._bore = u, s, bo
         self._day_spin: dict[int, bool] = {}
@@ -301,7 +297,7 @@ class GroundCorrection:
         else the almanac (:func:`sun_direction_gei`, the same model)."""
         if len(self._ps) and abs(self._ps.last_t_s - t) <= self.config.ps_max_gap_s:
             return self._ps.latest_sun()
-        return _vec(sun_direction_gei(np.array([t]))[0])
+        return vec3(sun_direction_gei(np.array([t]))[0])
 
     def _on_as(self, m: Measurement) -> None:
         if not m.valid:
@@ -361,11 +357,11 @@ class GroundCorrection:
 
     def _on_tam(self, m: Measurement) -> None:
         if m.valid:
-            self._mf = (m.t_s, _vec(m.vector))
+            self._mf = (m.t_s, vec3(m.vector))
 
     def _on_ps(self, m: Measurement) -> None:
         t, v = m.t_s, m.vector
-        r, b, sun = _vec(v[6:9]), _vec(v[3:6]), _vec(v[0:3])
+        r, b, sun = vec3(v[6:9]), vec3(v[3:6]), vec3(v[0:3])
         good = m.valid
         if good:
             self._ps.append(t, v)

@@ -15,6 +15,7 @@ function against scipy's Rotation.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 __all__ = [
     "Mat33",
@@ -37,6 +38,7 @@ __all__ = [
     "rot_body_to_gei",
     "rot_gei_to_body",
     "unit",
+    "vec3",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -46,6 +48,11 @@ Mat33 = tuple[float, float, float, float, float, float, float, float, float]
 
 #: Rotation angle (rad) below which :func:`q_exp` uses its series.
 _SMALL_ANGLE_RAD = 1e-8
+
+
+def vec3(a: Any) -> Vec3:
+    """The first three entries of ``a`` (an array or sequence) as a plain-float 3-vector."""
+    return (float(a[0]), float(a[1]), float(a[2]))
 
 
 def dot(a: Vec3, b: Vec3) -> float:

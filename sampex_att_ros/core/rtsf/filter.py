@@ -111,7 +111,8 @@ from scipy.stats import chi2
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.errors import ConfigError
-from sampex_att_ros.core.kit.triad import triad_q
+from sampex_att_ros.core.kit.quat import vec3
+from sampex_att_ros.core.kit.triad import triad
 from sampex_att_ros.core.rtsf.config import RtsfConfig
 from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
 from sampex_att_ros.core.rtsf.model import (
@@ -461,9 +462,11 @@ class RtsfFilter:
         if not (ep.fss_ok and ep.tam_ok) or ep.sun_gei is None or ep.b_gei_T is None \
                 or ep.fss_sun_body is None or ep.tam_b_body_T is None:
             return None
-        q = triad_q(sun_body=ep.fss_sun_body, b_body=ep.tam_b_body_T, sun_ref=ep.sun_gei,
-                    b_ref=ep.b_gei_T)[0]
-        return q if np.all(np.isfinite(q)) else None
+        # one epoch: the kit's per-sample kernel
+        q = triad(vec3(ep.fss_sun_body), vec3(ep.tam_b_body_T), vec3(ep.sun_gei), vec3(ep.b_gei_T))
+        if q is None or not all(math.isfinite(x) for x in q):
+            return None
+        return np.array(q, dtype=np.float64)
 
     def _init_triad(self, hist: list[_Epoch], *, apriori: bool
                     ) -> tuple[int, FloatArray, FloatArray, float, float] | None:
