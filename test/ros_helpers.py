@@ -18,7 +18,6 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from sampex_att_ros.io.registry import estimator_names
 from sampex_att_ros.pipeline.node_process import NodeProcess as _NodeProcess
 
 __all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]
@@ -74,10 +73,7 @@ class NodeProcess(_NodeProcess):
         env: dict[str, str],
         log_path: Path | None = None,
     ) -> None:
-        estimator = node in estimator_names()
-        super().__init__(node, ros_args, env=env, log_path=log_path, cwd=REPO,
-                         module="sampex_att_ros.nodes.estimator" if estimator else None,
-                         args=[node] if estimator else ())
+        super().__init__(node, ros_args, env=env, log_path=log_path, cwd=REPO)
 
     def stop(self, timeout: float = 20.0) -> int | None:
         return super().stop(timeout)
@@ -123,10 +119,7 @@ class GraphClient:
         rclpy.shutdown(context=self.ctx)
 
     def _result(self, future: Any, what: str, timeout: float) -> Any:
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
-        if not future.done():
-            raise AssertionError(f"{what}: no answer within {timeout} s")
-        return future.result()
+        return self._query(lambda: future, what, timeout, attempt_s=timeout)
 
     def _query(self, request: Any, what: str, timeout: float, attempt_s: float = 5.0) -> Any:
         """The answer to a read-only request (``request()`` sends it, returns its future), sent

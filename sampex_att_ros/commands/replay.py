@@ -31,6 +31,8 @@ from ..io.streams import stream
 from ..params.node_configs import PlayerConfig, RecorderConfig
 from ..pipeline.export_psset import export_source
 from ..pipeline.replay import (
+    PLAYER,
+    RECORDER,
     REPLAY_RATE,
     GraphRun,
     ReplayOutcome,
@@ -80,12 +82,12 @@ def _select(nodes: list[str] | None) -> tuple[list[str], list[EstimatorSpec]]:
     """The nodes to run and the specs of the estimators among them (a missing or broken estimator
     module is an error here, not later)."""
     registered = estimator_names()
-    names = ["player", *registered, "recorder"] if nodes is None else nodes
-    known = {"player", "recorder", *registered}
+    names = [PLAYER, *registered, RECORDER] if nodes is None else nodes
+    known = {PLAYER, RECORDER, *registered}
     bad = [n for n in names if n not in known]
     if bad:
         raise ValueError(f"--nodes: unknown node {', '.join(bad)} (known: {', '.join(sorted(known))})")
-    if "player" not in names:
+    if PLAYER not in names:
         raise ValueError("--nodes: the player is needed")
     return names, [load_estimator(n) for n in names if n in registered]
 

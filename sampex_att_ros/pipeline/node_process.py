@@ -19,15 +19,17 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO
 
+from ..io.registry import estimator_names
+
 __all__ = ["NodeProcess"]
 
 
 class NodeProcess:
     """``with NodeProcess("player", ["-p", "bag:=x"], env=env) as p: ...`` runs the node.
 
-    ``module`` (default ``sampex_att_ros.nodes.<node>``) and ``args`` (before
-    ``--ros-args``) select what runs: an estimator of the registry is
-    ``NodeProcess(name, ..., module="sampex_att_ros.nodes.estimator", args=[name])``.
+    ``module`` and ``args`` (before ``--ros-args``) select what runs; by default
+    ``sampex_att_ros.nodes.<node>``, and for an estimator of the registry the generic
+    estimator node running it (``sampex_att_ros.nodes.estimator <node>``).
 
     Leaving the block (or :meth:`stop`) sends SIGINT to the process group, waits, and
     SIGKILLs after ``timeout``; :attr:`output` is what the node printed.
@@ -45,6 +47,8 @@ class NodeProcess:
         args: Sequence[str] = (),
     ) -> None:
         self.node = node
+        if module is None and node in estimator_names():
+            module, args = "sampex_att_ros.nodes.estimator", [node]
         module = module or f"sampex_att_ros.nodes.{node}"
         self.cmd = [sys.executable, "-m", module, *args, "--ros-args", *ros_args]
         self.env = env

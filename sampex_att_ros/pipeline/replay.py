@@ -154,8 +154,7 @@ def plan_replay(
     for e in estimators:  # the generic estimator node running registered estimator e
         procs.append(NodeProcess(e.name, [*params_files(e.name), "-p", "use_sim_time:=true",
                                           "-p", "exit_on_finished:=true", *ns_args],
-                                 env=env, log_path=logs / f"{e.name}.log",
-                                 module="sampex_att_ros.nodes.estimator", args=[e.name]))
+                                 env=env, log_path=logs / f"{e.name}.log"))
     player_args = [*params_files(PLAYER), "-p", f"bag:={source.path}", "-p", f"rate:={float(rate)}",
                    *(["-p", f"window:={window}"] if window is not None else [])]
     # exactly the consumers of this run (a subset of the nodes waits for none that is absent)
