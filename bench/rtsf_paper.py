@@ -49,10 +49,7 @@ from targets import column
 
 from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.core.acs.stream import acs_from_streams
-from sampex_att_ros.core.rtsf import RtsfConfig
-from sampex_att_ros.core.rtsf.da import da_solutions
-from sampex_att_ros.core.rtsf.filter import RTSF, RtsfFilter
-from sampex_att_ros.core.rtsf.model import (
+from sampex_att_ros.core.kit.ekf import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
     discrete_process_noise,
@@ -62,6 +59,9 @@ from sampex_att_ros.core.rtsf.model import (
     tam_calibrated_model,
     transition_matrix,
 )
+from sampex_att_ros.core.rtsf import RtsfConfig
+from sampex_att_ros.core.rtsf.da import da_solutions
+from sampex_att_ros.core.rtsf.filter import RTSF, RtsfFilter
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
 from sampex_att_ros.core.streams.feed import run_batch
 from sampex_att_ros.core.streams.records import MtaSamples, WheelSamples
@@ -478,9 +478,8 @@ def main() -> None:
     q_c = np.full(TAM_CAL_STATES, 1e-12)
     t0 = time.perf_counter()
     for _ in range(n):
-        propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=lb * 0,
-                          h1_body_Nms=lb * 0, dipole_body_Am2=np.ones(3), b0_gei_T=b0, b1_gei_T=b0,
-                          r0_gei_m=r0, r1_gei_m=r0, max_step_s=5.0)
+        propagate_dynamic(q, lb, 5.0, inertia, inv, lb * 0, lb * 0, np.ones(3), b0, b0, r0, r0, True, True,
+                          5.0)
         w_b = np.array([0.0, 0.00105, 0.0])
         phi = transition_matrix(w_b, 5.0, 5.0)
         propagate_augmented_covariance(p, phi, discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8), q_c)
@@ -488,7 +487,7 @@ def main() -> None:
     t0 = time.perf_counter()
     for _ in range(n):
         v, hm = tam_calibrated_model(q, b0, cal)
-        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, update_b=True, consider=6 + TAM_CAL_BORESIGHT)
+        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, True, 6 + TAM_CAL_BORESIGHT, 7 + TAM_CAL_BORESIGHT)
     us_upd = (time.perf_counter() - t0) / n * 1e6
     row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, (),
         f"{n_state} states")

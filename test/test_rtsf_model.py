@@ -13,26 +13,27 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import fss_angles
-from sampex_att_ros.core.kit.quat import q_exp, q_mul
-from sampex_att_ros.core.rtsf.model import (
+from sampex_att_ros.core.kit.ekf import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
     apply_correction,
-    cross3,
     discrete_process_noise,
-    error_dynamics_matrix,
     fss_angles_model,
     fss_tangent_model,
     joseph_update,
-    kinematics_rhs,
-    omega_matrix,
     propagate_augmented_covariance,
     propagate_dynamic,
     propagate_kinematic,
     tam_calibrated_model,
-    tam_calibration_matrix,
     tam_model,
     transition_matrix,
+)
+from sampex_att_ros.core.kit.quat import q_exp, q_mul
+from sampex_att_ros.core.rtsf.model import (
+    error_dynamics_matrix,
+    kinematics_rhs,
+    omega_matrix,
+    tam_calibration_matrix,
 )
 from sampex_att_ros.core.scoring import axis_errors_rad
 
@@ -48,12 +49,6 @@ def _rotated(q: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
     x, y, z, w = q.tolist()
     v0, v1, v2 = rotvec.tolist()
     return np.array(q_mul((x, y, z, w), q_exp((v0, v1, v2))))
-
-
-def test_cross3_matches_numpy() -> None:
-    for _ in range(20):
-        a, b = RNG.normal(size=3), RNG.normal(size=3)
-        assert np.allclose(cross3(a, b), np.cross(a, b))
 
 
 def test_kinematics_is_eq_1_and_2() -> None:
@@ -242,13 +237,13 @@ def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
     h[:, :3] = RNG.normal(size=(3, 3))
     r = np.eye(3) * 1e-3
     y = RNG.normal(size=3) * 0.01
-    dx, p_new, nis = joseph_update(p, y, h, r, update_b=True)
+    dx, p_new, nis = joseph_update(p, y, h, r, True, 0, 0)
     s = h @ p @ h.T + r
     k = p @ h.T @ np.linalg.inv(s)
     assert np.allclose(dx, k @ y)
     assert np.allclose(p_new, (np.eye(6) - k @ h) @ p, atol=1e-15)  # eq 21 with the optimal gain
     assert nis == pytest.approx(float(y @ np.linalg.solve(s, y)))
-    dx2, p2, _ = joseph_update(p, y, h, r, update_b=False)
+    dx2, p2, _ = joseph_update(p, y, h, r, False, 0, 0)
     assert np.all(dx2[3:] == 0.0) and np.allclose(dx2[:3], dx[:3])
     for m in (p_new, p2):
         assert np.allclose(m, m.T) and np.linalg.eigvalsh(m)[0] > 0.0
@@ -256,7 +251,7 @@ def test_joseph_update_is_the_kalman_update_and_keeps_p_spd() -> None:
     assert np.all(np.diag(p2)[3:] <= np.diag(p)[3:] + 1e-18)
     # consider states by index: their correction is zero, the others' gain is still optimal
     # for the states it updates (eq 21 with the consider rows of K zeroed), P(+) stays SPD
-    dx3, p3, _ = joseph_update(p, y, h, r, update_b=True, consider=4)
+    dx3, p3, _ = joseph_update(p, y, h, r, True, 4, 5)
     assert dx3[4] == 0.0 and np.allclose(dx3[[0, 1, 2, 3, 5]], dx[[0, 1, 2, 3, 5]])
     assert np.allclose(p3, p3.T) and np.linalg.eigvalsh(p3)[0] > 0.0 and p3[4, 4] <= p[4, 4] + 1e-18
 
@@ -317,10 +312,8 @@ def test_torque_free_propagation_conserves_momentum_and_matches_a_reference() ->
     for step in (5.0, 2.5):
         q, lb = q0, inertia @ w0 + hw
         for _ in range(120):
-            q, lb, w = propagate_dynamic(q, lb, 5.0, inertia_kgm2=inertia, inertia_inv=inv,
-                                         h0_body_Nms=hw,
-                                         h1_body_Nms=hw, dipole_body_Am2=np.zeros(3), b0_gei_T=None,
-                                         b1_gei_T=None, r0_gei_m=None, r1_gei_m=None, max_step_s=step)
+            q, lb, w = propagate_dynamic(q, lb, 5.0, inertia, inv, hw, hw, np.zeros(3), *[np.zeros(3)] * 4,
+                                         False, False, step)
         errs.append(np.degrees((Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude()))
     assert errs[0] < 0.1
     assert errs[1] < errs[0] / 8.0
@@ -355,15 +348,11 @@ def test_propagation_with_magnetic_and_gravity_gradient_torques() -> None:
     q0 = _rand_q()
     l0 = inertia @ np.radians([0.1, 0.3, -0.2]) + h0
     ref = solve_ivp(rhs, (0.0, dt), np.concatenate([q0, l0]), rtol=1e-12, atol=1e-15)
-    q, lb, _ = propagate_dynamic(q0, l0, dt, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=h0,
-                                 h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1, r0_gei_m=r0,
-                                 r1_gei_m=r1, max_step_s=1.0)
+    q, lb, _ = propagate_dynamic(q0, l0, dt, inertia, inv, h0, h1, mu, b0, b1, r0, r1, True, True, 1.0)
     # far below the rate noise of section 4 (1.7e-4 rad/s, i.e. ~3e-3 N m s of momentum)
     assert np.allclose(lb, ref.y[4:, -1], rtol=0.0, atol=1e-6)
     q_ref = ref.y[:4, -1] / np.linalg.norm(ref.y[:4, -1])
     assert (Rotation.from_quat(q).inv() * Rotation.from_quat(q_ref)).magnitude() < 1e-6
     # and the torque made a difference
-    _, l_free, _ = propagate_dynamic(q0, l0, dt, inertia_kgm2=inertia, inertia_inv=inv, h0_body_Nms=h0,
-                                          h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=None, b1_gei_T=None,
-                                          r0_gei_m=None, r1_gei_m=None, max_step_s=1.0)
+    _, l_free, _ = propagate_dynamic(q0, l0, dt, inertia, inv, h0, h1, mu, b0, b1, r0, r1, False, False, 1.0)
     assert np.linalg.norm(l_free - lb) > 1e-4

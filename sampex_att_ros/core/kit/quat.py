@@ -6,16 +6,19 @@ body vectors into GEI, ``v_gei = R(q) v_body``, and the seeds' attitude matrix i
 ``A(q) = R(q)^T``.  The product is Hamilton's, ``R(p * q) = R(p) R(q)``.  A rotation matrix
 is 9 floats, row-major (:data:`Mat33`).
 
-Every function here works on tuples of floats only (no objects, no numpy, no scipy), so it
-can be compiled as it stands (numba); the vectorised forms of the same conventions for
-stacks are in :mod:`sampex_att_ros.core.astro.frames`.  ``test/test_kit.py`` checks every
-function against scipy's Rotation.
+Every function here but :func:`vec3` works on tuples of floats only (no objects, no numpy,
+no scipy) and is compiled (:func:`.jit.compiled`), so compiled loops of the kit
+(:mod:`.ekf`, :mod:`.triad`) call them as they stand; the vectorised forms of the same
+conventions for stacks are in :mod:`sampex_att_ros.core.astro.frames`.  ``test/test_kit.py``
+checks every function against scipy's Rotation.
 """
 
 from __future__ import annotations
 
 import math
 from typing import Any
+
+from sampex_att_ros.core.kit.jit import compiled
 
 __all__ = [
     "Mat33",
@@ -55,16 +58,19 @@ def vec3(a: Any) -> Vec3:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
+@compiled
 def dot(a: Vec3, b: Vec3) -> float:
     """``a . b``."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
+@compiled
 def cross(a: Vec3, b: Vec3) -> Vec3:
     """``a x b``."""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+@compiled
 def unit(a: Vec3) -> Vec3 | None:
     """``a / |a|``; None when ``a`` is zero or not finite."""
     n = math.sqrt(dot(a, a))
@@ -73,6 +79,7 @@ def unit(a: Vec3) -> Vec3 | None:
     return (a[0] / n, a[1] / n, a[2] / n)
 
 
+@compiled
 def angle(a: Vec3, b: Vec3) -> float:
     """Angle (rad, [0, pi]) between two non-zero vectors: ``atan2(|a x b|, a . b)`` (robust
     near 0 and pi)."""
@@ -80,6 +87,7 @@ def angle(a: Vec3, b: Vec3) -> float:
     return math.atan2(math.sqrt(dot(c, c)), dot(a, b))
 
 
+@compiled
 def q_norm(q: Quat) -> Quat | None:
     """``q / |q|`` with the sign making w >= 0; None when ``q`` is zero or not finite."""
     n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
@@ -89,6 +97,7 @@ def q_norm(q: Quat) -> Quat | None:
     return (q[0] * s, q[1] * s, q[2] * s, q[3] * s)
 
 
+@compiled
 def q_mul(p: Quat, q: Quat) -> Quat:
     """Hamilton product ``p * q`` (x, y, z, w): ``R(p * q) = R(p) R(q)``."""
     px, py, pz, pw = p
@@ -99,11 +108,13 @@ def q_mul(p: Quat, q: Quat) -> Quat:
             pw * qw - px * qx - py * qy - pz * qz)
 
 
+@compiled
 def q_conj(q: Quat) -> Quat:
     """Conjugate ``(-x, -y, -z, w)``: the inverse of a unit quaternion."""
     return (-q[0], -q[1], -q[2], q[3])
 
 
+@compiled
 def q_dot(q: Quat, w: Vec3) -> Quat:
     """``dq/dt = 1/2 Omega(w) q = 1/2 q * (w, 0)`` (seed 002 eqs 1-2) for the body rate ``w``
     (rad/s): the seed's ``Omega(w) = [[-[w x], w], [-w^T, 0]]`` on (x, y, z, w)."""
@@ -115,6 +126,7 @@ def q_dot(q: Quat, w: Vec3) -> Quat:
             -0.5 * (x * wx + y * wy + z * wz))
 
 
+@compiled
 def rot_body_to_gei(q: Quat, v: Vec3) -> Vec3:
     """``R(q) v`` for a unit ``q``: ``v + 2 w (u x v) + 2 u x (u x v)``, ``u`` = (x, y, z)."""
     x, y, z, w = q
@@ -127,11 +139,13 @@ def rot_body_to_gei(q: Quat, v: Vec3) -> Vec3:
             vz + w * tz + (x * ty - y * tx))
 
 
+@compiled
 def rot_gei_to_body(q: Quat, v: Vec3) -> Vec3:
     """``A(q) v = R(q)^T v`` for a unit ``q``: a GEI vector in sampex_body."""
     return rot_body_to_gei((-q[0], -q[1], -q[2], q[3]), v)
 
 
+@compiled
 def q_exp(rotvec: Vec3) -> Quat:
     """Unit quaternion of the rotation vector ``rotvec`` (axis * angle, rad):
     ``(sin(th/2) rotvec/th, cos(th/2))``, a series below 1e-8 rad."""
@@ -142,6 +156,7 @@ def q_exp(rotvec: Vec3) -> Quat:
     return (s * rotvec[0], s * rotvec[1], s * rotvec[2], math.cos(0.5 * th))
 
 
+@compiled
 def q_log(q: Quat) -> tuple[Vec3, float]:
     """(unit axis, angle in [0, pi]) of the unit quaternion ``q`` (the shorter rotation).
 
@@ -157,6 +172,7 @@ def q_log(q: Quat) -> tuple[Vec3, float]:
     return (x / s, y / s, z / s), 2.0 * math.atan2(s, w)
 
 
+@compiled
 def propagate_body_rate(q: Quat, w: Vec3, dt_s: float) -> Quat:
     """``q * exp(w dt / 2)``: eq 1 of seed 002 over ``dt_s`` with a constant body rate ``w``
     (rad/s), exactly (not renormalised)."""
@@ -167,6 +183,7 @@ def propagate_body_rate(q: Quat, w: Vec3, dt_s: float) -> Quat:
     return q_mul(q, (k * w[0], k * w[1], k * w[2], math.cos(0.5 * th)))
 
 
+@compiled
 def body_rate_between(q0: Quat, q1: Quat, dt_s: float) -> Vec3:
     """Constant body rate (rad/s) taking ``q0`` to ``q1`` in ``dt_s``: the rotation vector of
     ``q0^-1 * q1`` (shorter rotation) over ``dt_s``; inverse of :func:`propagate_body_rate`."""
@@ -180,6 +197,7 @@ def body_rate_between(q0: Quat, q1: Quat, dt_s: float) -> Vec3:
     return (k * x, k * y, k * z)
 
 
+@compiled
 def q_slerp(p: Quat, q: Quat, f: float) -> Quat:
     """Spherical linear interpolation from ``p`` (f = 0) to ``q`` (f = 1), shorter arc, unit
     with w >= 0: ``(sin((1-f) th) p + sin(f th) q) / sin th``, ``cos th = |p . q|``
@@ -201,6 +219,7 @@ def q_slerp(p: Quat, q: Quat, f: float) -> Quat:
     return res if res is not None else p
 
 
+@compiled
 def matrix_from_q(q: Quat) -> Mat33:
     """``R(q)`` (body -> GEI) of a unit quaternion, row-major; ``A(q)`` is its transpose."""
     x, y, z, w = q
@@ -209,6 +228,7 @@ def matrix_from_q(q: Quat) -> Mat33:
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
+@compiled
 def q_from_matrix(r: Mat33) -> Quat:
     """Unit quaternion (w >= 0) of the rotation matrix ``r`` (row-major ``R``, body -> GEI),
     inverse of :func:`matrix_from_q`: from the trace when it is positive, else from the

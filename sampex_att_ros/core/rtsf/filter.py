@@ -22,12 +22,12 @@ torquer dipole are the latest samples at or before the epoch.
 Each epoch (seed 002 section 3):
 
 1. propagation from the previous epoch: eq 8 gives omega(+), L(+) = I omega(+) + h
-   (eq 5), eqs 1 and 4 are integrated (:func:`.model.propagate_dynamic`, torques
+   (eq 5), eqs 1 and 4 are integrated (:func:`~sampex_att_ros.core.kit.ekf.propagate_dynamic`, torques
    N = mu x B + gravity gradient) to q(-), L(-) and omega(-) = I^-1 (L(-) - h);
    mode ``kinematic`` holds omega (no eq 4).  b(-) = b(+) exp(-dt/tau) (eq 10
    without noise); P = Phi P Phi^T + Q_d with the closed-form Phi of eq 18 and Q_d
-   by quadrature of eq 19 (:func:`.model.transition_matrix`,
-   :func:`.model.discrete_process_noise`).
+   by quadrature of eq 19 (:mod:`sampex_att_ros.core.kit.ekf`: ``transition_matrix``,
+   ``discrete_process_noise``; the filter's step functions are compiled there).
 2. updates, sequential by sensor, each a vector update (eqs 20-22): first the FSS
    (its two angles, alpha and beta; R from 0.5 deg), then the TAM (three
    components, torque-rod field removed; R from 3 mG), the state corrected (eq 17)
@@ -58,9 +58,9 @@ Each epoch (seed 002 section 3):
    state is ``(alpha, Delta b, cal)`` with ``cal`` (12,) the TAM's bias, the symmetric
    part S of its calibration matrix (scale factors, non-orthogonality) and its
    misalignment m, ``b_tam = (I + S + [m x]) b_body + bias`` (the TWOSTEP model, Alonso
-   and Shuster 2002; :func:`.model.tam_calibrated_model`), constants with a random walk
+   and Shuster 2002; ``kit.ekf.tam_calibrated_model``), constants with a random walk
    of ``tam_calibration_drift_per_day`` of their prior (``tam_bias_sigma_T``,
-   ``tam_matrix_sigma``) a day (:func:`.model.propagate_augmented_covariance`).  Seed 002
+   ``tam_matrix_sigma``) a day (``kit.ekf.propagate_augmented_covariance``).  Seed 002
    puts the TAM's whole effective error (3 mG, section 4) in a white R; most of it is
    these constants, and taken as white they are averaged as if independent: P falls far
    below the real error (attitude NEES mean 8.9 for 3 on the nominal day), and near
@@ -111,13 +111,10 @@ from scipy.stats import chi2
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.errors import ConfigError
-from sampex_att_ros.core.kit.quat import vec3
-from sampex_att_ros.core.kit.triad import triad
-from sampex_att_ros.core.rtsf.config import RtsfConfig
-from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
-from sampex_att_ros.core.rtsf.model import (
+from sampex_att_ros.core.kit.ekf import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
+    all_finite,
     apply_correction,
     discrete_process_noise,
     fss_angles_model,
@@ -130,6 +127,10 @@ from sampex_att_ros.core.rtsf.model import (
     tam_model,
     transition_matrix,
 )
+from sampex_att_ros.core.kit.quat import vec3
+from sampex_att_ros.core.kit.triad import triad
+from sampex_att_ros.core.rtsf.config import RtsfConfig
+from sampex_att_ros.core.rtsf.da import DaSolution, chain_solutions, da_solutions
 from sampex_att_ros.core.rtsf.records import (
     MODE_FSS_TAM,
     MODE_PROPAGATING,
@@ -149,8 +150,8 @@ INPUTS = ("ps", "wheel", "mta", "fss", "tam")
 OUTPUTS = ("rtsf_odometry", "rtsf_state")
 
 _TRIAD_PAIR_MAX_S = 30.0
-#: The TAM calibration states, after (alpha, Delta b).
-_CAL_STATES = slice(6, None)
+_ZERO3 = np.zeros(3)
+_NO_CONSIDER = (0, 0)
 
 
 @dataclass
@@ -212,8 +213,11 @@ class RtsfFilter:
         self._cal_p0 = np.diag(cal_sigma**2)
         self._cal_rw = (cfg.tam_calibration_drift_per_day * cal_sigma) ** 2 / 86400.0  # per s
         self._e = np.zeros(n_cal)
-        # m_y, the misalignment about the FSS boresight, a consider state (module doc)
-        self._consider = None if cfg.tam_estimate_boresight_misalignment else 6 + TAM_CAL_BORESIGHT
+        # m_y, the misalignment about the FSS boresight, a consider state (module doc): state rows
+        # [lo, hi) of the gain zeroed; the calibration states, all of them consider states
+        m_y = 6 + TAM_CAL_BORESIGHT
+        self._consider = _NO_CONSIDER if cfg.tam_estimate_boresight_misalignment else (m_y, m_y + 1)
+        self._cal_consider = (6, self._n)
         self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
         # the latest inputs an epoch reads (not a reordering buffer: the Feed delivers in order)
         self._ps = PsTrack()
@@ -557,19 +561,20 @@ class RtsfFilter:
             self._q = propagate_kinematic(self._q, self._w_plus, dt)
             w_minus = self._w_plus
         else:
-            b0 = b1 = r0 = r1 = None
-            if prev is not None and prev.model_ok and ep.model_ok:
-                b0, b1 = prev.b_gei_T, ep.b_gei_T
-                if cfg.gravity_gradient:
-                    r0, r1 = prev.r_gei_m, ep.r_gei_m
+            b0 = b1 = r0 = r1 = _ZERO3
+            mag = gg = False
+            if prev is not None and prev.model_ok and ep.model_ok and prev.b_gei_T is not None \
+                    and ep.b_gei_T is not None:
+                b0, b1, mag = prev.b_gei_T, ep.b_gei_T, True
+                if cfg.gravity_gradient and prev.r_gei_m is not None and ep.r_gei_m is not None:
+                    r0, r1, gg = prev.r_gei_m, ep.r_gei_m, True
             else:
                 self._c["no_model_propagation"] += 1.0
             m = prev.dipole_body_Am2 if prev is not None else None
-            mu = cfg.mta_scale * (m if m is not None else np.zeros(3))
+            mu = cfg.mta_scale * (m if m is not None else _ZERO3)
             self._q, _, w_minus = propagate_dynamic(
-                self._q, l_plus, dt, inertia_kgm2=self._inertia, inertia_inv=self._inertia_inv,
-                h0_body_Nms=self._h_prev, h1_body_Nms=h1, dipole_body_Am2=mu, b0_gei_T=b0, b1_gei_T=b1,
-                r0_gei_m=r0, r1_gei_m=r1, max_step_s=cfg.max_step_s)
+                self._q, l_plus, dt, self._inertia, self._inertia_inv, self._h_prev, h1, mu, b0, b1, r0, r1,
+                mag, gg, cfg.max_step_s)
         phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
         qc = self._process_density(l_plus) * self._q_scale  # adaptive Q (module doc)
         q_d = discrete_process_noise(self._w_plus, dt, cfg.tau_s, qc)
@@ -613,7 +618,7 @@ class RtsfFilter:
             return
         if dt > 0.0:
             self._propagate(ep, dt)
-            if not _all_finite(self._q, self._p):
+            if not (all_finite(self._q) and all_finite(self._p)):
                 self._reinitialise(ep, "reinit_nonfinite")  # a numerical fault: never carried on
                 return
         self._t = ep.t_s
@@ -639,7 +644,7 @@ class RtsfFilter:
                 else:
                     c["fss_tangent"] += 1.0
                     y, h = fss_tangent_model(self._q, ep.sun_gei, ep.fss_sun_body)
-                nis = self._update("fss", y, self._augment(h), self._r_fss, self._gate[2], update_b,
+                nis = self._update("fss", y, h, self._r_fss, self._gate[2], update_b,
                                    after_grace)
                 tried["fss"] = nis is not None
                 if nis is not None:
@@ -650,7 +655,7 @@ class RtsfFilter:
         if (not fss_used and self._sun_hold is not None and cfg.eclipse_sun_hold_deg > 0.0
                 and cfg.mode != "tam_only" and ep.model_ok and ep.in_eclipse and ep.sun_gei is not None):
             y, h = fss_tangent_model(self._q, ep.sun_gei, self._sun_hold)
-            dx, p_new, nis = self._kalman(y, self._augment(h), self._r_hold, update_b, after_grace,
+            dx, p_new, nis = self._kalman(y, h, self._r_hold, update_b, after_grace,
                                           learn=False)
             if _finite_update(dx, p_new, nis) and not (after_grace and nis > self._gate[2]):
                 self._correct(dx)
@@ -708,27 +713,18 @@ class RtsfFilter:
 
     def _kalman(self, y: FloatArray, h: FloatArray, r: FloatArray, update_b: bool, after_grace: bool,
                 learn: bool = True) -> tuple[FloatArray, FloatArray, float]:
-        """:func:`.model.joseph_update` on the whole state (module doc, TAM calibration): within
+        """``kit.ekf.joseph_update`` on the whole state (module doc, TAM calibration): within
         grace_s of an initialisation the calibration states are left out (their columns of H
         zero, their gain zero: a converging filter's large residuals are attitude and rate,
         not calibration); without ``learn`` they are all consider states (their uncertainty
         in S, their gain zero), as m_y always is."""
         if not self._cal:
-            return joseph_update(self._p, y, h, r, update_b=update_b)
+            return joseph_update(self._p, y, h, r, update_b, *_NO_CONSIDER)
         if after_grace and learn:
-            return joseph_update(self._p, y, h, r, update_b=update_b, consider=self._consider)
+            return joseph_update(self._p, y, h, r, update_b, *self._consider)
         if not after_grace:
-            h = h.copy()
-            h[:, 6:] = 0.0
-        return joseph_update(self._p, y, h, r, update_b=update_b, consider=_CAL_STATES)
-
-    def _augment(self, h: FloatArray) -> FloatArray:
-        """``h`` (k, 6) of eq 20 widened with zero columns to the whole state (k, n)."""
-        if h.shape[1] == self._n:
-            return h
-        out = np.zeros((h.shape[0], self._n))
-        out[:, :6] = h
-        return out
+            h = np.ascontiguousarray(h[:, :6])  # the calibration columns left out (zero)
+        return joseph_update(self._p, y, h, r, update_b, *self._cal_consider)
 
     def _correct(self, dx: FloatArray) -> None:
         """Eq 17 on (q, b) and ``cal(+) = cal(-) + dx_cal`` on the TAM calibration states."""
@@ -780,19 +776,9 @@ class RtsfFilter:
         return {OUTPUTS[0]: rec, OUTPUTS[1]: rec}
 
 
-def _all_finite(*arrays: FloatArray) -> bool:
-    """Every entry of ``arrays`` finite, told by the sum of their sums (hot loop: one
-    reduction per array instead of a mask and a test); a sum that overflows although its
-    entries are finite (entries near 1e308, themselves a numerical fault) counts as not."""
-    total = 0.0
-    for a in arrays:
-        total += float(a.sum())
-    return math.isfinite(total)
-
-
 def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
     """An update whose correction, covariance and NIS are all finite (else it is rejected)."""
-    return math.isfinite(nis) and _all_finite(dx, p_new)
+    return math.isfinite(nis) and all_finite(dx) and all_finite(p_new)
 
 
 def _angle_between(a: FloatArray, b: FloatArray) -> float:
