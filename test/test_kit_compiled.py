@@ -1,6 +1,7 @@
 """The attitude kit's compiled loops and the same source run as plain Python
 (``NUMBA_DISABLE_JIT=1``) give the same outputs: every estimator of the registry over the
-first 20 minutes of the shipped bag, in two processes, every output array compared.
+first 20 minutes of the shipped bag (tools/warm_kit.py), in two processes, every output
+array compared.
 
 Equal to 1e-9 of each field's largest value (issue 20: "equal to 1e-9 where only the
 arithmetic's home changed"); the compiled code keeps IEEE arithmetic in source order (no
@@ -12,45 +13,12 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
 from ros_helpers import REPO
 
-SPAN_S = 1200.0
-
-SCRIPT = textwrap.dedent(
-    """
-    import dataclasses, sys
-    import numpy as np
-    from sampex_att_ros.core.kit import ekf
-    from sampex_att_ros.core.streams.feed import run_batch
-    from sampex_att_ros.io.registry import load_all
-    from sampex_att_ros.io.sources import open_source
-    from sampex_att_ros.io.telemetry_bag import read_streams
-
-    bag, out, span_s = sys.argv[1], sys.argv[2], float(sys.argv[3])
-    specs = load_all()
-    produced = {n for s in specs for n in s.outputs}
-    with open_source(bag) as source:
-        streams = read_streams(source, sorted({n for s in specs for n in s.inputs} - produced))
-    t0 = min(float(r.t_s[0]) for r in streams.values() if len(r))
-    streams = {k: r.select(r.t_s < t0 + span_s) for k, r in streams.items()}
-    arrays = {}
-    for spec in specs:
-        outputs, _ = run_batch(spec, streams, spec.config())
-        streams.update(outputs)
-        for name, rec in outputs.items():
-            for f in dataclasses.fields(rec):
-                value = getattr(rec, f.name)
-                if isinstance(value, np.ndarray) and value.dtype.kind in "fiub":
-                    arrays[f"{spec.name}.{name}.{f.name}"] = value
-    np.savez(out, **arrays)
-    print(type(ekf.joseph_update).__name__)
-    """
-)
-
+MINUTES = 20.0
 
 def _run(tmp: Path, *, jit: bool) -> tuple[dict[str, np.ndarray], str]:
     out = tmp / f"{'jit' if jit else 'python'}.npz"
@@ -58,12 +26,13 @@ def _run(tmp: Path, *, jit: bool) -> tuple[dict[str, np.ndarray], str]:
     env.pop("NUMBA_DISABLE_JIT", None)
     if not jit:
         env["NUMBA_DISABLE_JIT"] = "1"
-    proc = subprocess.run([sys.executable, "-c", SCRIPT, str(REPO / "bags" / "default.mcap"), str(out),
-                           str(SPAN_S)], cwd=str(REPO), env=env, capture_output=True, text=True,
+    env["PYTHONPATH"] = str(REPO)
+    proc = subprocess.run([sys.executable, str(REPO / "tools" / "warm_kit.py"), "--minutes", str(MINUTES),
+                           "--save", str(out)], cwd=str(REPO), env=env, capture_output=True, text=True,
                           timeout=600, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     with np.load(out) as data:
-        return {k: data[k] for k in data.files}, proc.stdout.strip().splitlines()[-1]
+        return {k: data[k] for k in data.files}, proc.stdout.split()[0]
 
 
 def test_compiled_and_plain_python_kit_give_the_same_outputs(tmp_path: Path) -> None:

@@ -4,7 +4,8 @@
 #  2. installs the pinned requirements (requirements/constraints.txt);
 #  3. builds the interface package msg_defs/ (sampex_att_msgs) with cmake into .venv;
 #  4. installs sampex_att_ros into .venv (console scripts, lib/sampex_att_ros/<node>,
-#     ament index marker), so `ros2 run sampex_att_ros <node>` works where ros2cli exists.
+#     ament index marker), so `ros2 run sampex_att_ros <node>` works where ros2cli exists,
+#     and compiles the attitude kit's numba loops into their caches (tools/warm_kit.py).
 # Each step is skipped when what it depends on has not changed since its last run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -67,6 +68,11 @@ if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
     --no-build-isolation --force-reinstall . > /dev/null
   rm -rf build/lib build/bdist* ./*.egg-info
+  # the attitude kit's numba loops compiled once here and cached beside the code (core/kit/jit.py):
+  # for the installed package and for the source tree the tests import (pytest.ini pythonpath)
+  say "compiling the attitude kit's loops (numba, cached)"
+  "$VENV/bin/python" tools/warm_kit.py > /dev/null
+  PYTHONPATH=$ROOT "$VENV/bin/python" tools/warm_kit.py > /dev/null
   echo "$pkg_sum" > "$STAMPS/package"
 else
   say "sampex_att_ros up to date"
