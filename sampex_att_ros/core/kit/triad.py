@@ -16,12 +16,12 @@ Wahba's problem with weights instead; for noise-free data they agree with TRIAD.
 They are here for comparison (seed 002 section 2: "no significant differences
 were noticed between QUEST and TRIAD").
 
-:func:`triad_rotation` and :func:`triad` solve one sample in plain floats (compilable,
-:mod:`.quat`); the other functions take stacks: body and reference vectors of shape (N, 3)
-(or (3,)), any non-zero length (they are normalised here), and :func:`triad_matrix` and
-:func:`triad_q` are loops over :func:`triad_rotation`.  Rows that are degenerate
-(non-finite or zero vectors, sunline parallel or anti-parallel to the field)
-give NaN rows.  Outputs follow :mod:`sampex_att_ros.core.astro.frames`: attitude
+:func:`triad_rotation` and :func:`triad` solve one sample in plain floats, compiled
+(:func:`.jit.compiled`, :mod:`.quat`); the other functions take stacks: body and reference
+vectors of shape (N, 3) (or (3,)), any non-zero length (they are normalised here), and
+:func:`triad_matrix` and :func:`triad_q` are compiled loops over :func:`triad_rotation`.
+Rows that are degenerate (non-finite or zero vectors, sunline parallel or anti-parallel to
+the field) give NaN rows.  Outputs follow :mod:`sampex_att_ros.core.astro.frames`: attitude
 matrices ``A`` (N, 3, 3) map GEI to body; quaternions are ``q_gei_body`` in ROS
 order (x, y, z, w) with w >= 0.
 """
@@ -29,13 +29,13 @@ order (x, y, z, w) with w >= 0.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.astro.frames import as_vector_stack, attitude_matrix, q_from_attitude_matrix
+from sampex_att_ros.core.kit.jit import compiled
 from sampex_att_ros.core.kit.quat import Mat33, Quat, Vec3, cross, dot, q_from_matrix, unit
 
 __all__ = [
@@ -85,17 +85,21 @@ def sun_b_angle_rad(sun: ArrayLike, b: ArrayLike) -> FloatArray:
     return np.asarray(np.arctan2(sin, cos), dtype=np.float64)
 
 
+@compiled
 def triad_rotation(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> Mat33 | None:
     """TRIAD for one sample: ``R(q) = A^T = [r1 r2 r3] [t1 t2 t3]^T`` (9 floats, row-major,
     body -> GEI), sunline matched exactly, field second (seed 000 section 2).
 
     ``t1 = s_b``, ``t2 = (s_b x b_b)/|s_b x b_b|``, ``t3 = t1 x t2`` of the unit body
     vectors, likewise ``r1, r2, r3`` of the GEI ones.  None when degenerate (a zero or
-    non-finite vector, |s x b| <= 1e-8 in either frame).  Plain floats (compilable).
+    non-finite vector, |s x b| <= 1e-8 in either frame).  Plain floats, compiled.
     """
-    sb, bb, sr, br = unit(sun_body), unit(b_body), unit(sun_gei), unit(b_gei)
-    if sb is None or bb is None or sr is None or br is None:
+    usb, ubb, usr, ubr = unit(sun_body), unit(b_body), unit(sun_gei), unit(b_gei)
+    if usb is None or ubb is None or usr is None or ubr is None:
         return None
+    # unpacked: narrowed from the Optional (numba)
+    (sb0, sb1, sb2), (bb0, bb1, bb2), (sr0, sr1, sr2), (br0, br1, br2) = usb, ubb, usr, ubr
+    sb, bb, sr, br = (sb0, sb1, sb2), (bb0, bb1, bb2), (sr0, sr1, sr2), (br0, br1, br2)
     t2 = cross(sb, bb)
     st = math.sqrt(dot(t2, t2))
     r2 = cross(sr, br)
@@ -119,28 +123,45 @@ def triad_rotation(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> 
     )
 
 
+@compiled
 def triad(sun_body: Vec3, b_body: Vec3, sun_gei: Vec3, b_gei: Vec3) -> Quat | None:
     """TRIAD ``q_gei_body`` (x, y, z, w), w >= 0, of one sample (:func:`triad_rotation`);
-    None when degenerate.  Plain floats (compilable)."""
+    None when degenerate.  Plain floats, compiled."""
     r = triad_rotation(sun_body, b_body, sun_gei, b_gei)
     return None if r is None else q_from_matrix(r)
 
 
-def _per_row(
-    kernel: Callable[[Vec3, Vec3, Vec3, Vec3], tuple[float, ...] | None], width: int,
-    sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike,
-) -> FloatArray:
-    """``kernel`` on each row of the four stacks (broadcast to (N, 3)): (N, width), NaN rows
-    where it returns None."""
-    stacks = _broadcast(*(as_vector_stack(v, name=n) for v, n in (
-        (sun_body, "sun_body"), (b_body, "b_body"), (sun_ref, "sun_ref"), (b_ref, "b_ref"))))
-    out = np.full((stacks[0].shape[0], width), np.nan)
-    for k, (sb, bb, sr, br) in enumerate(zip(*(s.tolist() for s in stacks), strict=True)):
-        res = kernel((sb[0], sb[1], sb[2]), (bb[0], bb[1], bb[2]),
-                     (sr[0], sr[1], sr[2]), (br[0], br[1], br[2]))
-        if res is not None:
-            out[k] = res
-    return out
+@compiled
+def _triad_rows(sb: FloatArray, bb: FloatArray, sr: FloatArray, br: FloatArray, out: FloatArray) -> None:
+    """:func:`triad` (``out`` (N, 4)) or :func:`triad_rotation` (``out`` (N, 9)) on each row of
+    the (N, 3) stacks (each of 1 or N rows, broadcast); rows left as they are (NaN) where
+    degenerate."""
+    n0, n1, n2, n3 = sb.shape[0] - 1, bb.shape[0] - 1, sr.shape[0] - 1, br.shape[0] - 1
+    for k in range(out.shape[0]):
+        i0, i1, i2, i3 = min(k, n0), min(k, n1), min(k, n2), min(k, n3)
+        args = ((sb[i0, 0], sb[i0, 1], sb[i0, 2]), (bb[i1, 0], bb[i1, 1], bb[i1, 2]),
+                (sr[i2, 0], sr[i2, 1], sr[i2, 2]), (br[i3, 0], br[i3, 1], br[i3, 2]))
+        if out.shape[1] == 4:
+            q = triad(*args)
+            if q is not None:
+                x, y, z, w = q  # narrowed from the Optional by unpacking (numba)
+                out[k, 0], out[k, 1], out[k, 2], out[k, 3] = x, y, z, w
+        else:
+            r = triad_rotation(*args)
+            if r is not None:
+                r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
+                out[k, 0], out[k, 1], out[k, 2] = r0, r1, r2
+                out[k, 3], out[k, 4], out[k, 5] = r3, r4, r5
+                out[k, 6], out[k, 7], out[k, 8] = r6, r7, r8
+
+
+def _stacks(sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
+            ) -> tuple[tuple[FloatArray, ...], int]:
+    """The four (N, 3) stacks (contiguous float64; each 1 or N rows) and N."""
+    stacks = tuple(np.ascontiguousarray(as_vector_stack(v, name=n), dtype=np.float64) for v, n in (
+        (sun_body, "sun_body"), (b_body, "b_body"), (sun_ref, "sun_ref"), (b_ref, "b_ref")))
+    _broadcast(*stacks)  # the lengths checked
+    return stacks, max(s.shape[0] for s in stacks)
 
 
 def triad_matrix(
@@ -151,9 +172,11 @@ def triad_matrix(
     ``sun_body``/``b_body``: measured sunline and field in sampex_body (N, 3);
     ``sun_ref``/``b_ref``: modelled sunline and field in GEI (N, 3), any length.  The
     sunline is matched exactly; the field fixes the rotation about it
-    (:func:`triad_rotation` per row).  Degenerate rows are NaN.
+    (:func:`triad_rotation` per row, a compiled loop).  Degenerate rows are NaN.
     """
-    r = _per_row(triad_rotation, 9, sun_body, b_body, sun_ref, b_ref)
+    stacks, n = _stacks(sun_body, b_body, sun_ref, b_ref)
+    r = np.full((n, 9), np.nan)
+    _triad_rows(*stacks, r)
     return np.asarray(np.transpose(r.reshape(-1, 3, 3), (0, 2, 1)), dtype=np.float64)
 
 
@@ -161,8 +184,11 @@ def triad_q(
     *, sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
 ) -> FloatArray:
     """TRIAD as quaternions ``q_gei_body`` (N, 4), (x, y, z, w), w >= 0 (:func:`triad` per
-    row; arguments as :func:`triad_matrix`); NaN rows if degenerate."""
-    return _per_row(triad, 4, sun_body, b_body, sun_ref, b_ref)
+    row, a compiled loop; arguments as :func:`triad_matrix`); NaN rows if degenerate."""
+    stacks, n = _stacks(sun_body, b_body, sun_ref, b_ref)
+    out = np.full((n, 4), np.nan)
+    _triad_rows(*stacks, out)
+    return out
 
 
 def _wahba_terms(
