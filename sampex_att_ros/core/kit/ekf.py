@@ -48,6 +48,9 @@ __all__ = [
     "MU_EARTH_M3PS2",
     "TAM_CAL_BORESIGHT",
     "TAM_CAL_STATES",
+    "UPDATE_APPLIED",
+    "UPDATE_GATED",
+    "UPDATE_NONFINITE",
     "all_finite",
     "apply_correction",
     "body_of",
@@ -55,6 +58,7 @@ __all__ = [
     "fss_angles_model",
     "fss_tangent_model",
     "joseph_update",
+    "kalman_step",
     "propagate_augmented_covariance",
     "propagate_dynamic",
     "propagate_kinematic",
@@ -673,3 +677,35 @@ def all_finite(a: FloatArray) -> bool:
         if not math.isfinite(v):
             return False
     return True
+
+
+#: :func:`kalman_step` outcomes.
+UPDATE_APPLIED, UPDATE_NONFINITE, UPDATE_GATED = 0, 1, 2
+
+
+@compiled
+def kalman_step(
+    p: FloatArray, q: FloatArray, b: FloatArray, cal: FloatArray, y: FloatArray, h: FloatArray,
+    r: FloatArray, update_b: bool, consider_lo: int, consider_hi: int, gate: float,
+) -> tuple[int, float]:
+    """One sequential sensor update (eqs 20-22, 17) of the state, in place: ``(outcome, NIS)``.
+
+    :func:`joseph_update` of innovation ``y`` with ``h``, ``r`` and the consider rows, then,
+    unless its correction, covariance or NIS is non-finite (:data:`UPDATE_NONFINITE`) or the
+    NIS exceeds ``gate`` (:data:`UPDATE_GATED`; ``inf``: no gate), the correction applied
+    (:data:`UPDATE_APPLIED`): ``q`` (4,) and ``b`` (3,) by eq 17 (:func:`apply_correction`),
+    the calibration states ``cal`` (n - 6,) by ``cal += dx[6:]``, and ``p`` (n, n) replaced by
+    P(+).  Nothing is changed otherwise.
+    """
+    dx, p_new, nis = joseph_update(p, y, h, r, update_b, consider_lo, consider_hi)
+    if not (math.isfinite(nis) and all_finite(dx) and all_finite(p_new)):
+        return UPDATE_NONFINITE, nis
+    if nis > gate:
+        return UPDATE_GATED, nis
+    q_new, b_new = apply_correction(q, b, dx)
+    q[:] = q_new
+    b[:] = b_new
+    for i in range(cal.shape[0]):
+        cal[i] += dx[6 + i]
+    p[:, :] = p_new
+    return UPDATE_APPLIED, nis

@@ -156,12 +156,12 @@ def _triad_rows(sb: FloatArray, bb: FloatArray, sr: FloatArray, br: FloatArray, 
 
 
 def _stacks(sun_body: ArrayLike, b_body: ArrayLike, sun_ref: ArrayLike, b_ref: ArrayLike
-            ) -> tuple[tuple[FloatArray, ...], int]:
+            ) -> tuple[tuple[FloatArray, FloatArray, FloatArray, FloatArray], int]:
     """The four (N, 3) stacks (contiguous float64; each 1 or N rows) and N."""
-    stacks = tuple(np.ascontiguousarray(as_vector_stack(v, name=n), dtype=np.float64) for v, n in (
+    sb, bb, sr, br = (np.ascontiguousarray(as_vector_stack(v, name=n), dtype=np.float64) for v, n in (
         (sun_body, "sun_body"), (b_body, "b_body"), (sun_ref, "sun_ref"), (b_ref, "b_ref")))
-    _broadcast(*stacks)  # the lengths checked
-    return stacks, max(s.shape[0] for s in stacks)
+    _broadcast(sb, bb, sr, br)  # the lengths checked
+    return (sb, bb, sr, br), max(sb.shape[0], bb.shape[0], sr.shape[0], br.shape[0])
 
 
 def triad_matrix(

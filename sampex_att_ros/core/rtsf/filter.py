@@ -114,12 +114,14 @@ from sampex_att_ros.core.errors import ConfigError
 from sampex_att_ros.core.kit.ekf import (
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
+    UPDATE_APPLIED,
+    UPDATE_GATED,
+    UPDATE_NONFINITE,
     all_finite,
-    apply_correction,
     discrete_process_noise,
     fss_angles_model,
     fss_tangent_model,
-    joseph_update,
+    kalman_step,
     propagate_augmented_covariance,
     propagate_dynamic,
     propagate_kinematic,
@@ -655,11 +657,8 @@ class RtsfFilter:
         if (not fss_used and self._sun_hold is not None and cfg.eclipse_sun_hold_deg > 0.0
                 and cfg.mode != "tam_only" and ep.model_ok and ep.in_eclipse and ep.sun_gei is not None):
             y, h = fss_tangent_model(self._q, ep.sun_gei, self._sun_hold)
-            dx, p_new, nis = self._kalman(y, h, self._r_hold, update_b, after_grace,
-                                          learn=False)
-            if _finite_update(dx, p_new, nis) and not (after_grace and nis > self._gate[2]):
-                self._correct(dx)
-                self._p = p_new
+            outcome, _ = self._kalman(y, h, self._r_hold, update_b, after_grace, self._gate[2], learn=False)
+            if outcome == UPDATE_APPLIED:
                 c["updates_sun_hold"] += 1.0
                 b_updated = b_updated or update_b
             else:
@@ -694,43 +693,36 @@ class RtsfFilter:
 
     def _update(self, sensor: str, y: FloatArray, h: FloatArray, r: FloatArray, gate: float,
                 update_b: bool, after_grace: bool) -> float | None:
-        """The ``sensor`` ("fss", "tam") update of innovation ``y`` with :meth:`_kalman`, applied
+        """The ``sensor`` ("fss", "tam") update of innovation ``y`` (:meth:`_kalman`), applied
         unless non-finite or (after the grace time) its NIS is above ``gate``: its NIS, or None
         when not applied (each outcome counted)."""
         c = self._c
-        dx, p_new, nis = self._kalman(y, h, r, update_b, after_grace)
-        if not _finite_update(dx, p_new, nis):
+        outcome, nis = self._kalman(y, h, r, update_b, after_grace, gate)
+        if outcome == UPDATE_NONFINITE:
             c["update_nonfinite"] += 1.0
             return None
-        if after_grace and nis > gate:
+        if outcome == UPDATE_GATED:
             c[f"gated_{sensor}"] += 1.0
             return None
-        self._correct(dx)
-        self._p = p_new
         c[f"updates_{sensor}"] += 1.0
         c[f"nis_{sensor}_sum"] += nis
         return nis
 
     def _kalman(self, y: FloatArray, h: FloatArray, r: FloatArray, update_b: bool, after_grace: bool,
-                learn: bool = True) -> tuple[FloatArray, FloatArray, float]:
-        """``kit.ekf.joseph_update`` on the whole state (module doc, TAM calibration): within
-        grace_s of an initialisation the calibration states are left out (their columns of H
-        zero, their gain zero: a converging filter's large residuals are attitude and rate,
-        not calibration); without ``learn`` they are all consider states (their uncertainty
-        in S, their gain zero), as m_y always is."""
-        if not self._cal:
-            return joseph_update(self._p, y, h, r, update_b, *_NO_CONSIDER)
-        if after_grace and learn:
-            return joseph_update(self._p, y, h, r, update_b, *self._consider)
-        if not after_grace:
-            h = np.ascontiguousarray(h[:, :6])  # the calibration columns left out (zero)
-        return joseph_update(self._p, y, h, r, update_b, *self._cal_consider)
-
-    def _correct(self, dx: FloatArray) -> None:
-        """Eq 17 on (q, b) and ``cal(+) = cal(-) + dx_cal`` on the TAM calibration states."""
-        self._q, self._b = apply_correction(self._q, self._b, dx)
+                gate: float, learn: bool = True) -> tuple[int, float]:
+        """``kit.ekf.kalman_step`` on the whole state, in place (``gate`` applies after the grace
+        time): its outcome and NIS.  TAM calibration (module doc): within grace_s of an
+        initialisation the calibration states are left out (their columns of H zero, their
+        gain zero: a converging filter's large residuals are attitude and rate, not
+        calibration); without ``learn`` they are all consider states (their uncertainty in S,
+        their gain zero), as m_y always is."""
+        lo, hi = _NO_CONSIDER
         if self._cal:
-            self._e = self._e + dx[6:]
+            lo, hi = self._consider if after_grace and learn else self._cal_consider
+            if not after_grace:
+                h = np.ascontiguousarray(h[:, :6])  # the calibration columns left out (zero)
+        return kalman_step(self._p, self._q, self._b, self._e, y, h, r, update_b, lo, hi,
+                           gate if after_grace else math.inf)
 
     def _adapt_q(self, nis_sum: float, dof: int, after_grace: bool) -> None:
         """Scale of Q for the next propagation (module doc, adaptive Q): NIS per dof when it
@@ -774,11 +766,6 @@ class RtsfFilter:
             nis=np.array([r[6] for r in rows]), nis_dof=np.array([r[7] for r in rows], dtype=np.int64),
             mode=np.array([r[8] for r in rows], dtype=np.uint8))
         return {OUTPUTS[0]: rec, OUTPUTS[1]: rec}
-
-
-def _finite_update(dx: FloatArray, p_new: FloatArray, nis: float) -> bool:
-    """An update whose correction, covariance and NIS are all finite (else it is rejected)."""
-    return math.isfinite(nis) and all_finite(dx) and all_finite(p_new)
 
 
 def _angle_between(a: FloatArray, b: FloatArray) -> float:
