@@ -59,6 +59,7 @@ from sampex_att_ros.core.acs.config import (
 )
 from sampex_att_ros.core.arrays import BoolArray, FloatArray
 from sampex_att_ros.core.errors import CoreError
+from sampex_att_ros.core.kit.as_rule import as_set_rule
 from sampex_att_ros.core.kit.triad import sun_b_angle_rad, triad_q
 from sampex_att_ros.core.streams.ps_interp import increasing_mask
 from sampex_att_ros.core.streams.records import AsSets, Shapes, _Stream
@@ -72,6 +73,8 @@ __all__ = [
 
 #: Reasons that are coast mode proper (seed 000 section 4), as opposed to missing data.
 SUN_B_REASONS = (REASON_SUN_B_SUNLIT, REASON_SUN_B_ECLIPSE)
+#: The last AS set's quaternion before the first one (kit.as_rule: NaN, none).
+_NO_AS_SET = (np.nan, np.nan, np.nan, np.nan)
 
 
 @dataclass(frozen=True)
@@ -317,7 +320,8 @@ class AcsProcessor:
         ``coast_sunlit_deg`` + 10 deg or above 180 minus that): near co-alignment the
         TRIAD noise (~1/sin(sun-B)) would fake a rate.  The state is the last decisive
         rate's verdict, a forward fill, so any chunking gives the same states.  The AS
-        rule depends on the last AS set, so it is sequential.
+        rule depends on the last AS set, so it is sequential
+        (:func:`~sampex_att_ros.core.kit.as_rule.as_set_rule`).
         """
         cfg = self.config
         kept_sol = ~coast[kept_idx]
@@ -356,62 +360,22 @@ class AcsProcessor:
         k_pos = np.where(kept_sol, np.cumsum(kept_sol) - 1, -1)
         k_last = np.maximum.accumulate(k_pos) if k_pos.size else k_pos
         spin[kept_idx] = np.where(k_last >= 0, state[np.maximum(k_last, 0)] if m else False, self._spin)
-        # -- AS rule: from each AS set, the next one is the first later solution that
-        # meets the rule, searched in growing windows (measured: ~10x a plain loop).
-        cos_half = math.cos(0.5 * math.radians(cfg.as_threshold_deg))
-        interval = cfg.spin_interval_s
-        ts_sol = t[sol]
-        qs_sol = q[sol]
+        # -- AS rule: sequential over the solutions (a compiled loop, kit.as_rule)
         dt_sol = np.where(np.isfinite(dt_kept[kept_sol]), dt_kept[kept_sol], 0.0)
-        # The decision at solution k when solution k-1 was the last AS set depends only
-        # on k and k-1, so runs of "fires again at the next solution" (nonspin rule at
-        # > 1 deg per sample, spin rule at sparse sampling) are taken in bulk; the same
-        # arithmetic as the search below, so the decisions are bit-identical.
-        again = np.zeros(m, dtype=bool)
-        if m > 1:
-            c, p = qs_sol[1:], qs_sol[:-1]
-            d_adj = np.abs(c[:, 0] * p[:, 0] + c[:, 1] * p[:, 1] + c[:, 2] * p[:, 2] + c[:, 3] * p[:, 3])
-            again[1:] = np.where(state[1:], (ts_sol[1:] - ts_sol[:-1]) + dt_sol[1:] > interval,
-                                 d_adj <= cos_half)
-        stop_at = np.where(again, m, np.arange(m))
-        run_end = np.minimum.accumulate(stop_at[::-1])[::-1] if m else stop_at  # first j >= k not again
-        last_as = self._last_as
-        fired: list[int] = []
-        k = 0
-        if last_as is None and m:
-            fired.append(0)
-            last_as = (float(ts_sol[0]), tuple(qs_sol[0].tolist()))
-            k = 1
-        window = 32
-        while last_as is not None and k < m:
-            if fired and fired[-1] == k - 1 and again[k]:
-                j = int(run_end[k])
-                fired.extend(range(k, j))
-                last_as = (float(ts_sol[j - 1]), tuple(qs_sol[j - 1].tolist()))
-                k = j
-                continue
-            stop = min(m, k + window)
-            a0, a1, a2, a3 = last_as[1]
-            c = qs_sol[k:stop]
-            # element-wise (not BLAS) so that any chunking gives bit-identical decisions
-            d = np.abs(c[:, 0] * a0 + c[:, 1] * a1 + c[:, 2] * a2 + c[:, 3] * a3)
-            cond = np.where(state[k:stop], (ts_sol[k:stop] - last_as[0]) + dt_sol[k:stop] > interval,
-                            d <= cos_half)  # rotation angle 2 acos|d| >= threshold
-            hit = int(np.argmax(cond))
-            if not cond[hit]:
-                k = stop
-                window = min(4 * window, 4096)
-                continue
-            k += hit
-            fired.append(k)
-            last_as = (float(ts_sol[k]), tuple(qs_sol[k].tolist()))
-            k += 1
-            window = max(32, 2 * (hit + 1))
+        ts_sol = np.ascontiguousarray(t[sol])
+        qs_sol = np.ascontiguousarray(q[sol])
+        fired = np.zeros(m, dtype=bool)
+        prev = self._last_as
+        last_fired = as_set_rule(ts_sol, qs_sol, dt_sol, np.ascontiguousarray(state, dtype=bool),
+                           math.cos(0.5 * math.radians(cfg.as_threshold_deg)), cfg.spin_interval_s,
+                           prev[0] if prev is not None else math.nan,
+                           np.asarray(prev[1] if prev is not None else _NO_AS_SET, dtype=np.float64), fired)
         emit[sol[fired]] = True
+        if last_fired >= 0:
+            self._last_as = (float(ts_sol[last_fired]), tuple(qs_sol[last_fired].tolist()))
         if m:
             self._spin = bool(state[-1])
             self._prev_sol = (float(ts_sol[-1]), tuple(qs_sol[-1].tolist()), bool(near_gate[-1]))
-        self._last_as = last_as
 
 
 def _stack(v: ArrayLike, n: int, name: str) -> FloatArray:
