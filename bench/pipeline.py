@@ -12,10 +12,16 @@ then ``--runs`` times each:
   peak resident memory, all from the lines each node logs at exit;
 * ``process``: the same estimators without ROS, in this process
   (:func:`sampex_att_ros.pipeline.process.process_bag`): seconds for reading the source,
-  for each estimator, and for writing the bag.
+  for each estimator (the RTSF's row is the RTSF alone in batch), and for writing the bag;
+* limits, beside the figures they bound: rosbags reading and deserialising every message
+  of the same bag (what the player and ``process``'s read step cannot beat while they
+  decode with it), and one compiled EKF step of the RTSF (core.kit.ekf: a propagation of
+  state and P over 5 s, a TAM update with the 18-state Joseph form), times the day's
+  epochs: the arithmetic floor of the RTSF's day.
 
-Medians over the runs (the machine is shared and noisy).  Targets: bench/targets.py (the
-graph's day, nothing lost, ``process``'s day, an estimator node's CPU per input message).
+Medians over the runs (the machine is shared and noisy), each beside the machine reference
+(bench/machine.py).  Targets: bench/targets.py (the graph's day, nothing lost,
+``process``'s day, the RTSF's day, an estimator node's CPU per input message).
 
 Run: python bench/pipeline.py [--scenario orr_nominal] [--hours 24] [--runs 3]
 Writes bench/results/pipeline.json and bench/results/pipeline.md.
@@ -36,6 +42,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -44,6 +51,18 @@ sys.path[:0] = [str(REPO)]
 from machine import reference_ns_per_iteration  # noqa: E402
 from targets import column  # noqa: E402
 
+from sampex_att_ros.core.kit.ekf import (  # noqa: E402
+    TAM_CAL_BORESIGHT,
+    TAM_CAL_STATES,
+    discrete_process_noise,
+    kalman_step,
+    propagate_augmented_covariance,
+    propagate_dynamic,
+    tam_calibrated_model,
+    transition_matrix,
+)
+from sampex_att_ros.core.rtsf.config import RtsfConfig  # noqa: E402
+from sampex_att_ros.io.bags import open_bag_reader  # noqa: E402
 from sampex_att_ros.io.registry import load_all  # noqa: E402
 from sampex_att_ros.io.sources import open_source  # noqa: E402
 from sampex_att_ros.io.streams import stream  # noqa: E402
@@ -105,6 +124,54 @@ def process_once(bag: Path, work: Path) -> dict[str, float]:
     return seconds
 
 
+def rosbags_read_once(bag: Path) -> tuple[float, int]:
+    """Seconds to read and deserialise every message of ``bag`` with rosbags, and the count."""
+    path = next(bag.glob("*.mcap"), bag)
+    t0 = time.perf_counter()
+    n = 0
+    with open_bag_reader(path) as reader:
+        for m in reader.messages():
+            reader.deserialize(m)
+            n += 1
+    return time.perf_counter() - t0, n
+
+
+def ekf_step_us(n: int = 3000) -> tuple[float, float]:
+    """Microseconds per compiled propagation (state + P over 5 s) and per compiled TAM update
+    (model + Joseph form + eq 17, kit.ekf.kalman_step) of the default 18-state RTSF."""
+    rng = np.random.default_rng(9)
+    cfg = RtsfConfig()
+    inertia = np.diag(np.asarray(cfg.inertia_diag_kgm2, dtype=np.float64))
+    inv = np.asarray(np.linalg.inv(inertia), dtype=np.float64)
+    q = np.array([0.1, 0.2, 0.3, 0.927])
+    q /= np.linalg.norm(q)
+    lb = inertia @ np.array([0.0, 0.00105, 0.0]) + np.array([0, 0.9, 0])
+    b0 = rng.normal(size=3) * 3e-5
+    r0 = np.array([7e6, 0.0, 0.0])
+    n_state = 6 + TAM_CAL_STATES
+    p = np.eye(n_state) * 1e-4
+    q_c = np.full(TAM_CAL_STATES, 1e-12)
+    w_b = np.array([0.0, 0.00105, 0.0])
+    zero3 = np.zeros(3)
+    for warm in (True, False):  # the first pass loads the compiled code
+        t0 = time.perf_counter()
+        for _ in range(10 if warm else n):
+            propagate_dynamic(q, lb, 5.0, inertia, inv, zero3, zero3, np.ones(3), b0, b0, r0, r0, True, True,
+                              5.0)
+            phi = transition_matrix(w_b, 5.0, 5.0)
+            propagate_augmented_covariance(p, phi, discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8),
+                                           q_c)
+        us_prop = (time.perf_counter() - t0) / n * 1e6
+        t0 = time.perf_counter()
+        for _ in range(10 if warm else n):
+            pk, qk, bk, ck = p.copy(), q.copy(), zero3.copy(), np.zeros(TAM_CAL_STATES)
+            v, hm = tam_calibrated_model(qk, b0, ck)
+            kalman_step(pk, qk, bk, ck, b0 - v + 1e-8, hm, np.eye(3) * 9e-14, True, 6 + TAM_CAL_BORESIGHT,
+                        7 + TAM_CAL_BORESIGHT, np.inf)
+        us_upd = (time.perf_counter() - t0) / n * 1e6
+    return us_prop, us_upd
+
+
 def _med(values: list[float]) -> float:
     return float(statistics.median(values))
 
@@ -127,6 +194,8 @@ def main() -> None:
         ref_before = reference_ns_per_iteration()
         graphs = [graph_once(bag, work, span_s) for _ in range(args.runs)]
         processes = [process_once(bag, work) for _ in range(args.runs)]
+        reads = [rosbags_read_once(bag) for _ in range(args.runs)]
+        steps_us = [ekf_step_us() for _ in range(args.runs)]
         ref_after = reference_ns_per_iteration()
     names = list(graphs[0]["nodes"])
     node_rows = [{
@@ -144,6 +213,13 @@ def main() -> None:
     graph = {"wall_s": _med([g["wall_s"] for g in graphs]),
              "wall_s_runs": [round(g["wall_s"], 1) for g in graphs],
              "rtf": _med([g["rtf"] for g in graphs]), "lost_max": max(g["lost"] for g in graphs)}
+    epochs = round(span_s / RtsfConfig().telemetry_period_s)
+    us_prop, us_upd = _med([x[0] for x in steps_us]), _med([x[1] for x in steps_us])
+    read_s = _med([r[0] for r in reads])
+    limits = {"rosbags_read_deserialise_s": read_s, "rosbags_messages": reads[0][1],
+              "rosbags_msgs_per_s": reads[0][1] / read_s,
+              "ekf_propagation_us": us_prop, "ekf_tam_update_us": us_upd, "rtsf_epochs": epochs,
+              "rtsf_arithmetic_floor_s": epochs * (us_prop + 2.0 * us_upd) * 1e-6}
     load = os.getloadavg()[0]
     meta = {"scenario": args.scenario, "hours": args.hours, "runs": args.runs, "input_messages": n_in,
             "bag_span_s": span_s, "python": platform.python_version(), "machine": platform.machine(),
@@ -151,7 +227,8 @@ def main() -> None:
             "machine_reference_ns": [round(ref_before, 1), round(ref_after, 1)]}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "pipeline.json").write_text(json.dumps(
-        {"meta": meta, "graph": graph, "nodes": node_rows, "process": process_rows}, indent=2) + "\n")
+        {"meta": meta, "graph": graph, "nodes": node_rows, "process": process_rows, "limits": limits},
+        indent=2) + "\n")
     total_row = next(r for r in process_rows if r["step"] == "total")
     total = total_row["seconds"]
     md = [f"{args.hours:g} h of `{args.scenario}` ({n_in} input messages), median of {args.runs} runs on "
@@ -172,9 +249,20 @@ def main() -> None:
            f"{r['us_per_message']:.0f} | "
            + ("" if r["work_us_per_message"] is None else f"{r['work_us_per_message']:.0f}")
            + f" | {r['peak_mib']:.0f} |" for r in node_rows]
-    md += ["", "| `process` step | seconds (median; runs) |", "|---|---|"]
-    md += [f"| {r['step']} | {r['seconds']:.2f} ({', '.join(map(str, r['seconds_runs']))}) |"
+    md += ["", "| `process` step | seconds (median; runs) | target |", "|---|---|---|"]
+    md += [f"| {r['step']} | {r['seconds']:.2f} ({', '.join(map(str, r['seconds_runs']))}) | "
+           + (column("rtsf_day", "rtsf_day_fast") if r["step"] == "rtsf" else "") + " |"
            for r in process_rows]
+    md += ["", "| limit | figure | bounds |", "|---|---|---|",
+           f"| rosbags reading and deserialising every message of the same bag | {read_s:.2f} s "
+           f"({limits['rosbags_msgs_per_s']:.0f} msg/s) | the player's and `process`'s read step while they "
+           "decode with rosbags |",
+           f"| one compiled RTSF propagation (state + P, 5 s, 18 states) | {us_prop:.1f} us | the RTSF's "
+           "time per epoch |",
+           f"| one compiled TAM update (model, Joseph form, eq 17; 18 states) | {us_upd:.1f} us | the RTSF's "
+           "time per update (two per epoch) |",
+           f"| the RTSF's arithmetic for the day ({epochs} epochs: a propagation and two updates each) | "
+           f"{limits['rtsf_arithmetic_floor_s']:.2f} s | the RTSF alone in batch (`process` step rtsf) |"]
     md += ["", "Process CPU is a node's whole process at exit (every thread: start-up imports, the executor, "
            "the DDS threads); own work is the thread CPU of an estimator's callbacks (receive, convert, "
            "estimate, publish, ack); peak memory is the process's maximum resident set. On 2 cores the five "

@@ -28,8 +28,8 @@ before the update (section 4); NEES = alpha^T P_aa^-1 alpha with alpha the true
 body-axis error; NIS per sensor = its normalised innovation squared per degree of
 freedom (counters nis_*_sum / updates).
 
-Writes bench/results/rtsf_paper.json and .md (one table).  Speed figures depend on
-the machine's load; the table prints the load average beside them.
+Writes bench/results/rtsf_paper.json and .md (one table).  The RTSF's speed (a day in
+batch, one compiled step) is measured by the speed bench, bench/pipeline.py.
 """
 
 from __future__ import annotations
@@ -44,21 +44,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from machine import reference_ns_per_iteration
 from targets import column
 
 from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.core.acs.stream import acs_from_streams
-from sampex_att_ros.core.kit.ekf import (
-    TAM_CAL_BORESIGHT,
-    TAM_CAL_STATES,
-    discrete_process_noise,
-    joseph_update,
-    propagate_augmented_covariance,
-    propagate_dynamic,
-    tam_calibrated_model,
-    transition_matrix,
-)
 from sampex_att_ros.core.rtsf import RtsfConfig
 from sampex_att_ros.core.rtsf.da import da_solutions
 from sampex_att_ros.core.rtsf.filter import RTSF, RtsfFilter
@@ -358,11 +347,7 @@ def main() -> None:
     # ------------------------------------------------------------ PASS53: nominal day
     orr = simulate(load_scenario("orr_nominal"), hours=hours_orr)
     s53 = streams_of(orr)
-    ref_before = reference_ns_per_iteration()
-    r53, c53, el = run(s53)
-    # the batch speed: median of three runs of the same day (this run and two more)
-    el = float(np.median([el] + [run(s53)[2] for _ in range(0 if args.quick else 2)]))
-    days = (orr.t_end_s - orr.t_start_s) / 86400.0
+    r53, c53, _ = run(s53)
     _, ax53 = errors_deg(orr, r53)
     nees = nees_of(ax53, r53)
     lo, hi = 0.2158, 9.348  # chi-square 3 dof, 2.5 % and 97.5 %
@@ -393,11 +378,6 @@ def main() -> None:
         c53["nis_fss_sum"] / max(2 * c53["updates_fss"], 1))
     row("NIS", "TAM NIS per dof (mean; 1 = consistent)", "-",
         c53["nis_tam_sum"] / max(3 * c53["updates_tam"], 1))
-    row("Speed", f"batch: seconds per simulated day (load {load:.1f} on 2 cores)", "real time", el / days,
-        ("rtsf_day", "rtsf_day_fast"),
-        "median of 3 runs of the nominal day; the machine reference row below scales it")
-    n_in = sum(len(v) for v in s53.values())
-    row("Speed", "core throughput, input samples per second (batch = node delivery)", "-", n_in / el)
     triad_vs_rtsf("orr_nominal", orr, r53)
 
     # Figure 6: MTA scale error (telemetered dipole x 1.3), PASS53-like
@@ -461,40 +441,6 @@ def main() -> None:
         f"{np.median(margins):.3g} deg (min {np.min(margins):.3g}); TamParams.with_drawn_calibration")
     row("TAM draws", f"coalignment 6 h, {n_inst} drawn TAMs: RTSF peak |pitch error| (deg), worst", "-",
         float(np.nanmax(peaks)), ("rtsf_coalignment_drawn",), f"each: {', '.join(f'{x:.2f}' for x in peaks)}")
-
-    # ------------------------------------------------------------ speed of the steps
-    rng = np.random.default_rng(9)
-    inertia = f_da._inertia
-    inv = np.asarray(np.linalg.inv(inertia), dtype=np.float64)
-    q = np.array([0.1, 0.2, 0.3, 0.927])
-    q /= np.linalg.norm(q)
-    lb = inertia @ np.array([0.0, 0.00105, 0.0]) + np.array([0, 0.9, 0])
-    b0 = rng.normal(size=3) * 3e-5
-    r0 = np.array([7e6, 0.0, 0.0])
-    n = 3000
-    n_state = 6 + TAM_CAL_STATES  # the default filter: (alpha, Delta b) and the TAM calibration
-    p = np.eye(n_state) * 1e-4
-    cal = np.zeros(TAM_CAL_STATES)
-    q_c = np.full(TAM_CAL_STATES, 1e-12)
-    t0 = time.perf_counter()
-    for _ in range(n):
-        propagate_dynamic(q, lb, 5.0, inertia, inv, lb * 0, lb * 0, np.ones(3), b0, b0, r0, r0, True, True,
-                          5.0)
-        w_b = np.array([0.0, 0.00105, 0.0])
-        phi = transition_matrix(w_b, 5.0, 5.0)
-        propagate_augmented_covariance(p, phi, discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8), q_c)
-    us_prop = (time.perf_counter() - t0) / n * 1e6
-    t0 = time.perf_counter()
-    for _ in range(n):
-        v, hm = tam_calibrated_model(q, b0, cal)
-        joseph_update(p, b0 - v, hm, np.eye(3) * 9e-14, True, 6 + TAM_CAL_BORESIGHT, 7 + TAM_CAL_BORESIGHT)
-    us_upd = (time.perf_counter() - t0) / n * 1e6
-    row("Speed", f"microseconds per propagation (state + P, 5 s) (load {load:.1f})", "-", us_prop, (),
-        f"{n_state} states")
-    row("Speed", "microseconds per TAM update (model + Joseph)", "-", us_upd, (), f"{n_state} states")
-    row("Speed", "machine reference: ns per iteration of a plain Python float loop, before the "
-        "batch runs / at the end", "-", f"{ref_before:.0f} / {reference_ns_per_iteration():.0f}", (),
-        "bench/machine.py: the speed rows scale with it")
 
     OUT.mkdir(exist_ok=True)
     (OUT / "rtsf_paper.json").write_text(json.dumps({"rows": ROWS, "load_average": load,

@@ -157,10 +157,8 @@ TARGETS: dict[str, Target] = {t.key: t for t in (
     Target("rtsf_nees", "rtsf_paper",
            _RTSF_ROW.format("attitude NEES: fraction inside the 95 % bounds*"), ">=", 0.95, "", "issue 9",
            "orr_nominal: fraction of the attitude NEES inside its 95 % chi-square bounds (3 dof)"),
-    Target("rtsf_day", "rtsf_paper", _RTSF_ROW.format("batch: seconds per simulated day*"), "<", 5.0, "s",
-           "issue 9", _RTSF_DAY),
-    Target("rtsf_day_fast", "rtsf_paper", _RTSF_ROW.format("batch: seconds per simulated day*"), "<", 0.5,
-           "s", "issue 20", _RTSF_DAY),
+    Target("rtsf_day", "pipeline", "process[step=rtsf].seconds", "<", 5.0, "s", "issue 9", _RTSF_DAY),
+    Target("rtsf_day_fast", "pipeline", "process[step=rtsf].seconds", "<", 0.5, "s", "issue 20", _RTSF_DAY),
     Target("rtsf_wheel_sign", "rtsf_paper", _WHEEL.format(0), "opposite sign to",
            Ref(_WHEEL.format(1), "the true w_y change's"), "deg/s", "issue 9, seed 002 eq 6-8",
            "Figure 3: fed a constant wheel speed, the extra sum of b_y (against the true w_y change "
