@@ -188,9 +188,10 @@ TARGETS: dict[str, Target] = {t.key: t for t in (
            "player -> recorder at rate 0, messages per second, median of 3 runs"),
     Target("replay_lossless", "replay_throughput", "lossless", "==", True, "", "DESIGN section 6, issue 20",
            "player -> recorder at rate 0: every run (and the window sweep) recorded every message"),
-    # ------------------------------------------------------------ no bench measures these yet
-    Target("make_test", None, None, "<", 300.0, "s", "issue 20", "`make test` on 2 cores"),
-    Target("make_demo", None, None, "<", 120.0, "s", "issue 20",
+    # ------------------------------------------------------------ the README's commands (make_targets.py)
+    Target("make_test", "make_targets", "make_test.wall_s", "<", 300.0, "s", "issue 20",
+           "`make test` on 2 cores, set-up done"),
+    Target("make_demo", "make_targets", "make_demo_fresh_clone.wall_s", "<", 120.0, "s", "issue 20",
            "`make demo` on a fresh clone, set-up included"),
 )}
 
