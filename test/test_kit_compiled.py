@@ -1,7 +1,7 @@
 """The attitude kit's compiled loops and the same source run as plain Python
 (``NUMBA_DISABLE_JIT=1``) give the same outputs: every estimator of the registry over the
 first 20 minutes of the shipped bag (tools/warm_kit.py), in two processes, every output
-array compared.
+array compared; and the kit's own tests run as plain Python.
 
 Equal to 1e-9 of each field's largest value (issue 20: "equal to 1e-9 where only the
 arithmetic's home changed"); the compiled code keeps IEEE arithmetic in source order (no
@@ -52,3 +52,14 @@ def test_compiled_and_plain_python_kit_give_the_same_outputs(tmp_path: Path) -> 
             np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9 * scale, equal_nan=True, err_msg=name)
         else:
             assert np.array_equal(a, b), name
+
+
+def test_the_kit_tests_pass_as_plain_python_too() -> None:
+    """The kit's own tests (each function against its textbook formula or scipy) under
+    NUMBA_DISABLE_JIT=1: the source is correct Python, not only correct numba."""
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(REPO))
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
+                           "test/test_kit.py", "test/test_rtsf_model.py", "test/test_triad.py"],
+                          cwd=str(REPO), env=env, capture_output=True, text=True, timeout=600, check=False)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    assert " passed" in proc.stdout and "skipped" not in proc.stdout
