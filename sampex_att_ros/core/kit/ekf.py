@@ -62,6 +62,7 @@ __all__ = [
     "propagate_augmented_covariance",
     "propagate_dynamic",
     "propagate_kinematic",
+    "propagate_state",
     "tam_calibrated_model",
     "tam_model",
     "transition_matrix",
@@ -419,6 +420,42 @@ def propagate_augmented_covariance(
             out[i, j] = p[i, j]
         out[i, i] += q_c[i - 6]
     return out
+
+
+@compiled
+def propagate_state(
+    q: FloatArray, w: FloatArray, b: FloatArray, p: FloatArray, l_body_Nms: FloatArray, dt_s: float,
+    tau_s: float, q_density: FloatArray, q_c_per_s: FloatArray, dynamic: bool, inertia_kgm2: FloatArray,
+    inertia_inv: FloatArray, h0_body_Nms: FloatArray, h1_body_Nms: FloatArray, dipole_body_Am2: FloatArray,
+    b0_gei_T: FloatArray, b1_gei_T: FloatArray, r0_gei_m: FloatArray, r1_gei_m: FloatArray, magnetic: bool,
+    gravity_gradient: bool, max_step_s: float,
+) -> None:
+    """The filter's propagation over ``dt_s`` (seed 002 section 3, step 1), in place.
+
+    ``q`` (4,): q(+) -> q(-), by eqs 1 and 4 (:func:`propagate_dynamic` from the body
+    momentum ``l_body_Nms`` = L(+) = I omega(+) + h0, eq 5) when ``dynamic``, else by eq 1 at
+    the constant rate (:func:`propagate_kinematic`); ``w`` (3,): omega(+) -> omega(-)
+    (``I^-1 (L(-) - h1)``, or unchanged); ``p`` (n, n): ``Phi P Phi^T + Q_d`` by blocks
+    (:func:`propagate_augmented_covariance`) with Phi and Q_d of eqs 18-19 at omega(+) and
+    the density ``q_density`` (6,), the calibration states' random walk ``q_c_per_s * dt``
+    ((n - 6,), variance per second); ``b`` (3,): ``b exp(-dt/tau)`` (eq 10 without noise).
+    The other arguments are :func:`propagate_dynamic`'s.
+    """
+    w_plus = w.copy()
+    if dynamic:
+        q1, _, w1 = propagate_dynamic(q, l_body_Nms, dt_s, inertia_kgm2, inertia_inv, h0_body_Nms,
+                                      h1_body_Nms, dipole_body_Am2, b0_gei_T, b1_gei_T, r0_gei_m, r1_gei_m,
+                                      magnetic, gravity_gradient, max_step_s)
+    else:
+        q1, w1 = propagate_kinematic(q, w_plus, dt_s), w_plus
+    phi = transition_matrix(w_plus, dt_s, tau_s)
+    q_d = discrete_process_noise(w_plus, dt_s, tau_s, q_density)
+    p[:, :] = propagate_augmented_covariance(p, phi, q_d, q_c_per_s * dt_s)
+    q[:] = q1
+    w[:] = w1
+    e = math.exp(-dt_s / tau_s)
+    for i in range(3):
+        b[i] = b[i] * e
 
 
 # --------------------------------------------------------------------------- measurements

@@ -118,16 +118,13 @@ from sampex_att_ros.core.kit.ekf import (
     UPDATE_GATED,
     UPDATE_NONFINITE,
     all_finite,
-    discrete_process_noise,
     fss_angles_model,
     fss_tangent_model,
     kalman_step,
-    propagate_augmented_covariance,
-    propagate_dynamic,
     propagate_kinematic,
+    propagate_state,
     tam_calibrated_model,
     tam_model,
-    transition_matrix,
 )
 from sampex_att_ros.core.kit.quat import vec3
 from sampex_att_ros.core.kit.triad import triad
@@ -438,7 +435,7 @@ class RtsfFilter:
         self._c["initialisations"] += 1.0
         self._q = q / np.linalg.norm(q)
         self._b = np.zeros(3)
-        self._w_plus = np.asarray(w, dtype=np.float64)
+        self._w_plus = np.array(w, dtype=np.float64)  # its own: propagated in place
         # the TAM calibration outlives an attitude solution: its estimate and covariance are
         # kept, unless a numerical fault left them non-finite (then the prior again)
         p_cal = self._p[6:, 6:].copy()
@@ -555,16 +552,15 @@ class RtsfFilter:
         self._try_initialise()
 
     def _propagate(self, ep: _Epoch, dt: float) -> None:
+        """Step 1 of the module doc, ``kit.ekf.propagate_state`` in place on (q, omega, b, P)."""
         cfg = self.config
         h1 = ep.h_body_Nms if ep.h_body_Nms is not None else self._h_prev
         prev = self._prev_epoch
         l_plus = self._inertia @ self._w_plus + self._h_prev
-        if cfg.mode == "kinematic":
-            self._q = propagate_kinematic(self._q, self._w_plus, dt)
-            w_minus = self._w_plus
-        else:
-            b0 = b1 = r0 = r1 = _ZERO3
-            mag = gg = False
+        dynamic = cfg.mode != "kinematic"
+        b0 = b1 = r0 = r1 = mu = _ZERO3
+        mag = gg = False
+        if dynamic:
             if prev is not None and prev.model_ok and ep.model_ok and prev.b_gei_T is not None \
                     and ep.b_gei_T is not None:
                 b0, b1, mag = prev.b_gei_T, ep.b_gei_T, True
@@ -574,15 +570,11 @@ class RtsfFilter:
                 self._c["no_model_propagation"] += 1.0
             m = prev.dipole_body_Am2 if prev is not None else None
             mu = cfg.mta_scale * (m if m is not None else _ZERO3)
-            self._q, _, w_minus = propagate_dynamic(
-                self._q, l_plus, dt, self._inertia, self._inertia_inv, self._h_prev, h1, mu, b0, b1, r0, r1,
-                mag, gg, cfg.max_step_s)
-        phi = transition_matrix(self._w_plus, dt, cfg.tau_s)
         qc = self._process_density(l_plus) * self._q_scale  # adaptive Q (module doc)
-        q_d = discrete_process_noise(self._w_plus, dt, cfg.tau_s, qc)
-        self._p = propagate_augmented_covariance(self._p, phi, q_d, self._cal_rw * dt)
-        self._b = self._b * math.exp(-dt / cfg.tau_s)
-        self._w_plus = w_minus  # omega(-) until eq 8 is applied after the updates
+        # omega(+) -> omega(-) until eq 8 is applied after the updates
+        propagate_state(self._q, self._w_plus, self._b, self._p, l_plus, dt, cfg.tau_s, qc, self._cal_rw,
+                        dynamic, self._inertia, self._inertia_inv, self._h_prev, h1, mu, b0, b1, r0, r1, mag,
+                        gg, cfg.max_step_s)
         self._h_prev = h1
 
     def _process_density(self, l_body_Nms: FloatArray) -> FloatArray:
