@@ -7,6 +7,11 @@
 # Keyed /**/recorder: it applies to the node in any namespace (launch namespace:=, -r __ns:=).
 /**/recorder:
   ros__parameters:
+    executor: events                # rclpy executor spinning the node: 'events'
+                                    #   (rclpy.experimental.EventsExecutor, the lower CPU per message:
+                                    #   bench/replay_throughput.py, bench/pipeline.py) or
+                                    #   'single_threaded' (SingleThreadedExecutor, the fallback); one
+                                    #   of events, single_threaded
     # output: VALUE                 # (required) bag to create (a new path; an existing one is
                                     #   refused)
     storage: mcap                   # storage of the bag; one of mcap, sqlite3

@@ -1,4 +1,5 @@
-"""player -> DDS -> recorder at rate 0 loses nothing and changes nothing (mcap and sqlite3)."""
+"""player -> DDS -> recorder at rate 0 loses nothing and changes nothing (mcap and sqlite3, either
+executor)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,12 @@ from sampex_att_ros.io.bags import open_bag_reader
 pytestmark = pytest.mark.ros
 
 #: Flow-control window and queue depths of the round trip: small, so that the window binds.
-WINDOW, DEPTH = 200, 400
+WINDOW, DEPTH = 20, 40
+#: The recorder's ack_every in the round trip: above the bag's message count, so the recorder
+#: acknowledges only on its 50 ms ack timer (nodes/flow.py) and the player, at most WINDOW
+#: messages per topic ahead, has to wait unless it publishes below 7 * WINDOW / 50 ms =
+#: 2,800 msg/s.
+ACK_EVERY = 100_000
 
 
 def _plain(v: Any) -> Any:
@@ -52,8 +58,9 @@ def _load_timed(
     return types, raw, values, times
 
 
-@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
-def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> None:
+# both storages, and both executors (the nodes' default and its fallback, parameter executor)
+@pytest.mark.parametrize(("storage", "executor"), [("mcap", "events"), ("sqlite3", "single_threaded")])
+def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str, executor: str) -> None:
     src, out = tmp_path / "in", tmp_path / "out"
     total = make_replay_bag(src, n_per_topic=3000, seed=7, storage=storage)
     assert total >= 20_000 and len(TOPICS) >= 5
@@ -71,6 +78,10 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
             "bag_time:=header",
             "-p",
             f"qos_depth:={DEPTH}",
+            "-p",
+            f"ack_every:={ACK_EVERY}",
+            "-p",
+            f"executor:={executor}",
         ],
         env=env,
         log_path=tmp_path / "recorder.log",
@@ -90,6 +101,8 @@ def test_rate0_replay_is_lossless_and_exact(tmp_path: Path, storage: str) -> Non
             f"window:={WINDOW}",
             "-p",
             f"qos_depth:={DEPTH}",
+            "-p",
+            f"executor:={executor}",
         ],
         env=env,
         log_path=tmp_path / "player.log",

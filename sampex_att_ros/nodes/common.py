@@ -58,13 +58,15 @@ from typing import Any
 import rclpy
 import rclpy.utilities
 from rclpy.duration import Duration
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.config_fields import Config
 from ..core.errors import NodeStartError, ParameterError, ParamsFileError, SampexAttError
 from ..params.files import load_params_file, wildcard_names
+from ..params.node_configs import NodeConfig
 from .diag import DIAGNOSTICS_TOPIC, Diagnostics, DiagReport, FaultCounter
 from .flow import ACK_TOPIC, STATUS_TOPIC, AckReporter, FlowLedger
 from .params import build_config, declare_parameters, parameter_infos, reject_unknown_overrides
@@ -76,6 +78,7 @@ from .qos import (
     lean_publisher_events,
     lean_subscription_events,
     output_qos,
+    take_queued,
     wall_timer,
 )
 
@@ -100,9 +103,11 @@ __all__ = [
     "latched_qos",
     "lean_publisher_events",
     "lean_subscription_events",
+    "make_executor",
     "message_class",
     "output_qos",
     "run_node",
+    "take_queued",
     "usage",
     "wall_timer",
     "wildcard_parameter_names",
@@ -266,6 +271,11 @@ def _deliver_published(node: Node) -> None:
                                   + ", ".join(sorted(unacked)))
 
 
+def make_executor(kind: str) -> Executor:
+    """The executor of parameter ``executor`` (:data:`~sampex_att_ros.params.node_configs.EXECUTORS`)."""
+    return EventsExecutor() if kind == "events" else SingleThreadedExecutor()
+
+
 def run_node(
     factory: Callable[[], ProjectNode],
     *,
@@ -274,7 +284,8 @@ def run_node(
     spin_timeout_s: float = 0.1,
     help_text: Callable[[], str] | None = None,
 ) -> int:
-    """Init rclpy, build the node, spin until it is done or SIGINT/SIGTERM, close; exit code.
+    """Init rclpy, build the node, spin it with the executor its ``executor`` parameter names
+    until it is done or SIGINT/SIGTERM, close; exit code.
 
     ``-h``/``--help`` (before ``--ros-args``) prints ``help_text()`` and returns 0.
     Start failures (:class:`~sampex_att_ros.core.errors.SampexAttError`: bad parameter or
@@ -304,7 +315,8 @@ def run_node(
         except SampexAttError as exc:
             print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
             return 2
-        executor = SingleThreadedExecutor()
+        # a node without NodeConfig among its configurations spins with the declared default
+        executor = make_executor(str(node.params.get("executor", NodeConfig.spec("executor").default)))
         executor.add_node(node)
         drain_until: float | None = None
         try:

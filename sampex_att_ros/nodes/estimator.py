@@ -53,6 +53,7 @@ from .common import (
     message_class,
     output_qos,
     run_node,
+    take_queued,
     usage,
     wall_timer,
 )
@@ -142,7 +143,10 @@ class EstimatorNode(ProjectNode):
         def handle(msg: Any) -> None:
             box = self._inbox[name]
             box.append(msg)
-            n = 1 + self._take_queued(name, box, int(self.params["batch_size"]))
+            # the rest of the burst in this wake-up (one executor wake-up per burst, not per message)
+            more = take_queued(self._subs[name], int(self.params["batch_size"]))
+            box.extend(more)
+            n = 1 + len(more)
             if self._inbox_since is None:
                 self._inbox_since = time.monotonic()
                 self._batch_timer.reset()
@@ -152,20 +156,6 @@ class EstimatorNode(ProjectNode):
             self.ack.received(topic, n)
 
         return on_msg
-
-    def _take_queued(self, name: str, box: list[Any], limit: int) -> int:
-        """Take up to ``limit`` more messages already queued on the subscription (one executor
-        wake-up per burst instead of per message: the wake-up, not the message, is what costs)."""
-        sub = self._subs[name]
-        n = 0
-        with sub.handle:
-            while n < limit:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
-                if taken is None:
-                    break
-                box.append(taken[0])
-                n += 1
-        return n
 
     def _on_lost(self, topic: str) -> Callable[[Any], None]:
         def on_lost(status: Any) -> None:

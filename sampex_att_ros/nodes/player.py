@@ -72,6 +72,7 @@ from .common import (
     data_qos,
     graph_name,
     latched_qos,
+    lean_publisher_events,
     message_class,
     run_node,
     usage,
@@ -141,11 +142,13 @@ class PlayerNode(ProjectNode):
 
         depth = p["qos_depth"]
         # bag topics under their relative names: a namespace moves them with the graph
-        self._pubs = {t: self.create_publisher(classes[t], graph_name(t), data_qos(depth))
+        self._pubs = {t: self.create_publisher(classes[t], graph_name(t), data_qos(depth),
+                                               event_callbacks=lean_publisher_events())
                       for t in self.topics}
         self._clock_pub = (
             # relative too: in a namespace the graph's nodes remap /clock to <ns>/clock
-            self.create_publisher(Clock, "clock", data_qos(100)) if p["publish_clock"] else None
+            self.create_publisher(Clock, "clock", data_qos(100), event_callbacks=lean_publisher_events())
+            if p["publish_clock"] else None
         )
         self._status_pub = self.create_publisher(ReplayStatus, STATUS_TOPIC, latched_qos())
         self._ack_sub = self.create_subscription(
@@ -178,7 +181,7 @@ class PlayerNode(ProjectNode):
         self._control_services = [self.create_service(Trigger, f"~/{name}", self._control(name))
                                   for name in CONTROL_SERVICES]
 
-        wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
+        self._ready_timer = wall_timer(self, 0.1, self.faults.guard(self._check_ready, "start"))
         wall_timer(self, 1.0, self.faults.guard(self._publish_status, "status"))
         self._reported_gone: set[str] = set()
         wall_timer(self, 1.0, self.faults.guard(self._report_departed, "consumers"))
@@ -240,6 +243,7 @@ class PlayerNode(ProjectNode):
     # -- start ------------------------------------------------------------------------------
     def _check_ready(self) -> None:
         if self.state != "waiting":
+            self._ready_timer.cancel()  # started (or failed): nothing left to check
             return
         with self._cv:
             self.flow.all_consumers = self.params["rate"] == 0

@@ -1,4 +1,5 @@
-"""QoS profiles of the replay graph and a steady-clock timer."""
+"""QoS profiles of the replay graph, lean event callbacks, taking what a subscription has queued,
+and a steady-clock timer."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from rclpy.clock_type import ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 
 __all__ = [
     "ack_qos",
@@ -19,6 +21,7 @@ __all__ = [
     "lean_publisher_events",
     "lean_subscription_events",
     "output_qos",
+    "take_queued",
     "wall_timer",
 ]
 
@@ -73,6 +76,25 @@ def lean_subscription_events(on_lost: Callable[[Any], None]) -> SubscriptionEven
 def lean_publisher_events() -> PublisherEventCallbacks:
     """Event callbacks of a data publisher: none (see :func:`lean_subscription_events`)."""
     return PublisherEventCallbacks(use_default_callbacks=False)
+
+
+def take_queued(subscription: Subscription, limit: int) -> list[Any]:
+    """Up to ``limit`` messages already queued on ``subscription``, taken now, oldest first
+    (raw bytes for a ``raw=True`` subscription, else message objects).
+
+    A data callback that takes the rest of a burst itself has one executor wake-up and one
+    bookkeeping pass (clock, ack count) per burst instead of per message: the wake-up, not
+    the message, is what a Python node pays most for (bench/replay_throughput.py).
+    """
+    out: list[Any] = []
+    handle, msg_type, raw = subscription.handle, subscription.msg_type, subscription.raw
+    with handle:
+        while len(out) < limit:
+            taken = handle.take_message(msg_type, raw)
+            if taken is None:
+                break
+            out.append(taken[0])
+    return out
 
 
 def graph_name(topic: str) -> str:

@@ -55,6 +55,7 @@ from .common import (
     lean_subscription_events,
     message_class,
     run_node,
+    take_queued,
     usage,
     wall_timer,
 )
@@ -213,19 +214,24 @@ class RecorderNode(ProjectNode):
 
     # -- data -------------------------------------------------------------------------------
     def _on_msg(self, topic: str, data: bytes) -> None:
+        """One message of ``topic`` and the rest of its burst (what is queued behind it, up to
+        ``ack_every``): one clock read, one count and one ack check per burst.  The burst's
+        messages share the receipt time (all had arrived when it was read)."""
         if self._writer is None:
             return
+        burst = [data, *take_queued(self._subs[topic], int(self.params["ack_every"]) - 1)]
         t_rx = self.get_clock().now().nanoseconds
         if t_rx == 0 and not self._times.uses_header(topic):
-            # use_sim_time and no /clock yet: hold the message, stamp it with the first clock value.
-            self._pending.append((topic, data))
+            # use_sim_time and no /clock yet: hold the messages, stamp them with the first clock value.
+            self._pending.extend((topic, d) for d in burst)
         else:
             if self._pending and t_rx:
                 self._flush_pending(t_rx)
-            self._write(topic, data, t_rx)
-        self.counts[topic] += 1
+            for d in burst:
+                self._write(topic, d, t_rx)
+        self.counts[topic] += len(burst)
         self._last_msg = time.monotonic()
-        self.ack.received(topic)
+        self.ack.received(topic, len(burst))
 
     def _write(self, topic: str, data: bytes, t_rx: int) -> None:
         assert self._writer is not None

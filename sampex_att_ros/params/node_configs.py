@@ -1,7 +1,8 @@
 """The nodes' own parameters, declared once, as every estimator's configuration is in core.
 
 :class:`PlayerConfig`, :class:`RecorderConfig` and :class:`EstimatorNodeConfig` (the
-parameters of the generic estimator node beside its estimator's configuration) are
+parameters of the generic estimator node beside its estimator's configuration), each
+extending :class:`NodeConfig` (the parameters every node has: ``executor``), are
 :class:`~sampex_att_ros.core.config_fields.Config` dataclasses whose fields are declared with
 :func:`~sampex_att_ros.core.config_fields.param`: name, default, unit, range or choices,
 description, and whether a node may have it set while it runs (``settable``).  From them
@@ -25,11 +26,16 @@ from ..core.config_fields import Config, param
 from ..core.errors import ConfigError
 from ..io.bags import STORAGES
 
-__all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "estimator_node_defaults",
-           "topic_list"]
+__all__ = ["BAG_TIMES", "EXECUTORS", "EstimatorNodeConfig", "NodeConfig", "PlayerConfig", "RecorderConfig",
+           "estimator_node_defaults", "topic_list"]
 
 #: How the recorder stamps a message in the bag (:mod:`sampex_att_ros.nodes.bag_time`).
 BAG_TIMES = ("receipt", "header")
+
+#: The executors a node can spin with (``executor``): rclpy's ``rclpy.experimental.EventsExecutor``
+#: (callbacks dispatched from C++ as the middleware reports work) or its waitset-based
+#: ``SingleThreadedExecutor`` (the wait set rebuilt in Python on every wake-up).
+EXECUTORS = ("events", "single_threaded")
 
 
 def topic_list(topics: Sequence[str]) -> str | None:
@@ -39,7 +45,17 @@ def topic_list(topics: Sequence[str]) -> str | None:
 
 
 @dataclass(frozen=True)
-class PlayerConfig(Config):
+class NodeConfig(Config):
+    """The parameters every node of the package has (each node's configuration below extends it)."""
+
+    executor: str = param(
+        "events", choices=EXECUTORS, description="rclpy executor spinning the node: 'events' "
+        "(rclpy.experimental.EventsExecutor, the lower CPU per message: bench/replay_throughput.py, "
+        "bench/pipeline.py) or 'single_threaded' (SingleThreadedExecutor, the fallback)")
+
+
+@dataclass(frozen=True)
+class PlayerConfig(NodeConfig):
     """The player's parameters (:mod:`sampex_att_ros.nodes.player`)."""
 
     bag: str = param(
@@ -108,7 +124,7 @@ class PlayerConfig(Config):
 
 
 @dataclass(frozen=True)
-class RecorderConfig(Config):
+class RecorderConfig(NodeConfig):
     """The recorder's parameters (:mod:`sampex_att_ros.nodes.recorder`)."""
 
     output: str = param(
@@ -147,7 +163,7 @@ class RecorderConfig(Config):
 
 
 @dataclass(frozen=True)
-class EstimatorNodeConfig(Config):
+class EstimatorNodeConfig(NodeConfig):
     """The generic estimator node's own parameters (:mod:`sampex_att_ros.nodes.estimator`),
     declared beside its estimator's configuration fields.  ``consumer_name`` has no default
     of its own: the node declares it with its own name."""
