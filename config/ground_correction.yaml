@@ -77,11 +77,11 @@
                                     #   rule (bounds memory and latency) [s]; a finite number > 0
     # node-only (nodes/estimator.py)
     use_sim_time: true              # the player publishes /clock
-    executor: events                # rclpy executor spinning the node: 'events'
-                                    #   (rclpy.experimental.EventsExecutor, the lower CPU per message:
-                                    #   bench/replay_throughput.py, bench/pipeline.py) or
-                                    #   'single_threaded' (SingleThreadedExecutor, the fallback); one
-                                    #   of events, single_threaded
+    executor: single_threaded       # rclpy executor spinning the node: 'events'
+                                    #   (rclpy.experimental.EventsExecutor) or 'single_threaded'
+                                    #   (SingleThreadedExecutor); each node's default is the one that
+                                    #   costs it less CPU per message (an estimator node's:
+                                    #   single_threaded); one of events, single_threaded
     qos_depth: 10000                # KEEP_LAST depth of the RELIABLE subscriptions and publishers;
                                     #   an integer >= 1
     consumer_name: ground_correction  # name in the player's flow control (ReplayAck.consumer); the

@@ -10,10 +10,10 @@
 /**/player:
   ros__parameters:
     executor: events                # rclpy executor spinning the node: 'events'
-                                    #   (rclpy.experimental.EventsExecutor, the lower CPU per message:
-                                    #   bench/replay_throughput.py, bench/pipeline.py) or
-                                    #   'single_threaded' (SingleThreadedExecutor, the fallback); one
-                                    #   of events, single_threaded
+                                    #   (rclpy.experimental.EventsExecutor) or 'single_threaded'
+                                    #   (SingleThreadedExecutor); each node's default is the one that
+                                    #   costs it less CPU per message (an estimator node's:
+                                    #   single_threaded); one of events, single_threaded
     # bag: VALUE                    # (required) what to replay: a rosbag2 directory, a .mcap/.db3
                                     #   file, or a directory of MDF set tables
     rate: 1.0                       # speed over bag time: 1.0 = real time, 0 = as fast as flow

@@ -8,10 +8,10 @@
 /**/recorder:
   ros__parameters:
     executor: events                # rclpy executor spinning the node: 'events'
-                                    #   (rclpy.experimental.EventsExecutor, the lower CPU per message:
-                                    #   bench/replay_throughput.py, bench/pipeline.py) or
-                                    #   'single_threaded' (SingleThreadedExecutor, the fallback); one
-                                    #   of events, single_threaded
+                                    #   (rclpy.experimental.EventsExecutor) or 'single_threaded'
+                                    #   (SingleThreadedExecutor); each node's default is the one that
+                                    #   costs it less CPU per message (an estimator node's:
+                                    #   single_threaded); one of events, single_threaded
     # output: VALUE                 # (required) bag to create (a new path; an existing one is
                                     #   refused)
     storage: mcap                   # storage of the bag; one of mcap, sqlite3

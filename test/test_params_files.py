@@ -12,7 +12,12 @@ from ros_helpers import REPO
 from sampex_att_ros.core.config_fields import Config
 from sampex_att_ros.io.registry import BUILTIN, load_estimator
 from sampex_att_ros.params.files import config_from_params_file, load_params_file
-from sampex_att_ros.params.node_configs import EstimatorNodeConfig, PlayerConfig, RecorderConfig
+from sampex_att_ros.params.node_configs import (
+    EstimatorNodeConfig,
+    PlayerConfig,
+    RecorderConfig,
+    estimator_node_defaults,
+)
 
 
 def _defaults(config: type[Config]) -> dict[str, object]:
@@ -38,7 +43,7 @@ def test_shipped_estimator_params_files_give_the_node_defaults() -> None:
     for name in BUILTIN:
         values = load_params_file(REPO / "config" / f"{name}.yaml")[f"/**/{name}"]["ros__parameters"]
         node_only = {n: values[n] for n in EstimatorNodeConfig.names()}
-        assert node_only == {**_defaults(EstimatorNodeConfig), "consumer_name": name}
+        assert node_only == {**_defaults(EstimatorNodeConfig), **estimator_node_defaults(name)}
 
 
 def test_shipped_player_params_file_gives_the_defaults_and_the_graph_consumers() -> None:

@@ -87,6 +87,7 @@ __all__ = [
     "CPU_LOG_PREFIX",
     "DIAGNOSTICS_TOPIC",
     "PEAK_MEMORY_LOG_PREFIX",
+    "SPIN_CPU_LOG_PREFIX",
     "STATUS_TOPIC",
     "AckReporter",
     "DiagReport",
@@ -116,6 +117,9 @@ __all__ = [
 
 #: Start of the line every node logs at exit with its process CPU time (user + system, s).
 CPU_LOG_PREFIX = "cpu time: "
+#: Start of the line every node logs at exit with the CPU of its spinning thread (s): the executor
+#: and every callback it ran, without start-up, DDS threads or a worker thread (the player's).
+SPIN_CPU_LOG_PREFIX = "spin cpu time: "
 #: Start of the line a node logs at exit with its peak resident memory (bench/pipeline.py).
 PEAK_MEMORY_LOG_PREFIX = "peak memory: "
 
@@ -319,6 +323,7 @@ def run_node(
         executor = make_executor(str(node.params.get("executor", NodeConfig.spec("executor").default)))
         executor.add_node(node)
         drain_until: float | None = None
+        spin_cpu_s = -time.thread_time()
         try:
             while not node.done:
                 if signals[0]:
@@ -331,6 +336,7 @@ def run_node(
                 except Exception as exc:  # an unguarded callback fault: count it, keep running
                     node.faults.record("executor", exc)
         finally:
+            spin_cpu_s += time.thread_time()
             try:
                 node.close(interrupted=bool(signals[0]) and not node.done)
             except SampexAttError as exc:
@@ -340,6 +346,7 @@ def run_node(
             _deliver_published(node)
             # process CPU (all threads, DDS included) for the benches (bench/pipeline.py)
             node.get_logger().info(f"{CPU_LOG_PREFIX}{time.process_time():.3f} s")
+            node.get_logger().info(f"{SPIN_CPU_LOG_PREFIX}{spin_cpu_s:.3f} s")
             # ru_maxrss: KiB on Linux
             peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
             node.get_logger().info(f"{PEAK_MEMORY_LOG_PREFIX}{peak_mib:.1f} MiB")

@@ -8,7 +8,8 @@ The node holds no math.  It
 * declares one ROS parameter per field of the estimator's configuration (name,
   default, description with the unit, range check; read-only) plus the node's own
   parameters (:class:`~sampex_att_ros.params.node_configs.EstimatorNodeConfig`,
-  ``consumer_name`` defaulting to the estimator's name), and builds the configuration
+  ``consumer_name`` defaulting to the estimator's name, ``executor`` to single_threaded:
+  :data:`~sampex_att_ros.params.node_configs.ESTIMATOR_EXECUTOR`), and builds the configuration
   from them (:mod:`sampex_att_ros.nodes.params`);
 * subscribes to the estimator's input streams and publishes its outputs, topics and
   types from the stream table (:mod:`sampex_att_ros.io.streams`);

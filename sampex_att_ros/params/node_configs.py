@@ -26,8 +26,8 @@ from ..core.config_fields import Config, param
 from ..core.errors import ConfigError
 from ..io.bags import STORAGES
 
-__all__ = ["BAG_TIMES", "EXECUTORS", "EstimatorNodeConfig", "NodeConfig", "PlayerConfig", "RecorderConfig",
-           "estimator_node_defaults", "topic_list"]
+__all__ = ["BAG_TIMES", "ESTIMATOR_EXECUTOR", "EXECUTORS", "EstimatorNodeConfig", "NodeConfig",
+           "PlayerConfig", "RecorderConfig", "estimator_node_defaults", "topic_list"]
 
 #: How the recorder stamps a message in the bag (:mod:`sampex_att_ros.nodes.bag_time`).
 BAG_TIMES = ("receipt", "header")
@@ -50,8 +50,8 @@ class NodeConfig(Config):
 
     executor: str = param(
         "events", choices=EXECUTORS, description="rclpy executor spinning the node: 'events' "
-        "(rclpy.experimental.EventsExecutor, the lower CPU per message: bench/replay_throughput.py, "
-        "bench/pipeline.py) or 'single_threaded' (SingleThreadedExecutor, the fallback)")
+        "(rclpy.experimental.EventsExecutor) or 'single_threaded' (SingleThreadedExecutor); each node's "
+        "default is the one that costs it less CPU per message (an estimator node's: single_threaded)")
 
 
 @dataclass(frozen=True)
@@ -186,7 +186,15 @@ class EstimatorNodeConfig(NodeConfig):
         "and the output flushed (true in the launch file and in sampex-att replay)")
 
 
+#: The estimator node's executor.  The events executor wins for the player and the recorder
+#: (spinning-thread CPU about half of the SingleThreadedExecutor's, bench/replay_throughput.py); an
+#: estimator node takes each burst of queued messages in one callback either way, and spun by the
+#: events executor it ran its callbacks on smaller bursts for no less CPU (measured interleaved,
+#: player -> acs_triad or rtsf -> recorder over 3 simulated hours).
+ESTIMATOR_EXECUTOR = "single_threaded"
+
+
 def estimator_node_defaults(name: str) -> dict[str, str]:
     """The estimator node ``name``'s own defaults in place of declared ones: its
-    ``consumer_name`` is its name."""
-    return {"consumer_name": name}
+    ``consumer_name`` is its name, its ``executor`` :data:`ESTIMATOR_EXECUTOR`."""
+    return {"consumer_name": name, "executor": ESTIMATOR_EXECUTOR}
