@@ -1,7 +1,8 @@
 """The nodes' own parameters, declared once, as every estimator's configuration is in core.
 
 :class:`PlayerConfig`, :class:`RecorderConfig` and :class:`EstimatorNodeConfig` (the
-parameters of the generic estimator node beside its estimator's configuration) are
+parameters of the generic estimator node beside its estimator's configuration), each
+extending :class:`NodeConfig` (the parameters every node has: ``executor``), are
 :class:`~sampex_att_ros.core.config_fields.Config` dataclasses whose fields are declared with
 :func:`~sampex_att_ros.core.config_fields.param`: name, default, unit, range or choices,
 description, and whether a node may have it set while it runs (``settable``).  From them
@@ -25,11 +26,16 @@ from ..core.config_fields import Config, param
 from ..core.errors import ConfigError
 from ..io.bags import STORAGES
 
-__all__ = ["BAG_TIMES", "EstimatorNodeConfig", "PlayerConfig", "RecorderConfig", "estimator_node_defaults",
-           "topic_list"]
+__all__ = ["BAG_TIMES", "ESTIMATOR_EXECUTOR", "EXECUTORS", "EstimatorNodeConfig", "NodeConfig",
+           "PlayerConfig", "RecorderConfig", "estimator_node_defaults", "topic_list"]
 
 #: How the recorder stamps a message in the bag (:mod:`sampex_att_ros.nodes.bag_time`).
 BAG_TIMES = ("receipt", "header")
+
+#: The executors a node can spin with (``executor``): rclpy's ``rclpy.experimental.EventsExecutor``
+#: (callbacks dispatched from C++ as the middleware reports work) or its waitset-based
+#: ``SingleThreadedExecutor`` (the wait set rebuilt in Python on every wake-up).
+EXECUTORS = ("events", "single_threaded")
 
 
 def topic_list(topics: Sequence[str]) -> str | None:
@@ -39,7 +45,17 @@ def topic_list(topics: Sequence[str]) -> str | None:
 
 
 @dataclass(frozen=True)
-class PlayerConfig(Config):
+class NodeConfig(Config):
+    """The parameters every node of the package has (each node's configuration below extends it)."""
+
+    executor: str = param(
+        "events", choices=EXECUTORS, description="rclpy executor spinning the node: 'events' "
+        "(rclpy.experimental.EventsExecutor) or 'single_threaded' (SingleThreadedExecutor); each node's "
+        "default is the one that costs it less CPU per message (an estimator node's: single_threaded)")
+
+
+@dataclass(frozen=True)
+class PlayerConfig(NodeConfig):
     """The player's parameters (:mod:`sampex_att_ros.nodes.player`)."""
 
     bag: str = param(
@@ -108,7 +124,7 @@ class PlayerConfig(Config):
 
 
 @dataclass(frozen=True)
-class RecorderConfig(Config):
+class RecorderConfig(NodeConfig):
     """The recorder's parameters (:mod:`sampex_att_ros.nodes.recorder`)."""
 
     output: str = param(
@@ -147,7 +163,7 @@ class RecorderConfig(Config):
 
 
 @dataclass(frozen=True)
-class EstimatorNodeConfig(Config):
+class EstimatorNodeConfig(NodeConfig):
     """The generic estimator node's own parameters (:mod:`sampex_att_ros.nodes.estimator`),
     declared beside its estimator's configuration fields.  ``consumer_name`` has no default
     of its own: the node declares it with its own name."""
@@ -170,7 +186,15 @@ class EstimatorNodeConfig(Config):
         "and the output flushed (true in the launch file and in sampex-att replay)")
 
 
+#: The estimator node's executor.  The events executor wins for the player and the recorder
+#: (spinning-thread CPU about half of the SingleThreadedExecutor's, bench/replay_throughput.py); an
+#: estimator node takes each burst of queued messages in one callback either way, and spun by the
+#: events executor it ran its callbacks on smaller bursts for no less CPU (measured interleaved,
+#: player -> acs_triad or rtsf -> recorder over 3 simulated hours).
+ESTIMATOR_EXECUTOR = "single_threaded"
+
+
 def estimator_node_defaults(name: str) -> dict[str, str]:
     """The estimator node ``name``'s own defaults in place of declared ones: its
-    ``consumer_name`` is its name."""
-    return {"consumer_name": name}
+    ``consumer_name`` is its name, its ``executor`` :data:`ESTIMATOR_EXECUTOR`."""
+    return {"consumer_name": name, "executor": ESTIMATOR_EXECUTOR}
