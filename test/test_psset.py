@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sampex_att_ros.core.astro.ephemeris import gei_to_geo, geodetic_from_gei, propagate, synthetic_sampex_tle
+from sampex_att_ros.core.astro.ephemeris import (
+    gei_to_geo,
+    geo_from_geodetic,
+    geodetic_from_gei,
+    geodetic_from_geo,
+    propagate,
+    synthetic_sampex_tle,
+)
 from sampex_att_ros.core.astro.geomag import OnboardFieldModel
 from sampex_att_ros.core.astro.sun import sun_direction_gei
 from sampex_att_ros.core.astro.timescale import utc_from_ydoy
@@ -147,12 +154,12 @@ def test_field_line_columns_match_spacepy_called_directly(
 def test_foot_points_match_find_footpoint_from_the_spacecraft(
     written: tuple[Path, PsSets, GroundAttitude, np.ndarray],
 ) -> None:
-    """The export traces one foot from the field line's equator (module doc of
-    product/fieldline.py); spacepy's find_footpoint traces both from the spacecraft.
-    On closed lines (L < 10) the two traces of one line must end at the same point to
-    within IRBEM's own stop tolerance: it stops within ~1 km of the 100 km altitude, so
-    2 km on the ground (0.02 deg) and 3 x 1 km / 6471 km (0.05 %, B ~ r^-3) in |B|,
-    with a factor 2 on the latter."""
+    """The export traces the other half of the line from its equator and finds the 100 km
+    crossing between traced points (module doc of product/fieldline.py); spacepy's
+    find_footpoint traces both feet from the spacecraft.  On closed lines (L < 10) the two
+    must agree to within IRBEM's own stop tolerance: it stops at the first RK point within
+    1 km below 100 km, so 2 km on the ground (0.02 deg) and 3 x 1 km / 6471 km (0.05 %,
+    B ~ r^-3) in |B|, with a factor 2 on the latter."""
     import spacepy.coordinates as spc
     import spacepy.irbempy as ib
     import spacepy.time as spt
@@ -182,8 +189,6 @@ def test_conjugate_mirror_point_has_the_local_field(
     import spacepy.irbempy as ib
     import spacepy.time as spt
 
-    from sampex_att_ros.product.fieldline import MIRROR_TOL
-
     path, ps, _, _ = written
     df = psset.read(path)
     have = df["Mirror_Alt"].notna().to_numpy()
@@ -193,11 +198,96 @@ def test_conjugate_mirror_point_has_the_local_field(
     iso = [str(np.datetime64(round(t * 1000), "ms")) for t in ps.t_s[pick]]
     ticks = spt.Ticktock(iso, "ISO")
     b = ib.get_Bfield(ticks, spc.Coords(gdz, "GDZ", "sph", ticks=ticks, use_irbem=True), extMag="0")
+    # |B| is matched exactly there; what is left is the file's printed precision: 1e-4 deg
+    # (11 m, x 3 / 6900 km of |B| gradient) and 1e-7 G of B_Mag, together < 5e-6
     np.testing.assert_allclose(np.asarray(b["Blocal"]), df["B_Mag"].to_numpy()[pick] / psset.GAUSS_PER_NT,
-                               rtol=MIRROR_TOL + 1e-4)
+                               rtol=1e-5)
     # the other half of the line: opposite side of the field line's equator from the spacecraft
     sc_side = np.sign(np.degrees(ps.lat_rad[pick]) - df["Equator_Lat"].to_numpy()[pick])
     assert np.all(np.sign(gdz[:, 1] - df["Equator_Lat"].to_numpy()[pick]) == -sc_side)
+
+
+def test_field_line_path_against_the_dedicated_irbem_routines() -> None:
+    """300 points over a day (every 48th PS set: every L the orbit reaches) through
+    product/fieldline.py against IRBEM's dedicated routines called through spacepy:
+
+    - get_Lm, find_magequator (the entry points the module calls on all points): equal to
+      1e-9 (only the arithmetic of IRBEM's time input differs);
+    - find_footpoint from the spacecraft at 100 km, and find_footpoint from the line's
+      equator down to the conjugate mirror point's altitude in its hemisphere, on closed
+      lines (L < 10): IRBEM stops at the first RK point within 1 km below the altitude
+      asked, so ours are at the altitude (to 1 m), IRBEM's up to 1 km below, 2 km apart
+      on the ground (0.02 deg), 3 x 1 km / 6471 km in |B| (x 2: 1e-3); at the mirror
+      point IRBEM's |B| is that of the spacecraft within the same 1e-3;
+    - |B| at the mirror point (get_Bfield) is that of the spacecraft to 1e-6, far below
+      the file's 1e-7 G of B_Mag (~2e-7 relative) plus 1e-4 deg of position (~2e-6)."""
+    import spacepy.coordinates as spc
+    import spacepy.irbempy as ib
+    import spacepy.time as spt
+
+    from sampex_att_ros.product.fieldline import field_line_columns
+
+    t0 = float(utc_from_ydoy(2000, 100, 0.0)[0])
+    t = t0 + 3.0 + 6.0 * 48 * np.arange(300)
+    r_geo = gei_to_geo(propagate(synthetic_sampex_tle(t0), t)[0], t)
+    fl = field_line_columns(t, r_geo)
+    ticks = spt.Ticktock([str(np.datetime64(round(x * 1000), "ms")) for x in t], "ISO")
+    loci = spc.Coords(r_geo / 6371.2e3, "GEO", "car", ticks=ticks)
+    lm = ib.get_Lm(ticks, loci, [90], extMag="0", intMag="IGRF")
+    np.testing.assert_allclose(fl.l_shell, np.abs(np.asarray(lm["Lm"]).reshape(-1)), rtol=1e-9)
+    np.testing.assert_allclose(fl.b_local_nT, np.asarray(lm["Blocal"]), rtol=1e-9)
+    np.testing.assert_allclose(fl.mlt_h, np.asarray(lm["MLT"]), atol=1e-9)
+    eq = ib.find_magequator(ticks, loci, extMag="0")
+    np.testing.assert_allclose(fl.eq_b_nT, np.asarray(eq["Bmin"]), rtol=1e-9)
+    eq_geo = np.asarray(eq["loci"].data).reshape(-1, 3)
+    lat, _, alt = geodetic_from_geo(eq_geo * 6371.2e3)
+    np.testing.assert_allclose(fl.eq_alt_km, alt / 1e3, atol=1e-6)
+    np.testing.assert_allclose(fl.eq_lat_deg, np.degrees(lat), atol=1e-9)
+
+    def near(lat_deg: np.ndarray, lon_deg: np.ndarray, gdz: np.ndarray) -> None:
+        np.testing.assert_allclose(lat_deg, gdz[:, 1], atol=0.02)
+        dlon = (lon_deg - gdz[:, 2] + 180.0) % 360.0 - 180.0
+        assert np.all(np.abs(dlon * np.cos(np.radians(gdz[:, 1]))) < 0.02)
+
+    closed = fl.l_shell < 10.0
+    assert closed.sum() > 200 and (~closed).sum() > 20  # the day reaches the polar caps too
+    for hemi in ("north", "south"):
+        ref = ib.find_footpoint(ticks, loci, extMag="0", hemi=hemi, alt=100.0)
+        gdz = np.asarray(ref["loci"].data).reshape(-1, 3)[closed]
+        np.testing.assert_allclose(getattr(fl, f"{hemi}_alt_km")[closed], 100.0, atol=1e-3)
+        assert np.all((gdz[:, 0] > 99.0 - 1e-6) & (gdz[:, 0] <= 100.0))
+        near(getattr(fl, f"{hemi}_lat_deg")[closed], getattr(fl, f"{hemi}_lon_deg")[closed], gdz)
+        np.testing.assert_allclose(getattr(fl, f"{hemi}_b_nT")[closed], np.asarray(ref["Bfoot"])[closed],
+                                   rtol=1e-3)
+
+    have = np.flatnonzero(np.isfinite(fl.mirror_alt_km))
+    assert have.size > 200
+    gdz_m = np.stack([fl.mirror_alt_km, fl.mirror_lat_deg, fl.mirror_lon_deg], axis=1)[have]
+    b_m = ib.get_Bfield(ticks[have], spc.Coords(gdz_m, "GDZ", "sph", ticks=ticks[have], use_irbem=True),
+                        extMag="0")
+    np.testing.assert_allclose(np.asarray(b_m["Blocal"]), fl.b_local_nT[have], rtol=1e-6)
+
+    def geo(pre: str) -> np.ndarray:
+        lat_deg, lon_deg, alt_km = (getattr(fl, f"{pre}_{q}") for q in ("lat_deg", "lon_deg", "alt_km"))
+        out: np.ndarray = geo_from_geodetic(np.radians(lat_deg), np.radians(lon_deg), alt_km * 1e3)
+        return out
+
+    m_geo, north_geo, south_geo = geo("mirror"), geo("north"), geo("south")
+    ref_m = []
+    for i in have[closed[have]][::3]:
+        north = np.linalg.norm(m_geo[i] - north_geo[i]) < np.linalg.norm(m_geo[i] - south_geo[i])
+        one = slice(i, i + 1)
+        start = spc.Coords(eq_geo[one], "GEO", "car", ticks=ticks[one])
+        ref = ib.find_footpoint(ticks[one], start, extMag="0", hemi="north" if north else "south",
+                                alt=float(fl.mirror_alt_km[i]))
+        ref_m.append([*np.asarray(ref["loci"].data).reshape(3), np.asarray(ref["Bfoot"]).reshape(-1)[0], i])
+    found = np.array(ref_m)
+    idx = found[:, 4].astype(int)
+    assert np.all(np.abs(found[:, 3]) < 1e30)  # IRBEM reached every one
+    below_km = fl.mirror_alt_km[idx] - found[:, 0]
+    assert np.all((below_km >= -1e-6) & (below_km < 1.0))
+    near(fl.mirror_lat_deg[idx], fl.mirror_lon_deg[idx], found[:, :3])
+    np.testing.assert_allclose(found[:, 3], fl.b_local_nT[idx], rtol=1e-3)
 
 
 def test_header_names_every_column_the_sidecar_documents_it_and_reader_roundtrip(
@@ -304,9 +394,10 @@ def test_field_line_columns_do_not_depend_on_workers_or_chunks() -> None:
     t0 = 710_553_600.0
     t = t0 + 6.0 * np.arange(300)
     r, _ = propagate(synthetic_sampex_tle(t0), t)
-    r[7] = np.nan  # a row without a position: NaN, no IRBEM call
-    one = field_line_columns(t, r, workers=1)
-    two = field_line_columns(t, r, workers=2, chunk=70)
+    r_geo = gei_to_geo(r, t)
+    r_geo[7] = np.nan  # a row without a position: NaN, no IRBEM call
+    one = field_line_columns(t, r_geo, workers=1)
+    two = field_line_columns(t, r_geo, workers=2, chunk=70)
     for name in FieldLineColumns.__dataclass_fields__:
         if name != "seconds":
             np.testing.assert_array_equal(getattr(one, name), getattr(two, name), err_msg=name)

@@ -42,7 +42,7 @@ from ..core.ground.records import GroundAttitude
 from ..core.streams.records import PsSets
 from ..io import psset
 from . import geophysics as gp
-from .fieldline import FIELD_LINE_MODEL, MIRROR_TOL, field_line_columns
+from .fieldline import FIELD_LINE_MODEL, field_line_columns
 
 __all__ = ["ExportResult", "export_psset", "match_attitude", "psset_columns"]
 
@@ -138,7 +138,7 @@ def psset_columns(
     secs["ephemeris_dipole_local_field"] = time.perf_counter() - c0
 
     c1 = time.perf_counter()
-    fl = field_line_columns(t, r, chunk=chunk, workers=workers)
+    fl = field_line_columns(t, r_geo, chunk=chunk, workers=workers)
     secs.update({f"irbem_{k}": v for k, v in fl.seconds.items()})
     secs["field_line_irbem"] = time.perf_counter() - c1
     c2 = time.perf_counter()
@@ -245,9 +245,9 @@ def _header(
         "SAA_Flag: 1 where B_Mag < 0.8 x the centred-dipole |B| at the point and "
         "-60 <= geodetic latitude <= 10 deg",
         "Mirror_Alt/Long/Lat: conjugate mirror point, where |B| on the other half of the field line "
-        f"equals B_Mag (IRBEM foot-point traces from the line's equator, |B| matched within "
-        f"{MIRROR_TOL:.1%}); fill where it lies below 100 km, where the spacecraft sits at its line's "
-        "equator, or where the trace fails",
+        "equals B_Mag (on the IRBEM trace of that half from the line's equator, |B| matched exactly); "
+        "fill where it lies below 100 km, where the spacecraft sits at its line's equator, or where the "
+        "trace fails",
         "Orbit_Number: "
         + (
             "fill: no absolute orbit count given"

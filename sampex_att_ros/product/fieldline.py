@@ -1,99 +1,133 @@
-"""Field-line quantities of the PS-set product from SpacePy's IRBEM interface.
+"""Field-line quantities of the PS-set product from IRBEM-LIB (the library SpacePy ships).
 
-Everything here is computed by ``spacepy.irbempy`` (IRBEM-LIB), the library the
-radiation-belt community uses for these quantities, never by a hand-written
-trace: internal field IGRF of date (IRBEM's own coefficients), external field
-none (``extMag='0'``: the external models need OMNI data fetched at run time,
-and a quiet internal field is what the Data Center's PS sets used too).
+Everything here is computed by IRBEM-LIB, the library the radiation-belt community
+uses for these quantities: its entry points are called directly (``ctypes``, on the
+``libirbem`` that ``spacepy.irbempy`` loads), a whole chunk of points per call where
+the entry point takes arrays, never through a hand-written tracer.  Internal field
+IGRF (IRBEM's own coefficients, taken at mid-year as SpacePy's default
+``IGRFset=0`` does), external field none (``kext = 0``, SpacePy's ``extMag='0'``:
+the external models need OMNI data fetched at run time, and a quiet internal field
+is what the Data Center's PS sets used too).
 
-Per point (GEO position at its time):
+Per point (GEO position at its time), one field line serves every column:
 
-- ``get_Lm`` with a local pitch angle of 90 deg: McIlwain L (``Lm``; IRBEM
-  returns a negative value where the field line is closed but reaches the
-  atmosphere, the absolute value is the L value, SpacePy documentation), B at the
-  point ``Blocal``, the minimum B on the field line ``Bmin`` and the magnetic local
-  time ``MLT`` (hours);
-- ``find_magequator``: the location of that minimum (the magnetic equator of the
-  field line);
-- IRBEM's foot-point trace (``find_foot_point1``, the routine behind
-  ``spacepy.irbempy.find_footpoint``, called per point through
-  ``spacepy.irbempy.irbemlib``) with ``alt=100`` and hemisphere north (+1) / south
-  (-1): B and geodetic location where the field line crosses 100 km altitude.  The
-  trace costs in proportion to its length, and any point of the line is as good a
-  start as another, so the foot in the spacecraft's own half of the line (the side
-  of its magnetic equator the spacecraft is on) is traced from the spacecraft and
-  the other from the line's magnetic-equator point (half a line instead of a whole
-  one); both from the spacecraft where the equator is unknown.  A test checks them
-  against ``find_footpoint`` called from the spacecraft.
+- ``make_lstar1`` (all points in one call; what ``spacepy.irbempy.get_Lm`` calls,
+  same options): McIlwain L (``Lm``; IRBEM returns a negative value where the field
+  line is closed but reaches the atmosphere, the absolute value is the L value,
+  SpacePy documentation), B at the point ``Blocal``, the magnetic local time ``MLT``
+  (hours);
+- ``find_magequator1``: the minimum B on the field line and its location (the
+  magnetic equator of the line), as ``spacepy.irbempy.find_magequator``;
+- two IRBEM traces of the line (``trace_field_line_towards_earth1``, IRBEM's RK4
+  step along B, each toward increasing |B| until the geocentric distance drops
+  below 1 Re):
 
-- the conjugate mirror point (seed 000 section 3: "the conjugate point for
-  particles mirroring at the spacecraft"): the point of the other half of the
-  field line (beyond its magnetic equator) where |B| equals B at the spacecraft.
-  The foot-point trace stops at a given altitude below its start, so the altitude
-  is solved for, in ``MIRROR_STEPS`` traces (the closest kept):
+  * the spacecraft's own half, from the spacecraft to its foot, with a step of at
+    most 1/``OWN_STEPS`` of its height above the 100 km foot;
+  * the other half, from the magnetic equator (started ``NUDGE`` steps beyond it,
+    on the side away from the spacecraft, so the trace runs down the other half),
+    with IRBEM's own coarse step of its foot-point and equator searches,
+    r_eq / ``STEPS_PER_RE_EQ`` capped at ``DS_MAX_RE`` (``find_foot_point1``:
+    Lb / 50, at most 1 Re).  Where that step is longer than ``DS_FINE_RE`` the
+    line is traced again with ``DS_FINE_RE`` from the last point before the
+    conjugate mirror point (or the foot), as ``find_foot_point1`` retraces its last
+    step finer;
 
-  1. first guess: the spacecraft's place on its own half of the line, carried to
-     the other half.  With x = log(r / r_eq) / log(r_foot / r_eq) and
-     y = log(B / B_eq) / log(B_foot / B_eq) on each half (0 at the equator, 1 at the
-     100 km foot), y = x^p through the spacecraft's (x, y) gives p; the other half's
-     y of B = B_sc then gives its x, hence r.  (A dipole's halves are mirror images,
-     so there the guess is exact.)  Where that is undefined (the spacecraft at its
-     equator), B ~ r^-3 from the other foot.  The guess is raised by
-     ``MIRROR_MARGIN_KM`` so the first trace usually stops above the point;
-  2. each next altitude by a secant in log B vs log r through the last two
-     points of the line (the first pair: the 100 km foot and the first trace);
-  3. a trace that stopped above the point (|B| still below B_sc) is the start of
-     the next, which then covers the few kilometres left instead of half the line;
-     one that went below restarts from the last start above it.
+- on the traced points (equally spaced along the line within one trace), each
+  crossing is bracketed by two consecutive points and found on the cubic through
+  the four nearest, then corrected with the exact value at the interpolated
+  point (Newton):
 
-  Kept when the |B| found is within ``MIRROR_TOL`` of B at the spacecraft; fill
-  where the conjugate lies below 100 km (particles mirroring at the spacecraft
-  reach the atmosphere in the other hemisphere), where B at the spacecraft is
-  within 0.1 % of the equator's (the conjugate is the spacecraft's own
-  neighbourhood) or where the trace fails.
+  * the 100 km foot points: geodetic altitude 100 km (``find_foot_point1`` with
+    ``stop_alt = 100`` stops at the first RK point within 1 km below it); north
+    (+1) is the foot reached along +B, south (-1) along -B, IRBEM's hemisphere
+    flag; B there from ``get_field_multi``;
+  * the conjugate mirror point (seed 000 section 3: "the conjugate point for
+    particles mirroring at the spacecraft"): the point of the other half where
+    |B| (``get_field_multi``) equals B at the spacecraft.  Fill where it lies below
+    100 km (particles mirroring at the spacecraft reach the atmosphere in the
+    other hemisphere), where B at the spacecraft is within ``EQUATOR_MARGIN`` of
+    the equator's (the conjugate is the spacecraft's own neighbourhood) or where a
+    trace fails.
 
-IRBEM reports failures (open field lines, traces that leave the model) as its fill
-value, which SpacePy turns into NaN; they stay NaN here and become the PS-set fill
-value on export.  Positions come in as GEI (TEME of date, the project's GEI) and are
-rotated to GEO with :func:`sampex_att_ros.core.astro.ephemeris.gei_to_geo`.
+Where the equator is unknown or the other half's trace does not run down the other
+half, that foot comes from ``find_foot_point1`` from the spacecraft and the mirror
+point is fill.  IRBEM reports failures (open field lines, traces that leave the
+model) as its fill value -1e31; they become NaN here and the PS-set fill value on
+export.  Positions come in as GEO (Earth-fixed, the caller rotates once:
+:func:`sampex_att_ros.core.astro.ephemeris.gei_to_geo`).
 
-Shapes: ``t_s`` (N,) s UTC since 1970, ``r_gei_m`` (N, 3) m.  Work is done in
-chunks of ``chunk`` points (IRBEM's arrays are sized per call).
+Shapes: ``t_s`` (N,) s UTC since 1970, ``r_geo_m`` (N, 3) m.  Work is done in chunks
+of ``chunk`` points, spread evenly over ``workers`` processes.
 """
 
 from __future__ import annotations
 
+import ctypes
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.arrays import FloatArray
-from ..core.astro.ephemeris import gei_to_geo, geo_from_geodetic, geodetic_from_geo
+from ..core.arrays import BoolArray, FloatArray, IntArray
+from ..core.astro.ephemeris import WGS84_A_M, WGS84_F, geo_from_geodetic, geodetic_from_geo
 from ..core.astro.frames import as_vector_stack
-from ..core.astro.timescale import as_time_stack
+from ..core.astro.timescale import as_time_stack, ydoy_from_utc
 
 __all__ = [
     "FIELD_LINE_MODEL",
     "FieldLineColumns",
     "field_line_columns",
-    "irbem_inputs",
 ]
 
 #: Field model of every column of this module (stated in the PS-set header).
-FIELD_LINE_MODEL = "IGRF of date (IRBEM-LIB via spacepy.irbempy), no external field (extMag='0')"
+FIELD_LINE_MODEL = ("IGRF (IRBEM-LIB via spacepy.irbempy, coefficients of mid-year), "
+                    "no external field (extMag='0')")
 
-#: Radius unit of IRBEM's GEO Cartesian input, km (spacepy.coordinates uses Re = 6371.2 km).
+#: Radius unit of IRBEM's GEO Cartesian input, km (IRBEM's ERA; spacepy.coordinates too).
 IRBEM_RE_KM = 6371.2
+#: IRBEM's fill value (variables.inc baddata); anything beyond 1e30 in magnitude is fill.
+_IRBEM_FILL = 1e30
+#: IRBEM's trace buffer (posit(3, 3000) of trace_field_line_towards_earth1).
+_TRACE_MAX = 3000
 
+#: Geodetic altitude of the North100km / South100km foot points, km.
 _FOOT_ALT_KM = 100.0
-#: Largest relative |B| mismatch accepted at the conjugate mirror point.
-MIRROR_TOL = 0.005
-#: Traces per point for the conjugate mirror point (first guess + secant steps).
-MIRROR_STEPS = 3
-#: Height added to the first guess of the conjugate mirror altitude, km (module doc).
-MIRROR_MARGIN_KM = 100.0
+#: Other half's trace step, r_eq / this (Re): IRBEM's own Lb / 50 of find_foot_point1,
+#: find_magequator1 and make_lstar1 (Lb ~ r_eq, the dipole L).
+STEPS_PER_RE_EQ = 50.0
+#: Longest trace step, Re (find_foot_point1's cap against overshooting).
+DS_MAX_RE = 1.0
+#: Longest step between the traced points a crossing is interpolated on, Re (module doc).
+DS_FINE_RE = 0.05
+#: The spacecraft's own half: at least this many steps over its height above the foot.
+OWN_STEPS = 4.0
+#: Start of the other half's trace, in its steps beyond the equator (module doc): enough for
+#: IRBEM's start test (|B| one step either way) to pick the far side, while the start, on the
+#: equator's tangent, is off the line by (NUDGE ds)^2 / (2 R_curv) ~ 6e-6 r_eq (R_curv ~ r_eq / 3):
+#: 0.05 km at r_eq = 1.2 Re, less at the feet (displacements map down by sqrt(B_eq / B)).
+NUDGE = 0.1
+#: No conjugate mirror point where B at the spacecraft is below this times the equator's.
+EQUATOR_MARGIN = 1.001
+#: Exact-value corrections (Newton) after the interpolated crossing.
+_NEWTON = 2
+
+#: Geocentric distance (Re) above which a point is surely above the 100 km foot altitude, and
+#: below which surely under it (WGS-84 equatorial and polar radius + 100 km).
+_R_ABOVE = (WGS84_A_M / 1000.0 + _FOOT_ALT_KM) / IRBEM_RE_KM
+_R_BELOW = (WGS84_A_M * (1.0 - WGS84_F) / 1000.0 + _FOOT_ALT_KM) / IRBEM_RE_KM
+
+#: IRBEM options: only options(2) = 0 (IGRF coefficients of mid-year, SpacePy's IGRFset=0)
+#: and options(5) = 0 (internal field IGRF) act on the routines called here; options(1) = 0:
+#: no L* (what get_Lm asks of make_lstar1).
+_OPTIONS = np.zeros(5, dtype=np.int32)
+_KEXT = np.zeros(1, dtype=np.int32)  # no external field
+_SYSAXES_GEO = np.ones(1, dtype=np.int32)  # GEO Cartesian, Re
+
+_IRBEM_CALLS = ("make_lstar1", "find_magequator1", "traces", "crossings", "find_foot_point1")
 
 
 @dataclass(frozen=True)
@@ -103,7 +137,7 @@ class FieldLineColumns:
     ``l_shell`` |Lm| (dimensionless), ``b_local_nT``, ``mlt_h`` (hours),
     ``eq_b_nT``, ``eq_alt_km``, ``eq_lon_deg`` (east, 0-360), ``eq_lat_deg`` (geodetic),
     ``north_*`` / ``south_*`` the same at the 100 km foot points; ``mirror_*`` the
-    conjugate mirror point; ``seconds`` wall time per IRBEM call name.
+    conjugate mirror point; ``seconds`` CPU-side wall time per part (module doc order).
     """
 
     l_shell: FloatArray
@@ -127,214 +161,494 @@ class FieldLineColumns:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
-def irbem_inputs(t_s: ArrayLike, r_gei_m: ArrayLike) -> tuple[object, object]:
-    """(spacepy Ticktock, spacepy Coords GEO car in Re) of GEI positions (N, 3) m at ``t_s``."""
-    import spacepy.time as spt
-
-    t = as_time_stack(t_s)
-    r = as_vector_stack(r_gei_m, name="r_gei_m")
-    geo_re = gei_to_geo(r, t) / (IRBEM_RE_KM * 1000.0)
-    ticks = spt.Ticktock(_iso(t), "ISO")
-    return ticks, _geo_loci(ticks, geo_re)
+# ---------------------------------------------------------------- IRBEM entry points
 
 
-def _geo_loci(ticks: object, geo_re: FloatArray) -> object:
-    """spacepy Coords of GEO Cartesian points (K, 3) Re at ``ticks`` (IRBEM's input)."""
-    import spacepy.coordinates as spc
+@dataclass(frozen=True)
+class _Irbem:
+    """IRBEM-LIB entry points (Fortran, every argument by reference: addresses)."""
 
-    return spc.Coords(geo_re, "GEO", "car", ticks=ticks)
+    make_lstar1: Callable[..., None]
+    find_magequator1: Callable[..., None]
+    trace_towards_earth1: Callable[..., None]
+    get_field_multi: Callable[..., None]
+    find_foot_point1: Callable[..., None]
+
+
+@lru_cache(maxsize=1)
+def _irbem() -> _Irbem:
+    """The entry points of the libirbem spacepy.irbempy loaded (own ctypes handles: SpacePy's
+    function objects keep their own argument types)."""
+    import spacepy.irbempy as ib
+
+    lib = ctypes.CDLL(ib.irbemlib._name)
+
+    def entry(name: str, n_args: int) -> Callable[..., None]:
+        fn = getattr(lib, f"{name}_")
+        fn.argtypes = [ctypes.c_void_p] * n_args
+        fn.restype = None
+        return fn  # type: ignore[no-any-return]
+
+    return _Irbem(
+        make_lstar1=entry("make_lstar1", 17),
+        find_magequator1=entry("find_magequator1", 12),
+        trace_towards_earth1=entry("trace_field_line_towards_earth1", 13),
+        get_field_multi=entry("get_field_multi", 13),
+        find_foot_point1=entry("find_foot_point1", 15),
+    )
+
+
+def _addr(a: np.ndarray) -> int:
+    return int(a.ctypes.data)
+
+
+@dataclass(frozen=True)
+class _Times:
+    """IRBEM's time inputs per point: year, day of year (int32), UT s of day (float64)."""
+
+    year: np.ndarray
+    doy: np.ndarray
+    ut_s: np.ndarray
+
+    @classmethod
+    def of(cls, t_s: FloatArray) -> _Times:
+        year, doy, sod = ydoy_from_utc(t_s)
+        return cls(year.astype(np.int32), doy.astype(np.int32), np.ascontiguousarray(sod, dtype=np.float64))
+
+    def take(self, rec: IntArray) -> _Times:
+        return _Times(self.year[rec], self.doy[rec], self.ut_s[rec])
+
+
+def _fill_nan(a: FloatArray) -> FloatArray:
+    out: FloatArray = np.where(np.abs(a) < _IRBEM_FILL, a, np.nan)
+    return out
+
+
+def _columns_of(x_re: FloatArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    x = np.ascontiguousarray(x_re, dtype=np.float64)
+    return np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1]), np.ascontiguousarray(x[:, 2])
+
+
+def _make_lstar(tm: _Times, geo_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(Lm, Blocal nT, MLT h), each (K,), of make_lstar1 on all K points in one call."""
+    k = geo_re.shape[0]
+    x1, x2, x3 = _columns_of(geo_re)
+    magin = np.zeros((k, 25))  # maginput(25, ntime), unused without an external field
+    lm, lstar, blocal, bmin, xj, mlt = (np.empty(k) for _ in range(6))
+    _irbem().make_lstar1(
+        _addr(np.array([k], dtype=np.int32)), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
+        _addr(tm.year), _addr(tm.doy), _addr(tm.ut_s), _addr(x1), _addr(x2), _addr(x3), _addr(magin),
+        _addr(lm), _addr(lstar), _addr(blocal), _addr(bmin), _addr(xj), _addr(mlt),
+    )
+    return _fill_nan(lm), _fill_nan(blocal), _fill_nan(mlt)
+
+
+def _magequator(tm: _Times, geo_re: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(Bmin nT (K,), its location GEO Re (K, 3)) of find_magequator1 per point; NaN = fill."""
+    k = geo_re.shape[0]
+    fn = _irbem().find_magequator1
+    x = np.ascontiguousarray(geo_re, dtype=np.float64)
+    magin = np.zeros(25)
+    bmin = np.empty(k)
+    eq = np.empty((k, 3))
+    a_x, a_y, a_d, a_u = _addr(x), _addr(tm.year), _addr(tm.doy), _addr(tm.ut_s)
+    a_b, a_e = _addr(bmin), _addr(eq)
+    fixed = (_addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO))
+    a_m = _addr(magin)
+    for i in range(k):
+        fn(*fixed, a_y + 4 * i, a_d + 4 * i, a_u + 8 * i, a_x + 24 * i, a_x + 24 * i + 8, a_x + 24 * i + 16,
+           a_m, a_b + 8 * i, a_e + 24 * i)
+    bad = ~(np.abs(bmin) < _IRBEM_FILL) | ~np.all(np.abs(eq) < _IRBEM_FILL, axis=1)
+    bmin[bad] = np.nan
+    eq[bad] = np.nan
+    return bmin, eq
+
+
+def _field(tm: _Times, x_re: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(|B| nT (K,), B GEO nT (K, 3)) of get_field_multi at GEO points (K, 3) Re at ``tm`` (K);
+    NaN where a point is not finite or IRBEM fails."""
+    k = x_re.shape[0]
+    b = np.full(k, np.nan)
+    bv = np.full((k, 3), np.nan)
+    ok = np.flatnonzero(np.all(np.isfinite(x_re), axis=1))
+    if ok.size:
+        t = tm.take(ok)
+        x1, x2, x3 = _columns_of(x_re[ok])
+        magin = np.zeros((ok.size, 25))
+        bl = np.empty(ok.size)
+        bx = np.empty((ok.size, 3))
+        _irbem().get_field_multi(
+            _addr(np.array([ok.size], dtype=np.int32)), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
+            _addr(t.year), _addr(t.doy), _addr(t.ut_s), _addr(x1), _addr(x2), _addr(x3), _addr(magin),
+            _addr(bx), _addr(bl),
+        )
+        good = np.abs(bl) < _IRBEM_FILL
+        b[ok[good]] = bl[good]
+        bv[ok[good]] = bx[good]
+    return b, bv
+
+
+def _foot_points(tm: _Times, geo_re: FloatArray, hemi: np.ndarray) -> FloatArray:
+    """GEO Re (K, 3) of find_foot_point1 at 100 km from each point, hemisphere ``hemi`` (+1 N, -1 S);
+    NaN where it fails (the fallback of the module doc)."""
+    k = geo_re.shape[0]
+    fn = _irbem().find_foot_point1
+    x = np.ascontiguousarray(geo_re, dtype=np.float64)
+    h = np.ascontiguousarray(hemi, dtype=np.int32)
+    stop = np.array([_FOOT_ALT_KM])
+    magin = np.zeros(25)
+    gdz = np.empty((k, 3))
+    bf = np.empty(3)
+    bm = np.empty(1)
+    a_x, a_y, a_d, a_u = _addr(x), _addr(tm.year), _addr(tm.doy), _addr(tm.ut_s)
+    a_h, a_g = _addr(h), _addr(gdz)
+    fixed = (_addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO))
+    for i in range(k):
+        fn(*fixed, a_y + 4 * i, a_d + 4 * i, a_u + 8 * i, a_x + 24 * i, a_x + 24 * i + 8, a_x + 24 * i + 16,
+           _addr(stop), a_h + 4 * i, _addr(magin), a_g + 24 * i, _addr(bf), _addr(bm))
+    out: FloatArray = np.full((k, 3), np.nan)
+    ok = np.all(np.abs(gdz) < _IRBEM_FILL, axis=1)
+    if np.any(ok):
+        out[ok] = _geo_re_of_gdz(gdz[ok])
+    return out
 
 
 def _geo_re_of_gdz(gdz: FloatArray) -> FloatArray:
     """GEO Cartesian (K, 3) Re of IRBEM GDZ points (alt km, lat deg, lon deg) (K, 3)."""
-    return geo_from_geodetic(np.radians(gdz[:, 1]), np.radians(gdz[:, 2]), gdz[:, 0] * 1000.0) / (
+    out: FloatArray = geo_from_geodetic(np.radians(gdz[:, 1]), np.radians(gdz[:, 2]), gdz[:, 0] * 1000.0) / (
         IRBEM_RE_KM * 1000.0)
+    return out
 
 
-def _iso(t: FloatArray) -> list[str]:
-    ms = np.round(t * 1000.0).astype("int64").astype("datetime64[ms]")
-    return [str(x) for x in ms]
+# ---------------------------------------------------------------- traced lines
 
 
-def _nan_fill(x: object) -> FloatArray:
-    a = np.asarray(x, dtype=np.float64).reshape(-1)
-    return np.where(np.abs(a) > 1e30, np.nan, a)
+@dataclass(frozen=True)
+class _Line:
+    """Traced points of K lines, concatenated record by record in order of arc length.
+
+    ``rec`` (M,) record index, ``s_re`` (M,) arc length along the line (Re), ``x_re`` (M, 3)
+    GEO Re; record k's points are ``first[k] : first[k] + count[k]`` (count 0: no trace).
+    """
+
+    rec: IntArray
+    s_re: FloatArray
+    x_re: FloatArray
+    first: IntArray
+    count: IntArray
+
+    @classmethod
+    def of(cls, rec: IntArray, s_re: FloatArray, x_re: FloatArray, k: int) -> _Line:
+        """The line of points already in record, then arc-length order."""
+        first = np.searchsorted(rec, np.arange(k)).astype(np.int64)
+        count = np.searchsorted(rec, np.arange(k), side="right").astype(np.int64) - first
+        return cls(rec, s_re, x_re, first, count)
+
+    def merged(self, keep: BoolArray, other: _Line) -> _Line:
+        """This line's points where ``keep`` (M,) and all of ``other`` (same K), in order."""
+        rec = np.concatenate([self.rec[keep], other.rec])
+        s = np.concatenate([self.s_re[keep], other.s_re])
+        lo, hi = (float(np.min(s)), float(np.max(s))) if s.size else (0.0, 0.0)
+        order = np.argsort(rec + 0.5 * (s - lo) / (hi - lo + 1.0), kind="stable")
+        return _Line.of(rec[order], s[order], np.concatenate([self.x_re[keep], other.x_re])[order],
+                        self.first.size)
 
 
-def _geodetic_deg(geo_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _trace(tm: _Times, x0_re: FloatArray, ds_re: FloatArray, s0_re: FloatArray) -> _Line:
+    """IRBEM trace_field_line_towards_earth1 from each finite start (K, 3) GEO Re with step
+    ``ds_re`` (K,) Re, toward increasing |B| to 1 Re; arc length from ``s0_re`` (K,)."""
+    k = x0_re.shape[0]
+    fn = _irbem().trace_towards_earth1
+    x = np.ascontiguousarray(x0_re, dtype=np.float64)
+    ds = np.array(ds_re, dtype=np.float64)  # a copy: IRBEM turns the step's sign toward increasing |B|
+    step = np.abs(ds)
+    magin = np.zeros(25)
+    ind = np.zeros(1, dtype=np.int32)
+    count = np.zeros(k, dtype=np.int64)
+    todo = np.flatnonzero(np.all(np.isfinite(x), axis=1) & np.isfinite(ds) & (ds > 0.0))
+    buf = np.empty((_TRACE_MAX + 64 * todo.size, 3))  # every call writes _TRACE_MAX rows
+    off = 0
+    a_x, a_y, a_d, a_u, a_s = _addr(x), _addr(tm.year), _addr(tm.doy), _addr(tm.ut_s), _addr(ds)
+    fixed = (_addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO))
+    a_m, a_i, a_b = _addr(magin), _addr(ind), _addr(buf)
+    for i in todo.tolist():
+        if off + _TRACE_MAX > buf.shape[0]:
+            buf = np.concatenate([buf[:off], np.empty((max(buf.shape[0], _TRACE_MAX), 3))])
+            a_b = _addr(buf)
+        ind[0] = 0
+        fn(*fixed, a_y + 4 * i, a_d + 4 * i, a_u + 8 * i, a_x + 24 * i, a_x + 24 * i + 8, a_x + 24 * i + 16,
+           a_m, a_s + 8 * i, a_b + 24 * off, a_i)
+        n = int(ind[0])
+        if n >= 2:
+            count[i] = n
+            off += n
+    rec = np.repeat(np.arange(k), count)
+    j = np.arange(off) - np.repeat(np.cumsum(count) - count, count)
+    return _Line.of(rec, s0_re[rec] + j * step[rec], buf[:off].copy(), k)
+
+
+def _first_below(line: _Line) -> IntArray:
+    """Index (K,) into ``line`` of each record's first point at or below the 100 km geodetic
+    altitude (-1: none, or no point above it before)."""
+    r = np.linalg.norm(line.x_re, axis=1)
+    below = r < _R_BELOW
+    band = np.flatnonzero((r >= _R_BELOW) & (r < _R_ABOVE))
+    if band.size:
+        below[band] = _alt_km(line.x_re[band]) <= _FOOT_ALT_KM
+    return _first_true(line, below)
+
+
+def _first_true(line: _Line, flag: BoolArray) -> IntArray:
+    """Index (K,) of each record's first point where ``flag`` (M,) (-1: none, or at its first point)."""
+    k = line.first.size
+    out = np.full(k, -1, dtype=np.int64)
+    hit = np.flatnonzero(flag)
+    if hit.size:
+        recs, where = np.unique(line.rec[hit], return_index=True)
+        out[recs] = hit[where]
+    out[out == line.first] = -1
+    return out
+
+
+def _alt_km(x_re: FloatArray) -> FloatArray:
+    alt: FloatArray = geodetic_from_geo(x_re * IRBEM_RE_KM * 1000.0)[2] / 1000.0
+    return alt
+
+
+def _lagrange(s_nodes: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Weights (K, 4) of the cubic through abscissae ``s_nodes`` (K, 4) at ``s`` (K,), and of its
+    derivative."""
+    w = np.ones_like(s_nodes)
+    dw = np.zeros_like(s_nodes)
+    for j in range(4):
+        others = [m for m in range(4) if m != j]
+        den = np.prod([s_nodes[:, j] - s_nodes[:, m] for m in others], axis=0)
+        fac = [s - s_nodes[:, m] for m in others]
+        w[:, j] = fac[0] * fac[1] * fac[2] / den
+        dw[:, j] = (fac[1] * fac[2] + fac[0] * fac[2] + fac[0] * fac[1]) / den
+    return w, dw
+
+
+def _crossing(
+    line: _Line, j: IntArray, value: Callable[[IntArray, FloatArray], FloatArray], target: FloatArray
+) -> FloatArray:
+    """GEO Re (K, 3) where ``value`` (increasing along the line) equals ``target`` (K,), between the
+    points ``j - 1`` and ``j`` (K,) of ``line`` (-1: none -> NaN).
+
+    ``value(rec, x_re)`` gives the exact value at points (P, 3) of records ``rec`` (P,).  The
+    crossing is solved on the cubic through the four points nearest the bracket (within
+    the record), then corrected ``_NEWTON`` times with the exact value (module doc).
+    """
+    k = j.size
+    out: FloatArray = np.full((k, 3), np.nan)
+    ok = np.flatnonzero((j >= 0) & (line.count >= 4))
+    if ok.size == 0:
+        return out
+    jj = j[ok]
+    lo = line.first[ok]
+    hi = lo + line.count[ok] - 4
+    st = np.clip(jj - 2, lo, hi)[:, None] + np.arange(4)
+    s_n, x_n = line.s_re[st], line.x_re[st]
+    v_n = value(np.repeat(ok, 4), x_n.reshape(-1, 3)).reshape(-1, 4)
+    tgt = target[ok]
+    s_a, s_b = line.s_re[jj - 1], line.s_re[jj]
+    v_a, v_b = value(ok, line.x_re[jj - 1]), value(ok, line.x_re[jj])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = s_a + (tgt - v_a) / (v_b - v_a) * (s_b - s_a)
+        for _ in range(3):  # Newton on the cubic
+            w, dw = _lagrange(s_n, s)
+            s = np.clip(s - (np.sum(w * v_n, axis=1) - tgt) / np.sum(dw * v_n, axis=1), s_a, s_b)
+        x = np.einsum("kj,kjc->kc", _lagrange(s_n, s)[0], x_n)
+        for _ in range(_NEWTON):  # Newton with the exact value, the cubic's slope
+            w, dw = _lagrange(s_n, s)
+            s = np.clip(s - (value(ok, x) - tgt) / np.sum(dw * v_n, axis=1), s_a, s_b)
+            x = np.einsum("kj,kjc->kc", _lagrange(s_n, s)[0], x_n)
+    good = np.all(np.isfinite(x), axis=1)
+    out[ok[good]] = x[good]
+    return out
+
+
+def _bisect_first(line: _Line, lo: IntArray, hi: IntArray, past: Callable[[IntArray, IntArray], BoolArray]
+                  ) -> IntArray:
+    """First point index in (lo, hi] (K,) where ``past(rec, index)`` holds, given it fails at ``lo``
+    and holds at ``hi`` and is monotone between (bisection; -1 where lo < 0)."""
+    lo, hi = lo.copy(), hi.copy()
+    act = np.flatnonzero((lo >= 0) & (hi > lo + 1))
+    while act.size:
+        mid = (lo[act] + hi[act]) // 2
+        p = past(act, mid)
+        hi[act[p]] = mid[p]
+        lo[act[~p]] = mid[~p]
+        act = act[hi[act] > lo[act] + 1]
+    return np.where(lo >= 0, hi, -1)
+
+
+# ---------------------------------------------------------------- one chunk
+
+
+def _gdz(x_re: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(alt_km, lon_deg 0-360, lat_deg) WGS-84 of GEO Cartesian points in Re (NaN kept)."""
-    out = np.full((geo_re.shape[0], 3), np.nan)
-    ok = np.all(np.isfinite(geo_re), axis=1) & (np.abs(geo_re) < 1e30).all(axis=1)
+    out = np.full((x_re.shape[0], 3), np.nan)
+    ok = np.all(np.isfinite(x_re), axis=1)
     if np.any(ok):
-        lat, lon, alt = geodetic_from_geo(geo_re[ok] * IRBEM_RE_KM * 1000.0)
+        lat, lon, alt = geodetic_from_geo(x_re[ok] * IRBEM_RE_KM * 1000.0)
         out[ok, 0] = alt / 1000.0
         out[ok, 1] = np.mod(np.degrees(lon), 360.0)
         out[ok, 2] = np.degrees(lat)
     return out[:, 0], out[:, 1], out[:, 2]
 
 
-def _foot_points_at(
-    ticks: object, loci: object, alt_km: FloatArray, hemi: np.ndarray
-) -> tuple[FloatArray, FloatArray]:
-    """IRBEM find_foot_point1 per point with its own stop altitude (km) and hemisphere (+1 N, -1 S).
-
-    Returns (|B| nT (K,), GDZ alt km / lat / lon deg (K, 3)); NaN where IRBEM fails
-    or the altitude is not finite.
-    """
-    import ctypes
-
-    import spacepy.irbempy as ib
-
-    d = ib.prep_irbem(ticks, loci, extMag="0", options=[1, 0, 3, 0, 0])
-    opts = (ib.int4 * 5)(1, 0, 3, 0, 0)
-    n = alt_km.shape[0]
-    b = np.full(n, np.nan)
-    gdz = np.full((n, 3), np.nan)
-    xf = np.empty(3)
-    bf = np.empty(3)
-    bm = np.empty((), np.float64)
-    p3 = ctypes.POINTER(ib.real8 * 3)
-    for i in np.flatnonzero(np.isfinite(alt_km)):
-        ib.irbemlib.find_foot_point1(
-            ib.int4(d["kext"]),
-            opts,
-            ib.int4(d["sysaxes"]),
-            ib.int4(d["iyearsat"][i]),
-            ib.int4(d["idoysat"][i]),
-            ib.real8(d["utsat"][i]),
-            ib.real8(d["xin1"][i]),
-            ib.real8(d["xin2"][i]),
-            ib.real8(d["xin3"][i]),
-            ib.real8(alt_km[i]),
-            ib.int4(int(hemi[i])),
-            d["magin"][:, i].ctypes.data_as(ctypes.POINTER(ib.real8 * 25)),
-            xf.ctypes.data_as(p3),
-            bf.ctypes.data_as(p3),
-            bm.ctypes.data_as(ctypes.POINTER(ib.real8)),
-        )
-        b[i] = float(bm)
-        gdz[i] = xf
-    bad = ~(np.abs(b) < 1e30)
-    b[bad] = np.nan
-    gdz[bad] = np.nan
-    gdz[np.abs(gdz) > 1e30] = np.nan
-    return b, gdz
+def _direction(line: _Line, b_dir: FloatArray) -> FloatArray:
+    """+1 where a record's trace starts along ``b_dir`` (K, 3) (the field there), -1 against it,
+    NaN where it was not traced."""
+    out = np.full(line.first.size, np.nan)
+    has = np.flatnonzero(line.count >= 2)
+    f = line.first[has]
+    out[has] = np.sign(np.einsum("ij,ij->i", line.x_re[f + 1] - line.x_re[f], b_dir[has]))
+    return out
 
 
-def _conjugate_mirror(
-    ticks: object, eq_re: FloatArray, sc_r_km: FloatArray, cols: dict[str, FloatArray],
-    other_north: np.ndarray, foot_r_km: dict[str, FloatArray],
-) -> FloatArray:
-    """GDZ (K, 3) of the conjugate mirror point (module doc); NaN = fill.
+@dataclass(frozen=True)
+class _Field:
+    """Point-wise IRBEM values of one chunk's records (``rec`` (P,) index, ``x_re`` (P, 3) GEO Re)."""
 
-    ``eq_re`` (K, 3) GEO Re: the field lines' magnetic-equator points; ``sc_r_km`` the
-    spacecraft's geocentric distance; ``other_north`` True where the other half of the
-    line ends in the north; ``foot_r_km`` geocentric distance of the ``"north"`` and
-    ``"south"`` 100 km foot points.
-    """
-    re = IRBEM_RE_KM
-    bl, beq = cols["b_local_nT"], cols["eq_b_nT"]
-    hemi = np.where(other_north, 1, -1)
-    b_oth = np.where(other_north, cols["north_b_nT"], cols["south_b_nT"])
-    b_own = np.where(other_north, cols["south_b_nT"], cols["north_b_nT"])
-    r_oth = np.where(other_north, foot_r_km["north"], foot_r_km["south"])
-    r_own = np.where(other_north, foot_r_km["south"], foot_r_km["north"])
-    eq_r = np.linalg.norm(eq_re, axis=1) * re
-    top = cols["eq_alt_km"] - 1.0
-    ok = np.isfinite(bl) & np.isfinite(b_oth) & (bl < b_oth) & (bl > 1.001 * beq) & (top > 100.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        # 1. the spacecraft's place on its half, y = x^p, carried to the other half
-        x_sc = np.log(sc_r_km / eq_r) / np.log(r_own / eq_r)
-        p = np.log(np.log(bl / beq) / np.log(b_own / beq)) / np.log(x_sc)
-        x_m = (np.log(bl / beq) / np.log(b_oth / beq)) ** (1.0 / p)
-        h = eq_r * (r_oth / eq_r) ** x_m - (r_oth - _FOOT_ALT_KM)  # geodetic: less the foot's local radius
-        h = np.where(np.isfinite(h), h, (re + _FOOT_ALT_KM) * (b_oth / bl) ** (1.0 / 3.0) - re)
-    h = np.where(ok & np.isfinite(h), np.clip(h + MIRROR_MARGIN_KM, _FOOT_ALT_KM, top), np.nan)
-    start, top_k = eq_re.copy(), top.copy()
-    h_prev, b_prev = np.full(bl.shape, _FOOT_ALT_KM), b_oth
-    best_b = np.full(bl.shape, np.nan)
-    best_g = np.full((bl.shape[0], 3), np.nan)
-    for _ in range(MIRROR_STEPS):
-        b_new, g_new = _foot_points_at(ticks, _geo_loci(ticks, start), h, hemi)
+    tm: _Times
+
+    def b(self, rec: IntArray, x_re: FloatArray) -> FloatArray:
+        """|B| nT (P,)."""
+        return _field(self.tm.take(rec), x_re)[0]
+
+    def log_b(self, rec: IntArray, x_re: FloatArray) -> FloatArray:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out: FloatArray = np.log(self.b(rec, x_re))
+        return out
+
+    @staticmethod
+    def minus_alt(rec: IntArray, x_re: FloatArray) -> FloatArray:
+        """Minus the geodetic altitude, km (increasing toward the foot)."""
+        out: FloatArray = -_alt_km(x_re)
+        return out
+
+
+def _other_half(
+    fld: _Field, eq: FloatArray, bhat_eq: FloatArray, ds: FloatArray, s_own: FloatArray, b_sc: FloatArray,
+    b_eq: FloatArray,
+) -> tuple[_Line, IntArray, IntArray, BoolArray]:
+    """The other half of each line (module doc): its points from the magnetic equator ``eq``
+    (K, 3) on, the index (K,) of the first at or below 100 km and of the first with |B| at
+    least ``b_sc`` (-1: none / no mirror point above that foot), and where it was traced."""
+    k = eq.shape[0]
+    tm = fld.tm
+    start = eq - (s_own * NUDGE * ds)[:, None] * bhat_eq
+    line = _trace(tm, start, ds, np.zeros(k))
+    ok = _direction(line, bhat_eq) == -s_own
+    # the equator is the line's first point, NUDGE steps before the trace's start
+    with_eq = np.flatnonzero(ok)
+    line = line.merged(np.isin(line.rec, with_eq), _Line.of(with_eq, -NUDGE * ds[with_eq], eq[with_eq], k))
+    j_foot = _first_below(line)
+    b_node = np.full(k, np.nan)
+    got = np.flatnonzero(j_foot >= 0)
+    b_node[got] = fld.b(got, line.x_re[j_foot[got]])
+    with np.errstate(invalid="ignore"):
+        mirror = ok & (b_sc > EQUATOR_MARGIN * b_eq) & (b_sc < b_node)
+
+    def past(rec: IntArray, idx: IntArray) -> BoolArray:
         with np.errstate(invalid="ignore"):
-            better = np.isfinite(b_new) & ~(np.abs(best_b / bl - 1.0) <= np.abs(b_new / bl - 1.0))
-            above = np.isfinite(b_new) & (b_new < bl)  # 3. stopped short: start the next here
-        best_b = np.where(better, b_new, best_b)
-        best_g = np.where(better[:, None], g_new, best_g)
-        start = np.where(above[:, None], _geo_re_of_gdz(np.where(above[:, None], g_new, 0.0)), start)
-        top_k = np.where(above, g_new[:, 0] - 0.01, top_k)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            # 2. secant in log B vs log r through the last two points of the line
-            expo = np.log(b_prev / b_new) / np.log((re + h) / (re + h_prev))
-            h_next = (re + h) * (b_new / bl) ** (1.0 / expo) - re
-        h_next = np.where(np.isfinite(h_next) & (expo > 0.5), h_next, np.nan)
-        h_prev, b_prev = h, b_new
-        h = np.where(np.isfinite(h_next), np.clip(h_next, _FOOT_ALT_KM, top_k), np.nan)
-    with np.errstate(invalid="ignore"):
-        good = ok & (np.abs(best_b / bl - 1.0) <= MIRROR_TOL)
-    return np.where(good[:, None], best_g, np.nan)
+            out: BoolArray = fld.b(rec, line.x_re[idx]) >= b_sc[rec]
+        return out
+
+    def bracket() -> IntArray:
+        return _bisect_first(line, np.where(mirror, line.first, -1), np.where(mirror, j_foot, -1), past)
+
+    j_mir = bracket()
+    # where the step is coarse, the line again finer from its last point before the mirror point
+    # (or the foot; never from the equator, where the direction is undecided)
+    coarse = np.flatnonzero((ds > DS_FINE_RE) & (j_foot >= 0))
+    if coarse.size:
+        before = np.where(j_mir[coarse] >= 0, j_mir[coarse], j_foot[coarse]) - 1
+        r0 = np.maximum(before, line.first[coarse] + 1)
+        x0 = np.full((k, 3), np.nan)
+        cut = np.full(k, np.inf)
+        x0[coarse], cut[coarse] = line.x_re[r0], line.s_re[r0]
+        fine = _trace(tm, x0, np.full(k, DS_FINE_RE), np.where(np.isfinite(cut), cut, 0.0))
+        redo = fine.count >= 2
+        line = line.merged(~(redo[line.rec] & (line.s_re >= cut[line.rec])), fine)
+        j_foot = _first_below(line)
+        j_mir = bracket()
+    return line, j_foot, j_mir, ok
 
 
-def _chunk_columns(t: FloatArray, r: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
+def _chunk_columns(t: FloatArray, geo_m: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
     """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points."""
-    import spacepy.irbempy as ib
-
-    ticks, loci = irbem_inputs(t, r)
     c0 = time.perf_counter()
-    lm = ib.get_Lm(ticks, loci, [90.0], extMag="0", intMag="IGRF")
+    n = t.shape[0]
+    both = np.concatenate([np.arange(n), np.arange(n)])
+    tm = _Times.of(t)
+    fld = _Field(tm)
+    sc = geo_m / (IRBEM_RE_KM * 1000.0)
+    lm, b_sc, mlt = _make_lstar(tm, sc)
     c1 = time.perf_counter()
-    eq = ib.find_magequator(ticks, loci, extMag="0")
+    b_eq, eq = _magequator(tm, sc)
     c2 = time.perf_counter()
-    cols: dict[str, FloatArray] = {}
-    cols["l_shell"] = np.abs(_nan_fill(lm["Lm"]))
-    cols["b_local_nT"] = _nan_fill(lm["Blocal"])
-    cols["mlt_h"] = _nan_fill(lm["MLT"])
-    cols["eq_b_nT"] = _nan_fill(eq["Bmin"])
-    eq_re = np.asarray(eq["loci"].data, dtype=np.float64).reshape(-1, 3)
-    eq_ok = np.all(np.isfinite(eq_re) & (np.abs(eq_re) < 1e30), axis=1)
-    eq_re = np.where(eq_ok[:, None], eq_re, np.nan)
-    cols["eq_alt_km"], cols["eq_lon_deg"], cols["eq_lat_deg"] = _geodetic_deg(eq_re)
-    sc_m = gei_to_geo(r, t)
-    sc_re = sc_m / (IRBEM_RE_KM * 1000.0)
-    with np.errstate(invalid="ignore"):
-        north_half = np.degrees(geodetic_from_geo(sc_m)[0]) > cols["eq_lat_deg"]  # False where eq unknown
-    south_half = ~north_half & eq_ok
-    foot_r_km: dict[str, FloatArray] = {}
-    for pre, hemi, own in (("north", 1, north_half), ("south", -1, south_half)):
-        start = np.where((own | ~eq_ok)[:, None], sc_re, eq_re)  # module doc: own half from the spacecraft
-        b, gdz = _foot_points_at(ticks, _geo_loci(ticks, start), np.full(t.shape[0], _FOOT_ALT_KM),
-                                 np.full(t.shape[0], hemi))
-        cols[f"{pre}_b_nT"] = b
-        cols[f"{pre}_alt_km"] = gdz[:, 0]
-        cols[f"{pre}_lat_deg"] = gdz[:, 1]
-        cols[f"{pre}_lon_deg"] = np.mod(gdz[:, 2], 360.0)
-        foot_r_km[pre] = np.linalg.norm(_geo_re_of_gdz(np.nan_to_num(gdz)), axis=1) * IRBEM_RE_KM
-        foot_r_km[pre][~np.isfinite(b)] = np.nan
+
+    bv = _field(tm.take(both), np.concatenate([sc, eq]))[1]
+    bv_sc, bhat_eq = bv[:n], bv[n:] / np.linalg.norm(bv[n:], axis=1, keepdims=True)
+    r_eq = np.linalg.norm(eq, axis=1)
+    r_line = np.where(np.isfinite(r_eq), r_eq, np.linalg.norm(sc, axis=1))
+    ds = np.minimum(r_line / STEPS_PER_RE_EQ, DS_MAX_RE)
+    h_sc_re = (_alt_km(sc) - _FOOT_ALT_KM) / IRBEM_RE_KM
+    own = _trace(tm, sc, np.minimum(ds, h_sc_re / OWN_STEPS), np.zeros(n))
+    s_own = _direction(own, bv_sc)  # +1: the own foot is IRBEM's north (along B)
+    oth, j_foot, j_mir, oth_ok = _other_half(fld, eq, bhat_eq, ds, s_own, b_sc, b_eq)
     c3 = time.perf_counter()
-    sc_r_km = np.linalg.norm(sc_m, axis=1) / 1000.0
-    mg = _conjugate_mirror(ticks, eq_re, sc_r_km, cols, south_half, foot_r_km)
-    cols["mirror_alt_km"], cols["mirror_lat_deg"] = mg[:, 0], mg[:, 1]
-    cols["mirror_lon_deg"] = np.mod(mg[:, 2], 360.0)
+
+    foot_own = _crossing(own, _first_below(own), fld.minus_alt, np.full(n, -_FOOT_ALT_KM))
+    foot_oth = _crossing(oth, j_foot, fld.minus_alt, np.full(n, -_FOOT_ALT_KM))
     c4 = time.perf_counter()
-    secs = {"get_Lm": c1 - c0, "find_magequator": c2 - c1, "find_footpoint": c3 - c2,
-            "conjugate_mirror": c4 - c3}
+    # fallback (module doc): find_foot_point1 from the spacecraft
+    back = np.flatnonzero(~oth_ok & np.isfinite(s_own))
+    if back.size:
+        foot_oth[back] = _foot_points(tm.take(back), sc[back], (-s_own[back]).astype(np.int32))
+    lost = np.flatnonzero(~np.isfinite(s_own))
+    if lost.size:
+        s_own[lost] = 1.0
+        foot_own[lost] = _foot_points(tm.take(lost), sc[lost], np.ones(lost.size, dtype=np.int32))
+        foot_oth[lost] = _foot_points(tm.take(lost), sc[lost], -np.ones(lost.size, dtype=np.int32))
+    c5 = time.perf_counter()
+    b_feet = fld.b(both, np.concatenate([foot_own, foot_oth]))
+    b_own, b_oth = b_feet[:n], b_feet[n:]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        above = oth_ok & (b_sc < b_oth)  # the mirror point above the other 100 km foot
+        mirror = _crossing(oth, np.where(above, j_mir, -1), fld.log_b, np.log(b_sc))
+
+    north = s_own > 0
+    cols: dict[str, FloatArray] = {"l_shell": np.abs(lm), "b_local_nT": b_sc, "mlt_h": mlt, "eq_b_nT": b_eq}
+    cols["eq_alt_km"], cols["eq_lon_deg"], cols["eq_lat_deg"] = _gdz(eq)
+    for pre, mine in (("north", north), ("south", ~north)):
+        cols[f"{pre}_b_nT"] = np.where(mine, b_own, b_oth)
+        cols[f"{pre}_alt_km"], cols[f"{pre}_lon_deg"], cols[f"{pre}_lat_deg"] = _gdz(
+            np.where(mine[:, None], foot_own, foot_oth))
+    cols["mirror_alt_km"], cols["mirror_lon_deg"], cols["mirror_lat_deg"] = _gdz(mirror)
+    c6 = time.perf_counter()
+    secs = {"make_lstar1": c1 - c0, "find_magequator1": c2 - c1, "traces": c3 - c2,
+            "crossings": (c4 - c3) + (c6 - c5), "find_foot_point1": c5 - c4}
     return cols, secs
 
 
 def field_line_columns(
-    t_s: ArrayLike, r_gei_m: ArrayLike, *, chunk: int = 2000, workers: int = 1
+    t_s: ArrayLike, r_geo_m: ArrayLike, *, chunk: int = 2000, workers: int = 1
 ) -> FieldLineColumns:
-    """IRBEM field-line quantities (module doc) at ``r_gei_m`` (N, 3) m GEI, times ``t_s`` (N,).
+    """IRBEM field-line quantities (module doc) at ``r_geo_m`` (N, 3) m GEO, times ``t_s`` (N,).
 
-    Rows with a non-finite time or position are NaN without calling IRBEM.  ``workers``
-    > 1 spreads the chunks over that many processes (``concurrent.futures``); the
-    results do not depend on it.  ``seconds`` sums the per-call times over chunks
-    (CPU-side, so with workers > 1 it exceeds the wall time).
+    Rows with a non-finite position are NaN without calling IRBEM.  ``workers`` > 1
+    spreads the chunks over that many processes (``concurrent.futures``), the same number
+    of points to each; the results do not depend on it.  ``seconds`` sums the per-part
+    times over chunks (CPU-side, so with workers > 1 it exceeds the wall time).
     """
     t = as_time_stack(t_s)
-    r = as_vector_stack(r_gei_m, name="r_gei_m")
+    r = as_vector_stack(r_geo_m, name="r_geo_m")
     if r.shape[0] != t.shape[0]:
-        raise ValueError(f"r_gei_m: {r.shape[0]} positions but {t.shape[0]} times in t_s")
+        raise ValueError(f"r_geo_m: {r.shape[0]} positions but {t.shape[0]} times in t_s")
     if chunk < 1:
         raise ValueError(f"chunk: expected >= 1, got {chunk}")
     if workers < 1:
@@ -342,13 +656,13 @@ def field_line_columns(
     n = t.shape[0]
     names = [f.name for f in FieldLineColumns.__dataclass_fields__.values() if f.name != "seconds"]
     cols = {k: np.full(n, np.nan) for k in names}
-    secs = {"get_Lm": 0.0, "find_magequator": 0.0, "find_footpoint": 0.0, "conjugate_mirror": 0.0}
-    good = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(r), axis=1))
+    secs = dict.fromkeys(_IRBEM_CALLS, 0.0)
+    good = np.flatnonzero(np.all(np.isfinite(r), axis=1))
     # equal parts of at most ``chunk`` points, a multiple of ``workers`` of them so every
     # process gets the same share (the wall time is the busiest worker's)
     n_parts = -(-good.size // chunk)
     if workers > 1:
-        n_parts = workers * -(-max(n_parts, 2 * workers) // workers)
+        n_parts = workers * -(-max(n_parts, workers) // workers)
     parts = [p for p in np.array_split(good, max(n_parts, 1)) if p.size]
     if workers == 1 or len(parts) < 2:
         results = [_chunk_columns(t[idx], r[idx]) for idx in parts]
@@ -359,7 +673,8 @@ def field_line_columns(
         # writes SpacePy's configuration file, which concurrent first imports would race on
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts]))
+            results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts],
+                                    chunksize=len(parts) // workers))
     for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
         for k, v in part_cols.items():
             cols[k][idx] = v
