@@ -177,17 +177,22 @@ def file_name(first_t_s: float, last_t_s: float) -> str:
     return f"PSSet_6sec_{int(y[0]):04d}{int(d[0]):03d}_{int(y[1]):04d}{int(d[1]):03d}.txt"
 
 
-def _format_column(doc: ColumnDoc, values: ArrayLike) -> np.ndarray:
-    """Text (N,) of one column; non-finite values (and integer fill) -> the fill text."""
+def _format_column(doc: ColumnDoc, values: ArrayLike) -> list[str]:
+    """Text (N,) of one column; non-finite values (and integer fill) -> the fill text.
+
+    Python's ``%`` on a list of Python numbers (numpy's ``char.mod`` makes the same text
+    at a few times the cost)."""
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     ok = np.isfinite(v)
     if doc.integer:
         ok &= v != FILL_INT
-        text = np.char.mod(doc.fmt, np.where(ok, v, 0.0).astype(np.int64))
+        text = [doc.fmt % x for x in np.where(ok, v, 0.0).astype(np.int64).tolist()]
     else:
         ok &= v != FILL_FLOAT
-        text = np.char.mod(doc.fmt, np.where(ok, v, 0.0))
-    return np.where(ok, text, doc.fill_text)
+        text = [doc.fmt % x for x in np.where(ok, v, 0.0).tolist()]
+    for i in np.flatnonzero(~ok).tolist():
+        text[i] = doc.fill_text
+    return text
 
 
 def write(
