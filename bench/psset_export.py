@@ -3,12 +3,15 @@
 A day of 14,400 PS sets (SYNTHETIC orbit of the reentry-year day maker, with a
 hand-built spin-day GroundAttitude) is exported with
 :func:`sampex_att_ros.product.export.export_psset`; the wall time is split into
-the IRBEM calls (get_Lm, find_magequator, the two 100 km foot points, the conjugate
-mirror point), the ephemeris /
+the IRBEM part (product/fieldline.py: make_lstar1, find_magequator1, the two traces of
+the line, the crossings on them, the find_foot_point1 fallback), the ephemeris /
 dipole / local-field columns, the derived and attitude columns and the text
 writing.  Targets: bench/targets.py (psset_day, psset_day_fast).
 
-Medians of ``--runs`` runs per worker count (the machine is shared and noisy).
+Medians of ``--runs`` runs per worker count (the machine is shared and noisy: the CPU
+seconds of all the export's processes are recorded beside the wall time, and the load
+average).  Where a target is missed, one 1-worker export is profiled (cProfile, CPU
+time) and its top entries go into the .md: what bounds the figure.
 
 Run: python bench/psset_export.py [--hours H] [--runs N]
 Writes bench/results/psset_export.json and bench/results/psset_export.md.
@@ -17,9 +20,13 @@ Writes bench/results/psset_export.json and bench/results/psset_export.md.
 from __future__ import annotations
 
 import argparse
+import cProfile
 import importlib
 import json
+import os
 import platform
+import pstats
+import resource
 import sys
 import tempfile
 import time
@@ -38,6 +45,27 @@ from sampex_att_ros.product.export import export_psset  # noqa: E402
 
 #: The targets of a day's export (bench/targets.py), one table column each.
 DAY_TARGETS = (TARGETS["psset_day"], TARGETS["psset_day_fast"])
+
+
+def _cpu_s() -> float:
+    """CPU seconds (user + system) of this process and of its children that have ended."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _profile(ps: object, att: object, top: int = 14) -> list[str]:
+    """Markdown rows of the ``top`` entries (by own CPU time) of one 1-worker export."""
+    prof = cProfile.Profile(timer=time.process_time)
+    with tempfile.TemporaryDirectory() as d:
+        prof.runcall(export_psset, d, ps, att, workers=1)
+    st = pstats.Stats(prof)
+    total = sum(v[2] for v in st.stats.values())
+    rows = sorted(st.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
+    out = ["| function | calls | own CPU (s) | share |", "|---|---|---|---|"]
+    for (fname, line, func), (_, ncalls, tottime, _, _) in rows:
+        where = f"{Path(fname).name}:{line}" if line else fname
+        out.append(f"| {func} ({where}) | {ncalls} | {tottime:.2f} | {100 * tottime / total:.0f}% |")
+    return out
 
 
 def main() -> None:
@@ -62,52 +90,62 @@ def main() -> None:
         azimuth_rad=np.full(n, 1.0),
     )
     runs = []
+    load = [os.getloadavg()[0]]
     for w in args.workers:
-        totals, parts = [], []
+        totals, cpus, parts = [], [], []
         for _ in range(args.runs):
             with tempfile.TemporaryDirectory() as d:
-                t0 = time.perf_counter()
+                c0, t0 = _cpu_s(), time.perf_counter()
                 path, res = export_psset(d, ps, att, workers=w)
                 totals.append(time.perf_counter() - t0)
+                cpus.append(_cpu_s() - c0)
                 size = path.stat().st_size
             parts.append(res.seconds)
         med = {k: float(np.median([p[k] for p in parts])) for k in parts[0]}
-        runs.append((w, float(np.median(totals)), med, size))
+        runs.append((w, float(np.median(totals)), float(np.median(cpus)), med, size))
+    load.append(os.getloadavg()[0])
     lines = [
-        "| workers | total per day (s) | IRBEM columns (s) | ephemeris, dipole, local field (s) | "
-        "derived + attitude (s) | text writing (s) | "
+        "| workers | total per day (s) | CPU, all processes (s) | IRBEM columns (s) | "
+        "ephemeris, dipole, local field (s) | derived + attitude (s) | text writing (s) | "
         + " | ".join(f"{t.text} ({t.source})" for t in DAY_TARGETS) + " |",
-        "|---|---|---|---|---|---|" + "---|" * len(DAY_TARGETS),
+        "|---|---|---|---|---|---|---|" + "---|" * len(DAY_TARGETS),
     ]
     scale = 24.0 / args.hours
-    for w, total, sec, _ in runs:
+    for w, total, cpu, sec, _ in runs:
         lines.append(
-            f"| {w} | {total * scale:.2f} | {sec['field_line_irbem'] * scale:.2f} | "
+            f"| {w} | {total * scale:.2f} | {cpu * scale:.2f} | {sec['field_line_irbem'] * scale:.2f} | "
             f"{sec['ephemeris_dipole_local_field'] * scale:.2f} | {sec['derived_attitude'] * scale:.2f} | "
             f"{sec['write_text'] * scale:.2f} | "
             + " | ".join("yes" if t.met(total * scale) else "no" for t in DAY_TARGETS) + " |"
         )
-    sec1 = runs[0][2]
+    sec1 = runs[0][3]
     calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1 if k.startswith("irbem_"))
     frac = sec1["field_line_irbem"] / runs[0][1]
     note = (
         f"{n} records ({args.hours:g} h, scaled to a day), median of {args.runs} runs, "
-        f"file {runs[0][3] / 1e6:.1f} MB.  "
-        f"Dominated by the IRBEM field-line traces ({100 * frac:.0f}% with 1 worker: {calls}); "
-        "everything else together is under 2 s a day, most of it formatting the text."
+        f"file {runs[0][4] / 1e6:.1f} MB; wall times on a shared 2-core machine, 1-minute load "
+        f"average {load[0]:.1f} before and {load[1]:.1f} after (2 = both cores busy).  "
+        f"The IRBEM part is {100 * frac:.0f}% with 1 worker ({calls}; wall time of each part); "
+        "the rest is the text writing and under 0.2 s of numpy."
     )
     print("\n".join(lines))
     print(note)
+    md = ["# PS-set export speed (seconds per day of 14,400 records)", "", *lines, "", note]
+    missed = [t for t in DAY_TARGETS if not t.met(runs[-1][1] * scale)]
+    if missed:
+        md += ["", f"## Profile of one 1-worker export ({args.hours:g} h; cProfile, CPU time)", "",
+               *_profile(ps, att)]
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     payload = {
         "hours": args.hours,
         "records": n,
-        "runs": [{"workers": w, "total_s": t, "parts_s": sec, "file_bytes": sz} for w, t, sec, sz in runs],
+        "load_average_1min": load,
+        "runs": [{"workers": w, "total_s": t, "cpu_s": c, "parts_s": sec, "file_bytes": sz}
+                 for w, t, c, sec, sz in runs],
         "machine": platform.platform(),
     }
     (out / "psset_export.json").write_text(json.dumps(payload, indent=2) + "\n")
-    md = ["# PS-set export speed (seconds per day of 14,400 records)", "", *lines, "", note]
     (out / "psset_export.md").write_text("\n".join(md) + "\n")
 
 

@@ -447,12 +447,14 @@ def _crossing(
     jj = j[ok]
     lo = line.first[ok]
     hi = lo + line.count[ok] - 4
-    st = np.clip(jj - 2, lo, hi)[:, None] + np.arange(4)
+    st0 = np.clip(jj - 2, lo, hi)
+    st = st0[:, None] + np.arange(4)
     s_n, x_n = line.s_re[st], line.x_re[st]
     v_n = value(np.repeat(ok, 4), x_n.reshape(-1, 3)).reshape(-1, 4)
     tgt = target[ok]
+    rows = np.arange(ok.size)
     s_a, s_b = line.s_re[jj - 1], line.s_re[jj]
-    v_a, v_b = value(ok, line.x_re[jj - 1]), value(ok, line.x_re[jj])
+    v_a, v_b = v_n[rows, jj - 1 - st0], v_n[rows, jj - st0]
     with np.errstate(invalid="ignore", divide="ignore"):
         s = s_a + (tgt - v_a) / (v_b - v_a) * (s_b - s_a)
         for _ in range(3):  # Newton on the cubic
