@@ -102,28 +102,34 @@ def main() -> None:
                 size = path.stat().st_size
             parts.append(res.seconds)
         med = {k: float(np.median([p[k] for p in parts])) for k in parts[0]}
-        runs.append((w, float(np.median(totals)), float(np.median(cpus)), med, size))
+        # the parent's and the busiest worker's CPU: the wall time with a free core per process
+        crit = [c - p["irbem_cpu_workers"] + p["irbem_cpu_busiest_process"]
+                for c, p in zip(cpus, parts, strict=True)]
+        runs.append((w, float(np.median(totals)), float(np.median(cpus)), float(np.median(crit)), med, size))
     load.append(os.getloadavg()[0])
     lines = [
-        "| workers | total per day (s) | CPU, all processes (s) | IRBEM columns (s) | "
-        "ephemeris, dipole, local field (s) | derived + attitude (s) | text writing (s) | "
+        "| workers | total per day (s) | CPU, all processes (s) | CPU, critical path (s) | "
+        "IRBEM columns (s) | ephemeris, dipole, local field (s) | derived + attitude (s) | "
+        "text writing (s) | "
         + " | ".join(f"{t.text} ({t.source})" for t in DAY_TARGETS) + " |",
-        "|---|---|---|---|---|---|---|" + "---|" * len(DAY_TARGETS),
+        "|---|---|---|---|---|---|---|---|" + "---|" * len(DAY_TARGETS),
     ]
     scale = 24.0 / args.hours
-    for w, total, cpu, sec, _ in runs:
+    for w, total, cpu, crit, sec, _ in runs:
         lines.append(
-            f"| {w} | {total * scale:.2f} | {cpu * scale:.2f} | {sec['field_line_irbem'] * scale:.2f} | "
+            f"| {w} | {total * scale:.2f} | {cpu * scale:.2f} | {crit * scale:.2f} | "
+            f"{sec['field_line_irbem'] * scale:.2f} | "
             f"{sec['ephemeris_dipole_local_field'] * scale:.2f} | {sec['derived_attitude'] * scale:.2f} | "
             f"{sec['write_text'] * scale:.2f} | "
             + " | ".join("yes" if t.met(total * scale) else "no" for t in DAY_TARGETS) + " |"
         )
-    sec1 = runs[0][3]
-    calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1 if k.startswith("irbem_"))
+    sec1 = runs[0][4]
+    calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1
+                      if k.startswith("irbem_") and "cpu" not in k)
     frac = sec1["field_line_irbem"] / runs[0][1]
     note = (
         f"{n} records ({args.hours:g} h, scaled to a day), median of {args.runs} runs, "
-        f"file {runs[0][4] / 1e6:.1f} MB; wall times on a shared 2-core machine, 1-minute load "
+        f"file {runs[0][5] / 1e6:.1f} MB; wall times on a shared 2-core machine, 1-minute load "
         f"average {load[0]:.1f} before and {load[1]:.1f} after (2 = both cores busy).  "
         f"The IRBEM part is {100 * frac:.0f}% with 1 worker ({calls}; wall time of each part); "
         "the rest is the text writing and under 0.2 s of numpy."
@@ -141,8 +147,8 @@ def main() -> None:
         "hours": args.hours,
         "records": n,
         "load_average_1min": load,
-        "runs": [{"workers": w, "total_s": t, "cpu_s": c, "parts_s": sec, "file_bytes": sz}
-                 for w, t, c, sec, sz in runs],
+        "runs": [{"workers": w, "total_s": t, "cpu_s": c, "cpu_critical_path_s": cp, "parts_s": sec,
+                  "file_bytes": sz} for w, t, c, cp, sec, sz in runs],
         "machine": platform.platform(),
     }
     (out / "psset_export.json").write_text(json.dumps(payload, indent=2) + "\n")

@@ -64,6 +64,7 @@ of ``chunk`` points, spread evenly over ``workers`` processes.
 from __future__ import annotations
 
 import ctypes
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -137,7 +138,9 @@ class FieldLineColumns:
     ``l_shell`` |Lm| (dimensionless), ``b_local_nT``, ``mlt_h`` (hours),
     ``eq_b_nT``, ``eq_alt_km``, ``eq_lon_deg`` (east, 0-360), ``eq_lat_deg`` (geodetic),
     ``north_*`` / ``south_*`` the same at the 100 km foot points; ``mirror_*`` the
-    conjugate mirror point; ``seconds`` CPU-side wall time per part (module doc order).
+    conjugate mirror point; ``seconds`` wall time per part (module doc order) summed over the
+    chunks, ``cpu_workers`` the CPU seconds of all chunks and ``cpu_busiest_process`` those of
+    the process that worked longest (the wall time the parts take on free cores).
     """
 
     l_shell: FloatArray
@@ -581,7 +584,9 @@ def _other_half(
 
 
 def _chunk_columns(t: FloatArray, geo_m: FloatArray) -> tuple[dict[str, FloatArray], dict[str, float]]:
-    """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points."""
+    """IRBEM results (column name -> (K,)) and wall times of one chunk of finite points (and
+    ``cpu``, its CPU seconds, ``pid``, the process that ran it)."""
+    cpu0 = time.process_time()
     c0 = time.perf_counter()
     n = t.shape[0]
     both = np.concatenate([np.arange(n), np.arange(n)])
@@ -633,7 +638,8 @@ def _chunk_columns(t: FloatArray, geo_m: FloatArray) -> tuple[dict[str, FloatArr
     cols["mirror_alt_km"], cols["mirror_lon_deg"], cols["mirror_lat_deg"] = _gdz(mirror)
     c6 = time.perf_counter()
     secs = {"make_lstar1": c1 - c0, "find_magequator1": c2 - c1, "traces": c3 - c2,
-            "crossings": (c4 - c3) + (c6 - c5), "find_foot_point1": c5 - c4}
+            "crossings": (c4 - c3) + (c6 - c5), "find_foot_point1": c5 - c4,
+            "cpu": time.process_time() - cpu0, "pid": float(os.getpid())}
     return cols, secs
 
 
@@ -645,7 +651,7 @@ def field_line_columns(
     Rows with a non-finite position are NaN without calling IRBEM.  ``workers`` > 1
     spreads the chunks over that many processes (``concurrent.futures``), the same number
     of points to each; the results do not depend on it.  ``seconds`` sums the per-part
-    times over chunks (CPU-side, so with workers > 1 it exceeds the wall time).
+    wall times over chunks (so with workers > 1 it exceeds the wall time).
     """
     t = as_time_stack(t_s)
     r = as_vector_stack(r_geo_m, name="r_geo_m")
@@ -677,9 +683,14 @@ def field_line_columns(
         with ProcessPoolExecutor(max_workers=workers) as pool:
             results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts],
                                     chunksize=len(parts) // workers))
+    cpu_by_process: dict[float, float] = {}
     for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
         for k, v in part_cols.items():
             cols[k][idx] = v
-        for name, sec in part_secs.items():
-            secs[name] += sec
+        for name in _IRBEM_CALLS:
+            secs[name] += part_secs[name]
+        pid = part_secs["pid"]
+        cpu_by_process[pid] = cpu_by_process.get(pid, 0.0) + part_secs["cpu"]
+    secs["cpu_workers"] = sum(cpu_by_process.values())
+    secs["cpu_busiest_process"] = max(cpu_by_process.values(), default=0.0)
     return FieldLineColumns(**cols, seconds=secs)
