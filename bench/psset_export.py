@@ -139,8 +139,25 @@ def main() -> None:
     md = ["# PS-set export speed (seconds per day of 14,400 records)", "", *lines, "", note]
     missed = [t for t in DAY_TARGETS if not t.met(runs[-1][1] * scale)]
     if missed:
-        md += ["", f"## Profile of one 1-worker export ({args.hours:g} h; cProfile, CPU time)", "",
-               *_profile(ps, att)]
+        w, _, _, crit, sec, _ = runs[-1]
+        irbem = {k[6:]: v for k, v in sec.items() if k.startswith("irbem_") and "cpu" not in k}
+        share = (irbem["make_lstar1"] + irbem["find_magequator1"]) / sum(irbem.values())
+        free = all(t.met(crit * scale) for t in missed)
+        md += [
+            "", f"## Profile of one 1-worker export ({args.hours:g} h; cProfile, CPU time)", "",
+            *_profile(ps, att), "",
+            f"Missed with {w} workers: {', '.join(t.text for t in missed)} (wall).  The CPU critical path "
+            f"(the parent's CPU plus the busiest worker's) is {crit * scale:.2f} s a day: "
+            + ("within the target, so the wall figure is the machine's load (the other processes on its "
+               "two cores), not the export's work.  " if free else "over the target too.  ")
+            + "What bounds the work: IRBEM-LIB's Fortran, its own calls (make_lstar1, "
+            f"find_magequator1, trace_field_line_towards_earth1) at the top of the profile; "
+            f"make_lstar1 and find_magequator1 take {100 * share:.0f}% of the IRBEM part and trace the "
+            "same path twice (the spacecraft to its conjugate point in Lb / 50 steps: one for Lm, one for "
+            "the equator's location).  Next lever: one IRBEM entry point giving Lm and the equator's "
+            "location from one trace (IRBEM-LIB's API has none; trace_field_line2_1 traces the whole line "
+            "three times finer, several times the cost), or more processes.",
+        ]
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     payload = {
