@@ -190,8 +190,9 @@ def _format_column(doc: ColumnDoc, values: ArrayLike) -> list[str]:
     else:
         ok &= v != FILL_FLOAT
         text = [doc.fmt % x for x in np.where(ok, v, 0.0).tolist()]
+    fill = doc.fill_text
     for i in np.flatnonzero(~ok).tolist():
-        text[i] = doc.fill_text
+        text[i] = fill
     return text
 
 
