@@ -682,7 +682,7 @@ def field_line_columns(
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
             results = list(pool.map(_chunk_columns, [t[idx] for idx in parts], [r[idx] for idx in parts],
-                                    chunksize=len(parts) // workers))
+                                    chunksize=max(1, len(parts) // workers)))
     cpu_by_process: dict[float, float] = {}
     for idx, (part_cols, part_secs) in zip(parts, results, strict=True):
         for k, v in part_cols.items():
