@@ -202,6 +202,8 @@ def _irbem() -> _Irbem:
 
 
 def _addr(a: np.ndarray) -> int:
+    """Address of ``a``'s data (IRBEM takes every argument by reference); the caller keeps ``a``
+    referenced until the call returns."""
     return int(a.ctypes.data)
 
 
@@ -238,8 +240,9 @@ def _make_lstar(tm: _Times, geo_re: FloatArray) -> tuple[FloatArray, FloatArray,
     x1, x2, x3 = _columns_of(geo_re)
     magin = np.zeros((k, 25))  # maginput(25, ntime), unused without an external field
     lm, lstar, blocal, bmin, xj, mlt = (np.empty(k) for _ in range(6))
+    ntime = np.array([k], dtype=np.int32)  # every array stays referenced while IRBEM reads it
     _irbem().make_lstar1(
-        _addr(np.array([k], dtype=np.int32)), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
+        _addr(ntime), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
         _addr(tm.year), _addr(tm.doy), _addr(tm.ut_s), _addr(x1), _addr(x2), _addr(x3), _addr(magin),
         _addr(lm), _addr(lstar), _addr(blocal), _addr(bmin), _addr(xj), _addr(mlt),
     )
@@ -280,8 +283,9 @@ def _field(tm: _Times, x_re: FloatArray) -> tuple[FloatArray, FloatArray]:
         magin = np.zeros((ok.size, 25))
         bl = np.empty(ok.size)
         bx = np.empty((ok.size, 3))
+        ntime = np.array([ok.size], dtype=np.int32)  # referenced while IRBEM reads it
         _irbem().get_field_multi(
-            _addr(np.array([ok.size], dtype=np.int32)), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
+            _addr(ntime), _addr(_KEXT), _addr(_OPTIONS), _addr(_SYSAXES_GEO),
             _addr(t.year), _addr(t.doy), _addr(t.ut_s), _addr(x1), _addr(x2), _addr(x3), _addr(magin),
             _addr(bx), _addr(bl),
         )
