@@ -110,9 +110,9 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("ECD_Long", "deg", "ecd", "%.4f", "eccentric-dipole longitude, 0-360"),
     _c("ECD_Lat", "deg", "ecd", "%.4f", "eccentric-dipole latitude"),
     _c("ECD_MLT", "h", "ecd", "%.4f", "eccentric-dipole magnetic local time"),
-    _c("L_Shell", "-", "-", "%.5f", "McIlwain L, |Lm| of IRBEM get_Lm (90 deg)"),
+    _c("L_Shell", "-", "-", "%.5f", "McIlwain L, |Lm| of IRBEM make_lstar1 (as spacepy get_Lm, 90 deg)"),
     _c("B_Mag", "G", "-", "%.7f", "|B| at the spacecraft, IRBEM Blocal"),
-    _c("MLT", "h", "-", "%.4f", "magnetic local time, IRBEM get_Lm"),
+    _c("MLT", "h", "-", "%.4f", "magnetic local time, IRBEM make_lstar1"),
     _c("Invariant_Lat", "deg", "-", "%.4f", "arccos(sqrt(1/L))"),
     _c("B_X", "nT", "gei", "%.2f", "PS-set model field"),
     _c("B_Y", "nT", "gei", "%.2f", "PS-set model field"),
@@ -136,15 +136,15 @@ COLUMNS: tuple[ColumnDoc, ...] = (
     _c("Mirror_Alt", "km", "geo geodetic", "%.4f", "conjugate mirror point"),
     _c("Mirror_Long", "deg", "geo geodetic", "%.4f", "conjugate mirror point"),
     _c("Mirror_Lat", "deg", "geo geodetic", "%.4f", "conjugate mirror point"),
-    _c("Equator_B_Mag", "G", "-", "%.9f", "minimum |B| on the field line, IRBEM find_magequator"),
+    _c("Equator_B_Mag", "G", "-", "%.9f", "minimum |B| on the field line, IRBEM find_magequator1"),
     _c("Equator_Alt", "km", "geo geodetic", "%.4f", "location of that minimum"),
     _c("Equator_Long", "deg", "geo geodetic", "%.4f", "location of that minimum, 0-360"),
     _c("Equator_Lat", "deg", "geo geodetic", "%.4f", "location of that minimum"),
-    _c("North100km_B_Mag", "G", "-", "%.7f", "|B| at the northern 100 km foot, IRBEM find_foot_point1"),
+    _c("North100km_B_Mag", "G", "-", "%.7f", "|B| at the northern (along B) 100 km foot, IRBEM-traced line"),
     _c("North100km_Alt", "km", "geo geodetic", "%.4f", "northern foot point"),
     _c("North100km_Long", "deg", "geo geodetic", "%.4f", "northern foot point, 0-360"),
     _c("North100km_Lat", "deg", "geo geodetic", "%.4f", "northern foot point"),
-    _c("South100km_B_Mag", "G", "-", "%.7f", "|B| at the southern 100 km foot, IRBEM find_foot_point1"),
+    _c("South100km_B_Mag", "G", "-", "%.7f", "|B| at the southern (against B) 100 km foot, IRBEM-traced"),
     _c("South100km_Alt", "km", "geo geodetic", "%.4f", "southern foot point"),
     _c("South100km_Long", "deg", "geo geodetic", "%.4f", "southern foot point, 0-360"),
     _c("South100km_Lat", "deg", "geo geodetic", "%.4f", "southern foot point"),
@@ -177,17 +177,23 @@ def file_name(first_t_s: float, last_t_s: float) -> str:
     return f"PSSet_6sec_{int(y[0]):04d}{int(d[0]):03d}_{int(y[1]):04d}{int(d[1]):03d}.txt"
 
 
-def _format_column(doc: ColumnDoc, values: ArrayLike) -> np.ndarray:
-    """Text (N,) of one column; non-finite values (and integer fill) -> the fill text."""
+def _format_column(doc: ColumnDoc, values: ArrayLike) -> list[str]:
+    """Text (N,) of one column; non-finite values (and integer fill) -> the fill text.
+
+    Python's ``%`` on a list of Python numbers (numpy's ``char.mod`` makes the same text
+    at a few times the cost)."""
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     ok = np.isfinite(v)
     if doc.integer:
         ok &= v != FILL_INT
-        text = np.char.mod(doc.fmt, np.where(ok, v, 0.0).astype(np.int64))
+        text = [doc.fmt % x for x in np.where(ok, v, 0.0).astype(np.int64).tolist()]
     else:
         ok &= v != FILL_FLOAT
-        text = np.char.mod(doc.fmt, np.where(ok, v, 0.0))
-    return np.where(ok, text, doc.fill_text)
+        text = [doc.fmt % x for x in np.where(ok, v, 0.0).tolist()]
+    fill = doc.fill_text
+    for i in np.flatnonzero(~ok).tolist():
+        text[i] = fill
+    return text
 
 
 def write(
