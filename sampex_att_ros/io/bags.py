@@ -28,17 +28,21 @@ the ``with`` block ends with an exception.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections import Counter
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any, NamedTuple, Self
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from ..core.errors import BagError, MessageDefinitionError
+from . import mcap_chunks
 from .typestore import CUSTOM_PACKAGE, project_typestore
 
 __all__ = [
@@ -46,6 +50,7 @@ __all__ = [
     "BagMessage",
     "BagReader",
     "BagWriter",
+    "MessageTable",
     "TopicInfo",
     "open_bag_reader",
     "open_bag_writer",
@@ -71,6 +76,19 @@ class BagMessage(NamedTuple):
     msgtype: str
     t_ns: int
     data: bytes
+
+
+@dataclass(frozen=True)
+class MessageTable:
+    """Messages as columns, in bag-time order: the topic, bag time (ns) and CDR bytes of each
+    (``len``: the number of messages)."""
+
+    topics: list[str]
+    t_ns: NDArray[np.int64]
+    data: list[bytes]
+
+    def __len__(self) -> int:
+        return len(self.data)
 
 
 def _cause(exc: BaseException) -> str:
@@ -221,17 +239,9 @@ class BagReader(_BagFile):
         """
         if self._closed:
             raise BagError(f"bag {self.path}: reader is closed")
-        conns = list(self._reader.connections)
-        if topics is not None:
-            wanted = set(topics)
-            missing = sorted(wanted - set(self._topics))
-            if missing:
-                raise BagError(
-                    f"bag {self.path}: no topic {', '.join(missing)} (has {', '.join(self._topics)})"
-                )
-            conns = [c for c in conns if c.topic in wanted]
-            if not conns:
-                return
+        conns = self._connections(topics)
+        if not conns:
+            return
         it = self._reader.messages(conns, start=start_ns, stop=stop_ns)
         verify = start_ns is None and stop_ns is None
         read: dict[int, int] = dict.fromkeys((c.id for c in conns), 0)
@@ -246,6 +256,38 @@ class BagReader(_BagFile):
             yield BagMessage(conn.topic, conn.msgtype, int(t_ns), bytes(data))
         if verify:
             self._check_counts(conns, read)
+
+    def table(self, topics: Iterable[str] | None = None) -> MessageTable:
+        """Every message of ``topics`` (None: all) as one :class:`MessageTable`: those of
+        :meth:`messages` in its order, an mcap bag read a chunk at a time
+        (:mod:`~sampex_att_ros.io.mcap_chunks`); the same checks and errors."""
+        if self._closed:
+            raise BagError(f"bag {self.path}: reader is closed")
+        conns = self._connections(topics)
+        if not mcap_chunks.bulk_readable(self._reader):
+            msgs = list(self.messages(topics))
+            return MessageTable([m.topic for m in msgs], np.array([m.t_ns for m in msgs], dtype=np.int64),
+                                [m.data for m in msgs])
+        if not conns:
+            return MessageTable([], np.zeros(0, dtype=np.int64), [])
+        try:
+            got, t_ns, data = mcap_chunks.read_table(self._reader, conns)
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: corrupt or truncated: {_cause(exc)}") from exc
+        read = Counter(c.id for c in got)
+        self._check_counts(conns, dict(read))
+        return MessageTable([c.topic for c in got], t_ns, data)
+
+    def _connections(self, topics: Iterable[str] | None) -> list[Any]:
+        """The bag's connections of ``topics`` (None: all); BagError naming a topic it lacks."""
+        conns = list(self._reader.connections)
+        if topics is None:
+            return conns
+        wanted = set(topics)
+        missing = sorted(wanted - set(self._topics))
+        if missing:
+            raise BagError(f"bag {self.path}: no topic {', '.join(missing)} (has {', '.join(self._topics)})")
+        return [c for c in conns if c.topic in wanted]
 
     def _check_counts(self, conns: list[Any], read: dict[int, int]) -> None:
         got: dict[str, list[int]] = {}
@@ -263,13 +305,18 @@ class BagReader(_BagFile):
             raise MessageDefinitionError(
                 f"bag {self.path}: topic {message.topic}: type {message.msgtype} has no definition"
             )
-        store = self._own_stores.get(message.topic, self.typestore)
+        store = self.typestore_of(message.topic)
         try:
             return store.deserialize_cdr(message.data, message.msgtype)
         except Exception as exc:
             raise BagError(
                 f"bag {self.path}: topic {message.topic}: cannot deserialise {message.msgtype}: {_cause(exc)}"
             ) from exc
+
+    def typestore_of(self, topic: str) -> Typestore:
+        """The type store defining ``topic``'s messages: the bag's own definition for a
+        sampex_att_msgs type recorded with an older one, else the reader's."""
+        return self._own_stores.get(topic, self.typestore)
 
     def close(self) -> None:
         """Close the bag; safe to call twice."""
@@ -349,6 +396,30 @@ class BagWriter(_BagFile):
                 ) from exc
         self._writer.write(conn, int(t_ns), data if isinstance(data, bytes) else bytes(data))
         self._counts[topic] += 1
+
+    def write_many(self, topics: Sequence[str], t_ns: ArrayLike, data: Sequence[bytes]) -> None:
+        """Append messages: ``write(topics[i], t_ns[i], data[i])`` (CDR bytes) for every i in
+        order; the same bag, an mcap chunk's records made at once
+        (:mod:`~sampex_att_ros.io.mcap_chunks`)."""
+        self._check_open()
+        times = np.asarray(t_ns, dtype=np.int64).reshape(-1)
+        if not len(topics) == times.shape[0] == len(data):
+            raise BagError(
+                f"bag {self.path}: {len(topics)} topics, {times.shape[0]} times, {len(data)} messages")
+        if not mcap_chunks.bulk_writable(self._writer):
+            for topic, t, d in zip(topics, times.tolist(), data, strict=True):
+                self.write(topic, t, d)
+            return
+        missing = sorted(set(topics) - set(self._conns))
+        if missing:
+            raise BagError(f"bag {self.path}: topic {missing[0]} was not added")
+        try:
+            mcap_chunks.write_table(self._writer, [self._conns[t] for t in topics], times,
+                                    [d if isinstance(d, bytes) else bytes(d) for d in data])
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot write: {_cause(exc)}") from exc
+        for topic, count in Counter(topics).items():
+            self._counts[topic] += count
 
     def set_custom_data(self, key: str, value: str) -> None:
         """Store ``key: value`` (strings) in the bag metadata (rosbag2 ``custom_data``)."""

@@ -2,7 +2,9 @@
 
 :class:`Source` is the one reading interface (as rosbags has one for its storages):
 ``path``, ``topics``, ``message_count``, ``start_ns``, ``end_ns``,
-``messages(topics, *, start_ns, stop_ns)``, ``deserialize(message)``, ``close()``,
+``messages(topics, *, start_ns, stop_ns)``, ``table(topics)`` (those messages as one
+:class:`~sampex_att_ros.io.bags.MessageTable`), ``deserialize(message)``, ``typestore_of(topic)``
+(the definitions of a topic's messages), ``close()``,
 context manager.  :func:`open_source` returns a
 :class:`~sampex_att_ros.io.bags.BagReader` for a bag and an :class:`MdfSource` for a
 directory of ``<SET>_<YYYYDDD>.txt`` tables (:mod:`sampex_att_ros.io.mdf`), whose
@@ -20,8 +22,11 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Protocol
 
+import numpy as np
+from rosbags.typesys.store import Typestore
+
 from ..core.errors import BagError
-from .bags import BagMessage, Closable, TopicInfo, open_bag_reader
+from .bags import BagMessage, Closable, MessageTable, TopicInfo, open_bag_reader
 from .mdf import MDF_FILE_RE, iter_mdf_messages, read_mdf_metadata
 from .typestore import project_typestore
 
@@ -52,7 +57,11 @@ class Source(Protocol):
         self, topics: Iterable[str] | None = None, *, start_ns: int | None = None, stop_ns: int | None = None
     ) -> Iterator[BagMessage]: ...
 
+    def table(self, topics: Iterable[str] | None = None) -> MessageTable: ...
+
     def deserialize(self, message: BagMessage) -> Any: ...
+
+    def typestore_of(self, topic: str) -> Typestore: ...
 
     def close(self) -> None: ...
 
@@ -117,6 +126,12 @@ class MdfSource(Closable):
             if wanted is None or m.topic in wanted:
                 yield m
 
+    def table(self, topics: Iterable[str] | None = None) -> MessageTable:
+        """The messages of :meth:`messages` (``topics``: None = all) as one table."""
+        msgs = list(self.messages(topics))
+        return MessageTable([m.topic for m in msgs], np.array([m.t_ns for m in msgs], dtype=np.int64),
+                            [m.data for m in msgs])
+
     @property
     def custom_data(self) -> dict[str, str]:
         """The directory's METADATA.json side record ({} when absent)."""
@@ -125,6 +140,11 @@ class MdfSource(Closable):
     def deserialize(self, message: BagMessage) -> Any:
         """The message object (rosbags class) of ``message``'s CDR bytes."""
         return project_typestore().deserialize_cdr(message.data, message.msgtype)
+
+    def typestore_of(self, topic: str) -> Typestore:
+        """The type store defining ``topic``'s messages: the project's (the directory's
+        messages are those of the project's definitions)."""
+        return project_typestore()
 
     def close(self) -> None:
         self._messages = []

@@ -19,16 +19,22 @@ from __future__ import annotations
 import dataclasses
 import functools
 import os
+import sys
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ..core.errors import BagError, EstimatorLoadError
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
+from . import cdr_columns
 from . import convert as cv
 from .registry import ENV_VAR, Registration, convert_functions, registrations, resolve
-from .timestamps import stamp_ns
+from .timestamps import NS_PER_S, stamp_ns
+from .typestore import project_typestore
 
 if TYPE_CHECKING:
     from ..core.streams.feed import EstimatorSpec
@@ -39,7 +45,9 @@ __all__ = [
     "TELEMETRY",
     "TRUTH",
     "StreamSpec",
+    "output_cdr",
     "output_messages",
+    "publish_order",
     "stream",
     "stream_of_topic",
     "streams",
@@ -72,6 +80,42 @@ class StreamSpec:
     def from_messages(self, msgs: Sequence[Any]) -> Any:
         """The record of ``msgs`` (rosbags or rclpy messages)."""
         return self.decode(msgs)
+
+    @property
+    def encode_columns(self) -> Callable[..., cv.Columns] | None:
+        """The columnar twin of ``encode`` (record -> message columns), None if it has none."""
+        return _twin(self.encode, "_to_messages", "_to_columns")
+
+    @property
+    def decode_columns(self) -> Callable[[cv.Columns], Any] | None:
+        """The columnar twin of ``decode`` (message columns -> record), None if it has none."""
+        return _twin(self.decode, "_from_messages", "_from_columns")
+
+    def to_cdr(self, record: Any, **kwargs: Any) -> tuple[NDArray[np.int64], list[bytes]]:
+        """Header stamps (ns) and CDR bytes of the messages of ``record`` (in sample order):
+        its columns encoded whole (:mod:`~sampex_att_ros.io.cdr_columns`) when the stream has
+        columnar converters, else each message built and serialised by rosbags."""
+        store = project_typestore()
+        to_columns = self.encode_columns
+        if to_columns is not None:
+            columns = to_columns(record, **kwargs)
+            sec = np.asarray(columns["header.stamp.sec"], dtype=np.int64)
+            t_ns = sec * NS_PER_S + np.asarray(columns["header.stamp.nanosec"], dtype=np.int64)
+            return t_ns, cdr_columns.encode(store, self.msgtype, columns, sec.shape[0])
+        msgs = self.to_messages(record, **kwargs)
+        t_ns = np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs))
+        return t_ns, [bytes(store.serialize_cdr(m, self.msgtype)) for m in msgs]
+
+
+@functools.cache
+def _twin(func: Callable[..., Any], suffix: str, twin_suffix: str) -> Callable[..., Any] | None:
+    """``<stem><twin_suffix>`` of ``func``'s module when ``func`` is ``<stem><suffix>``, else None."""
+    name = getattr(func, "__name__", "")
+    module = sys.modules.get(getattr(func, "__module__", "") or "")
+    if module is None or not name.endswith(suffix):
+        return None
+    twin = getattr(module, name[: -len(suffix)] + twin_suffix, None)
+    return twin if callable(twin) else None
 
 
 def _input_row(name: str, topic: str, msgtype: str, record: type, role: str, description: str) -> StreamSpec:
@@ -194,20 +238,43 @@ def stream_of_topic(topic: str, *, source: object = None) -> StreamSpec:
 def output_messages(
     spec: EstimatorSpec, outputs: Mapping[str, Any], *, types: cv.TypeResolver | None = None
 ) -> Iterator[tuple[str, str, int, Any]]:
-    """``(topic, msgtype, t_ns, message)`` of an estimator's outputs, in publish order.
-
-    Time order of the stamps; equal stamps in the order of ``spec.outputs`` (the ACS's
-    AS set before the status of its sample), then sample order.  The node publishes in
-    this order and ``process`` writes it, so both give the same per-topic sequences.
-    """
-    items: list[tuple[int, int, int, StreamSpec, Any]] = []
-    for rank, name in enumerate(spec.outputs):
+    """``(topic, msgtype, t_ns, message)`` of an estimator's outputs, in publish order
+    (:func:`publish_order`).  The node publishes in this order and ``process`` writes it
+    (:func:`output_cdr`), so both give the same per-topic sequences."""
+    runs: list[tuple[StreamSpec, list[Any]]] = []
+    for name in spec.outputs:
         record = outputs.get(name)
-        if record is None or len(record) == 0:
-            continue
-        s = stream(name)
-        for i, msg in enumerate(s.to_messages(record, types=types)):
-            items.append((stamp_ns(msg.header.stamp), rank, i, s, msg))
-    items.sort(key=lambda it: (it[0], it[1], it[2]))
-    for t_ns, _, _, s, msg in items:
-        yield s.topic, s.msgtype, t_ns, msg
+        if record is not None and len(record) > 0:
+            runs.append((stream(name), stream(name).to_messages(record, types=types)))
+    stamps = [np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs))
+              for _, msgs in runs]
+    for run, i in publish_order(stamps):
+        s, msgs = runs[run]
+        yield s.topic, s.msgtype, int(stamps[run][i]), msgs[i]
+
+
+def output_cdr(spec: EstimatorSpec, outputs: Mapping[str, Any]) -> list[tuple[str, int, bytes]]:
+    """``(topic, t_ns, CDR bytes)`` of an estimator's outputs in publish order, as
+    :func:`output_messages` serialised, the messages encoded whole where the streams have
+    columnar converters (:meth:`StreamSpec.to_cdr`)."""
+    runs: list[tuple[str, NDArray[np.int64], list[bytes]]] = []
+    for name in spec.outputs:
+        record = outputs.get(name)
+        if record is not None and len(record) > 0:
+            runs.append((stream(name).topic, *stream(name).to_cdr(record)))
+    order = publish_order([t_ns for _, t_ns, _ in runs])
+    return [(runs[run][0], int(runs[run][1][i]), runs[run][2][i]) for run, i in order]
+
+
+def publish_order(stamps: Sequence[NDArray[np.int64]]) -> list[tuple[int, int]]:
+    """``(output, sample)`` of the messages of an estimator's outputs (``stamps[k]``: header
+    stamps, ns, of output k's messages, in ``spec.outputs`` order) in publish order: time
+    order of the stamps; equal stamps in output order (the ACS's AS set before the status of
+    its sample), then sample order."""
+    if not stamps:
+        return []
+    t_ns = np.concatenate(stamps)
+    run = np.concatenate([np.full(len(t), k) for k, t in enumerate(stamps)])
+    sample = np.concatenate([np.arange(len(t)) for t in stamps])
+    order = np.lexsort((sample, run, t_ns))
+    return list(zip(run[order].tolist(), sample[order].tolist(), strict=True))

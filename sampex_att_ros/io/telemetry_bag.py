@@ -23,10 +23,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..core.errors import BagError
-from .bags import open_bag_writer
+from . import cdr_columns
+from .bags import BagMessage, MessageTable, open_bag_writer
 from .sources import Source, open_source
-from .streams import stream
+from .streams import StreamSpec, stream
 from .telemetry_streams import STREAM_TOPICS, TelemetryStreams, iter_stream_messages
 
 __all__ = [
@@ -75,12 +78,12 @@ def write_telemetry_bag(
 @dataclass
 class SourceCopy:
     """What :func:`read_streams` saw of a source besides the streams (``copy=``): the type of
-    every topic (empty ones too) and ``(t_ns, topic, CDR bytes)`` of every message in time
-    order, so a copy of the source needs no second read (an MDF directory is parsed whole
-    on every open)."""
+    every topic (empty ones too) and every message (a
+    :class:`~sampex_att_ros.io.bags.MessageTable`, time order), so a copy of the source needs
+    no second read (an MDF directory is parsed whole on every open)."""
 
     types: dict[str, str] = field(default_factory=dict)
-    messages: list[tuple[int, str, bytes]] = field(default_factory=list)
+    table: MessageTable = field(default_factory=lambda: MessageTable([], np.zeros(0, dtype=np.int64), []))
 
 
 def read_streams(source: Source, names: Iterable[str], *, copy: SourceCopy | None = None) -> dict[str, Any]:
@@ -99,24 +102,39 @@ def read_streams(source: Source, names: Iterable[str], *, copy: SourceCopy | Non
         if spec is not None and info.msgtype != spec.msgtype:
             raise BagError(f"bag {path}: topic {topic} has type {info.msgtype}, expected {spec.msgtype}")
     present = [t for t in topics if t in wanted]
-    msgs: dict[str, list[Any]] = {t: [] for t in present}
+    raw: dict[str, list[bytes]] = {t: [] for t in present}
     if copy is not None:
         copy.types.update({t: info.msgtype for t, info in topics.items()})
-        for m in source.messages():
-            copy.messages.append((m.t_ns, m.topic, m.data))
-            if m.topic in msgs:
-                msgs[m.topic].append(source.deserialize(m))
-    elif present:
-        for m in source.messages(topics=present):
-            msgs[m.topic].append(source.deserialize(m))
+        copy.table = table = source.table()
+    else:
+        table = source.table(present) if present else MessageTable([], np.zeros(0, dtype=np.int64), [])
+    for topic, message in zip(table.topics, table.data, strict=True):
+        if (found := raw.get(topic)) is not None:
+            found.append(message)
     out: dict[str, Any] = {}
-    for topic, lst in msgs.items():
+    for topic, data in raw.items():
         spec = wanted[topic]
         try:
-            out[spec.name] = spec.from_messages(lst)
+            out[spec.name] = _record(source, spec, data)
         except ValueError as exc:
             raise BagError(f"bag {path}: topic {topic}: {exc}") from exc
     return out
+
+
+def _record(source: Source, spec: StreamSpec, data: list[bytes]) -> Any:
+    """The record of the CDR messages ``data`` of ``spec``'s topic: the columns decoded whole
+    (:func:`~sampex_att_ros.io.cdr_columns.decode`) when the stream has a columnar decoder and
+    the messages share one layout; else each message deserialised by the source (rosbags),
+    whose errors name the file and the topic."""
+    from_columns = spec.decode_columns
+    if from_columns is not None and data:
+        try:
+            columns = cdr_columns.decode(source.typestore_of(spec.topic), spec.msgtype, data)
+        except ValueError:  # another layout in some message, or a malformed one: rosbags decides
+            pass
+        else:
+            return from_columns(columns)
+    return spec.from_messages([source.deserialize(BagMessage(spec.topic, spec.msgtype, 0, d)) for d in data])
 
 
 def _telemetry_names(path: Path | str, topics: Iterable[str] | None) -> list[str]:

@@ -15,9 +15,10 @@ import shutil
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from operator import itemgetter
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from ..core.config_fields import Config
 from ..core.errors import BagError
@@ -25,9 +26,8 @@ from ..core.streams.feed import EstimatorSpec, run_batch
 from ..io.bags import open_bag_writer
 from ..io.registry import load_all
 from ..io.sources import Source
-from ..io.streams import output_messages, stream, stream_of_topic
+from ..io.streams import output_cdr, stream, stream_of_topic
 from ..io.telemetry_bag import SourceCopy, read_streams
-from ..io.typestore import project_typestore
 from ..params.files import config_from_params_file, has_node_section
 
 __all__ = ["ProcessResult", "check_inputs", "configs_from_params_files", "process_bag", "refuse_existing",
@@ -143,13 +143,8 @@ def process_bag(
     copy = SourceCopy()
     outputs, counters = run_estimators(source, specs, configs, seconds=times, copy=copy)
     t0 = time.perf_counter()
-    store = project_typestore()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
-    produced = sorted(
-        (t_ns, rank, topic, bytes(store.serialize_cdr(msg, msgtype)))
-        for rank, (topic, msgtype, t_ns, msg) in enumerate(
-            m for s in specs for m in output_messages(s, outputs[s.name]))
-    )
+    produced = [m for s in specs for m in output_cdr(s, outputs[s.name])]
     partial = out_path.with_name(out_path.name + ".partial")
     remove_path(partial)
     try:
@@ -163,9 +158,10 @@ def process_bag(
 
 
 def _write(out_path: Path, storage: str, source: SourceCopy, produced_topics: list[str],
-           produced: list[tuple[int, int, str, bytes]]) -> dict[str, int]:
+           produced: list[tuple[str, int, bytes]]) -> dict[str, int]:
     """The input's topics and messages (except the produced topics) merged with the produced
-    ones (equal times: inputs first, then the produced in their order)."""
+    ones (``(topic, t_ns, CDR bytes)`` in publish order, estimator after estimator): time
+    order; equal times the inputs first (in their order), then the produced in theirs."""
     with open_bag_writer(out_path, storage=storage) as writer:
         copied = [t for t in source.types if t not in produced_topics]
         for topic in copied:
@@ -173,9 +169,13 @@ def _write(out_path: Path, storage: str, source: SourceCopy, produced_topics: li
         for topic in produced_topics:
             writer.add_topic(topic, stream_of_topic(topic).msgtype)
         keep = set(copied)
-        merged = [(t_ns, -1, topic, data) for t_ns, topic, data in source.messages if topic in keep]
-        merged += produced
-        merged.sort(key=itemgetter(0, 1))  # two sorted runs: one linear merge
-        for t_ns, _, topic, data in merged:
-            writer.write(topic, t_ns, data)
+        table = source.table
+        kept = [i for i, topic in enumerate(table.topics) if topic in keep]
+        topics = [table.topics[i] for i in kept] + [p[0] for p in produced]
+        t_ns = np.concatenate([table.t_ns[kept], np.fromiter((p[1] for p in produced), dtype=np.int64,
+                                                             count=len(produced))])
+        data = [table.data[i] for i in kept] + [p[2] for p in produced]
+        rank = np.concatenate([np.full(len(kept), -1), np.arange(len(produced))])
+        order = np.lexsort((rank, t_ns)).tolist()  # stable: equal (time, -1) keep the input order
+        writer.write_many([topics[i] for i in order], t_ns[order], [data[i] for i in order])
         return {t: info.count for t, info in writer.topics.items()}
