@@ -295,8 +295,9 @@ def _encoded(value: Any) -> bytes:
 
 def encode(store: Typestore, msgtype: str, columns: Mapping[str, Any], n: int) -> list[bytes]:
     """The CDR bytes of ``n`` messages of ``msgtype`` from ``columns`` (path -> array of n rows,
-    or one value for every row; a string one ``str`` for every row, a sequence of strings a
-    tuple of them), byte for byte what rosbags' ``serialize_cdr`` gives.
+    or one value for every row: a scalar for a scalar field, a (k,) array for an array or
+    sequence field, a ``str`` for a string, a tuple of them for a sequence of strings), byte
+    for byte what rosbags' ``serialize_cdr`` gives.
 
     ValueError (naming the field) for a missing column, a string that differs between
     rows, a value that does not fit its field's type, a column of the wrong shape."""
@@ -313,8 +314,10 @@ def encode(store: Typestore, msgtype: str, columns: Mapping[str, Any], n: int) -
         if isinstance(value, (list, tuple)):
             return len(value)
         arr = np.asarray(value)
+        if arr.ndim == 1:  # one sequence every message shares
+            return int(arr.shape[0])
         if arr.ndim != 2 or arr.shape[0] != n:
-            raise ValueError(f"{msgtype}: field {path}: expected ({n}, k) rows, got shape {arr.shape}")
+            raise ValueError(f"{msgtype}: field {path}: expected (k,) or ({n}, k), got shape {arr.shape}")
         return int(arr.shape[1])
 
     lay = _build(store, msgtype, length_of)
