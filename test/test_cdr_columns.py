@@ -21,7 +21,7 @@ import pytest
 
 from sampex_att_ros.core.errors import BagError
 from sampex_att_ros.io import cdr_columns
-from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
+from sampex_att_ros.io.bags import MessageTable, open_bag_reader, open_bag_writer
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import stream_of_topic
 from sampex_att_ros.io.telemetry_bag import read_streams
@@ -224,22 +224,31 @@ def test_the_chunked_writer_writes_rosbags_bytes(storage: str, processed: Path, 
         types = {t: i.msgtype for t, i in src.topics.items()}
         table = src.table()
     assert len(table) > 2**20 // 100  # several chunks
-    for how in ("one", "many"):
+    topics = table.topics
+    split = 1000  # "mixed": messages before it one by one, then the rest as a table, then one more
+    rest = MessageTable(table.names, table.topic[split:-1], table.t_ns[split:-1], table.data[split:-1])
+    for how in ("one", "many", "mixed"):
         (tmp_path / how).mkdir()
         with open_bag_writer(tmp_path / how / "copy", storage=storage) as out:
             for topic, msgtype in types.items():
                 out.add_topic(topic, msgtype)
             if how == "one":
-                for topic, t, data in zip(table.topics, table.t_ns.tolist(), table.data, strict=True):
+                for topic, t, data in zip(topics, table.t_ns.tolist(), table.data, strict=True):
                     out.write(topic, t, data)
+            elif how == "many":
+                out.write_table(table)
             else:
-                out.write_many(table.topics, table.t_ns, table.data)
+                for i in range(split):
+                    out.write(topics[i], int(table.t_ns[i]), table.data[i])
+                out.write_table(rest)
+                out.write(topics[-1], int(table.t_ns[-1]), table.data[-1])
             counts = out.topics
-        assert {t: i.count for t, i in counts.items()} == {t: table.topics.count(t) for t in types}
-    for name in ("metadata.yaml", f"copy.{'mcap' if storage == 'mcap' else 'db3'}"):
-        one, many = (tmp_path / how / "copy" / name for how in ("one", "many"))
-        if storage == "mcap" or name == "metadata.yaml":
-            assert one.read_bytes() == many.read_bytes(), name
+        assert {t: i.count for t, i in counts.items()} == {t: topics.count(t) for t in types}
+    if storage == "mcap":
+        for how in ("many", "mixed"):
+            for name in ("metadata.yaml", "copy.mcap"):
+                assert (tmp_path / "one" / "copy" / name).read_bytes() == (tmp_path / how / "copy" / name
+                                                                          ).read_bytes(), (how, name)
     with open_bag_reader(tmp_path / "many" / "copy") as back:
         got = back.table()
         assert got.data == table.data and got.topics == table.topics

@@ -28,7 +28,6 @@ the ``with`` block ends with an exception.
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,12 +79,32 @@ class BagMessage(NamedTuple):
 
 @dataclass(frozen=True)
 class MessageTable:
-    """Messages as columns, in bag-time order: the topic, bag time (ns) and CDR bytes of each
-    (``len``: the number of messages)."""
+    """Messages as columns, in bag-time order: ``names`` the topics; per message ``topic``, the
+    index of its topic in ``names``, ``t_ns`` its bag time and ``data`` its CDR bytes."""
 
-    topics: list[str]
+    names: tuple[str, ...]
+    topic: NDArray[np.int64]
     t_ns: NDArray[np.int64]
     data: list[bytes]
+
+    @classmethod
+    def of(cls, topics: Sequence[str], t_ns: ArrayLike, data: Sequence[bytes]) -> MessageTable:
+        """The table of messages given as a topic, a time and CDR bytes each."""
+        names = tuple(dict.fromkeys(topics))
+        index = {name: k for k, name in enumerate(names)}
+        return cls(names, np.fromiter((index[t] for t in topics), dtype=np.int64, count=len(topics)),
+                   np.asarray(t_ns, dtype=np.int64).reshape(-1), list(data))
+
+    @property
+    def topics(self) -> list[str]:
+        """The topic of each message."""
+        return [self.names[k] for k in self.topic.tolist()]
+
+    def of_topic(self, name: str) -> list[bytes]:
+        """The CDR bytes of the messages of topic ``name``, in order."""
+        if name not in self.names:
+            return []
+        return [self.data[i] for i in np.flatnonzero(self.topic == self.names.index(name)).tolist()]
 
     def __len__(self) -> int:
         return len(self.data)
@@ -266,17 +285,18 @@ class BagReader(_BagFile):
         conns = self._connections(topics)
         if not mcap_chunks.bulk_readable(self._reader):
             msgs = list(self.messages(topics))
-            return MessageTable([m.topic for m in msgs], np.array([m.t_ns for m in msgs], dtype=np.int64),
-                                [m.data for m in msgs])
+            return MessageTable.of([m.topic for m in msgs], [m.t_ns for m in msgs], [m.data for m in msgs])
         if not conns:
-            return MessageTable([], np.zeros(0, dtype=np.int64), [])
+            return MessageTable.of([], [], [])
         try:
-            got, t_ns, data = mcap_chunks.read_table(self._reader, conns)
+            which, t_ns, data = mcap_chunks.read_table(self._reader, conns)
         except Exception as exc:
             raise BagError(f"bag {self.path}: corrupt or truncated: {_cause(exc)}") from exc
-        read = Counter(c.id for c in got)
-        self._check_counts(conns, dict(read))
-        return MessageTable([c.topic for c in got], t_ns, data)
+        count = np.bincount(which, minlength=len(conns))
+        self._check_counts(conns, {c.id: int(n) for c, n in zip(conns, count.tolist(), strict=True)})
+        names = tuple(dict.fromkeys(c.topic for c in conns))
+        topic = np.array([names.index(c.topic) for c in conns], dtype=np.int64)[which]
+        return MessageTable(names, topic, t_ns, data)
 
     def _connections(self, topics: Iterable[str] | None) -> list[Any]:
         """The bag's connections of ``topics`` (None: all); BagError naming a topic it lacks."""
@@ -397,29 +417,26 @@ class BagWriter(_BagFile):
         self._writer.write(conn, int(t_ns), data if isinstance(data, bytes) else bytes(data))
         self._counts[topic] += 1
 
-    def write_many(self, topics: Sequence[str], t_ns: ArrayLike, data: Sequence[bytes]) -> None:
-        """Append messages: ``write(topics[i], t_ns[i], data[i])`` (CDR bytes) for every i in
-        order; the same bag, an mcap chunk's records made at once
+    def write_table(self, table: MessageTable) -> None:
+        """Append the messages of ``table`` in its order, as :meth:`write` of each (CDR bytes)
+        would; the same bag, an mcap chunk's records made at once
         (:mod:`~sampex_att_ros.io.mcap_chunks`)."""
         self._check_open()
-        times = np.asarray(t_ns, dtype=np.int64).reshape(-1)
-        if not len(topics) == times.shape[0] == len(data):
-            raise BagError(
-                f"bag {self.path}: {len(topics)} topics, {times.shape[0]} times, {len(data)} messages")
-        if not mcap_chunks.bulk_writable(self._writer):
-            for topic, t, d in zip(topics, times.tolist(), data, strict=True):
-                self.write(topic, t, d)
-            return
-        missing = sorted(set(topics) - set(self._conns))
+        missing = [name for name in table.names if name not in self._conns]
         if missing:
             raise BagError(f"bag {self.path}: topic {missing[0]} was not added")
+        if not mcap_chunks.bulk_writable(self._writer):
+            for topic, t, d in zip(table.topics, table.t_ns.tolist(), table.data, strict=True):
+                self.write(topic, t, d)
+            return
+        conns = [self._conns[name] for name in table.names]
         try:
-            mcap_chunks.write_table(self._writer, [self._conns[t] for t in topics], times,
-                                    [d if isinstance(d, bytes) else bytes(d) for d in data])
+            mcap_chunks.write_table(self._writer, conns, table.topic, table.t_ns, table.data)
         except Exception as exc:
             raise BagError(f"bag {self.path}: cannot write: {_cause(exc)}") from exc
-        for topic, count in Counter(topics).items():
-            self._counts[topic] += count
+        for name, count in zip(table.names, np.bincount(table.topic, minlength=len(conns)).tolist(),
+                               strict=True):
+            self._counts[name] += count
 
     def set_custom_data(self, key: str, value: str) -> None:
         """Store ``key: value`` (strings) in the bag metadata (rosbag2 ``custom_data``)."""

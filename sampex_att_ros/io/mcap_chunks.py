@@ -6,8 +6,9 @@ nine small writes per record.  For a day of telemetry (~10^5 messages) that per-
 work is most of the cost of copying a bag.  Here the records of a chunk are located and
 made with numpy, while rosbags keeps doing the rest: opening the files, reading the
 summary and index (its ``chunks``, ``connections``), decompressing and checking a chunk
-(its ``decompress``), closing a chunk (its ``close_chunk``: chunk, message-index and
-chunk-index records) and the summary, metadata.yaml.
+(its ``decompress``), compressing one (its ``compressor``), the summary and metadata.yaml.
+A chunk the writer fills is closed here (its Chunk, MessageIndex and ChunkIndex records as
+rosbags' ``close_chunk`` makes them, from arrays); the last, pending one by rosbags.
 
 * :func:`read_table`: the messages rosbags' ``Reader.messages`` yields, in its order (file
   after file; in a file log time, then chunk start offset, then record order), found
@@ -25,7 +26,10 @@ Both apply only to what rosbags' mcap storage holds without per-message compress
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+import struct
+from collections import defaultdict
+from collections.abc import Sequence
+from io import BytesIO
 from itertools import chain
 from typing import Any
 
@@ -35,7 +39,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader, Writer
 from rosbags.rosbag2.enums import CompressionMode
 from rosbags.rosbag2.errors import ReaderError
-from rosbags.rosbag2.storage_mcap import McapReader, McapWriter, decompress
+from rosbags.rosbag2.storage_mcap import McapReader, McapWriter, PendingChunk, decompress
 
 __all__ = ["bulk_readable", "bulk_writable", "read_table", "write_table"]
 
@@ -43,6 +47,7 @@ __all__ = ["bulk_readable", "bulk_writable", "read_table", "write_table"]
 _MESSAGE = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
                      ("log_time", "<u8"), ("publish_time", "<u8")])
 _OP_MESSAGE = 0x05
+_OP_CHUNK = 0x06
 _OP_MESSAGE_INDEX = 0x07
 _RECORD_HEAD = 9  # opcode + uint64 length
 _MESSAGE_HEAD = _MESSAGE.itemsize - _RECORD_HEAD  # channel id .. publish time (22 bytes)
@@ -68,30 +73,34 @@ def bulk_readable(reader: Reader) -> bool:
 
 
 def read_table(
-    reader: Reader, connections: Collection[Connection],
-) -> tuple[list[Connection], NDArray[np.int64], list[bytes]]:
-    """Every message of ``connections`` as columns: connection, log time (ns), CDR bytes, in
-    the order of ``reader.messages(connections)``; ``reader`` :func:`bulk_readable`."""
-    conns: list[Connection] = []
+    reader: Reader, connections: Sequence[Connection],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], list[bytes]]:
+    """Every message of ``connections`` as columns: its connection (index into
+    ``connections``), log time (ns), CDR bytes, in the order of ``reader.messages(connections)``;
+    ``reader`` :func:`bulk_readable`."""
+    which: list[NDArray[np.int64]] = []
     times: list[NDArray[np.int64]] = []
     data: list[bytes] = []
     for storage in _storages(reader):
-        wanted = {
-            x.id: conn for x in storage.connections
-            if (conn := next((y for y in connections if y.topic == x.topic and y.msgtype == x.msgtype
-                              and y.ext == x.ext and (not x.digest or not y.digest or y.digest == x.digest)),
-                             None)) is not None
+        wanted = {  # storage channel -> index of the connection (rosbags' matching)
+            x.id: k for x in storage.connections
+            if (k := next((k for k, y in enumerate(connections)
+                           if y.topic == x.topic and y.msgtype == x.msgtype and y.ext == x.ext
+                           and (not x.digest or not y.digest or y.digest == x.digest)), None)) is not None
         }
         if wanted:
-            c, t, d = _file_table(storage, wanted)
-            conns += c
+            w, t, d = _file_table(storage, wanted)
+            which.append(w)
             times.append(t)
             data += d
-    return conns, (np.concatenate(times) if times else np.zeros(0, dtype=np.int64)), data
+    empty = np.zeros(0, dtype=np.int64)
+    return (np.concatenate(which) if which else empty), (np.concatenate(times) if times else empty), data
 
 
-def _file_table(storage: McapReader, wanted: dict[int, Connection]
-                ) -> tuple[list[Connection], NDArray[np.int64], list[bytes]]:
+def _file_table(storage: McapReader, wanted: dict[int, int]
+                ) -> tuple[NDArray[np.int64], NDArray[np.int64], list[bytes]]:
+    """(connection index, log time, CDR bytes) of the messages of the channels ``wanted``
+    (channel id -> connection index) in one file."""
     bio = storage.bio
     assert bio is not None
     keys: list[tuple[NDArray[np.int64], ...]] = []  # (log time, chunk offset, record offset, channel)
@@ -120,10 +129,12 @@ def _file_table(storage: McapReader, wanted: dict[int, Connection]
         keys.append((t_ns, np.full(t_ns.shape[0], chunk.chunk_start_offset, dtype=np.int64), offset, cid))
         data += [raw[a:b] for a, b in zip(start.tolist(), end.tolist(), strict=True)]
     if not keys:
-        return [], np.zeros(0, dtype=np.int64), []
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), []
     t_all, chunk_at, offset, cid = (np.concatenate([k[j] for k in keys]) for j in range(4))
     order = np.lexsort((offset, chunk_at, t_all))
-    return [wanted[c] for c in cid[order].tolist()], t_all[order], [data[i] for i in order.tolist()]
+    to_connection = np.zeros(max(wanted) + 1, dtype=np.int64)
+    to_connection[list(wanted)] = list(wanted.values())
+    return to_connection[cid[order]], t_all[order], [data[i] for i in order.tolist()]
 
 
 def _indexed(bio: Any, chunk_at: int, index: dict[int, int]
@@ -162,23 +173,23 @@ def bulk_writable(writer: Writer) -> bool:
     return isinstance(writer.storage, McapWriter) and writer.compression_mode != CompressionMode.MESSAGE
 
 
-def write_table(writer: Writer, connections: Sequence[Connection], t_ns: NDArray[np.int64],
-                data: Sequence[bytes]) -> None:
-    """``writer.write(connections[i], t_ns[i], data[i])`` for every i in order (the same file
-    bytes), a chunk's records made at once; ``writer`` :func:`bulk_writable`, every
+def write_table(writer: Writer, connections: Sequence[Connection], which: NDArray[np.int64],
+                t_ns: NDArray[np.int64], data: Sequence[bytes]) -> None:
+    """``writer.write(connections[which[i]], t_ns[i], data[i])`` for every i in order (the same
+    file bytes), a chunk's records made at once; ``writer`` :func:`bulk_writable`, every
     connection one of its own."""
     storage = writer.storage
     assert isinstance(storage, McapWriter)
-    distinct = {id(c): c for c in connections}
-    for conn in distinct.values():
+    for conn in connections:
         if conn not in writer.connections:
             raise ValueError(f"Tried to write to unknown connection {conn!r}.")
     n = len(data)
     t = np.asarray(t_ns, dtype=np.int64)
+    if not n == t.shape[0] == which.shape[0]:
+        raise ValueError(f"{which.shape[0]} connections, {t.shape[0]} times, {n} messages")
     if n == 0:
         return
-    ids = {key: conn.id for key, conn in distinct.items()}
-    cid = np.fromiter((ids[id(c)] for c in connections), dtype=np.int64, count=n)
+    cid = np.array([c.id for c in connections], dtype=np.int64)[which]
     size = np.fromiter(map(len, data), dtype=np.int64, count=n)
     head = np.zeros(n, dtype=_MESSAGE)
     head["op"] = _OP_MESSAGE
@@ -200,15 +211,23 @@ def write_table(writer: Writer, connections: Sequence[Connection], t_ns: NDArray
         tl = t[lo:hi]
         cl = cid[lo:hi]
         channels, seen_at = np.unique(cl, return_index=True)
-        for c in channels[np.argsort(seen_at)].tolist():  # rosbags indexes channels in order of appearance
-            mask = cl == c
-            chunk.msgs[c].extend(zip(tl[mask].tolist(), offset[mask].tolist(), strict=True))
+        new = [c for c in channels[np.argsort(seen_at)].tolist() if c not in chunk.msgs]
         chunk.bio.write(b"".join(chain.from_iterable(
             zip([heads[i * width:(i + 1) * width] for i in range(lo, hi)], data[lo:hi], strict=True))))
         chunk.message_start_time = min(chunk.message_start_time, int(tl.min()))
         chunk.message_end_time = max(chunk.message_end_time, int(tl.max()))
+        # rosbags indexes a chunk's channels in order of appearance, each's messages in order
+        index = {c: np.array(chunk.msgs[c], dtype=np.int64).reshape(-1, 2) for c in [*chunk.msgs, *new]}
+        for c in index:
+            mask = cl == c
+            index[c] = np.concatenate([index[c], np.stack([tl[mask], offset[mask]], axis=1)])
         if chunk.bio.tell() > _CHUNK_BYTES:
-            storage.close_chunk()
+            _close_chunk(storage, index)
+        else:  # rosbags closes it (on a later write, or at close)
+            for c in new:
+                chunk.msgs[c] = []
+            for c, pairs in index.items():
+                chunk.msgs[c][:] = [(t_c, at) for t_c, at in pairs.tolist()]
         lo = hi
     t_first, t_last = int(t.min()), int(t.max())
     storage.message_start_time = min(storage.message_start_time, t_first)
@@ -218,3 +237,39 @@ def write_table(writer: Writer, connections: Sequence[Connection], t_ns: NDArray
     for c, count in zip(*np.unique(cid, return_counts=True), strict=True):
         storage.channel_stats[int(c)] += int(count)
         writer.counts[int(c)] += int(count)
+
+
+def _record(op: int, body: bytes) -> bytes:
+    return bytes([op]) + len(body).to_bytes(8, "little") + body
+
+
+def _string(text: str) -> bytes:
+    data = text.encode()
+    return len(data).to_bytes(4, "little") + data
+
+
+def _close_chunk(storage: McapWriter, index: dict[int, NDArray[np.int64]]) -> None:
+    """rosbags' ``McapWriter.close_chunk`` with the message index given as arrays (channel ->
+    (log time, offset) rows, in the chunk's channel order): the Chunk record, a MessageIndex
+    record per channel, the ChunkIndex kept for the summary, a new pending chunk; the same
+    bytes."""
+    chunk = storage.chunk
+    raw = chunk.bio.getvalue()
+    compressed = storage.compressor(raw)
+    start, end = chunk.message_start_time, chunk.message_end_time
+    chunk_start = storage.bio.tell()
+    head = struct.pack("<QQQI", start, end, len(raw), 0) + _string(storage.compression)
+    storage.bio.write(_record(_OP_CHUNK, head + struct.pack("<Q", len(compressed)) + compressed))
+    chunk_end = storage.bio.tell()
+    offsets: list[tuple[int, int]] = []
+    for cid, pairs in index.items():
+        offsets.append((cid, storage.bio.tell()))
+        body = pairs.astype("<u8").tobytes()
+        storage.bio.write(_record(_OP_MESSAGE_INDEX, struct.pack("<HI", cid, len(body)) + body))
+    rec = BytesIO()
+    rec.write(struct.pack("<QQQQI", start, end, chunk_start, chunk_end - chunk_start, len(offsets) * 10))
+    rec.write(b"".join(struct.pack("<HQ", cid, at) for cid, at in offsets))
+    rec.write(struct.pack("<Q", storage.bio.tell() - chunk_end) + _string(storage.compression)
+              + struct.pack("<QQ", len(compressed), len(raw)))
+    storage.chunks.append(rec)
+    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))

@@ -22,7 +22,6 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Protocol
 
-import numpy as np
 from rosbags.typesys.store import Typestore
 
 from ..core.errors import BagError
@@ -129,8 +128,7 @@ class MdfSource(Closable):
     def table(self, topics: Iterable[str] | None = None) -> MessageTable:
         """The messages of :meth:`messages` (``topics``: None = all) as one table."""
         msgs = list(self.messages(topics))
-        return MessageTable([m.topic for m in msgs], np.array([m.t_ns for m in msgs], dtype=np.int64),
-                            [m.data for m in msgs])
+        return MessageTable.of([m.topic for m in msgs], [m.t_ns for m in msgs], [m.data for m in msgs])
 
     @property
     def custom_data(self) -> dict[str, str]:

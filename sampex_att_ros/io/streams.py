@@ -32,6 +32,7 @@ from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSet
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from . import cdr_columns
 from . import convert as cv
+from .bags import MessageTable
 from .registry import ENV_VAR, Registration, convert_functions, registrations, resolve
 from .timestamps import NS_PER_S, stamp_ns
 from .typestore import project_typestore
@@ -248,33 +249,41 @@ def output_messages(
             runs.append((stream(name), stream(name).to_messages(record, types=types)))
     stamps = [np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs))
               for _, msgs in runs]
-    for run, i in publish_order(stamps):
-        s, msgs = runs[run]
-        yield s.topic, s.msgtype, int(stamps[run][i]), msgs[i]
+    run, sample = publish_order(stamps)
+    for k, i in zip(run.tolist(), sample.tolist(), strict=True):
+        s, msgs = runs[k]
+        yield s.topic, s.msgtype, int(stamps[k][i]), msgs[i]
 
 
-def output_cdr(spec: EstimatorSpec, outputs: Mapping[str, Any]) -> list[tuple[str, int, bytes]]:
-    """``(topic, t_ns, CDR bytes)`` of an estimator's outputs in publish order, as
-    :func:`output_messages` serialised, the messages encoded whole where the streams have
-    columnar converters (:meth:`StreamSpec.to_cdr`)."""
-    runs: list[tuple[str, NDArray[np.int64], list[bytes]]] = []
+def output_cdr(spec: EstimatorSpec, outputs: Mapping[str, Any]) -> MessageTable:
+    """The messages of :func:`output_messages` serialised (bag time = header stamp), in its
+    order, encoded whole where the streams have columnar converters (:meth:`StreamSpec.to_cdr`)."""
+    names: list[str] = []
+    stamps: list[NDArray[np.int64]] = []
+    data: list[bytes] = []
     for name in spec.outputs:
         record = outputs.get(name)
         if record is not None and len(record) > 0:
-            runs.append((stream(name).topic, *stream(name).to_cdr(record)))
-    order = publish_order([t_ns for _, t_ns, _ in runs])
-    return [(runs[run][0], int(runs[run][1][i]), runs[run][2][i]) for run, i in order]
+            t_ns, encoded = stream(name).to_cdr(record)
+            names.append(stream(name).topic)
+            stamps.append(t_ns)
+            data += encoded
+    run, sample = publish_order(stamps)
+    start = np.cumsum([0] + [len(t) for t in stamps])[:-1].astype(np.int64)
+    at = start[run] + sample
+    t_all = np.concatenate(stamps) if stamps else np.zeros(0, dtype=np.int64)
+    return MessageTable(tuple(names), run, t_all[at], [data[i] for i in at.tolist()])
 
 
-def publish_order(stamps: Sequence[NDArray[np.int64]]) -> list[tuple[int, int]]:
-    """``(output, sample)`` of the messages of an estimator's outputs (``stamps[k]``: header
-    stamps, ns, of output k's messages, in ``spec.outputs`` order) in publish order: time
-    order of the stamps; equal stamps in output order (the ACS's AS set before the status of
-    its sample), then sample order."""
+def publish_order(stamps: Sequence[NDArray[np.int64]]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(output, sample)`` indices of the messages of an estimator's outputs (``stamps[k]``:
+    header stamps, ns, of output k's messages, in ``spec.outputs`` order) in publish order:
+    time order of the stamps; equal stamps in output order (the ACS's AS set before the status
+    of its sample), then sample order."""
     if not stamps:
-        return []
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     t_ns = np.concatenate(stamps)
-    run = np.concatenate([np.full(len(t), k) for k, t in enumerate(stamps)])
-    sample = np.concatenate([np.arange(len(t)) for t in stamps])
+    run = np.concatenate([np.full(len(t), k, dtype=np.int64) for k, t in enumerate(stamps)])
+    sample = np.concatenate([np.arange(len(t), dtype=np.int64) for t in stamps])
     order = np.lexsort((sample, run, t_ns))
-    return list(zip(run[order].tolist(), sample[order].tolist(), strict=True))
+    return run[order], sample[order]

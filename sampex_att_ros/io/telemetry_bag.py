@@ -23,8 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..core.errors import BagError
 from . import cdr_columns
 from .bags import BagMessage, MessageTable, open_bag_writer
@@ -83,7 +81,7 @@ class SourceCopy:
     no second read (an MDF directory is parsed whole on every open)."""
 
     types: dict[str, str] = field(default_factory=dict)
-    table: MessageTable = field(default_factory=lambda: MessageTable([], np.zeros(0, dtype=np.int64), []))
+    table: MessageTable = field(default_factory=lambda: MessageTable.of([], [], []))
 
 
 def read_streams(source: Source, names: Iterable[str], *, copy: SourceCopy | None = None) -> dict[str, Any]:
@@ -102,17 +100,14 @@ def read_streams(source: Source, names: Iterable[str], *, copy: SourceCopy | Non
         if spec is not None and info.msgtype != spec.msgtype:
             raise BagError(f"bag {path}: topic {topic} has type {info.msgtype}, expected {spec.msgtype}")
     present = [t for t in topics if t in wanted]
-    raw: dict[str, list[bytes]] = {t: [] for t in present}
     if copy is not None:
         copy.types.update({t: info.msgtype for t, info in topics.items()})
         copy.table = table = source.table()
     else:
-        table = source.table(present) if present else MessageTable([], np.zeros(0, dtype=np.int64), [])
-    for topic, message in zip(table.topics, table.data, strict=True):
-        if (found := raw.get(topic)) is not None:
-            found.append(message)
+        table = source.table(present) if present else MessageTable.of([], [], [])
     out: dict[str, Any] = {}
-    for topic, data in raw.items():
+    for topic in present:
+        data = table.of_topic(topic)
         spec = wanted[topic]
         try:
             out[spec.name] = _record(source, spec, data)

@@ -23,7 +23,7 @@ import numpy as np
 from ..core.config_fields import Config
 from ..core.errors import BagError
 from ..core.streams.feed import EstimatorSpec, run_batch
-from ..io.bags import open_bag_writer
+from ..io.bags import MessageTable, open_bag_writer
 from ..io.registry import load_all
 from ..io.sources import Source
 from ..io.streams import output_cdr, stream, stream_of_topic
@@ -144,7 +144,7 @@ def process_bag(
     outputs, counters = run_estimators(source, specs, configs, seconds=times, copy=copy)
     t0 = time.perf_counter()
     produced_topics = [stream(n).topic for s in specs for n in s.outputs]
-    produced = [m for s in specs for m in output_cdr(s, outputs[s.name])]
+    produced = [output_cdr(s, outputs[s.name]) for s in specs]
     partial = out_path.with_name(out_path.name + ".partial")
     remove_path(partial)
     try:
@@ -158,24 +158,26 @@ def process_bag(
 
 
 def _write(out_path: Path, storage: str, source: SourceCopy, produced_topics: list[str],
-           produced: list[tuple[str, int, bytes]]) -> dict[str, int]:
+           produced: list[MessageTable]) -> dict[str, int]:
     """The input's topics and messages (except the produced topics) merged with the produced
-    ones (``(topic, t_ns, CDR bytes)`` in publish order, estimator after estimator): time
-    order; equal times the inputs first (in their order), then the produced in theirs."""
+    ones (each estimator's in publish order, estimator after estimator): time order; equal
+    times the inputs first (in their order), then the produced in theirs."""
     with open_bag_writer(out_path, storage=storage) as writer:
         copied = [t for t in source.types if t not in produced_topics]
         for topic in copied:
             writer.add_topic(topic, source.types[topic])
         for topic in produced_topics:
             writer.add_topic(topic, stream_of_topic(topic).msgtype)
-        keep = set(copied)
         table = source.table
-        kept = [i for i, topic in enumerate(table.topics) if topic in keep]
-        topics = [table.topics[i] for i in kept] + [p[0] for p in produced]
-        t_ns = np.concatenate([table.t_ns[kept], np.fromiter((p[1] for p in produced), dtype=np.int64,
-                                                             count=len(produced))])
-        data = [table.data[i] for i in kept] + [p[2] for p in produced]
-        rank = np.concatenate([np.full(len(kept), -1), np.arange(len(produced))])
-        order = np.lexsort((rank, t_ns)).tolist()  # stable: equal (time, -1) keep the input order
-        writer.write_many([topics[i] for i in order], t_ns[order], [data[i] for i in order])
+        kept = np.flatnonzero(np.isin(table.topic, [k for k, n in enumerate(table.names) if n in copied]))
+        parts = [MessageTable(table.names, table.topic[kept], table.t_ns[kept],
+                              [table.data[i] for i in kept.tolist()]), *produced]
+        names = tuple(dict.fromkeys(n for p in parts for n in p.names))
+        which = np.concatenate([np.array([names.index(n) for n in p.names], dtype=np.int64)[p.topic]
+                                if len(p) else np.zeros(0, dtype=np.int64) for p in parts])
+        t_ns = np.concatenate([p.t_ns for p in parts])
+        data = [d for p in parts for d in p.data]
+        rank = np.concatenate([np.full(len(kept), -1, dtype=np.int64), np.arange(len(data) - len(kept))])
+        order = np.lexsort((rank, t_ns))  # stable: equal (time, -1) keep the input order
+        writer.write_table(MessageTable(names, which[order], t_ns[order], [data[i] for i in order.tolist()]))
         return {t: info.count for t, info in writer.topics.items()}
