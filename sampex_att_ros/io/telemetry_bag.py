@@ -68,8 +68,8 @@ def write_telemetry_bag(
             bag.add_topic(stream(name).topic, stream(name).msgtype)
         for key, value in streams.metadata.items():
             bag.set_custom_data(key, value)
-        for topic, _, t_ns, data in iter_stream_messages(streams, tam_noise_T=tam_noise_T):
-            bag.write(topic, t_ns, data)
+        rows = list(iter_stream_messages(streams, tam_noise_T=tam_noise_T))
+        bag.write_table(MessageTable.of([r[0] for r in rows], [r[2] for r in rows], [r[3] for r in rows]))
         return {t: info.count for t, info in bag.topics.items()}
 
 

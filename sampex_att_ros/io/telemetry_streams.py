@@ -17,8 +17,6 @@ from typing import Any
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
 from .streams import StreamSpec, stream
-from .timestamps import stamp_ns
-from .typestore import project_typestore
 
 __all__ = ["STREAM_TOPICS", "TELEMETRY_FIELDS", "TelemetryStreams", "iter_stream_messages"]
 
@@ -97,17 +95,14 @@ def iter_stream_messages(
     Ties keep the order of :data:`STREAM_TOPICS`, then sample order. Bag time =
     header stamp (for /truth/event: the event start).
     """
-    store = project_typestore()
     items: list[tuple[int, int, int, str, bytes]] = []
     specs: dict[str, StreamSpec] = {}
     for rank, (name, record) in enumerate(streams.present().items()):
         spec = specs[STREAM_TOPICS[name]] = stream(name)
         kwargs: dict[str, Any] = {"noise_sigma_T": tam_noise_T} if name == "tam" else {}
-        for i, msg in enumerate(spec.to_messages(record, **kwargs)):
-            items.append(
-                (stamp_ns(msg.header.stamp), rank, i, spec.topic,
-                 bytes(store.serialize_cdr(msg, spec.msgtype)))
-            )
+        t_ns, data = spec.to_cdr(record, **kwargs)  # columns encoded whole where the stream has them
+        items += [(t, rank, i, spec.topic, d)
+                  for i, (t, d) in enumerate(zip(t_ns.tolist(), data, strict=True))]
     items.sort(key=lambda it: (it[0], it[1], it[2]))
-    for t_ns, _, _, topic, data in items:
-        yield topic, specs[topic].msgtype, t_ns, data
+    for t, _, _, topic, d in items:
+        yield topic, specs[topic].msgtype, t, d
