@@ -7,25 +7,27 @@ message type, record type and its two functions (those of an estimator output as
 outside the package brings its own).  Call them through it:
 ``stream("fss").to_messages(record, types=...)`` and ``stream("fss").from_messages(msgs)``.
 
-Each stream's mapping between record fields and message fields is stated once, as
-columns: ``*_to_columns(record)`` gives the message fields of every sample as columns
-named by dotted paths (``header.stamp.sec``, ``sun_body.x``: one array of N rows, or one
-value every message shares), ``*_from_columns(columns)`` the record of such columns.
-Bags are read and written through them whole (:mod:`sampex_att_ros.io.cdr_columns`
-turns columns into CDR bytes and back, every message of a topic at once).  The message
-converters are those two around message objects:
+Each stream has two pairs of converters.  The columnar pair, ``*_to_columns(record)`` and
+``*_from_columns(columns)``, gives the message fields of every sample as columns named by
+dotted paths (``header.stamp.sec``, ``sun_body.x``: one array of N rows, or one value every
+message shares) and the record of such columns; bags are read and written through them
+whole (:mod:`sampex_att_ros.io.cdr_columns` turns columns into CDR bytes and back, every
+message of a topic at once).  The message pair serves the nodes, one message at a time:
 
-* ``*_to_messages(record, b)`` builds one message per sample
-  (:func:`messages_from_columns`) with the :class:`MessageBuilder` ``b``, which carries
-  the stream's message type and the class resolver: :func:`rosbags_types` (the default;
-  the project type store) or the nodes' ``message_class`` (the generated rclpy classes).
-  Both kinds of class are built with keyword arguments of the same names, with plain
-  Python scalars and numpy arrays for sequences, so one code path serves bags and nodes.
-* ``*_from_messages(messages)`` reads the columns of the messages' attributes
-  (:class:`MessageColumns`), so it accepts rosbags and rclpy messages alike.
+* ``*_to_messages(record, b)`` builds one message per sample with the
+  :class:`MessageBuilder` ``b``, which carries the stream's message class (``b.cls``) and
+  the class resolver: :func:`rosbags_types` (the default; the project type store) or the
+  nodes' ``message_class`` (the generated rclpy classes).  Both kinds of class are built
+  with keyword arguments of the same names, with plain Python scalars and numpy arrays for
+  sequences, so one code path serves bags and nodes.
+* ``*_from_messages(messages)`` only reads attributes, so it accepts rosbags and rclpy
+  messages alike.
 
-The simulator's events (TruthEvent: a free-text detail, a model of any length) have only
-the message converters.
+The two pairs state each stream's field mapping twice (building messages by a generic walk
+over columns, or reading columns of message attributes, costs a node more per message than
+these hand-written ones); test_cdr_columns checks on real bags that they agree bit for bit,
+both ways.  The simulator's events (TruthEvent: a
+free-text detail, a model of any length) have only the message converters.
 
 Frames: body-frame streams carry ``header.frame_id = "sampex_body"``; ephemeris,
 AS sets and truth carry ``"gei"``.  ``MagneticField.magnetic_field_covariance``
@@ -38,9 +40,7 @@ in the message (integers up to 2**24 are exact).  Time stamps:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from functools import cache
-from operator import attrgetter
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -53,8 +53,7 @@ from ..core.ground.records import GroundAttitude
 from ..core.rtsf.records import RtsfOdometry, RtsfStates, RtsfStateSamples
 from ..core.streams.records import AsSets, FssSamples, MtaSamples, PsSets, RsSets, TamSamples, WheelSamples
 from ..core.streams.truth import RsTruth, SimEvent, TruthSamples
-from .cdr_columns import PRIMITIVE_DTYPES
-from .timestamps import NS_PER_S, ns_to_t_s, stamp_to_t_s, t_s_to_ns
+from .timestamps import NS_PER_S, ns_to_t_s, stamp_ns, stamp_to_t_s, t_s_to_ns
 from .typestore import project_typestore
 
 __all__ = [
@@ -63,9 +62,7 @@ __all__ = [
     "WHEEL_JOINT",
     "Columns",
     "MessageBuilder",
-    "MessageColumns",
     "TypeResolver",
-    "messages_from_columns",
     "rosbags_types",
 ]
 
@@ -114,95 +111,39 @@ class MessageBuilder:
         return self.Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
 
 
-# -- columns <-> message objects ------------------------------------------------------------
-class MessageColumns(Mapping[str, Any]):
-    """The columns of message objects (rosbags or rclpy): ``columns[path]`` is the array of
-    attribute ``path`` (dotted) over the messages; ``path in columns`` whether the messages
-    have it (False for none)."""
-
-    def __init__(self, msgs: Sequence[Any]) -> None:
-        self._msgs = msgs
-
-    def __getitem__(self, path: str) -> Any:
-        get = _getter(path)
-        values = [get(m) for m in self._msgs]
-        try:
-            return np.array(values)
-        except ValueError:  # rows of different lengths
-            out = np.empty(len(values), dtype=object)
-            out[:] = [np.asarray(v) for v in values]
-            return out
-
-    def __contains__(self, path: object) -> bool:
-        if not self._msgs or not isinstance(path, str):
-            return False
-        try:
-            _getter(path)(self._msgs[0])
-        except AttributeError:
-            return False
-        return True
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(())
-
-    def __len__(self) -> int:
-        return 0
+# -- helpers --------------------------------------------------------------------------------
+def _msg_stamps(msgs: Sequence[Any]) -> FloatArray:
+    return ns_to_t_s(np.fromiter((stamp_ns(m.header.stamp) for m in msgs), dtype=np.int64, count=len(msgs)))
 
 
-@cache
-def _getter(path: str) -> Callable[[Any], Any]:
-    return attrgetter(path)
+def _msg_vec3(vs: Sequence[Any]) -> FloatArray:
+    return np.array([(v.x, v.y, v.z) for v in vs], dtype=np.float64).reshape(len(vs), 3)
 
 
-@cache
-def _fields(msgtype: str) -> tuple[tuple[str, int, Any], ...]:
-    """(name, rosbags node type, description) of ``msgtype``'s fields (project type store)."""
-    return tuple((name, int(desc[0]), desc[1]) for name, desc in project_typestore().fielddefs[msgtype][1])
+def _msg_quat(qs: Sequence[Any]) -> FloatArray:
+    return np.array([(q.x, q.y, q.z, q.w) for q in qs], dtype=np.float64).reshape(len(qs), 4)
 
 
-_NODE_BASE, _NODE_NAME = 1, 2  # rosbags.typesys.base.Nodetype
-_SCALAR: dict[str, Callable[[Any], Any]] = {"bool": bool, "string": str, "float32": float, "float64": float}
+def _mdf_message_fields(b: MessageBuilder, sets: PsSets | RsSets, i: int) -> dict[str, Any]:
+    """The MDF attitude fields of Ephemeris / RateSet message ``i`` of PS or RS sets."""
+    return {"mdf_orientation": b.quat(sets.q_mdf_gei_body[i]), "mdf_pitch": float(sets.mdf_pitch_rad[i]),
+            "mdf_zenith": float(sets.mdf_zenith_rad[i]), "mdf_azimuth": float(sets.mdf_azimuth_rad[i])}
 
 
-def _row(value: Any, i: int, ndim: int) -> Any:
-    """Row ``i`` of a column whose message field has ``ndim`` dimensions (one value: itself)."""
-    if isinstance(value, (str, bytes, tuple, list)):
-        return value
-    arr = np.asarray(value)
-    return arr[i] if arr.ndim > ndim else arr
-
-
-def _build_message(b: MessageBuilder, msgtype: str, prefix: str, columns: Columns, i: int) -> Any:
-    kwargs: dict[str, Any] = {}
-    for name, node, desc in _fields(msgtype):
-        path = prefix + name
-        if node == _NODE_NAME:
-            kwargs[name] = _build_message(b, desc, path + ".", columns, i)
-            continue
-        try:
-            value = columns[path]
-        except KeyError:
-            raise ValueError(f"{b.msgtype}: no column {path}") from None
-        if node == _NODE_BASE:
-            kind = desc[0]
-            kwargs[name] = _SCALAR.get(kind, int)(_row(value, i, 0))
-        elif isinstance(value, (tuple, list)):  # a sequence of strings every message shares
-            kwargs[name] = list(value)
-        elif int(desc[0][0]) == _NODE_BASE and desc[0][1][0] in PRIMITIVE_DTYPES:  # primitives
-            sub = desc[0][1][0]
-            dtype = np.bool_ if sub == "bool" else np.dtype(PRIMITIVE_DTYPES[sub]).newbyteorder("=")
-            kwargs[name] = np.array(_row(value, i, 1), dtype=dtype)
-        else:
-            raise ValueError(f"{b.msgtype}: field {path}: an array of messages has no columns")
-    return b.types(msgtype)(**kwargs)
-
-
-def messages_from_columns(b: MessageBuilder, columns: Columns) -> list[Any]:
-    """One message of ``b``'s type per row of ``columns`` (its rows: those of
-    ``header.stamp.sec``), fields converted to Python scalars (bool, int, float, str) and
-    numpy arrays of the field's type, as both rosbags and rclpy classes take them."""
-    n = int(np.asarray(columns["header.stamp.sec"]).shape[0])
-    return [_build_message(b, b.msgtype, "", columns, i) for i in range(n)]
+def _msg_mdf_fields(msgs: Sequence[Any], extra: str, extra_field: str) -> dict[str, Any]:
+    """The MDF attitude fields of Ephemeris / RateSet messages; {} (record fill values) for
+    messages recorded before those fields existed."""
+    if not msgs or not hasattr(msgs[0], "mdf_orientation"):
+        return {}
+    out: dict[str, Any] = {
+        "q_mdf_gei_body": _msg_quat([m.mdf_orientation for m in msgs]),
+        "mdf_pitch_rad": np.array([m.mdf_pitch for m in msgs], dtype=np.float64),
+        "mdf_zenith_rad": np.array([m.mdf_zenith for m in msgs], dtype=np.float64),
+        "mdf_azimuth_rad": np.array([m.mdf_azimuth for m in msgs], dtype=np.float64),
+    }
+    dtype = np.bool_ if extra == "mdf_coast" else np.float64
+    out[extra_field] = np.array([getattr(m, extra) for m in msgs], dtype=dtype)
+    return out
 
 
 def _stamp_columns(path: str, t_s: Any) -> dict[str, Any]:
@@ -266,13 +207,30 @@ def fss_from_columns(c: Columns) -> FssSamples:
 
 
 def fss_to_messages(fss: FssSamples, b: MessageBuilder) -> list[Any]:
-    """SunSensor messages of an FSS stream (:func:`fss_to_columns`)."""
-    return messages_from_columns(b, fss_to_columns(fss))
+    """SunSensor messages (frame sampex_body) of an FSS stream."""
+    cls = b.cls
+    ns = t_s_to_ns(fss.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sun_present=bool(fss.sun_present[i]),
+            alpha=float(fss.alpha_rad[i]),
+            beta=float(fss.beta_rad[i]),
+            sun_body=b.vec(fss.sun_body[i]),
+        )
+        for i in range(len(fss))
+    ]
 
 
 def fss_from_messages(msgs: Sequence[Any]) -> FssSamples:
-    """FssSamples of SunSensor messages (:func:`fss_from_columns`)."""
-    return fss_from_columns(MessageColumns(msgs))
+    """FssSamples of SunSensor messages."""
+    return FssSamples(
+        t_s=_msg_stamps(msgs),
+        sun_present=np.array([bool(m.sun_present) for m in msgs], dtype=np.bool_),
+        alpha_rad=np.array([m.alpha for m in msgs], dtype=np.float64),
+        beta_rad=np.array([m.beta for m in msgs], dtype=np.float64),
+        sun_body=_msg_vec3([m.sun_body for m in msgs]),
+    )
 
 
 # -- TAM ------------------------------------------------------------------------------------
@@ -291,13 +249,25 @@ def tam_from_columns(c: Columns) -> TamSamples:
 
 
 def tam_to_messages(tam: TamSamples, b: MessageBuilder, *, noise_sigma_T: float | None = None) -> list[Any]:
-    """MagneticField messages of a TAM stream (:func:`tam_to_columns`)."""
-    return messages_from_columns(b, tam_to_columns(tam, noise_sigma_T=noise_sigma_T))
+    """MagneticField messages (T, frame sampex_body); covariance zeros or diag(sigma^2)."""
+    cls = b.cls
+    cov = np.zeros(9, dtype=np.float64)
+    if noise_sigma_T is not None:
+        cov[[0, 4, 8]] = float(noise_sigma_T) ** 2
+    ns = t_s_to_ns(tam.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            magnetic_field=b.vec(tam.b_body_T[i]),
+            magnetic_field_covariance=cov.copy(),
+        )
+        for i in range(len(tam))
+    ]
 
 
 def tam_from_messages(msgs: Sequence[Any]) -> TamSamples:
-    """TamSamples of MagneticField messages (:func:`tam_from_columns`)."""
-    return tam_from_columns(MessageColumns(msgs))
+    """TamSamples of MagneticField messages (covariance ignored)."""
+    return TamSamples(t_s=_msg_stamps(msgs), b_body_T=_msg_vec3([m.magnetic_field for m in msgs]))
 
 
 # -- wheel ----------------------------------------------------------------------------------
@@ -309,40 +279,48 @@ def wheel_to_columns(wheel: WheelSamples) -> dict[str, Any]:
 
 
 def wheel_from_columns(c: Columns) -> WheelSamples:
-    """WheelSamples of JointState columns (velocity of joint "momentum_wheel")."""
+    """WheelSamples of JointState columns (velocity of joint "momentum_wheel"; ``name`` and
+    ``velocity`` (N, k): every message the same joints)."""
     t_s = _stamps(c)
     names, velocity = np.asarray(c["name"]), np.asarray(c["velocity"])
-    if names.ndim == 2 and velocity.ndim == 2 and names.dtype.kind == "U":  # one joint list for all
-        hit = names == WHEEL_JOINT
-        missing = ~hit.any(axis=1)
-        if missing.any():
-            i = int(np.argmax(missing))
-            raise ValueError(f"JointState message {i}: no joint {WHEEL_JOINT!r} (names {names[i].tolist()})")
-        at = hit.argmax(axis=1)
-        if at.size and at.max() >= velocity.shape[1]:
-            i = int(np.argmax(at >= velocity.shape[1]))
-            raise ValueError(f"JointState message {i}: no velocity for joint {WHEEL_JOINT!r}")
-        return WheelSamples(t_s=t_s, speed_rps=velocity[np.arange(t_s.shape[0]), at].astype(np.float64))
-    speeds = np.empty(t_s.shape[0], dtype=np.float64)
-    for i in range(t_s.shape[0]):
-        row = [str(n) for n in np.asarray(names[i]).reshape(-1)]
-        v = np.asarray(velocity[i], dtype=np.float64).reshape(-1)
-        if WHEEL_JOINT not in row:
-            raise ValueError(f"JointState message {i}: no joint {WHEEL_JOINT!r} (names {row})")
-        if row.index(WHEEL_JOINT) >= v.shape[0]:
-            raise ValueError(f"JointState message {i}: no velocity for joint {WHEEL_JOINT!r}")
-        speeds[i] = v[row.index(WHEEL_JOINT)]
-    return WheelSamples(t_s=t_s, speed_rps=speeds)
+    hit = names == WHEEL_JOINT
+    missing = ~hit.any(axis=1)
+    if missing.any():
+        i = int(np.argmax(missing))
+        raise ValueError(f"JointState message {i}: no joint {WHEEL_JOINT!r} (names {names[i].tolist()})")
+    at = hit.argmax(axis=1)
+    if at.size and at.max() >= velocity.shape[1]:
+        i = int(np.argmax(at >= velocity.shape[1]))
+        raise ValueError(f"JointState message {i}: no velocity for joint {WHEEL_JOINT!r}")
+    return WheelSamples(t_s=t_s, speed_rps=velocity[np.arange(t_s.shape[0]), at].astype(np.float64))
 
 
 def wheel_to_messages(wheel: WheelSamples, b: MessageBuilder) -> list[Any]:
-    """JointState messages of a wheel stream (:func:`wheel_to_columns`)."""
-    return messages_from_columns(b, wheel_to_columns(wheel))
+    """JointState messages: name ["momentum_wheel"], velocity [rad/s], no position/effort."""
+    cls = b.cls
+    ns = t_s_to_ns(wheel.t_s)
+    empty = np.zeros(0, dtype=np.float64)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            name=[WHEEL_JOINT],
+            position=empty.copy(),
+            velocity=np.array([wheel.speed_rps[i]], dtype=np.float64),
+            effort=empty.copy(),
+        )
+        for i in range(len(wheel))
+    ]
 
 
 def wheel_from_messages(msgs: Sequence[Any]) -> WheelSamples:
-    """WheelSamples of JointState messages (:func:`wheel_from_columns`)."""
-    return wheel_from_columns(MessageColumns(msgs))
+    """WheelSamples of JointState messages (velocity of joint "momentum_wheel")."""
+    speeds = np.empty(len(msgs), dtype=np.float64)
+    for i, m in enumerate(msgs):
+        names = list(m.name)
+        if WHEEL_JOINT not in names:
+            raise ValueError(f"JointState message {i}: no joint {WHEEL_JOINT!r} (names {names})")
+        speeds[i] = np.asarray(m.velocity, dtype=np.float64)[names.index(WHEEL_JOINT)]
+    return WheelSamples(t_s=_msg_stamps(msgs), speed_rps=speeds)
 
 
 # -- MTA ------------------------------------------------------------------------------------
@@ -357,13 +335,17 @@ def mta_from_columns(c: Columns) -> MtaSamples:
 
 
 def mta_to_messages(mta: MtaSamples, b: MessageBuilder) -> list[Any]:
-    """Vector3Stamped messages of an MTA stream (:func:`mta_to_columns`)."""
-    return messages_from_columns(b, mta_to_columns(mta))
+    """Vector3Stamped messages: commanded dipole, A m^2, frame sampex_body."""
+    cls = b.cls
+    ns = t_s_to_ns(mta.t_s)
+    return [
+        cls(header=b.header(ns[i], BODY_FRAME), vector=b.vec(mta.dipole_body_Am2[i])) for i in range(len(mta))
+    ]
 
 
 def mta_from_messages(msgs: Sequence[Any]) -> MtaSamples:
-    """MtaSamples of Vector3Stamped messages (:func:`mta_from_columns`)."""
-    return mta_from_columns(MessageColumns(msgs))
+    """MtaSamples of Vector3Stamped messages."""
+    return MtaSamples(t_s=_msg_stamps(msgs), dipole_body_Am2=_msg_vec3([m.vector for m in msgs]))
 
 
 # -- PS sets --------------------------------------------------------------------------------
@@ -387,13 +369,45 @@ def ps_from_columns(c: Columns) -> PsSets:
 
 
 def ps_to_messages(ps: PsSets, b: MessageBuilder) -> list[Any]:
-    """Ephemeris messages of PS sets (:func:`ps_to_columns`)."""
-    return messages_from_columns(b, ps_to_columns(ps))
+    """Ephemeris messages (frame gei) of PS sets."""
+    cls = b.cls
+    point = b.types("geometry_msgs/msg/Point")
+    ns = t_s_to_ns(ps.t_s)
+    r = ps.r_gei_m
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            sequence=int(ps.sequence[i]),
+            position=point(x=float(r[i, 0]), y=float(r[i, 1]), z=float(r[i, 2])),
+            velocity=b.vec(ps.v_gei_mps[i]),
+            latitude=float(ps.lat_rad[i]),
+            longitude=float(ps.lon_rad[i]),
+            altitude=float(ps.alt_m[i]),
+            b_model=b.vec(ps.b_model_gei_T[i]),
+            sun=b.vec(ps.sun_gei[i]),
+            in_eclipse=bool(ps.in_eclipse[i]),
+            **_mdf_message_fields(b, ps, i),
+            mdf_quaternion_age=float(ps.mdf_quaternion_age_s[i]),
+        )
+        for i in range(len(ps))
+    ]
 
 
 def ps_from_messages(msgs: Sequence[Any]) -> PsSets:
-    """PsSets of Ephemeris messages (:func:`ps_from_columns`)."""
-    return ps_from_columns(MessageColumns(msgs))
+    """PsSets of Ephemeris messages."""
+    return PsSets(
+        t_s=_msg_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        r_gei_m=_msg_vec3([m.position for m in msgs]),
+        v_gei_mps=_msg_vec3([m.velocity for m in msgs]),
+        lat_rad=np.array([m.latitude for m in msgs], dtype=np.float64),
+        lon_rad=np.array([m.longitude for m in msgs], dtype=np.float64),
+        alt_m=np.array([m.altitude for m in msgs], dtype=np.float64),
+        b_model_gei_T=_msg_vec3([m.b_model for m in msgs]),
+        sun_gei=_msg_vec3([m.sun for m in msgs]),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        **_msg_mdf_fields(msgs, "mdf_quaternion_age", "mdf_quaternion_age_s"),
+    )
 
 
 def _mdf_columns(sets: PsSets | RsSets) -> dict[str, Any]:
@@ -426,13 +440,16 @@ def as_sets_from_columns(c: Columns) -> AsSets:
 
 
 def as_sets_to_messages(as_sets: AsSets, b: MessageBuilder) -> list[Any]:
-    """QuaternionStamped messages of AS sets (:func:`as_sets_to_columns`)."""
-    return messages_from_columns(b, as_sets_to_columns(as_sets))
+    """QuaternionStamped messages (sampex_body in gei, frame gei) of AS sets."""
+    cls = b.cls
+    ns = t_s_to_ns(as_sets.t_s)
+    return [cls(header=b.header(ns[i], GEI_FRAME), quaternion=b.quat(as_sets.q_gei_body[i]))
+            for i in range(len(as_sets))]
 
 
 def as_sets_from_messages(msgs: Sequence[Any]) -> AsSets:
-    """AsSets of QuaternionStamped messages (:func:`as_sets_from_columns`)."""
-    return as_sets_from_columns(MessageColumns(msgs))
+    """AsSets of QuaternionStamped messages."""
+    return AsSets(t_s=_msg_stamps(msgs), q_gei_body=_msg_quat([m.quaternion for m in msgs]))
 
 
 # -- RS sets --------------------------------------------------------------------------------
@@ -443,12 +460,9 @@ def rs_to_columns(rs: RsSets) -> dict[str, Any]:
 
 
 def rs_from_columns(c: Columns) -> RsSets:
-    """RsSets of RateSet columns; every message must have the same channel count."""
+    """RsSets of RateSet columns (``counts`` (N, k): every message the same channel count)."""
     t_s = _stamps(c)
     counts = np.asarray(c["counts"])
-    if counts.dtype == object:
-        widths = sorted({np.asarray(r).shape[0] for r in counts})
-        raise ValueError(f"RateSet messages: counts of different lengths {widths}")
     width = counts.shape[1] if counts.ndim == 2 else 0
     return RsSets(
         t_s=t_s, sequence=np.asarray(c["sequence"], dtype=np.int64),
@@ -458,13 +472,36 @@ def rs_from_columns(c: Columns) -> RsSets:
 
 
 def rs_to_messages(rs: RsSets, b: MessageBuilder) -> list[Any]:
-    """RateSet messages of RS sets (:func:`rs_to_columns`)."""
-    return messages_from_columns(b, rs_to_columns(rs))
+    """RateSet messages (counts as float32) of RS sets; frame sampex_body."""
+    cls = b.cls
+    ns = t_s_to_ns(rs.t_s)
+    counts = np.asarray(rs.counts, dtype=np.float32)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs.sequence[i]),
+            counts=counts[i].copy(),
+            **_mdf_message_fields(b, rs, i),
+            mdf_coast=bool(rs.mdf_coast[i]),
+        )
+        for i in range(len(rs))
+    ]
 
 
 def rs_from_messages(msgs: Sequence[Any]) -> RsSets:
-    """RsSets of RateSet messages (:func:`rs_from_columns`)."""
-    return rs_from_columns(MessageColumns(msgs))
+    """RsSets of RateSet messages; every message must have the same channel count."""
+    rows = [np.asarray(m.counts, dtype=np.float32) for m in msgs]
+    widths = {r.shape[0] for r in rows}
+    if len(widths) > 1:
+        raise ValueError(f"RateSet messages: counts of different lengths {sorted(widths)}")
+    width = widths.pop() if widths else 0
+    counts = np.array(rows, dtype=np.float64).reshape(len(msgs), width)
+    return RsSets(
+        t_s=_msg_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        counts=counts,
+        **_msg_mdf_fields(msgs, "mdf_coast", "mdf_coast"),
+    )
 
 
 # -- RS-set truth ---------------------------------------------------------------------------
@@ -483,13 +520,29 @@ def rs_truth_from_columns(c: Columns) -> RsTruth:
 
 
 def rs_truth_to_messages(rs_truth: RsTruth, b: MessageBuilder) -> list[Any]:
-    """TruthRsSet messages of a sim ``RsTruth`` (:func:`rs_truth_to_columns`)."""
-    return messages_from_columns(b, rs_truth_to_columns(rs_truth))
+    """TruthRsSet messages of a sim ``RsTruth`` (stamp = the set's clock stamp)."""
+    cls = b.cls
+    ns = t_s_to_ns(rs_truth.t_s)
+    start = t_s_to_ns(rs_truth.accumulation_start_s)
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            sequence=int(rs_truth.sequence[i]),
+            accumulation_start=b.time(start[i]),
+            jitter=int(rs_truth.jitter_s[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
 
 
 def rs_truth_from_messages(msgs: Sequence[Any]) -> RsTruth:
-    """A sim ``RsTruth`` of TruthRsSet messages (:func:`rs_truth_from_columns`)."""
-    return rs_truth_from_columns(MessageColumns(msgs))
+    """A sim ``RsTruth`` of TruthRsSet messages."""
+    return RsTruth(
+        t_s=_msg_stamps(msgs),
+        sequence=np.array([m.sequence for m in msgs], dtype=np.int64),
+        accumulation_start_s=np.array([stamp_to_t_s(m.accumulation_start) for m in msgs], dtype=np.float64),
+        jitter_s=np.array([m.jitter for m in msgs], dtype=np.int64),
+    )
 
 
 # -- truth ----------------------------------------------------------------------------------
@@ -514,13 +567,40 @@ def truth_from_columns(c: Columns) -> TruthSamples:
 
 
 def truth_to_messages(truth: TruthSamples, b: MessageBuilder) -> list[Any]:
-    """TruthState messages of a sim ``TruthSamples`` (:func:`truth_to_columns`)."""
-    return messages_from_columns(b, truth_to_columns(truth))
+    """TruthState messages (frame gei) of a sim ``TruthSamples`` (any object with its fields)."""
+    cls = b.cls
+    ns = t_s_to_ns(truth.t_s)
+    return [
+        cls(
+            header=b.header(ns[i], GEI_FRAME),
+            orientation=b.quat(truth.q_gei_body[i]),
+            angular_velocity=b.vec(truth.omega_body_rps[i]),
+            wheel_speed=float(truth.wheel_speed_rps[i]),
+            mode=int(truth.mode[i]),
+            in_eclipse=bool(truth.in_eclipse[i]),
+            illumination=float(truth.illumination[i]),
+            acs_coast=bool(truth.acs_coast[i]),
+            sun_b_angle=float(truth.sun_b_angle_rad[i]),
+            b_true=b.vec(truth.b_true_gei_T[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
 
 
 def truth_from_messages(msgs: Sequence[Any]) -> TruthSamples:
-    """A sim ``TruthSamples`` of TruthState messages (:func:`truth_from_columns`)."""
-    return truth_from_columns(MessageColumns(msgs))
+    """A sim ``TruthSamples`` of TruthState messages."""
+    return TruthSamples(
+        t_s=_msg_stamps(msgs),
+        q_gei_body=_msg_quat([m.orientation for m in msgs]),
+        omega_body_rps=_msg_vec3([m.angular_velocity for m in msgs]),
+        wheel_speed_rps=np.array([m.wheel_speed for m in msgs], dtype=np.float64),
+        mode=np.array([m.mode for m in msgs], dtype=np.int64),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        illumination=np.array([m.illumination for m in msgs], dtype=np.float64),
+        acs_coast=np.array([bool(m.acs_coast) for m in msgs], dtype=np.bool_),
+        sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
+        b_true_gei_T=_msg_vec3([m.b_true for m in msgs]),
+    )
 
 
 def events_to_messages(events: Sequence[SimEvent], b: MessageBuilder) -> list[Any]:
@@ -579,13 +659,33 @@ def acs_status_from_columns(c: Columns) -> AcsStatusSamples:
 
 
 def acs_status_to_messages(status: AcsStatusSamples, b: MessageBuilder) -> list[Any]:
-    """AcsStatus messages of an AcsStatusSamples record (:func:`acs_status_to_columns`)."""
-    return messages_from_columns(b, acs_status_to_columns(status))
+    """AcsStatus messages (frame sampex_body) of an AcsStatusSamples record."""
+    cls = b.cls
+    ns = t_s_to_ns(status.t_s)
+    measured = status.sun_measured
+    return [
+        cls(
+            header=b.header(ns[i], BODY_FRAME),
+            coast=bool(status.coast[i]),
+            reason=int(status.reason[i]),
+            sun_b_angle=float(status.sun_b_angle_rad[i]),
+            in_eclipse=bool(status.in_eclipse[i]),
+            sun_measured=bool(measured[i]),
+        )
+        for i in range(ns.shape[0])
+    ]
 
 
 def acs_status_from_messages(msgs: Sequence[Any]) -> AcsStatusSamples:
-    """AcsStatusSamples of AcsStatus messages (:func:`acs_status_from_columns`)."""
-    return acs_status_from_columns(MessageColumns(msgs))
+    """AcsStatusSamples of AcsStatus messages."""
+    return AcsStatusSamples(
+        t_s=_msg_stamps(msgs),
+        coast=np.array([bool(m.coast) for m in msgs], dtype=np.bool_),
+        reason=np.array([m.reason for m in msgs], dtype=np.uint8),
+        sun_b_angle_rad=np.array([m.sun_b_angle for m in msgs], dtype=np.float64),
+        in_eclipse=np.array([bool(m.in_eclipse) for m in msgs], dtype=np.bool_),
+        sun_measured=np.array([bool(getattr(m, "sun_measured", False)) for m in msgs], dtype=np.bool_),
+    )
 
 
 # -- ground correction ----------------------------------------------------------------------
@@ -605,13 +705,26 @@ def ground_from_columns(c: Columns) -> GroundAttitude:
 
 
 def ground_to_messages(att: GroundAttitude, b: MessageBuilder) -> list[Any]:
-    """CorrectedAttitude messages of ground-corrected records (:func:`ground_to_columns`)."""
-    return messages_from_columns(b, ground_to_columns(att))
+    """CorrectedAttitude messages (frame gei) of ground-corrected records."""
+    cls = b.cls
+    ns = t_s_to_ns(att.t_s)
+    return [cls(header=b.header(ns[i], GEI_FRAME), orientation=b.quat(att.q_gei_body[i]),
+                flag=int(att.flag[i]), trusted=bool(att.trusted[i]), pitch=float(att.pitch_rad[i]),
+                zenith=float(att.zenith_rad[i]), azimuth=float(att.azimuth_rad[i]))
+            for i in range(len(att))]
 
 
 def ground_from_messages(msgs: Sequence[Any]) -> GroundAttitude:
-    """GroundAttitude of CorrectedAttitude messages (:func:`ground_from_columns`)."""
-    return ground_from_columns(MessageColumns(msgs))
+    """GroundAttitude of CorrectedAttitude messages."""
+    return GroundAttitude(
+        t_s=_msg_stamps(msgs),
+        q_gei_body=_msg_quat([m.orientation for m in msgs]),
+        flag=np.array([m.flag for m in msgs], dtype=np.int64),
+        trusted=np.array([bool(m.trusted) for m in msgs], dtype=np.bool_),
+        pitch_rad=np.array([m.pitch for m in msgs], dtype=np.float64),
+        zenith_rad=np.array([m.zenith for m in msgs], dtype=np.float64),
+        azimuth_rad=np.array([m.azimuth for m in msgs], dtype=np.float64),
+    )
 
 
 # -- RTSF -----------------------------------------------------------------------------------
@@ -639,8 +752,39 @@ def rtsf_odometry_to_columns(states: RtsfStates) -> dict[str, Any]:
 
 
 def rtsf_odometry_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any]:
-    """nav_msgs/Odometry messages of RTSF states (:func:`rtsf_odometry_to_columns`)."""
-    return messages_from_columns(b, rtsf_odometry_to_columns(states))
+    """nav_msgs/Odometry (frame gei, child sampex_body) of RTSF states.
+
+    Pose: position not estimated (zero, variances -1: unknown); orientation q_gei_body,
+    its covariance the attitude block of P turned into gei (rotations about the gei
+    axes, as REP-103 reads the pose covariance in ``header.frame_id``).  Twist (child
+    frame sampex_body): linear unknown (variances -1); angular the corrected rate
+    omega(+), its covariance the b block of P.
+    """
+    cls = b.cls
+    pose_cls = b.types("geometry_msgs/msg/PoseWithCovariance")
+    pose_t = b.types("geometry_msgs/msg/Pose")
+    point = b.types("geometry_msgs/msg/Point")
+    twist_cls = b.types("geometry_msgs/msg/TwistWithCovariance")
+    twist_t = b.types("geometry_msgs/msg/Twist")
+    ns = t_s_to_ns(states.t_s)
+    att_gei = _attitude_cov_gei(states.q_gei_body, states.covariance[:, :3, :3])
+    out = []
+    for i in range(len(states)):
+        pc = np.zeros((6, 6))
+        pc[0, 0] = pc[1, 1] = pc[2, 2] = -1.0
+        pc[3:, 3:] = att_gei[i]
+        tc = np.zeros((6, 6))
+        tc[0, 0] = tc[1, 1] = tc[2, 2] = -1.0
+        tc[3:, 3:] = states.covariance[i, 3:, 3:]
+        out.append(cls(
+            header=b.header(ns[i], GEI_FRAME), child_frame_id=BODY_FRAME,
+            pose=pose_cls(pose=pose_t(position=point(x=0.0, y=0.0, z=0.0),
+                                      orientation=b.quat(states.q_gei_body[i])),
+                          covariance=pc.reshape(36)),
+            twist=twist_cls(twist=twist_t(linear=b.vec(np.zeros(3)), angular=b.vec(states.omega_body_rps[i])),
+                            covariance=tc.reshape(36)),
+        ))
+    return out
 
 
 def _attitude_cov_gei(q_gei_body: FloatArray, p_body: FloatArray) -> FloatArray:
@@ -666,8 +810,15 @@ def rtsf_odometry_from_columns(c: Columns) -> RtsfOdometry:
 
 
 def rtsf_odometry_from_messages(msgs: Sequence[Any]) -> RtsfOdometry:
-    """RtsfOdometry of Odometry messages (:func:`rtsf_odometry_from_columns`)."""
-    return rtsf_odometry_from_columns(MessageColumns(msgs))
+    """RtsfOdometry of Odometry messages."""
+    pc = np.array([np.asarray(m.pose.covariance, dtype=np.float64) for m in msgs]).reshape(len(msgs), 6, 6)
+    tc = np.array([np.asarray(m.twist.covariance, dtype=np.float64) for m in msgs]).reshape(len(msgs), 6, 6)
+    return RtsfOdometry(
+        t_s=_msg_stamps(msgs), q_gei_body=_msg_quat([m.pose.pose.orientation for m in msgs]),
+        omega_body_rps=_msg_vec3([m.twist.twist.angular for m in msgs]),
+        attitude_cov_gei_rad2=np.ascontiguousarray(pc[:, 3:, 3:]),
+        rate_cov_body_rps2=np.ascontiguousarray(tc[:, 3:, 3:]),
+    )
 
 
 def rtsf_state_to_columns(states: RtsfStates) -> dict[str, Any]:
@@ -689,10 +840,24 @@ def rtsf_state_from_columns(c: Columns) -> RtsfStateSamples:
 
 
 def rtsf_state_to_messages(states: RtsfStates, b: MessageBuilder) -> list[Any]:
-    """RtsfState messages of RTSF states (:func:`rtsf_state_to_columns`)."""
-    return messages_from_columns(b, rtsf_state_to_columns(states))
+    """RtsfState messages (frame sampex_body) of RTSF states."""
+    cls = b.cls
+    ns = t_s_to_ns(states.t_s)
+    diag = np.diagonal(states.covariance, axis1=1, axis2=2)
+    return [cls(header=b.header(ns[i], BODY_FRAME), rate=b.vec(states.omega_body_rps[i]),
+                rate_correction=b.vec(states.b_rps[i]), covariance_diagonal=diag[i].copy(),
+                sun_angle=float(states.sun_angle_rad[i]), nis=float(states.nis[i]), mode=int(states.mode[i]))
+            for i in range(len(states))]
 
 
 def rtsf_state_from_messages(msgs: Sequence[Any]) -> RtsfStateSamples:
-    """RtsfStateSamples of RtsfState messages (:func:`rtsf_state_from_columns`)."""
-    return rtsf_state_from_columns(MessageColumns(msgs))
+    """RtsfStateSamples of RtsfState messages."""
+    return RtsfStateSamples(
+        t_s=_msg_stamps(msgs), omega_body_rps=_msg_vec3([m.rate for m in msgs]),
+        b_rps=_msg_vec3([m.rate_correction for m in msgs]),
+        covariance_diagonal=np.array([np.asarray(m.covariance_diagonal, dtype=np.float64) for m in msgs]
+                                     ).reshape(len(msgs), 6),
+        sun_angle_rad=np.array([m.sun_angle for m in msgs], dtype=np.float64),
+        nis=np.array([m.nis for m in msgs], dtype=np.float64),
+        mode=np.array([m.mode for m in msgs], dtype=np.uint8),
+    )
