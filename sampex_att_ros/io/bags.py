@@ -12,12 +12,18 @@ Reading::
         for m in bag.messages(topics=["/sampex/tam"]):
             m.topic, m.msgtype, m.t_ns, m.data   # data: CDR bytes
             msg = bag.deserialize(m)             # rosbags message object
+        table = bag.table()             # every message at once: MessageTable (names, topic, t_ns, data)
 
 Writing::
 
     with open_bag_writer(path, storage="mcap") as bag:
         bag.add_topic("/sampex/tam", "sensor_msgs/msg/MagneticField")
         bag.write("/sampex/tam", t_ns, cdr_bytes_or_message_object)
+        bag.write_table(table)          # many messages at once (CDR bytes), as write() of each
+
+``table`` and ``write_table`` give what ``messages`` and ``write`` give, in the same order
+and with the same file bytes; on mcap bags they read and write a chunk at a time
+(:mod:`~sampex_att_ros.io.mcap_chunks`) instead of a message at a time.
 
 Every failure (missing, corrupt or truncated bag, a path that would be
 overwritten, an unknown type) raises :class:`~sampex_att_ros.core.errors.BagError`
