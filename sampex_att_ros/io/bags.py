@@ -12,12 +12,18 @@ Reading::
         for m in bag.messages(topics=["/sampex/tam"]):
             m.topic, m.msgtype, m.t_ns, m.data   # data: CDR bytes
             msg = bag.deserialize(m)             # rosbags message object
+        table = bag.table()             # every message at once: MessageTable (names, topic, t_ns, data)
 
 Writing::
 
     with open_bag_writer(path, storage="mcap") as bag:
         bag.add_topic("/sampex/tam", "sensor_msgs/msg/MagneticField")
         bag.write("/sampex/tam", t_ns, cdr_bytes_or_message_object)
+        bag.write_table(table)          # many messages at once (CDR bytes), as write() of each
+
+``table`` and ``write_table`` give what ``messages`` and ``write`` give, in the same order
+and with the same file bytes; on mcap bags they read and write a chunk at a time
+(:mod:`~sampex_att_ros.io.mcap_chunks`) instead of a message at a time.
 
 Every failure (missing, corrupt or truncated bag, a path that would be
 overwritten, an unknown type) raises :class:`~sampex_att_ros.core.errors.BagError`
@@ -28,17 +34,20 @@ the ``with`` block ends with an exception.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any, NamedTuple, Self
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from ..core.errors import BagError, MessageDefinitionError
+from . import mcap_chunks
 from .typestore import CUSTOM_PACKAGE, project_typestore
 
 __all__ = [
@@ -46,6 +55,7 @@ __all__ = [
     "BagMessage",
     "BagReader",
     "BagWriter",
+    "MessageTable",
     "TopicInfo",
     "open_bag_reader",
     "open_bag_writer",
@@ -71,6 +81,39 @@ class BagMessage(NamedTuple):
     msgtype: str
     t_ns: int
     data: bytes
+
+
+@dataclass(frozen=True)
+class MessageTable:
+    """Messages as columns, in bag-time order: ``names`` the topics; per message ``topic``, the
+    index of its topic in ``names``, ``t_ns`` its bag time and ``data`` its CDR bytes."""
+
+    names: tuple[str, ...]
+    topic: NDArray[np.int64]
+    t_ns: NDArray[np.int64]
+    data: list[bytes]
+
+    @classmethod
+    def of(cls, topics: Sequence[str], t_ns: ArrayLike, data: Sequence[bytes]) -> MessageTable:
+        """The table of messages given as a topic, a time and CDR bytes each."""
+        names = tuple(dict.fromkeys(topics))
+        index = {name: k for k, name in enumerate(names)}
+        return cls(names, np.fromiter((index[t] for t in topics), dtype=np.int64, count=len(topics)),
+                   np.asarray(t_ns, dtype=np.int64).reshape(-1), list(data))
+
+    @property
+    def topics(self) -> list[str]:
+        """The topic of each message."""
+        return [self.names[k] for k in self.topic.tolist()]
+
+    def of_topic(self, name: str) -> list[bytes]:
+        """The CDR bytes of the messages of topic ``name``, in order."""
+        if name not in self.names:
+            return []
+        return [self.data[i] for i in np.flatnonzero(self.topic == self.names.index(name)).tolist()]
+
+    def __len__(self) -> int:
+        return len(self.data)
 
 
 def _cause(exc: BaseException) -> str:
@@ -221,17 +264,9 @@ class BagReader(_BagFile):
         """
         if self._closed:
             raise BagError(f"bag {self.path}: reader is closed")
-        conns = list(self._reader.connections)
-        if topics is not None:
-            wanted = set(topics)
-            missing = sorted(wanted - set(self._topics))
-            if missing:
-                raise BagError(
-                    f"bag {self.path}: no topic {', '.join(missing)} (has {', '.join(self._topics)})"
-                )
-            conns = [c for c in conns if c.topic in wanted]
-            if not conns:
-                return
+        conns = self._connections(topics)
+        if not conns:
+            return
         it = self._reader.messages(conns, start=start_ns, stop=stop_ns)
         verify = start_ns is None and stop_ns is None
         read: dict[int, int] = dict.fromkeys((c.id for c in conns), 0)
@@ -246,6 +281,39 @@ class BagReader(_BagFile):
             yield BagMessage(conn.topic, conn.msgtype, int(t_ns), bytes(data))
         if verify:
             self._check_counts(conns, read)
+
+    def table(self, topics: Iterable[str] | None = None) -> MessageTable:
+        """Every message of ``topics`` (None: all) as one :class:`MessageTable`: those of
+        :meth:`messages` in its order, an mcap bag read a chunk at a time
+        (:mod:`~sampex_att_ros.io.mcap_chunks`); the same checks and errors."""
+        if self._closed:
+            raise BagError(f"bag {self.path}: reader is closed")
+        conns = self._connections(topics)
+        if not mcap_chunks.bulk_readable(self._reader):
+            msgs = list(self.messages(topics))
+            return MessageTable.of([m.topic for m in msgs], [m.t_ns for m in msgs], [m.data for m in msgs])
+        if not conns:
+            return MessageTable.of([], [], [])
+        try:
+            which, t_ns, data = mcap_chunks.read_table(self._reader, conns)
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: corrupt or truncated: {_cause(exc)}") from exc
+        count = np.bincount(which, minlength=len(conns))
+        self._check_counts(conns, {c.id: int(n) for c, n in zip(conns, count.tolist(), strict=True)})
+        names = tuple(dict.fromkeys(c.topic for c in conns))
+        topic = np.array([names.index(c.topic) for c in conns], dtype=np.int64)[which]
+        return MessageTable(names, topic, t_ns, data)
+
+    def _connections(self, topics: Iterable[str] | None) -> list[Any]:
+        """The bag's connections of ``topics`` (None: all); BagError naming a topic it lacks."""
+        conns = list(self._reader.connections)
+        if topics is None:
+            return conns
+        wanted = set(topics)
+        missing = sorted(wanted - set(self._topics))
+        if missing:
+            raise BagError(f"bag {self.path}: no topic {', '.join(missing)} (has {', '.join(self._topics)})")
+        return [c for c in conns if c.topic in wanted]
 
     def _check_counts(self, conns: list[Any], read: dict[int, int]) -> None:
         got: dict[str, list[int]] = {}
@@ -263,13 +331,18 @@ class BagReader(_BagFile):
             raise MessageDefinitionError(
                 f"bag {self.path}: topic {message.topic}: type {message.msgtype} has no definition"
             )
-        store = self._own_stores.get(message.topic, self.typestore)
+        store = self.typestore_of(message.topic)
         try:
             return store.deserialize_cdr(message.data, message.msgtype)
         except Exception as exc:
             raise BagError(
                 f"bag {self.path}: topic {message.topic}: cannot deserialise {message.msgtype}: {_cause(exc)}"
             ) from exc
+
+    def typestore_of(self, topic: str) -> Typestore:
+        """The type store defining ``topic``'s messages: the bag's own definition for a
+        sampex_att_msgs type recorded with an older one, else the reader's."""
+        return self._own_stores.get(topic, self.typestore)
 
     def close(self) -> None:
         """Close the bag; safe to call twice."""
@@ -349,6 +422,27 @@ class BagWriter(_BagFile):
                 ) from exc
         self._writer.write(conn, int(t_ns), data if isinstance(data, bytes) else bytes(data))
         self._counts[topic] += 1
+
+    def write_table(self, table: MessageTable) -> None:
+        """Append the messages of ``table`` in its order, as :meth:`write` of each (CDR bytes)
+        would; the same bag, an mcap chunk's records made at once
+        (:mod:`~sampex_att_ros.io.mcap_chunks`)."""
+        self._check_open()
+        missing = [name for name in table.names if name not in self._conns]
+        if missing:
+            raise BagError(f"bag {self.path}: topic {missing[0]} was not added")
+        if not mcap_chunks.bulk_writable(self._writer):
+            for topic, t, d in zip(table.topics, table.t_ns.tolist(), table.data, strict=True):
+                self.write(topic, t, d)
+            return
+        conns = [self._conns[name] for name in table.names]
+        try:
+            mcap_chunks.write_table(self._writer, conns, table.topic, table.t_ns, table.data)
+        except Exception as exc:
+            raise BagError(f"bag {self.path}: cannot write: {_cause(exc)}") from exc
+        for name, count in zip(table.names, np.bincount(table.topic, minlength=len(conns)).tolist(),
+                               strict=True):
+            self._counts[name] += count
 
     def set_custom_data(self, key: str, value: str) -> None:
         """Store ``key: value`` (strings) in the bag metadata (rosbag2 ``custom_data``)."""
