@@ -6,9 +6,9 @@ nine small writes per record.  For a day of telemetry (~10^5 messages) that per-
 work is most of the cost of copying a bag.  Here the records of a chunk are located and
 made with numpy, while rosbags keeps doing the rest: opening the files, reading the
 summary and index (its ``chunks``, ``connections``), decompressing and checking a chunk
-(its ``decompress``), compressing one (its ``compressor``), the summary and metadata.yaml.
-A chunk the writer fills is closed here (its Chunk, MessageIndex and ChunkIndex records as
-rosbags' ``close_chunk`` makes them, from arrays); the last, pending one by rosbags.
+(its ``decompress``), closing a chunk (its ``close_chunk``: the Chunk, MessageIndex and
+ChunkIndex records, from the pending chunk's index that :func:`write_table` fills), the
+summary and metadata.yaml.
 
 * :func:`read_table`: the messages rosbags' ``Reader.messages`` yields, in its order (file
   after file; in a file log time, then chunk start offset, then record order), found
@@ -26,10 +26,7 @@ Both apply only to what rosbags' mcap storage holds without per-message compress
 
 from __future__ import annotations
 
-import struct
-from collections import defaultdict
 from collections.abc import Sequence
-from io import BytesIO
 from itertools import chain
 from typing import Any
 
@@ -39,7 +36,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader, Writer
 from rosbags.rosbag2.enums import CompressionMode
 from rosbags.rosbag2.errors import ReaderError
-from rosbags.rosbag2.storage_mcap import McapReader, McapWriter, PendingChunk, decompress
+from rosbags.rosbag2.storage_mcap import McapReader, McapWriter, decompress
 
 __all__ = ["bulk_readable", "bulk_writable", "read_table", "write_table"]
 
@@ -47,7 +44,6 @@ __all__ = ["bulk_readable", "bulk_writable", "read_table", "write_table"]
 _MESSAGE = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
                      ("log_time", "<u8"), ("publish_time", "<u8")])
 _OP_MESSAGE = 0x05
-_OP_CHUNK = 0x06
 _OP_MESSAGE_INDEX = 0x07
 _RECORD_HEAD = 9  # opcode + uint64 length
 _MESSAGE_HEAD = _MESSAGE.itemsize - _RECORD_HEAD  # channel id .. publish time (22 bytes)
@@ -221,13 +217,12 @@ def write_table(writer: Writer, connections: Sequence[Connection], which: NDArra
         for c in index:
             mask = cl == c
             index[c] = np.concatenate([index[c], np.stack([tl[mask], offset[mask]], axis=1)])
+        for c in new:
+            chunk.msgs[c] = []
+        for c, pairs in index.items():
+            chunk.msgs[c][:] = [(t_c, at) for t_c, at in pairs.tolist()]
         if chunk.bio.tell() > _CHUNK_BYTES:
-            _close_chunk(storage, index)
-        else:  # rosbags closes it (on a later write, or at close)
-            for c in new:
-                chunk.msgs[c] = []
-            for c, pairs in index.items():
-                chunk.msgs[c][:] = [(t_c, at) for t_c, at in pairs.tolist()]
+            storage.close_chunk()  # rosbags' own: the Chunk, MessageIndex and ChunkIndex records
         lo = hi
     t_first, t_last = int(t.min()), int(t.max())
     storage.message_start_time = min(storage.message_start_time, t_first)
@@ -237,39 +232,3 @@ def write_table(writer: Writer, connections: Sequence[Connection], which: NDArra
     for c, count in zip(*np.unique(cid, return_counts=True), strict=True):
         storage.channel_stats[int(c)] += int(count)
         writer.counts[int(c)] += int(count)
-
-
-def _record(op: int, body: bytes) -> bytes:
-    return bytes([op]) + len(body).to_bytes(8, "little") + body
-
-
-def _string(text: str) -> bytes:
-    data = text.encode()
-    return len(data).to_bytes(4, "little") + data
-
-
-def _close_chunk(storage: McapWriter, index: dict[int, NDArray[np.int64]]) -> None:
-    """rosbags' ``McapWriter.close_chunk`` with the message index given as arrays (channel ->
-    (log time, offset) rows, in the chunk's channel order): the Chunk record, a MessageIndex
-    record per channel, the ChunkIndex kept for the summary, a new pending chunk; the same
-    bytes."""
-    chunk = storage.chunk
-    raw = chunk.bio.getvalue()
-    compressed = storage.compressor(raw)
-    start, end = chunk.message_start_time, chunk.message_end_time
-    chunk_start = storage.bio.tell()
-    head = struct.pack("<QQQI", start, end, len(raw), 0) + _string(storage.compression)
-    storage.bio.write(_record(_OP_CHUNK, head + struct.pack("<Q", len(compressed)) + compressed))
-    chunk_end = storage.bio.tell()
-    offsets: list[tuple[int, int]] = []
-    for cid, pairs in index.items():
-        offsets.append((cid, storage.bio.tell()))
-        body = pairs.astype("<u8").tobytes()
-        storage.bio.write(_record(_OP_MESSAGE_INDEX, struct.pack("<HI", cid, len(body)) + body))
-    rec = BytesIO()
-    rec.write(struct.pack("<QQQQI", start, end, chunk_start, chunk_end - chunk_start, len(offsets) * 10))
-    rec.write(b"".join(struct.pack("<HQ", cid, at) for cid, at in offsets))
-    rec.write(struct.pack("<Q", storage.bio.tell() - chunk_end) + _string(storage.compression)
-              + struct.pack("<QQ", len(compressed), len(raw)))
-    storage.chunks.append(rec)
-    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
