@@ -38,6 +38,8 @@ from .timestamps import NS_PER_S, stamp_ns
 from .typestore import project_typestore
 
 if TYPE_CHECKING:
+    from rosbags.typesys.store import Typestore
+
     from ..core.streams.feed import EstimatorSpec
 
 __all__ = [
@@ -91,6 +93,27 @@ class StreamSpec:
     def decode_columns(self) -> Callable[[cv.Columns], Any] | None:
         """The columnar twin of ``decode`` (message columns -> record), None if it has none."""
         return _twin(self.decode, "_from_messages", "_from_columns")
+
+    def from_cdr(self, data: Sequence[bytes], store: Typestore | None = None,
+                 deserialize: Callable[[bytes], Any] | None = None) -> Any:
+        """The record of the CDR messages ``data``: the columns decoded whole
+        (:func:`~sampex_att_ros.io.cdr_columns.decode`) when the stream has a columnar decoder
+        and the messages share one layout; else each message deserialised (``deserialize``;
+        by default ``store``'s, the project type store) and converted (:meth:`from_messages`).
+        A message that does not decode raises that decoder's error."""
+        store = project_typestore() if store is None else store
+        from_columns = self.decode_columns
+        if from_columns is not None and data:
+            try:
+                columns = cdr_columns.decode(store, self.msgtype, data)
+            except ValueError:  # another layout in some message, or a malformed one: rosbags decides
+                pass
+            else:
+                return from_columns(columns)
+        if deserialize is None:
+            msgtype = self.msgtype
+            return self.from_messages([store.deserialize_cdr(d, msgtype) for d in data])
+        return self.from_messages([deserialize(d) for d in data])
 
     def to_cdr(self, record: Any, **kwargs: Any) -> tuple[NDArray[np.int64], list[bytes]]:
         """Header stamps (ns) and CDR bytes of the messages of ``record`` (in sample order):

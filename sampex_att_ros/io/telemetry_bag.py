@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import BagError
-from . import cdr_columns
 from .bags import BagMessage, MessageTable, open_bag_writer
 from .sources import Source, open_source
 from .streams import StreamSpec, stream
@@ -117,19 +116,11 @@ def read_streams(source: Source, names: Iterable[str], *, copy: SourceCopy | Non
 
 
 def _record(source: Source, spec: StreamSpec, data: list[bytes]) -> Any:
-    """The record of the CDR messages ``data`` of ``spec``'s topic: the columns decoded whole
-    (:func:`~sampex_att_ros.io.cdr_columns.decode`) when the stream has a columnar decoder and
-    the messages share one layout; else each message deserialised by the source (rosbags),
-    whose errors name the file and the topic."""
-    from_columns = spec.decode_columns
-    if from_columns is not None and data:
-        try:
-            columns = cdr_columns.decode(source.typestore_of(spec.topic), spec.msgtype, data)
-        except ValueError:  # another layout in some message, or a malformed one: rosbags decides
-            pass
-        else:
-            return from_columns(columns)
-    return spec.from_messages([source.deserialize(BagMessage(spec.topic, spec.msgtype, 0, d)) for d in data])
+    """The record of the CDR messages ``data`` of ``spec``'s topic (:meth:`StreamSpec.from_cdr`;
+    a message that does not decode is deserialised by the source, whose errors name the file
+    and the topic)."""
+    return spec.from_cdr(data, source.typestore_of(spec.topic),
+                         lambda d: source.deserialize(BagMessage(spec.topic, spec.msgtype, 0, d)))
 
 
 def _telemetry_names(path: Path | str, topics: Iterable[str] | None) -> list[str]:

@@ -20,7 +20,7 @@ The node holds no math.  It
   ``batch_period_s`` of wall time): that amortises the per-call cost of the
   vectorised estimators and changes nothing in the outputs (a Feed's outputs do not
   depend on how its input is chunked; the node == batch tests prove it);
-* publishes outputs in time order (:func:`~sampex_att_ros.io.streams.output_messages`);
+* publishes outputs in time order, serialised (:func:`~sampex_att_ros.io.streams.output_cdr`);
 * takes part in the player's flow control as consumer ``consumer_name`` and, when the
   player says FINISHED and every input arrived, flushes and reports what it published
   in its finished ack (the recorder waits for those counts);
@@ -37,10 +37,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..core.errors import SampexAttError
 from ..core.streams.feed import EstimatorSpec, Feed
 from ..io.registry import load_estimator
-from ..io.streams import output_messages, stream
+from ..io.streams import output_cdr, stream
+from ..io.typestore import project_typestore
 from ..params.node_configs import EstimatorNodeConfig, estimator_node_defaults
 from .common import (
     AckReporter,
@@ -77,6 +80,7 @@ class EstimatorNode(ProjectNode):
         p = self.params
         self.config = self.configs[spec.config]
         self.feed = Feed(spec, self.config)
+        self._store = project_typestore()
         depth = int(p["qos_depth"])
         self._inputs = {n: stream(n) for n in self.feed.inputs}
         self._inbox: dict[str, list[Any]] = {n: [] for n in self.feed.inputs}
@@ -100,9 +104,10 @@ class EstimatorNode(ProjectNode):
         self.lost: dict[str, int] = {s.topic: 0 for s in self._inputs.values()}
         self._subs: dict[str, Any] = {}
         for name, s in self._inputs.items():
+            # raw: the serialised bytes, decoded a batch at a time (io.streams.StreamSpec.from_cdr)
             self._subs[name] = self.create_subscription(
                 message_class(s.msgtype), graph_name(s.topic), self.faults.guard(self._receiver(name), name),
-                data_qos(depth), event_callbacks=lean_subscription_events(self._on_lost(s.topic)))
+                data_qos(depth), event_callbacks=lean_subscription_events(self._on_lost(s.topic)), raw=True)
         # armed only while unfed messages wait: an idle timer still wakes the executor up
         self._batch_timer = wall_timer(self, float(p["batch_period_s"]),
                                        self.faults.guard(self._on_timer, "batch"))
@@ -183,18 +188,18 @@ class EstimatorNode(ProjectNode):
                 for out in self.feed.add(name, record):
                     self._publish(out)
 
-    def _records(self, name: str, msgs: list[Any]) -> list[Any]:
-        """The batch as one record; if the converter refuses it, message by message, the
-        refused ones counted as faults."""
+    def _records(self, name: str, msgs: list[bytes]) -> list[Any]:
+        """The batch of serialised messages as one record; if it does not decode or convert,
+        message by message, the refused ones counted as faults."""
         spec = self._inputs[name]
         try:
-            return [spec.from_messages(msgs)]
-        except ValueError:
+            return [spec.from_cdr(msgs, self._store)]
+        except Exception:  # a malformed message: found and counted one by one below
             out = []
             for m in msgs:
                 try:
-                    out.append(spec.from_messages([m]))
-                except ValueError as exc:
+                    out.append(spec.from_cdr([m], self._store))
+                except Exception as exc:  # bad input is a counted fault, never fatal
                     self.faults.record(f"{name} input", exc)
             return out
 
@@ -230,9 +235,14 @@ class EstimatorNode(ProjectNode):
 
     # -- outputs -------------------------------------------------------------------------------
     def _publish(self, outputs: dict[str, Any]) -> None:
-        for topic, _, _, msg in output_messages(self.spec, outputs, types=message_class):
-            self._pubs[topic].publish(msg)
-            self.published[topic] += 1
+        """The outputs serialised (columns encoded whole where the streams can) and published
+        as bytes, in publish order (io.streams.output_cdr)."""
+        table = output_cdr(self.spec, outputs)
+        pubs = [self._pubs[t] for t in table.names]
+        for k, data in zip(table.topic.tolist(), table.data, strict=True):
+            pubs[k].publish(data)
+        for k, n in zip(*np.unique(table.topic, return_counts=True), strict=True):
+            self.published[table.names[int(k)]] += int(n)
 
     def _diag(self) -> DiagReport:
         c = self.feed.counters
