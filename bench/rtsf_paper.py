@@ -48,7 +48,7 @@ from targets import column
 
 from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.core.acs.stream import acs_from_streams
-from sampex_att_ros.core.rtsf import RtsfConfig
+from sampex_att_ros.core.rtsf.config import RtsfConfig
 from sampex_att_ros.core.rtsf.da import da_solutions
 from sampex_att_ros.core.rtsf.filter import RTSF, RtsfFilter
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at

@@ -13,9 +13,9 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from sampex_att_ros.core.astro.frames import fss_angles
-from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates
-from sampex_att_ros.core.rtsf.filter import INPUTS, RTSF
-from sampex_att_ros.core.rtsf.records import MODE_FSS_TAM, MODE_TAM_ONLY
+from sampex_att_ros.core.rtsf.config import RtsfConfig
+from sampex_att_ros.core.rtsf.filter import INPUTS, RTSF, RtsfFilter
+from sampex_att_ros.core.rtsf.records import MODE_FSS_TAM, MODE_TAM_ONLY, RtsfStates
 from sampex_att_ros.core.scoring import attitude_error_rad, axis_errors_rad, truth_at
 from sampex_att_ros.core.streams.feed import Feed, run_batch
 from sampex_att_ros.core.streams.measurement import Measurement

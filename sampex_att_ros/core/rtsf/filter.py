@@ -107,7 +107,7 @@ from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
-from scipy.stats import chi2
+from scipy.special import gammaincinv
 
 from sampex_att_ros.core.arrays import FloatArray
 from sampex_att_ros.core.errors import ConfigError
@@ -217,7 +217,8 @@ class RtsfFilter:
         m_y = 6 + TAM_CAL_BORESIGHT
         self._consider = _NO_CONSIDER if cfg.tam_estimate_boresight_misalignment else (m_y, m_y + 1)
         self._cal_consider = (6, self._n)
-        self._gate = {k: float(chi2.ppf(cfg.gate_probability, k)) for k in (2, 3)}
+        # the chi-square quantile of k dof, 2 P^-1(k/2, p) (P the regularised lower incomplete gamma)
+        self._gate = {k: 2.0 * float(gammaincinv(0.5 * k, cfg.gate_probability)) for k in (2, 3)}
         # the latest inputs an epoch reads (not a reordering buffer: the Feed delivers in order)
         self._ps = PsTrack()
         self._wheel: deque[tuple[float, float]] = deque(maxlen=64)
