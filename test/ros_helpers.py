@@ -5,24 +5,28 @@ across pytest-xdist workers too, and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) an
 node processes with :class:`NodeProcess`, which runs them in their own session and stops
 them with SIGINT to the process group.  :class:`GraphClient` is an rclpy node of the test process
 on the same domain (its own context) that calls services and sets parameters, as
-``ros2 service call`` and ``ros2 param set`` would.
+``ros2 service call`` and ``ros2 param set`` would; :class:`Probe` runs test/replay_probe.py
+(a listener of /clock, /replay/status and /diagnostics, or a fake consumer or publisher).
 """
 
 from __future__ import annotations
 
 import itertools
+import json
 import os
+import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from sampex_att_ros.pipeline.node_process import NodeProcess as _NodeProcess
 
-__all__ = ["REPO", "GraphClient", "NodeProcess", "next_domain_id", "ros_env"]
+__all__ = ["REPO", "GraphClient", "NodeProcess", "Probe", "next_domain_id", "ros_env", "until"]
 
 REPO = Path(__file__).resolve().parents[1]
+PROBE = str(REPO / "test" / "replay_probe.py")
 
 
 def _worker() -> tuple[int, int]:
@@ -88,6 +92,46 @@ class NodeProcess(_NodeProcess):
                 return text in self.output
             time.sleep(0.05)
         return False
+
+
+def until(ready: Callable[[], bool], timeout: float = 60.0) -> bool:
+    """Poll ``ready()`` until true (for readiness, never for timing)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if ready():
+            return True
+        time.sleep(0.05)
+    return ready()
+
+
+class Probe:
+    """test/replay_probe.py in its own session (stopped with SIGINT like a node)."""
+
+    def __init__(self, mode: str, out: Path, env: dict[str, str], *args: str) -> None:
+        self.out = out
+        self.proc = NodeProcess("probe", env=env, log_path=out.with_suffix(".log"))
+        self.proc.cmd = [sys.executable, PROBE, mode, "--out", str(out), *args]
+
+    def __enter__(self) -> Probe:
+        self.proc.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.proc.stop()
+
+    def ready(self) -> bool:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if self.out.exists() and '"ready"' in self.out.read_text():
+                return True
+            if not self.proc.running():
+                raise AssertionError(self.proc.output)
+            time.sleep(0.05)
+        return False
+
+    def records(self, kind: str) -> list[dict[str, Any]]:
+        rows = [json.loads(x) for x in self.out.read_text().splitlines() if x.strip()]
+        return [r for r in rows if r["kind"] == kind]
 
 
 class GraphClient:

@@ -4,17 +4,13 @@ params file's wait_for)."""
 
 from __future__ import annotations
 
-import json
 import re
-import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import pytest
 from replay_bags import make_replay_bag
-from ros_helpers import REPO, GraphClient, NodeProcess, ros_env
+from ros_helpers import REPO, GraphClient, NodeProcess, Probe, ros_env, until
 from test_replay_roundtrip import _load
 
 from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
@@ -23,49 +19,8 @@ from sampex_att_ros.io.typestore import project_typestore
 
 pytestmark = pytest.mark.ros
 
-PROBE = str(REPO / "test" / "replay_probe.py")
 T0 = 836_179_200 * 10**9
 PAUSED = 3  # sampex_att_msgs/msg/ReplayStatus.PAUSED
-
-
-def _until(ready: Callable[[], bool], timeout: float = 60.0) -> bool:
-    """Poll ``ready()`` until true (for readiness, never for timing)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if ready():
-            return True
-        time.sleep(0.05)
-    return ready()
-
-
-class Probe:
-    """test/replay_probe.py in its own session (stopped with SIGINT like a node)."""
-
-    def __init__(self, mode: str, out: Path, env: dict[str, str], *args: str) -> None:
-        self.out = out
-        self.proc = NodeProcess("probe", env=env, log_path=out.with_suffix(".log"))
-        self.proc.cmd = [sys.executable, PROBE, mode, "--out", str(out), *args]
-
-    def __enter__(self) -> Probe:
-        self.proc.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.proc.stop()
-
-    def ready(self) -> bool:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if self.out.exists() and '"ready"' in self.out.read_text():
-                return True
-            if not self.proc.running():
-                raise AssertionError(self.proc.output)
-            time.sleep(0.05)
-        return False
-
-    def records(self, kind: str) -> list[dict[str, Any]]:
-        rows = [json.loads(x) for x in self.out.read_text().splitlines() if x.strip()]
-        return [r for r in rows if r["kind"] == kind]
 
 
 def test_stall_fires_on_heartbeats_without_progress_at_rate0_without_wait_for(tmp_path: Path) -> None:
@@ -278,20 +233,20 @@ def test_start_paused_publishes_nothing_until_resumed(tmp_path: Path) -> None:
         with rec, play, GraphClient(env) as ros:
             assert play.wait_for_output("paused: nothing is published until /player/resume or "
                                         "/player/toggle_paused", 90), play.output
-            assert _until(lambda: any(r["state"] == PAUSED for r in listen.records("status")))
+            assert until(lambda: any(r["state"] == PAUSED for r in listen.records("status")))
             time.sleep(2.0)  # ready and paused for a while: still nothing published
             assert ros.trigger("/player/pause") == (True, "already paused (0 messages published)")
             assert all(sum(r["counts"]) == 0 for r in listen.records("status"))
             assert not listen.records("clock")
 
             assert ros.trigger("/player/toggle_paused") == (True, "resumed after 0 messages")
-            assert _until(lambda: _published(listen) > 0), play.output
+            assert until(lambda: _published(listen) > 0), play.output
             ok, answer = ros.trigger("/player/pause")
             paused_at = re.fullmatch(r"paused after (\d+) messages", answer)
             assert ok and paused_at is not None, answer
             n = int(paused_at.group(1))
             assert 0 < n < total
-            assert _until(lambda: listen.records("status")[-1]["state"] == PAUSED)
+            assert until(lambda: listen.records("status")[-1]["state"] == PAUSED)
             clocks = len(listen.records("clock"))
             time.sleep(2.5)  # paused at rate 1 across more than a 1 Hz status and a 5 s bag step
             last = listen.records("status")[-1]
@@ -327,7 +282,7 @@ def test_stall_timeout_does_not_fire_while_paused(tmp_path: Path) -> None:
     with fake, listen:
         assert fake.ready() and listen.ready()
         with play, GraphClient(env) as ros:
-            assert _until(lambda: _published(listen) == 50, 90), play.output  # the window is full
+            assert until(lambda: _published(listen) == 50, 90), play.output  # the window is full
             assert ros.trigger("/player/pause") == (True, "paused after 50 messages"), play.output
             time.sleep(9.0)  # longer than stall_timeout_s
             assert play.running(), play.output

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from ros_helpers import REPO, GraphClient, NodeProcess, next_domain_id, ros_env
+from replay_bags import make_replay_bag
+from ros_helpers import REPO, GraphClient, NodeProcess, Probe, next_domain_id, ros_env, until
 
 from sampex_att_ros.io.sources import open_source, source_summary
 
@@ -23,8 +24,9 @@ BAG = REPO / "bags" / "default.mcap"
 
 
 def _replay(out: Path, env: dict[str, str], *extra: str) -> subprocess.Popen[str]:
+    # the recording only: the PS-set export and the report of DIR are not what these tests ask about
     cmd = [sys.executable, "-m", "sampex_att_ros", "replay", str(BAG), "--out", str(out),
-           "--nodes", "player,acs_triad,ground_correction,recorder", *extra]
+           "--nodes", "player,acs_triad,ground_correction,recorder", "--no-psset", "--no-report", *extra]
     return subprocess.Popen(cmd, env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
 
@@ -48,29 +50,39 @@ def test_two_graphs_side_by_side_under_namespaces(tmp_path: Path) -> None:
         assert all(c["published"] == c["recorded"] for c in counts.values() if c["published"] is not None)
 
 
+def _recorded(listen: Probe, topic: str) -> int:
+    """Messages on ``topic`` the recorder has recorded, by its last /diagnostics (0: none yet)."""
+    diags = [d for d in listen.records("diag") if d["name"] == "recorder"]
+    return int(diags[-1]["values"].get(f"recorded {topic}", 0)) if diags else 0
+
+
 def test_sigint_to_the_player_ends_the_graph_cleanly(tmp_path: Path) -> None:
     env = ros_env()
     out = tmp_path / "bag"
     counts = tmp_path / "counts.yaml"
+    listen = Probe("listen", tmp_path / "listen.jsonl", env)
     rec = NodeProcess("recorder", ["-p", f"output:={out}", "-p", "bag_time:=header",
                                    "-p", "use_sim_time:=true", "-p", f"counts_file:={counts}"],
                       env=env, log_path=tmp_path / "rec.log")
     acs = NodeProcess("acs_triad", ["-p", "exit_on_finished:=true", "-p", "use_sim_time:=true"],
                       env=env, log_path=tmp_path / "acs.log")
-    play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=5.0",
+    # rate 20: the bag's 3.5 h last ~10 min, so the SIGINT always falls mid-replay
+    play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=20.0",
                                   "-p", "wait_for:=[recorder,acs_triad]"],
                        env=env, log_path=tmp_path / "play.log")
-    with rec, acs, play:
-        assert play.wait_for_output("playing at rate", 90), play.output
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and "acs_triad" not in rec.output:
-            time.sleep(0.2)
-        time.sleep(3.0)  # some bag time replayed (at 5x real time)
-        assert play.proc is not None
-        os.killpg(play.proc.pid, signal.SIGINT)
-        assert play.wait(timeout=30) == 0, play.output
-        assert acs.wait(timeout=30) == 0, acs.output
-        assert rec.wait(timeout=30) == 0, rec.output
+    with listen:
+        assert listen.ready()
+        with rec, acs, play:
+            assert play.wait_for_output("playing at rate", 90), play.output
+            # some telemetry and some of the estimator's outputs recorded (the recorder's diagnostics)
+            some = until(lambda: _recorded(listen, "/sampex/tam") > 10
+                         and _recorded(listen, "/acs/status") > 0, 120)
+            assert some, (listen.records("diag")[-1:], rec.output)
+            assert play.proc is not None
+            os.killpg(play.proc.pid, signal.SIGINT)
+            assert play.wait(timeout=30) == 0, play.output
+            assert acs.wait(timeout=30) == 0, acs.output
+            assert rec.wait(timeout=30) == 0, rec.output
     assert "ABORTED" in play.output and "Traceback" not in rec.output + acs.output + play.output
     with open_source(out) as bag:  # readable, with what was received
         assert bag.topics["/sampex/tam"].count > 10
@@ -124,10 +136,10 @@ def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_pat
 
 
 def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
-    from sampex_att_ros.commands.cli import main as cli
-
-    bag = tmp_path / "day"
-    assert cli(["simulate", "--scenario", "orr_nominal", "--hours", "8", "--out", str(bag)]) == 0
+    # 42,000 messages: at rate 0 (~10,000 msg/s) the player is still publishing, flow-controlled
+    # against the recorder, when the recorder dies
+    bag = tmp_path / "in"
+    make_replay_bag(bag, n_per_topic=6000, seed=9)
     env = ros_env()
     rec = NodeProcess("recorder", ["-p", f"output:={tmp_path / 'rec'}", "-p", "bag_time:=header"],
                       env=env, log_path=tmp_path / "rec.log")
