@@ -15,6 +15,7 @@ import pytest
 import yaml
 from ros_helpers import REPO, ros_env
 
+from sampex_att_ros.commands.cli import main as cli
 from sampex_att_ros.io.registry import estimator_names
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import streams
@@ -100,14 +101,13 @@ def spin_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """5.5 h of scenario spin_faults: the first AS set after the first PS sets, a 1500 s AS gap
     (flag 103), a 300 s one (flag 101), AS sets sometimes 5 s apart, bad quaternions."""
     path = tmp_path_factory.mktemp("spin") / "spin_faults"
-    sim = _cli("simulate", "--scenario", "spin_faults", "--hours", "5.5", "--out", str(path))
-    assert sim.returncode == 0, sim.stderr
+    assert cli(["simulate", "--scenario", "spin_faults", "--hours", "5.5", "--out", str(path)]) == 0
     return path
 
 
 def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_path: Path) -> None:
     rep = _cli("replay", str(spin_bag), "--out", str(tmp_path / "graph"),
-               "--nodes", "player,ground_correction,recorder")
+               "--nodes", "player,ground_correction,recorder", "--no-psset", "--no-report")
     assert rep.returncode == 0, rep.stdout + rep.stderr
     proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"),
                 "--estimators", "ground_correction")

@@ -1,5 +1,10 @@
 """Bad input to player and recorder: one clear line naming the culprit, exit code != 0, nothing written.
-Also: SIGINT to the recorder mid-replay leaves a readable bag."""
+Also: SIGINT to the recorder mid-replay leaves a readable bag.
+
+The start-up checks run the node's ``main`` in the test process (:func:`start`: what ``python -m
+sampex_att_ros.nodes.<node>`` runs and exits with, on a DDS domain of its own); a few cases run the
+module as a process, for the exit code and output of the process itself.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +14,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +23,7 @@ from replay_bags import make_replay_bag
 from ros_helpers import REPO, NodeProcess, ros_env
 
 from sampex_att_ros.io.bags import open_bag_reader, open_bag_writer
+from sampex_att_ros.nodes import player, recorder
 
 pytestmark = pytest.mark.ros
 
@@ -32,6 +39,27 @@ def _run(node: str, *ros_args: str, timeout: float = 60) -> tuple[int, str]:
         check=False,
     )
     return proc.returncode, proc.stdout + proc.stderr
+
+
+Start = Callable[..., tuple[int, str]]
+
+
+@pytest.fixture
+def start(monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]) -> Start:
+    """``start(node, *ros_args)``: the node's ``main`` (``--ros-args`` and ``ros_args``) in this
+    process on a fresh domain; (exit code, everything it wrote to stdout and stderr)."""
+    mains = {"player": player.main, "recorder": recorder.main}
+
+    def run(node: str, *ros_args: str) -> tuple[int, str]:
+        env = ros_env()
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION"):
+            monkeypatch.setenv(key, env[key])
+        capfd.readouterr()
+        code = mains[node]([node, "--ros-args", *ros_args])
+        out, err = capfd.readouterr()
+        return code, out + err
+
+    return run
 
 
 def _assert_clear(code: int, out: str, node: str, *names: str) -> None:
@@ -78,42 +106,42 @@ def either_bag(request: pytest.FixtureRequest, small_bag: Path, small_sqlite_bag
     return small_bag if request.param == "mcap" else small_sqlite_bag
 
 
-def test_corrupt_bag(tmp_path: Path, either_bag: Path) -> None:
+def test_corrupt_bag(tmp_path: Path, either_bag: Path, start: Start) -> None:
     bag = _copy_bag(either_bag, tmp_path / "corrupt")
     data = _data_file(bag)
     data.write_bytes(np.random.default_rng(5).bytes(data.stat().st_size))
-    code, out = _run("player", "-p", f"bag:={bag}")
+    code, out = start("player", "-p", f"bag:={bag}")
     _assert_clear(code, out, "player", str(bag))
 
 
-def test_corrupt_metadata(tmp_path: Path, small_bag: Path) -> None:
+def test_corrupt_metadata(tmp_path: Path, small_bag: Path, start: Start) -> None:
     bag = _copy_bag(small_bag, tmp_path / "badmeta")
     (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {version: [\n")
-    code, out = _run("player", "-p", f"bag:={bag}")
+    code, out = start("player", "-p", f"bag:={bag}")
     _assert_clear(code, out, "player", str(bag), "cannot open")
 
 
-def test_truncated_bag(tmp_path: Path, either_bag: Path) -> None:
+def test_truncated_bag(tmp_path: Path, either_bag: Path, start: Start) -> None:
     bag = _copy_bag(either_bag, tmp_path / "trunc")
     data = _data_file(bag)
     with data.open("r+b") as f:
         f.truncate(data.stat().st_size * 2 // 3)
-    code, out = _run("player", "-p", f"bag:={bag}")
+    code, out = start("player", "-p", f"bag:={bag}")
     _assert_clear(code, out, "player", str(bag))
 
 
-def test_topic_type_without_definition(tmp_path: Path) -> None:
+def test_topic_type_without_definition(tmp_path: Path, start: Start) -> None:
     bag = tmp_path / "alien"
     with open_bag_writer(bag) as w:
         w.add_topic("/alien/data", "alien_msgs/msg/Blob", msgdef="uint8 x\n", rihs01="RIHS01_" + "0" * 64)
         w.write("/alien/data", 10**9, b"\x00\x01\x00\x00\x07")
-    code, out = _run("player", "-p", f"bag:={bag}")
+    code, out = start("player", "-p", f"bag:={bag}")
     _assert_clear(code, out, "player", "/alien/data", "alien_msgs/msg/Blob")
     assert "FINISHED" not in out
 
 
-def test_unknown_include_topic(small_bag: Path) -> None:
-    code, out = _run("player", "-p", f"bag:={small_bag}", "-p", "topics:=[/not/there]")
+def test_unknown_include_topic(small_bag: Path, start: Start) -> None:
+    code, out = start("player", "-p", f"bag:={small_bag}", "-p", "topics:=[/not/there]")
     _assert_clear(code, out, "player", "topics", "/not/there")
 
 
@@ -135,15 +163,17 @@ def test_unknown_include_topic(small_bag: Path) -> None:
         ("recorder", ["-p", "topics:=[relative/name]"], "topics"),
     ],
 )
-def test_invalid_parameter(tmp_path: Path, small_bag: Path, node: str, args: list[str], param: str) -> None:
+def test_invalid_parameter(tmp_path: Path, small_bag: Path, node: str, args: list[str], param: str,
+                           start: Start) -> None:
     out_bag = tmp_path / "out"
     base = ["-p", f"bag:={small_bag}"] if node == "player" else ["-p", f"output:={out_bag}"]
-    code, out = _run(node, *base, *args)
+    code, out = start(node, *base, *args)
     _assert_clear(code, out, node, f"parameter {param}")
     assert not out_bag.exists()
 
 
-def test_damaged_middle_of_an_mcap_is_refused_before_publishing(tmp_path: Path, small_bag: Path) -> None:
+def test_damaged_middle_of_an_mcap_is_refused_before_publishing(tmp_path: Path, small_bag: Path,
+                                                                start: Start) -> None:
     # A reader that stops early without an error: the player's pre-pass compares the counts.
     for k, at in enumerate((0.5, 0.55, 0.6, 0.45, 0.65, 0.4, 0.7)):
         bag = _copy_bag(small_bag, tmp_path / f"damaged{k}")
@@ -152,7 +182,7 @@ def test_damaged_middle_of_an_mcap_is_refused_before_publishing(tmp_path: Path, 
         off = int(len(raw) * at)
         raw[off : off + 1024] = np.random.default_rng(1).bytes(1024)
         data.write_bytes(bytes(raw))
-        code, out = _run("player", "-p", f"bag:={bag}")
+        code, out = start("player", "-p", f"bag:={bag}")
         _assert_clear(code, out, "player", str(bag))
         assert "FINISHED" not in out
         if "corrupt: read" in out:
@@ -174,16 +204,16 @@ def test_bad_params_file(tmp_path: Path, small_bag: Path, content: str | None, w
     assert len(out.strip().splitlines()) == 1, out
 
 
-def test_misspelled_parameter_is_refused(tmp_path: Path, small_bag: Path) -> None:
+def test_misspelled_parameter_is_refused(tmp_path: Path, small_bag: Path, start: Start) -> None:
     path = tmp_path / "params.yaml"
     path.write_text(
         f"player:\n  ros__parameters:\n    bag: {small_bag}\n    rat: 0.0\n    use_sim_time: false\n"
     )
-    code, out = _run("player", "--params-file", str(path))
+    code, out = start("player", "--params-file", str(path))
     _assert_clear(code, out, "player", "parameter rat", "not a parameter of node player")
     assert "use_sim_time" not in out.splitlines()[-1].split("(")[0]
     out_bag = tmp_path / "out"
-    code, out = _run("recorder", "-p", f"output:={out_bag}", "-p", "stroage:=sqlite3")
+    code, out = start("recorder", "-p", f"output:={out_bag}", "-p", "stroage:=sqlite3")
     _assert_clear(code, out, "recorder", "parameter stroage")
     assert not out_bag.exists()
 
@@ -297,7 +327,7 @@ def test_runtime_parameter_set_is_validated() -> None:
     assert lines["DESC"] == "speed"
 
 
-def test_shared_section_names_are_not_refused(tmp_path: Path) -> None:
+def test_shared_section_names_are_not_refused(tmp_path: Path, start: Start) -> None:
     # One params file for every node: a /** name that the player does not declare (the
     # recorder's storage) is only warned about; the player goes on to its own checks.
     path = tmp_path / "params.yaml"
@@ -306,7 +336,7 @@ def test_shared_section_names_are_not_refused(tmp_path: Path) -> None:
         "/**:\n  ros__parameters:\n    use_sim_time: false\n    storage: sqlite3\n"
         f"player:\n  ros__parameters:\n    bag: {missing}\n"
     )
-    code, out = _run("player", "--params-file", str(path))
+    code, out = start("player", "--params-file", str(path))
     _assert_clear(code, out, "player", f"bag {missing}", "no such file or directory")
     assert "not a parameter" not in out
     assert "/** section: storage not used by node player" in out

@@ -137,6 +137,7 @@ def test_replay_command_records_every_input_message(tmp_path: Path) -> None:
             str(out),
             "--nodes",
             "player,recorder",
+            "--no-report",
         ],
         env=ros_env(),
         cwd=str(REPO),
