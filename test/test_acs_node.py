@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 from ros_helpers import REPO, NodeProcess, ros_env
+from sim_days import sim_day
 
 from sampex_att_ros.core.acs.config import AcsConfig
 from sampex_att_ros.io.streams import topic_types
@@ -31,10 +32,7 @@ REPLAY_RATE = 0.0  # as fast as flow control allows: the topics interleave as DD
 
 
 def _sim_streams(scenario: str, hours: float) -> TelemetryStreams:
-    from sampex_att_ros.sim.engine import simulate
-    from sampex_att_ros.sim.scenarios import load_scenario
-
-    return TelemetryStreams.from_sim_day(simulate(load_scenario(scenario), hours=hours))
+    return TelemetryStreams.from_sim_day(sim_day(scenario, hours))
 
 
 @pytest.fixture(scope="session")

@@ -6,6 +6,7 @@ from dataclasses import fields, replace
 
 import numpy as np
 import pytest
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import fss_angles, rotate_gei_to_body
@@ -68,7 +69,7 @@ def test_partial_day_span_and_cadences() -> None:
 
 
 def test_truth_samples_are_consistent() -> None:
-    day = simulate(load_scenario("noon_midnight"), hours=1.0)
+    day = sim_day("noon_midnight", 1.0)
     tr = day.truth
     assert np.allclose(np.linalg.norm(tr.q_gei_body, axis=1), 1.0)
     assert np.array_equal(tr.in_eclipse, tr.illumination < 1.0)
@@ -88,7 +89,7 @@ def test_truth_samples_are_consistent() -> None:
 
 
 def test_events_cover_modes_coast_and_eclipse() -> None:
-    day = simulate(load_scenario("noon_midnight"), hours=1.0)
+    day = sim_day("noon_midnight", 1.0)
     kinds = {e.kind for e in day.events}
     assert {KIND_MODE_CHANGE, KIND_COAST, KIND_ECLIPSE} <= kinds
     starts = [e.start_s for e in day.events]

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 import pytest
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.frames import rotation_angle_rad
@@ -95,7 +96,7 @@ def test_estimate_error_is_the_triad_error_outside_coast(noon_day: SimDay) -> No
 def test_sun_on_plus_y_only_as_finely_as_the_fss_sees_it() -> None:
     """Issue 8 item 3: the sun held within 0.04 deg of +Y would be finer than the ACS can
     see with a 0.5 deg FSS; the controlled sunline wanders within the digitisation."""
-    day = simulate(load_scenario("orr_nominal"), hours=3.0)
+    day = sim_day("orr_nominal", 3.0)
     tr = _traj(day)
     sun = np.degrees(sun_angle_rad(tr.q_gei_body, sun_direction_gei(tr.t_s)))
     assert np.percentile(sun, 95) > 0.04

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.frames import fss_angles
 from sampex_att_ros.core.rtsf import RtsfConfig, RtsfFilter, RtsfStates
@@ -130,10 +131,7 @@ def test_noiseless_case_converges_to_truth() -> None:
 @pytest.mark.slow
 def test_covariance_stays_symmetric_positive_definite_over_a_day() -> None:
     """A simulated nominal day (scenario orr_nominal), default configuration."""
-    from sampex_att_ros.sim.engine import simulate
-    from sampex_att_ros.sim.scenarios import load_scenario
-
-    day = simulate(load_scenario("orr_nominal"))
+    day = sim_day("orr_nominal")
     streams = {"ps": day.ps, "wheel": day.wheel, "mta": day.mta, "fss": day.fss, "tam": day.tam}
     out, cnt = run_batch(RTSF, streams)
     r = out["rtsf_state"]

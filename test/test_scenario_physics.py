@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.ephemeris import propagate
 from sampex_att_ros.core.astro.sun import sun_direction_gei
@@ -146,8 +147,8 @@ def test_coast_occupies_more_of_a_noon_midnight_day() -> None:
     """Seed 000 section 4: coast "could occupy a significant fraction of the day,
     especially when the orbit was in a noon-midnight orientation" (the ACS's own coast
     against the dawn-dusk ORR day of the same summer)."""
-    noon = simulate(load_scenario("noon_midnight"), hours=3.0)
-    dawn = simulate(load_scenario("orr_nominal"), hours=3.0)
+    noon = sim_day("noon_midnight", 3.0)
+    dawn = sim_day("orr_nominal", 3.0)  # the day of test_onboard_loop's sunline test
     assert np.mean(noon.acs.coast_sun_b) > 0.1
     assert np.mean(noon.acs.coast_sun_b) > 2.0 * np.mean(dawn.acs.coast_sun_b)
 

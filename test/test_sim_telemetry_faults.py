@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.timescale import SECONDS_PER_DAY
 from sampex_att_ros.core.ground.pointing import boresight_angles
@@ -33,7 +34,7 @@ from sampex_att_ros.sim.telemetry import correct_rs_jitter
 
 @pytest.fixture(scope="module")
 def spin_faults() -> SimDay:
-    return simulate(load_scenario("spin_faults"), hours=6.0)
+    return sim_day("spin_faults", 6.0)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +44,7 @@ def midnight() -> SimDay:
 
 @pytest.fixture(scope="module")
 def gaps_day() -> SimDay:
-    return simulate(load_scenario("gaps"))
+    return sim_day("gaps")
 
 
 def _day_start(t: float) -> float:
@@ -183,6 +184,7 @@ def test_rs_truth_stream_labels_accumulation_start_and_jitter(gaps_day: SimDay) 
 
 
 # -- items 8-9: faults giving every flag of Table 1, Table A1 transitions ---------------------
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "hours", "wanted"),
     [
@@ -193,7 +195,7 @@ def test_rs_truth_stream_labels_accumulation_start_and_jitter(gaps_day: SimDay) 
     ],
 )
 def test_scenarios_produce_the_table1_flags(name: str, hours: float | None, wanted: set[int]) -> None:
-    day = simulate(load_scenario(name), hours=hours)
+    day = sim_day(name, hours)  # gaps and spin_faults: the days of the fixtures above
     assert wanted <= set(day.flag_labels.tolist())
 
 

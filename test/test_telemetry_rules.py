@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from sim_days import sim_day
 
 from sampex_att_ros.core.astro.frames import rotate_gei_to_body, rotation_angle_rad
 from sampex_att_ros.core.astro.geomag import igrf_gei
@@ -126,12 +127,13 @@ def test_simulated_rs_sets(orr_day: SimDay) -> None:
     assert rs.t_s[0] == ps0 and ps0 % 1.0 == 0.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["orr_nominal"])
 def test_full_simulated_day_has_14400_ps_sets(name: str) -> None:
     """A whole simulated UTC day (not just the schedule) holds 14,400 PS sets (seed 000 s. 3)."""
     sc = load_scenario(name)
     assert sc.start_t_s % 86400.0 == 0.0 and sc.duration_s == 86400.0
-    day = simulate(sc)
+    day = sim_day(name)
     ps = day.ps
     assert len(ps) == 14400
     assert 0.0 <= ps.t_s[0] - sc.start_t_s <= 5.0

@@ -1,0 +1,29 @@
+"""Suite-wide collection order: the modules that hold a ``slow`` test first, then those that
+start DDS participants (``ros``), then the rest, each module's tests kept together and in
+their own order.  ``--dist loadscope`` (tools/test.sh) hands whole modules to the workers in
+this order, so the long modules start first and the short ones fill in at the end, and the
+workers finish close together instead of one waiting while the other runs a long module.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+
+def _rank(items: list[pytest.Item]) -> int:
+    """0: a module with a slow test; 1: one with a ros test; 2: any other."""
+    if any(item.get_closest_marker("slow") for item in items):
+        return 0
+    if any(item.get_closest_marker("ros") for item in items):
+        return 1
+    return 2
+
+
+def pytest_collection_modifyitems(
+    session: pytest.Session, config: pytest.Config, items: list[pytest.Item]
+) -> None:
+    modules: dict[str, list[pytest.Item]] = {}
+    for item in items:
+        modules.setdefault(item.nodeid.split("::", 1)[0], []).append(item)
+    ordered = sorted(modules.values(), key=_rank)  # stable: collection order within a rank
+    items[:] = [item for group in ordered for item in group]
