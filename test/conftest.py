@@ -1,8 +1,9 @@
 """Suite-wide collection order: the modules that hold a ``slow`` test first, then those that
 start DDS participants (``ros``), then the rest, each module's tests kept together and in
-their own order.  ``--dist loadscope`` (tools/test.sh) hands whole modules to the workers in
-this order, so the long modules start first and the short ones fill in at the end, and the
-workers finish close together instead of one waiting while the other runs a long module.
+their own order.  ``--dist loadscope --no-loadscope-reorder`` (tools/test.sh) hands whole
+modules to the workers in this order, so the long modules start first and the short ones fill
+in at the end, and the workers finish close together instead of one waiting while the other
+runs a long module (xdist's own order, most tests first, hands out the few long tests last).
 """
 
 from __future__ import annotations

@@ -68,8 +68,7 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     # with the progress display (a listener only: the recording must not change)
     rep = _cli("replay", str(BAG), "--out", str(tmp_path / "graph"), "--progress", "on")
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    proc = _cli("process", str(BAG), "--out", str(tmp_path / "batch"))
-    assert proc.returncode == 0, proc.stderr
+    assert cli(["process", str(BAG), "--out", str(tmp_path / "batch")]) == 0
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     assert sorted(graph) == sorted(batch)
     outputs = [s.topic for s in streams() if s.role == "estimate"]
@@ -109,9 +108,8 @@ def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_p
     rep = _cli("replay", str(spin_bag), "--out", str(tmp_path / "graph"),
                "--nodes", "player,ground_correction,recorder", "--no-psset", "--no-report")
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"),
-                "--estimators", "ground_correction")
-    assert proc.returncode == 0, proc.stderr
+    assert cli(["process", str(spin_bag), "--out", str(tmp_path / "batch"),
+                "--estimators", "ground_correction"]) == 0
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     ground = batch["/ground/attitude"]
     flags = {m["flag"] for m in ground}

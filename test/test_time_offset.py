@@ -17,6 +17,9 @@ from sampex_att_ros.io.mdf import write_mdf
 from sampex_att_ros.io.telemetry_bag import read_telemetry_bag, write_telemetry_bag
 
 REQUIRED_S = 1.0  # issue 11: the injected offset is recovered within 1 s
+#: The span of the constant-offset cases: 3 h, two orbits (the drift cases take whole days).
+#: Fewer samples only widen the estimate, so within REQUIRED_S from 3 h holds for longer spans.
+SPAN_H = 3.0
 
 
 def test_parabola_minimum_is_the_vertex() -> None:
@@ -28,7 +31,7 @@ def test_parabola_minimum_is_the_vertex() -> None:
 
 @pytest.mark.parametrize("offset_s", [-35.0, 42.0])
 def test_injected_offset_recovered_within_1_s(offset_s: float) -> None:
-    streams, _ = offset_day(hours=6.0, offset_s=offset_s, seed=4)
+    streams, _ = offset_day(hours=SPAN_H, offset_s=offset_s, seed=4)
     res = estimate_time_offset(streams.tam, streams.ps)
     assert res.valid, res.reason
     assert abs(res.offset_s - offset_s) < REQUIRED_S
@@ -81,7 +84,7 @@ def test_heavy_rod_noise_gives_no_number() -> None:
 def test_torque_rod_field_is_fitted_from_the_mta_dipole() -> None:
     # 10,000 nT rms rod field (spin-mode torque rods, seed 000 Appendix B): with the MTA
     # stream the rod coupling is fitted and the offset recovered; without it, no number.
-    streams, _ = offset_day(hours=6.0, offset_s=42.0, rod_field_rms_nT=10000.0, seed=9)
+    streams, _ = offset_day(hours=SPAN_H, offset_s=42.0, rod_field_rms_nT=10000.0, seed=9)
     res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
     assert res.valid, res.reason
     assert abs(res.offset_s - 42.0) < REQUIRED_S and res.sigma_s < REQUIRED_S
@@ -101,7 +104,7 @@ def test_rederived_ephemeris_is_the_true_orbit() -> None:
 
 
 def test_time_offset_cli_apply_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    streams, _ = offset_day(hours=6.0, offset_s=42.0, seed=7)
+    streams, _ = offset_day(hours=SPAN_H, offset_s=42.0, seed=7)
     bag = tmp_path / "day.bag"
     write_telemetry_bag(bag, streams)
     png, bag2 = tmp_path / "b.png", tmp_path / "day2.bag"
@@ -147,18 +150,20 @@ def test_export_psset_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
 
 @pytest.mark.slow
 def test_reentry_scenario_offset_recovered_by_the_simulator_convention() -> None:
-    """The full simulator's re-entry day (spin, rods, sensor errors; its ephemeris lags by
+    """The full simulator's re-entry scenario (spin, rods, sensor errors; its ephemeris lags by
     20 s + 10 s/day tau + 20 s/day^2 tau^2): the applied offset(t) within 1 s of the
-    injected one, in the same sign convention (the truth comes from the scenario file)."""
+    injected one, in the same sign convention (the truth comes from the scenario file).
+    Its first 12 h: the lag grows from 20 s to 30 s, faster than linearly, so the offset is
+    applied as the windows joined, as on the whole day (bench/time_offset.py runs the day)."""
     from sampex_att_ros.io.telemetry_streams import TelemetryStreams
     from sampex_att_ros.sim.engine import simulate
     from sampex_att_ros.sim.faults import EphemerisOffset, ephemeris_offset_s
     from sampex_att_ros.sim.scenarios import load_scenario
 
     sc = load_scenario("reentry")
-    streams = TelemetryStreams.from_sim_day(simulate(sc))
+    streams = TelemetryStreams.from_sim_day(simulate(sc, hours=12.0))
     res = estimate_time_offset(streams.tam, streams.ps, mta=streams.mta)
-    assert res.valid, res.reason
+    assert res.valid and res.drift_supported and res.piecewise, (res.reason, res.drift_statement)
     fault = next(f for f in sc.faults if isinstance(f, EphemerisOffset))
     truth = ephemeris_offset_s(res.t_used_s, t_ref_s=sc.start_t_s, fault=fault)
     rms = float(np.sqrt(np.mean((res.offset_at(res.t_used_s) - truth) ** 2)))

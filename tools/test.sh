@@ -6,5 +6,7 @@ cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 echo "[test] running pytest (test/)"
-# -n auto: one worker per core; loadscope keeps a module (its fixtures) on one worker.
-exec .venv/bin/python -m pytest -n auto --dist loadscope "$@"
+# -n auto: one worker per core; loadscope keeps a module (its fixtures) on one worker;
+# --no-loadscope-reorder hands the modules out in test/conftest.py's order (the long ones
+# first) instead of xdist's default (most tests first, which leaves the few long tests last).
+exec .venv/bin/python -m pytest -n auto --dist loadscope --no-loadscope-reorder "$@"
