@@ -341,7 +341,7 @@ def test_shipped_params_file_waits_for_the_graph_consumers(tmp_path: Path) -> No
     assert "Traceback" not in out
 
 
-@pytest.mark.parametrize(("rate", "n_per_topic"), [(1.0, 3), (20.0, 40)])
+@pytest.mark.parametrize(("rate", "n_per_topic"), [(1.0, 2), (20.0, 40)])  # 5 s and 10 s of playing
 def test_a_recorder_started_after_the_player_gets_every_message(
         tmp_path: Path, rate: float, n_per_topic: int) -> None:
     """Issue: at rate 1 the first messages were lost to a recorder that subscribed 1-2 s after

@@ -4,12 +4,16 @@ file (``!!python/tuple``) accepted."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -181,26 +185,72 @@ _NODE_ARGS = {
 }
 
 
+@dataclass
+class _RoundTrip:
+    """One node's ``ros2 param list/get``, its dump, and its values when started from the dump."""
+
+    names: list[str]
+    values: dict[str, Any]
+    got: dict[str, Any]
+    first: NodeProcess
+    again: NodeProcess
+
+
+def _params_of_every_node(run: Callable[[str, NodeProcess], dict[str, Any]],
+                          nodes: dict[str, NodeProcess]) -> dict[str, dict[str, Any]]:
+    """``run(name, node)`` for every node, with all of them up at once (each on its own domain)."""
+    with contextlib.ExitStack() as up:
+        for node in nodes.values():
+            up.enter_context(node)
+        return {name: run(name, node) for name, node in nodes.items()}
+
+
+@pytest.fixture(scope="module")
+def round_trips(tmp_path_factory: pytest.TempPathFactory) -> dict[str, _RoundTrip]:
+    """Every node of _NODE_ARGS started at once, each on a DDS domain of its own: its parameter
+    names and values, a dump of them, and the values it reports when started from that dump
+    (the nodes again all at once): the start-ups overlap instead of following each other."""
+    tmp = tmp_path_factory.mktemp("param_round_trip")
+    envs = {name: ros_env() for name in _NODE_ARGS}
+    first = {name: NodeProcess(name, [*_NODE_ARGS[name],
+                                      *(["-p", f"output:={tmp / 'bag1'}"] if name == "recorder" else [])],
+                               env=envs[name], log_path=tmp / f"{name}.first.log") for name in _NODE_ARGS}
+
+    def list_and_get(name: str, node: NodeProcess) -> dict[str, Any]:
+        with GraphClient(envs[name]) as ros:
+            names = ros.list_parameters(f"/{name}")
+            return {"names": names, "values": ros.get_parameters(f"/{name}", names)}
+
+    listed = _params_of_every_node(list_and_get, first)
+    again: dict[str, NodeProcess] = {}
+    for name, seen in listed.items():
+        values = dict(seen["values"])
+        if name == "recorder":
+            values["output"] = str(tmp / "bag2")  # a new bag: the dump's would exist
+        dump = tmp / f"{name}.dump.yaml"
+        dump.write_text(yaml.safe_dump({f"/{name}": {"ros__parameters": values}}))
+        seen["dumped"] = values
+        again[name] = NodeProcess(name, ["--params-file", str(dump)], env=envs[name],
+                                  log_path=tmp / f"{name}.again.log")
+
+    def get(name: str, node: NodeProcess) -> dict[str, Any]:
+        with GraphClient(envs[name]) as ros:
+            return ros.get_parameters(f"/{name}", listed[name]["names"])
+
+    got = _params_of_every_node(get, again)
+    return {name: _RoundTrip(names=seen["names"], values=seen["dumped"], got=got[name], first=first[name],
+                             again=again[name]) for name, seen in listed.items()}
+
+
 @pytest.mark.parametrize("name", sorted(_NODE_ARGS))
-def test_param_list_get_dump_round_trip_on_every_node(tmp_path: Path, name: str) -> None:
+def test_param_list_get_dump_round_trip_on_every_node(round_trips: dict[str, _RoundTrip], name: str) -> None:
     """As ``ros2 param list/get/dump``: every parameter has a value (list parameters included),
     and a dump of them is a params file the node starts from with the same values."""
-    env = ros_env()
-    extra = ["-p", f"output:={tmp_path / 'bag1'}"] if name == "recorder" else []
-    first = NodeProcess(name, [*_NODE_ARGS[name], *extra], env=env, log_path=tmp_path / "first.log")
-    with first, GraphClient(env) as ros:
-        names = ros.list_parameters(f"/{name}")
-        values = ros.get_parameters(f"/{name}", names)
+    trip = round_trips[name]
+    first, again, names, values = trip.first, trip.again, trip.names, trip.values
     assert first.proc is not None and first.proc.returncode == 0, first.output
     assert names and all(v is not None for v in values.values()), values  # none NOT_SET, lists included
     if name != "acs_triad":  # every other node has list parameters (topics, vectors)
         assert any(isinstance(v, list) for v in values.values()), values
-    if name == "recorder":
-        values["output"] = str(tmp_path / "bag2")  # a new bag: the dump's would exist
-    dump = tmp_path / "dump.yaml"
-    dump.write_text(yaml.safe_dump({f"/{name}": {"ros__parameters": values}}))
-    again = NodeProcess(name, ["--params-file", str(dump)], env=env, log_path=tmp_path / "again.log")
-    with again, GraphClient(env) as ros:
-        got = ros.get_parameters(f"/{name}", names)
     assert again.proc is not None and again.proc.returncode == 0, again.output
-    assert got == values
+    assert trip.got == values
