@@ -15,6 +15,7 @@ import pytest
 import yaml
 from ros_helpers import REPO, ros_env
 
+from sampex_att_ros.commands.cli import main as cli
 from sampex_att_ros.io.registry import estimator_names
 from sampex_att_ros.io.sources import open_source
 from sampex_att_ros.io.streams import streams
@@ -67,8 +68,7 @@ def test_replay_records_what_process_writes(tmp_path: Path) -> None:
     # with the progress display (a listener only: the recording must not change)
     rep = _cli("replay", str(BAG), "--out", str(tmp_path / "graph"), "--progress", "on")
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    proc = _cli("process", str(BAG), "--out", str(tmp_path / "batch"))
-    assert proc.returncode == 0, proc.stderr
+    assert cli(["process", str(BAG), "--out", str(tmp_path / "batch")]) == 0
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     assert sorted(graph) == sorted(batch)
     outputs = [s.topic for s in streams() if s.role == "estimate"]
@@ -100,18 +100,16 @@ def spin_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """5.5 h of scenario spin_faults: the first AS set after the first PS sets, a 1500 s AS gap
     (flag 103), a 300 s one (flag 101), AS sets sometimes 5 s apart, bad quaternions."""
     path = tmp_path_factory.mktemp("spin") / "spin_faults"
-    sim = _cli("simulate", "--scenario", "spin_faults", "--hours", "5.5", "--out", str(path))
-    assert sim.returncode == 0, sim.stderr
+    assert cli(["simulate", "--scenario", "spin_faults", "--hours", "5.5", "--out", str(path)]) == 0
     return path
 
 
 def test_ground_correction_node_equals_batch_on_a_spin_day(spin_bag: Path, tmp_path: Path) -> None:
     rep = _cli("replay", str(spin_bag), "--out", str(tmp_path / "graph"),
-               "--nodes", "player,ground_correction,recorder")
+               "--nodes", "player,ground_correction,recorder", "--no-psset", "--no-report")
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    proc = _cli("process", str(spin_bag), "--out", str(tmp_path / "batch"),
-                "--estimators", "ground_correction")
-    assert proc.returncode == 0, proc.stderr
+    assert cli(["process", str(spin_bag), "--out", str(tmp_path / "batch"),
+                "--estimators", "ground_correction"]) == 0
     graph, batch = _messages(tmp_path / "graph" / "bag"), _messages(tmp_path / "batch")
     ground = batch["/ground/attitude"]
     flags = {m["flag"] for m in ground}

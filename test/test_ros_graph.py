@@ -4,16 +4,21 @@ file (``!!python/tuple``) accepted."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
-from ros_helpers import REPO, GraphClient, NodeProcess, next_domain_id, ros_env
+from replay_bags import make_replay_bag
+from ros_helpers import REPO, GraphClient, NodeProcess, Probe, next_domain_id, ros_env, until
 
 from sampex_att_ros.io.sources import open_source, source_summary
 
@@ -23,8 +28,9 @@ BAG = REPO / "bags" / "default.mcap"
 
 
 def _replay(out: Path, env: dict[str, str], *extra: str) -> subprocess.Popen[str]:
+    # the recording only: the PS-set export and the report of DIR are not what these tests ask about
     cmd = [sys.executable, "-m", "sampex_att_ros", "replay", str(BAG), "--out", str(out),
-           "--nodes", "player,acs_triad,ground_correction,recorder", *extra]
+           "--nodes", "player,acs_triad,ground_correction,recorder", "--no-psset", "--no-report", *extra]
     return subprocess.Popen(cmd, env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
 
@@ -48,29 +54,39 @@ def test_two_graphs_side_by_side_under_namespaces(tmp_path: Path) -> None:
         assert all(c["published"] == c["recorded"] for c in counts.values() if c["published"] is not None)
 
 
+def _recorded(listen: Probe, topic: str) -> int:
+    """Messages on ``topic`` the recorder has recorded, by its last /diagnostics (0: none yet)."""
+    diags = [d for d in listen.records("diag") if d["name"] == "recorder"]
+    return int(diags[-1]["values"].get(f"recorded {topic}", 0)) if diags else 0
+
+
 def test_sigint_to_the_player_ends_the_graph_cleanly(tmp_path: Path) -> None:
     env = ros_env()
     out = tmp_path / "bag"
     counts = tmp_path / "counts.yaml"
+    listen = Probe("listen", tmp_path / "listen.jsonl", env)
     rec = NodeProcess("recorder", ["-p", f"output:={out}", "-p", "bag_time:=header",
                                    "-p", "use_sim_time:=true", "-p", f"counts_file:={counts}"],
                       env=env, log_path=tmp_path / "rec.log")
     acs = NodeProcess("acs_triad", ["-p", "exit_on_finished:=true", "-p", "use_sim_time:=true"],
                       env=env, log_path=tmp_path / "acs.log")
-    play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=5.0",
+    # rate 20: the bag's 3.5 h last ~10 min, so the SIGINT always falls mid-replay
+    play = NodeProcess("player", ["-p", f"bag:={BAG}", "-p", "rate:=20.0",
                                   "-p", "wait_for:=[recorder,acs_triad]"],
                        env=env, log_path=tmp_path / "play.log")
-    with rec, acs, play:
-        assert play.wait_for_output("playing at rate", 90), play.output
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and "acs_triad" not in rec.output:
-            time.sleep(0.2)
-        time.sleep(3.0)  # some bag time replayed (at 5x real time)
-        assert play.proc is not None
-        os.killpg(play.proc.pid, signal.SIGINT)
-        assert play.wait(timeout=30) == 0, play.output
-        assert acs.wait(timeout=30) == 0, acs.output
-        assert rec.wait(timeout=30) == 0, rec.output
+    with listen:
+        assert listen.ready()
+        with rec, acs, play:
+            assert play.wait_for_output("playing at rate", 90), play.output
+            # some telemetry and some of the estimator's outputs recorded (the recorder's diagnostics)
+            some = until(lambda: _recorded(listen, "/sampex/tam") > 10
+                         and _recorded(listen, "/acs/status") > 0, 120)
+            assert some, (listen.records("diag")[-1:], rec.output)
+            assert play.proc is not None
+            os.killpg(play.proc.pid, signal.SIGINT)
+            assert play.wait(timeout=30) == 0, play.output
+            assert acs.wait(timeout=30) == 0, acs.output
+            assert rec.wait(timeout=30) == 0, rec.output
     assert "ABORTED" in play.output and "Traceback" not in rec.output + acs.output + play.output
     with open_source(out) as bag:  # readable, with what was received
         assert bag.topics["/sampex/tam"].count > 10
@@ -124,10 +140,10 @@ def test_list_parameters_have_values_and_launch_tuple_files_are_accepted(tmp_pat
 
 
 def test_a_consumer_that_leaves_is_noticed_at_once(tmp_path: Path) -> None:
-    from sampex_att_ros.commands.cli import main as cli
-
-    bag = tmp_path / "day"
-    assert cli(["simulate", "--scenario", "orr_nominal", "--hours", "8", "--out", str(bag)]) == 0
+    # 42,000 messages: at rate 0 (~10,000 msg/s) the player is still publishing, flow-controlled
+    # against the recorder, when the recorder dies
+    bag = tmp_path / "in"
+    make_replay_bag(bag, n_per_topic=6000, seed=9)
     env = ros_env()
     rec = NodeProcess("recorder", ["-p", f"output:={tmp_path / 'rec'}", "-p", "bag_time:=header"],
                       env=env, log_path=tmp_path / "rec.log")
@@ -169,26 +185,72 @@ _NODE_ARGS = {
 }
 
 
+@dataclass
+class _RoundTrip:
+    """One node's ``ros2 param list/get``, its dump, and its values when started from the dump."""
+
+    names: list[str]
+    values: dict[str, Any]
+    got: dict[str, Any]
+    first: NodeProcess
+    again: NodeProcess
+
+
+def _params_of_every_node(run: Callable[[str, NodeProcess], dict[str, Any]],
+                          nodes: dict[str, NodeProcess]) -> dict[str, dict[str, Any]]:
+    """``run(name, node)`` for every node, with all of them up at once (each on its own domain)."""
+    with contextlib.ExitStack() as up:
+        for node in nodes.values():
+            up.enter_context(node)
+        return {name: run(name, node) for name, node in nodes.items()}
+
+
+@pytest.fixture(scope="module")
+def round_trips(tmp_path_factory: pytest.TempPathFactory) -> dict[str, _RoundTrip]:
+    """Every node of _NODE_ARGS started at once, each on a DDS domain of its own: its parameter
+    names and values, a dump of them, and the values it reports when started from that dump
+    (the nodes again all at once): the start-ups overlap instead of following each other."""
+    tmp = tmp_path_factory.mktemp("param_round_trip")
+    envs = {name: ros_env() for name in _NODE_ARGS}
+    first = {name: NodeProcess(name, [*_NODE_ARGS[name],
+                                      *(["-p", f"output:={tmp / 'bag1'}"] if name == "recorder" else [])],
+                               env=envs[name], log_path=tmp / f"{name}.first.log") for name in _NODE_ARGS}
+
+    def list_and_get(name: str, node: NodeProcess) -> dict[str, Any]:
+        with GraphClient(envs[name]) as ros:
+            names = ros.list_parameters(f"/{name}")
+            return {"names": names, "values": ros.get_parameters(f"/{name}", names)}
+
+    listed = _params_of_every_node(list_and_get, first)
+    again: dict[str, NodeProcess] = {}
+    for name, seen in listed.items():
+        values = dict(seen["values"])
+        if name == "recorder":
+            values["output"] = str(tmp / "bag2")  # a new bag: the dump's would exist
+        dump = tmp / f"{name}.dump.yaml"
+        dump.write_text(yaml.safe_dump({f"/{name}": {"ros__parameters": values}}))
+        seen["dumped"] = values
+        again[name] = NodeProcess(name, ["--params-file", str(dump)], env=envs[name],
+                                  log_path=tmp / f"{name}.again.log")
+
+    def get(name: str, node: NodeProcess) -> dict[str, Any]:
+        with GraphClient(envs[name]) as ros:
+            return ros.get_parameters(f"/{name}", listed[name]["names"])
+
+    got = _params_of_every_node(get, again)
+    return {name: _RoundTrip(names=seen["names"], values=seen["dumped"], got=got[name], first=first[name],
+                             again=again[name]) for name, seen in listed.items()}
+
+
 @pytest.mark.parametrize("name", sorted(_NODE_ARGS))
-def test_param_list_get_dump_round_trip_on_every_node(tmp_path: Path, name: str) -> None:
+def test_param_list_get_dump_round_trip_on_every_node(round_trips: dict[str, _RoundTrip], name: str) -> None:
     """As ``ros2 param list/get/dump``: every parameter has a value (list parameters included),
     and a dump of them is a params file the node starts from with the same values."""
-    env = ros_env()
-    extra = ["-p", f"output:={tmp_path / 'bag1'}"] if name == "recorder" else []
-    first = NodeProcess(name, [*_NODE_ARGS[name], *extra], env=env, log_path=tmp_path / "first.log")
-    with first, GraphClient(env) as ros:
-        names = ros.list_parameters(f"/{name}")
-        values = ros.get_parameters(f"/{name}", names)
+    trip = round_trips[name]
+    first, again, names, values = trip.first, trip.again, trip.names, trip.values
     assert first.proc is not None and first.proc.returncode == 0, first.output
     assert names and all(v is not None for v in values.values()), values  # none NOT_SET, lists included
     if name != "acs_triad":  # every other node has list parameters (topics, vectors)
         assert any(isinstance(v, list) for v in values.values()), values
-    if name == "recorder":
-        values["output"] = str(tmp_path / "bag2")  # a new bag: the dump's would exist
-    dump = tmp_path / "dump.yaml"
-    dump.write_text(yaml.safe_dump({f"/{name}": {"ros__parameters": values}}))
-    again = NodeProcess(name, ["--params-file", str(dump)], env=env, log_path=tmp_path / "again.log")
-    with again, GraphClient(env) as ros:
-        got = ros.get_parameters(f"/{name}", names)
     assert again.proc is not None and again.proc.returncode == 0, again.output
-    assert got == values
+    assert trip.got == values
