@@ -2,7 +2,8 @@
 
 * ``make test``: ``tools/test.sh`` (the whole suite, one worker per core) in this checkout,
   whose set-up is done (the set-up's own time is the demo's first phase below); wall time,
-  the test count and the slowest tests (pytest's ``--durations``).
+  the tests passed and failed (a failed test is listed: the time is of that run) and the
+  slowest tests (pytest's ``--durations``).
 * ``make demo`` on a fresh clone: ``git clone`` of this checkout's HEAD into a temporary
   directory, then ``make demo`` there (set-up from nothing: the venv, every pinned package
   from the registries, the interface package, the package, the kit's compilation; then
@@ -57,11 +58,12 @@ def make_test() -> dict[str, Any]:
     cmd = ["bash", "tools/test.sh", "-q", "-p", "no:cacheprovider", "--durations=15"]
     wall, rc, lines = _timed_lines(cmd, REPO, env)
     text = "\n".join(t for _, t in lines)
-    if rc != 0:
-        raise RuntimeError(f"make test failed (exit {rc}):\n{text[-3000:]}")
     passed = re.findall(r"(\d+) passed", text)
+    failed = re.findall(r"^FAILED (\S+)", text, re.M)
+    if rc != 0 and not failed:
+        raise RuntimeError(f"make test did not run (exit {rc}):\n{text[-3000:]}")
     slow = re.findall(r"^([0-9.]+)s (call|setup|teardown)\s+(\S+)$", text, re.M)
-    return {"wall_s": wall, "passed": int(passed[-1]) if passed else None,
+    return {"wall_s": wall, "passed": int(passed[-1]) if passed else None, "failed": failed,
             "slowest": [{"seconds": float(s), "phase": p, "test": n} for s, p, n in slow]}
 
 
@@ -118,7 +120,8 @@ def main() -> None:
           "| command | wall time s | target |", "|---|---|---|"]
     t, d = result["make_test"], result["make_demo_fresh_clone"]
     if t:
-        md.append(f"| `make test` ({t['passed']} tests, set-up done) | {t['wall_s']:.0f} "
+        failed = f", {len(t['failed'])} failed: {', '.join(t['failed'])}" if t["failed"] else ""
+        md.append(f"| `make test` ({t['passed']} passed{failed}; set-up done) | {t['wall_s']:.0f} "
                   f"| {column('make_test')} |")
     if d:
         md.append(f"| `make demo` on a fresh clone, set-up included | {d['wall_s']:.0f} "

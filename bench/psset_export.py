@@ -38,6 +38,7 @@ from scipy.spatial.transform import Rotation
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
 offset_day = importlib.import_module("offset_days").offset_day
 
+from machine import reference_ns_per_iteration  # noqa: E402
 from targets import TARGETS  # noqa: E402
 
 from sampex_att_ros.core.ground.records import GroundAttitude, is_trusted  # noqa: E402
@@ -74,6 +75,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--runs", type=int, default=3, help="runs per worker count (medians are reported)")
     args = ap.parse_args()
+    ref_before = reference_ns_per_iteration()
     streams, _ = offset_day(hours=args.hours)
     ps = streams.ps
     assert ps is not None
@@ -127,10 +129,12 @@ def main() -> None:
     calls = ", ".join(f"{k[6:]} {sec1[k] * scale:.2f} s" for k in sec1
                       if k.startswith("irbem_") and "cpu" not in k)
     frac = sec1["field_line_irbem"] / runs[0][1]
+    ref_after = reference_ns_per_iteration()
     note = (
         f"{n} records ({args.hours:g} h, scaled to a day), median of {args.runs} runs, "
         f"file {runs[0][5] / 1e6:.1f} MB; wall times on a shared 2-core machine, 1-minute load "
-        f"average {load[0]:.1f} before and {load[1]:.1f} after (2 = both cores busy).  "
+        f"average {load[0]:.1f} before and {load[1]:.1f} after (2 = both cores busy); machine reference "
+        f"(bench/machine.py) {ref_before:.0f} ns before, {ref_after:.0f} ns after.  "
         f"The IRBEM part is {100 * frac:.0f}% with 1 worker ({calls}; wall time of each part); "
         "the rest is the text writing and under 0.2 s of numpy."
     )
@@ -167,6 +171,7 @@ def main() -> None:
         "runs": [{"workers": w, "total_s": t, "cpu_s": c, "cpu_critical_path_s": cp, "parts_s": sec,
                   "file_bytes": sz} for w, t, c, cp, sec, sz in runs],
         "machine": platform.platform(),
+        "machine_reference_ns": [round(ref_before, 1), round(ref_after, 1)],
     }
     (out / "psset_export.json").write_text(json.dumps(payload, indent=2) + "\n")
     (out / "psset_export.md").write_text("\n".join(md) + "\n")

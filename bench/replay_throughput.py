@@ -32,6 +32,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(REPO), str(REPO / "test")]
 
+from machine import reference_ns_per_iteration  # noqa: E402
 from replay_bags import make_replay_bag  # noqa: E402
 from ros_helpers import NodeProcess, ros_env  # noqa: E402
 
@@ -138,6 +139,7 @@ def main() -> None:
     parser.add_argument("--executors", default=",".join(EXECUTORS),
                         help="executors compared, interleaved (the first is the quoted one)")
     args = parser.parse_args()
+    ref_before = reference_ns_per_iteration()
     executors = [e.strip() for e in args.executors.split(",") if e.strip()]
     default = PlayerConfig.spec("executor").default
     with tempfile.TemporaryDirectory(prefix="replay-bench-") as tmp:
@@ -176,6 +178,7 @@ def main() -> None:
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
         "rmw": "rmw_fastrtps_cpp",
+        "machine_reference_ns": [round(ref_before, 1), round(reference_ns_per_iteration(), 1)],
     }
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "replay_throughput.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -183,7 +186,9 @@ def main() -> None:
         f"# Replay throughput, player -> recorder at rate 0 ({total} messages, 7 topics, {args.storage})",
         "",
         f"Median of {args.runs} runs at window {args.window}, depth {args.depth}, executor {executors[0]}: "
-        f"**{med:.0f} msg/s**, lossless: {'yes' if lossless else 'NO'} ({os.cpu_count()} CPUs).",
+        f"**{med:.0f} msg/s**, lossless: {'yes' if lossless else 'NO'} ({os.cpu_count()} CPUs; machine "
+        f"reference, bench/machine.py: {result['machine_reference_ns'][0]:.0f} ns before, "
+        f"{result['machine_reference_ns'][1]:.0f} ns after).",
         "",
         "| executor (both nodes) | msg/s (median) | player spin CPU us/msg | recorder spin CPU us/msg |",
         "|---|---:|---:|---:|",

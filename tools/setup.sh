@@ -70,9 +70,12 @@ if [ "$(cat "$STAMPS/package" 2>/dev/null)" != "$pkg_sum" ]; then
   rm -rf build/lib build/bdist* ./*.egg-info
   # the attitude kit's numba loops compiled once here and cached beside the code (core/kit/jit.py):
   # for the installed package and for the source tree the tests import (pytest.ini pythonpath)
+  # (the two at once: each is one core's work)
   say "compiling the attitude kit's loops (numba, cached)"
-  "$VENV/bin/python" tools/warm_kit.py > /dev/null
+  "$VENV/bin/python" tools/warm_kit.py > /dev/null &
+  warm_installed=$!
   PYTHONPATH=$ROOT "$VENV/bin/python" tools/warm_kit.py > /dev/null
+  wait "$warm_installed"
   echo "$pkg_sum" > "$STAMPS/package"
 else
   say "sampex_att_ros up to date"
