@@ -46,6 +46,7 @@ def _tool() -> Any:
     spec = importlib.util.spec_from_file_location("targets_tool", BENCH.parent / "tools" / "targets.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 

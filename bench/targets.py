@@ -130,6 +130,8 @@ TARGETS: dict[str, Target] = {t.key: t for t in (
            _PROCESS_DAY),
     Target("process_day_fast", "pipeline", "process[step=total].seconds", "<", 2.0, "s", "issue 20",
            _PROCESS_DAY),
+    Target("rtsf_day", "pipeline", "process[step=rtsf].seconds", "<", 5.0, "s", "issue 9", _RTSF_DAY),
+    Target("rtsf_day_fast", "pipeline", "process[step=rtsf].seconds", "<", 0.5, "s", "issue 20", _RTSF_DAY),
     Target("node_cpu", "pipeline", "nodes[node={}].work_us_per_message", "<", 100.0, "us", "issue 7",
            "{}: the node's own CPU per input message (receive, convert, estimate, publish, ack)"),
     # ------------------------------------------------------------ the RTSF (bench/rtsf_paper.py)
@@ -157,8 +159,6 @@ TARGETS: dict[str, Target] = {t.key: t for t in (
     Target("rtsf_nees", "rtsf_paper",
            _RTSF_ROW.format("attitude NEES: fraction inside the 95 % bounds*"), ">=", 0.95, "", "issue 9",
            "orr_nominal: fraction of the attitude NEES inside its 95 % chi-square bounds (3 dof)"),
-    Target("rtsf_day", "pipeline", "process[step=rtsf].seconds", "<", 5.0, "s", "issue 9", _RTSF_DAY),
-    Target("rtsf_day_fast", "pipeline", "process[step=rtsf].seconds", "<", 0.5, "s", "issue 20", _RTSF_DAY),
     Target("rtsf_wheel_sign", "rtsf_paper", _WHEEL.format(0), "opposite sign to",
            Ref(_WHEEL.format(1), "the true w_y change's"), "deg/s", "issue 9, seed 002 eq 6-8",
            "Figure 3: fed a constant wheel speed, the extra sum of b_y (against the true w_y change "
