@@ -290,13 +290,19 @@ def transition_matrix(omega_body_rps: FloatArray, dt_s: float, tau_s: float) -> 
     limits are used.  (Tested against scipy.linalg.expm.)
     """
     wx, wy, wz = omega_body_rps[0], omega_body_rps[1], omega_body_rps[2]
-    s = math.sqrt(wx * wx + wy * wy + wz * wz)
-    sin_s, one_cos, c0, c1, c2, e = _phi_coefficients(s, dt_s, 1.0 / tau_s)
     phi = np.zeros((6, 6))
+    _fill_phi(phi, math.sqrt(wx * wx + wy * wy + wz * wz), dt_s, 1.0 / tau_s, wx, wy, wz)
+    return phi
+
+
+@compiled
+def _fill_phi(phi: FloatArray, s: float, dt_s: float, a: float, wx: float, wy: float, wz: float) -> None:
+    """Phi of :func:`transition_matrix` into ``phi`` (6, 6) from ``|w| = s``, dt, ``a = 1/tau`` and
+    w; its zero block left as it is."""
+    sin_s, one_cos, c0, c1, c2, e = _phi_coefficients(s, dt_s, a)
     _block(phi, 0, 0, 1.0, -sin_s, one_cos, wx, wy, wz)
     _block(phi, 0, 3, c0, -c1, c2, wx, wy, wz)
     phi[3, 3] = phi[4, 4] = phi[5, 5] = e
-    return phi
 
 
 @compiled
@@ -335,10 +341,7 @@ def discrete_process_noise(
         phi = np.zeros((6, 6))
         for k in range(panels):
             for g in range(3):
-                sin_s, one_cos, c0, c1, c2, e = _phi_coefficients(s, (k + _GL_X[g]) * width, a)
-                _block(phi, 0, 0, 1.0, -sin_s, one_cos, wx, wy, wz)
-                _block(phi, 0, 3, c0, -c1, c2, wx, wy, wz)
-                phi[3, 3] = phi[4, 4] = phi[5, 5] = e
+                _fill_phi(phi, s, (k + _GL_X[g]) * width, a, wx, wy, wz)
                 for i in range(6):
                     for j in range(6):
                         acc = 0.0
