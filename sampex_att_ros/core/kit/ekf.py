@@ -601,6 +601,35 @@ def _inv_small(s: FloatArray) -> FloatArray:
 
 
 @compiled
+def _times_h_transposed(x: FloatArray, h: FloatArray) -> FloatArray:
+    """``X H^T`` (n, k) of ``x`` (n, n) and the sparse ``h`` (k, m), m <= n (its columns past m
+    zero), summed over the non-zero entries of ``h`` only."""
+    n, k, m = x.shape[0], h.shape[0], h.shape[1]
+    out = np.zeros((n, k))
+    for a in range(k):
+        for j in range(m):
+            hj = h[a, j]
+            if hj != 0.0:
+                for i in range(n):
+                    out[i, a] += x[i, j] * hj
+    return out
+
+
+@compiled
+def _times_small(x: FloatArray, y: FloatArray) -> FloatArray:
+    """``X Y`` (n, k) of ``x`` (n, k) and the small ``y`` (k, k) (S^-1, R), summed in index order."""
+    n, k = x.shape[0], y.shape[0]
+    out = np.zeros((n, k))
+    for i in range(n):
+        for a in range(k):
+            acc = 0.0
+            for b in range(k):
+                acc += x[i, b] * y[b, a]
+            out[i, a] = acc
+    return out
+
+
+@compiled
 def joseph_update(
     p: FloatArray, y: FloatArray, h: FloatArray, r: FloatArray, update_b: bool,
     consider_lo: int, consider_hi: int,
@@ -621,13 +650,7 @@ def joseph_update(
     """
     n = p.shape[0]
     k, m = h.shape[0], h.shape[1]
-    u = np.zeros((n, k))  # P H^T
-    for a in range(k):
-        for j in range(m):
-            hj = h[a, j]
-            if hj != 0.0:
-                for i in range(n):
-                    u[i, a] += p[i, j] * hj
+    u = _times_h_transposed(p, h)  # P H^T
     s = r.copy()
     for a in range(k):
         for b in range(k):
@@ -638,13 +661,7 @@ def joseph_update(
                     acc += hj * u[j, b]
             s[a, b] += acc
     s_inv = _inv_small(s)
-    gain = np.zeros((n, k))  # K = U S^-1
-    for i in range(n):
-        for a in range(k):
-            acc = 0.0
-            for b in range(k):
-                acc += u[i, b] * s_inv[b, a]
-            gain[i, a] = acc
+    gain = _times_small(u, s_inv)  # K = U S^-1
     if not update_b:
         gain[3:6, :] = 0.0
     if consider_hi > consider_lo:
@@ -656,20 +673,8 @@ def joseph_update(
             for a in range(k):
                 acc += gain[i, a] * u[j, a]
             mm[i, j] -= acc
-    nh = np.zeros((n, k))  # M H^T
-    for a in range(k):
-        for j in range(m):
-            hj = h[a, j]
-            if hj != 0.0:
-                for i in range(n):
-                    nh[i, a] += mm[i, j] * hj
-    kr = np.zeros((n, k))  # K R
-    for i in range(n):
-        for a in range(k):
-            acc = 0.0
-            for b in range(k):
-                acc += gain[i, b] * r[b, a]
-            kr[i, a] = acc
+    nh = _times_h_transposed(mm, h)  # M H^T
+    kr = _times_small(gain, r)  # K R
     p_new = np.empty((n, n))
     for i in range(n):
         for j in range(n):
