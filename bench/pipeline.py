@@ -15,9 +15,9 @@ then ``--runs`` times each:
   for each estimator (the RTSF's row is the RTSF alone in batch), and for writing the bag;
 * limits, beside the figures they bound: rosbags reading and deserialising every message
   of the same bag (what the player and ``process``'s read step cannot beat while they
-  decode with it), and one compiled EKF step of the RTSF (core.kit.ekf: a propagation of
-  state and P over 5 s, a TAM update with the 18-state Joseph form), times the day's
-  epochs: the arithmetic floor of the RTSF's day.
+  decode with it), and the two compiled kernels the RTSF calls per epoch (core.kit.ekf:
+  propagate_state over 5 s, and a TAM update, the 18-state Joseph form in kalman_step),
+  times the day's epochs: the arithmetic floor of the RTSF's day.
 
 Medians over the runs (the machine is shared and noisy), each beside the machine reference
 (bench/machine.py).  Targets: bench/targets.py (the graph's day, nothing lost,
@@ -54,12 +54,9 @@ from targets import column  # noqa: E402
 from sampex_att_ros.core.kit.ekf import (  # noqa: E402
     TAM_CAL_BORESIGHT,
     TAM_CAL_STATES,
-    discrete_process_noise,
     kalman_step,
-    propagate_augmented_covariance,
-    propagate_dynamic,
+    propagate_state,
     tam_calibrated_model,
-    transition_matrix,
 )
 from sampex_att_ros.core.rtsf.config import RtsfConfig  # noqa: E402
 from sampex_att_ros.io.bags import open_bag_reader  # noqa: E402
@@ -137,36 +134,35 @@ def rosbags_read_once(bag: Path) -> tuple[float, int]:
 
 
 def ekf_step_us(n: int = 3000) -> tuple[float, float]:
-    """Microseconds per compiled propagation (state + P over 5 s) and per compiled TAM update
-    (model + Joseph form + eq 17, kit.ekf.kalman_step) of the default 18-state RTSF."""
+    """Microseconds per call of the two compiled kernels the RTSF calls at every epoch, on the
+    default 18-state filter: kit.ekf.propagate_state (eqs 1 and 4, Phi, Q_d and P over 5 s,
+    in place) and a TAM update (kit.ekf.tam_calibrated_model, then kalman_step: the Joseph
+    form and eq 17, in place).  The same state is propagated and updated ``n`` times."""
     rng = np.random.default_rng(9)
     cfg = RtsfConfig()
     inertia = np.diag(np.asarray(cfg.inertia_diag_kgm2, dtype=np.float64))
     inv = np.asarray(np.linalg.inv(inertia), dtype=np.float64)
     q = np.array([0.1, 0.2, 0.3, 0.927])
     q /= np.linalg.norm(q)
-    lb = inertia @ np.array([0.0, 0.00105, 0.0]) + np.array([0, 0.9, 0])
+    w = np.array([0.0, 0.00105, 0.0])
+    lb = inertia @ w + np.array([0, 0.9, 0])
     b0 = rng.normal(size=3) * 3e-5
     r0 = np.array([7e6, 0.0, 0.0])
-    n_state = 6 + TAM_CAL_STATES
-    p = np.eye(n_state) * 1e-4
-    q_c = np.full(TAM_CAL_STATES, 1e-12)
-    w_b = np.array([0.0, 0.00105, 0.0])
+    p = np.eye(6 + TAM_CAL_STATES) * 1e-4
+    q_c = np.full(TAM_CAL_STATES, 1e-12 / 5.0)
+    qd = np.ones(6) * 1e-8
+    bias, cal, r_tam = np.zeros(3), np.zeros(TAM_CAL_STATES), np.eye(3) * 9e-14
     zero3 = np.zeros(3)
     for warm in (True, False):  # the first pass loads the compiled code
         t0 = time.perf_counter()
         for _ in range(10 if warm else n):
-            propagate_dynamic(q, lb, 5.0, inertia, inv, zero3, zero3, np.ones(3), b0, b0, r0, r0, True, True,
-                              5.0)
-            phi = transition_matrix(w_b, 5.0, 5.0)
-            propagate_augmented_covariance(p, phi, discrete_process_noise(w_b, 5.0, 5.0, np.ones(6) * 1e-8),
-                                           q_c)
+            propagate_state(q, w, bias, p, lb, 5.0, 5.0, qd, q_c, True, inertia, inv, zero3, zero3,
+                            np.ones(3), b0, b0, r0, r0, True, True, 5.0)
         us_prop = (time.perf_counter() - t0) / n * 1e6
         t0 = time.perf_counter()
         for _ in range(10 if warm else n):
-            pk, qk, bk, ck = p.copy(), q.copy(), zero3.copy(), np.zeros(TAM_CAL_STATES)
-            v, hm = tam_calibrated_model(qk, b0, ck)
-            kalman_step(pk, qk, bk, ck, b0 - v + 1e-8, hm, np.eye(3) * 9e-14, True, 6 + TAM_CAL_BORESIGHT,
+            v, hm = tam_calibrated_model(q, b0, cal)
+            kalman_step(p, q, bias, cal, b0 - v + 1e-8, hm, r_tam, True, 6 + TAM_CAL_BORESIGHT,
                         7 + TAM_CAL_BORESIGHT, np.inf)
         us_upd = (time.perf_counter() - t0) / n * 1e6
     return us_prop, us_upd
@@ -257,10 +253,10 @@ def main() -> None:
            f"| rosbags reading and deserialising every message of the same bag | {read_s:.2f} s "
            f"({limits['rosbags_msgs_per_s']:.0f} msg/s) | the player's and `process`'s read step while they "
            "decode with rosbags |",
-           f"| one compiled RTSF propagation (state + P, 5 s, 18 states) | {us_prop:.1f} us | the RTSF's "
-           "time per epoch |",
-           f"| one compiled TAM update (model, Joseph form, eq 17; 18 states) | {us_upd:.1f} us | the RTSF's "
-           "time per update (two per epoch) |",
+           "| one compiled RTSF propagation, kit.ekf.propagate_state (state + P, 5 s, 18 states) | "
+           f"{us_prop:.1f} us | the RTSF's time per epoch |",
+           "| one compiled TAM update (model, then kalman_step: Joseph form, eq 17; 18 states) | "
+           f"{us_upd:.1f} us | the RTSF's time per update (two per epoch) |",
            f"| the RTSF's arithmetic for the day ({epochs} epochs: a propagation and two updates each) | "
            f"{limits['rtsf_arithmetic_floor_s']:.2f} s | the RTSF alone in batch (`process` step rtsf) |"]
     md += ["", "Process CPU is a node's whole process at exit (every thread: start-up imports, the executor, "
